@@ -1,0 +1,45 @@
+# bmd-studio: the interactive viewer. GL, GLFW and ImGui live here only; the
+# geometry comes from bmd_core.
+set(BMD_SHADER_DIR ${PROJECT_SOURCE_DIR}/shaders)
+set(BMD_SHADERS
+  ${BMD_SHADER_DIR}/mesh.vert
+  ${BMD_SHADER_DIR}/mesh.geom
+  ${BMD_SHADER_DIR}/mesh.frag
+  ${BMD_SHADER_DIR}/background.vert
+  ${BMD_SHADER_DIR}/background.frag
+  ${BMD_SHADER_DIR}/marker.vert
+  ${BMD_SHADER_DIR}/marker.frag
+)
+string(REPLACE ";" "|" _shader_arg "${BMD_SHADERS}")
+set(_embedded ${CMAKE_CURRENT_BINARY_DIR}/embedded_shaders.cpp)
+add_custom_command(
+  OUTPUT ${_embedded}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${_embedded} "-DSHADERS=${_shader_arg}"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_shaders.cmake
+  DEPENDS ${BMD_SHADERS} ${CMAKE_CURRENT_SOURCE_DIR}/embed_shaders.cmake
+  COMMENT "Embedding shaders"
+  VERBATIM)
+
+add_executable(bmd-studio
+  main.cpp
+  viewer.cpp
+  ui.cpp
+  jobs.cpp
+  renderer.cpp
+  camera.cpp
+  picking.cpp
+  colormap.cpp
+  state_dump.cpp
+  screenshot.cpp
+  ${_embedded}
+)
+target_include_directories(bmd-studio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(bmd-studio PRIVATE
+  GLFW_INCLUDE_NONE
+  BMD_DEFAULT_MESH="${PROJECT_SOURCE_DIR}/assets/fandisk-noisy.obj"
+  BMD_STUDIO_VERSION="${PROJECT_VERSION}")
+target_link_libraries(bmd-studio PRIVATE
+  bmd_core bmd::glfw bmd::imgui bmd::glm bmd::epoxy bmd::stb bmd::cli11 Threads::Threads)
+target_compile_features(bmd-studio PRIVATE cxx_std_20)
+install(TARGETS bmd-studio RUNTIME DESTINATION bin)
+install(FILES ${PROJECT_SOURCE_DIR}/assets/fandisk-noisy.obj DESTINATION share/bmd-studio)

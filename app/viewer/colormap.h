@@ -1,0 +1,18 @@
+// Colour maps for per-vertex overlays.
+#pragma once
+
+#include <span>
+#include <vector>
+
+namespace bmd::viewer {
+
+// Diverging blue-white-red: -1 -> blue, 0 -> white, +1 -> red (input clamped).
+void diverging_color(float t, float rgb[3]);
+
+// Maps values to RGB triples (3 floats per value) with the range [-range, +range].
+void colorize_symmetric(std::span<const float> values, float range, std::vector<float>& rgb_out);
+
+// The p-th percentile (0..100) of |values|; 0 for an empty input.
+float abs_percentile(std::span<const float> values, float percent);
+
+}  // namespace bmd::viewer

@@ -1,0 +1,90 @@
+#include "jobs.h"
+
+#include "core/curvature.h"
+#include "core/errors.h"
+
+#include <exception>
+
+namespace bmd::viewer {
+
+void compute_arrays(const Mesh& mesh, VertexArrays& out, bool with_curvature) {
+  const std::size_t n = mesh.n_vertices();
+  out.positions.resize(3 * n);
+  out.normals.resize(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& p = mesh.point(Mesh::VertexHandle(int(i)));
+    for (int k = 0; k < 3; ++k) out.positions[3 * i + k] = float(p[k]);
+  }
+  std::vector<Vec3> nrm = area_weighted_vertex_normals(mesh);
+  for (std::size_t i = 0; i < n && i < nrm.size(); ++i)
+    for (int k = 0; k < 3; ++k) out.normals[3 * i + k] = float(nrm[i][k]);
+  if (with_curvature) out.curvature = mean_curvature(mesh);
+}
+
+std::vector<std::uint32_t> triangle_indices(const Mesh& mesh) {
+  std::vector<std::uint32_t> tris;
+  tris.reserve(mesh.n_faces() * 3);
+  for (auto f : mesh.faces()) {
+    // Halfedge order, the order core's barycentric weights refer to.
+    for (auto v : mesh.fv_range(f)) tris.push_back(std::uint32_t(v.idx()));
+  }
+  return tris;
+}
+
+ProgressFn Job::progress_fn() {
+  return [this](float f) {
+    progress_ = f;
+    return !cancel_.load();
+  };
+}
+
+std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
+  std::unique_ptr<Job> job(new Job(Kind::Load, "Loading " + path.filename().string()));
+  Job* j = job.get();
+  j->thread_ = std::thread([j, path] {
+    try {
+      LoadResult r;
+      r.path = path;
+      LoadOptions opt;
+      opt.progress = j->progress_fn();
+      r.mesh = load_mesh(path, &r.report, opt);
+      if (r.mesh.n_faces() == 0) throw InvalidMesh(path.string() + ": the file has no faces to show");
+      r.triangles = triangle_indices(r.mesh);
+      compute_arrays(r.mesh, r.arrays);
+      j->load_result = std::move(r);
+    } catch (const std::exception& e) {
+      j->error = e.what();
+    }
+    j->done_ = true;
+  });
+  return job;
+}
+
+std::unique_ptr<Job> Job::step(Mesh mesh, const BilateralParams& params) {
+  std::unique_ptr<Job> job(new Job(Kind::Step, "Filter step"));
+  Job* j = job.get();
+  j->thread_ = std::thread([j, m = std::move(mesh), params]() mutable {
+    try {
+      StepResult r;
+      r.stats = bilateral_step(m, params, j->progress_fn());
+      compute_arrays(m, r.arrays);
+      r.mesh = std::move(m);
+      j->step_result = std::move(r);
+    } catch (const std::exception& e) {
+      j->error = e.what();
+    }
+    j->done_ = true;
+  });
+  return job;
+}
+
+void Job::join() {
+  if (thread_.joinable()) thread_.join();
+}
+
+Job::~Job() {
+  cancel_ = true;
+  join();
+}
+
+}  // namespace bmd::viewer

@@ -1,0 +1,80 @@
+// Long work (loading, filter steps) on a worker thread. The worker owns its
+// inputs (a copy of the mesh), reports a progress fraction, and leaves a result
+// that the main thread swaps in; nothing is shared while it runs.
+#pragma once
+
+#include "core/bilateral.h"
+#include "core/io.h"
+#include "core/mesh.h"
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace bmd::viewer {
+
+// Everything the viewer derives from vertex positions, as plain arrays.
+struct VertexArrays {
+  std::vector<float> positions;  // xyz per vertex
+  std::vector<float> normals;    // xyz per vertex (area-weighted)
+  std::vector<float> curvature;  // signed mean curvature per vertex
+};
+
+void compute_arrays(const Mesh& mesh, VertexArrays& out, bool with_curvature = true);
+std::vector<std::uint32_t> triangle_indices(const Mesh& mesh);
+
+struct LoadResult {
+  std::filesystem::path path;
+  Mesh mesh;
+  LoadReport report;
+  std::vector<std::uint32_t> triangles;
+  VertexArrays arrays;
+};
+
+struct StepResult {
+  Mesh mesh;
+  VertexArrays arrays;
+  BilateralStats stats;
+};
+
+class Job {
+ public:
+  enum class Kind { Load, Step };
+
+  static std::unique_ptr<Job> load(const std::filesystem::path& path);
+  static std::unique_ptr<Job> step(Mesh mesh, const BilateralParams& params);
+
+  Job(const Job&) = delete;
+  Job& operator=(const Job&) = delete;
+  ~Job();  // cancels and joins
+
+  Kind kind() const { return kind_; }
+  const std::string& label() const { return label_; }
+  float progress() const { return progress_.load(); }
+  bool done() const { return done_.load(); }
+  void cancel() { cancel_ = true; }
+  void join();
+
+  // Valid once done(): exactly one of error / result is set.
+  std::string error;
+  std::optional<LoadResult> load_result;
+  std::optional<StepResult> step_result;
+
+ private:
+  Job(Kind k, std::string label) : kind_(k), label_(std::move(label)) {}
+  ProgressFn progress_fn();
+
+  Kind kind_;
+  std::string label_;
+  std::atomic<float> progress_{0};
+  std::atomic<bool> cancel_{false};
+  std::atomic<bool> done_{false};
+  std::thread thread_;
+};
+
+}  // namespace bmd::viewer

@@ -1,0 +1,29 @@
+// Command-line options of bmd-studio (parsed in main.cpp).
+#pragma once
+
+#include <string>
+
+namespace bmd::viewer {
+
+struct Options {
+  std::string mesh;              // empty: the bundled default mesh
+  std::string screenshot;        // scripted: render this PNG and exit
+  int shot_w = 0, shot_h = 0;    // --size; 0: window size
+  bool split = false;
+  std::string overlay = "none";  // none | curvature
+  int pick_vertex = -1;          // --pick
+  double radius = 0;             // --radius
+  int iterations = 0;
+  bool with_ui = false;          // screenshot includes the panels
+  bool transparent = false;
+  bool overwrite = false;        // --screenshot may replace an existing file
+  std::string dump_state;
+  bool no_confirm = false;
+  bool pick_mode = false;
+  std::string then_open;         // test hook: open this path once the first mesh is shown
+  int bench_frames = 0;
+  int window_w = 1280, window_h = 800;
+  std::string screenshot_dir;    // where F12 writes; default: current directory
+};
+
+}  // namespace bmd::viewer

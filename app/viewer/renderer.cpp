@@ -1,0 +1,315 @@
+#include "renderer.h"
+
+#include "shader_sources.h"
+
+#include <glm/gtc/type_ptr.hpp>
+
+#include <cstring>
+
+namespace bmd::viewer {
+
+namespace {
+
+GLuint compile(GLenum type, std::string_view name, std::string& error) {
+  std::string_view src = shader_source(name);
+  if (src.empty()) {
+    error = "shader not embedded: " + std::string(name);
+    return 0;
+  }
+  GLuint sh = glCreateShader(type);
+  const char* p = src.data();
+  GLint len = GLint(src.size());
+  glShaderSource(sh, 1, &p, &len);
+  glCompileShader(sh);
+  GLint ok = 0;
+  glGetShaderiv(sh, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[4096];
+    glGetShaderInfoLog(sh, sizeof log, nullptr, log);
+    error = std::string(name) + ": " + log;
+    glDeleteShader(sh);
+    return 0;
+  }
+  return sh;
+}
+
+GLuint link(std::initializer_list<std::pair<GLenum, std::string_view>> stages, std::string& error) {
+  GLuint prog = glCreateProgram();
+  std::vector<GLuint> shaders;
+  for (auto& [type, name] : stages) {
+    GLuint sh = compile(type, name, error);
+    if (!sh) {
+      for (GLuint s : shaders) glDeleteShader(s);
+      glDeleteProgram(prog);
+      return 0;
+    }
+    glAttachShader(prog, sh);
+    shaders.push_back(sh);
+  }
+  glLinkProgram(prog);
+  for (GLuint s : shaders) glDeleteShader(s);
+  GLint ok = 0;
+  glGetProgramiv(prog, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    char log[4096];
+    glGetProgramInfoLog(prog, sizeof log, nullptr, log);
+    error = std::string("link: ") + log;
+    glDeleteProgram(prog);
+    return 0;
+  }
+  return prog;
+}
+
+GLint loc(GLuint prog, const char* name) { return glGetUniformLocation(prog, name); }
+
+void upload(GLuint buffer, std::span<const float> data) {
+  glBindBuffer(GL_ARRAY_BUFFER, buffer);
+  glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(data.size_bytes()), data.data(), GL_DYNAMIC_DRAW);
+}
+
+}  // namespace
+
+Renderer::~Renderer() {
+  // The GL context may already be gone at exit; only delete what we made.
+  if (!mesh_prog_) return;
+  for (auto& m : meshes_) {
+    GLuint bufs[4] = {m.pos, m.nrm, m.col, m.hl};
+    glDeleteBuffers(4, bufs);
+    glDeleteVertexArrays(1, &m.vao);
+  }
+  glDeleteBuffers(1, &ebo_);
+  glDeleteBuffers(1, &marker_vbo_);
+  glDeleteVertexArrays(1, &marker_vao_);
+  glDeleteVertexArrays(1, &empty_vao_);
+  glDeleteProgram(mesh_prog_);
+  glDeleteProgram(bg_prog_);
+  glDeleteProgram(marker_prog_);
+  release_offscreen();
+}
+
+bool Renderer::init(std::string& error) {
+  mesh_prog_ = link({{GL_VERTEX_SHADER, "mesh.vert"}, {GL_GEOMETRY_SHADER, "mesh.geom"},
+                     {GL_FRAGMENT_SHADER, "mesh.frag"}}, error);
+  bg_prog_ = link({{GL_VERTEX_SHADER, "background.vert"}, {GL_FRAGMENT_SHADER, "background.frag"}}, error);
+  marker_prog_ = link({{GL_VERTEX_SHADER, "marker.vert"}, {GL_FRAGMENT_SHADER, "marker.frag"}}, error);
+  if (!mesh_prog_ || !bg_prog_ || !marker_prog_) return false;
+
+  glGenVertexArrays(1, &empty_vao_);
+  glGenBuffers(1, &ebo_);
+  for (auto& m : meshes_) {
+    glGenVertexArrays(1, &m.vao);
+    GLuint bufs[4];
+    glGenBuffers(4, bufs);
+    m.pos = bufs[0];
+    m.nrm = bufs[1];
+    m.col = bufs[2];
+    m.hl = bufs[3];
+    glBindVertexArray(m.vao);
+    const GLuint per_attr[4] = {m.pos, m.nrm, m.col, m.hl};
+    const GLint comps[4] = {3, 3, 3, 1};
+    for (GLuint a = 0; a < 4; ++a) {
+      glBindBuffer(GL_ARRAY_BUFFER, per_attr[a]);
+      glEnableVertexAttribArray(a);
+      glVertexAttribPointer(a, comps[a], GL_FLOAT, GL_FALSE, 0, nullptr);
+    }
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo_);
+  }
+  glGenVertexArrays(1, &marker_vao_);
+  glGenBuffers(1, &marker_vbo_);
+  glBindVertexArray(marker_vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, marker_vbo_);
+  glBufferData(GL_ARRAY_BUFFER, 6 * sizeof(float), nullptr, GL_DYNAMIC_DRAW);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+  glBindVertexArray(0);
+  return true;
+}
+
+void Renderer::set_topology(std::span<const std::uint32_t> triangles, std::size_t vertex_count) {
+  glBindVertexArray(0);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo_);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(triangles.size_bytes()), triangles.data(), GL_STATIC_DRAW);
+  index_count_ = GLsizei(triangles.size());
+  vertex_count_ = vertex_count;
+  // Sensible defaults until the caller uploads real data.
+  std::vector<float> zeros(vertex_count, 0.f), grey(vertex_count * 3, 0.8f);
+  for (int s = 0; s < 2; ++s) {
+    upload(meshes_[s].hl, zeros);
+    upload(meshes_[s].col, grey);
+  }
+}
+
+void Renderer::upload_geometry(Slot s, std::span<const float> positions, std::span<const float> normals) {
+  upload(meshes_[int(s)].pos, positions);
+  upload(meshes_[int(s)].nrm, normals);
+}
+
+void Renderer::upload_colors(Slot s, std::span<const float> rgb) { upload(meshes_[int(s)].col, rgb); }
+
+void Renderer::upload_highlight(Slot s, std::span<const float> w) { upload(meshes_[int(s)].hl, w); }
+
+void Renderer::draw_background(int w, int h, bool transparent) {
+  glViewport(0, 0, w, h);
+  glDisable(GL_SCISSOR_TEST);
+  glDepthMask(GL_TRUE);
+  glClearColor(0, 0, 0, 0);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  if (transparent) return;
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_BLEND);
+  glUseProgram(bg_prog_);
+  glUniform3f(loc(bg_prog_, "u_top"), 0.30f, 0.31f, 0.34f);
+  glUniform3f(loc(bg_prog_, "u_bottom"), 0.085f, 0.09f, 0.10f);
+  glBindVertexArray(empty_vao_);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+}
+
+void Renderer::draw_view(const ViewDraw& v, const DrawSettings& s, int target_h) {
+  if (!has_mesh()) return;
+  GLint vx = GLint(v.rect.x), vy = GLint(float(target_h) - v.rect.y - v.rect.h);
+  GLsizei vw = GLsizei(v.rect.w), vh = GLsizei(v.rect.h);
+  glViewport(vx, vy, vw, vh);
+  // Scissor so each half of the split view clears only its own depth.
+  glEnable(GL_SCISSOR_TEST);
+  glScissor(vx, vy, vw, vh);
+  glClear(GL_DEPTH_BUFFER_BIT);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glDisable(GL_CULL_FACE);  // open meshes show their inside
+  glDisable(GL_BLEND);
+
+  glUseProgram(mesh_prog_);
+  glUniformMatrix4fv(loc(mesh_prog_, "u_view"), 1, GL_FALSE, glm::value_ptr(v.view));
+  glUniformMatrix4fv(loc(mesh_prog_, "u_proj"), 1, GL_FALSE, glm::value_ptr(v.proj));
+  glUniform2f(loc(mesh_prog_, "u_viewport_size"), float(vw), float(vh));
+  glUniform1i(loc(mesh_prog_, "u_flat"), s.flat);
+  glUniform1i(loc(mesh_prog_, "u_use_vertex_color"), v.vertex_colors);
+  glUniform1i(loc(mesh_prog_, "u_wireframe"), s.wireframe);
+  glUniform3f(loc(mesh_prog_, "u_base_color"), 0.70f, 0.72f, 0.76f);
+  glUniform3f(loc(mesh_prog_, "u_highlight_color"), 1.0f, 0.62f, 0.10f);
+  glUniform1f(loc(mesh_prog_, "u_wire_width"), 0.6f * s.pixel_scale);
+  glBindVertexArray(meshes_[int(v.slot)].vao);
+  glDrawElements(GL_TRIANGLES, index_count_, GL_UNSIGNED_INT, nullptr);
+
+  if (s.marker) {
+    float pts[6] = {s.marker->x, s.marker->y, s.marker->z, 0, 0, 0};
+    int n = 1;
+    if (s.marker_end) {
+      pts[3] = s.marker_end->x;
+      pts[4] = s.marker_end->y;
+      pts[5] = s.marker_end->z;
+      n = 2;
+    }
+    glBindBuffer(GL_ARRAY_BUFFER, marker_vbo_);
+    glBufferSubData(GL_ARRAY_BUFFER, 0, sizeof pts, pts);
+    glDisable(GL_DEPTH_TEST);  // always visible, even behind a fold
+    glEnable(GL_PROGRAM_POINT_SIZE);
+    glUseProgram(marker_prog_);
+    glUniformMatrix4fv(loc(marker_prog_, "u_view"), 1, GL_FALSE, glm::value_ptr(v.view));
+    glUniformMatrix4fv(loc(marker_prog_, "u_proj"), 1, GL_FALSE, glm::value_ptr(v.proj));
+    glBindVertexArray(marker_vao_);
+    glUniform1f(loc(marker_prog_, "u_point_size"), 11.f * s.pixel_scale);
+    glUniform3f(loc(marker_prog_, "u_color"), 1.0f, 0.85f, 0.2f);
+    glDrawArrays(GL_POINTS, 0, 1);
+    if (n == 2) {
+      glUniform1f(loc(marker_prog_, "u_point_size"), 8.f * s.pixel_scale);
+      glUniform3f(loc(marker_prog_, "u_color"), 0.3f, 0.9f, 1.0f);
+      glDrawArrays(GL_POINTS, 1, 1);
+    }
+  }
+  glBindVertexArray(0);
+  glDisable(GL_SCISSOR_TEST);
+  glDisable(GL_DEPTH_TEST);
+}
+
+void Renderer::release_offscreen() {
+  if (ms_fbo_) glDeleteFramebuffers(1, &ms_fbo_);
+  if (resolve_fbo_) glDeleteFramebuffers(1, &resolve_fbo_);
+  if (ms_color_) glDeleteRenderbuffers(1, &ms_color_);
+  if (ms_depth_) glDeleteRenderbuffers(1, &ms_depth_);
+  if (resolve_color_) glDeleteRenderbuffers(1, &resolve_color_);
+  ms_fbo_ = resolve_fbo_ = ms_color_ = ms_depth_ = resolve_color_ = 0;
+  off_w_ = off_h_ = 0;
+}
+
+bool Renderer::begin_offscreen(int w, int h, std::string& error) {
+  GLint max_size = 0;
+  glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_size);
+  if (w <= 0 || h <= 0 || w > max_size || h > max_size) {
+    error = "screenshot size " + std::to_string(w) + "x" + std::to_string(h) + " not supported (max " +
+            std::to_string(max_size) + ")";
+    return false;
+  }
+  if (w != off_w_ || h != off_h_) {
+    release_offscreen();
+    GLint max_samples = 0;
+    glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
+    GLsizei samples = std::min<GLint>(4, max_samples);
+    glGenFramebuffers(1, &ms_fbo_);
+    glGenRenderbuffers(1, &ms_color_);
+    glGenRenderbuffers(1, &ms_depth_);
+    glBindRenderbuffer(GL_RENDERBUFFER, ms_color_);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_RGBA8, w, h);
+    glBindRenderbuffer(GL_RENDERBUFFER, ms_depth_);
+    glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_DEPTH_COMPONENT24, w, h);
+    glBindFramebuffer(GL_FRAMEBUFFER, ms_fbo_);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, ms_color_);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, ms_depth_);
+    bool ok = glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
+    glGenFramebuffers(1, &resolve_fbo_);
+    glGenRenderbuffers(1, &resolve_color_);
+    glBindRenderbuffer(GL_RENDERBUFFER, resolve_color_);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, w, h);
+    glBindFramebuffer(GL_FRAMEBUFFER, resolve_fbo_);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, resolve_color_);
+    ok = ok && glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
+    if (!ok) {
+      release_offscreen();
+      glBindFramebuffer(GL_FRAMEBUFFER, 0);
+      error = "could not create a " + std::to_string(w) + "x" + std::to_string(h) + " framebuffer";
+      return false;
+    }
+    off_w_ = w;
+    off_h_ = h;
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, ms_fbo_);
+  return true;
+}
+
+void Renderer::end_offscreen(std::vector<std::uint8_t>& rgba) {
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, ms_fbo_);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, resolve_fbo_);
+  glBlitFramebuffer(0, 0, off_w_, off_h_, 0, 0, off_w_, off_h_, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, resolve_fbo_);
+  rgba.resize(std::size_t(off_w_) * off_h_ * 4);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, off_w_, off_h_, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  // GL rows run bottom-up; images top-down.
+  std::vector<std::uint8_t> row(std::size_t(off_w_) * 4);
+  for (int y = 0; y < off_h_ / 2; ++y) {
+    auto* a = rgba.data() + std::size_t(y) * row.size();
+    auto* b = rgba.data() + std::size_t(off_h_ - 1 - y) * row.size();
+    std::memcpy(row.data(), a, row.size());
+    std::memcpy(a, b, row.size());
+    std::memcpy(b, row.data(), row.size());
+  }
+}
+
+void Renderer::read_default_framebuffer(int w, int h, std::vector<std::uint8_t>& rgba) {
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  rgba.resize(std::size_t(w) * h * 4);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadBuffer(GL_BACK);
+  glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+  std::vector<std::uint8_t> row(std::size_t(w) * 4);
+  for (int y = 0; y < h / 2; ++y) {
+    auto* a = rgba.data() + std::size_t(y) * row.size();
+    auto* b = rgba.data() + std::size_t(h - 1 - y) * row.size();
+    std::memcpy(row.data(), a, row.size());
+    std::memcpy(a, b, row.size());
+    std::memcpy(b, row.data(), row.size());
+  }
+}
+
+}  // namespace bmd::viewer

@@ -1,0 +1,82 @@
+// All OpenGL of the 3D view: shaders, per-mesh buffers, the background and an
+// offscreen multisampled framebuffer for screenshots of any size.
+#pragma once
+
+#include "camera.h"
+
+#include <epoxy/gl.h>
+#include <glm/glm.hpp>
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace bmd::viewer {
+
+enum class Slot { Before = 0, After = 1 };
+
+struct ViewDraw {
+  Rect rect;  // in pixels of the render target, origin top-left
+  glm::mat4 view{1}, proj{1};
+  Slot slot = Slot::After;
+  bool vertex_colors = false;  // curvature overlay
+};
+
+struct DrawSettings {
+  bool flat = false;
+  bool wireframe = false;
+  float pixel_scale = 1;                 // wire width and marker size scale with the target
+  std::optional<glm::vec3> marker;       // pick centre
+  std::optional<glm::vec3> marker_end;   // point under the cursor while dragging
+};
+
+class Renderer {
+ public:
+  Renderer() = default;
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+  ~Renderer();
+
+  // Compiles the embedded shaders; false with a message on failure.
+  bool init(std::string& error);
+
+  // Connectivity shared by both slots (same mesh, different positions).
+  void set_topology(std::span<const std::uint32_t> triangles, std::size_t vertex_count);
+  void upload_geometry(Slot s, std::span<const float> positions, std::span<const float> normals);
+  void upload_colors(Slot s, std::span<const float> rgb);
+  void upload_highlight(Slot s, std::span<const float> weights);
+  bool has_mesh() const { return index_count_ > 0; }
+
+  // Clears the whole target (transparent, or the gradient).
+  void draw_background(int target_w, int target_h, bool transparent);
+  void draw_view(const ViewDraw& v, const DrawSettings& s, int target_h);
+
+  // Screenshots: render into a w x h multisampled FBO, then read it back as
+  // top-down RGBA rows.
+  bool begin_offscreen(int w, int h, std::string& error);
+  void end_offscreen(std::vector<std::uint8_t>& rgba);
+
+  // Reads the default framebuffer (after drawing a frame) as top-down RGBA.
+  static void read_default_framebuffer(int w, int h, std::vector<std::uint8_t>& rgba);
+
+ private:
+  struct MeshGpu {
+    GLuint vao = 0, pos = 0, nrm = 0, col = 0, hl = 0;
+  };
+  void release_offscreen();
+
+  GLuint mesh_prog_ = 0, bg_prog_ = 0, marker_prog_ = 0;
+  GLuint empty_vao_ = 0, marker_vao_ = 0, marker_vbo_ = 0;
+  GLuint ebo_ = 0;
+  std::array<MeshGpu, 2> meshes_{};
+  GLsizei index_count_ = 0;
+  std::size_t vertex_count_ = 0;
+
+  GLuint ms_fbo_ = 0, ms_color_ = 0, ms_depth_ = 0, resolve_fbo_ = 0, resolve_color_ = 0;
+  int off_w_ = 0, off_h_ = 0;
+};
+
+}  // namespace bmd::viewer

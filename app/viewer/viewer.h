@@ -1,0 +1,223 @@
+// The viewer: one ViewerState holding all UI state, and the frame loop
+//   poll events -> build UI (changes state) -> upload dirty buffers -> render
+//   3D view(s) -> draw ImGui -> swap.
+#pragma once
+
+#include "camera.h"
+#include "jobs.h"
+#include "options.h"
+#include "picking.h"
+#include "renderer.h"
+
+#include "core/bilateral.h"
+#include "core/estimate.h"
+#include "core/mesh.h"
+
+#include <cstdint>
+#include <deque>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+struct GLFWwindow;
+struct ImDrawList;
+struct ImFont;
+
+namespace bmd::viewer {
+
+// One undo entry: enough to restore a step instantly.
+struct Snapshot {
+  std::vector<Vec3> positions;
+  std::vector<float> curvature;
+  int iteration = 0;
+  std::size_t bytes() const { return positions.size() * sizeof(Vec3) + curvature.size() * sizeof(float); }
+};
+
+struct InputEvent {
+  enum class Type { Press, Release, Key } type;
+  int code = 0;  // mouse button or GLFW key
+  int mods = 0;
+  glm::vec2 pos{0};  // cursor, window coordinates
+  double time = 0;
+};
+
+enum class DragMode { None, Rotate, Pan, Pick };
+
+struct PickState {
+  bool mode = false;      // toolbar toggle (Ctrl+left does the same once)
+  bool dragging = false;  // the button is down now
+  Slot slot = Slot::After;
+  std::optional<Hit> center;
+  std::optional<glm::dvec3> end;  // point under the cursor (surface or view plane)
+  bool end_on_surface = false;
+  double radius = 0;
+  std::optional<EstimatedParams> estimate;  // live while dragging, kept after release
+  std::string error;
+  bool show_marker = false;  // hidden once a step runs, so results read clean
+  bool highlight_on = false;
+};
+
+enum class PendingAction { None, Open, Quit };
+
+struct ViewerState {
+  // --- the mesh ---
+  std::filesystem::path mesh_path;
+  bool has_mesh = false;
+  Mesh original;  // as loaded: the "before" view and Reset
+  Mesh current;   // after `iteration` steps
+  std::vector<std::uint32_t> triangles;
+  VertexArrays before, after;
+  std::vector<float> before_rgb, after_rgb, highlight;
+  double mean_edge = 0;
+  glm::dvec3 bbox_center{0};
+  double bbox_radius = 1;
+  std::uint64_t positions_hash = 0, saved_hash = 0;
+  LoadReport report;
+
+  // What the renderer must re-upload this frame.
+  bool dirty_topology = false, dirty_before = false, dirty_after = false;
+  bool dirty_colors = false, dirty_highlight = false;
+
+  // --- the filter ---
+  BilateralParams params;
+  int iteration = 0;
+  int run_n = 10;
+  int run_remaining = 0;
+  bool playing = false;
+  std::deque<Snapshot> undo;
+  std::vector<Snapshot> redo;
+  std::size_t history_max_entries = 64;
+  std::size_t history_max_bytes = std::size_t(512) << 20;
+  BilateralStats last_stats;
+  bool has_stats = false;
+  std::unique_ptr<Job> job;
+  double job_started = 0;
+
+  // --- picking ---
+  PickState pick;
+
+  // --- view ---
+  Camera camera;
+  bool split = false;
+  bool flat_shading = false;
+  bool wireframe = false;
+  bool overlay_before = false, overlay_after = false;
+  float curvature_percentile = 95.f;
+  float curvature_range = 1.f;  // |H| mapped to full red/blue; held across steps
+  bool show_ui = true;
+  DragMode drag = DragMode::None;
+  int drag_button = -1;
+  glm::vec2 drag_last{0};
+  Rect drag_rect;  // the view the drag started in
+  double last_left_press = -1;
+  glm::vec2 last_left_pos{0};
+  std::vector<InputEvent> events;
+  std::vector<std::string> dropped;
+
+  // --- screenshots ---
+  int shot_size_mode = 0;  // 0 window, 1 2x window, 2 3840x2160, 3 custom
+  int shot_w = 1920, shot_h = 1080;
+  bool shot_with_ui = false;
+  bool shot_transparent = false;
+  bool shot_requested = false;
+  std::string last_screenshot;
+
+  // --- dialogs ---
+  std::string open_path;
+  std::filesystem::path browse_dir;
+  std::vector<std::string> recent;
+  std::string save_path;
+  std::string popup_to_open;  // ImGui popups must be opened from the UI code
+  std::string error_message;
+  PendingAction pending = PendingAction::None;
+  std::string pending_path;
+  bool quit = false;
+  bool close_modal = false;   // Enter/Escape seen by our key queue
+  bool confirm_overwrite_save = false;
+
+  // --- status and scripting ---
+  std::string status;
+  bool status_is_error = false;
+  std::string dump_last;
+  int frame = 0;
+  int script_stage = 0;
+  int exit_code = 0;
+  bool then_open_done = false;
+};
+
+class Viewer {
+ public:
+  explicit Viewer(Options opt);
+  ~Viewer();
+  // Runs until quit; returns the process exit code.
+  int run();
+
+ private:
+  friend struct UiAccess;
+  bool init_window();
+  void frame();
+  void build_ui();  // ui.cpp
+  void ui_menu();
+  void ui_panel();
+  void ui_status_bar();
+  void ui_dialogs();
+  void ui_open_dialog();
+
+  void process_input();
+  void handle_event(const InputEvent& e);
+  void handle_key(int key, int mods);
+  void update_drag();
+  void update_pick(glm::vec2 cursor_fb);
+  void commit_pick();
+  std::optional<Hit> pick_at(glm::vec2 cursor_fb, Slot* slot_out = nullptr, Rect* rect_out = nullptr);
+
+  void poll_job();
+  void start_load(const std::filesystem::path& path);
+  void apply_load(LoadResult&& r);
+  bool start_step();
+  void apply_step(StepResult&& r);
+  void undo();
+  void redo();
+  void reset_to_loaded();
+  void push_undo(Snapshot s);
+  Snapshot snapshot_current() const;
+  void after_positions_changed();
+  void refit_curvature_range();
+  void recolor();
+  void set_highlight(const std::vector<int>& vertices);
+  void default_parameters();
+  bool unsaved() const;
+  void request_open(const std::string& path);
+  void request_quit();
+  void save_mesh_to(const std::string& path, bool overwrite);
+  void add_recent(const std::string& path);
+  void load_recent();
+  void store_recent() const;
+
+  void set_status(std::string s, bool error = false);
+  void upload_dirty();
+  std::vector<Rect> view_rects(const Rect& area) const;
+  Rect view_area_fb() const;
+  void render_scene(int w, int h, const Rect& area, float pixel_scale, bool transparent);
+  void build_annotations(ImDrawList& dl, const Rect& area_logical, float scale);
+  void draw_annotations(int w, int h, const Rect& area_fb, float scale);
+  bool take_screenshot(const std::filesystem::path& path, int w, int h, bool with_ui, bool transparent,
+                       std::string& error);
+  std::filesystem::path next_screenshot_path() const;
+  void write_dump();
+  void run_script();
+
+  Options opt_;
+  ViewerState s_;
+  GLFWwindow* window_ = nullptr;
+  std::unique_ptr<Renderer> renderer_;
+  ImFont* label_font_ = nullptr;
+  float content_scale_ = 1;
+  int win_w_ = 0, win_h_ = 0, fb_w_ = 0, fb_h_ = 0;
+  float panel_w_ = 0, menu_h_ = 0, status_h_ = 0;  // logical px, measured by the UI each frame
+  bool scripted_ = false;
+};
+
+}  // namespace bmd::viewer

@@ -1,0 +1,25 @@
+# bmd_core: geometry, IO and the filter. Links OpenMesh and tinyobjloader only;
+# nothing here knows about windows or GL.
+add_library(bmd_core STATIC
+  mesh.cpp
+  io.cpp
+  bilateral.cpp
+  volume.cpp
+  curvature.cpp
+  estimate.cpp
+  noise.cpp
+  metrics.cpp
+)
+target_include_directories(bmd_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(bmd_core
+  PUBLIC bmd::openmesh
+  PRIVATE bmd::tinyobjloader Threads::Threads)
+target_compile_features(bmd_core PUBLIC cxx_std_20)
+
+# Enforce the layering: fail the configure step if someone links a GUI library.
+get_target_property(_core_libs bmd_core LINK_LIBRARIES)
+foreach(_lib IN LISTS _core_libs)
+  if(_lib MATCHES "glfw|imgui|glm|epoxy|GL")
+    message(FATAL_ERROR "bmd_core must not link ${_lib}: core knows nothing of windows")
+  endif()
+endforeach()

@@ -1,0 +1,19 @@
+// Discrete mean curvature (Meyer, Desbrun, Schroeder, Barr 2003).
+#pragma once
+
+#include "mesh.h"
+
+#include <vector>
+
+namespace bmd {
+
+// Signed mean curvature per vertex, 1/model units: cotangent Laplace-Beltrami
+// K = 1/(2 A_mixed) sum (cot a + cot b)(x_i - x_j), H = |K|/2, positive where K
+// points along the vertex normal (a sphere of radius r with outward normals: +1/r).
+// Boundary vertices: the cotangent sum there measures the boundary curve, not
+// the surface, so they get the mean H of their interior neighbours (0 if none).
+// Isolated vertices and vertices with zero mixed area get 0.
+// Size = n_vertices.
+std::vector<float> mean_curvature(const Mesh& mesh);
+
+}  // namespace bmd

@@ -1,0 +1,117 @@
+#include "estimate.h"
+
+#include "errors.h"
+
+#include <cmath>
+#include <limits>
+
+namespace bmd {
+namespace {
+
+Vec3 vertex_normal(const Mesh& mesh, Mesh::VertexHandle v) {
+  Vec3 s(0, 0, 0);
+  for (auto f : mesh.vf_range(v)) {
+    auto h = mesh.halfedge_handle(f);
+    const Vec3& a = mesh.point(mesh.to_vertex_handle(h));
+    const Vec3& b = mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)));
+    const Vec3& c = mesh.point(mesh.from_vertex_handle(h));
+    s += OpenMesh::cross(b - a, c - a);
+  }
+  double l = s.norm();
+  return l > 0 ? s / l : Vec3(0, 0, 0);
+}
+
+void check_radius(double radius) {
+  if (!(radius > 0) || !std::isfinite(radius))
+    throw InvalidArgument("radius must be a positive number (got " + std::to_string(radius) + ")");
+}
+
+// Grows over mesh edges from `seeds`, keeping vertices strictly within `radius`
+// of `center`; offsets from the plane (center, normal) give sigma_s.
+EstimatedParams grow(const Mesh& mesh, const std::vector<Mesh::VertexHandle>& seeds,
+                     const Vec3& center, const Vec3& normal, double radius) {
+  EstimatedParams e;
+  e.sigma_c = radius;
+  e.rho = 2 * radius;
+  e.center = center;
+  e.normal = normal;
+  const double r2 = radius * radius;
+  std::vector<char> seen(mesh.n_vertices(), 0);
+  std::vector<Mesh::VertexHandle> queue;
+  double best = std::numeric_limits<double>::infinity();
+  for (auto s : seeds) {
+    double d2 = (mesh.point(s) - center).sqrnorm();
+    if (d2 < best) best = d2, e.nearest_vertex = s.idx();
+    if (seen[s.idx()]) continue;
+    seen[s.idx()] = 1;
+    // Seeds outside the radius are still expanded from: a tiny radius inside a big
+    // face would otherwise find nothing even though the face's corners are near.
+    queue.push_back(s);
+  }
+  double m1 = 0, m2 = 0;
+  for (std::size_t qi = 0; qi < queue.size(); ++qi) {
+    auto u = queue[qi];
+    const Vec3 d = mesh.point(u) - center;
+    const bool inside = d.sqrnorm() < r2;
+    if (inside) {
+      double h = OpenMesh::dot(normal, d);
+      m1 += h;
+      m2 += h * h;
+      e.vertices.push_back(u.idx());
+    }
+    if (!inside && qi >= seeds.size()) continue;
+    for (auto w : mesh.vv_range(u)) {
+      if (seen[w.idx()]) continue;
+      seen[w.idx()] = 1;
+      if ((mesh.point(w) - center).sqrnorm() < r2) queue.push_back(w);
+    }
+  }
+  e.neighbours = e.vertices.size();
+  if (e.neighbours > 0) {
+    m1 /= static_cast<double>(e.neighbours);
+    m2 /= static_cast<double>(e.neighbours);
+    e.sigma_s = std::sqrt(std::max(0.0, m2 - m1 * m1));
+  }
+  return e;
+}
+
+}  // namespace
+
+EstimatedParams estimate_parameters(const Mesh& mesh, int vertex, double radius) {
+  check_radius(radius);
+  if (vertex < 0 || vertex >= static_cast<int>(mesh.n_vertices()))
+    throw InvalidArgument("vertex " + std::to_string(vertex) + " out of range (mesh has " +
+                          std::to_string(mesh.n_vertices()) + " vertices)");
+  auto v = mesh.vertex_handle(vertex);
+  if (mesh.is_isolated(v))
+    throw InvalidMesh("vertex " + std::to_string(vertex) + " belongs to no face: it has no tangent plane");
+  Vec3 n = vertex_normal(mesh, v);
+  if (n.sqrnorm() == 0) throw InvalidMesh("vertex " + std::to_string(vertex) + " has a degenerate normal (zero-area faces)");
+  return grow(mesh, {v}, mesh.point(v), n, radius);
+}
+
+EstimatedParams estimate_parameters(const Mesh& mesh, int face, const Vec3& bary, double radius) {
+  check_radius(radius);
+  if (face < 0 || face >= static_cast<int>(mesh.n_faces()))
+    throw InvalidArgument("face " + std::to_string(face) + " out of range (mesh has " +
+                          std::to_string(mesh.n_faces()) + " faces)");
+  auto f = mesh.face_handle(face);
+  std::vector<Mesh::VertexHandle> corners;
+  Vec3 center(0, 0, 0), n(0, 0, 0);
+  int k = 0;
+  for (auto v : mesh.fv_range(f)) {
+    corners.push_back(v);
+    center += bary[k] * mesh.point(v);
+    n += bary[k] * vertex_normal(mesh, v);
+    ++k;
+  }
+  double l = n.norm();
+  if (!(l > 0)) {
+    n = mesh.calc_face_normal(f);
+    l = n.norm();
+  }
+  if (!(l > 0) || !std::isfinite(l)) throw InvalidMesh("face " + std::to_string(face) + " has no defined normal");
+  return grow(mesh, corners, center, n / l, radius);
+}
+
+}  // namespace bmd

@@ -1,0 +1,55 @@
+// Reading and writing meshes: OBJ, PLY (ASCII / binary, with `tristrips`), OFF, STL.
+#pragma once
+
+#include "mesh.h"
+
+#include <cstddef>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace bmd {
+
+// Returns false to cancel (load_mesh then throws IoError "cancelled").
+using ProgressFn = std::function<bool(float fraction)>;
+
+struct LoadOptions {
+  ProgressFn progress;  // called now and then with 0..1
+};
+
+// What loading had to do to the data to make a half-edge mesh of it. Nothing is
+// dropped: faces OpenMesh cannot add as they stand (non-manifold edges or
+// vertices, repeated corners) are added on fresh copies of their corners.
+struct LoadReport {
+  std::string format;                  // "obj", "ply-ascii", "ply-binary-le", ...
+  std::size_t file_vertices = 0;       // vertices as stored in the file
+  std::size_t file_faces = 0;          // faces / strips as stored in the file
+  std::size_t polygons_triangulated = 0;
+  std::size_t faces_on_split_vertices = 0;  // faces that needed copied corners
+  std::size_t vertices_added_by_split = 0;  // the copies, appended after file vertices
+  std::size_t unreferenced_vertices = 0;
+  std::vector<std::string> notes;  // e.g. "mtllib ignored: materials are not needed"
+};
+
+// Throws IoError naming the file, the line or element and the reason.
+Mesh load_mesh(const std::filesystem::path& path, LoadReport* report = nullptr,
+               const LoadOptions& options = {});
+
+enum class PlyEncoding { Binary, Ascii };
+
+struct SaveOptions {
+  PlyEncoding ply = PlyEncoding::Binary;
+  bool stl_ascii = false;
+  bool overwrite = false;  // without it an existing target is an IoError
+};
+
+// Writes through a temporary file beside `path` and renames it, so a failed save
+// leaves no partial file and the old file intact. Format from the extension.
+// OBJ/PLY/OFF keep every double exactly; STL stores float32 by definition.
+void save_mesh(const Mesh& mesh, const std::filesystem::path& path, const SaveOptions& options = {});
+
+// Lower-case extension without dot ("obj"), or throws IoError for unknown ones.
+std::string mesh_format_of(const std::filesystem::path& path);
+
+}  // namespace bmd

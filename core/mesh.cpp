@@ -1,0 +1,112 @@
+#include "mesh.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+namespace bmd {
+
+double mean_edge_length(const Mesh& mesh) {
+  if (mesh.n_edges() == 0) return 0;
+  double sum = 0;
+  for (auto e : mesh.edges()) sum += mesh.calc_edge_length(e);
+  return sum / static_cast<double>(mesh.n_edges());
+}
+
+double bbox_diagonal(const Mesh& mesh) {
+  auto s = summarize(mesh);
+  return (s.bbox_max - s.bbox_min).norm();
+}
+
+std::vector<Vec3> positions(const Mesh& mesh) {
+  std::vector<Vec3> p(mesh.n_vertices());
+  for (auto v : mesh.vertices()) p[v.idx()] = mesh.point(v);
+  return p;
+}
+
+void set_positions(Mesh& mesh, const std::vector<Vec3>& p) {
+  for (auto v : mesh.vertices()) mesh.set_point(v, p[v.idx()]);
+}
+
+std::vector<Vec3> area_weighted_vertex_normals(const Mesh& mesh) {
+  std::vector<Vec3> n(mesh.n_vertices(), Vec3(0, 0, 0));
+  for (auto f : mesh.faces()) {
+    auto h = mesh.halfedge_handle(f);
+    const Vec3& a = mesh.point(mesh.to_vertex_handle(h));
+    h = mesh.next_halfedge_handle(h);
+    const Vec3& b = mesh.point(mesh.to_vertex_handle(h));
+    h = mesh.next_halfedge_handle(h);
+    const Vec3& c = mesh.point(mesh.to_vertex_handle(h));
+    // |cross| = 2 * area, so summing raw cross products is the area weighting.
+    Vec3 fn = OpenMesh::cross(b - a, c - a);
+    for (auto v : mesh.fv_range(f)) n[v.idx()] += fn;
+  }
+  for (auto& q : n) {
+    double l = q.norm();
+    q = (l > 0 && std::isfinite(l)) ? q / l : Vec3(0, 0, 0);
+  }
+  return n;
+}
+
+std::vector<std::vector<int>> boundary_loops(const Mesh& mesh) {
+  std::vector<std::vector<int>> loops;
+  std::vector<char> seen(mesh.n_halfedges(), 0);
+  for (auto h : mesh.halfedges()) {
+    if (!mesh.is_boundary(h) || seen[h.idx()]) continue;
+    std::vector<int> loop;
+    auto cur = h;
+    // A loop can visit a non-manifold vertex twice; the halfedge marks stop it.
+    while (!seen[cur.idx()]) {
+      seen[cur.idx()] = 1;
+      loop.push_back(mesh.to_vertex_handle(cur).idx());
+      cur = mesh.next_halfedge_handle(cur);
+    }
+    loops.push_back(std::move(loop));
+  }
+  return loops;
+}
+
+MeshSummary summarize(const Mesh& mesh) {
+  MeshSummary s;
+  s.vertices = mesh.n_vertices();
+  s.faces = mesh.n_faces();
+  s.edges = mesh.n_edges();
+  s.mean_edge = mean_edge_length(mesh);
+  double inf = std::numeric_limits<double>::infinity();
+  Vec3 lo(inf, inf, inf), hi(-inf, -inf, -inf);
+  for (auto v : mesh.vertices()) {
+    if (mesh.is_isolated(v)) {
+      ++s.unreferenced_vertices;
+      continue;
+    }
+    lo.minimize(mesh.point(v));
+    hi.maximize(mesh.point(v));
+  }
+  if (s.unreferenced_vertices == s.vertices) lo = hi = Vec3(0, 0, 0);
+  s.bbox_min = lo;
+  s.bbox_max = hi;
+  for (auto e : mesh.edges())
+    if (mesh.is_boundary(e)) ++s.boundary_edges;
+  s.boundary_loops = boundary_loops(mesh).size();
+  const double tiny = 1e-12 * s.mean_edge * s.mean_edge;
+  for (auto f : mesh.faces())
+    if (mesh.calc_face_area(f) <= tiny) ++s.degenerate_faces;
+  return s;
+}
+
+std::uint64_t positions_hash(const Mesh& mesh) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (auto v : mesh.vertices()) {
+    const Vec3& p = mesh.point(v);
+    unsigned char bytes[sizeof(double) * 3];
+    std::memcpy(bytes, p.data(), sizeof(bytes));
+    for (unsigned char b : bytes) {
+      h ^= b;
+      h *= 1099511628211ull;
+    }
+  }
+  return h;
+}
+
+}  // namespace bmd

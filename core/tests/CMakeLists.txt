@@ -1,0 +1,29 @@
+# Unit tests of bmd_core and the bmd CLI; they mirror the sources.
+add_library(bmd_test_fixtures STATIC fixtures.cpp)
+target_link_libraries(bmd_test_fixtures PUBLIC bmd_core)
+target_compile_definitions(bmd_test_fixtures PUBLIC
+  BMD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  BMD_ASSETS="${PROJECT_SOURCE_DIR}/assets")
+
+set(BMD_CORE_TESTS
+  test_mesh
+  test_io
+  test_bilateral
+  test_volume
+  test_curvature
+  test_estimate
+  test_noise
+  test_metrics
+)
+foreach(t IN LISTS BMD_CORE_TESTS)
+  add_executable(${t} ${t}.cpp)
+  target_link_libraries(${t} PRIVATE bmd_test_fixtures GTest::gtest_main)
+  gtest_discover_tests(${t} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
+endforeach()
+
+# The CLI tests run the real `bmd` binary.
+add_executable(test_cli test_cli.cpp)
+target_link_libraries(test_cli PRIVATE bmd_test_fixtures GTest::gtest_main)
+target_compile_definitions(test_cli PRIVATE BMD_CLI="$<TARGET_FILE:bmd>")
+add_dependencies(test_cli bmd)
+gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)

@@ -1,0 +1,33 @@
+// Generated test shapes and helpers shared by the core tests.
+#pragma once
+
+#include "core/mesh.h"
+
+#include <filesystem>
+#include <string>
+
+namespace bmd::test {
+
+// Icosahedron subdivided `level` times, projected onto a sphere of `radius`
+// centred at the origin; outward-facing triangles.
+Mesh icosphere(int level, double radius = 1.0);
+
+// Axis-aligned cube [-h, h]^3 with each face split into n x n quads (2 triangles each).
+Mesh cube(int n, double half = 1.0);
+
+// Open cylinder (no caps) of `radius` and `height` along z: `segments` around, `rows` up.
+Mesh open_cylinder(int segments, int rows, double radius = 1.0, double height = 2.0);
+
+// Regular grid in the z = 0 plane, n x n quads over [0, size]^2.
+Mesh plane(int n, double size = 1.0);
+
+std::filesystem::path data_path(const std::string& name);   // core/tests/data/<name>
+std::filesystem::path asset_path(const std::string& name);  // assets/<name>
+
+// A fresh, empty directory for one test (removed and recreated).
+std::filesystem::path scratch_dir(const std::string& test_name);
+
+void write_text(const std::filesystem::path& p, const std::string& text);
+std::string read_text(const std::filesystem::path& p);
+
+}  // namespace bmd::test

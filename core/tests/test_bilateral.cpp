@@ -1,0 +1,299 @@
+#include "core/bilateral.h"
+
+#include "core/errors.h"
+#include "core/estimate.h"
+#include "core/io.h"
+#include "core/metrics.h"
+#include "core/noise.h"
+#include "core/volume.h"
+#include "fixtures.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+
+using namespace bmd;
+
+namespace {
+
+double rms_z(const Mesh& m) {
+  double s = 0;
+  for (auto v : m.vertices()) s += m.point(v)[2] * m.point(v)[2];
+  return std::sqrt(s / m.n_vertices());
+}
+
+Mesh noisy(Mesh m, double sigma_edges, std::uint64_t seed = 7) {
+  NoiseParams p;
+  p.sigma = sigma_edges;
+  p.seed = seed;
+  add_noise(m, p);
+  return m;
+}
+
+BilateralParams params_edges(const Mesh& m, double sc, double ss) {
+  double e = mean_edge_length(m);
+  BilateralParams p;
+  p.sigma_c = sc * e;
+  p.sigma_s = ss * e;
+  return p;
+}
+
+// The paper's formula evaluated literally over every vertex of the mesh (O(n^2)).
+std::vector<Vec3> brute_force_step(const Mesh& m, const BilateralParams& p) {
+  auto n = area_weighted_vertex_normals(m);
+  std::vector<Vec3> out = positions(m);
+  double rho = p.rho > 0 ? p.rho : 2 * p.sigma_c;
+  for (auto v : m.vertices()) {
+    if (m.is_isolated(v)) continue;
+    double sum = 0, norm = 0;
+    for (auto q : m.vertices()) {
+      if (q == v || m.is_isolated(q)) continue;
+      Vec3 d = m.point(q) - m.point(v);
+      double t = d.norm();
+      if (!(t < rho)) continue;
+      double h = OpenMesh::dot(n[v.idx()], d);
+      double w = std::exp(-t * t / (2 * p.sigma_c * p.sigma_c)) * std::exp(-h * h / (2 * p.sigma_s * p.sigma_s));
+      sum += w * h;
+      norm += w;
+    }
+    if (norm > 0) out[v.idx()] += n[v.idx()] * (sum / norm);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(Bilateral, MatchesThePapersFormulaInBallMode) {
+  Mesh m = noisy(test::icosphere(2), 0.2);
+  BilateralParams p = params_edges(m, 1.0, 0.3);
+  p.neighborhood = Neighborhood::Ball;
+  auto expected = brute_force_step(m, p);
+  bilateral_step(m, p);
+  for (auto v : m.vertices())
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(m.point(v)[k], expected[v.idx()][k], 1e-12);
+}
+
+TEST(Bilateral, ConnectedEqualsBallOnAConvexSurface) {
+  // With rho below the sphere's thickness every vertex within rho is reachable
+  // over edges that stay within rho, so both neighbourhoods agree.
+  Mesh a = noisy(test::icosphere(3), 0.1), b = a;
+  BilateralParams p = params_edges(a, 1.0, 0.5);
+  bilateral_step(a, p);
+  p.neighborhood = Neighborhood::Ball;
+  bilateral_step(b, p);
+  for (auto v : a.vertices()) EXPECT_NEAR((a.point(v) - b.point(v)).norm(), 0.0, 1e-12);
+}
+
+TEST(Bilateral, NoisyPlaneGetsFlatter) {
+  Mesh m = noisy(test::plane(40, 40.0), 0.3);
+  double before = rms_z(m);
+  auto s = bilateral_denoise(m, params_edges(m, 1.5, 0.5), 3);
+  EXPECT_LT(rms_z(m), 0.4 * before);
+  EXPECT_GT(s.mean_neighbours, 6.0);
+}
+
+TEST(Bilateral, VertexOrderDoesNotMatter) {
+  Mesh a = noisy(test::icosphere(3), 0.2);
+  // Same mesh with vertices in a shuffled order.
+  std::vector<int> perm(a.n_vertices());
+  std::iota(perm.begin(), perm.end(), 0);
+  std::shuffle(perm.begin(), perm.end(), std::mt19937(3));
+  Mesh b;
+  std::vector<Mesh::VertexHandle> vb(a.n_vertices());
+  std::vector<int> inv(a.n_vertices());
+  for (std::size_t i = 0; i < perm.size(); ++i) inv[perm[i]] = static_cast<int>(i);
+  for (std::size_t i = 0; i < perm.size(); ++i) vb[i] = b.add_vertex(a.point(a.vertex_handle(perm[i])));
+  for (auto f : a.faces()) {
+    std::vector<Mesh::VertexHandle> c;
+    for (auto v : a.fv_range(f)) c.push_back(vb[inv[v.idx()]]);
+    b.add_face(c);
+  }
+  BilateralParams p = params_edges(a, 1.0, 0.4);
+  bilateral_denoise(a, p, 2);
+  bilateral_denoise(b, p, 2);
+  for (std::size_t i = 0; i < perm.size(); ++i)
+    EXPECT_NEAR((b.point(b.vertex_handle(i)) - a.point(a.vertex_handle(perm[i]))).norm(), 0.0, 1e-12);
+}
+
+TEST(Bilateral, VolumePreservedWithinAThousandthOnClosedMesh) {
+  Mesh m = noisy(test::icosphere(4), 0.3);
+  const double v0 = signed_volume(m).volume;
+  BilateralParams p = params_edges(m, 1.0, 0.5);
+  p.preserve_volume = true;
+  auto s = bilateral_denoise(m, p, 5);
+  EXPECT_NEAR(signed_volume(m).volume, v0, 1e-3 * v0);
+  EXPECT_LT(s.volume_scale, 1.01);
+  EXPECT_GT(s.volume_scale, 1.0);  // smoothing shrinks, so the restore scales up
+  EXPECT_FALSE(s.volume_closed_virtually);
+  // Without preservation the same run shrinks measurably.
+  Mesh m2 = noisy(test::icosphere(4), 0.3);
+  p.preserve_volume = false;
+  bilateral_denoise(m2, p, 5);
+  EXPECT_LT(signed_volume(m2).volume, (1 - 2e-3) * v0);
+}
+
+TEST(Bilateral, SharpCubeEdgesStaySharperThanLaplacian) {
+  Mesh clean = test::cube(12);
+  Mesh a = noisy(clean, 0.1, 11), b = a;
+  bilateral_denoise(a, params_edges(a, 1.0, 0.3), 3);
+  laplacian_smooth(b, 0.5, 3);
+  // Error of the vertices on the cube's 12 edges (two coordinates at +-1).
+  auto edge_error = [&](const Mesh& m) {
+    double s = 0;
+    int n = 0;
+    for (auto v : clean.vertices()) {
+      const Vec3& c = clean.point(v);
+      int on = (std::abs(std::abs(c[0]) - 1) < 1e-12) + (std::abs(std::abs(c[1]) - 1) < 1e-12) +
+               (std::abs(std::abs(c[2]) - 1) < 1e-12);
+      if (on < 2) continue;
+      s += (m.point(v) - c).norm();
+      ++n;
+    }
+    return s / n;
+  };
+  EXPECT_LT(edge_error(a), 0.5 * edge_error(b));
+  EXPECT_LT(compare_meshes(a, clean).theta_deg, compare_meshes(b, clean).theta_deg);
+}
+
+TEST(Bilateral, OpenMeshIsSafeAndBoundaryStays) {
+  Mesh m = noisy(test::open_cylinder(48, 12, 1.0, 2.0), 0.2);
+  BilateralParams p = params_edges(m, 1.0, 0.4);
+  p.preserve_volume = true;
+  auto s = bilateral_denoise(m, p, 3);
+  EXPECT_TRUE(s.volume_closed_virtually);
+  for (auto v : m.vertices()) {
+    ASSERT_TRUE(std::isfinite(m.point(v)[0]) && std::isfinite(m.point(v)[1]) && std::isfinite(m.point(v)[2]));
+    double r = std::hypot(m.point(v)[0], m.point(v)[1]);
+    EXPECT_NEAR(r, 1.0, 0.1) << "vertex " << v.idx();
+  }
+}
+
+TEST(Bilateral, IsolatedAndDegenerateVerticesStayPut) {
+  Mesh m = noisy(test::plane(8, 8.0), 0.2);
+  auto iso = m.add_vertex(Vec3(4, 4, 0.5));  // near the surface: still never a neighbour, never moved
+  // A zero-area triangle far away: its corners have no normal.
+  auto a = m.add_vertex(Vec3(20, 0, 0)), b = m.add_vertex(Vec3(21, 0, 0)), c = m.add_vertex(Vec3(22, 0, 0));
+  m.add_face(a, b, c);
+  Mesh ref = m;
+  for (auto mode : {Neighborhood::Connected, Neighborhood::Ball}) {
+    BilateralParams p = params_edges(m, 1.5, 0.5);
+    p.neighborhood = mode;
+    auto s = bilateral_step(m, p);
+    EXPECT_EQ(m.point(iso), ref.point(iso));
+    EXPECT_EQ(m.point(a), ref.point(a));
+    EXPECT_EQ(m.point(c), ref.point(c));
+    EXPECT_EQ(s.vertices_fixed, 4u);
+  }
+}
+
+TEST(Bilateral, ZeroNormaliserLeavesVertexAndNoNaN) {
+  // sigma_s so small that every weight underflows to 0.
+  Mesh m = noisy(test::icosphere(2), 0.3);
+  BilateralParams p = params_edges(m, 1.0, 1e-200);
+  Mesh ref = m;
+  auto s = bilateral_step(m, p);
+  EXPECT_EQ(s.vertices_moved + s.vertices_fixed, m.n_vertices());
+  for (auto v : m.vertices()) EXPECT_TRUE(std::isfinite(m.point(v)[0]));
+}
+
+TEST(Bilateral, OneAndTwoThreadsGiveIdenticalBytes) {
+  Mesh base = load_mesh(test::data_path("benchmark/Bunny0.2/Noisy.obj"));
+  struct Case {
+    Neighborhood n;
+    bool adaptive;
+    int rings;
+  };
+  for (Case c : {Case{Neighborhood::Connected, false, 1}, Case{Neighborhood::Ball, false, 1},
+                 Case{Neighborhood::Connected, true, 2}}) {
+    Mesh one = base, two = base;
+    BilateralParams p = params_edges(base, 1.0, 0.3);
+    p.neighborhood = c.n;
+    p.adaptive = c.adaptive;
+    p.normal_rings = c.rings;
+    p.preserve_volume = true;
+    p.threads = 1;
+    bilateral_denoise(one, p, 2);
+    p.threads = 2;
+    bilateral_denoise(two, p, 2);
+    EXPECT_EQ(positions_hash(one), positions_hash(two));
+    EXPECT_NE(positions_hash(one), positions_hash(base));
+  }
+}
+
+TEST(Bilateral, IncludeSelfDampsTheStep) {
+  Mesh a = noisy(test::icosphere(3), 0.2), b = a;
+  BilateralParams p = params_edges(a, 1.0, 0.4);
+  auto sa = bilateral_step(a, p);
+  p.include_self = true;
+  auto sb = bilateral_step(b, p);
+  EXPECT_LT(sb.mean_displacement, sa.mean_displacement);
+  EXPECT_GT(sb.mean_displacement, 0.5 * sa.mean_displacement);
+}
+
+TEST(Bilateral, AdaptiveNeedsNoParametersAndSmooths) {
+  Mesh m = noisy(test::plane(40, 40.0), 0.3);
+  double before = rms_z(m);
+  BilateralParams p;
+  p.adaptive = true;
+  bilateral_denoise(m, p, 3);
+  EXPECT_LT(rms_z(m), 0.8 * before);
+}
+
+TEST(Bilateral, KRingNormalsOnCurvedSurface) {
+  Mesh m = test::icosphere(3);
+  for (int k : {1, 2, 3}) {
+    for (auto w : {NormalWeighting::Area, NormalWeighting::UnitSum}) {
+      auto n = filter_normals(m, k, w, 2);
+      for (auto v : m.vertices()) EXPECT_GT(OpenMesh::dot(n[v.idx()], m.point(v).normalized()), 0.999);
+    }
+  }
+}
+
+TEST(Bilateral, BadParametersAreRejectedWithMessages) {
+  Mesh m = test::icosphere(1);
+  BilateralParams p;
+  p.sigma_c = 0;
+  p.sigma_s = 1;
+  try {
+    bilateral_step(m, p);
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_STREQ(e.what(), "sigma_c must be a positive number (got 0.000000)");
+  }
+  p.sigma_c = 1;
+  p.normal_rings = 0;
+  EXPECT_THROW(bilateral_step(m, p), InvalidArgument);
+  p.normal_rings = 1;
+  EXPECT_THROW(bilateral_denoise(m, p, -1), InvalidArgument);
+}
+
+TEST(Bilateral, CancelLeavesMeshUnchanged) {
+  Mesh m = noisy(test::icosphere(4), 0.2);
+  auto h = positions_hash(m);
+  BilateralParams p = params_edges(m, 1.0, 0.4);
+  EXPECT_THROW(bilateral_step(m, p, [](float) { return false; }), Error);
+  EXPECT_EQ(positions_hash(m), h);
+}
+
+TEST(Bilateral, FandiskBenchmarkWithThePapersParameters) {
+  // Vertex 2220 lies inside a flat face of the fandisk; radius 1.5 mean edges.
+  Mesh noisy_mesh = load_mesh(test::data_path("benchmark/Fandisk0.3/Noisy.obj"));
+  Mesh clean = load_mesh(test::data_path("benchmark/Fandisk0.3/Original.obj"));
+  const double before = compare_meshes(noisy_mesh, clean).theta_deg;
+  EXPECT_NEAR(before, 28.4, 0.5);
+  auto e = estimate_parameters(noisy_mesh, 2220, 1.5 * mean_edge_length(noisy_mesh));
+  BilateralParams p;
+  p.sigma_c = e.sigma_c;
+  p.sigma_s = e.sigma_s;
+  p.rho = e.rho;
+  p.preserve_volume = true;
+  const double ev_before = compare_meshes(noisy_mesh, clean).ev;
+  bilateral_denoise(noisy_mesh, p, 3);
+  auto after = compare_meshes(noisy_mesh, clean);
+  EXPECT_LT(after.theta_deg, 12.0);
+  EXPECT_LT(after.ev, 0.6 * ev_before);
+  EXPECT_NEAR(after.volume_ratio, 1.0, 0.01);
+}

@@ -1,0 +1,185 @@
+// Runs the real `bmd` binary as a user would and checks its output, exit codes
+// and files.
+#include "core/estimate.h"
+#include "core/io.h"
+#include "fixtures.h"
+
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+using namespace bmd;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+  int code = -1;
+  std::string out, err;
+};
+
+Run bmd_cli(const std::string& args, const fs::path& dir) {
+  fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+  std::string cmd = std::string(BMD_CLI) + " " + args + " >" + out.string() + " 2>" + err.string() + " </dev/null";
+  int status = std::system(cmd.c_str());
+  Run r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = test::read_text(out);
+  r.err = test::read_text(err);
+  fs::remove(out);
+  fs::remove(err);
+  return r;
+}
+
+std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+
+double value_of(const std::string& text, const std::string& key) {
+  auto pos = text.find(key + "=");
+  if (pos == std::string::npos) return NAN;
+  return std::stod(text.substr(pos + key.size() + 1));
+}
+
+}  // namespace
+
+TEST(Cli, VersionAndHelp) {
+  auto dir = test::scratch_dir("cli-version");
+  auto r = bmd_cli("--version", dir);
+  EXPECT_EQ(r.code, 0);
+  EXPECT_EQ(r.out, "bmd 0.1.0\n");
+  r = bmd_cli("denoise --help", dir);
+  EXPECT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("--sigma-c-edges"), std::string::npos);
+  EXPECT_NE(r.out.find("--estimate-at"), std::string::npos);
+}
+
+TEST(Cli, UsageErrorsExitTwo) {
+  auto dir = test::scratch_dir("cli-usage");
+  auto in = test::asset_path("fandisk-noisy.obj");
+  auto r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "o.obj") + " --bogus", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--bogus"), std::string::npos);
+  r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "o.obj") + " --sigma-c 1 --sigma-c-edges 1", dir);
+  EXPECT_EQ(r.code, 2);
+  r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "o.obj") + " --estimate-at 3", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("needs --radius or --radius-edges"), std::string::npos);
+  r = bmd_cli("estimate " + q(in) + " --vertex 999999 --radius 1", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "bmd: error: vertex 999999 out of range (mesh has 6475 vertices)\n");
+  EXPECT_FALSE(fs::exists(dir / "o.obj"));
+}
+
+TEST(Cli, InfoOnRealMeshes) {
+  auto dir = test::scratch_dir("cli-info");
+  auto r = bmd_cli("info " + q(test::data_path("stanford-bunny.obj")), dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("vertices: 35947 (1113 unreferenced)\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("faces: 69451\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("boundary loops closed virtually"), std::string::npos) << r.out;
+  r = bmd_cli("info " + q(test::data_path("fandisk.obj")), dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("boundary loops: 0 (0 boundary edges)\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("non-manifold: 0 faces kept on 0 split vertices\n"), std::string::npos) << r.out;
+}
+
+TEST(Cli, EstimateMatchesLibrary) {
+  auto dir = test::scratch_dir("cli-estimate");
+  auto in = test::asset_path("fandisk-noisy.obj");
+  auto r = bmd_cli("estimate " + q(in) + " --vertex 2220 --radius 0.2", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto e = estimate_parameters(load_mesh(in), 2220, 0.2);
+  EXPECT_EQ(value_of(r.out, "sigma_c"), 0.2);
+  EXPECT_EQ(value_of(r.out, "rho"), 0.4);
+  EXPECT_EQ(value_of(r.out, "sigma_s"), e.sigma_s);  // printed with 17 digits: exact
+  EXPECT_EQ(value_of(r.out, "neighbours"), static_cast<double>(e.neighbours));
+}
+
+TEST(Cli, DenoiseThenMetricsOnFandisk) {
+  auto dir = test::scratch_dir("cli-denoise");
+  auto in = test::asset_path("fandisk-noisy.obj"), clean = test::asset_path("fandisk-clean.obj");
+  auto out = dir / "result.ply";
+  auto r = bmd_cli("denoise " + q(in) + " -o " + q(out) +
+                       " --estimate-at 2220 --radius-edges 1.5 --iterations 3 --preserve-volume",
+                   dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("estimated at vertex 2220"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("iteration 3:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("wrote " + out.string()), std::string::npos);
+  r = bmd_cli("metrics " + q(out) + " --reference " + q(clean) + " --json", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  ASSERT_EQ(r.out.front(), '{');
+  auto theta = std::stod(r.out.substr(r.out.find("\"theta_deg\": ") + 13));
+  auto ratio = std::stod(r.out.substr(r.out.find("\"volume_ratio\": ") + 16));
+  EXPECT_LT(theta, 12.0);
+  EXPECT_NEAR(ratio, 1.0, 0.01);
+  r = bmd_cli("metrics " + q(in) + " --reference " + q(clean), dir);
+  EXPECT_NEAR(value_of(r.out, "theta_deg"), 28.42, 0.01);
+}
+
+TEST(Cli, NeverOverwritesWithoutAsking) {
+  auto dir = test::scratch_dir("cli-overwrite");
+  auto in = dir / "in.obj";
+  fs::copy_file(test::asset_path("fandisk-noisy.obj"), in);
+  const std::string original = test::read_text(in);
+  auto r = bmd_cli("denoise " + q(in) + " -o " + q(in), dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.err, "bmd: error: " + in.string() + ": file exists (use --overwrite to replace it)\n");
+  EXPECT_EQ(test::read_text(in), original);
+  r = bmd_cli("denoise " + q(in) + " -o " + q(in) + " --overwrite --iterations 1", dir);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(test::read_text(in), original);
+  int files = 0;
+  for (auto& e : fs::directory_iterator(dir)) (void)e, ++files;
+  EXPECT_EQ(files, 1);  // no temporary left behind
+}
+
+TEST(Cli, BadInputNamesTheFileAndWritesNothing) {
+  auto dir = test::scratch_dir("cli-bad");
+  auto bad = dir / "bad.obj";
+  test::write_text(bad, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n");
+  auto r = bmd_cli("denoise " + q(bad) + " -o " + q(dir / "out.obj"), dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.err.rfind("bmd: error: " + bad.string() + ": ", 0), 0u) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out.obj"));
+  r = bmd_cli("info " + q(dir / "missing.ply"), dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find((dir / "missing.ply").string()), std::string::npos);
+  r = bmd_cli("denoise " + q(test::asset_path("fandisk-noisy.obj")) + " -o " + q(dir / "out.xyz"), dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("unknown mesh format"), std::string::npos) << r.err;
+  r = bmd_cli("metrics " + q(test::asset_path("fandisk-noisy.obj")) + " --reference " +
+                  q(test::data_path("spot.obj")), dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("meshes differ in size"), std::string::npos) << r.err;
+}
+
+TEST(Cli, ThreadCountDoesNotChangeOutputBytes) {
+  auto dir = test::scratch_dir("cli-threads");
+  auto in = test::asset_path("fandisk-noisy.obj");
+  auto r1 = bmd_cli("denoise " + q(in) + " -o " + q(dir / "t1.ply") + " --threads 1 --neighborhood ball", dir);
+  auto r2 = bmd_cli("denoise " + q(in) + " -o " + q(dir / "t2.ply") + " --threads 2 --neighborhood ball", dir);
+  ASSERT_EQ(r1.code, 0) << r1.err;
+  ASSERT_EQ(r2.code, 0) << r2.err;
+  EXPECT_EQ(test::read_text(dir / "t1.ply"), test::read_text(dir / "t2.ply"));
+  EXPECT_EQ(r1.out, r2.out);
+}
+
+TEST(Cli, NoiseIsSeeded) {
+  auto dir = test::scratch_dir("cli-noise");
+  auto in = test::data_path("fandisk.obj");
+  auto a = bmd_cli("noise " + q(in) + " -o " + q(dir / "a.obj") + " --sigma-edges 0.3 --seed 5", dir);
+  auto b = bmd_cli("noise " + q(in) + " -o " + q(dir / "b.obj") + " --sigma-edges 0.3 --seed 5", dir);
+  auto c = bmd_cli("noise " + q(in) + " -o " + q(dir / "c.obj") + " --sigma-edges 0.3 --seed 6 --direction random", dir);
+  ASSERT_EQ(a.code, 0) << a.err;
+  ASSERT_EQ(c.code, 0) << c.err;
+  EXPECT_EQ(test::read_text(dir / "a.obj"), test::read_text(dir / "b.obj"));
+  EXPECT_NE(test::read_text(dir / "a.obj"), test::read_text(dir / "c.obj"));
+  auto r = bmd_cli("metrics " + q(dir / "a.obj") + " --reference " + q(in), dir);
+  EXPECT_GT(value_of(r.out, "theta_deg"), 5.0);
+  r = bmd_cli("noise " + q(in) + " -o " + q(dir / "d.obj"), dir);
+  EXPECT_EQ(r.code, 2);
+}

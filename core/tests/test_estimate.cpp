@@ -1,0 +1,101 @@
+#include "core/estimate.h"
+
+#include "core/errors.h"
+#include "core/noise.h"
+#include "fixtures.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace bmd;
+
+TEST(Estimate, GridPlaneCountsAndFlatOffsets) {
+  Mesh m = test::plane(10, 10.0);  // unit grid
+  int centre = 5 * 11 + 5;
+  auto e = estimate_parameters(m, centre, 1.5);
+  EXPECT_DOUBLE_EQ(e.sigma_c, 1.5);
+  EXPECT_DOUBLE_EQ(e.rho, 3.0);
+  EXPECT_EQ(e.neighbours, 9u);  // centre + 4 axis + 4 diagonal (sqrt 2 < 1.5)
+  EXPECT_EQ(e.sigma_s, 0.0);
+  EXPECT_EQ(e.nearest_vertex, centre);
+  EXPECT_NEAR(e.normal[2], 1.0, 1e-12);
+}
+
+TEST(Estimate, SphereOffsetsMatchGeometry) {
+  // On a sphere of radius R the offset of a point at chord t is -t^2/(2R).
+  const double R = 2.0;
+  Mesh m = test::icosphere(4, R);
+  auto e = estimate_parameters(m, 0, 0.5);
+  ASSERT_GT(e.neighbours, 10u);
+  double m1 = 0, m2 = 0;
+  for (int i : e.vertices) {
+    double t2 = (m.point(m.vertex_handle(i)) - m.point(m.vertex_handle(0))).sqrnorm();
+    double h = -t2 / (2 * R);
+    m1 += h;
+    m2 += h * h;
+  }
+  m1 /= e.neighbours;
+  m2 /= e.neighbours;
+  EXPECT_NEAR(e.sigma_s, std::sqrt(m2 - m1 * m1), 1e-3 * std::sqrt(m2 - m1 * m1) + 1e-9);
+}
+
+TEST(Estimate, NoisyPlaneSigmaSTracksNoise) {
+  Mesh m = test::plane(60, 60.0);
+  NoiseParams np;
+  np.sigma = 0.2;
+  add_noise(m, np);
+  auto e = estimate_parameters(m, 30 * 61 + 30, 12.0);
+  EXPECT_NEAR(e.sigma_s, 0.2 * mean_edge_length(test::plane(60, 60.0)), 0.04);
+}
+
+TEST(Estimate, FacePointAtACornerEqualsTheVertex) {
+  Mesh m = test::icosphere(3);
+  NoiseParams np;
+  add_noise(m, np);
+  auto f = m.face_handle(17);
+  int corner = (*m.fv_range(f).begin()).idx();
+  auto a = estimate_parameters(m, corner, 0.3);
+  auto b = estimate_parameters(m, 17, Vec3(1, 0, 0), 0.3);
+  EXPECT_EQ(a.neighbours, b.neighbours);
+  EXPECT_DOUBLE_EQ(a.sigma_s, b.sigma_s);
+  EXPECT_EQ(b.nearest_vertex, corner);
+}
+
+TEST(Estimate, ThinPartFarSideNotCounted) {
+  // Two parallel planes 0.1 apart, not connected: the far one never counts.
+  Mesh m = test::plane(4, 4.0);
+  std::vector<Mesh::VertexHandle> vh;
+  for (auto v : m.vertices()) vh.push_back(m.add_vertex(m.point(v) + Vec3(0, 0, 0.1)));
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 4; ++i) {
+      m.add_face(vh[j * 5 + i], vh[j * 5 + i + 1], vh[(j + 1) * 5 + i + 1]);
+      m.add_face(vh[j * 5 + i], vh[(j + 1) * 5 + i + 1], vh[(j + 1) * 5 + i]);
+    }
+  auto e = estimate_parameters(m, 12, 1.2);
+  EXPECT_EQ(e.neighbours, 5u);
+  EXPECT_EQ(e.sigma_s, 0.0);
+}
+
+TEST(Estimate, ErrorsNameTheProblem) {
+  Mesh m = test::icosphere(1);
+  try {
+    estimate_parameters(m, 42, 0.1);
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_STREQ(e.what(), "vertex 42 out of range (mesh has 42 vertices)");
+  }
+  try {
+    estimate_parameters(m, 0, -1);
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_STREQ(e.what(), "radius must be a positive number (got -1.000000)");
+  }
+  m.add_vertex(Vec3(9, 9, 9));
+  try {
+    estimate_parameters(m, 42, 0.1);
+    FAIL();
+  } catch (const InvalidMesh& e) {
+    EXPECT_STREQ(e.what(), "vertex 42 belongs to no face: it has no tangent plane");
+  }
+}

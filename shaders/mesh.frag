@@ -1,0 +1,50 @@
+#version 330 core
+in GS_OUT {
+  vec3 view_pos;
+  vec3 view_normal;
+  vec3 color;
+  float highlight;
+  flat vec3 face_normal;
+  noperspective vec3 edge_dist;
+} fs_in;
+
+uniform bool u_flat;
+uniform bool u_use_vertex_color;
+uniform bool u_wireframe;
+uniform vec3 u_base_color;
+uniform vec3 u_highlight_color;
+uniform float u_wire_width;  // pixels
+
+out vec4 frag_color;
+
+void main() {
+  vec3 n = normalize(u_flat ? fs_in.face_normal : fs_in.view_normal);
+  vec3 v = normalize(-fs_in.view_pos);
+  bool back = dot(n, v) < 0.0;
+  if (back) n = -n;  // open meshes: light the inside too, tinted below
+
+  vec3 albedo = u_use_vertex_color ? fs_in.color : u_base_color;
+  if (back) albedo *= vec3(0.55, 0.45, 0.45);
+  albedo = mix(albedo, u_highlight_color, 0.55 * clamp(fs_in.highlight, 0.0, 1.0));
+
+  // Key light above-left of the camera, a weaker fill from the right, and a
+  // sky/ground hemisphere ambient: reads shape without harsh black shadows.
+  vec3 key_dir = normalize(vec3(-0.4, 0.6, 0.7));
+  vec3 fill_dir = normalize(vec3(0.6, -0.2, 0.5));
+  float key = max(dot(n, key_dir), 0.0);
+  float fill = max(dot(n, fill_dir), 0.0);
+  float hemi = 0.5 + 0.5 * n.y;
+  vec3 ambient = mix(vec3(0.16, 0.15, 0.14), vec3(0.26, 0.28, 0.32), hemi);
+  vec3 h = normalize(key_dir + v);
+  float spec = pow(max(dot(n, h), 0.0), 48.0) * (u_use_vertex_color ? 0.12 : 0.25);
+
+  vec3 c = albedo * (ambient + 0.75 * key + 0.25 * fill) + vec3(spec);
+
+  if (u_wireframe) {
+    float d = min(fs_in.edge_dist.x, min(fs_in.edge_dist.y, fs_in.edge_dist.z));
+    float w = 1.0 - smoothstep(u_wire_width - 0.5, u_wire_width + 0.5, d);
+    c = mix(c, vec3(0.08, 0.09, 0.11), 0.75 * w);
+  }
+  // Approximate display gamma so the lighting falls off perceptually.
+  frag_color = vec4(pow(c, vec3(1.0 / 1.6)), 1.0);
+}
