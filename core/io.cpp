@@ -137,15 +137,33 @@ void fan(Soup& s, const int* c, std::size_t n, LoadReport& rep) {
   for (std::size_t i = 1; i + 1 < n; ++i) s.triangles.push_back({c[0], c[i], c[i + 1]});
 }
 
-// Mirrors the checks OpenMesh's add_face makes first, so the common
-// non-manifold cases go straight to the split path without OpenMesh printing
-// "complex edge" for each of them.
+// Mirrors the checks OpenMesh's add_face makes before changing anything, so
+// non-manifold faces go straight to the split path without OpenMesh printing
+// "complex vertex/edge" or "patch re-linking failed" for each of them.
 bool can_add(const Mesh& m, const std::array<Mesh::VertexHandle, 3>& v) {
   if (v[0] == v[1] || v[1] == v[2] || v[0] == v[2]) return false;
+  Mesh::HalfedgeHandle h[3];
   for (int i = 0; i < 3; ++i) {
     if (!m.is_boundary(v[i])) return false;
-    auto h = m.find_halfedge(v[i], v[(i + 1) % 3]);
-    if (h.is_valid() && !m.is_boundary(h)) return false;
+    h[i] = m.find_halfedge(v[i], v[(i + 1) % 3]);
+    if (h[i].is_valid() && !m.is_boundary(h[i])) return false;
+  }
+  // Two existing edges meeting at a corner whose boundary does not already
+  // run from one to the other: OpenMesh moves the fan in between to another
+  // boundary gap at that corner, and fails if there is none. The walk only
+  // follows halfedges into that corner, which relinking at the other corners
+  // does not touch, so checking each corner on its own is exact.
+  for (int i = 0; i < 3; ++i) {
+    auto inner_prev = h[i], inner_next = h[(i + 1) % 3];
+    if (!inner_prev.is_valid() || !inner_next.is_valid() || m.next_halfedge_handle(inner_prev) == inner_next)
+      continue;
+    auto b = m.opposite_halfedge_handle(inner_next);
+    const std::size_t limit = m.n_halfedges() + 1;  // only a corrupt mesh loops
+    std::size_t steps = 0;
+    do {
+      b = m.opposite_halfedge_handle(m.next_halfedge_handle(b));
+    } while (!m.is_boundary(b) && ++steps < limit);
+    if (b == inner_prev || !m.is_boundary(b)) return false;
   }
   return true;
 }
@@ -163,7 +181,10 @@ Mesh build_mesh(const Soup& s, LoadReport& rep, Progress& progress) {
     if (can_add(m, v) && m.add_face(v[0], v[1], v[2]).is_valid()) continue;
     // Keep the face anyway, on its own copies of the corners.
     std::array<Mesh::VertexHandle, 3> c;
-    for (int i = 0; i < 3; ++i) c[i] = m.add_vertex(m.point(v[i]));
+    for (int i = 0; i < 3; ++i) {
+      const Vec3 p = m.point(v[i]);  // a copy: add_vertex may reallocate the points
+      c[i] = m.add_vertex(p);
+    }
     m.add_face(c[0], c[1], c[2]);
     ++rep.faces_on_split_vertices;
     rep.vertices_added_by_split += 3;
@@ -834,7 +855,9 @@ Soup read_ply(const fs::path& path, const std::string& data, LoadReport& rep, Pr
     } else if (w[0] == "end_header") {
       ended = true;
     } else {
-      throw IoError(path, lp + "unexpected header line '" + std::string(l) + "'");
+      // Some exporters write free text into the header; it carries no structure.
+      std::string text(l.substr(0, 60));
+      rep.notes.push_back("PLY header line " + std::to_string(line) + " ignored: '" + text + "'");
     }
   }
   if (!ended) throw IoError(path, line == 0 || data.compare(0, 3, "ply") != 0
@@ -1353,7 +1376,14 @@ Mesh load_mesh(const fs::path& path, LoadReport* report, const LoadOptions& opti
   rep = LoadReport{};
   Progress progress(options, path);
   progress.report(0);
-  const std::string data = read_whole_file(path);
+  std::string data = read_whole_file(path);
+  if (fmt == "obj" || fmt == "off") {
+    const auto u = [&](std::size_t i) { return static_cast<unsigned char>(data[i]); };
+    if (data.size() >= 2 && ((u(0) == 0xFE && u(1) == 0xFF) || (u(0) == 0xFF && u(1) == 0xFE)))
+      throw IoError(path, "file is UTF-16 text (only ASCII / UTF-8 is supported)");
+    // A UTF-8 byte order mark would otherwise hide the first line.
+    if (data.size() >= 3 && u(0) == 0xEF && u(1) == 0xBB && u(2) == 0xBF) data.erase(0, 3);
+  }
   Soup s;
   if (fmt == "obj")
     s = read_obj(path, data, rep, progress);

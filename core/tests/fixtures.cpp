@@ -48,7 +48,7 @@ Mesh icosphere(int level, double radius) {
 Mesh cube(int n, double h) {
   Mesh m;
   std::map<std::array<long, 3>, Mesh::VertexHandle> index;
-  auto vertex = [&](const Vec3& q) {
+  auto vertex = [&](const Vec3& q) -> Mesh::VertexHandle {
     // Key on the grid position so cube edges share vertices exactly.
     std::array<long, 3> key{std::lround(q[0] / h * n), std::lround(q[1] / h * n), std::lround(q[2] / h * n)};
     auto it = index.find(key);

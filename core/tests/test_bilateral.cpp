@@ -136,9 +136,19 @@ TEST(Bilateral, VolumePreservedWithinAThousandthOnClosedMesh) {
 }
 
 TEST(Bilateral, SharpCubeEdgesStaySharperThanLaplacian) {
+  // The paper's setting: sigma_s from the offsets around a point in the middle
+  // of a face (vertex nearest (0, 0, 1)), sigma_c one mean edge.
   Mesh clean = test::cube(12);
   Mesh a = noisy(clean, 0.1, 11), b = a;
-  bilateral_denoise(a, params_edges(a, 1.0, 0.3), 3);
+  int centre = 0;
+  for (auto v : clean.vertices())
+    if ((clean.point(v) - Vec3(0, 0, 1)).norm() < 1e-9) centre = v.idx();
+  const double edge = mean_edge_length(a);
+  auto e = estimate_parameters(a, centre, edge);
+  BilateralParams p;
+  p.sigma_c = edge;
+  p.sigma_s = e.sigma_s;
+  bilateral_denoise(a, p, 3);
   laplacian_smooth(b, 0.5, 3);
   // Error of the vertices on the cube's 12 edges (two coordinates at +-1).
   auto edge_error = [&](const Mesh& m) {

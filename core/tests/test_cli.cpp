@@ -165,7 +165,9 @@ TEST(Cli, ThreadCountDoesNotChangeOutputBytes) {
   ASSERT_EQ(r1.code, 0) << r1.err;
   ASSERT_EQ(r2.code, 0) << r2.err;
   EXPECT_EQ(test::read_text(dir / "t1.ply"), test::read_text(dir / "t2.ply"));
-  EXPECT_EQ(r1.out, r2.out);
+  // Same report apart from the file name on the last line.
+  EXPECT_EQ(r1.out.substr(0, r1.out.rfind("wrote ")), r2.out.substr(0, r2.out.rfind("wrote ")));
+  EXPECT_NE(r1.out.find("iteration 3:"), std::string::npos);
 }
 
 TEST(Cli, NoiseIsSeeded) {
