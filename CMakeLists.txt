@@ -23,6 +23,7 @@ set(BMD_VERSION ${PROJECT_VERSION})
 
 add_subdirectory(core)
 add_subdirectory(app/cli)
+add_subdirectory(app/bench)
 if(BMD_BUILD_VIEWER)
   include(glfw)
   include(imgui)

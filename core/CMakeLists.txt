@@ -2,6 +2,7 @@
 # nothing here knows about windows or GL.
 add_library(bmd_core STATIC
   mesh.cpp
+  topology.cpp
   io.cpp
   bilateral.cpp
   volume.cpp

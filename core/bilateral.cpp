@@ -1,6 +1,7 @@
 #include "bilateral.h"
 
 #include "errors.h"
+#include "topology.h"
 #include "volume.h"
 
 #include <algorithm>
@@ -12,49 +13,6 @@
 
 namespace bmd {
 namespace {
-
-// Compressed adjacency built once per mesh topology: vertex -> vertices and
-// vertex -> faces, in circulator order, so every traversal is deterministic.
-struct Topology {
-  std::vector<int> vv_off, vv;  // 1-ring neighbours
-  std::vector<int> vf_off, vf;  // incident faces
-  std::vector<std::array<int, 3>> faces;
-  std::vector<char> isolated;
-};
-
-Topology build_topology(const Mesh& mesh) {
-  Topology t;
-  const std::size_t n = mesh.n_vertices();
-  t.vv_off.assign(n + 1, 0);
-  t.vf_off.assign(n + 1, 0);
-  t.isolated.assign(n, 0);
-  for (auto v : mesh.vertices()) {
-    int nv = 0, nf = 0;
-    for (auto w : mesh.vv_range(v)) { (void)w; ++nv; }
-    for (auto f : mesh.vf_range(v)) { (void)f; ++nf; }
-    t.vv_off[v.idx() + 1] = nv;
-    t.vf_off[v.idx() + 1] = nf;
-    t.isolated[v.idx()] = nf == 0;
-  }
-  for (std::size_t i = 0; i < n; ++i) {
-    t.vv_off[i + 1] += t.vv_off[i];
-    t.vf_off[i + 1] += t.vf_off[i];
-  }
-  t.vv.resize(t.vv_off[n]);
-  t.vf.resize(t.vf_off[n]);
-  for (auto v : mesh.vertices()) {
-    int k = t.vv_off[v.idx()];
-    for (auto w : mesh.vv_range(v)) t.vv[k++] = w.idx();
-    k = t.vf_off[v.idx()];
-    for (auto f : mesh.vf_range(v)) t.vf[k++] = f.idx();
-  }
-  t.faces.resize(mesh.n_faces());
-  for (auto f : mesh.faces()) {
-    int k = 0;
-    for (auto v : mesh.fv_range(f)) t.faces[f.idx()][k++] = v.idx();
-  }
-  return t;
-}
 
 int resolve_threads(int requested) {
   if (requested > 0) return requested;
@@ -100,7 +58,7 @@ Vec3 face_normal_weighted(const std::vector<Vec3>& p, const std::array<int, 3>& 
   return n;
 }
 
-std::vector<Vec3> compute_normals(const std::vector<Vec3>& p, const Topology& t, int rings,
+std::vector<Vec3> compute_normals(const std::vector<Vec3>& p, const MeshTopology& t, int rings,
                                   NormalWeighting weighting, int threads) {
   const std::size_t n = p.size();
   std::vector<Vec3> normals(n, Vec3(0, 0, 0));
@@ -181,7 +139,7 @@ struct Grid {
   }
 };
 
-Grid build_grid(const std::vector<Vec3>& p, const Topology& t, double cell) {
+Grid build_grid(const std::vector<Vec3>& p, const MeshTopology& t, double cell) {
   Grid g;
   g.cell = cell;
   double inf = std::numeric_limits<double>::infinity();
@@ -224,7 +182,7 @@ struct Scratch {
   std::vector<double> t2, h;  // per-neighbour squared distance and offset (adaptive mode)
 };
 
-BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const Topology& topo,
+BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTopology& topo,
                          const ProgressFn& progress) {
   validate(params);
   const int threads = resolve_threads(params.threads);
@@ -402,11 +360,19 @@ BilateralStats bilateral_step(Mesh& mesh, const BilateralParams& params, const P
   return step_impl(mesh, params, build_topology(mesh), progress);
 }
 
+BilateralStats bilateral_step(Mesh& mesh, const MeshTopology& topology, const BilateralParams& params,
+                              const ProgressFn& progress) {
+  if (topology.n_vertices != mesh.n_vertices() || topology.faces.size() != mesh.n_faces())
+    throw InvalidArgument("topology was built for another mesh (" + std::to_string(topology.n_vertices) +
+                          " vertices, " + std::to_string(topology.faces.size()) + " faces)");
+  return step_impl(mesh, params, topology, progress);
+}
+
 BilateralStats bilateral_denoise(Mesh& mesh, const BilateralParams& params, int iterations,
                                  const ProgressFn& progress) {
   if (iterations < 0) throw InvalidArgument("iterations must be >= 0 (got " + std::to_string(iterations) + ")");
   validate(params);
-  const Topology topo = build_topology(mesh);
+  const MeshTopology topo = build_topology(mesh);
   BilateralStats last;
   for (int i = 0; i < iterations; ++i) {
     ProgressFn sub;
@@ -423,7 +389,7 @@ std::vector<Vec3> filter_normals(const Mesh& mesh, int rings, NormalWeighting we
 }
 
 void laplacian_smooth(Mesh& mesh, double lambda, int iterations) {
-  const Topology topo = build_topology(mesh);
+  const MeshTopology topo = build_topology(mesh);
   std::vector<Vec3> p = positions(mesh);
   for (int it = 0; it < iterations; ++it) {
     std::vector<Vec3> next = p;

@@ -9,6 +9,7 @@
 
 #include "io.h"
 #include "mesh.h"
+#include "topology.h"
 
 #include <cstddef>
 
@@ -60,6 +61,12 @@ struct BilateralStats {
 // called from the calling thread only; returning false cancels before any
 // vertex has moved (throws bmd::Error "cancelled").
 BilateralStats bilateral_step(Mesh& mesh, const BilateralParams& params,
+                              const ProgressFn& progress = {});
+
+// The same step with adjacency built once by the caller (the viewer and the
+// benchmark step many times on one connectivity). Throws InvalidArgument if
+// `topology` does not match the mesh's counts.
+BilateralStats bilateral_step(Mesh& mesh, const MeshTopology& topology, const BilateralParams& params,
                               const ProgressFn& progress = {});
 
 // `iterations` steps; returns the stats of the last one.

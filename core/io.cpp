@@ -659,6 +659,11 @@ struct BinReader {
     p += n * scalar_size(s);
     return ReadStatus::Ok;
   }
+  // Whether n values could still follow (keeps a bogus list length from
+  // growing a vector until the end of the file).
+  bool may_hold(Scalar s, std::uint64_t n) const {
+    return n <= static_cast<std::uint64_t>(end - p) / scalar_size(s);
+  }
   std::string where() const { return {}; }
   std::string last_token() const { return {}; }
   std::string value_text(double v) const {
@@ -691,6 +696,7 @@ struct AsciiReader {
     }
     return ReadStatus::Ok;
   }
+  bool may_hold(Scalar, std::uint64_t n) const { return n <= t.remaining() / 2 + 1; }
   std::string where() const { return line_prefix(last_line ? last_line : t.line); }
   std::string last_token() const { return std::string(last); }
   std::string value_text(double) const { return std::string(last); }
@@ -709,6 +715,7 @@ void read_ply_body(const fs::path& path, const std::string& data, R& r, std::vec
   std::vector<std::int64_t> list;
   std::vector<int> corners;
   for (auto& e : elements) {
+    if (e.props.empty()) continue;  // nothing stored, however large the count
     for (std::uint64_t i = 0; i < e.count; ++i) {
       progress.parsed(r.offset(data.data()), data.size());
       double xyz[3] = {0, 0, 0};
@@ -746,6 +753,7 @@ void read_ply_body(const fs::path& path, const std::string& data, R& r, std::vec
           continue;
         }
         list.clear();
+        if (!r.may_hold(pr.type, n)) fail(ReadStatus::Eof, "");
         for (std::uint64_t j = 0; j < n; ++j) {
           if ((st = r.read(pr.type, v)) != ReadStatus::Ok) fail(st, "vertex index");
           if (v != std::floor(v) || std::fabs(v) > 9.0e15)
@@ -996,7 +1004,7 @@ Soup read_stl_ascii(const fs::path& path, const std::string& data, LoadReport& r
   Text t{data.data(), data.data() + data.size()};
   Soup s;
   Welder weld(s);
-  std::size_t ln = 1, facets = 0;
+  std::size_t ln = 1, facets = 0, corners = 0;
   auto expect = [&](std::string_view word, const std::string& ctx) {
     std::string_view tok = t.next(&ln);
     if (tok.empty())
@@ -1054,6 +1062,7 @@ Soup read_stl_ascii(const fs::path& path, const std::string& data, LoadReport& r
     if (c.size() < 3)
       throw IoError(path, line_prefix(ln) + ctx + "has " + std::to_string(c.size()) + " corners (at least 3 needed)");
     fan(s, c.data(), c.size(), rep);
+    corners += c.size();
     expect("endfacet", ctx);
     ++facets;
     progress.parsed(data.size() - t.remaining(), data.size());
@@ -1061,8 +1070,6 @@ Soup read_stl_ascii(const fs::path& path, const std::string& data, LoadReport& r
   rep.format = "stl-ascii";
   rep.file_vertices = s.vertices.size();
   rep.file_faces = facets;
-  std::size_t corners = 0;
-  for (std::size_t i = 0; i < s.triangles.size(); ++i) corners += 3;
   stl_note(rep, corners, s.vertices.size());
   return s;
 }

@@ -529,6 +529,19 @@ TEST(BadFiles, HugeHeaderCountsFailFast) {
                              "property float z\nelement face 4000000000\nproperty list uchar int vertex_indices\n"
                              "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
   EXPECT_EQ(reason_of_load(dir / "h2.ply"), "header declares 4000000000 faces but the file has only 26 bytes of data");
+  // An element without properties stores nothing, whatever its count.
+  write_text(dir / "h3.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                             "property float z\nelement nothing 18000000000000000000\nelement face 1\n"
+                             "property list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  EXPECT_EQ(load_mesh(dir / "h3.ply").n_faces(), 1u);
+  // A face list length far beyond the file is an end of file at once.
+  std::string b = "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                  "property float z\nelement face 1\nproperty list uint int vertex_indices\nend_header\n";
+  for (int i = 0; i < 9; ++i) put<float>(b, 0.5f * i);
+  put<std::uint32_t>(b, 4000000000u);
+  for (int i = 0; i < 3; ++i) put<std::int32_t>(b, i);
+  write_bytes(dir / "h4.ply", b);
+  EXPECT_EQ(reason_of_load(dir / "h4.ply"), "face 0: unexpected end of file");
   write_text(dir / "h.off", "OFF 3 99999999999999 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
   EXPECT_EQ(reason_of_load(dir / "h.off"), "header declares 99999999999999 faces but the file has only 26 bytes of data");
 }
@@ -635,6 +648,45 @@ TEST(NonManifold, TwoClosedFansTouchingAtAVertex) {
   EXPECT_EQ(m.n_faces(), 16u);
   EXPECT_GT(rep.faces_on_split_vertices, 0u);
   EXPECT_EQ(m.n_vertices(), 11u + rep.vertices_added_by_split);
+}
+
+TEST(NonManifold, ClosingOneOfTwoFansIsSplitWithoutOpenMeshComplaints) {
+  // Vertex 0 carries two open fans; the last face closes the first fan into a
+  // disk, which OpenMesh can only refuse ("patch re-linking failed").
+  auto dir = scratch_dir("io_relink");
+  write_text(dir / "r.obj",
+             "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv -1 1 0\nv 0 0 1\nv 0 1 1\nv 0 1 2\n"
+             "f 1 2 3\nf 1 3 4\nf 1 4 5\n"  // fan A
+             "f 1 6 7\nf 1 7 8\n"            // fan B
+             "f 2 1 5\n");                   // closes fan A
+  LoadReport rep;
+  testing::internal::CaptureStderr();
+  Mesh m = load_mesh(dir / "r.obj", &rep);
+  std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(err, "");
+  EXPECT_EQ(m.n_faces(), 6u);
+  EXPECT_EQ(rep.faces_on_split_vertices, 1u);
+  EXPECT_EQ(m.n_vertices(), 11u);
+  // The real-world case: assimp's Wuson.stl has 12 such faces.
+  testing::internal::CaptureStderr();
+  load_mesh(kAssimp / "STL/Wuson.stl", &rep);
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+  EXPECT_EQ(rep.faces_on_split_vertices, 12u);
+  EXPECT_EQ(rep.file_faces, 3732u);
+}
+
+TEST(Text, ByteOrderMarksAndFreeTextInPlyHeader) {
+  auto dir = scratch_dir("io_bom");
+  write_text(dir / "b.obj", "\xEF\xBB\xBFv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  EXPECT_EQ(load_mesh(dir / "b.obj").n_vertices(), 3u);
+  write_text(dir / "u.obj", std::string("\xFE\xFF\0v\0 \0\x31", 8));
+  EXPECT_EQ(reason_of_load(dir / "u.obj"), "file is UTF-16 text (only ASCII / UTF-8 is supported)");
+  write_text(dir / "f.ply", "ply\nformat ascii 1.0\nCreated by some exporter\nelement vertex 3\nproperty float x\n"
+                            "property float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                            "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  LoadReport rep;
+  EXPECT_EQ(load_mesh(dir / "f.ply", &rep).n_faces(), 1u);
+  EXPECT_TRUE(has_note(rep, "PLY header line 3 ignored: 'Created by some exporter'"));
 }
 
 // ---------------------------------------------------------------------------

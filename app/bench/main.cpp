@@ -1,0 +1,237 @@
+// bmd-bench: prints one `key=value` line per case and a summary line last.
+//
+//   bmd-bench            all cases (bunny, its Loop subdivisions x2 ~557K and x3 ~2.2M)
+//   bmd-bench --quick    only the ~557K cases (under a minute on 2 cores)
+//   bmd-bench --runs N   timed runs per case (median reported; one warm-up run first)
+//
+// The reference is OpenMesh's JacobiLaplaceSmootherT (one iteration, one
+// thread) on the same mesh in the same run, so ratios hold on a busy machine.
+#include "core/bilateral.h"
+#include "core/curvature.h"
+#include "core/io.h"
+#include "core/noise.h"
+
+#include <OpenMesh/Tools/Smoother/JacobiLaplaceSmootherT.hh>
+#include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
+#include <tiny_obj_loader.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <new>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+// Live-heap accounting, to state the filter's extra memory per vertex.
+namespace {
+std::atomic<long long> g_live{0}, g_peak{0};
+void note_alloc(long long n) {
+  long long now = g_live.fetch_add(n) + n;
+  long long peak = g_peak.load();
+  while (now > peak && !g_peak.compare_exchange_weak(peak, now)) {
+  }
+}
+}  // namespace
+
+void* operator new(std::size_t n) {
+  void* p = std::malloc(n + 16);
+  if (!p) throw std::bad_alloc();
+  *static_cast<std::size_t*>(p) = n;
+  note_alloc(static_cast<long long>(n));
+  return static_cast<char*>(p) + 16;
+}
+void operator delete(void* p) noexcept {
+  if (!p) return;
+  char* base = static_cast<char*>(p) - 16;
+  g_live.fetch_sub(static_cast<long long>(*reinterpret_cast<std::size_t*>(base)));
+  std::free(base);
+}
+void operator delete(void* p, std::size_t) noexcept { operator delete(p); }
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete[](void* p) noexcept { operator delete(p); }
+void operator delete[](void* p, std::size_t) noexcept { operator delete(p); }
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+// Median of `runs` timed calls after one warm-up call; `setup` runs untimed before each.
+double median_ms(int runs, const std::function<void()>& setup, const std::function<void()>& body) {
+  std::vector<double> t;
+  for (int i = 0; i <= runs; ++i) {
+    setup();
+    auto t0 = Clock::now();
+    body();
+    if (i > 0) t.push_back(ms_since(t0));
+  }
+  std::sort(t.begin(), t.end());
+  return t[t.size() / 2];
+}
+
+bmd::Mesh loop_subdivide(const bmd::Mesh& in, int times) {
+  bmd::Mesh m = in;
+  // Unreferenced vertices carry no faces to subdivide; drop them for this synthetic mesh.
+  for (auto v : m.vertices())
+    if (m.is_isolated(v)) m.delete_vertex(v, false);
+  m.garbage_collection();
+  OpenMesh::Subdivider::Uniform::LoopT<bmd::Mesh, double> loop;
+  loop.attach(m);
+  loop(static_cast<std::size_t>(times));
+  loop.detach();
+  return m;
+}
+
+double reference_ms(const bmd::Mesh& mesh, int runs) {
+  bmd::Mesh work = mesh;
+  work.request_vertex_normals();
+  work.request_face_normals();
+  std::vector<bmd::Vec3> start = bmd::positions(work);
+  return median_ms(
+      runs, [&] { bmd::set_positions(work, start); },
+      [&] {
+        OpenMesh::Smoother::JacobiLaplaceSmootherT<bmd::Mesh> s(work);
+        s.initialize(OpenMesh::Smoother::SmootherT<bmd::Mesh>::Tangential_and_Normal,
+                     OpenMesh::Smoother::SmootherT<bmd::Mesh>::C0);
+        s.smooth(1);
+      });
+}
+
+struct Summary {
+  int cases = 0;
+  double best_mvups = 0;
+};
+
+void filter_case(const std::string& name, const bmd::Mesh& mesh, double ref_ms, int runs, double sc_edges,
+                 bmd::Neighborhood nb, bool adaptive, int threads, Summary& sum) {
+  const double edge = bmd::mean_edge_length(mesh);
+  bmd::BilateralParams p;
+  p.sigma_c = sc_edges * edge;
+  p.sigma_s = 0.35 * edge;
+  p.neighborhood = nb;
+  p.adaptive = adaptive;
+  p.threads = threads;
+  const bmd::MeshTopology topo = bmd::build_topology(mesh);
+  bmd::Mesh work = mesh;
+  const std::vector<bmd::Vec3> start = bmd::positions(mesh);
+  bmd::BilateralStats st;
+  long long extra = 0;
+  double ms = median_ms(
+      runs, [&] { bmd::set_positions(work, start); },
+      [&] {
+        long long before = g_live.load();
+        g_peak = before;
+        st = bmd::bilateral_step(work, topo, p);
+        extra = std::max(extra, g_peak.load() - before);
+      });
+  const double v = static_cast<double>(mesh.n_vertices());
+  const double mvups = v / (ms * 1e-3) / 1e6;
+  std::printf("case=%s V=%zu threads=%d sigma_c_edges=%g neighborhood=%s%s neighbours=%.1f ms_per_iter=%.1f "
+              "Mvups=%.2f ref_ms=%.1f ratio=%.2f extra_bytes_per_vertex=%.0f topology_bytes_per_vertex=%.0f\n",
+              name.c_str(), mesh.n_vertices(), threads, adaptive ? 0.0 : sc_edges,
+              nb == bmd::Neighborhood::Ball ? "ball" : "connected", adaptive ? " mode=adaptive" : "", st.mean_neighbours,
+              ms, mvups, ref_ms, ms / ref_ms, extra / v, static_cast<double>(bmd::topology_bytes(topo)) / v);
+  std::fflush(stdout);
+  ++sum.cases;
+  if (!adaptive && nb == bmd::Neighborhood::Connected && sc_edges == 1.0) sum.best_mvups = std::max(sum.best_mvups, mvups);
+}
+
+void io_case(const std::string& name, const bmd::Mesh& mesh, int runs) {
+  fs::path dir = fs::temp_directory_path() / "bmd-bench";
+  fs::create_directories(dir);
+  for (std::string ext : {"obj", "ply"}) {
+    fs::path f = dir / (name + "." + ext);
+    bmd::SaveOptions so;
+    so.overwrite = true;
+    double save = median_ms(runs, [] {}, [&] { bmd::save_mesh(mesh, f, so); });
+    double load = median_ms(runs, [] {}, [&] { bmd::Mesh m = bmd::load_mesh(f); });
+    std::printf("case=io-%s-%s V=%zu file_mb=%.1f save_ms=%.0f load_ms=%.0f", name.c_str(), ext.c_str(),
+                mesh.n_vertices(), fs::file_size(f) / 1e6, save, load);
+    if (ext == "obj") {
+      // tinyobjloader's bare parse of the same bytes: the floor for OBJ loading.
+      std::ifstream in(f, std::ios::binary);
+      std::stringstream ss;
+      ss << in.rdbuf();
+      std::string text = ss.str();
+      double bare = median_ms(runs, [] {}, [&] {
+        std::istringstream is(text);
+        tinyobj::attrib_t a;
+        std::vector<tinyobj::shape_t> shapes;
+        std::vector<tinyobj::material_t> mats;
+        std::string warn, err;
+        tinyobj::LoadObj(&a, &shapes, &mats, &warn, &err, &is, nullptr, false);
+      });
+      std::printf(" tinyobj_parse_ms=%.0f load_ratio=%.2f", bare, load / bare);
+    }
+    std::printf("\n");
+    std::fflush(stdout);
+    fs::remove(f);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bool quick = false;
+  int runs = 3;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--quick")) quick = true;
+    else if (!std::strcmp(argv[i], "--runs") && i + 1 < argc) runs = std::max(1, std::atoi(argv[++i]));
+    else {
+      std::fprintf(stderr, "usage: bmd-bench [--quick] [--runs N]\n");
+      return 2;
+    }
+  }
+  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  bmd::Mesh bunny = bmd::load_mesh(fs::path(BMD_BENCH_DATA) / "stanford-bunny.obj");
+  struct Named {
+    std::string name;
+    bmd::Mesh mesh;
+  };
+  std::vector<Named> meshes;
+  auto t0 = Clock::now();
+  if (!quick) meshes.push_back({"bunny", bunny});
+  meshes.push_back({"bunny-sub2", loop_subdivide(bunny, 2)});
+  if (!quick) meshes.push_back({"bunny-sub3", loop_subdivide(meshes.back().mesh, 1)});
+  for (auto& m : meshes) {
+    bmd::NoiseParams np;
+    np.sigma = 0.2;
+    np.seed = 2003;
+    bmd::add_noise(m.mesh, np);
+  }
+  std::fprintf(stderr, "meshes prepared in %.1f s\n", ms_since(t0) / 1000);
+
+  Summary sum;
+  double sub2_conn_2t = 0, sub2_conn_1t = 0, sub3_ms = 0, sub2_ratio = 0;
+  for (auto& [name, mesh] : meshes) {
+    const double ref = reference_ms(mesh, runs);
+    for (double sc : {1.0, 2.0}) {
+      for (auto nb : {bmd::Neighborhood::Connected, bmd::Neighborhood::Ball}) {
+        for (int th : {1, hw}) {
+          if (th == 1 && hw == 1 && sc > 0) {}
+          filter_case(name, mesh, ref, runs, sc, nb, false, th, sum);
+        }
+      }
+    }
+    for (int th : {1, hw}) filter_case(name, mesh, ref, runs, 1.0, bmd::Neighborhood::Connected, true, th, sum);
+    double curv = median_ms(runs, [] {}, [&] { auto h = bmd::mean_curvature(mesh); });
+    std::printf("case=curvature-%s V=%zu ms=%.1f\n", name.c_str(), mesh.n_vertices(), curv);
+    (void)sub2_conn_2t, (void)sub2_conn_1t, (void)sub3_ms, (void)sub2_ratio;
+  }
+  io_case(quick ? "bunny-sub2" : "bunny-sub3", meshes.back().mesh, std::min(runs, 2));
+  std::printf("summary cases=%d best_Mvups_connected_sigma1=%.2f hardware_threads=%d runs=%d\n", sum.cases,
+              sum.best_mvups, hw, runs);
+  return 0;
+}
