@@ -24,3 +24,7 @@ foreach(_lib IN LISTS _core_libs)
     message(FATAL_ERROR "bmd_core must not link ${_lib}: core knows nothing of windows")
   endif()
 endforeach()
+
+# The filter never reads floating-point exception flags; without this GCC will
+# not turn the weight kernel's selects into vector blends (results unchanged).
+set_source_files_properties(bilateral.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")

@@ -1,6 +1,12 @@
 // Compressed adjacency of a mesh (CSR arrays), built once per connectivity and
 // reused by every filter iteration: the filter's hot loops walk these flat
 // arrays instead of OpenMesh's halfedge circulators.
+//
+// The arrays use an internal vertex order chosen for memory locality (a Morton
+// curve through the positions at build time): slot i holds mesh vertex
+// order[i]. Neighbour lists keep OpenMesh's circulation order, so a filter run
+// visits neighbours in the same sequence whatever the layout; the layout only
+// decides what sits next to what in memory.
 #pragma once
 
 #include "mesh.h"
@@ -12,15 +18,14 @@
 namespace bmd {
 
 struct MeshTopology {
-  std::size_t n_vertices = 0;
-  std::vector<int> vv_off, vv;  // 1-ring neighbours of v: vv[vv_off[v] .. vv_off[v+1])
-  std::vector<int> vf_off, vf;  // faces incident to v, same layout
-  std::vector<std::array<int, 3>> faces;  // corners in halfedge order
-  std::vector<char> isolated;             // 1 = belongs to no face
+  std::size_t n_vertices = 0, n_faces = 0;
+  std::vector<int> order;       // slot -> mesh vertex index
+  std::vector<int> vv_off, vv;  // 1-ring of slot s: vv[vv_off[s] .. vv_off[s+1]) (slots)
+  std::vector<int> vf_off, vf;  // faces around slot s (indices into `faces`)
+  std::vector<std::array<int, 3>> faces;  // corners as slots, halfedge order
+  std::vector<char> isolated;             // per slot: 1 = belongs to no face
 };
 
-// Neighbour order follows OpenMesh's outgoing-halfedge circulation, so it is
-// fixed for a given mesh.
 MeshTopology build_topology(const Mesh& mesh);
 
 // Heap bytes held by the arrays.
