@@ -82,7 +82,7 @@ struct DenoiseArgs {
   std::string in, out;
   std::optional<double> sigma_c, sigma_c_edges, sigma_s, sigma_s_edges, rho, radius, radius_edges;
   std::optional<int> estimate_at;
-  bool adaptive = false, preserve_volume = false, include_self = false, overwrite = false;
+  bool adaptive = false, preserve_volume = false, include_self = false, overwrite = false, ascii = false;
   int iterations = 3, normal_rings = 1, threads = 0;
   std::string neighborhood = "connected", normal_weighting = "area";
 };
@@ -147,6 +147,8 @@ int run_denoise(const DenoiseArgs& a) {
             << (p.preserve_volume ? ", preserved" : "") << ")\n";
   bmd::SaveOptions so;
   so.overwrite = a.overwrite;
+  so.ply = a.ascii ? bmd::PlyEncoding::Ascii : bmd::PlyEncoding::Binary;
+  so.stl_ascii = a.ascii;
   bmd::save_mesh(mesh, a.out, so);
   std::cout << "wrote " << a.out << "\n";
   return 0;
@@ -157,7 +159,7 @@ struct NoiseArgs {
   std::optional<double> sigma_edges, sigma_diagonal;
   double impulsive = 0;
   std::uint64_t seed = 1;
-  bool overwrite = false;
+  bool overwrite = false, ascii = false;
 };
 
 int run_noise(const NoiseArgs& a) {
@@ -178,6 +180,8 @@ int run_noise(const NoiseArgs& a) {
             << " vertices displaced, seed " << a.seed << "\n";
   bmd::SaveOptions so;
   so.overwrite = a.overwrite;
+  so.ply = a.ascii ? bmd::PlyEncoding::Ascii : bmd::PlyEncoding::Binary;
+  so.stl_ascii = a.ascii;
   bmd::save_mesh(mesh, a.out, so);
   std::cout << "wrote " << a.out << "\n";
   return 0;
@@ -264,6 +268,7 @@ int main(int argc, char** argv) {
   den->add_flag("--include-self", d.include_self, "Count the vertex as its own neighbour (off by default)");
   den->add_option("--threads", d.threads, "Threads (default 0 = all cores; the result is the same for any count)")
       ->check(CLI::NonNegativeNumber);
+  den->add_flag("--ascii", d.ascii, "Write PLY or STL as text (default binary)");
   den->add_flag("--overwrite", d.overwrite, "Replace the output file if it exists");
   sc->excludes(sce);
   ss->excludes(sse);
@@ -287,6 +292,7 @@ int main(int argc, char** argv) {
   noi->add_option("--direction", n.direction, "normal (default) or random")->check(CLI::IsMember({"normal", "random"}));
   noi->add_option("--impulsive", n.impulsive, "Displace only this fraction of the vertices (0..1)")->check(CLI::Range(0.0, 1.0));
   noi->add_option("--seed", n.seed, "Random seed (default 1)");
+  noi->add_flag("--ascii", n.ascii, "Write PLY or STL as text (default binary)");
   noi->add_flag("--overwrite", n.overwrite, "Replace the output file if it exists");
   noi->callback([&] {
     if (!n.sigma_edges && !n.sigma_diagonal) throw CLI::RequiredError("--sigma-edges or --sigma-diagonal");

@@ -185,3 +185,15 @@ TEST(Cli, NoiseIsSeeded) {
   r = bmd_cli("noise " + q(in) + " -o " + q(dir / "d.obj"), dir);
   EXPECT_EQ(r.code, 2);
 }
+
+TEST(Cli, AsciiFlagWritesTextPly) {
+  auto dir = test::scratch_dir("cli-ascii");
+  auto in = test::asset_path("fandisk-noisy.obj");
+  auto r = bmd_cli("noise " + q(in) + " -o " + q(dir / "a.ply") + " --sigma-edges 0.1 --ascii", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(test::read_text(dir / "a.ply").rfind("ply\nformat ascii 1.0\n", 0), 0u);
+  r = bmd_cli("noise " + q(in) + " -o " + q(dir / "b.ply") + " --sigma-edges 0.1", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(test::read_text(dir / "b.ply").rfind("ply\nformat binary_little_endian 1.0\n", 0), 0u);
+  EXPECT_EQ(load_mesh(dir / "a.ply").n_vertices(), load_mesh(dir / "b.ply").n_vertices());
+}
