@@ -206,6 +206,8 @@ void validate(const BilateralParams& p) {
     throw InvalidArgument("rho must be >= 0 (0 means 2 sigma_c; got " + std::to_string(p.rho) + ")");
 }
 
+static_assert(sizeof(Vec3) == 3 * sizeof(double), "positions are read as a flat double array");
+
 // Per-thread scratch, on its own cache lines so threads do not share them.
 struct alignas(64) Scratch {
   std::vector<std::uint32_t> stamp;
@@ -265,9 +267,9 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
   std::vector<Scratch> scratch(threads);
   for (auto& s : scratch) {
     if (params.neighborhood == Neighborhood::Connected) s.stamp.assign(n, 0);
-    s.queue.reserve(256);
-    s.t2.reserve(256);
-    s.h.reserve(256);
+    s.queue.resize(256);
+    s.t2.resize(256);
+    s.h.resize(256);
   }
   const double inv2sc2_fixed = 1.0 / (2 * params.sigma_c * params.sigma_c);
   const double inv2ss2_fixed = 1.0 / (2 * params.sigma_s * params.sigma_s);
@@ -287,36 +289,48 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
         inv2sc2 = 1.0 / (2 * sc * sc);
       }
       const double rho2 = rho * rho;
-      s.t2.clear();
-      s.h.clear();
       // Gather (t^2, h) of every neighbour within rho, in a fixed order.
-      auto take = [&](int q) {
-        const Vec3 d = p[q] - v;
-        const double t2 = d.sqrnorm();
-        if (!(t2 < rho2)) return false;
-        s.t2.push_back(t2);
-        s.h.push_back(OpenMesh::dot(nv, d));
-        return true;
-      };
+      int count = 0;
       if (connected) {
-        // Breadth-first over mesh edges, expanding only through vertices within rho.
+        // Breadth-first over mesh edges, expanding only through vertices within
+        // rho. Raw arrays: this loop is most of the filter's time.
         std::uint32_t stamp = ++s.epoch;
         if (stamp == 0) {  // wrapped: clear the marks
           std::fill(s.stamp.begin(), s.stamp.end(), 0);
           stamp = s.epoch = 1;
         }
-        s.queue.clear();
-        s.queue.push_back(static_cast<int>(vi));
-        s.stamp[vi] = stamp;
-        for (std::size_t qi = 0; qi < s.queue.size(); ++qi) {
+        const int* off = topo.vv_off.data();
+        const int* adj = topo.vv.data();
+        const double* P = p[0].data();
+        std::uint32_t* mark = s.stamp.data();
+        const double vx = v[0], vy = v[1], vz = v[2], nx = nv[0], ny = nv[1], nz = nv[2];
+        std::size_t qn = 1, cnt = 0;
+        if (s.queue.size() < 64) s.queue.resize(64);
+        s.queue[0] = static_cast<int>(vi);
+        mark[vi] = stamp;
+        for (std::size_t qi = 0; qi < qn; ++qi) {
           const int u = s.queue[qi];
-          for (int k = topo.vv_off[u]; k < topo.vv_off[u + 1]; ++k) {
-            const int q = topo.vv[k];
-            if (s.stamp[q] == stamp) continue;
-            s.stamp[q] = stamp;
-            if (take(q)) s.queue.push_back(q);
+          const int kb = off[u], ke = off[u + 1];
+          // Room for every neighbour of u, so the inner loop needs no checks.
+          if (qn + (ke - kb) > s.queue.size()) s.queue.resize(2 * (qn + (ke - kb)));
+          if (cnt + (ke - kb) > s.t2.size()) s.t2.resize(2 * (cnt + (ke - kb))), s.h.resize(s.t2.size());
+          int* queue = s.queue.data();
+          double* T2 = s.t2.data();
+          double* H = s.h.data();
+          for (int k = kb; k < ke; ++k) {
+            const int q = adj[k];
+            if (mark[q] == stamp) continue;
+            mark[q] = stamp;
+            const double dx = P[3 * q] - vx, dy = P[3 * q + 1] - vy, dz = P[3 * q + 2] - vz;
+            const double t2 = dx * dx + dy * dy + dz * dz;
+            if (!(t2 < rho2)) continue;
+            T2[cnt] = t2;
+            H[cnt] = nx * dx + ny * dy + nz * dz;
+            ++cnt;
+            queue[qn++] = q;
           }
         }
+        count = static_cast<int>(cnt);
       } else {
         const auto c = grid.coord(v);
         const std::int64_t r = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(rho / grid.cell)));
@@ -325,13 +339,20 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
             for (std::int64_t z = c[2] - r; z <= c[2] + r; ++z) {
               auto it = grid.cells.find(Grid::key(x, y, z));
               if (it == grid.cells.end()) continue;
+              const std::size_t room = static_cast<std::size_t>(count + it->second.second - it->second.first);
+              if (room > s.t2.size()) s.t2.resize(2 * room), s.h.resize(2 * room);
               for (int k = it->second.first; k < it->second.second; ++k) {
                 const int q = grid.members[k];
-                if (q != static_cast<int>(vi)) take(q);
+                if (q == static_cast<int>(vi)) continue;
+                const Vec3 d = p[q] - v;
+                const double t2 = d.sqrnorm();
+                if (!(t2 < rho2)) continue;
+                s.t2[count] = t2;
+                s.h[count] = OpenMesh::dot(nv, d);
+                ++count;
               }
             }
       }
-      const int count = static_cast<int>(s.t2.size());
       if (count == 0) continue;
       if (params.adaptive) {
         double m1 = 0, m2 = 0;
@@ -342,7 +363,7 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
         if (!(ss > 0)) continue;  // all offsets alike: nothing to tell noise from shape
         inv2ss2 = 1.0 / (2 * ss * ss);
       }
-      if (s.w.size() < s.t2.size()) s.w.resize(s.t2.size() * 2);
+      if (s.w.size() < static_cast<std::size_t>(count)) s.w.resize(2 * static_cast<std::size_t>(count));
       gaussian_weights(s.t2.data(), s.h.data(), count, inv2sc2, inv2ss2, s.w.data());
       const double* h = s.h.data();
       const double* wgt = s.w.data();
