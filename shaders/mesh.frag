@@ -1,4 +1,8 @@
 #version 330 core
+// Two variants: with the geometry shader (wireframe; face normal and edge
+// distances from the GS) and without it (cheaper on software rasterisers;
+// flat normals from screen-space derivatives). The renderer adds the #define.
+#ifdef WITH_GEOMETRY
 in GS_OUT {
   vec3 view_pos;
   vec3 view_normal;
@@ -7,6 +11,14 @@ in GS_OUT {
   flat vec3 face_normal;
   noperspective vec3 edge_dist;
 } fs_in;
+#else
+in VS_OUT {
+  vec3 view_pos;
+  vec3 view_normal;
+  vec3 color;
+  float highlight;
+} fs_in;
+#endif
 
 uniform bool u_flat;
 uniform bool u_use_vertex_color;
@@ -18,7 +30,12 @@ uniform float u_wire_width;  // pixels
 out vec4 frag_color;
 
 void main() {
-  vec3 n = normalize(u_flat ? fs_in.face_normal : fs_in.view_normal);
+#ifdef WITH_GEOMETRY
+  vec3 face_n = fs_in.face_normal;
+#else
+  vec3 face_n = cross(dFdx(fs_in.view_pos), dFdy(fs_in.view_pos));
+#endif
+  vec3 n = normalize(u_flat ? face_n : fs_in.view_normal);
   vec3 v = normalize(-fs_in.view_pos);
   bool back = dot(n, v) < 0.0;
   if (back) n = -n;  // open meshes: light the inside too, tinted below
@@ -34,17 +51,19 @@ void main() {
   float key = max(dot(n, key_dir), 0.0);
   float fill = max(dot(n, fill_dir), 0.0);
   float hemi = 0.5 + 0.5 * n.y;
-  vec3 ambient = mix(vec3(0.16, 0.15, 0.14), vec3(0.26, 0.28, 0.32), hemi);
+  vec3 ambient = mix(vec3(0.10, 0.095, 0.09), vec3(0.22, 0.23, 0.26), hemi);
   vec3 h = normalize(key_dir + v);
   float spec = pow(max(dot(n, h), 0.0), 48.0) * (u_use_vertex_color ? 0.12 : 0.25);
 
-  vec3 c = albedo * (ambient + 0.75 * key + 0.25 * fill) + vec3(spec);
+  vec3 c = albedo * (ambient + 0.80 * key + 0.22 * fill) + vec3(spec);
 
+#ifdef WITH_GEOMETRY
   if (u_wireframe) {
     float d = min(fs_in.edge_dist.x, min(fs_in.edge_dist.y, fs_in.edge_dist.z));
     float w = 1.0 - smoothstep(u_wire_width - 0.5, u_wire_width + 0.5, d);
     c = mix(c, vec3(0.08, 0.09, 0.11), 0.75 * w);
   }
-  // Approximate display gamma so the lighting falls off perceptually.
-  frag_color = vec4(pow(c, vec3(1.0 / 1.6)), 1.0);
+#endif
+  // Mild display gamma: softer falloff without washing out the shape.
+  frag_color = vec4(pow(c, vec3(1.0 / 1.25)), 1.0);
 }

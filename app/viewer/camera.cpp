@@ -33,6 +33,21 @@ void Camera::fit(const glm::dvec3& center, double radius, float aspect) {
   distance = scene_radius / std::sin(half) * 1.05;
 }
 
+void Camera::fit_box(const glm::dvec3& lo, const glm::dvec3& hi, float aspect) {
+  glm::dvec3 c = (lo + hi) * 0.5;
+  fit(c, glm::length(hi - lo) * 0.5, aspect);  // clip planes from the sphere
+  double ty = std::tan(glm::radians(fov_y_deg) / 2), tx = ty * aspect;
+  glm::dvec3 r = right(), u = up(), b = -forward();
+  double d = 0;
+  for (int i = 0; i < 8; ++i) {
+    glm::dvec3 p((i & 1) ? hi.x : lo.x, (i & 2) ? hi.y : lo.y, (i & 4) ? hi.z : lo.z);
+    glm::dvec3 rel = p - c;
+    double z = glm::dot(rel, b);
+    d = std::max({d, z + std::abs(glm::dot(rel, r)) / tx, z + std::abs(glm::dot(rel, u)) / ty});
+  }
+  if (d > 0) distance = d * 1.08;  // a little margin around the silhouette
+}
+
 // Bell's trackball: a sphere near the centre blending into a hyperbolic sheet,
 // so dragging at the border rolls smoothly instead of jumping.
 static glm::dvec3 trackball_point(glm::vec2 p, const Rect& vp) {

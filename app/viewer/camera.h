@@ -38,6 +38,8 @@ class Camera {
 
   // Frames the sphere (center, radius) in a viewport of this aspect.
   void fit(const glm::dvec3& center, double radius, float aspect);
+  // Tighter: frames the box as seen from the current direction.
+  void fit_box(const glm::dvec3& lo, const glm::dvec3& hi, float aspect);
   // Trackball between two cursor positions given in the viewport's pixels.
   void rotate(glm::vec2 from, glm::vec2 to, const Rect& viewport);
   // Pan so the scene follows the cursor (delta in pixels).

@@ -60,8 +60,8 @@ std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
   return job;
 }
 
-std::unique_ptr<Job> Job::step(Mesh mesh, const BilateralParams& params) {
-  std::unique_ptr<Job> job(new Job(Kind::Step, "Filter step"));
+std::unique_ptr<Job> Job::step(Mesh mesh, const BilateralParams& params, int target_iteration) {
+  std::unique_ptr<Job> job(new Job(Kind::Step, "Filter step to iteration " + std::to_string(target_iteration)));
   Job* j = job.get();
   j->thread_ = std::thread([j, m = std::move(mesh), params]() mutable {
     try {

@@ -47,7 +47,7 @@ class Job {
   enum class Kind { Load, Step };
 
   static std::unique_ptr<Job> load(const std::filesystem::path& path);
-  static std::unique_ptr<Job> step(Mesh mesh, const BilateralParams& params);
+  static std::unique_ptr<Job> step(Mesh mesh, const BilateralParams& params, int target_iteration);
 
   Job(const Job&) = delete;
   Job& operator=(const Job&) = delete;

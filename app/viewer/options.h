@@ -10,6 +10,7 @@ struct Options {
   std::string screenshot;        // scripted: render this PNG and exit
   int shot_w = 0, shot_h = 0;    // --size; 0: window size
   bool split = false;
+  bool flat = false, wireframe = false;
   std::string overlay = "none";  // none | curvature
   int pick_vertex = -1;          // --pick
   double radius = 0;             // --radius
@@ -23,6 +24,7 @@ struct Options {
   std::string then_open;         // test hook: open this path once the first mesh is shown
   int bench_frames = 0;
   int window_w = 1280, window_h = 800;
+  int msaa = -1;                 // samples of the window's framebuffer; -1: auto
   std::string screenshot_dir;    // where F12 writes; default: current directory
 };
 

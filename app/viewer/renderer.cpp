@@ -10,12 +10,16 @@ namespace bmd::viewer {
 
 namespace {
 
-GLuint compile(GLenum type, std::string_view name, std::string& error) {
-  std::string_view src = shader_source(name);
-  if (src.empty()) {
+GLuint compile(GLenum type, std::string_view name, std::string_view defines, std::string& error) {
+  std::string_view raw = shader_source(name);
+  if (raw.empty()) {
     error = "shader not embedded: " + std::string(name);
     return 0;
   }
+  // Defines go right after the #version line.
+  std::string src(raw);
+  std::size_t eol = src.find('\n');
+  src.insert(eol == std::string::npos ? src.size() : eol + 1, defines);
   GLuint sh = glCreateShader(type);
   const char* p = src.data();
   GLint len = GLint(src.size());
@@ -33,11 +37,12 @@ GLuint compile(GLenum type, std::string_view name, std::string& error) {
   return sh;
 }
 
-GLuint link(std::initializer_list<std::pair<GLenum, std::string_view>> stages, std::string& error) {
+GLuint link(std::initializer_list<std::pair<GLenum, std::string_view>> stages, std::string& error,
+            std::string_view defines = {}) {
   GLuint prog = glCreateProgram();
   std::vector<GLuint> shaders;
   for (auto& [type, name] : stages) {
-    GLuint sh = compile(type, name, error);
+    GLuint sh = compile(type, name, defines, error);
     if (!sh) {
       for (GLuint s : shaders) glDeleteShader(s);
       glDeleteProgram(prog);
@@ -82,17 +87,19 @@ Renderer::~Renderer() {
   glDeleteVertexArrays(1, &marker_vao_);
   glDeleteVertexArrays(1, &empty_vao_);
   glDeleteProgram(mesh_prog_);
+  glDeleteProgram(wire_prog_);
   glDeleteProgram(bg_prog_);
   glDeleteProgram(marker_prog_);
   release_offscreen();
 }
 
 bool Renderer::init(std::string& error) {
-  mesh_prog_ = link({{GL_VERTEX_SHADER, "mesh.vert"}, {GL_GEOMETRY_SHADER, "mesh.geom"},
-                     {GL_FRAGMENT_SHADER, "mesh.frag"}}, error);
+  mesh_prog_ = link({{GL_VERTEX_SHADER, "mesh.vert"}, {GL_FRAGMENT_SHADER, "mesh.frag"}}, error);
+  wire_prog_ = link({{GL_VERTEX_SHADER, "mesh.vert"}, {GL_GEOMETRY_SHADER, "mesh.geom"},
+                     {GL_FRAGMENT_SHADER, "mesh.frag"}}, error, "#define WITH_GEOMETRY 1\n");
   bg_prog_ = link({{GL_VERTEX_SHADER, "background.vert"}, {GL_FRAGMENT_SHADER, "background.frag"}}, error);
   marker_prog_ = link({{GL_VERTEX_SHADER, "marker.vert"}, {GL_FRAGMENT_SHADER, "marker.frag"}}, error);
-  if (!mesh_prog_ || !bg_prog_ || !marker_prog_) return false;
+  if (!mesh_prog_ || !wire_prog_ || !bg_prog_ || !marker_prog_) return false;
 
   glGenVertexArrays(1, &empty_vao_);
   glGenBuffers(1, &ebo_);
@@ -148,24 +155,15 @@ void Renderer::upload_colors(Slot s, std::span<const float> rgb) { upload(meshes
 
 void Renderer::upload_highlight(Slot s, std::span<const float> w) { upload(meshes_[int(s)].hl, w); }
 
-void Renderer::draw_background(int w, int h, bool transparent) {
+void Renderer::clear(int w, int h) {
   glViewport(0, 0, w, h);
   glDisable(GL_SCISSOR_TEST);
   glDepthMask(GL_TRUE);
-  glClearColor(0, 0, 0, 0);
+  glClearColor(0.085f, 0.09f, 0.10f, 0.f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  if (transparent) return;
-  glDisable(GL_DEPTH_TEST);
-  glDisable(GL_BLEND);
-  glUseProgram(bg_prog_);
-  glUniform3f(loc(bg_prog_, "u_top"), 0.30f, 0.31f, 0.34f);
-  glUniform3f(loc(bg_prog_, "u_bottom"), 0.085f, 0.09f, 0.10f);
-  glBindVertexArray(empty_vao_);
-  glDrawArrays(GL_TRIANGLES, 0, 3);
 }
 
 void Renderer::draw_view(const ViewDraw& v, const DrawSettings& s, int target_h) {
-  if (!has_mesh()) return;
   GLint vx = GLint(v.rect.x), vy = GLint(float(target_h) - v.rect.y - v.rect.h);
   GLsizei vw = GLsizei(v.rect.w), vh = GLsizei(v.rect.h);
   glViewport(vx, vy, vw, vh);
@@ -173,21 +171,37 @@ void Renderer::draw_view(const ViewDraw& v, const DrawSettings& s, int target_h)
   glEnable(GL_SCISSOR_TEST);
   glScissor(vx, vy, vw, vh);
   glClear(GL_DEPTH_BUFFER_BIT);
+  glDisable(GL_BLEND);
+  if (!s.transparent) {
+    glDisable(GL_DEPTH_TEST);
+    glUseProgram(bg_prog_);
+    glUniform3f(loc(bg_prog_, "u_top"), 0.30f, 0.31f, 0.34f);
+    glUniform3f(loc(bg_prog_, "u_bottom"), 0.085f, 0.09f, 0.10f);
+    glBindVertexArray(empty_vao_);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+  }
+  if (!has_mesh()) {
+    glDisable(GL_SCISSOR_TEST);
+    return;
+  }
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   glDisable(GL_CULL_FACE);  // open meshes show their inside
   glDisable(GL_BLEND);
 
-  glUseProgram(mesh_prog_);
-  glUniformMatrix4fv(loc(mesh_prog_, "u_view"), 1, GL_FALSE, glm::value_ptr(v.view));
-  glUniformMatrix4fv(loc(mesh_prog_, "u_proj"), 1, GL_FALSE, glm::value_ptr(v.proj));
-  glUniform2f(loc(mesh_prog_, "u_viewport_size"), float(vw), float(vh));
-  glUniform1i(loc(mesh_prog_, "u_flat"), s.flat);
-  glUniform1i(loc(mesh_prog_, "u_use_vertex_color"), v.vertex_colors);
-  glUniform1i(loc(mesh_prog_, "u_wireframe"), s.wireframe);
-  glUniform3f(loc(mesh_prog_, "u_base_color"), 0.70f, 0.72f, 0.76f);
-  glUniform3f(loc(mesh_prog_, "u_highlight_color"), 1.0f, 0.62f, 0.10f);
-  glUniform1f(loc(mesh_prog_, "u_wire_width"), 0.6f * s.pixel_scale);
+  // The geometry-shader variant only when the wireframe needs it: llvmpipe
+  // pays noticeably for a GS stage.
+  const GLuint prog = s.wireframe ? wire_prog_ : mesh_prog_;
+  glUseProgram(prog);
+  glUniformMatrix4fv(loc(prog, "u_view"), 1, GL_FALSE, glm::value_ptr(v.view));
+  glUniformMatrix4fv(loc(prog, "u_proj"), 1, GL_FALSE, glm::value_ptr(v.proj));
+  glUniform2f(loc(prog, "u_viewport_size"), float(vw), float(vh));
+  glUniform1i(loc(prog, "u_flat"), s.flat);
+  glUniform1i(loc(prog, "u_use_vertex_color"), v.vertex_colors);
+  glUniform1i(loc(prog, "u_wireframe"), s.wireframe);
+  glUniform3f(loc(prog, "u_base_color"), 0.70f, 0.72f, 0.76f);
+  glUniform3f(loc(prog, "u_highlight_color"), 1.0f, 0.62f, 0.10f);
+  glUniform1f(loc(prog, "u_wire_width"), 0.6f * s.pixel_scale);
   glBindVertexArray(meshes_[int(v.slot)].vao);
   glDrawElements(GL_TRIANGLES, index_count_, GL_UNSIGNED_INT, nullptr);
 

@@ -28,6 +28,7 @@ struct ViewDraw {
 struct DrawSettings {
   bool flat = false;
   bool wireframe = false;
+  bool transparent = false;              // no gradient behind the mesh
   float pixel_scale = 1;                 // wire width and marker size scale with the target
   std::optional<glm::vec3> marker;       // pick centre
   std::optional<glm::vec3> marker_end;   // point under the cursor while dragging
@@ -50,8 +51,9 @@ class Renderer {
   void upload_highlight(Slot s, std::span<const float> weights);
   bool has_mesh() const { return index_count_ > 0; }
 
-  // Clears the whole target (transparent, or the gradient).
-  void draw_background(int target_w, int target_h, bool transparent);
+  // Clears the whole target; each view then draws its own gradient, so the
+  // two halves of a split view are pixel-identical for identical meshes.
+  void clear(int target_w, int target_h);
   void draw_view(const ViewDraw& v, const DrawSettings& s, int target_h);
 
   // Screenshots: render into a w x h multisampled FBO, then read it back as
@@ -68,7 +70,7 @@ class Renderer {
   };
   void release_offscreen();
 
-  GLuint mesh_prog_ = 0, bg_prog_ = 0, marker_prog_ = 0;
+  GLuint mesh_prog_ = 0, wire_prog_ = 0, bg_prog_ = 0, marker_prog_ = 0;
   GLuint empty_vao_ = 0, marker_vao_ = 0, marker_vbo_ = 0;
   GLuint ebo_ = 0;
   std::array<MeshGpu, 2> meshes_{};

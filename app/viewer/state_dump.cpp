@@ -77,7 +77,13 @@ JsonWriter& JsonWriter::value(std::string_view v) {
 }
 JsonWriter& JsonWriter::value(const glm::dvec3& v) {
   sep();
-  out_ += "[" + num(v.x) + ", " + num(v.y) + ", " + num(v.z) + "]";
+  out_ += '[';
+  out_ += num(v.x);
+  out_ += ", ";
+  out_ += num(v.y);
+  out_ += ", ";
+  out_ += num(v.z);
+  out_ += ']';
   return *this;
 }
 JsonWriter& JsonWriter::value(const std::optional<glm::dvec3>& v) {

@@ -50,6 +50,7 @@ struct PickState {
   bool dragging = false;  // the button is down now
   Slot slot = Slot::After;
   std::optional<Hit> center;
+  int nearest_corner = -1;  // of the hit face, for pick_vertex before an estimate exists
   std::optional<glm::dvec3> end;  // point under the cursor (surface or view plane)
   bool end_on_surface = false;
   double radius = 0;
@@ -71,7 +72,7 @@ struct ViewerState {
   VertexArrays before, after;
   std::vector<float> before_rgb, after_rgb, highlight;
   double mean_edge = 0;
-  glm::dvec3 bbox_center{0};
+  glm::dvec3 bbox_center{0}, bbox_lo{0}, bbox_hi{0};
   double bbox_radius = 1;
   std::uint64_t positions_hash = 0, saved_hash = 0;
   LoadReport report;
@@ -107,6 +108,7 @@ struct ViewerState {
   float curvature_percentile = 95.f;
   float curvature_range = 1.f;  // |H| mapped to full red/blue; held across steps
   bool show_ui = true;
+  float panel_w = 0, menu_h = 0, status_h = 0;  // layout in logical px, measured by the UI each frame
   DragMode drag = DragMode::None;
   int drag_button = -1;
   glm::vec2 drag_last{0};
@@ -134,7 +136,8 @@ struct ViewerState {
   PendingAction pending = PendingAction::None;
   std::string pending_path;
   bool quit = false;
-  bool close_modal = false;   // Enter/Escape seen by our key queue
+  bool key_enter = false, key_escape = false;  // seen by our key queue, for dialogs
+  std::string open_dialog;    // title of the modal on screen, for the dump
   bool confirm_overwrite_save = false;
 
   // --- status and scripting ---
@@ -142,6 +145,9 @@ struct ViewerState {
   bool status_is_error = false;
   std::string dump_last;
   int frame = 0;
+  bool wake = false;          // input arrived: draw a frame
+  int quiet_frames = 0;       // frames drawn since the last input
+  bool job_finished = false;
   int script_stage = 0;
   int exit_code = 0;
   bool then_open_done = false;
@@ -201,7 +207,7 @@ class Viewer {
   std::vector<Rect> view_rects(const Rect& area) const;
   Rect view_area_fb() const;
   void render_scene(int w, int h, const Rect& area, float pixel_scale, bool transparent);
-  void build_annotations(ImDrawList& dl, const Rect& area_logical, float scale);
+  void build_annotations(ImDrawList& dl, const Rect& view_local, int view_index);
   void draw_annotations(int w, int h, const Rect& area_fb, float scale);
   bool take_screenshot(const std::filesystem::path& path, int w, int h, bool with_ui, bool transparent,
                        std::string& error);
@@ -216,8 +222,10 @@ class Viewer {
   ImFont* label_font_ = nullptr;
   float content_scale_ = 1;
   int win_w_ = 0, win_h_ = 0, fb_w_ = 0, fb_h_ = 0;
-  float panel_w_ = 0, menu_h_ = 0, status_h_ = 0;  // logical px, measured by the UI each frame
   bool scripted_ = false;
+  double bench_scene_ms_ = 0, bench_ui_ms_ = 0;
+  std::string gl_renderer_;
+  int window_samples_ = 0;
 };
 
 }  // namespace bmd::viewer

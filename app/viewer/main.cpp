@@ -1,0 +1,87 @@
+// bmd-studio: command line -> Options -> Viewer.
+#include "options.h"
+#include "viewer.h"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <filesystem>
+
+namespace {
+
+bool parse_size(const std::string& s, int& w, int& h) {
+  int a = 0, b = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(s.c_str(), "%d%c%d%c", &a, &x, &b, &extra) != 3 || (x != 'x' && x != 'X')) return false;
+  if (a < 16 || b < 16 || a > 16384 || b > 16384) return false;
+  w = a;
+  h = b;
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bmd::viewer::Options o;
+  CLI::App app{"bmd-studio " BMD_STUDIO_VERSION
+               ": interactive bilateral mesh denoising (Fleishman et al. 2003).\n"
+               "Without MESH it opens the bundled noisy fandisk. With --screenshot it renders\n"
+               "(after --iterations steps) and exits. Default parameters: sigma_c = mean edge\n"
+               "length, rho = 2 sigma_c, sigma_s = the paper's estimate at vertex 0 over radius rho;\n"
+               "--pick V --radius R sets sigma_c = R, rho = 2R, sigma_s = estimate at vertex V."};
+  std::string size, window;
+  app.add_option("mesh", o.mesh, "Mesh to open (obj, ply, off, stl)");
+  app.add_option("--screenshot", o.screenshot, "Render to this PNG and exit (refuses to overwrite; see --overwrite)");
+  app.add_option("--size", size, "Screenshot size WxH (default: window size)");
+  app.add_flag("--split", o.split, "Split view: before (as loaded) | after (current)");
+  app.add_flag("--flat", o.flat, "Flat shading");
+  app.add_flag("--wireframe", o.wireframe, "Wireframe overlay");
+  app.add_option("--overlay", o.overlay, "Overlay: curvature | none")->check(CLI::IsMember({"curvature", "none"}));
+  app.add_option("--pick", o.pick_vertex, "Pick parameters at this vertex (0-based) ...")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--radius", o.radius, "... over this radius (model units)")->check(CLI::PositiveNumber);
+  app.add_option("--iterations", o.iterations, "Run N filter steps after loading")->check(CLI::NonNegativeNumber);
+  app.add_flag("--with-ui", o.with_ui, "Screenshot includes the panels");
+  app.add_flag("--transparent", o.transparent, "Screenshot with a transparent background");
+  app.add_flag("--overwrite", o.overwrite, "--screenshot may replace an existing file");
+  app.add_option("--dump-state", o.dump_state,
+                 "Keep this JSON file up to date with the viewer state (atomic rewrites)");
+  app.add_flag("--no-confirm", o.no_confirm, "Never ask before discarding unsaved changes (tests)");
+  app.add_flag("--pick-mode", o.pick_mode, "Start in parameter-picking mode");
+  app.add_option("--then-open", o.then_open, "Open this path once the first mesh is shown (tests the error path)");
+  app.add_option("--bench-frames", o.bench_frames, "Render N frames once loaded, print ms/frame, exit")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--msaa", o.msaa,
+                 "Multisamples of the window (default: 4 on a GPU, 0 on software GL; screenshots always 4x)")
+      ->check(CLI::Range(0, 16));
+  app.add_option("--window", window, "Window size WxH (default 1280x800)");
+  app.add_option("--screenshot-dir", o.screenshot_dir, "Directory for F12 screenshots (default: current directory)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  if (!size.empty() && !parse_size(size, o.shot_w, o.shot_h)) {
+    std::fprintf(stderr, "bmd-studio: --size %s: expected WxH, e.g. 1920x1080 (16..16384)\n", size.c_str());
+    return 2;
+  }
+  if (!window.empty() && !parse_size(window, o.window_w, o.window_h)) {
+    std::fprintf(stderr, "bmd-studio: --window %s: expected WxH, e.g. 1280x800\n", window.c_str());
+    return 2;
+  }
+  if ((o.pick_vertex >= 0) != (o.radius > 0)) {
+    std::fprintf(stderr, "bmd-studio: --pick and --radius go together\n");
+    return 2;
+  }
+  std::error_code ec;
+  if (!o.screenshot.empty() && !o.overwrite && std::filesystem::exists(o.screenshot, ec)) {
+    std::fprintf(stderr, "bmd-studio: %s exists; pass --overwrite to replace it\n", o.screenshot.c_str());
+    return 2;
+  }
+  if (!o.mesh.empty() && !std::filesystem::exists(o.mesh, ec)) {
+    std::fprintf(stderr, "bmd-studio: %s: no such file\n", o.mesh.c_str());
+    return 1;
+  }
+  bmd::viewer::Viewer viewer(std::move(o));
+  return viewer.run();
+}

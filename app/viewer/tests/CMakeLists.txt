@@ -1,0 +1,31 @@
+# GUI tests of bmd-studio (label "gui"). They drive the real binary under an X
+# server: CI wraps ctest in xvfb-run, so DISPLAY is expected to be set.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+
+add_executable(bmd-viewer-estimate estimate_helper.cpp)
+target_link_libraries(bmd-viewer-estimate PRIVATE bmd_core)
+
+# The GL-free parts (camera, picking, colour map, JSON) as plain unit tests.
+add_executable(test_viewer_units test_viewer_units.cpp
+  ../camera.cpp ../picking.cpp ../colormap.cpp ../state_dump.cpp)
+target_include_directories(test_viewer_units PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(test_viewer_units PRIVATE bmd_core bmd::glm GTest::gtest_main)
+gtest_discover_tests(test_viewer_units DISCOVERY_TIMEOUT 60 PROPERTIES LABELS viewer)
+
+set(_dir ${CMAKE_CURRENT_SOURCE_DIR})
+set(_mesh ${PROJECT_SOURCE_DIR}/assets/fandisk-noisy.obj)
+set(_common --studio $<TARGET_FILE:bmd-studio> --mesh ${_mesh} --workdir ${CMAKE_CURRENT_BINARY_DIR})
+
+add_test(NAME gui_screenshots
+  COMMAND Python3::Interpreter ${_dir}/test_screenshots.py ${_common})
+add_test(NAME gui_gestures
+  COMMAND Python3::Interpreter ${_dir}/test_gestures.py ${_common}
+          --estimate $<TARGET_FILE:bmd-viewer-estimate>
+          "--bmd=$<$<TARGET_EXISTS:bmd>:$<TARGET_FILE:bmd>>")
+add_test(NAME gui_bad_file
+  COMMAND Python3::Interpreter ${_dir}/test_bad_file.py ${_common})
+set_tests_properties(gui_screenshots gui_gestures gui_bad_file PROPERTIES LABELS gui TIMEOUT 300
+  ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
+# Visible windows all open at (0,0): two at once would steal each other's
+# pointer and keyboard focus, so these never run in parallel with each other.
+set_tests_properties(gui_gestures gui_bad_file PROPERTIES RESOURCE_LOCK bmd_studio_window)

@@ -1,0 +1,489 @@
+// The ImGui side of the viewer: menu, side panel, status bar, dialogs. Every
+// widget reads and writes ViewerState; actions go through Viewer methods.
+#include "viewer.h"
+
+#include "colormap.h"
+
+#include "core/io.h"
+
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <imgui_stdlib.h>
+
+#include <algorithm>
+#include <cstdio>
+
+namespace bmd::viewer {
+
+namespace {
+
+void help_marker(const char* text) {
+  ImGui::SameLine();
+  ImGui::TextDisabled("(?)");
+  if (ImGui::IsItemHovered()) {
+    ImGui::BeginTooltip();
+    ImGui::PushTextWrapPos(ImGui::GetFontSize() * 28.f);
+    ImGui::TextUnformatted(text);
+    ImGui::PopTextWrapPos();
+    ImGui::EndTooltip();
+  }
+}
+
+void tooltip(const char* text) {
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", text);
+}
+
+bool input_double(const char* label, double* v, double speed, double min, double max, const char* fmt = "%.5g") {
+  return ImGui::DragScalar(label, ImGuiDataType_Double, v, float(speed), &min, &max, fmt,
+                           ImGuiSliderFlags_AlwaysClamp);
+}
+
+bool is_mesh_file(const std::filesystem::path& p) {
+  std::string e = p.extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return e == ".obj" || e == ".ply" || e == ".off" || e == ".stl";
+}
+
+}  // namespace
+
+void Viewer::build_ui() {
+  ImGuiIO& io = ImGui::GetIO();
+  ui_menu();
+  ui_status_bar();
+  ui_panel();
+  ui_dialogs();
+  (void)io;
+}
+
+void Viewer::ui_menu() {
+  if (ImGui::BeginMainMenuBar()) {
+    if (ImGui::BeginMenu("File")) {
+      if (ImGui::MenuItem("Open...", "Ctrl+O")) s_.popup_to_open = "Open mesh";
+      if (ImGui::BeginMenu("Open recent", !s_.recent.empty())) {
+        for (const auto& r : s_.recent)
+          if (ImGui::MenuItem(r.c_str())) request_open(r);
+        ImGui::EndMenu();
+      }
+      if (ImGui::MenuItem("Save mesh as...", "Ctrl+S", false, s_.has_mesh)) s_.popup_to_open = "Save mesh";
+      ImGui::Separator();
+      if (ImGui::MenuItem("Save screenshot", "F12", false, s_.has_mesh)) s_.shot_requested = true;
+      ImGui::Separator();
+      if (ImGui::MenuItem("Quit", "Ctrl+Q")) request_quit();
+      ImGui::EndMenu();
+    }
+    if (ImGui::BeginMenu("View")) {
+      ImGui::MenuItem("Split before / after", nullptr, &s_.split);
+      ImGui::MenuItem("Flat shading", nullptr, &s_.flat_shading);
+      ImGui::MenuItem("Wireframe", nullptr, &s_.wireframe);
+      ImGui::MenuItem("Curvature overlay: before", nullptr, &s_.overlay_before);
+      ImGui::MenuItem("Curvature overlay: after", nullptr, &s_.overlay_after);
+      ImGui::Separator();
+      if (ImGui::MenuItem("Fit view", "F")) {
+        auto rects = view_rects(view_area_fb());
+        s_.camera.fit_box(s_.bbox_lo, s_.bbox_hi, rects[0].aspect());
+      }
+      ImGui::MenuItem("Show panels", "Tab", &s_.show_ui);
+      ImGui::EndMenu();
+    }
+    if (ImGui::BeginMenu("Help")) {
+      ImGui::TextUnformatted(
+          "Left drag: rotate     Right/middle drag: pan     Wheel: zoom at cursor\n"
+          "Double-click: set rotation centre     F: fit view     Tab: hide panels\n"
+          "Ctrl+left drag (or Pick mode): pick centre and radius for σc, σs\n"
+          "Space: one step     Ctrl+Z / Ctrl+Y: undo / redo     Esc: stop\n"
+          "F12: screenshot     Ctrl+S: save mesh     Ctrl+O: open     Ctrl+Q: quit");
+      ImGui::EndMenu();
+    }
+    s_.menu_h = ImGui::GetWindowSize().y;
+    ImGui::EndMainMenuBar();
+  }
+}
+
+void Viewer::ui_status_bar() {
+  ImGuiIO& io = ImGui::GetIO();
+  float h = ImGui::GetFrameHeight() + ImGui::GetStyle().WindowPadding.y * 2;
+  ImGui::SetNextWindowPos(ImVec2(0, io.DisplaySize.y - h));
+  ImGui::SetNextWindowSize(ImVec2(io.DisplaySize.x, h));
+  ImGuiWindowFlags f = ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings |
+                       ImGuiWindowFlags_NoBringToFrontOnFocus | ImGuiWindowFlags_NoFocusOnAppearing;
+  ImGui::PushStyleColor(ImGuiCol_WindowBg, ImVec4(0.08f, 0.085f, 0.095f, 1.f));
+  if (ImGui::Begin("##status", nullptr, f)) {
+    if (s_.job) {
+      ImGui::SetNextItemWidth(180 * content_scale_);
+      char overlay[64];
+      std::snprintf(overlay, sizeof overlay, "%.0f%%", double(s_.job->progress()) * 100);
+      ImGui::ProgressBar(s_.job->progress(), ImVec2(180 * content_scale_, 0), overlay);
+      ImGui::SameLine();
+      ImGui::TextUnformatted(s_.job->label().c_str());
+      ImGui::SameLine();
+      ImGui::TextDisabled("|");
+      if (s_.run_remaining > 0) {
+        ImGui::SameLine();
+        ImGui::Text("(%d more)", s_.run_remaining);
+      }
+      ImGui::SameLine();
+    }
+    if (s_.status_is_error) ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.f, 0.45f, 0.4f, 1.f));
+    ImGui::TextUnformatted(s_.status.c_str());
+    if (s_.status_is_error) ImGui::PopStyleColor();
+    if (s_.has_mesh) {
+      char right[128];
+      std::snprintf(right, sizeof right, "iteration %d  ·  %zu vertices%s", s_.iteration,
+                    s_.current.n_vertices(), unsaved() ? "  ·  unsaved" : "");
+      float w = ImGui::CalcTextSize(right).x;
+      ImGui::SameLine(std::max(ImGui::GetCursorPosX() + 20, io.DisplaySize.x - w - 12));
+      ImGui::TextDisabled("%s", right);
+    }
+  }
+  s_.status_h = h;
+  ImGui::End();
+  ImGui::PopStyleColor();
+}
+
+void Viewer::ui_panel() {
+  ImGuiIO& io = ImGui::GetIO();
+  const float w = 330 * content_scale_;
+  ImGui::SetNextWindowPos(ImVec2(0, s_.menu_h));
+  ImGui::SetNextWindowSize(ImVec2(w, io.DisplaySize.y - s_.menu_h - s_.status_h));
+  ImGuiWindowFlags f = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
+                       ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoSavedSettings |
+                       ImGuiWindowFlags_NoBringToFrontOnFocus;
+  s_.panel_w = w;
+  if (!ImGui::Begin("BMD Studio", nullptr, f)) {
+    ImGui::End();
+    return;
+  }
+  const bool busy = s_.job != nullptr;
+
+  // --- mesh ---
+  if (s_.has_mesh) {
+    ImGui::TextUnformatted(s_.mesh_path.filename().string().c_str());
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", s_.mesh_path.string().c_str());
+    ImGui::TextDisabled("%zu vertices, %zu faces", s_.current.n_vertices(), s_.current.n_faces());
+    ImGui::TextDisabled("mean edge %.4g, bbox diagonal %.4g", s_.mean_edge, 2 * s_.bbox_radius);
+  } else {
+    ImGui::TextDisabled(busy ? "Loading..." : "No mesh");
+  }
+  ImGui::Separator();
+
+  // --- parameter picking (the paper's user-assisted selection) ---
+  {
+    bool on = s_.pick.mode;
+    if (on) ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.85f, 0.55f, 0.10f, 1.f));
+    if (ImGui::Button(on ? "Picking parameters (on)" : "Pick parameters", ImVec2(-1, 0))) s_.pick.mode = !on;
+    if (on) ImGui::PopStyleColor();
+    tooltip("Press on a region that should be smooth and drag outward: the radius becomes σc, "
+            "σs is the spread of the offsets within it, ρ = 2σc.\n"
+            "Holding Ctrl while pressing the left button does the same once. (P toggles.)");
+    if (s_.pick.center && s_.pick.estimate) {
+      ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
+      ImGui::TextWrapped("%s r = %.4g, σs = %.4g (%zu vertices)", s_.pick.dragging ? "live:" : "picked:",
+                         s_.pick.radius, s_.pick.estimate->sigma_s, s_.pick.estimate->neighbours);
+      ImGui::PopStyleColor();
+    }
+  }
+
+  // --- parameters ---
+  ImGui::SetNextItemOpen(true, ImGuiCond_Once);
+  if (ImGui::CollapsingHeader("Filter parameters")) {
+    BilateralParams& p = s_.params;
+    double e = s_.mean_edge > 0 ? s_.mean_edge : 1.0;
+    ImGui::PushItemWidth(-110 * content_scale_);
+    ImGui::BeginDisabled(p.adaptive);
+    input_double("σc closeness", &p.sigma_c, e * 0.01, 0.0, e * 1000);
+    help_marker("Spatial Gaussian, model units. From a pick: the radius.");
+    input_double("σs similarity", &p.sigma_s, e * 0.005, 0.0, e * 1000);
+    help_marker("Offset (height) Gaussian, model units. From a pick: the standard deviation of the offsets "
+                "from the tangent plane within the radius.");
+    input_double("ρ radius", &p.rho, e * 0.01, 0.0, e * 1000);
+    help_marker("Neighbourhood radius; 0 means 2σc (the paper's choice).");
+    ImGui::EndDisabled();
+    if (ImGui::SmallButton("ρ = 2σc")) p.rho = 2 * p.sigma_c;
+    ImGui::SameLine();
+    if (ImGui::SmallButton("Defaults")) default_parameters();
+    tooltip("σc = mean edge length, ρ = 2σc, σs = estimate at vertex 0 over radius ρ");
+    ImGui::SliderInt("normal rings", &p.normal_rings, 1, 6);
+    help_marker("Normals averaged over the k-ring: larger k for very noisy meshes.");
+    int nb = p.neighborhood == Neighborhood::Connected ? 0 : 1;
+    if (ImGui::Combo("neighbourhood", &nb, "connected (over edges)\0ball (all within ρ)\0"))
+      p.neighborhood = nb == 0 ? Neighborhood::Connected : Neighborhood::Ball;
+    int nw = p.normal_weighting == NormalWeighting::Area ? 0 : 1;
+    if (ImGui::Combo("normals", &nw, "area-weighted (paper)\0unit sum\0"))
+      p.normal_weighting = nw == 0 ? NormalWeighting::Area : NormalWeighting::UnitSum;
+    ImGui::PopItemWidth();
+    ImGui::Checkbox("preserve volume", &p.preserve_volume);
+    help_marker("Rescale about the centroid after each step so the enclosed volume stays (Desbrun et al.).");
+    ImGui::Checkbox("adaptive (per-vertex σ)", &p.adaptive);
+    help_marker("Per vertex: σc = shortest incident edge, ρ = 2σc, σs from that "
+                "neighbourhood. The fields above are then ignored.");
+  }
+
+  // --- iterations ---
+  ImGui::SetNextItemOpen(true, ImGuiCond_Once);
+  if (ImGui::CollapsingHeader("Iterations")) {
+    ImGui::Text("iteration %d", s_.iteration);
+    ImGui::BeginDisabled(!s_.has_mesh);
+    ImGui::BeginDisabled(busy);
+    if (ImGui::Button("Step")) start_step();
+    tooltip("One bilateral step (Space)");
+    ImGui::EndDisabled();
+    ImGui::SameLine();
+    if (ImGui::Button(s_.playing ? "Pause" : "Play")) {
+      s_.playing = !s_.playing;
+      if (!s_.playing) s_.run_remaining = 0;
+    }
+    tooltip("Step continuously; the view updates after every step");
+    ImGui::SameLine();
+    ImGui::BeginDisabled(busy || s_.playing);
+    if (ImGui::Button("Run")) s_.run_remaining = std::max(0, s_.run_n);
+    ImGui::EndDisabled();
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(105 * content_scale_);
+    ImGui::InputInt("##runn", &s_.run_n, 1, 10);
+    s_.run_n = std::clamp(s_.run_n, 1, 10000);
+    ImGui::SameLine();
+    ImGui::TextUnformatted("steps");
+
+    ImGui::BeginDisabled(busy);
+    ImGui::BeginDisabled(s_.undo.empty());
+    if (ImGui::Button("Undo")) undo();
+    ImGui::EndDisabled();
+    ImGui::SameLine();
+    ImGui::BeginDisabled(s_.redo.empty());
+    if (ImGui::Button("Redo")) redo();
+    ImGui::EndDisabled();
+    ImGui::SameLine();
+    if (ImGui::Button("Reset")) reset_to_loaded();
+    tooltip("Back to the mesh as loaded (undoable)");
+    ImGui::EndDisabled();
+    ImGui::SameLine();
+    std::size_t bytes = 0;
+    for (const auto& e : s_.undo) bytes += e.bytes();
+    ImGui::TextDisabled("%zu/%zu", s_.undo.size(), s_.history_max_entries);
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("Undo history: %zu steps, %.1f MB. Bounded to the last %zu steps or %zu MB, whichever "
+                        "comes first; older steps are dropped (Reset still works).",
+                        s_.undo.size(), double(bytes) / (1 << 20), s_.history_max_entries, s_.history_max_bytes >> 20);
+    ImGui::EndDisabled();
+    if (busy) {
+      ImGui::ProgressBar(s_.job->progress(), ImVec2(-60 * content_scale_, 0));
+      ImGui::SameLine();
+      if (ImGui::Button("Stop")) {
+        s_.job->cancel();
+        s_.playing = false;
+        s_.run_remaining = 0;
+      }
+    }
+    if (s_.has_stats) {
+      const BilateralStats& st = s_.last_stats;
+      ImGui::TextDisabled("last: %zu moved, %zu fixed, %.1f neighbours", st.vertices_moved, st.vertices_fixed,
+                          st.mean_neighbours);
+      ImGui::TextDisabled("displacement mean %.3g, max %.3g", st.mean_displacement, st.max_displacement);
+      if (s_.params.preserve_volume) ImGui::TextDisabled("volume scale %.6f", st.volume_scale);
+    }
+  }
+
+  // --- view ---
+  ImGui::SetNextItemOpen(true, ImGuiCond_Once);
+  if (ImGui::CollapsingHeader("View")) {
+    int shading = s_.flat_shading ? 1 : 0;
+    ImGui::RadioButton("smooth", &shading, 0);
+    ImGui::SameLine();
+    ImGui::RadioButton("flat", &shading, 1);
+    s_.flat_shading = shading == 1;
+    ImGui::SameLine();
+    ImGui::Checkbox("wireframe", &s_.wireframe);
+    ImGui::Checkbox("split before / after", &s_.split);
+    ImGui::TextUnformatted("curvature overlay:");
+    ImGui::SameLine();
+    ImGui::BeginDisabled(!s_.split);
+    ImGui::Checkbox("before", &s_.overlay_before);
+    ImGui::EndDisabled();
+    ImGui::SameLine();
+    ImGui::Checkbox("after", &s_.overlay_after);
+    ImGui::PushItemWidth(-110 * content_scale_);
+    if (ImGui::SliderFloat("percentile", &s_.curvature_percentile, 50.f, 100.f, "%.1f %%")) refit_curvature_range();
+    help_marker("The colour range is ± this percentile of |H| over the mesh as loaded, and stays fixed "
+                "across iterations so colours compare between steps.");
+    float lo = s_.curvature_range * 0.01f, hi = s_.curvature_range * 100.f;
+    if (ImGui::DragFloat("range |H|", &s_.curvature_range, s_.curvature_range * 0.01f, lo, hi, "%.4g",
+                         ImGuiSliderFlags_Logarithmic))
+      recolor();
+    ImGui::PopItemWidth();
+    if (ImGui::SmallButton("Re-fit to current")) {
+      float r = abs_percentile(s_.after.curvature, s_.curvature_percentile);
+      if (r > 0) s_.curvature_range = r;
+      recolor();
+    }
+    tooltip("Fit the range to the current iteration's curvature (same percentile)");
+  }
+
+  // --- screenshot ---
+  ImGui::SetNextItemOpen(false, ImGuiCond_Once);
+  if (ImGui::CollapsingHeader("Screenshot")) {
+    ImGui::PushItemWidth(-110 * content_scale_);
+    ImGui::Combo("size", &s_.shot_size_mode, "window\0""2× window\0""3840×""2160\0custom\0");
+    if (s_.shot_size_mode == 3) {
+      ImGui::InputInt("width", &s_.shot_w, 16, 256);
+      ImGui::InputInt("height", &s_.shot_h, 16, 256);
+      s_.shot_w = std::clamp(s_.shot_w, 16, 16384);
+      s_.shot_h = std::clamp(s_.shot_h, 16, 16384);
+    }
+    ImGui::PopItemWidth();
+    ImGui::Checkbox("include UI", &s_.shot_with_ui);
+    ImGui::SameLine();
+    ImGui::Checkbox("transparent", &s_.shot_transparent);
+    if (ImGui::Button("Save PNG (F12)", ImVec2(-1, 0))) s_.shot_requested = true;
+    if (!s_.last_screenshot.empty()) ImGui::TextWrapped("last: %s", s_.last_screenshot.c_str());
+  }
+  ImGui::End();
+}
+
+void Viewer::ui_open_dialog() {
+  ImGui::SetNextItemWidth(-1);
+  bool enter = ImGui::InputText("##path", &s_.open_path, ImGuiInputTextFlags_EnterReturnsTrue) || s_.key_enter;
+  std::error_code ec;
+  ImGui::TextDisabled("%s", s_.browse_dir.string().c_str());
+  ImGui::BeginChild("##browser", ImVec2(560 * content_scale_, 260 * content_scale_), true);
+  if (ImGui::Selectable("..", false, ImGuiSelectableFlags_DontClosePopups))
+    s_.browse_dir = s_.browse_dir.parent_path();
+  std::vector<std::filesystem::directory_entry> dirs, files;
+  for (auto it = std::filesystem::directory_iterator(s_.browse_dir, ec);
+       !ec && it != std::filesystem::directory_iterator(); it.increment(ec)) {
+    const auto& e = *it;
+    std::string name = e.path().filename().string();
+    if (name.empty() || name[0] == '.') continue;
+    if (e.is_directory(ec)) dirs.push_back(e);
+    else if (is_mesh_file(e.path())) files.push_back(e);
+  }
+  auto by_name = [](const auto& a, const auto& b) { return a.path().filename() < b.path().filename(); };
+  std::sort(dirs.begin(), dirs.end(), by_name);
+  std::sort(files.begin(), files.end(), by_name);
+  std::filesystem::path go_into;
+  for (const auto& d : dirs)
+    if (ImGui::Selectable((d.path().filename().string() + "/").c_str(), false, ImGuiSelectableFlags_DontClosePopups))
+      go_into = d.path();
+  for (const auto& f : files) {
+    bool sel = s_.open_path == f.path().string();
+    if (ImGui::Selectable(f.path().filename().string().c_str(), sel,
+                          ImGuiSelectableFlags_DontClosePopups | ImGuiSelectableFlags_AllowDoubleClick)) {
+      s_.open_path = f.path().string();
+      if (ImGui::IsMouseDoubleClicked(0)) enter = true;
+    }
+  }
+  if (!go_into.empty()) s_.browse_dir = go_into;
+  ImGui::EndChild();
+  if (!s_.recent.empty()) {
+    ImGui::TextDisabled("recent");
+    for (const auto& r : s_.recent)
+      if (ImGui::Selectable(r.c_str(), false, ImGuiSelectableFlags_DontClosePopups)) s_.open_path = r;
+  }
+  if (ImGui::Button("Open", ImVec2(120 * content_scale_, 0)) || enter) {
+    if (!s_.open_path.empty()) {
+      ImGui::CloseCurrentPopup();
+      request_open(s_.open_path);
+    }
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("Cancel", ImVec2(120 * content_scale_, 0))) ImGui::CloseCurrentPopup();
+}
+
+void Viewer::ui_dialogs() {
+  if (!s_.popup_to_open.empty()) {
+    if (s_.popup_to_open == "Save mesh" && s_.has_mesh) {
+      std::filesystem::path p = s_.mesh_path;
+      s_.save_path = (p.parent_path() / (p.stem().string() + "-denoised" + p.extension().string())).string();
+      s_.confirm_overwrite_save = false;
+    }
+    if (s_.popup_to_open == "Open mesh" && s_.open_path.empty() && s_.has_mesh)
+      s_.browse_dir = s_.mesh_path.parent_path();
+    if (s_.popup_to_open != "Save mesh" || s_.has_mesh) ImGui::OpenPopup(s_.popup_to_open.c_str());
+    s_.popup_to_open.clear();
+    s_.key_enter = s_.key_escape = false;  // keys from before the dialog are not for it
+  }
+  s_.open_dialog.clear();
+  ImVec2 center = ImGui::GetMainViewport()->GetCenter();
+  const ImGuiWindowFlags f = ImGuiWindowFlags_AlwaysAutoResize;
+
+  ImGui::SetNextWindowPos(center, ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
+  if (ImGui::BeginPopupModal("Open mesh", nullptr, f)) {
+    s_.open_dialog = "Open mesh";
+    ui_open_dialog();
+    if (s_.key_escape) ImGui::CloseCurrentPopup();
+    ImGui::EndPopup();
+  }
+
+  ImGui::SetNextWindowPos(center, ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
+  if (ImGui::BeginPopupModal("Save mesh", nullptr, f)) {
+    s_.open_dialog = "Save mesh";
+    ImGui::TextUnformatted("Save the current iteration to (format from the extension: obj, ply, off, stl):");
+    ImGui::SetNextItemWidth(520 * content_scale_);
+    ImGui::InputText("##save", &s_.save_path);
+    std::error_code ec;
+    bool exists = std::filesystem::exists(s_.save_path, ec);
+    if (exists && !s_.confirm_overwrite_save) {
+      ImGui::TextColored(ImVec4(1, 0.7f, 0.3f, 1), "This file exists.");
+    }
+    if (exists && s_.confirm_overwrite_save) {
+      ImGui::TextColored(ImVec4(1, 0.5f, 0.4f, 1), "Replace the existing file?");
+      if (ImGui::Button("Replace")) {
+        save_mesh_to(s_.save_path, true);
+        ImGui::CloseCurrentPopup();
+      }
+      ImGui::SameLine();
+      if (ImGui::Button("Back") || s_.key_escape) s_.confirm_overwrite_save = false;
+    } else {
+      if (ImGui::Button("Save", ImVec2(120 * content_scale_, 0)) || s_.key_enter) {
+        if (exists) {
+          s_.confirm_overwrite_save = true;  // ask first: never overwrite silently
+        } else {
+          save_mesh_to(s_.save_path, false);
+          ImGui::CloseCurrentPopup();
+        }
+      }
+      ImGui::SameLine();
+      if (ImGui::Button("Cancel", ImVec2(120 * content_scale_, 0)) || s_.key_escape) ImGui::CloseCurrentPopup();
+    }
+    ImGui::EndPopup();
+  }
+
+  ImGui::SetNextWindowPos(center, ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
+  if (ImGui::BeginPopupModal("Unsaved changes", nullptr, f)) {
+    s_.open_dialog = "Unsaved changes";
+    ImGui::Text("The mesh has %d filter iteration(s) that are not saved.", s_.iteration);
+    ImGui::TextUnformatted(s_.pending == PendingAction::Quit ? "Quit anyway?" : "Open another mesh anyway?");
+    if (ImGui::Button("Discard", ImVec2(120 * content_scale_, 0))) {
+      ImGui::CloseCurrentPopup();
+      if (s_.pending == PendingAction::Quit) s_.quit = true;
+      else if (s_.pending == PendingAction::Open) start_load(s_.pending_path);
+      s_.pending = PendingAction::None;
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Save first...", ImVec2(120 * content_scale_, 0))) {
+      ImGui::CloseCurrentPopup();
+      s_.pending = PendingAction::None;
+      s_.popup_to_open = "Save mesh";
+    }
+    ImGui::SameLine();
+    // Escape cancels; Enter does nothing here, discarding work needs a click.
+    if (ImGui::Button("Cancel", ImVec2(120 * content_scale_, 0)) || s_.key_escape) {
+      ImGui::CloseCurrentPopup();
+      s_.pending = PendingAction::None;
+    }
+    ImGui::EndPopup();
+  }
+
+  ImGui::SetNextWindowPos(center, ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
+  if (ImGui::BeginPopupModal("Error", nullptr, f)) {
+    s_.open_dialog = "Error";
+    ImGui::PushTextWrapPos(ImGui::GetFontSize() * 36.f);
+    ImGui::TextUnformatted(s_.error_message.c_str());
+    ImGui::PopTextWrapPos();
+    if (ImGui::Button("OK", ImVec2(120 * content_scale_, 0)) || s_.key_enter || s_.key_escape)
+      ImGui::CloseCurrentPopup();
+    ImGui::EndPopup();
+  }
+  s_.key_enter = s_.key_escape = false;
+}
+
+}  // namespace bmd::viewer
