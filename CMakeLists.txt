@@ -10,6 +10,13 @@ endif()
 
 option(BMD_BUILD_VIEWER "Build the bmd-studio viewer (needs GL, GLFW, ImGui, GLM)" ON)
 option(BMD_BUILD_TESTS "Build the test suite" ON)
+option(BMD_SANITIZE "Build everything with AddressSanitizer + UBSan" OFF)
+option(BMD_FUZZ "Build the libFuzzer targets in core/fuzz (Clang only)" OFF)
+
+if(BMD_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+endif()
 
 add_compile_options(-Wall -Wextra)
 

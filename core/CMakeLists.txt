@@ -28,3 +28,13 @@ endforeach()
 # The filter never reads floating-point exception flags; without this GCC will
 # not turn the weight kernel's selects into vector blends (results unchanged).
 set_source_files_properties(bilateral.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")
+
+# Fuzz targets: coverage instrumentation for the library they exercise.
+if(BMD_FUZZ)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    target_compile_options(bmd_core PRIVATE -fsanitize=fuzzer-no-link)
+    add_subdirectory(fuzz)
+  else()
+    message(WARNING "BMD_FUZZ needs Clang (configure with -DCMAKE_CXX_COMPILER=clang++); fuzz targets skipped")
+  endif()
+endif()

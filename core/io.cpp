@@ -1376,14 +1376,10 @@ std::string mesh_format_of(const fs::path& path) {
   throw IoError(path, "unknown mesh format '" + ext + "' " + kExpected);
 }
 
-Mesh load_mesh(const fs::path& path, LoadReport* report, const LoadOptions& options) {
-  const std::string fmt = mesh_format_of(path);
-  LoadReport local;
-  LoadReport& rep = report ? *report : local;
-  rep = LoadReport{};
-  Progress progress(options, path);
-  progress.report(0);
-  std::string data = read_whole_file(path);
+namespace {
+
+Mesh load_data(const fs::path& path, const std::string& fmt, std::string data, LoadReport& rep,
+               Progress& progress) {
   if (fmt == "obj" || fmt == "off") {
     const auto u = [&](std::size_t i) { return static_cast<unsigned char>(data[i]); };
     if (data.size() >= 2 && ((u(0) == 0xFE && u(1) == 0xFF) || (u(0) == 0xFF && u(1) == 0xFE)))
@@ -1407,6 +1403,32 @@ Mesh load_mesh(const fs::path& path, LoadReport* report, const LoadOptions& opti
   Mesh m = build_mesh(s, rep, progress);
   progress.report(1.0);
   return m;
+}
+
+}  // namespace
+
+Mesh load_mesh(const fs::path& path, LoadReport* report, const LoadOptions& options) {
+  const std::string fmt = mesh_format_of(path);
+  LoadReport local;
+  LoadReport& rep = report ? *report : local;
+  rep = LoadReport{};
+  Progress progress(options, path);
+  progress.report(0);
+  return load_data(path, fmt, read_whole_file(path), rep, progress);
+}
+
+Mesh load_mesh_from_memory(std::string_view bytes, std::string_view format, const fs::path& name_for_errors,
+                           LoadReport* report, const LoadOptions& options) {
+  const std::string fmt(format);
+  if (fmt != "obj" && fmt != "ply" && fmt != "off" && fmt != "stl")
+    throw IoError(name_for_errors, "unknown mesh format '" + fmt + "' " + kExpected);
+  LoadReport local;
+  LoadReport& rep = report ? *report : local;
+  rep = LoadReport{};
+  Progress progress(options, name_for_errors);
+  progress.report(0);
+  if (bytes.empty()) throw IoError(name_for_errors, "file is empty");
+  return load_data(name_for_errors, fmt, std::string(bytes), rep, progress);
 }
 
 void save_mesh(const Mesh& mesh, const fs::path& path, const SaveOptions& options) {

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace bmd {
@@ -35,6 +36,13 @@ struct LoadReport {
 // Throws IoError naming the file, the line or element and the reason.
 Mesh load_mesh(const std::filesystem::path& path, LoadReport* report = nullptr,
                const LoadOptions& options = {});
+
+// The same readers on bytes already in memory (fuzzing, embedded data).
+// `format` is "obj", "ply", "off" or "stl" (lower case); `name_for_errors` is
+// only used in messages, exactly as load_mesh uses the path.
+Mesh load_mesh_from_memory(std::string_view bytes, std::string_view format,
+                           const std::filesystem::path& name_for_errors, LoadReport* report = nullptr,
+                           const LoadOptions& options = {});
 
 enum class PlyEncoding { Binary, Ascii };
 

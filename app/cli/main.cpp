@@ -87,10 +87,23 @@ struct DenoiseArgs {
   std::string neighborhood = "connected", normal_weighting = "area";
 };
 
+// Values given in mean edge lengths (and the defaults, which are) need an edge
+// of non-zero length; without this check a mesh of isolated points or of faces
+// collapsed to points was reported as "sigma_c must be a positive number (got
+// 0.000000)", a usage error about an option the user never gave.
+void check_edge_units(double edge, bool used) {
+  if (used && !(edge > 0))
+    throw bmd::InvalidMesh(
+        "the mesh has no edge of non-zero length, so parameters in mean edge lengths are undefined: "
+        "give them in model units (--sigma-c, --sigma-s, --radius)");
+}
+
 int run_denoise(const DenoiseArgs& a) {
   check_output(a.out, a.overwrite);
   bmd::Mesh mesh = load(a.in);
   const double edge = bmd::mean_edge_length(mesh);
+  check_edge_units(edge, a.sigma_c_edges || a.sigma_s_edges || a.radius_edges ||
+                             (!a.estimate_at && !a.adaptive && (!a.sigma_c || !a.sigma_s)));
   bmd::BilateralParams p;
   p.adaptive = a.adaptive;
   p.preserve_volume = a.preserve_volume;
@@ -228,6 +241,7 @@ int run_info(const std::string& in) {
 
 int run_estimate(const std::string& in, int vertex, std::optional<double> radius, std::optional<double> radius_edges) {
   bmd::Mesh m = load(in);
+  check_edge_units(bmd::mean_edge_length(m), !radius);
   double r = radius ? *radius : *radius_edges * bmd::mean_edge_length(m);
   auto e = bmd::estimate_parameters(m, vertex, r);
   std::cout << "sigma_c=" << exact(e.sigma_c) << "\nsigma_s=" << exact(e.sigma_s) << "\nrho=" << exact(e.rho)

@@ -14,6 +14,8 @@ set(BMD_CORE_TESTS
   test_estimate
   test_noise
   test_metrics
+  test_regressions
+  test_hardening
 )
 foreach(t IN LISTS BMD_CORE_TESTS)
   add_executable(${t} ${t}.cpp)
@@ -27,3 +29,8 @@ target_link_libraries(test_cli PRIVATE bmd_test_fixtures GTest::gtest_main)
 target_compile_definitions(test_cli PRIVATE BMD_CLI="$<TARGET_FILE:bmd>")
 add_dependencies(test_cli bmd)
 gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
+
+# Long runs (1,000 filter iterations), seconds in the normal suite; `ctest -L long`.
+add_executable(test_long test_long.cpp)
+target_link_libraries(test_long PRIVATE bmd_test_fixtures GTest::gtest_main)
+gtest_discover_tests(test_long DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)

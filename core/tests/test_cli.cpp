@@ -197,3 +197,95 @@ TEST(Cli, AsciiFlagWritesTextPly) {
   EXPECT_EQ(test::read_text(dir / "b.ply").rfind("ply\nformat binary_little_endian 1.0\n", 0), 0u);
   EXPECT_EQ(load_mesh(dir / "a.ply").n_vertices(), load_mesh(dir / "b.ply").n_vertices());
 }
+
+// Hardening: bad geometry and bad numbers through the real binary.
+
+#include <sys/stat.h>  // mkfifo
+
+TEST(Cli, NonFiniteInputIsRefusedWithTheLine) {
+  auto dir = test::scratch_dir("cli-nan");
+  auto bad = dir / "nan.obj";
+  test::write_text(bad, "v 0 0 0\nv 1 0 0\nv 0 nan 0\nf 1 2 3\n");
+  for (const std::string& cmd : {"info " + q(bad), "denoise " + q(bad) + " -o " + q(dir / "o.ply"),
+                                 "noise " + q(bad) + " -o " + q(dir / "o.ply") + " --sigma-edges 0.1",
+                                 "estimate " + q(bad) + " --vertex 0 --radius 1"}) {
+    auto r = bmd_cli(cmd, dir);
+    EXPECT_EQ(r.code, 1) << cmd;
+    EXPECT_EQ(r.err, "bmd: error: " + bad.string() + ": line 3: vertex 2: coordinate is not finite (nan)\n") << cmd;
+  }
+  EXPECT_FALSE(fs::exists(dir / "o.ply"));
+}
+
+TEST(Cli, DegenerateAndNonManifoldMeshDenoisesToFiniteOutput) {
+  auto dir = test::scratch_dir("cli-degenerate");
+  auto in = dir / "bad.obj";
+  // Two triangles, a zero-area one, a fin on edge (1, 2), a duplicate of vertex
+  // 0 and an isolated vertex.
+  test::write_text(in,
+                   "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0.2\nv 2 2 0\nv 0.5 0.5 1\nv 0 0 0\nv 9 9 9\n"
+                   "f 1 2 3\nf 2 4 3\nf 2 3 2\nf 2 3 6\nf 7 2 5\n");
+  auto r = bmd_cli("info " + q(in), dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  // Vertex 8 is isolated; vertex 6 only in the fin, which went onto copies.
+  EXPECT_NE(r.out.find("vertices: 14 (2 unreferenced)\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("non-manifold: 2 faces kept on 6 split vertices\n"), std::string::npos) << r.out;
+  auto out = dir / "out.obj";
+  r = bmd_cli("denoise " + q(in) + " -o " + q(out) + " --iterations 10", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  Mesh m = load_mesh(out);  // throws on a NaN / Inf coordinate
+  EXPECT_EQ(m.n_vertices(), 14u);
+  r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "ad.ply") + " --adaptive --iterations 10", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(load_mesh(dir / "ad.ply").n_vertices(), 14u);
+  r = bmd_cli("metrics " + q(out) + " --reference " + q(dir / "ad.ply") + " --json", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out.find("nan"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("inf"), std::string::npos) << r.out;
+  // The isolated vertex has no tangent plane.
+  r = bmd_cli("estimate " + q(in) + " --vertex 7 --radius 1", dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.err, in.string() + ": 2 non-manifold faces kept on 6 split vertices\n"
+                   "bmd: error: vertex 7 belongs to no face: it has no tangent plane\n");
+}
+
+TEST(Cli, MeshWithoutEdgeLengthRefusesEdgeUnits) {
+  auto dir = test::scratch_dir("cli-no-edge");
+  auto in = dir / "points.obj";
+  test::write_text(in, "v 1 2 3\nv 1 2 3\nv 1 2 3\nf 1 2 3\n");  // a face collapsed to a point
+  const std::string msg =
+      "bmd: error: the mesh has no edge of non-zero length, so parameters in mean edge lengths are undefined: "
+      "give them in model units (--sigma-c, --sigma-s, --radius)\n";
+  for (const std::string& args : {"denoise " + q(in) + " -o " + q(dir / "o.obj"),
+                                  "denoise " + q(in) + " -o " + q(dir / "o.obj") + " --sigma-c 1",
+                                  "denoise " + q(in) + " -o " + q(dir / "o.obj") + " --sigma-c 1 --sigma-s-edges 1",
+                                  "estimate " + q(in) + " --vertex 0 --radius-edges 2"}) {
+    auto r = bmd_cli(args, dir);
+    EXPECT_EQ(r.code, 1) << args;
+    EXPECT_EQ(r.err, msg) << args;
+  }
+  EXPECT_FALSE(fs::exists(dir / "o.obj"));
+  // In model units it runs (nothing can move) and writes a finite mesh.
+  auto r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "o.obj") + " --sigma-c 1 --sigma-s 0.5", dir);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(load_mesh(dir / "o.obj").n_vertices(), 3u);
+  r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "a.obj") + " --adaptive", dir);
+  EXPECT_EQ(r.code, 0) << r.err;
+  r = bmd_cli("estimate " + q(in) + " --vertex 0 --radius 1", dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.err, "bmd: error: vertex 0 has a degenerate normal (zero-area faces)\n");
+}
+
+TEST(Cli, MtllibIsNotFollowed) {
+  auto dir = test::scratch_dir("cli-mtllib");
+  ASSERT_EQ(::mkfifo((dir / "evil.mtl").c_str(), 0600), 0);
+  auto in = dir / "m.obj";
+  test::write_text(in, "mtllib evil.mtl\nmtllib /etc/passwd\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  // `timeout` ends a bmd that blocked opening the FIFO (exit 124).
+  std::string cmd = "timeout 20 " + std::string(BMD_CLI) + " info " + q(in) + " >/dev/null 2>&1 </dev/null";
+  int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), 0);
+  auto r = bmd_cli("info " + q(in), dir);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("note: mtllib ignored: materials are not needed for geometry\n"), std::string::npos) << r.out;
+}
