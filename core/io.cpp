@@ -368,28 +368,30 @@ ObjScan scan_obj(const fs::path& path, const std::string& data, Progress& progre
     bool word_end = s.size() == 1 || obj_space(s[1]);
     if (c0 == 'v' && word_end) {
       std::size_t vi = r.vertices.size();
-      std::string pre = line_prefix(line) + "vertex " + std::to_string(vi) + ": ";
+      // Built only on error: this runs once per vertex/face.
+      auto pre = [&] { return line_prefix(line) + "vertex " + std::to_string(vi) + ": "; };
       double xyz[3];
       int n = 0;
       obj_tokens(s.substr(1), [&](std::string_view t) {
         if (n >= 3) return;  // w or vertex colours: not geometry
         double v;
-        if (!parse_float(t, v)) throw IoError(path, pre + "bad coordinate '" + std::string(t) + "'");
-        if (!std::isfinite(v)) throw IoError(path, pre + "coordinate is not finite (" + std::string(t) + ")");
+        if (!parse_float(t, v)) throw IoError(path, pre() + "bad coordinate '" + std::string(t) + "'");
+        if (!std::isfinite(v)) throw IoError(path, pre() + "coordinate is not finite (" + std::string(t) + ")");
         xyz[n++] = v;
       });
-      if (n < 3) throw IoError(path, pre + "needs 3 coordinates, found " + std::to_string(n));
+      if (n < 3) throw IoError(path, pre() + "needs 3 coordinates, found " + std::to_string(n));
       r.vertices.emplace_back(xyz[0], xyz[1], xyz[2]);
       return;
     }
     if (c0 == 'f' && word_end) {
       std::size_t fi = r.arity.size();
-      std::string pre = line_prefix(line) + "face " + std::to_string(fi) + ": ";
+      // Built only on error: this runs once per vertex/face.
+      auto pre = [&] { return line_prefix(line) + "face " + std::to_string(fi) + ": "; };
       std::uint32_t n = 0;
       obj_tokens(s.substr(1), [&](std::string_view t) {
         // v, v/vt, v//vn or v/vt/vn, as tinyobjloader accepts them; every
         // present index must be a non-zero integer.
-        auto bad = [&](const char* why) { throw IoError(path, pre + "bad corner '" + std::string(t) + "'" + why); };
+        auto bad = [&](const char* why) { throw IoError(path, pre() + "bad corner '" + std::string(t) + "'" + why); };
         std::string_view parts[3];
         int np = 0;
         for (std::size_t pos = 0;;) {
@@ -409,18 +411,18 @@ ObjScan scan_obj(const fs::path& path, const std::string& data, Progress& progre
         std::int64_t nv = static_cast<std::int64_t>(r.vertices.size());
         if (v < 0) {
           if (-v > nv)
-            throw IoError(path, pre + "vertex index " + std::to_string(v) + " is out of range (" +
+            throw IoError(path, pre() + "vertex index " + std::to_string(v) + " is out of range (" +
                                     std::to_string(nv) + " vertices defined so far)");
           r.corners.push_back(static_cast<int>(nv + v));
         } else {
           if (v > total)
-            throw IoError(path, pre + "vertex index " + std::to_string(v) + " is out of range (the file has " +
+            throw IoError(path, pre() + "vertex index " + std::to_string(v) + " is out of range (the file has " +
                                     std::to_string(total) + " vertices)");
           r.corners.push_back(static_cast<int>(v - 1));
         }
         ++n;
       });
-      if (n < 3) throw IoError(path, pre + "has " + std::to_string(n) + " corners (at least 3 needed)");
+      if (n < 3) throw IoError(path, pre() + "has " + std::to_string(n) + " corners (at least 3 needed)");
       r.arity.push_back(n);
     } else if (c0 == 'l' && word_end) {
       ++r.lines;
@@ -532,11 +534,12 @@ Soup read_off(const fs::path& path, const std::string& data, LoadReport& rep, Pr
     double xyz[3];
     for (int k = 0; k < 3; ++k) {
       std::string_view tok = t.next(&ln);
-      std::string pre = line_prefix(tok.empty() ? t.line : ln) + "vertex " + std::to_string(i) + ": ";
-      if (tok.empty()) throw IoError(path, pre + "unexpected end of file");
-      if (!parse_float(tok, xyz[k])) throw IoError(path, pre + "bad coordinate '" + std::string(tok) + "'");
+      // Built only on error: this runs once per vertex/face.
+      auto pre = [&] { return line_prefix(tok.empty() ? t.line : ln) + "vertex " + std::to_string(i) + ": "; };
+      if (tok.empty()) throw IoError(path, pre() + "unexpected end of file");
+      if (!parse_float(tok, xyz[k])) throw IoError(path, pre() + "bad coordinate '" + std::string(tok) + "'");
       if (!std::isfinite(xyz[k]))
-        throw IoError(path, pre + "coordinate is not finite (" + std::string(tok) + ")");
+        throw IoError(path, pre() + "coordinate is not finite (" + std::string(tok) + ")");
     }
     s.vertices.emplace_back(xyz[0], xyz[1], xyz[2]);
     t.skip_line();  // normals, colours, texture coordinates
@@ -546,11 +549,12 @@ Soup read_off(const fs::path& path, const std::string& data, LoadReport& rep, Pr
   std::vector<int> c;
   for (std::uint64_t f = 0; f < nf; ++f) {
     std::string_view tok = t.next(&ln);
-    std::string pre = line_prefix(tok.empty() ? t.line : ln) + "face " + std::to_string(f) + ": ";
-    if (tok.empty()) throw IoError(path, pre + "unexpected end of file");
+    // Built only on error: this runs once per vertex/face.
+    auto pre = [&] { return line_prefix(tok.empty() ? t.line : ln) + "face " + std::to_string(f) + ": "; };
+    if (tok.empty()) throw IoError(path, pre() + "unexpected end of file");
     std::int64_t n;
-    if (!parse_int(tok, n)) throw IoError(path, pre + "bad corner count '" + std::string(tok) + "'");
-    if (n < 3) throw IoError(path, pre + "has " + std::to_string(n) + " corners (at least 3 needed)");
+    if (!parse_int(tok, n)) throw IoError(path, pre() + "bad corner count '" + std::string(tok) + "'");
+    if (n < 3) throw IoError(path, pre() + "has " + std::to_string(n) + " corners (at least 3 needed)");
     c.clear();
     for (std::int64_t k = 0; k < n; ++k) {
       std::string_view it = t.next(&ln);
@@ -722,9 +726,10 @@ void read_ply_body(const fs::path& path, const std::string& data, R& r, std::vec
       std::string coord_text[3];
       std::string coord_where;
       auto fail = [&](ReadStatus st, const std::string& what) {
-        std::string pre = r.where() + element_label(e, i) + ": ";
-        if (st == ReadStatus::Eof) throw IoError(path, pre + "unexpected end of file");
-        throw IoError(path, pre + "bad " + what + " '" + r.last_token() + "'");
+        // Built only on error: this runs once per vertex/face.
+        auto pre = [&] { return r.where() + element_label(e, i) + ": "; };
+        if (st == ReadStatus::Eof) throw IoError(path, pre() + "unexpected end of file");
+        throw IoError(path, pre() + "bad " + what + " '" + r.last_token() + "'");
       };
       for (std::size_t k = 0; k < e.props.size(); ++k) {
         const PlyProp& pr = e.props[k];
@@ -761,9 +766,10 @@ void read_ply_body(const fs::path& path, const std::string& data, R& r, std::vec
           list.push_back(static_cast<std::int64_t>(v));
         }
       }
-      std::string pre = r.where() + element_label(e, i) + ": ";
+      // Built only on error: this runs once per vertex/face.
+      auto pre = [&] { return r.where() + element_label(e, i) + ": "; };
       auto out_of_range = [&](std::int64_t v) {
-        throw IoError(path, pre + "vertex index " + std::to_string(v) + " is out of range (the file has " +
+        throw IoError(path, pre() + "vertex index " + std::to_string(v) + " is out of range (the file has " +
                                 std::to_string(nv) + " vertices)");
       };
       if (e.kind == Kind::Vertex) {
@@ -773,7 +779,7 @@ void read_ply_body(const fs::path& path, const std::string& data, R& r, std::vec
         s.vertices.emplace_back(xyz[0], xyz[1], xyz[2]);
       } else if (e.kind == Kind::Face) {
         if (list.size() < 3)
-          throw IoError(path, pre + "has " + std::to_string(list.size()) + " corners (at least 3 needed)");
+          throw IoError(path, pre() + "has " + std::to_string(list.size()) + " corners (at least 3 needed)");
         corners.clear();
         for (auto v : list) {
           if (v < 0 || static_cast<std::uint64_t>(v) >= nv) out_of_range(v);
