@@ -31,6 +31,7 @@ std::vector<std::uint32_t> triangle_indices(const Mesh& mesh);
 struct LoadResult {
   std::filesystem::path path;
   Mesh mesh;
+  std::shared_ptr<const MeshTopology> topology;  // built once here, reused by every step
   LoadReport report;
   std::vector<std::uint32_t> triangles;
   VertexArrays arrays;
@@ -47,7 +48,8 @@ class Job {
   enum class Kind { Load, Step };
 
   static std::unique_ptr<Job> load(const std::filesystem::path& path);
-  static std::unique_ptr<Job> step(Mesh mesh, const BilateralParams& params, int target_iteration);
+  static std::unique_ptr<Job> step(Mesh mesh, std::shared_ptr<const MeshTopology> topology,
+                                   const BilateralParams& params, int target_iteration);
 
   Job(const Job&) = delete;
   Job& operator=(const Job&) = delete;

@@ -217,6 +217,15 @@ int Viewer::run() {
   clock::time_point bench_t0;
   while (!s_.quit) {
     frame();
+    if (opt_.bench_frames > 0 && s_.step_frame_t0 >= 0) {
+      // The frame that showed a step's result has been drawn: time from the
+      // step's request to that frame on screen.
+      glFinish();
+      std::printf("case=viewer-step V=%zu iteration=%d ms_step_to_frame=%.1f renderer=\"%s\"\n", s_.current.n_vertices(),
+                  s_.iteration, (glfwGetTime() - s_.step_frame_t0) * 1000.0, gl_renderer_.c_str());
+      std::fflush(stdout);
+      s_.step_frame_t0 = -1;
+    }
     if (glfwWindowShouldClose(window_)) {
       glfwSetWindowShouldClose(window_, GLFW_FALSE);
       request_quit();
@@ -296,13 +305,34 @@ void Viewer::frame() {
   }
   ImGui::Render();
 
-  upload_dirty();
+  const bool uploaded = upload_dirty();
   Rect area = view_area_fb();
   float px = float(fb_w_) / float(win_w_);
   const bool timing = opt_.bench_frames > 0 && s_.script_stage >= 2;
   double t0 = timing ? (glFinish(), glfwGetTime()) : 0;
-  render_scene(fb_w_, fb_h_, area, px, false);
-  draw_annotations(fb_w_, fb_h_, area, px);
+  // On a software rasteriser the 3D views are most of a frame. While nothing
+  // that they show changes (no input for a few frames, nothing uploaded) the
+  // last image is reused, so progress redraws during a step cost almost
+  // nothing and leave the CPU to the filter. Not with a multisampled window
+  // (a GPU: drawing is cheap there) nor in scripted runs, except while the
+  // frame benchmark steps.
+  const bool cacheable = window_samples_ == 0 && (!scripted_ || (opt_.bench_frames > 0 && s_.script_stage == 1));
+  if (uploaded || s_.quiet_frames <= 4 || !cacheable) scene_cache_.valid = false;
+  if (cacheable && ensure_scene_cache(fb_w_, fb_h_)) {
+    if (!scene_cache_.valid) {
+      glBindFramebuffer(GL_FRAMEBUFFER, scene_cache_.fbo);
+      render_scene(fb_w_, fb_h_, area, px, false);
+      draw_annotations(fb_w_, fb_h_, area, px);
+      scene_cache_.valid = true;
+    }
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, scene_cache_.fbo);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+    glBlitFramebuffer(0, 0, fb_w_, fb_h_, 0, 0, fb_w_, fb_h_, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  } else {
+    render_scene(fb_w_, fb_h_, area, px, false);
+    draw_annotations(fb_w_, fb_h_, area, px);
+  }
   double t1 = timing ? (glFinish(), glfwGetTime()) : 0;
   ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
   if (timing) {
@@ -348,9 +378,10 @@ std::vector<Rect> Viewer::view_rects(const Rect& a) const {
   return {{a.x, a.y, left, a.h}, {a.x + left, a.y, a.w - left, a.h}};
 }
 
-void Viewer::upload_dirty() {
-  if (!s_.has_mesh) return;
+bool Viewer::upload_dirty() {
+  if (!s_.has_mesh) return false;
   Renderer& r = *renderer_;
+  const bool any = s_.dirty_topology || s_.dirty_before || s_.dirty_after || s_.dirty_colors || s_.dirty_highlight;
   if (s_.dirty_topology) {
     r.set_topology(s_.triangles, s_.current.n_vertices());
     s_.dirty_before = s_.dirty_after = s_.dirty_colors = s_.dirty_highlight = true;
@@ -367,6 +398,34 @@ void Viewer::upload_dirty() {
     r.upload_highlight(Slot::After, s_.highlight);
   }
   s_.dirty_before = s_.dirty_after = s_.dirty_colors = s_.dirty_highlight = false;
+  return any;
+}
+
+bool Viewer::ensure_scene_cache(int w, int h) {
+  SceneCache& c = scene_cache_;
+  if (c.fbo && c.w == w && c.h == h) return true;
+  if (c.fbo) {
+    glDeleteFramebuffers(1, &c.fbo);
+    glDeleteTextures(1, &c.color);
+    glDeleteRenderbuffers(1, &c.depth);
+    c = SceneCache{};
+  }
+  glGenFramebuffers(1, &c.fbo);
+  glGenTextures(1, &c.color);
+  glBindTexture(GL_TEXTURE_2D, c.color);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+  glGenRenderbuffers(1, &c.depth);
+  glBindRenderbuffer(GL_RENDERBUFFER, c.depth);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH24_STENCIL8, w, h);
+  glBindFramebuffer(GL_FRAMEBUFFER, c.fbo);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, c.color, 0);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, c.depth);
+  const bool ok = glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  c.w = w;
+  c.h = h;
+  c.valid = false;
+  return ok;
 }
 
 void Viewer::render_scene(int w, int h, const Rect& area, float pixel_scale, bool transparent) {
@@ -794,6 +853,7 @@ void Viewer::start_load(const std::filesystem::path& path) {
 void Viewer::apply_load(LoadResult&& r) {
   s_.original = r.mesh;
   s_.current = std::move(r.mesh);
+  s_.topology = std::move(r.topology);
   s_.triangles = std::move(r.triangles);
   s_.before = r.arrays;
   s_.after = std::move(r.arrays);
@@ -860,7 +920,7 @@ bool Viewer::start_step() {
     set_status("Cannot step: σc and σs must be > 0", true);
     return false;
   }
-  s_.job = Job::step(s_.current, s_.params, s_.iteration + 1);
+  s_.job = Job::step(s_.current, s_.topology, s_.params, s_.iteration + 1);
   s_.job_started = glfwGetTime();
   return true;
 }
@@ -889,6 +949,7 @@ void Viewer::apply_step(StepResult&& r) {
   s_.last_stats = r.stats;
   s_.has_stats = true;
   ++s_.iteration;
+  s_.step_frame_t0 = s_.job_started;
   s_.pick.show_marker = false;
   if (s_.pick.highlight_on) set_highlight({});
   after_positions_changed();

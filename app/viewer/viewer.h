@@ -68,6 +68,8 @@ struct ViewerState {
   bool has_mesh = false;
   Mesh original;  // as loaded: the "before" view and Reset
   Mesh current;   // after `iteration` steps
+  std::shared_ptr<const MeshTopology> topology;  // adjacency of the loaded mesh, shared by all steps
+  double step_frame_t0 = -1;  // glfw time a finished step was requested, until its frame is drawn (bench)
   std::vector<std::uint32_t> triangles;
   VertexArrays before, after;
   std::vector<float> before_rgb, after_rgb, highlight;
@@ -203,7 +205,7 @@ class Viewer {
   void store_recent() const;
 
   void set_status(std::string s, bool error = false);
-  void upload_dirty();
+  bool upload_dirty();  // true if anything was uploaded
   std::vector<Rect> view_rects(const Rect& area) const;
   Rect view_area_fb() const;
   void render_scene(int w, int h, const Rect& area, float pixel_scale, bool transparent);
@@ -226,6 +228,14 @@ class Viewer {
   double bench_scene_ms_ = 0, bench_ui_ms_ = 0;
   std::string gl_renderer_;
   int window_samples_ = 0;
+  // The last rendered 3D views (colour + depth), reused while nothing they show changes.
+  struct SceneCache {
+    unsigned int fbo = 0, color = 0, depth = 0;
+    int w = 0, h = 0;
+    bool valid = false;
+  };
+  SceneCache scene_cache_;
+  bool ensure_scene_cache(int w, int h);
 };
 
 }  // namespace bmd::viewer
