@@ -51,6 +51,7 @@ std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
       if (r.mesh.n_faces() == 0) throw InvalidMesh(path.string() + ": the file has no faces to show");
       r.triangles = triangle_indices(r.mesh);
       r.topology = std::make_shared<const MeshTopology>(build_topology(r.mesh));
+      r.work = std::make_shared<Mesh>(r.mesh);
       compute_arrays(r.mesh, r.arrays);
       j->load_result = std::move(r);
     } catch (const std::exception& e) {
@@ -61,16 +62,19 @@ std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
   return job;
 }
 
-std::unique_ptr<Job> Job::step(Mesh mesh, std::shared_ptr<const MeshTopology> topology,
-                               const BilateralParams& params, int target_iteration) {
+std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> start,
+                               std::shared_ptr<const MeshTopology> topology, const BilateralParams& params,
+                               int target_iteration) {
   std::unique_ptr<Job> job(new Job(Kind::Step, "Filter step to iteration " + std::to_string(target_iteration)));
   Job* j = job.get();
-  j->thread_ = std::thread([j, m = std::move(mesh), topo = std::move(topology), params]() mutable {
+  j->thread_ = std::thread([j, work = std::move(work), start = std::move(start), topo = std::move(topology),
+                            params]() mutable {
     try {
       StepResult r;
-      r.stats = bilateral_step(m, *topo, params, j->progress_fn());
-      compute_arrays(m, r.arrays);
-      r.mesh = std::move(m);
+      set_positions(*work, start);
+      r.stats = bilateral_step(*work, *topo, params, j->progress_fn());
+      compute_arrays(*work, r.arrays);
+      r.positions = positions(*work);
       j->step_result = std::move(r);
     } catch (const std::exception& e) {
       j->error = e.what();

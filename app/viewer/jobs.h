@@ -32,13 +32,14 @@ struct LoadResult {
   std::filesystem::path path;
   Mesh mesh;
   std::shared_ptr<const MeshTopology> topology;  // built once here, reused by every step
+  std::shared_ptr<Mesh> work;  // the steps' own copy of the mesh: only positions change per step
   LoadReport report;
   std::vector<std::uint32_t> triangles;
   VertexArrays arrays;
 };
 
 struct StepResult {
-  Mesh mesh;
+  std::vector<Vec3> positions;  // after the step, index = vertex
   VertexArrays arrays;
   BilateralStats stats;
 };
@@ -48,8 +49,12 @@ class Job {
   enum class Kind { Load, Step };
 
   static std::unique_ptr<Job> load(const std::filesystem::path& path);
-  static std::unique_ptr<Job> step(Mesh mesh, std::shared_ptr<const MeshTopology> topology,
-                                   const BilateralParams& params, int target_iteration);
+  // Runs on `work` (which the UI thread must not touch until the job is done),
+  // starting from `start`; copying positions instead of a whole OpenMesh mesh
+  // keeps a step on a big mesh from paying for a mesh copy.
+  static std::unique_ptr<Job> step(std::shared_ptr<Mesh> work, std::vector<Vec3> start,
+                                   std::shared_ptr<const MeshTopology> topology, const BilateralParams& params,
+                                   int target_iteration);
 
   Job(const Job&) = delete;
   Job& operator=(const Job&) = delete;

@@ -854,6 +854,7 @@ void Viewer::apply_load(LoadResult&& r) {
   s_.original = r.mesh;
   s_.current = std::move(r.mesh);
   s_.topology = std::move(r.topology);
+  s_.work_mesh = std::move(r.work);
   s_.triangles = std::move(r.triangles);
   s_.before = r.arrays;
   s_.after = std::move(r.arrays);
@@ -920,7 +921,7 @@ bool Viewer::start_step() {
     set_status("Cannot step: σc and σs must be > 0", true);
     return false;
   }
-  s_.job = Job::step(s_.current, s_.topology, s_.params, s_.iteration + 1);
+  s_.job = Job::step(s_.work_mesh, positions(s_.current), s_.topology, s_.params, s_.iteration + 1);
   s_.job_started = glfwGetTime();
   return true;
 }
@@ -944,7 +945,7 @@ void Viewer::apply_step(StepResult&& r) {
   double ms = (glfwGetTime() - s_.job_started) * 1000.0;
   push_undo(snapshot_current());
   s_.redo.clear();
-  s_.current = std::move(r.mesh);
+  set_positions(s_.current, r.positions);
   s_.after = std::move(r.arrays);
   s_.last_stats = r.stats;
   s_.has_stats = true;
