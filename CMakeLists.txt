@@ -16,6 +16,9 @@ option(BMD_FUZZ "Build the libFuzzer targets in core/fuzz (Clang only)" OFF)
 if(BMD_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # The instrumentation makes GCC 12 see uninitialised reads inside OpenMesh's
+  # inlined property code that the normal build does not report.
+  add_compile_options(-Wno-maybe-uninitialized)
 endif()
 
 add_compile_options(-Wall -Wextra)

@@ -580,7 +580,9 @@ TEST(NothingLost, FileTruncatedWhileBeingOpened) {
       } catch (const IoError& e) {
         EXPECT_EQ(e.path(), q);
         EXPECT_FALSE(e.reason().empty());
-        if (keep == 0) EXPECT_EQ(e.reason(), "file is empty");
+        if (keep == 0) {
+          EXPECT_EQ(e.reason(), "file is empty");
+        }
       }
     }
   }
