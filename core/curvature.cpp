@@ -1,70 +1,82 @@
 #include "curvature.h"
 
+#include "parallel.h"
+
+#include <array>
 #include <cmath>
 
 namespace bmd {
 
-std::vector<float> mean_curvature(const Mesh& mesh) {
-  const std::size_t n = mesh.n_vertices();
-  std::vector<Vec3> lap(n, Vec3(0, 0, 0));  // sum (cot a + cot b)(x_i - x_j)
-  std::vector<double> area(n, 0.0);         // mixed Voronoi area
-  for (auto f : mesh.faces()) {
-    int id[3];
-    Vec3 x[3];
-    int k = 0;
-    for (auto v : mesh.fv_range(f)) {
-      id[k] = v.idx();
-      x[k] = mesh.point(v);
-      ++k;
-    }
-    const double dbl_area = OpenMesh::cross(x[1] - x[0], x[2] - x[0]).norm();
-    if (!(dbl_area > 0)) continue;  // degenerate: no angle is defined
-    double cot[3];
-    bool obtuse[3];
-    for (int c = 0; c < 3; ++c) {
-      Vec3 u = x[(c + 1) % 3] - x[c], w = x[(c + 2) % 3] - x[c];
-      cot[c] = OpenMesh::dot(u, w) / dbl_area;  // |u x w| is twice the area for every corner
-      obtuse[c] = OpenMesh::dot(u, w) < 0;
-    }
-    const bool any_obtuse = obtuse[0] || obtuse[1] || obtuse[2];
-    for (int c = 0; c < 3; ++c) {
-      int a = (c + 1) % 3, b = (c + 2) % 3;
-      // Edge (c, a) is opposite corner b; edge (c, b) opposite corner a.
-      lap[id[c]] += cot[b] * (x[c] - x[a]) + cot[a] * (x[c] - x[b]);
-      if (!any_obtuse) {
-        area[id[c]] += ((x[c] - x[a]).sqrnorm() * cot[b] + (x[c] - x[b]).sqrnorm() * cot[a]) / 8.0;
-      } else {
-        // Meyer et al.: obtuse triangles give half their area to the obtuse corner.
-        area[id[c]] += dbl_area / 2.0 * (obtuse[c] ? 0.5 : 0.25);
-      }
-    }
-  }
-  const std::vector<Vec3> normals = area_weighted_vertex_normals(mesh);
+std::vector<float> mean_curvature(const Mesh& mesh) { return mean_curvature(mesh, build_topology(mesh), 1); }
+
+std::vector<float> mean_curvature(const Mesh& mesh, const MeshTopology& t, int threads) {
+  const std::size_t n = t.n_vertices;
+  std::vector<Vec3> p(n);
+  for (std::size_t s = 0; s < n; ++s) p[s] = mesh.point(mesh.vertex_handle(t.order[s]));
+  threads = detail::resolve_threads(threads);
+  // A vertex on a boundary has one more neighbour than faces (manifold meshes;
+  // non-manifold input was split into manifold pieces when loading).
+  auto on_boundary = [&](std::size_t s) {
+    return t.vv_off[s + 1] - t.vv_off[s] != t.vf_off[s + 1] - t.vf_off[s];
+  };
   std::vector<float> h(n, 0.0f);
-  for (auto v : mesh.vertices()) {
-    const int i = v.idx();
-    if (mesh.is_isolated(v) || mesh.is_boundary(v) || !(area[i] > 0)) continue;
-    Vec3 kn = lap[i] / (2.0 * area[i]);
-    double value = 0.5 * kn.norm();
-    if (OpenMesh::dot(kn, normals[i]) < 0) value = -value;
-    h[i] = std::isfinite(value) ? static_cast<float>(value) : 0.0f;
-  }
+  // Each vertex sums its own share of its faces (every face is evaluated once
+  // per corner): no shared accumulators, so any thread count gives the same bits.
+  detail::parallel_chunks(n, threads, {}, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t s = b; s < e; ++s) {
+      if (t.isolated[s] || on_boundary(s)) continue;
+      Vec3 lap(0, 0, 0);  // sum (cot a + cot b)(x_i - x_j)
+      double area = 0;    // mixed Voronoi area
+      Vec3 normal(0, 0, 0);
+      for (int k = t.vf_off[s]; k < t.vf_off[s + 1]; ++k) {
+        const auto& f = t.faces[t.vf[k]];
+        const int c = f[0] == int(s) ? 0 : (f[1] == int(s) ? 1 : 2);
+        const Vec3 x[3] = {p[f[0]], p[f[1]], p[f[2]]};
+        const Vec3 cr = OpenMesh::cross(x[1] - x[0], x[2] - x[0]);
+        const double dbl_area = cr.norm();
+        normal += cr;
+        if (!(dbl_area > 0)) continue;  // degenerate: no angle is defined
+        double cot[3];
+        bool obtuse[3];
+        for (int q = 0; q < 3; ++q) {
+          const Vec3 u = x[(q + 1) % 3] - x[q], w = x[(q + 2) % 3] - x[q];
+          cot[q] = OpenMesh::dot(u, w) / dbl_area;  // |u x w| is twice the area at every corner
+          obtuse[q] = OpenMesh::dot(u, w) < 0;
+        }
+        const int a = (c + 1) % 3, bb = (c + 2) % 3;
+        // Edge (c, a) is opposite corner bb; edge (c, bb) opposite corner a.
+        lap += cot[bb] * (x[c] - x[a]) + cot[a] * (x[c] - x[bb]);
+        if (!(obtuse[0] || obtuse[1] || obtuse[2]))
+          area += ((x[c] - x[a]).sqrnorm() * cot[bb] + (x[c] - x[bb]).sqrnorm() * cot[a]) / 8.0;
+        else  // Meyer et al.: obtuse triangles give half their area to the obtuse corner
+          area += dbl_area / 2.0 * (obtuse[c] ? 0.5 : 0.25);
+      }
+      if (!(area > 0)) continue;
+      const Vec3 kn = lap / (2.0 * area);
+      double value = 0.5 * kn.norm();
+      if (OpenMesh::dot(kn, normal) < 0) value = -value;
+      h[s] = std::isfinite(value) ? static_cast<float>(value) : 0.0f;
+    }
+  });
   // Boundary vertices take the mean of their interior neighbours.
   std::vector<float> boundary_value(n, 0.0f);
-  for (auto v : mesh.vertices()) {
-    if (!mesh.is_boundary(v) || mesh.is_isolated(v)) continue;
-    double sum = 0;
-    int cnt = 0;
-    for (auto w : mesh.vv_range(v)) {
-      if (mesh.is_boundary(w)) continue;
-      sum += h[w.idx()];
-      ++cnt;
+  detail::parallel_chunks(n, threads, {}, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t s = b; s < e; ++s) {
+      if (t.isolated[s] || !on_boundary(s)) continue;
+      double sum = 0;
+      int cnt = 0;
+      for (int k = t.vv_off[s]; k < t.vv_off[s + 1]; ++k) {
+        const int q = t.vv[k];
+        if (t.isolated[q] || on_boundary(q)) continue;
+        sum += h[q];
+        ++cnt;
+      }
+      boundary_value[s] = cnt ? static_cast<float>(sum / cnt) : 0.0f;
     }
-    boundary_value[v.idx()] = cnt ? static_cast<float>(sum / cnt) : 0.0f;
-  }
-  for (auto v : mesh.vertices())
-    if (mesh.is_boundary(v) && !mesh.is_isolated(v)) h[v.idx()] = boundary_value[v.idx()];
-  return h;
+  });
+  std::vector<float> out(n, 0.0f);
+  for (std::size_t s = 0; s < n; ++s) out[t.order[s]] = (!t.isolated[s] && on_boundary(s)) ? boundary_value[s] : h[s];
+  return out;
 }
 
 }  // namespace bmd

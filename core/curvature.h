@@ -2,6 +2,7 @@
 #pragma once
 
 #include "mesh.h"
+#include "topology.h"
 
 #include <vector>
 
@@ -15,5 +16,9 @@ namespace bmd {
 // Isolated vertices and vertices with zero mixed area get 0.
 // Size = n_vertices.
 std::vector<float> mean_curvature(const Mesh& mesh);
+
+// The same with adjacency built once by the caller, on `threads` threads
+// (0 = all); the result is identical for any thread count.
+std::vector<float> mean_curvature(const Mesh& mesh, const MeshTopology& topology, int threads = 0);
 
 }  // namespace bmd

@@ -226,8 +226,12 @@ int main(int argc, char** argv) {
       }
     }
     for (int th : {1, hw}) filter_case(name, mesh, ref, runs, 1.0, bmd::Neighborhood::Connected, true, th, sum);
-    double curv = median_ms(runs, [] {}, [&] { auto h = bmd::mean_curvature(mesh); });
-    std::printf("case=curvature-%s V=%zu ms=%.1f\n", name.c_str(), mesh.n_vertices(), curv);
+    bmd::MeshTopology topo;
+    double topo_ms = median_ms(runs, [] {}, [&] { topo = bmd::build_topology(mesh); });
+    double curv = median_ms(runs, [] {}, [&] { auto h = bmd::mean_curvature(mesh, topo, hw); });
+    double curv1 = median_ms(runs, [] {}, [&] { auto h = bmd::mean_curvature(mesh, topo, 1); });
+    std::printf("case=curvature-%s V=%zu threads=%d ms=%.1f ms_1thread=%.1f topology_build_ms=%.1f\n", name.c_str(),
+                mesh.n_vertices(), hw, curv, curv1, topo_ms);
     (void)sub2_conn_2t, (void)sub2_conn_1t, (void)sub3_ms, (void)sub2_ratio;
   }
   io_case(quick ? "bunny-sub2" : "bunny-sub3", meshes.back().mesh, std::min(runs, 2));

@@ -7,7 +7,7 @@
 
 namespace bmd::viewer {
 
-void compute_arrays(const Mesh& mesh, VertexArrays& out, bool with_curvature) {
+void compute_arrays(const Mesh& mesh, VertexArrays& out, bool with_curvature, const MeshTopology* topology) {
   const std::size_t n = mesh.n_vertices();
   out.positions.resize(3 * n);
   out.normals.resize(3 * n);
@@ -18,7 +18,7 @@ void compute_arrays(const Mesh& mesh, VertexArrays& out, bool with_curvature) {
   std::vector<Vec3> nrm = area_weighted_vertex_normals(mesh);
   for (std::size_t i = 0; i < n && i < nrm.size(); ++i)
     for (int k = 0; k < 3; ++k) out.normals[3 * i + k] = float(nrm[i][k]);
-  if (with_curvature) out.curvature = mean_curvature(mesh);
+  if (with_curvature) out.curvature = topology ? mean_curvature(mesh, *topology) : mean_curvature(mesh);
 }
 
 std::vector<std::uint32_t> triangle_indices(const Mesh& mesh) {
@@ -52,7 +52,7 @@ std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
       r.triangles = triangle_indices(r.mesh);
       r.topology = std::make_shared<const MeshTopology>(build_topology(r.mesh));
       r.work = std::make_shared<Mesh>(r.mesh);
-      compute_arrays(r.mesh, r.arrays);
+      compute_arrays(r.mesh, r.arrays, true, r.topology.get());
       j->load_result = std::move(r);
     } catch (const std::exception& e) {
       j->error = e.what();
@@ -73,7 +73,7 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> sta
       StepResult r;
       set_positions(*work, start);
       r.stats = bilateral_step(*work, *topo, params, j->progress_fn());
-      compute_arrays(*work, r.arrays);
+      compute_arrays(*work, r.arrays, true, topo.get());
       r.positions = positions(*work);
       j->step_result = std::move(r);
     } catch (const std::exception& e) {

@@ -25,7 +25,9 @@ struct VertexArrays {
   std::vector<float> curvature;  // signed mean curvature per vertex
 };
 
-void compute_arrays(const Mesh& mesh, VertexArrays& out, bool with_curvature = true);
+// `topology` (optional) lets the curvature reuse the adjacency and all cores.
+void compute_arrays(const Mesh& mesh, VertexArrays& out, bool with_curvature = true,
+                    const MeshTopology* topology = nullptr);
 std::vector<std::uint32_t> triangle_indices(const Mesh& mesh);
 
 struct LoadResult {

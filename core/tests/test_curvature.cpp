@@ -55,3 +55,13 @@ TEST(Curvature, IsolatedVertexIsZero) {
   auto h = mean_curvature(m);
   EXPECT_EQ(h.back(), 0.0f);
 }
+
+TEST(Curvature, ThreadsAndTopologyOverloadAgree) {
+  Mesh m = test::open_cylinder(64, 8, 2.0, 4.0);
+  for (auto v : m.vertices()) m.set_point(v, m.point(v) * (1.0 + 0.01 * std::sin(v.idx() * 0.7)));
+  auto topo = build_topology(m);
+  auto a = mean_curvature(m, topo, 1), b = mean_curvature(m, topo, 2), c = mean_curvature(m);
+  ASSERT_EQ(a.size(), m.n_vertices());
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(a, c);
+}
