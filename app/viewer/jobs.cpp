@@ -3,6 +3,8 @@
 #include "core/curvature.h"
 #include "core/errors.h"
 
+#include <GLFW/glfw3.h>  // glfwPostEmptyEvent (GLFW_INCLUDE_NONE is set by CMake)
+
 #include <exception>
 
 namespace bmd::viewer {
@@ -58,6 +60,7 @@ std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
       j->error = e.what();
     }
     j->done_ = true;
+    glfwPostEmptyEvent();  // wake the frame loop now rather than at its next timeout
   });
   return job;
 }
@@ -80,6 +83,7 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> sta
       j->error = e.what();
     }
     j->done_ = true;
+    glfwPostEmptyEvent();  // wake the frame loop now rather than at its next timeout
   });
   return job;
 }

@@ -267,7 +267,10 @@ void Viewer::frame() {
   // Drags get every event at once; a running job redraws its progress at
   // ~15 Hz so the worker keeps the CPU; idle waits for input (waking now and
   // then so the dump file stays fresh).
-  if (interacting || scripted_) glfwPollEvents();
+  // Scripted runs do not wait either, except while a job runs: the worker
+  // wakes the loop when it is done (glfwPostEmptyEvent), and busy frames would
+  // only take the CPU from it.
+  if (interacting || (scripted_ && !s_.job)) glfwPollEvents();
   else if (animating) glfwWaitEventsTimeout(1.0 / 15);
   else glfwWaitEventsTimeout(0.25);
 
