@@ -969,6 +969,15 @@ void Viewer::after_positions_changed() {
   recolor();
 }
 
+// Makes a history entry the current state (its curvature was kept with it).
+void Viewer::restore_snapshot(Snapshot&& snap) {
+  set_positions(s_.current, snap.positions);
+  compute_arrays(s_.current, s_.after, false);
+  s_.after.curvature = std::move(snap.curvature);
+  s_.iteration = snap.iteration;
+  after_positions_changed();
+}
+
 void Viewer::undo() {
   if (s_.job) return set_status("Busy: wait for the step to finish");
   if (s_.undo.empty()) return set_status("Nothing to undo");
@@ -976,11 +985,7 @@ void Viewer::undo() {
   s_.redo.push_back(snapshot_current());
   Snapshot snap = std::move(s_.undo.back());
   s_.undo.pop_back();
-  set_positions(s_.current, snap.positions);
-  compute_arrays(s_.current, s_.after, false);
-  s_.after.curvature = std::move(snap.curvature);
-  s_.iteration = snap.iteration;
-  after_positions_changed();
+  restore_snapshot(std::move(snap));
   set_status("Undo: back to iteration " + std::to_string(s_.iteration));
 }
 
@@ -990,11 +995,7 @@ void Viewer::redo() {
   s_.undo.push_back(snapshot_current());
   Snapshot snap = std::move(s_.redo.back());
   s_.redo.pop_back();
-  set_positions(s_.current, snap.positions);
-  compute_arrays(s_.current, s_.after, false);
-  s_.after.curvature = std::move(snap.curvature);
-  s_.iteration = snap.iteration;
-  after_positions_changed();
+  restore_snapshot(std::move(snap));
   set_status("Redo: iteration " + std::to_string(s_.iteration));
 }
 

@@ -192,6 +192,7 @@ class Viewer {
   void reset_to_loaded();
   void push_undo(Snapshot s);
   Snapshot snapshot_current() const;
+  void restore_snapshot(Snapshot&& snap);
   void after_positions_changed();
   void refit_curvature_range();
   void recolor();
