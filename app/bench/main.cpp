@@ -3,11 +3,13 @@
 //   bmd-bench            all cases (bunny, its Loop subdivisions x2 ~557K and x3 ~2.2M)
 //   bmd-bench --quick    only the ~557K cases (under a minute on 2 cores)
 //   bmd-bench --runs N   timed runs per case (median reported; one warm-up run first)
+//   bmd-bench --write-mesh OUT.ply   save the noisy ~557K mesh (for `bmd-studio OUT.ply --bench-frames N`) and exit
 //
 // The reference is OpenMesh's JacobiLaplaceSmootherT (one iteration, one
 // thread) on the same mesh in the same run, so ratios hold on a busy machine.
 #include "core/bilateral.h"
 #include "core/curvature.h"
+#include "core/errors.h"
 #include "core/io.h"
 #include "core/noise.h"
 
@@ -186,11 +188,13 @@ void io_case(const std::string& name, const bmd::Mesh& mesh, int runs) {
 int main(int argc, char** argv) {
   bool quick = false;
   int runs = 3;
+  std::string write_mesh;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--quick")) quick = true;
     else if (!std::strcmp(argv[i], "--runs") && i + 1 < argc) runs = std::max(1, std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--write-mesh") && i + 1 < argc) write_mesh = argv[++i], quick = true;
     else {
-      std::fprintf(stderr, "usage: bmd-bench [--quick] [--runs N]\n");
+      std::fprintf(stderr, "usage: bmd-bench [--quick] [--runs N] [--write-mesh OUT]\n");
       return 2;
     }
   }
@@ -212,6 +216,16 @@ int main(int argc, char** argv) {
     bmd::add_noise(m.mesh, np);
   }
   std::fprintf(stderr, "meshes prepared in %.1f s\n", ms_since(t0) / 1000);
+  if (!write_mesh.empty()) {
+    try {
+      bmd::save_mesh(meshes.back().mesh, write_mesh);
+    } catch (const bmd::Error& e) {
+      std::fprintf(stderr, "bmd-bench: %s\n", e.what());
+      return 1;
+    }
+    std::printf("wrote %s (%zu vertices)\n", write_mesh.c_str(), meshes.back().mesh.n_vertices());
+    return 0;
+  }
 
   Summary sum;
   double sub2_conn_2t = 0, sub2_conn_1t = 0, sub3_ms = 0, sub2_ratio = 0;
