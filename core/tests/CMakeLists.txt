@@ -7,6 +7,7 @@ target_compile_definitions(bmd_test_fixtures PUBLIC
 
 set(BMD_CORE_TESTS
   test_mesh
+  test_topology
   test_io
   test_bilateral
   test_volume

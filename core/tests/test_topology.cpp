@@ -1,0 +1,74 @@
+#include "core/topology.h"
+
+#include "fixtures.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+#include <cmath>
+#include <cstdlib>
+#include <set>
+
+using namespace bmd;
+
+TEST(Topology, SlotsArePermutationAndAdjacencyMatchesTheMesh) {
+  Mesh m = test::open_cylinder(12, 5);
+  m.add_vertex(Vec3(9, 9, 9));  // isolated
+  const MeshTopology t = build_topology(m);
+  ASSERT_EQ(t.n_vertices, m.n_vertices());
+  ASSERT_EQ(t.n_faces, m.n_faces());
+  std::vector<int> sorted = t.order;
+  std::sort(sorted.begin(), sorted.end());
+  for (std::size_t i = 0; i < sorted.size(); ++i) ASSERT_EQ(sorted[i], static_cast<int>(i));
+  std::vector<int> slot(t.n_vertices);
+  for (std::size_t s = 0; s < t.n_vertices; ++s) slot[t.order[s]] = static_cast<int>(s);
+  for (auto v : m.vertices()) {
+    const int s = slot[v.idx()];
+    std::set<int> expect, got;
+    for (auto w : m.vv_range(v)) expect.insert(slot[w.idx()]);
+    for (int k = t.vv_off[s]; k < t.vv_off[s + 1]; ++k) got.insert(t.vv[k]);
+    EXPECT_EQ(got, expect) << "vertex " << v.idx();
+    int faces = 0;
+    for (auto f : m.vf_range(v)) (void)f, ++faces;
+    EXPECT_EQ(t.vf_off[s + 1] - t.vf_off[s], faces);
+    EXPECT_EQ(t.isolated[s] != 0, faces == 0);
+  }
+  for (auto f : m.faces()) {
+    std::set<int> expect, got(t.faces[f.idx()].begin(), t.faces[f.idx()].end());
+    for (auto v : m.fv_range(f)) expect.insert(slot[v.idx()]);
+    EXPECT_EQ(got, expect);
+  }
+  EXPECT_GT(topology_bytes(t), 0u);
+}
+
+TEST(Topology, MortonOrderRestoresLocalityOfAShuffledMesh) {
+  // A 64x64 grid whose vertices are stored in random order: in file order,
+  // neighbours are ~n/3 apart; in slot order they must be close again.
+  Mesh grid = test::plane(64, 64.0);
+  std::vector<int> perm(grid.n_vertices());
+  for (std::size_t i = 0; i < perm.size(); ++i) perm[i] = static_cast<int>(i);
+  std::shuffle(perm.begin(), perm.end(), std::mt19937(5));
+  std::vector<int> where(perm.size());
+  Mesh m;
+  for (std::size_t i = 0; i < perm.size(); ++i) {
+    m.add_vertex(grid.point(grid.vertex_handle(perm[i])));
+    where[perm[i]] = static_cast<int>(i);
+  }
+  for (auto f : grid.faces()) {
+    std::vector<Mesh::VertexHandle> c;
+    for (auto v : grid.fv_range(f)) c.push_back(m.vertex_handle(where[v.idx()]));
+    m.add_face(c);
+  }
+  auto mean_gap = [](const MeshTopology& t, bool slots) {
+    double gap = 0;
+    for (std::size_t s = 0; s < t.n_vertices; ++s)
+      for (int k = t.vv_off[s]; k < t.vv_off[s + 1]; ++k)
+        gap += slots ? std::abs(t.vv[k] - static_cast<int>(s)) : std::abs(t.order[t.vv[k]] - t.order[s]);
+    return gap / static_cast<double>(t.vv.size());
+  };
+  const MeshTopology t = build_topology(m);
+  const double n = static_cast<double>(t.n_vertices);
+  EXPECT_GT(mean_gap(t, false), 0.25 * n);  // the file order is scattered
+  EXPECT_LT(mean_gap(t, true), 0.02 * n);   // the slot order is local
+}
