@@ -228,25 +228,22 @@ int main(int argc, char** argv) {
   }
 
   Summary sum;
-  double sub2_conn_2t = 0, sub2_conn_1t = 0, sub3_ms = 0, sub2_ratio = 0;
+  // One thread and all cores (just one case on a single-core machine).
+  const std::vector<int> thread_counts = hw > 1 ? std::vector<int>{1, hw} : std::vector<int>{1};
   for (auto& [name, mesh] : meshes) {
     const double ref = reference_ms(mesh, runs);
     for (double sc : {1.0, 2.0}) {
       for (auto nb : {bmd::Neighborhood::Connected, bmd::Neighborhood::Ball}) {
-        for (int th : {1, hw}) {
-          if (th == 1 && hw == 1 && sc > 0) {}
-          filter_case(name, mesh, ref, runs, sc, nb, false, th, sum);
-        }
+        for (int th : thread_counts) filter_case(name, mesh, ref, runs, sc, nb, false, th, sum);
       }
     }
-    for (int th : {1, hw}) filter_case(name, mesh, ref, runs, 1.0, bmd::Neighborhood::Connected, true, th, sum);
+    for (int th : thread_counts) filter_case(name, mesh, ref, runs, 1.0, bmd::Neighborhood::Connected, true, th, sum);
     bmd::MeshTopology topo;
     double topo_ms = median_ms(runs, [] {}, [&] { topo = bmd::build_topology(mesh); });
     double curv = median_ms(runs, [] {}, [&] { auto h = bmd::mean_curvature(mesh, topo, hw); });
     double curv1 = median_ms(runs, [] {}, [&] { auto h = bmd::mean_curvature(mesh, topo, 1); });
     std::printf("case=curvature-%s V=%zu threads=%d ms=%.1f ms_1thread=%.1f topology_build_ms=%.1f\n", name.c_str(),
                 mesh.n_vertices(), hw, curv, curv1, topo_ms);
-    (void)sub2_conn_2t, (void)sub2_conn_1t, (void)sub3_ms, (void)sub2_ratio;
   }
   io_case(quick ? "bunny-sub2" : "bunny-sub3", meshes.back().mesh, std::min(runs, 2));
   std::printf("summary cases=%d best_Mvups_connected_sigma1=%.2f hardware_threads=%d runs=%d\n", sum.cases,

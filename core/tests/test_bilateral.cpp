@@ -205,7 +205,8 @@ TEST(Bilateral, ZeroNormaliserLeavesVertexAndNoNaN) {
   BilateralParams p = params_edges(m, 1.0, 1e-200);
   Mesh ref = m;
   auto s = bilateral_step(m, p);
-  EXPECT_EQ(s.vertices_moved + s.vertices_fixed, m.n_vertices());
+  EXPECT_EQ(s.vertices_fixed, m.n_vertices());  // every normaliser is 0 (or not finite)
+  EXPECT_EQ(positions_hash(m), positions_hash(ref));
   for (auto v : m.vertices()) EXPECT_TRUE(std::isfinite(m.point(v)[0]));
 }
 
