@@ -27,7 +27,9 @@ endforeach()
 
 # The filter never reads floating-point exception flags; without this GCC will
 # not turn the weight kernel's selects into vector blends (results unchanged).
-set_source_files_properties(bilateral.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math")
+# No contraction into FMA: the scalar, AVX2 and AVX-512 kernels must give the
+# same bits.
+set_source_files_properties(bilateral.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-ffp-contract=off")
 
 # Fuzz targets: coverage instrumentation for the library they exercise.
 if(BMD_FUZZ)

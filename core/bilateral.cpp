@@ -9,6 +9,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <immintrin.h>
 #include <limits>
 #include <thread>
 #include <unordered_map>
@@ -21,49 +22,144 @@ using detail::resolve_threads;
 
 
 // e^x for x <= 0, to about 1e-15 relative: range reduction x = k ln2 + r with
-// |r| <= ln2/2 and a degree-12 Taylor polynomial. Branch-free so the weight
-// loop vectorises; arguments below -700 (e^-700 < 1e-304) give exactly 0.
-// w[k] = exp(x_k), x_k = -t2[k] a - h[k]^2 b <= 0, to about 1e-15 relative:
-// range reduction x = k ln2 + r with |r| <= ln2/2 and a degree-12 Taylor
-// polynomial; arguments below -700 (e^-700 < 1e-304) give exactly 0. Written
-// branch-free and lane-wise so it vectorises, and the vector (AVX2) and scalar
-// clones compute the same bits; the sums stay scalar and in order in the caller.
-__attribute__((target_clones("avx2", "default"))) void gaussian_weights(const double* t2, const double* h, int n,
-                                                                         double a, double b, double* w) {
+// |r| <= ln2/2 and a degree-12 Taylor polynomial; arguments below -700
+// (e^-700 < 1e-304) give exactly 0. Branch-free so loops over it vectorise,
+// and the vector and scalar clones of its callers compute the same bits.
+__attribute__((always_inline)) inline double exp_nonpositive(double x0) {
   constexpr double log2e = 1.4426950408889634074;
   constexpr double ln2_hi = 6.93147180369123816490e-01, ln2_lo = 1.90821492927058770002e-10;
   constexpr double shifter = 0x1.8p52;  // adding it rounds to an integer held in the low mantissa bits
+  const double x = x0 < -700.0 ? -700.0 : x0;
+  const double t = x * log2e + shifter;
+  const double k = t - shifter;
+  const double r = (x - k * ln2_hi) - k * ln2_lo;
+  // Taylor coefficients 1/k!, evaluated by Estrin's scheme: a shallow tree
+  // instead of one long chain of dependent operations.
+  const double r2 = r * r, r4 = r2 * r2, r8 = r4 * r4;
+  const double a01 = 1.0 + r, a23 = 0.5 + r * (1.0 / 6.0), a45 = 1.0 / 24.0 + r * (1.0 / 120.0),
+               a67 = 1.0 / 720.0 + r * (1.0 / 5040.0), a89 = 1.0 / 40320.0 + r * (1.0 / 362880.0),
+               a1011 = 1.0 / 3628800.0 + r * (1.0 / 39916800.0);
+  const double b0 = a01 + r2 * a23, b1 = a45 + r2 * a67, b2 = a89 + r2 * a1011;
+  const double c0 = b0 + r4 * b1, c1 = b2 + r4 * (1.0 / 479001600.0);
+  const double p = c0 + r8 * c1;
+  const std::uint64_t bits = (std::bit_cast<std::uint64_t>(t) + 1023) << 52;
+  const double v = p * std::bit_cast<double>(bits);
+  return x0 < -700.0 ? 0.0 : v;
+}
+
+// 2^k for k in [-1022, 1023], exactly.
+inline double pow2(int k) { return std::bit_cast<double>(static_cast<std::uint64_t>(k + 1023) << 52); }
+
+// Order-free sums (below) from the maximum |term|'s bits: the scale 2^s that
+// puts every term on an integer grid of spacing 2^-49 of the maximum or finer
+// (coarser only past 4096 terms, so that n terms fit an int64).
+inline bool grid_scale(std::int64_t max_bits, int n, int& s) {
+  int e = static_cast<int>(max_bits >> 52) - 1022;  // max |x| < 2^e
+  if (max_bits < 0x0010000000000000ll) std::frexp(std::bit_cast<double>(max_bits), &e);  // subnormal
+  s = std::min(50, 62 - static_cast<int>(std::bit_width(static_cast<unsigned>(n)))) - e;
+  return true;
+}
+inline double from_grid(std::int64_t acc, int s) {
+  return (-s >= -1022 && -s <= 1023) ? static_cast<double>(acc) * pow2(-s) : std::ldexp(static_cast<double>(acc), -s);
+}
+
+// For the neighbours k < n: w_k = exp(-t2_k a - h_k^2 b), and the sums of w_k h_k
+// and of w_k in a way that does not depend on the order of the neighbours: each
+// term is rounded to one fixed-point grid set by the sum's largest |term| and
+// the integers are added exactly. A vertex's neighbours come in one order from
+// a cached list and in another from a fresh search; the step must not depend on
+// which. NaN if a term is not finite. Integer and exact IEEE operations only,
+// so the AVX-512, AVX2 and default clones give the same bits.
+__attribute__((target_clones("avx512f", "avx2", "default"))) void weighted_sums(const double* t2, const double* h, int n,
+                                                                    double a, double b, double* w, double* wh,
+                                                                    double* sum_wh, double* sum_w) {
+  constexpr std::uint64_t abs_mask = 0x7FFFFFFFFFFFFFFFull;
+  // Bits of max |w h| and max w; for non-negative doubles the integer order of
+  // the bits is the value order (signed: AVX2 compares signed 64-bit lanes).
+  std::int64_t m1 = 0, m2 = 0;
   for (int i = 0; i < n; ++i) {
-    const double x0 = -t2[i] * a - h[i] * h[i] * b;
-    const double x = x0 < -700.0 ? -700.0 : x0;
-    const double t = x * log2e + shifter;
-    const double k = t - shifter;
-    const double r = (x - k * ln2_hi) - k * ln2_lo;
-    double p = 1.0 / 479001600.0;
-    p = p * r + 1.0 / 39916800.0;
-    p = p * r + 1.0 / 3628800.0;
-    p = p * r + 1.0 / 362880.0;
-    p = p * r + 1.0 / 40320.0;
-    p = p * r + 1.0 / 5040.0;
-    p = p * r + 1.0 / 720.0;
-    p = p * r + 1.0 / 120.0;
-    p = p * r + 1.0 / 24.0;
-    p = p * r + 1.0 / 6.0;
-    p = p * r + 0.5;
-    p = p * r + 1.0;
-    p = p * r + 1.0;
-    const std::uint64_t bits = (std::bit_cast<std::uint64_t>(t) + 1023) << 52;
-    const double v = p * std::bit_cast<double>(bits);
-    w[i] = x0 < -700.0 ? 0.0 : v;
+    const double wi = exp_nonpositive(-t2[i] * a - h[i] * h[i] * b);
+    const double whi = wi * h[i];
+    w[i] = wi;
+    wh[i] = whi;
+    const std::int64_t b1 = static_cast<std::int64_t>(std::bit_cast<std::uint64_t>(whi) & abs_mask);
+    const std::int64_t b2 = static_cast<std::int64_t>(std::bit_cast<std::uint64_t>(wi) & abs_mask);
+    m1 = b1 > m1 ? b1 : m1;
+    m2 = b2 > m2 ? b2 : m2;
   }
+  constexpr std::int64_t inf_bits = 0x7FF0000000000000ll;
+  if (m1 >= inf_bits || m2 >= inf_bits) {
+    *sum_wh = *sum_w = std::numeric_limits<double>::quiet_NaN();
+    return;
+  }
+  int s1 = 0, s2 = 0;
+  grid_scale(m1, n, s1);
+  grid_scale(m2, n, s2);
+  // 2^s as two finite factors; bits(y + shifter) - bits(shifter) = round(y) for |y| < 2^51.
+  const double f1 = pow2(s1 / 2), g1 = pow2(s1 - s1 / 2), f2 = pow2(s2 / 2), g2 = pow2(s2 - s2 / 2);
+  constexpr double shifter = 0x1.8p52;
+  constexpr std::int64_t shifter_bits = std::bit_cast<std::int64_t>(shifter);
+  std::int64_t acc1 = 0, acc2 = 0;
+  for (int i = 0; i < n; ++i) {
+    acc1 += std::bit_cast<std::int64_t>((wh[i] * f1) * g1 + shifter) - shifter_bits;
+    acc2 += std::bit_cast<std::int64_t>((w[i] * f2) * g2 + shifter) - shifter_bits;
+  }
+  *sum_wh = m1 ? from_grid(acc1, s1) : 0.0;
+  *sum_w = m2 ? from_grid(acc2, s2) : 0.0;
+}
+
+// The same order-free sum for one array (the adaptive mode's moments).
+__attribute__((target_clones("avx512f", "avx2", "default"))) double order_free_sum(const double* x, int n) {
+  constexpr std::uint64_t abs_mask = 0x7FFFFFFFFFFFFFFFull;
+  std::int64_t mb = 0;
+  for (int i = 0; i < n; ++i) {
+    const std::int64_t b = static_cast<std::int64_t>(std::bit_cast<std::uint64_t>(x[i]) & abs_mask);
+    mb = b > mb ? b : mb;
+  }
+  if (mb >= 0x7FF0000000000000ll) return std::numeric_limits<double>::quiet_NaN();
+  if (mb == 0) return 0;
+  int s = 0;
+  grid_scale(mb, n, s);
+  const double f = pow2(s / 2), g = pow2(s - s / 2);
+  constexpr double shifter = 0x1.8p52;
+  constexpr std::int64_t shifter_bits = std::bit_cast<std::int64_t>(shifter);
+  std::int64_t acc = 0;
+  for (int i = 0; i < n; ++i) acc += std::bit_cast<std::int64_t>((x[i] * f) * g + shifter) - shifter_bits;
+  return from_grid(acc, s);
+}
+
+// Area-weighted normal of slot v from its 1-ring: the sum of its faces' cross
+// products, normalised; zero if undefined. For an interior vertex the faces are
+// the consecutive pairs of its ring (OpenMesh circulates outgoing halfedges
+// clockwise, so the face of the i-th is (v, q_i, q_(i-1))), which needs only the
+// ring's positions; other vertices go through their face list.
+Vec3 area_normal(const Vec3* p, const MeshTopology& t, std::size_t v) {
+  const int kb = t.vv_off[v], ke = t.vv_off[v + 1];
+  Vec3 s(0, 0, 0);
+  const Vec3 c = p[v];
+  if (ke - kb >= 3 && t.vf_off[v + 1] - t.vf_off[v] == ke - kb) {
+    Vec3 prev = p[t.vv[ke - 1]] - c;
+    for (int k = kb; k < ke; ++k) {
+      const Vec3 cur = p[t.vv[k]] - c;
+      s += OpenMesh::cross(cur, prev);
+      prev = cur;
+    }
+  } else {
+    for (int k = t.vf_off[v]; k < t.vf_off[v + 1]; ++k) {
+      const auto& f = t.faces[t.vf[k]];
+      s += OpenMesh::cross(p[f[1]] - p[f[0]], p[f[2]] - p[f[0]]);
+    }
+  }
+  const double l = s.norm();
+  return (l > 0 && std::isfinite(l)) ? s / l : Vec3(0, 0, 0);
 }
 
 // Per-vertex normals in slot order: sum of the incident (k-ring) face normals,
 // area-weighted (raw cross products) or unit, normalised; zero if undefined.
-std::vector<Vec3> compute_normals(const std::vector<Vec3>& p, const MeshTopology& t, int rings,
-                                  NormalWeighting weighting, int threads) {
+void compute_normals(const std::vector<Vec3>& p, const MeshTopology& t, int rings, NormalWeighting weighting,
+                     int threads, std::vector<Vec3>& normals) {
   const std::size_t n = p.size();
-  std::vector<Vec3> normals(n, Vec3(0, 0, 0));
+  normals.assign(n, Vec3(0, 0, 0));
   auto face_normal = [&](int f) {
     const auto& c = t.faces[f];
     Vec3 fn = OpenMesh::cross(p[c[1]] - p[c[0]], p[c[2]] - p[c[0]]);  // |fn| = 2 area
@@ -80,12 +176,16 @@ std::vector<Vec3> compute_normals(const std::vector<Vec3>& p, const MeshTopology
   if (rings <= 1) {
     parallel_chunks(n, threads, {}, [&](std::size_t b, std::size_t e, int) {
       for (std::size_t v = b; v < e; ++v) {
+        if (weighting == NormalWeighting::Area) {
+          normals[v] = area_normal(p.data(), t, v);
+          continue;
+        }
         Vec3 s(0, 0, 0);
         for (int k = t.vf_off[v]; k < t.vf_off[v + 1]; ++k) s += face_normal(t.vf[k]);
         normals[v] = finish(s);
       }
     });
-    return normals;
+    return;
   }
   // k-ring: faces incident to any vertex within k edges, each counted once, in
   // breadth-first order (fixed for a mesh).
@@ -120,7 +220,6 @@ std::vector<Vec3> compute_normals(const std::vector<Vec3>& p, const MeshTopology
       normals[v] = finish(s);
     }
   });
-  return normals;
 }
 
 // Uniform hash grid over the surface vertices for the `ball` neighbourhood.
@@ -179,16 +278,319 @@ void validate(const BilateralParams& p) {
 
 static_assert(sizeof(Vec3) == 3 * sizeof(double), "positions are read as a flat double array");
 
-// Per-thread scratch, on its own cache lines so threads do not share them.
-struct alignas(64) Scratch {
-  std::vector<std::uint32_t> stamp;
-  std::uint32_t epoch = 0;
-  std::vector<int> queue;
-  std::vector<double> t2, h, w;  // per neighbour: squared distance, offset, weight
+// The vector kernels below need AVX-512 F/BW/VL (and BMI for the bit loops).
+bool cpu_has_avx512() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+         __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("bmi");
+}
+
+struct Centre {
+  double x, y, z, nx, ny, nz, rho2;
 };
 
+// Per-thread scratch, on its own cache lines so threads do not share them.
+struct alignas(64) Scratch {
+  std::vector<std::uint32_t> stamp;  // per slot: id of the last search that reached it
+  std::uint32_t epoch = 0;
+  std::vector<int> queue;
+  std::vector<double> t2, h, w, wh;  // per neighbour: squared distance, offset, weight, weight * offset
+  std::vector<double> pt2, ph;       // per list entry (vector gather)
+
+  // A fresh id for a search; `span` consecutive ids are reserved (a list search
+  // marks each vertex with id + its queue index).
+  std::uint32_t next_stamp(std::uint32_t span = 1) {
+    if (epoch > std::numeric_limits<std::uint32_t>::max() - 2 * span) {  // about to wrap: clear the marks
+      std::fill(stamp.begin(), stamp.end(), 0);
+      epoch = 0;
+    }
+    const std::uint32_t id = epoch + 1;
+    epoch += span;
+    return id;
+  }
+  void room(std::size_t count) {
+    if (t2.size() < count) t2.resize(2 * count), h.resize(2 * count);
+  }
+};
+
+// Breadth-first search over mesh edges from `vi`, expanding only through
+// vertices within rho; (t^2, h) of the vertices reached go to s.t2, s.h.
+int search_vertex(Scratch& s, const MeshTopology& topo, const double* P, int vi, const Centre& c) {
+  const std::uint32_t stamp = s.next_stamp();
+  const int* off = topo.vv_off.data();
+  const int* adj = topo.vv.data();
+  std::uint32_t* mark = s.stamp.data();
+  std::size_t qn = 1, cnt = 0;
+  if (s.queue.size() < 64) s.queue.resize(64);
+  s.queue[0] = vi;
+  mark[vi] = stamp;
+  for (std::size_t qi = 0; qi < qn; ++qi) {
+    const int u = s.queue[qi];
+    const int kb = off[u], ke = off[u + 1];
+    // Room for every neighbour of u, so the inner loop needs no checks.
+    if (qn + (ke - kb) > s.queue.size()) s.queue.resize(2 * (qn + (ke - kb)));
+    s.room(cnt + (ke - kb));
+    int* queue = s.queue.data();
+    double* T2 = s.t2.data();
+    double* H = s.h.data();
+    for (int k = kb; k < ke; ++k) {
+      const int q = adj[k];
+      if (mark[q] == stamp) continue;
+      mark[q] = stamp;
+      const double dx = P[3 * q] - c.x, dy = P[3 * q + 1] - c.y, dz = P[3 * q + 2] - c.z;
+      const double t2 = dx * dx + dy * dy + dz * dz;
+      if (!(t2 < c.rho2)) continue;
+      T2[cnt] = t2;
+      H[cnt] = c.nx * dx + c.ny * dy + c.nz * dz;
+      ++cnt;
+      queue[qn++] = q;
+    }
+  }
+  return static_cast<int>(cnt);
+}
+
+// ---- Candidate lists ---------------------------------------------------------
+//
+// For centre v, recorded by a breadth-first search at radius R = 1.1 rho: the
+// vertices it reached inside R ("inner", with the queue index of the vertex
+// they were reached from) and the vertices it tested and left outside ("rim":
+// every neighbour of an inner vertex that is not itself inner). At a later step
+// the list proves the connected rho-neighbourhood exactly if
+//   (a) no rim vertex is within rho: the neighbourhood cannot leave the inner
+//       set, since a path out would pass a rim vertex within rho; and
+//   (b) every inner vertex within rho was reached from one within rho (or from
+//       v): then all of them are connected to v inside the rho-ball.
+// Then the neighbourhood is exactly the inner vertices within rho. Otherwise the
+// vertex is searched afresh. The margin 0.1 rho keeps (a) true for many steps.
+
+constexpr double kListMargin = 1.1;
+constexpr std::size_t kChunk = 1024;  // slots per list chunk (= parallel_chunks' chunk)
+constexpr unsigned kMaxInner = 253;   // inner entries per list (queue indices 1..253)
+constexpr unsigned kMaxEntries = 65535;
+
+// Per vertex of a chunk: where its list is. kind 0: no list (searched every
+// step), 1: slot offsets as int16, 2: as int32 (a neighbour far away in slot order).
+struct ListHead {
+  std::uint32_t begin = 0;  // first entry in delta16 or delta32 (and in parent for inner entries)
+  std::uint16_t count = 0;  // inner + rim entries
+  std::uint8_t inner = 0;   // inner entries (first in the list)
+  std::uint8_t kind = 0;
+};
+
+struct ListChunk {
+  std::vector<ListHead> head;        // per slot of the chunk
+  std::vector<std::int16_t> delta16;  // candidate slot - centre slot
+  std::vector<std::int32_t> delta32;
+  std::vector<std::uint8_t> parent16, parent32;  // per entry; for inner entries: queue index of the parent (0 = v)
+  std::size_t bytes() const {
+    return head.capacity() * sizeof(ListHead) + delta16.capacity() * 2 + delta32.capacity() * 4 +
+           parent16.capacity() + parent32.capacity();
+  }
+};
+
+// Records the list of centre `vi` (radius^2 R2) into `ch`; returns the head.
+// Each inner entry's parent is, of its neighbours earlier in the search, the
+// one closest to v: the one most likely to stay within rho. kind 0 if the
+// list would be too long.
+ListHead record_list(Scratch& s, const MeshTopology& topo, const double* P, int vi, const Centre& c, double R2,
+                     ListChunk& ch) {
+  constexpr std::uint32_t kRimMark = 255;
+  const std::uint32_t base = s.next_stamp(256);  // mark = base + queue index, base + 255 for rim
+  const int* off = topo.vv_off.data();
+  const int* adj = topo.vv.data();
+  std::uint32_t* mark = s.stamp.data();
+  if (s.queue.size() < 2 * kMaxEntries + 2) s.queue.resize(2 * kMaxEntries + 2);
+  if (s.t2.size() < kMaxInner + 2) s.room(kMaxInner + 2);
+  int* queue = s.queue.data();   // [0, qn): v and the inner vertices
+  int* rim = queue + kMaxEntries + 1;
+  double* qt2 = s.t2.data();     // t^2 at build time, by queue index
+  std::size_t qn = 1, rn = 0;
+  queue[0] = vi;
+  qt2[0] = 0;
+  mark[vi] = base;
+  ListHead head;
+  for (std::size_t qi = 0; qi < qn; ++qi) {
+    const int u = queue[qi];
+    for (int k = off[u]; k < off[u + 1]; ++k) {
+      const int q = adj[k];
+      if (mark[q] - base < 256) continue;  // seen in this search
+      const double dx = P[3 * q] - c.x, dy = P[3 * q + 1] - c.y, dz = P[3 * q + 2] - c.z;
+      const double t2 = dx * dx + dy * dy + dz * dz;
+      if (t2 < R2) {
+        if (qn > kMaxInner) return head;
+        mark[q] = base + static_cast<std::uint32_t>(qn);
+        qt2[qn] = t2;
+        queue[qn++] = q;
+      } else {
+        if (qn - 1 + rn >= kMaxEntries) return head;
+        mark[q] = base + kRimMark;
+        rim[rn++] = q;
+      }
+    }
+  }
+  head.count = static_cast<std::uint16_t>(qn - 1 + rn);
+  head.inner = static_cast<std::uint8_t>(qn - 1);
+  bool small = true;
+  for (std::size_t i = 1; i < qn; ++i) small &= std::abs(queue[i] - vi) <= 32767;
+  for (std::size_t i = 0; i < rn; ++i) small &= std::abs(rim[i] - vi) <= 32767;
+  head.kind = small ? 1 : 2;
+  auto& par = small ? ch.parent16 : ch.parent32;
+  head.begin = static_cast<std::uint32_t>(par.size());
+  for (std::size_t i = 1; i < qn; ++i) {
+    const int q = queue[i];
+    std::uint32_t best = 0;
+    double best_t2 = std::numeric_limits<double>::infinity();
+    for (int k = off[q]; k < off[q + 1]; ++k) {
+      const std::uint32_t j = mark[adj[k]] - base;
+      if (j < i && qt2[j] < best_t2) best = j, best_t2 = qt2[j];
+    }
+    par.push_back(static_cast<std::uint8_t>(best));
+  }
+  par.resize(par.size() + rn, 0);
+  if (small) {
+    for (std::size_t i = 1; i < qn; ++i) ch.delta16.push_back(static_cast<std::int16_t>(queue[i] - vi));
+    for (std::size_t i = 0; i < rn; ++i) ch.delta16.push_back(static_cast<std::int16_t>(rim[i] - vi));
+  } else {
+    for (std::size_t i = 1; i < qn; ++i) ch.delta32.push_back(queue[i] - vi);
+    for (std::size_t i = 0; i < rn; ++i) ch.delta32.push_back(rim[i] - vi);
+  }
+  return head;
+}
+
+// The neighbourhood of `vi` from its list: (t^2, h) of the inner entries within
+// rho into T2, H; -1 if the list does not prove the neighbourhood. Branch-free
+// over the entries, so the CPU never mispredicts on the geometry.
+template <class Delta>
+int listed_gather(const Delta* delta, const std::uint8_t* parent, const ListHead& hd, int vi, const double* P,
+                  const Centre& c, double* T2, double* H) {
+  std::uint8_t acc[256];  // by queue index: within rho and connected to v through the parents
+  acc[0] = 1;
+  unsigned fail = 0;
+  int cnt = 0;
+  for (unsigned j = 0; j < hd.inner; ++j) {
+    const int q = vi + delta[j];
+    const double dx = P[3 * q] - c.x, dy = P[3 * q + 1] - c.y, dz = P[3 * q + 2] - c.z;
+    const double t2 = dx * dx + dy * dy + dz * dz;
+    const unsigned w = t2 < c.rho2;
+    const unsigned pa = acc[parent[j]];
+    fail |= w & (pa ^ 1u);  // within rho, but its parent is not
+    acc[j + 1] = static_cast<std::uint8_t>(w & pa);
+    T2[cnt] = t2;
+    H[cnt] = c.nx * dx + c.ny * dy + c.nz * dz;
+    cnt += static_cast<int>(w & pa);
+  }
+  for (unsigned j = hd.inner; j < hd.count; ++j) {  // the rim: none may be within rho
+    const int q = vi + delta[j];
+    const double dx = P[3 * q] - c.x, dy = P[3 * q + 1] - c.y, dz = P[3 * q + 2] - c.z;
+    fail |= dx * dx + dy * dy + dz * dz < c.rho2;
+  }
+  return fail ? -1 : cnt;
+}
+
+// The same with AVX-512: eight entries at a time (gathered positions, a mask
+// of those within rho), then the parent test and the compaction over the set
+// bits. Same arithmetic in the same order, so the same bits as above.
+constexpr unsigned kVectorMaxEntries = 1024;
+
+__attribute__((always_inline, target("avx512f,avx512bw,avx512vl"))) inline __m256i load_slots(const std::int16_t* d,
+                                                                                              __mmask8 m, int vi) {
+  return _mm256_add_epi32(_mm256_cvtepi16_epi32(_mm_maskz_loadu_epi16(m, d)), _mm256_set1_epi32(vi));
+}
+__attribute__((always_inline, target("avx512f,avx512bw,avx512vl"))) inline __m256i load_slots(const std::int32_t* d,
+                                                                                              __mmask8 m, int vi) {
+  return _mm256_add_epi32(_mm256_maskz_loadu_epi32(m, d), _mm256_set1_epi32(vi));
+}
+
+template <class Delta>
+__attribute__((target("avx512f,avx512bw,avx512vl,bmi"))) int listed_gather_avx512(
+    const Delta* delta, const std::uint8_t* parent, const ListHead& hd, int vi, const double* P, const Centre& c,
+    double* pt2, double* ph, double* T2, double* H) {
+  std::uint64_t within[kVectorMaxEntries / 64] = {};
+  const __m512d cx = _mm512_set1_pd(c.x), cy = _mm512_set1_pd(c.y), cz = _mm512_set1_pd(c.z);
+  const __m512d nx = _mm512_set1_pd(c.nx), ny = _mm512_set1_pd(c.ny), nz = _mm512_set1_pd(c.nz);
+  const __m512d r2 = _mm512_set1_pd(c.rho2), zero = _mm512_setzero_pd();
+  const unsigned count = hd.count;
+  for (unsigned j = 0; j < count; j += 8) {
+    const __mmask8 m = count - j >= 8 ? __mmask8(0xFF) : static_cast<__mmask8>((1u << (count - j)) - 1);
+    const __m256i q = load_slots(delta + j, m, vi);
+    const __m256i q3 = _mm256_add_epi32(q, _mm256_add_epi32(q, q));
+    const __m512d dx = _mm512_sub_pd(_mm512_mask_i32gather_pd(zero, m, q3, P, 8), cx);
+    const __m512d dy = _mm512_sub_pd(_mm512_mask_i32gather_pd(zero, m, q3, P + 1, 8), cy);
+    const __m512d dz = _mm512_sub_pd(_mm512_mask_i32gather_pd(zero, m, q3, P + 2, 8), cz);
+    const __m512d t2 =
+        _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+    const __m512d h =
+        _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(nx, dx), _mm512_mul_pd(ny, dy)), _mm512_mul_pd(nz, dz));
+    _mm512_storeu_pd(pt2 + j, t2);
+    _mm512_storeu_pd(ph + j, h);
+    within[j >> 6] |= static_cast<std::uint64_t>(_mm512_mask_cmp_pd_mask(m, t2, r2, _CMP_LT_OQ)) << (j & 63);
+  }
+  // Rim entries [inner, count): none may be within rho.
+  const unsigned inner = hd.inner;
+  for (unsigned w = inner >> 6; w < (count + 63) / 64; ++w) {
+    std::uint64_t bits = within[w];
+    if (w == inner >> 6) bits &= ~std::uint64_t{0} << (inner & 63);
+    if (bits) return -1;
+  }
+  // Inner entries within rho: each one's parent (queue index, 0 = v) must be too.
+  int cnt = 0;
+  for (unsigned w = 0; w <= (inner - 1) / 64 && inner; ++w) {
+    std::uint64_t bits = within[w];
+    if (w == inner >> 6) bits &= (std::uint64_t{1} << (inner & 63)) - 1;
+    for (; bits; bits &= bits - 1) {
+      const unsigned j = 64 * w + static_cast<unsigned>(std::countr_zero(bits));
+      const unsigned par = parent[j];
+      if (par && !((within[(par - 1) >> 6] >> ((par - 1) & 63)) & 1)) return -1;
+      T2[cnt] = pt2[j];
+      H[cnt] = ph[j];
+      ++cnt;
+    }
+  }
+  return cnt;
+}
+
+}  // namespace
+
+struct BilateralWorkspace::Impl {
+  // What the lists were built for.
+  std::uint64_t topology_id = 0;
+  double rho = 0;
+  bool lists_valid = false;
+  std::size_t misses = 0, centres = 0;  // last step: listed centres whose list failed, all centres
+  std::vector<ListChunk> chunks;
+  // Buffers reused from step to step (no page faults for fresh memory).
+  std::vector<Scratch> scratch;
+  std::vector<Vec3> p, normals;
+  std::vector<double> offset;
+  std::vector<int> nbr_count;
+  std::size_t bytes() const {
+    std::size_t b = (p.capacity() + normals.capacity()) * sizeof(Vec3) + offset.capacity() * 8 +
+                    nbr_count.capacity() * 4 + chunks.capacity() * sizeof(ListChunk);
+    for (const auto& c : chunks) b += c.bytes();
+    for (const auto& s : scratch)
+      b += s.stamp.capacity() * 4 + s.queue.capacity() * 4 +
+           (s.t2.capacity() + s.h.capacity() + s.w.capacity() + s.wh.capacity()) * 8;
+    return b;
+  }
+};
+
+BilateralWorkspace::BilateralWorkspace() : impl_(std::make_unique<Impl>()) {}
+BilateralWorkspace::~BilateralWorkspace() = default;
+BilateralWorkspace::BilateralWorkspace(BilateralWorkspace&&) noexcept = default;
+BilateralWorkspace& BilateralWorkspace::operator=(BilateralWorkspace&&) noexcept = default;
+std::size_t BilateralWorkspace::bytes() const { return impl_ ? impl_->bytes() : 0; }
+
+struct WorkspaceAccess {
+  static BilateralWorkspace::Impl& get(BilateralWorkspace& w) {
+    if (!w.impl_) w.impl_ = std::make_unique<BilateralWorkspace::Impl>();
+    return *w.impl_;
+  }
+};
+
+namespace {
+
 BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTopology& topo,
-                         const ProgressFn& progress) {
+                         BilateralWorkspace::Impl& ws, bool use_lists, const ProgressFn& progress) {
   validate(params);
   const int threads = resolve_threads(params.threads);
   const std::size_t n = topo.n_vertices;
@@ -198,9 +600,18 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
     stats.volume_before = vi.volume;
     stats.volume_closed_virtually = vi.loops_closed > 0;
   }
-  std::vector<Vec3> p(n);
-  for (std::size_t s = 0; s < n; ++s) p[s] = mesh.point(mesh.vertex_handle(topo.order[s]));
-  const std::vector<Vec3> normals = compute_normals(p, topo, params.normal_rings, params.normal_weighting, threads);
+  std::vector<Vec3>& p = ws.p;
+  p.resize(n);
+  const Vec3* points = mesh.points();
+  parallel_chunks(n, threads, {}, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t s = b; s < e; ++s) p[s] = points[topo.order[s]];
+  });
+  // 1-ring area-weighted normals (the default) are computed in the main loop,
+  // next to the neighbourhood that reads the same positions.
+  const bool fused_normals = params.normal_rings <= 1 && params.normal_weighting == NormalWeighting::Area;
+  if (fused_normals) ws.normals.resize(n);
+  else compute_normals(p, topo, params.normal_rings, params.normal_weighting, threads, ws.normals);
+  std::vector<Vec3>& normals = ws.normals;
 
   // Adaptive: sigma_c per vertex = shortest incident edge, rho = 2 sigma_c.
   const double rho_fixed = params.rho > 0 ? params.rho : 2 * params.sigma_c;
@@ -233,142 +644,200 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
     grid = build_grid(p, topo, cell);
   }
 
-  std::vector<double> offset(n, 0.0);  // signed displacement along the normal
-  std::vector<int> nbr_count(n, -1);   // -1: stays (no normal, no neighbours or zero normaliser)
-  std::vector<Scratch> scratch(threads);
-  for (auto& s : scratch) {
-    if (params.neighborhood == Neighborhood::Connected) s.stamp.assign(n, 0);
-    s.queue.resize(256);
-    s.t2.resize(256);
-    s.h.resize(256);
+  const bool connected = params.neighborhood == Neighborhood::Connected;
+  // Candidate lists: fixed-radius connected neighbourhoods only. Rebuilt when
+  // built for another topology or radius, or when over 10% of the listed
+  // centres missed in the last step (a miss costs one search; a rebuild about
+  // three).
+  use_lists = use_lists && connected && !params.adaptive;
+  bool rebuild = false;
+  if (use_lists) {
+    rebuild = !ws.lists_valid || ws.topology_id != topo.id || ws.rho != rho_fixed || ws.misses * 10 > ws.centres;
+    if (rebuild) {
+      ws.chunks.assign((n + kChunk - 1) / kChunk, ListChunk{});
+      ws.topology_id = topo.id;
+      ws.rho = rho_fixed;
+      ws.lists_valid = false;
+    }
+  } else if (ws.lists_valid || !ws.chunks.empty()) {
+    ws.chunks.clear();
+    ws.chunks.shrink_to_fit();
+    ws.lists_valid = false;
+  }
+  const double R2 = rho_fixed * rho_fixed * kListMargin * kListMargin;
+
+  ws.offset.assign(n, 0.0);   // signed displacement along the normal
+  ws.nbr_count.assign(n, -1);  // -1: stays (no normal, no neighbours or zero normaliser)
+  std::vector<double>& offset = ws.offset;
+  std::vector<int>& nbr_count = ws.nbr_count;
+  ws.scratch.resize(threads);
+  for (auto& s : ws.scratch) {
+    if (connected && s.stamp.size() != n) s.stamp.assign(n, 0), s.epoch = 0;
+    s.room(256);
+    if (use_lists && s.pt2.size() < kVectorMaxEntries + 8) s.pt2.resize(kVectorMaxEntries + 8), s.ph.resize(kVectorMaxEntries + 8);
   }
   const double inv2sc2_fixed = 1.0 / (2 * params.sigma_c * params.sigma_c);
   const double inv2ss2_fixed = 1.0 / (2 * params.sigma_s * params.sigma_s);
-  const bool connected = params.neighborhood == Neighborhood::Connected;
+  const double* P = p[0].data();
+  const bool avx512 = cpu_has_avx512();
 
-  bool finished = parallel_chunks(n, threads, progress, [&](std::size_t b, std::size_t e, int w) {
-    Scratch& s = scratch[w];
-    for (std::size_t vi = b; vi < e; ++vi) {
-      const Vec3 nv = normals[vi];
-      if (topo.isolated[vi] || nv.sqrnorm() == 0) continue;
-      const Vec3 v = p[vi];
-      double rho = rho_fixed, inv2sc2 = inv2sc2_fixed, inv2ss2 = inv2ss2_fixed;
-      if (params.adaptive) {
-        const double sc = sigma_c_v[vi];
-        if (!(sc > 0)) continue;
-        rho = 2 * sc;
-        inv2sc2 = 1.0 / (2 * sc * sc);
-      }
-      const double rho2 = rho * rho;
-      // Gather (t^2, h) of every neighbour within rho, in a fixed order.
-      int count = 0;
-      if (connected) {
-        // Breadth-first over mesh edges, expanding only through vertices within
-        // rho. Raw arrays: this loop is most of the filter's time.
-        std::uint32_t stamp = ++s.epoch;
-        if (stamp == 0) {  // wrapped: clear the marks
-          std::fill(s.stamp.begin(), s.stamp.end(), 0);
-          stamp = s.epoch = 1;
-        }
-        const int* off = topo.vv_off.data();
-        const int* adj = topo.vv.data();
-        const double* P = p[0].data();
-        std::uint32_t* mark = s.stamp.data();
-        const double vx = v[0], vy = v[1], vz = v[2], nx = nv[0], ny = nv[1], nz = nv[2];
-        std::size_t qn = 1, cnt = 0;
-        if (s.queue.size() < 64) s.queue.resize(64);
-        s.queue[0] = static_cast<int>(vi);
-        mark[vi] = stamp;
-        for (std::size_t qi = 0; qi < qn; ++qi) {
-          const int u = s.queue[qi];
-          const int kb = off[u], ke = off[u + 1];
-          // Room for every neighbour of u, so the inner loop needs no checks.
-          if (qn + (ke - kb) > s.queue.size()) s.queue.resize(2 * (qn + (ke - kb)));
-          if (cnt + (ke - kb) > s.t2.size()) s.t2.resize(2 * (cnt + (ke - kb))), s.h.resize(s.t2.size());
-          int* queue = s.queue.data();
-          double* T2 = s.t2.data();
-          double* H = s.h.data();
-          for (int k = kb; k < ke; ++k) {
-            const int q = adj[k];
-            if (mark[q] == stamp) continue;
-            mark[q] = stamp;
-            const double dx = P[3 * q] - vx, dy = P[3 * q + 1] - vy, dz = P[3 * q + 2] - vz;
+  // A vertex takes part as a centre if it has faces, a normal, a finite position
+  // and (adaptive) a radius.
+  auto centre = [&](std::size_t vi, Centre& c) {
+    if (fused_normals) normals[vi] = area_normal(p.data(), topo, vi);
+    const Vec3& nv = normals[vi];
+    if (topo.isolated[vi] || nv.sqrnorm() == 0) return false;
+    const Vec3& v = p[vi];
+    if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2])) return false;
+    double rho = rho_fixed;
+    if (params.adaptive) {
+      if (!(sigma_c_v[vi] > 0)) return false;
+      rho = 2 * sigma_c_v[vi];
+    }
+    c = {v[0], v[1], v[2], nv[0], nv[1], nv[2], rho * rho};
+    return true;
+  };
+
+  // Weights and displacement of centre vi from the `count` neighbours in s.t2, s.h.
+  auto finish = [&](Scratch& s, std::size_t vi, int count) {
+    if (count <= 0) return;
+    double inv2sc2 = inv2sc2_fixed, inv2ss2 = inv2ss2_fixed;
+    const std::size_t cnt = static_cast<std::size_t>(count);
+    if (s.w.size() < cnt) s.w.resize(2 * cnt), s.wh.resize(2 * cnt);
+    if (params.adaptive) {
+      const double sc = sigma_c_v[vi];
+      inv2sc2 = 1.0 / (2 * sc * sc);
+      for (std::size_t k = 0; k < cnt; ++k) s.w[k] = std::abs(s.h[k]), s.wh[k] = s.h[k] * s.h[k];
+      const double m1 = order_free_sum(s.w.data(), count) / count;
+      const double m2 = order_free_sum(s.wh.data(), count) / count;
+      const double ss = std::sqrt(std::max(0.0, m2 - m1 * m1));
+      if (!(ss > 0)) return;  // all offsets alike: nothing to tell noise from shape
+      inv2ss2 = 1.0 / (2 * ss * ss);
+    }
+    double sum = 0, norm = 0;
+    weighted_sums(s.t2.data(), s.h.data(), count, inv2sc2, inv2ss2, s.w.data(), s.wh.data(), &sum, &norm);
+    if (params.include_self) norm += 1.0;  // t = 0, h = 0: weight 1, no offset
+    if (!(norm > 0)) return;
+    const double d = sum / norm;
+    if (!std::isfinite(d)) return;
+    offset[vi] = d;
+    nbr_count[vi] = count;
+  };
+
+  auto ball_vertex = [&](Scratch& s, std::size_t vi, const Centre& c) {
+    const double rho = std::sqrt(c.rho2);
+    const auto gc = grid.coord(p[vi]);
+    const std::int64_t r = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(rho / grid.cell)));
+    int count = 0;
+    for (std::int64_t x = gc[0] - r; x <= gc[0] + r; ++x)
+      for (std::int64_t y = gc[1] - r; y <= gc[1] + r; ++y)
+        for (std::int64_t z = gc[2] - r; z <= gc[2] + r; ++z) {
+          auto it = grid.cells.find(Grid::key(x, y, z));
+          if (it == grid.cells.end()) continue;
+          s.room(static_cast<std::size_t>(count + it->second.second - it->second.first));
+          for (int k = it->second.first; k < it->second.second; ++k) {
+            const int q = grid.members[k];
+            if (q == static_cast<int>(vi)) continue;
+            const double dx = P[3 * q] - c.x, dy = P[3 * q + 1] - c.y, dz = P[3 * q + 2] - c.z;
             const double t2 = dx * dx + dy * dy + dz * dz;
-            if (!(t2 < rho2)) continue;
-            T2[cnt] = t2;
-            H[cnt] = nx * dx + ny * dy + nz * dz;
-            ++cnt;
-            queue[qn++] = q;
+            if (!(t2 < c.rho2)) continue;
+            s.t2[count] = t2;
+            s.h[count] = c.nx * dx + c.ny * dy + c.nz * dz;
+            ++count;
           }
         }
-        count = static_cast<int>(cnt);
+    return count;
+  };
+
+  std::vector<std::size_t> chunk_misses(use_lists ? ws.chunks.size() : 0, 0);
+  std::vector<std::size_t> chunk_centres(chunk_misses.size(), 0);
+  // parallel_chunks hands out [b, e) with b a multiple of kChunk.
+  static_assert(kChunk == 1024, "list chunks must match parallel_chunks' chunk");
+  bool finished = parallel_chunks(n, threads, progress, [&](std::size_t b, std::size_t e, int w) {
+    Scratch& s = ws.scratch[w];
+    ListChunk* ch = use_lists ? &ws.chunks[b / kChunk] : nullptr;
+    if (ch && rebuild) {
+      ch->head.assign(e - b, ListHead{});
+      ch->delta16.clear(), ch->delta32.clear(), ch->parent16.clear(), ch->parent32.clear();
+      ch->delta16.reserve((e - b) * 48), ch->parent16.reserve((e - b) * 48);
+    }
+    std::size_t misses = 0, centres = 0;
+    for (std::size_t vi = b; vi < e; ++vi) {
+      Centre c;
+      const bool is_centre = centre(vi, c);
+      if (ch && rebuild && is_centre) ch->head[vi - b] = record_list(s, topo, P, static_cast<int>(vi), c, R2, *ch);
+      if (!is_centre) continue;
+      int count = -1;
+      if (!connected) {
+        count = ball_vertex(s, vi, c);
       } else {
-        const auto c = grid.coord(v);
-        const std::int64_t r = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(rho / grid.cell)));
-        for (std::int64_t x = c[0] - r; x <= c[0] + r; ++x)
-          for (std::int64_t y = c[1] - r; y <= c[1] + r; ++y)
-            for (std::int64_t z = c[2] - r; z <= c[2] + r; ++z) {
-              auto it = grid.cells.find(Grid::key(x, y, z));
-              if (it == grid.cells.end()) continue;
-              const std::size_t room = static_cast<std::size_t>(count + it->second.second - it->second.first);
-              if (room > s.t2.size()) s.t2.resize(2 * room), s.h.resize(2 * room);
-              for (int k = it->second.first; k < it->second.second; ++k) {
-                const int q = grid.members[k];
-                if (q == static_cast<int>(vi)) continue;
-                const Vec3 d = p[q] - v;
-                const double t2 = d.sqrnorm();
-                if (!(t2 < rho2)) continue;
-                s.t2[count] = t2;
-                s.h[count] = OpenMesh::dot(nv, d);
-                ++count;
-              }
-            }
+        if (ch && ch->head[vi - b].kind) {
+          ++centres;
+          const ListHead& hd = ch->head[vi - b];
+          s.room(hd.count);
+          if (avx512 && hd.count <= kVectorMaxEntries) {
+            count = hd.kind == 1 ? listed_gather_avx512(ch->delta16.data() + hd.begin, ch->parent16.data() + hd.begin,
+                                                        hd, static_cast<int>(vi), P, c, s.pt2.data(), s.ph.data(),
+                                                        s.t2.data(), s.h.data())
+                                 : listed_gather_avx512(ch->delta32.data() + hd.begin, ch->parent32.data() + hd.begin,
+                                                        hd, static_cast<int>(vi), P, c, s.pt2.data(), s.ph.data(),
+                                                        s.t2.data(), s.h.data());
+          } else {
+            count = hd.kind == 1 ? listed_gather(ch->delta16.data() + hd.begin, ch->parent16.data() + hd.begin, hd,
+                                                 static_cast<int>(vi), P, c, s.t2.data(), s.h.data())
+                                 : listed_gather(ch->delta32.data() + hd.begin, ch->parent32.data() + hd.begin, hd,
+                                                 static_cast<int>(vi), P, c, s.t2.data(), s.h.data());
+          }
+          misses += count < 0;
+        }
+        if (count < 0) count = search_vertex(s, topo, P, static_cast<int>(vi), c);
       }
-      if (count == 0) continue;
-      if (params.adaptive) {
-        double m1 = 0, m2 = 0;
-        for (int k = 0; k < count; ++k) m1 += std::abs(s.h[k]), m2 += s.h[k] * s.h[k];
-        m1 /= count;
-        m2 /= count;
-        const double ss = std::sqrt(std::max(0.0, m2 - m1 * m1));
-        if (!(ss > 0)) continue;  // all offsets alike: nothing to tell noise from shape
-        inv2ss2 = 1.0 / (2 * ss * ss);
-      }
-      if (s.w.size() < static_cast<std::size_t>(count)) s.w.resize(2 * static_cast<std::size_t>(count));
-      gaussian_weights(s.t2.data(), s.h.data(), count, inv2sc2, inv2ss2, s.w.data());
-      const double* h = s.h.data();
-      const double* wgt = s.w.data();
-      double sum = 0, norm = 0;
-      for (int k = 0; k < count; ++k) {
-        sum += wgt[k] * h[k];
-        norm += wgt[k];
-      }
-      if (params.include_self) norm += 1.0;  // t = 0, h = 0: weight 1, no offset
-      if (!(norm > 0)) continue;
-      const double d = sum / norm;
-      if (!std::isfinite(d)) continue;
-      offset[vi] = d;
-      nbr_count[vi] = count;
+      finish(s, vi, count);
+    }
+    if (ch) chunk_misses[b / kChunk] = misses, chunk_centres[b / kChunk] = centres;
+  });
+  if (!finished) {
+    if (rebuild) ws.chunks.clear();  // half-built
+    throw Error("cancelled");
+  }
+  if (use_lists) {
+    ws.lists_valid = true;
+    ws.misses = ws.centres = 0;
+    for (std::size_t k = 0; k < chunk_misses.size(); ++k) ws.misses += chunk_misses[k], ws.centres += chunk_centres[k];
+    stats.vertices_listed = ws.centres - ws.misses;
+    stats.list_misses = ws.misses;
+    stats.lists_rebuilt = rebuild;
+  }
+
+  // Apply all displacements at once (each slot writes its own vertex); stats
+  // per chunk, then added in chunk order, so they do not depend on threads.
+  struct ChunkStats {
+    std::size_t moved = 0, nbrs = 0;
+    double total = 0, max = 0;
+  };
+  std::vector<ChunkStats> cs((n + kChunk - 1) / kChunk);
+  Vec3* out = n ? &mesh.point(Mesh::VertexHandle(0)) : nullptr;  // OpenMesh keeps points contiguous
+  parallel_chunks(n, threads, {}, [&](std::size_t b, std::size_t e, int) {
+    ChunkStats& c = cs[b / kChunk];
+    for (std::size_t vi = b; vi < e; ++vi) {
+      if (nbr_count[vi] < 0) continue;
+      ++c.moved;
+      c.nbrs += static_cast<std::size_t>(nbr_count[vi]);
+      const double l = std::abs(offset[vi]);
+      out[topo.order[vi]] = p[vi] + normals[vi] * offset[vi];
+      c.total += l;
+      c.max = std::max(c.max, l);
     }
   });
-  if (!finished) throw Error("cancelled");
-
-  // Apply all displacements at once; stats in slot order (fixed for a mesh).
   double total = 0;
   std::size_t nbr_sum = 0;
-  for (std::size_t vi = 0; vi < n; ++vi) {
-    if (nbr_count[vi] < 0) {
-      ++stats.vertices_fixed;
-      continue;
-    }
-    ++stats.vertices_moved;
-    nbr_sum += static_cast<std::size_t>(nbr_count[vi]);
-    const double l = std::abs(offset[vi]);
-    auto vh = mesh.vertex_handle(topo.order[vi]);
-    mesh.set_point(vh, p[vi] + normals[vi] * offset[vi]);
-    total += l;
-    stats.max_displacement = std::max(stats.max_displacement, l);
+  for (const ChunkStats& c : cs) {
+    stats.vertices_moved += c.moved;
+    nbr_sum += c.nbrs;
+    total += c.total;
+    stats.max_displacement = std::max(stats.max_displacement, c.max);
   }
+  stats.vertices_fixed = n - stats.vertices_moved;
   stats.mean_neighbours = stats.vertices_moved ? static_cast<double>(nbr_sum) / stats.vertices_moved : 0;
   stats.mean_displacement = stats.vertices_moved ? total / stats.vertices_moved : 0;
   if (params.preserve_volume) {
@@ -388,13 +857,21 @@ void check_topology(const Mesh& mesh, const MeshTopology& topology) {
 
 BilateralStats bilateral_step(Mesh& mesh, const BilateralParams& params, const ProgressFn& progress) {
   validate(params);
-  return step_impl(mesh, params, build_topology(mesh), progress);
+  BilateralWorkspace::Impl ws;
+  return step_impl(mesh, params, build_topology(mesh), ws, false, progress);
 }
 
 BilateralStats bilateral_step(Mesh& mesh, const MeshTopology& topology, const BilateralParams& params,
                               const ProgressFn& progress) {
   check_topology(mesh, topology);
-  return step_impl(mesh, params, topology, progress);
+  BilateralWorkspace::Impl ws;
+  return step_impl(mesh, params, topology, ws, false, progress);
+}
+
+BilateralStats bilateral_step(Mesh& mesh, const MeshTopology& topology, const BilateralParams& params,
+                              BilateralWorkspace& workspace, const ProgressFn& progress) {
+  check_topology(mesh, topology);
+  return step_impl(mesh, params, topology, WorkspaceAccess::get(workspace), true, progress);
 }
 
 BilateralStats bilateral_denoise(Mesh& mesh, const BilateralParams& params, int iterations,
@@ -402,22 +879,24 @@ BilateralStats bilateral_denoise(Mesh& mesh, const BilateralParams& params, int 
   if (iterations < 0) throw InvalidArgument("iterations must be >= 0 (got " + std::to_string(iterations) + ")");
   validate(params);
   const MeshTopology topo = build_topology(mesh);
+  BilateralWorkspace::Impl ws;
   BilateralStats last;
   for (int i = 0; i < iterations; ++i) {
     ProgressFn sub;
     if (progress)
       sub = [&](float f) { return progress((static_cast<float>(i) + f) / static_cast<float>(iterations)); };
-    last = step_impl(mesh, params, topo, sub);
+    // Lists pay off from the second step on.
+    last = step_impl(mesh, params, topo, ws, iterations > 1, sub);
   }
   return last;
 }
-
 std::vector<Vec3> filter_normals(const Mesh& mesh, int rings, NormalWeighting weighting, int threads) {
   if (rings < 1) throw InvalidArgument("normal rings must be >= 1 (got " + std::to_string(rings) + ")");
   const MeshTopology topo = build_topology(mesh);
   std::vector<Vec3> p(topo.n_vertices);
   for (std::size_t s = 0; s < p.size(); ++s) p[s] = mesh.point(mesh.vertex_handle(topo.order[s]));
-  auto in_slots = compute_normals(p, topo, rings, weighting, resolve_threads(threads));
+  std::vector<Vec3> in_slots;
+  compute_normals(p, topo, rings, weighting, resolve_threads(threads), in_slots);
   std::vector<Vec3> out(p.size());
   for (std::size_t s = 0; s < p.size(); ++s) out[topo.order[s]] = in_slots[s];
   return out;

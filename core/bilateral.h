@@ -12,6 +12,7 @@
 #include "topology.h"
 
 #include <cstddef>
+#include <memory>
 
 namespace bmd {
 
@@ -55,6 +56,10 @@ struct BilateralStats {
   double volume_before = 0, volume_after = 0;
   double volume_scale = 1;  // factor applied (1 without preserve_volume)
   bool volume_closed_virtually = false;
+  // With a workspace: centres whose neighbourhood its candidate list proved,
+  // and centres whose list no longer did (searched afresh instead).
+  std::size_t vertices_listed = 0, list_misses = 0;
+  bool lists_rebuilt = false;
 };
 
 // Throws InvalidArgument for out-of-range parameters. `progress` (0..1) may be
@@ -68,6 +73,33 @@ BilateralStats bilateral_step(Mesh& mesh, const BilateralParams& params,
 // `topology` does not match the mesh's counts.
 BilateralStats bilateral_step(Mesh& mesh, const MeshTopology& topology, const BilateralParams& params,
                               const ProgressFn& progress = {});
+
+// State kept between steps on one connectivity so that repeated steps are
+// cheap: for every vertex a candidate list (its connected neighbourhood at
+// 1.1 rho, plus the vertices just outside it), re-checked against rho at every
+// step, and the step's buffers. The list is only a shortcut: a vertex whose list
+// no longer proves its neighbourhood exactly is searched afresh, so the result
+// is bit-identical with or without a workspace, whatever it holds. Lists are
+// kept for the fixed-radius connected neighbourhood (not ball, not adaptive)
+// and rebuilt when rho or the topology changes or too many vertices miss.
+class BilateralWorkspace {
+ public:
+  BilateralWorkspace();
+  ~BilateralWorkspace();
+  BilateralWorkspace(BilateralWorkspace&&) noexcept;
+  BilateralWorkspace& operator=(BilateralWorkspace&&) noexcept;
+  std::size_t bytes() const;  // heap bytes held now
+  struct Impl;
+
+ private:
+  friend struct WorkspaceAccess;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The same step, reusing `workspace` from earlier steps on this topology (one
+// step at a time per workspace).
+BilateralStats bilateral_step(Mesh& mesh, const MeshTopology& topology, const BilateralParams& params,
+                              BilateralWorkspace& workspace, const ProgressFn& progress = {});
 
 // `iterations` steps; returns the stats of the last one.
 BilateralStats bilateral_denoise(Mesh& mesh, const BilateralParams& params, int iterations,

@@ -1,6 +1,7 @@
 #include "topology.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -48,7 +49,9 @@ std::vector<int> morton_order(const Mesh& mesh) {
 }  // namespace
 
 MeshTopology build_topology(const Mesh& mesh) {
+  static std::atomic<std::uint64_t> next_id{1};
   MeshTopology t;
+  t.id = next_id.fetch_add(1);
   const std::size_t n = mesh.n_vertices();
   t.n_vertices = n;
   t.n_faces = mesh.n_faces();

@@ -13,11 +13,13 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace bmd {
 
 struct MeshTopology {
+  std::uint64_t id = 0;  // unique per build in this process: caches keyed on a topology check it
   std::size_t n_vertices = 0, n_faces = 0;
   std::vector<int> order;       // slot -> mesh vertex index
   std::vector<int> vv_off, vv;  // 1-ring of slot s: vv[vv_off[s] .. vv_off[s+1]) (slots)

@@ -130,21 +130,35 @@ void filter_case(const std::string& name, const bmd::Mesh& mesh, double ref_ms, 
   const std::vector<bmd::Vec3> start = bmd::positions(mesh);
   bmd::BilateralStats st;
   long long extra = 0;
+  // One run = kSteps consecutive steps from the noisy mesh with a fresh
+  // workspace, as in the viewer or `bmd denoise`: the first step builds the
+  // candidate lists, the later ones reuse them. ms_per_iter = run / kSteps.
+  constexpr int kSteps = 5;
+  std::vector<double> first, later;
   double ms = median_ms(
       runs, [&] { bmd::set_positions(work, start); },
       [&] {
         long long before = g_live.load();
         g_peak = before;
-        st = bmd::bilateral_step(work, topo, p);
+        bmd::BilateralWorkspace ws;
+        for (int k = 0; k < kSteps; ++k) {
+          auto t0 = Clock::now();
+          st = bmd::bilateral_step(work, topo, p, ws);
+          (k == 0 ? first : later).push_back(ms_since(t0));
+        }
         extra = std::max(extra, g_peak.load() - before);
-      });
+      }) / kSteps;
+  std::sort(first.begin(), first.end());
+  std::sort(later.begin(), later.end());
   const double v = static_cast<double>(mesh.n_vertices());
   const double mvups = v / (ms * 1e-3) / 1e6;
   std::printf("case=%s V=%zu threads=%d sigma_c_edges=%g neighborhood=%s%s neighbours=%.1f ms_per_iter=%.1f "
-              "Mvups=%.2f ref_ms=%.1f ratio=%.2f extra_bytes_per_vertex=%.0f topology_bytes_per_vertex=%.0f\n",
+              "Mvups=%.2f ref_ms=%.1f ratio=%.2f first_step_ms=%.1f later_step_ms=%.1f extra_bytes_per_vertex=%.0f "
+              "topology_bytes_per_vertex=%.0f\n",
               name.c_str(), mesh.n_vertices(), threads, adaptive ? 0.0 : sc_edges,
               nb == bmd::Neighborhood::Ball ? "ball" : "connected", adaptive ? " mode=adaptive" : "", st.mean_neighbours,
-              ms, mvups, ref_ms, ms / ref_ms, extra / v, static_cast<double>(bmd::topology_bytes(topo)) / v);
+              ms, mvups, ref_ms, ms / ref_ms, first[first.size() / 2], later[later.size() / 2], extra / v,
+              static_cast<double>(bmd::topology_bytes(topo)) / v);
   std::fflush(stdout);
   ++sum.cases;
   if (!adaptive && nb == bmd::Neighborhood::Connected && sc_edges == 1.0) sum.best_mvups = std::max(sum.best_mvups, mvups);

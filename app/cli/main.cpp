@@ -146,9 +146,11 @@ int run_denoise(const DenoiseArgs& a) {
   const double v0 = bmd::signed_volume(mesh).volume;
   Progress prog;
   bmd::BilateralStats s;
+  const bmd::MeshTopology topology = bmd::build_topology(mesh);
+  bmd::BilateralWorkspace workspace;  // candidate lists reused from step to step
   for (int i = 0; i < a.iterations; ++i) {
     prog.label = "iteration " + std::to_string(i + 1) + "/" + std::to_string(a.iterations);
-    s = bmd::bilateral_step(mesh, p, std::ref(prog));
+    s = bmd::bilateral_step(mesh, topology, p, workspace, std::ref(prog));
     prog.done();
     std::cout << "iteration " << i + 1 << ": moved " << s.vertices_moved << ", fixed " << s.vertices_fixed
               << ", mean neighbours " << fmt(s.mean_neighbours, 4) << ", max displacement " << fmt(s.max_displacement)

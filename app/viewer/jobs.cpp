@@ -66,16 +66,17 @@ std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
 }
 
 std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> start,
-                               std::shared_ptr<const MeshTopology> topology, const BilateralParams& params,
+                               std::shared_ptr<const MeshTopology> topology,
+                               std::shared_ptr<BilateralWorkspace> workspace, const BilateralParams& params,
                                int target_iteration) {
   std::unique_ptr<Job> job(new Job(Kind::Step, "Filter step to iteration " + std::to_string(target_iteration)));
   Job* j = job.get();
   j->thread_ = std::thread([j, work = std::move(work), start = std::move(start), topo = std::move(topology),
-                            params]() mutable {
+                            ws = std::move(workspace), params]() mutable {
     try {
       StepResult r;
       set_positions(*work, start);
-      r.stats = bilateral_step(*work, *topo, params, j->progress_fn());
+      r.stats = bilateral_step(*work, *topo, params, *ws, j->progress_fn());
       compute_arrays(*work, r.arrays, true, topo.get());
       r.positions = positions(*work);
       j->step_result = std::move(r);

@@ -55,7 +55,8 @@ class Job {
   // starting from `start`; copying positions instead of a whole OpenMesh mesh
   // keeps a step on a big mesh from paying for a mesh copy.
   static std::unique_ptr<Job> step(std::shared_ptr<Mesh> work, std::vector<Vec3> start,
-                                   std::shared_ptr<const MeshTopology> topology, const BilateralParams& params,
+                                   std::shared_ptr<const MeshTopology> topology,
+                                   std::shared_ptr<BilateralWorkspace> workspace, const BilateralParams& params,
                                    int target_iteration);
 
   Job(const Job&) = delete;

@@ -858,6 +858,7 @@ void Viewer::apply_load(LoadResult&& r) {
   s_.current = std::move(r.mesh);
   s_.topology = std::move(r.topology);
   s_.work_mesh = std::move(r.work);
+  s_.workspace = std::make_shared<BilateralWorkspace>();
   s_.triangles = std::move(r.triangles);
   s_.before = r.arrays;
   s_.after = std::move(r.arrays);
@@ -924,7 +925,8 @@ bool Viewer::start_step() {
     set_status("Cannot step: σc and σs must be > 0", true);
     return false;
   }
-  s_.job = Job::step(s_.work_mesh, positions(s_.current), s_.topology, s_.params, s_.iteration + 1);
+  s_.job = Job::step(s_.work_mesh, positions(s_.current), s_.topology, s_.workspace, s_.params,
+                     s_.iteration + 1);
   s_.job_started = glfwGetTime();
   return true;
 }

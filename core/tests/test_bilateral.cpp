@@ -64,6 +64,51 @@ std::vector<Vec3> brute_force_step(const Mesh& m, const BilateralParams& p) {
   return out;
 }
 
+// The connected neighbourhood literally: from v over mesh edges, through
+// vertices within rho only (OpenMesh circulators, no shared code with the filter).
+std::vector<Vec3> brute_force_connected_step(const Mesh& m, const BilateralParams& p) {
+  auto n = area_weighted_vertex_normals(m);
+  std::vector<Vec3> out = positions(m);
+  const double rho = p.rho > 0 ? p.rho : 2 * p.sigma_c;
+  for (auto v : m.vertices()) {
+    if (m.is_isolated(v) || n[v.idx()].sqrnorm() == 0) continue;
+    std::vector<char> seen(m.n_vertices(), 0);
+    std::vector<Mesh::VertexHandle> queue{v};
+    seen[v.idx()] = 1;
+    double sum = 0, norm = 0;
+    for (std::size_t i = 0; i < queue.size(); ++i) {
+      for (auto q : m.vv_range(queue[i])) {
+        if (seen[q.idx()]) continue;
+        seen[q.idx()] = 1;
+        Vec3 d = m.point(q) - m.point(v);
+        double t = d.norm();
+        if (!(t < rho)) continue;
+        queue.push_back(q);
+        double h = OpenMesh::dot(n[v.idx()], d);
+        double w = std::exp(-t * t / (2 * p.sigma_c * p.sigma_c)) * std::exp(-h * h / (2 * p.sigma_s * p.sigma_s));
+        sum += w * h;
+        norm += w;
+      }
+    }
+    if (norm > 0) out[v.idx()] += n[v.idx()] * (sum / norm);
+  }
+  return out;
+}
+
+// Two noisy parallel sheets 0.6 mean edges apart: within rho of each other in
+// space, but not connected over edges.
+Mesh two_sheets() {
+  Mesh a = noisy(test::plane(24, 24.0), 0.1, 11), b = noisy(test::plane(24, 24.0), 0.1, 12);
+  std::vector<Mesh::VertexHandle> vb;
+  for (auto v : b.vertices()) vb.push_back(a.add_vertex(b.point(v) + Vec3(0.3, 0.2, 0.6)));
+  for (auto f : b.faces()) {
+    std::vector<Mesh::VertexHandle> c;
+    for (auto v : b.fv_range(f)) c.push_back(vb[v.idx()]);
+    a.add_face(c);
+  }
+  return a;
+}
+
 }  // namespace
 
 TEST(Bilateral, MatchesThePapersFormulaInBallMode) {
@@ -307,4 +352,75 @@ TEST(Bilateral, FandiskBenchmarkWithThePapersParameters) {
   EXPECT_LT(after.theta_deg, 12.0);
   EXPECT_LT(after.ev, 0.6 * ev_before);
   EXPECT_NEAR(after.volume_ratio, 1.0, 0.01);
+}
+
+TEST(Bilateral, ConnectedMatchesTheLiteralSearchAcrossSteps) {
+  // Steps 2 and 3 take their neighbourhoods from the workspace's lists; every
+  // step must still equal the literal search from the current positions.
+  Mesh m = two_sheets();
+  BilateralParams p = params_edges(m, 1.0, 0.4);
+  const MeshTopology topo = build_topology(m);
+  BilateralWorkspace ws;
+  for (int step = 0; step < 3; ++step) {
+    auto expected = brute_force_connected_step(m, p);
+    auto s = bilateral_step(m, topo, p, ws);
+    EXPECT_EQ(s.lists_rebuilt, step == 0);
+    EXPECT_GT(s.vertices_listed, m.n_vertices() * 9 / 10) << "step " << step;
+    for (auto v : m.vertices())
+      ASSERT_NEAR((m.point(v) - expected[v.idx()]).norm(), 0.0, 1e-12) << "step " << step << " vertex " << v.idx();
+  }
+  // The ball reaches across the gap, so the two neighbourhoods really differ here.
+  Mesh c = two_sheets(), b = c;
+  bilateral_step(c, p);
+  p.neighborhood = Neighborhood::Ball;
+  bilateral_step(b, p);
+  double diff = 0;
+  for (auto v : c.vertices()) diff = std::max(diff, (c.point(v) - b.point(v)).norm());
+  EXPECT_GT(diff, 0.01 * mean_edge_length(c));
+}
+
+TEST(Bilateral, WorkspaceGivesTheSameBitsAsAFreshSearch) {
+  // Lists are shortcuts only: with or without a workspace, 1 or 2 threads, after
+  // a change of radius or of mesh, the positions are bit-identical.
+  Mesh base = load_mesh(test::data_path("benchmark/Bunny0.2/Noisy.obj"));
+  const MeshTopology topo = build_topology(base);
+  BilateralParams p = params_edges(base, 1.0, 0.3);
+  Mesh fresh = base, listed = base, listed1 = base;
+  BilateralWorkspace ws, ws1;
+  for (int step = 0; step < 4; ++step) {
+    if (step == 2) p.sigma_c *= 1.3;  // new radius: lists rebuilt
+    p.threads = 2;
+    bilateral_step(fresh, topo, p);
+    auto s = bilateral_step(listed, topo, p, ws);
+    p.threads = 1;
+    bilateral_step(listed1, topo, p, ws1);
+    EXPECT_EQ(s.lists_rebuilt, step == 0 || step == 2) << "step " << step;
+    if (step == 1 || step == 3) EXPECT_GT(s.vertices_listed, s.vertices_moved * 95 / 100) << "step " << step;
+    ASSERT_EQ(positions_hash(listed), positions_hash(fresh)) << "step " << step;
+    ASSERT_EQ(positions_hash(listed1), positions_hash(fresh)) << "step " << step;
+  }
+  // The same workspace on another mesh: rebuilt for it, same bits again.
+  Mesh other = noisy(test::icosphere(3), 0.2), other_fresh = other;
+  const MeshTopology other_topo = build_topology(other);
+  p = params_edges(other, 1.0, 0.3);
+  auto s = bilateral_step(other, other_topo, p, ws);
+  EXPECT_TRUE(s.lists_rebuilt);
+  bilateral_step(other_fresh, other_topo, p);
+  EXPECT_EQ(positions_hash(other), positions_hash(other_fresh));
+}
+
+TEST(Bilateral, LargeRadiusFallsBackToTheSearch) {
+  // Over 253 inner candidates do not fit a list: those vertices are searched
+  // every step, with the same result.
+  Mesh m = noisy(test::icosphere(3), 0.1), ref = m;
+  const MeshTopology topo = build_topology(m);
+  BilateralParams p = params_edges(m, 6.0, 0.5);
+  BilateralWorkspace ws;
+  for (int step = 0; step < 2; ++step) {
+    auto s = bilateral_step(m, topo, p, ws);
+    bilateral_step(ref, topo, p);
+    EXPECT_LT(s.vertices_listed, s.vertices_moved / 2);
+    EXPECT_GT(s.mean_neighbours, 253.0);
+    ASSERT_EQ(positions_hash(m), positions_hash(ref));
+  }
 }
