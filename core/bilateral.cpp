@@ -63,7 +63,8 @@ inline double from_grid(std::int64_t acc, int s) {
   return (-s >= -1022 && -s <= 1023) ? static_cast<double>(acc) * pow2(-s) : std::ldexp(static_cast<double>(acc), -s);
 }
 
-// For the neighbours k < n: w_k = exp(-t2_k a - h_k^2 b), and the sums of w_k h_k
+// For the neighbours k < n (arrays padded to `padded`, a multiple of 8, with
+// finite values): w_k = exp(-t2_k a - h_k^2 b), and the sums of w_k h_k
 // and of w_k in a way that does not depend on the order of the neighbours: each
 // term is rounded to one fixed-point grid set by the sum's largest |term| and
 // the integers are added exactly. A vertex's neighbours come in one order from
@@ -71,14 +72,15 @@ inline double from_grid(std::int64_t acc, int s) {
 // which. NaN if a term is not finite. Integer and exact IEEE operations only,
 // so the AVX-512, AVX2 and default clones give the same bits.
 __attribute__((target_clones("avx512f", "avx2", "default"))) void weighted_sums(const double* t2, const double* h, int n,
-                                                                    double a, double b, double* w, double* wh,
-                                                                    double* sum_wh, double* sum_w) {
+                                                                    int padded, double a, double b, double* w,
+                                                                    double* wh, double* sum_wh, double* sum_w) {
   constexpr std::uint64_t abs_mask = 0x7FFFFFFFFFFFFFFFull;
   // Bits of max |w h| and max w; for non-negative doubles the integer order of
   // the bits is the value order (signed: AVX2 compares signed 64-bit lanes).
   std::int64_t m1 = 0, m2 = 0;
-  for (int i = 0; i < n; ++i) {
-    const double wi = exp_nonpositive(-t2[i] * a - h[i] * h[i] * b);
+  padded &= ~7;  // [n, padded): padding to whole vectors, weight 0
+  for (int i = 0; i < padded; ++i) {
+    const double wi = i < n ? exp_nonpositive(-t2[i] * a - h[i] * h[i] * b) : 0.0;
     const double whi = wi * h[i];
     w[i] = wi;
     wh[i] = whi;
@@ -100,7 +102,7 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void weighted_sums(
   constexpr double shifter = 0x1.8p52;
   constexpr std::int64_t shifter_bits = std::bit_cast<std::int64_t>(shifter);
   std::int64_t acc1 = 0, acc2 = 0;
-  for (int i = 0; i < n; ++i) {
+  for (int i = 0; i < padded; ++i) {
     acc1 += std::bit_cast<std::int64_t>((wh[i] * f1) * g1 + shifter) - shifter_bits;
     acc2 += std::bit_cast<std::int64_t>((w[i] * f2) * g2 + shifter) - shifter_bits;
   }
@@ -389,71 +391,61 @@ struct ListChunk {
 };
 
 // Records the list of centre `vi` (radius^2 R2) into `ch`; returns the head.
-// Each inner entry's parent is, of its neighbours earlier in the search, the
-// one closest to v: the one most likely to stay within rho. kind 0 if the
-// list would be too long.
+// An inner entry's parent is the vertex it was first reached from. kind 0 if
+// the list would be too long. As cheap as a search: the same loop, into scratch
+// arrays, copied once.
 ListHead record_list(Scratch& s, const MeshTopology& topo, const double* P, int vi, const Centre& c, double R2,
                      ListChunk& ch) {
-  constexpr std::uint32_t kRimMark = 255;
-  const std::uint32_t base = s.next_stamp(256);  // mark = base + queue index, base + 255 for rim
+  const std::uint32_t stamp = s.next_stamp();
   const int* off = topo.vv_off.data();
   const int* adj = topo.vv.data();
   std::uint32_t* mark = s.stamp.data();
   if (s.queue.size() < 2 * kMaxEntries + 2) s.queue.resize(2 * kMaxEntries + 2);
-  if (s.t2.size() < kMaxInner + 2) s.room(kMaxInner + 2);
-  int* queue = s.queue.data();   // [0, qn): v and the inner vertices
+  if (s.w.size() < kMaxInner + 1) s.w.resize(kMaxInner + 1), s.wh.resize(kMaxInner + 1);
+  int* queue = s.queue.data();  // [0, qn): v and the inner vertices
   int* rim = queue + kMaxEntries + 1;
-  double* qt2 = s.t2.data();     // t^2 at build time, by queue index
+  std::uint8_t* from = reinterpret_cast<std::uint8_t*>(s.w.data());  // per inner vertex: its parent's queue index
   std::size_t qn = 1, rn = 0;
   queue[0] = vi;
-  qt2[0] = 0;
-  mark[vi] = base;
+  mark[vi] = stamp;
   ListHead head;
+  int lo = vi, hi = vi;
   for (std::size_t qi = 0; qi < qn; ++qi) {
     const int u = queue[qi];
     for (int k = off[u]; k < off[u + 1]; ++k) {
       const int q = adj[k];
-      if (mark[q] - base < 256) continue;  // seen in this search
+      if (mark[q] == stamp) continue;
+      mark[q] = stamp;
+      lo = std::min(lo, q), hi = std::max(hi, q);
       const double dx = P[3 * q] - c.x, dy = P[3 * q + 1] - c.y, dz = P[3 * q + 2] - c.z;
-      const double t2 = dx * dx + dy * dy + dz * dz;
-      if (t2 < R2) {
+      if (dx * dx + dy * dy + dz * dz < R2) {
         if (qn > kMaxInner) return head;
-        mark[q] = base + static_cast<std::uint32_t>(qn);
-        qt2[qn] = t2;
+        from[qn] = static_cast<std::uint8_t>(qi);
         queue[qn++] = q;
       } else {
         if (qn - 1 + rn >= kMaxEntries) return head;
-        mark[q] = base + kRimMark;
         rim[rn++] = q;
       }
     }
   }
-  head.count = static_cast<std::uint16_t>(qn - 1 + rn);
-  head.inner = static_cast<std::uint8_t>(qn - 1);
-  bool small = true;
-  for (std::size_t i = 1; i < qn; ++i) small &= std::abs(queue[i] - vi) <= 32767;
-  for (std::size_t i = 0; i < rn; ++i) small &= std::abs(rim[i] - vi) <= 32767;
+  const std::size_t inner = qn - 1, count = inner + rn;
+  head.count = static_cast<std::uint16_t>(count);
+  head.inner = static_cast<std::uint8_t>(inner);
+  const bool small = vi - lo <= 32767 && hi - vi <= 32767;
   head.kind = small ? 1 : 2;
   auto& par = small ? ch.parent16 : ch.parent32;
   head.begin = static_cast<std::uint32_t>(par.size());
-  for (std::size_t i = 1; i < qn; ++i) {
-    const int q = queue[i];
-    std::uint32_t best = 0;
-    double best_t2 = std::numeric_limits<double>::infinity();
-    for (int k = off[q]; k < off[q + 1]; ++k) {
-      const std::uint32_t j = mark[adj[k]] - base;
-      if (j < i && qt2[j] < best_t2) best = j, best_t2 = qt2[j];
-    }
-    par.push_back(static_cast<std::uint8_t>(best));
-  }
-  par.resize(par.size() + rn, 0);
-  if (small) {
-    for (std::size_t i = 1; i < qn; ++i) ch.delta16.push_back(static_cast<std::int16_t>(queue[i] - vi));
-    for (std::size_t i = 0; i < rn; ++i) ch.delta16.push_back(static_cast<std::int16_t>(rim[i] - vi));
-  } else {
-    for (std::size_t i = 1; i < qn; ++i) ch.delta32.push_back(queue[i] - vi);
-    for (std::size_t i = 0; i < rn; ++i) ch.delta32.push_back(rim[i] - vi);
-  }
+  par.resize(par.size() + count, 0);
+  std::copy(from + 1, from + qn, par.begin() + head.begin);
+  auto emit = [&](auto& delta) {
+    const std::size_t at = delta.size();
+    delta.resize(at + count);
+    auto* d = delta.data() + at;
+    for (std::size_t i = 0; i < inner; ++i) d[i] = static_cast<std::remove_reference_t<decltype(*d)>>(queue[i + 1] - vi);
+    for (std::size_t i = 0; i < rn; ++i) d[inner + i] = static_cast<std::remove_reference_t<decltype(*d)>>(rim[i] - vi);
+  };
+  if (small) emit(ch.delta16);
+  else emit(ch.delta32);
   return head;
 }
 
@@ -654,7 +646,7 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
   if (use_lists) {
     rebuild = !ws.lists_valid || ws.topology_id != topo.id || ws.rho != rho_fixed || ws.misses * 10 > ws.centres;
     if (rebuild) {
-      ws.chunks.assign((n + kChunk - 1) / kChunk, ListChunk{});
+      ws.chunks.resize((n + kChunk - 1) / kChunk);  // each chunk is cleared (keeping its memory) when rebuilt
       ws.topology_id = topo.id;
       ws.rho = rho_fixed;
       ws.lists_valid = false;
@@ -703,7 +695,12 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
     if (count <= 0) return;
     double inv2sc2 = inv2sc2_fixed, inv2ss2 = inv2ss2_fixed;
     const std::size_t cnt = static_cast<std::size_t>(count);
-    if (s.w.size() < cnt) s.w.resize(2 * cnt), s.wh.resize(2 * cnt);
+    // Padded to whole vectors (the kernel gives the padding weight 0), so it
+    // runs no scalar tail.
+    const std::size_t padded = (cnt + 7) & ~std::size_t{7};
+    s.room(padded);
+    for (std::size_t k = cnt; k < padded; ++k) s.t2[k] = 0, s.h[k] = 0;
+    if (s.w.size() < padded) s.w.resize(2 * padded), s.wh.resize(2 * padded);
     if (params.adaptive) {
       const double sc = sigma_c_v[vi];
       inv2sc2 = 1.0 / (2 * sc * sc);
@@ -715,7 +712,8 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
       inv2ss2 = 1.0 / (2 * ss * ss);
     }
     double sum = 0, norm = 0;
-    weighted_sums(s.t2.data(), s.h.data(), count, inv2sc2, inv2ss2, s.w.data(), s.wh.data(), &sum, &norm);
+    weighted_sums(s.t2.data(), s.h.data(), count, static_cast<int>(padded), inv2sc2, inv2ss2, s.w.data(),
+                  s.wh.data(), &sum, &norm);
     if (params.include_self) norm += 1.0;  // t = 0, h = 0: weight 1, no offset
     if (!(norm > 0)) return;
     const double d = sum / norm;

@@ -132,8 +132,9 @@ void filter_case(const std::string& name, const bmd::Mesh& mesh, double ref_ms, 
   long long extra = 0;
   // One run = kSteps consecutive steps from the noisy mesh with a fresh
   // workspace, as in the viewer or `bmd denoise`: the first step builds the
-  // candidate lists, the later ones reuse them. ms_per_iter = run / kSteps.
-  constexpr int kSteps = 5;
+  // candidate lists, the later ones reuse them; ms_per_iter = run / kSteps.
+  // Ball and adaptive neighbourhoods keep no lists, so one step is a run.
+  const int kSteps = (nb == bmd::Neighborhood::Connected && !adaptive) ? 5 : 1;
   std::vector<double> first, later;
   double ms = median_ms(
       runs, [&] { bmd::set_positions(work, start); },
@@ -150,6 +151,7 @@ void filter_case(const std::string& name, const bmd::Mesh& mesh, double ref_ms, 
       }) / kSteps;
   std::sort(first.begin(), first.end());
   std::sort(later.begin(), later.end());
+  if (later.empty()) later = first;
   const double v = static_cast<double>(mesh.n_vertices());
   const double mvups = v / (ms * 1e-3) / 1e6;
   std::printf("case=%s V=%zu threads=%d sigma_c_edges=%g neighborhood=%s%s neighbours=%.1f ms_per_iter=%.1f "
