@@ -890,13 +890,25 @@ BilateralStats bilateral_denoise(Mesh& mesh, const BilateralParams& params, int 
 }
 std::vector<Vec3> filter_normals(const Mesh& mesh, int rings, NormalWeighting weighting, int threads) {
   if (rings < 1) throw InvalidArgument("normal rings must be >= 1 (got " + std::to_string(rings) + ")");
-  const MeshTopology topo = build_topology(mesh);
+  return filter_normals(mesh, build_topology(mesh), rings, weighting, threads);
+}
+
+std::vector<Vec3> filter_normals(const Mesh& mesh, const MeshTopology& topo, int rings, NormalWeighting weighting,
+                                 int threads) {
+  if (rings < 1) throw InvalidArgument("normal rings must be >= 1 (got " + std::to_string(rings) + ")");
+  check_topology(mesh, topo);
+  threads = resolve_threads(threads);
   std::vector<Vec3> p(topo.n_vertices);
-  for (std::size_t s = 0; s < p.size(); ++s) p[s] = mesh.point(mesh.vertex_handle(topo.order[s]));
+  const Vec3* points = p.empty() ? nullptr : mesh.points();
+  parallel_chunks(p.size(), threads, {}, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t s = b; s < e; ++s) p[s] = points[topo.order[s]];
+  });
   std::vector<Vec3> in_slots;
-  compute_normals(p, topo, rings, weighting, resolve_threads(threads), in_slots);
+  compute_normals(p, topo, rings, weighting, threads, in_slots);
   std::vector<Vec3> out(p.size());
-  for (std::size_t s = 0; s < p.size(); ++s) out[topo.order[s]] = in_slots[s];
+  parallel_chunks(p.size(), threads, {}, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t s = b; s < e; ++s) out[topo.order[s]] = in_slots[s];
+  });
   return out;
 }
 

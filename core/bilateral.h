@@ -109,6 +109,9 @@ BilateralStats bilateral_denoise(Mesh& mesh, const BilateralParams& params, int 
 // vector where no normal is defined.
 std::vector<Vec3> filter_normals(const Mesh& mesh, int rings, NormalWeighting weighting,
                                  int threads = 1);
+// The same on adjacency built once (the viewer's overlay after every step).
+std::vector<Vec3> filter_normals(const Mesh& mesh, const MeshTopology& topology, int rings,
+                                 NormalWeighting weighting, int threads = 1);
 
 // Uniform ("umbrella") Laplacian smoothing, lambda in (0, 1]: the comparison
 // baseline that the tests show rounds sharp edges.

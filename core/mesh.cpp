@@ -96,13 +96,15 @@ MeshSummary summarize(const Mesh& mesh) {
 }
 
 std::uint64_t positions_hash(const Mesh& mesh) {
+  // FNV-1a over 64-bit words (each coordinate's bits) rather than bytes: 8x
+  // fewer multiplies, and each step is still a bijection of the running hash.
   std::uint64_t h = 1469598103934665603ull;
   for (auto v : mesh.vertices()) {
     const Vec3& p = mesh.point(v);
-    unsigned char bytes[sizeof(double) * 3];
-    std::memcpy(bytes, p.data(), sizeof(bytes));
-    for (unsigned char b : bytes) {
-      h ^= b;
+    for (int k = 0; k < 3; ++k) {
+      std::uint64_t w;
+      std::memcpy(&w, &p[k], sizeof w);
+      h ^= w;
       h *= 1099511628211ull;
     }
   }

@@ -50,8 +50,8 @@ MeshSummary summarize(const Mesh& mesh);
 // Halfedge loops of the boundary, each as vertex indices in order.
 std::vector<std::vector<int>> boundary_loops(const Mesh& mesh);
 
-// FNV-1a hash of the bytes of all positions: equal meshes hash equal, and any
-// change to any coordinate bit changes it (up to collisions).
+// FNV-1a hash over the bits of all coordinates (64-bit words): equal meshes
+// hash equal, and any change to any coordinate bit changes it (up to collisions).
 std::uint64_t positions_hash(const Mesh& mesh);
 
 }  // namespace bmd

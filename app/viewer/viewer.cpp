@@ -271,7 +271,7 @@ void Viewer::frame() {
   // wakes the loop when it is done (glfwPostEmptyEvent), and busy frames would
   // only take the CPU from it.
   if (interacting || (scripted_ && !s_.job)) glfwPollEvents();
-  else if (animating) glfwWaitEventsTimeout(1.0 / 15);
+  else if (animating) glfwWaitEventsTimeout(s_.job ? 1.0 / 5 : 1.0 / 15);
   else glfwWaitEventsTimeout(0.25);
 
   poll_job();
@@ -388,12 +388,13 @@ bool Viewer::upload_dirty() {
   if (s_.dirty_topology) {
     r.set_topology(s_.triangles, s_.current.n_vertices());
     s_.dirty_before = s_.dirty_after = s_.dirty_colors = s_.dirty_highlight = true;
+    s_.dirty_colors_after_only = false;
     s_.dirty_topology = false;
   }
   if (s_.dirty_before) r.upload_geometry(Slot::Before, s_.before.positions, s_.before.normals);
   if (s_.dirty_after) r.upload_geometry(Slot::After, s_.after.positions, s_.after.normals);
   if (s_.dirty_colors) {
-    r.upload_colors(Slot::Before, s_.before_rgb);
+    if (!s_.dirty_colors_after_only) r.upload_colors(Slot::Before, s_.before_rgb);
     r.upload_colors(Slot::After, s_.after_rgb);
   }
   if (s_.dirty_highlight) {
@@ -401,6 +402,7 @@ bool Viewer::upload_dirty() {
     r.upload_highlight(Slot::After, s_.highlight);
   }
   s_.dirty_before = s_.dirty_after = s_.dirty_colors = s_.dirty_highlight = false;
+  s_.dirty_colors_after_only = false;
   return any;
 }
 
@@ -835,7 +837,10 @@ void Viewer::poll_job() {
       apply_step(std::move(*job->step_result));
     }
   }
-  if (!s_.job && s_.has_mesh && (s_.playing || s_.run_remaining > 0)) {
+  // The frame benchmark times each step alone: the next one waits until the
+  // frame showing this one is drawn (otherwise they overlap, as Run N does).
+  const bool bench_hold = opt_.bench_frames > 0 && s_.step_frame_t0 >= 0;
+  if (!s_.job && s_.has_mesh && (s_.playing || s_.run_remaining > 0) && !bench_hold) {
     if (s_.run_remaining > 0) --s_.run_remaining;
     if (!start_step()) {
       s_.playing = false;
@@ -968,7 +973,7 @@ void Viewer::apply_step(StepResult&& r) {
 void Viewer::after_positions_changed() {
   s_.dirty_after = true;
   s_.positions_hash = positions_hash(s_.current);
-  recolor();
+  recolor_after();
 }
 
 // Makes a history entry the current state (its curvature was kept with it).
@@ -1024,6 +1029,14 @@ void Viewer::refit_curvature_range() {
 void Viewer::recolor() {
   colorize_symmetric(s_.before.curvature, s_.curvature_range, s_.before_rgb);
   colorize_symmetric(s_.after.curvature, s_.curvature_range, s_.after_rgb);
+  s_.dirty_colors = true;
+  s_.dirty_colors_after_only = false;
+}
+
+// After a step only the "after" side changed: its colours alone are redone and uploaded.
+void Viewer::recolor_after() {
+  colorize_symmetric(s_.after.curvature, s_.curvature_range, s_.after_rgb);
+  if (!s_.dirty_colors) s_.dirty_colors_after_only = true;
   s_.dirty_colors = true;
 }
 

@@ -84,6 +84,7 @@ struct ViewerState {
   // What the renderer must re-upload this frame.
   bool dirty_topology = false, dirty_before = false, dirty_after = false;
   bool dirty_colors = false, dirty_highlight = false;
+  bool dirty_colors_after_only = false;  // a step changed only the "after" colours
 
   // --- the filter ---
   BilateralParams params;
@@ -197,6 +198,7 @@ class Viewer {
   void after_positions_changed();
   void refit_curvature_range();
   void recolor();
+  void recolor_after();
   void set_highlight(const std::vector<int>& vertices);
   void default_parameters();
   bool unsaved() const;

@@ -395,7 +395,9 @@ TEST(Bilateral, WorkspaceGivesTheSameBitsAsAFreshSearch) {
     p.threads = 1;
     bilateral_step(listed1, topo, p, ws1);
     EXPECT_EQ(s.lists_rebuilt, step == 0 || step == 2) << "step " << step;
-    if (step == 1 || step == 3) EXPECT_GT(s.vertices_listed, s.vertices_moved * 95 / 100) << "step " << step;
+    if (step == 1 || step == 3) {
+      EXPECT_GT(s.vertices_listed, s.vertices_moved * 95 / 100) << "step " << step;
+    }
     ASSERT_EQ(positions_hash(listed), positions_hash(fresh)) << "step " << step;
     ASSERT_EQ(positions_hash(listed1), positions_hash(fresh)) << "step " << step;
   }
