@@ -110,6 +110,85 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void weighted_sums(
   *sum_w = m2 ? from_grid(acc2, s2) : 0.0;
 }
 
+__attribute__((target("avx512f"), always_inline)) inline __m512d c(double v) { return _mm512_set1_pd(v); }
+
+// weighted_sums with AVX-512 intrinsics: the same lane-wise operations in the
+// same order (so the same bits), without the compiler's loop overheads, which
+// dominate at a typical 16-24 neighbours.
+__attribute__((target("avx512f"))) void weighted_sums_avx512(const double* t2, const double* h, int n, int padded,
+                                                           double a, double b, double* w, double* wh,
+                                                           double* sum_wh, double* sum_w) {
+  const __m512d va = _mm512_set1_pd(a), vb = _mm512_set1_pd(b), lim = _mm512_set1_pd(-700.0);
+  const __m512d log2e = _mm512_set1_pd(1.4426950408889634074), shifter = _mm512_set1_pd(0x1.8p52);
+  const __m512d ln2_hi = _mm512_set1_pd(6.93147180369123816490e-01), ln2_lo = _mm512_set1_pd(1.90821492927058770002e-10);
+  const __m512i abs_mask = _mm512_set1_epi64(0x7FFFFFFFFFFFFFFFll), bias = _mm512_set1_epi64(1023);
+  const __m512i sign = _mm512_set1_epi64(static_cast<long long>(0x8000000000000000ull));
+  __m512i m1 = _mm512_setzero_si512(), m2 = _mm512_setzero_si512();
+  padded &= ~7;
+  for (int i = 0; i < padded; i += 8) {
+    const __m512d t = _mm512_loadu_pd(t2 + i), hh = _mm512_loadu_pd(h + i);
+    const __m512d neg_t = _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(t), sign));  // exactly -t
+    const __m512d x0 = _mm512_sub_pd(_mm512_mul_pd(neg_t, va),
+                                     _mm512_mul_pd(_mm512_mul_pd(hh, hh), vb));
+    const __mmask8 low = _mm512_cmp_pd_mask(x0, lim, _CMP_LT_OQ);
+    const __m512d x = _mm512_mask_blend_pd(low, x0, lim);
+    const __m512d tt = _mm512_add_pd(_mm512_mul_pd(x, log2e), shifter);
+    const __m512d k = _mm512_sub_pd(tt, shifter);
+    const __m512d r = _mm512_sub_pd(_mm512_sub_pd(x, _mm512_mul_pd(k, ln2_hi)), _mm512_mul_pd(k, ln2_lo));
+    const __m512d r2 = _mm512_mul_pd(r, r), r4 = _mm512_mul_pd(r2, r2), r8 = _mm512_mul_pd(r4, r4);
+    const __m512d a01 = _mm512_add_pd(c(1.0), r);
+    const __m512d a23 = _mm512_add_pd(c(0.5), _mm512_mul_pd(r, c(1.0 / 6.0)));
+    const __m512d a45 = _mm512_add_pd(c(1.0 / 24.0), _mm512_mul_pd(r, c(1.0 / 120.0)));
+    const __m512d a67 = _mm512_add_pd(c(1.0 / 720.0), _mm512_mul_pd(r, c(1.0 / 5040.0)));
+    const __m512d a89 = _mm512_add_pd(c(1.0 / 40320.0), _mm512_mul_pd(r, c(1.0 / 362880.0)));
+    const __m512d a1011 = _mm512_add_pd(c(1.0 / 3628800.0), _mm512_mul_pd(r, c(1.0 / 39916800.0)));
+    const __m512d b0 = _mm512_add_pd(a01, _mm512_mul_pd(r2, a23)), b1 = _mm512_add_pd(a45, _mm512_mul_pd(r2, a67)),
+                  b2 = _mm512_add_pd(a89, _mm512_mul_pd(r2, a1011));
+    const __m512d c0 = _mm512_add_pd(b0, _mm512_mul_pd(r4, b1)),
+                  c1 = _mm512_add_pd(b2, _mm512_mul_pd(r4, c(1.0 / 479001600.0)));
+    const __m512d p = _mm512_add_pd(c0, _mm512_mul_pd(r8, c1));
+    const __m512i scale = _mm512_maskz_slli_epi64(0xFF, _mm512_add_epi64(_mm512_castpd_si512(tt), bias), 52);
+    const __m512d v = _mm512_mul_pd(p, _mm512_castsi512_pd(scale));
+    // Lanes past n (padding) and arguments below -700 weigh exactly 0.
+    const __mmask8 valid = static_cast<__mmask8>(n - i >= 8 ? 0xFF : (n > i ? (1u << (n - i)) - 1 : 0));
+    const __m512d wi = _mm512_maskz_mov_pd(static_cast<__mmask8>(valid & ~low), v);
+    const __m512d whi = _mm512_mul_pd(wi, hh);
+    _mm512_storeu_pd(w + i, wi);
+    _mm512_storeu_pd(wh + i, whi);
+    m1 = _mm512_maskz_max_epi64(0xFF, m1, _mm512_and_si512(_mm512_castpd_si512(whi), abs_mask));
+    m2 = _mm512_maskz_max_epi64(0xFF, m2, _mm512_and_si512(_mm512_castpd_si512(wi), abs_mask));
+  }
+  // Horizontal reductions through memory (GCC 12's reduce intrinsics warn).
+  alignas(64) std::int64_t lanes1[8], lanes2[8];
+  _mm512_store_si512(lanes1, m1);
+  _mm512_store_si512(lanes2, m2);
+  std::int64_t mx1 = 0, mx2 = 0;
+  for (int l = 0; l < 8; ++l) mx1 = std::max(mx1, lanes1[l]), mx2 = std::max(mx2, lanes2[l]);
+  constexpr std::int64_t inf_bits = 0x7FF0000000000000ll;
+  if (mx1 >= inf_bits || mx2 >= inf_bits) {
+    *sum_wh = *sum_w = std::numeric_limits<double>::quiet_NaN();
+    return;
+  }
+  int s1 = 0, s2 = 0;
+  grid_scale(mx1, n, s1);
+  grid_scale(mx2, n, s2);
+  const __m512d f1 = c(pow2(s1 / 2)), g1 = c(pow2(s1 - s1 / 2)), f2 = c(pow2(s2 / 2)), g2 = c(pow2(s2 - s2 / 2));
+  const __m512i sb = _mm512_set1_epi64(std::bit_cast<std::int64_t>(0x1.8p52));
+  __m512i acc1 = _mm512_setzero_si512(), acc2 = _mm512_setzero_si512();
+  for (int i = 0; i < padded; i += 8) {
+    const __m512d y1 = _mm512_add_pd(_mm512_mul_pd(_mm512_mul_pd(_mm512_loadu_pd(wh + i), f1), g1), shifter);
+    const __m512d y2 = _mm512_add_pd(_mm512_mul_pd(_mm512_mul_pd(_mm512_loadu_pd(w + i), f2), g2), shifter);
+    acc1 = _mm512_add_epi64(acc1, _mm512_sub_epi64(_mm512_castpd_si512(y1), sb));
+    acc2 = _mm512_add_epi64(acc2, _mm512_sub_epi64(_mm512_castpd_si512(y2), sb));
+  }
+  _mm512_store_si512(lanes1, acc1);
+  _mm512_store_si512(lanes2, acc2);
+  std::int64_t t1 = 0, t2s = 0;
+  for (int l = 0; l < 8; ++l) t1 += lanes1[l], t2s += lanes2[l];
+  *sum_wh = mx1 ? from_grid(t1, s1) : 0.0;
+  *sum_w = mx2 ? from_grid(t2s, s2) : 0.0;
+}
+
 // The same order-free sum for one array (the adaptive mode's moments).
 __attribute__((target_clones("avx512f", "avx2", "default"))) double order_free_sum(const double* x, int n) {
   constexpr std::uint64_t abs_mask = 0x7FFFFFFFFFFFFFFFull;
@@ -160,7 +239,7 @@ Vec3 area_normal(const Vec3* p, const MeshTopology& t, std::size_t v) {
 // area-weighted (raw cross products) or unit, normalised; zero if undefined.
 void compute_normals(const std::vector<Vec3>& p, const MeshTopology& t, int rings, NormalWeighting weighting,
                      int threads, std::vector<Vec3>& normals) {
-  const std::size_t n = p.size();
+  const std::size_t n = t.n_vertices;  // p may hold padding past the last vertex
   normals.assign(n, Vec3(0, 0, 0));
   auto face_normal = [&](int f) {
     const auto& c = t.faces[f];
@@ -298,6 +377,7 @@ struct alignas(64) Scratch {
   std::vector<int> queue;
   std::vector<double> t2, h, w, wh;  // per neighbour: squared distance, offset, weight, weight * offset
   std::vector<double> pt2, ph;       // per list entry (vector gather)
+  std::vector<double> bt2, bh;       // a batch of neighbourhoods, each padded to whole vectors
 
   // A fresh id for a search; `span` consecutive ids are reserved (a list search
   // marks each vertex with id + its queue index).
@@ -500,15 +580,30 @@ __attribute__((target("avx512f,avx512bw,avx512vl,bmi"))) int listed_gather_avx51
   std::uint64_t within[kVectorMaxEntries / 64] = {};
   const __m512d cx = _mm512_set1_pd(c.x), cy = _mm512_set1_pd(c.y), cz = _mm512_set1_pd(c.z);
   const __m512d nx = _mm512_set1_pd(c.nx), ny = _mm512_set1_pd(c.ny), nz = _mm512_set1_pd(c.nz);
-  const __m512d r2 = _mm512_set1_pd(c.rho2), zero = _mm512_setzero_pd();
+  const __m512d r2 = _mm512_set1_pd(c.rho2);
+  // From two registers of (x, y, z, w) pairs: x0 x1 x2 x3 y0 y1 y2 y3, and z0 z1 z2 z3 (twice).
+  const __m512i pick_xy = _mm512_set_epi64(13, 9, 5, 1, 12, 8, 4, 0);
+  const __m512i pick_z = _mm512_set_epi64(14, 10, 6, 2, 14, 10, 6, 2);
   const unsigned count = hd.count;
   for (unsigned j = 0; j < count; j += 8) {
     const __mmask8 m = count - j >= 8 ? __mmask8(0xFF) : static_cast<__mmask8>((1u << (count - j)) - 1);
-    const __m256i q = load_slots(delta + j, m, vi);
-    const __m256i q3 = _mm256_add_epi32(q, _mm256_add_epi32(q, q));
-    const __m512d dx = _mm512_sub_pd(_mm512_mask_i32gather_pd(zero, m, q3, P, 8), cx);
-    const __m512d dy = _mm512_sub_pd(_mm512_mask_i32gather_pd(zero, m, q3, P + 1, 8), cy);
-    const __m512d dz = _mm512_sub_pd(_mm512_mask_i32gather_pd(zero, m, q3, P + 2, 8), cz);
+    // Eight vertices' (x, y, z, next x) by plain loads, transposed into x, y and
+    // z vectors: cheaper than three gathers. Lanes past the end read v itself.
+    alignas(32) std::int32_t q[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(q), _mm256_mask_blend_epi32(m, _mm256_set1_epi32(vi), load_slots(delta + j, m, vi)));
+    const __m512d z01 = _mm512_maskz_insertf64x4(0xFF, _mm512_castpd256_pd512(_mm256_loadu_pd(P + 3 * static_cast<std::ptrdiff_t>(q[0]))),
+                                           _mm256_loadu_pd(P + 3 * static_cast<std::ptrdiff_t>(q[1])), 1);
+    const __m512d z23 = _mm512_maskz_insertf64x4(0xFF, _mm512_castpd256_pd512(_mm256_loadu_pd(P + 3 * static_cast<std::ptrdiff_t>(q[2]))),
+                                           _mm256_loadu_pd(P + 3 * static_cast<std::ptrdiff_t>(q[3])), 1);
+    const __m512d z45 = _mm512_maskz_insertf64x4(0xFF, _mm512_castpd256_pd512(_mm256_loadu_pd(P + 3 * static_cast<std::ptrdiff_t>(q[4]))),
+                                           _mm256_loadu_pd(P + 3 * static_cast<std::ptrdiff_t>(q[5])), 1);
+    const __m512d z67 = _mm512_maskz_insertf64x4(0xFF, _mm512_castpd256_pd512(_mm256_loadu_pd(P + 3 * static_cast<std::ptrdiff_t>(q[6]))),
+                                           _mm256_loadu_pd(P + 3 * static_cast<std::ptrdiff_t>(q[7])), 1);
+    const __m512d xy0 = _mm512_permutex2var_pd(z01, pick_xy, z23), xy1 = _mm512_permutex2var_pd(z45, pick_xy, z67);
+    const __m512d zz0 = _mm512_permutex2var_pd(z01, pick_z, z23), zz1 = _mm512_permutex2var_pd(z45, pick_z, z67);
+    const __m512d dx = _mm512_sub_pd(_mm512_maskz_shuffle_f64x2(0xFF, xy0, xy1, 0x44), cx);
+    const __m512d dy = _mm512_sub_pd(_mm512_maskz_shuffle_f64x2(0xFF, xy0, xy1, 0xEE), cy);
+    const __m512d dz = _mm512_sub_pd(_mm512_maskz_shuffle_f64x2(0xFF, zz0, zz1, 0x44), cz);
     const __m512d t2 =
         _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
     const __m512d h =
@@ -593,7 +688,8 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
     stats.volume_closed_virtually = vi.loops_closed > 0;
   }
   std::vector<Vec3>& p = ws.p;
-  p.resize(n);
+  p.resize(n + 1);  // one spare: the vector gather reads 4 doubles from a vertex's x
+  p[n] = Vec3(0, 0, 0);
   const Vec3* points = mesh.points();
   parallel_chunks(n, threads, {}, [&](std::size_t b, std::size_t e, int) {
     for (std::size_t s = b; s < e; ++s) p[s] = points[topo.order[s]];
@@ -691,20 +787,18 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
   };
 
   // Weights and displacement of centre vi from the `count` neighbours in s.t2, s.h.
-  auto finish = [&](Scratch& s, std::size_t vi, int count) {
+  // Weights and displacement of centre vi from its `count` neighbours in t2, h
+  // (padded with zeros to a multiple of 8).
+  auto finish = [&](Scratch& s, std::size_t vi, int count, const double* t2, const double* h) {
     if (count <= 0) return;
     double inv2sc2 = inv2sc2_fixed, inv2ss2 = inv2ss2_fixed;
     const std::size_t cnt = static_cast<std::size_t>(count);
-    // Padded to whole vectors (the kernel gives the padding weight 0), so it
-    // runs no scalar tail.
     const std::size_t padded = (cnt + 7) & ~std::size_t{7};
-    s.room(padded);
-    for (std::size_t k = cnt; k < padded; ++k) s.t2[k] = 0, s.h[k] = 0;
     if (s.w.size() < padded) s.w.resize(2 * padded), s.wh.resize(2 * padded);
     if (params.adaptive) {
       const double sc = sigma_c_v[vi];
       inv2sc2 = 1.0 / (2 * sc * sc);
-      for (std::size_t k = 0; k < cnt; ++k) s.w[k] = std::abs(s.h[k]), s.wh[k] = s.h[k] * s.h[k];
+      for (std::size_t k = 0; k < cnt; ++k) s.w[k] = std::abs(h[k]), s.wh[k] = h[k] * h[k];
       const double m1 = order_free_sum(s.w.data(), count) / count;
       const double m2 = order_free_sum(s.wh.data(), count) / count;
       const double ss = std::sqrt(std::max(0.0, m2 - m1 * m1));
@@ -712,8 +806,8 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
       inv2ss2 = 1.0 / (2 * ss * ss);
     }
     double sum = 0, norm = 0;
-    weighted_sums(s.t2.data(), s.h.data(), count, static_cast<int>(padded), inv2sc2, inv2ss2, s.w.data(),
-                  s.wh.data(), &sum, &norm);
+    (avx512 ? weighted_sums_avx512 : weighted_sums)(t2, h, count, static_cast<int>(padded), inv2sc2, inv2ss2,
+                                                    s.w.data(), s.wh.data(), &sum, &norm);
     if (params.include_self) norm += 1.0;  // t = 0, h = 0: weight 1, no offset
     if (!(norm > 0)) return;
     const double d = sum / norm;
@@ -760,37 +854,73 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
       ch->delta16.reserve((e - b) * 48), ch->parent16.reserve((e - b) * 48);
     }
     std::size_t misses = 0, centres = 0;
-    for (std::size_t vi = b; vi < e; ++vi) {
-      Centre c;
-      const bool is_centre = centre(vi, c);
-      if (ch && rebuild && is_centre) ch->head[vi - b] = record_list(s, topo, P, static_cast<int>(vi), c, R2, *ch);
-      if (!is_centre) continue;
-      int count = -1;
-      if (!connected) {
-        count = ball_vertex(s, vi, c);
-      } else {
-        if (ch && ch->head[vi - b].kind) {
-          ++centres;
-          const ListHead& hd = ch->head[vi - b];
-          s.room(hd.count);
-          if (avx512 && hd.count <= kVectorMaxEntries) {
-            count = hd.kind == 1 ? listed_gather_avx512(ch->delta16.data() + hd.begin, ch->parent16.data() + hd.begin,
-                                                        hd, static_cast<int>(vi), P, c, s.pt2.data(), s.ph.data(),
-                                                        s.t2.data(), s.h.data())
-                                 : listed_gather_avx512(ch->delta32.data() + hd.begin, ch->parent32.data() + hd.begin,
-                                                        hd, static_cast<int>(vi), P, c, s.pt2.data(), s.ph.data(),
-                                                        s.t2.data(), s.h.data());
-          } else {
-            count = hd.kind == 1 ? listed_gather(ch->delta16.data() + hd.begin, ch->parent16.data() + hd.begin, hd,
-                                                 static_cast<int>(vi), P, c, s.t2.data(), s.h.data())
-                                 : listed_gather(ch->delta32.data() + hd.begin, ch->parent32.data() + hd.begin, hd,
-                                                 static_cast<int>(vi), P, c, s.t2.data(), s.h.data());
+    // Batches of kBatch vertices: gather all, then weigh all. Each weighting is
+    // a chain of dependent operations; side by side the CPU overlaps them.
+    constexpr std::size_t kBatch = 8;
+    for (std::size_t bb = b; bb < e; bb += kBatch) {
+      const std::size_t be = std::min(e, bb + kBatch);
+      std::size_t at[kBatch];
+      int counts[kBatch];
+      std::size_t used = 0;
+      for (std::size_t vi = bb; vi < be; ++vi) {
+        const std::size_t k = vi - bb;
+        counts[k] = -1;
+        at[k] = used;
+        Centre c;
+        const bool is_centre = centre(vi, c);
+        if (ch && rebuild && is_centre) ch->head[vi - b] = record_list(s, topo, P, static_cast<int>(vi), c, R2, *ch);
+        if (!is_centre) continue;
+        int count = -1;
+        if (!connected) {
+          count = ball_vertex(s, vi, c);
+        } else {
+          if (ch && ch->head[vi - b].kind) {
+            ++centres;
+            const ListHead& hd = ch->head[vi - b];
+            // Straight into the batch buffer (room for every entry plus padding).
+            const std::size_t need = used + hd.count + 8;
+            if (s.bt2.size() < need) s.bt2.resize(2 * need), s.bh.resize(2 * need);
+            double* T2 = s.bt2.data() + used;
+            double* H = s.bh.data() + used;
+            if (avx512 && hd.count <= kVectorMaxEntries) {
+              count = hd.kind == 1
+                          ? listed_gather_avx512(ch->delta16.data() + hd.begin, ch->parent16.data() + hd.begin, hd,
+                                                 static_cast<int>(vi), P, c, s.pt2.data(), s.ph.data(), T2, H)
+                          : listed_gather_avx512(ch->delta32.data() + hd.begin, ch->parent32.data() + hd.begin, hd,
+                                                 static_cast<int>(vi), P, c, s.pt2.data(), s.ph.data(), T2, H);
+            } else {
+              count = hd.kind == 1 ? listed_gather(ch->delta16.data() + hd.begin, ch->parent16.data() + hd.begin, hd,
+                                                   static_cast<int>(vi), P, c, T2, H)
+                                   : listed_gather(ch->delta32.data() + hd.begin, ch->parent32.data() + hd.begin, hd,
+                                                   static_cast<int>(vi), P, c, T2, H);
+            }
+            misses += count < 0;
           }
-          misses += count < 0;
+          if (count < 0) {
+            count = search_vertex(s, topo, P, static_cast<int>(vi), c);
+            const std::size_t need = used + static_cast<std::size_t>(count) + 8;
+            if (s.bt2.size() < need) s.bt2.resize(2 * need), s.bh.resize(2 * need);
+            std::copy(s.t2.begin(), s.t2.begin() + count, s.bt2.begin() + static_cast<std::ptrdiff_t>(used));
+            std::copy(s.h.begin(), s.h.begin() + count, s.bh.begin() + static_cast<std::ptrdiff_t>(used));
+          }
         }
-        if (count < 0) count = search_vertex(s, topo, P, static_cast<int>(vi), c);
+        if (count <= 0) continue;
+        if (!connected) {
+          const std::size_t need = used + static_cast<std::size_t>(count) + 8;
+          if (s.bt2.size() < need) s.bt2.resize(2 * need), s.bh.resize(2 * need);
+          std::copy(s.t2.begin(), s.t2.begin() + count, s.bt2.begin() + static_cast<std::ptrdiff_t>(used));
+          std::copy(s.h.begin(), s.h.begin() + count, s.bh.begin() + static_cast<std::ptrdiff_t>(used));
+        }
+        // Padded with zeros to whole vectors.
+        const std::size_t padded = (static_cast<std::size_t>(count) + 7) & ~std::size_t{7};
+        for (std::size_t j = used + static_cast<std::size_t>(count); j < used + padded; ++j) s.bt2[j] = 0, s.bh[j] = 0;
+        counts[k] = count;
+        used += padded;
       }
-      finish(s, vi, count);
+      for (std::size_t vi = bb; vi < be; ++vi) {
+        const std::size_t k = vi - bb;
+        if (counts[k] > 0) finish(s, vi, counts[k], s.bt2.data() + at[k], s.bh.data() + at[k]);
+      }
     }
     if (ch) chunk_misses[b / kChunk] = misses, chunk_centres[b / kChunk] = centres;
   });

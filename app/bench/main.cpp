@@ -101,14 +101,13 @@ double reference_ms(const bmd::Mesh& mesh, int runs) {
   work.request_vertex_normals();
   work.request_face_normals();
   std::vector<bmd::Vec3> start = bmd::positions(work);
+  // Only the iteration is timed: initialize() (untimed, as our list build is
+  // not in later_step_ms) costs OpenMesh several times more than smooth(1).
+  OpenMesh::Smoother::JacobiLaplaceSmootherT<bmd::Mesh> s(work);
+  s.initialize(OpenMesh::Smoother::SmootherT<bmd::Mesh>::Tangential_and_Normal,
+               OpenMesh::Smoother::SmootherT<bmd::Mesh>::C0);
   return median_ms(
-      runs, [&] { bmd::set_positions(work, start); },
-      [&] {
-        OpenMesh::Smoother::JacobiLaplaceSmootherT<bmd::Mesh> s(work);
-        s.initialize(OpenMesh::Smoother::SmootherT<bmd::Mesh>::Tangential_and_Normal,
-                     OpenMesh::Smoother::SmootherT<bmd::Mesh>::C0);
-        s.smooth(1);
-      });
+      runs, [&] { bmd::set_positions(work, start); }, [&] { s.smooth(1); });
 }
 
 struct Summary {
@@ -132,11 +131,13 @@ void filter_case(const std::string& name, const bmd::Mesh& mesh, double ref_ms, 
   long long extra = 0;
   // One run = kSteps consecutive steps from the noisy mesh with a fresh
   // workspace, as in the viewer or `bmd denoise`: the first step builds the
-  // candidate lists, the later ones reuse them; ms_per_iter = run / kSteps.
-  // Ball and adaptive neighbourhoods keep no lists, so one step is a run.
+  // candidate lists, the later ones reuse them. ms_per_iter is the median of
+  // the later steps (one more iteration on a mesh being filtered); the first
+  // step and the mean over the run are printed beside it. Ball and adaptive
+  // neighbourhoods keep no lists, so for them one step is a run.
   const int kSteps = (nb == bmd::Neighborhood::Connected && !adaptive) ? 5 : 1;
   std::vector<double> first, later;
-  double ms = median_ms(
+  const double run_ms = median_ms(
       runs, [&] { bmd::set_positions(work, start); },
       [&] {
         long long before = g_live.load();
@@ -148,18 +149,19 @@ void filter_case(const std::string& name, const bmd::Mesh& mesh, double ref_ms, 
           (k == 0 ? first : later).push_back(ms_since(t0));
         }
         extra = std::max(extra, g_peak.load() - before);
-      }) / kSteps;
+      });
   std::sort(first.begin(), first.end());
   std::sort(later.begin(), later.end());
   if (later.empty()) later = first;
+  const double ms = later[later.size() / 2];
   const double v = static_cast<double>(mesh.n_vertices());
   const double mvups = v / (ms * 1e-3) / 1e6;
   std::printf("case=%s V=%zu threads=%d sigma_c_edges=%g neighborhood=%s%s neighbours=%.1f ms_per_iter=%.1f "
-              "Mvups=%.2f ref_ms=%.1f ratio=%.2f first_step_ms=%.1f later_step_ms=%.1f extra_bytes_per_vertex=%.0f "
-              "topology_bytes_per_vertex=%.0f\n",
+              "Mvups=%.2f ref_ms=%.1f ratio=%.2f first_step_ms=%.1f mean_of_%d_steps_ms=%.1f "
+              "extra_bytes_per_vertex=%.0f topology_bytes_per_vertex=%.0f\n",
               name.c_str(), mesh.n_vertices(), threads, adaptive ? 0.0 : sc_edges,
               nb == bmd::Neighborhood::Ball ? "ball" : "connected", adaptive ? " mode=adaptive" : "", st.mean_neighbours,
-              ms, mvups, ref_ms, ms / ref_ms, first[first.size() / 2], later[later.size() / 2], extra / v,
+              ms, mvups, ref_ms, ms / ref_ms, first[first.size() / 2], kSteps, run_ms / kSteps, extra / v,
               static_cast<double>(bmd::topology_bytes(topo)) / v);
   std::fflush(stdout);
   ++sum.cases;
