@@ -360,7 +360,10 @@ void validate(const BilateralParams& p) {
 static_assert(sizeof(Vec3) == 3 * sizeof(double), "positions are read as a flat double array");
 
 // The vector kernels below need AVX-512 F/BW/VL (and BMI for the bit loops).
+std::atomic<bool> g_portable_only{false};  // detail::force_portable_kernels (tests)
+
 bool cpu_has_avx512() {
+  if (g_portable_only.load(std::memory_order_relaxed)) return false;
   __builtin_cpu_init();
   return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
          __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("bmi");
@@ -453,7 +456,8 @@ constexpr unsigned kMaxEntries = 65535;
 // Per vertex of a chunk: where its list is. kind 0: no list (searched every
 // step), 1: slot offsets as int16, 2: as int32 (a neighbour far away in slot order).
 struct ListHead {
-  std::uint32_t begin = 0;  // first entry in delta16 or delta32 (and in parent for inner entries)
+  std::uint32_t begin = 0;   // first entry in delta16 or delta32
+  std::uint32_t pbegin = 0;  // first inner entry's parent in `parent`
   std::uint16_t count = 0;  // inner + rim entries
   std::uint8_t inner = 0;   // inner entries (first in the list)
   std::uint8_t kind = 0;
@@ -463,10 +467,9 @@ struct ListChunk {
   std::vector<ListHead> head;        // per slot of the chunk
   std::vector<std::int16_t> delta16;  // candidate slot - centre slot
   std::vector<std::int32_t> delta32;
-  std::vector<std::uint8_t> parent16, parent32;  // per entry; for inner entries: queue index of the parent (0 = v)
+  std::vector<std::uint8_t> parent;  // per inner entry: queue index of the vertex it was reached from (0 = v)
   std::size_t bytes() const {
-    return head.capacity() * sizeof(ListHead) + delta16.capacity() * 2 + delta32.capacity() * 4 +
-           parent16.capacity() + parent32.capacity();
+    return head.capacity() * sizeof(ListHead) + delta16.capacity() * 2 + delta32.capacity() * 4 + parent.capacity();
   }
 };
 
@@ -513,12 +516,11 @@ ListHead record_list(Scratch& s, const MeshTopology& topo, const double* P, int 
   head.inner = static_cast<std::uint8_t>(inner);
   const bool small = vi - lo <= 32767 && hi - vi <= 32767;
   head.kind = small ? 1 : 2;
-  auto& par = small ? ch.parent16 : ch.parent32;
-  head.begin = static_cast<std::uint32_t>(par.size());
-  par.resize(par.size() + count, 0);
-  std::copy(from + 1, from + qn, par.begin() + head.begin);
+  head.pbegin = static_cast<std::uint32_t>(ch.parent.size());
+  ch.parent.insert(ch.parent.end(), from + 1, from + qn);
   auto emit = [&](auto& delta) {
     const std::size_t at = delta.size();
+    head.begin = static_cast<std::uint32_t>(at);
     delta.resize(at + count);
     auto* d = delta.data() + at;
     for (std::size_t i = 0; i < inner; ++i) d[i] = static_cast<std::remove_reference_t<decltype(*d)>>(queue[i + 1] - vi);
@@ -637,6 +639,8 @@ __attribute__((target("avx512f,avx512bw,avx512vl,bmi"))) int listed_gather_avx51
 }
 
 }  // namespace
+
+void detail::force_portable_kernels(bool on) { g_portable_only = on; }
 
 struct BilateralWorkspace::Impl {
   // What the lists were built for.
@@ -850,8 +854,8 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
     ListChunk* ch = use_lists ? &ws.chunks[b / kChunk] : nullptr;
     if (ch && rebuild) {
       ch->head.assign(e - b, ListHead{});
-      ch->delta16.clear(), ch->delta32.clear(), ch->parent16.clear(), ch->parent32.clear();
-      ch->delta16.reserve((e - b) * 48), ch->parent16.reserve((e - b) * 48);
+      ch->delta16.clear(), ch->delta32.clear(), ch->parent.clear();
+      ch->delta16.reserve((e - b) * 48), ch->parent.reserve((e - b) * 26);
     }
     std::size_t misses = 0, centres = 0;
     // Batches of kBatch vertices: gather all, then weigh all. Each weighting is
@@ -884,14 +888,14 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
             double* H = s.bh.data() + used;
             if (avx512 && hd.count <= kVectorMaxEntries) {
               count = hd.kind == 1
-                          ? listed_gather_avx512(ch->delta16.data() + hd.begin, ch->parent16.data() + hd.begin, hd,
+                          ? listed_gather_avx512(ch->delta16.data() + hd.begin, ch->parent.data() + hd.pbegin, hd,
                                                  static_cast<int>(vi), P, c, s.pt2.data(), s.ph.data(), T2, H)
-                          : listed_gather_avx512(ch->delta32.data() + hd.begin, ch->parent32.data() + hd.begin, hd,
+                          : listed_gather_avx512(ch->delta32.data() + hd.begin, ch->parent.data() + hd.pbegin, hd,
                                                  static_cast<int>(vi), P, c, s.pt2.data(), s.ph.data(), T2, H);
             } else {
-              count = hd.kind == 1 ? listed_gather(ch->delta16.data() + hd.begin, ch->parent16.data() + hd.begin, hd,
+              count = hd.kind == 1 ? listed_gather(ch->delta16.data() + hd.begin, ch->parent.data() + hd.pbegin, hd,
                                                    static_cast<int>(vi), P, c, T2, H)
-                                   : listed_gather(ch->delta32.data() + hd.begin, ch->parent32.data() + hd.begin, hd,
+                                   : listed_gather(ch->delta32.data() + hd.begin, ch->parent.data() + hd.pbegin, hd,
                                                    static_cast<int>(vi), P, c, T2, H);
             }
             misses += count < 0;
@@ -921,6 +925,9 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
         const std::size_t k = vi - bb;
         if (counts[k] > 0) finish(s, vi, counts[k], s.bt2.data() + at[k], s.bh.data() + at[k]);
       }
+    }
+    if (ch && rebuild) {  // exact sizes: the lists stay for many steps
+      ch->delta16.shrink_to_fit(), ch->delta32.shrink_to_fit(), ch->parent.shrink_to_fit();
     }
     if (ch) chunk_misses[b / kChunk] = misses, chunk_centres[b / kChunk] = centres;
   });

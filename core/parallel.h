@@ -46,4 +46,8 @@ bool parallel_chunks(std::size_t n, int threads, const ProgressFn& progress, Bod
   return !cancel;
 }
 
+// Tests only: when true, the filter uses its portable kernels even where the
+// CPU has AVX-512, so a test can check that both give the same bits.
+void force_portable_kernels(bool on);
+
 }  // namespace bmd::detail
