@@ -150,7 +150,9 @@ int run_denoise(const DenoiseArgs& a) {
   bmd::BilateralWorkspace workspace;  // candidate lists reused from step to step
   for (int i = 0; i < a.iterations; ++i) {
     prog.label = "iteration " + std::to_string(i + 1) + "/" + std::to_string(a.iterations);
-    s = bmd::bilateral_step(mesh, topology, p, workspace, std::ref(prog));
+    // Building the lists costs about two steps; they pay off from the second step on.
+    s = a.iterations > 1 ? bmd::bilateral_step(mesh, topology, p, workspace, std::ref(prog))
+                         : bmd::bilateral_step(mesh, topology, p, std::ref(prog));
     prog.done();
     std::cout << "iteration " << i + 1 << ": moved " << s.vertices_moved << ", fixed " << s.vertices_fixed
               << ", mean neighbours " << fmt(s.mean_neighbours, 4) << ", max displacement " << fmt(s.max_displacement)

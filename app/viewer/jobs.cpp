@@ -80,9 +80,14 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> sta
       StepResult r;
       set_positions(*work, start);
       r.stats = bilateral_step(*work, *topo, params, *ws, j->progress_fn());
-      compute_arrays(*work, r.arrays, true, topo.get());
+      compute_arrays(*work, r.arrays, false, topo.get());
       r.positions = positions(*work);
-      j->step_result = std::move(r);
+      j->step_geometry = std::move(r);
+      j->geometry_ready_.store(true, std::memory_order_release);
+      glfwPostEmptyEvent();  // show the new shape while the curvature is computed
+      StepResult c;
+      c.arrays.curvature = mean_curvature(*work, *topo);
+      j->step_result = std::move(c);
     } catch (const std::exception& e) {
       j->error = e.what();
     }

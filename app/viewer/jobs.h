@@ -70,7 +70,14 @@ class Job {
   void cancel() { cancel_ = true; }
   void join();
 
-  // Valid once done(): exactly one of error / result is set.
+  // A step hands over its geometry first (positions, normals, stats: the
+  // frame can show the new shape at once) and its curvature when done.
+  bool geometry_ready() const { return geometry_ready_.load(std::memory_order_acquire); }
+  std::optional<StepResult> step_geometry;  // valid once geometry_ready(); arrays.curvature empty
+
+  // Valid once done(): exactly one of error / result is set. For a step, the
+  // result holds the curvature only (arrays.curvature) if the geometry came
+  // first, or everything if it did not.
   std::string error;
   std::optional<LoadResult> load_result;
   std::optional<StepResult> step_result;
@@ -84,6 +91,7 @@ class Job {
   std::atomic<float> progress_{0};
   std::atomic<bool> cancel_{false};
   std::atomic<bool> done_{false};
+  std::atomic<bool> geometry_ready_{false};
   std::thread thread_;
 };
 

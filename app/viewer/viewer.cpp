@@ -226,6 +226,14 @@ int Viewer::run() {
       std::fflush(stdout);
       s_.step_frame_t0 = -1;
     }
+    if (opt_.bench_frames > 0 && s_.overlay_pending && s_.overlay_frame_t0 >= 0) {
+      glFinish();
+      std::printf("case=viewer-overlay V=%zu iteration=%d ms_step_to_overlay=%.1f\n", s_.current.n_vertices(),
+                  s_.iteration, (glfwGetTime() - s_.overlay_frame_t0) * 1000.0);
+      std::fflush(stdout);
+      s_.overlay_frame_t0 = -1;
+      s_.overlay_pending = false;
+    }
     if (glfwWindowShouldClose(window_)) {
       glfwSetWindowShouldClose(window_, GLFW_FALSE);
       request_quit();
@@ -807,6 +815,11 @@ void Viewer::handle_key(int key, int mods) {
 // ---------------------------------------------------------------- jobs
 
 void Viewer::poll_job() {
+  if (s_.job && s_.job->kind() == Job::Kind::Step && !s_.step_geometry_shown && s_.job->geometry_ready()) {
+    s_.step_geometry_shown = true;
+    s_.job_finished = true;  // draw it now
+    apply_step_geometry(std::move(*s_.job->step_geometry));
+  }
   if (s_.job && s_.job->done()) {
     s_.job_finished = true;
     std::unique_ptr<Job> job = std::move(s_.job);
@@ -834,12 +847,14 @@ void Viewer::poll_job() {
     } else if (job->load_result) {
       apply_load(std::move(*job->load_result));
     } else if (job->step_result) {
-      apply_step(std::move(*job->step_result));
+      if (s_.step_geometry_shown) apply_step_curvature(std::move(job->step_result->arrays.curvature));
+      else apply_step(std::move(*job->step_result));
     }
+    s_.step_geometry_shown = false;
   }
   // The frame benchmark times each step alone: the next one waits until the
   // frame showing this one is drawn (otherwise they overlap, as Run N does).
-  const bool bench_hold = opt_.bench_frames > 0 && s_.step_frame_t0 >= 0;
+  const bool bench_hold = opt_.bench_frames > 0 && (s_.step_frame_t0 >= 0 || s_.overlay_frame_t0 >= 0);
   if (!s_.job && s_.has_mesh && (s_.playing || s_.run_remaining > 0) && !bench_hold) {
     if (s_.run_remaining > 0) --s_.run_remaining;
     if (!start_step()) {
@@ -951,7 +966,24 @@ void Viewer::push_undo(Snapshot snap) {
   }
 }
 
-void Viewer::apply_step(StepResult&& r) {
+// The step's new shape: positions and normals (the curvature colours follow
+// when the worker has them).
+void Viewer::apply_step_geometry(StepResult&& r) {
+  std::vector<float> curvature = s_.after.curvature;  // the previous colours until the new ones come
+  r.arrays.curvature = std::move(curvature);
+  apply_step(std::move(r), false);
+  s_.overlay_frame_t0 = s_.step_frame_t0;
+}
+
+void Viewer::apply_step_curvature(std::vector<float>&& curvature) {
+  s_.after.curvature = std::move(curvature);
+  recolor_after();
+  if (s_.overlay_frame_t0 >= 0) s_.overlay_pending = true;
+}
+
+void Viewer::apply_step(StepResult&& r) { apply_step(std::move(r), true); }
+
+void Viewer::apply_step(StepResult&& r, bool curvature_changed) {
   double ms = (glfwGetTime() - s_.job_started) * 1000.0;
   push_undo(snapshot_current());
   s_.redo.clear();
@@ -963,17 +995,17 @@ void Viewer::apply_step(StepResult&& r) {
   s_.step_frame_t0 = s_.job_started;
   s_.pick.show_marker = false;
   if (s_.pick.highlight_on) set_highlight({});
-  after_positions_changed();
+  after_positions_changed(curvature_changed);
   char buf[200];
   std::snprintf(buf, sizeof buf, "Iteration %d: %zu vertices moved, max displacement %.3g, %.0f ms", s_.iteration,
                 r.stats.vertices_moved, r.stats.max_displacement, ms);
   set_status(buf);
 }
 
-void Viewer::after_positions_changed() {
+void Viewer::after_positions_changed(bool curvature_changed) {
   s_.dirty_after = true;
   s_.positions_hash = positions_hash(s_.current);
-  recolor_after();
+  if (curvature_changed) recolor_after();
 }
 
 // Makes a history entry the current state (its curvature was kept with it).

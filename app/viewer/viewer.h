@@ -72,6 +72,9 @@ struct ViewerState {
   std::shared_ptr<Mesh> work_mesh;  // the step job's mesh (same connectivity); only a job touches it
   std::shared_ptr<BilateralWorkspace> workspace;  // the filter's candidate lists, kept across steps; only a job touches it
   double step_frame_t0 = -1;  // glfw time a finished step was requested, until its frame is drawn (bench)
+  double overlay_frame_t0 = -1;  // the same until the frame with its curvature colours is drawn (bench)
+  bool step_geometry_shown = false;  // the running step's geometry is in; its curvature is pending
+  bool overlay_pending = false;      // bench: the curvature colours arrived; report their frame
   std::vector<std::uint32_t> triangles;
   VertexArrays before, after;
   std::vector<float> before_rgb, after_rgb, highlight;
@@ -195,10 +198,13 @@ class Viewer {
   void push_undo(Snapshot s);
   Snapshot snapshot_current() const;
   void restore_snapshot(Snapshot&& snap);
-  void after_positions_changed();
+  void after_positions_changed(bool curvature_changed = true);
   void refit_curvature_range();
   void recolor();
   void recolor_after();
+  void apply_step_geometry(StepResult&& r);
+  void apply_step(StepResult&& r, bool curvature_changed);
+  void apply_step_curvature(std::vector<float>&& curvature);
   void set_highlight(const std::vector<int>& vertices);
   void default_parameters();
   bool unsaved() const;
