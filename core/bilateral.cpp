@@ -326,11 +326,11 @@ Grid build_grid(const std::vector<Vec3>& p, const MeshTopology& t, double cell) 
   g.cell = cell;
   double inf = std::numeric_limits<double>::infinity();
   g.origin = Vec3(inf, inf, inf);
-  for (std::size_t i = 0; i < p.size(); ++i)
+  for (std::size_t i = 0; i < t.n_vertices; ++i)
     if (!t.isolated[i]) g.origin.minimize(p[i]);
   std::vector<std::pair<std::uint64_t, int>> keyed;
-  keyed.reserve(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  keyed.reserve(t.n_vertices);
+  for (std::size_t i = 0; i < t.n_vertices; ++i) {
     if (t.isolated[i]) continue;  // unreferenced vertices are not part of the surface
     auto c = g.coord(p[i]);
     keyed.emplace_back(Grid::key(c[0], c[1], c[2]), static_cast<int>(i));
