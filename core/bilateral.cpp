@@ -758,8 +758,10 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
   }
   const double R2 = rho_fixed * rho_fixed * kListMargin * kListMargin;
 
-  ws.offset.assign(n, 0.0);   // signed displacement along the normal
-  ws.nbr_count.assign(n, -1);  // -1: stays (no normal, no neighbours or zero normaliser)
+  // Per slot, written by the main loop: signed displacement along the normal,
+  // and neighbour count (-1: stays; no normal, no neighbours or zero normaliser).
+  ws.offset.resize(n);
+  ws.nbr_count.resize(n);
   std::vector<double>& offset = ws.offset;
   std::vector<int>& nbr_count = ws.nbr_count;
   ws.scratch.resize(threads);
@@ -869,6 +871,7 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
       for (std::size_t vi = bb; vi < be; ++vi) {
         const std::size_t k = vi - bb;
         counts[k] = -1;
+        nbr_count[vi] = -1;
         at[k] = used;
         Centre c;
         const bool is_centre = centre(vi, c);
