@@ -575,37 +575,56 @@ __attribute__((always_inline, target("avx512f,avx512bw,avx512vl"))) inline __m25
   return _mm256_add_epi32(_mm256_maskz_loadu_epi32(m, d), _mm256_set1_epi32(vi));
 }
 
+// (x, y, z, next x) of vertices a and b in one register.
+__attribute__((always_inline, target("avx512f"))) inline __m512d load_pair(const double* P, std::int32_t a,
+                                                                         std::int32_t b) {
+  return _mm512_maskz_insertf64x4(0xFF, _mm512_castpd256_pd512(_mm256_loadu_pd(P + 3 * std::ptrdiff_t{a})),
+                                  _mm256_loadu_pd(P + 3 * std::ptrdiff_t{b}), 1);
+}
+
+// Offsets d = q - v of the eight entries [j, j + 8) (lanes outside `m` read v
+// itself): each vertex's (x, y, z, next x) by one plain load, transposed into
+// x, y and z vectors, which is cheaper than three gathers.
+template <class Delta>
+__attribute__((always_inline, target("avx512f,avx512bw,avx512vl"))) inline void load8(
+    const Delta* delta, __mmask8 m, int vi, const double* P, const Centre& c, __m512d& dx, __m512d& dy, __m512d& dz) {
+  alignas(32) std::int32_t q[8];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(q),
+                     _mm256_mask_blend_epi32(m, _mm256_set1_epi32(vi), load_slots(delta, m, vi)));
+  const __m512d z01 = load_pair(P, q[0], q[1]), z23 = load_pair(P, q[2], q[3]), z45 = load_pair(P, q[4], q[5]),
+                z67 = load_pair(P, q[6], q[7]);
+  // From two registers of (x, y, z, w) pairs: x0 x1 x2 x3 y0 y1 y2 y3, and z0 z1 z2 z3 (twice).
+  const __m512i pick_xy = _mm512_set_epi64(13, 9, 5, 1, 12, 8, 4, 0);
+  const __m512i pick_z = _mm512_set_epi64(14, 10, 6, 2, 14, 10, 6, 2);
+  const __m512d xy0 = _mm512_permutex2var_pd(z01, pick_xy, z23), xy1 = _mm512_permutex2var_pd(z45, pick_xy, z67);
+  const __m512d zz0 = _mm512_permutex2var_pd(z01, pick_z, z23), zz1 = _mm512_permutex2var_pd(z45, pick_z, z67);
+  dx = _mm512_sub_pd(_mm512_maskz_shuffle_f64x2(0xFF, xy0, xy1, 0x44), _mm512_set1_pd(c.x));
+  dy = _mm512_sub_pd(_mm512_maskz_shuffle_f64x2(0xFF, xy0, xy1, 0xEE), _mm512_set1_pd(c.y));
+  dz = _mm512_sub_pd(_mm512_maskz_shuffle_f64x2(0xFF, zz0, zz1, 0x44), _mm512_set1_pd(c.z));
+}
+
 template <class Delta>
 __attribute__((target("avx512f,avx512bw,avx512vl,bmi"))) int listed_gather_avx512(
     const Delta* delta, const std::uint8_t* parent, const ListHead& hd, int vi, const double* P, const Centre& c,
     double* pt2, double* ph, double* T2, double* H) {
-  std::uint64_t within[kVectorMaxEntries / 64] = {};
-  const __m512d cx = _mm512_set1_pd(c.x), cy = _mm512_set1_pd(c.y), cz = _mm512_set1_pd(c.z);
   const __m512d nx = _mm512_set1_pd(c.nx), ny = _mm512_set1_pd(c.ny), nz = _mm512_set1_pd(c.nz);
   const __m512d r2 = _mm512_set1_pd(c.rho2);
-  // From two registers of (x, y, z, w) pairs: x0 x1 x2 x3 y0 y1 y2 y3, and z0 z1 z2 z3 (twice).
-  const __m512i pick_xy = _mm512_set_epi64(13, 9, 5, 1, 12, 8, 4, 0);
-  const __m512i pick_z = _mm512_set_epi64(14, 10, 6, 2, 14, 10, 6, 2);
-  const unsigned count = hd.count;
-  for (unsigned j = 0; j < count; j += 8) {
+  const unsigned inner = hd.inner, count = hd.count;
+  // The rim first, [inner, count): none may be within rho (then no need to look further).
+  for (unsigned j = inner; j < count; j += 8) {
     const __mmask8 m = count - j >= 8 ? __mmask8(0xFF) : static_cast<__mmask8>((1u << (count - j)) - 1);
-    // Eight vertices' (x, y, z, next x) by plain loads, transposed into x, y and
-    // z vectors: cheaper than three gathers. Lanes past the end read v itself.
-    alignas(32) std::int32_t q[8];
-    _mm256_store_si256(reinterpret_cast<__m256i*>(q), _mm256_mask_blend_epi32(m, _mm256_set1_epi32(vi), load_slots(delta + j, m, vi)));
-    const __m512d z01 = _mm512_maskz_insertf64x4(0xFF, _mm512_castpd256_pd512(_mm256_loadu_pd(P + 3 * static_cast<std::ptrdiff_t>(q[0]))),
-                                           _mm256_loadu_pd(P + 3 * static_cast<std::ptrdiff_t>(q[1])), 1);
-    const __m512d z23 = _mm512_maskz_insertf64x4(0xFF, _mm512_castpd256_pd512(_mm256_loadu_pd(P + 3 * static_cast<std::ptrdiff_t>(q[2]))),
-                                           _mm256_loadu_pd(P + 3 * static_cast<std::ptrdiff_t>(q[3])), 1);
-    const __m512d z45 = _mm512_maskz_insertf64x4(0xFF, _mm512_castpd256_pd512(_mm256_loadu_pd(P + 3 * static_cast<std::ptrdiff_t>(q[4]))),
-                                           _mm256_loadu_pd(P + 3 * static_cast<std::ptrdiff_t>(q[5])), 1);
-    const __m512d z67 = _mm512_maskz_insertf64x4(0xFF, _mm512_castpd256_pd512(_mm256_loadu_pd(P + 3 * static_cast<std::ptrdiff_t>(q[6]))),
-                                           _mm256_loadu_pd(P + 3 * static_cast<std::ptrdiff_t>(q[7])), 1);
-    const __m512d xy0 = _mm512_permutex2var_pd(z01, pick_xy, z23), xy1 = _mm512_permutex2var_pd(z45, pick_xy, z67);
-    const __m512d zz0 = _mm512_permutex2var_pd(z01, pick_z, z23), zz1 = _mm512_permutex2var_pd(z45, pick_z, z67);
-    const __m512d dx = _mm512_sub_pd(_mm512_maskz_shuffle_f64x2(0xFF, xy0, xy1, 0x44), cx);
-    const __m512d dy = _mm512_sub_pd(_mm512_maskz_shuffle_f64x2(0xFF, xy0, xy1, 0xEE), cy);
-    const __m512d dz = _mm512_sub_pd(_mm512_maskz_shuffle_f64x2(0xFF, zz0, zz1, 0x44), cz);
+    __m512d dx, dy, dz;
+    load8(delta + j, m, vi, P, c, dx, dy, dz);
+    const __m512d t2 =
+        _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+    if (_mm512_mask_cmp_pd_mask(m, t2, r2, _CMP_LT_OQ)) return -1;
+  }
+  // Inner entries [0, inner): t^2, h and a bit for "within rho".
+  std::uint64_t within[kMaxInner / 64 + 1] = {};
+  for (unsigned j = 0; j < inner; j += 8) {
+    const __mmask8 m = inner - j >= 8 ? __mmask8(0xFF) : static_cast<__mmask8>((1u << (inner - j)) - 1);
+    __m512d dx, dy, dz;
+    load8(delta + j, m, vi, P, c, dx, dy, dz);
     const __m512d t2 =
         _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
     const __m512d h =
@@ -614,19 +633,10 @@ __attribute__((target("avx512f,avx512bw,avx512vl,bmi"))) int listed_gather_avx51
     _mm512_storeu_pd(ph + j, h);
     within[j >> 6] |= static_cast<std::uint64_t>(_mm512_mask_cmp_pd_mask(m, t2, r2, _CMP_LT_OQ)) << (j & 63);
   }
-  // Rim entries [inner, count): none may be within rho.
-  const unsigned inner = hd.inner;
-  for (unsigned w = inner >> 6; w < (count + 63) / 64; ++w) {
-    std::uint64_t bits = within[w];
-    if (w == inner >> 6) bits &= ~std::uint64_t{0} << (inner & 63);
-    if (bits) return -1;
-  }
-  // Inner entries within rho: each one's parent (queue index, 0 = v) must be too.
+  // Each inner entry within rho needs its parent (queue index, 0 = v) within rho too.
   int cnt = 0;
-  for (unsigned w = 0; w <= (inner - 1) / 64 && inner; ++w) {
-    std::uint64_t bits = within[w];
-    if (w == inner >> 6) bits &= (std::uint64_t{1} << (inner & 63)) - 1;
-    for (; bits; bits &= bits - 1) {
+  for (unsigned w = 0; 64 * w < inner; ++w) {
+    for (std::uint64_t bits = within[w]; bits; bits &= bits - 1) {
       const unsigned j = 64 * w + static_cast<unsigned>(std::countr_zero(bits));
       const unsigned par = parent[j];
       if (par && !((within[(par - 1) >> 6] >> ((par - 1) & 63)) & 1)) return -1;
