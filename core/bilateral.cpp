@@ -12,6 +12,7 @@
 #include <immintrin.h>
 #include <limits>
 #include <thread>
+#include <type_traits>
 #include <unordered_map>
 
 namespace bmd {
@@ -53,11 +54,10 @@ inline double pow2(int k) { return std::bit_cast<double>(static_cast<std::uint64
 // Order-free sums (below) from the maximum |term|'s bits: the scale 2^s that
 // puts every term on an integer grid of spacing 2^-49 of the maximum or finer
 // (coarser only past 4096 terms, so that n terms fit an int64).
-inline bool grid_scale(std::int64_t max_bits, int n, int& s) {
+inline void grid_scale(std::int64_t max_bits, int n, int& s) {
   int e = static_cast<int>(max_bits >> 52) - 1022;  // max |x| < 2^e
   if (max_bits < 0x0010000000000000ll) std::frexp(std::bit_cast<double>(max_bits), &e);  // subnormal
   s = std::min(50, 62 - static_cast<int>(std::bit_width(static_cast<unsigned>(n)))) - e;
-  return true;
 }
 inline double from_grid(std::int64_t acc, int s) {
   return (-s >= -1022 && -s <= 1023) ? static_cast<double>(acc) * pow2(-s) : std::ldexp(static_cast<double>(acc), -s);
@@ -71,9 +71,9 @@ inline double from_grid(std::int64_t acc, int s) {
 // a cached list and in another from a fresh search; the step must not depend on
 // which. NaN if a term is not finite. Integer and exact IEEE operations only,
 // so the AVX-512, AVX2 and default clones give the same bits.
-__attribute__((target_clones("avx512f", "avx2", "default"))) void weighted_sums(const double* t2, const double* h, int n,
-                                                                    int padded, double a, double b, double* w,
-                                                                    double* wh, double* sum_wh, double* sum_w) {
+__attribute__((target_clones("avx512f", "avx2", "default"))) void weighted_sums(
+    const double* t2, const double* h, int n, int padded, double a, double b, double* w, double* wh, double* sum_wh,
+    double* sum_w) {
   constexpr std::uint64_t abs_mask = 0x7FFFFFFFFFFFFFFFull;
   // Bits of max |w h| and max w; for non-negative doubles the integer order of
   // the bits is the value order (signed: AVX2 compares signed 64-bit lanes).
@@ -120,7 +120,8 @@ __attribute__((target("avx512f"))) void weighted_sums_avx512(const double* t2, c
                                                            double* sum_wh, double* sum_w) {
   const __m512d va = _mm512_set1_pd(a), vb = _mm512_set1_pd(b), lim = _mm512_set1_pd(-700.0);
   const __m512d log2e = _mm512_set1_pd(1.4426950408889634074), shifter = _mm512_set1_pd(0x1.8p52);
-  const __m512d ln2_hi = _mm512_set1_pd(6.93147180369123816490e-01), ln2_lo = _mm512_set1_pd(1.90821492927058770002e-10);
+  const __m512d ln2_hi = _mm512_set1_pd(6.93147180369123816490e-01);
+  const __m512d ln2_lo = _mm512_set1_pd(1.90821492927058770002e-10);
   const __m512i abs_mask = _mm512_set1_epi64(0x7FFFFFFFFFFFFFFFll), bias = _mm512_set1_epi64(1023);
   const __m512i sign = _mm512_set1_epi64(static_cast<long long>(0x8000000000000000ull));
   __m512i m1 = _mm512_setzero_si512(), m2 = _mm512_setzero_si512();
@@ -346,7 +347,8 @@ Grid build_grid(const std::vector<Vec3>& p, const MeshTopology& t, double cell) 
 }
 
 void validate(const BilateralParams& p) {
-  if (p.normal_rings < 1) throw InvalidArgument("normal rings must be >= 1 (got " + std::to_string(p.normal_rings) + ")");
+  if (p.normal_rings < 1)
+    throw InvalidArgument("normal rings must be >= 1 (got " + std::to_string(p.normal_rings) + ")");
   if (p.threads < 0) throw InvalidArgument("threads must be >= 0 (got " + std::to_string(p.threads) + ")");
   if (p.adaptive) return;
   if (!(p.sigma_c > 0) || !std::isfinite(p.sigma_c))
@@ -523,8 +525,9 @@ ListHead record_list(Scratch& s, const MeshTopology& topo, const double* P, int 
     head.begin = static_cast<std::uint32_t>(at);
     delta.resize(at + count);
     auto* d = delta.data() + at;
-    for (std::size_t i = 0; i < inner; ++i) d[i] = static_cast<std::remove_reference_t<decltype(*d)>>(queue[i + 1] - vi);
-    for (std::size_t i = 0; i < rn; ++i) d[inner + i] = static_cast<std::remove_reference_t<decltype(*d)>>(rim[i] - vi);
+    using D = std::remove_reference_t<decltype(*d)>;
+    for (std::size_t i = 0; i < inner; ++i) d[i] = static_cast<D>(queue[i + 1] - vi);
+    for (std::size_t i = 0; i < rn; ++i) d[inner + i] = static_cast<D>(rim[i] - vi);
   };
   if (small) emit(ch.delta16);
   else emit(ch.delta32);
@@ -778,7 +781,10 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
   for (auto& s : ws.scratch) {
     if (connected && s.stamp.size() != n) s.stamp.assign(n, 0), s.epoch = 0;
     s.room(256);
-    if (use_lists && s.pt2.size() < kVectorMaxEntries + 8) s.pt2.resize(kVectorMaxEntries + 8), s.ph.resize(kVectorMaxEntries + 8);
+    if (use_lists && s.pt2.size() < kVectorMaxEntries + 8) {
+      s.pt2.resize(kVectorMaxEntries + 8);
+      s.ph.resize(kVectorMaxEntries + 8);
+    }
   }
   const double inv2sc2_fixed = 1.0 / (2 * params.sigma_c * params.sigma_c);
   const double inv2ss2_fixed = 1.0 / (2 * params.sigma_s * params.sigma_s);
