@@ -63,17 +63,31 @@ inline double from_grid(std::int64_t acc, int s) {
   return (-s >= -1022 && -s <= 1023) ? static_cast<double>(acc) * pow2(-s) : std::ldexp(static_cast<double>(acc), -s);
 }
 
+// The common case of the sums below in one pass: w <= 1 and |w h| <= |h| < rho
+// < 2^(rho_exp - 1), so fixed grids of 2^-50 and 2^(rho_exp - 50) hold every
+// term; valid when the largest weight is at least 2^-4 (then the grid of w is
+// 2^-46 of it or finer) and there are fewer than 4096 terms.
+constexpr double kFastMinWeight = 0x1p-4;
+inline bool fast_grid_ok(int n, int rho_exp) { return n < 4096 && rho_exp > -970 && rho_exp < 970; }
+
 // For the neighbours k < n (arrays padded to `padded`, a multiple of 8, with
 // finite values): w_k = exp(-t2_k a - h_k^2 b), and the sums of w_k h_k
 // and of w_k in a way that does not depend on the order of the neighbours: each
-// term is rounded to one fixed-point grid set by the sum's largest |term| and
-// the integers are added exactly. A vertex's neighbours come in one order from
-// a cached list and in another from a fresh search; the step must not depend on
-// which. NaN if a term is not finite. Integer and exact IEEE operations only,
-// so the AVX-512, AVX2 and default clones give the same bits.
+// term is rounded to one fixed-point grid and the integers are added exactly.
+// The grids are fixed (above) when the weights allow, otherwise set by each
+// sum's largest |term| (a second pass). A vertex's neighbours come in one order
+// from a cached list and in another from a fresh search; the step must not
+// depend on which. NaN if a term is not finite. rho < 2^(rho_exp - 1). Integer
+// and exact IEEE operations only, so the AVX-512, AVX2 and default clones give
+// the same bits.
 __attribute__((target_clones("avx512f", "avx2", "default"))) void weighted_sums(
-    const double* t2, const double* h, int n, int padded, double a, double b, double* w, double* wh, double* sum_wh,
-    double* sum_w) {
+    const double* t2, const double* h, int n, int padded, double a, double b, int rho_exp, double* w, double* wh,
+    double* sum_wh, double* sum_w) {
+  constexpr double shifter = 0x1.8p52;  // bits(y + shifter) - bits(shifter) = round(y) for |y| < 2^51
+  constexpr std::int64_t shifter_bits = std::bit_cast<std::int64_t>(shifter);
+  const bool fast = fast_grid_ok(n, rho_exp);
+  const double fw = 0x1p50, fwh = fast ? pow2(50 - rho_exp) : 0.0;
+  std::uint64_t aw = 0, awh = 0;  // unsigned: wraps harmlessly if a term is not finite
   constexpr std::uint64_t abs_mask = 0x7FFFFFFFFFFFFFFFull;
   // Bits of max |w h| and max w; for non-negative doubles the integer order of
   // the bits is the value order (signed: AVX2 compares signed 64-bit lanes).
@@ -88,19 +102,24 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void weighted_sums(
     const std::int64_t b2 = static_cast<std::int64_t>(std::bit_cast<std::uint64_t>(wi) & abs_mask);
     m1 = b1 > m1 ? b1 : m1;
     m2 = b2 > m2 ? b2 : m2;
+    aw += static_cast<std::uint64_t>(std::bit_cast<std::int64_t>(wi * fw + shifter) - shifter_bits);
+    awh += static_cast<std::uint64_t>(std::bit_cast<std::int64_t>(whi * fwh + shifter) - shifter_bits);
   }
   constexpr std::int64_t inf_bits = 0x7FF0000000000000ll;
   if (m1 >= inf_bits || m2 >= inf_bits) {
     *sum_wh = *sum_w = std::numeric_limits<double>::quiet_NaN();
     return;
   }
+  if (fast && m2 >= std::bit_cast<std::int64_t>(kFastMinWeight)) {
+    *sum_w = static_cast<double>(static_cast<std::int64_t>(aw)) * 0x1p-50;
+    *sum_wh = static_cast<double>(static_cast<std::int64_t>(awh)) * pow2(rho_exp - 50);
+    return;
+  }
   int s1 = 0, s2 = 0;
   grid_scale(m1, n, s1);
   grid_scale(m2, n, s2);
-  // 2^s as two finite factors; bits(y + shifter) - bits(shifter) = round(y) for |y| < 2^51.
+  // 2^s as two finite factors.
   const double f1 = pow2(s1 / 2), g1 = pow2(s1 - s1 / 2), f2 = pow2(s2 / 2), g2 = pow2(s2 - s2 / 2);
-  constexpr double shifter = 0x1.8p52;
-  constexpr std::int64_t shifter_bits = std::bit_cast<std::int64_t>(shifter);
   std::int64_t acc1 = 0, acc2 = 0;
   for (int i = 0; i < padded; ++i) {
     acc1 += std::bit_cast<std::int64_t>((wh[i] * f1) * g1 + shifter) - shifter_bits;
@@ -116,8 +135,12 @@ __attribute__((target("avx512f"), always_inline)) inline __m512d c(double v) { r
 // same order (so the same bits), without the compiler's loop overheads, which
 // dominate at a typical 16-24 neighbours.
 __attribute__((target("avx512f"))) void weighted_sums_avx512(const double* t2, const double* h, int n, int padded,
-                                                           double a, double b, double* w, double* wh,
+                                                           double a, double b, int rho_exp, double* w, double* wh,
                                                            double* sum_wh, double* sum_w) {
+  const bool fast = fast_grid_ok(n, rho_exp);
+  const __m512d fw = _mm512_set1_pd(0x1p50), fwh = _mm512_set1_pd(fast ? pow2(50 - rho_exp) : 0.0);
+  const __m512i sbits = _mm512_set1_epi64(std::bit_cast<std::int64_t>(0x1.8p52));
+  __m512i aw = _mm512_setzero_si512(), awh = _mm512_setzero_si512();
   const __m512d va = _mm512_set1_pd(a), vb = _mm512_set1_pd(b), lim = _mm512_set1_pd(-700.0);
   const __m512d log2e = _mm512_set1_pd(1.4426950408889634074), shifter = _mm512_set1_pd(0x1.8p52);
   const __m512d ln2_hi = _mm512_set1_pd(6.93147180369123816490e-01);
@@ -158,6 +181,9 @@ __attribute__((target("avx512f"))) void weighted_sums_avx512(const double* t2, c
     _mm512_storeu_pd(wh + i, whi);
     m1 = _mm512_maskz_max_epi64(0xFF, m1, _mm512_and_si512(_mm512_castpd_si512(whi), abs_mask));
     m2 = _mm512_maskz_max_epi64(0xFF, m2, _mm512_and_si512(_mm512_castpd_si512(wi), abs_mask));
+    aw = _mm512_add_epi64(aw, _mm512_sub_epi64(_mm512_castpd_si512(_mm512_add_pd(_mm512_mul_pd(wi, fw), shifter)), sbits));
+    awh = _mm512_add_epi64(awh,
+                           _mm512_sub_epi64(_mm512_castpd_si512(_mm512_add_pd(_mm512_mul_pd(whi, fwh), shifter)), sbits));
   }
   // Horizontal reductions through memory (GCC 12's reduce intrinsics warn).
   alignas(64) std::int64_t lanes1[8], lanes2[8];
@@ -168,6 +194,15 @@ __attribute__((target("avx512f"))) void weighted_sums_avx512(const double* t2, c
   constexpr std::int64_t inf_bits = 0x7FF0000000000000ll;
   if (mx1 >= inf_bits || mx2 >= inf_bits) {
     *sum_wh = *sum_w = std::numeric_limits<double>::quiet_NaN();
+    return;
+  }
+  if (fast && mx2 >= std::bit_cast<std::int64_t>(kFastMinWeight)) {
+    _mm512_store_si512(lanes1, aw);
+    _mm512_store_si512(lanes2, awh);
+    std::uint64_t tw = 0, twh = 0;
+    for (int l = 0; l < 8; ++l) tw += static_cast<std::uint64_t>(lanes1[l]), twh += static_cast<std::uint64_t>(lanes2[l]);
+    *sum_w = static_cast<double>(static_cast<std::int64_t>(tw)) * 0x1p-50;
+    *sum_wh = static_cast<double>(static_cast<std::int64_t>(twh)) * pow2(rho_exp - 50);
     return;
   }
   int s1 = 0, s2 = 0;
@@ -787,6 +822,7 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
     }
   }
   const double inv2sc2_fixed = 1.0 / (2 * params.sigma_c * params.sigma_c);
+  const int rho_exp_fixed = rho_fixed > 0 ? std::ilogb(rho_fixed) + 2 : 0;
   const double inv2ss2_fixed = 1.0 / (2 * params.sigma_s * params.sigma_s);
   const double* P = p[0].data();
   const bool avx512 = cpu_has_avx512();
@@ -828,7 +864,9 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
       inv2ss2 = 1.0 / (2 * ss * ss);
     }
     double sum = 0, norm = 0;
-    (avx512 ? weighted_sums_avx512 : weighted_sums)(t2, h, count, static_cast<int>(padded), inv2sc2, inv2ss2,
+    // rho < 2^(rho_exp - 1) for the fixed grid of w h.
+    const int rho_exp = params.adaptive ? std::ilogb(2 * sigma_c_v[vi]) + 2 : rho_exp_fixed;
+    (avx512 ? weighted_sums_avx512 : weighted_sums)(t2, h, count, static_cast<int>(padded), inv2sc2, inv2ss2, rho_exp,
                                                     s.w.data(), s.wh.data(), &sum, &norm);
     if (params.include_self) norm += 1.0;  // t = 0, h = 0: weight 1, no offset
     if (!(norm > 0)) return;
