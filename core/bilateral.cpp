@@ -922,13 +922,17 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
       std::size_t at[kBatch];
       int counts[kBatch];
       std::size_t used = 0;
+      // Normals and centres of the batch first: short independent chains side by side.
+      Centre cs[kBatch];
+      bool is_centres[kBatch];
+      for (std::size_t vi = bb; vi < be; ++vi) is_centres[vi - bb] = centre(vi, cs[vi - bb]);
       for (std::size_t vi = bb; vi < be; ++vi) {
         const std::size_t k = vi - bb;
         counts[k] = -1;
         nbr_count[vi] = -1;
         at[k] = used;
-        Centre c;
-        const bool is_centre = centre(vi, c);
+        const Centre& c = cs[k];
+        const bool is_centre = is_centres[k];
         if (ch && rebuild && is_centre) ch->head[vi - b] = record_list(s, topo, P, static_cast<int>(vi), c, R2, *ch);
         if (!is_centre) continue;
         int count = -1;
