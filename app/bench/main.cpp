@@ -129,6 +129,7 @@ void filter_case(const std::string& name, const bmd::Mesh& mesh, double ref_ms, 
   const std::vector<bmd::Vec3> start = bmd::positions(mesh);
   bmd::BilateralStats st;
   long long extra = 0;
+  std::size_t workspace = 0;
   // One run = kSteps consecutive steps from the noisy mesh with a fresh
   // workspace, as in the viewer or `bmd denoise`: the first step builds the
   // candidate lists, the later ones reuse them. ms_per_iter is the median of
@@ -148,6 +149,7 @@ void filter_case(const std::string& name, const bmd::Mesh& mesh, double ref_ms, 
           st = bmd::bilateral_step(work, topo, p, ws);
           (k == 0 ? first : later).push_back(ms_since(t0));
         }
+        workspace = ws.bytes();
         extra = std::max(extra, g_peak.load() - before);
       });
   std::sort(first.begin(), first.end());
@@ -158,10 +160,11 @@ void filter_case(const std::string& name, const bmd::Mesh& mesh, double ref_ms, 
   const double mvups = v / (ms * 1e-3) / 1e6;
   std::printf("case=%s V=%zu threads=%d sigma_c_edges=%g neighborhood=%s%s neighbours=%.1f ms_per_iter=%.1f "
               "Mvups=%.2f ref_ms=%.1f ratio=%.2f first_step_ms=%.1f mean_of_%d_steps_ms=%.1f "
-              "extra_bytes_per_vertex=%.0f topology_bytes_per_vertex=%.0f\n",
+              "extra_bytes_per_vertex=%.0f workspace_bytes_per_vertex=%.0f topology_bytes_per_vertex=%.0f\n",
               name.c_str(), mesh.n_vertices(), threads, adaptive ? 0.0 : sc_edges,
               nb == bmd::Neighborhood::Ball ? "ball" : "connected", adaptive ? " mode=adaptive" : "", st.mean_neighbours,
               ms, mvups, ref_ms, ms / ref_ms, first[first.size() / 2], kSteps, run_ms / kSteps, extra / v,
+              static_cast<double>(workspace) / v,
               static_cast<double>(bmd::topology_bytes(topo)) / v);
   std::fflush(stdout);
   ++sum.cases;

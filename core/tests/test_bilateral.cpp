@@ -402,6 +402,10 @@ TEST(Bilateral, WorkspaceGivesTheSameBitsAsAFreshSearch) {
     ASSERT_EQ(positions_hash(listed), positions_hash(fresh)) << "step " << step;
     ASSERT_EQ(positions_hash(listed1), positions_hash(fresh)) << "step " << step;
   }
+  // Its memory at sigma_c = 1.3 edges (lists, positions, normals, scratch),
+  // about 250 bytes per vertex here; the benchmark states it for each case.
+  EXPECT_GT(ws.bytes(), base.n_vertices() * 100);
+  EXPECT_LT(ws.bytes(), base.n_vertices() * 500);
   // The same workspace on another mesh: rebuilt for it, same bits again.
   Mesh other = noisy(test::icosphere(3), 0.2), other_fresh = other;
   const MeshTopology other_topo = build_topology(other);
