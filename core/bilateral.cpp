@@ -699,12 +699,9 @@ struct BilateralWorkspace::Impl {
   std::vector<ListChunk> chunks;
   // Buffers reused from step to step (no page faults for fresh memory).
   std::vector<Scratch> scratch;
-  std::vector<Vec3> p, normals;
-  std::vector<double> offset;
-  std::vector<int> nbr_count;
+  std::vector<Vec3> p, normals;  // normals: each slot's normal, then its new position
   std::size_t bytes() const {
-    std::size_t b = (p.capacity() + normals.capacity()) * sizeof(Vec3) + offset.capacity() * 8 +
-                    nbr_count.capacity() * 4 + chunks.capacity() * sizeof(ListChunk);
+    std::size_t b = (p.capacity() + normals.capacity()) * sizeof(Vec3) + chunks.capacity() * sizeof(ListChunk);
     for (const auto& c : chunks) b += c.bytes();
     for (const auto& s : scratch)
       b += s.stamp.capacity() * 4 + s.queue.capacity() * 4 +
@@ -806,12 +803,13 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
   }
   const double R2 = rho_fixed * rho_fixed * kListMargin * kListMargin;
 
-  // Per slot, written by the main loop: signed displacement along the normal,
-  // and neighbour count (-1: stays; no normal, no neighbours or zero normaliser).
-  ws.offset.resize(n);
-  ws.nbr_count.resize(n);
-  std::vector<double>& offset = ws.offset;
-  std::vector<int>& nbr_count = ws.nbr_count;
+  // Stats per chunk of slots, added in chunk order at the end (so they do not
+  // depend on the thread count).
+  struct ChunkStats {
+    std::size_t moved = 0, nbrs = 0;
+    double total = 0, max = 0;
+  };
+  std::vector<ChunkStats> chunk_stats((n + kChunk - 1) / kChunk);
   ws.scratch.resize(threads);
   for (auto& s : ws.scratch) {
     if (connected && s.stamp.size() != n) s.stamp.assign(n, 0), s.epoch = 0;
@@ -847,8 +845,8 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
   // Weights and displacement of centre vi from the `count` neighbours in s.t2, s.h.
   // Weights and displacement of centre vi from its `count` neighbours in t2, h
   // (padded with zeros to a multiple of 8).
-  auto finish = [&](Scratch& s, std::size_t vi, int count, const double* t2, const double* h) {
-    if (count <= 0) return;
+  auto finish = [&](Scratch& s, std::size_t vi, int count, const double* t2, const double* h, ChunkStats& cs) {
+    if (count <= 0) return false;
     double inv2sc2 = inv2sc2_fixed, inv2ss2 = inv2ss2_fixed;
     const std::size_t cnt = static_cast<std::size_t>(count);
     const std::size_t padded = (cnt + 7) & ~std::size_t{7};
@@ -860,7 +858,7 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
       const double m1 = order_free_sum(s.w.data(), count) / count;
       const double m2 = order_free_sum(s.wh.data(), count) / count;
       const double ss = std::sqrt(std::max(0.0, m2 - m1 * m1));
-      if (!(ss > 0)) return;  // all offsets alike: nothing to tell noise from shape
+      if (!(ss > 0)) return false;  // all offsets alike: nothing to tell noise from shape
       inv2ss2 = 1.0 / (2 * ss * ss);
     }
     double sum = 0, norm = 0;
@@ -869,11 +867,16 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
     (avx512 ? weighted_sums_avx512 : weighted_sums)(t2, h, count, static_cast<int>(padded), inv2sc2, inv2ss2, rho_exp,
                                                     s.w.data(), s.wh.data(), &sum, &norm);
     if (params.include_self) norm += 1.0;  // t = 0, h = 0: weight 1, no offset
-    if (!(norm > 0)) return;
+    if (!(norm > 0)) return false;
     const double d = sum / norm;
-    if (!std::isfinite(d)) return;
-    offset[vi] = d;
-    nbr_count[vi] = count;
+    if (!std::isfinite(d)) return false;
+    // The normal's slot now takes the new position (applied after the loop).
+    normals[vi] = p[vi] + normals[vi] * d;
+    ++cs.moved;
+    cs.nbrs += cnt;
+    cs.total += std::abs(d);
+    cs.max = std::max(cs.max, std::abs(d));
+    return true;
   };
 
   auto ball_vertex = [&](Scratch& s, std::size_t vi, const Centre& c) {
@@ -914,6 +917,7 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
       ch->delta16.reserve((e - b) * 48), ch->parent.reserve((e - b) * 26);
     }
     std::size_t misses = 0, centres = 0;
+    ChunkStats local_stats;  // written once at the end: no cache line shared with another thread's chunk
     // Batches of kBatch vertices: gather all, then weigh all. Each weighting is
     // a chain of dependent operations; side by side the CPU overlaps them.
     constexpr std::size_t kBatch = 8;
@@ -929,7 +933,6 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
       for (std::size_t vi = bb; vi < be; ++vi) {
         const std::size_t k = vi - bb;
         counts[k] = -1;
-        nbr_count[vi] = -1;
         at[k] = used;
         const Centre& c = cs[k];
         const bool is_centre = is_centres[k];
@@ -984,13 +987,16 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
       }
       for (std::size_t vi = bb; vi < be; ++vi) {
         const std::size_t k = vi - bb;
-        if (counts[k] > 0) finish(s, vi, counts[k], s.bt2.data() + at[k], s.bh.data() + at[k]);
+        const bool moved =
+            counts[k] > 0 && finish(s, vi, counts[k], s.bt2.data() + at[k], s.bh.data() + at[k], local_stats);
+        if (!moved) normals[vi] = p[vi];  // stays
       }
     }
     if (ch && rebuild) {  // exact sizes: the lists stay for many steps
       ch->delta16.shrink_to_fit(), ch->delta32.shrink_to_fit(), ch->parent.shrink_to_fit();
     }
     if (ch) chunk_misses[b / kChunk] = misses, chunk_centres[b / kChunk] = centres;
+    chunk_stats[b / kChunk] = local_stats;
   });
   if (!finished) {
     if (rebuild) ws.chunks.clear();  // half-built
@@ -1005,29 +1011,14 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
     stats.lists_rebuilt = rebuild;
   }
 
-  // Apply all displacements at once (each slot writes its own vertex); stats
-  // per chunk, then added in chunk order, so they do not depend on threads.
-  struct ChunkStats {
-    std::size_t moved = 0, nbrs = 0;
-    double total = 0, max = 0;
-  };
-  std::vector<ChunkStats> cs((n + kChunk - 1) / kChunk);
+  // Apply all new positions at once (each slot writes its own vertex).
   Vec3* out = n ? &mesh.point(Mesh::VertexHandle(0)) : nullptr;  // OpenMesh keeps points contiguous
   parallel_chunks(n, threads, {}, [&](std::size_t b, std::size_t e, int) {
-    ChunkStats& c = cs[b / kChunk];
-    for (std::size_t vi = b; vi < e; ++vi) {
-      if (nbr_count[vi] < 0) continue;
-      ++c.moved;
-      c.nbrs += static_cast<std::size_t>(nbr_count[vi]);
-      const double l = std::abs(offset[vi]);
-      out[topo.order[vi]] = p[vi] + normals[vi] * offset[vi];
-      c.total += l;
-      c.max = std::max(c.max, l);
-    }
+    for (std::size_t vi = b; vi < e; ++vi) out[topo.order[vi]] = normals[vi];
   });
   double total = 0;
   std::size_t nbr_sum = 0;
-  for (const ChunkStats& c : cs) {
+  for (const ChunkStats& c : chunk_stats) {
     stats.vertices_moved += c.moved;
     nbr_sum += c.nbrs;
     total += c.total;
