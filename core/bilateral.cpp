@@ -920,7 +920,7 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
     ChunkStats local_stats;  // written once at the end: no cache line shared with another thread's chunk
     // Batches of kBatch vertices: gather all, then weigh all. Each weighting is
     // a chain of dependent operations; side by side the CPU overlaps them.
-    constexpr std::size_t kBatch = 8;
+    constexpr std::size_t kBatch = 16;
     for (std::size_t bb = b; bb < e; bb += kBatch) {
       const std::size_t be = std::min(e, bb + kBatch);
       std::size_t at[kBatch];
