@@ -42,19 +42,19 @@ BilateralParams params_edges(const Mesh& m, double sc, double ss) {
   return p;
 }
 
-// The paper's formula evaluated literally over every vertex of the mesh (O(n^2)).
-std::vector<Vec3> brute_force_step(const Mesh& m, const BilateralParams& p) {
+// The paper's formula evaluated literally for every vertex v, over the
+// neighbours that `neighbours(v, rho)` lists (no shared code with the filter).
+template <class Neighbours>
+std::vector<Vec3> literal_step(const Mesh& m, const BilateralParams& p, Neighbours neighbours) {
   auto n = area_weighted_vertex_normals(m);
   std::vector<Vec3> out = positions(m);
-  double rho = p.rho > 0 ? p.rho : 2 * p.sigma_c;
+  const double rho = p.rho > 0 ? p.rho : 2 * p.sigma_c;
   for (auto v : m.vertices()) {
-    if (m.is_isolated(v)) continue;
+    if (m.is_isolated(v) || n[v.idx()].sqrnorm() == 0) continue;
     double sum = 0, norm = 0;
-    for (auto q : m.vertices()) {
-      if (q == v || m.is_isolated(q)) continue;
+    for (auto q : neighbours(v, rho)) {
       Vec3 d = m.point(q) - m.point(v);
       double t = d.norm();
-      if (!(t < rho)) continue;
       double h = OpenMesh::dot(n[v.idx()], d);
       double w = std::exp(-t * t / (2 * p.sigma_c * p.sigma_c)) * std::exp(-h * h / (2 * p.sigma_s * p.sigma_s));
       sum += w * h;
@@ -65,35 +65,32 @@ std::vector<Vec3> brute_force_step(const Mesh& m, const BilateralParams& p) {
   return out;
 }
 
-// The connected neighbourhood literally: from v over mesh edges, through
-// vertices within rho only (OpenMesh circulators, no shared code with the filter).
+// Ball: every other referenced vertex within rho (O(n^2)).
+std::vector<Vec3> brute_force_step(const Mesh& m, const BilateralParams& p) {
+  return literal_step(m, p, [&](Mesh::VertexHandle v, double rho) {
+    std::vector<Mesh::VertexHandle> out;
+    for (auto q : m.vertices())
+      if (q != v && !m.is_isolated(q) && (m.point(q) - m.point(v)).norm() < rho) out.push_back(q);
+    return out;
+  });
+}
+
+// Connected: from v over mesh edges, through vertices within rho only
+// (OpenMesh circulators).
 std::vector<Vec3> brute_force_connected_step(const Mesh& m, const BilateralParams& p) {
-  auto n = area_weighted_vertex_normals(m);
-  std::vector<Vec3> out = positions(m);
-  const double rho = p.rho > 0 ? p.rho : 2 * p.sigma_c;
-  for (auto v : m.vertices()) {
-    if (m.is_isolated(v) || n[v.idx()].sqrnorm() == 0) continue;
+  return literal_step(m, p, [&](Mesh::VertexHandle v, double rho) {
     std::vector<char> seen(m.n_vertices(), 0);
     std::vector<Mesh::VertexHandle> queue{v};
     seen[v.idx()] = 1;
-    double sum = 0, norm = 0;
-    for (std::size_t i = 0; i < queue.size(); ++i) {
+    for (std::size_t i = 0; i < queue.size(); ++i)
       for (auto q : m.vv_range(queue[i])) {
         if (seen[q.idx()]) continue;
         seen[q.idx()] = 1;
-        Vec3 d = m.point(q) - m.point(v);
-        double t = d.norm();
-        if (!(t < rho)) continue;
-        queue.push_back(q);
-        double h = OpenMesh::dot(n[v.idx()], d);
-        double w = std::exp(-t * t / (2 * p.sigma_c * p.sigma_c)) * std::exp(-h * h / (2 * p.sigma_s * p.sigma_s));
-        sum += w * h;
-        norm += w;
+        if ((m.point(q) - m.point(v)).norm() < rho) queue.push_back(q);
       }
-    }
-    if (norm > 0) out[v.idx()] += n[v.idx()] * (sum / norm);
-  }
-  return out;
+    queue.erase(queue.begin());  // v itself
+    return queue;
+  });
 }
 
 // Two noisy parallel sheets 0.6 mean edges apart: within rho of each other in
