@@ -59,6 +59,16 @@ inline void grid_scale(std::int64_t max_bits, int n, int& s) {
   if (max_bits < 0x0010000000000000ll) std::frexp(std::bit_cast<double>(max_bits), &e);  // subnormal
   s = std::min(50, 62 - static_cast<int>(std::bit_width(static_cast<unsigned>(n)))) - e;
 }
+// Sum of x[0..n) on the grid of scale 2^s (|x| 2^s < 2^51): each term rounded
+// to an integer, the integers added exactly.
+inline std::int64_t grid_sum(const double* x, int n, int s) {
+  const double f = pow2(s / 2), g = pow2(s - s / 2);  // 2^s as two finite factors
+  constexpr double shifter = 0x1.8p52;               // bits(y + shifter) - bits(shifter) = round(y)
+  constexpr std::int64_t shifter_bits = std::bit_cast<std::int64_t>(shifter);
+  std::int64_t acc = 0;
+  for (int i = 0; i < n; ++i) acc += std::bit_cast<std::int64_t>((x[i] * f) * g + shifter) - shifter_bits;
+  return acc;
+}
 inline double from_grid(std::int64_t acc, int s) {
   return (-s >= -1022 && -s <= 1023) ? static_cast<double>(acc) * pow2(-s) : std::ldexp(static_cast<double>(acc), -s);
 }
@@ -118,18 +128,11 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) void weighted_sums(
   int s1 = 0, s2 = 0;
   grid_scale(m1, n, s1);
   grid_scale(m2, n, s2);
-  // 2^s as two finite factors.
-  const double f1 = pow2(s1 / 2), g1 = pow2(s1 - s1 / 2), f2 = pow2(s2 / 2), g2 = pow2(s2 - s2 / 2);
-  std::int64_t acc1 = 0, acc2 = 0;
-  for (int i = 0; i < padded; ++i) {
-    acc1 += std::bit_cast<std::int64_t>((wh[i] * f1) * g1 + shifter) - shifter_bits;
-    acc2 += std::bit_cast<std::int64_t>((w[i] * f2) * g2 + shifter) - shifter_bits;
-  }
-  *sum_wh = m1 ? from_grid(acc1, s1) : 0.0;
-  *sum_w = m2 ? from_grid(acc2, s2) : 0.0;
+  *sum_wh = m1 ? from_grid(grid_sum(wh, padded, s1), s1) : 0.0;
+  *sum_w = m2 ? from_grid(grid_sum(w, padded, s2), s2) : 0.0;
 }
 
-__attribute__((target("avx512f"), always_inline)) inline __m512d c(double v) { return _mm512_set1_pd(v); }
+__attribute__((target("avx512f"), always_inline)) inline __m512d splat(double v) { return _mm512_set1_pd(v); }
 
 // weighted_sums with AVX-512 intrinsics: the same lane-wise operations in the
 // same order (so the same bits), without the compiler's loop overheads, which
@@ -160,16 +163,16 @@ __attribute__((target("avx512f"))) void weighted_sums_avx512(const double* t2, c
     const __m512d k = _mm512_sub_pd(tt, shifter);
     const __m512d r = _mm512_sub_pd(_mm512_sub_pd(x, _mm512_mul_pd(k, ln2_hi)), _mm512_mul_pd(k, ln2_lo));
     const __m512d r2 = _mm512_mul_pd(r, r), r4 = _mm512_mul_pd(r2, r2), r8 = _mm512_mul_pd(r4, r4);
-    const __m512d a01 = _mm512_add_pd(c(1.0), r);
-    const __m512d a23 = _mm512_add_pd(c(0.5), _mm512_mul_pd(r, c(1.0 / 6.0)));
-    const __m512d a45 = _mm512_add_pd(c(1.0 / 24.0), _mm512_mul_pd(r, c(1.0 / 120.0)));
-    const __m512d a67 = _mm512_add_pd(c(1.0 / 720.0), _mm512_mul_pd(r, c(1.0 / 5040.0)));
-    const __m512d a89 = _mm512_add_pd(c(1.0 / 40320.0), _mm512_mul_pd(r, c(1.0 / 362880.0)));
-    const __m512d a1011 = _mm512_add_pd(c(1.0 / 3628800.0), _mm512_mul_pd(r, c(1.0 / 39916800.0)));
+    const __m512d a01 = _mm512_add_pd(splat(1.0), r);
+    const __m512d a23 = _mm512_add_pd(splat(0.5), _mm512_mul_pd(r, splat(1.0 / 6.0)));
+    const __m512d a45 = _mm512_add_pd(splat(1.0 / 24.0), _mm512_mul_pd(r, splat(1.0 / 120.0)));
+    const __m512d a67 = _mm512_add_pd(splat(1.0 / 720.0), _mm512_mul_pd(r, splat(1.0 / 5040.0)));
+    const __m512d a89 = _mm512_add_pd(splat(1.0 / 40320.0), _mm512_mul_pd(r, splat(1.0 / 362880.0)));
+    const __m512d a1011 = _mm512_add_pd(splat(1.0 / 3628800.0), _mm512_mul_pd(r, splat(1.0 / 39916800.0)));
     const __m512d b0 = _mm512_add_pd(a01, _mm512_mul_pd(r2, a23)), b1 = _mm512_add_pd(a45, _mm512_mul_pd(r2, a67)),
                   b2 = _mm512_add_pd(a89, _mm512_mul_pd(r2, a1011));
     const __m512d c0 = _mm512_add_pd(b0, _mm512_mul_pd(r4, b1)),
-                  c1 = _mm512_add_pd(b2, _mm512_mul_pd(r4, c(1.0 / 479001600.0)));
+                  c1 = _mm512_add_pd(b2, _mm512_mul_pd(r4, splat(1.0 / 479001600.0)));
     const __m512d p = _mm512_add_pd(c0, _mm512_mul_pd(r8, c1));
     const __m512i scale = _mm512_maskz_slli_epi64(0xFF, _mm512_add_epi64(_mm512_castpd_si512(tt), bias), 52);
     const __m512d v = _mm512_mul_pd(p, _mm512_castsi512_pd(scale));
@@ -208,14 +211,13 @@ __attribute__((target("avx512f"))) void weighted_sums_avx512(const double* t2, c
   int s1 = 0, s2 = 0;
   grid_scale(mx1, n, s1);
   grid_scale(mx2, n, s2);
-  const __m512d f1 = c(pow2(s1 / 2)), g1 = c(pow2(s1 - s1 / 2)), f2 = c(pow2(s2 / 2)), g2 = c(pow2(s2 - s2 / 2));
-  const __m512i sb = _mm512_set1_epi64(std::bit_cast<std::int64_t>(0x1.8p52));
+  const __m512d f1 = splat(pow2(s1 / 2)), g1 = splat(pow2(s1 - s1 / 2)), f2 = splat(pow2(s2 / 2)), g2 = splat(pow2(s2 - s2 / 2));
   __m512i acc1 = _mm512_setzero_si512(), acc2 = _mm512_setzero_si512();
   for (int i = 0; i < padded; i += 8) {
     const __m512d y1 = _mm512_add_pd(_mm512_mul_pd(_mm512_mul_pd(_mm512_loadu_pd(wh + i), f1), g1), shifter);
     const __m512d y2 = _mm512_add_pd(_mm512_mul_pd(_mm512_mul_pd(_mm512_loadu_pd(w + i), f2), g2), shifter);
-    acc1 = _mm512_add_epi64(acc1, _mm512_sub_epi64(_mm512_castpd_si512(y1), sb));
-    acc2 = _mm512_add_epi64(acc2, _mm512_sub_epi64(_mm512_castpd_si512(y2), sb));
+    acc1 = _mm512_add_epi64(acc1, _mm512_sub_epi64(_mm512_castpd_si512(y1), sbits));
+    acc2 = _mm512_add_epi64(acc2, _mm512_sub_epi64(_mm512_castpd_si512(y2), sbits));
   }
   _mm512_store_si512(lanes1, acc1);
   _mm512_store_si512(lanes2, acc2);
@@ -237,12 +239,7 @@ __attribute__((target_clones("avx512f", "avx2", "default"))) double order_free_s
   if (mb == 0) return 0;
   int s = 0;
   grid_scale(mb, n, s);
-  const double f = pow2(s / 2), g = pow2(s - s / 2);
-  constexpr double shifter = 0x1.8p52;
-  constexpr std::int64_t shifter_bits = std::bit_cast<std::int64_t>(shifter);
-  std::int64_t acc = 0;
-  for (int i = 0; i < n; ++i) acc += std::bit_cast<std::int64_t>((x[i] * f) * g + shifter) - shifter_bits;
-  return from_grid(acc, s);
+  return from_grid(grid_sum(x, n, s), s);
 }
 
 // Area-weighted normal of slot v from its 1-ring: the sum of its faces' cross
@@ -418,6 +415,7 @@ struct alignas(64) Scratch {
   std::vector<double> t2, h, w, wh;  // per neighbour: squared distance, offset, weight, weight * offset
   std::vector<double> pt2, ph;       // per list entry (vector gather)
   std::vector<double> bt2, bh;       // a batch of neighbourhoods, each padded to whole vectors
+  std::vector<std::uint8_t> from;    // list recording: per inner vertex, its parent's queue index
 
   // A fresh id for a search; `span` consecutive ids are reserved (a list search
   // marks each vertex with id + its queue index).
@@ -521,10 +519,10 @@ ListHead record_list(Scratch& s, const MeshTopology& topo, const double* P, int 
   const int* adj = topo.vv.data();
   std::uint32_t* mark = s.stamp.data();
   if (s.queue.size() < 2 * kMaxEntries + 2) s.queue.resize(2 * kMaxEntries + 2);
-  if (s.w.size() < kMaxInner + 1) s.w.resize(kMaxInner + 1), s.wh.resize(kMaxInner + 1);
+  if (s.from.size() < kMaxInner + 1) s.from.resize(kMaxInner + 1);
   int* queue = s.queue.data();  // [0, qn): v and the inner vertices
   int* rim = queue + kMaxEntries + 1;
-  std::uint8_t* from = reinterpret_cast<std::uint8_t*>(s.w.data());  // per inner vertex: its parent's queue index
+  std::uint8_t* from = s.from.data();
   std::size_t qn = 1, rn = 0;
   queue[0] = vi;
   mark[vi] = stamp;
@@ -599,9 +597,10 @@ int listed_gather(const Delta* delta, const std::uint8_t* parent, const ListHead
   return fail ? -1 : cnt;
 }
 
-// The same with AVX-512: eight entries at a time (gathered positions, a mask
-// of those within rho), then the parent test and the compaction over the set
-// bits. Same arithmetic in the same order, so the same bits as above.
+// The same with AVX-512, eight entries at a time: the rim first (any within rho
+// ends the look), then the inner entries into a bit mask of those within rho,
+// then the parent test and the compaction over its set bits. Same arithmetic
+// in the same order, so the same bits as above.
 constexpr unsigned kVectorMaxEntries = 1024;
 
 __attribute__((always_inline, target("avx512f,avx512bw,avx512vl"))) inline __m256i load_slots(const std::int16_t* d,
@@ -704,8 +703,10 @@ struct BilateralWorkspace::Impl {
     std::size_t b = (p.capacity() + normals.capacity()) * sizeof(Vec3) + chunks.capacity() * sizeof(ListChunk);
     for (const auto& c : chunks) b += c.bytes();
     for (const auto& s : scratch)
-      b += s.stamp.capacity() * 4 + s.queue.capacity() * 4 +
-           (s.t2.capacity() + s.h.capacity() + s.w.capacity() + s.wh.capacity()) * 8;
+      b += s.stamp.capacity() * 4 + s.queue.capacity() * 4 + s.from.capacity() +
+           (s.t2.capacity() + s.h.capacity() + s.w.capacity() + s.wh.capacity() + s.pt2.capacity() + s.ph.capacity() +
+            s.bt2.capacity() + s.bh.capacity()) *
+               8;
     return b;
   }
 };
@@ -842,7 +843,6 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
     return true;
   };
 
-  // Weights and displacement of centre vi from the `count` neighbours in s.t2, s.h.
   // Weights and displacement of centre vi from its `count` neighbours in t2, h
   // (padded with zeros to a multiple of 8).
   auto finish = [&](Scratch& s, std::size_t vi, int count, const double* t2, const double* h, ChunkStats& cs) {
@@ -926,6 +926,13 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
       std::size_t at[kBatch];
       int counts[kBatch];
       std::size_t used = 0;
+      // A search's (t^2, h) from s.t2, s.h into the batch buffer.
+      auto to_batch = [&](int count) {
+        const std::size_t need = used + static_cast<std::size_t>(count) + 8;
+        if (s.bt2.size() < need) s.bt2.resize(2 * need), s.bh.resize(2 * need);
+        std::copy(s.t2.begin(), s.t2.begin() + count, s.bt2.begin() + static_cast<std::ptrdiff_t>(used));
+        std::copy(s.h.begin(), s.h.begin() + count, s.bh.begin() + static_cast<std::ptrdiff_t>(used));
+      };
       // Normals and centres of the batch first: short independent chains side by side.
       Centre cs[kBatch];
       bool is_centres[kBatch];
@@ -939,9 +946,7 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
         if (ch && rebuild && is_centre) ch->head[vi - b] = record_list(s, topo, P, static_cast<int>(vi), c, R2, *ch);
         if (!is_centre) continue;
         int count = -1;
-        if (!connected) {
-          count = ball_vertex(s, vi, c);
-        } else {
+        if (connected) {
           if (ch && ch->head[vi - b].kind) {
             ++centres;
             const ListHead& hd = ch->head[vi - b];
@@ -966,19 +971,13 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
           }
           if (count < 0) {
             count = search_vertex(s, topo, P, static_cast<int>(vi), c);
-            const std::size_t need = used + static_cast<std::size_t>(count) + 8;
-            if (s.bt2.size() < need) s.bt2.resize(2 * need), s.bh.resize(2 * need);
-            std::copy(s.t2.begin(), s.t2.begin() + count, s.bt2.begin() + static_cast<std::ptrdiff_t>(used));
-            std::copy(s.h.begin(), s.h.begin() + count, s.bh.begin() + static_cast<std::ptrdiff_t>(used));
+            to_batch(count);
           }
+        } else {
+          count = ball_vertex(s, vi, c);
+          to_batch(count);
         }
         if (count <= 0) continue;
-        if (!connected) {
-          const std::size_t need = used + static_cast<std::size_t>(count) + 8;
-          if (s.bt2.size() < need) s.bt2.resize(2 * need), s.bh.resize(2 * need);
-          std::copy(s.t2.begin(), s.t2.begin() + count, s.bt2.begin() + static_cast<std::ptrdiff_t>(used));
-          std::copy(s.h.begin(), s.h.begin() + count, s.bh.begin() + static_cast<std::ptrdiff_t>(used));
-        }
         // Padded with zeros to whole vectors.
         const std::size_t padded = (static_cast<std::size_t>(count) + 7) & ~std::size_t{7};
         for (std::size_t j = used + static_cast<std::size_t>(count); j < used + padded; ++j) s.bt2[j] = 0, s.bh[j] = 0;

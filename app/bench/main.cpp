@@ -138,16 +138,18 @@ void filter_case(const std::string& name, const bmd::Mesh& mesh, double ref_ms, 
   // neighbourhoods keep no lists, so for them one step is a run.
   const int kSteps = (nb == bmd::Neighborhood::Connected && !adaptive) ? 5 : 1;
   std::vector<double> first, later;
+  int call = 0;  // median_ms's first call is its warm-up: its steps are not kept either
   const double run_ms = median_ms(
       runs, [&] { bmd::set_positions(work, start); },
       [&] {
         long long before = g_live.load();
         g_peak = before;
         bmd::BilateralWorkspace ws;
+        const bool warm_up = call++ == 0;
         for (int k = 0; k < kSteps; ++k) {
           auto t0 = Clock::now();
           st = bmd::bilateral_step(work, topo, p, ws);
-          (k == 0 ? first : later).push_back(ms_since(t0));
+          if (!warm_up) (k == 0 ? first : later).push_back(ms_since(t0));
         }
         workspace = ws.bytes();
         extra = std::max(extra, g_peak.load() - before);

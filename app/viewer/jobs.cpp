@@ -85,9 +85,7 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> sta
       j->step_geometry = std::move(r);
       j->geometry_ready_.store(true, std::memory_order_release);
       glfwPostEmptyEvent();  // show the new shape while the curvature is computed
-      StepResult c;
-      c.arrays.curvature = mean_curvature(*work, *topo);
-      j->step_result = std::move(c);
+      j->step_curvature = mean_curvature(*work, *topo);
     } catch (const std::exception& e) {
       j->error = e.what();
     }

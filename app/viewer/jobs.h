@@ -75,12 +75,10 @@ class Job {
   bool geometry_ready() const { return geometry_ready_.load(std::memory_order_acquire); }
   std::optional<StepResult> step_geometry;  // valid once geometry_ready(); arrays.curvature empty
 
-  // Valid once done(): exactly one of error / result is set. For a step, the
-  // result holds the curvature only (arrays.curvature) if the geometry came
-  // first, or everything if it did not.
+  // Valid once done(): exactly one of error / result is set.
   std::string error;
   std::optional<LoadResult> load_result;
-  std::optional<StepResult> step_result;
+  std::optional<std::vector<float>> step_curvature;  // the step's mean curvature per vertex
 
  private:
   Job(Kind k, std::string label) : kind_(k), label_(std::move(label)) {}

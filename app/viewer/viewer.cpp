@@ -846,9 +846,8 @@ void Viewer::poll_job() {
       }
     } else if (job->load_result) {
       apply_load(std::move(*job->load_result));
-    } else if (job->step_result) {
-      if (s_.step_geometry_shown) apply_step_curvature(std::move(job->step_result->arrays.curvature));
-      else apply_step(std::move(*job->step_result));
+    } else if (job->step_curvature) {
+      apply_step_curvature(std::move(*job->step_curvature));  // its geometry came first
     }
     s_.step_geometry_shown = false;
   }
@@ -966,40 +965,32 @@ void Viewer::push_undo(Snapshot snap) {
   }
 }
 
-// The step's new shape: positions and normals (the curvature colours follow
-// when the worker has them).
+// The step's new shape: positions and normals. Its curvature (and colours)
+// follow when the worker has them; until then the previous ones stay.
 void Viewer::apply_step_geometry(StepResult&& r) {
-  std::vector<float> curvature = s_.after.curvature;  // the previous colours until the new ones come
-  r.arrays.curvature = std::move(curvature);
-  apply_step(std::move(r), false);
-  s_.overlay_frame_t0 = s_.step_frame_t0;
+  double ms = (glfwGetTime() - s_.job_started) * 1000.0;
+  push_undo(snapshot_current());
+  s_.redo.clear();
+  set_positions(s_.current, r.positions);
+  s_.after.positions = std::move(r.arrays.positions);
+  s_.after.normals = std::move(r.arrays.normals);
+  s_.last_stats = r.stats;
+  s_.has_stats = true;
+  ++s_.iteration;
+  s_.step_frame_t0 = s_.overlay_frame_t0 = s_.job_started;
+  s_.pick.show_marker = false;
+  if (s_.pick.highlight_on) set_highlight({});
+  after_positions_changed(false);
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "Iteration %d: %zu vertices moved, max displacement %.3g, %.0f ms", s_.iteration,
+                r.stats.vertices_moved, r.stats.max_displacement, ms);
+  set_status(buf);
 }
 
 void Viewer::apply_step_curvature(std::vector<float>&& curvature) {
   s_.after.curvature = std::move(curvature);
   recolor_after();
   if (s_.overlay_frame_t0 >= 0) s_.overlay_pending = true;
-}
-
-void Viewer::apply_step(StepResult&& r) { apply_step(std::move(r), true); }
-
-void Viewer::apply_step(StepResult&& r, bool curvature_changed) {
-  double ms = (glfwGetTime() - s_.job_started) * 1000.0;
-  push_undo(snapshot_current());
-  s_.redo.clear();
-  set_positions(s_.current, r.positions);
-  s_.after = std::move(r.arrays);
-  s_.last_stats = r.stats;
-  s_.has_stats = true;
-  ++s_.iteration;
-  s_.step_frame_t0 = s_.job_started;
-  s_.pick.show_marker = false;
-  if (s_.pick.highlight_on) set_highlight({});
-  after_positions_changed(curvature_changed);
-  char buf[200];
-  std::snprintf(buf, sizeof buf, "Iteration %d: %zu vertices moved, max displacement %.3g, %.0f ms", s_.iteration,
-                r.stats.vertices_moved, r.stats.max_displacement, ms);
-  set_status(buf);
 }
 
 void Viewer::after_positions_changed(bool curvature_changed) {

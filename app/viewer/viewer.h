@@ -191,7 +191,6 @@ class Viewer {
   void start_load(const std::filesystem::path& path);
   void apply_load(LoadResult&& r);
   bool start_step();
-  void apply_step(StepResult&& r);
   void undo();
   void redo();
   void reset_to_loaded();
@@ -203,7 +202,6 @@ class Viewer {
   void recolor();
   void recolor_after();
   void apply_step_geometry(StepResult&& r);
-  void apply_step(StepResult&& r, bool curvature_changed);
   void apply_step_curvature(std::vector<float>&& curvature);
   void set_highlight(const std::vector<int>& vertices);
   void default_parameters();
