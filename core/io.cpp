@@ -23,11 +23,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <exception>
 #include <istream>
 #include <limits>
+#include <optional>
 #include <streambuf>
 #include <string_view>
 #include <system_error>
+#include <thread>
 #include <unordered_map>
 
 namespace bmd {
@@ -213,6 +216,11 @@ std::string read_whole_file(const fs::path& path) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) throw IoError(path, "cannot open: " + errno_text(errno));
   std::string data;
+  struct stat sb;
+  // One allocation for regular files; the loop below still copes with a file
+  // that changes size while it is read.
+  if (::fstat(::fileno(f), &sb) == 0 && S_ISREG(sb.st_mode) && sb.st_size > 0)
+    data.reserve(static_cast<std::size_t>(sb.st_size) + 1);
   char buf[1 << 16];
   for (;;) {
     std::size_t n = std::fread(buf, 1, sizeof buf, f);
@@ -300,13 +308,6 @@ void check_int_range(const fs::path& path, std::uint64_t count, const std::strin
 // indices (only a warning), drops faces with < 3 corners, and its number
 // parser is not correctly rounded (so it would break bit-exact round trips).
 
-struct MemBuf : std::streambuf {
-  MemBuf(const char* b, const char* e) {
-    char* bb = const_cast<char*>(b);  // never written: the stream is input only
-    setg(bb, bb, const_cast<char*>(e));
-  }
-};
-
 struct ObjScan {
   std::vector<Vec3> vertices;
   std::vector<int> corners;             // resolved 0-based, flattened
@@ -359,9 +360,18 @@ ObjScan scan_obj(const fs::path& path, const std::string& data, Progress& progre
   // Positive indices may refer forward, so count all vertices first; then the
   // first problem in file order is the one reported.
   std::int64_t total = 0;
+  std::size_t faces = 0;
   obj_lines(data, [&](std::string_view s, std::size_t, std::size_t) {
-    if (s[0] == 'v' && (s.size() == 1 || obj_space(s[1]))) ++total;
+    if (s.size() == 1 || obj_space(s[1])) {
+      total += s[0] == 'v';
+      faces += s[0] == 'f';
+    }
   });
+  // Reserved up front: growing these by doubling copies and faults in pages
+  // that a load of millions of vertices feels.
+  r.vertices.reserve(static_cast<std::size_t>(total));
+  r.arity.reserve(faces);
+  r.corners.reserve(3 * faces);
   obj_lines(data, [&](std::string_view s, std::size_t line, std::size_t done) {
     progress.parsed(done, data.size());
     char c0 = s[0];
@@ -435,38 +445,88 @@ ObjScan scan_obj(const fs::path& path, const std::string& data, Progress& progre
   return r;
 }
 
-Soup read_obj(const fs::path& path, const std::string& data, LoadReport& rep, Progress& progress) {
-  ObjScan scan = scan_obj(path, data, progress);
-
-  MemBuf buf(data.data(), data.data() + data.size());
-  std::istream in(&buf);
-  tinyobj::attrib_t attrib;
-  std::vector<tinyobj::shape_t> shapes;
-  std::vector<tinyobj::material_t> materials;
-  std::string warn, err;
-  // No MaterialReader: `mtllib` must never make us open another file.
-  bool ok = tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &in, nullptr, /*triangulate=*/false);
-  if (!ok) {
-    std::string e = err.substr(0, err.find('\n'));
-    throw IoError(path, "parse error: " + (e.empty() ? std::string("tinyobjloader failed") : e));
+// tinyobjloader's reading of the file, run on a thread of its own while the
+// scan and the mesh build run on the caller's: the two parses are
+// independent, and the overlap keeps loading near tinyobjloader's own time.
+// Destruction cancels and joins, so an error in the scan never waits for the
+// whole file to be parsed twice.
+class TinyObjCheck {
+ public:
+  explicit TinyObjCheck(const std::string& data) : buf_(data, cancel_) {
+    thread_ = std::thread([this] {
+      try {
+        std::istream in(&buf_);
+        // No MaterialReader: `mtllib` must never make us open another file.
+        ok_ = tinyobj::LoadObj(&attrib_, &shapes_, &materials_, &warn_, &err_, &in, nullptr,
+                               /*triangulate=*/false);
+      } catch (...) {
+        error_ = std::current_exception();
+      }
+    });
   }
-  // The scan and tinyobjloader must agree on what the file contains.
-  std::size_t tv = attrib.vertices.size() / 3;
-  std::size_t tc = 0;
-  for (const auto& sh : shapes) tc += sh.mesh.indices.size();
-  if (tv != scan.vertices.size() || tc != scan.corners.size())
-    throw IoError(path, "internal: tinyobjloader read " + std::to_string(tv) + " vertices and " +
-                            std::to_string(tc) + " face corners, the validation scan " +
-                            std::to_string(scan.vertices.size()) + " and " + std::to_string(scan.corners.size()));
-  std::size_t k = 0;
-  for (const auto& sh : shapes)
-    for (const auto& ix : sh.mesh.indices) {
-      if (ix.vertex_index != scan.corners[k])
-        throw IoError(path, "internal: tinyobjloader and the validation scan disagree on face corner " +
-                                std::to_string(k));
-      ++k;
-    }
+  ~TinyObjCheck() {
+    cancel_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+  TinyObjCheck(const TinyObjCheck&) = delete;
+  TinyObjCheck& operator=(const TinyObjCheck&) = delete;
 
+  // Waits for the parse; throws unless it read what the scan read.
+  void verify(const fs::path& path, std::size_t vertices, const std::vector<int>& corners) {
+    thread_.join();
+    if (error_) std::rethrow_exception(error_);
+    if (!ok_) {
+      std::string e = err_.substr(0, err_.find('\n'));
+      throw IoError(path, "parse error: " + (e.empty() ? std::string("tinyobjloader failed") : e));
+    }
+    std::size_t tv = attrib_.vertices.size() / 3;
+    std::size_t tc = 0;
+    for (const auto& sh : shapes_) tc += sh.mesh.indices.size();
+    if (tv != vertices || tc != corners.size())
+      throw IoError(path, "internal: tinyobjloader read " + std::to_string(tv) + " vertices and " +
+                              std::to_string(tc) + " face corners, the validation scan " +
+                              std::to_string(vertices) + " and " + std::to_string(corners.size()));
+    std::size_t k = 0;
+    for (const auto& sh : shapes_)
+      for (const auto& ix : sh.mesh.indices) {
+        if (ix.vertex_index != corners[k])
+          throw IoError(path, "internal: tinyobjloader and the validation scan disagree on face corner " +
+                                  std::to_string(k));
+        ++k;
+      }
+  }
+
+ private:
+  // The file's bytes in 1 MiB windows; reads as end of file once cancelled.
+  struct Window : std::streambuf {
+    Window(const std::string& d, const std::atomic<bool>& c) : data(d), cancel(c) {}
+    int_type underflow() override {
+      if (cancel.load(std::memory_order_relaxed) || at >= data.size()) return traits_type::eof();
+      char* b = const_cast<char*>(data.data()) + at;  // never written: the stream is input only
+      std::size_t n = std::min<std::size_t>(data.size() - at, std::size_t{1} << 20);
+      at += n;
+      setg(b, b, b + n);
+      return traits_type::to_int_type(*b);
+    }
+    const std::string& data;
+    const std::atomic<bool>& cancel;
+    std::size_t at = 0;
+  };
+
+  std::atomic<bool> cancel_{false};
+  Window buf_;
+  tinyobj::attrib_t attrib_;
+  std::vector<tinyobj::shape_t> shapes_;
+  std::vector<tinyobj::material_t> materials_;
+  std::string warn_, err_;
+  bool ok_ = false;
+  std::exception_ptr error_;
+  std::thread thread_;
+};
+
+Soup read_obj(const fs::path& path, const std::string& data, LoadReport& rep, Progress& progress,
+              ObjScan& scan) {
+  scan = scan_obj(path, data, progress);
   Soup s;
   // Coordinates from the scan: correctly rounded (see above).
   s.vertices = std::move(scan.vertices);
@@ -1394,9 +1454,12 @@ Mesh load_data(const fs::path& path, const std::string& fmt, std::string data, L
     if (data.size() >= 3 && u(0) == 0xEF && u(1) == 0xBB && u(2) == 0xBF) data.erase(0, 3);
   }
   Soup s;
-  if (fmt == "obj")
-    s = read_obj(path, data, rep, progress);
-  else if (fmt == "ply")
+  std::optional<TinyObjCheck> obj_check;
+  ObjScan obj_scan;
+  if (fmt == "obj") {
+    obj_check.emplace(data);
+    s = read_obj(path, data, rep, progress, obj_scan);
+  } else if (fmt == "ply")
     s = read_ply(path, data, rep, progress);
   else if (fmt == "off")
     s = read_off(path, data, rep, progress);
@@ -1407,6 +1470,7 @@ Mesh load_data(const fs::path& path, const std::string& fmt, std::string data, L
     throw IoError(path, "mesh too large (more than " + std::to_string(INT_MAX) + " vertices)");
   progress.report(0.8);
   Mesh m = build_mesh(s, rep, progress);
+  if (obj_check) obj_check->verify(path, s.vertices.size(), obj_scan.corners);
   progress.report(1.0);
   return m;
 }
