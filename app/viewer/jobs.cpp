@@ -84,7 +84,11 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> sta
       r.positions = positions(*work);
       j->step_geometry = std::move(r);
       j->geometry_ready_.store(true, std::memory_order_release);
-      glfwPostEmptyEvent();  // show the new shape while the curvature is computed
+      glfwPostEmptyEvent();  // show the new shape, then compute the curvature
+      {
+        std::unique_lock lock(j->drawn_mutex_);
+        j->drawn_cv_.wait_for(lock, std::chrono::milliseconds(500), [j] { return j->drawn_; });
+      }
       j->step_curvature = mean_curvature(*work, *topo);
     } catch (const std::exception& e) {
       j->error = e.what();
@@ -99,8 +103,17 @@ void Job::join() {
   if (thread_.joinable()) thread_.join();
 }
 
+void Job::geometry_drawn() {
+  {
+    std::lock_guard lock(drawn_mutex_);
+    drawn_ = true;
+  }
+  drawn_cv_.notify_one();
+}
+
 Job::~Job() {
   cancel_ = true;
+  geometry_drawn();  // a worker waiting for the frame must not hold up the join
   join();
 }
 

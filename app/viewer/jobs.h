@@ -8,9 +8,11 @@
 #include "core/mesh.h"
 
 #include <atomic>
+#include <condition_variable>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
@@ -74,6 +76,10 @@ class Job {
   // frame can show the new shape at once) and its curvature when done.
   bool geometry_ready() const { return geometry_ready_.load(std::memory_order_acquire); }
   std::optional<StepResult> step_geometry;  // valid once geometry_ready(); arrays.curvature empty
+  // The frame loop says the new shape is on screen. Until then (or 0.5 s) the
+  // curvature waits: on a software rasteriser it would take the cores from
+  // the frame that shows the shape.
+  void geometry_drawn();
 
   // Valid once done(): exactly one of error / result is set.
   std::string error;
@@ -90,6 +96,9 @@ class Job {
   std::atomic<bool> cancel_{false};
   std::atomic<bool> done_{false};
   std::atomic<bool> geometry_ready_{false};
+  std::mutex drawn_mutex_;
+  std::condition_variable drawn_cv_;
+  bool drawn_ = false;
   std::thread thread_;
 };
 

@@ -4,6 +4,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <malloc.h>
+
 #include <cstdio>
 #include <filesystem>
 
@@ -22,6 +24,13 @@ bool parse_size(const std::string& s, int& w, int& h) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Every step and every llvmpipe frame allocates and frees tens of MB (step
+  // results, the rasteriser's vertex and bin buffers). glibc would hand each
+  // block back to the kernel and fault it in again next time; measured on the
+  // 557K-vertex mesh that was 40-150 ms of a 250 ms step-to-frame. Keep
+  // blocks below 32 MiB (glibc's limit) in the heap and the heap untrimmed.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   bmd::viewer::Options o;
   CLI::App app{"bmd-studio " BMD_STUDIO_VERSION
                ": interactive bilateral mesh denoising (Fleishman et al. 2003).\n"

@@ -67,11 +67,6 @@ GLuint link(std::initializer_list<std::pair<GLenum, std::string_view>> stages, s
 
 GLint loc(GLuint prog, const char* name) { return glGetUniformLocation(prog, name); }
 
-void upload(GLuint buffer, std::span<const float> data) {
-  glBindBuffer(GL_ARRAY_BUFFER, buffer);
-  glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(data.size_bytes()), data.data(), GL_DYNAMIC_DRAW);
-}
-
 }  // namespace
 
 Renderer::~Renderer() {
@@ -132,28 +127,60 @@ bool Renderer::init(std::string& error) {
   return true;
 }
 
-void Renderer::set_topology(std::span<const std::uint32_t> triangles, std::size_t vertex_count) {
+void Renderer::set_topology(const MeshTopology& topology) {
+  const std::size_t nv = topology.order.size(), nf = topology.faces.size();
+  order_ = topology.order;
+  // Counting sort by lowest corner slot: stable, linear.
+  std::vector<std::uint32_t> start(nv + 1, 0);
+  auto lowest = [&](const std::array<int, 3>& f) { return std::uint32_t(std::min({f[0], f[1], f[2]})); };
+  for (const auto& f : topology.faces) ++start[lowest(f) + 1];
+  for (std::size_t i = 0; i < nv; ++i) start[i + 1] += start[i];
+  std::vector<std::uint32_t> indices(3 * nf);
+  for (const auto& f : topology.faces) {
+    std::uint32_t* out = &indices[3 * std::size_t(start[lowest(f)]++)];
+    for (int k = 0; k < 3; ++k) out[k] = std::uint32_t(f[k]);  // halfedge order kept: same facing
+  }
   glBindVertexArray(0);
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo_);
-  glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(triangles.size_bytes()), triangles.data(), GL_STATIC_DRAW);
-  index_count_ = GLsizei(triangles.size());
-  vertex_count_ = vertex_count;
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(indices.size() * sizeof(std::uint32_t)), indices.data(),
+               GL_STATIC_DRAW);
+  index_count_ = GLsizei(indices.size());
+  vertex_count_ = nv;
   // Sensible defaults until the caller uploads real data.
-  std::vector<float> zeros(vertex_count, 0.f), grey(vertex_count * 3, 0.8f);
+  std::vector<float> zeros(nv, 0.f), grey(nv * 3, 0.8f);
   for (int s = 0; s < 2; ++s) {
-    upload(meshes_[s].hl, zeros);
-    upload(meshes_[s].col, grey);
+    upload(meshes_[s].hl, zeros, 1);
+    upload(meshes_[s].col, grey, 3);
   }
 }
 
-void Renderer::upload_geometry(Slot s, std::span<const float> positions, std::span<const float> normals) {
-  upload(meshes_[int(s)].pos, positions);
-  upload(meshes_[int(s)].nrm, normals);
+void Renderer::upload(GLuint buffer, std::span<const float> data, int components) {
+  const std::size_t n = order_.size(), c = std::size_t(components);
+  if (data.size() != n * c) return;  // not this mesh's array: keep what the buffer holds
+  staging_.resize(n * c);
+  for (std::size_t i = 0; i < n; ++i) {
+    const float* src = &data[std::size_t(order_[i]) * c];
+    for (std::size_t k = 0; k < c; ++k) staging_[i * c + k] = src[k];
+  }
+  glBindBuffer(GL_ARRAY_BUFFER, buffer);
+  const auto bytes = GLsizeiptr(staging_.size() * sizeof(float));
+  GLint have = 0;
+  glGetBufferParameteriv(GL_ARRAY_BUFFER, GL_BUFFER_SIZE, &have);
+  // Same size: overwrite in place rather than reallocate the store.
+  if (have == bytes)
+    glBufferSubData(GL_ARRAY_BUFFER, 0, bytes, staging_.data());
+  else
+    glBufferData(GL_ARRAY_BUFFER, bytes, staging_.data(), GL_DYNAMIC_DRAW);
 }
 
-void Renderer::upload_colors(Slot s, std::span<const float> rgb) { upload(meshes_[int(s)].col, rgb); }
+void Renderer::upload_geometry(Slot s, std::span<const float> positions, std::span<const float> normals) {
+  upload(meshes_[int(s)].pos, positions, 3);
+  upload(meshes_[int(s)].nrm, normals, 3);
+}
 
-void Renderer::upload_highlight(Slot s, std::span<const float> w) { upload(meshes_[int(s)].hl, w); }
+void Renderer::upload_colors(Slot s, std::span<const float> rgb) { upload(meshes_[int(s)].col, rgb, 3); }
+
+void Renderer::upload_highlight(Slot s, std::span<const float> w) { upload(meshes_[int(s)].hl, w, 1); }
 
 void Renderer::clear(int w, int h) {
   glViewport(0, 0, w, h);

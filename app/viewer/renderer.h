@@ -3,6 +3,7 @@
 #pragma once
 
 #include "camera.h"
+#include "core/topology.h"
 
 #include <epoxy/gl.h>
 #include <glm/glm.hpp>
@@ -45,7 +46,12 @@ class Renderer {
   bool init(std::string& error);
 
   // Connectivity shared by both slots (same mesh, different positions).
-  void set_topology(std::span<const std::uint32_t> triangles, std::size_t vertex_count);
+  // Buffers hold the vertices in the topology's slot order (a Morton curve)
+  // and the triangles sorted by their lowest slot; uploads take arrays in
+  // mesh vertex order and are permuted on the way. Why: llvmpipe shades
+  // vertices per run of ~1024 indices through a small cache keyed by index,
+  // so indices that are close in space and in value save most vertex work.
+  void set_topology(const MeshTopology& topology);
   void upload_geometry(Slot s, std::span<const float> positions, std::span<const float> normals);
   void upload_colors(Slot s, std::span<const float> rgb);
   void upload_highlight(Slot s, std::span<const float> weights);
@@ -69,6 +75,7 @@ class Renderer {
     GLuint vao = 0, pos = 0, nrm = 0, col = 0, hl = 0;
   };
   void release_offscreen();
+  void upload(GLuint buffer, std::span<const float> data, int components);
 
   GLuint mesh_prog_ = 0, wire_prog_ = 0, bg_prog_ = 0, marker_prog_ = 0;
   GLuint empty_vao_ = 0, marker_vao_ = 0, marker_vbo_ = 0;
@@ -76,6 +83,8 @@ class Renderer {
   std::array<MeshGpu, 2> meshes_{};
   GLsizei index_count_ = 0;
   std::size_t vertex_count_ = 0;
+  std::vector<int> order_;        // GPU vertex -> mesh vertex
+  std::vector<float> staging_;    // permuted copy of the array being uploaded
 
   GLuint ms_fbo_ = 0, ms_color_ = 0, ms_depth_ = 0, resolve_fbo_ = 0, resolve_color_ = 0;
   int off_w_ = 0, off_h_ = 0;

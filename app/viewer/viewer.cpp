@@ -297,6 +297,7 @@ void Viewer::frame() {
   glfwGetWindowSize(window_, &win_w_, &win_h_);
   glfwGetFramebufferSize(window_, &fb_w_, &fb_h_);
   if (win_w_ <= 0 || win_h_ <= 0 || fb_w_ <= 0 || fb_h_ <= 0) {  // minimised: nothing to draw or aim at
+    if (s_.job && s_.step_geometry_shown) s_.job->geometry_drawn();
     s_.events.clear();
     s_.drag = DragMode::None;
     write_dump();
@@ -371,6 +372,7 @@ void Viewer::frame() {
   }
 
   glfwSwapBuffers(window_);
+  if (s_.job && s_.step_geometry_shown) s_.job->geometry_drawn();
   write_dump();
   ++s_.frame;
 }
@@ -394,7 +396,7 @@ bool Viewer::upload_dirty() {
   Renderer& r = *renderer_;
   const bool any = s_.dirty_topology || s_.dirty_before || s_.dirty_after || s_.dirty_colors || s_.dirty_highlight;
   if (s_.dirty_topology) {
-    r.set_topology(s_.triangles, s_.current.n_vertices());
+    r.set_topology(*s_.topology);
     s_.dirty_before = s_.dirty_after = s_.dirty_colors = s_.dirty_highlight = true;
     s_.dirty_colors_after_only = false;
     s_.dirty_topology = false;
