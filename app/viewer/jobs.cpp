@@ -82,6 +82,8 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> sta
       r.stats = bilateral_step(*work, *topo, params, *ws, j->progress_fn());
       compute_arrays(*work, r.arrays, false, topo.get());
       r.positions = positions(*work);
+      r.positions_hash = positions_hash(*work);
+      r.before = std::move(start);
       j->step_geometry = std::move(r);
       j->geometry_ready_.store(true, std::memory_order_release);
       glfwPostEmptyEvent();  // show the new shape, then compute the curvature

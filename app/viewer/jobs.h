@@ -43,7 +43,9 @@ struct LoadResult {
 };
 
 struct StepResult {
+  std::vector<Vec3> before;     // the step's start (the undo entry, handed back rather than copied)
   std::vector<Vec3> positions;  // after the step, index = vertex
+  std::uint64_t positions_hash = 0;  // of `positions`, computed off the frame loop
   VertexArrays arrays;
   BilateralStats stats;
 };

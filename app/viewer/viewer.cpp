@@ -971,7 +971,7 @@ void Viewer::push_undo(Snapshot snap) {
 // follow when the worker has them; until then the previous ones stay.
 void Viewer::apply_step_geometry(StepResult&& r) {
   double ms = (glfwGetTime() - s_.job_started) * 1000.0;
-  push_undo(snapshot_current());
+  push_undo({std::move(r.before), s_.after.curvature, s_.iteration});
   s_.redo.clear();
   set_positions(s_.current, r.positions);
   s_.after.positions = std::move(r.arrays.positions);
@@ -982,7 +982,8 @@ void Viewer::apply_step_geometry(StepResult&& r) {
   s_.step_frame_t0 = s_.overlay_frame_t0 = s_.job_started;
   s_.pick.show_marker = false;
   if (s_.pick.highlight_on) set_highlight({});
-  after_positions_changed(false);
+  s_.dirty_after = true;
+  s_.positions_hash = r.positions_hash;
   char buf[200];
   std::snprintf(buf, sizeof buf, "Iteration %d: %zu vertices moved, max displacement %.3g, %.0f ms", s_.iteration,
                 r.stats.vertices_moved, r.stats.max_displacement, ms);
