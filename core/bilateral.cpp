@@ -656,6 +656,38 @@ __attribute__((target("avx512f,avx512bw,avx512vl,bmi"))) int listed_gather_avx51
         _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
     if (_mm512_mask_cmp_pd_mask(m, t2, r2, _CMP_LT_OQ)) return -1;
   }
+  if (inner <= 64) {
+    // One word holds every "within rho" bit. Blocks in order: a parent's queue
+    // index is below its child's, so its bit is set by the time it is tested
+    // (the block's own bits go in first). Entries within rho are compressed
+    // into T2, H in list order, as the general loop below does.
+    std::uint64_t within = 0;
+    int cnt = 0;
+    for (unsigned j = 0; j < inner; j += 8) {
+      const __mmask8 m = inner - j >= 8 ? __mmask8(0xFF) : static_cast<__mmask8>((1u << (inner - j)) - 1);
+      __m512d dx, dy, dz;
+      load8(delta + j, m, vi, P, c, dx, dy, dz);
+      const __m512d t2 =
+          _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+      const __m512d h =
+          _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(nx, dx), _mm512_mul_pd(ny, dy)), _mm512_mul_pd(nz, dz));
+      const __mmask8 in = _mm512_mask_cmp_pd_mask(m, t2, r2, _CMP_LT_OQ);
+      within |= static_cast<std::uint64_t>(in) << j;
+      // Parent queue indices (0 = v itself, always within) of the eight entries.
+      const __m512i par = _mm512_maskz_cvtepu8_epi64(0xFF, _mm_maskz_loadu_epi8(m, parent + j));
+      const __mmask8 at_v = _mm512_cmpeq_epi64_mask(par, _mm512_setzero_si512());
+      const __m512i bit = _mm512_and_si512(
+          _mm512_maskz_srlv_epi64(0xFF, _mm512_set1_epi64(static_cast<long long>(within)),
+                                  _mm512_sub_epi64(par, _mm512_set1_epi64(1))),
+          _mm512_set1_epi64(1));
+      const __mmask8 parent_in = at_v | _mm512_test_epi64_mask(bit, bit);
+      if (in & ~parent_in) return -1;  // within rho, but its parent is not
+      _mm512_storeu_pd(T2 + cnt, _mm512_maskz_compress_pd(in, t2));
+      _mm512_storeu_pd(H + cnt, _mm512_maskz_compress_pd(in, h));
+      cnt += std::popcount(static_cast<unsigned>(in));
+    }
+    return cnt;
+  }
   // Inner entries [0, inner): t^2, h and a bit for "within rho".
   std::uint64_t within[kMaxInner / 64 + 1] = {};
   for (unsigned j = 0; j < inner; j += 8) {
