@@ -758,13 +758,16 @@ struct WorkspaceAccess {
 
 namespace {
 
+// `prepare_only`: build the candidate lists (if they need building) and stop;
+// the mesh is then only read.
 BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTopology& topo,
-                         BilateralWorkspace::Impl& ws, bool use_lists, const ProgressFn& progress) {
+                         BilateralWorkspace::Impl& ws, bool use_lists, const ProgressFn& progress,
+                         bool prepare_only = false) {
   validate(params);
   const int threads = resolve_threads(params.threads);
   const std::size_t n = topo.n_vertices;
   BilateralStats stats;
-  if (params.preserve_volume) {
+  if (params.preserve_volume && !prepare_only) {
     auto vi = signed_volume(mesh);
     stats.volume_before = vi.volume;
     stats.volume_closed_virtually = vi.loops_closed > 0;
@@ -835,6 +838,7 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
     ws.lists_valid = false;
   }
   const double R2 = rho_fixed * rho_fixed * kListMargin * kListMargin;
+  if (prepare_only && !rebuild) return stats;  // nothing to build (or no lists for these parameters)
 
   // Stats per chunk of slots, added in chunk order at the end (so they do not
   // depend on the thread count).
@@ -976,7 +980,7 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
         const Centre& c = cs[k];
         const bool is_centre = is_centres[k];
         if (ch && rebuild && is_centre) ch->head[vi - b] = record_list(s, topo, P, static_cast<int>(vi), c, R2, *ch);
-        if (!is_centre) continue;
+        if (!is_centre || prepare_only) continue;
         int count = -1;
         if (connected) {
           if (ch && ch->head[vi - b].kind) {
@@ -1042,6 +1046,12 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
     stats.lists_rebuilt = rebuild;
   }
 
+  if (prepare_only) {
+    // The step's output buffer too: first-touch page faults belong here, not
+    // in the first step.
+    if (fused_normals) ws.normals.assign(n, Vec3(0, 0, 0));
+    return stats;
+  }
   // Apply all new positions at once (each slot writes its own vertex).
   Vec3* out = n ? &mesh.point(Mesh::VertexHandle(0)) : nullptr;  // OpenMesh keeps points contiguous
   parallel_chunks(n, threads, {}, [&](std::size_t b, std::size_t e, int) {
@@ -1090,6 +1100,13 @@ BilateralStats bilateral_step(Mesh& mesh, const MeshTopology& topology, const Bi
                               BilateralWorkspace& workspace, const ProgressFn& progress) {
   check_topology(mesh, topology);
   return step_impl(mesh, params, topology, WorkspaceAccess::get(workspace), true, progress);
+}
+
+void bilateral_prepare(const Mesh& mesh, const MeshTopology& topology, const BilateralParams& params,
+                       BilateralWorkspace& workspace, const ProgressFn& progress) {
+  check_topology(mesh, topology);
+  // Only read: prepare_only returns before anything is written.
+  step_impl(const_cast<Mesh&>(mesh), params, topology, WorkspaceAccess::get(workspace), true, progress, true);
 }
 
 BilateralStats bilateral_denoise(Mesh& mesh, const BilateralParams& params, int iterations,

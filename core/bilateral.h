@@ -101,6 +101,15 @@ class BilateralWorkspace {
 BilateralStats bilateral_step(Mesh& mesh, const MeshTopology& topology, const BilateralParams& params,
                               BilateralWorkspace& workspace, const ProgressFn& progress = {});
 
+// Builds the workspace's candidate lists for `params` (its rho, as a step would
+// use it) at the mesh's current positions, so that the first step costs no more
+// than the later ones; moves nothing. Does nothing if the lists are already
+// built for this topology and rho, or if these parameters keep no lists (ball
+// neighbourhood, adaptive). Throws as bilateral_step does (bad parameters,
+// "cancelled").
+void bilateral_prepare(const Mesh& mesh, const MeshTopology& topology, const BilateralParams& params,
+                       BilateralWorkspace& workspace, const ProgressFn& progress = {});
+
 // `iterations` steps; returns the stats of the last one.
 BilateralStats bilateral_denoise(Mesh& mesh, const BilateralParams& params, int iterations,
                                  const ProgressFn& progress = {});

@@ -58,6 +58,14 @@ std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
       r.topology = std::make_shared<const MeshTopology>(build_topology(r.mesh));
       r.work = std::make_shared<Mesh>(r.mesh);
       compute_arrays(r.mesh, r.arrays, true, r.topology.get());
+      r.workspace = std::make_shared<BilateralWorkspace>();
+      BilateralParams lists;  // only rho matters for the lists: the viewer's default sigma_c, one mean edge
+      lists.sigma_c = mean_edge_length(r.mesh);
+      lists.sigma_s = lists.sigma_c;
+      lists.rho = 2 * lists.sigma_c;
+      // Cancellable, but silent: the bar has reached the end of the load.
+      if (lists.sigma_c > 0)
+        bilateral_prepare(r.mesh, *r.topology, lists, *r.workspace, [j](float) { return !j->cancel_.load(); });
       j->load_result = std::move(r);
     } catch (const std::exception& e) {
       j->error = e.what();

@@ -37,6 +37,9 @@ struct LoadResult {
   Mesh mesh;
   std::shared_ptr<const MeshTopology> topology;  // built once here, reused by every step
   std::shared_ptr<Mesh> work;  // the steps' own copy of the mesh: only positions change per step
+  // Candidate lists already built for the default radius (2 mean edges), so
+  // the first step is as quick as the later ones.
+  std::shared_ptr<BilateralWorkspace> workspace;
   LoadReport report;
   std::vector<std::uint32_t> triangles;
   VertexArrays arrays;

@@ -855,7 +855,10 @@ void Viewer::poll_job() {
   }
   // The frame benchmark times each step alone: the next one waits until the
   // frame showing this one is drawn (otherwise they overlap, as Run N does).
-  const bool bench_hold = opt_.bench_frames > 0 && (s_.step_frame_t0 >= 0 || s_.overlay_frame_t0 >= 0);
+  // The first one waits until the view is drawn and cached, as it is by the
+  // time a person presses Space.
+  const bool bench_hold = opt_.bench_frames > 0 && (s_.step_frame_t0 >= 0 || s_.overlay_frame_t0 >= 0 ||
+                                                    (s_.iteration == 0 && !scene_cache_.valid && s_.frame < s_.load_frame + 30));
   if (!s_.job && s_.has_mesh && (s_.playing || s_.run_remaining > 0) && !bench_hold) {
     if (s_.run_remaining > 0) --s_.run_remaining;
     if (!start_step()) {
@@ -879,7 +882,7 @@ void Viewer::apply_load(LoadResult&& r) {
   s_.current = std::move(r.mesh);
   s_.topology = std::move(r.topology);
   s_.work_mesh = std::move(r.work);
-  s_.workspace = std::make_shared<BilateralWorkspace>();
+  s_.workspace = std::move(r.workspace);
   s_.triangles = std::move(r.triangles);
   s_.before = r.arrays;
   s_.after = std::move(r.arrays);
@@ -887,6 +890,7 @@ void Viewer::apply_load(LoadResult&& r) {
   std::error_code ec;
   s_.mesh_path = std::filesystem::absolute(r.path, ec);
   s_.has_mesh = true;
+  s_.load_frame = s_.frame;
   s_.iteration = 0;
   s_.undo.clear();
   s_.redo.clear();

@@ -153,6 +153,7 @@ struct ViewerState {
   bool status_is_error = false;
   std::string dump_last;
   int frame = 0;
+  int load_frame = 0;  // `frame` when the current mesh came in
   bool wake = false;          // input arrived: draw a frame
   int quiet_frames = 0;       // frames drawn since the last input
   bool job_finished = false;

@@ -413,6 +413,34 @@ TEST(Bilateral, WorkspaceGivesTheSameBitsAsAFreshSearch) {
   EXPECT_EQ(positions_hash(other), positions_hash(other_fresh));
 }
 
+TEST(Bilateral, PrepareBuildsTheListsTheFirstStepUses) {
+  // After bilateral_prepare the first step reuses the lists (no rebuild), the
+  // mesh has not moved, and the step gives the same bits as one without them.
+  Mesh m = load_mesh(test::data_path("benchmark/Bunny0.2/Noisy.obj")), fresh = m;
+  const MeshTopology topo = build_topology(m);
+  BilateralParams p = params_edges(m, 1.0, 0.3);
+  BilateralWorkspace ws;
+  const auto before = positions_hash(m);
+  bilateral_prepare(m, topo, p, ws);
+  EXPECT_EQ(positions_hash(m), before);
+  EXPECT_GT(ws.bytes(), m.n_vertices() * 50);
+  auto s = bilateral_step(m, topo, p, ws);
+  EXPECT_FALSE(s.lists_rebuilt);
+  EXPECT_GT(s.vertices_listed, s.vertices_moved * 95 / 100);
+  bilateral_step(fresh, topo, p);
+  EXPECT_EQ(positions_hash(m), positions_hash(fresh));
+  // Lists already built for this radius: nothing to do; another radius: rebuilt.
+  const std::size_t bytes = ws.bytes();
+  bilateral_prepare(m, topo, p, ws);
+  EXPECT_EQ(ws.bytes(), bytes);
+  p.sigma_c *= 1.5;
+  bilateral_prepare(m, topo, p, ws);
+  EXPECT_FALSE(bilateral_step(m, topo, p, ws).lists_rebuilt);
+  // Parameters are checked as for a step.
+  p.sigma_s = 0;
+  EXPECT_THROW(bilateral_prepare(m, topo, p, ws), InvalidArgument);
+}
+
 TEST(Bilateral, LargeRadiusFallsBackToTheSearch) {
   // Over 253 inner candidates do not fit a list: those vertices are searched
   // every step, with the same result.
