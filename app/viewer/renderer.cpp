@@ -4,6 +4,7 @@
 
 #include <glm/gtc/type_ptr.hpp>
 
+#include <cstdio>
 #include <cstring>
 
 namespace bmd::viewer {
@@ -156,7 +157,10 @@ void Renderer::set_topology(const MeshTopology& topology) {
 
 void Renderer::upload(GLuint buffer, std::span<const float> data, int components) {
   const std::size_t n = order_.size(), c = std::size_t(components);
-  if (data.size() != n * c) return;  // not this mesh's array: keep what the buffer holds
+  if (data.size() != n * c) {  // a caller's bug, not the user's data: say so and keep the buffer
+    std::fprintf(stderr, "bmd-studio: internal: %zu values for %zu vertices x %zu not uploaded\n", data.size(), n, c);
+    return;
+  }
   staging_.resize(n * c);
   for (std::size_t i = 0; i < n; ++i) {
     const float* src = &data[std::size_t(order_[i]) * c];
