@@ -603,15 +603,6 @@ int listed_gather(const Delta* delta, const std::uint8_t* parent, const ListHead
 // in the same order, so the same bits as above.
 constexpr unsigned kVectorMaxEntries = 1024;
 
-__attribute__((always_inline, target("avx512f,avx512bw,avx512vl"))) inline __m256i load_slots(const std::int16_t* d,
-                                                                                              __mmask8 m, int vi) {
-  return _mm256_add_epi32(_mm256_cvtepi16_epi32(_mm_maskz_loadu_epi16(m, d)), _mm256_set1_epi32(vi));
-}
-__attribute__((always_inline, target("avx512f,avx512bw,avx512vl"))) inline __m256i load_slots(const std::int32_t* d,
-                                                                                              __mmask8 m, int vi) {
-  return _mm256_add_epi32(_mm256_maskz_loadu_epi32(m, d), _mm256_set1_epi32(vi));
-}
-
 // (x, y, z, next x) of vertices a and b in one register.
 __attribute__((always_inline, target("avx512f"))) inline __m512d load_pair(const double* P, std::int32_t a,
                                                                          std::int32_t b) {
@@ -625,9 +616,12 @@ __attribute__((always_inline, target("avx512f"))) inline __m512d load_pair(const
 template <class Delta>
 __attribute__((always_inline, target("avx512f,avx512bw,avx512vl"))) inline void load8(
     const Delta* delta, __mmask8 m, int vi, const double* P, const Centre& c, __m512d& dx, __m512d& dy, __m512d& dz) {
-  alignas(32) std::int32_t q[8];
-  _mm256_store_si256(reinterpret_cast<__m256i*>(q),
-                     _mm256_mask_blend_epi32(m, _mm256_set1_epi32(vi), load_slots(delta, m, vi)));
+  // Slots by scalar loads: no vector-to-integer moves on the way to the
+  // addresses. `m` is a prefix mask; lists are padded, so delta[0..8) is
+  // readable (entries past the mask read v itself).
+  const int rem = std::popcount(static_cast<unsigned>(m));
+  std::int32_t q[8];
+  for (int l = 0; l < 8; ++l) q[l] = vi + (l < rem ? static_cast<std::int32_t>(delta[l]) : 0);
   const __m512d z01 = load_pair(P, q[0], q[1]), z23 = load_pair(P, q[2], q[3]), z45 = load_pair(P, q[4], q[5]),
                 z67 = load_pair(P, q[6], q[7]);
   // From two registers of (x, y, z, w) pairs: x0 x1 x2 x3 y0 y1 y2 y3, and z0 z1 z2 z3 (twice).
@@ -1028,6 +1022,8 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
       }
     }
     if (ch && rebuild) {  // exact sizes: the lists stay for many steps
+      // Eight entries of padding: the vector kernel reads groups of eight.
+      ch->delta16.resize(ch->delta16.size() + 8, 0), ch->delta32.resize(ch->delta32.size() + 8, 0);
       ch->delta16.shrink_to_fit(), ch->delta32.shrink_to_fit(), ch->parent.shrink_to_fit();
     }
     if (ch) chunk_misses[b / kChunk] = misses, chunk_centres[b / kChunk] = centres;
