@@ -1145,6 +1145,29 @@ std::vector<Vec3> filter_normals(const Mesh& mesh, const MeshTopology& topo, int
   return out;
 }
 
+void area_normals_float(const Mesh& mesh, const MeshTopology& topo, std::span<float> xyz, int threads) {
+  check_topology(mesh, topo);
+  if (xyz.size() != 3 * topo.n_vertices)
+    throw InvalidArgument("normals need " + std::to_string(3 * topo.n_vertices) + " floats (got " +
+                          std::to_string(xyz.size()) + ")");
+  // A slot-ordered copy first: the rings then read memory that is close
+  // together (reading the mesh through `order` is several times slower).
+  threads = resolve_threads(threads);
+  const std::size_t n = topo.n_vertices;
+  std::vector<Vec3> p(n);
+  const Vec3* points = n ? mesh.points() : nullptr;
+  parallel_chunks(n, threads, {}, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t s = b; s < e; ++s) p[s] = points[topo.order[s]];
+  });
+  parallel_chunks(n, threads, {}, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t s = b; s < e; ++s) {
+      const Vec3 nv = area_normal(p.data(), topo, s);
+      float* out = &xyz[3 * static_cast<std::size_t>(topo.order[s])];
+      for (int k = 0; k < 3; ++k) out[k] = static_cast<float>(nv[k]);
+    }
+  });
+}
+
 void laplacian_smooth(Mesh& mesh, double lambda, int iterations) {
   std::vector<Vec3> p = positions(mesh);
   for (int it = 0; it < iterations; ++it) {

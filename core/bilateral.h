@@ -13,6 +13,7 @@
 
 #include <cstddef>
 #include <memory>
+#include <span>
 
 namespace bmd {
 
@@ -121,6 +122,12 @@ std::vector<Vec3> filter_normals(const Mesh& mesh, int rings, NormalWeighting we
 // The same on adjacency built once (the viewer's overlay after every step).
 std::vector<Vec3> filter_normals(const Mesh& mesh, const MeshTopology& topology, int rings,
                                  NormalWeighting weighting, int threads = 1);
+
+// 1-ring area-weighted normals (the filter's default) as float x, y, z per
+// vertex in mesh order, written into `xyz` (3 n floats), on all threads by
+// default: what a renderer uploads after every step, without a double copy.
+// Zero where no normal is defined. Throws InvalidArgument on a size mismatch.
+void area_normals_float(const Mesh& mesh, const MeshTopology& topology, std::span<float> xyz, int threads = 0);
 
 // Uniform ("umbrella") Laplacian smoothing, lambda in (0, 1]: the comparison
 // baseline that the tests show rounds sharp edges.

@@ -18,11 +18,15 @@ void compute_arrays(const Mesh& mesh, VertexArrays& out, bool with_curvature, co
     for (int k = 0; k < 3; ++k) out.positions[3 * i + k] = float(p[k]);
   }
   // The filter's own 1-ring area-weighted normals, on the shared adjacency when
-  // there is one (parallel; OpenMesh's circulators are several times slower).
-  std::vector<Vec3> nrm = topology ? filter_normals(mesh, *topology, 1, NormalWeighting::Area, 0)
-                                   : area_weighted_vertex_normals(mesh);
-  for (std::size_t i = 0; i < n && i < nrm.size(); ++i)
-    for (int k = 0; k < 3; ++k) out.normals[3 * i + k] = float(nrm[i][k]);
+  // there is one (parallel, straight into floats; OpenMesh's circulators are
+  // several times slower).
+  if (topology) {
+    area_normals_float(mesh, *topology, out.normals);
+  } else {
+    std::vector<Vec3> nrm = area_weighted_vertex_normals(mesh);
+    for (std::size_t i = 0; i < n && i < nrm.size(); ++i)
+      for (int k = 0; k < 3; ++k) out.normals[3 * i + k] = float(nrm[i][k]);
+  }
   if (with_curvature) out.curvature = topology ? mean_curvature(mesh, *topology) : mean_curvature(mesh);
 }
 

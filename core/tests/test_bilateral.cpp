@@ -306,6 +306,26 @@ TEST(Bilateral, KRingNormalsOnCurvedSurface) {
   }
 }
 
+TEST(Bilateral, FloatAreaNormalsAreTheFiltersNormalsRounded) {
+  // On an open mesh too (boundary vertices take the face-list path).
+  for (Mesh m : {noisy(test::icosphere(3), 0.2), load_mesh(test::data_path("benchmark/Bunny0.2/Noisy.obj"))}) {
+    const MeshTopology topo = build_topology(m);
+    const auto n = filter_normals(m, topo, 1, NormalWeighting::Area, 1);
+    std::vector<float> f(3 * m.n_vertices(), -7.f);
+    area_normals_float(m, topo, f, 2);
+    for (std::size_t i = 0; i < n.size(); ++i)
+      for (int k = 0; k < 3; ++k) ASSERT_EQ(f[3 * i + k], static_cast<float>(n[i][k])) << "vertex " << i;
+    std::vector<float> short_buffer(3 * m.n_vertices() - 1);
+    try {
+      area_normals_float(m, topo, short_buffer);
+      ADD_FAILURE() << "no error";
+    } catch (const InvalidArgument& e) {
+      EXPECT_EQ(std::string(e.what()), "normals need " + std::to_string(3 * m.n_vertices()) + " floats (got " +
+                                           std::to_string(3 * m.n_vertices() - 1) + ")");
+    }
+  }
+}
+
 TEST(Bilateral, BadParametersAreRejectedWithMessages) {
   Mesh m = test::icosphere(1);
   BilateralParams p;
