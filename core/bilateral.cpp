@@ -634,11 +634,23 @@ __attribute__((always_inline, target("avx512f,avx512bw,avx512vl"))) inline void 
   dz = _mm512_sub_pd(_mm512_maskz_shuffle_f64x2(0xFF, zz0, zz1, 0x44), _mm512_set1_pd(c.z));
 }
 
+// Inner entries [j, min(j + 8, inner)): their lane mask, t^2 and h.
+template <class Delta>
+__attribute__((always_inline, target("avx512f,avx512bw,avx512vl"))) inline void inner8(
+    const Delta* delta, unsigned j, unsigned inner, int vi, const double* P, const Centre& c, __mmask8& m,
+    __m512d& t2, __m512d& h) {
+  m = inner - j >= 8 ? __mmask8(0xFF) : static_cast<__mmask8>((1u << (inner - j)) - 1);
+  __m512d dx, dy, dz;
+  load8(delta + j, m, vi, P, c, dx, dy, dz);
+  t2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+  h = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(_mm512_set1_pd(c.nx), dx), _mm512_mul_pd(_mm512_set1_pd(c.ny), dy)),
+                    _mm512_mul_pd(_mm512_set1_pd(c.nz), dz));
+}
+
 template <class Delta>
 __attribute__((target("avx512f,avx512bw,avx512vl,bmi"))) int listed_gather_avx512(
     const Delta* delta, const std::uint8_t* parent, const ListHead& hd, int vi, const double* P, const Centre& c,
     double* pt2, double* ph, double* T2, double* H) {
-  const __m512d nx = _mm512_set1_pd(c.nx), ny = _mm512_set1_pd(c.ny), nz = _mm512_set1_pd(c.nz);
   const __m512d r2 = _mm512_set1_pd(c.rho2);
   const unsigned inner = hd.inner, count = hd.count;
   // The rim first, [inner, count): none may be within rho (then no need to look further).
@@ -658,13 +670,9 @@ __attribute__((target("avx512f,avx512bw,avx512vl,bmi"))) int listed_gather_avx51
     std::uint64_t within = 0;
     int cnt = 0;
     for (unsigned j = 0; j < inner; j += 8) {
-      const __mmask8 m = inner - j >= 8 ? __mmask8(0xFF) : static_cast<__mmask8>((1u << (inner - j)) - 1);
-      __m512d dx, dy, dz;
-      load8(delta + j, m, vi, P, c, dx, dy, dz);
-      const __m512d t2 =
-          _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
-      const __m512d h =
-          _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(nx, dx), _mm512_mul_pd(ny, dy)), _mm512_mul_pd(nz, dz));
+      __mmask8 m;
+      __m512d t2, h;
+      inner8(delta, j, inner, vi, P, c, m, t2, h);
       const __mmask8 in = _mm512_mask_cmp_pd_mask(m, t2, r2, _CMP_LT_OQ);
       within |= static_cast<std::uint64_t>(in) << j;
       // Parent queue indices (0 = v itself, always within) of the eight entries.
@@ -685,13 +693,9 @@ __attribute__((target("avx512f,avx512bw,avx512vl,bmi"))) int listed_gather_avx51
   // Inner entries [0, inner): t^2, h and a bit for "within rho".
   std::uint64_t within[kMaxInner / 64 + 1] = {};
   for (unsigned j = 0; j < inner; j += 8) {
-    const __mmask8 m = inner - j >= 8 ? __mmask8(0xFF) : static_cast<__mmask8>((1u << (inner - j)) - 1);
-    __m512d dx, dy, dz;
-    load8(delta + j, m, vi, P, c, dx, dy, dz);
-    const __m512d t2 =
-        _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
-    const __m512d h =
-        _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(nx, dx), _mm512_mul_pd(ny, dy)), _mm512_mul_pd(nz, dz));
+    __mmask8 m;
+    __m512d t2, h;
+    inner8(delta, j, inner, vi, P, c, m, t2, h);
     _mm512_storeu_pd(pt2 + j, t2);
     _mm512_storeu_pd(ph + j, h);
     within[j >> 6] |= static_cast<std::uint64_t>(_mm512_mask_cmp_pd_mask(m, t2, r2, _CMP_LT_OQ)) << (j & 63);
