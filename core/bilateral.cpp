@@ -617,8 +617,8 @@ template <class Delta>
 __attribute__((always_inline, target("avx512f,avx512bw,avx512vl"))) inline void load8(
     const Delta* delta, __mmask8 m, int vi, const double* P, const Centre& c, __m512d& dx, __m512d& dy, __m512d& dz) {
   // Slots by scalar loads: no vector-to-integer moves on the way to the
-  // addresses. `m` is a prefix mask; lists are padded, so delta[0..8) is
-  // readable (entries past the mask read v itself).
+  // addresses. `m` is a prefix mask; entries past it read v itself (and
+  // delta[l] is only read inside the mask).
   const int rem = std::popcount(static_cast<unsigned>(m));
   std::int32_t q[8];
   for (int l = 0; l < 8; ++l) q[l] = vi + (l < rem ? static_cast<std::int32_t>(delta[l]) : 0);
@@ -756,15 +756,26 @@ struct WorkspaceAccess {
 
 namespace {
 
+// Lists built for this topology and radius, and not missed by over 10% of
+// the listed centres in the last step (a miss costs one search; a rebuild
+// about three).
+bool lists_current(const BilateralWorkspace::Impl& ws, const MeshTopology& topo, double rho) {
+  return ws.lists_valid && ws.topology_id == topo.id && ws.rho == rho && ws.misses * 10 <= ws.centres;
+}
+
 // `prepare_only`: build the candidate lists (if they need building) and stop;
 // the mesh is then only read.
 BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTopology& topo,
                          BilateralWorkspace::Impl& ws, bool use_lists, const ProgressFn& progress,
                          bool prepare_only = false) {
   validate(params);
+  BilateralStats stats;
+  if (prepare_only) {  // nothing to build: return before any of the step's setup
+    const bool lists = use_lists && params.neighborhood == Neighborhood::Connected && !params.adaptive;
+    if (!lists || lists_current(ws, topo, params.rho > 0 ? params.rho : 2 * params.sigma_c)) return stats;
+  }
   const int threads = resolve_threads(params.threads);
   const std::size_t n = topo.n_vertices;
-  BilateralStats stats;
   if (params.preserve_volume && !prepare_only) {
     auto vi = signed_volume(mesh);
     stats.volume_before = vi.volume;
@@ -823,7 +834,7 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
   use_lists = use_lists && connected && !params.adaptive;
   bool rebuild = false;
   if (use_lists) {
-    rebuild = !ws.lists_valid || ws.topology_id != topo.id || ws.rho != rho_fixed || ws.misses * 10 > ws.centres;
+    rebuild = !lists_current(ws, topo, rho_fixed);
     if (rebuild) {
       ws.chunks.resize((n + kChunk - 1) / kChunk);  // each chunk is cleared (keeping its memory) when rebuilt
       ws.topology_id = topo.id;
@@ -1026,8 +1037,6 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
       }
     }
     if (ch && rebuild) {  // exact sizes: the lists stay for many steps
-      // Eight entries of padding: the vector kernel reads groups of eight.
-      ch->delta16.resize(ch->delta16.size() + 8, 0), ch->delta32.resize(ch->delta32.size() + 8, 0);
       ch->delta16.shrink_to_fit(), ch->delta32.shrink_to_fit(), ch->parent.shrink_to_fit();
     }
     if (ch) chunk_misses[b / kChunk] = misses, chunk_centres[b / kChunk] = centres;

@@ -449,7 +449,10 @@ ObjScan scan_obj(const fs::path& path, const std::string& data, Progress& progre
 // scan and the mesh build run on the caller's: the two parses are
 // independent, and the overlap keeps loading near tinyobjloader's own time.
 // Destruction cancels and joins, so an error in the scan never waits for the
-// whole file to be parsed twice.
+// whole file to be parsed twice. The price of the overlap, accepted: both
+// readings are held while the mesh is built (about 40 more bytes per face
+// corner at the peak), and the rare disagreement (an internal error) is
+// reported after the build rather than before it.
 class TinyObjCheck {
  public:
   explicit TinyObjCheck(const std::string& data) : buf_(data, cancel_) {

@@ -5,6 +5,7 @@
 
 #include <GLFW/glfw3.h>  // glfwPostEmptyEvent (GLFW_INCLUDE_NONE is set by CMake)
 
+#include <cmath>
 #include <exception>
 
 namespace bmd::viewer {
@@ -67,9 +68,17 @@ std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
       lists.sigma_c = mean_edge_length(r.mesh);
       lists.sigma_s = lists.sigma_c;
       lists.rho = 2 * lists.sigma_c;
-      // Cancellable, but silent: the bar has reached the end of the load.
-      if (lists.sigma_c > 0)
-        bilateral_prepare(r.mesh, *r.topology, lists, *r.workspace, [j](float) { return !j->cancel_.load(); });
+      // Cancellable, but silent: the bar has reached the end of the load. The
+      // lists are only a shortcut, so a failure here (out of memory, a radius
+      // that overflows) must not fail the load: the first step builds them.
+      if (std::isfinite(lists.sigma_c) && lists.sigma_c > 0) {
+        try {
+          bilateral_prepare(r.mesh, *r.topology, lists, *r.workspace, [j](float) { return !j->cancel_.load(); });
+        } catch (const std::exception&) {
+          if (j->cancel_) throw;
+          r.workspace = std::make_shared<BilateralWorkspace>();
+        }
+      }
       j->load_result = std::move(r);
     } catch (const std::exception& e) {
       j->error = e.what();

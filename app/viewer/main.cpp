@@ -4,7 +4,9 @@
 
 #include <CLI/CLI.hpp>
 
+#ifdef __GLIBC__
 #include <malloc.h>
+#endif
 
 #include <cstdio>
 #include <filesystem>
@@ -28,9 +30,12 @@ int main(int argc, char** argv) {
   // results, the rasteriser's vertex and bin buffers). glibc would hand each
   // block back to the kernel and fault it in again next time; measured on the
   // 557K-vertex mesh that was 40-150 ms of a 250 ms step-to-frame. Keep
-  // blocks below 32 MiB (glibc's limit) in the heap and the heap untrimmed.
+  // blocks below 32 MiB (glibc's limit) in the heap, and up to 256 MiB free at
+  // its top before it is trimmed (so closing a big mesh still gives most back).
+#ifdef __GLIBC__
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+#endif
   bmd::viewer::Options o;
   CLI::App app{"bmd-studio " BMD_STUDIO_VERSION
                ": interactive bilateral mesh denoising (Fleishman et al. 2003).\n"
