@@ -847,7 +847,6 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
     ws.lists_valid = false;
   }
   const double R2 = rho_fixed * rho_fixed * kListMargin * kListMargin;
-  if (prepare_only && !rebuild) return stats;  // nothing to build (or no lists for these parameters)
 
   // Stats per chunk of slots, added in chunk order at the end (so they do not
   // depend on the thread count).
