@@ -268,6 +268,20 @@ Vec3 area_normal(const Vec3* p, const MeshTopology& t, std::size_t v) {
   return (l > 0 && std::isfinite(l)) ? s / l : Vec3(0, 0, 0);
 }
 
+// The mesh's positions in slot order (plus `spare` zero entries past the
+// end), copied on `threads` threads: every pass over the adjacency reads these,
+// so that a vertex and its neighbours sit close together in memory.
+void slot_positions(const Mesh& mesh, const MeshTopology& topo, int threads, std::vector<Vec3>& p,
+                    std::size_t spare = 0) {
+  const std::size_t n = topo.n_vertices;
+  p.resize(n + spare);
+  std::fill(p.begin() + static_cast<std::ptrdiff_t>(n), p.end(), Vec3(0, 0, 0));
+  const Vec3* points = n ? mesh.points() : nullptr;
+  parallel_chunks(n, threads, {}, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t s = b; s < e; ++s) p[s] = points[topo.order[s]];
+  });
+}
+
 // Per-vertex normals in slot order: sum of the incident (k-ring) face normals,
 // area-weighted (raw cross products) or unit, normalised; zero if undefined.
 void compute_normals(const std::vector<Vec3>& p, const MeshTopology& t, int rings, NormalWeighting weighting,
@@ -782,12 +796,7 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
     stats.volume_closed_virtually = vi.loops_closed > 0;
   }
   std::vector<Vec3>& p = ws.p;
-  p.resize(n + 1);  // one spare: the vector gather reads 4 doubles from a vertex's x
-  p[n] = Vec3(0, 0, 0);
-  const Vec3* points = mesh.points();
-  parallel_chunks(n, threads, {}, [&](std::size_t b, std::size_t e, int) {
-    for (std::size_t s = b; s < e; ++s) p[s] = points[topo.order[s]];
-  });
+  slot_positions(mesh, topo, threads, p, 1);  // one spare: the vector gather reads 4 doubles from a vertex's x
   // 1-ring area-weighted normals (the default) are computed in the main loop,
   // next to the neighbourhood that reads the same positions.
   const bool fused_normals = params.normal_rings <= 1 && params.normal_weighting == NormalWeighting::Area;
@@ -1143,11 +1152,8 @@ std::vector<Vec3> filter_normals(const Mesh& mesh, const MeshTopology& topo, int
   if (rings < 1) throw InvalidArgument("normal rings must be >= 1 (got " + std::to_string(rings) + ")");
   check_topology(mesh, topo);
   threads = resolve_threads(threads);
-  std::vector<Vec3> p(topo.n_vertices);
-  const Vec3* points = p.empty() ? nullptr : mesh.points();
-  parallel_chunks(p.size(), threads, {}, [&](std::size_t b, std::size_t e, int) {
-    for (std::size_t s = b; s < e; ++s) p[s] = points[topo.order[s]];
-  });
+  std::vector<Vec3> p;
+  slot_positions(mesh, topo, threads, p);
   std::vector<Vec3> in_slots;
   compute_normals(p, topo, rings, weighting, threads, in_slots);
   std::vector<Vec3> out(p.size());
@@ -1162,15 +1168,12 @@ void area_normals_float(const Mesh& mesh, const MeshTopology& topo, std::span<fl
   if (xyz.size() != 3 * topo.n_vertices)
     throw InvalidArgument("normals need " + std::to_string(3 * topo.n_vertices) + " floats (got " +
                           std::to_string(xyz.size()) + ")");
-  // A slot-ordered copy first: the rings then read memory that is close
-  // together (reading the mesh through `order` is several times slower).
+  // The slot-ordered copy first (reading the mesh through `order` in the
+  // rings is several times slower).
   threads = resolve_threads(threads);
   const std::size_t n = topo.n_vertices;
-  std::vector<Vec3> p(n);
-  const Vec3* points = n ? mesh.points() : nullptr;
-  parallel_chunks(n, threads, {}, [&](std::size_t b, std::size_t e, int) {
-    for (std::size_t s = b; s < e; ++s) p[s] = points[topo.order[s]];
-  });
+  std::vector<Vec3> p;
+  slot_positions(mesh, topo, threads, p);
   parallel_chunks(n, threads, {}, [&](std::size_t b, std::size_t e, int) {
     for (std::size_t s = b; s < e; ++s) {
       const Vec3 nv = area_normal(p.data(), topo, s);

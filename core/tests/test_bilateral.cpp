@@ -436,10 +436,10 @@ TEST(Bilateral, WorkspaceGivesTheSameBitsAsAFreshSearch) {
 TEST(Bilateral, PrepareBuildsTheListsTheFirstStepUses) {
   // After bilateral_prepare the first step reuses the lists (no rebuild), the
   // mesh has not moved, and the step gives the same bits as one without them.
-  Mesh m = load_mesh(test::data_path("benchmark/Bunny0.2/Noisy.obj")), fresh = m;
+  Mesh m = load_mesh(test::data_path("benchmark/Bunny0.2/Noisy.obj")), fresh = m, twin = m;
   const MeshTopology topo = build_topology(m);
   BilateralParams p = params_edges(m, 1.0, 0.3);
-  BilateralWorkspace ws;
+  BilateralWorkspace ws, twin_ws;
   const auto before = positions_hash(m);
   bilateral_prepare(m, topo, p, ws);
   EXPECT_EQ(positions_hash(m), before);
@@ -449,10 +449,17 @@ TEST(Bilateral, PrepareBuildsTheListsTheFirstStepUses) {
   EXPECT_GT(s.vertices_listed, s.vertices_moved * 95 / 100);
   bilateral_step(fresh, topo, p);
   EXPECT_EQ(positions_hash(m), positions_hash(fresh));
-  // Lists already built for this radius: nothing to do; another radius: rebuilt.
-  const std::size_t bytes = ws.bytes();
+  // Lists already current: nothing to do. Lists rebuilt at the moved positions
+  // would miss fewer centres in the next step than the kept ones do; the twin
+  // has the same history without the second prepare.
+  bilateral_prepare(twin, topo, p, twin_ws);
+  bilateral_step(twin, topo, p, twin_ws);
   bilateral_prepare(m, topo, p, ws);
-  EXPECT_EQ(ws.bytes(), bytes);
+  const auto kept = bilateral_step(m, topo, p, ws), twin_step = bilateral_step(twin, topo, p, twin_ws);
+  EXPECT_FALSE(kept.lists_rebuilt);
+  EXPECT_GT(twin_step.list_misses, 0u);
+  EXPECT_EQ(kept.list_misses, twin_step.list_misses);
+  // Another radius: rebuilt by the prepare, not by the step.
   p.sigma_c *= 1.5;
   bilateral_prepare(m, topo, p, ws);
   EXPECT_FALSE(bilateral_step(m, topo, p, ws).lists_rebuilt);
