@@ -12,6 +12,7 @@
 #include "core/errors.h"
 #include "core/io.h"
 #include "core/noise.h"
+#include "huge_pages.h"
 
 #include <OpenMesh/Tools/Smoother/JacobiLaplaceSmootherT.hh>
 #include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
@@ -209,6 +210,7 @@ void io_case(const std::string& name, const bmd::Mesh& mesh, int runs) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  bmd::app::use_huge_pages(argv);  // as the other programs do, so the figures are theirs
   bool quick = false;
   int runs = 3;
   std::string write_mesh;
@@ -269,7 +271,7 @@ int main(int argc, char** argv) {
                 mesh.n_vertices(), hw, curv, curv1, topo_ms);
   }
   io_case(quick ? "bunny-sub2" : "bunny-sub3", meshes.back().mesh, std::min(runs, 2));
-  std::printf("summary cases=%d best_Mvups_connected_sigma1=%.2f hardware_threads=%d runs=%d\n", sum.cases,
-              sum.best_mvups, hw, runs);
+  std::printf("summary cases=%d best_Mvups_connected_sigma1=%.2f hardware_threads=%d runs=%d malloc_huge_pages=%d\n",
+              sum.cases, sum.best_mvups, hw, runs, bmd::app::huge_pages_in_use() ? 1 : 0);
   return 0;
 }

@@ -39,7 +39,7 @@ target_compile_definitions(bmd-studio PRIVATE
   BMD_DEFAULT_MESH="${PROJECT_SOURCE_DIR}/assets/fandisk-noisy.obj"
   BMD_STUDIO_VERSION="${PROJECT_VERSION}")
 target_link_libraries(bmd-studio PRIVATE
-  bmd_core bmd::glfw bmd::imgui bmd::glm bmd::epoxy bmd::stb bmd::cli11 Threads::Threads)
+  bmd_core bmd_app_common bmd::glfw bmd::imgui bmd::glm bmd::epoxy bmd::stb bmd::cli11 Threads::Threads)
 target_compile_features(bmd-studio PRIVATE cxx_std_20)
 install(TARGETS bmd-studio RUNTIME DESTINATION bin)
 install(FILES ${PROJECT_SOURCE_DIR}/assets/fandisk-noisy.obj DESTINATION share/bmd-studio)

@@ -1,5 +1,6 @@
 // bmd-studio: command line -> Options -> Viewer.
 #include "options.h"
+#include "huge_pages.h"
 #include "viewer.h"
 
 #include <CLI/CLI.hpp>
@@ -26,6 +27,7 @@ bool parse_size(const std::string& s, int& w, int& h) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  bmd::app::use_huge_pages(argv);  // may start the program again (huge_pages.h says why)
   // Every step and every llvmpipe frame allocates and frees tens of MB (step
   // results, the rasteriser's vertex and bin buffers). glibc would hand each
   // block back to the kernel and fault it in again next time; measured on the
