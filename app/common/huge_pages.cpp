@@ -58,11 +58,10 @@ std::optional<std::string> huge_page_tunables(const StartEnv& env) {
 void use_huge_pages(char** argv) {
 #if defined(__linux__) && defined(__GLIBC__)
   if (kSanitizerBuild) return;
-  if (std::getenv(kRestartMarker)) {  // the second start: leave the environment as the user had it, but the tunable
-    unsetenv(kRestartMarker);
-    return;
-  }
-  const std::optional<std::string> value = huge_page_tunables(current_start_env());
+  const StartEnv env = current_start_env();
+  const std::optional<std::string> value = huge_page_tunables(env);
+  // The second start: leave the environment as the user had it, but for the tunable.
+  if (env.restarted) unsetenv(kRestartMarker);
   if (!value) return;
   // The program's own path (not /proc/self/exe, which would name the process "exe").
   char path[PATH_MAX];

@@ -146,7 +146,6 @@ void Renderer::set_topology(const MeshTopology& topology) {
   glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(indices.size() * sizeof(std::uint32_t)), indices.data(),
                GL_STATIC_DRAW);
   index_count_ = GLsizei(indices.size());
-  vertex_count_ = nv;
   // Sensible defaults until the caller uploads real data.
   std::vector<float> zeros(nv, 0.f), grey(nv * 3, 0.8f);
   for (int s = 0; s < 2; ++s) {

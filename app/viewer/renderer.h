@@ -82,7 +82,6 @@ class Renderer {
   GLuint ebo_ = 0;
   std::array<MeshGpu, 2> meshes_{};
   GLsizei index_count_ = 0;
-  std::size_t vertex_count_ = 0;
   std::vector<int> order_;        // GPU vertex -> mesh vertex
   std::vector<float> staging_;    // permuted copy of the array being uploaded
 
