@@ -11,11 +11,15 @@ add_library(bmd_core STATIC
   noise.cpp
   metrics.cpp
 )
-target_include_directories(bmd_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+# In the tree: #include "core/bilateral.h"; installed: #include <bmd/bilateral.h>.
+target_include_directories(bmd_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/..>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(bmd_core
   PUBLIC bmd::openmesh
   PRIVATE bmd::tinyobjloader Threads::Threads)
 target_compile_features(bmd_core PUBLIC cxx_std_20)
+set_target_properties(bmd_core PROPERTIES EXPORT_NAME core)
 
 # Enforce the layering: fail the configure step if someone links a GUI library.
 get_target_property(_core_libs bmd_core LINK_LIBRARIES)
@@ -40,3 +44,19 @@ if(BMD_FUZZ)
     message(WARNING "BMD_FUZZ needs Clang (configure with -DCMAKE_CXX_COMPILER=clang++); fuzz targets skipped")
   endif()
 endif()
+
+# Installed: the static library, the public headers (not parallel.h, which is
+# internal), and a CMake package: find_package(bmd CONFIG) -> bmd::core.
+set(BMD_PUBLIC_HEADERS
+  errors.h mesh.h topology.h io.h bilateral.h volume.h curvature.h estimate.h noise.h metrics.h)
+install(TARGETS bmd_core bmd_openmesh bmd_tinyobjloader EXPORT bmdTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
+install(FILES ${BMD_PUBLIC_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/bmd COMPONENT dev)
+set(_cmakedir ${CMAKE_INSTALL_LIBDIR}/cmake/bmd)
+install(EXPORT bmdTargets NAMESPACE bmd:: DESTINATION ${_cmakedir} COMPONENT dev)
+configure_package_config_file(bmdConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/bmdConfig.cmake
+  INSTALL_DESTINATION ${_cmakedir})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/bmdConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/bmdConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/bmdConfigVersion.cmake
+  DESTINATION ${_cmakedir} COMPONENT dev)
