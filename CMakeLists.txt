@@ -23,6 +23,9 @@ endif()
 
 add_compile_options(-Wall -Wextra)
 
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/third_party)
 include(openmesh)
 include(tinyobjloader)
@@ -53,3 +56,30 @@ if(BMD_BUILD_TESTS)
     add_subdirectory(app/viewer/tests)
   endif()
 endif()
+
+# Packages: `cpack -G DEB` in the build directory gives bmd-studio_*.deb (the
+# programs, desktop entry, icon, bundled meshes) and libbmd-dev_*.deb (bmd_core,
+# its headers and CMake package). Run-time dependencies are computed by
+# dpkg-shlibdeps; the -dev package needs the -dev packages its headers include.
+set(CPACK_PACKAGE_NAME bmd-studio)
+set(CPACK_PACKAGE_VENDOR "BMD Studio developers")
+set(CPACK_PACKAGE_CONTACT "BMD Studio developers <bmd-studio@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Bilateral mesh denoising: viewer (bmd-studio) and command line (bmd)")
+set(CPACK_PACKAGE_DESCRIPTION "Removes noise from triangle meshes (3D scans, CAD parts) with
+Bilateral Mesh Denoising (Fleishman, Drori, Cohen-Or 2003). bmd-studio picks
+the parameters interactively and steps the filter live; bmd does the same in
+batch, synthesises noise and measures errors against a clean mesh.")
+set(CPACK_DEB_COMPONENT_INSTALL ON)
+set(CPACK_COMPONENTS_ALL runtime dev)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION graphics)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_NAME bmd-studio)
+# libepoxy opens libGL at run time, so dpkg-shlibdeps cannot see it; Mesa's
+# drivers (llvmpipe included) draw where there is no GPU driver.
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS "libgl1, libgl1-mesa-dri")
+set(CPACK_DEBIAN_DEV_PACKAGE_NAME libbmd-dev)
+set(CPACK_DEBIAN_DEV_PACKAGE_SECTION libdevel)
+set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS "libopenmesh-dev, libtinyobjloader-dev")
+set(CPACK_COMPONENT_DEV_DESCRIPTION "bmd_core: the bilateral mesh denoising library (static) with its CMake package")
+include(CPack)

@@ -41,5 +41,14 @@ target_compile_definitions(bmd-studio PRIVATE
 target_link_libraries(bmd-studio PRIVATE
   bmd_core bmd_app_common bmd::glfw bmd::imgui bmd::glm bmd::epoxy bmd::stb bmd::cli11 Threads::Threads)
 target_compile_features(bmd-studio PRIVATE cxx_std_20)
-install(TARGETS bmd-studio RUNTIME DESTINATION bin)
-install(FILES ${PROJECT_SOURCE_DIR}/assets/fandisk-noisy.obj DESTINATION share/bmd-studio)
+# Shaders are embedded, so the binary needs only its default mesh at run time
+# (found as bin/../share/bmd-studio/), plus the desktop integration.
+install(TARGETS bmd-studio RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
+install(FILES ${PROJECT_SOURCE_DIR}/assets/fandisk-noisy.obj ${PROJECT_SOURCE_DIR}/assets/fandisk-clean.obj
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/bmd-studio COMPONENT runtime)
+install(FILES ${PROJECT_SOURCE_DIR}/assets/desktop/bmd-studio.desktop
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/applications COMPONENT runtime)
+install(FILES ${PROJECT_SOURCE_DIR}/assets/desktop/bmd-studio-mime.xml
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/mime/packages RENAME bmd-studio.xml COMPONENT runtime)
+install(FILES ${PROJECT_SOURCE_DIR}/assets/desktop/bmd-studio.png
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/icons/hicolor/256x256/apps COMPONENT runtime)
