@@ -1052,7 +1052,7 @@ BilateralStats step_impl(Mesh& mesh, const BilateralParams& params, const MeshTo
   });
   if (!finished) {
     if (rebuild) ws.chunks.clear();  // half-built
-    throw Error("cancelled");
+    throw Cancelled();
   }
   if (use_lists) {
     ws.lists_valid = true;

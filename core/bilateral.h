@@ -65,7 +65,7 @@ struct BilateralStats {
 
 // Throws InvalidArgument for out-of-range parameters. `progress` (0..1) may be
 // called from the calling thread only; returning false cancels before any
-// vertex has moved (throws bmd::Error "cancelled").
+// vertex has moved (throws bmd::Cancelled).
 BilateralStats bilateral_step(Mesh& mesh, const BilateralParams& params,
                               const ProgressFn& progress = {});
 
@@ -107,7 +107,7 @@ BilateralStats bilateral_step(Mesh& mesh, const MeshTopology& topology, const Bi
 // than the later ones; moves nothing. Does nothing if the lists are already
 // built for this topology and rho, or if these parameters keep no lists (ball
 // neighbourhood, adaptive). Throws as bilateral_step does (bad parameters,
-// "cancelled").
+// Cancelled).
 void bilateral_prepare(const Mesh& mesh, const MeshTopology& topology, const BilateralParams& params,
                        BilateralWorkspace& workspace, const ProgressFn& progress = {});
 

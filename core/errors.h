@@ -32,6 +32,13 @@ class InvalidMesh : public Error {
   using Error::Error;
 };
 
+// The caller's progress callback returned false: the operation stopped and
+// changed nothing (a load returns no mesh, a step moves no vertex).
+class Cancelled : public Error {
+ public:
+  Cancelled() : Error("cancelled") {}
+};
+
 // A parameter is out of its documented range.
 class InvalidArgument : public Error {
  public:

@@ -112,7 +112,7 @@ class Progress {
  public:
   Progress(const LoadOptions& o, const fs::path& path) : fn_(o.progress), path_(path) {}
   void report(double f) {
-    if (fn_ && !fn_(static_cast<float>(std::clamp(f, 0.0, 1.0)))) throw IoError(path_, "cancelled");
+    if (fn_ && !fn_(static_cast<float>(std::clamp(f, 0.0, 1.0)))) throw Cancelled();
   }
   // Parsing covers 0..0.8; called often, reports about once per MiB.
   void parsed(std::size_t done, std::size_t total) {

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "mesh.h"
+#include "progress.h"
 
 #include <cstddef>
 #include <filesystem>
@@ -11,9 +12,6 @@
 #include <vector>
 
 namespace bmd {
-
-// Returns false to cancel (load_mesh then throws IoError "cancelled").
-using ProgressFn = std::function<bool(float fraction)>;
 
 struct LoadOptions {
   ProgressFn progress;  // called now and then with 0..1

@@ -80,6 +80,9 @@ std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
         }
       }
       j->load_result = std::move(r);
+    } catch (const Cancelled& e) {
+      j->error = e.what();
+      j->cancelled = true;
     } catch (const std::exception& e) {
       j->error = e.what();
     }
@@ -113,6 +116,9 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> sta
         j->drawn_cv_.wait_for(lock, std::chrono::milliseconds(500), [j] { return j->drawn_; });
       }
       j->step_curvature = mean_curvature(*work, *topo);
+    } catch (const Cancelled& e) {
+      j->error = e.what();
+      j->cancelled = true;
     } catch (const std::exception& e) {
       j->error = e.what();
     }

@@ -88,6 +88,7 @@ class Job {
 
   // Valid once done(): exactly one of error / result is set.
   std::string error;
+  bool cancelled = false;  // the error is a bmd::Cancelled (the user asked)
   std::optional<LoadResult> load_result;
   std::optional<std::vector<float>> step_curvature;  // the step's mean curvature per vertex
 

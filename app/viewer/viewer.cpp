@@ -829,7 +829,9 @@ void Viewer::poll_job() {
     if (!job->error.empty()) {
       s_.playing = false;
       s_.run_remaining = 0;
-      if (job->kind() == Job::Kind::Load) {
+      if (job->kind() == Job::Kind::Load && job->cancelled) {
+        set_status(s_.has_mesh ? "Open cancelled; kept the current mesh" : "Open cancelled");
+      } else if (job->kind() == Job::Kind::Load) {
         set_status("Open failed: " + job->error + (s_.has_mesh ? " (kept the current mesh)" : ""), true);
         s_.error_message = "Could not open the mesh.\n\n" + job->error;
         s_.popup_to_open = "Error";
@@ -837,7 +839,7 @@ void Viewer::poll_job() {
           s_.exit_code = 1;
           s_.quit = true;
         }
-      } else if (job->error.find("cancelled") != std::string::npos) {
+      } else if (job->cancelled) {
         set_status("Step cancelled; the mesh is unchanged");
       } else {
         set_status("Step failed: " + job->error, true);

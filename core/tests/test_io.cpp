@@ -809,8 +809,8 @@ TEST(Progress, IsReportedAndCanCancel) {
   try {
     load_mesh(data_path("stanford-bunny.obj"), nullptr, o);
     ADD_FAILURE() << "not cancelled";
-  } catch (const IoError& e) {
-    EXPECT_EQ(e.reason(), "cancelled");
+  } catch (const Cancelled& e) {
+    EXPECT_STREQ(e.what(), "cancelled");
   }
   EXPECT_EQ(calls, 3);
 }
