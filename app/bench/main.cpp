@@ -210,7 +210,7 @@ void io_case(const std::string& name, const bmd::Mesh& mesh, int runs) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  bmd::app::use_huge_pages(argv);  // as the other programs do, so the figures are theirs
+  bmd::app::use_huge_pages();  // as the other programs do, so the figures are theirs
   bool quick = false;
   int runs = 3;
   std::string write_mesh;
@@ -272,6 +272,6 @@ int main(int argc, char** argv) {
   }
   io_case(quick ? "bunny-sub2" : "bunny-sub3", meshes.back().mesh, std::min(runs, 2));
   std::printf("summary cases=%d best_Mvups_connected_sigma1=%.2f hardware_threads=%d runs=%d malloc_huge_pages=%d\n",
-              sum.cases, sum.best_mvups, hw, runs, bmd::app::huge_pages_in_use() ? 1 : 0);
+              sum.cases, sum.best_mvups, hw, runs, bmd::app::heap_info().advised ? 1 : 0);
   return 0;
 }

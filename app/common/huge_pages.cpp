@@ -1,96 +1,69 @@
+// In-process huge pages through mimalloc (huge_pages.h says why).
 #include "huge_pages.h"
 
-#include <cstdio>
+#ifdef BMD_HAVE_MIMALLOC
+#include <mimalloc.h>
+#endif
+
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
-#include <iterator>
-
-#if defined(__GLIBC__)
-#include <gnu/libc-version.h>
-#endif
-#if defined(__linux__)
-#include <sys/auxv.h>
-#endif
-#include <limits.h>
-#include <unistd.h>
+#include <memory>
+#include <sstream>
 
 namespace bmd::app {
 
+bool use_huge_pages() {
+#ifdef BMD_HAVE_MIMALLOC
+  const char* opt = std::getenv("BMD_HUGE_PAGES");
+  if (opt && std::strcmp(opt, "0") == 0) return false;
+  mi_option_set_enabled(mi_option_large_os_pages, true);
+  return true;
+#else
+  return false;
+#endif
+}
+
 namespace {
 
-constexpr const char* kTunable = "glibc.malloc.hugetlb";
-// Set for the second start only: no environment filtering can make a loop.
-constexpr const char* kRestartMarker = "BMD_HUGE_PAGES_RESTARTED";
+// Whether the mapping holding `p` has the "hg" (MADV_HUGEPAGE) flag.
+bool mapping_advised(const void* p) {
+  const auto addr = reinterpret_cast<std::uintptr_t>(p);
+  std::ifstream f("/proc/self/smaps");
+  std::string line;
+  bool inside = false;
+  while (std::getline(f, line)) {
+    std::uintptr_t lo = 0, hi = 0;
+    char dash = 0;
+    std::istringstream head(line);
+    // A mapping's first line: "lo-hi perms offset dev inode [path]".
+    if (head >> std::hex >> lo >> dash >> hi && dash == '-') {
+      inside = lo <= addr && addr < hi;
+      continue;
+    }
+    if (inside && line.rfind("VmFlags:", 0) == 0) return line.find(" hg") != std::string::npos;
+  }
+  return false;
+}
 
 }  // namespace
 
-StartEnv current_start_env() {
-  StartEnv e;
-  e.tunables = std::getenv("GLIBC_TUNABLES");
-  e.opt_out = std::getenv("BMD_HUGE_PAGES");
-  e.ld_preload = std::getenv("LD_PRELOAD");
-  e.restarted = std::getenv(kRestartMarker);
-#if defined(__linux__)
-  e.secure = getauxval(AT_SECURE) != 0;
-  e.via_loader = getauxval(AT_BASE) == 0;  // started as `ld.so PROGRAM`: the kernel loaded no interpreter
+HeapInfo heap_info() {
+  HeapInfo h;
+  std::ifstream thp("/sys/kernel/mm/transparent_hugepage/enabled");
+  std::getline(thp, h.thp_mode);
+  // Above mimalloc's large-object limit (16 MiB), so the block gets a segment of
+  // its own, made now (the first segment predates main and use_huge_pages).
+  constexpr std::size_t kBlock = 32u << 20;
+  std::unique_ptr<char[]> block(new char[kBlock]);
+  block[0] = 1;  // commit its first page, as a real buffer would
+#ifdef BMD_HAVE_MIMALLOC
+  h.mimalloc = mi_is_in_heap_region(block.get());
+  h.large_pages = mi_option_is_enabled(mi_option_large_os_pages);
 #endif
-  std::ifstream f("/sys/kernel/mm/transparent_hugepage/enabled");
-  e.thp_mode.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
-#if defined(__GLIBC__)
-  std::sscanf(gnu_get_libc_version(), "%d.%d", &e.glibc_major, &e.glibc_minor);
-#endif
-  return e;
-}
-
-std::optional<std::string> huge_page_tunables(const StartEnv& env) {
-  if (env.restarted) return std::nullopt;
-  if (env.tunables && std::strstr(env.tunables, kTunable)) return std::nullopt;
-  if (env.opt_out && std::strcmp(env.opt_out, "0") == 0) return std::nullopt;
-  if (env.ld_preload && *env.ld_preload) return std::nullopt;
-  if (env.secure || env.via_loader) return std::nullopt;
-  if (env.thp_mode.find("[madvise]") == std::string::npos) return std::nullopt;
-  if (env.glibc_major < 2 || (env.glibc_major == 2 && env.glibc_minor < 35)) return std::nullopt;
-  std::string value = env.tunables && *env.tunables ? std::string(env.tunables) + ":" : std::string();
-  return value + kTunable + "=1";
-}
-
-void use_huge_pages(char** argv) {
-#if defined(__linux__) && defined(__GLIBC__)
-  if (kSanitizerBuild) return;
-  const StartEnv env = current_start_env();
-  const std::optional<std::string> value = huge_page_tunables(env);
-  // The second start: leave the environment as the user had it, but for the tunable.
-  if (env.restarted) unsetenv(kRestartMarker);
-  if (!value) return;
-  // The program's own path (not /proc/self/exe, which would name the process "exe").
-  char path[PATH_MAX];
-  const ssize_t len = readlink("/proc/self/exe", path, sizeof path - 1);
-  if (len <= 0) return;
-  path[len] = '\0';
-  if (std::strstr(path, " (deleted)")) return;  // replaced since it started (a rebuild): run as is
-  const char* old = std::getenv("GLIBC_TUNABLES");
-  const std::string saved = old ? old : "";
-  if (setenv("GLIBC_TUNABLES", value->c_str(), 1) != 0 || setenv(kRestartMarker, "1", 1) != 0) return;
-  execv(path, argv);
-  // Still here: the exec failed. Carry on as started.
-  if (old) setenv("GLIBC_TUNABLES", saved.c_str(), 1);
-  else unsetenv("GLIBC_TUNABLES");
-  unsetenv(kRestartMarker);
-#else
-  (void)argv;
-#endif
-}
-
-bool huge_pages_in_use() {
-  std::ifstream f("/proc/self/smaps");
-  std::string line;
-  bool in_heap = false;
-  while (std::getline(f, line)) {
-    if (line.find(" [heap]") != std::string::npos) in_heap = true;
-    else if (in_heap && line.rfind("VmFlags:", 0) == 0) return (line + " ").find(" hg ") != std::string::npos;
-  }
-  return false;
+  h.advised = mapping_advised(block.get());
+  return h;
 }
 
 }  // namespace bmd::app

@@ -27,14 +27,15 @@ bool parse_size(const std::string& s, int& w, int& h) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  bmd::app::use_huge_pages(argv);  // may start the program again (huge_pages.h says why)
+  bmd::app::use_huge_pages();  // the heap on 2 MiB pages (huge_pages.h says why)
   // Every step and every llvmpipe frame allocates and frees tens of MB (step
   // results, the rasteriser's vertex and bin buffers). glibc would hand each
   // block back to the kernel and fault it in again next time; measured on the
-  // 557K-vertex mesh that was 40-150 ms of a 250 ms step-to-frame. Keep
-  // blocks below 32 MiB (glibc's limit) in the heap, and up to 256 MiB free at
-  // its top before it is trimmed (so closing a big mesh still gives most back).
-#ifdef __GLIBC__
+  // 557K-vertex mesh that was 40-150 ms of a 250 ms step-to-frame. Where
+  // glibc's malloc is the allocator (sanitizer builds; mimalloc keeps its
+  // large-page segments), keep blocks below 32 MiB in the heap, and up to
+  // 256 MiB free at its top before it is trimmed.
+#if defined(__GLIBC__) && !defined(BMD_HAVE_MIMALLOC)
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
 #endif

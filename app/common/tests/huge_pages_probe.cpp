@@ -1,22 +1,12 @@
-// Test helper: starts as a program of the project does, then prints whether
-// malloc's heap is on huge pages, GLIBC_TUNABLES, the restart marker, and its
-// arguments (argv[0] included), each in brackets.
+// Test helper: starts as the programs do, then prints heap_info() as
+// "mimalloc=M large_pages=L advised=A".
 #include "huge_pages.h"
 
 #include <cstdio>
-#include <cstdlib>
-#include <vector>
 
-int main(int argc, char** argv) {
-  bmd::app::use_huge_pages(argv);
-  // Grow the heap (small blocks stay below malloc's mmap threshold), so it has a mapping to look at.
-  std::vector<void*> blocks;
-  for (int i = 0; i < 4096; ++i) blocks.push_back(std::malloc(1024));
-  const char* t = std::getenv("GLIBC_TUNABLES");
-  const char* marker = std::getenv("BMD_HUGE_PAGES_RESTARTED");
-  std::printf("%d|%s|%s|", bmd::app::huge_pages_in_use() ? 1 : 0, t ? t : "(unset)", marker ? marker : "(unset)");
-  for (int i = 0; i < argc; ++i) std::printf("[%s]", argv[i]);
-  std::printf("\n");
-  for (void* b : blocks) std::free(b);
+int main() {
+  bmd::app::use_huge_pages();
+  const bmd::app::HeapInfo h = bmd::app::heap_info();
+  std::printf("mimalloc=%d large_pages=%d advised=%d\n", h.mimalloc, h.large_pages, h.advised);
   return 0;
 }
