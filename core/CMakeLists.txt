@@ -3,7 +3,18 @@
 add_library(bmd_core STATIC
   mesh.cpp
   topology.cpp
-  io.cpp
+  atomic_file.cpp
+  io/dispatch.cpp
+  io/mesh_build.cpp
+  io/read_file.cpp
+  io/read_obj.cpp
+  io/read_off.cpp
+  io/read_ply.cpp
+  io/read_stl.cpp
+  io/write_obj.cpp
+  io/write_off.cpp
+  io/write_ply.cpp
+  io/write_stl.cpp
   bilateral.cpp
   volume.cpp
   curvature.cpp
@@ -48,7 +59,7 @@ endif()
 # Installed: the static library, the public headers (not parallel.h, which is
 # internal), and a CMake package: find_package(bmd CONFIG) -> bmd::core.
 set(BMD_PUBLIC_HEADERS
-  errors.h progress.h mesh.h topology.h io.h bilateral.h volume.h curvature.h estimate.h noise.h metrics.h)
+  errors.h progress.h mesh.h topology.h io.h atomic_file.h bilateral.h volume.h curvature.h estimate.h noise.h metrics.h)
 install(TARGETS bmd_core bmd_openmesh bmd_tinyobjloader EXPORT bmdTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
 install(FILES ${BMD_PUBLIC_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/bmd COMPONENT dev)

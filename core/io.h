@@ -50,8 +50,8 @@ struct SaveOptions {
   bool overwrite = false;  // without it an existing target is an IoError
 };
 
-// Writes through a temporary file beside `path` and renames it, so a failed save
-// leaves no partial file and the old file intact. Format from the extension.
+// Writes through an AtomicFile (atomic_file.h), so a failed save leaves no
+// partial file and the old file intact. Format from the extension.
 // OBJ/PLY/OFF keep every double exactly; STL stores float32 by definition.
 void save_mesh(const Mesh& mesh, const std::filesystem::path& path, const SaveOptions& options = {});
 

@@ -1,0 +1,54 @@
+// Writing a file so that it appears complete or not at all: the bytes go to a
+// temporary file beside the target, which is synced and then renamed over it.
+// Used by the mesh savers and by the viewer's screenshots and state dumps.
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+namespace bmd {
+
+// One file being written. Nothing is visible at `target` until commit(); an
+// object destroyed without commit() (an exception, a cancelled save) removes
+// its temporary file and leaves any old file as it was. Every failure is an
+// IoError naming the target and the reason ("file exists", "write failed: ...").
+class AtomicFile {
+ public:
+  // Without `overwrite` an existing target is refused, here and again at the
+  // rename (which cannot replace a file created meanwhile).
+  explicit AtomicFile(const std::filesystem::path& target, bool overwrite = false);
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  ~AtomicFile();
+
+  // Buffered, and inline: the mesh writers call this once per number.
+  void write(std::string_view bytes) {
+    buf_.append(bytes);
+    if (buf_.size() >= kBufferSize) flush();
+  }
+  void write(const void* data, std::size_t n) { write(std::string_view(static_cast<const char*>(data), n)); }
+
+  // Flushes, fsyncs, renames onto the target and syncs its directory.
+  void commit();
+
+  const std::filesystem::path& target() const { return target_; }
+
+ private:
+  static constexpr std::size_t kBufferSize = std::size_t{1} << 20;
+
+  void flush();
+  [[noreturn]] void fail(const char* what);
+
+  std::filesystem::path target_, tmp_;
+  bool overwrite_;
+  int fd_ = -1;
+  bool committed_ = false;
+  std::string buf_;
+};
+
+// The whole of `bytes` as one atomic file (see AtomicFile).
+void write_file_atomically(const std::filesystem::path& target, std::string_view bytes, bool overwrite = false);
+
+}  // namespace bmd

@@ -1,0 +1,91 @@
+// load_mesh / save_mesh: pick the reader or writer by extension (or by the
+// caller's format name) and do what every format shares: whole-file input,
+// the text encoding checks, the mesh build, validation before saving.
+#include "core/atomic_file.h"
+#include "core/errors.h"
+#include "core/io.h"
+#include "core/io/readers.h"
+#include "core/io/text_scan.h"
+#include "core/io/writers.h"
+
+namespace bmd {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kExpected = "(expected .obj, .ply, .off or .stl)";
+
+io::Soup read_soup(const fs::path& path, const std::string& fmt, const std::string& data, LoadReport& rep,
+                   io::Progress& progress) {
+  if (fmt == "ply") return io::read_ply(path, data, rep, progress);
+  if (fmt == "off") return io::read_off(path, data, rep, progress);
+  return io::read_stl(path, data, rep, progress);
+}
+
+Mesh load_data(const fs::path& path, const std::string& fmt, std::string data, LoadReport& rep,
+               io::Progress& progress) {
+  if (fmt == "obj" || fmt == "off") {
+    const auto u = [&](std::size_t i) { return static_cast<unsigned char>(data[i]); };
+    if (data.size() >= 2 && ((u(0) == 0xFE && u(1) == 0xFF) || (u(0) == 0xFF && u(1) == 0xFE)))
+      throw IoError(path, "file is UTF-16 text (only ASCII / UTF-8 is supported)");
+    // A UTF-8 byte order mark would otherwise hide the first line.
+    if (data.size() >= 3 && u(0) == 0xEF && u(1) == 0xBB && u(2) == 0xBF) data.erase(0, 3);
+  }
+  // One expression, so the mesh is built in place (no Mesh copy or move).
+  Mesh m = fmt == "obj" ? io::load_obj(path, data, rep, progress)
+                        : io::build_mesh(path, read_soup(path, fmt, data, rep, progress), rep, progress);
+  progress.report(1.0);
+  return m;
+}
+
+}  // namespace
+
+std::string mesh_format_of(const fs::path& path) {
+  std::string ext = path.extension().string();
+  std::string l = io::lower(ext);
+  if (l == ".obj" || l == ".ply" || l == ".off" || l == ".stl") return l.substr(1);
+  if (ext.empty()) throw IoError(path, std::string("no file extension ") + kExpected);
+  throw IoError(path, "unknown mesh format '" + ext + "' " + kExpected);
+}
+
+Mesh load_mesh(const fs::path& path, LoadReport* report, const LoadOptions& options) {
+  const std::string fmt = mesh_format_of(path);
+  LoadReport local;
+  LoadReport& rep = report ? *report : local;
+  rep = LoadReport{};
+  io::Progress progress(options);
+  progress.report(0);
+  return load_data(path, fmt, io::read_whole_file(path), rep, progress);
+}
+
+Mesh load_mesh_from_memory(std::string_view bytes, std::string_view format, const fs::path& name_for_errors,
+                           LoadReport* report, const LoadOptions& options) {
+  const std::string fmt(format);
+  if (fmt != "obj" && fmt != "ply" && fmt != "off" && fmt != "stl")
+    throw IoError(name_for_errors, "unknown mesh format '" + fmt + "' " + kExpected);
+  LoadReport local;
+  LoadReport& rep = report ? *report : local;
+  rep = LoadReport{};
+  io::Progress progress(options);
+  progress.report(0);
+  if (bytes.empty()) throw IoError(name_for_errors, "file is empty");
+  return load_data(name_for_errors, fmt, std::string(bytes), rep, progress);
+}
+
+void save_mesh(const Mesh& mesh, const fs::path& path, const SaveOptions& options) {
+  const std::string fmt = mesh_format_of(path);
+  io::Soup m = io::soup_of(mesh, path);  // validates before anything touches the disk
+  AtomicFile out(path, options.overwrite);
+  if (fmt == "obj")
+    io::write_obj(out, m);
+  else if (fmt == "ply")
+    io::write_ply(out, m, options.ply == PlyEncoding::Ascii ? io::Encoding::Ascii : io::Encoding::Binary);
+  else if (fmt == "off")
+    io::write_off(out, m);
+  else
+    io::write_stl(out, m, options.stl_ascii ? io::Encoding::Ascii : io::Encoding::Binary);
+  out.commit();
+}
+
+}  // namespace bmd

@@ -1,0 +1,40 @@
+// Internal to core/io: the triangle soup every reader produces and every
+// writer consumes, and its conversion to and from a half-edge Mesh.
+#pragma once
+
+#include "core/io.h"
+#include "core/io/load_progress.h"
+#include "core/mesh.h"
+
+#include <array>
+#include <cstddef>
+#include <filesystem>
+#include <vector>
+
+namespace bmd::io {
+
+// Positions in file order and triangles as indices into them.
+struct Soup {
+  std::vector<Vec3> vertices;
+  std::vector<std::array<int, 3>> triangles;
+};
+
+// Appends polygon c[0..n) as a fan of triangles around c[0].
+inline void fan(Soup& s, const int* c, std::size_t n, LoadReport& rep) {
+  if (n > 3) ++rep.polygons_triangulated;
+  for (std::size_t i = 1; i + 1 < n; ++i) s.triangles.push_back({c[0], c[i], c[i + 1]});
+}
+
+// Soup -> Mesh, dropping nothing: a face OpenMesh cannot add as it stands
+// (non-manifold edge or vertex, repeated corner) is added on fresh copies of
+// its corners, appended after the file's vertices; `rep` counts them.
+// IoError (naming `path`) for a soup without vertices or too large for int
+// indices. Reports progress 0.8..1.
+Mesh build_mesh(const std::filesystem::path& path, const Soup& s, LoadReport& rep, Progress& progress);
+
+// Mesh -> Soup for writing: non-deleted vertices in index order and the
+// triangles over them. Throws IoError (naming `path`) for a non-finite
+// coordinate or a face that is not a triangle, before anything is written.
+Soup soup_of(const Mesh& m, const std::filesystem::path& path);
+
+}  // namespace bmd::io

@@ -1,0 +1,265 @@
+// OBJ reader: `v` and `f` (any arity, v, v/vt, v//vn or v/vt/vn corners,
+// negative indices); lines, points and materials are noted and ignored.
+#include "core/io/readers.h"
+#include "core/io/text_scan.h"
+
+#include <tiny_obj_loader.h>
+
+#include <algorithm>
+#include <atomic>
+#include <climits>
+#include <cmath>
+#include <exception>
+#include <istream>
+#include <streambuf>
+#include <thread>
+#include <vector>
+
+namespace bmd::io {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// OBJ: tinyobjloader for the structure, plus a line scan of our own because
+// tinyobjloader silently reads nan/inf/garbage as 0, keeps out-of-range
+// indices (only a warning), drops faces with < 3 corners, and its number
+// parser is not correctly rounded (so it would break bit-exact round trips).
+
+struct ObjScan {
+  std::vector<Vec3> vertices;
+  std::vector<int> corners;             // resolved 0-based, flattened
+  std::vector<std::uint32_t> arity;     // corners per face
+  std::size_t lines = 0, points = 0;
+  bool mtllib = false;
+};
+
+// Calls f(line text without leading blanks, line number, bytes consumed) for
+// every non-blank, non-comment line; line ends exactly as tinyobjloader's
+// safeGetline sees them: \n, \r\n or \r.
+template <class F>
+void obj_lines(const std::string& data, F&& f) {
+  const char* p = data.data();
+  const char* end = p + data.size();
+  std::size_t line = 0;
+  while (p < end) {
+    const char* b = p;
+    while (p < end && *p != '\n' && *p != '\r') ++p;
+    std::string_view s(b, static_cast<std::size_t>(p - b));
+    if (p < end) {
+      if (*p == '\r' && p + 1 < end && p[1] == '\n') ++p;
+      ++p;
+    }
+    ++line;
+    std::size_t i = 0;
+    while (i < s.size() && is_space_or_tab(s[i])) ++i;
+    s.remove_prefix(i);
+    if (s.empty() || s[0] == '#') continue;
+    f(s, line, static_cast<std::size_t>(p - data.data()));
+  }
+}
+
+ObjScan scan_obj(const fs::path& path, const std::string& data, Progress& progress) {
+  ObjScan r;
+  // Positive indices may refer forward, so count all vertices first; then the
+  // first problem in file order is the one reported.
+  std::int64_t total = 0;
+  std::size_t faces = 0;
+  obj_lines(data, [&](std::string_view s, std::size_t, std::size_t) {
+    if (s.size() == 1 || is_space_or_tab(s[1])) {
+      total += s[0] == 'v';
+      faces += s[0] == 'f';
+    }
+  });
+  // Reserved up front: growing these by doubling copies and faults in pages
+  // that a load of millions of vertices feels.
+  r.vertices.reserve(static_cast<std::size_t>(total));
+  r.arity.reserve(faces);
+  r.corners.reserve(3 * faces);
+  obj_lines(data, [&](std::string_view s, std::size_t line, std::size_t done) {
+    progress.parsed(done, data.size());
+    char c0 = s[0];
+    bool word_end = s.size() == 1 || is_space_or_tab(s[1]);
+    if (c0 == 'v' && word_end) {
+      std::size_t vi = r.vertices.size();
+      // Built only on error: this runs once per vertex/face.
+      auto pre = [&] { return line_prefix(line) + "vertex " + std::to_string(vi) + ": "; };
+      double xyz[3];
+      int n = 0;
+      for_each_word(s.substr(1), [&](std::string_view t) {
+        if (n >= 3) return;  // w or vertex colours: not geometry
+        double v;
+        if (!parse_float(t, v)) throw IoError(path, pre() + "bad coordinate '" + std::string(t) + "'");
+        if (!std::isfinite(v)) throw IoError(path, pre() + "coordinate is not finite (" + std::string(t) + ")");
+        xyz[n++] = v;
+      });
+      if (n < 3) throw IoError(path, pre() + "needs 3 coordinates, found " + std::to_string(n));
+      r.vertices.emplace_back(xyz[0], xyz[1], xyz[2]);
+      return;
+    }
+    if (c0 == 'f' && word_end) {
+      std::size_t fi = r.arity.size();
+      // Built only on error: this runs once per vertex/face.
+      auto pre = [&] { return line_prefix(line) + "face " + std::to_string(fi) + ": "; };
+      std::uint32_t n = 0;
+      for_each_word(s.substr(1), [&](std::string_view t) {
+        // v, v/vt, v//vn or v/vt/vn, as tinyobjloader accepts them; every
+        // present index must be a non-zero integer.
+        auto bad = [&](const char* why) { throw IoError(path, pre() + "bad corner '" + std::string(t) + "'" + why); };
+        std::string_view parts[3];
+        int np = 0;
+        for (std::size_t pos = 0;;) {
+          if (np == 3) bad("");
+          std::size_t slash = t.find('/', pos);
+          parts[np++] = t.substr(pos, slash == std::string_view::npos ? std::string_view::npos : slash - pos);
+          if (slash == std::string_view::npos) break;
+          pos = slash + 1;
+        }
+        std::int64_t idx[3] = {0, 0, 0};
+        for (int k = 0; k < np; ++k) {
+          if (parts[k].empty() && k == 1 && np == 3) continue;  // v//vn
+          if (!parse_int(parts[k], idx[k]) || idx[k] < INT_MIN || idx[k] > INT_MAX) bad("");
+          if (idx[k] == 0) bad(" (OBJ indices start at 1)");
+        }
+        std::int64_t v = idx[0];
+        std::int64_t nv = static_cast<std::int64_t>(r.vertices.size());
+        if (v < 0) {
+          if (-v > nv)
+            throw IoError(path, pre() + "vertex index " + std::to_string(v) + " is out of range (" +
+                                    std::to_string(nv) + " vertices defined so far)");
+          r.corners.push_back(static_cast<int>(nv + v));
+        } else {
+          if (v > total)
+            throw IoError(path, pre() + "vertex index " + std::to_string(v) + " is out of range (the file has " +
+                                    std::to_string(total) + " vertices)");
+          r.corners.push_back(static_cast<int>(v - 1));
+        }
+        ++n;
+      });
+      if (n < 3) throw IoError(path, pre() + "has " + std::to_string(n) + " corners (at least 3 needed)");
+      r.arity.push_back(n);
+    } else if (c0 == 'l' && word_end) {
+      ++r.lines;
+    } else if (c0 == 'p' && word_end) {
+      ++r.points;
+    } else if (s.size() > 6 && s.substr(0, 6) == "mtllib" && is_space_or_tab(s[6])) {
+      r.mtllib = true;
+    }
+  });
+  return r;
+}
+
+// tinyobjloader's reading of the file, run on a thread of its own while the
+// scan and the mesh build run on the caller's: the two parses are
+// independent, and the overlap keeps loading near tinyobjloader's own time.
+// Destruction cancels and joins, so an error in the scan never waits for the
+// whole file to be parsed twice. The price of the overlap, accepted: both
+// readings are held while the mesh is built (about 40 more bytes per face
+// corner at the peak), and the rare disagreement (an internal error) is
+// reported after the build rather than before it.
+class TinyObjCheck {
+ public:
+  explicit TinyObjCheck(const std::string& data) : buf_(data, cancel_) {
+    thread_ = std::thread([this] {
+      try {
+        std::istream in(&buf_);
+        // No MaterialReader: `mtllib` must never make us open another file.
+        ok_ = tinyobj::LoadObj(&attrib_, &shapes_, &materials_, &warn_, &err_, &in, nullptr,
+                               /*triangulate=*/false);
+      } catch (...) {
+        error_ = std::current_exception();
+      }
+    });
+  }
+  ~TinyObjCheck() {
+    cancel_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+  TinyObjCheck(const TinyObjCheck&) = delete;
+  TinyObjCheck& operator=(const TinyObjCheck&) = delete;
+
+  // Waits for the parse; throws unless it read what the scan read.
+  void verify(const fs::path& path, std::size_t vertices, const std::vector<int>& corners) {
+    thread_.join();
+    if (error_) std::rethrow_exception(error_);
+    if (!ok_) {
+      std::string e = err_.substr(0, err_.find('\n'));
+      throw IoError(path, "parse error: " + (e.empty() ? std::string("tinyobjloader failed") : e));
+    }
+    std::size_t tv = attrib_.vertices.size() / 3;
+    std::size_t tc = 0;
+    for (const auto& sh : shapes_) tc += sh.mesh.indices.size();
+    if (tv != vertices || tc != corners.size())
+      throw IoError(path, "internal: tinyobjloader read " + std::to_string(tv) + " vertices and " +
+                              std::to_string(tc) + " face corners, the validation scan " +
+                              std::to_string(vertices) + " and " + std::to_string(corners.size()));
+    std::size_t k = 0;
+    for (const auto& sh : shapes_)
+      for (const auto& ix : sh.mesh.indices) {
+        if (ix.vertex_index != corners[k])
+          throw IoError(path, "internal: tinyobjloader and the validation scan disagree on face corner " +
+                                  std::to_string(k));
+        ++k;
+      }
+  }
+
+ private:
+  // The file's bytes in 1 MiB windows; reads as end of file once cancelled.
+  struct Window : std::streambuf {
+    Window(const std::string& d, const std::atomic<bool>& c) : data(d), cancel(c) {}
+    int_type underflow() override {
+      if (cancel.load(std::memory_order_relaxed) || at >= data.size()) return traits_type::eof();
+      char* b = const_cast<char*>(data.data()) + at;  // never written: the stream is input only
+      std::size_t n = std::min<std::size_t>(data.size() - at, std::size_t{1} << 20);
+      at += n;
+      setg(b, b, b + n);
+      return traits_type::to_int_type(*b);
+    }
+    const std::string& data;
+    const std::atomic<bool>& cancel;
+    std::size_t at = 0;
+  };
+
+  std::atomic<bool> cancel_{false};
+  Window buf_;
+  tinyobj::attrib_t attrib_;
+  std::vector<tinyobj::shape_t> shapes_;
+  std::vector<tinyobj::material_t> materials_;
+  std::string warn_, err_;
+  bool ok_ = false;
+  std::exception_ptr error_;
+  std::thread thread_;
+};
+
+Soup soup_of_scan(ObjScan& scan, LoadReport& rep) {
+  Soup s;
+  // Coordinates from the scan: correctly rounded (see above).
+  s.vertices = std::move(scan.vertices);
+  s.triangles.reserve(scan.corners.size());
+  // Arity from the scan too: tinyobjloader stores it in an unsigned char.
+  std::size_t off = 0;
+  for (std::uint32_t n : scan.arity) {
+    fan(s, &scan.corners[off], n, rep);
+    off += n;
+  }
+  rep.format = "obj";
+  rep.file_vertices = s.vertices.size();
+  rep.file_faces = scan.arity.size();
+  if (scan.mtllib) rep.notes.push_back("mtllib ignored: materials are not needed for geometry");
+  if (scan.lines) rep.notes.push_back(std::to_string(scan.lines) + " line elements ignored");
+  if (scan.points) rep.notes.push_back(std::to_string(scan.points) + " point elements ignored");
+  return s;
+}
+
+}  // namespace
+
+Mesh load_obj(const fs::path& path, const std::string& data, LoadReport& rep, Progress& progress) {
+  TinyObjCheck check(data);
+  ObjScan scan = scan_obj(path, data, progress);
+  Soup s = soup_of_scan(scan, rep);
+  Mesh m = build_mesh(path, s, rep, progress);
+  check.verify(path, s.vertices.size(), scan.corners);
+  return m;
+}
+
+}  // namespace bmd::io

@@ -1,0 +1,104 @@
+// OFF reader: [ST][C][N]OFF header, counts, vertices, then faces of any arity
+// (fanned into triangles). Per-vertex normals, colours and texture
+// coordinates and face colours are skipped.
+#include "core/io/readers.h"
+#include "core/io/text_scan.h"
+
+#include <cmath>
+#include <vector>
+
+namespace bmd::io {
+
+namespace fs = std::filesystem;
+
+Soup read_off(const fs::path& path, const std::string& data, LoadReport& rep, Progress& progress) {
+  Text t{data.data(), data.data() + data.size(), true};
+  std::size_t ln = 1;
+  std::string_view head = t.next(&ln);
+  // [ST][C][N][4][n]OFF; the optional parts add per-vertex values we skip.
+  std::string h(head);
+  bool ok = h.size() >= 3 && h.compare(h.size() - 3, 3, "OFF") == 0;
+  std::string prefix = ok ? h.substr(0, h.size() - 3) : "";
+  if (ok) {
+    std::string rest = prefix;
+    if (rest.rfind("ST", 0) == 0) rest.erase(0, 2);
+    if (!rest.empty() && rest[0] == 'C') rest.erase(0, 1);
+    if (!rest.empty() && rest[0] == 'N') rest.erase(0, 1);
+    if (rest.find('4') != std::string::npos || rest.find('n') != std::string::npos)
+      throw IoError(path, line_prefix(ln) + "'" + h + "' (4D or n-dimensional OFF) is not supported");
+    ok = rest.empty();
+  }
+  if (!ok) throw IoError(path, line_prefix(ln) + "not an OFF file (expected 'OFF', found '" + h + "')");
+
+  std::uint64_t counts[2];
+  const char* names[2] = {"vertex", "face"};
+  for (int i = 0; i < 2; ++i) {
+    std::string_view c = t.next(&ln);
+    if (c.empty()) throw IoError(path, line_prefix(ln) + "unexpected end of file in the header");
+    if (!parse_count(c, counts[i]))
+      throw IoError(path, line_prefix(ln) + "bad " + names[i] + " count '" + std::string(c) + "'");
+  }
+  if (t.more_on_line()) t.next();  // the edge count, unused
+  t.skip_line();
+  const std::uint64_t nv = counts[0], nf = counts[1];
+  // ASCII: every value takes at least 2 bytes (digit + separator), a
+  // vertex 3 values, a face at least 4; the last value may lack its separator.
+  std::size_t data_bytes = t.remaining();
+  std::uint64_t budget = data_bytes + 1;
+  check_fits(path, nv, 6, "vertices", budget, data_bytes);
+  check_fits(path, nf, 8, "faces", budget, data_bytes);
+  check_int_range(path, nv, "vertices");
+  check_int_range(path, nf, "faces");
+
+  Soup s;
+  s.vertices.reserve(nv);
+  for (std::uint64_t i = 0; i < nv; ++i) {
+    double xyz[3];
+    for (int k = 0; k < 3; ++k) {
+      std::string_view tok = t.next(&ln);
+      // Built only on error: this runs once per vertex/face.
+      auto pre = [&] { return line_prefix(tok.empty() ? t.line : ln) + "vertex " + std::to_string(i) + ": "; };
+      if (tok.empty()) throw IoError(path, pre() + "unexpected end of file");
+      if (!parse_float(tok, xyz[k])) throw IoError(path, pre() + "bad coordinate '" + std::string(tok) + "'");
+      if (!std::isfinite(xyz[k]))
+        throw IoError(path, pre() + "coordinate is not finite (" + std::string(tok) + ")");
+    }
+    s.vertices.emplace_back(xyz[0], xyz[1], xyz[2]);
+    t.skip_line();  // normals, colours, texture coordinates
+    progress.parsed(data.size() - t.remaining(), data.size());
+  }
+  s.triangles.reserve(nf);
+  std::vector<int> c;
+  for (std::uint64_t f = 0; f < nf; ++f) {
+    std::string_view tok = t.next(&ln);
+    // Built only on error: this runs once per vertex/face.
+    auto pre = [&] { return line_prefix(tok.empty() ? t.line : ln) + "face " + std::to_string(f) + ": "; };
+    if (tok.empty()) throw IoError(path, pre() + "unexpected end of file");
+    std::int64_t n;
+    if (!parse_int(tok, n)) throw IoError(path, pre() + "bad corner count '" + std::string(tok) + "'");
+    if (n < 3) throw IoError(path, pre() + "has " + std::to_string(n) + " corners (at least 3 needed)");
+    c.clear();
+    for (std::int64_t k = 0; k < n; ++k) {
+      std::string_view it = t.next(&ln);
+      if (it.empty()) throw IoError(path, line_prefix(t.line) + "face " + std::to_string(f) + ": unexpected end of file");
+      std::int64_t v;
+      if (!parse_int(it, v))
+        throw IoError(path, line_prefix(ln) + "face " + std::to_string(f) + ": bad vertex index '" +
+                                std::string(it) + "'");
+      if (v < 0 || static_cast<std::uint64_t>(v) >= nv)
+        throw IoError(path, line_prefix(ln) + "face " + std::to_string(f) + ": vertex index " +
+                                std::to_string(v) + " is out of range (the file has " + std::to_string(nv) +
+                                " vertices)");
+      c.push_back(static_cast<int>(v));
+    }
+    fan(s, c.data(), c.size(), rep);
+    t.skip_line();  // optional face colour
+    progress.parsed(data.size() - t.remaining(), data.size());
+  }
+  rep.format = "off";
+  rep.file_vertices = nv;
+  rep.file_faces = nf;
+  return s;
+}
+
+}  // namespace bmd::io

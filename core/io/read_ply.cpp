@@ -1,0 +1,388 @@
+// PLY reader: ASCII, binary little and big endian; `vertex` (x, y, z of any
+// scalar type), `face` and `tristrips` elements; every other element and
+// property is read past. The body is one template over two value sources
+// (BinReader, AsciiReader) so both encodings validate the same way.
+#include "core/io/readers.h"
+#include "core/io/text_scan.h"
+
+#include <algorithm>
+#include <bit>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+namespace bmd::io {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+enum class Scalar { I8, U8, I16, U16, I32, U32, F32, F64 };
+
+bool scalar_of(std::string_view n, Scalar& s) {
+  static const std::pair<std::string_view, Scalar> table[] = {
+      {"char", Scalar::I8},     {"int8", Scalar::I8},     {"uchar", Scalar::U8},   {"uint8", Scalar::U8},
+      {"short", Scalar::I16},   {"int16", Scalar::I16},   {"ushort", Scalar::U16}, {"uint16", Scalar::U16},
+      {"int", Scalar::I32},     {"int32", Scalar::I32},   {"uint", Scalar::U32},   {"uint32", Scalar::U32},
+      {"float", Scalar::F32},   {"float32", Scalar::F32}, {"double", Scalar::F64}, {"float64", Scalar::F64}};
+  for (auto& [name, t] : table)
+    if (n == name) {
+      s = t;
+      return true;
+    }
+  return false;
+}
+
+std::size_t scalar_size(Scalar s) {
+  switch (s) {
+    case Scalar::I8: case Scalar::U8: return 1;
+    case Scalar::I16: case Scalar::U16: return 2;
+    case Scalar::I32: case Scalar::U32: case Scalar::F32: return 4;
+    case Scalar::F64: return 8;
+  }
+  return 1;
+}
+
+struct PlyProp {
+  std::string name;
+  bool list = false;
+  Scalar count_type = Scalar::U8, type = Scalar::F32;
+};
+
+enum class Kind { Vertex, Face, Strips, Other };
+
+struct PlyElement {
+  std::string name;
+  std::uint64_t count = 0;
+  std::vector<PlyProp> props;
+  std::size_t line = 0;
+  Kind kind = Kind::Other;
+  int xyz[3] = {-1, -1, -1};  // property positions (vertex)
+  int indices = -1;           // property position of the index list (face, tristrips)
+};
+
+enum class ReadStatus { Ok, Eof, Bad };
+
+struct BinReader {
+  const unsigned char* p;
+  const unsigned char* end;
+  bool big;
+
+  template <class T>
+  T get() {
+    T v;
+    unsigned char b[sizeof(T)];
+    std::memcpy(b, p, sizeof(T));
+    if (big != (std::endian::native == std::endian::big)) std::reverse(b, b + sizeof(T));
+    std::memcpy(&v, b, sizeof(T));
+    p += sizeof(T);
+    return v;
+  }
+  ReadStatus read(Scalar s, double& out) {
+    if (static_cast<std::size_t>(end - p) < scalar_size(s)) return ReadStatus::Eof;
+    switch (s) {
+      case Scalar::I8: out = get<std::int8_t>(); break;
+      case Scalar::U8: out = get<std::uint8_t>(); break;
+      case Scalar::I16: out = get<std::int16_t>(); break;
+      case Scalar::U16: out = get<std::uint16_t>(); break;
+      case Scalar::I32: out = get<std::int32_t>(); break;
+      case Scalar::U32: out = get<std::uint32_t>(); break;
+      case Scalar::F32: out = get<float>(); break;
+      case Scalar::F64: out = get<double>(); break;
+    }
+    return ReadStatus::Ok;
+  }
+  // Skips n values without reading them one by one.
+  ReadStatus skip(Scalar s, std::uint64_t n) {
+    if (n > static_cast<std::uint64_t>(end - p) / scalar_size(s)) return ReadStatus::Eof;
+    p += n * scalar_size(s);
+    return ReadStatus::Ok;
+  }
+  // Whether n values could still follow (keeps a bogus list length from
+  // growing a vector until the end of the file).
+  bool may_hold(Scalar s, std::uint64_t n) const {
+    return n <= static_cast<std::uint64_t>(end - p) / scalar_size(s);
+  }
+  std::string where() const { return {}; }
+  std::string last_token() const { return {}; }
+  std::string value_text(double v) const {
+    if (!std::isfinite(v)) return value_name(v);
+    char b[32];
+    auto r = std::to_chars(b, b + sizeof b, v);
+    return std::string(b, r.ptr);
+  }
+  std::size_t offset(const char* base) const { return static_cast<std::size_t>(reinterpret_cast<const char*>(p) - base); }
+};
+
+struct AsciiReader {
+  Text t;
+  std::string_view last{};
+  std::size_t last_line = 0;
+
+  ReadStatus read(Scalar, double& out) {
+    last = t.next(&last_line);
+    if (last.empty()) {
+      last_line = t.line;
+      return ReadStatus::Eof;
+    }
+    return parse_float(last, out) ? ReadStatus::Ok : ReadStatus::Bad;
+  }
+  ReadStatus skip(Scalar s, std::uint64_t n) {
+    double d;
+    for (std::uint64_t i = 0; i < n; ++i) {
+      ReadStatus r = read(s, d);
+      if (r != ReadStatus::Ok) return r;
+    }
+    return ReadStatus::Ok;
+  }
+  bool may_hold(Scalar, std::uint64_t n) const { return n <= t.remaining() / 2 + 1; }
+  std::string where() const { return line_prefix(last_line ? last_line : t.line); }
+  std::string last_token() const { return std::string(last); }
+  std::string value_text(double) const { return std::string(last); }
+  std::size_t offset(const char* base) const { return static_cast<std::size_t>(t.p - base); }
+};
+
+std::string element_label(const PlyElement& e, std::uint64_t i) {
+  const char* n = e.kind == Kind::Vertex ? "vertex" : e.kind == Kind::Face ? "face"
+                  : e.kind == Kind::Strips ? "tristrip" : nullptr;
+  return (n ? std::string(n) : e.name) + " " + std::to_string(i);
+}
+
+template <class R>
+void read_ply_body(const fs::path& path, const std::string& data, R& r, std::vector<PlyElement>& elements,
+                   std::uint64_t nv, Soup& s, LoadReport& rep, std::size_t& degenerate, Progress& progress) {
+  std::vector<std::int64_t> list;
+  std::vector<int> corners;
+  for (auto& e : elements) {
+    if (e.props.empty()) continue;  // nothing stored, however large the count
+    for (std::uint64_t i = 0; i < e.count; ++i) {
+      progress.parsed(r.offset(data.data()), data.size());
+      double xyz[3] = {0, 0, 0};
+      std::string coord_text[3];
+      std::string coord_where;
+      auto fail = [&](ReadStatus st, const std::string& what) {
+        // Built only on error: this runs once per vertex/face.
+        auto pre = [&] { return r.where() + element_label(e, i) + ": "; };
+        if (st == ReadStatus::Eof) throw IoError(path, pre() + "unexpected end of file");
+        throw IoError(path, pre() + "bad " + what + " '" + r.last_token() + "'");
+      };
+      for (std::size_t k = 0; k < e.props.size(); ++k) {
+        const PlyProp& pr = e.props[k];
+        double v = 0;
+        ReadStatus st;
+        if (!pr.list) {
+          if ((st = r.read(pr.type, v)) != ReadStatus::Ok) fail(st, "number");
+          for (int a = 0; a < 3; ++a)
+            if (e.xyz[a] == static_cast<int>(k)) {
+              xyz[a] = v;
+              if (!std::isfinite(v)) {
+                coord_text[a] = r.value_text(v);
+                if (coord_where.empty()) coord_where = r.where();
+              }
+            }
+          continue;
+        }
+        double cnt = 0;
+        if ((st = r.read(pr.count_type, cnt)) != ReadStatus::Ok) fail(st, "list length");
+        if (!(cnt >= 0) || cnt != std::floor(cnt) || cnt > 4294967295.0)
+          throw IoError(path, r.where() + element_label(e, i) + ": bad list length '" +
+                                  r.value_text(cnt) + "'");
+        auto n = static_cast<std::uint64_t>(cnt);
+        if (e.indices != static_cast<int>(k)) {
+          if ((st = r.skip(pr.type, n)) != ReadStatus::Ok) fail(st, "number");
+          continue;
+        }
+        list.clear();
+        if (!r.may_hold(pr.type, n)) fail(ReadStatus::Eof, "");
+        for (std::uint64_t j = 0; j < n; ++j) {
+          if ((st = r.read(pr.type, v)) != ReadStatus::Ok) fail(st, "vertex index");
+          if (v != std::floor(v) || std::fabs(v) > 9.0e15)
+            throw IoError(path, r.where() + element_label(e, i) + ": bad vertex index '" + r.value_text(v) + "'");
+          list.push_back(static_cast<std::int64_t>(v));
+        }
+      }
+      // Built only on error: this runs once per vertex/face.
+      auto pre = [&] { return r.where() + element_label(e, i) + ": "; };
+      auto out_of_range = [&](std::int64_t v) {
+        throw IoError(path, pre() + "vertex index " + std::to_string(v) + " is out of range (the file has " +
+                                std::to_string(nv) + " vertices)");
+      };
+      if (e.kind == Kind::Vertex) {
+        for (int a = 0; a < 3; ++a)
+          if (!std::isfinite(xyz[a]))
+            throw IoError(path, coord_where + element_label(e, i) + ": coordinate is not finite (" + coord_text[a] + ")");
+        s.vertices.emplace_back(xyz[0], xyz[1], xyz[2]);
+      } else if (e.kind == Kind::Face) {
+        if (list.size() < 3)
+          throw IoError(path, pre() + "has " + std::to_string(list.size()) + " corners (at least 3 needed)");
+        corners.clear();
+        for (auto v : list) {
+          if (v < 0 || static_cast<std::uint64_t>(v) >= nv) out_of_range(v);
+          corners.push_back(static_cast<int>(v));
+        }
+        fan(s, corners.data(), corners.size(), rep);
+      } else if (e.kind == Kind::Strips) {
+        // -1 restarts; triangle t of a strip is (a, b, c) for even t and
+        // (b, a, c) for odd t; triangles with a repeated corner are the joints.
+        std::size_t in_strip = 0;
+        int a = -1, b = -1;
+        for (auto v : list) {
+          if (v == -1) {
+            in_strip = 0;
+            continue;
+          }
+          if (v < 0 || static_cast<std::uint64_t>(v) >= nv) out_of_range(v);
+          int c = static_cast<int>(v);
+          if (in_strip >= 2) {
+            if (a == b || b == c || a == c)
+              ++degenerate;
+            else if ((in_strip - 2) % 2 == 0)
+              s.triangles.push_back({a, b, c});
+            else
+              s.triangles.push_back({b, a, c});
+          }
+          a = b;
+          b = c;
+          ++in_strip;
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+
+Soup read_ply(const fs::path& path, const std::string& data, LoadReport& rep, Progress& progress) {
+  // Header: text lines up to and including "end_header".
+  std::vector<PlyElement> elements;
+  std::string format;
+  std::size_t pos = 0, line = 0;
+  bool ended = false;
+  while (pos < data.size() && !ended) {
+    std::size_t nl = data.find('\n', pos);
+    if (nl == std::string::npos) break;
+    std::string_view l(data.data() + pos, nl - pos);
+    pos = nl + 1;
+    ++line;
+    if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
+    std::vector<std::string_view> w;
+    for_each_word(l, [&](std::string_view t) { w.push_back(t); });
+    std::string lp = line_prefix(line);
+    if (line == 1) {
+      if (w.size() != 1 || w[0] != "ply") throw IoError(path, lp + "not a PLY file (first line is not 'ply')");
+      continue;
+    }
+    if (w.empty() || w[0] == "comment" || w[0] == "obj_info") continue;
+    if (w[0] == "format") {
+      if (w.size() < 2) throw IoError(path, lp + "incomplete format line");
+      format = std::string(w[1]);
+      if (format != "ascii" && format != "binary_little_endian" && format != "binary_big_endian")
+        throw IoError(path, lp + "unknown PLY format '" + format + "'");
+    } else if (w[0] == "element") {
+      if (w.size() != 3) throw IoError(path, lp + "expected 'element <name> <count>'");
+      PlyElement e;
+      e.name = std::string(w[1]);
+      e.line = line;
+      if (!parse_count(w[2], e.count)) throw IoError(path, lp + "bad element count '" + std::string(w[2]) + "'");
+      elements.push_back(std::move(e));
+    } else if (w[0] == "property") {
+      if (elements.empty()) throw IoError(path, lp + "property before any element");
+      PlyProp p;
+      bool ok;
+      if (w.size() >= 2 && w[1] == "list") {
+        if (w.size() != 5) throw IoError(path, lp + "expected 'property list <count type> <type> <name>'");
+        p.list = true;
+        ok = scalar_of(w[2], p.count_type) && scalar_of(w[3], p.type);
+        if (ok && (p.count_type == Scalar::F32 || p.count_type == Scalar::F64))
+          throw IoError(path, lp + "list length type must be an integer type");
+        p.name = std::string(w[4]);
+      } else {
+        if (w.size() != 3) throw IoError(path, lp + "expected 'property <type> <name>'");
+        ok = scalar_of(w[1], p.type);
+        p.name = std::string(w[2]);
+      }
+      if (!ok) throw IoError(path, lp + "unknown property type in '" + std::string(l) + "'");
+      elements.back().props.push_back(std::move(p));
+    } else if (w[0] == "end_header") {
+      ended = true;
+    } else {
+      // Some exporters write free text into the header; it carries no structure.
+      std::string text(l.substr(0, 60));
+      rep.notes.push_back("PLY header line " + std::to_string(line) + " ignored: '" + text + "'");
+    }
+  }
+  if (!ended) throw IoError(path, line == 0 || data.compare(0, 3, "ply") != 0
+                                      ? "not a PLY file (first line is not 'ply')"
+                                      : "no 'end_header' line in the PLY header");
+  if (format.empty()) throw IoError(path, "no 'format' line in the PLY header");
+  const bool ascii = format == "ascii";
+
+  // Roles of the elements we understand.
+  PlyElement* vertex = nullptr;
+  for (auto& e : elements) {
+    std::string lp = line_prefix(e.line);
+    if (e.name == "vertex") {
+      if (vertex) throw IoError(path, lp + "second 'vertex' element");
+      vertex = &e;
+      e.kind = Kind::Vertex;
+      const char* axes[3] = {"x", "y", "z"};
+      for (int a = 0; a < 3; ++a) {
+        for (std::size_t k = 0; k < e.props.size(); ++k)
+          if (e.props[k].name == axes[a]) e.xyz[a] = static_cast<int>(k);
+        if (e.xyz[a] < 0) throw IoError(path, lp + "vertex element has no '" + axes[a] + "' property");
+        if (e.props[e.xyz[a]].list) throw IoError(path, lp + "vertex property '" + axes[a] + "' is a list");
+      }
+    } else if (e.name == "face" || e.name == "tristrips") {
+      e.kind = e.name == "face" ? Kind::Face : Kind::Strips;
+      for (std::size_t k = 0; k < e.props.size(); ++k)
+        if (e.props[k].list && (e.props[k].name == "vertex_indices" || e.props[k].name == "vertex_index"))
+          e.indices = static_cast<int>(k);
+      if (e.indices < 0) throw IoError(path, lp + e.name + " element has no 'vertex_indices' list");
+    }
+  }
+  if (!vertex) throw IoError(path, "no 'vertex' element in the PLY header");
+
+  // Sizes first: binary elements have exact minimum sizes, ASCII values need
+  // at least 2 bytes each (the last one may lack its separator).
+  const std::size_t data_bytes = data.size() - pos;
+  std::uint64_t budget = data_bytes + (ascii ? 1 : 0);
+  for (auto& e : elements) {
+    std::uint64_t min = 0;
+    for (auto& p : e.props) min += ascii ? 2 : scalar_size(p.list ? p.count_type : p.type);
+    std::string what = e.kind == Kind::Vertex ? "vertices" : e.kind == Kind::Face ? "faces"
+                       : "'" + e.name + "' elements";
+    check_fits(path, e.count, min, what, budget, data_bytes);
+  }
+  check_int_range(path, vertex->count, "vertices");
+
+  Soup s;
+  s.vertices.reserve(vertex->count);
+  std::size_t degenerate = 0;
+  const std::uint64_t nv = vertex->count;
+  if (ascii) {
+    AsciiReader r{Text{data.data() + pos, data.data() + data.size()}};
+    r.t.line = line + 1;
+    read_ply_body(path, data, r, elements, nv, s, rep, degenerate, progress);
+    rep.format = "ply-ascii";
+  } else {
+    auto* b = reinterpret_cast<const unsigned char*>(data.data());
+    BinReader r{b + pos, b + data.size(), format == "binary_big_endian"};
+    read_ply_body(path, data, r, elements, nv, s, rep, degenerate, progress);
+    rep.format = r.big ? "ply-binary-be" : "ply-binary-le";
+  }
+  rep.file_vertices = nv;
+  bool has_faces = false;
+  for (auto& e : elements)
+    if (e.kind == Kind::Face || e.kind == Kind::Strips) {
+      rep.file_faces += e.count;
+      has_faces = true;
+    }
+  if (degenerate)
+    rep.notes.push_back("tristrips: " + std::to_string(degenerate) +
+                        " degenerate joint triangles skipped (strip convention)");
+  if (!has_faces) rep.notes.push_back("no face element: the file holds points only");
+  return s;
+}
+
+}  // namespace bmd::io

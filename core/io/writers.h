@@ -1,0 +1,46 @@
+// Internal to core/io: one writer per format, each writing a validated Soup
+// (see soup_of) into an AtomicFile, plus the number formatting they share.
+#pragma once
+
+#include "core/atomic_file.h"
+#include "core/io.h"
+#include "core/io/mesh_build.h"
+
+#include <algorithm>
+#include <bit>
+#include <charconv>
+#include <cstring>
+#include <string_view>
+
+namespace bmd::io {
+
+enum class Encoding { Binary, Ascii };
+
+void write_obj(AtomicFile& out, const Soup& m);
+void write_ply(AtomicFile& out, const Soup& m, Encoding encoding);
+void write_off(AtomicFile& out, const Soup& m);
+void write_stl(AtomicFile& out, const Soup& m, Encoding encoding);
+
+// The shortest form that reads back exactly (std::to_chars).
+inline void put_number(AtomicFile& out, double v) {
+  char b[32];
+  auto r = std::to_chars(b, b + sizeof b, v);
+  out.write(std::string_view(b, static_cast<std::size_t>(r.ptr - b)));
+}
+
+inline void put_integer(AtomicFile& out, long long v) {
+  char b[24];
+  auto r = std::to_chars(b, b + sizeof b, v);
+  out.write(std::string_view(b, static_cast<std::size_t>(r.ptr - b)));
+}
+
+// Little endian whatever the host, as binary PLY (our choice) and STL require.
+template <class T>
+void put_le(AtomicFile& out, T v) {
+  unsigned char b[sizeof(T)];
+  std::memcpy(b, &v, sizeof(T));
+  if constexpr (std::endian::native == std::endian::big) std::reverse(b, b + sizeof(T));
+  out.write(b, sizeof(T));
+}
+
+}  // namespace bmd::io
