@@ -42,12 +42,12 @@ Mesh load_mesh_from_memory(std::string_view bytes, std::string_view format,
                            const std::filesystem::path& name_for_errors, LoadReport* report = nullptr,
                            const LoadOptions& options = {});
 
-enum class PlyEncoding { Binary, Ascii };
+// PLY and STL come as binary or ASCII; OBJ and OFF are text whatever this says.
+enum class Encoding { Binary, Ascii };
 
 struct SaveOptions {
-  PlyEncoding ply = PlyEncoding::Binary;
-  bool stl_ascii = false;
-  bool overwrite = false;  // without it an existing target is an IoError
+  Encoding encoding = Encoding::Binary;
+  bool overwrite = false;  // without it an existing target is an IoError ("file exists")
 };
 
 // Writes through an AtomicFile (atomic_file.h), so a failed save leaves no

@@ -166,8 +166,7 @@ int run_denoise(const DenoiseArgs& a) {
             << (p.preserve_volume ? ", preserved" : "") << ")\n";
   bmd::SaveOptions so;
   so.overwrite = a.overwrite;
-  so.ply = a.ascii ? bmd::PlyEncoding::Ascii : bmd::PlyEncoding::Binary;
-  so.stl_ascii = a.ascii;
+  so.encoding = a.ascii ? bmd::Encoding::Ascii : bmd::Encoding::Binary;
   bmd::save_mesh(mesh, a.out, so);
   std::cout << "wrote " << a.out << "\n";
   return 0;
@@ -199,8 +198,7 @@ int run_noise(const NoiseArgs& a) {
             << " vertices displaced, seed " << a.seed << "\n";
   bmd::SaveOptions so;
   so.overwrite = a.overwrite;
-  so.ply = a.ascii ? bmd::PlyEncoding::Ascii : bmd::PlyEncoding::Binary;
-  so.stl_ascii = a.ascii;
+  so.encoding = a.ascii ? bmd::Encoding::Ascii : bmd::Encoding::Binary;
   bmd::save_mesh(mesh, a.out, so);
   std::cout << "wrote " << a.out << "\n";
   return 0;

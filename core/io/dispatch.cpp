@@ -80,11 +80,11 @@ void save_mesh(const Mesh& mesh, const fs::path& path, const SaveOptions& option
   if (fmt == "obj")
     io::write_obj(out, m);
   else if (fmt == "ply")
-    io::write_ply(out, m, options.ply == PlyEncoding::Ascii ? io::Encoding::Ascii : io::Encoding::Binary);
+    io::write_ply(out, m, options.encoding);
   else if (fmt == "off")
     io::write_off(out, m);
   else
-    io::write_stl(out, m, options.stl_ascii ? io::Encoding::Ascii : io::Encoding::Binary);
+    io::write_stl(out, m, options.encoding);
   out.commit();
 }
 

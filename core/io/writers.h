@@ -14,8 +14,6 @@
 
 namespace bmd::io {
 
-enum class Encoding { Binary, Ascii };
-
 void write_obj(AtomicFile& out, const Soup& m);
 void write_ply(AtomicFile& out, const Soup& m, Encoding encoding);
 void write_off(AtomicFile& out, const Soup& m);

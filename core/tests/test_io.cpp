@@ -112,7 +112,7 @@ TEST_P(RoundTrip, CoordinatesBitExactAndSameFaces) {
   std::string ext = variant;
   if (variant == "ply-ascii") {
     ext = "ply";
-    opt.ply = PlyEncoding::Ascii;
+    opt.encoding = Encoding::Ascii;
   }
   auto p = dir / ("sphere." + ext);
   save_mesh(m, p, opt);
@@ -139,7 +139,7 @@ TEST(RoundTripStl, BinaryAndAsciiGiveFloatRoundedVertices) {
   Mesh m = test::icosphere(2, 0.7);
   for (bool ascii : {false, true}) {
     SaveOptions opt;
-    opt.stl_ascii = ascii;
+    opt.encoding = ascii ? Encoding::Ascii : Encoding::Binary;
     auto p = dir / (ascii ? "a.stl" : "b.stl");
     save_mesh(m, p, opt);
     LoadReport rep;
@@ -177,7 +177,7 @@ TEST(RoundTripStl, AsciiNormalsArePresent) {
   auto dir = scratch_dir("io_stl_ascii_text");
   Mesh m = test::cube(1);
   SaveOptions opt;
-  opt.stl_ascii = true;
+  opt.encoding = Encoding::Ascii;
   save_mesh(m, dir / "c.stl", opt);
   std::string t = read_text(dir / "c.stl");
   EXPECT_EQ(t.rfind("solid bmd\n", 0), 0u);
@@ -766,7 +766,7 @@ TEST(Save, AllFormatsKeepUnreferencedVerticesAndLeaveNoTemporaries) {
     EXPECT_EQ(r.point(Mesh::VertexHandle(static_cast<int>(m.n_vertices() - 1))), Vec3(9.5, -1.0 / 3.0, 2)) << n;
   }
   SaveOptions o;
-  o.ply = PlyEncoding::Ascii;
+  o.encoding = Encoding::Ascii;
   save_mesh(m, dir / "b.ply", o);
   EXPECT_EQ(read_text(dir / "b.ply").rfind("ply\nformat ascii 1.0\n", 0), 0u);
   names.push_back("b.ply");
