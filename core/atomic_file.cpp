@@ -18,7 +18,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kExists = "file exists (use --overwrite to replace it)";
+constexpr const char* kExists = "file exists";
 
 // Two saves in one process must not pick the same temporary name.
 std::atomic<unsigned> g_tmp_counter{0};

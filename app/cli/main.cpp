@@ -80,6 +80,17 @@ void check_output(const std::string& out, bool overwrite) {
     throw bmd::IoError(out, "file exists (use --overwrite to replace it)");
 }
 
+// Core says "file exists"; the flag that changes that is the CLI's to name
+// (a file created after check_output, while the run was busy).
+void save(const bmd::Mesh& mesh, const std::string& out, const bmd::SaveOptions& so) {
+  try {
+    bmd::save_mesh(mesh, out, so);
+  } catch (const bmd::IoError& e) {
+    if (e.reason() != "file exists") throw;
+    throw bmd::IoError(e.path(), e.reason() + " (use --overwrite to replace it)");
+  }
+}
+
 struct DenoiseArgs {
   std::string in, out;
   std::optional<double> sigma_c, sigma_c_edges, sigma_s, sigma_s_edges, rho, radius, radius_edges;
@@ -167,7 +178,7 @@ int run_denoise(const DenoiseArgs& a) {
   bmd::SaveOptions so;
   so.overwrite = a.overwrite;
   so.encoding = a.ascii ? bmd::Encoding::Ascii : bmd::Encoding::Binary;
-  bmd::save_mesh(mesh, a.out, so);
+  save(mesh, a.out, so);
   std::cout << "wrote " << a.out << "\n";
   return 0;
 }
@@ -199,7 +210,7 @@ int run_noise(const NoiseArgs& a) {
   bmd::SaveOptions so;
   so.overwrite = a.overwrite;
   so.encoding = a.ascii ? bmd::Encoding::Ascii : bmd::Encoding::Binary;
-  bmd::save_mesh(mesh, a.out, so);
+  save(mesh, a.out, so);
   std::cout << "wrote " << a.out << "\n";
   return 0;
 }

@@ -513,7 +513,7 @@ TEST(NothingLost, SaveOverTheInput) {
     save_mesh(m, in);
     FAIL() << "overwrote the input without overwrite";
   } catch (const IoError& e) {
-    EXPECT_EQ(e.reason(), "file exists (use --overwrite to replace it)");
+    EXPECT_EQ(e.reason(), "file exists");
   }
   EXPECT_EQ(test::read_text(in), before);
   // A mesh that cannot be written (a NaN) must not replace the input either,

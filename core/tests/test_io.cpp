@@ -701,7 +701,7 @@ TEST(Save, RefusesExistingFileUnlessOverwrite) {
     save_mesh(m, p);
     ADD_FAILURE() << "no exception";
   } catch (const IoError& e) {
-    EXPECT_EQ(std::string(e.what()), p.string() + ": file exists (use --overwrite to replace it)");
+    EXPECT_EQ(std::string(e.what()), p.string() + ": file exists");
   }
   EXPECT_EQ(read_text(p), "old content\n");
   EXPECT_EQ(dir_entries(dir), std::vector<std::string>{"m.obj"});
