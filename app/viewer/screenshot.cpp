@@ -1,8 +1,12 @@
 #include "screenshot.h"
 
+#include "core/atomic_file.h"
+#include "core/errors.h"
+
 #include <stb_image_write.h>  // the implementation is inside Debian's libstb.so
 
 #include <cstdio>
+#include <string>
 
 namespace bmd::viewer {
 
@@ -10,18 +14,20 @@ bool write_png(const std::filesystem::path& path, int w, int h, std::vector<std:
                std::string& error) {
   if (!keep_alpha)
     for (std::size_t i = 3; i < rgba.size(); i += 4) rgba[i] = 255;
-  // Write beside the target and rename, so a reader never sees half a PNG.
-  std::filesystem::path tmp = path;
-  tmp += ".part";
-  if (!stbi_write_png(tmp.c_str(), w, h, 4, rgba.data(), w * 4)) {
-    error = path.string() + ": cannot write PNG";
+  // Encoded in memory, then written by core's atomic writer: a reader never
+  // sees half a PNG, and a failed write leaves nothing behind.
+  std::string png;
+  auto append = [](void* ctx, void* data, int n) {
+    static_cast<std::string*>(ctx)->append(static_cast<const char*>(data), static_cast<std::size_t>(n));
+  };
+  if (!stbi_write_png_to_func(append, &png, w, h, 4, rgba.data(), w * 4)) {
+    error = path.string() + ": cannot encode PNG";
     return false;
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    error = path.string() + ": " + ec.message();
-    std::filesystem::remove(tmp, ec);
+  try {
+    bmd::write_file_atomically(path, png, /*overwrite=*/true);
+  } catch (const bmd::IoError& e) {
+    error = e.what();
     return false;
   }
   return true;

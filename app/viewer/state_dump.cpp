@@ -1,11 +1,10 @@
 #include "state_dump.h"
 
+#include "core/atomic_file.h"
+#include "core/errors.h"
+
 #include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <system_error>
-
-#include <unistd.h>
 
 namespace bmd::viewer {
 
@@ -108,26 +107,10 @@ JsonWriter& JsonWriter::end_object() {
 }
 
 bool write_file_atomically(const std::filesystem::path& path, const std::string& text, std::string& error) {
-  std::filesystem::path tmp = path;
-  tmp += ".tmp" + std::to_string(::getpid());
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) {
-      error = tmp.string() + ": cannot write";
-      return false;
-    }
-    f << text;
-    f.flush();
-    if (!f) {
-      error = tmp.string() + ": write failed";
-      return false;
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    error = path.string() + ": " + ec.message();
-    std::filesystem::remove(tmp, ec);
+  try {
+    bmd::write_file_atomically(path, text, /*overwrite=*/true);
+  } catch (const bmd::IoError& e) {
+    error = e.what();
     return false;
   }
   return true;
