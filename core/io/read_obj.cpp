@@ -1,5 +1,22 @@
 // OBJ reader: `v` and `f` (any arity, v, v/vt, v//vn or v/vt/vn corners,
 // negative indices); lines, points and materials are noted and ignored.
+//
+// The scan below is the parse of record: every byte of the mesh comes from
+// it. tinyobjloader parses the same bytes again on a second thread only to
+// cross-check it (TinyObjCheck). Measured on a 2-core AMD EPYC VM shared
+// with other builds, `/usr/bin/time bmd info FILE`, five alternating runs,
+// medians of wall time, user CPU and peak RSS:
+//   stanford-bunny.obj (2.4 MB): with check 0.38 s, 0.09 s, 35 MiB;
+//                                scan only  0.21 s, 0.07 s, 22 MiB
+//   557K-vertex OBJ (61 MB):     with check 4.09 s, 1.34 s, 430 MiB;
+//                                scan only  1.59 s, 0.63 s, 242 MiB
+// and tinyobjloader's own parse of the 61 MB file takes 2.3 s (one run). Its
+// numbers cannot replace the scan's: on that file 66% of the coordinates it
+// reads differ in the last bits from the correctly rounded value (46% on the
+// bundled bunny), so it cannot be the parse of record without changing every
+// output. These figures do not defend the check (double the CPU, 1.8x the
+// peak memory); removing it takes tinyobjloader out of the load path, which
+// is a decision about a dependency the user chose, left open here.
 #include "core/io/readers.h"
 #include "core/io/text_scan.h"
 
@@ -151,7 +168,8 @@ ObjScan scan_obj(const fs::path& path, const std::string& data, Progress& progre
 
 // tinyobjloader's reading of the file, run on a thread of its own while the
 // scan and the mesh build run on the caller's: the two parses are
-// independent, and the overlap keeps loading near tinyobjloader's own time.
+// independent, so the overlap hides part of the second parse's time on an
+// idle multi-core machine (not on a busy one; figures at the top).
 // Destruction cancels and joins, so an error in the scan never waits for the
 // whole file to be parsed twice. The price of the overlap, accepted: both
 // readings are held while the mesh is built (about 40 more bytes per face
