@@ -2,7 +2,7 @@
 // readers share, plus the small string helpers of their error messages.
 #pragma once
 
-#include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstddef>
