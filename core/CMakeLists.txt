@@ -1,10 +1,19 @@
 # bmd_core: geometry, IO and the filter. Links OpenMesh and tinyobjloader only;
 # nothing here knows about windows or GL.
+# The bilateral filter (public header bilateral.h; internal headers in filter/).
+set(BMD_FILTER_SOURCES
+  filter/bilateral.cpp      # the fast step and the public filter API
+  filter/kernels.cpp        # exp and the order-free sums, per instruction set
+  filter/gather_avx512.cpp  # AVX-512 reading of the candidate lists
+  filter/lists.cpp          # candidate lists of the connected neighbourhood
+  filter/neighbourhood.cpp  # the ball neighbourhood's grid
+  filter/normals.cpp        # the area-weighted vertex normal and its variants
+)
 add_library(bmd_core STATIC
   mesh.cpp
   topology.cpp
   io.cpp
-  bilateral.cpp
+  ${BMD_FILTER_SOURCES}
   volume.cpp
   curvature.cpp
   estimate.cpp
@@ -31,9 +40,10 @@ endforeach()
 
 # The filter never reads floating-point exception flags; without this GCC will
 # not turn the weight kernel's selects into vector blends (results unchanged).
-# No contraction into FMA: the scalar, AVX2 and AVX-512 kernels must give the
-# same bits.
-set_source_files_properties(bilateral.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-ffp-contract=off")
+# No contraction into FMA: the scalar, AVX2 and AVX-512 kernels and list
+# gathers must give the same bits. On every file of the fast path (kernels,
+# gathers, the step that computes t^2 and h), as when it was one file.
+set_source_files_properties(${BMD_FILTER_SOURCES} PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-ffp-contract=off")
 
 # Fuzz targets: coverage instrumentation for the library they exercise.
 if(BMD_FUZZ)

@@ -29,26 +29,6 @@ void set_positions(Mesh& mesh, const std::vector<Vec3>& p) {
   for (auto v : mesh.vertices()) mesh.set_point(v, p[v.idx()]);
 }
 
-std::vector<Vec3> area_weighted_vertex_normals(const Mesh& mesh) {
-  std::vector<Vec3> n(mesh.n_vertices(), Vec3(0, 0, 0));
-  for (auto f : mesh.faces()) {
-    auto h = mesh.halfedge_handle(f);
-    const Vec3& a = mesh.point(mesh.to_vertex_handle(h));
-    h = mesh.next_halfedge_handle(h);
-    const Vec3& b = mesh.point(mesh.to_vertex_handle(h));
-    h = mesh.next_halfedge_handle(h);
-    const Vec3& c = mesh.point(mesh.to_vertex_handle(h));
-    // |cross| = 2 * area, so summing raw cross products is the area weighting.
-    Vec3 fn = OpenMesh::cross(b - a, c - a);
-    for (auto v : mesh.fv_range(f)) n[v.idx()] += fn;
-  }
-  for (auto& q : n) {
-    double l = q.norm();
-    q = (l > 0 && std::isfinite(l)) ? q / l : Vec3(0, 0, 0);
-  }
-  return n;
-}
-
 std::vector<std::vector<int>> boundary_loops(const Mesh& mesh) {
   std::vector<std::vector<int>> loops;
   std::vector<char> seen(mesh.n_halfedges(), 0);

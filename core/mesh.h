@@ -32,7 +32,8 @@ std::vector<Vec3> positions(const Mesh& mesh);
 void set_positions(Mesh& mesh, const std::vector<Vec3>& p);
 
 // Area-weighted vertex normals from the 1-ring face normals (unit length, or
-// zero for isolated vertices and vertices whose faces all have zero area).
+// zero for isolated vertices and vertices whose faces all have zero area):
+// the filter's normals (defined once, in core/filter/normals.h).
 std::vector<Vec3> area_weighted_vertex_normals(const Mesh& mesh);
 
 // Topological facts shown by `bmd info`.

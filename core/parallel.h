@@ -18,13 +18,17 @@ inline int resolve_threads(int requested) {
   return hw ? static_cast<int>(hw) : 1;
 }
 
+// Indices per chunk handed to a thread: [b, e) with b a multiple of it. The
+// filter's candidate lists are kept per chunk of this size (filter/lists.h).
+inline constexpr std::size_t kParallelChunk = 1024;
+
 // Runs body(begin, end, worker) over [0, n) in chunks on `threads` threads. The
 // calling thread works too and is the only one that calls `progress`. Which
 // thread computes a vertex never changes its value, so results are identical
 // for any thread count.
 template <class Body>
 bool parallel_chunks(std::size_t n, int threads, const ProgressFn& progress, Body body) {
-  constexpr std::size_t chunk = 1024;
+  constexpr std::size_t chunk = kParallelChunk;
   std::atomic<std::size_t> next{0}, done{0};
   std::atomic<bool> cancel{false};
   auto work = [&](int worker, bool report) {
@@ -45,9 +49,5 @@ bool parallel_chunks(std::size_t n, int threads, const ProgressFn& progress, Bod
   for (auto& t : pool) t.join();
   return !cancel;
 }
-
-// Tests only: when true, the filter uses its portable kernels even where the
-// CPU has AVX-512, so a test can check that both give the same bits.
-void force_portable_kernels(bool on);
 
 }  // namespace bmd::detail

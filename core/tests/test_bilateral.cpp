@@ -6,7 +6,7 @@
 #include "core/metrics.h"
 #include "core/noise.h"
 #include "core/volume.h"
-#include "core/parallel.h"
+#include "core/filter/kernels.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>
@@ -496,9 +496,9 @@ TEST(Bilateral, VectorAndPortableKernelsGiveTheSameBits) {
     BilateralWorkspace wv, wp;
     for (int step = 0; step < 3; ++step) {
       bilateral_step(vec, topo, p, wv);
-      detail::force_portable_kernels(true);
+      detail::force_kernel(detail::Kernel::Portable);
       bilateral_step(port, topo, p, wp);
-      detail::force_portable_kernels(false);
+      detail::force_kernel(detail::Kernel::Auto);
       ASSERT_EQ(positions_hash(vec), positions_hash(port)) << "step " << step << " adaptive " << adaptive;
     }
   }
