@@ -1,6 +1,8 @@
 #include "estimate.h"
 
 #include "errors.h"
+#include "filter/neighbourhood.h"
+#include "filter/normals.h"
 
 #include <cmath>
 #include <limits>
@@ -8,18 +10,8 @@
 namespace bmd {
 namespace {
 
-Vec3 vertex_normal(const Mesh& mesh, Mesh::VertexHandle v) {
-  Vec3 s(0, 0, 0);
-  for (auto f : mesh.vf_range(v)) {
-    auto h = mesh.halfedge_handle(f);
-    const Vec3& a = mesh.point(mesh.to_vertex_handle(h));
-    const Vec3& b = mesh.point(mesh.to_vertex_handle(mesh.next_halfedge_handle(h)));
-    const Vec3& c = mesh.point(mesh.from_vertex_handle(h));
-    s += OpenMesh::cross(b - a, c - a);
-  }
-  double l = s.norm();
-  return l > 0 ? s / l : Vec3(0, 0, 0);
-}
+// The filter's area-weighted normal, summed over the faces (filter/normals.h).
+Vec3 vertex_normal(const Mesh& mesh, Mesh::VertexHandle v) { return detail::area_normal_by_faces(mesh, v); }
 
 void check_radius(double radius) {
   if (!(radius > 0) || !std::isfinite(radius))
@@ -36,35 +28,23 @@ EstimatedParams grow(const Mesh& mesh, const std::vector<Mesh::VertexHandle>& se
   e.center = center;
   e.normal = normal;
   const double r2 = radius * radius;
-  std::vector<char> seen(mesh.n_vertices(), 0);
-  std::vector<Mesh::VertexHandle> queue;
+  std::vector<int> seed_ids;
   double best = std::numeric_limits<double>::infinity();
   for (auto s : seeds) {
     double d2 = (mesh.point(s) - center).sqrnorm();
     if (d2 < best) best = d2, e.nearest_vertex = s.idx();
-    if (seen[s.idx()]) continue;
-    seen[s.idx()] = 1;
-    // Seeds outside the radius are still expanded from: a tiny radius inside a big
-    // face would otherwise find nothing even though the face's corners are near.
-    queue.push_back(s);
+    seed_ids.push_back(s.idx());
   }
+  // Seeds outside the radius are still grown from: a tiny radius inside a big
+  // face would otherwise find nothing even though the face's corners are near.
+  auto inside = [&](int q) { return (mesh.point(Mesh::VertexHandle(q)) - center).sqrnorm() < r2; };
   double m1 = 0, m2 = 0;
-  for (std::size_t qi = 0; qi < queue.size(); ++qi) {
-    auto u = queue[qi];
-    const Vec3 d = mesh.point(u) - center;
-    const bool inside = d.sqrnorm() < r2;
-    if (inside) {
-      double h = OpenMesh::dot(normal, d);
-      m1 += h;
-      m2 += h * h;
-      e.vertices.push_back(u.idx());
-    }
-    if (!inside && qi >= seeds.size()) continue;
-    for (auto w : mesh.vv_range(u)) {
-      if (seen[w.idx()]) continue;
-      seen[w.idx()] = 1;
-      if ((mesh.point(w) - center).sqrnorm() < r2) queue.push_back(w);
-    }
+  for (int u : detail::grow_connected(mesh, seed_ids, inside)) {
+    if (!inside(u)) continue;  // a seed outside the radius
+    const double h = OpenMesh::dot(normal, mesh.point(Mesh::VertexHandle(u)) - center);
+    m1 += h;
+    m2 += h * h;
+    e.vertices.push_back(u);
   }
   e.neighbours = e.vertices.size();
   if (e.neighbours > 0) {
