@@ -1,5 +1,3 @@
-# bmd_core: geometry, IO and the filter. Links OpenMesh and tinyobjloader only;
-# nothing here knows about windows or GL.
 # The bilateral filter (public header bilateral.h; internal headers in filter/).
 set(BMD_FILTER_SOURCES
   filter/bilateral.cpp      # the fast step and the public filter API
@@ -9,11 +7,14 @@ set(BMD_FILTER_SOURCES
   filter/neighbourhood.cpp  # the ball neighbourhood's grid
   filter/normals.cpp        # the area-weighted vertex normal and its variants
 )
+# bmd_core: geometry, IO and the filter. Links OpenMesh and tinyobjloader only;
+# nothing here knows about windows or GL.
 add_library(bmd_core STATIC
   mesh.cpp
   topology.cpp
   io.cpp
   ${BMD_FILTER_SOURCES}
+  filter/reference.cpp  # the formula written out plainly: what the tests hold the filter to
   volume.cpp
   curvature.cpp
   estimate.cpp

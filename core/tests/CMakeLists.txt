@@ -10,6 +10,7 @@ set(BMD_CORE_TESTS
   test_topology
   test_io
   test_bilateral
+  test_reference
   test_volume
   test_curvature
   test_estimate

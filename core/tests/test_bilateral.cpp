@@ -7,6 +7,7 @@
 #include "core/noise.h"
 #include "core/volume.h"
 #include "core/filter/kernels.h"
+#include "core/filter/reference.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>
@@ -42,57 +43,6 @@ BilateralParams params_edges(const Mesh& m, double sc, double ss) {
   return p;
 }
 
-// The paper's formula evaluated literally for every vertex v, over the
-// neighbours that `neighbours(v, rho)` lists (no shared code with the filter).
-template <class Neighbours>
-std::vector<Vec3> literal_step(const Mesh& m, const BilateralParams& p, Neighbours neighbours) {
-  auto n = area_weighted_vertex_normals(m);
-  std::vector<Vec3> out = positions(m);
-  const double rho = p.rho > 0 ? p.rho : 2 * p.sigma_c;
-  for (auto v : m.vertices()) {
-    if (m.is_isolated(v) || n[v.idx()].sqrnorm() == 0) continue;
-    double sum = 0, norm = 0;
-    for (auto q : neighbours(v, rho)) {
-      Vec3 d = m.point(q) - m.point(v);
-      double t = d.norm();
-      double h = OpenMesh::dot(n[v.idx()], d);
-      double w = std::exp(-t * t / (2 * p.sigma_c * p.sigma_c)) * std::exp(-h * h / (2 * p.sigma_s * p.sigma_s));
-      sum += w * h;
-      norm += w;
-    }
-    if (norm > 0) out[v.idx()] += n[v.idx()] * (sum / norm);
-  }
-  return out;
-}
-
-// Ball: every other referenced vertex within rho (O(n^2)).
-std::vector<Vec3> brute_force_step(const Mesh& m, const BilateralParams& p) {
-  return literal_step(m, p, [&](Mesh::VertexHandle v, double rho) {
-    std::vector<Mesh::VertexHandle> out;
-    for (auto q : m.vertices())
-      if (q != v && !m.is_isolated(q) && (m.point(q) - m.point(v)).norm() < rho) out.push_back(q);
-    return out;
-  });
-}
-
-// Connected: from v over mesh edges, through vertices within rho only
-// (OpenMesh circulators).
-std::vector<Vec3> brute_force_connected_step(const Mesh& m, const BilateralParams& p) {
-  return literal_step(m, p, [&](Mesh::VertexHandle v, double rho) {
-    std::vector<char> seen(m.n_vertices(), 0);
-    std::vector<Mesh::VertexHandle> queue{v};
-    seen[v.idx()] = 1;
-    for (std::size_t i = 0; i < queue.size(); ++i)
-      for (auto q : m.vv_range(queue[i])) {
-        if (seen[q.idx()]) continue;
-        seen[q.idx()] = 1;
-        if ((m.point(q) - m.point(v)).norm() < rho) queue.push_back(q);
-      }
-    queue.erase(queue.begin());  // v itself
-    return queue;
-  });
-}
-
 // Two noisy parallel sheets 0.6 mean edges apart: within rho of each other in
 // space, but not connected over edges.
 Mesh two_sheets() {
@@ -108,16 +58,6 @@ Mesh two_sheets() {
 }
 
 }  // namespace
-
-TEST(Bilateral, MatchesThePapersFormulaInBallMode) {
-  Mesh m = noisy(test::icosphere(2), 0.2);
-  BilateralParams p = params_edges(m, 1.0, 0.3);
-  p.neighborhood = Neighborhood::Ball;
-  auto expected = brute_force_step(m, p);
-  bilateral_step(m, p);
-  for (auto v : m.vertices())
-    for (int k = 0; k < 3; ++k) EXPECT_NEAR(m.point(v)[k], expected[v.idx()][k], 1e-12);
-}
 
 TEST(Bilateral, ConnectedEqualsBallOnAConvexSurface) {
   // With rho below the sphere's thickness every vertex within rho is reachable
@@ -372,20 +312,22 @@ TEST(Bilateral, FandiskBenchmarkWithThePapersParameters) {
   EXPECT_NEAR(after.volume_ratio, 1.0, 0.01);
 }
 
-TEST(Bilateral, ConnectedMatchesTheLiteralSearchAcrossSteps) {
+TEST(Bilateral, ListedStepsMatchTheReference) {
   // Steps 2 and 3 take their neighbourhoods from the workspace's lists; every
-  // step must still equal the literal search from the current positions.
+  // step must still equal the reference from the current positions (within
+  // the order-free sums' rounding, see test_reference.cpp).
   Mesh m = two_sheets();
   BilateralParams p = params_edges(m, 1.0, 0.4);
   const MeshTopology topo = build_topology(m);
   BilateralWorkspace ws;
   for (int step = 0; step < 3; ++step) {
-    auto expected = brute_force_connected_step(m, p);
+    auto expected = detail::reference_step(m, p);
     auto s = bilateral_step(m, topo, p, ws);
     EXPECT_EQ(s.lists_rebuilt, step == 0);
     EXPECT_GT(s.vertices_listed, m.n_vertices() * 9 / 10) << "step " << step;
     for (auto v : m.vertices())
-      ASSERT_NEAR((m.point(v) - expected[v.idx()]).norm(), 0.0, 1e-12) << "step " << step << " vertex " << v.idx();
+      ASSERT_NEAR((m.point(v) - expected[v.idx()]).norm(), 0.0, 1e-9 * mean_edge_length(m))
+          << "step " << step << " vertex " << v.idx();
   }
   // The ball reaches across the gap, so the two neighbourhoods really differ here.
   Mesh c = two_sheets(), b = c;

@@ -1,0 +1,170 @@
+// The fast step against the formula written out (core/filter/reference.cpp),
+// for every option, on generated and real meshes.
+//
+// Tolerance: 1e-9 mean edges per vertex per step. The fast step rounds each
+// weight w to a grid of 2^-50 and each w h to a grid of at most 2^-49 rho
+// before adding them exactly (order-free sums), and its normaliser is at
+// least 1/16 when it uses those grids (a finer grid otherwise), so its
+// displacement differs from the exact one by at most about
+// 16 n (rho + |d|) 2^-49, ~1e-11 mean edges for n = 100 neighbours and
+// rho = 4 edges; the reference's plain sums and exp add ~1e-15 relative, the
+// volume scale ~1e-12 edges on these meshes. 1e-9 leaves a margin of 100
+// while any mistake in the formula moves vertices by 1e-3 edges or more.
+#include "core/filter/reference.h"
+
+#include "core/bilateral.h"
+#include "core/io.h"
+#include "core/noise.h"
+#include "fixtures.h"
+
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <string>
+
+using namespace bmd;
+
+namespace {
+
+Mesh noisy(Mesh m, double sigma_edges, std::uint64_t seed = 7) {
+  NoiseParams p;
+  p.sigma = sigma_edges;
+  p.seed = seed;
+  add_noise(m, p);
+  return m;
+}
+
+// Two noisy parallel sheets 0.6 mean edges apart: within rho of each other in
+// space, but not connected over edges (connected and ball differ).
+Mesh two_sheets() {
+  Mesh a = noisy(test::plane(24, 24.0), 0.1, 11), b = noisy(test::plane(24, 24.0), 0.1, 12);
+  std::vector<Mesh::VertexHandle> vb;
+  for (auto v : b.vertices()) vb.push_back(a.add_vertex(b.point(v) + Vec3(0.3, 0.2, 0.6)));
+  for (auto f : b.faces()) {
+    std::vector<Mesh::VertexHandle> c;
+    for (auto v : b.fv_range(f)) c.push_back(vb[v.idx()]);
+    a.add_face(c);
+  }
+  return a;
+}
+
+struct Shape {
+  std::string name;
+  std::function<Mesh()> make;
+  bool small;  // the reference ball is O(n^2): only on small meshes
+};
+
+std::vector<Shape> shapes() {
+  return {
+      {"sphere", [] { return noisy(test::icosphere(3), 0.2); }, true},
+      {"open_cylinder", [] { return noisy(test::open_cylinder(48, 12, 1.0, 2.0), 0.2); }, true},
+      {"two_sheets", two_sheets, true},
+      {"fandisk", [] { return load_mesh(test::data_path("benchmark/Fandisk0.3/Noisy.obj")); }, true},
+      {"spot", [] { return noisy(load_mesh(test::data_path("spot.obj")), 0.2); }, true},
+      {"bunny", [] { return load_mesh(test::data_path("benchmark/Bunny0.2/Noisy.obj")); }, false},
+  };
+}
+
+struct Option {
+  std::string name;
+  std::function<void(BilateralParams&, double edge)> set;
+};
+
+std::vector<Option> options() {
+  return {
+      {"default", [](BilateralParams&, double) {}},
+      {"ball", [](BilateralParams& p, double) { p.neighborhood = Neighborhood::Ball; }},
+      {"adaptive", [](BilateralParams& p, double) { p.adaptive = true; }},
+      {"adaptive_ball",
+       [](BilateralParams& p, double) {
+         p.adaptive = true;
+         p.neighborhood = Neighborhood::Ball;
+       }},
+      {"include_self", [](BilateralParams& p, double) { p.include_self = true; }},
+      {"rings2", [](BilateralParams& p, double) { p.normal_rings = 2; }},
+      {"unit_sum", [](BilateralParams& p, double) { p.normal_weighting = NormalWeighting::UnitSum; }},
+      {"rings3_unit_sum",
+       [](BilateralParams& p, double) {
+         p.normal_rings = 3;
+         p.normal_weighting = NormalWeighting::UnitSum;
+       }},
+      {"preserve_volume", [](BilateralParams& p, double) { p.preserve_volume = true; }},
+      {"wide_rho", [](BilateralParams& p, double edge) { p.rho = 3 * edge; }},
+      {"large_sigmas",
+       [](BilateralParams& p, double edge) {
+         p.sigma_c = 2 * edge;
+         p.sigma_s = 0.6 * edge;
+       }},
+  };
+}
+
+class FastMatchesReference : public testing::TestWithParam<std::tuple<Shape, Option>> {};
+
+TEST_P(FastMatchesReference, EveryStep) {
+  const auto& [shape, option] = GetParam();
+  Mesh m = shape.make();
+  const double edge = mean_edge_length(m);
+  BilateralParams p;
+  p.sigma_c = edge;
+  p.sigma_s = 0.35 * edge;
+  option.set(p, edge);
+  if (p.neighborhood == Neighborhood::Ball && !shape.small) GTEST_SKIP() << "O(n^2) reference ball on a large mesh";
+  const double tolerance = 1e-9 * edge;
+  // Step 2 reads the workspace's candidate lists (connected, fixed radius).
+  const MeshTopology topo = build_topology(m);
+  BilateralWorkspace ws;
+  for (int step = 0; step < 2; ++step) {
+    const std::vector<Vec3> expected = detail::reference_step(m, p);
+    const auto stats = bilateral_step(m, topo, p, ws);
+    ASSERT_GT(stats.vertices_moved, m.n_vertices() / 2) << "step " << step;
+    double worst = 0;
+    for (auto v : m.vertices()) worst = std::max(worst, (m.point(v) - expected[v.idx()]).norm());
+    EXPECT_LE(worst, tolerance) << "step " << step << ": " << worst / edge << " mean edges";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(AllOptions, FastMatchesReference, testing::Combine(testing::ValuesIn(shapes()),
+                                                                              testing::ValuesIn(options())),
+                         [](const auto& info) {
+                           return std::get<0>(info.param).name + "_" + std::get<1>(info.param).name;
+                         });
+
+TEST(Reference, NormalsAreTheFiltersNormals) {
+  // The k-ring and unit-sum normals, summed another way.
+  Mesh m = noisy(test::icosphere(3), 0.2);
+  for (int k : {1, 2, 3})
+    for (auto w : {NormalWeighting::Area, NormalWeighting::UnitSum}) {
+      const auto fast = filter_normals(m, k, w, 2), ref = detail::reference_normals(m, k, w);
+      for (auto v : m.vertices()) EXPECT_NEAR((fast[v.idx()] - ref[v.idx()]).norm(), 0.0, 1e-12);
+    }
+}
+
+TEST(Reference, IsTheFormulaOnATinyCase) {
+  // A flat fan around vertex 0 with one neighbour raised by h: v moves up by
+  // w h / (sum w), with w from the paper's two Gaussians, by hand.
+  Mesh m;
+  std::vector<Mesh::VertexHandle> v{m.add_vertex(Vec3(0, 0, 0))};
+  const double h = 0.1;
+  for (int i = 0; i < 6; ++i) {
+    const double a = 2 * M_PI * i / 6;
+    v.push_back(m.add_vertex(Vec3(std::cos(a), std::sin(a), i == 0 ? h : 0.0)));
+  }
+  for (int i = 0; i < 6; ++i) m.add_face(v[0], v[1 + i], v[1 + (i + 1) % 6]);
+  BilateralParams p;
+  p.sigma_c = 1;
+  p.sigma_s = 0.5;
+  p.rho = 1.5;
+  const Vec3 n = detail::reference_normals(m, 1, NormalWeighting::Area)[0];
+  double sum = 0, norm = 0;
+  for (int i = 1; i <= 6; ++i) {
+    const Vec3 d = m.point(v[i]);
+    const double hi = OpenMesh::dot(n, d), t = d.norm();
+    const double w = std::exp(-t * t / 2) * std::exp(-hi * hi / (2 * 0.25));
+    sum += w * hi, norm += w;
+  }
+  const auto out = detail::reference_step(m, p);
+  EXPECT_NEAR((out[0] - n * (sum / norm)).norm(), 0.0, 1e-15);
+  EXPECT_GT(out[0][2], 0.0);
+}
+
+}  // namespace
