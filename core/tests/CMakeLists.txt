@@ -11,6 +11,7 @@ set(BMD_CORE_TESTS
   test_io
   test_bilateral
   test_reference
+  test_kernels
   test_volume
   test_curvature
   test_estimate

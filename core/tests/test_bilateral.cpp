@@ -6,7 +6,6 @@
 #include "core/metrics.h"
 #include "core/noise.h"
 #include "core/volume.h"
-#include "core/filter/kernels.h"
 #include "core/filter/reference.h"
 #include "fixtures.h"
 
@@ -423,25 +422,5 @@ TEST(Bilateral, LargeRadiusFallsBackToTheSearch) {
     EXPECT_LT(s.vertices_listed, s.vertices_moved / 2);
     EXPECT_GT(s.mean_neighbours, 253.0);
     ASSERT_EQ(positions_hash(m), positions_hash(ref));
-  }
-}
-
-TEST(Bilateral, VectorAndPortableKernelsGiveTheSameBits) {
-  // Where the CPU has AVX-512 the lists are read and the weights summed by
-  // vector kernels; the portable ones must give exactly the same positions.
-  Mesh base = load_mesh(test::data_path("benchmark/Bunny0.2/Noisy.obj"));
-  const MeshTopology topo = build_topology(base);
-  for (bool adaptive : {false, true}) {
-    BilateralParams p = params_edges(base, 1.0, 0.3);
-    p.adaptive = adaptive;
-    Mesh vec = base, port = base;
-    BilateralWorkspace wv, wp;
-    for (int step = 0; step < 3; ++step) {
-      bilateral_step(vec, topo, p, wv);
-      detail::force_kernel(detail::Kernel::Portable);
-      bilateral_step(port, topo, p, wp);
-      detail::force_kernel(detail::Kernel::Auto);
-      ASSERT_EQ(positions_hash(vec), positions_hash(port)) << "step " << step << " adaptive " << adaptive;
-    }
   }
 }
