@@ -22,7 +22,7 @@ enum class NormalWeighting {
   UnitSum,  // plain sum of unit face normals, as some other implementations do
 };
 
-enum class Neighborhood {
+enum class Neighbourhood {
   Connected,  // grown over mesh edges from v, keeping vertices within rho (default)
   Ball,       // every surface vertex within rho, found with a spatial grid
 };
@@ -33,7 +33,7 @@ struct BilateralParams {
   double rho = 0;      // neighbourhood radius, model units; 0 means 2 * sigma_c
   int normal_rings = 1;  // k >= 1: normal averaged over the faces of the k-ring
   NormalWeighting normal_weighting = NormalWeighting::Area;
-  Neighborhood neighborhood = Neighborhood::Connected;
+  Neighbourhood neighbourhood = Neighbourhood::Connected;
   // Eq. 2 of the paper (images) sums over the centre pixel too. On a mesh the
   // centre's own offset is always 0, so counting it only damps every step by its
   // weight 1 in the normaliser; the paper's DenoisePoint loops over the

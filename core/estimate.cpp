@@ -25,7 +25,7 @@ EstimatedParams grow(const Mesh& mesh, const std::vector<Mesh::VertexHandle>& se
   EstimatedParams e;
   e.sigma_c = radius;
   e.rho = 2 * radius;
-  e.center = center;
+  e.centre = center;
   e.normal = normal;
   const double r2 = radius * radius;
   std::vector<int> seed_ids;

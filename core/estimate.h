@@ -14,7 +14,7 @@ namespace bmd {
 struct EstimatedParams {
   double sigma_c = 0, sigma_s = 0, rho = 0;  // model units
   std::size_t neighbours = 0;                // vertices within the radius (a centre vertex included)
-  Vec3 center{0, 0, 0};
+  Vec3 centre{0, 0, 0};
   Vec3 normal{0, 0, 0};  // tangent-plane normal used for the offsets
   int nearest_vertex = -1;
   std::vector<int> vertices;  // indices of the vertices within the radius

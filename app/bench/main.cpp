@@ -117,12 +117,12 @@ struct Summary {
 };
 
 void filter_case(const std::string& name, const bmd::Mesh& mesh, double ref_ms, int runs, double sc_edges,
-                 bmd::Neighborhood nb, bool adaptive, int threads, Summary& sum) {
+                 bmd::Neighbourhood nb, bool adaptive, int threads, Summary& sum) {
   const double edge = bmd::mean_edge_length(mesh);
   bmd::BilateralParams p;
   p.sigma_c = sc_edges * edge;
   p.sigma_s = 0.35 * edge;
-  p.neighborhood = nb;
+  p.neighbourhood = nb;
   p.adaptive = adaptive;
   p.threads = threads;
   const bmd::MeshTopology topo = bmd::build_topology(mesh);
@@ -137,7 +137,7 @@ void filter_case(const std::string& name, const bmd::Mesh& mesh, double ref_ms, 
   // the later steps (one more iteration on a mesh being filtered); the first
   // step and the mean over the run are printed beside it. Ball and adaptive
   // neighbourhoods keep no lists, so for them one step is a run.
-  const int kSteps = (nb == bmd::Neighborhood::Connected && !adaptive) ? 5 : 1;
+  const int kSteps = (nb == bmd::Neighbourhood::Connected && !adaptive) ? 5 : 1;
   std::vector<double> first, later;
   int call = 0;  // median_ms's first call is its warm-up: its steps are not kept either
   const double run_ms = median_ms(
@@ -165,13 +165,13 @@ void filter_case(const std::string& name, const bmd::Mesh& mesh, double ref_ms, 
               "Mvups=%.2f ref_ms=%.1f ratio=%.2f first_step_ms=%.1f mean_of_%d_steps_ms=%.1f "
               "extra_bytes_per_vertex=%.0f workspace_bytes_per_vertex=%.0f topology_bytes_per_vertex=%.0f\n",
               name.c_str(), mesh.n_vertices(), threads, adaptive ? 0.0 : sc_edges,
-              nb == bmd::Neighborhood::Ball ? "ball" : "connected", adaptive ? " mode=adaptive" : "", st.mean_neighbours,
+              nb == bmd::Neighbourhood::Ball ? "ball" : "connected", adaptive ? " mode=adaptive" : "", st.mean_neighbours,
               ms, mvups, ref_ms, ms / ref_ms, first[first.size() / 2], kSteps, run_ms / kSteps, extra / v,
               static_cast<double>(workspace) / v,
               static_cast<double>(bmd::topology_bytes(topo)) / v);
   std::fflush(stdout);
   ++sum.cases;
-  if (!adaptive && nb == bmd::Neighborhood::Connected && sc_edges == 1.0) sum.best_mvups = std::max(sum.best_mvups, mvups);
+  if (!adaptive && nb == bmd::Neighbourhood::Connected && sc_edges == 1.0) sum.best_mvups = std::max(sum.best_mvups, mvups);
 }
 
 void io_case(const std::string& name, const bmd::Mesh& mesh, int runs) {
@@ -258,11 +258,11 @@ int main(int argc, char** argv) {
   for (auto& [name, mesh] : meshes) {
     const double ref = reference_ms(mesh, runs);
     for (double sc : {1.0, 2.0}) {
-      for (auto nb : {bmd::Neighborhood::Connected, bmd::Neighborhood::Ball}) {
+      for (auto nb : {bmd::Neighbourhood::Connected, bmd::Neighbourhood::Ball}) {
         for (int th : thread_counts) filter_case(name, mesh, ref, runs, sc, nb, false, th, sum);
       }
     }
-    for (int th : thread_counts) filter_case(name, mesh, ref, runs, 1.0, bmd::Neighborhood::Connected, true, th, sum);
+    for (int th : thread_counts) filter_case(name, mesh, ref, runs, 1.0, bmd::Neighbourhood::Connected, true, th, sum);
     bmd::MeshTopology topo;
     double topo_ms = median_ms(runs, [] {}, [&] { topo = bmd::build_topology(mesh); });
     double curv = median_ms(runs, [] {}, [&] { auto h = bmd::mean_curvature(mesh, topo, hw); });

@@ -86,7 +86,7 @@ struct DenoiseArgs {
   std::optional<int> estimate_at;
   bool adaptive = false, preserve_volume = false, include_self = false, overwrite = false, ascii = false;
   int iterations = 3, normal_rings = 1, threads = 0;
-  std::string neighborhood = "connected", normal_weighting = "area";
+  std::string neighbourhood = "connected", normal_weighting = "area";
 };
 
 // Values given in mean edge lengths (and the defaults, which are) need an edge
@@ -112,7 +112,7 @@ int run_denoise(const DenoiseArgs& a) {
   p.include_self = a.include_self;
   p.normal_rings = a.normal_rings;
   p.threads = a.threads;
-  p.neighborhood = a.neighborhood == "ball" ? bmd::Neighborhood::Ball : bmd::Neighborhood::Connected;
+  p.neighbourhood = a.neighbourhood == "ball" ? bmd::Neighbourhood::Ball : bmd::Neighbourhood::Connected;
   p.normal_weighting = a.normal_weighting == "unit-sum" ? bmd::NormalWeighting::UnitSum : bmd::NormalWeighting::Area;
   std::string how;
   if (a.estimate_at) {
@@ -284,7 +284,7 @@ int main(int argc, char** argv) {
   den->add_option("--normal-rings", d.normal_rings, "Rings of faces averaged for the normal (default 1)")->check(CLI::Range(1, 16));
   den->add_option("--normal-weighting", d.normal_weighting, "area (default, the paper) or unit-sum")
       ->check(CLI::IsMember({"area", "unit-sum"}));
-  den->add_option("--neighborhood", d.neighborhood, "connected (default: grown over edges) or ball")
+  den->add_option("--neighbourhood,--neighborhood", d.neighbourhood, "connected (default: grown over edges) or ball")
       ->check(CLI::IsMember({"connected", "ball"}));
   den->add_flag("--include-self", d.include_self, "Count the vertex as its own neighbour (off by default)");
   den->add_option("--threads", d.threads, "Threads (default 0 = all cores; the result is the same for any count)")

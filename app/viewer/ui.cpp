@@ -204,9 +204,9 @@ void Viewer::ui_panel() {
     tooltip("σc = mean edge length, ρ = 2σc, σs = estimate at vertex 0 over radius ρ");
     ImGui::SliderInt("normal rings", &p.normal_rings, 1, 6);
     help_marker("Normals averaged over the k-ring: larger k for very noisy meshes.");
-    int nb = p.neighborhood == Neighborhood::Connected ? 0 : 1;
+    int nb = p.neighbourhood == Neighbourhood::Connected ? 0 : 1;
     if (ImGui::Combo("neighbourhood", &nb, "connected (over edges)\0ball (all within ρ)\0"))
-      p.neighborhood = nb == 0 ? Neighborhood::Connected : Neighborhood::Ball;
+      p.neighbourhood = nb == 0 ? Neighbourhood::Connected : Neighbourhood::Ball;
     int nw = p.normal_weighting == NormalWeighting::Area ? 0 : 1;
     if (ImGui::Combo("normals", &nw, "area-weighted (paper)\0unit sum\0"))
       p.normal_weighting = nw == 0 ? NormalWeighting::Area : NormalWeighting::UnitSum;

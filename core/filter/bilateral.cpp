@@ -98,7 +98,7 @@ static_assert(sizeof(Vec3) == 3 * sizeof(double), "positions are read as a flat 
 double fixed_rho(const BilateralParams& p) { return p.rho > 0 ? p.rho : 2 * p.sigma_c; }
 
 // Candidate lists are kept for the fixed-radius connected neighbourhood only.
-bool keeps_lists(const BilateralParams& p) { return p.neighborhood == Neighborhood::Connected && !p.adaptive; }
+bool keeps_lists(const BilateralParams& p) { return p.neighbourhood == Neighbourhood::Connected && !p.adaptive; }
 
 // Lists built for this topology and radius, and not missed by over 10% of
 // the listed centres in the last step (a miss costs one search; a rebuild
@@ -267,7 +267,7 @@ BilateralStats step(Mesh& mesh, const BilateralParams& params, const MeshTopolog
   const std::vector<Vec3>& p = f.p;
   std::vector<Vec3>& normals = f.normals;
   std::vector<Vec3>& new_positions = ws.normal_then_position;  // the same buffer in its second role
-  const bool connected = params.neighborhood == Neighborhood::Connected;
+  const bool connected = params.neighbourhood == Neighbourhood::Connected;
   const Grid grid = connected ? Grid{} : ball_grid(f);
   use_lists = use_lists && keeps_lists(params);
   const bool rebuild = plan_lists(ws, topo, f.rho_fixed, use_lists);

@@ -58,10 +58,10 @@ std::vector<int> k_ring(const Mesh& m, Mesh::VertexHandle v, int k) {
 // leaving the ball) or every other surface vertex in the ball. t^2 is
 // computed as the fast step does, so that a vertex at the very edge of the
 // ball is in or out in both.
-std::vector<int> neighbours(const Mesh& m, Mesh::VertexHandle v, double rho, Neighborhood kind) {
+std::vector<int> neighbours(const Mesh& m, Mesh::VertexHandle v, double rho, Neighbourhood kind) {
   auto within = [&](int q) { return (at(m, q) - m.point(v)).sqrnorm() < rho * rho; };
   std::vector<int> out;
-  if (kind == Neighborhood::Connected) {
+  if (kind == Neighbourhood::Connected) {
     const int seed[] = {v.idx()};
     out = grow_connected(m, seed, within);
     out.erase(out.begin());  // v itself
@@ -115,7 +115,7 @@ std::vector<Vec3> reference_step(const Mesh& m, const BilateralParams& p) {
       rho = 2 * sigma_c;
       if (!(sigma_c > 0)) continue;
     }
-    const std::vector<int> q = neighbours(m, v, rho, p.neighborhood);
+    const std::vector<int> q = neighbours(m, v, rho, p.neighbourhood);
     std::vector<double> t(q.size()), h(q.size());
     for (std::size_t i = 0; i < q.size(); ++i) {
       t[i] = (at(m, q[i]) - x).norm();

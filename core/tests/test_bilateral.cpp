@@ -64,7 +64,7 @@ TEST(Bilateral, ConnectedEqualsBallOnAConvexSurface) {
   Mesh a = noisy(test::icosphere(3), 0.1), b = a;
   BilateralParams p = params_edges(a, 1.0, 0.5);
   bilateral_step(a, p);
-  p.neighborhood = Neighborhood::Ball;
+  p.neighbourhood = Neighbourhood::Ball;
   bilateral_step(b, p);
   for (auto v : a.vertices()) EXPECT_NEAR((a.point(v) - b.point(v)).norm(), 0.0, 1e-12);
 }
@@ -170,9 +170,9 @@ TEST(Bilateral, IsolatedAndDegenerateVerticesStayPut) {
   auto a = m.add_vertex(Vec3(20, 0, 0)), b = m.add_vertex(Vec3(21, 0, 0)), c = m.add_vertex(Vec3(22, 0, 0));
   m.add_face(a, b, c);
   Mesh ref = m;
-  for (auto mode : {Neighborhood::Connected, Neighborhood::Ball}) {
+  for (auto mode : {Neighbourhood::Connected, Neighbourhood::Ball}) {
     BilateralParams p = params_edges(m, 1.5, 0.5);
-    p.neighborhood = mode;
+    p.neighbourhood = mode;
     auto s = bilateral_step(m, p);
     EXPECT_EQ(m.point(iso), ref.point(iso));
     EXPECT_EQ(m.point(a), ref.point(a));
@@ -195,15 +195,15 @@ TEST(Bilateral, ZeroNormaliserLeavesVertexAndNoNaN) {
 TEST(Bilateral, OneAndTwoThreadsGiveIdenticalBytes) {
   Mesh base = load_mesh(test::data_path("benchmark/Bunny0.2/Noisy.obj"));
   struct Case {
-    Neighborhood n;
+    Neighbourhood n;
     bool adaptive;
     int rings;
   };
-  for (Case c : {Case{Neighborhood::Connected, false, 1}, Case{Neighborhood::Ball, false, 1},
-                 Case{Neighborhood::Connected, true, 2}}) {
+  for (Case c : {Case{Neighbourhood::Connected, false, 1}, Case{Neighbourhood::Ball, false, 1},
+                 Case{Neighbourhood::Connected, true, 2}}) {
     Mesh one = base, two = base;
     BilateralParams p = params_edges(base, 1.0, 0.3);
-    p.neighborhood = c.n;
+    p.neighbourhood = c.n;
     p.adaptive = c.adaptive;
     p.normal_rings = c.rings;
     p.preserve_volume = true;
@@ -331,7 +331,7 @@ TEST(Bilateral, ListedStepsMatchTheReference) {
   // The ball reaches across the gap, so the two neighbourhoods really differ here.
   Mesh c = two_sheets(), b = c;
   bilateral_step(c, p);
-  p.neighborhood = Neighborhood::Ball;
+  p.neighbourhood = Neighbourhood::Ball;
   bilateral_step(b, p);
   double diff = 0;
   for (auto v : c.vertices()) diff = std::max(diff, (c.point(v) - b.point(v)).norm());

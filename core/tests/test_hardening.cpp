@@ -84,7 +84,7 @@ Failures run_everything(const fs::path& file, const fs::path& dir) {
   stage("estimate", [&] {
     auto e = estimate_parameters(clean, 0, 2 * edge);
     EXPECT_TRUE(std::isfinite(e.sigma_s) && std::isfinite(e.sigma_c) && std::isfinite(e.rho));
-    EXPECT_TRUE(finite(e.normal) && finite(e.center));
+    EXPECT_TRUE(finite(e.normal) && finite(e.centre));
   });
   Mesh noisy = clean;
   stage("noise", [&] {
@@ -117,7 +117,7 @@ Failures run_everything(const fs::path& file, const fs::path& dir) {
     p.sigma_c = edge;
     p.sigma_s = 0.35 * edge;
     p.preserve_volume = true;
-    p.neighborhood = Neighborhood::Ball;
+    p.neighbourhood = Neighbourhood::Ball;
     p.threads = 1;
     check_stats(bilateral_denoise(m, p, 2));
     expect_finite_positions(m, "denoise-volume");

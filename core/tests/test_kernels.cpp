@@ -43,7 +43,7 @@ std::vector<std::uint64_t> run(Kernel k) {
     BilateralParams p;
     p.sigma_c = mean_edge_length(base);
     p.sigma_s = 0.3 * p.sigma_c;
-    if (c == 1) p.neighborhood = Neighborhood::Ball;
+    if (c == 1) p.neighbourhood = Neighbourhood::Ball;
     if (c == 2) p.adaptive = true;
     Mesh m = base;
     BilateralWorkspace ws;

@@ -73,12 +73,12 @@ struct Option {
 std::vector<Option> options() {
   return {
       {"default", [](BilateralParams&, double) {}},
-      {"ball", [](BilateralParams& p, double) { p.neighborhood = Neighborhood::Ball; }},
+      {"ball", [](BilateralParams& p, double) { p.neighbourhood = Neighbourhood::Ball; }},
       {"adaptive", [](BilateralParams& p, double) { p.adaptive = true; }},
       {"adaptive_ball",
        [](BilateralParams& p, double) {
          p.adaptive = true;
-         p.neighborhood = Neighborhood::Ball;
+         p.neighbourhood = Neighbourhood::Ball;
        }},
       {"include_self", [](BilateralParams& p, double) { p.include_self = true; }},
       {"rings2", [](BilateralParams& p, double) { p.normal_rings = 2; }},
@@ -108,7 +108,7 @@ TEST_P(FastMatchesReference, EveryStep) {
   p.sigma_c = edge;
   p.sigma_s = 0.35 * edge;
   option.set(p, edge);
-  if (p.neighborhood == Neighborhood::Ball && !shape.small) GTEST_SKIP() << "O(n^2) reference ball on a large mesh";
+  if (p.neighbourhood == Neighbourhood::Ball && !shape.small) GTEST_SKIP() << "O(n^2) reference ball on a large mesh";
   const double tolerance = 1e-9 * edge;
   // Step 2 reads the workspace's candidate lists (connected, fixed radius).
   const MeshTopology topo = build_topology(m);
