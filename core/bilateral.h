@@ -5,15 +5,23 @@
 //   v' = v + n * sum(w h) / sum(w)
 // All displacements are computed from the current positions, then applied at
 // once, so the result depends neither on vertex order nor on thread count.
+// Lengths are in model units; defaults are relative to the mean edge length.
+// The formula is written out plainly in core/filter/reference.cpp; the fast
+// step is core/filter/bilateral.cpp.
+//
+//   bmd::bilateral_denoise(mesh);                  // 3 steps, default parameters
+//   bmd::BilateralFilter filter(mesh);             // or step by step
+//   for (int i = 0; i < 10; ++i) filter.step(mesh, params);
 #pragma once
 
-#include "io.h"
 #include "mesh.h"
+#include "progress.h"
 #include "topology.h"
 
 #include <cstddef>
 #include <memory>
 #include <span>
+#include <vector>
 
 namespace bmd {
 
@@ -27,9 +35,17 @@ enum class Neighbourhood {
   Ball,       // every surface vertex within rho, found with a spatial grid
 };
 
+// The default sigmas, in mean edge lengths of the mesh: a one-edge closeness
+// window, and offsets up to about a third of an edge treated as noise (what
+// `bmd denoise` uses when no sigma is given).
+inline constexpr double kDefaultSigmaCEdges = 1.0;
+inline constexpr double kDefaultSigmaSEdges = 0.35;
+
+// A default-constructed BilateralParams{} is valid: zero sigmas and rho mean
+// "relative to the mean edge" (resolve_params below).
 struct BilateralParams {
-  double sigma_c = 0;  // closeness sigma, model units, > 0 (ignored when adaptive)
-  double sigma_s = 0;  // similarity sigma, model units, > 0 (ignored when adaptive)
+  double sigma_c = 0;  // closeness sigma, model units; 0 = kDefaultSigmaCEdges mean edges (ignored when adaptive)
+  double sigma_s = 0;  // similarity sigma, model units; 0 = kDefaultSigmaSEdges mean edges (ignored when adaptive)
   double rho = 0;      // neighbourhood radius, model units; 0 means 2 * sigma_c
   int normal_rings = 1;  // k >= 1: normal averaged over the faces of the k-ring
   NormalWeighting normal_weighting = NormalWeighting::Area;
@@ -48,6 +64,16 @@ struct BilateralParams {
   int threads = 0;  // 0 = all hardware threads; the result is the same for any count
 };
 
+// The parameters in model units that a step uses, for a mesh whose mean edge
+// length is `mean_edge`: sigma_c = 0 becomes kDefaultSigmaCEdges * mean_edge,
+// sigma_s = 0 becomes kDefaultSigmaSEdges * mean_edge (not when adaptive),
+// then rho = 0 becomes 2 sigma_c. Throws InvalidArgument for negative or
+// non-finite values, InvalidMesh if a default is needed and mean_edge is not
+// positive (a mesh with no edge of non-zero length).
+BilateralParams resolve_params(const BilateralParams& params, double mean_edge);
+// The same with the mean edge of `mesh` (mean_edge_length).
+BilateralParams resolve_params(const BilateralParams& params, const Mesh& mesh);
+
 struct BilateralStats {
   std::size_t vertices_moved = 0;  // had neighbours and a displacement (possibly 0)
   std::size_t vertices_fixed = 0;  // no neighbours, zero normaliser or degenerate normal
@@ -57,63 +83,61 @@ struct BilateralStats {
   double volume_before = 0, volume_after = 0;
   double volume_scale = 1;  // factor applied (1 without preserve_volume)
   bool volume_closed_virtually = false;
-  // With a workspace: centres whose neighbourhood its candidate list proved,
+  // BilateralFilter::step: centres whose neighbourhood its candidate list proved,
   // and centres whose list no longer did (searched afresh instead).
   std::size_t vertices_listed = 0, list_misses = 0;
   bool lists_rebuilt = false;
 };
 
-// Throws InvalidArgument for out-of-range parameters. `progress` (0..1) may be
-// called from the calling thread only; returning false cancels before any
-// vertex has moved (throws bmd::Cancelled).
-BilateralStats bilateral_step(Mesh& mesh, const BilateralParams& params,
-                              const ProgressFn& progress = {});
+// The common case: `iterations` steps of `params` on `mesh`, defaults
+// relative to the mesh's mean edge before the first step. Returns the stats of
+// the last step. Throws InvalidArgument for out-of-range parameters.
+// `progress` (0..1 over all steps) may be called from the calling thread
+// only; returning false cancels (throws bmd::Cancelled) and leaves the mesh
+// as the last finished step left it.
+BilateralStats bilateral_denoise(Mesh& mesh, const BilateralParams& params = {}, int iterations = 3,
+                                 const ProgressFn& progress = {});
 
-// The same step with adjacency built once by the caller (the viewer and the
-// benchmark step many times on one connectivity). Throws InvalidArgument if
-// `topology` does not match the mesh's counts.
-BilateralStats bilateral_step(Mesh& mesh, const MeshTopology& topology, const BilateralParams& params,
-                              const ProgressFn& progress = {});
-
-// State kept between steps on one connectivity so that repeated steps are
-// cheap: for every vertex a candidate list (its connected neighbourhood at
-// 1.1 rho, plus the vertices just outside it), re-checked against rho at every
-// step, and the step's buffers. The list is only a shortcut: a vertex whose list
-// no longer proves its neighbourhood exactly is searched afresh, so the result
-// is bit-identical with or without a workspace, whatever it holds. Lists are
+// Steps on one connectivity, made cheap: owns the mesh's topology (adjacency
+// in a cache-friendly order, topology.h) and a workspace kept between steps:
+// for every vertex a candidate list (its connected neighbourhood at 1.1 rho,
+// plus the vertices just outside it), re-checked against rho at every step,
+// and the step's buffers. The list is only a shortcut: a vertex whose list no
+// longer proves its neighbourhood exactly is searched afresh, so the result
+// is bit-identical to bilateral_denoise's, whatever the lists hold. Lists are
 // kept for the fixed-radius connected neighbourhood (not ball, not adaptive)
-// and rebuilt when rho or the topology changes or too many vertices miss.
-class BilateralWorkspace {
+// and rebuilt when rho changes or too many vertices miss. Zero sigmas are
+// relative to the mean edge of the mesh as the filter first needs them
+// (measured once, so rho does not drift as the mesh shrinks). One call at a
+// time per filter.
+class BilateralFilter {
  public:
-  BilateralWorkspace();
-  ~BilateralWorkspace();
-  BilateralWorkspace(BilateralWorkspace&&) noexcept;
-  BilateralWorkspace& operator=(BilateralWorkspace&&) noexcept;
-  std::size_t bytes() const;  // heap bytes held now
+  explicit BilateralFilter(const Mesh& mesh);  // builds the topology
+  // Shares a topology built by the caller (the viewer keeps one per mesh).
+  explicit BilateralFilter(std::shared_ptr<const MeshTopology> topology);
+  ~BilateralFilter();
+  BilateralFilter(BilateralFilter&&) noexcept;
+  BilateralFilter& operator=(BilateralFilter&&) noexcept;
+
+  // Builds the candidate lists for `params` at the mesh's current positions,
+  // so that the first step costs no more than the later ones; moves nothing.
+  // Does nothing if the lists are already built for this rho, or if these
+  // parameters keep no lists. Throws as step does.
+  void prepare(const Mesh& mesh, const BilateralParams& params = {}, const ProgressFn& progress = {});
+
+  // One step. Throws InvalidArgument for out-of-range parameters or a mesh
+  // of another connectivity than the filter's; `progress` as for
+  // bilateral_denoise (cancelling leaves the mesh unchanged).
+  BilateralStats step(Mesh& mesh, const BilateralParams& params = {}, const ProgressFn& progress = {});
+
+  const MeshTopology& topology() const;
+  std::size_t bytes() const;  // heap bytes of the lists and buffers (not the topology)
+
   struct Impl;
 
  private:
-  friend struct WorkspaceAccess;
   std::unique_ptr<Impl> impl_;
 };
-
-// The same step, reusing `workspace` from earlier steps on this topology (one
-// step at a time per workspace).
-BilateralStats bilateral_step(Mesh& mesh, const MeshTopology& topology, const BilateralParams& params,
-                              BilateralWorkspace& workspace, const ProgressFn& progress = {});
-
-// Builds the workspace's candidate lists for `params` (its rho, as a step would
-// use it) at the mesh's current positions, so that the first step costs no more
-// than the later ones; moves nothing. Does nothing if the lists are already
-// built for this topology and rho, or if these parameters keep no lists (ball
-// neighbourhood, adaptive). Throws as bilateral_step does (bad parameters,
-// Cancelled).
-void bilateral_prepare(const Mesh& mesh, const MeshTopology& topology, const BilateralParams& params,
-                       BilateralWorkspace& workspace, const ProgressFn& progress = {});
-
-// `iterations` steps; returns the stats of the last one.
-BilateralStats bilateral_denoise(Mesh& mesh, const BilateralParams& params, int iterations,
-                                 const ProgressFn& progress = {});
 
 // Per-vertex normals as the filter uses them (k-ring, chosen weighting). Zero
 // vector where no normal is defined.

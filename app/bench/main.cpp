@@ -125,7 +125,7 @@ void filter_case(const std::string& name, const bmd::Mesh& mesh, double ref_ms, 
   p.neighbourhood = nb;
   p.adaptive = adaptive;
   p.threads = threads;
-  const bmd::MeshTopology topo = bmd::build_topology(mesh);
+  const auto topo = std::make_shared<const bmd::MeshTopology>(bmd::build_topology(mesh));
   bmd::Mesh work = mesh;
   const std::vector<bmd::Vec3> start = bmd::positions(mesh);
   bmd::BilateralStats st;
@@ -145,14 +145,14 @@ void filter_case(const std::string& name, const bmd::Mesh& mesh, double ref_ms, 
       [&] {
         long long before = g_live.load();
         g_peak = before;
-        bmd::BilateralWorkspace ws;
+        bmd::BilateralFilter filter(topo);
         const bool warm_up = call++ == 0;
         for (int k = 0; k < kSteps; ++k) {
           auto t0 = Clock::now();
-          st = bmd::bilateral_step(work, topo, p, ws);
+          st = filter.step(work, p);
           if (!warm_up) (k == 0 ? first : later).push_back(ms_since(t0));
         }
-        workspace = ws.bytes();
+        workspace = filter.bytes();
         extra = std::max(extra, g_peak.load() - before);
       });
   std::sort(first.begin(), first.end());
@@ -168,7 +168,7 @@ void filter_case(const std::string& name, const bmd::Mesh& mesh, double ref_ms, 
               nb == bmd::Neighbourhood::Ball ? "ball" : "connected", adaptive ? " mode=adaptive" : "", st.mean_neighbours,
               ms, mvups, ref_ms, ms / ref_ms, first[first.size() / 2], kSteps, run_ms / kSteps, extra / v,
               static_cast<double>(workspace) / v,
-              static_cast<double>(bmd::topology_bytes(topo)) / v);
+              static_cast<double>(bmd::topology_bytes(*topo)) / v);
   std::fflush(stdout);
   ++sum.cases;
   if (!adaptive && nb == bmd::Neighbourhood::Connected && sc_edges == 1.0) sum.best_mvups = std::max(sum.best_mvups, mvups);

@@ -106,7 +106,7 @@ int run_denoise(const DenoiseArgs& a) {
   const double edge = bmd::mean_edge_length(mesh);
   check_edge_units(edge, a.sigma_c_edges || a.sigma_s_edges || a.radius_edges ||
                              (!a.estimate_at && !a.adaptive && (!a.sigma_c || !a.sigma_s)));
-  bmd::BilateralParams p;
+  bmd::BilateralParams p;  // sigmas left at 0 take the core's defaults, relative to the mean edge
   p.adaptive = a.adaptive;
   p.preserve_volume = a.preserve_volume;
   p.include_self = a.include_self;
@@ -121,6 +121,9 @@ int run_denoise(const DenoiseArgs& a) {
     if (e.neighbours == 0)
       throw bmd::InvalidArgument("no vertex lies within radius " + fmt(r) + " of vertex " +
                                  std::to_string(*a.estimate_at) + ": choose a larger radius");
+    // A zero estimate must not fall back to the default silently.
+    if (!(e.sigma_s > 0) && !a.sigma_s && !a.sigma_s_edges && !a.adaptive)
+      throw bmd::InvalidArgument("sigma_s must be a positive number (got " + std::to_string(e.sigma_s) + ")");
     p.sigma_c = e.sigma_c;
     p.sigma_s = e.sigma_s;
     p.rho = e.rho;
@@ -130,15 +133,10 @@ int run_denoise(const DenoiseArgs& a) {
   if (a.sigma_c_edges) p.sigma_c = *a.sigma_c_edges * edge;
   if (a.sigma_s) p.sigma_s = *a.sigma_s;
   if (a.sigma_s_edges) p.sigma_s = *a.sigma_s_edges * edge;
-  if (!a.estimate_at && !a.adaptive) {
-    // Defaults in mean-edge units: a one-edge closeness window and offsets up to
-    // about a third of an edge treated as noise.
-    if (!a.sigma_c && !a.sigma_c_edges) p.sigma_c = 1.0 * edge;
-    if (!a.sigma_s && !a.sigma_s_edges) p.sigma_s = 0.35 * edge;
-  }
   if (a.rho) p.rho = *a.rho;
-  else if (!a.estimate_at) p.rho = 2 * p.sigma_c;
+  else if (!a.estimate_at) p.rho = 0;  // 2 sigma_c
   if (a.estimate_at && (a.sigma_c || a.sigma_c_edges)) p.rho = 2 * p.sigma_c;
+  if (!p.adaptive) p = bmd::resolve_params(p, edge);  // in model units, to print them
 
   if (p.adaptive)
     std::cout << "parameters: adaptive (per vertex sigma_c = shortest edge, sigma_s = std of |h|)\n";
@@ -148,13 +146,13 @@ int run_denoise(const DenoiseArgs& a) {
   const double v0 = bmd::signed_volume(mesh).volume;
   Progress prog;
   bmd::BilateralStats s;
-  const bmd::MeshTopology topology = bmd::build_topology(mesh);
-  bmd::BilateralWorkspace workspace;  // candidate lists reused from step to step
+  // Candidate lists reused from step to step: building them costs about two
+  // steps, so they pay off from the second step on.
+  std::optional<bmd::BilateralFilter> filter;
+  if (a.iterations > 1) filter.emplace(mesh);
   for (int i = 0; i < a.iterations; ++i) {
     prog.label = "iteration " + std::to_string(i + 1) + "/" + std::to_string(a.iterations);
-    // Building the lists costs about two steps; they pay off from the second step on.
-    s = a.iterations > 1 ? bmd::bilateral_step(mesh, topology, p, workspace, std::ref(prog))
-                         : bmd::bilateral_step(mesh, topology, p, std::ref(prog));
+    s = filter ? filter->step(mesh, p, std::ref(prog)) : bmd::bilateral_denoise(mesh, p, 1, std::ref(prog));
     prog.done();
     std::cout << "iteration " << i + 1 << ": moved " << s.vertices_moved << ", fixed " << s.vertices_fixed
               << ", mean neighbours " << fmt(s.mean_neighbours, 4) << ", max displacement " << fmt(s.max_displacement)

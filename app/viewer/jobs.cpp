@@ -63,20 +63,18 @@ std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
       r.topology = std::make_shared<const MeshTopology>(build_topology(r.mesh));
       r.work = std::make_shared<Mesh>(r.mesh);
       compute_arrays(r.mesh, r.arrays, true, r.topology.get());
-      r.workspace = std::make_shared<BilateralWorkspace>();
-      BilateralParams lists;  // only rho matters for the lists: the viewer's default sigma_c, one mean edge
-      lists.sigma_c = mean_edge_length(r.mesh);
-      lists.sigma_s = lists.sigma_c;
-      lists.rho = 2 * lists.sigma_c;
+      r.workspace = std::make_shared<BilateralFilter>(r.topology);
+      const BilateralParams lists;  // the core's defaults: rho = 2 mean edges, as the viewer's default
+      const double edge = mean_edge_length(r.mesh);
       // Cancellable, but silent: the bar has reached the end of the load. The
       // lists are only a shortcut, so a failure here (out of memory, a radius
       // that overflows) must not fail the load: the first step builds them.
-      if (std::isfinite(lists.sigma_c) && lists.sigma_c > 0) {
+      if (std::isfinite(edge) && edge > 0) {
         try {
-          bilateral_prepare(r.mesh, *r.topology, lists, *r.workspace, [j](float) { return !j->cancel_.load(); });
+          r.workspace->prepare(r.mesh, lists, [j](float) { return !j->cancel_.load(); });
         } catch (const std::exception&) {
           if (j->cancel_) throw;
-          r.workspace = std::make_shared<BilateralWorkspace>();
+          r.workspace = std::make_shared<BilateralFilter>(r.topology);
         }
       }
       j->load_result = std::move(r);
@@ -94,7 +92,7 @@ std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
 
 std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> start,
                                std::shared_ptr<const MeshTopology> topology,
-                               std::shared_ptr<BilateralWorkspace> workspace, const BilateralParams& params,
+                               std::shared_ptr<BilateralFilter> workspace, const BilateralParams& params,
                                int target_iteration) {
   std::unique_ptr<Job> job(new Job(Kind::Step, "Filter step to iteration " + std::to_string(target_iteration)));
   Job* j = job.get();
@@ -103,7 +101,7 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> sta
     try {
       StepResult r;
       set_positions(*work, start);
-      r.stats = bilateral_step(*work, *topo, params, *ws, j->progress_fn());
+      r.stats = ws->step(*work, params, j->progress_fn());
       compute_arrays(*work, r.arrays, false, topo.get());
       r.positions = positions(*work);
       r.positions_hash = positions_hash(*work);

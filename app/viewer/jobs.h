@@ -39,7 +39,7 @@ struct LoadResult {
   std::shared_ptr<Mesh> work;  // the steps' own copy of the mesh: only positions change per step
   // Candidate lists already built for the default radius (2 mean edges), so
   // the first step is as quick as the later ones.
-  std::shared_ptr<BilateralWorkspace> workspace;
+  std::shared_ptr<BilateralFilter> workspace;
   LoadReport report;
   std::vector<std::uint32_t> triangles;
   VertexArrays arrays;
@@ -63,7 +63,7 @@ class Job {
   // keeps a step on a big mesh from paying for a mesh copy.
   static std::unique_ptr<Job> step(std::shared_ptr<Mesh> work, std::vector<Vec3> start,
                                    std::shared_ptr<const MeshTopology> topology,
-                                   std::shared_ptr<BilateralWorkspace> workspace, const BilateralParams& params,
+                                   std::shared_ptr<BilateralFilter> workspace, const BilateralParams& params,
                                    int target_iteration);
 
   Job(const Job&) = delete;

@@ -70,7 +70,7 @@ struct ViewerState {
   Mesh current;   // after `iteration` steps
   std::shared_ptr<const MeshTopology> topology;  // adjacency of the loaded mesh, shared by all steps
   std::shared_ptr<Mesh> work_mesh;  // the step job's mesh (same connectivity); only a job touches it
-  std::shared_ptr<BilateralWorkspace> workspace;  // the filter's candidate lists, kept across steps; only a job touches it
+  std::shared_ptr<BilateralFilter> workspace;  // the filter's candidate lists, kept across steps; only a job touches it
   double step_frame_t0 = -1;  // glfw time a finished step was requested, until its frame is drawn (bench)
   double overlay_frame_t0 = -1;  // the same until the frame with its curvature colours is drawn (bench)
   bool step_geometry_shown = false;  // the running step's geometry is in; its curvature is pending

@@ -34,7 +34,10 @@ using detail::kChunk;
 using detail::parallel_chunks;
 using detail::resolve_threads;
 
-struct BilateralWorkspace::Impl {
+namespace {
+
+// What a filter keeps from step to step.
+struct Workspace {
   // What the lists were built for.
   std::uint64_t topology_id = 0;
   double rho = 0;
@@ -57,22 +60,9 @@ struct BilateralWorkspace::Impl {
   }
 };
 
-BilateralWorkspace::BilateralWorkspace() : impl_(std::make_unique<Impl>()) {}
-BilateralWorkspace::~BilateralWorkspace() = default;
-BilateralWorkspace::BilateralWorkspace(BilateralWorkspace&&) noexcept = default;
-BilateralWorkspace& BilateralWorkspace::operator=(BilateralWorkspace&&) noexcept = default;
-std::size_t BilateralWorkspace::bytes() const { return impl_ ? impl_->bytes() : 0; }
-
-struct WorkspaceAccess {
-  static BilateralWorkspace::Impl& get(BilateralWorkspace& w) {
-    if (!w.impl_) w.impl_ = std::make_unique<BilateralWorkspace::Impl>();
-    return *w.impl_;
-  }
-};
+}  // namespace
 
 namespace {
-
-using Workspace = BilateralWorkspace::Impl;
 
 void validate(const BilateralParams& p) {
   if (p.normal_rings < 1)
@@ -446,35 +436,37 @@ BilateralStats step(Mesh& mesh, const BilateralParams& params, const MeshTopolog
 
 }  // namespace
 
-BilateralStats bilateral_step(Mesh& mesh, const BilateralParams& params, const ProgressFn& progress) {
-  validate(params);
-  Workspace ws;
-  return step(mesh, params, build_topology(mesh), ws, false, progress);
+BilateralParams resolve_params(const BilateralParams& params, double mean_edge) {
+  auto check = [](double v, const char* name, const char* zero) {
+    if (!(v >= 0) || !std::isfinite(v))
+      throw InvalidArgument(std::string(name) + " must be >= 0 (0 means " + zero + "; got " + std::to_string(v) + ")");
+  };
+  check(params.sigma_c, "sigma_c", "one mean edge");
+  check(params.sigma_s, "sigma_s", "0.35 mean edges");
+  check(params.rho, "rho", "2 sigma_c");
+  BilateralParams p = params;
+  const bool needs_edge = !p.adaptive && (p.sigma_c == 0 || p.sigma_s == 0);
+  if (needs_edge && !(mean_edge > 0 && std::isfinite(mean_edge)))
+    throw InvalidMesh("the mesh has no edge of non-zero length, so sigmas relative to the mean edge are "
+                      "undefined: give sigma_c and sigma_s in model units");
+  if (!p.adaptive) {
+    if (p.sigma_c == 0) p.sigma_c = kDefaultSigmaCEdges * mean_edge;
+    if (p.sigma_s == 0) p.sigma_s = kDefaultSigmaSEdges * mean_edge;
+    if (p.rho == 0) p.rho = 2 * p.sigma_c;
+  }
+  return p;
 }
 
-BilateralStats bilateral_step(Mesh& mesh, const MeshTopology& topology, const BilateralParams& params,
-                              const ProgressFn& progress) {
-  check_topology(mesh, topology);
-  Workspace ws;
-  return step(mesh, params, topology, ws, false, progress);
-}
-
-BilateralStats bilateral_step(Mesh& mesh, const MeshTopology& topology, const BilateralParams& params,
-                              BilateralWorkspace& workspace, const ProgressFn& progress) {
-  check_topology(mesh, topology);
-  return step(mesh, params, topology, WorkspaceAccess::get(workspace), true, progress);
-}
-
-void bilateral_prepare(const Mesh& mesh, const MeshTopology& topology, const BilateralParams& params,
-                       BilateralWorkspace& workspace, const ProgressFn& progress) {
-  check_topology(mesh, topology);
-  prepare_lists(mesh, params, topology, WorkspaceAccess::get(workspace), progress);
+BilateralParams resolve_params(const BilateralParams& params, const Mesh& mesh) {
+  const bool needs_edge = !params.adaptive && (params.sigma_c == 0 || params.sigma_s == 0);
+  return resolve_params(params, needs_edge ? mean_edge_length(mesh) : 0.0);
 }
 
 BilateralStats bilateral_denoise(Mesh& mesh, const BilateralParams& params, int iterations,
                                  const ProgressFn& progress) {
   if (iterations < 0) throw InvalidArgument("iterations must be >= 0 (got " + std::to_string(iterations) + ")");
-  validate(params);
+  const BilateralParams p = resolve_params(params, mesh);
+  validate(p);
   const MeshTopology topo = build_topology(mesh);
   Workspace ws;
   BilateralStats last;
@@ -483,10 +475,44 @@ BilateralStats bilateral_denoise(Mesh& mesh, const BilateralParams& params, int 
     if (progress)
       sub = [&](float f) { return progress((static_cast<float>(i) + f) / static_cast<float>(iterations)); };
     // Lists pay off from the second step on.
-    last = step(mesh, params, topo, ws, iterations > 1, sub);
+    last = step(mesh, p, topo, ws, iterations > 1, sub);
   }
   return last;
 }
+
+struct BilateralFilter::Impl {
+  std::shared_ptr<const MeshTopology> topology;
+  Workspace ws;
+  double mean_edge = -1;  // measured when first needed (zero sigmas), then kept
+
+  BilateralParams resolve(const BilateralParams& params, const Mesh& mesh) {
+    check_topology(mesh, *topology);
+    const bool needs_edge = !params.adaptive && (params.sigma_c == 0 || params.sigma_s == 0);
+    if (needs_edge && mean_edge < 0) mean_edge = mean_edge_length(mesh);
+    return resolve_params(params, needs_edge ? mean_edge : 0.0);
+  }
+};
+
+BilateralFilter::BilateralFilter(const Mesh& mesh)
+    : BilateralFilter(std::make_shared<const MeshTopology>(build_topology(mesh))) {}
+BilateralFilter::BilateralFilter(std::shared_ptr<const MeshTopology> topology) : impl_(std::make_unique<Impl>()) {
+  if (!topology) throw InvalidArgument("BilateralFilter needs a topology");
+  impl_->topology = std::move(topology);
+}
+BilateralFilter::~BilateralFilter() = default;
+BilateralFilter::BilateralFilter(BilateralFilter&&) noexcept = default;
+BilateralFilter& BilateralFilter::operator=(BilateralFilter&&) noexcept = default;
+
+void BilateralFilter::prepare(const Mesh& mesh, const BilateralParams& params, const ProgressFn& progress) {
+  prepare_lists(mesh, impl_->resolve(params, mesh), *impl_->topology, impl_->ws, progress);
+}
+
+BilateralStats BilateralFilter::step(Mesh& mesh, const BilateralParams& params, const ProgressFn& progress) {
+  return bmd::step(mesh, impl_->resolve(params, mesh), *impl_->topology, impl_->ws, true, progress);
+}
+
+const MeshTopology& BilateralFilter::topology() const { return *impl_->topology; }
+std::size_t BilateralFilter::bytes() const { return impl_ ? impl_->ws.bytes() : 0; }
 
 void laplacian_smooth(Mesh& mesh, double lambda, int iterations) {
   std::vector<Vec3> p = positions(mesh);

@@ -1,7 +1,7 @@
 // The bilateral filter written out plainly (internal header, not installed):
 // the definition that the fast step (filter/bilateral.cpp) is tested against.
 // Model units. Slow on purpose (the ball neighbourhood is O(n^2)); use
-// bilateral_step or BilateralFilter for real work.
+// bilateral_denoise or BilateralFilter for real work.
 #pragma once
 
 #include "core/bilateral.h"
@@ -13,7 +13,7 @@ namespace bmd::detail {
 
 // The new position of every vertex (index = vertex index) after one step of
 // `params` from the mesh's positions, every option included. Throws as
-// bilateral_step does for bad parameters.
+// BilateralFilter::step does for bad parameters.
 std::vector<Vec3> reference_step(const Mesh& mesh, const BilateralParams& params);
 
 // The normals that step uses: normal_rings, normal_weighting.

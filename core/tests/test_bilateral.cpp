@@ -63,9 +63,9 @@ TEST(Bilateral, ConnectedEqualsBallOnAConvexSurface) {
   // over edges that stay within rho, so both neighbourhoods agree.
   Mesh a = noisy(test::icosphere(3), 0.1), b = a;
   BilateralParams p = params_edges(a, 1.0, 0.5);
-  bilateral_step(a, p);
+  bilateral_denoise(a, p, 1);
   p.neighbourhood = Neighbourhood::Ball;
-  bilateral_step(b, p);
+  bilateral_denoise(b, p, 1);
   for (auto v : a.vertices()) EXPECT_NEAR((a.point(v) - b.point(v)).norm(), 0.0, 1e-12);
 }
 
@@ -173,7 +173,7 @@ TEST(Bilateral, IsolatedAndDegenerateVerticesStayPut) {
   for (auto mode : {Neighbourhood::Connected, Neighbourhood::Ball}) {
     BilateralParams p = params_edges(m, 1.5, 0.5);
     p.neighbourhood = mode;
-    auto s = bilateral_step(m, p);
+    auto s = bilateral_denoise(m, p, 1);
     EXPECT_EQ(m.point(iso), ref.point(iso));
     EXPECT_EQ(m.point(a), ref.point(a));
     EXPECT_EQ(m.point(c), ref.point(c));
@@ -186,7 +186,7 @@ TEST(Bilateral, ZeroNormaliserLeavesVertexAndNoNaN) {
   Mesh m = noisy(test::icosphere(2), 0.3);
   BilateralParams p = params_edges(m, 1.0, 1e-200);
   Mesh ref = m;
-  auto s = bilateral_step(m, p);
+  auto s = bilateral_denoise(m, p, 1);
   EXPECT_EQ(s.vertices_fixed, m.n_vertices());  // every normaliser is 0 (or not finite)
   EXPECT_EQ(positions_hash(m), positions_hash(ref));
   for (auto v : m.vertices()) EXPECT_TRUE(std::isfinite(m.point(v)[0]));
@@ -219,9 +219,9 @@ TEST(Bilateral, OneAndTwoThreadsGiveIdenticalBytes) {
 TEST(Bilateral, IncludeSelfDampsTheStep) {
   Mesh a = noisy(test::icosphere(3), 0.2), b = a;
   BilateralParams p = params_edges(a, 1.0, 0.4);
-  auto sa = bilateral_step(a, p);
+  auto sa = bilateral_denoise(a, p, 1);
   p.include_self = true;
-  auto sb = bilateral_step(b, p);
+  auto sb = bilateral_denoise(b, p, 1);
   EXPECT_LT(sb.mean_displacement, sa.mean_displacement);
   EXPECT_GT(sb.mean_displacement, 0.5 * sa.mean_displacement);
 }
@@ -268,17 +268,17 @@ TEST(Bilateral, FloatAreaNormalsAreTheFiltersNormalsRounded) {
 TEST(Bilateral, BadParametersAreRejectedWithMessages) {
   Mesh m = test::icosphere(1);
   BilateralParams p;
-  p.sigma_c = 0;
+  p.sigma_c = -1;
   p.sigma_s = 1;
   try {
-    bilateral_step(m, p);
+    bilateral_denoise(m, p, 1);
     FAIL();
   } catch (const InvalidArgument& e) {
-    EXPECT_STREQ(e.what(), "sigma_c must be a positive number (got 0.000000)");
+    EXPECT_STREQ(e.what(), "sigma_c must be >= 0 (0 means one mean edge; got -1.000000)");
   }
   p.sigma_c = 1;
   p.normal_rings = 0;
-  EXPECT_THROW(bilateral_step(m, p), InvalidArgument);
+  EXPECT_THROW(bilateral_denoise(m, p, 1), InvalidArgument);
   p.normal_rings = 1;
   EXPECT_THROW(bilateral_denoise(m, p, -1), InvalidArgument);
 }
@@ -287,7 +287,7 @@ TEST(Bilateral, CancelLeavesMeshUnchanged) {
   Mesh m = noisy(test::icosphere(4), 0.2);
   auto h = positions_hash(m);
   BilateralParams p = params_edges(m, 1.0, 0.4);
-  EXPECT_THROW(bilateral_step(m, p, [](float) { return false; }), Error);
+  EXPECT_THROW(bilateral_denoise(m, p, 1, [](float) { return false; }), Cancelled);
   EXPECT_EQ(positions_hash(m), h);
 }
 
@@ -317,11 +317,10 @@ TEST(Bilateral, ListedStepsMatchTheReference) {
   // the order-free sums' rounding, see test_reference.cpp).
   Mesh m = two_sheets();
   BilateralParams p = params_edges(m, 1.0, 0.4);
-  const MeshTopology topo = build_topology(m);
-  BilateralWorkspace ws;
+  BilateralFilter filter(m);
   for (int step = 0; step < 3; ++step) {
     auto expected = detail::reference_step(m, p);
-    auto s = bilateral_step(m, topo, p, ws);
+    auto s = filter.step(m, p);
     EXPECT_EQ(s.lists_rebuilt, step == 0);
     EXPECT_GT(s.vertices_listed, m.n_vertices() * 9 / 10) << "step " << step;
     for (auto v : m.vertices())
@@ -330,29 +329,28 @@ TEST(Bilateral, ListedStepsMatchTheReference) {
   }
   // The ball reaches across the gap, so the two neighbourhoods really differ here.
   Mesh c = two_sheets(), b = c;
-  bilateral_step(c, p);
+  bilateral_denoise(c, p, 1);
   p.neighbourhood = Neighbourhood::Ball;
-  bilateral_step(b, p);
+  bilateral_denoise(b, p, 1);
   double diff = 0;
   for (auto v : c.vertices()) diff = std::max(diff, (c.point(v) - b.point(v)).norm());
   EXPECT_GT(diff, 0.01 * mean_edge_length(c));
 }
 
-TEST(Bilateral, WorkspaceGivesTheSameBitsAsAFreshSearch) {
-  // Lists are shortcuts only: with or without a workspace, 1 or 2 threads, after
-  // a change of radius or of mesh, the positions are bit-identical.
+TEST(Bilateral, FilterGivesTheSameBitsAsAFreshSearch) {
+  // Lists are shortcuts only: with or without them, 1 or 2 threads, after a
+  // change of radius, the positions are bit-identical.
   Mesh base = load_mesh(test::data_path("benchmark/Bunny0.2/Noisy.obj"));
-  const MeshTopology topo = build_topology(base);
   BilateralParams p = params_edges(base, 1.0, 0.3);
   Mesh fresh = base, listed = base, listed1 = base;
-  BilateralWorkspace ws, ws1;
+  BilateralFilter filter(base), filter1(base);
   for (int step = 0; step < 4; ++step) {
     if (step == 2) p.sigma_c *= 1.3;  // new radius: lists rebuilt
     p.threads = 2;
-    bilateral_step(fresh, topo, p);
-    auto s = bilateral_step(listed, topo, p, ws);
+    bilateral_denoise(fresh, p, 1);
+    auto s = filter.step(listed, p);
     p.threads = 1;
-    bilateral_step(listed1, topo, p, ws1);
+    filter1.step(listed1, p);
     EXPECT_EQ(s.lists_rebuilt, step == 0 || step == 2) << "step " << step;
     if (step == 1 || step == 3) {
       EXPECT_GT(s.vertices_listed, s.vertices_moved * 95 / 100) << "step " << step;
@@ -362,63 +360,81 @@ TEST(Bilateral, WorkspaceGivesTheSameBitsAsAFreshSearch) {
   }
   // Its memory at sigma_c = 1.3 edges (lists, positions, normals, scratch),
   // about 250 bytes per vertex here; the benchmark states it for each case.
-  EXPECT_GT(ws.bytes(), base.n_vertices() * 100);
-  EXPECT_LT(ws.bytes(), base.n_vertices() * 500);
-  // The same workspace on another mesh: rebuilt for it, same bits again.
-  Mesh other = noisy(test::icosphere(3), 0.2), other_fresh = other;
-  const MeshTopology other_topo = build_topology(other);
-  p = params_edges(other, 1.0, 0.3);
-  auto s = bilateral_step(other, other_topo, p, ws);
-  EXPECT_TRUE(s.lists_rebuilt);
-  bilateral_step(other_fresh, other_topo, p);
-  EXPECT_EQ(positions_hash(other), positions_hash(other_fresh));
+  EXPECT_GT(filter.bytes(), base.n_vertices() * 100);
+  EXPECT_LT(filter.bytes(), base.n_vertices() * 500);
+  // A filter belongs to one connectivity.
+  Mesh other = noisy(test::icosphere(3), 0.2);
+  EXPECT_THROW(filter.step(other, p), InvalidArgument);
+}
+
+TEST(Bilateral, DefaultParametersAreRelativeToTheMeanEdge) {
+  // BilateralParams{} is valid: sigma_c = 1, sigma_s = 0.35 mean edges,
+  // rho = 2 sigma_c, measured before the first step (as `bmd denoise` does).
+  Mesh a = noisy(test::icosphere(3), 0.2), b = a, c = a;
+  const double edge = mean_edge_length(a);
+  const BilateralParams r = resolve_params(BilateralParams{}, a);
+  EXPECT_EQ(r.sigma_c, kDefaultSigmaCEdges * edge);
+  EXPECT_EQ(r.sigma_s, kDefaultSigmaSEdges * edge);
+  EXPECT_EQ(r.rho, 2 * r.sigma_c);
+  bilateral_denoise(a);
+  bilateral_denoise(b, r, 3);
+  EXPECT_EQ(positions_hash(a), positions_hash(b));
+  // The filter measures once, so rho stays put as the mesh shrinks.
+  BilateralFilter filter(c);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(filter.step(c).lists_rebuilt, i == 0);
+  EXPECT_EQ(positions_hash(c), positions_hash(a));
+  // Adaptive needs no edge; the others do.
+  Mesh points;
+  for (int i = 0; i < 3; ++i) points.add_vertex(Vec3(i, 0, 0));
+  EXPECT_THROW(bilateral_denoise(points), InvalidMesh);
+  BilateralParams adaptive;
+  adaptive.adaptive = true;
+  EXPECT_NO_THROW(bilateral_denoise(points, adaptive));
 }
 
 TEST(Bilateral, PrepareBuildsTheListsTheFirstStepUses) {
-  // After bilateral_prepare the first step reuses the lists (no rebuild), the
+  // After prepare the first step reuses the lists (no rebuild), the
   // mesh has not moved, and the step gives the same bits as one without them.
   Mesh m = load_mesh(test::data_path("benchmark/Bunny0.2/Noisy.obj")), fresh = m, twin = m;
-  const MeshTopology topo = build_topology(m);
   BilateralParams p = params_edges(m, 1.0, 0.3);
-  BilateralWorkspace ws, twin_ws;
+  BilateralFilter ws(m), twin_ws(m);
   const auto before = positions_hash(m);
-  bilateral_prepare(m, topo, p, ws);
+  ws.prepare(m, p);
   EXPECT_EQ(positions_hash(m), before);
   EXPECT_GT(ws.bytes(), m.n_vertices() * 50);
-  auto s = bilateral_step(m, topo, p, ws);
+  auto s = ws.step(m, p);
   EXPECT_FALSE(s.lists_rebuilt);
   EXPECT_GT(s.vertices_listed, s.vertices_moved * 95 / 100);
-  bilateral_step(fresh, topo, p);
+  bilateral_denoise(fresh, p, 1);
   EXPECT_EQ(positions_hash(m), positions_hash(fresh));
   // Lists already current: nothing to do. Lists rebuilt at the moved positions
   // would miss fewer centres in the next step than the kept ones do; the twin
   // has the same history without the second prepare.
-  bilateral_prepare(twin, topo, p, twin_ws);
-  bilateral_step(twin, topo, p, twin_ws);
-  bilateral_prepare(m, topo, p, ws);
-  const auto kept = bilateral_step(m, topo, p, ws), twin_step = bilateral_step(twin, topo, p, twin_ws);
+  twin_ws.prepare(twin, p);
+  twin_ws.step(twin, p);
+  ws.prepare(m, p);
+  const auto kept = ws.step(m, p), twin_step = twin_ws.step(twin, p);
   EXPECT_FALSE(kept.lists_rebuilt);
   EXPECT_GT(twin_step.list_misses, 0u);
   EXPECT_EQ(kept.list_misses, twin_step.list_misses);
   // Another radius: rebuilt by the prepare, not by the step.
   p.sigma_c *= 1.5;
-  bilateral_prepare(m, topo, p, ws);
-  EXPECT_FALSE(bilateral_step(m, topo, p, ws).lists_rebuilt);
+  ws.prepare(m, p);
+  EXPECT_FALSE(ws.step(m, p).lists_rebuilt);
   // Parameters are checked as for a step.
-  p.sigma_s = 0;
-  EXPECT_THROW(bilateral_prepare(m, topo, p, ws), InvalidArgument);
+  p.sigma_s = -1;
+  EXPECT_THROW(ws.prepare(m, p), InvalidArgument);
 }
 
 TEST(Bilateral, LargeRadiusFallsBackToTheSearch) {
   // Over 253 inner candidates do not fit a list: those vertices are searched
   // every step, with the same result.
   Mesh m = noisy(test::icosphere(3), 0.1), ref = m;
-  const MeshTopology topo = build_topology(m);
   BilateralParams p = params_edges(m, 6.0, 0.5);
-  BilateralWorkspace ws;
+  BilateralFilter filter(m);
   for (int step = 0; step < 2; ++step) {
-    auto s = bilateral_step(m, topo, p, ws);
-    bilateral_step(ref, topo, p);
+    auto s = filter.step(m, p);
+    bilateral_denoise(ref, p, 1);
     EXPECT_LT(s.vertices_listed, s.vertices_moved / 2);
     EXPECT_GT(s.mean_neighbours, 253.0);
     ASSERT_EQ(positions_hash(m), positions_hash(ref));

@@ -207,14 +207,19 @@ TEST_F(BadGeometry, ZeroAreaAndDegenerateTriangles) {
   EXPECT_EQ(run_obj(obj_of(v, f)), Failures{});
 }
 
+// What the filter says when its defaults, relative to the mean edge, are undefined.
+const char* const kNoEdge =
+    "the mesh has no edge of non-zero length, so sigmas relative to the mean edge are undefined: give sigma_c and "
+    "sigma_s in model units";
+
 TEST_F(BadGeometry, AllFacesZeroArea) {
   // Every face collapsed to a point: the mean edge is 0, so parameters taken
   // from it are refused (the CLI says so in its own words, see test_cli);
   // adaptive, noise and the rest leave the points where they are.
   std::vector<Vec3> v(4, Vec3(1, 2, 3));
   const Failures zero_edge{{"estimate", "radius must be a positive number (got 0.000000)"},
-                           {"denoise", "sigma_c must be a positive number (got 0.000000)"},
-                           {"denoise-volume", "sigma_c must be a positive number (got 0.000000)"}};
+                           {"denoise", kNoEdge},
+                           {"denoise-volume", kNoEdge}};
   EXPECT_EQ(run_obj(obj_of(v, {{0, 1, 2}, {0, 2, 3}})), zero_edge);
   // With a real radius the estimate finds no tangent plane.
   Mesh m = load_mesh(dir_ / "in.obj");
@@ -279,8 +284,8 @@ TEST_F(BadGeometry, IsolatedVertices) {
 TEST_F(BadGeometry, OnlyIsolatedVertices) {
   EXPECT_EQ(run_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\n"),
             (Failures{{"estimate", "radius must be a positive number (got 0.000000)"},
-                      {"denoise", "sigma_c must be a positive number (got 0.000000)"},
-                      {"denoise-volume", "sigma_c must be a positive number (got 0.000000)"}}));
+                      {"denoise", kNoEdge},
+                      {"denoise-volume", kNoEdge}}));
   try {
     estimate_parameters(load_mesh(dir_ / "in.obj"), 0, 1.0);
     FAIL();

@@ -37,7 +37,7 @@ std::vector<std::uint64_t> run(Kernel k) {
   Forced forced(k);
   EXPECT_EQ(detail::active_kernel(), k);
   static const Mesh base = load_mesh(test::data_path("benchmark/Bunny0.2/Noisy.obj"));
-  static const MeshTopology topo = build_topology(base);
+  static const auto topo = std::make_shared<const MeshTopology>(build_topology(base));
   std::vector<std::uint64_t> hashes;
   for (int c = 0; c < 3; ++c) {
     BilateralParams p;
@@ -46,9 +46,9 @@ std::vector<std::uint64_t> run(Kernel k) {
     if (c == 1) p.neighbourhood = Neighbourhood::Ball;
     if (c == 2) p.adaptive = true;
     Mesh m = base;
-    BilateralWorkspace ws;
+    BilateralFilter filter(topo);
     for (int step = 0; step < 3; ++step) {
-      bilateral_step(m, topo, p, ws);
+      filter.step(m, p);
       hashes.push_back(positions_hash(m));
     }
   }

@@ -46,9 +46,9 @@ Mesh noisy_sphere(int level = 3) {
 void thousand_steps(Mesh& m, BilateralParams p, double max_extent, bool shrinks) {
   const std::size_t nv = m.n_vertices();
   const double v0 = signed_volume(m).volume;
-  MeshTopology topo = build_topology(m);
+  BilateralFilter filter(m);
   for (int i = 1; i <= 1000; ++i) {
-    auto s = bilateral_step(m, topo, p);
+    auto s = filter.step(m, p);
     ASSERT_TRUE(std::isfinite(s.max_displacement) && std::isfinite(s.volume_after)) << i;
     if (i % 100 == 0) {
       expect_sane(m, nv, max_extent, "iteration " + std::to_string(i));

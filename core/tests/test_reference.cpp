@@ -111,11 +111,10 @@ TEST_P(FastMatchesReference, EveryStep) {
   if (p.neighbourhood == Neighbourhood::Ball && !shape.small) GTEST_SKIP() << "O(n^2) reference ball on a large mesh";
   const double tolerance = 1e-9 * edge;
   // Step 2 reads the workspace's candidate lists (connected, fixed radius).
-  const MeshTopology topo = build_topology(m);
-  BilateralWorkspace ws;
+  BilateralFilter filter(m);
   for (int step = 0; step < 2; ++step) {
     const std::vector<Vec3> expected = detail::reference_step(m, p);
-    const auto stats = bilateral_step(m, topo, p, ws);
+    const auto stats = filter.step(m, p);
     ASSERT_GT(stats.vertices_moved, m.n_vertices() / 2) << "step " << step;
     double worst = 0;
     for (auto v : m.vertices()) worst = std::max(worst, (m.point(v) - expected[v.idx()]).norm());
