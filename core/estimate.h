@@ -4,6 +4,7 @@
 // from the tangent plane at the point.
 #pragma once
 
+#include "bilateral.h"
 #include "mesh.h"
 
 #include <cstddef>
@@ -18,6 +19,15 @@ struct EstimatedParams {
   Vec3 normal{0, 0, 0};  // tangent-plane normal used for the offsets
   int nearest_vertex = -1;
   std::vector<int> vertices;  // indices of the vertices within the radius
+
+  // The estimate as filter parameters: `base` with sigma_c, sigma_s and rho
+  // taken from it (the one place these are copied over).
+  BilateralParams to_params(BilateralParams base = {}) const {
+    base.sigma_c = sigma_c;
+    base.sigma_s = sigma_s;
+    base.rho = rho;
+    return base;
+  }
 };
 
 // Centred on vertex `v` (0-based, file order), tangent plane from its

@@ -124,9 +124,7 @@ int run_denoise(const DenoiseArgs& a) {
     // A zero estimate must not fall back to the default silently.
     if (!(e.sigma_s > 0) && !a.sigma_s && !a.sigma_s_edges && !a.adaptive)
       throw bmd::InvalidArgument("sigma_s must be a positive number (got " + std::to_string(e.sigma_s) + ")");
-    p.sigma_c = e.sigma_c;
-    p.sigma_s = e.sigma_s;
-    p.rho = e.rho;
+    p = e.to_params(p);
     how = "estimated at vertex " + std::to_string(*a.estimate_at) + " from " + std::to_string(e.neighbours) + " neighbours";
   }
   if (a.sigma_c) p.sigma_c = *a.sigma_c;

@@ -749,9 +749,7 @@ void Viewer::commit_pick() {
     set_status("Pick: no vertices within the radius, so no σs; drag further. Parameters unchanged", true);
     return;
   }
-  s_.params.sigma_c = p.radius;
-  s_.params.sigma_s = p.estimate->sigma_s;
-  s_.params.rho = 2 * p.radius;
+  s_.params = p.estimate->to_params(s_.params);  // sigma_c = the radius, rho = 2 sigma_c
   char buf[200];
   std::snprintf(buf, sizeof buf, "Picked: σc = %.5g, σs = %.5g, ρ = 2σc = %.5g (%zu vertices)%s",
                 s_.params.sigma_c, s_.params.sigma_s, s_.params.rho, p.estimate->neighbours,
@@ -1263,9 +1261,7 @@ void Viewer::run_script() {
         EstimatedParams est = estimate_parameters(s_.current, opt_.pick_vertex, opt_.radius);
         if (!(est.sigma_s > 0)) throw InvalidArgument("--radius " + std::to_string(opt_.radius) +
                                                       ": no vertices within it, so no sigma_s");
-        s_.params.sigma_c = opt_.radius;
-        s_.params.sigma_s = est.sigma_s;
-        s_.params.rho = 2 * opt_.radius;
+        s_.params = est.to_params(s_.params);
         Hit h;
         h.point = to_glm(s_.current.point(Mesh::VertexHandle(opt_.pick_vertex)));
         s_.pick.center = h;

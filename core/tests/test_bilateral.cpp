@@ -298,10 +298,7 @@ TEST(Bilateral, FandiskBenchmarkWithThePapersParameters) {
   const double before = compare_meshes(noisy_mesh, clean).theta_deg;
   EXPECT_NEAR(before, 28.4, 0.5);
   auto e = estimate_parameters(noisy_mesh, 2220, 1.5 * mean_edge_length(noisy_mesh));
-  BilateralParams p;
-  p.sigma_c = e.sigma_c;
-  p.sigma_s = e.sigma_s;
-  p.rho = e.rho;
+  BilateralParams p = e.to_params();
   p.preserve_volume = true;
   const double ev_before = compare_meshes(noisy_mesh, clean).ev;
   bilateral_denoise(noisy_mesh, p, 3);

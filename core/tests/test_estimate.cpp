@@ -105,3 +105,19 @@ TEST(Estimate, ErrorsNameTheProblem) {
     EXPECT_STREQ(e.what(), "vertex 42 belongs to no face: it has no tangent plane");
   }
 }
+
+TEST(Estimate, ConvertsToFilterParameters) {
+  // The one place an estimate becomes parameters: sigma_c, sigma_s, rho set,
+  // everything else kept from the base.
+  Mesh m = test::icosphere(3);
+  auto e = estimate_parameters(m, 0, 0.3);
+  BilateralParams base;
+  base.adaptive = true;
+  base.normal_rings = 2;
+  const BilateralParams p = e.to_params(base);
+  EXPECT_EQ(p.sigma_c, e.sigma_c);
+  EXPECT_EQ(p.sigma_s, e.sigma_s);
+  EXPECT_EQ(p.rho, e.rho);
+  EXPECT_TRUE(p.adaptive);
+  EXPECT_EQ(p.normal_rings, 2);
+}
