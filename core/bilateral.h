@@ -142,10 +142,10 @@ class BilateralFilter {
 // Per-vertex normals as the filter uses them (k-ring, chosen weighting). Zero
 // vector where no normal is defined.
 std::vector<Vec3> filter_normals(const Mesh& mesh, int rings, NormalWeighting weighting,
-                                 int threads = 1);
+                                 int threads = 0);
 // The same on adjacency built once (the viewer's overlay after every step).
 std::vector<Vec3> filter_normals(const Mesh& mesh, const MeshTopology& topology, int rings,
-                                 NormalWeighting weighting, int threads = 1);
+                                 NormalWeighting weighting, int threads = 0);
 
 // 1-ring area-weighted normals (the filter's default) as float x, y, z per
 // vertex in mesh order, written into `xyz` (3 n floats), on all threads by

@@ -7,7 +7,7 @@
 
 namespace bmd {
 
-std::vector<float> mean_curvature(const Mesh& mesh) { return mean_curvature(mesh, build_topology(mesh), 1); }
+std::vector<float> mean_curvature(const Mesh& mesh) { return mean_curvature(mesh, build_topology(mesh), 0); }
 
 std::vector<float> mean_curvature(const Mesh& mesh, const MeshTopology& t, int threads) {
   const std::size_t n = t.n_vertices;

@@ -14,7 +14,8 @@ namespace bmd {
 // Boundary vertices: the cotangent sum there measures the boundary curve, not
 // the surface, so they get the mean H of their interior neighbours (0 if none).
 // Isolated vertices and vertices with zero mixed area get 0.
-// Size = n_vertices.
+// Size = n_vertices. On all hardware threads, like every parallel function of
+// the core (threads = 0); the result is identical for any thread count.
 std::vector<float> mean_curvature(const Mesh& mesh);
 
 // The same with adjacency built once by the caller, on `threads` threads
