@@ -1,6 +1,7 @@
 # The bilateral filter (public header bilateral.h; internal headers in filter/).
 set(BMD_FILTER_SOURCES
-  filter/bilateral.cpp      # the fast step and the public filter API
+  filter/bilateral.cpp      # the public filter API: defaults, bilateral_denoise, BilateralFilter
+  filter/step.cpp           # the fast step: batches of centres, lists or searches, kernels
   filter/kernels.cpp        # exp and the order-free sums, per instruction set
   filter/gather_avx512.cpp  # AVX-512 reading of the candidate lists
   filter/lists.cpp          # candidate lists of the connected neighbourhood

@@ -4,6 +4,7 @@
 #include "core/filter/normals.h"
 
 #include "core/errors.h"
+#include "core/filter/step.h"
 #include "core/parallel.h"
 
 #include <algorithm>
@@ -131,13 +132,7 @@ void compute_normals(const std::vector<Vec3>& p, const MeshTopology& t, int ring
 using detail::parallel_chunks;
 using detail::resolve_threads;
 
-namespace {
-void check_topology(const Mesh& mesh, const MeshTopology& topology) {
-  if (topology.n_vertices != mesh.n_vertices() || topology.n_faces != mesh.n_faces())
-    throw InvalidArgument("topology was built for another mesh (" + std::to_string(topology.n_vertices) +
-                          " vertices, " + std::to_string(topology.n_faces) + " faces)");
-}
-}  // namespace
+using detail::check_topology;
 
 std::vector<Vec3> area_weighted_vertex_normals(const Mesh& mesh) {
   std::vector<Vec3> n(mesh.n_vertices());
