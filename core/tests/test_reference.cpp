@@ -20,6 +20,7 @@
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <ostream>
 #include <string>
 
 using namespace bmd;
@@ -97,6 +98,10 @@ std::vector<Option> options() {
        }},
   };
 }
+
+// For ctest's test names: the case's name, not its bytes.
+void PrintTo(const Shape& s, std::ostream* os) { *os << s.name; }
+void PrintTo(const Option& o, std::ostream* os) { *os << o.name; }
 
 class FastMatchesReference : public testing::TestWithParam<std::tuple<Shape, Option>> {};
 
