@@ -7,7 +7,7 @@
 // once, so the result depends neither on vertex order nor on thread count.
 // Lengths are in model units; defaults are relative to the mean edge length.
 // The formula is written out plainly in core/filter/reference.cpp; the fast
-// step is core/filter/bilateral.cpp.
+// step is core/filter/step.cpp.
 //
 //   bmd::bilateral_denoise(mesh);                  // 3 steps, default parameters
 //   bmd::BilateralFilter filter(mesh);             // or step by step

@@ -1,5 +1,5 @@
 // The bilateral filter written out plainly (internal header, not installed):
-// the definition that the fast step (filter/bilateral.cpp) is tested against.
+// the definition that the fast step (filter/step.cpp) is tested against.
 // Model units. Slow on purpose (the ball neighbourhood is O(n^2)); use
 // bilateral_denoise or BilateralFilter for real work.
 #pragma once
