@@ -97,7 +97,7 @@ struct DenoiseArgs {
   std::optional<int> estimate_at;
   bool adaptive = false, preserve_volume = false, include_self = false, overwrite = false, ascii = false;
   int iterations = 3, normal_rings = 1, threads = 0;
-  std::string neighborhood = "connected", normal_weighting = "area";
+  std::string neighbourhood = "connected", normal_weighting = "area";
 };
 
 // Values given in mean edge lengths (and the defaults, which are) need an edge
@@ -117,13 +117,13 @@ int run_denoise(const DenoiseArgs& a) {
   const double edge = bmd::mean_edge_length(mesh);
   check_edge_units(edge, a.sigma_c_edges || a.sigma_s_edges || a.radius_edges ||
                              (!a.estimate_at && !a.adaptive && (!a.sigma_c || !a.sigma_s)));
-  bmd::BilateralParams p;
+  bmd::BilateralParams p;  // sigmas left at 0 take the core's defaults, relative to the mean edge
   p.adaptive = a.adaptive;
   p.preserve_volume = a.preserve_volume;
   p.include_self = a.include_self;
   p.normal_rings = a.normal_rings;
   p.threads = a.threads;
-  p.neighborhood = a.neighborhood == "ball" ? bmd::Neighborhood::Ball : bmd::Neighborhood::Connected;
+  p.neighbourhood = a.neighbourhood == "ball" ? bmd::Neighbourhood::Ball : bmd::Neighbourhood::Connected;
   p.normal_weighting = a.normal_weighting == "unit-sum" ? bmd::NormalWeighting::UnitSum : bmd::NormalWeighting::Area;
   std::string how;
   if (a.estimate_at) {
@@ -132,24 +132,20 @@ int run_denoise(const DenoiseArgs& a) {
     if (e.neighbours == 0)
       throw bmd::InvalidArgument("no vertex lies within radius " + fmt(r) + " of vertex " +
                                  std::to_string(*a.estimate_at) + ": choose a larger radius");
-    p.sigma_c = e.sigma_c;
-    p.sigma_s = e.sigma_s;
-    p.rho = e.rho;
+    // A zero estimate must not fall back to the default silently.
+    if (!(e.sigma_s > 0) && !a.sigma_s && !a.sigma_s_edges && !a.adaptive)
+      throw bmd::InvalidArgument("sigma_s must be a positive number (got " + std::to_string(e.sigma_s) + ")");
+    p = e.to_params(p);
     how = "estimated at vertex " + std::to_string(*a.estimate_at) + " from " + std::to_string(e.neighbours) + " neighbours";
   }
   if (a.sigma_c) p.sigma_c = *a.sigma_c;
   if (a.sigma_c_edges) p.sigma_c = *a.sigma_c_edges * edge;
   if (a.sigma_s) p.sigma_s = *a.sigma_s;
   if (a.sigma_s_edges) p.sigma_s = *a.sigma_s_edges * edge;
-  if (!a.estimate_at && !a.adaptive) {
-    // Defaults in mean-edge units: a one-edge closeness window and offsets up to
-    // about a third of an edge treated as noise.
-    if (!a.sigma_c && !a.sigma_c_edges) p.sigma_c = 1.0 * edge;
-    if (!a.sigma_s && !a.sigma_s_edges) p.sigma_s = 0.35 * edge;
-  }
   if (a.rho) p.rho = *a.rho;
-  else if (!a.estimate_at) p.rho = 2 * p.sigma_c;
+  else if (!a.estimate_at) p.rho = 0;  // 2 sigma_c
   if (a.estimate_at && (a.sigma_c || a.sigma_c_edges)) p.rho = 2 * p.sigma_c;
+  if (!p.adaptive) p = bmd::resolve_params(p, edge);  // in model units, to print them
 
   if (p.adaptive)
     std::cout << "parameters: adaptive (per vertex sigma_c = shortest edge, sigma_s = std of |h|)\n";
@@ -159,13 +155,13 @@ int run_denoise(const DenoiseArgs& a) {
   const double v0 = bmd::signed_volume(mesh).volume;
   Progress prog;
   bmd::BilateralStats s;
-  const bmd::MeshTopology topology = bmd::build_topology(mesh);
-  bmd::BilateralWorkspace workspace;  // candidate lists reused from step to step
+  // Candidate lists reused from step to step: building them costs about two
+  // steps, so they pay off from the second step on.
+  std::optional<bmd::BilateralFilter> filter;
+  if (a.iterations > 1) filter.emplace(mesh);
   for (int i = 0; i < a.iterations; ++i) {
     prog.label = "iteration " + std::to_string(i + 1) + "/" + std::to_string(a.iterations);
-    // Building the lists costs about two steps; they pay off from the second step on.
-    s = a.iterations > 1 ? bmd::bilateral_step(mesh, topology, p, workspace, std::ref(prog))
-                         : bmd::bilateral_step(mesh, topology, p, std::ref(prog));
+    s = filter ? filter->step(mesh, p, std::ref(prog)) : bmd::bilateral_denoise(mesh, p, 1, std::ref(prog));
     prog.done();
     std::cout << "iteration " << i + 1 << ": moved " << s.vertices_moved << ", fixed " << s.vertices_fixed
               << ", mean neighbours " << fmt(s.mean_neighbours, 4) << ", max displacement " << fmt(s.max_displacement)
@@ -293,7 +289,7 @@ int main(int argc, char** argv) {
   den->add_option("--normal-rings", d.normal_rings, "Rings of faces averaged for the normal (default 1)")->check(CLI::Range(1, 16));
   den->add_option("--normal-weighting", d.normal_weighting, "area (default, the paper) or unit-sum")
       ->check(CLI::IsMember({"area", "unit-sum"}));
-  den->add_option("--neighborhood", d.neighborhood, "connected (default: grown over edges) or ball")
+  den->add_option("--neighbourhood,--neighborhood", d.neighbourhood, "connected (default: grown over edges) or ball")
       ->check(CLI::IsMember({"connected", "ball"}));
   den->add_flag("--include-self", d.include_self, "Count the vertex as its own neighbour (off by default)");
   den->add_option("--threads", d.threads, "Threads (default 0 = all cores; the result is the same for any count)")

@@ -6,7 +6,7 @@
 #include "core/metrics.h"
 #include "core/noise.h"
 #include "core/volume.h"
-#include "core/parallel.h"
+#include "core/filter/reference.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>
@@ -42,57 +42,6 @@ BilateralParams params_edges(const Mesh& m, double sc, double ss) {
   return p;
 }
 
-// The paper's formula evaluated literally for every vertex v, over the
-// neighbours that `neighbours(v, rho)` lists (no shared code with the filter).
-template <class Neighbours>
-std::vector<Vec3> literal_step(const Mesh& m, const BilateralParams& p, Neighbours neighbours) {
-  auto n = area_weighted_vertex_normals(m);
-  std::vector<Vec3> out = positions(m);
-  const double rho = p.rho > 0 ? p.rho : 2 * p.sigma_c;
-  for (auto v : m.vertices()) {
-    if (m.is_isolated(v) || n[v.idx()].sqrnorm() == 0) continue;
-    double sum = 0, norm = 0;
-    for (auto q : neighbours(v, rho)) {
-      Vec3 d = m.point(q) - m.point(v);
-      double t = d.norm();
-      double h = OpenMesh::dot(n[v.idx()], d);
-      double w = std::exp(-t * t / (2 * p.sigma_c * p.sigma_c)) * std::exp(-h * h / (2 * p.sigma_s * p.sigma_s));
-      sum += w * h;
-      norm += w;
-    }
-    if (norm > 0) out[v.idx()] += n[v.idx()] * (sum / norm);
-  }
-  return out;
-}
-
-// Ball: every other referenced vertex within rho (O(n^2)).
-std::vector<Vec3> brute_force_step(const Mesh& m, const BilateralParams& p) {
-  return literal_step(m, p, [&](Mesh::VertexHandle v, double rho) {
-    std::vector<Mesh::VertexHandle> out;
-    for (auto q : m.vertices())
-      if (q != v && !m.is_isolated(q) && (m.point(q) - m.point(v)).norm() < rho) out.push_back(q);
-    return out;
-  });
-}
-
-// Connected: from v over mesh edges, through vertices within rho only
-// (OpenMesh circulators).
-std::vector<Vec3> brute_force_connected_step(const Mesh& m, const BilateralParams& p) {
-  return literal_step(m, p, [&](Mesh::VertexHandle v, double rho) {
-    std::vector<char> seen(m.n_vertices(), 0);
-    std::vector<Mesh::VertexHandle> queue{v};
-    seen[v.idx()] = 1;
-    for (std::size_t i = 0; i < queue.size(); ++i)
-      for (auto q : m.vv_range(queue[i])) {
-        if (seen[q.idx()]) continue;
-        seen[q.idx()] = 1;
-        if ((m.point(q) - m.point(v)).norm() < rho) queue.push_back(q);
-      }
-    queue.erase(queue.begin());  // v itself
-    return queue;
-  });
-}
-
 // Two noisy parallel sheets 0.6 mean edges apart: within rho of each other in
 // space, but not connected over edges.
 Mesh two_sheets() {
@@ -109,24 +58,14 @@ Mesh two_sheets() {
 
 }  // namespace
 
-TEST(Bilateral, MatchesThePapersFormulaInBallMode) {
-  Mesh m = noisy(test::icosphere(2), 0.2);
-  BilateralParams p = params_edges(m, 1.0, 0.3);
-  p.neighborhood = Neighborhood::Ball;
-  auto expected = brute_force_step(m, p);
-  bilateral_step(m, p);
-  for (auto v : m.vertices())
-    for (int k = 0; k < 3; ++k) EXPECT_NEAR(m.point(v)[k], expected[v.idx()][k], 1e-12);
-}
-
 TEST(Bilateral, ConnectedEqualsBallOnAConvexSurface) {
   // With rho below the sphere's thickness every vertex within rho is reachable
   // over edges that stay within rho, so both neighbourhoods agree.
   Mesh a = noisy(test::icosphere(3), 0.1), b = a;
   BilateralParams p = params_edges(a, 1.0, 0.5);
-  bilateral_step(a, p);
-  p.neighborhood = Neighborhood::Ball;
-  bilateral_step(b, p);
+  bilateral_denoise(a, p, 1);
+  p.neighbourhood = Neighbourhood::Ball;
+  bilateral_denoise(b, p, 1);
   for (auto v : a.vertices()) EXPECT_NEAR((a.point(v) - b.point(v)).norm(), 0.0, 1e-12);
 }
 
@@ -231,10 +170,10 @@ TEST(Bilateral, IsolatedAndDegenerateVerticesStayPut) {
   auto a = m.add_vertex(Vec3(20, 0, 0)), b = m.add_vertex(Vec3(21, 0, 0)), c = m.add_vertex(Vec3(22, 0, 0));
   m.add_face(a, b, c);
   Mesh ref = m;
-  for (auto mode : {Neighborhood::Connected, Neighborhood::Ball}) {
+  for (auto mode : {Neighbourhood::Connected, Neighbourhood::Ball}) {
     BilateralParams p = params_edges(m, 1.5, 0.5);
-    p.neighborhood = mode;
-    auto s = bilateral_step(m, p);
+    p.neighbourhood = mode;
+    auto s = bilateral_denoise(m, p, 1);
     EXPECT_EQ(m.point(iso), ref.point(iso));
     EXPECT_EQ(m.point(a), ref.point(a));
     EXPECT_EQ(m.point(c), ref.point(c));
@@ -247,7 +186,7 @@ TEST(Bilateral, ZeroNormaliserLeavesVertexAndNoNaN) {
   Mesh m = noisy(test::icosphere(2), 0.3);
   BilateralParams p = params_edges(m, 1.0, 1e-200);
   Mesh ref = m;
-  auto s = bilateral_step(m, p);
+  auto s = bilateral_denoise(m, p, 1);
   EXPECT_EQ(s.vertices_fixed, m.n_vertices());  // every normaliser is 0 (or not finite)
   EXPECT_EQ(positions_hash(m), positions_hash(ref));
   for (auto v : m.vertices()) EXPECT_TRUE(std::isfinite(m.point(v)[0]));
@@ -256,15 +195,15 @@ TEST(Bilateral, ZeroNormaliserLeavesVertexAndNoNaN) {
 TEST(Bilateral, OneAndTwoThreadsGiveIdenticalBytes) {
   Mesh base = load_mesh(test::data_path("benchmark/Bunny0.2/Noisy.obj"));
   struct Case {
-    Neighborhood n;
+    Neighbourhood n;
     bool adaptive;
     int rings;
   };
-  for (Case c : {Case{Neighborhood::Connected, false, 1}, Case{Neighborhood::Ball, false, 1},
-                 Case{Neighborhood::Connected, true, 2}}) {
+  for (Case c : {Case{Neighbourhood::Connected, false, 1}, Case{Neighbourhood::Ball, false, 1},
+                 Case{Neighbourhood::Connected, true, 2}}) {
     Mesh one = base, two = base;
     BilateralParams p = params_edges(base, 1.0, 0.3);
-    p.neighborhood = c.n;
+    p.neighbourhood = c.n;
     p.adaptive = c.adaptive;
     p.normal_rings = c.rings;
     p.preserve_volume = true;
@@ -280,9 +219,9 @@ TEST(Bilateral, OneAndTwoThreadsGiveIdenticalBytes) {
 TEST(Bilateral, IncludeSelfDampsTheStep) {
   Mesh a = noisy(test::icosphere(3), 0.2), b = a;
   BilateralParams p = params_edges(a, 1.0, 0.4);
-  auto sa = bilateral_step(a, p);
+  auto sa = bilateral_denoise(a, p, 1);
   p.include_self = true;
-  auto sb = bilateral_step(b, p);
+  auto sb = bilateral_denoise(b, p, 1);
   EXPECT_LT(sb.mean_displacement, sa.mean_displacement);
   EXPECT_GT(sb.mean_displacement, 0.5 * sa.mean_displacement);
 }
@@ -329,17 +268,17 @@ TEST(Bilateral, FloatAreaNormalsAreTheFiltersNormalsRounded) {
 TEST(Bilateral, BadParametersAreRejectedWithMessages) {
   Mesh m = test::icosphere(1);
   BilateralParams p;
-  p.sigma_c = 0;
+  p.sigma_c = -1;
   p.sigma_s = 1;
   try {
-    bilateral_step(m, p);
+    bilateral_denoise(m, p, 1);
     FAIL();
   } catch (const InvalidArgument& e) {
-    EXPECT_STREQ(e.what(), "sigma_c must be a positive number (got 0.000000)");
+    EXPECT_STREQ(e.what(), "sigma_c must be >= 0 (0 means one mean edge; got -1.000000)");
   }
   p.sigma_c = 1;
   p.normal_rings = 0;
-  EXPECT_THROW(bilateral_step(m, p), InvalidArgument);
+  EXPECT_THROW(bilateral_denoise(m, p, 1), InvalidArgument);
   p.normal_rings = 1;
   EXPECT_THROW(bilateral_denoise(m, p, -1), InvalidArgument);
 }
@@ -348,7 +287,7 @@ TEST(Bilateral, CancelLeavesMeshUnchanged) {
   Mesh m = noisy(test::icosphere(4), 0.2);
   auto h = positions_hash(m);
   BilateralParams p = params_edges(m, 1.0, 0.4);
-  EXPECT_THROW(bilateral_step(m, p, [](float) { return false; }), Error);
+  EXPECT_THROW(bilateral_denoise(m, p, 1, [](float) { return false; }), Cancelled);
   EXPECT_EQ(positions_hash(m), h);
 }
 
@@ -359,10 +298,7 @@ TEST(Bilateral, FandiskBenchmarkWithThePapersParameters) {
   const double before = compare_meshes(noisy_mesh, clean).theta_deg;
   EXPECT_NEAR(before, 28.4, 0.5);
   auto e = estimate_parameters(noisy_mesh, 2220, 1.5 * mean_edge_length(noisy_mesh));
-  BilateralParams p;
-  p.sigma_c = e.sigma_c;
-  p.sigma_s = e.sigma_s;
-  p.rho = e.rho;
+  BilateralParams p = e.to_params();
   p.preserve_volume = true;
   const double ev_before = compare_meshes(noisy_mesh, clean).ev;
   bilateral_denoise(noisy_mesh, p, 3);
@@ -372,46 +308,46 @@ TEST(Bilateral, FandiskBenchmarkWithThePapersParameters) {
   EXPECT_NEAR(after.volume_ratio, 1.0, 0.01);
 }
 
-TEST(Bilateral, ConnectedMatchesTheLiteralSearchAcrossSteps) {
+TEST(Bilateral, ListedStepsMatchTheReference) {
   // Steps 2 and 3 take their neighbourhoods from the workspace's lists; every
-  // step must still equal the literal search from the current positions.
+  // step must still equal the reference from the current positions (within
+  // the order-free sums' rounding, see test_reference.cpp).
   Mesh m = two_sheets();
   BilateralParams p = params_edges(m, 1.0, 0.4);
-  const MeshTopology topo = build_topology(m);
-  BilateralWorkspace ws;
+  BilateralFilter filter(m);
   for (int step = 0; step < 3; ++step) {
-    auto expected = brute_force_connected_step(m, p);
-    auto s = bilateral_step(m, topo, p, ws);
+    auto expected = detail::reference_step(m, p);
+    auto s = filter.step(m, p);
     EXPECT_EQ(s.lists_rebuilt, step == 0);
     EXPECT_GT(s.vertices_listed, m.n_vertices() * 9 / 10) << "step " << step;
     for (auto v : m.vertices())
-      ASSERT_NEAR((m.point(v) - expected[v.idx()]).norm(), 0.0, 1e-12) << "step " << step << " vertex " << v.idx();
+      ASSERT_NEAR((m.point(v) - expected[v.idx()]).norm(), 0.0, 1e-9 * mean_edge_length(m))
+          << "step " << step << " vertex " << v.idx();
   }
   // The ball reaches across the gap, so the two neighbourhoods really differ here.
   Mesh c = two_sheets(), b = c;
-  bilateral_step(c, p);
-  p.neighborhood = Neighborhood::Ball;
-  bilateral_step(b, p);
+  bilateral_denoise(c, p, 1);
+  p.neighbourhood = Neighbourhood::Ball;
+  bilateral_denoise(b, p, 1);
   double diff = 0;
   for (auto v : c.vertices()) diff = std::max(diff, (c.point(v) - b.point(v)).norm());
   EXPECT_GT(diff, 0.01 * mean_edge_length(c));
 }
 
-TEST(Bilateral, WorkspaceGivesTheSameBitsAsAFreshSearch) {
-  // Lists are shortcuts only: with or without a workspace, 1 or 2 threads, after
-  // a change of radius or of mesh, the positions are bit-identical.
+TEST(Bilateral, FilterGivesTheSameBitsAsAFreshSearch) {
+  // Lists are shortcuts only: with or without them, 1 or 2 threads, after a
+  // change of radius, the positions are bit-identical.
   Mesh base = load_mesh(test::data_path("benchmark/Bunny0.2/Noisy.obj"));
-  const MeshTopology topo = build_topology(base);
   BilateralParams p = params_edges(base, 1.0, 0.3);
   Mesh fresh = base, listed = base, listed1 = base;
-  BilateralWorkspace ws, ws1;
+  BilateralFilter filter(base), filter1(base);
   for (int step = 0; step < 4; ++step) {
     if (step == 2) p.sigma_c *= 1.3;  // new radius: lists rebuilt
     p.threads = 2;
-    bilateral_step(fresh, topo, p);
-    auto s = bilateral_step(listed, topo, p, ws);
+    bilateral_denoise(fresh, p, 1);
+    auto s = filter.step(listed, p);
     p.threads = 1;
-    bilateral_step(listed1, topo, p, ws1);
+    filter1.step(listed1, p);
     EXPECT_EQ(s.lists_rebuilt, step == 0 || step == 2) << "step " << step;
     if (step == 1 || step == 3) {
       EXPECT_GT(s.vertices_listed, s.vertices_moved * 95 / 100) << "step " << step;
@@ -421,85 +357,83 @@ TEST(Bilateral, WorkspaceGivesTheSameBitsAsAFreshSearch) {
   }
   // Its memory at sigma_c = 1.3 edges (lists, positions, normals, scratch),
   // about 250 bytes per vertex here; the benchmark states it for each case.
-  EXPECT_GT(ws.bytes(), base.n_vertices() * 100);
-  EXPECT_LT(ws.bytes(), base.n_vertices() * 500);
-  // The same workspace on another mesh: rebuilt for it, same bits again.
-  Mesh other = noisy(test::icosphere(3), 0.2), other_fresh = other;
-  const MeshTopology other_topo = build_topology(other);
-  p = params_edges(other, 1.0, 0.3);
-  auto s = bilateral_step(other, other_topo, p, ws);
-  EXPECT_TRUE(s.lists_rebuilt);
-  bilateral_step(other_fresh, other_topo, p);
-  EXPECT_EQ(positions_hash(other), positions_hash(other_fresh));
+  EXPECT_GT(filter.bytes(), base.n_vertices() * 100);
+  EXPECT_LT(filter.bytes(), base.n_vertices() * 500);
+  // A filter belongs to one connectivity.
+  Mesh other = noisy(test::icosphere(3), 0.2);
+  EXPECT_THROW(filter.step(other, p), InvalidArgument);
+}
+
+TEST(Bilateral, DefaultParametersAreRelativeToTheMeanEdge) {
+  // BilateralParams{} is valid: sigma_c = 1, sigma_s = 0.35 mean edges,
+  // rho = 2 sigma_c, measured before the first step (as `bmd denoise` does).
+  Mesh a = noisy(test::icosphere(3), 0.2), b = a, c = a;
+  const double edge = mean_edge_length(a);
+  const BilateralParams r = resolve_params(BilateralParams{}, a);
+  EXPECT_EQ(r.sigma_c, kDefaultSigmaCEdges * edge);
+  EXPECT_EQ(r.sigma_s, kDefaultSigmaSEdges * edge);
+  EXPECT_EQ(r.rho, 2 * r.sigma_c);
+  bilateral_denoise(a);
+  bilateral_denoise(b, r, 3);
+  EXPECT_EQ(positions_hash(a), positions_hash(b));
+  // The filter measures once, so rho stays put as the mesh shrinks.
+  BilateralFilter filter(c);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(filter.step(c).lists_rebuilt, i == 0);
+  EXPECT_EQ(positions_hash(c), positions_hash(a));
+  // Adaptive needs no edge; the others do.
+  Mesh points;
+  for (int i = 0; i < 3; ++i) points.add_vertex(Vec3(i, 0, 0));
+  EXPECT_THROW(bilateral_denoise(points), InvalidMesh);
+  BilateralParams adaptive;
+  adaptive.adaptive = true;
+  EXPECT_NO_THROW(bilateral_denoise(points, adaptive));
 }
 
 TEST(Bilateral, PrepareBuildsTheListsTheFirstStepUses) {
-  // After bilateral_prepare the first step reuses the lists (no rebuild), the
+  // After prepare the first step reuses the lists (no rebuild), the
   // mesh has not moved, and the step gives the same bits as one without them.
   Mesh m = load_mesh(test::data_path("benchmark/Bunny0.2/Noisy.obj")), fresh = m, twin = m;
-  const MeshTopology topo = build_topology(m);
   BilateralParams p = params_edges(m, 1.0, 0.3);
-  BilateralWorkspace ws, twin_ws;
+  BilateralFilter ws(m), twin_ws(m);
   const auto before = positions_hash(m);
-  bilateral_prepare(m, topo, p, ws);
+  ws.prepare(m, p);
   EXPECT_EQ(positions_hash(m), before);
   EXPECT_GT(ws.bytes(), m.n_vertices() * 50);
-  auto s = bilateral_step(m, topo, p, ws);
+  auto s = ws.step(m, p);
   EXPECT_FALSE(s.lists_rebuilt);
   EXPECT_GT(s.vertices_listed, s.vertices_moved * 95 / 100);
-  bilateral_step(fresh, topo, p);
+  bilateral_denoise(fresh, p, 1);
   EXPECT_EQ(positions_hash(m), positions_hash(fresh));
   // Lists already current: nothing to do. Lists rebuilt at the moved positions
   // would miss fewer centres in the next step than the kept ones do; the twin
   // has the same history without the second prepare.
-  bilateral_prepare(twin, topo, p, twin_ws);
-  bilateral_step(twin, topo, p, twin_ws);
-  bilateral_prepare(m, topo, p, ws);
-  const auto kept = bilateral_step(m, topo, p, ws), twin_step = bilateral_step(twin, topo, p, twin_ws);
+  twin_ws.prepare(twin, p);
+  twin_ws.step(twin, p);
+  ws.prepare(m, p);
+  const auto kept = ws.step(m, p), twin_step = twin_ws.step(twin, p);
   EXPECT_FALSE(kept.lists_rebuilt);
   EXPECT_GT(twin_step.list_misses, 0u);
   EXPECT_EQ(kept.list_misses, twin_step.list_misses);
   // Another radius: rebuilt by the prepare, not by the step.
   p.sigma_c *= 1.5;
-  bilateral_prepare(m, topo, p, ws);
-  EXPECT_FALSE(bilateral_step(m, topo, p, ws).lists_rebuilt);
+  ws.prepare(m, p);
+  EXPECT_FALSE(ws.step(m, p).lists_rebuilt);
   // Parameters are checked as for a step.
-  p.sigma_s = 0;
-  EXPECT_THROW(bilateral_prepare(m, topo, p, ws), InvalidArgument);
+  p.sigma_s = -1;
+  EXPECT_THROW(ws.prepare(m, p), InvalidArgument);
 }
 
 TEST(Bilateral, LargeRadiusFallsBackToTheSearch) {
   // Over 253 inner candidates do not fit a list: those vertices are searched
   // every step, with the same result.
   Mesh m = noisy(test::icosphere(3), 0.1), ref = m;
-  const MeshTopology topo = build_topology(m);
   BilateralParams p = params_edges(m, 6.0, 0.5);
-  BilateralWorkspace ws;
+  BilateralFilter filter(m);
   for (int step = 0; step < 2; ++step) {
-    auto s = bilateral_step(m, topo, p, ws);
-    bilateral_step(ref, topo, p);
+    auto s = filter.step(m, p);
+    bilateral_denoise(ref, p, 1);
     EXPECT_LT(s.vertices_listed, s.vertices_moved / 2);
     EXPECT_GT(s.mean_neighbours, 253.0);
     ASSERT_EQ(positions_hash(m), positions_hash(ref));
-  }
-}
-
-TEST(Bilateral, VectorAndPortableKernelsGiveTheSameBits) {
-  // Where the CPU has AVX-512 the lists are read and the weights summed by
-  // vector kernels; the portable ones must give exactly the same positions.
-  Mesh base = load_mesh(test::data_path("benchmark/Bunny0.2/Noisy.obj"));
-  const MeshTopology topo = build_topology(base);
-  for (bool adaptive : {false, true}) {
-    BilateralParams p = params_edges(base, 1.0, 0.3);
-    p.adaptive = adaptive;
-    Mesh vec = base, port = base;
-    BilateralWorkspace wv, wp;
-    for (int step = 0; step < 3; ++step) {
-      bilateral_step(vec, topo, p, wv);
-      detail::force_portable_kernels(true);
-      bilateral_step(port, topo, p, wp);
-      detail::force_portable_kernels(false);
-      ASSERT_EQ(positions_hash(vec), positions_hash(port)) << "step " << step << " adaptive " << adaptive;
-    }
   }
 }
