@@ -20,8 +20,9 @@ add_custom_command(
   COMMENT "Embedding shaders"
   VERBATIM)
 
-add_executable(bmd-studio
-  main.cpp
+# Everything but main(): a static library that bmd-studio and the viewer's
+# unit tests both link, so the tests exercise the very objects the program runs.
+add_library(bmd_viewer_lib STATIC
   viewer.cpp
   ui.cpp
   jobs.cpp
@@ -33,14 +34,18 @@ add_executable(bmd-studio
   screenshot.cpp
   ${_embedded}
 )
-target_include_directories(bmd-studio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(bmd-studio PRIVATE
-  GLFW_INCLUDE_NONE
-  BMD_DEFAULT_MESH="${PROJECT_SOURCE_DIR}/assets/fandisk-noisy.obj"
-  BMD_STUDIO_VERSION="${PROJECT_VERSION}")
-target_link_libraries(bmd-studio PRIVATE
-  bmd_core bmd_app_common bmd::glfw bmd::imgui bmd::glm bmd::epoxy bmd::stb bmd::cli11 Threads::Threads)
-target_compile_features(bmd-studio PRIVATE cxx_std_20)
+target_include_directories(bmd_viewer_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(bmd_viewer_lib
+  PUBLIC GLFW_INCLUDE_NONE
+  PRIVATE BMD_DEFAULT_MESH="${PROJECT_SOURCE_DIR}/assets/fandisk-noisy.obj")
+target_link_libraries(bmd_viewer_lib PUBLIC
+  bmd_core bmd::glfw bmd::imgui bmd::glm bmd::epoxy Threads::Threads
+  PRIVATE bmd::stb)
+target_compile_features(bmd_viewer_lib PUBLIC cxx_std_20)
+
+add_executable(bmd-studio main.cpp)
+target_compile_definitions(bmd-studio PRIVATE BMD_STUDIO_VERSION="${PROJECT_VERSION}")
+target_link_libraries(bmd-studio PRIVATE bmd_viewer_lib bmd_app_common bmd::cli11)
 # Shaders are embedded, so the binary needs only its default mesh at run time
 # (found as bin/../share/bmd-studio/), plus the desktop integration.
 install(TARGETS bmd-studio RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)

@@ -5,11 +5,10 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_executable(bmd-viewer-estimate estimate_helper.cpp)
 target_link_libraries(bmd-viewer-estimate PRIVATE bmd_core)
 
-# The GL-free parts (camera, picking, colour map, JSON) as plain unit tests.
-add_executable(test_viewer_units test_viewer_units.cpp
-  ../camera.cpp ../picking.cpp ../colormap.cpp ../state_dump.cpp)
-target_include_directories(test_viewer_units PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(test_viewer_units PRIVATE bmd_core bmd::glm GTest::gtest_main)
+# The GL-free parts (camera, picking, colour map, JSON) as plain unit tests,
+# linked against the viewer's own library rather than recompiling its sources.
+add_executable(test_viewer_units test_viewer_units.cpp)
+target_link_libraries(test_viewer_units PRIVATE bmd_viewer_lib GTest::gtest_main)
 gtest_discover_tests(test_viewer_units DISCOVERY_TIMEOUT 60 PROPERTIES LABELS viewer)
 
 set(_dir ${CMAKE_CURRENT_SOURCE_DIR})
