@@ -26,6 +26,7 @@ add_library(bmd_viewer_lib STATIC
   viewer.cpp
   ui.cpp
   jobs.cpp
+  render_arrays.cpp
   renderer.cpp
   camera.cpp
   picking.cpp

@@ -3,6 +3,8 @@
 // that the main thread swaps in; nothing is shared while it runs.
 #pragma once
 
+#include "render_arrays.h"
+
 #include "core/bilateral.h"
 #include "core/io.h"
 #include "core/mesh.h"
@@ -19,18 +21,6 @@
 #include <vector>
 
 namespace bmd::viewer {
-
-// Everything the viewer derives from vertex positions, as plain arrays.
-struct VertexArrays {
-  std::vector<float> positions;  // xyz per vertex
-  std::vector<float> normals;    // xyz per vertex (area-weighted)
-  std::vector<float> curvature;  // signed mean curvature per vertex
-};
-
-// `topology` (optional) lets the curvature reuse the adjacency and all cores.
-void compute_arrays(const Mesh& mesh, VertexArrays& out, bool with_curvature = true,
-                    const MeshTopology* topology = nullptr);
-std::vector<std::uint32_t> triangle_indices(const Mesh& mesh);
 
 struct LoadResult {
   std::filesystem::path path;
