@@ -25,6 +25,7 @@ add_custom_command(
 add_library(bmd_viewer_lib STATIC
   viewer.cpp
   ui.cpp
+  document.cpp
   jobs.cpp
   render_arrays.cpp
   renderer.cpp

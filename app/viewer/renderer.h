@@ -3,6 +3,7 @@
 #pragma once
 
 #include "camera.h"
+#include "slot.h"
 #include "core/topology.h"
 
 #include <epoxy/gl.h>
@@ -16,8 +17,6 @@
 #include <vector>
 
 namespace bmd::viewer {
-
-enum class Slot { Before = 0, After = 1 };
 
 struct ViewDraw {
   Rect rect;  // in pixels of the render target, origin top-left

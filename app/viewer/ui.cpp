@@ -64,9 +64,9 @@ void Viewer::ui_menu() {
           if (ImGui::MenuItem(r.c_str())) request_open(r);
         ImGui::EndMenu();
       }
-      if (ImGui::MenuItem("Save mesh as...", "Ctrl+S", false, s_.has_mesh)) s_.popup_to_open = "Save mesh";
+      if (ImGui::MenuItem("Save mesh as...", "Ctrl+S", false, s_.doc.has_mesh())) s_.popup_to_open = "Save mesh";
       ImGui::Separator();
-      if (ImGui::MenuItem("Save screenshot", "F12", false, s_.has_mesh)) s_.shot_requested = true;
+      if (ImGui::MenuItem("Save screenshot", "F12", false, s_.doc.has_mesh())) s_.shot_requested = true;
       ImGui::Separator();
       if (ImGui::MenuItem("Quit", "Ctrl+Q")) request_quit();
       ImGui::EndMenu();
@@ -78,10 +78,7 @@ void Viewer::ui_menu() {
       ImGui::MenuItem("Curvature overlay: before", nullptr, &s_.overlay_before);
       ImGui::MenuItem("Curvature overlay: after", nullptr, &s_.overlay_after);
       ImGui::Separator();
-      if (ImGui::MenuItem("Fit view", "F")) {
-        auto rects = view_rects(view_area_fb());
-        s_.camera.fit_box(s_.bbox_lo, s_.bbox_hi, rects[0].aspect());
-      }
+      if (ImGui::MenuItem("Fit view", "F")) fit_view();
       ImGui::MenuItem("Show panels", "Tab", &s_.show_ui);
       ImGui::EndMenu();
     }
@@ -126,10 +123,10 @@ void Viewer::ui_status_bar() {
     if (s_.status_is_error) ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.f, 0.45f, 0.4f, 1.f));
     ImGui::TextUnformatted(s_.status.c_str());
     if (s_.status_is_error) ImGui::PopStyleColor();
-    if (s_.has_mesh) {
+    if (s_.doc.has_mesh()) {
       char right[128];
-      std::snprintf(right, sizeof right, "iteration %d  ·  %zu vertices%s", s_.iteration,
-                    s_.current.n_vertices(), unsaved() ? "  ·  unsaved" : "");
+      std::snprintf(right, sizeof right, "iteration %d  ·  %zu vertices%s", s_.doc.iteration(),
+                    s_.doc.current().n_vertices(), s_.doc.unsaved() ? "  ·  unsaved" : "");
       float w = ImGui::CalcTextSize(right).x;
       ImGui::SameLine(std::max(ImGui::GetCursorPosX() + 20, io.DisplaySize.x - w - 12));
       ImGui::TextDisabled("%s", right);
@@ -156,11 +153,12 @@ void Viewer::ui_panel() {
   const bool busy = s_.job != nullptr;
 
   // --- mesh ---
-  if (s_.has_mesh) {
-    ImGui::TextUnformatted(s_.mesh_path.filename().string().c_str());
-    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", s_.mesh_path.string().c_str());
-    ImGui::TextDisabled("%zu vertices, %zu faces", s_.current.n_vertices(), s_.current.n_faces());
-    ImGui::TextDisabled("mean edge %.4g, bbox diagonal %.4g", s_.mean_edge, 2 * s_.bbox_radius);
+  if (s_.doc.has_mesh()) {
+    ImGui::TextUnformatted(s_.doc.path().filename().string().c_str());
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", s_.doc.path().string().c_str());
+    ImGui::TextDisabled("%zu vertices, %zu faces", s_.doc.current().n_vertices(), s_.doc.current().n_faces());
+    ImGui::TextDisabled("mean edge %.4g, bbox diagonal %.4g", s_.doc.mean_edge(),
+                        std::max((s_.doc.bbox_max() - s_.doc.bbox_min()).norm(), 2e-9));
   } else {
     ImGui::TextDisabled(busy ? "Loading..." : "No mesh");
   }
@@ -186,8 +184,8 @@ void Viewer::ui_panel() {
   // --- parameters ---
   ImGui::SetNextItemOpen(true, ImGuiCond_Once);
   if (ImGui::CollapsingHeader("Filter parameters")) {
-    BilateralParams& p = s_.params;
-    double e = s_.mean_edge > 0 ? s_.mean_edge : 1.0;
+    BilateralParams& p = s_.doc.params;
+    double e = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
     ImGui::PushItemWidth(-110 * content_scale_);
     ImGui::BeginDisabled(p.adaptive);
     input_double("σc closeness", &p.sigma_c, e * 0.01, 0.0, e * 1000);
@@ -200,7 +198,7 @@ void Viewer::ui_panel() {
     ImGui::EndDisabled();
     if (ImGui::SmallButton("ρ = 2σc")) p.rho = 2 * p.sigma_c;
     ImGui::SameLine();
-    if (ImGui::SmallButton("Defaults")) default_parameters();
+    if (ImGui::SmallButton("Defaults")) s_.doc.default_parameters();
     tooltip("σc = mean edge length, ρ = 2σc, σs = estimate at vertex 0 over radius ρ");
     ImGui::SliderInt("normal rings", &p.normal_rings, 1, 6);
     help_marker("Normals averaged over the k-ring: larger k for very noisy meshes.");
@@ -221,8 +219,8 @@ void Viewer::ui_panel() {
   // --- iterations ---
   ImGui::SetNextItemOpen(true, ImGuiCond_Once);
   if (ImGui::CollapsingHeader("Iterations")) {
-    ImGui::Text("iteration %d", s_.iteration);
-    ImGui::BeginDisabled(!s_.has_mesh);
+    ImGui::Text("iteration %d", s_.doc.iteration());
+    ImGui::BeginDisabled(!s_.doc.has_mesh());
     ImGui::BeginDisabled(busy);
     if (ImGui::Button("Step")) start_step();
     tooltip("One bilateral step (Space)");
@@ -245,11 +243,11 @@ void Viewer::ui_panel() {
     ImGui::TextUnformatted("steps");
 
     ImGui::BeginDisabled(busy);
-    ImGui::BeginDisabled(s_.undo.empty());
+    ImGui::BeginDisabled((s_.doc.undo_depth() == 0));
     if (ImGui::Button("Undo")) undo();
     ImGui::EndDisabled();
     ImGui::SameLine();
-    ImGui::BeginDisabled(s_.redo.empty());
+    ImGui::BeginDisabled((s_.doc.redo_depth() == 0));
     if (ImGui::Button("Redo")) redo();
     ImGui::EndDisabled();
     ImGui::SameLine();
@@ -257,13 +255,12 @@ void Viewer::ui_panel() {
     tooltip("Back to the mesh as loaded (undoable)");
     ImGui::EndDisabled();
     ImGui::SameLine();
-    std::size_t bytes = 0;
-    for (const auto& e : s_.undo) bytes += e.bytes();
-    ImGui::TextDisabled("%zu/%zu", s_.undo.size(), s_.history_max_entries);
+    const std::size_t bytes = s_.doc.history_bytes();
+    ImGui::TextDisabled("%zu/%zu", s_.doc.undo_depth(), s_.doc.budget().max_entries);
     if (ImGui::IsItemHovered())
       ImGui::SetTooltip("Undo history: %zu steps, %.1f MB. Bounded to the last %zu steps or %zu MB, whichever "
                         "comes first; older steps are dropped (Reset still works).",
-                        s_.undo.size(), double(bytes) / (1 << 20), s_.history_max_entries, s_.history_max_bytes >> 20);
+                        s_.doc.undo_depth(), double(bytes) / (1 << 20), s_.doc.budget().max_entries, s_.doc.budget().max_bytes >> 20);
     ImGui::EndDisabled();
     if (busy) {
       ImGui::ProgressBar(s_.job->progress(), ImVec2(-60 * content_scale_, 0));
@@ -274,12 +271,12 @@ void Viewer::ui_panel() {
         s_.run_remaining = 0;
       }
     }
-    if (s_.has_stats) {
-      const BilateralStats& st = s_.last_stats;
+    if (s_.doc.last_stats()) {
+      const BilateralStats& st = *s_.doc.last_stats();
       ImGui::TextDisabled("last: %zu moved, %zu fixed, %.1f neighbours", st.vertices_moved, st.vertices_fixed,
                           st.mean_neighbours);
       ImGui::TextDisabled("displacement mean %.3g, max %.3g", st.mean_displacement, st.max_displacement);
-      if (s_.params.preserve_volume) ImGui::TextDisabled("volume scale %.6f", st.volume_scale);
+      if (s_.doc.params.preserve_volume) ImGui::TextDisabled("volume scale %.6f", st.volume_scale);
     }
   }
 
@@ -311,7 +308,7 @@ void Viewer::ui_panel() {
       recolor();
     ImGui::PopItemWidth();
     if (ImGui::SmallButton("Re-fit to current")) {
-      float r = abs_percentile(s_.after.curvature, s_.curvature_percentile);
+      float r = abs_percentile(s_.doc.after().curvature, s_.curvature_percentile);
       if (r > 0) s_.curvature_range = r;
       recolor();
     }
@@ -390,14 +387,14 @@ void Viewer::ui_open_dialog() {
 
 void Viewer::ui_dialogs() {
   if (!s_.popup_to_open.empty()) {
-    if (s_.popup_to_open == "Save mesh" && s_.has_mesh) {
-      std::filesystem::path p = s_.mesh_path;
+    if (s_.popup_to_open == "Save mesh" && s_.doc.has_mesh()) {
+      std::filesystem::path p = s_.doc.path();
       s_.save_path = (p.parent_path() / (p.stem().string() + "-denoised" + p.extension().string())).string();
       s_.confirm_overwrite_save = false;
     }
-    if (s_.popup_to_open == "Open mesh" && s_.open_path.empty() && s_.has_mesh)
-      s_.browse_dir = s_.mesh_path.parent_path();
-    if (s_.popup_to_open != "Save mesh" || s_.has_mesh) ImGui::OpenPopup(s_.popup_to_open.c_str());
+    if (s_.popup_to_open == "Open mesh" && s_.open_path.empty() && s_.doc.has_mesh())
+      s_.browse_dir = s_.doc.path().parent_path();
+    if (s_.popup_to_open != "Save mesh" || s_.doc.has_mesh()) ImGui::OpenPopup(s_.popup_to_open.c_str());
     s_.popup_to_open.clear();
     s_.key_enter = s_.key_escape = false;  // keys from before the dialog are not for it
   }
@@ -450,7 +447,7 @@ void Viewer::ui_dialogs() {
   ImGui::SetNextWindowPos(center, ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
   if (ImGui::BeginPopupModal("Unsaved changes", nullptr, f)) {
     s_.open_dialog = "Unsaved changes";
-    ImGui::Text("The mesh has %d filter iteration(s) that are not saved.", s_.iteration);
+    ImGui::Text("The mesh has %d filter iteration(s) that are not saved.", s_.doc.iteration());
     ImGui::TextUnformatted(s_.pending == PendingAction::Quit ? "Quit anyway?" : "Open another mesh anyway?");
     if (ImGui::Button("Discard", ImVec2(120 * content_scale_, 0))) {
       ImGui::CloseCurrentPopup();

@@ -221,15 +221,15 @@ int Viewer::run() {
       // The frame that showed a step's result has been drawn: time from the
       // step's request to that frame on screen.
       glFinish();
-      std::printf("case=viewer-step V=%zu iteration=%d ms_step_to_frame=%.1f renderer=\"%s\"\n", s_.current.n_vertices(),
-                  s_.iteration, (glfwGetTime() - s_.step_frame_t0) * 1000.0, gl_renderer_.c_str());
+      std::printf("case=viewer-step V=%zu iteration=%d ms_step_to_frame=%.1f renderer=\"%s\"\n", s_.doc.current().n_vertices(),
+                  s_.doc.iteration(), (glfwGetTime() - s_.step_frame_t0) * 1000.0, gl_renderer_.c_str());
       std::fflush(stdout);
       s_.step_frame_t0 = -1;
     }
     if (opt_.bench_frames > 0 && s_.overlay_pending && s_.overlay_frame_t0 >= 0) {
       glFinish();
-      std::printf("case=viewer-overlay V=%zu iteration=%d ms_step_to_overlay=%.1f\n", s_.current.n_vertices(),
-                  s_.iteration, (glfwGetTime() - s_.overlay_frame_t0) * 1000.0);
+      std::printf("case=viewer-overlay V=%zu iteration=%d ms_step_to_overlay=%.1f\n", s_.doc.current().n_vertices(),
+                  s_.doc.iteration(), (glfwGetTime() - s_.overlay_frame_t0) * 1000.0);
       std::fflush(stdout);
       s_.overlay_frame_t0 = -1;
       s_.overlay_pending = false;
@@ -250,7 +250,7 @@ int Viewer::run() {
         std::printf("bench: %d frames, %.2f ms/frame (%.1f fps; 3D view %.2f ms, ImGui %.2f ms), %zu vertices, "
                     "%zu faces, framebuffer %dx%d, %d samples, %s%s%s\n",
                     bench_done, ms, 1000.0 / ms, bench_scene_ms_ / (bench_done + 1), bench_ui_ms_ / (bench_done + 1),
-                    s_.current.n_vertices(), s_.current.n_faces(), fb_w_, fb_h_, window_samples_, gl_renderer_.c_str(),
+                    s_.doc.current().n_vertices(), s_.doc.current().n_faces(), fb_w_, fb_h_, window_samples_, gl_renderer_.c_str(),
                     s_.split ? ", split" : "",
                     s_.wireframe ? ", wireframe" : "");
         s_.quit = true;
@@ -377,6 +377,12 @@ void Viewer::frame() {
   ++s_.frame;
 }
 
+void Viewer::fit_view() { fit_view(view_area_fb()); }
+
+void Viewer::fit_view(const Rect& area) {
+  s_.camera.fit_box(to_glm(s_.doc.bbox_min()), to_glm(s_.doc.bbox_max()), view_rects(area)[0].aspect());
+}
+
 Rect Viewer::view_area_fb() const {
   float sx = float(fb_w_) / float(std::max(win_w_, 1)), sy = float(fb_h_) / float(std::max(win_h_, 1));
   float x = s_.panel_w, y = s_.menu_h;
@@ -392,17 +398,17 @@ std::vector<Rect> Viewer::view_rects(const Rect& a) const {
 }
 
 bool Viewer::upload_dirty() {
-  if (!s_.has_mesh) return false;
+  if (!s_.doc.has_mesh()) return false;
   Renderer& r = *renderer_;
   const bool any = s_.dirty_topology || s_.dirty_before || s_.dirty_after || s_.dirty_colors || s_.dirty_highlight;
   if (s_.dirty_topology) {
-    r.set_topology(*s_.topology);
+    r.set_topology(s_.doc.topology());
     s_.dirty_before = s_.dirty_after = s_.dirty_colors = s_.dirty_highlight = true;
     s_.dirty_colors_after_only = false;
     s_.dirty_topology = false;
   }
-  if (s_.dirty_before) r.upload_geometry(Slot::Before, s_.before.positions, s_.before.normals);
-  if (s_.dirty_after) r.upload_geometry(Slot::After, s_.after.positions, s_.after.normals);
+  if (s_.dirty_before) r.upload_geometry(Slot::Before, s_.doc.before().positions, s_.doc.before().normals);
+  if (s_.dirty_after) r.upload_geometry(Slot::After, s_.doc.after().positions, s_.doc.after().normals);
   if (s_.dirty_colors) {
     if (!s_.dirty_colors_after_only) r.upload_colors(Slot::Before, s_.before_rgb);
     r.upload_colors(Slot::After, s_.after_rgb);
@@ -487,7 +493,7 @@ void render_draw_list(ImDrawList& dl, int w, int h, float scale, ImVec2 origin_p
 }  // namespace
 
 void Viewer::draw_annotations(int w, int h, const Rect& area_fb, float scale) {
-  if (!s_.has_mesh) return;
+  if (!s_.doc.has_mesh()) return;
   auto rects = view_rects(area_fb);
   for (std::size_t i = 0; i < rects.size(); ++i) {
     ImDrawList dl(ImGui::GetDrawListSharedData());
@@ -528,7 +534,7 @@ void Viewer::build_annotations(ImDrawList& dl, const Rect& r, int view_index) {
   const bool before = s_.split && view_index == 0;
   if (s_.split) {
     if (before) std::snprintf(buf, sizeof buf, "before  ·  as loaded");
-    else std::snprintf(buf, sizeof buf, "after  ·  iteration %d", s_.iteration);
+    else std::snprintf(buf, sizeof buf, "after  ·  iteration %d", s_.doc.iteration());
     ImVec2 ts = font->CalcTextSizeA(fs, 1e9f, 0, buf);
     ImVec2 p(std::floor(r.x + (r.w - ts.x) / 2), r.y + 12);
     dl.AddRectFilled(ImVec2(p.x - pad, p.y - pad / 2), ImVec2(p.x + ts.x + pad, p.y + ts.y + pad / 2),
@@ -579,12 +585,12 @@ void Viewer::process_input() {
   for (const auto& e : events) handle_event(e);
   update_drag();
 
-  if (s_.has_mesh && !io.WantCaptureMouse && io.MouseWheel != 0 && s_.drag == DragMode::None) {
+  if (s_.doc.has_mesh() && !io.WantCaptureMouse && io.MouseWheel != 0 && s_.drag == DragMode::None) {
     glm::vec2 c = cursor_of(window_) * (float(fb_w_) / float(win_w_));
     for (const Rect& r : view_rects(view_area_fb())) {
       if (!r.contains(c)) continue;
-      const Mesh& m = (s_.split && r.x == view_area_fb().x) ? s_.original : s_.current;
-      auto hit = pick(m, s_.triangles, s_.camera.ray(c, r));
+      const Mesh& m = (s_.split && r.x == view_area_fb().x) ? s_.doc.original() : s_.doc.current();
+      auto hit = pick(m, s_.doc.triangles(), s_.camera.ray(c, r));
       glm::dvec3 anchor = hit ? hit->point : s_.camera.on_view_plane(c, r, s_.camera.target);
       s_.camera.zoom_toward(anchor, std::pow(0.87, double(io.MouseWheel)));
     }
@@ -603,8 +609,8 @@ std::optional<Hit> Viewer::pick_at(glm::vec2 c, Slot* slot_out, Rect* rect_out) 
     Slot slot = (s_.split && i == 0) ? Slot::Before : Slot::After;
     if (slot_out) *slot_out = slot;
     if (rect_out) *rect_out = rects[i];
-    const Mesh& m = slot == Slot::Before ? s_.original : s_.current;
-    return pick(m, s_.triangles, s_.camera.ray(c, rects[i]));
+    const Mesh& m = slot == Slot::Before ? s_.doc.original() : s_.doc.current();
+    return pick(m, s_.doc.triangles(), s_.camera.ray(c, rects[i]));
   }
   return std::nullopt;
 }
@@ -628,7 +634,7 @@ void Viewer::handle_event(const InputEvent& e) {
     return;
   }
   // Press: the camera and picking only get what ImGui does not want.
-  if (io.WantCaptureMouse || s_.drag != DragMode::None || !s_.has_mesh) return;
+  if (io.WantCaptureMouse || s_.drag != DragMode::None || !s_.doc.has_mesh()) return;
   Rect rect;
   bool inside = false;
   for (const Rect& r : view_rects(view_area_fb()))
@@ -656,8 +662,8 @@ void Viewer::handle_event(const InputEvent& e) {
       s_.pick.nearest_corner = -1;
       double best = 1e300;
       for (int k = 0; k < 3; ++k) {
-        int vi = int(s_.triangles[3 * std::size_t(hit->face) + std::size_t(k)]);
-        const Mesh& m = slot == Slot::Before ? s_.original : s_.current;
+        int vi = int(s_.doc.triangles()[3 * std::size_t(hit->face) + std::size_t(k)]);
+        const Mesh& m = slot == Slot::Before ? s_.doc.original() : s_.doc.current();
         double d = glm::length(to_glm(m.point(Mesh::VertexHandle(vi))) - hit->point);
         if (d < best) best = d, s_.pick.nearest_corner = vi;
       }
@@ -710,8 +716,8 @@ void Viewer::update_drag() {
 void Viewer::update_pick(glm::vec2 c) {
   PickState& p = s_.pick;
   if (!p.center) return;
-  const Mesh& m = p.slot == Slot::Before ? s_.original : s_.current;
-  auto hit = pick(m, s_.triangles, s_.camera.ray(c, s_.drag_rect));
+  const Mesh& m = p.slot == Slot::Before ? s_.doc.original() : s_.doc.current();
+  auto hit = pick(m, s_.doc.triangles(), s_.camera.ray(c, s_.drag_rect));
   // On the surface where there is one; where the cursor leaves the mesh, on
   // the view-aligned plane through the centre.
   glm::dvec3 end = hit ? hit->point : s_.camera.on_view_plane(c, s_.drag_rect, p.center->point);
@@ -727,7 +733,7 @@ void Viewer::update_pick(glm::vec2 c) {
   }
   try {
     const glm::dvec3& b = p.center->bary;
-    p.estimate = estimate_parameters(m, p.center->face, Vec3(b.x, b.y, b.z), radius);
+    p.estimate = s_.doc.estimate_on_face(p.slot, p.center->face, Vec3(b.x, b.y, b.z), radius);
     p.error.clear();
     set_highlight(p.estimate->vertices);
   } catch (const Error& e) {
@@ -740,27 +746,25 @@ void Viewer::commit_pick() {
   PickState& p = s_.pick;
   p.dragging = false;
   if (!p.center) return;
-  if (p.radius <= 0 || !p.estimate) {
-    set_status(p.error.empty() ? "Pick: drag outward from the centre to set a radius; parameters unchanged"
-                               : "Pick: " + p.error, true);
-    return;
+  switch (s_.doc.apply_pick(p.radius, p.estimate ? &*p.estimate : nullptr)) {
+    case PickOutcome::NoRadius:
+      set_status(p.error.empty() ? "Pick: drag outward from the centre to set a radius; parameters unchanged"
+                                 : "Pick: " + p.error, true);
+      return;
+    case PickOutcome::NoSigmaS:
+      set_status("Pick: no vertices within the radius, so no σs; drag further. Parameters unchanged", true);
+      return;
+    case PickOutcome::Applied: break;
   }
-  if (!(p.estimate->sigma_s > 0)) {
-    set_status("Pick: no vertices within the radius, so no σs; drag further. Parameters unchanged", true);
-    return;
-  }
-  s_.params.sigma_c = p.radius;
-  s_.params.sigma_s = p.estimate->sigma_s;
-  s_.params.rho = 2 * p.radius;
   char buf[200];
   std::snprintf(buf, sizeof buf, "Picked: σc = %.5g, σs = %.5g, ρ = 2σc = %.5g (%zu vertices)%s",
-                s_.params.sigma_c, s_.params.sigma_s, s_.params.rho, p.estimate->neighbours,
-                s_.params.adaptive ? " (adaptive mode is on and ignores them)" : "");
+                s_.doc.params.sigma_c, s_.doc.params.sigma_s, s_.doc.params.rho, p.estimate->neighbours,
+                s_.doc.params.adaptive ? " (adaptive mode is on and ignores them)" : "");
   set_status(buf);
 }
 
 void Viewer::set_highlight(const std::vector<int>& vertices) {
-  s_.highlight.assign(s_.current.n_vertices(), 0.f);
+  s_.highlight.assign(s_.doc.current().n_vertices(), 0.f);
   for (int v : vertices)
     if (v >= 0 && std::size_t(v) < s_.highlight.size()) s_.highlight[std::size_t(v)] = 1.f;
   s_.pick.highlight_on = !vertices.empty();
@@ -798,11 +802,7 @@ void Viewer::handle_key(int key, int mods) {
       if (s_.job) set_status("Busy: a step is already running");
       else start_step();
       break;
-    case GLFW_KEY_F: {
-      auto rects = view_rects(view_area_fb());
-      s_.camera.fit_box(s_.bbox_lo, s_.bbox_hi, rects[0].aspect());
-      break;
-    }
+    case GLFW_KEY_F: fit_view(); break;
     case GLFW_KEY_P: s_.pick.mode = !s_.pick.mode; break;
     case GLFW_KEY_TAB: s_.show_ui = !s_.show_ui; break;
     case GLFW_KEY_ESCAPE:
@@ -830,9 +830,9 @@ void Viewer::poll_job() {
       s_.playing = false;
       s_.run_remaining = 0;
       if (job->kind() == Job::Kind::Load && job->cancelled) {
-        set_status(s_.has_mesh ? "Open cancelled; kept the current mesh" : "Open cancelled");
+        set_status(s_.doc.has_mesh() ? "Open cancelled; kept the current mesh" : "Open cancelled");
       } else if (job->kind() == Job::Kind::Load) {
-        set_status("Open failed: " + job->error + (s_.has_mesh ? " (kept the current mesh)" : ""), true);
+        set_status("Open failed: " + job->error + (s_.doc.has_mesh() ? " (kept the current mesh)" : ""), true);
         s_.error_message = "Could not open the mesh.\n\n" + job->error;
         s_.popup_to_open = "Error";
         if (scripted_) {
@@ -859,10 +859,10 @@ void Viewer::poll_job() {
   // frame showing this one is drawn (otherwise they overlap, as Run N does).
   // The first one waits until the view is drawn and cached, as it is by the
   // time a person presses Space.
-  const bool first_unsettled = s_.iteration == 0 && !scene_cache_.valid && s_.frame < s_.load_frame + 30;
+  const bool first_unsettled = s_.doc.iteration() == 0 && !scene_cache_.valid && s_.frame < s_.load_frame + 30;
   const bool bench_hold =
       opt_.bench_frames > 0 && (s_.step_frame_t0 >= 0 || s_.overlay_frame_t0 >= 0 || first_unsettled);
-  if (!s_.job && s_.has_mesh && (s_.playing || s_.run_remaining > 0) && !bench_hold) {
+  if (!s_.job && s_.doc.has_mesh() && (s_.playing || s_.run_remaining > 0) && !bench_hold) {
     if (s_.run_remaining > 0) --s_.run_remaining;
     if (!start_step()) {
       s_.playing = false;
@@ -881,202 +881,126 @@ void Viewer::start_load(const std::filesystem::path& path) {
 }
 
 void Viewer::apply_load(LoadResult&& r) {
-  s_.original = r.mesh;
-  s_.current = std::move(r.mesh);
-  s_.topology = std::move(r.topology);
-  s_.work_mesh = std::move(r.work);
-  s_.workspace = std::move(r.workspace);
-  s_.triangles = std::move(r.triangles);
-  s_.before = r.arrays;
-  s_.after = std::move(r.arrays);
-  s_.report = std::move(r.report);
-  std::error_code ec;
-  s_.mesh_path = std::filesystem::absolute(r.path, ec);
-  s_.has_mesh = true;
+  s_.doc.adopt(std::move(r));
   s_.load_frame = s_.frame;
-  s_.iteration = 0;
-  s_.undo.clear();
-  s_.redo.clear();
-  s_.has_stats = false;
   s_.pick.center.reset();
   s_.pick.end.reset();
   s_.pick.estimate.reset();
   s_.pick.dragging = false;
   s_.pick.radius = 0;
   s_.drag = DragMode::None;
-  s_.mean_edge = mean_edge_length(s_.current);
-  MeshSummary sum = summarize(s_.current);
-  s_.bbox_lo = to_glm(sum.bbox_min);
-  s_.bbox_hi = to_glm(sum.bbox_max);
-  s_.bbox_center = (s_.bbox_lo + s_.bbox_hi) * 0.5;
-  s_.bbox_radius = std::max(glm::length(to_glm(sum.bbox_max) - to_glm(sum.bbox_min)) * 0.5, 1e-9);
-  s_.positions_hash = s_.saved_hash = positions_hash(s_.current);
-  s_.dirty_topology = true;
-  set_highlight({});
-  refit_curvature_range();
-  default_parameters();
+  sync_document();
   // A three-quarter view from above reads shape better than looking down an axis.
   s_.camera.rotation = glm::angleAxis(glm::radians(-30.0), glm::dvec3(0, 1, 0)) *
                        glm::angleAxis(glm::radians(-20.0), glm::dvec3(1, 0, 0));
-  auto rects = view_rects(view_area_fb());
-  s_.camera.fit_box(s_.bbox_lo, s_.bbox_hi, rects[0].aspect());
-  add_recent(s_.mesh_path.string());
-  std::string title = "bmd-studio — " + s_.mesh_path.filename().string();
+  fit_view();
+  add_recent(s_.doc.path().string());
+  std::string title = "bmd-studio — " + s_.doc.path().filename().string();
   glfwSetWindowTitle(window_, title.c_str());
-  std::string msg = "Opened " + s_.mesh_path.string() + ": " + std::to_string(s_.current.n_vertices()) +
-                    " vertices, " + std::to_string(s_.current.n_faces()) + " faces";
-  if (s_.report.polygons_triangulated)
-    msg += ", " + std::to_string(s_.report.polygons_triangulated) + " polygons triangulated";
-  if (s_.report.vertices_added_by_split)
-    msg += ", " + std::to_string(s_.report.vertices_added_by_split) + " vertices split";
+  const LoadReport& rep = s_.doc.report();
+  std::string msg = "Opened " + s_.doc.path().string() + ": " + std::to_string(s_.doc.current().n_vertices()) +
+                    " vertices, " + std::to_string(s_.doc.current().n_faces()) + " faces";
+  if (rep.polygons_triangulated) msg += ", " + std::to_string(rep.polygons_triangulated) + " polygons triangulated";
+  if (rep.vertices_added_by_split) msg += ", " + std::to_string(rep.vertices_added_by_split) + " vertices split";
   set_status(msg);
 }
 
-void Viewer::default_parameters() {
-  // sigma_c = one mean edge length, rho = 2 sigma_c, sigma_s = the paper's
-  // estimate at vertex 0 over radius rho (enough neighbours to be stable).
-  BilateralParams p;
-  p.sigma_c = s_.mean_edge > 0 ? s_.mean_edge : 1.0;
-  p.rho = 2 * p.sigma_c;
-  p.sigma_s = 0;
-  try {
-    if (s_.current.n_vertices() > 0) p.sigma_s = estimate_parameters(s_.current, 0, p.rho).sigma_s;
-  } catch (const Error&) {
+// What the document changed becomes what the view re-uploads and recolours.
+void Viewer::sync_document() {
+  DocumentChanges c = s_.doc.take_changes();
+  if (c.mesh) {
+    s_.dirty_topology = true;
+    set_highlight({});
+    refit_curvature_range();
+    return;
   }
-  if (!(p.sigma_s > 0)) p.sigma_s = 0.5 * p.sigma_c;
-  s_.params = p;
+  if (c.after_geometry) s_.dirty_after = true;
+  if (c.after_curvature) recolor_after();
 }
 
 bool Viewer::start_step() {
-  if (!s_.has_mesh || s_.job) return false;
-  if (!s_.params.adaptive && (!(s_.params.sigma_c > 0) || !(s_.params.sigma_s > 0))) {
-    set_status("Cannot step: σc and σs must be > 0", true);
+  if (!s_.doc.has_mesh() || s_.job) return false;
+  std::string why;
+  if (!s_.doc.can_step(why)) {
+    set_status("Cannot step: " + why, true);
     return false;
   }
-  s_.job = Job::step(s_.work_mesh, positions(s_.current), s_.topology, s_.workspace, s_.params,
-                     s_.iteration + 1);
+  s_.job = Job::step(s_.doc.work_mesh(), positions(s_.doc.current()), s_.doc.shared_topology(), s_.doc.workspace(),
+                     s_.doc.params, s_.doc.iteration() + 1);
   s_.job_started = glfwGetTime();
   return true;
-}
-
-Snapshot Viewer::snapshot_current() const {
-  return {positions(s_.current), s_.after.curvature, s_.iteration};
-}
-
-void Viewer::push_undo(Snapshot snap) {
-  s_.undo.push_back(std::move(snap));
-  // Bounded history: drop the oldest entries beyond the count or byte budget.
-  std::size_t bytes = 0;
-  for (const auto& e : s_.undo) bytes += e.bytes();
-  while (s_.undo.size() > 1 && (s_.undo.size() > s_.history_max_entries || bytes > s_.history_max_bytes)) {
-    bytes -= s_.undo.front().bytes();
-    s_.undo.pop_front();
-  }
 }
 
 // The step's new shape: positions and normals. Its curvature (and colours)
 // follow when the worker has them; until then the previous ones stay.
 void Viewer::apply_step_geometry(StepResult&& r) {
   double ms = (glfwGetTime() - s_.job_started) * 1000.0;
-  push_undo({std::move(r.before), s_.after.curvature, s_.iteration});
-  s_.redo.clear();
-  set_positions(s_.current, r.positions);
-  s_.after.positions = std::move(r.arrays.positions);
-  s_.after.normals = std::move(r.arrays.normals);
-  s_.last_stats = r.stats;
-  s_.has_stats = true;
-  ++s_.iteration;
+  const BilateralStats stats = r.stats;
+  s_.doc.apply_step_geometry(std::move(r));
+  sync_document();
   s_.step_frame_t0 = s_.overlay_frame_t0 = s_.job_started;
   s_.pick.show_marker = false;
   if (s_.pick.highlight_on) set_highlight({});
-  s_.dirty_after = true;
-  s_.positions_hash = r.positions_hash;
   char buf[200];
-  std::snprintf(buf, sizeof buf, "Iteration %d: %zu vertices moved, max displacement %.3g, %.0f ms", s_.iteration,
-                r.stats.vertices_moved, r.stats.max_displacement, ms);
+  std::snprintf(buf, sizeof buf, "Iteration %d: %zu vertices moved, max displacement %.3g, %.0f ms", s_.doc.iteration(),
+                stats.vertices_moved, stats.max_displacement, ms);
   set_status(buf);
 }
 
 void Viewer::apply_step_curvature(std::vector<float>&& curvature) {
-  s_.after.curvature = std::move(curvature);
-  recolor_after();
+  s_.doc.apply_step_curvature(std::move(curvature));
+  sync_document();
   if (s_.overlay_frame_t0 >= 0) s_.overlay_pending = true;
-}
-
-void Viewer::after_positions_changed(bool curvature_changed) {
-  s_.dirty_after = true;
-  s_.positions_hash = positions_hash(s_.current);
-  if (curvature_changed) recolor_after();
-}
-
-// Makes a history entry the current state (its curvature was kept with it).
-void Viewer::restore_snapshot(Snapshot&& snap) {
-  set_positions(s_.current, snap.positions);
-  compute_arrays(s_.current, s_.after, false);
-  s_.after.curvature = std::move(snap.curvature);
-  s_.iteration = snap.iteration;
-  after_positions_changed();
 }
 
 void Viewer::undo() {
   if (s_.job) return set_status("Busy: wait for the step to finish");
-  if (s_.undo.empty()) return set_status("Nothing to undo");
+  if (s_.doc.undo_depth() == 0) return set_status("Nothing to undo");
   s_.playing = false;
-  s_.redo.push_back(snapshot_current());
-  Snapshot snap = std::move(s_.undo.back());
-  s_.undo.pop_back();
-  restore_snapshot(std::move(snap));
-  set_status("Undo: back to iteration " + std::to_string(s_.iteration));
+  s_.doc.undo();
+  sync_document();
+  set_status("Undo: back to iteration " + std::to_string(s_.doc.iteration()));
 }
 
 void Viewer::redo() {
   if (s_.job) return set_status("Busy: wait for the step to finish");
-  if (s_.redo.empty()) return set_status("Nothing to redo");
-  s_.undo.push_back(snapshot_current());
-  Snapshot snap = std::move(s_.redo.back());
-  s_.redo.pop_back();
-  restore_snapshot(std::move(snap));
-  set_status("Redo: iteration " + std::to_string(s_.iteration));
+  if (s_.doc.redo_depth() == 0) return set_status("Nothing to redo");
+  s_.doc.redo();
+  sync_document();
+  set_status("Redo: iteration " + std::to_string(s_.doc.iteration()));
 }
 
 void Viewer::reset_to_loaded() {
   if (s_.job) return set_status("Busy: wait for the step to finish");
-  if (s_.iteration == 0 && s_.positions_hash == positions_hash(s_.original)) return set_status("Already as loaded");
+  if (!s_.doc.reset()) return set_status("Already as loaded");
   s_.playing = false;
-  push_undo(snapshot_current());
-  s_.redo.clear();
-  s_.current = s_.original;
-  s_.after = s_.before;
-  s_.iteration = 0;
-  after_positions_changed();
+  sync_document();
   set_status("Reset to the mesh as loaded (undo brings the result back)");
 }
 
 void Viewer::refit_curvature_range() {
   // Fitted to the mesh as loaded, then held fixed so colours compare across steps.
-  float r = abs_percentile(s_.before.curvature, s_.curvature_percentile);
+  float r = abs_percentile(s_.doc.before().curvature, s_.curvature_percentile);
   s_.curvature_range = r > 0 ? r : 1.f;
   recolor();
 }
 
 void Viewer::recolor() {
-  colorize_symmetric(s_.before.curvature, s_.curvature_range, s_.before_rgb);
-  colorize_symmetric(s_.after.curvature, s_.curvature_range, s_.after_rgb);
+  colorize_symmetric(s_.doc.before().curvature, s_.curvature_range, s_.before_rgb);
+  colorize_symmetric(s_.doc.after().curvature, s_.curvature_range, s_.after_rgb);
   s_.dirty_colors = true;
   s_.dirty_colors_after_only = false;
 }
 
 // After a step only the "after" side changed: its colours alone are redone and uploaded.
 void Viewer::recolor_after() {
-  colorize_symmetric(s_.after.curvature, s_.curvature_range, s_.after_rgb);
+  colorize_symmetric(s_.doc.after().curvature, s_.curvature_range, s_.after_rgb);
   if (!s_.dirty_colors) s_.dirty_colors_after_only = true;
   s_.dirty_colors = true;
 }
 
-bool Viewer::unsaved() const { return s_.has_mesh && s_.positions_hash != s_.saved_hash; }
-
 void Viewer::request_open(const std::string& path) {
-  if (unsaved() && !opt_.no_confirm) {
+  if (s_.doc.unsaved() && !opt_.no_confirm) {
     s_.pending = PendingAction::Open;
     s_.pending_path = path;
     s_.popup_to_open = "Unsaved changes";
@@ -1086,7 +1010,7 @@ void Viewer::request_open(const std::string& path) {
 }
 
 void Viewer::request_quit() {
-  if (unsaved() && !opt_.no_confirm && !scripted_) {
+  if (s_.doc.unsaved() && !opt_.no_confirm && !scripted_) {
     s_.pending = PendingAction::Quit;
     s_.popup_to_open = "Unsaved changes";
     return;
@@ -1096,11 +1020,8 @@ void Viewer::request_quit() {
 
 void Viewer::save_mesh_to(const std::string& path, bool overwrite) {
   try {
-    SaveOptions so;
-    so.overwrite = overwrite;
-    bmd::save_mesh(s_.current, path, so);
-    s_.saved_hash = s_.positions_hash;
-    set_status("Saved " + path + " (iteration " + std::to_string(s_.iteration) + ")");
+    s_.doc.save(path, overwrite);
+    set_status("Saved " + path + " (iteration " + std::to_string(s_.doc.iteration()) + ")");
   } catch (const Error& e) {
     set_status(std::string("Save failed: ") + e.what(), true);
     s_.error_message = std::string("Could not save the mesh.\n\n") + e.what();
@@ -1174,21 +1095,21 @@ bool Viewer::take_screenshot(const std::filesystem::path& path, int w, int h, bo
 void Viewer::write_dump() {
   if (opt_.dump_state.empty()) return;
   JsonWriter j;
-  j.key("mesh_path").value(s_.mesh_path.string());
-  j.key("vertices").value(static_cast<long long>(s_.has_mesh ? s_.current.n_vertices() : 0));
-  j.key("faces").value(static_cast<long long>(s_.has_mesh ? s_.current.n_faces() : 0));
-  j.key("mean_edge").value(s_.mean_edge);
-  j.key("sigma_c").value(s_.params.sigma_c);
-  j.key("sigma_s").value(s_.params.sigma_s);
-  j.key("rho").value(s_.params.rho);
-  j.key("normal_rings").value(s_.params.normal_rings);
-  j.key("preserve_volume").value(s_.params.preserve_volume);
-  j.key("adaptive").value(s_.params.adaptive);
-  j.key("iteration").value(s_.iteration);
-  j.key("undo_depth").value(static_cast<long long>(s_.undo.size()));
-  j.key("redo_depth").value(static_cast<long long>(s_.redo.size()));
-  j.key("positions_hash").value(std::to_string(s_.positions_hash));
-  j.key("unsaved").value(unsaved());
+  j.key("mesh_path").value(s_.doc.path().string());
+  j.key("vertices").value(static_cast<long long>(s_.doc.has_mesh() ? s_.doc.current().n_vertices() : 0));
+  j.key("faces").value(static_cast<long long>(s_.doc.has_mesh() ? s_.doc.current().n_faces() : 0));
+  j.key("mean_edge").value(s_.doc.mean_edge());
+  j.key("sigma_c").value(s_.doc.params.sigma_c);
+  j.key("sigma_s").value(s_.doc.params.sigma_s);
+  j.key("rho").value(s_.doc.params.rho);
+  j.key("normal_rings").value(s_.doc.params.normal_rings);
+  j.key("preserve_volume").value(s_.doc.params.preserve_volume);
+  j.key("adaptive").value(s_.doc.params.adaptive);
+  j.key("iteration").value(s_.doc.iteration());
+  j.key("undo_depth").value(static_cast<long long>(s_.doc.undo_depth()));
+  j.key("redo_depth").value(static_cast<long long>(s_.doc.redo_depth()));
+  j.key("positions_hash").value(std::to_string(s_.doc.positions_hash()));
+  j.key("unsaved").value(s_.doc.unsaved());
   j.key("busy").value(s_.job != nullptr || s_.run_remaining > 0);
   j.key("playing").value(s_.playing);
   const PickState& p = s_.pick;
@@ -1240,7 +1161,7 @@ void Viewer::write_dump() {
   j.key("save_path").value(s_.save_path);
   j.key("status").value(s_.status);
   j.key("status_is_error").value(s_.status_is_error);
-  j.key("frame_ready").value(s_.has_mesh && s_.frame > 0);
+  j.key("frame_ready").value(s_.doc.has_mesh() && s_.frame > 0);
   std::string text = j.str();
   if (text == s_.dump_last) return;
   std::string err;
@@ -1250,24 +1171,16 @@ void Viewer::write_dump() {
 
 void Viewer::run_script() {
   if (s_.script_stage == 0) {
-    if (!s_.has_mesh) return;  // still loading (a load error quits in scripted mode)
+    if (!s_.doc.has_mesh()) return;  // still loading (a load error quits in scripted mode)
     s_.split = opt_.split;
     s_.flat_shading = opt_.flat;
     s_.wireframe = opt_.wireframe;
     s_.overlay_before = s_.overlay_after = opt_.overlay == "curvature";
     if (opt_.pick_vertex >= 0) {
       try {
-        if (std::size_t(opt_.pick_vertex) >= s_.current.n_vertices())
-          throw InvalidArgument("--pick " + std::to_string(opt_.pick_vertex) + ": the mesh has only " +
-                                std::to_string(s_.current.n_vertices()) + " vertices");
-        EstimatedParams est = estimate_parameters(s_.current, opt_.pick_vertex, opt_.radius);
-        if (!(est.sigma_s > 0)) throw InvalidArgument("--radius " + std::to_string(opt_.radius) +
-                                                      ": no vertices within it, so no sigma_s");
-        s_.params.sigma_c = opt_.radius;
-        s_.params.sigma_s = est.sigma_s;
-        s_.params.rho = 2 * opt_.radius;
+        EstimatedParams est = s_.doc.pick_vertex(opt_.pick_vertex, opt_.radius);
         Hit h;
-        h.point = to_glm(s_.current.point(Mesh::VertexHandle(opt_.pick_vertex)));
+        h.point = to_glm(s_.doc.current().point(Mesh::VertexHandle(opt_.pick_vertex)));
         s_.pick.center = h;
         s_.pick.nearest_corner = opt_.pick_vertex;
         s_.pick.radius = opt_.radius;
@@ -1291,8 +1204,7 @@ void Viewer::run_script() {
       Rect a = view_area_fb();
       float kx = float(w) / float(fb_w_), ky = float(h) / float(fb_h_);
       Rect area = opt_.with_ui ? Rect{a.x * kx, a.y * ky, a.w * kx, a.h * ky} : Rect{0, 0, float(w), float(h)};
-      auto rects = view_rects(area);
-      s_.camera.fit_box(s_.bbox_lo, s_.bbox_hi, rects[0].aspect());
+      fit_view(area);
     }
     s_.run_remaining = opt_.iterations;
     s_.script_stage = 1;

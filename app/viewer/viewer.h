@@ -4,6 +4,7 @@
 #pragma once
 
 #include "camera.h"
+#include "document.h"
 #include "jobs.h"
 #include "options.h"
 #include "picking.h"
@@ -26,14 +27,6 @@ struct ImDrawList;
 struct ImFont;
 
 namespace bmd::viewer {
-
-// One undo entry: enough to restore a step instantly.
-struct Snapshot {
-  std::vector<Vec3> positions;
-  std::vector<float> curvature;
-  int iteration = 0;
-  std::size_t bytes() const { return positions.size() * sizeof(Vec3) + curvature.size() * sizeof(float); }
-};
 
 struct InputEvent {
   enum class Type { Press, Release, Key } type;
@@ -63,46 +56,24 @@ struct PickState {
 enum class PendingAction { None, Open, Quit };
 
 struct ViewerState {
-  // --- the mesh ---
-  std::filesystem::path mesh_path;
-  bool has_mesh = false;
-  Mesh original;  // as loaded: the "before" view and Reset
-  Mesh current;   // after `iteration` steps
-  std::shared_ptr<const MeshTopology> topology;  // adjacency of the loaded mesh, shared by all steps
-  std::shared_ptr<Mesh> work_mesh;  // the step job's mesh (same connectivity); only a job touches it
-  std::shared_ptr<BilateralWorkspace> workspace;  // the filter's candidate lists, kept across steps; only a job touches it
+  // --- the document: meshes, history, parameters (GL-free) ---
+  Document doc;
+  std::unique_ptr<Job> job;
+  double job_started = 0;
+  int run_n = 10;
+  int run_remaining = 0;
+  bool playing = false;
   double step_frame_t0 = -1;  // glfw time a finished step was requested, until its frame is drawn (bench)
   double overlay_frame_t0 = -1;  // the same until the frame with its curvature colours is drawn (bench)
   bool step_geometry_shown = false;  // the running step's geometry is in; its curvature is pending
   bool overlay_pending = false;      // bench: the curvature colours arrived; report their frame
-  std::vector<std::uint32_t> triangles;
-  VertexArrays before, after;
-  std::vector<float> before_rgb, after_rgb, highlight;
-  double mean_edge = 0;
-  glm::dvec3 bbox_center{0}, bbox_lo{0}, bbox_hi{0};
-  double bbox_radius = 1;
-  std::uint64_t positions_hash = 0, saved_hash = 0;
-  LoadReport report;
 
+  // --- what the renderer shows beyond the document's arrays ---
+  std::vector<float> before_rgb, after_rgb, highlight;
   // What the renderer must re-upload this frame.
   bool dirty_topology = false, dirty_before = false, dirty_after = false;
   bool dirty_colors = false, dirty_highlight = false;
   bool dirty_colors_after_only = false;  // a step changed only the "after" colours
-
-  // --- the filter ---
-  BilateralParams params;
-  int iteration = 0;
-  int run_n = 10;
-  int run_remaining = 0;
-  bool playing = false;
-  std::deque<Snapshot> undo;
-  std::vector<Snapshot> redo;
-  std::size_t history_max_entries = 64;
-  std::size_t history_max_bytes = std::size_t(512) << 20;
-  BilateralStats last_stats;
-  bool has_stats = false;
-  std::unique_ptr<Job> job;
-  double job_started = 0;
 
   // --- picking ---
   PickState pick;
@@ -195,18 +166,15 @@ class Viewer {
   void undo();
   void redo();
   void reset_to_loaded();
-  void push_undo(Snapshot s);
-  Snapshot snapshot_current() const;
-  void restore_snapshot(Snapshot&& snap);
-  void after_positions_changed(bool curvature_changed = true);
+  void sync_document();
+  void fit_view();
+  void fit_view(const Rect& area);
   void refit_curvature_range();
   void recolor();
   void recolor_after();
   void apply_step_geometry(StepResult&& r);
   void apply_step_curvature(std::vector<float>&& curvature);
   void set_highlight(const std::vector<int>& vertices);
-  void default_parameters();
-  bool unsaved() const;
   void request_open(const std::string& path);
   void request_quit();
   void save_mesh_to(const std::string& path, bool overwrite);

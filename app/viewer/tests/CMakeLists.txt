@@ -11,6 +11,13 @@ add_executable(test_viewer_units test_viewer_units.cpp)
 target_link_libraries(test_viewer_units PRIVATE bmd_viewer_lib GTest::gtest_main)
 gtest_discover_tests(test_viewer_units DISCOVERY_TIMEOUT 60 PROPERTIES LABELS viewer)
 
+# The document (meshes, history, parameters, pick) without a window: the
+# load and step jobs run for real on the bundled mesh.
+add_executable(test_document test_document.cpp)
+target_compile_definitions(test_document PRIVATE BMD_TEST_MESH="${PROJECT_SOURCE_DIR}/assets/fandisk-noisy.obj")
+target_link_libraries(test_document PRIVATE bmd_viewer_lib GTest::gtest_main)
+gtest_discover_tests(test_document DISCOVERY_TIMEOUT 60 PROPERTIES LABELS viewer)
+
 set(_dir ${CMAKE_CURRENT_SOURCE_DIR})
 set(_mesh ${PROJECT_SOURCE_DIR}/assets/fandisk-noisy.obj)
 set(_common --studio $<TARGET_FILE:bmd-studio> --mesh ${_mesh} --workdir ${CMAKE_CURRENT_BINARY_DIR})

@@ -1,0 +1,216 @@
+// Unit tests of the viewer's document (meshes, history, parameters, pick)
+// without a window: the load and step jobs run as in the viewer, on their
+// worker threads, and the test plays the frame loop's part.
+#include "document.h"
+#include "jobs.h"
+
+#include "core/errors.h"
+#include "core/estimate.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <functional>
+#include <filesystem>
+#include <thread>
+
+using namespace bmd;
+using namespace bmd::viewer;
+
+namespace {
+
+void wait_for(const std::function<bool()>& ready) {
+  while (!ready()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+}
+
+// A document holding the bundled noisy fandisk (6,475 vertices).
+Document loaded() {
+  auto job = Job::load(BMD_TEST_MESH);
+  wait_for([&] { return job->done(); });
+  job->join();
+  EXPECT_TRUE(job->error.empty()) << job->error;
+  Document doc;
+  doc.adopt(std::move(*job->load_result));
+  return doc;
+}
+
+// One filter step the way the frame loop runs it: geometry first, then the
+// curvature once the new shape is "drawn".
+void step(Document& doc) {
+  std::string why;
+  ASSERT_TRUE(doc.can_step(why)) << why;
+  auto job = Job::step(doc.work_mesh(), positions(doc.current()), doc.shared_topology(), doc.workspace(), doc.params,
+                       doc.iteration() + 1);
+  wait_for([&] { return job->geometry_ready() || job->done(); });
+  ASSERT_TRUE(job->geometry_ready()) << job->error;
+  doc.apply_step_geometry(std::move(*job->step_geometry));
+  job->geometry_drawn();
+  wait_for([&] { return job->done(); });
+  job->join();
+  ASSERT_TRUE(job->error.empty()) << job->error;
+  doc.apply_step_curvature(std::move(*job->step_curvature));
+}
+
+}  // namespace
+
+TEST(Document, LoadGivesDefaultsAndNoHistory) {
+  Document doc = loaded();
+  ASSERT_TRUE(doc.has_mesh());
+  EXPECT_EQ(doc.current().n_vertices(), 6475u);
+  EXPECT_EQ(doc.iteration(), 0);
+  EXPECT_EQ(doc.undo_depth(), 0u);
+  EXPECT_EQ(doc.redo_depth(), 0u);
+  EXPECT_FALSE(doc.unsaved());
+  EXPECT_TRUE(doc.take_changes().mesh);
+  EXPECT_FALSE(doc.take_changes().any());  // taken once
+  EXPECT_DOUBLE_EQ(doc.params.sigma_c, doc.mean_edge());
+  EXPECT_DOUBLE_EQ(doc.params.rho, 2 * doc.mean_edge());
+  EXPECT_DOUBLE_EQ(doc.params.sigma_s, estimate_parameters(doc.current(), 0, doc.params.rho).sigma_s);
+  EXPECT_EQ(doc.before().positions, doc.after().positions);
+  EXPECT_EQ(doc.after().curvature.size(), 6475u);
+}
+
+TEST(Document, UndoRestoresExactPositionsAndRedoReturns) {
+  Document doc = loaded();
+  std::vector<std::vector<Vec3>> states{positions(doc.current())};
+  std::vector<std::vector<float>> curvatures{doc.after().curvature};
+  for (int i = 0; i < 3; ++i) {
+    step(doc);
+    states.push_back(positions(doc.current()));
+    curvatures.push_back(doc.after().curvature);
+  }
+  EXPECT_EQ(doc.iteration(), 3);
+  EXPECT_EQ(doc.undo_depth(), 3u);
+  EXPECT_NE(states[3], states[0]);
+  doc.take_changes();
+
+  ASSERT_TRUE(doc.undo());
+  ASSERT_TRUE(doc.undo());
+  EXPECT_EQ(doc.iteration(), 1);
+  EXPECT_EQ(positions(doc.current()), states[1]);  // bit for bit
+  EXPECT_EQ(doc.after().curvature, curvatures[1]);
+  EXPECT_EQ(doc.positions_hash(), positions_hash(doc.current()));
+  DocumentChanges c = doc.take_changes();
+  EXPECT_TRUE(c.after_geometry && c.after_curvature && !c.mesh);
+
+  ASSERT_TRUE(doc.redo());
+  EXPECT_EQ(doc.iteration(), 2);
+  EXPECT_EQ(positions(doc.current()), states[2]);
+  EXPECT_EQ(doc.redo_depth(), 1u);
+
+  // A new step from here drops what could be redone.
+  step(doc);
+  EXPECT_EQ(doc.redo_depth(), 0u);
+  EXPECT_FALSE(doc.redo());
+  EXPECT_EQ(positions(doc.current()), states[3]);  // the filter is deterministic
+
+  while (doc.undo()) {
+  }
+  EXPECT_EQ(doc.iteration(), 0);
+  EXPECT_EQ(positions(doc.current()), states[0]);
+}
+
+TEST(Document, ResetIsUndoable) {
+  Document doc = loaded();
+  EXPECT_FALSE(doc.reset());  // already as loaded
+  step(doc);
+  step(doc);
+  const auto stepped = positions(doc.current());
+  ASSERT_TRUE(doc.reset());
+  EXPECT_EQ(doc.iteration(), 0);
+  EXPECT_EQ(positions(doc.current()), positions(doc.original()));
+  EXPECT_EQ(doc.after().positions, doc.before().positions);
+  EXPECT_EQ(doc.after().curvature, doc.before().curvature);
+  EXPECT_FALSE(doc.reset());
+  ASSERT_TRUE(doc.undo());
+  EXPECT_EQ(doc.iteration(), 2);
+  EXPECT_EQ(positions(doc.current()), stepped);
+}
+
+TEST(Document, HistoryBudgetDropsTheOldestEntries) {
+  Document doc = loaded();
+  doc.set_budget({2, std::size_t(1) << 30});
+  for (int i = 0; i < 4; ++i) step(doc);
+  EXPECT_EQ(doc.undo_depth(), 2u);
+  EXPECT_TRUE(doc.undo());
+  EXPECT_TRUE(doc.undo());
+  EXPECT_EQ(doc.iteration(), 2);  // iterations 0 and 1 were dropped
+  EXPECT_FALSE(doc.undo());
+
+  // A byte budget smaller than one entry still keeps the newest one.
+  Document small = loaded();
+  small.set_budget({64, 1});
+  step(small);
+  step(small);
+  step(small);
+  EXPECT_EQ(small.undo_depth(), 1u);
+  EXPECT_EQ(small.history_bytes(), 6475 * (sizeof(Vec3) + sizeof(float)));
+  EXPECT_TRUE(small.undo());
+  EXPECT_EQ(small.iteration(), 2);
+  EXPECT_FALSE(small.undo());
+}
+
+TEST(Document, UnsavedFollowsThePositionsNotTheIteration) {
+  Document doc = loaded();
+  EXPECT_FALSE(doc.unsaved());
+  step(doc);
+  EXPECT_TRUE(doc.unsaved());
+  auto path = std::filesystem::temp_directory_path() / "bmd-document-test.obj";
+  std::filesystem::remove(path);
+  doc.save(path, false);
+  EXPECT_FALSE(doc.unsaved());
+  EXPECT_THROW(doc.save(path, false), Error);  // never overwrites unless asked
+  doc.save(path, true);
+  ASSERT_TRUE(doc.undo());
+  EXPECT_TRUE(doc.unsaved());  // back to the loaded shape, which is not what was saved
+  ASSERT_TRUE(doc.redo());
+  EXPECT_FALSE(doc.unsaved());  // exactly what was saved
+  std::filesystem::remove(path);
+}
+
+TEST(Document, PickSetsTheParameters) {
+  Document doc = loaded();
+  const double r = 0.1758;
+  EstimatedParams est = doc.pick_vertex(2220, r);
+  EXPECT_DOUBLE_EQ(doc.params.sigma_c, r);
+  EXPECT_DOUBLE_EQ(doc.params.rho, 2 * r);
+  EXPECT_DOUBLE_EQ(doc.params.sigma_s, estimate_parameters(doc.current(), 2220, r).sigma_s);
+  EXPECT_EQ(est.nearest_vertex, 2220);
+  EXPECT_GT(est.neighbours, 1u);
+
+  // Failures leave the parameters as they were.
+  const BilateralParams before = doc.params;
+  EXPECT_THROW(doc.pick_vertex(6475, r), InvalidArgument);
+  EXPECT_EQ(doc.apply_pick(0, &est), PickOutcome::NoRadius);
+  EXPECT_EQ(doc.apply_pick(r, nullptr), PickOutcome::NoRadius);
+  EstimatedParams flat = est;
+  flat.sigma_s = 0;
+  EXPECT_EQ(doc.apply_pick(r, &flat), PickOutcome::NoSigmaS);
+  EXPECT_DOUBLE_EQ(doc.params.sigma_c, before.sigma_c);
+  EXPECT_DOUBLE_EQ(doc.params.sigma_s, before.sigma_s);
+  EXPECT_DOUBLE_EQ(doc.params.rho, before.rho);
+
+  // A pick on the "before" side reads the mesh as loaded, whatever the steps did.
+  step(doc);
+  const Vec3 b(1.0 / 3, 1.0 / 3, 1.0 / 3);
+  EstimatedParams on_before = doc.estimate_on_face(Slot::Before, 100, b, r);
+  EXPECT_DOUBLE_EQ(on_before.sigma_s, estimate_parameters(doc.original(), 100, b, r).sigma_s);
+  EstimatedParams on_after = doc.estimate_on_face(Slot::After, 100, b, r);
+  EXPECT_DOUBLE_EQ(on_after.sigma_s, estimate_parameters(doc.current(), 100, b, r).sigma_s);
+  EXPECT_NE(on_before.sigma_s, on_after.sigma_s);
+
+  doc.default_parameters();
+  EXPECT_DOUBLE_EQ(doc.params.sigma_c, doc.mean_edge());
+}
+
+TEST(Document, StepNeedsPositiveSigmas) {
+  Document doc;
+  std::string why;
+  EXPECT_FALSE(doc.can_step(why));
+  doc = loaded();
+  doc.params.sigma_s = 0;
+  EXPECT_FALSE(doc.can_step(why));
+  EXPECT_NE(why.find("σs"), std::string::npos);
+  doc.params.adaptive = true;  // adaptive mode picks its own
+  EXPECT_TRUE(doc.can_step(why));
+}
