@@ -24,7 +24,12 @@ add_custom_command(
 # unit tests both link, so the tests exercise the very objects the program runs.
 add_library(bmd_viewer_lib STATIC
   viewer.cpp
+  window.cpp
+  input.cpp
   ui.cpp
+  commands.cpp
+  annotations.cpp
+  automation.cpp
   document.cpp
   jobs.cpp
   render_arrays.cpp

@@ -5,8 +5,6 @@
 
 namespace bmd::viewer {
 
-static glm::dvec3 to_glm(const Vec3& p) { return {p[0], p[1], p[2]}; }
-
 bool intersect_triangle(const Ray& ray, const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c,
                         double& t, double& u, double& v) {
   glm::dvec3 e1 = b - a, e2 = c - a;

@@ -11,6 +11,8 @@
 
 namespace bmd::viewer {
 
+inline glm::dvec3 to_glm(const Vec3& v) { return {v[0], v[1], v[2]}; }
+
 struct Hit {
   int face = -1;
   glm::dvec3 bary{0};   // weights of the face's corners in halfedge order

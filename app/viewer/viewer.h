@@ -1,6 +1,8 @@
-// The viewer: one ViewerState holding all UI state, and the frame loop
+// The viewer: the Document it edits, the view and UI state around it, and the
+// frame loop
 //   poll events -> build UI (changes state) -> upload dirty buffers -> render
 //   3D view(s) -> draw ImGui -> swap.
+// The member functions are grouped below by the file that defines them.
 #pragma once
 
 #include "camera.h"
@@ -14,8 +16,8 @@
 #include "core/estimate.h"
 #include "core/mesh.h"
 
+#include <chrono>
 #include <cstdint>
-#include <deque>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -142,15 +144,26 @@ class Viewer {
 
  private:
   friend struct UiAccess;
-  bool init_window();
-  void frame();
-  void build_ui();  // ui.cpp
-  void ui_menu();
-  void ui_panel();
-  void ui_status_bar();
-  void ui_dialogs();
-  void ui_open_dialog();
 
+  // viewer.cpp: the frame loop, layout, uploads, rendering, screenshots
+  void frame();
+  void set_status(std::string s, bool error = false);
+  Rect view_area_fb() const;
+  std::vector<Rect> view_rects(const Rect& area) const;
+  void fit_view();
+  void fit_view(const Rect& area);
+  bool upload_dirty();  // true if anything was uploaded
+  void render_scene(int w, int h, const Rect& area, float pixel_scale, bool transparent);
+  bool take_screenshot(const std::filesystem::path& path, int w, int h, bool with_ui, bool transparent,
+                       std::string& error);
+  std::filesystem::path next_screenshot_path() const;
+  bool ensure_scene_cache(int w, int h);
+
+  // window.cpp: GLFW, GL context, ImGui set-up; the callbacks queue events
+  bool init_window();
+  glm::vec2 cursor_fb() const;  // cursor in framebuffer pixels
+
+  // input.cpp: queued events -> camera, picking, key commands
   void process_input();
   void handle_event(const InputEvent& e);
   void handle_key(int key, int mods);
@@ -158,23 +171,30 @@ class Viewer {
   void update_pick(glm::vec2 cursor_fb);
   void commit_pick();
   std::optional<Hit> pick_at(glm::vec2 cursor_fb, Slot* slot_out = nullptr, Rect* rect_out = nullptr);
+  void set_highlight(const std::vector<int>& vertices);
 
+  // ui.cpp: menu, panel, status bar, dialogs
+  void build_ui();
+  void ui_menu();
+  void ui_panel();
+  void ui_status_bar();
+  void ui_dialogs();
+  void ui_open_dialog();
+
+  // commands.cpp: what the UI and keys ask of the document, and its jobs
   void poll_job();
   void start_load(const std::filesystem::path& path);
   void apply_load(LoadResult&& r);
   bool start_step();
+  void apply_step_geometry(StepResult&& r);
+  void apply_step_curvature(std::vector<float>&& curvature);
   void undo();
   void redo();
   void reset_to_loaded();
   void sync_document();
-  void fit_view();
-  void fit_view(const Rect& area);
   void refit_curvature_range();
   void recolor();
   void recolor_after();
-  void apply_step_geometry(StepResult&& r);
-  void apply_step_curvature(std::vector<float>&& curvature);
-  void set_highlight(const std::vector<int>& vertices);
   void request_open(const std::string& path);
   void request_quit();
   void save_mesh_to(const std::string& path, bool overwrite);
@@ -182,18 +202,15 @@ class Viewer {
   void load_recent();
   void store_recent() const;
 
-  void set_status(std::string s, bool error = false);
-  bool upload_dirty();  // true if anything was uploaded
-  std::vector<Rect> view_rects(const Rect& area) const;
-  Rect view_area_fb() const;
-  void render_scene(int w, int h, const Rect& area, float pixel_scale, bool transparent);
-  void build_annotations(ImDrawList& dl, const Rect& view_local, int view_index);
+  // annotations.cpp: view labels, colour bar, pick readout
   void draw_annotations(int w, int h, const Rect& area_fb, float scale);
-  bool take_screenshot(const std::filesystem::path& path, int w, int h, bool with_ui, bool transparent,
-                       std::string& error);
-  std::filesystem::path next_screenshot_path() const;
-  void write_dump();
+  void build_annotations(ImDrawList& dl, const Rect& view_local, int view_index);
+
+  // automation.cpp: --screenshot script, --dump-state, --bench-frames
   void run_script();
+  void write_dump();
+  void bench_report_step();
+  void bench_count_frame();
 
   Options opt_;
   ViewerState s_;
@@ -203,9 +220,14 @@ class Viewer {
   float content_scale_ = 1;
   int win_w_ = 0, win_h_ = 0, fb_w_ = 0, fb_h_ = 0;
   bool scripted_ = false;
-  double bench_scene_ms_ = 0, bench_ui_ms_ = 0;
   std::string gl_renderer_;
   int window_samples_ = 0;
+  struct Bench {
+    int frames = -1;  // counted frames; -1 until the first idle frame
+    std::chrono::steady_clock::time_point t0;
+    double scene_ms = 0, ui_ms = 0;
+  };
+  Bench bench_;
   // The last rendered 3D views (colour + depth), reused while nothing they show changes.
   struct SceneCache {
     unsigned int fbo = 0, color = 0, depth = 0;
@@ -213,7 +235,6 @@ class Viewer {
     bool valid = false;
   };
   SceneCache scene_cache_;
-  bool ensure_scene_cache(int w, int h);
 };
 
 }  // namespace bmd::viewer

@@ -1,0 +1,202 @@
+// Automation: the scripted run behind --screenshot / --pick / --iterations,
+// the --dump-state file the GUI tests poll, and the --bench-frames timings.
+#include "viewer.h"
+
+#include "state_dump.h"
+
+#include "core/errors.h"
+#include "core/estimate.h"
+
+#include <epoxy/gl.h>
+#include <GLFW/glfw3.h>
+
+#include <chrono>
+#include <cstdio>
+
+namespace bmd::viewer {
+
+void Viewer::write_dump() {
+  if (opt_.dump_state.empty()) return;
+  JsonWriter j;
+  j.key("mesh_path").value(s_.doc.path().string());
+  j.key("vertices").value(static_cast<long long>(s_.doc.has_mesh() ? s_.doc.current().n_vertices() : 0));
+  j.key("faces").value(static_cast<long long>(s_.doc.has_mesh() ? s_.doc.current().n_faces() : 0));
+  j.key("mean_edge").value(s_.doc.mean_edge());
+  j.key("sigma_c").value(s_.doc.params.sigma_c);
+  j.key("sigma_s").value(s_.doc.params.sigma_s);
+  j.key("rho").value(s_.doc.params.rho);
+  j.key("normal_rings").value(s_.doc.params.normal_rings);
+  j.key("preserve_volume").value(s_.doc.params.preserve_volume);
+  j.key("adaptive").value(s_.doc.params.adaptive);
+  j.key("iteration").value(s_.doc.iteration());
+  j.key("undo_depth").value(static_cast<long long>(s_.doc.undo_depth()));
+  j.key("redo_depth").value(static_cast<long long>(s_.doc.redo_depth()));
+  j.key("positions_hash").value(std::to_string(s_.doc.positions_hash()));
+  j.key("unsaved").value(s_.doc.unsaved());
+  j.key("busy").value(s_.job != nullptr || s_.run_remaining > 0);
+  j.key("playing").value(s_.playing);
+  const PickState& p = s_.pick;
+  j.key("pick_mode").value(p.mode);
+  j.key("picking").value(p.dragging);
+  j.key("pick_point");
+  if (p.center) j.value(p.center->point); else j.null();
+  j.key("pick_face").value(p.center ? p.center->face : -1);
+  j.key("pick_barycentric");
+  if (p.center) j.value(p.center->bary); else j.null();
+  j.key("pick_vertex").value(p.estimate ? p.estimate->nearest_vertex : p.nearest_corner);
+  j.key("pick_end").value(p.end);
+  j.key("pick_end_on_surface").value(p.end_on_surface);
+  j.key("pick_radius").value(p.radius);
+  j.key("pick_sigma_s").value(p.estimate ? p.estimate->sigma_s : 0.0);
+  j.key("pick_neighbours").value(static_cast<long long>(p.estimate ? p.estimate->neighbours : 0));
+  j.key("pick_view").value(p.slot == Slot::Before ? "before" : "after");
+  j.key("camera").begin_object();
+  j.key("eye").value(s_.camera.eye());
+  j.key("target").value(s_.camera.target);
+  j.key("up").value(s_.camera.up());
+  j.key("fov").value(s_.camera.fov_y_deg);
+  j.end_object();
+  j.key("window").begin_object();
+  j.key("width").value(win_w_).key("height").value(win_h_);
+  j.key("fb_width").value(fb_w_).key("fb_height").value(fb_h_);
+  j.end_object();
+  // View rectangles in window coordinates (what xdotool uses).
+  auto rects = view_rects(view_area_fb());
+  float k = float(win_w_) / float(std::max(fb_w_, 1));
+  for (std::size_t i = 0; i < 2; ++i) {
+    j.key(i == 0 ? "view0" : "view1");
+    if (i < rects.size()) {
+      j.begin_object();
+      j.key("x").value(double(rects[i].x * k)).key("y").value(double(rects[i].y * k));
+      j.key("w").value(double(rects[i].w * k)).key("h").value(double(rects[i].h * k));
+      j.end_object();
+    } else {
+      j.null();
+    }
+  }
+  j.key("split").value(s_.split);
+  j.key("overlay_before").value(s_.overlay_before);
+  j.key("overlay_after").value(s_.overlay_after);
+  j.key("curvature_range").value(double(s_.curvature_range));
+  j.key("last_screenshot").value(s_.last_screenshot);
+  j.key("dialog").value(s_.open_dialog);
+  j.key("save_confirm_overwrite").value(s_.confirm_overwrite_save);
+  j.key("save_path").value(s_.save_path);
+  j.key("status").value(s_.status);
+  j.key("status_is_error").value(s_.status_is_error);
+  j.key("frame_ready").value(s_.doc.has_mesh() && s_.frame > 0);
+  std::string text = j.str();
+  if (text == s_.dump_last) return;
+  std::string err;
+  if (write_file_atomically(opt_.dump_state, text, err)) s_.dump_last = std::move(text);
+  else if (s_.frame % 100 == 0) std::fprintf(stderr, "bmd-studio: dump: %s\n", err.c_str());
+}
+
+void Viewer::run_script() {
+  if (s_.script_stage == 0) {
+    if (!s_.doc.has_mesh()) return;  // still loading (a load error quits in scripted mode)
+    s_.split = opt_.split;
+    s_.flat_shading = opt_.flat;
+    s_.wireframe = opt_.wireframe;
+    s_.overlay_before = s_.overlay_after = opt_.overlay == "curvature";
+    if (opt_.pick_vertex >= 0) {
+      try {
+        EstimatedParams est = s_.doc.pick_vertex(opt_.pick_vertex, opt_.radius);
+        Hit h;
+        h.point = to_glm(s_.doc.current().point(Mesh::VertexHandle(opt_.pick_vertex)));
+        s_.pick.center = h;
+        s_.pick.nearest_corner = opt_.pick_vertex;
+        s_.pick.radius = opt_.radius;
+        s_.pick.estimate = est;
+        s_.pick.show_marker = true;
+        set_highlight(est.vertices);
+        set_status("Picked vertex " + std::to_string(opt_.pick_vertex));
+      } catch (const Error& e) {
+        set_status(std::string("Pick failed: ") + e.what(), true);
+        if (scripted_) {
+          s_.exit_code = 2;
+          s_.quit = true;
+          return;
+        }
+      }
+    }
+    if (scripted_ && !opt_.screenshot.empty()) {
+      // Frame for the screenshot's aspect, not the (hidden) window's.
+      // With the UI the views sit beside the panel (scaled to the target).
+      int w = opt_.shot_w > 0 ? opt_.shot_w : fb_w_, h = opt_.shot_h > 0 ? opt_.shot_h : fb_h_;
+      Rect a = view_area_fb();
+      float kx = float(w) / float(fb_w_), ky = float(h) / float(fb_h_);
+      Rect area = opt_.with_ui ? Rect{a.x * kx, a.y * ky, a.w * kx, a.h * ky} : Rect{0, 0, float(w), float(h)};
+      fit_view(area);
+    }
+    s_.run_remaining = opt_.iterations;
+    s_.script_stage = 1;
+    return;
+  }
+  if (s_.script_stage == 1) {
+    if (s_.job || s_.run_remaining > 0) return;
+    s_.script_stage = 2;
+    if (!opt_.screenshot.empty()) {
+      int w = opt_.shot_w > 0 ? opt_.shot_w : fb_w_, h = opt_.shot_h > 0 ? opt_.shot_h : fb_h_;
+      std::string err;
+      upload_dirty();
+      if (take_screenshot(opt_.screenshot, w, h, opt_.with_ui, opt_.transparent, err)) {
+        std::printf("%s\n", opt_.screenshot.c_str());
+        s_.exit_code = 0;
+      } else {
+        std::fprintf(stderr, "bmd-studio: %s\n", err.c_str());
+        s_.exit_code = 1;
+      }
+      s_.quit = true;
+    }
+    return;
+  }
+  if (!opt_.then_open.empty() && !s_.then_open_done && s_.frame > 5) {
+    s_.then_open_done = true;
+    request_open(opt_.then_open);
+  }
+}
+
+// The frame that showed a step's result has been drawn: time from the step's
+// request to that frame on screen (and to the one with its curvature colours).
+void Viewer::bench_report_step() {
+  if (s_.step_frame_t0 >= 0) {
+    glFinish();
+    std::printf("case=viewer-step V=%zu iteration=%d ms_step_to_frame=%.1f renderer=\"%s\"\n",
+                s_.doc.current().n_vertices(), s_.doc.iteration(), (glfwGetTime() - s_.step_frame_t0) * 1000.0,
+                gl_renderer_.c_str());
+    std::fflush(stdout);
+    s_.step_frame_t0 = -1;
+  }
+  if (s_.overlay_pending && s_.overlay_frame_t0 >= 0) {
+    glFinish();
+    std::printf("case=viewer-overlay V=%zu iteration=%d ms_step_to_overlay=%.1f\n", s_.doc.current().n_vertices(),
+                s_.doc.iteration(), (glfwGetTime() - s_.overlay_frame_t0) * 1000.0);
+    std::fflush(stdout);
+    s_.overlay_frame_t0 = -1;
+    s_.overlay_pending = false;
+  }
+}
+
+// Frames only count once the mesh is in and idle; glFinish makes the CPU wait
+// for llvmpipe so the time is the real cost of a frame.
+void Viewer::bench_count_frame() {
+  using clock = std::chrono::steady_clock;
+  glFinish();
+  if (bench_.frames < 0) {
+    bench_.frames = 0;
+    bench_.t0 = clock::now();
+    return;
+  }
+  if (++bench_.frames < opt_.bench_frames) return;
+  const int n = bench_.frames;
+  double ms = std::chrono::duration<double, std::milli>(clock::now() - bench_.t0).count() / n;
+  std::printf("bench: %d frames, %.2f ms/frame (%.1f fps; 3D view %.2f ms, ImGui %.2f ms), %zu vertices, "
+              "%zu faces, framebuffer %dx%d, %d samples, %s%s%s\n",
+              n, ms, 1000.0 / ms, bench_.scene_ms / (n + 1), bench_.ui_ms / (n + 1), s_.doc.current().n_vertices(),
+              s_.doc.current().n_faces(), fb_w_, fb_h_, window_samples_, gl_renderer_.c_str(), s_.split ? ", split" : "",
+              s_.wireframe ? ", wireframe" : "");
+  s_.quit = true;
+}
+
+}  // namespace bmd::viewer

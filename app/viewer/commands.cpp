@@ -1,0 +1,271 @@
+// Commands: what the panel, the menu and the keys ask of the document (open,
+// step, undo, redo, reset, save, quit), the jobs that carry them out, and the
+// view state that follows the document (colours, highlight, recent files).
+#include "viewer.h"
+
+#include "colormap.h"
+#include "state_dump.h"
+
+#include "core/errors.h"
+
+#include <GLFW/glfw3.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+
+namespace bmd::viewer {
+
+namespace {
+
+std::filesystem::path recent_file() {
+  const char* xdg = std::getenv("XDG_CONFIG_HOME");
+  const char* home = std::getenv("HOME");
+  std::filesystem::path base = xdg && *xdg ? xdg : (home ? std::filesystem::path(home) / ".config" : "");
+  if (base.empty()) return {};
+  return base / "bmd-studio" / "recent.txt";
+}
+
+}  // namespace
+
+void Viewer::poll_job() {
+  if (s_.job && s_.job->kind() == Job::Kind::Step && !s_.step_geometry_shown && s_.job->geometry_ready()) {
+    s_.step_geometry_shown = true;
+    s_.job_finished = true;  // draw it now
+    apply_step_geometry(std::move(*s_.job->step_geometry));
+  }
+  if (s_.job && s_.job->done()) {
+    s_.job_finished = true;
+    std::unique_ptr<Job> job = std::move(s_.job);
+    job->join();
+    if (!job->error.empty()) {
+      s_.playing = false;
+      s_.run_remaining = 0;
+      if (job->kind() == Job::Kind::Load && job->cancelled) {
+        set_status(s_.doc.has_mesh() ? "Open cancelled; kept the current mesh" : "Open cancelled");
+      } else if (job->kind() == Job::Kind::Load) {
+        set_status("Open failed: " + job->error + (s_.doc.has_mesh() ? " (kept the current mesh)" : ""), true);
+        s_.error_message = "Could not open the mesh.\n\n" + job->error;
+        s_.popup_to_open = "Error";
+        if (scripted_) {
+          s_.exit_code = 1;
+          s_.quit = true;
+        }
+      } else if (job->cancelled) {
+        set_status("Step cancelled; the mesh is unchanged");
+      } else {
+        set_status("Step failed: " + job->error, true);
+        if (scripted_) {
+          s_.exit_code = 1;
+          s_.quit = true;
+        }
+      }
+    } else if (job->load_result) {
+      apply_load(std::move(*job->load_result));
+    } else if (job->step_curvature) {
+      apply_step_curvature(std::move(*job->step_curvature));  // its geometry came first
+    }
+    s_.step_geometry_shown = false;
+  }
+  // The frame benchmark times each step alone: the next one waits until the
+  // frame showing this one is drawn (otherwise they overlap, as Run N does).
+  // The first one waits until the view is drawn and cached, as it is by the
+  // time a person presses Space.
+  const bool first_unsettled = s_.doc.iteration() == 0 && !scene_cache_.valid && s_.frame < s_.load_frame + 30;
+  const bool bench_hold =
+      opt_.bench_frames > 0 && (s_.step_frame_t0 >= 0 || s_.overlay_frame_t0 >= 0 || first_unsettled);
+  if (!s_.job && s_.doc.has_mesh() && (s_.playing || s_.run_remaining > 0) && !bench_hold) {
+    if (s_.run_remaining > 0) --s_.run_remaining;
+    if (!start_step()) {
+      s_.playing = false;
+      s_.run_remaining = 0;
+    }
+  }
+}
+
+void Viewer::start_load(const std::filesystem::path& path) {
+  s_.playing = false;
+  s_.run_remaining = 0;
+  s_.job.reset();  // a running step is cancelled: its result is for the old mesh
+  s_.job = Job::load(path);
+  s_.job_started = glfwGetTime();
+  set_status("Loading " + path.string() + " ...");
+}
+
+void Viewer::apply_load(LoadResult&& r) {
+  s_.doc.adopt(std::move(r));
+  s_.load_frame = s_.frame;
+  s_.pick.center.reset();
+  s_.pick.end.reset();
+  s_.pick.estimate.reset();
+  s_.pick.dragging = false;
+  s_.pick.radius = 0;
+  s_.drag = DragMode::None;
+  sync_document();
+  // A three-quarter view from above reads shape better than looking down an axis.
+  s_.camera.rotation = glm::angleAxis(glm::radians(-30.0), glm::dvec3(0, 1, 0)) *
+                       glm::angleAxis(glm::radians(-20.0), glm::dvec3(1, 0, 0));
+  fit_view();
+  add_recent(s_.doc.path().string());
+  std::string title = "bmd-studio — " + s_.doc.path().filename().string();
+  glfwSetWindowTitle(window_, title.c_str());
+  const LoadReport& rep = s_.doc.report();
+  std::string msg = "Opened " + s_.doc.path().string() + ": " + std::to_string(s_.doc.current().n_vertices()) +
+                    " vertices, " + std::to_string(s_.doc.current().n_faces()) + " faces";
+  if (rep.polygons_triangulated) msg += ", " + std::to_string(rep.polygons_triangulated) + " polygons triangulated";
+  if (rep.vertices_added_by_split) msg += ", " + std::to_string(rep.vertices_added_by_split) + " vertices split";
+  set_status(msg);
+}
+
+// What the document changed becomes what the view re-uploads and recolours.
+void Viewer::sync_document() {
+  DocumentChanges c = s_.doc.take_changes();
+  if (c.mesh) {
+    s_.dirty_topology = true;
+    set_highlight({});
+    refit_curvature_range();
+    return;
+  }
+  if (c.after_geometry) s_.dirty_after = true;
+  if (c.after_curvature) recolor_after();
+}
+
+bool Viewer::start_step() {
+  if (!s_.doc.has_mesh() || s_.job) return false;
+  std::string why;
+  if (!s_.doc.can_step(why)) {
+    set_status("Cannot step: " + why, true);
+    return false;
+  }
+  s_.job = Job::step(s_.doc.work_mesh(), positions(s_.doc.current()), s_.doc.shared_topology(), s_.doc.workspace(),
+                     s_.doc.params, s_.doc.iteration() + 1);
+  s_.job_started = glfwGetTime();
+  return true;
+}
+
+// The step's new shape: positions and normals. Its curvature (and colours)
+// follow when the worker has them; until then the previous ones stay.
+void Viewer::apply_step_geometry(StepResult&& r) {
+  double ms = (glfwGetTime() - s_.job_started) * 1000.0;
+  const BilateralStats stats = r.stats;
+  s_.doc.apply_step_geometry(std::move(r));
+  sync_document();
+  s_.step_frame_t0 = s_.overlay_frame_t0 = s_.job_started;
+  s_.pick.show_marker = false;
+  if (s_.pick.highlight_on) set_highlight({});
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "Iteration %d: %zu vertices moved, max displacement %.3g, %.0f ms", s_.doc.iteration(),
+                stats.vertices_moved, stats.max_displacement, ms);
+  set_status(buf);
+}
+
+void Viewer::apply_step_curvature(std::vector<float>&& curvature) {
+  s_.doc.apply_step_curvature(std::move(curvature));
+  sync_document();
+  if (s_.overlay_frame_t0 >= 0) s_.overlay_pending = true;
+}
+
+void Viewer::undo() {
+  if (s_.job) return set_status("Busy: wait for the step to finish");
+  if (s_.doc.undo_depth() == 0) return set_status("Nothing to undo");
+  s_.playing = false;
+  s_.doc.undo();
+  sync_document();
+  set_status("Undo: back to iteration " + std::to_string(s_.doc.iteration()));
+}
+
+void Viewer::redo() {
+  if (s_.job) return set_status("Busy: wait for the step to finish");
+  if (s_.doc.redo_depth() == 0) return set_status("Nothing to redo");
+  s_.doc.redo();
+  sync_document();
+  set_status("Redo: iteration " + std::to_string(s_.doc.iteration()));
+}
+
+void Viewer::reset_to_loaded() {
+  if (s_.job) return set_status("Busy: wait for the step to finish");
+  if (!s_.doc.reset()) return set_status("Already as loaded");
+  s_.playing = false;
+  sync_document();
+  set_status("Reset to the mesh as loaded (undo brings the result back)");
+}
+
+void Viewer::refit_curvature_range() {
+  // Fitted to the mesh as loaded, then held fixed so colours compare across steps.
+  float r = abs_percentile(s_.doc.before().curvature, s_.curvature_percentile);
+  s_.curvature_range = r > 0 ? r : 1.f;
+  recolor();
+}
+
+void Viewer::recolor() {
+  colorize_symmetric(s_.doc.before().curvature, s_.curvature_range, s_.before_rgb);
+  colorize_symmetric(s_.doc.after().curvature, s_.curvature_range, s_.after_rgb);
+  s_.dirty_colors = true;
+  s_.dirty_colors_after_only = false;
+}
+
+// After a step only the "after" side changed: its colours alone are redone and uploaded.
+void Viewer::recolor_after() {
+  colorize_symmetric(s_.doc.after().curvature, s_.curvature_range, s_.after_rgb);
+  if (!s_.dirty_colors) s_.dirty_colors_after_only = true;
+  s_.dirty_colors = true;
+}
+
+void Viewer::request_open(const std::string& path) {
+  if (s_.doc.unsaved() && !opt_.no_confirm) {
+    s_.pending = PendingAction::Open;
+    s_.pending_path = path;
+    s_.popup_to_open = "Unsaved changes";
+    return;
+  }
+  start_load(path);
+}
+
+void Viewer::request_quit() {
+  if (s_.doc.unsaved() && !opt_.no_confirm && !scripted_) {
+    s_.pending = PendingAction::Quit;
+    s_.popup_to_open = "Unsaved changes";
+    return;
+  }
+  s_.quit = true;
+}
+
+void Viewer::save_mesh_to(const std::string& path, bool overwrite) {
+  try {
+    s_.doc.save(path, overwrite);
+    set_status("Saved " + path + " (iteration " + std::to_string(s_.doc.iteration()) + ")");
+  } catch (const Error& e) {
+    set_status(std::string("Save failed: ") + e.what(), true);
+    s_.error_message = std::string("Could not save the mesh.\n\n") + e.what();
+    s_.popup_to_open = "Error";
+  }
+}
+
+void Viewer::load_recent() {
+  std::ifstream f(recent_file());
+  std::string line;
+  while (std::getline(f, line) && s_.recent.size() < 10)
+    if (!line.empty()) s_.recent.push_back(line);
+}
+
+void Viewer::store_recent() const {
+  std::filesystem::path p = recent_file();
+  if (p.empty()) return;
+  std::error_code ec;
+  std::filesystem::create_directories(p.parent_path(), ec);
+  std::string text;
+  for (const auto& r : s_.recent) text += r + "\n";
+  std::string err;
+  write_file_atomically(p, text, err);  // best effort: recent files are a convenience
+}
+
+void Viewer::add_recent(const std::string& path) {
+  auto it = std::find(s_.recent.begin(), s_.recent.end(), path);
+  if (it != s_.recent.end()) s_.recent.erase(it);
+  s_.recent.insert(s_.recent.begin(), path);
+  if (s_.recent.size() > 10) s_.recent.resize(10);
+  if (!scripted_ && !opt_.no_confirm) store_recent();  // tests leave the user's list alone
+}
+
+}  // namespace bmd::viewer

@@ -1,0 +1,250 @@
+// Input: the queued GLFW events become camera moves, picks and key commands.
+// The camera and picking only get the mouse when ImGui does not want it.
+#include "viewer.h"
+
+#include "core/errors.h"
+
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+
+#include <cmath>
+
+namespace bmd::viewer {
+
+void Viewer::process_input() {
+  ImGuiIO& io = ImGui::GetIO();
+  std::vector<InputEvent> events;
+  events.swap(s_.events);
+  for (const auto& e : events) handle_event(e);
+  update_drag();
+
+  if (s_.doc.has_mesh() && !io.WantCaptureMouse && io.MouseWheel != 0 && s_.drag == DragMode::None) {
+    glm::vec2 c = cursor_fb();
+    for (const Rect& r : view_rects(view_area_fb())) {
+      if (!r.contains(c)) continue;
+      const Mesh& m = (s_.split && r.x == view_area_fb().x) ? s_.doc.original() : s_.doc.current();
+      auto hit = pick(m, s_.doc.triangles(), s_.camera.ray(c, r));
+      glm::dvec3 anchor = hit ? hit->point : s_.camera.on_view_plane(c, r, s_.camera.target);
+      s_.camera.zoom_toward(anchor, std::pow(0.87, double(io.MouseWheel)));
+    }
+  }
+  if (!s_.dropped.empty()) {
+    std::string p = s_.dropped.back();
+    s_.dropped.clear();
+    request_open(p);
+  }
+}
+
+std::optional<Hit> Viewer::pick_at(glm::vec2 c, Slot* slot_out, Rect* rect_out) {
+  auto rects = view_rects(view_area_fb());
+  for (std::size_t i = 0; i < rects.size(); ++i) {
+    if (!rects[i].contains(c)) continue;
+    Slot slot = (s_.split && i == 0) ? Slot::Before : Slot::After;
+    if (slot_out) *slot_out = slot;
+    if (rect_out) *rect_out = rects[i];
+    const Mesh& m = slot == Slot::Before ? s_.doc.original() : s_.doc.current();
+    return pick(m, s_.doc.triangles(), s_.camera.ray(c, rects[i]));
+  }
+  return std::nullopt;
+}
+
+void Viewer::handle_event(const InputEvent& e) {
+  ImGuiIO& io = ImGui::GetIO();
+  if (e.type == InputEvent::Type::Key) {
+    handle_key(e.code, e.mods);
+    return;
+  }
+  glm::vec2 c = e.pos * (float(fb_w_) / float(win_w_));
+  if (e.type == InputEvent::Type::Release) {
+    if (s_.drag != DragMode::None && e.code == s_.drag_button) {
+      if (s_.drag == DragMode::Pick) {
+        update_pick(c);
+        commit_pick();
+      }
+      s_.drag = DragMode::None;
+      s_.drag_button = -1;
+    }
+    return;
+  }
+  // Press: the camera and picking only get what ImGui does not want.
+  if (io.WantCaptureMouse || s_.drag != DragMode::None || !s_.doc.has_mesh()) return;
+  Rect rect;
+  bool inside = false;
+  for (const Rect& r : view_rects(view_area_fb()))
+    if (r.contains(c)) rect = r, inside = true;
+  if (!inside) return;
+  s_.drag_rect = rect;
+  s_.drag_last = c;
+  s_.drag_button = e.code;
+  if (e.code == GLFW_MOUSE_BUTTON_LEFT) {
+    bool ctrl = (e.mods & GLFW_MOD_CONTROL) != 0;
+    if (s_.pick.mode || ctrl) {
+      if (s_.job) {
+        set_status("Busy: wait for the current step before picking", true);
+        s_.drag_button = -1;
+        return;
+      }
+      Slot slot = Slot::After;
+      auto hit = pick_at(c, &slot, nullptr);
+      if (!hit) {
+        set_status("Pick: press on the surface, on a region that should be smooth", true);
+        s_.drag_button = -1;
+        return;
+      }
+      s_.pick.center = hit;
+      s_.pick.nearest_corner = -1;
+      double best = 1e300;
+      for (int k = 0; k < 3; ++k) {
+        int vi = int(s_.doc.triangles()[3 * std::size_t(hit->face) + std::size_t(k)]);
+        const Mesh& m = slot == Slot::Before ? s_.doc.original() : s_.doc.current();
+        double d = glm::length(to_glm(m.point(Mesh::VertexHandle(vi))) - hit->point);
+        if (d < best) best = d, s_.pick.nearest_corner = vi;
+      }
+      s_.pick.slot = slot;
+      s_.pick.end = hit->point;
+      s_.pick.end_on_surface = true;
+      s_.pick.radius = 0;
+      s_.pick.estimate.reset();
+      s_.pick.error.clear();
+      s_.pick.dragging = true;
+      s_.pick.show_marker = true;
+      set_highlight({});
+      s_.drag = DragMode::Pick;
+      set_status("Picking: drag outward to set the radius, release to commit");
+      return;
+    }
+    bool dbl = e.time - s_.last_left_press < 0.35 && glm::length(e.pos - s_.last_left_pos) < 6;
+    s_.last_left_press = e.time;
+    s_.last_left_pos = e.pos;
+    if (dbl) {
+      if (auto hit = pick_at(c)) {
+        s_.camera.set_center(hit->point);
+        set_status("Rotation centre set");
+      }
+      s_.last_left_press = -1;
+      s_.drag_button = -1;
+      return;
+    }
+    s_.drag = DragMode::Rotate;
+  } else if (e.code == GLFW_MOUSE_BUTTON_RIGHT || e.code == GLFW_MOUSE_BUTTON_MIDDLE) {
+    s_.drag = DragMode::Pan;
+  } else {
+    s_.drag_button = -1;
+  }
+}
+
+void Viewer::update_drag() {
+  if (s_.drag == DragMode::None) return;
+  glm::vec2 c = cursor_fb();
+  if (c == s_.drag_last) return;
+  switch (s_.drag) {
+    case DragMode::Rotate: s_.camera.rotate(s_.drag_last, c, s_.drag_rect); break;
+    case DragMode::Pan: s_.camera.pan(c - s_.drag_last, s_.drag_rect); break;
+    case DragMode::Pick: update_pick(c); break;
+    case DragMode::None: break;
+  }
+  s_.drag_last = c;
+}
+
+void Viewer::update_pick(glm::vec2 c) {
+  PickState& p = s_.pick;
+  if (!p.center) return;
+  const Mesh& m = p.slot == Slot::Before ? s_.doc.original() : s_.doc.current();
+  auto hit = pick(m, s_.doc.triangles(), s_.camera.ray(c, s_.drag_rect));
+  // On the surface where there is one; where the cursor leaves the mesh, on
+  // the view-aligned plane through the centre.
+  glm::dvec3 end = hit ? hit->point : s_.camera.on_view_plane(c, s_.drag_rect, p.center->point);
+  p.end = end;
+  p.end_on_surface = hit.has_value();
+  double radius = glm::length(end - p.center->point);
+  if (radius == p.radius) return;
+  p.radius = radius;
+  if (radius <= 0) {
+    p.estimate.reset();
+    set_highlight({});
+    return;
+  }
+  try {
+    const glm::dvec3& b = p.center->bary;
+    p.estimate = s_.doc.estimate_on_face(p.slot, p.center->face, Vec3(b.x, b.y, b.z), radius);
+    p.error.clear();
+    set_highlight(p.estimate->vertices);
+  } catch (const Error& e) {
+    p.estimate.reset();
+    p.error = e.what();
+  }
+}
+
+void Viewer::commit_pick() {
+  PickState& p = s_.pick;
+  p.dragging = false;
+  if (!p.center) return;
+  switch (s_.doc.apply_pick(p.radius, p.estimate ? &*p.estimate : nullptr)) {
+    case PickOutcome::NoRadius:
+      set_status(p.error.empty() ? "Pick: drag outward from the centre to set a radius; parameters unchanged"
+                                 : "Pick: " + p.error, true);
+      return;
+    case PickOutcome::NoSigmaS:
+      set_status("Pick: no vertices within the radius, so no σs; drag further. Parameters unchanged", true);
+      return;
+    case PickOutcome::Applied: break;
+  }
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "Picked: σc = %.5g, σs = %.5g, ρ = 2σc = %.5g (%zu vertices)%s",
+                s_.doc.params.sigma_c, s_.doc.params.sigma_s, s_.doc.params.rho, p.estimate->neighbours,
+                s_.doc.params.adaptive ? " (adaptive mode is on and ignores them)" : "");
+  set_status(buf);
+}
+
+void Viewer::set_highlight(const std::vector<int>& vertices) {
+  s_.highlight.assign(s_.doc.current().n_vertices(), 0.f);
+  for (int v : vertices)
+    if (v >= 0 && std::size_t(v) < s_.highlight.size()) s_.highlight[std::size_t(v)] = 1.f;
+  s_.pick.highlight_on = !vertices.empty();
+  s_.dirty_highlight = true;
+}
+
+void Viewer::handle_key(int key, int mods) {
+  ImGuiIO& io = ImGui::GetIO();
+  const bool ctrl = (mods & GLFW_MOD_CONTROL) != 0, shift = (mods & GLFW_MOD_SHIFT) != 0;
+  // Quit works everywhere, even over a dialog.
+  if (ctrl && key == GLFW_KEY_Q) {
+    request_quit();
+    return;
+  }
+  if (key == GLFW_KEY_ENTER || key == GLFW_KEY_KP_ENTER) s_.key_enter = true;
+  if (key == GLFW_KEY_ESCAPE) s_.key_escape = true;
+  // Screenshots work over dialogs too (to document them), but not while typing.
+  if (key == GLFW_KEY_F12 && !io.WantTextInput) {
+    s_.shot_requested = true;
+    return;
+  }
+  if (io.WantCaptureKeyboard || !s_.open_dialog.empty()) return;  // a text field or dialog has the keyboard
+  if (ctrl) {
+    switch (key) {
+      case GLFW_KEY_Z: shift ? redo() : undo(); break;
+      case GLFW_KEY_Y: redo(); break;
+      case GLFW_KEY_S: s_.popup_to_open = "Save mesh"; break;
+      case GLFW_KEY_O: s_.popup_to_open = "Open mesh"; break;
+      default: break;
+    }
+    return;
+  }
+  switch (key) {
+    case GLFW_KEY_SPACE:
+      if (s_.job) set_status("Busy: a step is already running");
+      else start_step();
+      break;
+    case GLFW_KEY_F: fit_view(); break;
+    case GLFW_KEY_P: s_.pick.mode = !s_.pick.mode; break;
+    case GLFW_KEY_TAB: s_.show_ui = !s_.show_ui; break;
+    case GLFW_KEY_ESCAPE:
+      if (s_.job) s_.job->cancel();
+      s_.playing = false;
+      s_.run_remaining = 0;
+      break;
+    default: break;
+  }
+}
+
+}  // namespace bmd::viewer
