@@ -72,7 +72,7 @@ void Viewer::poll_job() {
   // frame showing this one is drawn (otherwise they overlap, as Run N does).
   // The first one waits until the view is drawn and cached, as it is by the
   // time a person presses Space.
-  const bool first_unsettled = s_.doc.iteration() == 0 && !scene_cache_.valid && s_.frame < s_.load_frame + 30;
+  const bool first_unsettled = s_.doc.iteration() == 0 && !renderer_->scene_cache_valid() && s_.frame < s_.load_frame + 30;
   const bool bench_hold =
       opt_.bench_frames > 0 && (s_.step_frame_t0 >= 0 || s_.overlay_frame_t0 >= 0 || first_unsettled);
   if (!s_.job && s_.doc.has_mesh() && (s_.playing || s_.run_remaining > 0) && !bench_hold) {

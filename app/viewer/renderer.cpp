@@ -87,6 +87,7 @@ Renderer::~Renderer() {
   glDeleteProgram(bg_prog_);
   glDeleteProgram(marker_prog_);
   release_offscreen();
+  release_scene_cache();
 }
 
 bool Renderer::init(std::string& error) {
@@ -338,6 +339,45 @@ void Renderer::end_offscreen(std::vector<std::uint8_t>& rgba) {
     std::memcpy(a, b, row.size());
     std::memcpy(b, row.data(), row.size());
   }
+}
+
+void Renderer::release_scene_cache() {
+  if (cache_.fbo) glDeleteFramebuffers(1, &cache_.fbo);
+  if (cache_.color) glDeleteTextures(1, &cache_.color);
+  if (cache_.depth) glDeleteRenderbuffers(1, &cache_.depth);
+  cache_ = SceneCache{};
+}
+
+bool Renderer::prepare_scene_cache(int w, int h) {
+  SceneCache& c = cache_;
+  if (c.w == w && c.h == h && (c.fbo || c.failed)) return c.fbo != 0;
+  release_scene_cache();
+  glGenFramebuffers(1, &c.fbo);
+  glGenTextures(1, &c.color);
+  glBindTexture(GL_TEXTURE_2D, c.color);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+  glGenRenderbuffers(1, &c.depth);
+  glBindRenderbuffer(GL_RENDERBUFFER, c.depth);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH24_STENCIL8, w, h);
+  glBindFramebuffer(GL_FRAMEBUFFER, c.fbo);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, c.color, 0);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, c.depth);
+  const bool ok = glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  if (!ok) release_scene_cache();
+  c.w = w;
+  c.h = h;
+  c.failed = !ok;
+  return ok;
+}
+
+void Renderer::begin_scene_cache() { glBindFramebuffer(GL_FRAMEBUFFER, cache_.fbo); }
+
+void Renderer::blit_scene_cache() {
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, cache_.fbo);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+  glBlitFramebuffer(0, 0, cache_.w, cache_.h, 0, 0, cache_.w, cache_.h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
 }
 
 void Renderer::read_default_framebuffer(int w, int h, std::vector<std::uint8_t>& rgba) {

@@ -1,5 +1,6 @@
-// All OpenGL of the 3D view: shaders, per-mesh buffers, the background and an
-// offscreen multisampled framebuffer for screenshots of any size.
+// All OpenGL of the 3D view: shaders, per-mesh buffers, the background, an
+// offscreen multisampled framebuffer for screenshots of any size and the
+// window's scene cache. The renderer creates and deletes every GL object it uses.
 #pragma once
 
 #include "camera.h"
@@ -66,6 +67,19 @@ class Renderer {
   bool begin_offscreen(int w, int h, std::string& error);
   void end_offscreen(std::vector<std::uint8_t>& rgba);
 
+  // The scene cache: the last rendered 3D views of the window (colour + depth),
+  // reused while nothing they show changes, so that progress redraws during a
+  // step on a software rasteriser cost a blit instead of a scene.
+  // prepare_scene_cache makes it w x h (invalid after a resize); false when
+  // it cannot be made, and the caller draws straight to the window instead.
+  bool prepare_scene_cache(int w, int h);
+  bool scene_cache_valid() const { return cache_.valid; }
+  void invalidate_scene_cache() { cache_.valid = false; }
+  // Draw into the cache between these two; then blit it to the window.
+  void begin_scene_cache();
+  void end_scene_cache() { cache_.valid = true; }
+  void blit_scene_cache();
+
   // Reads the default framebuffer (after drawing a frame) as top-down RGBA.
   static void read_default_framebuffer(int w, int h, std::vector<std::uint8_t>& rgba);
 
@@ -74,6 +88,7 @@ class Renderer {
     GLuint vao = 0, pos = 0, nrm = 0, col = 0, hl = 0;
   };
   void release_offscreen();
+  void release_scene_cache();
   void upload(GLuint buffer, std::span<const float> data, int components);
 
   GLuint mesh_prog_ = 0, wire_prog_ = 0, bg_prog_ = 0, marker_prog_ = 0;
@@ -86,6 +101,14 @@ class Renderer {
 
   GLuint ms_fbo_ = 0, ms_color_ = 0, ms_depth_ = 0, resolve_fbo_ = 0, resolve_color_ = 0;
   int off_w_ = 0, off_h_ = 0;
+
+  struct SceneCache {
+    GLuint fbo = 0, color = 0, depth = 0;
+    int w = 0, h = 0;
+    bool valid = false;
+    bool failed = false;  // this size could not be made: not retried every frame
+  };
+  SceneCache cache_;
 };
 
 }  // namespace bmd::viewer

@@ -127,18 +127,15 @@ void Viewer::frame() {
   // (a GPU: drawing is cheap there) nor in scripted runs, except while the
   // frame benchmark steps.
   const bool cacheable = window_samples_ == 0 && (!scripted_ || (opt_.bench_frames > 0 && s_.script_stage == 1));
-  if (uploaded || s_.quiet_frames <= 4 || !cacheable) scene_cache_.valid = false;
-  if (cacheable && ensure_scene_cache(fb_w_, fb_h_)) {
-    if (!scene_cache_.valid) {
-      glBindFramebuffer(GL_FRAMEBUFFER, scene_cache_.fbo);
+  if (uploaded || s_.quiet_frames <= 4 || !cacheable) renderer_->invalidate_scene_cache();
+  if (cacheable && renderer_->prepare_scene_cache(fb_w_, fb_h_)) {
+    if (!renderer_->scene_cache_valid()) {
+      renderer_->begin_scene_cache();
       render_scene(fb_w_, fb_h_, area, px, false);
       draw_annotations(fb_w_, fb_h_, area, px);
-      scene_cache_.valid = true;
+      renderer_->end_scene_cache();
     }
-    glBindFramebuffer(GL_READ_FRAMEBUFFER, scene_cache_.fbo);
-    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
-    glBlitFramebuffer(0, 0, fb_w_, fb_h_, 0, 0, fb_w_, fb_h_, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    renderer_->blit_scene_cache();
   } else {
     render_scene(fb_w_, fb_h_, area, px, false);
     draw_annotations(fb_w_, fb_h_, area, px);
@@ -218,33 +215,6 @@ bool Viewer::upload_dirty() {
   s_.dirty_before = s_.dirty_after = s_.dirty_colors = s_.dirty_highlight = false;
   s_.dirty_colors_after_only = false;
   return any;
-}
-
-bool Viewer::ensure_scene_cache(int w, int h) {
-  SceneCache& c = scene_cache_;
-  if (c.fbo && c.w == w && c.h == h) return true;
-  if (c.fbo) {
-    glDeleteFramebuffers(1, &c.fbo);
-    glDeleteTextures(1, &c.color);
-    glDeleteRenderbuffers(1, &c.depth);
-    c = SceneCache{};
-  }
-  glGenFramebuffers(1, &c.fbo);
-  glGenTextures(1, &c.color);
-  glBindTexture(GL_TEXTURE_2D, c.color);
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
-  glGenRenderbuffers(1, &c.depth);
-  glBindRenderbuffer(GL_RENDERBUFFER, c.depth);
-  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH24_STENCIL8, w, h);
-  glBindFramebuffer(GL_FRAMEBUFFER, c.fbo);
-  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, c.color, 0);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, c.depth);
-  const bool ok = glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
-  c.w = w;
-  c.h = h;
-  c.valid = false;
-  return ok;
 }
 
 void Viewer::render_scene(int w, int h, const Rect& area, float pixel_scale, bool transparent) {

@@ -157,7 +157,6 @@ class Viewer {
   bool take_screenshot(const std::filesystem::path& path, int w, int h, bool with_ui, bool transparent,
                        std::string& error);
   std::filesystem::path next_screenshot_path() const;
-  bool ensure_scene_cache(int w, int h);
 
   // window.cpp: GLFW, GL context, ImGui set-up; the callbacks queue events
   bool init_window();
@@ -228,13 +227,6 @@ class Viewer {
     double scene_ms = 0, ui_ms = 0;
   };
   Bench bench_;
-  // The last rendered 3D views (colour + depth), reused while nothing they show changes.
-  struct SceneCache {
-    unsigned int fbo = 0, color = 0, depth = 0;
-    int w = 0, h = 0;
-    bool valid = false;
-  };
-  SceneCache scene_cache_;
 };
 
 }  // namespace bmd::viewer
