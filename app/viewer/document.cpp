@@ -84,7 +84,10 @@ void Document::set_budget(HistoryBudget b) { budget_ = b; }
 void Document::apply_step_geometry(StepResult&& r) {
   push_undo({std::move(r.before), after_.curvature, iteration_});
   redo_.clear();
-  set_positions(*current_, r.positions);
+  // The two meshes trade places: the stepped one becomes current, the old
+  // current is the next step's work mesh (which refreshes its positions).
+  work_ = std::move(current_);
+  current_ = std::move(r.mesh);
   after_.positions = std::move(r.arrays.positions);
   after_.normals = std::move(r.arrays.normals);
   last_stats_ = r.stats;

@@ -129,10 +129,13 @@ class Document {
   std::filesystem::path path_;
   LoadReport report_;
   Mesh original_;  // as loaded: the "before" view and Reset
-  // After `iteration_` steps. Shared with the worker that computes its
-  // curvature, which only reads it; the frame loop only writes it when no job runs.
+  // After `iteration_` steps. A step's mesh becomes current_ while its worker
+  // still reads it for the curvature; the frame loop only writes current_
+  // (undo, redo, reset, load) when no job runs.
   std::shared_ptr<Mesh> current_ = std::make_shared<Mesh>();
-  std::shared_ptr<Mesh> work_;  // the next step's mesh (same connectivity); only a job touches it
+  // The next step's mesh (same connectivity), the two swapping after each
+  // step; only a job touches it.
+  std::shared_ptr<Mesh> work_;
   std::shared_ptr<const MeshTopology> topology_;  // adjacency of the loaded mesh, shared by all steps
   std::shared_ptr<BilateralWorkspace> workspace_;  // the filter's candidate lists, kept across steps
   std::vector<std::uint32_t> triangles_;

@@ -76,7 +76,7 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> sta
       set_positions(*work, start);
       r.stats = bilateral_step(*work, *topo, params, *ws, j->progress_fn());
       compute_arrays(*work, r.arrays, false, topo.get());
-      r.positions = positions(*work);
+      r.mesh = work;
       r.positions_hash = positions_hash(*work);
       r.before = std::move(start);
       j->step_geometry = std::move(r);

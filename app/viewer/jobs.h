@@ -37,8 +37,10 @@ struct LoadResult {
 
 struct StepResult {
   std::vector<Vec3> before;     // the step's start (the undo entry, handed back rather than copied)
-  std::vector<Vec3> positions;  // after the step, index = vertex
-  std::uint64_t positions_hash = 0;  // of `positions`, computed off the frame loop
+  // The stepped mesh (the job's `work`): the document makes it its current
+  // mesh rather than copying the positions out of it and into another.
+  std::shared_ptr<Mesh> mesh;
+  std::uint64_t positions_hash = 0;  // of `mesh`, computed off the frame loop
   VertexArrays arrays;
   BilateralStats stats;
 };
