@@ -16,6 +16,7 @@ void Document::adopt(LoadResult&& r) {
   work_ = std::move(r.work);
   workspace_ = std::move(r.workspace);
   triangles_ = std::move(r.triangles);
+  slot_of_ = slots_of_vertices(*topology_);
   before_ = r.arrays;
   after_ = std::move(r.arrays);
   report_ = std::move(r.report);
@@ -104,7 +105,7 @@ void Document::apply_step_curvature(std::vector<float>&& curvature) {
 // Makes a history entry the current state (its curvature was kept with it).
 void Document::restore(Snapshot&& snap) {
   set_positions(*current_, snap.positions);
-  compute_arrays(*current_, after_, false);
+  compute_arrays(*current_, *topology_, after_, false, NormalSource::Mesh);
   after_.curvature = std::move(snap.curvature);
   iteration_ = snap.iteration;
   positions_hash_ = bmd::positions_hash(*current_);

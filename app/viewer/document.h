@@ -65,9 +65,11 @@ class Document {
   const Mesh& current() const { return *current_; }
   const Mesh& mesh(Slot s) const { return s == Slot::Before ? original_ : *current_; }
   const std::vector<std::uint32_t>& triangles() const { return triangles_; }
+  // Render arrays of both sides, in the renderer's slot order (render_arrays.h).
   const VertexArrays& before() const { return before_; }
   const VertexArrays& after() const { return after_; }
   const MeshTopology& topology() const { return *topology_; }
+  int slot_of(int vertex) const { return slot_of_[std::size_t(vertex)]; }
   double mean_edge() const { return mean_edge_; }
   const Vec3& bbox_min() const { return bbox_min_; }
   const Vec3& bbox_max() const { return bbox_max_; }
@@ -138,7 +140,8 @@ class Document {
   std::shared_ptr<Mesh> work_;
   std::shared_ptr<const MeshTopology> topology_;  // adjacency of the loaded mesh, shared by all steps
   std::shared_ptr<BilateralWorkspace> workspace_;  // the filter's candidate lists, kept across steps
-  std::vector<std::uint32_t> triangles_;
+  std::vector<std::uint32_t> triangles_;  // mesh vertex indices, for picking
+  std::vector<int> slot_of_;              // mesh vertex -> slot of the render arrays
   VertexArrays before_, after_;
   double mean_edge_ = 0;
   Vec3 bbox_min_{0, 0, 0}, bbox_max_{0, 0, 0};

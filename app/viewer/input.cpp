@@ -199,7 +199,7 @@ void Viewer::commit_pick() {
 void Viewer::set_highlight(const std::vector<int>& vertices) {
   s_.highlight.assign(s_.doc.current().n_vertices(), 0.f);
   for (int v : vertices)
-    if (v >= 0 && std::size_t(v) < s_.highlight.size()) s_.highlight[std::size_t(v)] = 1.f;
+    if (v >= 0 && std::size_t(v) < s_.highlight.size()) s_.highlight[std::size_t(s_.doc.slot_of(v))] = 1.f;
   s_.pick.highlight_on = !vertices.empty();
   s_.dirty_highlight = true;
 }

@@ -33,7 +33,7 @@ std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
       r.triangles = triangle_indices(r.mesh);
       r.topology = std::make_shared<const MeshTopology>(build_topology(r.mesh));
       r.work = std::make_shared<Mesh>(r.mesh);
-      compute_arrays(r.mesh, r.arrays, true, r.topology.get());
+      compute_arrays(r.mesh, *r.topology, r.arrays);
       r.workspace = std::make_shared<BilateralWorkspace>();
       BilateralParams lists;  // only rho matters for the lists: the viewer's default sigma_c, one mean edge
       lists.sigma_c = mean_edge_length(r.mesh);
@@ -75,7 +75,7 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> sta
       StepResult r;
       set_positions(*work, start);
       r.stats = bilateral_step(*work, *topo, params, *ws, j->progress_fn());
-      compute_arrays(*work, r.arrays, false, topo.get());
+      compute_arrays(*work, *topo, r.arrays, false);
       r.mesh = work;
       r.positions_hash = positions_hash(*work);
       r.before = std::move(start);
@@ -86,7 +86,7 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> sta
         std::unique_lock lock(j->drawn_mutex_);
         j->drawn_cv_.wait_for(lock, std::chrono::milliseconds(500), [j] { return j->drawn_; });
       }
-      j->step_curvature = mean_curvature(*work, *topo);
+      j->step_curvature = slot_curvature(*work, *topo);
     } catch (const Cancelled& e) {
       j->error = e.what();
       j->cancelled = true;

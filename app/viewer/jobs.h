@@ -82,7 +82,7 @@ class Job {
   std::string error;
   bool cancelled = false;  // the error is a bmd::Cancelled (the user asked)
   std::optional<LoadResult> load_result;
-  std::optional<std::vector<float>> step_curvature;  // the step's mean curvature per vertex
+  std::optional<std::vector<float>> step_curvature;  // the step's mean curvature per slot
 
  private:
   Job(Kind k, std::string label) : kind_(k), label_(std::move(label)) {}

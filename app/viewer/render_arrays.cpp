@@ -1,4 +1,4 @@
-// Render arrays from a mesh: float positions, the filter's own normals, and
+// Render arrays from a mesh, in slot order: float positions, the normals and
 // the mean curvature the overlay colours.
 #include "render_arrays.h"
 
@@ -7,25 +7,49 @@
 
 namespace bmd::viewer {
 
-void compute_arrays(const Mesh& mesh, VertexArrays& out, bool with_curvature, const MeshTopology* topology) {
-  const std::size_t n = mesh.n_vertices();
-  out.positions.resize(3 * n);
-  out.normals.resize(3 * n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3& p = mesh.point(Mesh::VertexHandle(int(i)));
-    for (int k = 0; k < 3; ++k) out.positions[3 * i + k] = float(p[k]);
+void to_slot_order(const MeshTopology& topology, std::span<const float> mesh_order, std::size_t components,
+                   std::vector<float>& out) {
+  const std::size_t n = topology.order.size(), c = components;
+  out.resize(n * c);
+  for (std::size_t s = 0; s < n; ++s) {
+    const float* src = &mesh_order[std::size_t(topology.order[s]) * c];
+    for (std::size_t k = 0; k < c; ++k) out[s * c + k] = src[k];
   }
-  // The filter's own 1-ring area-weighted normals, on the shared adjacency when
-  // there is one (parallel, straight into floats; OpenMesh's circulators are
-  // several times slower).
-  if (topology) {
-    area_normals_float(mesh, *topology, out.normals);
+}
+
+void compute_arrays(const Mesh& mesh, const MeshTopology& topology, VertexArrays& out, bool with_curvature,
+                    NormalSource normals) {
+  const std::size_t n = topology.order.size();
+  out.positions.resize(3 * n);
+  for (std::size_t s = 0; s < n; ++s) {
+    const Vec3& p = mesh.point(Mesh::VertexHandle(topology.order[s]));
+    for (int k = 0; k < 3; ++k) out.positions[3 * s + k] = float(p[k]);
+  }
+  // Core gives normals in mesh order only, so they take one permutation here
+  // (the filter's own 1-ring normals are parallel and straight into floats;
+  // OpenMesh's circulators are several times slower).
+  std::vector<float> mesh_order(3 * n);
+  if (normals == NormalSource::Filter) {
+    area_normals_float(mesh, topology, mesh_order);
   } else {
     std::vector<Vec3> nrm = area_weighted_vertex_normals(mesh);
     for (std::size_t i = 0; i < n && i < nrm.size(); ++i)
-      for (int k = 0; k < 3; ++k) out.normals[3 * i + k] = float(nrm[i][k]);
+      for (int k = 0; k < 3; ++k) mesh_order[3 * i + k] = float(nrm[i][k]);
   }
-  if (with_curvature) out.curvature = topology ? mean_curvature(mesh, *topology) : mean_curvature(mesh);
+  to_slot_order(topology, mesh_order, 3, out.normals);
+  if (with_curvature) out.curvature = slot_curvature(mesh, topology);
+}
+
+std::vector<float> slot_curvature(const Mesh& mesh, const MeshTopology& topology) {
+  std::vector<float> slots;
+  to_slot_order(topology, mean_curvature(mesh, topology), 1, slots);
+  return slots;
+}
+
+std::vector<int> slots_of_vertices(const MeshTopology& topology) {
+  std::vector<int> slot(topology.order.size());
+  for (std::size_t s = 0; s < topology.order.size(); ++s) slot[std::size_t(topology.order[s])] = int(s);
+  return slot;
 }
 
 std::vector<std::uint32_t> triangle_indices(const Mesh& mesh) {

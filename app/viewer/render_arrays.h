@@ -1,25 +1,46 @@
 // The per-vertex arrays the renderer draws and the overlay colours: built from
 // a mesh in plain floats, off the frame loop (on the load and step workers).
+//
+// They are in the topology's slot order (MeshTopology::order: slot s holds
+// mesh vertex order[s]), which is the order of the renderer's vertex buffers,
+// so an upload is a plain copy and the frame loop never permutes anything.
+// Positions are written straight into that order; the normals and the
+// curvature come from core in mesh order and are permuted here, on the worker.
 #pragma once
 
 #include "core/mesh.h"
 #include "core/topology.h"
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace bmd::viewer {
 
-// Everything the viewer derives from vertex positions, as plain arrays.
 struct VertexArrays {
-  std::vector<float> positions;  // xyz per vertex
-  std::vector<float> normals;    // xyz per vertex (area-weighted)
-  std::vector<float> curvature;  // signed mean curvature per vertex
+  std::vector<float> positions;  // xyz per slot
+  std::vector<float> normals;    // xyz per slot (area-weighted)
+  std::vector<float> curvature;  // signed mean curvature per slot
 };
 
-// `topology` (optional) lets the curvature reuse the adjacency and all cores.
-void compute_arrays(const Mesh& mesh, VertexArrays& out, bool with_curvature = true,
-                    const MeshTopology* topology = nullptr);
+enum class NormalSource {
+  Filter,  // core's area_normals_float on the adjacency: parallel, what steps use
+  Mesh,    // area_weighted_vertex_normals over the faces: what undo and redo have always used
+};
+
+// Positions and normals, plus the curvature when `with_curvature`.
+void compute_arrays(const Mesh& mesh, const MeshTopology& topology, VertexArrays& out, bool with_curvature = true,
+                    NormalSource normals = NormalSource::Filter);
+
+// The mean curvature of `mesh` in slot order (a step's overlay).
+std::vector<float> slot_curvature(const Mesh& mesh, const MeshTopology& topology);
+
+// `components` values per vertex, from mesh order into slot order.
+void to_slot_order(const MeshTopology& topology, std::span<const float> mesh_order, std::size_t components,
+                   std::vector<float>& out);
+
+// Slot of each mesh vertex (the inverse of MeshTopology::order).
+std::vector<int> slots_of_vertices(const MeshTopology& topology);
 
 // Corners of every face in halfedge order (the order picking's barycentric
 // weights refer to), index = mesh vertex.

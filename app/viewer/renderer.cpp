@@ -131,7 +131,7 @@ bool Renderer::init(std::string& error) {
 
 void Renderer::set_topology(const MeshTopology& topology) {
   const std::size_t nv = topology.order.size(), nf = topology.faces.size();
-  order_ = topology.order;
+  n_vertices_ = nv;
   // Counting sort by lowest corner slot: stable, linear.
   std::vector<std::uint32_t> start(nv + 1, 0);
   auto lowest = [&](const std::array<int, 3>& f) { return std::uint32_t(std::min({f[0], f[1], f[2]})); };
@@ -156,25 +156,20 @@ void Renderer::set_topology(const MeshTopology& topology) {
 }
 
 void Renderer::upload(GLuint buffer, std::span<const float> data, int components) {
-  const std::size_t n = order_.size(), c = std::size_t(components);
+  const std::size_t n = n_vertices_, c = std::size_t(components);
   if (data.size() != n * c) {  // a caller's bug, not the user's data: say so and keep the buffer
     std::fprintf(stderr, "bmd-studio: internal: %zu values for %zu vertices x %zu not uploaded\n", data.size(), n, c);
     return;
   }
-  staging_.resize(n * c);
-  for (std::size_t i = 0; i < n; ++i) {
-    const float* src = &data[std::size_t(order_[i]) * c];
-    for (std::size_t k = 0; k < c; ++k) staging_[i * c + k] = src[k];
-  }
   glBindBuffer(GL_ARRAY_BUFFER, buffer);
-  const auto bytes = GLsizeiptr(staging_.size() * sizeof(float));
+  const auto bytes = GLsizeiptr(data.size() * sizeof(float));
   GLint have = 0;
   glGetBufferParameteriv(GL_ARRAY_BUFFER, GL_BUFFER_SIZE, &have);
   // Same size: overwrite in place rather than reallocate the store.
   if (have == bytes)
-    glBufferSubData(GL_ARRAY_BUFFER, 0, bytes, staging_.data());
+    glBufferSubData(GL_ARRAY_BUFFER, 0, bytes, data.data());
   else
-    glBufferData(GL_ARRAY_BUFFER, bytes, staging_.data(), GL_DYNAMIC_DRAW);
+    glBufferData(GL_ARRAY_BUFFER, bytes, data.data(), GL_DYNAMIC_DRAW);
 }
 
 void Renderer::upload_geometry(Slot s, std::span<const float> positions, std::span<const float> normals) {

@@ -47,8 +47,9 @@ class Renderer {
 
   // Connectivity shared by both slots (same mesh, different positions).
   // Buffers hold the vertices in the topology's slot order (a Morton curve)
-  // and the triangles sorted by their lowest slot; uploads take arrays in
-  // mesh vertex order and are permuted on the way. Why: llvmpipe shades
+  // and the triangles sorted by their lowest slot; uploads take arrays
+  // already in that order (render_arrays.h builds them so) and copy them as
+  // they are. Why the order: llvmpipe shades
   // vertices per run of ~1024 indices through a small cache keyed by index,
   // so indices that are close in space and in value save most vertex work.
   void set_topology(const MeshTopology& topology);
@@ -96,8 +97,7 @@ class Renderer {
   GLuint ebo_ = 0;
   std::array<MeshGpu, 2> meshes_{};
   GLsizei index_count_ = 0;
-  std::vector<int> order_;        // GPU vertex -> mesh vertex
-  std::vector<float> staging_;    // permuted copy of the array being uploaded
+  std::size_t n_vertices_ = 0;
 
   GLuint ms_fbo_ = 0, ms_color_ = 0, ms_depth_ = 0, resolve_fbo_ = 0, resolve_color_ = 0;
   int off_w_ = 0, off_h_ = 0;

@@ -1,12 +1,17 @@
 // Unit tests of the viewer's GL-free pieces: camera, picking, colour map,
-// JSON dump. No window needed (label viewer).
+// render arrays, JSON dump. No window needed (label viewer).
 #include "camera.h"
 #include "colormap.h"
 #include "picking.h"
+#include "render_arrays.h"
 #include "state_dump.h"
+
+#include "core/curvature.h"
+#include "core/topology.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -125,4 +130,35 @@ TEST(StateDump, JsonAndAtomicWrite) {
   std::string text((std::istreambuf_iterator<char>(f)), {});
   EXPECT_EQ(text, j.str());
   std::filesystem::remove(path);
+}
+
+TEST(RenderArrays, AreInSlotOrder) {
+  // A 6x6 grid, bent so that curvature and normals vary per vertex.
+  bmd::Mesh m;
+  const int n = 6;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) m.add_vertex({double(i), double(j), 0.1 * i * i + 0.05 * j});
+  auto v = [&](int i, int j) { return bmd::Mesh::VertexHandle(j * n + i); };
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      m.add_face(v(i, j), v(i + 1, j), v(i + 1, j + 1));
+      m.add_face(v(i, j), v(i + 1, j + 1), v(i, j + 1));
+    }
+  const bmd::MeshTopology topo = bmd::build_topology(m);
+  VertexArrays a;
+  compute_arrays(m, topo, a);
+  ASSERT_EQ(a.positions.size(), 3u * n * n);
+  ASSERT_FALSE(std::is_sorted(topo.order.begin(), topo.order.end()));  // else this proves nothing
+  const std::vector<int> slot = slots_of_vertices(topo);
+  std::vector<float> mesh_curv = bmd::mean_curvature(m, topo);
+  std::vector<bmd::Vec3> nrm = bmd::area_weighted_vertex_normals(m);
+  for (int vi = 0; vi < n * n; ++vi) {
+    const std::size_t s = std::size_t(slot[std::size_t(vi)]);
+    EXPECT_EQ(topo.order[s], vi);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_EQ(a.positions[3 * s + k], float(m.point(bmd::Mesh::VertexHandle(vi))[k]));
+      EXPECT_NEAR(a.normals[3 * s + k], nrm[std::size_t(vi)][k], 1e-6);
+    }
+    EXPECT_EQ(a.curvature[s], mesh_curv[std::size_t(vi)]);
+  }
 }
