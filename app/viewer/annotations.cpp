@@ -54,7 +54,7 @@ void Viewer::draw_annotations(int w, int h, const Rect& area_fb, float scale) {
     dl.PushTextureID(ImGui::GetIO().Fonts->TexID);
     ImFont* font = label_font_ ? label_font_ : ImGui::GetFont();
     char buf[128];
-    glm::vec2 c = s_.camera.project(*s_.pick.end, s_.drag_rect) / scale;
+    glm::vec2 c = s_.view.camera.project(*s_.pick.end, s_.input.drag_rect) / scale;
     if (s_.pick.estimate)
       std::snprintf(buf, sizeof buf, "σc = %.4g   σs = %.4g   (%zu vertices)", s_.pick.radius,
                     s_.pick.estimate->sigma_s, s_.pick.estimate->neighbours);
@@ -73,8 +73,8 @@ void Viewer::build_annotations(ImDrawList& dl, const Rect& r, int view_index) {
   const float fs = 17.f;  // logical px
   const float pad = 8.f;
   char buf[128];
-  const bool before = s_.split && view_index == 0;
-  if (s_.split) {
+  const bool before = s_.view.split && view_index == 0;
+  if (s_.view.split) {
     if (before) std::snprintf(buf, sizeof buf, "before  ·  as loaded");
     else std::snprintf(buf, sizeof buf, "after  ·  iteration %d", s_.doc.iteration());
     ImVec2 ts = font->CalcTextSizeA(fs, 1e9f, 0, buf);
@@ -83,7 +83,7 @@ void Viewer::build_annotations(ImDrawList& dl, const Rect& r, int view_index) {
                      IM_COL32(15, 16, 18, 190), 6.f);
     dl.AddText(font, fs, p, before ? IM_COL32(200, 205, 215, 255) : IM_COL32(255, 255, 255, 255), buf);
   }
-  const bool overlay = before ? s_.overlay_before : s_.overlay_after;
+  const bool overlay = before ? s_.view.overlay_before : s_.view.overlay_after;
   if (!overlay) return;
   // Colour bar legend at the lower right of this view.
   const float bar_w = 12, bar_h = std::floor(std::min(150.f, r.h * 0.3f));
@@ -106,7 +106,7 @@ void Viewer::build_annotations(ImDrawList& dl, const Rect& r, int view_index) {
     dl.AddRectFilledMultiColor(ImVec2(x0, ya), ImVec2(x1, yb), col(c0), col(c0), col(c1), col(c1));
   }
   dl.AddRect(ImVec2(x0, y0), ImVec2(x1, y1), IM_COL32(0, 0, 0, 200));
-  const float R = s_.curvature_range;
+  const float R = s_.view.curvature_range;
   const float ticks[3] = {R, 0.f, -R};
   for (int k = 0; k < 3; ++k) {
     float y = std::floor(y0 + bar_h * float(k) / 2.f);

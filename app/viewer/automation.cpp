@@ -33,8 +33,8 @@ void Viewer::write_dump() {
   j.key("redo_depth").value(static_cast<long long>(s_.doc.redo_depth()));
   j.key("positions_hash").value(std::to_string(s_.doc.positions_hash()));
   j.key("unsaved").value(s_.doc.unsaved());
-  j.key("busy").value(s_.job != nullptr || s_.run_remaining > 0);
-  j.key("playing").value(s_.playing);
+  j.key("busy").value(s_.work.job != nullptr || s_.work.run_remaining > 0);
+  j.key("playing").value(s_.work.playing);
   const PickState& p = s_.pick;
   j.key("pick_mode").value(p.mode);
   j.key("picking").value(p.dragging);
@@ -51,10 +51,10 @@ void Viewer::write_dump() {
   j.key("pick_neighbours").value(static_cast<long long>(p.estimate ? p.estimate->neighbours : 0));
   j.key("pick_view").value(p.slot == Slot::Before ? "before" : "after");
   j.key("camera").begin_object();
-  j.key("eye").value(s_.camera.eye());
-  j.key("target").value(s_.camera.target);
-  j.key("up").value(s_.camera.up());
-  j.key("fov").value(s_.camera.fov_y_deg);
+  j.key("eye").value(s_.view.camera.eye());
+  j.key("target").value(s_.view.camera.target);
+  j.key("up").value(s_.view.camera.up());
+  j.key("fov").value(s_.view.camera.fov_y_deg);
   j.end_object();
   j.key("window").begin_object();
   j.key("width").value(win_w_).key("height").value(win_h_);
@@ -74,31 +74,31 @@ void Viewer::write_dump() {
       j.null();
     }
   }
-  j.key("split").value(s_.split);
-  j.key("overlay_before").value(s_.overlay_before);
-  j.key("overlay_after").value(s_.overlay_after);
-  j.key("curvature_range").value(double(s_.curvature_range));
-  j.key("last_screenshot").value(s_.last_screenshot);
-  j.key("dialog").value(s_.open_dialog);
-  j.key("save_confirm_overwrite").value(s_.confirm_overwrite_save);
-  j.key("save_path").value(s_.save_path);
+  j.key("split").value(s_.view.split);
+  j.key("overlay_before").value(s_.view.overlay_before);
+  j.key("overlay_after").value(s_.view.overlay_after);
+  j.key("curvature_range").value(double(s_.view.curvature_range));
+  j.key("last_screenshot").value(s_.shot.last);
+  j.key("dialog").value(s_.dialog.open_dialog);
+  j.key("save_confirm_overwrite").value(s_.dialog.confirm_overwrite_save);
+  j.key("save_path").value(s_.dialog.save_path);
   j.key("status").value(s_.status);
   j.key("status_is_error").value(s_.status_is_error);
   j.key("frame_ready").value(s_.doc.has_mesh() && s_.frame > 0);
   std::string text = j.str();
-  if (text == s_.dump_last) return;
+  if (text == s_.script.dump_last) return;
   std::string err;
-  if (write_file_atomically(opt_.dump_state, text, err)) s_.dump_last = std::move(text);
+  if (write_file_atomically(opt_.dump_state, text, err)) s_.script.dump_last = std::move(text);
   else if (s_.frame % 100 == 0) std::fprintf(stderr, "bmd-studio: dump: %s\n", err.c_str());
 }
 
 void Viewer::run_script() {
-  if (s_.script_stage == 0) {
+  if (s_.script.script_stage == 0) {
     if (!s_.doc.has_mesh()) return;  // still loading (a load error quits in scripted mode)
-    s_.split = opt_.split;
-    s_.flat_shading = opt_.flat;
-    s_.wireframe = opt_.wireframe;
-    s_.overlay_before = s_.overlay_after = opt_.overlay == "curvature";
+    s_.view.split = opt_.split;
+    s_.view.flat_shading = opt_.flat;
+    s_.view.wireframe = opt_.wireframe;
+    s_.view.overlay_before = s_.view.overlay_after = opt_.overlay == "curvature";
     if (opt_.pick_vertex >= 0) {
       try {
         EstimatedParams est = s_.doc.pick_vertex(opt_.pick_vertex, opt_.radius);
@@ -114,7 +114,7 @@ void Viewer::run_script() {
       } catch (const Error& e) {
         set_status(std::string("Pick failed: ") + e.what(), true);
         if (scripted_) {
-          s_.exit_code = 2;
+          s_.script.exit_code = 2;
           s_.quit = true;
           return;
         }
@@ -129,30 +129,30 @@ void Viewer::run_script() {
       Rect area = opt_.with_ui ? Rect{a.x * kx, a.y * ky, a.w * kx, a.h * ky} : Rect{0, 0, float(w), float(h)};
       fit_view(area);
     }
-    s_.run_remaining = opt_.iterations;
-    s_.script_stage = 1;
+    s_.work.run_remaining = opt_.iterations;
+    s_.script.script_stage = 1;
     return;
   }
-  if (s_.script_stage == 1) {
-    if (s_.job || s_.run_remaining > 0) return;
-    s_.script_stage = 2;
+  if (s_.script.script_stage == 1) {
+    if (s_.work.job || s_.work.run_remaining > 0) return;
+    s_.script.script_stage = 2;
     if (!opt_.screenshot.empty()) {
       int w = opt_.shot_w > 0 ? opt_.shot_w : fb_w_, h = opt_.shot_h > 0 ? opt_.shot_h : fb_h_;
       std::string err;
       upload_dirty();
       if (take_screenshot(opt_.screenshot, w, h, opt_.with_ui, opt_.transparent, err)) {
         std::printf("%s\n", opt_.screenshot.c_str());
-        s_.exit_code = 0;
+        s_.script.exit_code = 0;
       } else {
         std::fprintf(stderr, "bmd-studio: %s\n", err.c_str());
-        s_.exit_code = 1;
+        s_.script.exit_code = 1;
       }
       s_.quit = true;
     }
     return;
   }
-  if (!opt_.then_open.empty() && !s_.then_open_done && s_.frame > 5) {
-    s_.then_open_done = true;
+  if (!opt_.then_open.empty() && !s_.script.then_open_done && s_.frame > 5) {
+    s_.script.then_open_done = true;
     request_open(opt_.then_open);
   }
 }
@@ -160,21 +160,21 @@ void Viewer::run_script() {
 // The frame that showed a step's result has been drawn: time from the step's
 // request to that frame on screen (and to the one with its curvature colours).
 void Viewer::bench_report_step() {
-  if (s_.step_frame_t0 >= 0) {
+  if (s_.script.step_frame_t0 >= 0) {
     glFinish();
     std::printf("case=viewer-step V=%zu iteration=%d ms_step_to_frame=%.1f renderer=\"%s\"\n",
-                s_.doc.current().n_vertices(), s_.doc.iteration(), (glfwGetTime() - s_.step_frame_t0) * 1000.0,
+                s_.doc.current().n_vertices(), s_.doc.iteration(), (glfwGetTime() - s_.script.step_frame_t0) * 1000.0,
                 gl_renderer_.c_str());
     std::fflush(stdout);
-    s_.step_frame_t0 = -1;
+    s_.script.step_frame_t0 = -1;
   }
-  if (s_.overlay_pending && s_.overlay_frame_t0 >= 0) {
+  if (s_.script.overlay_pending && s_.script.overlay_frame_t0 >= 0) {
     glFinish();
     std::printf("case=viewer-overlay V=%zu iteration=%d ms_step_to_overlay=%.1f\n", s_.doc.current().n_vertices(),
-                s_.doc.iteration(), (glfwGetTime() - s_.overlay_frame_t0) * 1000.0);
+                s_.doc.iteration(), (glfwGetTime() - s_.script.overlay_frame_t0) * 1000.0);
     std::fflush(stdout);
-    s_.overlay_frame_t0 = -1;
-    s_.overlay_pending = false;
+    s_.script.overlay_frame_t0 = -1;
+    s_.script.overlay_pending = false;
   }
 }
 
@@ -194,8 +194,8 @@ void Viewer::bench_count_frame() {
   std::printf("bench: %d frames, %.2f ms/frame (%.1f fps; 3D view %.2f ms, ImGui %.2f ms), %zu vertices, "
               "%zu faces, framebuffer %dx%d, %d samples, %s%s%s\n",
               n, ms, 1000.0 / ms, bench_.scene_ms / (n + 1), bench_.ui_ms / (n + 1), s_.doc.current().n_vertices(),
-              s_.doc.current().n_faces(), fb_w_, fb_h_, window_samples_, gl_renderer_.c_str(), s_.split ? ", split" : "",
-              s_.wireframe ? ", wireframe" : "");
+              s_.doc.current().n_faces(), fb_w_, fb_h_, window_samples_, gl_renderer_.c_str(), s_.view.split ? ", split" : "",
+              s_.view.wireframe ? ", wireframe" : "");
   s_.quit = true;
 }
 

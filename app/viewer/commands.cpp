@@ -30,26 +30,26 @@ std::filesystem::path recent_file() {
 }  // namespace
 
 void Viewer::poll_job() {
-  if (s_.job && s_.job->kind() == Job::Kind::Step && !s_.step_geometry_shown && s_.job->geometry_ready()) {
-    s_.step_geometry_shown = true;
-    s_.job_finished = true;  // draw it now
-    apply_step_geometry(std::move(*s_.job->step_geometry));
+  if (s_.work.job && s_.work.job->kind() == Job::Kind::Step && !s_.work.step_geometry_shown && s_.work.job->geometry_ready()) {
+    s_.work.step_geometry_shown = true;
+    s_.work.job_finished = true;  // draw it now
+    apply_step_geometry(std::move(*s_.work.job->step_geometry));
   }
-  if (s_.job && s_.job->done()) {
-    s_.job_finished = true;
-    std::unique_ptr<Job> job = std::move(s_.job);
+  if (s_.work.job && s_.work.job->done()) {
+    s_.work.job_finished = true;
+    std::unique_ptr<Job> job = std::move(s_.work.job);
     job->join();
     if (!job->error.empty()) {
-      s_.playing = false;
-      s_.run_remaining = 0;
+      s_.work.playing = false;
+      s_.work.run_remaining = 0;
       if (job->kind() == Job::Kind::Load && job->cancelled) {
         set_status(s_.doc.has_mesh() ? "Open cancelled; kept the current mesh" : "Open cancelled");
       } else if (job->kind() == Job::Kind::Load) {
         set_status("Open failed: " + job->error + (s_.doc.has_mesh() ? " (kept the current mesh)" : ""), true);
-        s_.error_message = "Could not open the mesh.\n\n" + job->error;
-        s_.popup_to_open = "Error";
+        s_.dialog.error_message = "Could not open the mesh.\n\n" + job->error;
+        s_.dialog.popup_to_open = "Error";
         if (scripted_) {
-          s_.exit_code = 1;
+          s_.script.exit_code = 1;
           s_.quit = true;
         }
       } else if (job->cancelled) {
@@ -57,7 +57,7 @@ void Viewer::poll_job() {
       } else {
         set_status("Step failed: " + job->error, true);
         if (scripted_) {
-          s_.exit_code = 1;
+          s_.script.exit_code = 1;
           s_.quit = true;
         }
       }
@@ -66,7 +66,7 @@ void Viewer::poll_job() {
     } else if (job->step_curvature) {
       apply_step_curvature(std::move(*job->step_curvature));  // its geometry came first
     }
-    s_.step_geometry_shown = false;
+    s_.work.step_geometry_shown = false;
   }
   // The frame benchmark times each step alone: the next one waits until the
   // frame showing this one is drawn (otherwise they overlap, as Run N does).
@@ -74,22 +74,22 @@ void Viewer::poll_job() {
   // time a person presses Space.
   const bool first_unsettled = s_.doc.iteration() == 0 && !renderer_->scene_cache_valid() && s_.frame < s_.load_frame + 30;
   const bool bench_hold =
-      opt_.bench_frames > 0 && (s_.step_frame_t0 >= 0 || s_.overlay_frame_t0 >= 0 || first_unsettled);
-  if (!s_.job && s_.doc.has_mesh() && (s_.playing || s_.run_remaining > 0) && !bench_hold) {
-    if (s_.run_remaining > 0) --s_.run_remaining;
+      opt_.bench_frames > 0 && (s_.script.step_frame_t0 >= 0 || s_.script.overlay_frame_t0 >= 0 || first_unsettled);
+  if (!s_.work.job && s_.doc.has_mesh() && (s_.work.playing || s_.work.run_remaining > 0) && !bench_hold) {
+    if (s_.work.run_remaining > 0) --s_.work.run_remaining;
     if (!start_step()) {
-      s_.playing = false;
-      s_.run_remaining = 0;
+      s_.work.playing = false;
+      s_.work.run_remaining = 0;
     }
   }
 }
 
 void Viewer::start_load(const std::filesystem::path& path) {
-  s_.playing = false;
-  s_.run_remaining = 0;
-  s_.job.reset();  // a running step is cancelled: its result is for the old mesh
-  s_.job = Job::load(path);
-  s_.job_started = glfwGetTime();
+  s_.work.playing = false;
+  s_.work.run_remaining = 0;
+  s_.work.job.reset();  // a running step is cancelled: its result is for the old mesh
+  s_.work.job = Job::load(path);
+  s_.work.job_started = glfwGetTime();
   set_status("Loading " + path.string() + " ...");
 }
 
@@ -101,10 +101,10 @@ void Viewer::apply_load(LoadResult&& r) {
   s_.pick.estimate.reset();
   s_.pick.dragging = false;
   s_.pick.radius = 0;
-  s_.drag = DragMode::None;
+  s_.input.drag = DragMode::None;
   sync_document();
   // A three-quarter view from above reads shape better than looking down an axis.
-  s_.camera.rotation = glm::angleAxis(glm::radians(-30.0), glm::dvec3(0, 1, 0)) *
+  s_.view.camera.rotation = glm::angleAxis(glm::radians(-30.0), glm::dvec3(0, 1, 0)) *
                        glm::angleAxis(glm::radians(-20.0), glm::dvec3(1, 0, 0));
   fit_view();
   add_recent(s_.doc.path().string());
@@ -122,36 +122,36 @@ void Viewer::apply_load(LoadResult&& r) {
 void Viewer::sync_document() {
   DocumentChanges c = s_.doc.take_changes();
   if (c.mesh) {
-    s_.dirty_topology = true;
+    s_.scene.dirty_topology = true;
     set_highlight({});
     refit_curvature_range();
     return;
   }
-  if (c.after_geometry) s_.dirty_after = true;
+  if (c.after_geometry) s_.scene.dirty_after = true;
   if (c.after_curvature) recolor_after();
 }
 
 bool Viewer::start_step() {
-  if (!s_.doc.has_mesh() || s_.job) return false;
+  if (!s_.doc.has_mesh() || s_.work.job) return false;
   std::string why;
   if (!s_.doc.can_step(why)) {
     set_status("Cannot step: " + why, true);
     return false;
   }
-  s_.job = Job::step(s_.doc.work_mesh(), positions(s_.doc.current()), s_.doc.shared_topology(), s_.doc.workspace(),
+  s_.work.job = Job::step(s_.doc.work_mesh(), positions(s_.doc.current()), s_.doc.shared_topology(), s_.doc.workspace(),
                      s_.doc.params, s_.doc.iteration() + 1);
-  s_.job_started = glfwGetTime();
+  s_.work.job_started = glfwGetTime();
   return true;
 }
 
 // The step's new shape: positions and normals. Its curvature (and colours)
 // follow when the worker has them; until then the previous ones stay.
 void Viewer::apply_step_geometry(StepResult&& r) {
-  double ms = (glfwGetTime() - s_.job_started) * 1000.0;
+  double ms = (glfwGetTime() - s_.work.job_started) * 1000.0;
   const BilateralStats stats = r.stats;
   s_.doc.apply_step_geometry(std::move(r));
   sync_document();
-  s_.step_frame_t0 = s_.overlay_frame_t0 = s_.job_started;
+  s_.script.step_frame_t0 = s_.script.overlay_frame_t0 = s_.work.job_started;
   s_.pick.show_marker = false;
   if (s_.pick.highlight_on) set_highlight({});
   char buf[200];
@@ -163,20 +163,20 @@ void Viewer::apply_step_geometry(StepResult&& r) {
 void Viewer::apply_step_curvature(std::vector<float>&& curvature) {
   s_.doc.apply_step_curvature(std::move(curvature));
   sync_document();
-  if (s_.overlay_frame_t0 >= 0) s_.overlay_pending = true;
+  if (s_.script.overlay_frame_t0 >= 0) s_.script.overlay_pending = true;
 }
 
 void Viewer::undo() {
-  if (s_.job) return set_status("Busy: wait for the step to finish");
+  if (s_.work.job) return set_status("Busy: wait for the step to finish");
   if (s_.doc.undo_depth() == 0) return set_status("Nothing to undo");
-  s_.playing = false;
+  s_.work.playing = false;
   s_.doc.undo();
   sync_document();
   set_status("Undo: back to iteration " + std::to_string(s_.doc.iteration()));
 }
 
 void Viewer::redo() {
-  if (s_.job) return set_status("Busy: wait for the step to finish");
+  if (s_.work.job) return set_status("Busy: wait for the step to finish");
   if (s_.doc.redo_depth() == 0) return set_status("Nothing to redo");
   s_.doc.redo();
   sync_document();
@@ -184,39 +184,39 @@ void Viewer::redo() {
 }
 
 void Viewer::reset_to_loaded() {
-  if (s_.job) return set_status("Busy: wait for the step to finish");
+  if (s_.work.job) return set_status("Busy: wait for the step to finish");
   if (!s_.doc.reset()) return set_status("Already as loaded");
-  s_.playing = false;
+  s_.work.playing = false;
   sync_document();
   set_status("Reset to the mesh as loaded (undo brings the result back)");
 }
 
 void Viewer::refit_curvature_range() {
   // Fitted to the mesh as loaded, then held fixed so colours compare across steps.
-  float r = abs_percentile(s_.doc.before().curvature, s_.curvature_percentile);
-  s_.curvature_range = r > 0 ? r : 1.f;
+  float r = abs_percentile(s_.doc.before().curvature, s_.view.curvature_percentile);
+  s_.view.curvature_range = r > 0 ? r : 1.f;
   recolor();
 }
 
 void Viewer::recolor() {
-  colorize_symmetric(s_.doc.before().curvature, s_.curvature_range, s_.before_rgb);
-  colorize_symmetric(s_.doc.after().curvature, s_.curvature_range, s_.after_rgb);
-  s_.dirty_colors = true;
-  s_.dirty_colors_after_only = false;
+  colorize_symmetric(s_.doc.before().curvature, s_.view.curvature_range, s_.scene.before_rgb);
+  colorize_symmetric(s_.doc.after().curvature, s_.view.curvature_range, s_.scene.after_rgb);
+  s_.scene.dirty_colors = true;
+  s_.scene.dirty_colors_after_only = false;
 }
 
 // After a step only the "after" side changed: its colours alone are redone and uploaded.
 void Viewer::recolor_after() {
-  colorize_symmetric(s_.doc.after().curvature, s_.curvature_range, s_.after_rgb);
-  if (!s_.dirty_colors) s_.dirty_colors_after_only = true;
-  s_.dirty_colors = true;
+  colorize_symmetric(s_.doc.after().curvature, s_.view.curvature_range, s_.scene.after_rgb);
+  if (!s_.scene.dirty_colors) s_.scene.dirty_colors_after_only = true;
+  s_.scene.dirty_colors = true;
 }
 
 void Viewer::request_open(const std::string& path) {
   if (s_.doc.unsaved() && !opt_.no_confirm) {
-    s_.pending = PendingAction::Open;
-    s_.pending_path = path;
-    s_.popup_to_open = "Unsaved changes";
+    s_.dialog.pending = PendingAction::Open;
+    s_.dialog.pending_path = path;
+    s_.dialog.popup_to_open = "Unsaved changes";
     return;
   }
   start_load(path);
@@ -224,8 +224,8 @@ void Viewer::request_open(const std::string& path) {
 
 void Viewer::request_quit() {
   if (s_.doc.unsaved() && !opt_.no_confirm && !scripted_) {
-    s_.pending = PendingAction::Quit;
-    s_.popup_to_open = "Unsaved changes";
+    s_.dialog.pending = PendingAction::Quit;
+    s_.dialog.popup_to_open = "Unsaved changes";
     return;
   }
   s_.quit = true;
@@ -237,16 +237,16 @@ void Viewer::save_mesh_to(const std::string& path, bool overwrite) {
     set_status("Saved " + path + " (iteration " + std::to_string(s_.doc.iteration()) + ")");
   } catch (const Error& e) {
     set_status(std::string("Save failed: ") + e.what(), true);
-    s_.error_message = std::string("Could not save the mesh.\n\n") + e.what();
-    s_.popup_to_open = "Error";
+    s_.dialog.error_message = std::string("Could not save the mesh.\n\n") + e.what();
+    s_.dialog.popup_to_open = "Error";
   }
 }
 
 void Viewer::load_recent() {
   std::ifstream f(recent_file());
   std::string line;
-  while (std::getline(f, line) && s_.recent.size() < 10)
-    if (!line.empty()) s_.recent.push_back(line);
+  while (std::getline(f, line) && s_.dialog.recent.size() < 10)
+    if (!line.empty()) s_.dialog.recent.push_back(line);
 }
 
 void Viewer::store_recent() const {
@@ -255,16 +255,16 @@ void Viewer::store_recent() const {
   std::error_code ec;
   std::filesystem::create_directories(p.parent_path(), ec);
   std::string text;
-  for (const auto& r : s_.recent) text += r + "\n";
+  for (const auto& r : s_.dialog.recent) text += r + "\n";
   std::string err;
   write_file_atomically(p, text, err);  // best effort: recent files are a convenience
 }
 
 void Viewer::add_recent(const std::string& path) {
-  auto it = std::find(s_.recent.begin(), s_.recent.end(), path);
-  if (it != s_.recent.end()) s_.recent.erase(it);
-  s_.recent.insert(s_.recent.begin(), path);
-  if (s_.recent.size() > 10) s_.recent.resize(10);
+  auto it = std::find(s_.dialog.recent.begin(), s_.dialog.recent.end(), path);
+  if (it != s_.dialog.recent.end()) s_.dialog.recent.erase(it);
+  s_.dialog.recent.insert(s_.dialog.recent.begin(), path);
+  if (s_.dialog.recent.size() > 10) s_.dialog.recent.resize(10);
   if (!scripted_ && !opt_.no_confirm) store_recent();  // tests leave the user's list alone
 }
 

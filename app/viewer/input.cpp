@@ -14,23 +14,23 @@ namespace bmd::viewer {
 void Viewer::process_input() {
   ImGuiIO& io = ImGui::GetIO();
   std::vector<InputEvent> events;
-  events.swap(s_.events);
+  events.swap(s_.input.events);
   for (const auto& e : events) handle_event(e);
   update_drag();
 
-  if (s_.doc.has_mesh() && !io.WantCaptureMouse && io.MouseWheel != 0 && s_.drag == DragMode::None) {
+  if (s_.doc.has_mesh() && !io.WantCaptureMouse && io.MouseWheel != 0 && s_.input.drag == DragMode::None) {
     glm::vec2 c = cursor_fb();
     for (const Rect& r : view_rects(view_area_fb())) {
       if (!r.contains(c)) continue;
-      const Mesh& m = (s_.split && r.x == view_area_fb().x) ? s_.doc.original() : s_.doc.current();
-      auto hit = pick(m, s_.doc.triangles(), s_.camera.ray(c, r));
-      glm::dvec3 anchor = hit ? hit->point : s_.camera.on_view_plane(c, r, s_.camera.target);
-      s_.camera.zoom_toward(anchor, std::pow(0.87, double(io.MouseWheel)));
+      const Mesh& m = (s_.view.split && r.x == view_area_fb().x) ? s_.doc.original() : s_.doc.current();
+      auto hit = pick(m, s_.doc.triangles(), s_.view.camera.ray(c, r));
+      glm::dvec3 anchor = hit ? hit->point : s_.view.camera.on_view_plane(c, r, s_.view.camera.target);
+      s_.view.camera.zoom_toward(anchor, std::pow(0.87, double(io.MouseWheel)));
     }
   }
-  if (!s_.dropped.empty()) {
-    std::string p = s_.dropped.back();
-    s_.dropped.clear();
+  if (!s_.input.dropped.empty()) {
+    std::string p = s_.input.dropped.back();
+    s_.input.dropped.clear();
     request_open(p);
   }
 }
@@ -39,11 +39,11 @@ std::optional<Hit> Viewer::pick_at(glm::vec2 c, Slot* slot_out, Rect* rect_out) 
   auto rects = view_rects(view_area_fb());
   for (std::size_t i = 0; i < rects.size(); ++i) {
     if (!rects[i].contains(c)) continue;
-    Slot slot = (s_.split && i == 0) ? Slot::Before : Slot::After;
+    Slot slot = (s_.view.split && i == 0) ? Slot::Before : Slot::After;
     if (slot_out) *slot_out = slot;
     if (rect_out) *rect_out = rects[i];
     const Mesh& m = slot == Slot::Before ? s_.doc.original() : s_.doc.current();
-    return pick(m, s_.doc.triangles(), s_.camera.ray(c, rects[i]));
+    return pick(m, s_.doc.triangles(), s_.view.camera.ray(c, rects[i]));
   }
   return std::nullopt;
 }
@@ -56,39 +56,39 @@ void Viewer::handle_event(const InputEvent& e) {
   }
   glm::vec2 c = e.pos * (float(fb_w_) / float(win_w_));
   if (e.type == InputEvent::Type::Release) {
-    if (s_.drag != DragMode::None && e.code == s_.drag_button) {
-      if (s_.drag == DragMode::Pick) {
+    if (s_.input.drag != DragMode::None && e.code == s_.input.drag_button) {
+      if (s_.input.drag == DragMode::Pick) {
         update_pick(c);
         commit_pick();
       }
-      s_.drag = DragMode::None;
-      s_.drag_button = -1;
+      s_.input.drag = DragMode::None;
+      s_.input.drag_button = -1;
     }
     return;
   }
   // Press: the camera and picking only get what ImGui does not want.
-  if (io.WantCaptureMouse || s_.drag != DragMode::None || !s_.doc.has_mesh()) return;
+  if (io.WantCaptureMouse || s_.input.drag != DragMode::None || !s_.doc.has_mesh()) return;
   Rect rect;
   bool inside = false;
   for (const Rect& r : view_rects(view_area_fb()))
     if (r.contains(c)) rect = r, inside = true;
   if (!inside) return;
-  s_.drag_rect = rect;
-  s_.drag_last = c;
-  s_.drag_button = e.code;
+  s_.input.drag_rect = rect;
+  s_.input.drag_last = c;
+  s_.input.drag_button = e.code;
   if (e.code == GLFW_MOUSE_BUTTON_LEFT) {
     bool ctrl = (e.mods & GLFW_MOD_CONTROL) != 0;
     if (s_.pick.mode || ctrl) {
-      if (s_.job) {
+      if (s_.work.job) {
         set_status("Busy: wait for the current step before picking", true);
-        s_.drag_button = -1;
+        s_.input.drag_button = -1;
         return;
       }
       Slot slot = Slot::After;
       auto hit = pick_at(c, &slot, nullptr);
       if (!hit) {
         set_status("Pick: press on the surface, on a region that should be smooth", true);
-        s_.drag_button = -1;
+        s_.input.drag_button = -1;
         return;
       }
       s_.pick.center = hit;
@@ -109,51 +109,51 @@ void Viewer::handle_event(const InputEvent& e) {
       s_.pick.dragging = true;
       s_.pick.show_marker = true;
       set_highlight({});
-      s_.drag = DragMode::Pick;
+      s_.input.drag = DragMode::Pick;
       set_status("Picking: drag outward to set the radius, release to commit");
       return;
     }
-    bool dbl = e.time - s_.last_left_press < 0.35 && glm::length(e.pos - s_.last_left_pos) < 6;
-    s_.last_left_press = e.time;
-    s_.last_left_pos = e.pos;
+    bool dbl = e.time - s_.input.last_left_press < 0.35 && glm::length(e.pos - s_.input.last_left_pos) < 6;
+    s_.input.last_left_press = e.time;
+    s_.input.last_left_pos = e.pos;
     if (dbl) {
       if (auto hit = pick_at(c)) {
-        s_.camera.set_center(hit->point);
+        s_.view.camera.set_center(hit->point);
         set_status("Rotation centre set");
       }
-      s_.last_left_press = -1;
-      s_.drag_button = -1;
+      s_.input.last_left_press = -1;
+      s_.input.drag_button = -1;
       return;
     }
-    s_.drag = DragMode::Rotate;
+    s_.input.drag = DragMode::Rotate;
   } else if (e.code == GLFW_MOUSE_BUTTON_RIGHT || e.code == GLFW_MOUSE_BUTTON_MIDDLE) {
-    s_.drag = DragMode::Pan;
+    s_.input.drag = DragMode::Pan;
   } else {
-    s_.drag_button = -1;
+    s_.input.drag_button = -1;
   }
 }
 
 void Viewer::update_drag() {
-  if (s_.drag == DragMode::None) return;
+  if (s_.input.drag == DragMode::None) return;
   glm::vec2 c = cursor_fb();
-  if (c == s_.drag_last) return;
-  switch (s_.drag) {
-    case DragMode::Rotate: s_.camera.rotate(s_.drag_last, c, s_.drag_rect); break;
-    case DragMode::Pan: s_.camera.pan(c - s_.drag_last, s_.drag_rect); break;
+  if (c == s_.input.drag_last) return;
+  switch (s_.input.drag) {
+    case DragMode::Rotate: s_.view.camera.rotate(s_.input.drag_last, c, s_.input.drag_rect); break;
+    case DragMode::Pan: s_.view.camera.pan(c - s_.input.drag_last, s_.input.drag_rect); break;
     case DragMode::Pick: update_pick(c); break;
     case DragMode::None: break;
   }
-  s_.drag_last = c;
+  s_.input.drag_last = c;
 }
 
 void Viewer::update_pick(glm::vec2 c) {
   PickState& p = s_.pick;
   if (!p.center) return;
   const Mesh& m = p.slot == Slot::Before ? s_.doc.original() : s_.doc.current();
-  auto hit = pick(m, s_.doc.triangles(), s_.camera.ray(c, s_.drag_rect));
+  auto hit = pick(m, s_.doc.triangles(), s_.view.camera.ray(c, s_.input.drag_rect));
   // On the surface where there is one; where the cursor leaves the mesh, on
   // the view-aligned plane through the centre.
-  glm::dvec3 end = hit ? hit->point : s_.camera.on_view_plane(c, s_.drag_rect, p.center->point);
+  glm::dvec3 end = hit ? hit->point : s_.view.camera.on_view_plane(c, s_.input.drag_rect, p.center->point);
   p.end = end;
   p.end_on_surface = hit.has_value();
   double radius = glm::length(end - p.center->point);
@@ -197,11 +197,11 @@ void Viewer::commit_pick() {
 }
 
 void Viewer::set_highlight(const std::vector<int>& vertices) {
-  s_.highlight.assign(s_.doc.current().n_vertices(), 0.f);
+  s_.scene.highlight.assign(s_.doc.current().n_vertices(), 0.f);
   for (int v : vertices)
-    if (v >= 0 && std::size_t(v) < s_.highlight.size()) s_.highlight[std::size_t(s_.doc.slot_of(v))] = 1.f;
+    if (v >= 0 && std::size_t(v) < s_.scene.highlight.size()) s_.scene.highlight[std::size_t(s_.doc.slot_of(v))] = 1.f;
   s_.pick.highlight_on = !vertices.empty();
-  s_.dirty_highlight = true;
+  s_.scene.dirty_highlight = true;
 }
 
 void Viewer::handle_key(int key, int mods) {
@@ -212,36 +212,36 @@ void Viewer::handle_key(int key, int mods) {
     request_quit();
     return;
   }
-  if (key == GLFW_KEY_ENTER || key == GLFW_KEY_KP_ENTER) s_.key_enter = true;
-  if (key == GLFW_KEY_ESCAPE) s_.key_escape = true;
+  if (key == GLFW_KEY_ENTER || key == GLFW_KEY_KP_ENTER) s_.input.key_enter = true;
+  if (key == GLFW_KEY_ESCAPE) s_.input.key_escape = true;
   // Screenshots work over dialogs too (to document them), but not while typing.
   if (key == GLFW_KEY_F12 && !io.WantTextInput) {
-    s_.shot_requested = true;
+    s_.shot.requested = true;
     return;
   }
-  if (io.WantCaptureKeyboard || !s_.open_dialog.empty()) return;  // a text field or dialog has the keyboard
+  if (io.WantCaptureKeyboard || !s_.dialog.open_dialog.empty()) return;  // a text field or dialog has the keyboard
   if (ctrl) {
     switch (key) {
       case GLFW_KEY_Z: shift ? redo() : undo(); break;
       case GLFW_KEY_Y: redo(); break;
-      case GLFW_KEY_S: s_.popup_to_open = "Save mesh"; break;
-      case GLFW_KEY_O: s_.popup_to_open = "Open mesh"; break;
+      case GLFW_KEY_S: s_.dialog.popup_to_open = "Save mesh"; break;
+      case GLFW_KEY_O: s_.dialog.popup_to_open = "Open mesh"; break;
       default: break;
     }
     return;
   }
   switch (key) {
     case GLFW_KEY_SPACE:
-      if (s_.job) set_status("Busy: a step is already running");
+      if (s_.work.job) set_status("Busy: a step is already running");
       else start_step();
       break;
     case GLFW_KEY_F: fit_view(); break;
     case GLFW_KEY_P: s_.pick.mode = !s_.pick.mode; break;
-    case GLFW_KEY_TAB: s_.show_ui = !s_.show_ui; break;
+    case GLFW_KEY_TAB: s_.view.show_ui = !s_.view.show_ui; break;
     case GLFW_KEY_ESCAPE:
-      if (s_.job) s_.job->cancel();
-      s_.playing = false;
-      s_.run_remaining = 0;
+      if (s_.work.job) s_.work.job->cancel();
+      s_.work.playing = false;
+      s_.work.run_remaining = 0;
       break;
     default: break;
   }

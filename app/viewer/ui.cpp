@@ -58,28 +58,28 @@ void Viewer::build_ui() {
 void Viewer::ui_menu() {
   if (ImGui::BeginMainMenuBar()) {
     if (ImGui::BeginMenu("File")) {
-      if (ImGui::MenuItem("Open...", "Ctrl+O")) s_.popup_to_open = "Open mesh";
-      if (ImGui::BeginMenu("Open recent", !s_.recent.empty())) {
-        for (const auto& r : s_.recent)
+      if (ImGui::MenuItem("Open...", "Ctrl+O")) s_.dialog.popup_to_open = "Open mesh";
+      if (ImGui::BeginMenu("Open recent", !s_.dialog.recent.empty())) {
+        for (const auto& r : s_.dialog.recent)
           if (ImGui::MenuItem(r.c_str())) request_open(r);
         ImGui::EndMenu();
       }
-      if (ImGui::MenuItem("Save mesh as...", "Ctrl+S", false, s_.doc.has_mesh())) s_.popup_to_open = "Save mesh";
+      if (ImGui::MenuItem("Save mesh as...", "Ctrl+S", false, s_.doc.has_mesh())) s_.dialog.popup_to_open = "Save mesh";
       ImGui::Separator();
-      if (ImGui::MenuItem("Save screenshot", "F12", false, s_.doc.has_mesh())) s_.shot_requested = true;
+      if (ImGui::MenuItem("Save screenshot", "F12", false, s_.doc.has_mesh())) s_.shot.requested = true;
       ImGui::Separator();
       if (ImGui::MenuItem("Quit", "Ctrl+Q")) request_quit();
       ImGui::EndMenu();
     }
     if (ImGui::BeginMenu("View")) {
-      ImGui::MenuItem("Split before / after", nullptr, &s_.split);
-      ImGui::MenuItem("Flat shading", nullptr, &s_.flat_shading);
-      ImGui::MenuItem("Wireframe", nullptr, &s_.wireframe);
-      ImGui::MenuItem("Curvature overlay: before", nullptr, &s_.overlay_before);
-      ImGui::MenuItem("Curvature overlay: after", nullptr, &s_.overlay_after);
+      ImGui::MenuItem("Split before / after", nullptr, &s_.view.split);
+      ImGui::MenuItem("Flat shading", nullptr, &s_.view.flat_shading);
+      ImGui::MenuItem("Wireframe", nullptr, &s_.view.wireframe);
+      ImGui::MenuItem("Curvature overlay: before", nullptr, &s_.view.overlay_before);
+      ImGui::MenuItem("Curvature overlay: after", nullptr, &s_.view.overlay_after);
       ImGui::Separator();
       if (ImGui::MenuItem("Fit view", "F")) fit_view();
-      ImGui::MenuItem("Show panels", "Tab", &s_.show_ui);
+      ImGui::MenuItem("Show panels", "Tab", &s_.view.show_ui);
       ImGui::EndMenu();
     }
     if (ImGui::BeginMenu("Help")) {
@@ -91,7 +91,7 @@ void Viewer::ui_menu() {
           "F12: screenshot     Ctrl+S: save mesh     Ctrl+O: open     Ctrl+Q: quit");
       ImGui::EndMenu();
     }
-    s_.menu_h = ImGui::GetWindowSize().y;
+    s_.view.menu_h = ImGui::GetWindowSize().y;
     ImGui::EndMainMenuBar();
   }
 }
@@ -105,18 +105,18 @@ void Viewer::ui_status_bar() {
                        ImGuiWindowFlags_NoBringToFrontOnFocus | ImGuiWindowFlags_NoFocusOnAppearing;
   ImGui::PushStyleColor(ImGuiCol_WindowBg, ImVec4(0.08f, 0.085f, 0.095f, 1.f));
   if (ImGui::Begin("##status", nullptr, f)) {
-    if (s_.job) {
+    if (s_.work.job) {
       ImGui::SetNextItemWidth(180 * content_scale_);
       char overlay[64];
-      std::snprintf(overlay, sizeof overlay, "%.0f%%", double(s_.job->progress()) * 100);
-      ImGui::ProgressBar(s_.job->progress(), ImVec2(180 * content_scale_, 0), overlay);
+      std::snprintf(overlay, sizeof overlay, "%.0f%%", double(s_.work.job->progress()) * 100);
+      ImGui::ProgressBar(s_.work.job->progress(), ImVec2(180 * content_scale_, 0), overlay);
       ImGui::SameLine();
-      ImGui::TextUnformatted(s_.job->label().c_str());
+      ImGui::TextUnformatted(s_.work.job->label().c_str());
       ImGui::SameLine();
       ImGui::TextDisabled("|");
-      if (s_.run_remaining > 0) {
+      if (s_.work.run_remaining > 0) {
         ImGui::SameLine();
-        ImGui::Text("(%d more)", s_.run_remaining);
+        ImGui::Text("(%d more)", s_.work.run_remaining);
       }
       ImGui::SameLine();
     }
@@ -132,7 +132,7 @@ void Viewer::ui_status_bar() {
       ImGui::TextDisabled("%s", right);
     }
   }
-  s_.status_h = h;
+  s_.view.status_h = h;
   ImGui::End();
   ImGui::PopStyleColor();
 }
@@ -140,17 +140,17 @@ void Viewer::ui_status_bar() {
 void Viewer::ui_panel() {
   ImGuiIO& io = ImGui::GetIO();
   const float w = 330 * content_scale_;
-  ImGui::SetNextWindowPos(ImVec2(0, s_.menu_h));
-  ImGui::SetNextWindowSize(ImVec2(w, io.DisplaySize.y - s_.menu_h - s_.status_h));
+  ImGui::SetNextWindowPos(ImVec2(0, s_.view.menu_h));
+  ImGui::SetNextWindowSize(ImVec2(w, io.DisplaySize.y - s_.view.menu_h - s_.view.status_h));
   ImGuiWindowFlags f = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
                        ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoSavedSettings |
                        ImGuiWindowFlags_NoBringToFrontOnFocus;
-  s_.panel_w = w;
+  s_.view.panel_w = w;
   if (!ImGui::Begin("BMD Studio", nullptr, f)) {
     ImGui::End();
     return;
   }
-  const bool busy = s_.job != nullptr;
+  const bool busy = s_.work.job != nullptr;
 
   // --- mesh ---
   if (s_.doc.has_mesh()) {
@@ -226,19 +226,19 @@ void Viewer::ui_panel() {
     tooltip("One bilateral step (Space)");
     ImGui::EndDisabled();
     ImGui::SameLine();
-    if (ImGui::Button(s_.playing ? "Pause" : "Play")) {
-      s_.playing = !s_.playing;
-      if (!s_.playing) s_.run_remaining = 0;
+    if (ImGui::Button(s_.work.playing ? "Pause" : "Play")) {
+      s_.work.playing = !s_.work.playing;
+      if (!s_.work.playing) s_.work.run_remaining = 0;
     }
     tooltip("Step continuously; the view updates after every step");
     ImGui::SameLine();
-    ImGui::BeginDisabled(busy || s_.playing);
-    if (ImGui::Button("Run")) s_.run_remaining = std::max(0, s_.run_n);
+    ImGui::BeginDisabled(busy || s_.work.playing);
+    if (ImGui::Button("Run")) s_.work.run_remaining = std::max(0, s_.work.run_n);
     ImGui::EndDisabled();
     ImGui::SameLine();
     ImGui::SetNextItemWidth(105 * content_scale_);
-    ImGui::InputInt("##runn", &s_.run_n, 1, 10);
-    s_.run_n = std::clamp(s_.run_n, 1, 10000);
+    ImGui::InputInt("##runn", &s_.work.run_n, 1, 10);
+    s_.work.run_n = std::clamp(s_.work.run_n, 1, 10000);
     ImGui::SameLine();
     ImGui::TextUnformatted("steps");
 
@@ -263,12 +263,12 @@ void Viewer::ui_panel() {
                         s_.doc.undo_depth(), double(bytes) / (1 << 20), s_.doc.budget().max_entries, s_.doc.budget().max_bytes >> 20);
     ImGui::EndDisabled();
     if (busy) {
-      ImGui::ProgressBar(s_.job->progress(), ImVec2(-60 * content_scale_, 0));
+      ImGui::ProgressBar(s_.work.job->progress(), ImVec2(-60 * content_scale_, 0));
       ImGui::SameLine();
       if (ImGui::Button("Stop")) {
-        s_.job->cancel();
-        s_.playing = false;
-        s_.run_remaining = 0;
+        s_.work.job->cancel();
+        s_.work.playing = false;
+        s_.work.run_remaining = 0;
       }
     }
     if (s_.doc.last_stats()) {
@@ -283,33 +283,33 @@ void Viewer::ui_panel() {
   // --- view ---
   ImGui::SetNextItemOpen(true, ImGuiCond_Once);
   if (ImGui::CollapsingHeader("View")) {
-    int shading = s_.flat_shading ? 1 : 0;
+    int shading = s_.view.flat_shading ? 1 : 0;
     ImGui::RadioButton("smooth", &shading, 0);
     ImGui::SameLine();
     ImGui::RadioButton("flat", &shading, 1);
-    s_.flat_shading = shading == 1;
+    s_.view.flat_shading = shading == 1;
     ImGui::SameLine();
-    ImGui::Checkbox("wireframe", &s_.wireframe);
-    ImGui::Checkbox("split before / after", &s_.split);
+    ImGui::Checkbox("wireframe", &s_.view.wireframe);
+    ImGui::Checkbox("split before / after", &s_.view.split);
     ImGui::TextUnformatted("curvature overlay:");
     ImGui::SameLine();
-    ImGui::BeginDisabled(!s_.split);
-    ImGui::Checkbox("before", &s_.overlay_before);
+    ImGui::BeginDisabled(!s_.view.split);
+    ImGui::Checkbox("before", &s_.view.overlay_before);
     ImGui::EndDisabled();
     ImGui::SameLine();
-    ImGui::Checkbox("after", &s_.overlay_after);
+    ImGui::Checkbox("after", &s_.view.overlay_after);
     ImGui::PushItemWidth(-110 * content_scale_);
-    if (ImGui::SliderFloat("percentile", &s_.curvature_percentile, 50.f, 100.f, "%.1f %%")) refit_curvature_range();
+    if (ImGui::SliderFloat("percentile", &s_.view.curvature_percentile, 50.f, 100.f, "%.1f %%")) refit_curvature_range();
     help_marker("The colour range is ± this percentile of |H| over the mesh as loaded, and stays fixed "
                 "across iterations so colours compare between steps.");
-    float lo = s_.curvature_range * 0.01f, hi = s_.curvature_range * 100.f;
-    if (ImGui::DragFloat("range |H|", &s_.curvature_range, s_.curvature_range * 0.01f, lo, hi, "%.4g",
+    float lo = s_.view.curvature_range * 0.01f, hi = s_.view.curvature_range * 100.f;
+    if (ImGui::DragFloat("range |H|", &s_.view.curvature_range, s_.view.curvature_range * 0.01f, lo, hi, "%.4g",
                          ImGuiSliderFlags_Logarithmic))
       recolor();
     ImGui::PopItemWidth();
     if (ImGui::SmallButton("Re-fit to current")) {
-      float r = abs_percentile(s_.doc.after().curvature, s_.curvature_percentile);
-      if (r > 0) s_.curvature_range = r;
+      float r = abs_percentile(s_.doc.after().curvature, s_.view.curvature_percentile);
+      if (r > 0) s_.view.curvature_range = r;
       recolor();
     }
     tooltip("Fit the range to the current iteration's curvature (same percentile)");
@@ -319,33 +319,33 @@ void Viewer::ui_panel() {
   ImGui::SetNextItemOpen(false, ImGuiCond_Once);
   if (ImGui::CollapsingHeader("Screenshot")) {
     ImGui::PushItemWidth(-110 * content_scale_);
-    ImGui::Combo("size", &s_.shot_size_mode, "window\0""2× window\0""3840×""2160\0custom\0");
-    if (s_.shot_size_mode == 3) {
-      ImGui::InputInt("width", &s_.shot_w, 16, 256);
-      ImGui::InputInt("height", &s_.shot_h, 16, 256);
-      s_.shot_w = std::clamp(s_.shot_w, 16, 16384);
-      s_.shot_h = std::clamp(s_.shot_h, 16, 16384);
+    ImGui::Combo("size", &s_.shot.size_mode, "window\0""2× window\0""3840×""2160\0custom\0");
+    if (s_.shot.size_mode == 3) {
+      ImGui::InputInt("width", &s_.shot.w, 16, 256);
+      ImGui::InputInt("height", &s_.shot.h, 16, 256);
+      s_.shot.w = std::clamp(s_.shot.w, 16, 16384);
+      s_.shot.h = std::clamp(s_.shot.h, 16, 16384);
     }
     ImGui::PopItemWidth();
-    ImGui::Checkbox("include UI", &s_.shot_with_ui);
+    ImGui::Checkbox("include UI", &s_.shot.with_ui);
     ImGui::SameLine();
-    ImGui::Checkbox("transparent", &s_.shot_transparent);
-    if (ImGui::Button("Save PNG (F12)", ImVec2(-1, 0))) s_.shot_requested = true;
-    if (!s_.last_screenshot.empty()) ImGui::TextWrapped("last: %s", s_.last_screenshot.c_str());
+    ImGui::Checkbox("transparent", &s_.shot.transparent);
+    if (ImGui::Button("Save PNG (F12)", ImVec2(-1, 0))) s_.shot.requested = true;
+    if (!s_.shot.last.empty()) ImGui::TextWrapped("last: %s", s_.shot.last.c_str());
   }
   ImGui::End();
 }
 
 void Viewer::ui_open_dialog() {
   ImGui::SetNextItemWidth(-1);
-  bool enter = ImGui::InputText("##path", &s_.open_path, ImGuiInputTextFlags_EnterReturnsTrue) || s_.key_enter;
+  bool enter = ImGui::InputText("##path", &s_.dialog.open_path, ImGuiInputTextFlags_EnterReturnsTrue) || s_.input.key_enter;
   std::error_code ec;
-  ImGui::TextDisabled("%s", s_.browse_dir.string().c_str());
+  ImGui::TextDisabled("%s", s_.dialog.browse_dir.string().c_str());
   ImGui::BeginChild("##browser", ImVec2(560 * content_scale_, 260 * content_scale_), true);
   if (ImGui::Selectable("..", false, ImGuiSelectableFlags_DontClosePopups))
-    s_.browse_dir = s_.browse_dir.parent_path();
+    s_.dialog.browse_dir = s_.dialog.browse_dir.parent_path();
   std::vector<std::filesystem::directory_entry> dirs, files;
-  for (auto it = std::filesystem::directory_iterator(s_.browse_dir, ec);
+  for (auto it = std::filesystem::directory_iterator(s_.dialog.browse_dir, ec);
        !ec && it != std::filesystem::directory_iterator(); it.increment(ec)) {
     const auto& e = *it;
     std::string name = e.path().filename().string();
@@ -361,24 +361,24 @@ void Viewer::ui_open_dialog() {
     if (ImGui::Selectable((d.path().filename().string() + "/").c_str(), false, ImGuiSelectableFlags_DontClosePopups))
       go_into = d.path();
   for (const auto& f : files) {
-    bool sel = s_.open_path == f.path().string();
+    bool sel = s_.dialog.open_path == f.path().string();
     if (ImGui::Selectable(f.path().filename().string().c_str(), sel,
                           ImGuiSelectableFlags_DontClosePopups | ImGuiSelectableFlags_AllowDoubleClick)) {
-      s_.open_path = f.path().string();
+      s_.dialog.open_path = f.path().string();
       if (ImGui::IsMouseDoubleClicked(0)) enter = true;
     }
   }
-  if (!go_into.empty()) s_.browse_dir = go_into;
+  if (!go_into.empty()) s_.dialog.browse_dir = go_into;
   ImGui::EndChild();
-  if (!s_.recent.empty()) {
+  if (!s_.dialog.recent.empty()) {
     ImGui::TextDisabled("recent");
-    for (const auto& r : s_.recent)
-      if (ImGui::Selectable(r.c_str(), false, ImGuiSelectableFlags_DontClosePopups)) s_.open_path = r;
+    for (const auto& r : s_.dialog.recent)
+      if (ImGui::Selectable(r.c_str(), false, ImGuiSelectableFlags_DontClosePopups)) s_.dialog.open_path = r;
   }
   if (ImGui::Button("Open", ImVec2(120 * content_scale_, 0)) || enter) {
-    if (!s_.open_path.empty()) {
+    if (!s_.dialog.open_path.empty()) {
       ImGui::CloseCurrentPopup();
-      request_open(s_.open_path);
+      request_open(s_.dialog.open_path);
     }
   }
   ImGui::SameLine();
@@ -386,101 +386,101 @@ void Viewer::ui_open_dialog() {
 }
 
 void Viewer::ui_dialogs() {
-  if (!s_.popup_to_open.empty()) {
-    if (s_.popup_to_open == "Save mesh" && s_.doc.has_mesh()) {
+  if (!s_.dialog.popup_to_open.empty()) {
+    if (s_.dialog.popup_to_open == "Save mesh" && s_.doc.has_mesh()) {
       std::filesystem::path p = s_.doc.path();
-      s_.save_path = (p.parent_path() / (p.stem().string() + "-denoised" + p.extension().string())).string();
-      s_.confirm_overwrite_save = false;
+      s_.dialog.save_path = (p.parent_path() / (p.stem().string() + "-denoised" + p.extension().string())).string();
+      s_.dialog.confirm_overwrite_save = false;
     }
-    if (s_.popup_to_open == "Open mesh" && s_.open_path.empty() && s_.doc.has_mesh())
-      s_.browse_dir = s_.doc.path().parent_path();
-    if (s_.popup_to_open != "Save mesh" || s_.doc.has_mesh()) ImGui::OpenPopup(s_.popup_to_open.c_str());
-    s_.popup_to_open.clear();
-    s_.key_enter = s_.key_escape = false;  // keys from before the dialog are not for it
+    if (s_.dialog.popup_to_open == "Open mesh" && s_.dialog.open_path.empty() && s_.doc.has_mesh())
+      s_.dialog.browse_dir = s_.doc.path().parent_path();
+    if (s_.dialog.popup_to_open != "Save mesh" || s_.doc.has_mesh()) ImGui::OpenPopup(s_.dialog.popup_to_open.c_str());
+    s_.dialog.popup_to_open.clear();
+    s_.input.key_enter = s_.input.key_escape = false;  // keys from before the dialog are not for it
   }
-  s_.open_dialog.clear();
+  s_.dialog.open_dialog.clear();
   ImVec2 center = ImGui::GetMainViewport()->GetCenter();
   const ImGuiWindowFlags f = ImGuiWindowFlags_AlwaysAutoResize;
 
   ImGui::SetNextWindowPos(center, ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
   if (ImGui::BeginPopupModal("Open mesh", nullptr, f)) {
-    s_.open_dialog = "Open mesh";
+    s_.dialog.open_dialog = "Open mesh";
     ui_open_dialog();
-    if (s_.key_escape) ImGui::CloseCurrentPopup();
+    if (s_.input.key_escape) ImGui::CloseCurrentPopup();
     ImGui::EndPopup();
   }
 
   ImGui::SetNextWindowPos(center, ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
   if (ImGui::BeginPopupModal("Save mesh", nullptr, f)) {
-    s_.open_dialog = "Save mesh";
+    s_.dialog.open_dialog = "Save mesh";
     ImGui::TextUnformatted("Save the current iteration to (format from the extension: obj, ply, off, stl):");
     ImGui::SetNextItemWidth(520 * content_scale_);
-    ImGui::InputText("##save", &s_.save_path);
+    ImGui::InputText("##save", &s_.dialog.save_path);
     std::error_code ec;
-    bool exists = std::filesystem::exists(s_.save_path, ec);
-    if (exists && !s_.confirm_overwrite_save) {
+    bool exists = std::filesystem::exists(s_.dialog.save_path, ec);
+    if (exists && !s_.dialog.confirm_overwrite_save) {
       ImGui::TextColored(ImVec4(1, 0.7f, 0.3f, 1), "This file exists.");
     }
-    if (exists && s_.confirm_overwrite_save) {
+    if (exists && s_.dialog.confirm_overwrite_save) {
       ImGui::TextColored(ImVec4(1, 0.5f, 0.4f, 1), "Replace the existing file?");
       if (ImGui::Button("Replace")) {
-        save_mesh_to(s_.save_path, true);
+        save_mesh_to(s_.dialog.save_path, true);
         ImGui::CloseCurrentPopup();
       }
       ImGui::SameLine();
-      if (ImGui::Button("Back") || s_.key_escape) s_.confirm_overwrite_save = false;
+      if (ImGui::Button("Back") || s_.input.key_escape) s_.dialog.confirm_overwrite_save = false;
     } else {
-      if (ImGui::Button("Save", ImVec2(120 * content_scale_, 0)) || s_.key_enter) {
+      if (ImGui::Button("Save", ImVec2(120 * content_scale_, 0)) || s_.input.key_enter) {
         if (exists) {
-          s_.confirm_overwrite_save = true;  // ask first: never overwrite silently
+          s_.dialog.confirm_overwrite_save = true;  // ask first: never overwrite silently
         } else {
-          save_mesh_to(s_.save_path, false);
+          save_mesh_to(s_.dialog.save_path, false);
           ImGui::CloseCurrentPopup();
         }
       }
       ImGui::SameLine();
-      if (ImGui::Button("Cancel", ImVec2(120 * content_scale_, 0)) || s_.key_escape) ImGui::CloseCurrentPopup();
+      if (ImGui::Button("Cancel", ImVec2(120 * content_scale_, 0)) || s_.input.key_escape) ImGui::CloseCurrentPopup();
     }
     ImGui::EndPopup();
   }
 
   ImGui::SetNextWindowPos(center, ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
   if (ImGui::BeginPopupModal("Unsaved changes", nullptr, f)) {
-    s_.open_dialog = "Unsaved changes";
+    s_.dialog.open_dialog = "Unsaved changes";
     ImGui::Text("The mesh has %d filter iteration(s) that are not saved.", s_.doc.iteration());
-    ImGui::TextUnformatted(s_.pending == PendingAction::Quit ? "Quit anyway?" : "Open another mesh anyway?");
+    ImGui::TextUnformatted(s_.dialog.pending == PendingAction::Quit ? "Quit anyway?" : "Open another mesh anyway?");
     if (ImGui::Button("Discard", ImVec2(120 * content_scale_, 0))) {
       ImGui::CloseCurrentPopup();
-      if (s_.pending == PendingAction::Quit) s_.quit = true;
-      else if (s_.pending == PendingAction::Open) start_load(s_.pending_path);
-      s_.pending = PendingAction::None;
+      if (s_.dialog.pending == PendingAction::Quit) s_.quit = true;
+      else if (s_.dialog.pending == PendingAction::Open) start_load(s_.dialog.pending_path);
+      s_.dialog.pending = PendingAction::None;
     }
     ImGui::SameLine();
     if (ImGui::Button("Save first...", ImVec2(120 * content_scale_, 0))) {
       ImGui::CloseCurrentPopup();
-      s_.pending = PendingAction::None;
-      s_.popup_to_open = "Save mesh";
+      s_.dialog.pending = PendingAction::None;
+      s_.dialog.popup_to_open = "Save mesh";
     }
     ImGui::SameLine();
     // Escape cancels; Enter does nothing here, discarding work needs a click.
-    if (ImGui::Button("Cancel", ImVec2(120 * content_scale_, 0)) || s_.key_escape) {
+    if (ImGui::Button("Cancel", ImVec2(120 * content_scale_, 0)) || s_.input.key_escape) {
       ImGui::CloseCurrentPopup();
-      s_.pending = PendingAction::None;
+      s_.dialog.pending = PendingAction::None;
     }
     ImGui::EndPopup();
   }
 
   ImGui::SetNextWindowPos(center, ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
   if (ImGui::BeginPopupModal("Error", nullptr, f)) {
-    s_.open_dialog = "Error";
+    s_.dialog.open_dialog = "Error";
     ImGui::PushTextWrapPos(ImGui::GetFontSize() * 36.f);
-    ImGui::TextUnformatted(s_.error_message.c_str());
+    ImGui::TextUnformatted(s_.dialog.error_message.c_str());
     ImGui::PopTextWrapPos();
-    if (ImGui::Button("OK", ImVec2(120 * content_scale_, 0)) || s_.key_enter || s_.key_escape)
+    if (ImGui::Button("OK", ImVec2(120 * content_scale_, 0)) || s_.input.key_enter || s_.input.key_escape)
       ImGui::CloseCurrentPopup();
     ImGui::EndPopup();
   }
-  s_.key_enter = s_.key_escape = false;
+  s_.input.key_enter = s_.input.key_escape = false;
 }
 
 }  // namespace bmd::viewer

@@ -38,10 +38,10 @@ std::filesystem::path default_mesh_path() {
 Viewer::Viewer(Options opt) : opt_(std::move(opt)) {
   scripted_ = !opt_.screenshot.empty() || opt_.bench_frames > 0;
   std::error_code ec;
-  s_.browse_dir = std::filesystem::current_path(ec);
+  s_.dialog.browse_dir = std::filesystem::current_path(ec);
   s_.pick.mode = opt_.pick_mode;
-  s_.shot_with_ui = opt_.with_ui;  // also the F12 default
-  s_.shot_transparent = opt_.transparent;
+  s_.shot.with_ui = opt_.with_ui;  // also the F12 default
+  s_.shot.transparent = opt_.transparent;
   load_recent();
 }
 
@@ -55,9 +55,9 @@ int Viewer::run() {
       glfwSetWindowShouldClose(window_, GLFW_FALSE);
       request_quit();
     }
-    if (opt_.bench_frames > 0 && s_.script_stage >= 2) bench_count_frame();
+    if (opt_.bench_frames > 0 && s_.script.script_stage >= 2) bench_count_frame();
   }
-  return s_.exit_code;
+  return s_.script.exit_code;
 }
 
 void Viewer::set_status(std::string s, bool error) {
@@ -67,17 +67,17 @@ void Viewer::set_status(std::string s, bool error) {
 }
 
 void Viewer::frame() {
-  const bool interacting = s_.drag != DragMode::None || !s_.events.empty() || !s_.dropped.empty();
-  const bool animating = s_.job || s_.playing || s_.run_remaining > 0 || s_.shot_requested || s_.frame < 3 ||
-                         (!opt_.then_open.empty() && !s_.then_open_done);
+  const bool interacting = s_.input.drag != DragMode::None || !s_.input.events.empty() || !s_.input.dropped.empty();
+  const bool animating = s_.work.job || s_.work.playing || s_.work.run_remaining > 0 || s_.shot.requested || s_.frame < 3 ||
+                         (!opt_.then_open.empty() && !s_.script.then_open_done);
   // Drags get every event at once; a running job redraws its progress at
   // ~15 Hz so the worker keeps the CPU; idle waits for input (waking now and
   // then so the dump file stays fresh).
   // Scripted runs do not wait either, except while a job runs: the worker
   // wakes the loop when it is done (glfwPostEmptyEvent), and busy frames would
   // only take the CPU from it.
-  if (interacting || (scripted_ && !s_.job)) glfwPollEvents();
-  else if (animating) glfwWaitEventsTimeout(s_.job ? 1.0 / 5 : 1.0 / 15);
+  if (interacting || (scripted_ && !s_.work.job)) glfwPollEvents();
+  else if (animating) glfwWaitEventsTimeout(s_.work.job ? 1.0 / 5 : 1.0 / 15);
   else glfwWaitEventsTimeout(0.25);
 
   poll_job();
@@ -85,19 +85,19 @@ void Viewer::frame() {
   s_.wake = false;
   // A software rasteriser makes every frame expensive: draw only when input
   // came in, something runs, or ImGui may still be settling after input.
-  if (!scripted_ && !interacting && !animating && s_.quiet_frames >= 4 && !s_.job_finished) {
+  if (!scripted_ && !interacting && !animating && s_.quiet_frames >= 4 && !s_.work.job_finished) {
     write_dump();
     return;
   }
-  s_.job_finished = false;
+  s_.work.job_finished = false;
   ++s_.quiet_frames;
 
   glfwGetWindowSize(window_, &win_w_, &win_h_);
   glfwGetFramebufferSize(window_, &fb_w_, &fb_h_);
   if (win_w_ <= 0 || win_h_ <= 0 || fb_w_ <= 0 || fb_h_ <= 0) {  // minimised: nothing to draw or aim at
-    if (s_.job && s_.step_geometry_shown) s_.job->geometry_drawn();
-    s_.events.clear();
-    s_.drag = DragMode::None;
+    if (s_.work.job && s_.work.step_geometry_shown) s_.work.job->geometry_drawn();
+    s_.input.events.clear();
+    s_.input.drag = DragMode::None;
     write_dump();
     return;
   }
@@ -107,10 +107,10 @@ void Viewer::frame() {
   ImGui::NewFrame();
 
   process_input();
-  if (s_.show_ui) {
+  if (s_.view.show_ui) {
     build_ui();
   } else {
-    s_.panel_w = s_.menu_h = s_.status_h = 0;
+    s_.view.panel_w = s_.view.menu_h = s_.view.status_h = 0;
     ui_dialogs();  // confirmations must still appear
   }
   ImGui::Render();
@@ -118,7 +118,7 @@ void Viewer::frame() {
   const bool uploaded = upload_dirty();
   Rect area = view_area_fb();
   float px = float(fb_w_) / float(win_w_);
-  const bool timing = opt_.bench_frames > 0 && s_.script_stage >= 2;
+  const bool timing = opt_.bench_frames > 0 && s_.script.script_stage >= 2;
   double t0 = timing ? (glFinish(), glfwGetTime()) : 0;
   // On a software rasteriser the 3D views are most of a frame. While nothing
   // that they show changes (no input for a few frames, nothing uploaded) the
@@ -126,7 +126,7 @@ void Viewer::frame() {
   // nothing and leave the CPU to the filter. Not with a multisampled window
   // (a GPU: drawing is cheap there) nor in scripted runs, except while the
   // frame benchmark steps.
-  const bool cacheable = window_samples_ == 0 && (!scripted_ || (opt_.bench_frames > 0 && s_.script_stage == 1));
+  const bool cacheable = window_samples_ == 0 && (!scripted_ || (opt_.bench_frames > 0 && s_.script.script_stage == 1));
   if (uploaded || s_.quiet_frames <= 4 || !cacheable) renderer_->invalidate_scene_cache();
   if (cacheable && renderer_->prepare_scene_cache(fb_w_, fb_h_)) {
     if (!renderer_->scene_cache_valid()) {
@@ -150,16 +150,16 @@ void Viewer::frame() {
 
   // After Render(): scripted screenshots may include this frame's UI draw data.
   run_script();
-  if (s_.shot_requested) {
-    s_.shot_requested = false;
+  if (s_.shot.requested) {
+    s_.shot.requested = false;
     int w = fb_w_, h = fb_h_;
-    if (s_.shot_size_mode == 1) w *= 2, h *= 2;
-    if (s_.shot_size_mode == 2) w = 3840, h = 2160;
-    if (s_.shot_size_mode == 3) w = s_.shot_w, h = s_.shot_h;
+    if (s_.shot.size_mode == 1) w *= 2, h *= 2;
+    if (s_.shot.size_mode == 2) w = 3840, h = 2160;
+    if (s_.shot.size_mode == 3) w = s_.shot.w, h = s_.shot.h;
     std::filesystem::path p = next_screenshot_path();
     std::string err;
-    if (take_screenshot(p, w, h, s_.shot_with_ui, s_.shot_transparent, err)) {
-      s_.last_screenshot = p.string();
+    if (take_screenshot(p, w, h, s_.shot.with_ui, s_.shot.transparent, err)) {
+      s_.shot.last = p.string();
       set_status("Saved screenshot " + p.string() + " (" + std::to_string(w) + "x" + std::to_string(h) + ")");
     } else {
       set_status("Screenshot failed: " + err, true);
@@ -167,7 +167,7 @@ void Viewer::frame() {
   }
 
   glfwSwapBuffers(window_);
-  if (s_.job && s_.step_geometry_shown) s_.job->geometry_drawn();
+  if (s_.work.job && s_.work.step_geometry_shown) s_.work.job->geometry_drawn();
   write_dump();
   ++s_.frame;
 }
@@ -175,19 +175,19 @@ void Viewer::frame() {
 void Viewer::fit_view() { fit_view(view_area_fb()); }
 
 void Viewer::fit_view(const Rect& area) {
-  s_.camera.fit_box(to_glm(s_.doc.bbox_min()), to_glm(s_.doc.bbox_max()), view_rects(area)[0].aspect());
+  s_.view.camera.fit_box(to_glm(s_.doc.bbox_min()), to_glm(s_.doc.bbox_max()), view_rects(area)[0].aspect());
 }
 
 Rect Viewer::view_area_fb() const {
   float sx = float(fb_w_) / float(std::max(win_w_, 1)), sy = float(fb_h_) / float(std::max(win_h_, 1));
-  float x = s_.panel_w, y = s_.menu_h;
-  float w = std::max(float(win_w_) - s_.panel_w, 16.f);
-  float h = std::max(float(win_h_) - s_.menu_h - s_.status_h, 16.f);
+  float x = s_.view.panel_w, y = s_.view.menu_h;
+  float w = std::max(float(win_w_) - s_.view.panel_w, 16.f);
+  float h = std::max(float(win_h_) - s_.view.menu_h - s_.view.status_h, 16.f);
   return {x * sx, y * sy, w * sx, h * sy};
 }
 
 std::vector<Rect> Viewer::view_rects(const Rect& a) const {
-  if (!s_.split) return {a};
+  if (!s_.view.split) return {a};
   float left = std::floor(a.w / 2);
   return {{a.x, a.y, left, a.h}, {a.x + left, a.y, a.w - left, a.h}};
 }
@@ -195,25 +195,25 @@ std::vector<Rect> Viewer::view_rects(const Rect& a) const {
 bool Viewer::upload_dirty() {
   if (!s_.doc.has_mesh()) return false;
   Renderer& r = *renderer_;
-  const bool any = s_.dirty_topology || s_.dirty_before || s_.dirty_after || s_.dirty_colors || s_.dirty_highlight;
-  if (s_.dirty_topology) {
+  const bool any = s_.scene.dirty_topology || s_.scene.dirty_before || s_.scene.dirty_after || s_.scene.dirty_colors || s_.scene.dirty_highlight;
+  if (s_.scene.dirty_topology) {
     r.set_topology(s_.doc.topology());
-    s_.dirty_before = s_.dirty_after = s_.dirty_colors = s_.dirty_highlight = true;
-    s_.dirty_colors_after_only = false;
-    s_.dirty_topology = false;
+    s_.scene.dirty_before = s_.scene.dirty_after = s_.scene.dirty_colors = s_.scene.dirty_highlight = true;
+    s_.scene.dirty_colors_after_only = false;
+    s_.scene.dirty_topology = false;
   }
-  if (s_.dirty_before) r.upload_geometry(Slot::Before, s_.doc.before().positions, s_.doc.before().normals);
-  if (s_.dirty_after) r.upload_geometry(Slot::After, s_.doc.after().positions, s_.doc.after().normals);
-  if (s_.dirty_colors) {
-    if (!s_.dirty_colors_after_only) r.upload_colors(Slot::Before, s_.before_rgb);
-    r.upload_colors(Slot::After, s_.after_rgb);
+  if (s_.scene.dirty_before) r.upload_geometry(Slot::Before, s_.doc.before().positions, s_.doc.before().normals);
+  if (s_.scene.dirty_after) r.upload_geometry(Slot::After, s_.doc.after().positions, s_.doc.after().normals);
+  if (s_.scene.dirty_colors) {
+    if (!s_.scene.dirty_colors_after_only) r.upload_colors(Slot::Before, s_.scene.before_rgb);
+    r.upload_colors(Slot::After, s_.scene.after_rgb);
   }
-  if (s_.dirty_highlight) {
-    r.upload_highlight(Slot::Before, s_.highlight);
-    r.upload_highlight(Slot::After, s_.highlight);
+  if (s_.scene.dirty_highlight) {
+    r.upload_highlight(Slot::Before, s_.scene.highlight);
+    r.upload_highlight(Slot::After, s_.scene.highlight);
   }
-  s_.dirty_before = s_.dirty_after = s_.dirty_colors = s_.dirty_highlight = false;
-  s_.dirty_colors_after_only = false;
+  s_.scene.dirty_before = s_.scene.dirty_after = s_.scene.dirty_colors = s_.scene.dirty_highlight = false;
+  s_.scene.dirty_colors_after_only = false;
   return any;
 }
 
@@ -222,8 +222,8 @@ void Viewer::render_scene(int w, int h, const Rect& area, float pixel_scale, boo
   auto rects = view_rects(area);
   DrawSettings ds;
   ds.transparent = transparent;
-  ds.flat = s_.flat_shading;
-  ds.wireframe = s_.wireframe;
+  ds.flat = s_.view.flat_shading;
+  ds.wireframe = s_.view.wireframe;
   ds.pixel_scale = pixel_scale;
   if (s_.pick.center && s_.pick.show_marker) {
     ds.marker = glm::vec3(s_.pick.center->point);
@@ -232,10 +232,10 @@ void Viewer::render_scene(int w, int h, const Rect& area, float pixel_scale, boo
   for (std::size_t i = 0; i < rects.size(); ++i) {
     ViewDraw v;
     v.rect = rects[i];
-    v.view = s_.camera.view();
-    v.proj = s_.camera.projection(rects[i].aspect());
-    v.slot = (s_.split && i == 0) ? Slot::Before : Slot::After;
-    v.vertex_colors = v.slot == Slot::Before ? s_.overlay_before : s_.overlay_after;
+    v.view = s_.view.camera.view();
+    v.proj = s_.view.camera.projection(rects[i].aspect());
+    v.slot = (s_.view.split && i == 0) ? Slot::Before : Slot::After;
+    v.vertex_colors = v.slot == Slot::Before ? s_.view.overlay_before : s_.view.overlay_after;
     renderer_->draw_view(v, ds, h);
   }
 }

@@ -57,30 +57,8 @@ struct PickState {
 
 enum class PendingAction { None, Open, Quit };
 
-struct ViewerState {
-  // --- the document: meshes, history, parameters (GL-free) ---
-  Document doc;
-  std::unique_ptr<Job> job;
-  double job_started = 0;
-  int run_n = 10;
-  int run_remaining = 0;
-  bool playing = false;
-  double step_frame_t0 = -1;  // glfw time a finished step was requested, until its frame is drawn (bench)
-  double overlay_frame_t0 = -1;  // the same until the frame with its curvature colours is drawn (bench)
-  bool step_geometry_shown = false;  // the running step's geometry is in; its curvature is pending
-  bool overlay_pending = false;      // bench: the curvature colours arrived; report their frame
-
-  // --- what the renderer shows beyond the document's arrays ---
-  std::vector<float> before_rgb, after_rgb, highlight;
-  // What the renderer must re-upload this frame.
-  bool dirty_topology = false, dirty_before = false, dirty_after = false;
-  bool dirty_colors = false, dirty_highlight = false;
-  bool dirty_colors_after_only = false;  // a step changed only the "after" colours
-
-  // --- picking ---
-  PickState pick;
-
-  // --- view ---
+// How the document is shown: camera, view toggles, overlay range, layout.
+struct ViewSettings {
   Camera camera;
   bool split = false;
   bool flat_shading = false;
@@ -90,6 +68,19 @@ struct ViewerState {
   float curvature_range = 1.f;  // |H| mapped to full red/blue; held across steps
   bool show_ui = true;
   float panel_w = 0, menu_h = 0, status_h = 0;  // layout in logical px, measured by the UI each frame
+};
+
+// What the renderer shows beyond the document's arrays, and what it must
+// re-upload this frame. All arrays in slot order, like the document's.
+struct SceneUploads {
+  std::vector<float> before_rgb, after_rgb, highlight;
+  bool dirty_topology = false, dirty_before = false, dirty_after = false;
+  bool dirty_colors = false, dirty_highlight = false;
+  bool dirty_colors_after_only = false;  // a step changed only the "after" colours
+};
+
+// Mouse and keys between GLFW's callbacks and the frame (input.cpp).
+struct InputState {
   DragMode drag = DragMode::None;
   int drag_button = -1;
   glm::vec2 drag_last{0};
@@ -98,16 +89,21 @@ struct ViewerState {
   glm::vec2 last_left_pos{0};
   std::vector<InputEvent> events;
   std::vector<std::string> dropped;
+  bool key_enter = false, key_escape = false;  // seen by our key queue, for dialogs
+};
 
-  // --- screenshots ---
-  int shot_size_mode = 0;  // 0 window, 1 2x window, 2 3840x2160, 3 custom
-  int shot_w = 1920, shot_h = 1080;
-  bool shot_with_ui = false;
-  bool shot_transparent = false;
-  bool shot_requested = false;
-  std::string last_screenshot;
+// The screenshot panel and F12.
+struct ShotSettings {
+  int size_mode = 0;  // 0 window, 1 2x window, 2 3840x2160, 3 custom
+  int w = 1920, h = 1080;
+  bool with_ui = false;
+  bool transparent = false;
+  bool requested = false;
+  std::string last;  // path of the last one written
+};
 
-  // --- dialogs ---
+// The open / save / unsaved-changes / error dialogs.
+struct DialogState {
   std::string open_path;
   std::filesystem::path browse_dir;
   std::vector<std::string> recent;
@@ -116,23 +112,50 @@ struct ViewerState {
   std::string error_message;
   PendingAction pending = PendingAction::None;
   std::string pending_path;
-  bool quit = false;
-  bool key_enter = false, key_escape = false;  // seen by our key queue, for dialogs
-  std::string open_dialog;    // title of the modal on screen, for the dump
+  std::string open_dialog;  // title of the modal on screen, for the dump
   bool confirm_overwrite_save = false;
+};
 
-  // --- status and scripting ---
-  std::string status;
-  bool status_is_error = false;
-  std::string dump_last;
-  int frame = 0;
-  int load_frame = 0;  // `frame` when the current mesh came in
-  bool wake = false;          // input arrived: draw a frame
-  int quiet_frames = 0;       // frames drawn since the last input
-  bool job_finished = false;
-  int script_stage = 0;
+// The worker job and the steps queued behind it (Play, Run N).
+struct WorkState {
+  std::unique_ptr<Job> job;
+  double job_started = 0;
+  int run_n = 10;
+  int run_remaining = 0;
+  bool playing = false;
+  bool step_geometry_shown = false;  // the running step's geometry is in; its curvature is pending
+  bool job_finished = false;         // a job delivered: draw a frame now
+};
+
+// The scripted run, the state dump and the frame benchmark (automation.cpp).
+struct ScriptState {
+  int script_stage = 0;  // 0 waiting for the mesh, 1 stepping, 2 done
   int exit_code = 0;
   bool then_open_done = false;
+  std::string dump_last;  // the dump as last written: rewritten only on change
+  double step_frame_t0 = -1;  // glfw time a finished step was requested, until its frame is drawn (bench)
+  double overlay_frame_t0 = -1;  // the same until the frame with its curvature colours is drawn (bench)
+  bool overlay_pending = false;  // bench: the curvature colours arrived; report their frame
+};
+
+// All the viewer's state, one member per concern; nothing lives in statics.
+struct ViewerState {
+  Document doc;  // meshes, history, parameters (GL-free)
+  WorkState work;
+  PickState pick;
+  ViewSettings view;
+  SceneUploads scene;
+  InputState input;
+  ShotSettings shot;
+  DialogState dialog;
+  ScriptState script;
+  std::string status;
+  bool status_is_error = false;
+  int frame = 0;
+  int load_frame = 0;     // `frame` when the current mesh came in
+  bool wake = false;      // input arrived: draw a frame
+  int quiet_frames = 0;   // frames drawn since the last input
+  bool quit = false;
 };
 
 class Viewer {

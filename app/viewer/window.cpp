@@ -37,14 +37,14 @@ void on_key(GLFWwindow* w, int key, int /*scancode*/, int action, int mods) {
   auto& s = UiAccess::state(*viewer_of(w));
   s.wake = true;
   if (action == GLFW_RELEASE) return;
-  s.events.push_back({InputEvent::Type::Key, key, mods, cursor_of(w), glfwGetTime()});
+  s.input.events.push_back({InputEvent::Type::Key, key, mods, cursor_of(w), glfwGetTime()});
 }
 
 void on_mouse_button(GLFWwindow* w, int button, int action, int mods) {
   auto& s = UiAccess::state(*viewer_of(w));
   s.wake = true;
   auto t = action == GLFW_PRESS ? InputEvent::Type::Press : InputEvent::Type::Release;
-  s.events.push_back({t, button, mods, cursor_of(w), glfwGetTime()});
+  s.input.events.push_back({t, button, mods, cursor_of(w), glfwGetTime()});
 }
 
 void on_wake(GLFWwindow* w) { UiAccess::state(*viewer_of(w)).wake = true; }
@@ -56,14 +56,14 @@ void on_focus(GLFWwindow* w, int) { on_wake(w); }
 void on_drop(GLFWwindow* w, int count, const char** paths) {
   auto& s = UiAccess::state(*viewer_of(w));
   s.wake = true;
-  for (int i = 0; i < count; ++i) s.dropped.emplace_back(paths[i]);
+  for (int i = 0; i < count; ++i) s.input.dropped.emplace_back(paths[i]);
 }
 
 
 }  // namespace
 
 Viewer::~Viewer() {
-  s_.job.reset();  // joins the worker before the GL context goes
+  s_.work.job.reset();  // joins the worker before the GL context goes
   if (window_) {
     renderer_.reset();
     ImGui_ImplOpenGL3_Shutdown();
