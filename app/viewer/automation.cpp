@@ -194,8 +194,8 @@ void Viewer::bench_count_frame() {
   std::printf("bench: %d frames, %.2f ms/frame (%.1f fps; 3D view %.2f ms, ImGui %.2f ms), %zu vertices, "
               "%zu faces, framebuffer %dx%d, %d samples, %s%s%s\n",
               n, ms, 1000.0 / ms, bench_.scene_ms / (n + 1), bench_.ui_ms / (n + 1), s_.doc.current().n_vertices(),
-              s_.doc.current().n_faces(), fb_w_, fb_h_, window_samples_, gl_renderer_.c_str(), s_.view.split ? ", split" : "",
-              s_.view.wireframe ? ", wireframe" : "");
+              s_.doc.current().n_faces(), fb_w_, fb_h_, window_samples_, gl_renderer_.c_str(),
+              s_.view.split ? ", split" : "", s_.view.wireframe ? ", wireframe" : "");
   s_.quit = true;
 }
 

@@ -30,18 +30,19 @@ std::filesystem::path recent_file() {
 }  // namespace
 
 void Viewer::poll_job() {
-  if (s_.work.job && s_.work.job->kind() == Job::Kind::Step && !s_.work.step_geometry_shown && s_.work.job->geometry_ready()) {
-    s_.work.step_geometry_shown = true;
-    s_.work.job_finished = true;  // draw it now
-    apply_step_geometry(std::move(*s_.work.job->step_geometry));
+  WorkState& w = s_.work;
+  if (w.job && w.job->kind() == Job::Kind::Step && !w.step_geometry_shown && w.job->geometry_ready()) {
+    w.step_geometry_shown = true;
+    w.job_finished = true;  // draw it now
+    apply_step_geometry(std::move(*w.job->step_geometry));
   }
-  if (s_.work.job && s_.work.job->done()) {
-    s_.work.job_finished = true;
-    std::unique_ptr<Job> job = std::move(s_.work.job);
+  if (w.job && w.job->done()) {
+    w.job_finished = true;
+    std::unique_ptr<Job> job = std::move(w.job);
     job->join();
     if (!job->error.empty()) {
-      s_.work.playing = false;
-      s_.work.run_remaining = 0;
+      w.playing = false;
+      w.run_remaining = 0;
       if (job->kind() == Job::Kind::Load && job->cancelled) {
         set_status(s_.doc.has_mesh() ? "Open cancelled; kept the current mesh" : "Open cancelled");
       } else if (job->kind() == Job::Kind::Load) {
@@ -66,20 +67,21 @@ void Viewer::poll_job() {
     } else if (job->step_curvature) {
       apply_step_curvature(std::move(*job->step_curvature));  // its geometry came first
     }
-    s_.work.step_geometry_shown = false;
+    w.step_geometry_shown = false;
   }
   // The frame benchmark times each step alone: the next one waits until the
   // frame showing this one is drawn (otherwise they overlap, as Run N does).
   // The first one waits until the view is drawn and cached, as it is by the
   // time a person presses Space.
-  const bool first_unsettled = s_.doc.iteration() == 0 && !renderer_->scene_cache_valid() && s_.frame < s_.load_frame + 30;
+  const bool first_unsettled =
+      s_.doc.iteration() == 0 && !renderer_->scene_cache_valid() && s_.frame < s_.load_frame + 30;
   const bool bench_hold =
       opt_.bench_frames > 0 && (s_.script.step_frame_t0 >= 0 || s_.script.overlay_frame_t0 >= 0 || first_unsettled);
-  if (!s_.work.job && s_.doc.has_mesh() && (s_.work.playing || s_.work.run_remaining > 0) && !bench_hold) {
-    if (s_.work.run_remaining > 0) --s_.work.run_remaining;
+  if (!w.job && s_.doc.has_mesh() && (w.playing || w.run_remaining > 0) && !bench_hold) {
+    if (w.run_remaining > 0) --w.run_remaining;
     if (!start_step()) {
-      s_.work.playing = false;
-      s_.work.run_remaining = 0;
+      w.playing = false;
+      w.run_remaining = 0;
     }
   }
 }

@@ -1,6 +1,8 @@
 // Long work (loading, filter steps) on a worker thread. The worker owns its
-// inputs (a copy of the mesh), reports a progress fraction, and leaves a result
-// that the main thread swaps in; nothing is shared while it runs.
+// inputs (a mesh of its own), reports a progress fraction, and leaves a result
+// that the main thread swaps in. The one thing shared: once a step hands over
+// its geometry, its mesh is the document's current mesh, which both threads
+// then only read (the worker for the curvature) until the job is done.
 #pragma once
 
 #include "render_arrays.h"
@@ -41,7 +43,7 @@ struct StepResult {
   // mesh rather than copying the positions out of it and into another.
   std::shared_ptr<Mesh> mesh;
   std::uint64_t positions_hash = 0;  // of `mesh`, computed off the frame loop
-  VertexArrays arrays;
+  VertexArrays arrays;  // positions and normals (slot order); the curvature follows
   BilateralStats stats;
 };
 
@@ -50,7 +52,7 @@ class Job {
   enum class Kind { Load, Step };
 
   static std::unique_ptr<Job> load(const std::filesystem::path& path);
-  // Runs on `work` (which the UI thread must not touch until the job is done),
+  // Runs on `work` (which the UI thread must not write until the job is done),
   // starting from `start`; copying positions instead of a whole OpenMesh mesh
   // keeps a step on a big mesh from paying for a mesh copy.
   static std::unique_ptr<Job> step(std::shared_ptr<Mesh> work, std::vector<Vec3> start,

@@ -260,7 +260,8 @@ void Viewer::ui_panel() {
     if (ImGui::IsItemHovered())
       ImGui::SetTooltip("Undo history: %zu steps, %.1f MB. Bounded to the last %zu steps or %zu MB, whichever "
                         "comes first; older steps are dropped (Reset still works).",
-                        s_.doc.undo_depth(), double(bytes) / (1 << 20), s_.doc.budget().max_entries, s_.doc.budget().max_bytes >> 20);
+                        s_.doc.undo_depth(), double(bytes) / (1 << 20), s_.doc.budget().max_entries,
+                        s_.doc.budget().max_bytes >> 20);
     ImGui::EndDisabled();
     if (busy) {
       ImGui::ProgressBar(s_.work.job->progress(), ImVec2(-60 * content_scale_, 0));
@@ -299,7 +300,8 @@ void Viewer::ui_panel() {
     ImGui::SameLine();
     ImGui::Checkbox("after", &s_.view.overlay_after);
     ImGui::PushItemWidth(-110 * content_scale_);
-    if (ImGui::SliderFloat("percentile", &s_.view.curvature_percentile, 50.f, 100.f, "%.1f %%")) refit_curvature_range();
+    if (ImGui::SliderFloat("percentile", &s_.view.curvature_percentile, 50.f, 100.f, "%.1f %%"))
+      refit_curvature_range();
     help_marker("The colour range is ± this percentile of |H| over the mesh as loaded, and stays fixed "
                 "across iterations so colours compare between steps.");
     float lo = s_.view.curvature_range * 0.01f, hi = s_.view.curvature_range * 100.f;
@@ -338,7 +340,8 @@ void Viewer::ui_panel() {
 
 void Viewer::ui_open_dialog() {
   ImGui::SetNextItemWidth(-1);
-  bool enter = ImGui::InputText("##path", &s_.dialog.open_path, ImGuiInputTextFlags_EnterReturnsTrue) || s_.input.key_enter;
+  bool enter =
+      ImGui::InputText("##path", &s_.dialog.open_path, ImGuiInputTextFlags_EnterReturnsTrue) || s_.input.key_enter;
   std::error_code ec;
   ImGui::TextDisabled("%s", s_.dialog.browse_dir.string().c_str());
   ImGui::BeginChild("##browser", ImVec2(560 * content_scale_, 260 * content_scale_), true);

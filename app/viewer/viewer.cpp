@@ -68,8 +68,8 @@ void Viewer::set_status(std::string s, bool error) {
 
 void Viewer::frame() {
   const bool interacting = s_.input.drag != DragMode::None || !s_.input.events.empty() || !s_.input.dropped.empty();
-  const bool animating = s_.work.job || s_.work.playing || s_.work.run_remaining > 0 || s_.shot.requested || s_.frame < 3 ||
-                         (!opt_.then_open.empty() && !s_.script.then_open_done);
+  const bool animating = s_.work.job || s_.work.playing || s_.work.run_remaining > 0 || s_.shot.requested ||
+                         s_.frame < 3 || (!opt_.then_open.empty() && !s_.script.then_open_done);
   // Drags get every event at once; a running job redraws its progress at
   // ~15 Hz so the worker keeps the CPU; idle waits for input (waking now and
   // then so the dump file stays fresh).
@@ -195,25 +195,26 @@ std::vector<Rect> Viewer::view_rects(const Rect& a) const {
 bool Viewer::upload_dirty() {
   if (!s_.doc.has_mesh()) return false;
   Renderer& r = *renderer_;
-  const bool any = s_.scene.dirty_topology || s_.scene.dirty_before || s_.scene.dirty_after || s_.scene.dirty_colors || s_.scene.dirty_highlight;
-  if (s_.scene.dirty_topology) {
+  SceneUploads& u = s_.scene;
+  const bool any = u.dirty_topology || u.dirty_before || u.dirty_after || u.dirty_colors || u.dirty_highlight;
+  if (u.dirty_topology) {
     r.set_topology(s_.doc.topology());
-    s_.scene.dirty_before = s_.scene.dirty_after = s_.scene.dirty_colors = s_.scene.dirty_highlight = true;
-    s_.scene.dirty_colors_after_only = false;
-    s_.scene.dirty_topology = false;
+    u.dirty_before = u.dirty_after = u.dirty_colors = u.dirty_highlight = true;
+    u.dirty_colors_after_only = false;
+    u.dirty_topology = false;
   }
-  if (s_.scene.dirty_before) r.upload_geometry(Slot::Before, s_.doc.before().positions, s_.doc.before().normals);
-  if (s_.scene.dirty_after) r.upload_geometry(Slot::After, s_.doc.after().positions, s_.doc.after().normals);
-  if (s_.scene.dirty_colors) {
-    if (!s_.scene.dirty_colors_after_only) r.upload_colors(Slot::Before, s_.scene.before_rgb);
-    r.upload_colors(Slot::After, s_.scene.after_rgb);
+  if (u.dirty_before) r.upload_geometry(Slot::Before, s_.doc.before().positions, s_.doc.before().normals);
+  if (u.dirty_after) r.upload_geometry(Slot::After, s_.doc.after().positions, s_.doc.after().normals);
+  if (u.dirty_colors) {
+    if (!u.dirty_colors_after_only) r.upload_colors(Slot::Before, u.before_rgb);
+    r.upload_colors(Slot::After, u.after_rgb);
   }
-  if (s_.scene.dirty_highlight) {
-    r.upload_highlight(Slot::Before, s_.scene.highlight);
-    r.upload_highlight(Slot::After, s_.scene.highlight);
+  if (u.dirty_highlight) {
+    r.upload_highlight(Slot::Before, u.highlight);
+    r.upload_highlight(Slot::After, u.highlight);
   }
-  s_.scene.dirty_before = s_.scene.dirty_after = s_.scene.dirty_colors = s_.scene.dirty_highlight = false;
-  s_.scene.dirty_colors_after_only = false;
+  u.dirty_before = u.dirty_after = u.dirty_colors = u.dirty_highlight = false;
+  u.dirty_colors_after_only = false;
   return any;
 }
 
