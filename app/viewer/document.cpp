@@ -105,7 +105,7 @@ void Document::apply_step_curvature(std::vector<float>&& curvature) {
 // Makes a history entry the current state (its curvature was kept with it).
 void Document::restore(Snapshot&& snap) {
   set_positions(*current_, snap.positions);
-  compute_arrays(*current_, *topology_, after_, false, NormalSource::Mesh);
+  compute_arrays(*current_, after_, false, topology_.get(), NormalSource::Mesh);
   after_.curvature = std::move(snap.curvature);
   iteration_ = snap.iteration;
   positions_hash_ = bmd::positions_hash(*current_);

@@ -2,7 +2,6 @@
 // the frame loop to swap in.
 #include "jobs.h"
 
-#include "core/curvature.h"
 #include "core/errors.h"
 
 #include <GLFW/glfw3.h>  // glfwPostEmptyEvent (GLFW_INCLUDE_NONE is set by CMake)
@@ -33,7 +32,7 @@ std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
       r.triangles = triangle_indices(r.mesh);
       r.topology = std::make_shared<const MeshTopology>(build_topology(r.mesh));
       r.work = std::make_shared<Mesh>(r.mesh);
-      compute_arrays(r.mesh, *r.topology, r.arrays);
+      compute_arrays(r.mesh, r.arrays, true, r.topology.get());
       r.workspace = std::make_shared<BilateralWorkspace>();
       BilateralParams lists;  // only rho matters for the lists: the viewer's default sigma_c, one mean edge
       lists.sigma_c = mean_edge_length(r.mesh);
@@ -75,7 +74,7 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> sta
       StepResult r;
       set_positions(*work, start);
       r.stats = bilateral_step(*work, *topo, params, *ws, j->progress_fn());
-      compute_arrays(*work, *topo, r.arrays, false);
+      compute_arrays(*work, r.arrays, false, topo.get());
       r.mesh = work;
       r.positions_hash = positions_hash(*work);
       r.before = std::move(start);

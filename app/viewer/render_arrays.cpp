@@ -17,8 +17,9 @@ void to_slot_order(const MeshTopology& topology, std::span<const float> mesh_ord
   }
 }
 
-void compute_arrays(const Mesh& mesh, const MeshTopology& topology, VertexArrays& out, bool with_curvature,
+void compute_arrays(const Mesh& mesh, VertexArrays& out, bool with_curvature, const MeshTopology* topo,
                     NormalSource normals) {
+  const MeshTopology& topology = *topo;
   const std::size_t n = topology.order.size();
   out.positions.resize(3 * n);
   for (std::size_t s = 0; s < n; ++s) {

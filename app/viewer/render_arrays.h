@@ -28,8 +28,9 @@ enum class NormalSource {
   Mesh,    // area_weighted_vertex_normals over the faces: what undo and redo have always used
 };
 
-// Positions and normals, plus the curvature when `with_curvature`.
-void compute_arrays(const Mesh& mesh, const MeshTopology& topology, VertexArrays& out, bool with_curvature = true,
+// Positions and normals, plus the curvature when `with_curvature`, in the
+// slot order of `topology` (required, the adjacency of `mesh`).
+void compute_arrays(const Mesh& mesh, VertexArrays& out, bool with_curvature, const MeshTopology* topology,
                     NormalSource normals = NormalSource::Filter);
 
 // The mean curvature of `mesh` in slot order (a step's overlay).

@@ -146,7 +146,7 @@ TEST(RenderArrays, AreInSlotOrder) {
     }
   const bmd::MeshTopology topo = bmd::build_topology(m);
   VertexArrays a;
-  compute_arrays(m, topo, a);
+  compute_arrays(m, a, true, &topo);
   ASSERT_EQ(a.positions.size(), 3u * n * n);
   ASSERT_FALSE(std::is_sorted(topo.order.begin(), topo.order.end()));  // else this proves nothing
   const std::vector<int> slot = slots_of_vertices(topo);
