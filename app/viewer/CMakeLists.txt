@@ -26,7 +26,8 @@ add_library(bmd_viewer_lib STATIC
   viewer.cpp
   window.cpp
   input.cpp
-  ui.cpp
+  ui_panels.cpp
+  ui_dialogs.cpp
   commands.cpp
   annotations.cpp
   automation.cpp

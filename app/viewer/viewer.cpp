@@ -1,7 +1,7 @@
 // The viewer's frame loop: poll events, build the UI (which changes state),
 // upload what is dirty, render the 3D views and their annotations, draw ImGui,
-// swap. The pieces live beside it: window.cpp, input.cpp, ui.cpp,
-// commands.cpp, annotations.cpp, automation.cpp.
+// swap. The pieces live beside it: window.cpp, input.cpp, ui_panels.cpp,
+// ui_dialogs.cpp, commands.cpp, annotations.cpp, automation.cpp.
 #include "viewer.h"
 
 #include "screenshot.h"

@@ -195,7 +195,7 @@ class Viewer {
   std::optional<Hit> pick_at(glm::vec2 cursor_fb, Slot* slot_out = nullptr, Rect* rect_out = nullptr);
   void set_highlight(const std::vector<int>& vertices);
 
-  // ui.cpp: menu, panel, status bar, dialogs
+  // ui_panels.cpp: menu, panel, status bar; ui_dialogs.cpp: the modal dialogs
   void build_ui();
   void ui_menu();
   void ui_panel();
