@@ -28,8 +28,8 @@ namespace bmd::viewer {
 // One history entry: enough to restore a step instantly (no recomputation of
 // the curvature, which is the slow part).
 struct Snapshot {
-  std::vector<Vec3> positions;
-  std::vector<float> curvature;
+  std::vector<Vec3> positions;   // mesh order, as the mesh stores them
+  std::vector<float> curvature;  // slot order, as the render arrays hold it
   int iteration = 0;
   std::size_t bytes() const { return positions.size() * sizeof(Vec3) + curvature.size() * sizeof(float); }
 };
