@@ -23,9 +23,9 @@ glm::mat4 Camera::projection(float aspect) const {
   return glm::mat4(glm::perspective(glm::radians(fov_y_deg), double(aspect), near_plane, far_plane));
 }
 
-void Camera::fit(const glm::dvec3& center, double radius, float aspect) {
-  target = center;
-  scene_center = center;
+void Camera::fit(const glm::dvec3& centre, double radius, float aspect) {
+  target = centre;
+  scene_center = centre;
   scene_radius = std::max(radius, 1e-9);
   double half_y = glm::radians(fov_y_deg) / 2;
   double half_x = std::atan(std::tan(half_y) * aspect);

@@ -36,8 +36,8 @@ class Camera {
   glm::mat4 view() const;
   glm::mat4 projection(float aspect) const;
 
-  // Frames the sphere (center, radius) in a viewport of this aspect.
-  void fit(const glm::dvec3& center, double radius, float aspect);
+  // Frames the sphere (centre, radius) in a viewport of this aspect.
+  void fit(const glm::dvec3& centre, double radius, float aspect);
   // Tighter: frames the box as seen from the current direction.
   void fit_box(const glm::dvec3& lo, const glm::dvec3& hi, float aspect);
   // Trackball between two cursor positions given in the viewport's pixels.

@@ -1,6 +1,7 @@
+// The load and step workers: each owns its inputs and leaves a result for
+// the frame loop to swap in.
 #include "jobs.h"
 
-#include "core/curvature.h"
 #include "core/errors.h"
 
 #include <GLFW/glfw3.h>  // glfwPostEmptyEvent (GLFW_INCLUDE_NONE is set by CMake)
@@ -9,37 +10,6 @@
 #include <exception>
 
 namespace bmd::viewer {
-
-void compute_arrays(const Mesh& mesh, VertexArrays& out, bool with_curvature, const MeshTopology* topology) {
-  const std::size_t n = mesh.n_vertices();
-  out.positions.resize(3 * n);
-  out.normals.resize(3 * n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3& p = mesh.point(Mesh::VertexHandle(int(i)));
-    for (int k = 0; k < 3; ++k) out.positions[3 * i + k] = float(p[k]);
-  }
-  // The filter's own 1-ring area-weighted normals, on the shared adjacency when
-  // there is one (parallel, straight into floats; OpenMesh's circulators are
-  // several times slower).
-  if (topology) {
-    area_normals_float(mesh, *topology, out.normals);
-  } else {
-    std::vector<Vec3> nrm = area_weighted_vertex_normals(mesh);
-    for (std::size_t i = 0; i < n && i < nrm.size(); ++i)
-      for (int k = 0; k < 3; ++k) out.normals[3 * i + k] = float(nrm[i][k]);
-  }
-  if (with_curvature) out.curvature = topology ? mean_curvature(mesh, *topology) : mean_curvature(mesh);
-}
-
-std::vector<std::uint32_t> triangle_indices(const Mesh& mesh) {
-  std::vector<std::uint32_t> tris;
-  tris.reserve(mesh.n_faces() * 3);
-  for (auto f : mesh.faces()) {
-    // Halfedge order, the order core's barycentric weights refer to.
-    for (auto v : mesh.fv_range(f)) tris.push_back(std::uint32_t(v.idx()));
-  }
-  return tris;
-}
 
 ProgressFn Job::progress_fn() {
   return [this](float f) {
@@ -103,7 +73,7 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> sta
       set_positions(*work, start);
       r.stats = ws->step(*work, params, j->progress_fn());
       compute_arrays(*work, r.arrays, false, topo.get());
-      r.positions = positions(*work);
+      r.mesh = work;
       r.positions_hash = positions_hash(*work);
       r.before = std::move(start);
       j->step_geometry = std::move(r);
@@ -113,7 +83,7 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> sta
         std::unique_lock lock(j->drawn_mutex_);
         j->drawn_cv_.wait_for(lock, std::chrono::milliseconds(500), [j] { return j->drawn_; });
       }
-      j->step_curvature = mean_curvature(*work, *topo);
+      j->step_curvature = slot_curvature(*work, *topo);
     } catch (const Cancelled& e) {
       j->error = e.what();
       j->cancelled = true;

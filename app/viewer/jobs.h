@@ -1,7 +1,11 @@
 // Long work (loading, filter steps) on a worker thread. The worker owns its
-// inputs (a copy of the mesh), reports a progress fraction, and leaves a result
-// that the main thread swaps in; nothing is shared while it runs.
+// inputs (a mesh of its own), reports a progress fraction, and leaves a result
+// that the main thread swaps in. The one thing shared: once a step hands over
+// its geometry, its mesh is the document's current mesh, which both threads
+// then only read (the worker for the curvature) until the job is done.
 #pragma once
+
+#include "render_arrays.h"
 
 #include "core/bilateral.h"
 #include "core/io.h"
@@ -20,18 +24,6 @@
 
 namespace bmd::viewer {
 
-// Everything the viewer derives from vertex positions, as plain arrays.
-struct VertexArrays {
-  std::vector<float> positions;  // xyz per vertex
-  std::vector<float> normals;    // xyz per vertex (area-weighted)
-  std::vector<float> curvature;  // signed mean curvature per vertex
-};
-
-// `topology` (optional) lets the curvature reuse the adjacency and all cores.
-void compute_arrays(const Mesh& mesh, VertexArrays& out, bool with_curvature = true,
-                    const MeshTopology* topology = nullptr);
-std::vector<std::uint32_t> triangle_indices(const Mesh& mesh);
-
 struct LoadResult {
   std::filesystem::path path;
   Mesh mesh;
@@ -47,9 +39,11 @@ struct LoadResult {
 
 struct StepResult {
   std::vector<Vec3> before;     // the step's start (the undo entry, handed back rather than copied)
-  std::vector<Vec3> positions;  // after the step, index = vertex
-  std::uint64_t positions_hash = 0;  // of `positions`, computed off the frame loop
-  VertexArrays arrays;
+  // The stepped mesh (the job's `work`): the document makes it its current
+  // mesh rather than copying the positions out of it and into another.
+  std::shared_ptr<Mesh> mesh;
+  std::uint64_t positions_hash = 0;  // of `mesh`, computed off the frame loop
+  VertexArrays arrays;  // positions and normals (slot order); the curvature follows
   BilateralStats stats;
 };
 
@@ -58,7 +52,7 @@ class Job {
   enum class Kind { Load, Step };
 
   static std::unique_ptr<Job> load(const std::filesystem::path& path);
-  // Runs on `work` (which the UI thread must not touch until the job is done),
+  // Runs on `work` (which the UI thread must not write until the job is done),
   // starting from `start`; copying positions instead of a whole OpenMesh mesh
   // keeps a step on a big mesh from paying for a mesh copy.
   static std::unique_ptr<Job> step(std::shared_ptr<Mesh> work, std::vector<Vec3> start,
@@ -90,7 +84,7 @@ class Job {
   std::string error;
   bool cancelled = false;  // the error is a bmd::Cancelled (the user asked)
   std::optional<LoadResult> load_result;
-  std::optional<std::vector<float>> step_curvature;  // the step's mean curvature per vertex
+  std::optional<std::vector<float>> step_curvature;  // the step's mean curvature per slot
 
  private:
   Job(Kind k, std::string label) : kind_(k), label_(std::move(label)) {}

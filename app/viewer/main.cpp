@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
                ": interactive bilateral mesh denoising (Fleishman et al. 2003).\n"
                "Without MESH it opens the bundled noisy fandisk. With --screenshot it renders\n"
                "(after --iterations steps) and exits. Default parameters: sigma_c = mean edge\n"
-               "length, rho = 2 sigma_c, sigma_s = the paper's estimate at vertex 0 over radius rho;\n"
+               "length, rho = 2 sigma_c, sigma_s = 0.35 mean edge lengths (as bmd denoise);\n"
                "--pick V --radius R sets sigma_c = R, rho = 2R, sigma_s = estimate at vertex V."};
   std::string size, window;
   app.add_option("mesh", o.mesh, "Mesh to open (obj, ply, off, stl)");

@@ -87,6 +87,7 @@ Renderer::~Renderer() {
   glDeleteProgram(bg_prog_);
   glDeleteProgram(marker_prog_);
   release_offscreen();
+  release_scene_cache();
 }
 
 bool Renderer::init(std::string& error) {
@@ -130,7 +131,7 @@ bool Renderer::init(std::string& error) {
 
 void Renderer::set_topology(const MeshTopology& topology) {
   const std::size_t nv = topology.order.size(), nf = topology.faces.size();
-  order_ = topology.order;
+  n_vertices_ = nv;
   // Counting sort by lowest corner slot: stable, linear.
   std::vector<std::uint32_t> start(nv + 1, 0);
   auto lowest = [&](const std::array<int, 3>& f) { return std::uint32_t(std::min({f[0], f[1], f[2]})); };
@@ -155,25 +156,20 @@ void Renderer::set_topology(const MeshTopology& topology) {
 }
 
 void Renderer::upload(GLuint buffer, std::span<const float> data, int components) {
-  const std::size_t n = order_.size(), c = std::size_t(components);
+  const std::size_t n = n_vertices_, c = std::size_t(components);
   if (data.size() != n * c) {  // a caller's bug, not the user's data: say so and keep the buffer
     std::fprintf(stderr, "bmd-studio: internal: %zu values for %zu vertices x %zu not uploaded\n", data.size(), n, c);
     return;
   }
-  staging_.resize(n * c);
-  for (std::size_t i = 0; i < n; ++i) {
-    const float* src = &data[std::size_t(order_[i]) * c];
-    for (std::size_t k = 0; k < c; ++k) staging_[i * c + k] = src[k];
-  }
   glBindBuffer(GL_ARRAY_BUFFER, buffer);
-  const auto bytes = GLsizeiptr(staging_.size() * sizeof(float));
+  const auto bytes = GLsizeiptr(data.size() * sizeof(float));
   GLint have = 0;
   glGetBufferParameteriv(GL_ARRAY_BUFFER, GL_BUFFER_SIZE, &have);
   // Same size: overwrite in place rather than reallocate the store.
   if (have == bytes)
-    glBufferSubData(GL_ARRAY_BUFFER, 0, bytes, staging_.data());
+    glBufferSubData(GL_ARRAY_BUFFER, 0, bytes, data.data());
   else
-    glBufferData(GL_ARRAY_BUFFER, bytes, staging_.data(), GL_DYNAMIC_DRAW);
+    glBufferData(GL_ARRAY_BUFFER, bytes, data.data(), GL_DYNAMIC_DRAW);
 }
 
 void Renderer::upload_geometry(Slot s, std::span<const float> positions, std::span<const float> normals) {
@@ -338,6 +334,45 @@ void Renderer::end_offscreen(std::vector<std::uint8_t>& rgba) {
     std::memcpy(a, b, row.size());
     std::memcpy(b, row.data(), row.size());
   }
+}
+
+void Renderer::release_scene_cache() {
+  if (cache_.fbo) glDeleteFramebuffers(1, &cache_.fbo);
+  if (cache_.color) glDeleteTextures(1, &cache_.color);
+  if (cache_.depth) glDeleteRenderbuffers(1, &cache_.depth);
+  cache_ = SceneCache{};
+}
+
+bool Renderer::prepare_scene_cache(int w, int h) {
+  SceneCache& c = cache_;
+  if (c.w == w && c.h == h && (c.fbo || c.failed)) return c.fbo != 0;
+  release_scene_cache();
+  glGenFramebuffers(1, &c.fbo);
+  glGenTextures(1, &c.color);
+  glBindTexture(GL_TEXTURE_2D, c.color);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+  glGenRenderbuffers(1, &c.depth);
+  glBindRenderbuffer(GL_RENDERBUFFER, c.depth);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH24_STENCIL8, w, h);
+  glBindFramebuffer(GL_FRAMEBUFFER, c.fbo);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, c.color, 0);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, c.depth);
+  const bool ok = glCheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  if (!ok) release_scene_cache();
+  c.w = w;
+  c.h = h;
+  c.failed = !ok;
+  return ok;
+}
+
+void Renderer::begin_scene_cache() { glBindFramebuffer(GL_FRAMEBUFFER, cache_.fbo); }
+
+void Renderer::blit_scene_cache() {
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, cache_.fbo);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, 0);
+  glBlitFramebuffer(0, 0, cache_.w, cache_.h, 0, 0, cache_.w, cache_.h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
 }
 
 void Renderer::read_default_framebuffer(int w, int h, std::vector<std::uint8_t>& rgba) {

@@ -1,8 +1,10 @@
-// All OpenGL of the 3D view: shaders, per-mesh buffers, the background and an
-// offscreen multisampled framebuffer for screenshots of any size.
+// All OpenGL of the 3D view: shaders, per-mesh buffers, the background, an
+// offscreen multisampled framebuffer for screenshots of any size and the
+// window's scene cache. The renderer creates and deletes every GL object it uses.
 #pragma once
 
 #include "camera.h"
+#include "slot.h"
 #include "core/topology.h"
 
 #include <epoxy/gl.h>
@@ -16,8 +18,6 @@
 #include <vector>
 
 namespace bmd::viewer {
-
-enum class Slot { Before = 0, After = 1 };
 
 struct ViewDraw {
   Rect rect;  // in pixels of the render target, origin top-left
@@ -47,8 +47,9 @@ class Renderer {
 
   // Connectivity shared by both slots (same mesh, different positions).
   // Buffers hold the vertices in the topology's slot order (a Morton curve)
-  // and the triangles sorted by their lowest slot; uploads take arrays in
-  // mesh vertex order and are permuted on the way. Why: llvmpipe shades
+  // and the triangles sorted by their lowest slot; uploads take arrays
+  // already in that order (render_arrays.h builds them so) and copy them as
+  // they are. Why the order: llvmpipe shades
   // vertices per run of ~1024 indices through a small cache keyed by index,
   // so indices that are close in space and in value save most vertex work.
   void set_topology(const MeshTopology& topology);
@@ -67,6 +68,19 @@ class Renderer {
   bool begin_offscreen(int w, int h, std::string& error);
   void end_offscreen(std::vector<std::uint8_t>& rgba);
 
+  // The scene cache: the last rendered 3D views of the window (colour + depth),
+  // reused while nothing they show changes, so that progress redraws during a
+  // step on a software rasteriser cost a blit instead of a scene.
+  // prepare_scene_cache makes it w x h (invalid after a resize); false when
+  // it cannot be made, and the caller draws straight to the window instead.
+  bool prepare_scene_cache(int w, int h);
+  bool scene_cache_valid() const { return cache_.valid; }
+  void invalidate_scene_cache() { cache_.valid = false; }
+  // Draw into the cache between these two; then blit it to the window.
+  void begin_scene_cache();
+  void end_scene_cache() { cache_.valid = true; }
+  void blit_scene_cache();
+
   // Reads the default framebuffer (after drawing a frame) as top-down RGBA.
   static void read_default_framebuffer(int w, int h, std::vector<std::uint8_t>& rgba);
 
@@ -75,6 +89,7 @@ class Renderer {
     GLuint vao = 0, pos = 0, nrm = 0, col = 0, hl = 0;
   };
   void release_offscreen();
+  void release_scene_cache();
   void upload(GLuint buffer, std::span<const float> data, int components);
 
   GLuint mesh_prog_ = 0, wire_prog_ = 0, bg_prog_ = 0, marker_prog_ = 0;
@@ -82,11 +97,18 @@ class Renderer {
   GLuint ebo_ = 0;
   std::array<MeshGpu, 2> meshes_{};
   GLsizei index_count_ = 0;
-  std::vector<int> order_;        // GPU vertex -> mesh vertex
-  std::vector<float> staging_;    // permuted copy of the array being uploaded
+  std::size_t n_vertices_ = 0;
 
   GLuint ms_fbo_ = 0, ms_color_ = 0, ms_depth_ = 0, resolve_fbo_ = 0, resolve_color_ = 0;
   int off_w_ = 0, off_h_ = 0;
+
+  struct SceneCache {
+    GLuint fbo = 0, color = 0, depth = 0;
+    int w = 0, h = 0;
+    bool valid = false;
+    bool failed = false;  // this size could not be made: not retried every frame
+  };
+  SceneCache cache_;
 };
 
 }  // namespace bmd::viewer

@@ -1,9 +1,12 @@
-// The viewer: one ViewerState holding all UI state, and the frame loop
+// The viewer: the Document it edits, the view and UI state around it, and the
+// frame loop
 //   poll events -> build UI (changes state) -> upload dirty buffers -> render
 //   3D view(s) -> draw ImGui -> swap.
+// The member functions are grouped below by the file that defines them.
 #pragma once
 
 #include "camera.h"
+#include "document.h"
 #include "jobs.h"
 #include "options.h"
 #include "picking.h"
@@ -13,8 +16,8 @@
 #include "core/estimate.h"
 #include "core/mesh.h"
 
+#include <chrono>
 #include <cstdint>
-#include <deque>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -26,14 +29,6 @@ struct ImDrawList;
 struct ImFont;
 
 namespace bmd::viewer {
-
-// One undo entry: enough to restore a step instantly.
-struct Snapshot {
-  std::vector<Vec3> positions;
-  std::vector<float> curvature;
-  int iteration = 0;
-  std::size_t bytes() const { return positions.size() * sizeof(Vec3) + curvature.size() * sizeof(float); }
-};
 
 struct InputEvent {
   enum class Type { Press, Release, Key } type;
@@ -49,7 +44,7 @@ struct PickState {
   bool mode = false;      // toolbar toggle (Ctrl+left does the same once)
   bool dragging = false;  // the button is down now
   Slot slot = Slot::After;
-  std::optional<Hit> center;
+  std::optional<Hit> centre;
   int nearest_corner = -1;  // of the hit face, for pick_vertex before an estimate exists
   std::optional<glm::dvec3> end;  // point under the cursor (surface or view plane)
   bool end_on_surface = false;
@@ -62,52 +57,8 @@ struct PickState {
 
 enum class PendingAction { None, Open, Quit };
 
-struct ViewerState {
-  // --- the mesh ---
-  std::filesystem::path mesh_path;
-  bool has_mesh = false;
-  Mesh original;  // as loaded: the "before" view and Reset
-  Mesh current;   // after `iteration` steps
-  std::shared_ptr<const MeshTopology> topology;  // adjacency of the loaded mesh, shared by all steps
-  std::shared_ptr<Mesh> work_mesh;  // the step job's mesh (same connectivity); only a job touches it
-  std::shared_ptr<BilateralFilter> workspace;  // the filter's candidate lists, kept across steps; only a job touches it
-  double step_frame_t0 = -1;  // glfw time a finished step was requested, until its frame is drawn (bench)
-  double overlay_frame_t0 = -1;  // the same until the frame with its curvature colours is drawn (bench)
-  bool step_geometry_shown = false;  // the running step's geometry is in; its curvature is pending
-  bool overlay_pending = false;      // bench: the curvature colours arrived; report their frame
-  std::vector<std::uint32_t> triangles;
-  VertexArrays before, after;
-  std::vector<float> before_rgb, after_rgb, highlight;
-  double mean_edge = 0;
-  glm::dvec3 bbox_center{0}, bbox_lo{0}, bbox_hi{0};
-  double bbox_radius = 1;
-  std::uint64_t positions_hash = 0, saved_hash = 0;
-  LoadReport report;
-
-  // What the renderer must re-upload this frame.
-  bool dirty_topology = false, dirty_before = false, dirty_after = false;
-  bool dirty_colors = false, dirty_highlight = false;
-  bool dirty_colors_after_only = false;  // a step changed only the "after" colours
-
-  // --- the filter ---
-  BilateralParams params;
-  int iteration = 0;
-  int run_n = 10;
-  int run_remaining = 0;
-  bool playing = false;
-  std::deque<Snapshot> undo;
-  std::vector<Snapshot> redo;
-  std::size_t history_max_entries = 64;
-  std::size_t history_max_bytes = std::size_t(512) << 20;
-  BilateralStats last_stats;
-  bool has_stats = false;
-  std::unique_ptr<Job> job;
-  double job_started = 0;
-
-  // --- picking ---
-  PickState pick;
-
-  // --- view ---
+// How the document is shown: camera, view toggles, overlay range, layout.
+struct ViewSettings {
   Camera camera;
   bool split = false;
   bool flat_shading = false;
@@ -117,6 +68,19 @@ struct ViewerState {
   float curvature_range = 1.f;  // |H| mapped to full red/blue; held across steps
   bool show_ui = true;
   float panel_w = 0, menu_h = 0, status_h = 0;  // layout in logical px, measured by the UI each frame
+};
+
+// What the renderer shows beyond the document's arrays, and what it must
+// re-upload this frame. All arrays in slot order, like the document's.
+struct SceneUploads {
+  std::vector<float> before_rgb, after_rgb, highlight;
+  bool dirty_topology = false, dirty_before = false, dirty_after = false;
+  bool dirty_colors = false, dirty_highlight = false;
+  bool dirty_colors_after_only = false;  // a step changed only the "after" colours
+};
+
+// Mouse and keys between GLFW's callbacks and the frame (input.cpp).
+struct InputState {
   DragMode drag = DragMode::None;
   int drag_button = -1;
   glm::vec2 drag_last{0};
@@ -125,16 +89,21 @@ struct ViewerState {
   glm::vec2 last_left_pos{0};
   std::vector<InputEvent> events;
   std::vector<std::string> dropped;
+  bool key_enter = false, key_escape = false;  // seen by our key queue, for dialogs
+};
 
-  // --- screenshots ---
-  int shot_size_mode = 0;  // 0 window, 1 2x window, 2 3840x2160, 3 custom
-  int shot_w = 1920, shot_h = 1080;
-  bool shot_with_ui = false;
-  bool shot_transparent = false;
-  bool shot_requested = false;
-  std::string last_screenshot;
+// The screenshot panel and F12.
+struct ShotSettings {
+  int size_mode = 0;  // 0 window, 1 2x window, 2 3840x2160, 3 custom
+  int w = 1920, h = 1080;
+  bool with_ui = false;
+  bool transparent = false;
+  bool requested = false;
+  std::string last;  // path of the last one written
+};
 
-  // --- dialogs ---
+// The open / save / unsaved-changes / error dialogs.
+struct DialogState {
   std::string open_path;
   std::filesystem::path browse_dir;
   std::vector<std::string> recent;
@@ -143,23 +112,50 @@ struct ViewerState {
   std::string error_message;
   PendingAction pending = PendingAction::None;
   std::string pending_path;
-  bool quit = false;
-  bool key_enter = false, key_escape = false;  // seen by our key queue, for dialogs
-  std::string open_dialog;    // title of the modal on screen, for the dump
+  std::string open_dialog;  // title of the modal on screen, for the dump
   bool confirm_overwrite_save = false;
+};
 
-  // --- status and scripting ---
-  std::string status;
-  bool status_is_error = false;
-  std::string dump_last;
-  int frame = 0;
-  int load_frame = 0;  // `frame` when the current mesh came in
-  bool wake = false;          // input arrived: draw a frame
-  int quiet_frames = 0;       // frames drawn since the last input
-  bool job_finished = false;
-  int script_stage = 0;
+// The worker job and the steps queued behind it (Play, Run N).
+struct WorkState {
+  std::unique_ptr<Job> job;
+  double job_started = 0;
+  int run_n = 10;
+  int run_remaining = 0;
+  bool playing = false;
+  bool step_geometry_shown = false;  // the running step's geometry is in; its curvature is pending
+  bool job_finished = false;         // a job delivered: draw a frame now
+};
+
+// The scripted run, the state dump and the frame benchmark (automation.cpp).
+struct ScriptState {
+  int script_stage = 0;  // 0 waiting for the mesh, 1 stepping, 2 done
   int exit_code = 0;
   bool then_open_done = false;
+  std::string dump_last;  // the dump as last written: rewritten only on change
+  double step_frame_t0 = -1;  // glfw time a finished step was requested, until its frame is drawn (bench)
+  double overlay_frame_t0 = -1;  // the same until the frame with its curvature colours is drawn (bench)
+  bool overlay_pending = false;  // bench: the curvature colours arrived; report their frame
+};
+
+// All the viewer's state, one member per concern; nothing lives in statics.
+struct ViewerState {
+  Document doc;  // meshes, history, parameters (GL-free)
+  WorkState work;
+  PickState pick;
+  ViewSettings view;
+  SceneUploads scene;
+  InputState input;
+  ShotSettings shot;
+  DialogState dialog;
+  ScriptState script;
+  std::string status;
+  bool status_is_error = false;
+  int frame = 0;
+  int load_frame = 0;     // `frame` when the current mesh came in
+  bool wake = false;      // input arrived: draw a frame
+  int quiet_frames = 0;   // frames drawn since the last input
+  bool quit = false;
 };
 
 class Viewer {
@@ -171,15 +167,25 @@ class Viewer {
 
  private:
   friend struct UiAccess;
-  bool init_window();
-  void frame();
-  void build_ui();  // ui.cpp
-  void ui_menu();
-  void ui_panel();
-  void ui_status_bar();
-  void ui_dialogs();
-  void ui_open_dialog();
 
+  // viewer.cpp: the frame loop, layout, uploads, rendering, screenshots
+  void frame();
+  void set_status(std::string s, bool error = false);
+  Rect view_area_fb() const;
+  std::vector<Rect> view_rects(const Rect& area) const;
+  void fit_view();
+  void fit_view(const Rect& area);
+  bool upload_dirty();  // true if anything was uploaded
+  void render_scene(int w, int h, const Rect& area, float pixel_scale, bool transparent);
+  bool take_screenshot(const std::filesystem::path& path, int w, int h, bool with_ui, bool transparent,
+                       std::string& error);
+  std::filesystem::path next_screenshot_path() const;
+
+  // window.cpp: GLFW, GL context, ImGui set-up; the callbacks queue events
+  bool init_window();
+  glm::vec2 cursor_fb() const;  // cursor in framebuffer pixels
+
+  // input.cpp: queued events -> camera, picking, key commands
   void process_input();
   void handle_event(const InputEvent& e);
   void handle_key(int key, int mods);
@@ -187,26 +193,30 @@ class Viewer {
   void update_pick(glm::vec2 cursor_fb);
   void commit_pick();
   std::optional<Hit> pick_at(glm::vec2 cursor_fb, Slot* slot_out = nullptr, Rect* rect_out = nullptr);
+  void set_highlight(const std::vector<int>& vertices);
 
+  // ui_panels.cpp: menu, panel, status bar; ui_dialogs.cpp: the modal dialogs
+  void build_ui();
+  void ui_menu();
+  void ui_panel();
+  void ui_status_bar();
+  void ui_dialogs();
+  void ui_open_dialog();
+
+  // commands.cpp: what the UI and keys ask of the document, and its jobs
   void poll_job();
   void start_load(const std::filesystem::path& path);
   void apply_load(LoadResult&& r);
   bool start_step();
+  void apply_step_geometry(StepResult&& r);
+  void apply_step_curvature(std::vector<float>&& curvature);
   void undo();
   void redo();
   void reset_to_loaded();
-  void push_undo(Snapshot s);
-  Snapshot snapshot_current() const;
-  void restore_snapshot(Snapshot&& snap);
-  void after_positions_changed(bool curvature_changed = true);
+  void sync_document();
   void refit_curvature_range();
   void recolor();
   void recolor_after();
-  void apply_step_geometry(StepResult&& r);
-  void apply_step_curvature(std::vector<float>&& curvature);
-  void set_highlight(const std::vector<int>& vertices);
-  void default_parameters();
-  bool unsaved() const;
   void request_open(const std::string& path);
   void request_quit();
   void save_mesh_to(const std::string& path, bool overwrite);
@@ -214,18 +224,15 @@ class Viewer {
   void load_recent();
   void store_recent() const;
 
-  void set_status(std::string s, bool error = false);
-  bool upload_dirty();  // true if anything was uploaded
-  std::vector<Rect> view_rects(const Rect& area) const;
-  Rect view_area_fb() const;
-  void render_scene(int w, int h, const Rect& area, float pixel_scale, bool transparent);
-  void build_annotations(ImDrawList& dl, const Rect& view_local, int view_index);
+  // annotations.cpp: view labels, colour bar, pick readout
   void draw_annotations(int w, int h, const Rect& area_fb, float scale);
-  bool take_screenshot(const std::filesystem::path& path, int w, int h, bool with_ui, bool transparent,
-                       std::string& error);
-  std::filesystem::path next_screenshot_path() const;
-  void write_dump();
+  void build_annotations(ImDrawList& dl, const Rect& view_local, int view_index);
+
+  // automation.cpp: --screenshot script, --dump-state, --bench-frames
   void run_script();
+  void write_dump();
+  void bench_report_step();
+  void bench_count_frame();
 
   Options opt_;
   ViewerState s_;
@@ -235,17 +242,14 @@ class Viewer {
   float content_scale_ = 1;
   int win_w_ = 0, win_h_ = 0, fb_w_ = 0, fb_h_ = 0;
   bool scripted_ = false;
-  double bench_scene_ms_ = 0, bench_ui_ms_ = 0;
   std::string gl_renderer_;
   int window_samples_ = 0;
-  // The last rendered 3D views (colour + depth), reused while nothing they show changes.
-  struct SceneCache {
-    unsigned int fbo = 0, color = 0, depth = 0;
-    int w = 0, h = 0;
-    bool valid = false;
+  struct Bench {
+    int frames = -1;  // counted frames; -1 until the first idle frame
+    std::chrono::steady_clock::time_point t0;
+    double scene_ms = 0, ui_ms = 0;
   };
-  SceneCache scene_cache_;
-  bool ensure_scene_cache(int w, int h);
+  Bench bench_;
 };
 
 }  // namespace bmd::viewer

@@ -1,0 +1,66 @@
+// Render arrays from a mesh, in slot order: float positions, the normals and
+// the mean curvature the overlay colours.
+#include "render_arrays.h"
+
+#include "core/bilateral.h"
+#include "core/curvature.h"
+
+namespace bmd::viewer {
+
+void to_slot_order(const MeshTopology& topology, std::span<const float> mesh_order, std::size_t components,
+                   std::vector<float>& out) {
+  const std::size_t n = topology.order.size(), c = components;
+  out.resize(n * c);
+  for (std::size_t s = 0; s < n; ++s) {
+    const float* src = &mesh_order[std::size_t(topology.order[s]) * c];
+    for (std::size_t k = 0; k < c; ++k) out[s * c + k] = src[k];
+  }
+}
+
+void compute_arrays(const Mesh& mesh, VertexArrays& out, bool with_curvature, const MeshTopology* topo,
+                    NormalSource normals) {
+  const MeshTopology& topology = *topo;
+  const std::size_t n = topology.order.size();
+  out.positions.resize(3 * n);
+  for (std::size_t s = 0; s < n; ++s) {
+    const Vec3& p = mesh.point(Mesh::VertexHandle(topology.order[s]));
+    for (int k = 0; k < 3; ++k) out.positions[3 * s + k] = float(p[k]);
+  }
+  // Core gives normals in mesh order only, so they take one permutation here
+  // (the filter's own 1-ring normals are parallel and straight into floats;
+  // OpenMesh's circulators are several times slower).
+  std::vector<float> mesh_order(3 * n);
+  if (normals == NormalSource::Filter) {
+    area_normals_float(mesh, topology, mesh_order);
+  } else {
+    std::vector<Vec3> nrm = area_weighted_vertex_normals(mesh);
+    for (std::size_t i = 0; i < n && i < nrm.size(); ++i)
+      for (int k = 0; k < 3; ++k) mesh_order[3 * i + k] = float(nrm[i][k]);
+  }
+  to_slot_order(topology, mesh_order, 3, out.normals);
+  if (with_curvature) out.curvature = slot_curvature(mesh, topology);
+}
+
+std::vector<float> slot_curvature(const Mesh& mesh, const MeshTopology& topology) {
+  std::vector<float> slots;
+  to_slot_order(topology, mean_curvature(mesh, topology), 1, slots);
+  return slots;
+}
+
+std::vector<int> slots_of_vertices(const MeshTopology& topology) {
+  std::vector<int> slot(topology.order.size());
+  for (std::size_t s = 0; s < topology.order.size(); ++s) slot[std::size_t(topology.order[s])] = int(s);
+  return slot;
+}
+
+std::vector<std::uint32_t> triangle_indices(const Mesh& mesh) {
+  std::vector<std::uint32_t> tris;
+  tris.reserve(mesh.n_faces() * 3);
+  for (auto f : mesh.faces()) {
+    // Halfedge order, the order core's barycentric weights refer to.
+    for (auto v : mesh.fv_range(f)) tris.push_back(std::uint32_t(v.idx()));
+  }
+  return tris;
+}
+
+}  // namespace bmd::viewer

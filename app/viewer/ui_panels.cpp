@@ -1,0 +1,330 @@
+// The ImGui panels: menu bar, side panel (pick, filter parameters,
+// iterations, view, screenshot) and status bar. Every widget reads and writes
+// ViewerState; actions go through Viewer methods (commands.cpp).
+#include "viewer.h"
+
+#include "colormap.h"
+
+#include <imgui.h>
+
+#include <algorithm>
+#include <cstdio>
+
+namespace bmd::viewer {
+
+namespace {
+
+void help_marker(const char* text) {
+  ImGui::SameLine();
+  ImGui::TextDisabled("(?)");
+  if (ImGui::IsItemHovered()) {
+    ImGui::BeginTooltip();
+    ImGui::PushTextWrapPos(ImGui::GetFontSize() * 28.f);
+    ImGui::TextUnformatted(text);
+    ImGui::PopTextWrapPos();
+    ImGui::EndTooltip();
+  }
+}
+
+void tooltip(const char* text) {
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", text);
+}
+
+bool input_double(const char* label, double* v, double speed, double min, double max, const char* fmt = "%.5g") {
+  return ImGui::DragScalar(label, ImGuiDataType_Double, v, float(speed), &min, &max, fmt,
+                           ImGuiSliderFlags_AlwaysClamp);
+}
+
+}  // namespace
+
+void Viewer::build_ui() {
+  ui_menu();
+  ui_status_bar();
+  ui_panel();
+  ui_dialogs();
+}
+
+void Viewer::ui_menu() {
+  if (ImGui::BeginMainMenuBar()) {
+    if (ImGui::BeginMenu("File")) {
+      if (ImGui::MenuItem("Open...", "Ctrl+O")) s_.dialog.popup_to_open = "Open mesh";
+      if (ImGui::BeginMenu("Open recent", !s_.dialog.recent.empty())) {
+        for (const auto& r : s_.dialog.recent)
+          if (ImGui::MenuItem(r.c_str())) request_open(r);
+        ImGui::EndMenu();
+      }
+      if (ImGui::MenuItem("Save mesh as...", "Ctrl+S", false, s_.doc.has_mesh())) s_.dialog.popup_to_open = "Save mesh";
+      ImGui::Separator();
+      if (ImGui::MenuItem("Save screenshot", "F12", false, s_.doc.has_mesh())) s_.shot.requested = true;
+      ImGui::Separator();
+      if (ImGui::MenuItem("Quit", "Ctrl+Q")) request_quit();
+      ImGui::EndMenu();
+    }
+    if (ImGui::BeginMenu("View")) {
+      ImGui::MenuItem("Split before / after", nullptr, &s_.view.split);
+      ImGui::MenuItem("Flat shading", nullptr, &s_.view.flat_shading);
+      ImGui::MenuItem("Wireframe", nullptr, &s_.view.wireframe);
+      ImGui::MenuItem("Curvature overlay: before", nullptr, &s_.view.overlay_before);
+      ImGui::MenuItem("Curvature overlay: after", nullptr, &s_.view.overlay_after);
+      ImGui::Separator();
+      if (ImGui::MenuItem("Fit view", "F")) fit_view();
+      ImGui::MenuItem("Show panels", "Tab", &s_.view.show_ui);
+      ImGui::EndMenu();
+    }
+    if (ImGui::BeginMenu("Help")) {
+      ImGui::TextUnformatted(
+          "Left drag: rotate     Right/middle drag: pan     Wheel: zoom at cursor\n"
+          "Double-click: set rotation centre     F: fit view     Tab: hide panels\n"
+          "Ctrl+left drag (or Pick mode): pick centre and radius for σc, σs\n"
+          "Space: one step     Ctrl+Z / Ctrl+Y: undo / redo     Esc: stop\n"
+          "F12: screenshot     Ctrl+S: save mesh     Ctrl+O: open     Ctrl+Q: quit");
+      ImGui::EndMenu();
+    }
+    s_.view.menu_h = ImGui::GetWindowSize().y;
+    ImGui::EndMainMenuBar();
+  }
+}
+
+void Viewer::ui_status_bar() {
+  ImGuiIO& io = ImGui::GetIO();
+  float h = ImGui::GetFrameHeight() + ImGui::GetStyle().WindowPadding.y * 2;
+  ImGui::SetNextWindowPos(ImVec2(0, io.DisplaySize.y - h));
+  ImGui::SetNextWindowSize(ImVec2(io.DisplaySize.x, h));
+  ImGuiWindowFlags f = ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoSavedSettings |
+                       ImGuiWindowFlags_NoBringToFrontOnFocus | ImGuiWindowFlags_NoFocusOnAppearing;
+  ImGui::PushStyleColor(ImGuiCol_WindowBg, ImVec4(0.08f, 0.085f, 0.095f, 1.f));
+  if (ImGui::Begin("##status", nullptr, f)) {
+    if (s_.work.job) {
+      ImGui::SetNextItemWidth(180 * content_scale_);
+      char overlay[64];
+      std::snprintf(overlay, sizeof overlay, "%.0f%%", double(s_.work.job->progress()) * 100);
+      ImGui::ProgressBar(s_.work.job->progress(), ImVec2(180 * content_scale_, 0), overlay);
+      ImGui::SameLine();
+      ImGui::TextUnformatted(s_.work.job->label().c_str());
+      ImGui::SameLine();
+      ImGui::TextDisabled("|");
+      if (s_.work.run_remaining > 0) {
+        ImGui::SameLine();
+        ImGui::Text("(%d more)", s_.work.run_remaining);
+      }
+      ImGui::SameLine();
+    }
+    if (s_.status_is_error) ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.f, 0.45f, 0.4f, 1.f));
+    ImGui::TextUnformatted(s_.status.c_str());
+    if (s_.status_is_error) ImGui::PopStyleColor();
+    if (s_.doc.has_mesh()) {
+      char right[128];
+      std::snprintf(right, sizeof right, "iteration %d  ·  %zu vertices%s", s_.doc.iteration(),
+                    s_.doc.current().n_vertices(), s_.doc.unsaved() ? "  ·  unsaved" : "");
+      float w = ImGui::CalcTextSize(right).x;
+      ImGui::SameLine(std::max(ImGui::GetCursorPosX() + 20, io.DisplaySize.x - w - 12));
+      ImGui::TextDisabled("%s", right);
+    }
+  }
+  s_.view.status_h = h;
+  ImGui::End();
+  ImGui::PopStyleColor();
+}
+
+void Viewer::ui_panel() {
+  ImGuiIO& io = ImGui::GetIO();
+  const float w = 330 * content_scale_;
+  ImGui::SetNextWindowPos(ImVec2(0, s_.view.menu_h));
+  ImGui::SetNextWindowSize(ImVec2(w, io.DisplaySize.y - s_.view.menu_h - s_.view.status_h));
+  ImGuiWindowFlags f = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
+                       ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoSavedSettings |
+                       ImGuiWindowFlags_NoBringToFrontOnFocus;
+  s_.view.panel_w = w;
+  if (!ImGui::Begin("BMD Studio", nullptr, f)) {
+    ImGui::End();
+    return;
+  }
+  const bool busy = s_.work.job != nullptr;
+
+  // --- mesh ---
+  if (s_.doc.has_mesh()) {
+    ImGui::TextUnformatted(s_.doc.path().filename().string().c_str());
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", s_.doc.path().string().c_str());
+    ImGui::TextDisabled("%zu vertices, %zu faces", s_.doc.current().n_vertices(), s_.doc.current().n_faces());
+    ImGui::TextDisabled("mean edge %.4g, bbox diagonal %.4g", s_.doc.mean_edge(),
+                        std::max((s_.doc.bbox_max() - s_.doc.bbox_min()).norm(), 2e-9));
+  } else {
+    ImGui::TextDisabled(busy ? "Loading..." : "No mesh");
+  }
+  ImGui::Separator();
+
+  // --- parameter picking (the paper's user-assisted selection) ---
+  {
+    bool on = s_.pick.mode;
+    if (on) ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.85f, 0.55f, 0.10f, 1.f));
+    if (ImGui::Button(on ? "Picking parameters (on)" : "Pick parameters", ImVec2(-1, 0))) s_.pick.mode = !on;
+    if (on) ImGui::PopStyleColor();
+    tooltip("Press on a region that should be smooth and drag outward: the radius becomes σc, "
+            "σs is the spread of the offsets within it, ρ = 2σc.\n"
+            "Holding Ctrl while pressing the left button does the same once. (P toggles.)");
+    if (s_.pick.centre && s_.pick.estimate) {
+      ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
+      ImGui::TextWrapped("%s r = %.4g, σs = %.4g (%zu vertices)", s_.pick.dragging ? "live:" : "picked:",
+                         s_.pick.radius, s_.pick.estimate->sigma_s, s_.pick.estimate->neighbours);
+      ImGui::PopStyleColor();
+    }
+  }
+
+  // --- parameters ---
+  ImGui::SetNextItemOpen(true, ImGuiCond_Once);
+  if (ImGui::CollapsingHeader("Filter parameters")) {
+    BilateralParams& p = s_.doc.params;
+    double e = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
+    ImGui::PushItemWidth(-110 * content_scale_);
+    ImGui::BeginDisabled(p.adaptive);
+    input_double("σc closeness", &p.sigma_c, e * 0.01, 0.0, e * 1000);
+    help_marker("Spatial Gaussian, model units. From a pick: the radius.");
+    input_double("σs similarity", &p.sigma_s, e * 0.005, 0.0, e * 1000);
+    help_marker("Offset (height) Gaussian, model units. From a pick: the standard deviation of the offsets "
+                "from the tangent plane within the radius.");
+    input_double("ρ radius", &p.rho, e * 0.01, 0.0, e * 1000);
+    help_marker("Neighbourhood radius; 0 means 2σc (the paper's choice).");
+    ImGui::EndDisabled();
+    if (ImGui::SmallButton("ρ = 2σc")) p.rho = 2 * p.sigma_c;
+    ImGui::SameLine();
+    if (ImGui::SmallButton("Defaults")) s_.doc.default_parameters();
+    tooltip("σc = 1 mean edge, ρ = 2σc, σs = 0.35 mean edge: the core's defaults, as bmd denoise uses them");
+    ImGui::SliderInt("normal rings", &p.normal_rings, 1, 6);
+    help_marker("Normals averaged over the k-ring: larger k for very noisy meshes.");
+    int nb = p.neighbourhood == Neighbourhood::Connected ? 0 : 1;
+    if (ImGui::Combo("neighbourhood", &nb, "connected (over edges)\0ball (all within ρ)\0"))
+      p.neighbourhood = nb == 0 ? Neighbourhood::Connected : Neighbourhood::Ball;
+    int nw = p.normal_weighting == NormalWeighting::Area ? 0 : 1;
+    if (ImGui::Combo("normals", &nw, "area-weighted (paper)\0unit sum\0"))
+      p.normal_weighting = nw == 0 ? NormalWeighting::Area : NormalWeighting::UnitSum;
+    ImGui::PopItemWidth();
+    ImGui::Checkbox("preserve volume", &p.preserve_volume);
+    help_marker("Rescale about the centroid after each step so the enclosed volume stays (Desbrun et al.).");
+    ImGui::Checkbox("adaptive (per-vertex σ)", &p.adaptive);
+    help_marker("Per vertex: σc = shortest incident edge, ρ = 2σc, σs from that "
+                "neighbourhood. The fields above are then ignored.");
+  }
+
+  // --- iterations ---
+  ImGui::SetNextItemOpen(true, ImGuiCond_Once);
+  if (ImGui::CollapsingHeader("Iterations")) {
+    ImGui::Text("iteration %d", s_.doc.iteration());
+    ImGui::BeginDisabled(!s_.doc.has_mesh());
+    ImGui::BeginDisabled(busy);
+    if (ImGui::Button("Step")) start_step();
+    tooltip("One bilateral step (Space)");
+    ImGui::EndDisabled();
+    ImGui::SameLine();
+    if (ImGui::Button(s_.work.playing ? "Pause" : "Play")) {
+      s_.work.playing = !s_.work.playing;
+      if (!s_.work.playing) s_.work.run_remaining = 0;
+    }
+    tooltip("Step continuously; the view updates after every step");
+    ImGui::SameLine();
+    ImGui::BeginDisabled(busy || s_.work.playing);
+    if (ImGui::Button("Run")) s_.work.run_remaining = std::max(0, s_.work.run_n);
+    ImGui::EndDisabled();
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(105 * content_scale_);
+    ImGui::InputInt("##runn", &s_.work.run_n, 1, 10);
+    s_.work.run_n = std::clamp(s_.work.run_n, 1, 10000);
+    ImGui::SameLine();
+    ImGui::TextUnformatted("steps");
+
+    ImGui::BeginDisabled(busy);
+    ImGui::BeginDisabled((s_.doc.undo_depth() == 0));
+    if (ImGui::Button("Undo")) undo();
+    ImGui::EndDisabled();
+    ImGui::SameLine();
+    ImGui::BeginDisabled((s_.doc.redo_depth() == 0));
+    if (ImGui::Button("Redo")) redo();
+    ImGui::EndDisabled();
+    ImGui::SameLine();
+    if (ImGui::Button("Reset")) reset_to_loaded();
+    tooltip("Back to the mesh as loaded (undoable)");
+    ImGui::EndDisabled();
+    ImGui::SameLine();
+    const std::size_t bytes = s_.doc.history_bytes();
+    ImGui::TextDisabled("%zu/%zu", s_.doc.undo_depth(), s_.doc.budget().max_entries);
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("Undo history: %zu steps, %.1f MB. Bounded to the last %zu steps or %zu MB, whichever "
+                        "comes first; older steps are dropped (Reset still works).",
+                        s_.doc.undo_depth(), double(bytes) / (1 << 20), s_.doc.budget().max_entries,
+                        s_.doc.budget().max_bytes >> 20);
+    ImGui::EndDisabled();
+    if (busy) {
+      ImGui::ProgressBar(s_.work.job->progress(), ImVec2(-60 * content_scale_, 0));
+      ImGui::SameLine();
+      if (ImGui::Button("Stop")) {
+        s_.work.job->cancel();
+        s_.work.playing = false;
+        s_.work.run_remaining = 0;
+      }
+    }
+    if (s_.doc.last_stats()) {
+      const BilateralStats& st = *s_.doc.last_stats();
+      ImGui::TextDisabled("last: %zu moved, %zu fixed, %.1f neighbours", st.vertices_moved, st.vertices_fixed,
+                          st.mean_neighbours);
+      ImGui::TextDisabled("displacement mean %.3g, max %.3g", st.mean_displacement, st.max_displacement);
+      if (s_.doc.params.preserve_volume) ImGui::TextDisabled("volume scale %.6f", st.volume_scale);
+    }
+  }
+
+  // --- view ---
+  ImGui::SetNextItemOpen(true, ImGuiCond_Once);
+  if (ImGui::CollapsingHeader("View")) {
+    int shading = s_.view.flat_shading ? 1 : 0;
+    ImGui::RadioButton("smooth", &shading, 0);
+    ImGui::SameLine();
+    ImGui::RadioButton("flat", &shading, 1);
+    s_.view.flat_shading = shading == 1;
+    ImGui::SameLine();
+    ImGui::Checkbox("wireframe", &s_.view.wireframe);
+    ImGui::Checkbox("split before / after", &s_.view.split);
+    ImGui::TextUnformatted("curvature overlay:");
+    ImGui::SameLine();
+    ImGui::BeginDisabled(!s_.view.split);
+    ImGui::Checkbox("before", &s_.view.overlay_before);
+    ImGui::EndDisabled();
+    ImGui::SameLine();
+    ImGui::Checkbox("after", &s_.view.overlay_after);
+    ImGui::PushItemWidth(-110 * content_scale_);
+    if (ImGui::SliderFloat("percentile", &s_.view.curvature_percentile, 50.f, 100.f, "%.1f %%"))
+      refit_curvature_range();
+    help_marker("The colour range is ± this percentile of |H| over the mesh as loaded, and stays fixed "
+                "across iterations so colours compare between steps.");
+    float lo = s_.view.curvature_range * 0.01f, hi = s_.view.curvature_range * 100.f;
+    if (ImGui::DragFloat("range |H|", &s_.view.curvature_range, s_.view.curvature_range * 0.01f, lo, hi, "%.4g",
+                         ImGuiSliderFlags_Logarithmic))
+      recolor();
+    ImGui::PopItemWidth();
+    if (ImGui::SmallButton("Re-fit to current")) {
+      float r = abs_percentile(s_.doc.after().curvature, s_.view.curvature_percentile);
+      if (r > 0) s_.view.curvature_range = r;
+      recolor();
+    }
+    tooltip("Fit the range to the current iteration's curvature (same percentile)");
+  }
+
+  // --- screenshot ---
+  ImGui::SetNextItemOpen(false, ImGuiCond_Once);
+  if (ImGui::CollapsingHeader("Screenshot")) {
+    ImGui::PushItemWidth(-110 * content_scale_);
+    ImGui::Combo("size", &s_.shot.size_mode, "window\0""2× window\0""3840×""2160\0custom\0");
+    if (s_.shot.size_mode == 3) {
+      ImGui::InputInt("width", &s_.shot.w, 16, 256);
+      ImGui::InputInt("height", &s_.shot.h, 16, 256);
+      s_.shot.w = std::clamp(s_.shot.w, 16, 16384);
+      s_.shot.h = std::clamp(s_.shot.h, 16, 16384);
+    }
+    ImGui::PopItemWidth();
+    ImGui::Checkbox("include UI", &s_.shot.with_ui);
+    ImGui::SameLine();
+    ImGui::Checkbox("transparent", &s_.shot.transparent);
+    if (ImGui::Button("Save PNG (F12)", ImVec2(-1, 0))) s_.shot.requested = true;
+    if (!s_.shot.last.empty()) ImGui::TextWrapped("last: %s", s_.shot.last.c_str());
+  }
+  ImGui::End();
+}
+
+}  // namespace bmd::viewer
