@@ -30,7 +30,7 @@ endforeach()
 # The CLI tests run the real `bmd` binary.
 add_executable(test_cli test_cli.cpp)
 target_link_libraries(test_cli PRIVATE bmd_test_fixtures GTest::gtest_main)
-target_compile_definitions(test_cli PRIVATE BMD_CLI="$<TARGET_FILE:bmd>")
+target_compile_definitions(test_cli PRIVATE BMD_CLI="$<TARGET_FILE:bmd>" BMD_PROJECT_VERSION="${PROJECT_VERSION}")
 add_dependencies(test_cli bmd)
 gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
 

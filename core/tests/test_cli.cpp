@@ -49,7 +49,7 @@ TEST(Cli, VersionAndHelp) {
   auto dir = test::scratch_dir("cli-version");
   auto r = bmd_cli("--version", dir);
   EXPECT_EQ(r.code, 0);
-  EXPECT_EQ(r.out, "bmd 0.1.0\n");
+  EXPECT_EQ(r.out, "bmd " BMD_PROJECT_VERSION "\n");  // the project version, exactly
   r = bmd_cli("denoise --help", dir);
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.out.find("--sigma-c-edges"), std::string::npos);
