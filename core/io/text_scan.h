@@ -42,13 +42,19 @@ inline std::string value_name(double v) {
 // doubles come back bit-exact; it also recognises nan/inf so they can be
 // reported instead of being mistaken for garbage.
 
-template <class F>
-bool parse_float(std::string_view tok, F& out) {
+// from_chars takes no leading '+', which files do write: drop one, and
+// refuse "+-" (false) and an empty token.
+inline bool drop_plus_sign(std::string_view& tok) {
   if (!tok.empty() && tok[0] == '+') {
     tok.remove_prefix(1);
     if (!tok.empty() && tok[0] == '-') return false;
   }
-  if (tok.empty()) return false;
+  return !tok.empty();
+}
+
+template <class F>
+bool parse_float(std::string_view tok, F& out) {
+  if (!drop_plus_sign(tok)) return false;
   const char* end = tok.data() + tok.size();
   auto [p, ec] = std::from_chars(tok.data(), end, out);
   if (p != end) return false;
@@ -62,11 +68,7 @@ bool parse_float(std::string_view tok, F& out) {
 }
 
 inline bool parse_int(std::string_view tok, std::int64_t& out) {
-  if (!tok.empty() && tok[0] == '+') {
-    tok.remove_prefix(1);
-    if (!tok.empty() && tok[0] == '-') return false;
-  }
-  if (tok.empty()) return false;
+  if (!drop_plus_sign(tok)) return false;
   const char* end = tok.data() + tok.size();
   auto [p, ec] = std::from_chars(tok.data(), end, out);
   return ec == std::errc() && p == end;

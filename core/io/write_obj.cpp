@@ -8,21 +8,11 @@ void write_obj(AtomicFile& out, const Soup& m) {
   out.write("# BMD Studio\n");
   for (const auto& p : m.vertices) {
     out.write("v ");
-    put_number(out, p[0]);
-    out.write(" ");
-    put_number(out, p[1]);
-    out.write(" ");
-    put_number(out, p[2]);
-    out.write("\n");
+    put_point_line(out, p);
   }
   for (const auto& t : m.triangles) {
     out.write("f ");
-    put_integer(out, t[0] + 1);
-    out.write(" ");
-    put_integer(out, t[1] + 1);
-    out.write(" ");
-    put_integer(out, t[2] + 1);
-    out.write("\n");
+    put_triangle_line(out, t, 1);
   }
 }
 

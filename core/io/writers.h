@@ -32,6 +32,27 @@ inline void put_integer(AtomicFile& out, long long v) {
   out.write(std::string_view(b, static_cast<std::size_t>(r.ptr - b)));
 }
 
+// "x y z\n" in put_number's exact digits (OBJ and OFF vertex lines, after
+// the caller's prefix).
+inline void put_point_line(AtomicFile& out, const Vec3& p) {
+  put_number(out, p[0]);
+  out.write(" ");
+  put_number(out, p[1]);
+  out.write(" ");
+  put_number(out, p[2]);
+  out.write("\n");
+}
+
+// "a b c\n" with `base` added to each corner index (OBJ counts from 1).
+inline void put_triangle_line(AtomicFile& out, const std::array<int, 3>& t, int base) {
+  put_integer(out, t[0] + base);
+  out.write(" ");
+  put_integer(out, t[1] + base);
+  out.write(" ");
+  put_integer(out, t[2] + base);
+  out.write("\n");
+}
+
 // Little endian whatever the host, as binary PLY (our choice) and STL require.
 template <class T>
 void put_le(AtomicFile& out, T v) {
