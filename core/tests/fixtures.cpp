@@ -1,10 +1,13 @@
 #include "fixtures.h"
 
+#include "core/noise.h"
+
 #include <cmath>
 #include <fstream>
 #include <map>
 #include <sstream>
 #include <utility>
+#include <vector>
 
 namespace bmd::test {
 
@@ -139,6 +142,26 @@ std::string read_text(const std::filesystem::path& p) {
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+Mesh noisy(Mesh m, double sigma_edges, std::uint64_t seed) {
+  NoiseParams p;
+  p.sigma = sigma_edges;
+  p.seed = seed;
+  add_noise(m, p);
+  return m;
+}
+
+Mesh two_sheets() {
+  Mesh a = noisy(plane(24, 24.0), 0.1, 11), b = noisy(plane(24, 24.0), 0.1, 12);
+  std::vector<Mesh::VertexHandle> vb;
+  for (auto v : b.vertices()) vb.push_back(a.add_vertex(b.point(v) + Vec3(0.3, 0.2, 0.6)));
+  for (auto f : b.faces()) {
+    std::vector<Mesh::VertexHandle> c;
+    for (auto v : b.fv_range(f)) c.push_back(vb[v.idx()]);
+    a.add_face(c);
+  }
+  return a;
 }
 
 }  // namespace bmd::test

@@ -17,6 +17,8 @@
 #include <random>
 
 using namespace bmd;
+using test::noisy;
+using test::two_sheets;
 
 namespace {
 
@@ -26,13 +28,6 @@ double rms_z(const Mesh& m) {
   return std::sqrt(s / m.n_vertices());
 }
 
-Mesh noisy(Mesh m, double sigma_edges, std::uint64_t seed = 7) {
-  NoiseParams p;
-  p.sigma = sigma_edges;
-  p.seed = seed;
-  add_noise(m, p);
-  return m;
-}
 
 BilateralParams params_edges(const Mesh& m, double sc, double ss) {
   double e = mean_edge_length(m);
@@ -42,19 +37,6 @@ BilateralParams params_edges(const Mesh& m, double sc, double ss) {
   return p;
 }
 
-// Two noisy parallel sheets 0.6 mean edges apart: within rho of each other in
-// space, but not connected over edges.
-Mesh two_sheets() {
-  Mesh a = noisy(test::plane(24, 24.0), 0.1, 11), b = noisy(test::plane(24, 24.0), 0.1, 12);
-  std::vector<Mesh::VertexHandle> vb;
-  for (auto v : b.vertices()) vb.push_back(a.add_vertex(b.point(v) + Vec3(0.3, 0.2, 0.6)));
-  for (auto f : b.faces()) {
-    std::vector<Mesh::VertexHandle> c;
-    for (auto v : b.fv_range(f)) c.push_back(vb[v.idx()]);
-    a.add_face(c);
-  }
-  return a;
-}
 
 }  // namespace
 

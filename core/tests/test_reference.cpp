@@ -24,30 +24,12 @@
 #include <string>
 
 using namespace bmd;
+using test::noisy;
+using test::two_sheets;
 
 namespace {
 
-Mesh noisy(Mesh m, double sigma_edges, std::uint64_t seed = 7) {
-  NoiseParams p;
-  p.sigma = sigma_edges;
-  p.seed = seed;
-  add_noise(m, p);
-  return m;
-}
 
-// Two noisy parallel sheets 0.6 mean edges apart: within rho of each other in
-// space, but not connected over edges (connected and ball differ).
-Mesh two_sheets() {
-  Mesh a = noisy(test::plane(24, 24.0), 0.1, 11), b = noisy(test::plane(24, 24.0), 0.1, 12);
-  std::vector<Mesh::VertexHandle> vb;
-  for (auto v : b.vertices()) vb.push_back(a.add_vertex(b.point(v) + Vec3(0.3, 0.2, 0.6)));
-  for (auto f : b.faces()) {
-    std::vector<Mesh::VertexHandle> c;
-    for (auto v : b.fv_range(f)) c.push_back(vb[v.idx()]);
-    a.add_face(c);
-  }
-  return a;
-}
 
 struct Shape {
   std::string name;
