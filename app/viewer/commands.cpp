@@ -233,15 +233,32 @@ void Viewer::request_quit() {
   s_.quit = true;
 }
 
-void Viewer::save_mesh_to(const std::string& path, bool overwrite) {
+bool Viewer::save_mesh_to(const std::string& path, bool overwrite) {
   try {
     s_.doc.save(path, overwrite);
     set_status("Saved " + path + " (iteration " + std::to_string(s_.doc.iteration()) + ")");
+    return true;
   } catch (const Error& e) {
     set_status(std::string("Save failed: ") + e.what(), true);
     s_.dialog.error_message = std::string("Could not save the mesh.\n\n") + e.what();
     s_.dialog.popup_to_open = "Error";
+    return false;
   }
+}
+
+// "Save first..." in the unsaved-changes question leaves its Quit or Open
+// pending: done once the save succeeded, dropped if it failed or was cancelled
+// (the mesh stays open, nothing is lost).
+void Viewer::save_dialog_closed(bool saved) {
+  const PendingAction action = s_.dialog.pending;
+  s_.dialog.pending = PendingAction::None;
+  if (!saved || action == PendingAction::None) {
+    if (action != PendingAction::None)
+      set_status(action == PendingAction::Quit ? "Not saved: quit cancelled" : "Not saved: open cancelled");
+    return;
+  }
+  if (action == PendingAction::Quit) s_.quit = true;
+  else if (action == PendingAction::Open) start_load(s_.dialog.pending_path);
 }
 
 void Viewer::load_recent() {

@@ -214,6 +214,7 @@ void Viewer::handle_key(int key, int mods) {
   }
   if (key == GLFW_KEY_ENTER || key == GLFW_KEY_KP_ENTER) s_.input.key_enter = true;
   if (key == GLFW_KEY_ESCAPE) s_.input.key_escape = true;
+  if (ctrl && key == GLFW_KEY_S) s_.input.key_save = true;
   // Screenshots work over dialogs too (to document them), but not while typing.
   if (key == GLFW_KEY_F12 && !io.WantTextInput) {
     s_.shot.requested = true;

@@ -85,7 +85,7 @@ void Viewer::ui_dialogs() {
       s_.dialog.browse_dir = s_.doc.path().parent_path();
     if (s_.dialog.popup_to_open != "Save mesh" || s_.doc.has_mesh()) ImGui::OpenPopup(s_.dialog.popup_to_open.c_str());
     s_.dialog.popup_to_open.clear();
-    s_.input.key_enter = s_.input.key_escape = false;  // keys from before the dialog are not for it
+    s_.input.key_enter = s_.input.key_escape = s_.input.key_save = false;  // keys from before the dialog are not for it
   }
   s_.dialog.open_dialog.clear();
   ImVec2 centre = ImGui::GetMainViewport()->GetCenter();
@@ -113,7 +113,7 @@ void Viewer::ui_dialogs() {
     if (exists && s_.dialog.confirm_overwrite_save) {
       ImGui::TextColored(ImVec4(1, 0.5f, 0.4f, 1), "Replace the existing file?");
       if (ImGui::Button("Replace")) {
-        save_mesh_to(s_.dialog.save_path, true);
+        save_dialog_closed(save_mesh_to(s_.dialog.save_path, true));
         ImGui::CloseCurrentPopup();
       }
       ImGui::SameLine();
@@ -123,12 +123,15 @@ void Viewer::ui_dialogs() {
         if (exists) {
           s_.dialog.confirm_overwrite_save = true;  // ask first: never overwrite silently
         } else {
-          save_mesh_to(s_.dialog.save_path, false);
+          save_dialog_closed(save_mesh_to(s_.dialog.save_path, false));
           ImGui::CloseCurrentPopup();
         }
       }
       ImGui::SameLine();
-      if (ImGui::Button("Cancel", ImVec2(120 * content_scale_, 0)) || s_.input.key_escape) ImGui::CloseCurrentPopup();
+      if (ImGui::Button("Cancel", ImVec2(120 * content_scale_, 0)) || s_.input.key_escape) {
+        save_dialog_closed(false);
+        ImGui::CloseCurrentPopup();
+      }
     }
     ImGui::EndPopup();
   }
@@ -136,7 +139,7 @@ void Viewer::ui_dialogs() {
   ImGui::SetNextWindowPos(centre, ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
   if (ImGui::BeginPopupModal("Unsaved changes", nullptr, f)) {
     s_.dialog.open_dialog = "Unsaved changes";
-    ImGui::Text("The mesh has %d filter iteration(s) that are not saved.", s_.doc.iteration());
+    ImGui::Text("The mesh at iteration %d has changes that are not saved.", s_.doc.iteration());
     ImGui::TextUnformatted(s_.dialog.pending == PendingAction::Quit ? "Quit anyway?" : "Open another mesh anyway?");
     if (ImGui::Button("Discard", ImVec2(120 * content_scale_, 0))) {
       ImGui::CloseCurrentPopup();
@@ -145,11 +148,12 @@ void Viewer::ui_dialogs() {
       s_.dialog.pending = PendingAction::None;
     }
     ImGui::SameLine();
-    if (ImGui::Button("Save first...", ImVec2(120 * content_scale_, 0))) {
+    // Keeps the pending action: the save dialog carries it out once saved.
+    if (ImGui::Button("Save first...", ImVec2(120 * content_scale_, 0)) || s_.input.key_save) {
       ImGui::CloseCurrentPopup();
-      s_.dialog.pending = PendingAction::None;
       s_.dialog.popup_to_open = "Save mesh";
     }
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("Ctrl+S");
     ImGui::SameLine();
     // Escape cancels; Enter does nothing here, discarding work needs a click.
     if (ImGui::Button("Cancel", ImVec2(120 * content_scale_, 0)) || s_.input.key_escape) {
@@ -169,7 +173,7 @@ void Viewer::ui_dialogs() {
       ImGui::CloseCurrentPopup();
     ImGui::EndPopup();
   }
-  s_.input.key_enter = s_.input.key_escape = false;
+  s_.input.key_enter = s_.input.key_escape = s_.input.key_save = false;
 }
 
 }  // namespace bmd::viewer

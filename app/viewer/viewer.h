@@ -90,6 +90,7 @@ struct InputState {
   std::vector<InputEvent> events;
   std::vector<std::string> dropped;
   bool key_enter = false, key_escape = false;  // seen by our key queue, for dialogs
+  bool key_save = false;  // Ctrl+S over a dialog: "Save first..." in the unsaved-changes question
 };
 
 // The screenshot panel and F12.
@@ -219,7 +220,8 @@ class Viewer {
   void recolor_after();
   void request_open(const std::string& path);
   void request_quit();
-  void save_mesh_to(const std::string& path, bool overwrite);
+  bool save_mesh_to(const std::string& path, bool overwrite);  // true when saved
+  void save_dialog_closed(bool saved);  // carries out or drops a Quit/Open waiting for the save
   void add_recent(const std::string& path);
   void load_recent();
   void store_recent() const;

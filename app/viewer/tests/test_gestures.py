@@ -279,11 +279,28 @@ def run(a, proc, work, dump):
     g.xdo("key", "ctrl+z")
     s = wait(lambda s: s["iteration"] == 2 and not s["unsaved"], "undo back to the saved positions: nothing unsaved")
 
+    # --- "Save first..." keeps the Quit that asked for it: Escape from the save
+    # dialog drops it, a save carries it out.
+    g.xdo("key", "space")
+    s = wait(lambda s: s["iteration"] == 3 and not s["busy"] and s["unsaved"], "a step after the undo: unsaved again")
     g.xdo("key", "ctrl+q")
+    s = wait(lambda s: s["dialog"] == "Unsaved changes", "Ctrl+Q asks again", 20)
+    g.xdo("key", "ctrl+s")
+    s = wait(lambda s: s["dialog"] == "Save mesh", "Ctrl+S in the question: save first", 20)
+    g.xdo("key", "Escape")
+    s = wait(lambda s: s["dialog"] == "" and "quit cancelled" in s["status"], "Escape from saving cancels the quit", 20)
+    g.check(proc.poll() is None and s["unsaved"], "... and the viewer stays, still unsaved")
+    g.xdo("key", "ctrl+q")
+    s = wait(lambda s: s["dialog"] == "Unsaved changes", "Ctrl+Q asks once more", 20)
+    g.xdo("key", "ctrl+s")
+    s = wait(lambda s: s["dialog"] == "Save mesh", "save first again", 20)
+    os.remove(target)  # so Enter saves without the replace question
+    g.xdo("key", "Return")
     t0 = time.time()
     while proc.poll() is None and time.time() - t0 < 20:
         time.sleep(0.1)
-    g.check(proc.returncode == 0, f"Ctrl+Q quits with exit code 0 (got {proc.returncode})")
+    g.check(proc.returncode == 0, f"after the save the viewer quits, as asked, with exit code 0 (got {proc.returncode})")
+    g.check(os.path.exists(target) and open(target, "rb").read() != saved_bytes, "the save wrote iteration 3")
 
 
 if __name__ == "__main__":
