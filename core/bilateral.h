@@ -127,8 +127,11 @@ class BilateralFilter {
 
   // One step. Throws InvalidArgument for out-of-range parameters or a mesh
   // of another connectivity than the filter's; `progress` as for
-  // bilateral_denoise (cancelling leaves the mesh unchanged).
-  BilateralStats step(Mesh& mesh, const BilateralParams& params = {}, const ProgressFn& progress = {});
+  // bilateral_denoise (cancelling leaves the mesh unchanged). Candidate lists
+  // cost about two steps to build and pay off from the second step on: pass
+  // more_steps_follow = false for a lone step, which then searches afresh.
+  BilateralStats step(Mesh& mesh, const BilateralParams& params = {}, const ProgressFn& progress = {},
+                      bool more_steps_follow = true);
 
   const MeshTopology& topology() const;
   std::size_t bytes() const;  // heap bytes of the lists and buffers (not the topology)

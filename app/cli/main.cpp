@@ -155,13 +155,10 @@ int run_denoise(const DenoiseArgs& a) {
   const double v0 = bmd::signed_volume(mesh).volume;
   Progress prog;
   bmd::BilateralStats s;
-  // Candidate lists reused from step to step: building them costs about two
-  // steps, so they pay off from the second step on.
-  std::optional<bmd::BilateralFilter> filter;
-  if (a.iterations > 1) filter.emplace(mesh);
+  bmd::BilateralFilter filter(mesh);
   for (int i = 0; i < a.iterations; ++i) {
     prog.label = "iteration " + std::to_string(i + 1) + "/" + std::to_string(a.iterations);
-    s = filter ? filter->step(mesh, p, std::ref(prog)) : bmd::bilateral_denoise(mesh, p, 1, std::ref(prog));
+    s = filter.step(mesh, p, std::ref(prog), a.iterations > 1);
     prog.done();
     std::cout << "iteration " << i + 1 << ": moved " << s.vertices_moved << ", fixed " << s.vertices_fixed
               << ", mean neighbours " << fmt(s.mean_neighbours, 4) << ", max displacement " << fmt(s.max_displacement)

@@ -42,17 +42,14 @@ BilateralParams resolve_params(const BilateralParams& params, const Mesh& mesh) 
 BilateralStats bilateral_denoise(Mesh& mesh, const BilateralParams& params, int iterations,
                                  const ProgressFn& progress) {
   if (iterations < 0) throw InvalidArgument("iterations must be >= 0 (got " + std::to_string(iterations) + ")");
-  const BilateralParams p = resolve_params(params, mesh);
-  detail::validate(p);
-  const MeshTopology topo = build_topology(mesh);
-  Workspace ws;
+  detail::validate(resolve_params(params, mesh));  // bad parameters fail even for 0 iterations
+  BilateralFilter filter(mesh);
   BilateralStats last;
   for (int i = 0; i < iterations; ++i) {
     ProgressFn sub;
     if (progress)
       sub = [&](float f) { return progress((static_cast<float>(i) + f) / static_cast<float>(iterations)); };
-    // Lists pay off from the second step on.
-    last = detail::step(mesh, p, topo, ws, iterations > 1, sub);
+    last = filter.step(mesh, params, sub, iterations > 1);
   }
   return last;
 }
@@ -84,8 +81,9 @@ void BilateralFilter::prepare(const Mesh& mesh, const BilateralParams& params, c
   detail::prepare_lists(mesh, impl_->resolve(params, mesh), *impl_->topology, impl_->ws, progress);
 }
 
-BilateralStats BilateralFilter::step(Mesh& mesh, const BilateralParams& params, const ProgressFn& progress) {
-  return detail::step(mesh, impl_->resolve(params, mesh), *impl_->topology, impl_->ws, true, progress);
+BilateralStats BilateralFilter::step(Mesh& mesh, const BilateralParams& params, const ProgressFn& progress,
+                                     bool more_steps_follow) {
+  return detail::step(mesh, impl_->resolve(params, mesh), *impl_->topology, impl_->ws, more_steps_follow, progress);
 }
 
 const MeshTopology& BilateralFilter::topology() const { return *impl_->topology; }
