@@ -1,5 +1,14 @@
 # `bmd`: the command-line tool (batch denoising, noise synthesis, metrics).
-add_executable(bmd main.cpp)
+# One file per subcommand; common.cpp holds what they share.
+add_executable(bmd
+  main.cpp
+  common.cpp
+  cmd_denoise.cpp
+  cmd_noise.cpp
+  cmd_metrics.cpp
+  cmd_info.cpp
+  cmd_estimate.cpp
+)
 target_link_libraries(bmd PRIVATE bmd_core bmd_app_common bmd::cli11)
 target_compile_definitions(bmd PRIVATE BMD_VERSION="${BMD_VERSION}")
 install(TARGETS bmd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)

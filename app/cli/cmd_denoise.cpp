@@ -1,0 +1,133 @@
+// `bmd denoise`: the bilateral filter over a mesh file.
+#include "common.h"
+
+#include "core/bilateral.h"
+#include "core/errors.h"
+#include "core/estimate.h"
+#include "core/volume.h"
+
+#include <iostream>
+#include <optional>
+
+namespace bmd::cli {
+namespace {
+
+struct DenoiseArgs {
+  std::string in, out;
+  std::optional<double> sigma_c, sigma_c_edges, sigma_s, sigma_s_edges, rho, radius, radius_edges;
+  std::optional<int> estimate_at;
+  bool adaptive = false, preserve_volume = false, include_self = false, overwrite = false, ascii = false;
+  int iterations = 3, normal_rings = 1, threads = 0;
+  std::string neighbourhood = "connected", normal_weighting = "area";
+};
+
+int run_denoise(const DenoiseArgs& a) {
+  check_output(a.out, a.overwrite);
+  Mesh mesh = load(a.in);
+  const double edge = mean_edge_length(mesh);
+  check_edge_units(edge, a.sigma_c_edges || a.sigma_s_edges || a.radius_edges ||
+                             (!a.estimate_at && !a.adaptive && (!a.sigma_c || !a.sigma_s)));
+  BilateralParams p;  // sigmas left at 0 take the core's defaults, relative to the mean edge
+  p.adaptive = a.adaptive;
+  p.preserve_volume = a.preserve_volume;
+  p.include_self = a.include_self;
+  p.normal_rings = a.normal_rings;
+  p.threads = a.threads;
+  p.neighbourhood = a.neighbourhood == "ball" ? Neighbourhood::Ball : Neighbourhood::Connected;
+  p.normal_weighting = a.normal_weighting == "unit-sum" ? NormalWeighting::UnitSum : NormalWeighting::Area;
+  std::string how;
+  if (a.estimate_at) {
+    double r = a.radius ? *a.radius : *a.radius_edges * edge;
+    auto e = estimate_parameters(mesh, *a.estimate_at, r);
+    if (e.neighbours == 0)
+      throw InvalidArgument("no vertex lies within radius " + fmt(r) + " of vertex " +
+                                 std::to_string(*a.estimate_at) + ": choose a larger radius");
+    // A zero estimate must not fall back to the default silently.
+    if (!(e.sigma_s > 0) && !a.sigma_s && !a.sigma_s_edges && !a.adaptive)
+      throw InvalidArgument("sigma_s must be a positive number (got " + std::to_string(e.sigma_s) + ")");
+    p = e.to_params(p);
+    how = "estimated at vertex " + std::to_string(*a.estimate_at) + " from " + std::to_string(e.neighbours) + " neighbours";
+  }
+  if (a.sigma_c) p.sigma_c = *a.sigma_c;
+  if (a.sigma_c_edges) p.sigma_c = *a.sigma_c_edges * edge;
+  if (a.sigma_s) p.sigma_s = *a.sigma_s;
+  if (a.sigma_s_edges) p.sigma_s = *a.sigma_s_edges * edge;
+  if (a.rho) p.rho = *a.rho;
+  else if (!a.estimate_at) p.rho = 0;  // 2 sigma_c
+  if (a.estimate_at && (a.sigma_c || a.sigma_c_edges)) p.rho = 2 * p.sigma_c;
+  if (!p.adaptive) p = resolve_params(p, edge);  // in model units, to print them
+
+  if (p.adaptive)
+    std::cout << "parameters: adaptive (per vertex sigma_c = shortest edge, sigma_s = std of |h|)\n";
+  else
+    std::cout << "parameters: sigma_c=" << fmt(p.sigma_c) << " sigma_s=" << fmt(p.sigma_s) << " rho=" << fmt(p.rho)
+              << " (mean edge " << fmt(edge) << (how.empty() ? "" : "; " + how) << ")\n";
+  const double v0 = signed_volume(mesh).volume;
+  Progress prog;
+  BilateralStats s;
+  BilateralFilter filter(mesh);
+  for (int i = 0; i < a.iterations; ++i) {
+    prog.label = "iteration " + std::to_string(i + 1) + "/" + std::to_string(a.iterations);
+    s = filter.step(mesh, p, std::ref(prog), a.iterations > 1);
+    prog.done();
+    std::cout << "iteration " << i + 1 << ": moved " << s.vertices_moved << ", fixed " << s.vertices_fixed
+              << ", mean neighbours " << fmt(s.mean_neighbours, 4) << ", max displacement " << fmt(s.max_displacement)
+              << ", mean displacement " << fmt(s.mean_displacement) << "\n";
+  }
+  auto vi = signed_volume(mesh);
+  std::cout << "volume: " << fmt(v0) << " -> " << fmt(vi.volume) << " (ratio " << fmt(v0 != 0 ? vi.volume / v0 : 0)
+            << (vi.loops_closed ? ", " + std::to_string(vi.loops_closed) + " boundary loops closed virtually" : "")
+            << (p.preserve_volume ? ", preserved" : "") << ")\n";
+  SaveOptions so;
+  so.overwrite = a.overwrite;
+  so.encoding = a.ascii ? Encoding::Ascii : Encoding::Binary;
+  save(mesh, a.out, so);
+  std::cout << "wrote " << a.out << "\n";
+  return 0;
+}
+
+}  // namespace
+
+Subcommand add_denoise(CLI::App& app) {
+  auto args = std::make_shared<DenoiseArgs>();
+  DenoiseArgs& d = *args;
+  auto* den = app.add_subcommand("denoise", "Denoise a mesh with the bilateral filter");
+  den->add_option("IN", d.in, "Input mesh (.obj .ply .off .stl)")->required();
+  den->add_option("-o,--output", d.out, "Output mesh; format from the extension")->required();
+  auto* sc = den->add_option("--sigma-c", d.sigma_c, "Closeness sigma in model units (default 1 mean edge)")->check(CLI::PositiveNumber);
+  auto* sce = den->add_option("--sigma-c-edges", d.sigma_c_edges, "Closeness sigma in mean edge lengths")->check(CLI::PositiveNumber);
+  auto* ss = den->add_option("--sigma-s", d.sigma_s, "Similarity sigma in model units (default 0.35 mean edge)")->check(CLI::PositiveNumber);
+  auto* sse = den->add_option("--sigma-s-edges", d.sigma_s_edges, "Similarity sigma in mean edge lengths")->check(CLI::PositiveNumber);
+  den->add_option("--rho", d.rho, "Neighbourhood radius in model units (default 2 sigma_c)")->check(CLI::PositiveNumber);
+  auto* est = den->add_option("--estimate-at", d.estimate_at, "The paper's scheme: sigma_c = radius, rho = 2 radius, "
+                              "sigma_s = std of offsets around this vertex")->check(CLI::NonNegativeNumber);
+  auto* rad = den->add_option("--radius", d.radius, "Radius for --estimate-at, model units")->check(CLI::PositiveNumber);
+  auto* rade = den->add_option("--radius-edges", d.radius_edges, "Radius for --estimate-at, mean edge lengths")->check(CLI::PositiveNumber);
+  auto* ada = den->add_flag("--adaptive", d.adaptive, "Per vertex: sigma_c = shortest incident edge, sigma_s = std of |h|");
+  den->add_option("--iterations", d.iterations, "Number of iterations (default 3)")->check(CLI::NonNegativeNumber);
+  den->add_flag("--preserve-volume", d.preserve_volume, "Rescale about the centroid to keep the volume after each step");
+  den->add_option("--normal-rings", d.normal_rings, "Rings of faces averaged for the normal (default 1)")->check(CLI::Range(1, 16));
+  den->add_option("--normal-weighting", d.normal_weighting, "area (default, the paper) or unit-sum")
+      ->check(CLI::IsMember({"area", "unit-sum"}));
+  den->add_option("--neighbourhood,--neighborhood", d.neighbourhood, "connected (default: grown over edges) or ball")
+      ->check(CLI::IsMember({"connected", "ball"}));
+  den->add_flag("--include-self", d.include_self, "Count the vertex as its own neighbour (off by default)");
+  den->add_option("--threads", d.threads, "Threads (default 0 = all cores; the result is the same for any count)")
+      ->check(CLI::NonNegativeNumber);
+  den->add_flag("--ascii", d.ascii, "Write PLY or STL as text (default binary)");
+  den->add_flag("--overwrite", d.overwrite, "Replace the output file if it exists");
+  sc->excludes(sce);
+  ss->excludes(sse);
+  rad->excludes(rade);
+  rad->needs(est);
+  rade->needs(est);
+  ada->excludes(est)->excludes(sc)->excludes(sce)->excludes(ss)->excludes(sse);
+  den->callback([&d] {
+    if (d.estimate_at && !d.radius && !d.radius_edges)
+      throw CLI::ValidationError("--estimate-at", "needs --radius or --radius-edges");
+  });
+
+  return {den, [args] { return run_denoise(*args); }};
+}
+
+}  // namespace bmd::cli

@@ -1,0 +1,46 @@
+// `bmd estimate`: the paper's parameter estimate around a vertex.
+#include "common.h"
+
+#include "core/estimate.h"
+#include "core/volume.h"
+
+#include <iostream>
+#include <optional>
+
+namespace bmd::cli {
+namespace {
+
+int run_estimate(const std::string& in, int vertex, std::optional<double> radius, std::optional<double> radius_edges) {
+  Mesh m = load(in);
+  check_edge_units(mean_edge_length(m), !radius);
+  double r = radius ? *radius : *radius_edges * mean_edge_length(m);
+  auto e = estimate_parameters(m, vertex, r);
+  std::cout << "sigma_c=" << exact(e.sigma_c) << "\nsigma_s=" << exact(e.sigma_s) << "\nrho=" << exact(e.rho)
+            << "\nneighbours=" << e.neighbours << "\n";
+  return 0;
+}
+
+}  // namespace
+
+Subcommand add_estimate(CLI::App& app) {
+  struct Args {
+    std::string in;
+    int vertex = 0;
+    std::optional<double> r, re;
+  };
+  auto args = std::make_shared<Args>();
+  auto& [est_in, est_vertex, est_r, est_re] = *args;
+  auto* esc = app.add_subcommand("estimate", "The paper's parameter estimate around a vertex");
+  esc->add_option("IN", est_in, "Mesh")->required();
+  esc->add_option("--vertex", est_vertex, "Centre vertex, 0-based")->required()->check(CLI::NonNegativeNumber);
+  auto* er = esc->add_option("--radius", est_r, "Radius in model units")->check(CLI::PositiveNumber);
+  auto* ere = esc->add_option("--radius-edges", est_re, "Radius in mean edge lengths")->check(CLI::PositiveNumber);
+  er->excludes(ere);
+  esc->callback([&est_r, &est_re] {
+    if (!est_r && !est_re) throw CLI::RequiredError("--radius or --radius-edges");
+  });
+
+  return {esc, [args] { return run_estimate(args->in, args->vertex, args->r, args->re); }};
+}
+
+}  // namespace bmd::cli

@@ -1,0 +1,46 @@
+// `bmd info`: what a mesh file holds.
+#include "common.h"
+
+#include "core/topology.h"
+#include "core/volume.h"
+
+#include <iostream>
+
+namespace bmd::cli {
+namespace {
+
+int run_info(const std::string& in) {
+  LoadReport rep;
+  Mesh m = load(in, &rep);
+  auto s = summarize(m);
+  auto v = signed_volume(m);
+  std::cout << "file: " << in << " (" << rep.format << ")\n"
+            << "vertices: " << s.vertices << " (" << s.unreferenced_vertices << " unreferenced)\n"
+            << "faces: " << s.faces;
+  if (rep.polygons_triangulated) std::cout << " (" << rep.polygons_triangulated << " polygons triangulated)";
+  std::cout << "\nedges: " << s.edges << "\n"
+            << "boundary loops: " << s.boundary_loops << " (" << s.boundary_edges << " boundary edges)\n"
+            << "non-manifold: " << rep.faces_on_split_vertices << " faces kept on " << rep.vertices_added_by_split
+            << " split vertices\n"
+            << "degenerate faces: " << s.degenerate_faces << "\n"
+            << "mean edge length: " << fmt(s.mean_edge) << "\n"
+            << "bounding box: [" << fmt(s.bbox_min[0]) << ", " << fmt(s.bbox_min[1]) << ", " << fmt(s.bbox_min[2])
+            << "] - [" << fmt(s.bbox_max[0]) << ", " << fmt(s.bbox_max[1]) << ", " << fmt(s.bbox_max[2]) << "]\n"
+            << "volume: " << fmt(v.volume);
+  if (v.loops_closed) std::cout << " (" << v.loops_closed << " boundary loops closed virtually)";
+  std::cout << "\n";
+  for (const auto& n : rep.notes) std::cout << "note: " << n << "\n";
+  return 0;
+}
+
+}  // namespace
+
+Subcommand add_info(CLI::App& app) {
+  auto info_in = std::make_shared<std::string>();
+  auto* inf = app.add_subcommand("info", "Counts, boundary, non-manifold and degenerate elements, size, volume");
+  inf->add_option("IN", *info_in, "Mesh")->required();
+
+  return {inf, [info_in] { return run_info(*info_in); }};
+}
+
+}  // namespace bmd::cli

@@ -1,0 +1,78 @@
+#include "common.h"
+
+#include "core/errors.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+namespace fs = std::filesystem;
+
+namespace bmd::cli {
+
+std::string fmt(double x, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, x);
+  return buf;
+}
+
+Progress::Progress(std::string l) : label(std::move(l)), tty(isatty(STDERR_FILENO)) {}
+
+bool Progress::operator()(float f) {
+  if (!tty) return true;
+  int pct = static_cast<int>(f * 100);
+  if (pct != last) {
+    last = pct;
+    std::fprintf(stderr, "\r%s %3d%%", label.c_str(), pct);
+    std::fflush(stderr);
+  }
+  return true;
+}
+
+void Progress::done() {
+  if (tty && last >= 0) std::fprintf(stderr, "\r\033[K");
+  last = -1;
+}
+
+Mesh load(const std::string& path, LoadReport* report) {
+  Progress p("loading " + path);
+  LoadOptions opt;
+  opt.progress = std::ref(p);
+  LoadReport local;
+  Mesh m = load_mesh(path, report ? report : &local, opt);
+  p.done();
+  const LoadReport& r = report ? *report : local;
+  if (r.faces_on_split_vertices)
+    std::cerr << path << ": " << r.faces_on_split_vertices << " non-manifold faces kept on "
+              << r.vertices_added_by_split << " split vertices\n";
+  return m;
+}
+
+void check_output(const std::string& out, bool overwrite) {
+  mesh_format_of(out);  // throws for an unknown extension
+  if (!overwrite && fs::exists(out)) throw IoError(out, "file exists (use --overwrite to replace it)");
+}
+
+// (a file created after check_output, while the run was busy)
+void save(const Mesh& mesh, const std::string& out, const SaveOptions& so) {
+  try {
+    save_mesh(mesh, out, so);
+  } catch (const IoError& e) {
+    if (e.reason() != "file exists") throw;
+    throw IoError(e.path(), e.reason() + " (use --overwrite to replace it)");
+  }
+}
+
+// Without this check a mesh of isolated points or of faces collapsed to points
+// was reported as "sigma_c must be a positive number (got 0.000000)", a usage
+// error about an option the user never gave.
+void check_edge_units(double edge, bool used) {
+  if (used && !(edge > 0))
+    throw InvalidMesh(
+        "the mesh has no edge of non-zero length, so parameters in mean edge lengths are undefined: "
+        "give them in model units (--sigma-c, --sigma-s, --radius)");
+}
+
+}  // namespace bmd::cli
