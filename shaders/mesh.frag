@@ -25,6 +25,7 @@ uniform bool u_use_vertex_color;
 uniform bool u_wireframe;
 uniform vec3 u_base_color;
 uniform vec3 u_highlight_color;
+uniform vec3 u_back_color;  // faces seen from behind: folds and open insides stand out
 uniform float u_wire_width;  // pixels
 
 out vec4 frag_color;
@@ -37,11 +38,11 @@ void main() {
 #endif
   vec3 n = normalize(u_flat ? face_n : fs_in.view_normal);
   vec3 v = normalize(-fs_in.view_pos);
-  bool back = dot(n, v) < 0.0;
-  if (back) n = -n;  // open meshes: light the inside too, tinted below
-
-  vec3 albedo = u_use_vertex_color ? fs_in.color : u_base_color;
-  if (back) albedo *= vec3(0.55, 0.45, 0.45);
+  if (dot(n, v) < 0.0) n = -n;  // light whichever side faces the eye
+  // By winding, not by the interpolated normal: a triangle folded over by the
+  // filter faces away although its vertex normals face the eye, and drawn
+  // dark it read as a hole. A colour of its own (as MeshLab does) shows it.
+  vec3 albedo = gl_FrontFacing ? (u_use_vertex_color ? fs_in.color : u_base_color) : u_back_color;
   albedo = mix(albedo, u_highlight_color, 0.55 * clamp(fs_in.highlight, 0.0, 1.0));
 
   // Key light above-left of the camera, a weaker fill from the right, and a

@@ -227,6 +227,7 @@ void Renderer::draw_view(const ViewDraw& v, const DrawSettings& s, int target_h)
   glUniform1i(loc(prog, "u_wireframe"), s.wireframe);
   glUniform3f(loc(prog, "u_base_color"), 0.70f, 0.72f, 0.76f);
   glUniform3f(loc(prog, "u_highlight_color"), 1.0f, 0.62f, 0.10f);
+  glUniform3f(loc(prog, "u_back_color"), 0.42f, 0.62f, 0.30f);  // olive: apart from the grey and the red/blue overlay
   glUniform1f(loc(prog, "u_wire_width"), 0.6f * s.pixel_scale);
   glBindVertexArray(meshes_[int(v.slot)].vao);
   glDrawElements(GL_TRIANGLES, index_count_, GL_UNSIGNED_INT, nullptr);
