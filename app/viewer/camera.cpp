@@ -23,6 +23,14 @@ glm::mat4 Camera::projection(float aspect) const {
   return glm::mat4(glm::perspective(glm::radians(fov_y_deg), double(aspect), near_plane, far_plane));
 }
 
+glm::mat4 Camera::projection_containing(float aspect, float shown_aspect) const {
+  if (!(shown_aspect > 0) || aspect >= shown_aspect) return projection(aspect);
+  Camera c = *this;
+  double t = std::tan(glm::radians(fov_y_deg) / 2) * double(shown_aspect) / double(aspect);
+  c.fov_y_deg = glm::degrees(2 * std::atan(t));
+  return c.projection(aspect);
+}
+
 void Camera::fit(const glm::dvec3& centre, double radius, float aspect) {
   target = centre;
   scene_center = centre;

@@ -35,6 +35,10 @@ class Camera {
   glm::dvec3 forward() const;  // from eye toward target
   glm::mat4 view() const;
   glm::mat4 projection(float aspect) const;
+  // For an image of `aspect` that must show at least what a viewport of
+  // `shown_aspect` shows now (a screenshot of another shape than the window):
+  // the vertical field widens when the image is narrower.
+  glm::mat4 projection_containing(float aspect, float shown_aspect) const;
 
   // Frames the sphere (centre, radius) in a viewport of this aspect.
   void fit(const glm::dvec3& centre, double radius, float aspect);

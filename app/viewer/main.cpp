@@ -10,6 +10,8 @@
 #endif
 
 #include <cstdio>
+#include <unistd.h>
+
 #include <filesystem>
 
 namespace {
@@ -95,6 +97,21 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bmd-studio: %s exists; pass --overwrite to replace it\n", o.screenshot.c_str());
     return 2;
   }
+  // Said before loading and rendering, which can take a while on a big mesh.
+  auto check_folder = [](const std::filesystem::path& dir, const std::string& what) {
+    std::error_code e;
+    const std::filesystem::path d = dir.empty() ? std::filesystem::path(".") : dir;
+    std::string why;
+    if (!std::filesystem::exists(d, e)) why = "folder " + d.string() + " does not exist";
+    else if (!std::filesystem::is_directory(d, e)) why = d.string() + " is not a folder";
+    else if (access(d.c_str(), W_OK | X_OK) != 0) why = "folder " + d.string() + " is not writable";
+    if (!why.empty()) std::fprintf(stderr, "bmd-studio: %s: cannot write there: %s\n", what.c_str(), why.c_str());
+    return why.empty();
+  };
+  if (!o.screenshot.empty() &&
+      !check_folder(std::filesystem::path(o.screenshot).parent_path(), "--screenshot " + o.screenshot))
+    return 1;
+  if (!o.screenshot_dir.empty() && !check_folder(o.screenshot_dir, "--screenshot-dir " + o.screenshot_dir)) return 1;
   if (!o.mesh.empty() && !std::filesystem::exists(o.mesh, ec)) {
     std::fprintf(stderr, "bmd-studio: %s: no such file\n", o.mesh.c_str());
     return 1;

@@ -242,7 +242,12 @@ def run(a, proc, work, dump):
             f"F12 wrote {path}")
     g.check(path in s["status"], "the status line shows the saved path")
     w, h, bpp, rows = g.read_png(path)
-    g.check((w, h) == (s["window"]["fb_width"], s["window"]["fb_height"]), f"screenshot has the window size {w}x{h}")
+    # Without the UI, "window" size is the 3D area as on screen, so the
+    # image is framed exactly as the user sees it (issue 13, item 11).
+    views = [v for v in (s["view0"], s["view1"]) if v]
+    area_w = sum(v["w"] for v in views) * s["window"]["fb_width"] / s["window"]["width"]
+    area_h = views[0]["h"] * s["window"]["fb_height"] / s["window"]["height"]
+    g.check((w, h) == (int(area_w), int(area_h)), f"screenshot has the 3D area's size {w}x{h} ({area_w}x{area_h})")
     g.xdo("key", "F12")
     s = wait(lambda s: s["last_screenshot"].endswith("0002.png"), "second F12 gets a new number")
     g.check(os.path.exists(os.path.join(work, "bmd-screenshot-0001.png")), "the first screenshot is kept")
