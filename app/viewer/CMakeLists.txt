@@ -32,6 +32,7 @@ add_library(bmd_viewer_lib STATIC
   annotations.cpp
   automation.cpp
   document.cpp
+  command_line.cpp
   jobs.cpp
   render_arrays.cpp
   renderer.cpp

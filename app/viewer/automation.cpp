@@ -12,6 +12,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 
 namespace bmd::viewer {
 
@@ -85,17 +86,33 @@ void Viewer::write_dump() {
   j.key("status").value(s_.status);
   j.key("status_is_error").value(s_.status_is_error);
   j.key("frame_ready").value(s_.doc.has_mesh() && s_.frame > 0);
+  j.key("command").value(reproduce_command());
+  j.key("saved_iteration").value(s_.doc.saved_iteration());
+  j.key("last_step_too_large").value(s_.doc.last_step_too_large());
+  j.key("load_phase").value(s_.work.job ? s_.work.job->phase() : "");
   std::string text = j.str();
   if (text == s_.script.dump_last) return;
+  // When the state last changed (UTC, ms): a test or a person reading the
+  // file can tell a stale dump from a quiet viewer.
+  const auto now = std::chrono::system_clock::now();
+  const std::time_t secs = std::chrono::system_clock::to_time_t(now);
+  const long ms = long(std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000);
+  std::tm utc{};
+  gmtime_r(&secs, &utc);
+  char stamp[96];
+  std::snprintf(stamp, sizeof stamp, "%04d-%02d-%02dT%02d:%02d:%02d.%03ldZ", utc.tm_year + 1900, utc.tm_mon + 1,
+                utc.tm_mday, utc.tm_hour, utc.tm_min, utc.tm_sec, ms);
+  JsonWriter stamped = j;
+  stamped.key("changed_at").value(std::string(stamp));
   std::string err;
-  if (write_file_atomically(opt_.dump_state, text, err)) s_.script.dump_last = std::move(text);
+  if (write_file_atomically(opt_.dump_state, stamped.str(), err)) s_.script.dump_last = std::move(text);
   else if (s_.frame % 100 == 0) std::fprintf(stderr, "bmd-studio: dump: %s\n", err.c_str());
 }
 
 void Viewer::run_script() {
   if (s_.script.script_stage == 0) {
     if (!s_.doc.has_mesh()) return;  // still loading (a load error quits in scripted mode)
-    s_.view.split = opt_.split;
+    s_.view.split = s_.view.split_shown = opt_.split;  // framed below for the image
     s_.view.flat_shading = opt_.flat;
     s_.view.wireframe = opt_.wireframe;
     s_.view.overlay_before = s_.view.overlay_after = opt_.overlay == "curvature";

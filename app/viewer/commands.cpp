@@ -4,11 +4,13 @@
 #include "viewer.h"
 
 #include "colormap.h"
+#include "command_line.h"
 #include "state_dump.h"
 
 #include "core/errors.h"
 
 #include <GLFW/glfw3.h>
+#include <imgui.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -159,7 +161,10 @@ void Viewer::apply_step_geometry(StepResult&& r) {
   char buf[200];
   std::snprintf(buf, sizeof buf, "Iteration %d: %zu vertices moved, max displacement %.3g, %.0f ms", s_.doc.iteration(),
                 stats.vertices_moved, stats.max_displacement, ms);
-  set_status(buf);
+  if (s_.doc.last_step_too_large())
+    set_status(std::string(buf) + ". Note: a vertex moved more than half of ρ (σs too large?)");
+  else
+    set_status(buf);
 }
 
 void Viewer::apply_step_curvature(std::vector<float>&& curvature) {
@@ -191,6 +196,26 @@ void Viewer::reset_to_loaded() {
   s_.work.playing = false;
   sync_document();
   set_status("Reset to the mesh as loaded (undo brings the result back)");
+}
+
+void Viewer::stop_work() {
+  if (s_.work.job) s_.work.job->cancel();
+  s_.work.playing = false;
+  s_.work.run_remaining = 0;
+}
+
+std::string Viewer::reproduce_command() const {
+  if (!s_.doc.has_mesh() || s_.doc.steps().empty()) return {};
+  const std::filesystem::path& in = s_.doc.path();
+  std::filesystem::path out = in.stem().string() + "-it" + std::to_string(s_.doc.iteration()) + ".ply";
+  return denoise_command(in, s_.doc.steps(), s_.doc.mean_edge(), out);
+}
+
+void Viewer::copy_command() {
+  const std::string cmd = reproduce_command();
+  if (cmd.empty()) return set_status("Iteration 0 is the mesh as loaded: no command to copy");
+  ImGui::SetClipboardText(cmd.c_str());
+  set_status("Copied: " + cmd);
 }
 
 void Viewer::refit_curvature_range() {

@@ -32,6 +32,9 @@ void Document::adopt(LoadResult&& r) {
   bbox_min_ = sum.bbox_min;
   bbox_max_ = sum.bbox_max;
   positions_hash_ = saved_hash_ = bmd::positions_hash(*current_);
+  saved_iteration_ = -1;
+  saved_path_.clear();
+  steps_.clear();
   default_parameters();
   changes_ = DocumentChanges{};
   changes_.mesh = true;
@@ -56,7 +59,7 @@ bool Document::can_step(std::string& why) const {
   return true;
 }
 
-Snapshot Document::snapshot_current() const { return {positions(*current_), after_.curvature, iteration_}; }
+Snapshot Document::snapshot_current() const { return {positions(*current_), after_.curvature, iteration_, steps_, last_stats_}; }
 
 void Document::push_undo(Snapshot snap) {
   undo_.push_back(std::move(snap));
@@ -77,8 +80,9 @@ std::size_t Document::history_bytes() const {
 void Document::set_budget(HistoryBudget b) { budget_ = b; }
 
 void Document::apply_step_geometry(StepResult&& r) {
-  push_undo({std::move(r.before), after_.curvature, iteration_});
+  push_undo({std::move(r.before), after_.curvature, iteration_, steps_, last_stats_});
   redo_.clear();
+  steps_.push_back(r.params);
   // The two meshes trade places: the stepped one becomes current, the old
   // current is the next step's work mesh (which refreshes its positions).
   work_ = std::move(current_);
@@ -102,6 +106,8 @@ void Document::restore(Snapshot&& snap) {
   compute_arrays(*current_, after_, false, topology_.get(), NormalSource::Mesh);
   after_.curvature = std::move(snap.curvature);
   iteration_ = snap.iteration;
+  steps_ = std::move(snap.steps);
+  last_stats_ = snap.stats;
   positions_hash_ = bmd::positions_hash(*current_);
   changes_.after_geometry = changes_.after_curvature = true;
 }
@@ -131,6 +137,8 @@ bool Document::reset() {
   *current_ = original_;
   after_ = before_;
   iteration_ = 0;
+  steps_.clear();
+  last_stats_.reset();
   positions_hash_ = bmd::positions_hash(*current_);
   changes_.after_geometry = changes_.after_curvature = true;
   return true;
@@ -141,6 +149,15 @@ void Document::save(const std::filesystem::path& path, bool overwrite) {
   so.overwrite = overwrite;
   save_mesh(*current_, path, so);
   saved_hash_ = positions_hash_;
+  saved_iteration_ = iteration_;
+  std::error_code ec;
+  saved_path_ = std::filesystem::absolute(path, ec);
+}
+
+bool Document::last_step_too_large() const {
+  if (!last_stats_ || steps_.empty() || steps_.back().adaptive) return false;
+  const BilateralParams p = resolve_params(steps_.back(), mean_edge_ > 0 ? mean_edge_ : 1.0);
+  return last_stats_->max_displacement > 0.5 * p.rho;
 }
 
 EstimatedParams Document::estimate_on_face(Slot s, int face, const Vec3& barycentric, double radius) const {

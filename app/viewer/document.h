@@ -31,7 +31,11 @@ struct Snapshot {
   std::vector<Vec3> positions;   // mesh order, as the mesh stores them
   std::vector<float> curvature;  // slot order, as the render arrays hold it
   int iteration = 0;
-  std::size_t bytes() const { return positions.size() * sizeof(Vec3) + curvature.size() * sizeof(float); }
+  std::vector<BilateralParams> steps;  // the parameters of each step that led here
+  std::optional<BilateralStats> stats;  // of the last of them
+  std::size_t bytes() const {
+    return positions.size() * sizeof(Vec3) + curvature.size() * sizeof(float) + steps.size() * sizeof(BilateralParams);
+  }
 };
 
 // The undo history keeps the newest entries within both limits (at least one).
@@ -92,6 +96,13 @@ class Document {
   void apply_step_geometry(StepResult&& r);
   void apply_step_curvature(std::vector<float>&& curvature);
   const std::optional<BilateralStats>& last_stats() const { return last_stats_; }
+  // The parameters of every step from the mesh as loaded to the current one
+  // (follows undo, redo and reset): what "Copy as command" reproduces.
+  const std::vector<BilateralParams>& steps() const { return steps_; }
+  // The last step moved some vertex by more than half of its ρ (model units):
+  // a sign that σs is too large for this mesh (vertices jumping across
+  // features), said in the panel. False for adaptive steps (ρ per vertex).
+  bool last_step_too_large() const;
 
   // ---- history: false when there is nothing to undo / redo / reset
   bool undo();
@@ -107,6 +118,10 @@ class Document {
   // ---- saving
   std::uint64_t positions_hash() const { return positions_hash_; }
   bool unsaved() const { return has_mesh_ && positions_hash_ != saved_hash_; }
+  // The last save of this mesh: its iteration and file (-1 and empty: never
+  // saved since it was opened).
+  int saved_iteration() const { return saved_iteration_; }
+  const std::filesystem::path& saved_path() const { return saved_path_; }
   // Writes the current mesh (throws bmd::Error); the document is then saved.
   void save(const std::filesystem::path& path, bool overwrite);
 
@@ -152,6 +167,9 @@ class Document {
   HistoryBudget budget_;
   std::optional<BilateralStats> last_stats_;
   std::uint64_t positions_hash_ = 0, saved_hash_ = 0;
+  int saved_iteration_ = -1;
+  std::filesystem::path saved_path_;
+  std::vector<BilateralParams> steps_;
   DocumentChanges changes_;
 };
 

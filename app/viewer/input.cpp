@@ -239,11 +239,7 @@ void Viewer::handle_key(int key, int mods) {
     case GLFW_KEY_F: fit_view(); break;
     case GLFW_KEY_P: s_.pick.mode = !s_.pick.mode; break;
     case GLFW_KEY_TAB: s_.view.show_ui = !s_.view.show_ui; break;
-    case GLFW_KEY_ESCAPE:
-      if (s_.work.job) s_.work.job->cancel();
-      s_.work.playing = false;
-      s_.work.run_remaining = 0;
-      break;
+    case GLFW_KEY_ESCAPE: stop_work(); break;
     default: break;
   }
 }

@@ -18,6 +18,15 @@ ProgressFn Job::progress_fn() {
   };
 }
 
+ProgressFn Job::phase_fn(const char* name, float from, float to) {
+  phase_ = name;
+  progress_ = from;
+  return [this, from, to](float f) {
+    progress_ = from + (to - from) * f;
+    return !cancel_.load();
+  };
+}
+
 std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
   std::unique_ptr<Job> job(new Job(Kind::Load, "Loading " + path.filename().string()));
   Job* j = job.get();
@@ -26,27 +35,37 @@ std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
       LoadResult r;
       r.path = path;
       LoadOptions opt;
-      opt.progress = j->progress_fn();
+      // Shares of the bar measured on a 557K-vertex binary PLY.
+      opt.progress = j->phase_fn("reading", 0.f, 0.45f);
       r.mesh = load_mesh(path, &r.report, opt);
       if (r.mesh.n_faces() == 0) throw InvalidMesh(path.string() + ": the file has no faces to show");
+      auto check = [j] {
+        if (j->cancel_) throw Cancelled();
+      };
+      j->phase_fn("adjacency", 0.45f, 0.55f);
       r.triangles = triangle_indices(r.mesh);
       r.topology = std::make_shared<const MeshTopology>(build_topology(r.mesh));
+      check();
+      j->phase_fn("copy for the steps", 0.55f, 0.6f);
       r.work = std::make_shared<Mesh>(r.mesh);
+      check();
+      j->phase_fn("normals and curvature", 0.6f, 0.75f);
       compute_arrays(r.mesh, r.arrays, true, r.topology.get());
+      check();
       r.workspace = std::make_shared<BilateralFilter>(r.topology);
       const BilateralParams lists;  // the core's defaults: rho = 2 mean edges, as the viewer's default
       const double edge = mean_edge_length(r.mesh);
-      // Cancellable, but silent: the bar has reached the end of the load. The
-      // lists are only a shortcut, so a failure here (out of memory, a radius
-      // that overflows) must not fail the load: the first step builds them.
+      // The lists are only a shortcut, so a failure here (out of memory, a
+      // radius that overflows) must not fail the load: the first step builds them.
       if (std::isfinite(edge) && edge > 0) {
         try {
-          r.workspace->prepare(r.mesh, lists, [j](float) { return !j->cancel_.load(); });
+          r.workspace->prepare(r.mesh, lists, j->phase_fn("neighbour lists", 0.75f, 1.f));
         } catch (const std::exception&) {
           if (j->cancel_) throw;
           r.workspace = std::make_shared<BilateralFilter>(r.topology);
         }
       }
+      j->progress_ = 1.f;
       j->load_result = std::move(r);
     } catch (const Cancelled& e) {
       j->error = e.what();
@@ -72,6 +91,7 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> sta
       StepResult r;
       set_positions(*work, start);
       r.stats = ws->step(*work, params, j->progress_fn());
+      r.params = params;
       compute_arrays(*work, r.arrays, false, topo.get());
       r.mesh = work;
       r.positions_hash = positions_hash(*work);

@@ -45,6 +45,7 @@ struct StepResult {
   std::uint64_t positions_hash = 0;  // of `mesh`, computed off the frame loop
   VertexArrays arrays;  // positions and normals (slot order); the curvature follows
   BilateralStats stats;
+  BilateralParams params;  // as the step ran them (the panel may have changed since)
 };
 
 class Job {
@@ -67,6 +68,10 @@ class Job {
   Kind kind() const { return kind_; }
   const std::string& label() const { return label_; }
   float progress() const { return progress_.load(); }
+  // What a load is doing now ("reading", "adjacency", ...): after the file is
+  // read, a big mesh still needs seconds of preparation, reported as its own
+  // part of the bar rather than a bar sitting at 100 %. Empty for steps.
+  const char* phase() const { return phase_.load(); }
   bool done() const { return done_.load(); }
   void cancel() { cancel_ = true; }
   void join();
@@ -89,10 +94,13 @@ class Job {
  private:
   Job(Kind k, std::string label) : kind_(k), label_(std::move(label)) {}
   ProgressFn progress_fn();
+  // Progress of one phase mapped into [from, to] of the bar.
+  ProgressFn phase_fn(const char* name, float from, float to);
 
   Kind kind_;
   std::string label_;
   std::atomic<float> progress_{0};
+  std::atomic<const char*> phase_{""};  // string literals only
   std::atomic<bool> cancel_{false};
   std::atomic<bool> done_{false};
   std::atomic<bool> geometry_ready_{false};

@@ -139,7 +139,13 @@ void Viewer::ui_dialogs() {
   ImGui::SetNextWindowPos(centre, ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
   if (ImGui::BeginPopupModal("Unsaved changes", nullptr, f)) {
     s_.dialog.open_dialog = "Unsaved changes";
-    ImGui::Text("The mesh at iteration %d has changes that are not saved.", s_.doc.iteration());
+    // Since the last save, not since the load: after saving iteration 3 and
+    // stepping twice, it is iterations 4 and 5 that would be lost.
+    if (s_.doc.saved_iteration() < 0)
+      ImGui::Text("Iteration %d is not saved: nothing was saved since the mesh was opened.", s_.doc.iteration());
+    else
+      ImGui::Text("Iteration %d is not saved: the last save holds iteration %d\n(%s).", s_.doc.iteration(),
+                  s_.doc.saved_iteration(), s_.doc.saved_path().filename().string().c_str());
     ImGui::TextUnformatted(s_.dialog.pending == PendingAction::Quit ? "Quit anyway?" : "Open another mesh anyway?");
     if (ImGui::Button("Discard", ImVec2(120 * content_scale_, 0))) {
       ImGui::CloseCurrentPopup();

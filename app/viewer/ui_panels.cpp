@@ -101,6 +101,10 @@ void Viewer::ui_status_bar() {
       ImGui::ProgressBar(s_.work.job->progress(), ImVec2(180 * content_scale_, 0), overlay);
       ImGui::SameLine();
       ImGui::TextUnformatted(s_.work.job->label().c_str());
+      if (*s_.work.job->phase()) {
+        ImGui::SameLine();
+        ImGui::TextDisabled("· %s", s_.work.job->phase());
+      }
       ImGui::SameLine();
       ImGui::TextDisabled("|");
       if (s_.work.run_remaining > 0) {
@@ -139,7 +143,11 @@ void Viewer::ui_panel() {
     ImGui::End();
     return;
   }
+  // Every row below is drawn whether or not it has something to say (a dash
+  // when it has not): rows that came and went pushed the buttons under them
+  // down by a line while the user aimed at them.
   const bool busy = s_.work.job != nullptr;
+  const bool loading = busy && s_.work.job->kind() == Job::Kind::Load;
 
   // --- mesh ---
   if (s_.doc.has_mesh()) {
@@ -150,181 +158,244 @@ void Viewer::ui_panel() {
                         std::max((s_.doc.bbox_max() - s_.doc.bbox_min()).norm(), 2e-9));
   } else {
     ImGui::TextDisabled(busy ? "Loading..." : "No mesh");
+    ImGui::TextDisabled(" ");
+    ImGui::TextDisabled(" ");
   }
   ImGui::Separator();
 
-  // --- parameter picking (the paper's user-assisted selection) ---
-  {
-    bool on = s_.pick.mode;
-    if (on) ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.85f, 0.55f, 0.10f, 1.f));
-    if (ImGui::Button(on ? "Picking parameters (on)" : "Pick parameters", ImVec2(-1, 0))) s_.pick.mode = !on;
-    if (on) ImGui::PopStyleColor();
-    tooltip("Press on a region that should be smooth and drag outward: the radius becomes σc, "
-            "σs is the spread of the offsets within it, ρ = 2σc.\n"
-            "Holding Ctrl while pressing the left button does the same once. (P toggles.)");
-    if (s_.pick.centre && s_.pick.estimate) {
-      ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
-      ImGui::TextWrapped("%s r = %.4g, σs = %.4g (%zu vertices)", s_.pick.dragging ? "live:" : "picked:",
-                         s_.pick.radius, s_.pick.estimate->sigma_s, s_.pick.estimate->neighbours);
-      ImGui::PopStyleColor();
+  if (ImGui::BeginTabBar("##tabs")) {
+    if (ImGui::BeginTabItem("Denoise")) {
+      ImGui::BeginDisabled(!s_.doc.has_mesh() || loading);
+      ui_pick_section();
+      ui_parameters_section();
+      ui_iterations_section();
+      ImGui::EndDisabled();
+      ImGui::EndTabItem();
     }
-  }
-
-  // --- parameters ---
-  ImGui::SetNextItemOpen(true, ImGuiCond_Once);
-  if (ImGui::CollapsingHeader("Filter parameters")) {
-    BilateralParams& p = s_.doc.params;
-    double e = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
-    ImGui::PushItemWidth(-110 * content_scale_);
-    ImGui::BeginDisabled(p.adaptive);
-    input_double("σc closeness", &p.sigma_c, e * 0.01, 0.0, e * 1000);
-    help_marker("Spatial Gaussian, model units. From a pick: the radius.");
-    input_double("σs similarity", &p.sigma_s, e * 0.005, 0.0, e * 1000);
-    help_marker("Offset (height) Gaussian, model units. From a pick: the standard deviation of the offsets "
-                "from the tangent plane within the radius.");
-    input_double("ρ radius", &p.rho, e * 0.01, 0.0, e * 1000);
-    help_marker("Neighbourhood radius; 0 means 2σc (the paper's choice).");
-    ImGui::EndDisabled();
-    if (ImGui::SmallButton("ρ = 2σc")) p.rho = 2 * p.sigma_c;
-    ImGui::SameLine();
-    if (ImGui::SmallButton("Defaults")) s_.doc.default_parameters();
-    tooltip("σc = 1 mean edge, ρ = 2σc, σs = 0.35 mean edge: the core's defaults, as bmd denoise uses them");
-    ImGui::SliderInt("normal rings", &p.normal_rings, 1, 6);
-    help_marker("Normals averaged over the k-ring: larger k for very noisy meshes.");
-    int nb = p.neighbourhood == Neighbourhood::Connected ? 0 : 1;
-    if (ImGui::Combo("neighbourhood", &nb, "connected (over edges)\0ball (all within ρ)\0"))
-      p.neighbourhood = nb == 0 ? Neighbourhood::Connected : Neighbourhood::Ball;
-    int nw = p.normal_weighting == NormalWeighting::Area ? 0 : 1;
-    if (ImGui::Combo("normals", &nw, "area-weighted (paper)\0unit sum\0"))
-      p.normal_weighting = nw == 0 ? NormalWeighting::Area : NormalWeighting::UnitSum;
-    ImGui::PopItemWidth();
-    ImGui::Checkbox("preserve volume", &p.preserve_volume);
-    help_marker("Rescale about the centroid after each step so the enclosed volume stays (Desbrun et al.).");
-    ImGui::Checkbox("adaptive (per-vertex σ)", &p.adaptive);
-    help_marker("Per vertex: σc = shortest incident edge, ρ = 2σc, σs from that "
-                "neighbourhood. The fields above are then ignored.");
-  }
-
-  // --- iterations ---
-  ImGui::SetNextItemOpen(true, ImGuiCond_Once);
-  if (ImGui::CollapsingHeader("Iterations")) {
-    ImGui::Text("iteration %d", s_.doc.iteration());
-    ImGui::BeginDisabled(!s_.doc.has_mesh());
-    ImGui::BeginDisabled(busy);
-    if (ImGui::Button("Step")) start_step();
-    tooltip("One bilateral step (Space)");
-    ImGui::EndDisabled();
-    ImGui::SameLine();
-    if (ImGui::Button(s_.work.playing ? "Pause" : "Play")) {
-      s_.work.playing = !s_.work.playing;
-      if (!s_.work.playing) s_.work.run_remaining = 0;
+    if (ImGui::BeginTabItem("View")) {
+      ui_view_section();
+      ui_screenshot_section();
+      ImGui::EndTabItem();
     }
-    tooltip("Step continuously; the view updates after every step");
-    ImGui::SameLine();
-    ImGui::BeginDisabled(busy || s_.work.playing);
-    if (ImGui::Button("Run")) s_.work.run_remaining = std::max(0, s_.work.run_n);
-    ImGui::EndDisabled();
-    ImGui::SameLine();
-    ImGui::SetNextItemWidth(105 * content_scale_);
-    ImGui::InputInt("##runn", &s_.work.run_n, 1, 10);
-    s_.work.run_n = std::clamp(s_.work.run_n, 1, 10000);
-    ImGui::SameLine();
-    ImGui::TextUnformatted("steps");
-
-    ImGui::BeginDisabled(busy);
-    ImGui::BeginDisabled((s_.doc.undo_depth() == 0));
-    if (ImGui::Button("Undo")) undo();
-    ImGui::EndDisabled();
-    ImGui::SameLine();
-    ImGui::BeginDisabled((s_.doc.redo_depth() == 0));
-    if (ImGui::Button("Redo")) redo();
-    ImGui::EndDisabled();
-    ImGui::SameLine();
-    if (ImGui::Button("Reset")) reset_to_loaded();
-    tooltip("Back to the mesh as loaded (undoable)");
-    ImGui::EndDisabled();
-    ImGui::SameLine();
-    const std::size_t bytes = s_.doc.history_bytes();
-    ImGui::TextDisabled("%zu/%zu", s_.doc.undo_depth(), s_.doc.budget().max_entries);
-    if (ImGui::IsItemHovered())
-      ImGui::SetTooltip("Undo history: %zu steps, %.1f MB. Bounded to the last %zu steps or %zu MB, whichever "
-                        "comes first; older steps are dropped (Reset still works).",
-                        s_.doc.undo_depth(), double(bytes) / (1 << 20), s_.doc.budget().max_entries,
-                        s_.doc.budget().max_bytes >> 20);
-    ImGui::EndDisabled();
-    if (busy) {
-      ImGui::ProgressBar(s_.work.job->progress(), ImVec2(-60 * content_scale_, 0));
-      ImGui::SameLine();
-      if (ImGui::Button("Stop")) {
-        s_.work.job->cancel();
-        s_.work.playing = false;
-        s_.work.run_remaining = 0;
-      }
-    }
-    if (s_.doc.last_stats()) {
-      const BilateralStats& st = *s_.doc.last_stats();
-      ImGui::TextDisabled("last: %zu moved, %zu fixed, %.1f neighbours", st.vertices_moved, st.vertices_fixed,
-                          st.mean_neighbours);
-      ImGui::TextDisabled("displacement mean %.3g, max %.3g", st.mean_displacement, st.max_displacement);
-      if (s_.doc.params.preserve_volume) ImGui::TextDisabled("volume scale %.6f", st.volume_scale);
-    }
-  }
-
-  // --- view ---
-  ImGui::SetNextItemOpen(true, ImGuiCond_Once);
-  if (ImGui::CollapsingHeader("View")) {
-    int shading = s_.view.flat_shading ? 1 : 0;
-    ImGui::RadioButton("smooth", &shading, 0);
-    ImGui::SameLine();
-    ImGui::RadioButton("flat", &shading, 1);
-    s_.view.flat_shading = shading == 1;
-    ImGui::SameLine();
-    ImGui::Checkbox("wireframe", &s_.view.wireframe);
-    ImGui::Checkbox("split before / after", &s_.view.split);
-    ImGui::TextUnformatted("curvature overlay:");
-    ImGui::SameLine();
-    ImGui::BeginDisabled(!s_.view.split);
-    ImGui::Checkbox("before", &s_.view.overlay_before);
-    ImGui::EndDisabled();
-    ImGui::SameLine();
-    ImGui::Checkbox("after", &s_.view.overlay_after);
-    ImGui::PushItemWidth(-110 * content_scale_);
-    if (ImGui::SliderFloat("percentile", &s_.view.curvature_percentile, 50.f, 100.f, "%.1f %%"))
-      refit_curvature_range();
-    help_marker("The colour range is ± this percentile of |H| over the mesh as loaded, and stays fixed "
-                "across iterations so colours compare between steps.");
-    float lo = s_.view.curvature_range * 0.01f, hi = s_.view.curvature_range * 100.f;
-    if (ImGui::DragFloat("range |H|", &s_.view.curvature_range, s_.view.curvature_range * 0.01f, lo, hi, "%.4g",
-                         ImGuiSliderFlags_Logarithmic))
-      recolor();
-    ImGui::PopItemWidth();
-    if (ImGui::SmallButton("Re-fit to current")) {
-      float r = abs_percentile(s_.doc.after().curvature, s_.view.curvature_percentile);
-      if (r > 0) s_.view.curvature_range = r;
-      recolor();
-    }
-    tooltip("Fit the range to the current iteration's curvature (same percentile)");
-  }
-
-  // --- screenshot ---
-  ImGui::SetNextItemOpen(false, ImGuiCond_Once);
-  if (ImGui::CollapsingHeader("Screenshot")) {
-    ImGui::PushItemWidth(-110 * content_scale_);
-    ImGui::Combo("size", &s_.shot.size_mode, "window\0""2× window\0""3840×""2160\0custom\0");
-    if (s_.shot.size_mode == 3) {
-      ImGui::InputInt("width", &s_.shot.w, 16, 256);
-      ImGui::InputInt("height", &s_.shot.h, 16, 256);
-      s_.shot.w = std::clamp(s_.shot.w, 16, 16384);
-      s_.shot.h = std::clamp(s_.shot.h, 16, 16384);
-    }
-    ImGui::PopItemWidth();
-    ImGui::Checkbox("include UI", &s_.shot.with_ui);
-    ImGui::SameLine();
-    ImGui::Checkbox("transparent", &s_.shot.transparent);
-    if (ImGui::Button("Save PNG (F12)", ImVec2(-1, 0))) s_.shot.requested = true;
-    if (!s_.shot.last.empty()) ImGui::TextWrapped("last: %s", s_.shot.last.c_str());
+    ImGui::EndTabBar();
   }
   ImGui::End();
+}
+
+void Viewer::ui_pick_section() {
+  bool on = s_.pick.mode;
+  if (on) ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.85f, 0.55f, 0.10f, 1.f));
+  if (ImGui::Button(on ? "Picking parameters (on)" : "Pick parameters", ImVec2(-1, 0))) s_.pick.mode = !on;
+  if (on) ImGui::PopStyleColor();
+  tooltip("Press on a region that should be smooth and drag outward: the radius becomes σc, "
+          "σs is the spread of the offsets within it, ρ = 2σc.\n"
+          "Holding Ctrl while pressing the left button does the same once. (P toggles.)");
+  // Two rows, always: what the pick gave, and where it is (so `bmd denoise
+  // --estimate-at-point` or "Copy as command" can reproduce it).
+  ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
+  const double e = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
+  if (s_.pick.centre && s_.pick.estimate) {
+    const EstimatedParams& est = *s_.pick.estimate;
+    ImGui::Text("%s r = %.4g (%.2f e), σs = %.4g", s_.pick.dragging ? "live:" : "picked:", s_.pick.radius,
+                s_.pick.radius / e, est.sigma_s);
+    const glm::dvec3& c = s_.pick.centre->point;
+    ImGui::Text("at (%.5g, %.5g, %.5g)", c.x, c.y, c.z);
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("The same estimate in batch:\nbmd estimate MESH --point %.17g,%.17g,%.17g --radius %.17g", c.x,
+                        c.y, c.z, s_.pick.radius);
+    ImGui::Text("%zu vertices, nearest vertex %d", est.neighbours, est.nearest_vertex);
+  } else {
+    ImGui::TextUnformatted(s_.pick.error.empty() ? "pick: none (Ctrl+drag a smooth region)" : s_.pick.error.c_str());
+    ImGui::TextUnformatted(" ");
+    ImGui::TextUnformatted(" ");
+  }
+  ImGui::PopStyleColor();
+}
+
+void Viewer::ui_parameters_section() {
+  ImGui::SetNextItemOpen(true, ImGuiCond_Once);
+  if (!ImGui::CollapsingHeader("Filter parameters")) return;
+  BilateralParams& p = s_.doc.params;
+  const double e = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
+  // The value in model units, and beside it in mean edges: the unit the
+  // defaults and the CLI's --*-edges options use.
+  auto length_field = [&](const char* label, double* v, double speed) {
+    char fmt[64];
+    if (!s_.doc.has_mesh()) std::snprintf(fmt, sizeof fmt, "—");
+    else std::snprintf(fmt, sizeof fmt, "%%.5g  (%.3g e)", *v / e);
+    return input_double(label, v, e * speed, 0.0, e * 1000, fmt);
+  };
+  ImGui::PushItemWidth(-110 * content_scale_);
+  ImGui::BeginDisabled(p.adaptive);
+  length_field("σc closeness", &p.sigma_c, 0.01);
+  help_marker("Spatial Gaussian, model units (in brackets: mean edges). From a pick: the radius.");
+  length_field("σs similarity", &p.sigma_s, 0.005);
+  help_marker("Offset (height) Gaussian, model units (in brackets: mean edges). From a pick: the standard "
+              "deviation of the offsets from the tangent plane within the radius.");
+  length_field("ρ radius", &p.rho, 0.01);
+  help_marker("Neighbourhood radius, model units; 0 means 2σc (the paper's choice).");
+  ImGui::EndDisabled();
+  if (ImGui::SmallButton("ρ = 2σc")) p.rho = 2 * p.sigma_c;
+  ImGui::SameLine();
+  if (ImGui::SmallButton("Defaults")) s_.doc.default_parameters();
+  tooltip("σc = 1 mean edge, ρ = 2σc, σs = 0.35 mean edge: the core's defaults, as bmd denoise uses them");
+  ImGui::SliderInt("normal rings", &p.normal_rings, 1, 6);
+  help_marker("Normals averaged over the k-ring: larger k for very noisy meshes.");
+  int nb = p.neighbourhood == Neighbourhood::Connected ? 0 : 1;
+  if (ImGui::Combo("neighbourhood", &nb, "connected (over edges)\0ball (all within ρ)\0"))
+    p.neighbourhood = nb == 0 ? Neighbourhood::Connected : Neighbourhood::Ball;
+  int nw = p.normal_weighting == NormalWeighting::Area ? 0 : 1;
+  if (ImGui::Combo("normals", &nw, "area-weighted (paper)\0unit sum\0"))
+    p.normal_weighting = nw == 0 ? NormalWeighting::Area : NormalWeighting::UnitSum;
+  ImGui::PopItemWidth();
+  ImGui::Checkbox("preserve volume", &p.preserve_volume);
+  help_marker("Rescale about the centroid after each step so the enclosed volume stays (Desbrun et al.).");
+  ImGui::SameLine();
+  ImGui::Checkbox("adaptive", &p.adaptive);
+  help_marker("Per vertex: σc = shortest incident edge, ρ = 2σc, σs from that "
+              "neighbourhood. The fields above are then ignored.");
+}
+
+void Viewer::ui_iterations_section() {
+  ImGui::SetNextItemOpen(true, ImGuiCond_Once);
+  if (!ImGui::CollapsingHeader("Iterations")) return;
+  const bool busy = s_.work.job != nullptr;
+  ImGui::Text("iteration %d", s_.doc.iteration());
+  ImGui::SameLine();
+  if (ImGui::SmallButton("Copy as command")) copy_command();
+  tooltip("Copy the `bmd denoise` command that gives this iteration's mesh, bit for bit, to the clipboard");
+  ImGui::BeginDisabled(busy);
+  if (ImGui::Button("Step")) start_step();
+  tooltip("One bilateral step (Space)");
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  if (ImGui::Button(s_.work.playing ? "Pause" : "Play")) {
+    s_.work.playing = !s_.work.playing;
+    if (!s_.work.playing) s_.work.run_remaining = 0;
+  }
+  tooltip("Step continuously; the view updates after every step");
+  ImGui::SameLine();
+  ImGui::BeginDisabled(busy || s_.work.playing);
+  if (ImGui::Button("Run")) s_.work.run_remaining = std::max(0, s_.work.run_n);
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(105 * content_scale_);
+  ImGui::InputInt("##runn", &s_.work.run_n, 1, 10);
+  s_.work.run_n = std::clamp(s_.work.run_n, 1, 10000);
+  ImGui::SameLine();
+  ImGui::TextUnformatted("steps");
+
+  ImGui::BeginDisabled(busy);
+  ImGui::BeginDisabled((s_.doc.undo_depth() == 0));
+  if (ImGui::Button("Undo")) undo();
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  ImGui::BeginDisabled((s_.doc.redo_depth() == 0));
+  if (ImGui::Button("Redo")) redo();
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  if (ImGui::Button("Reset")) reset_to_loaded();
+  tooltip("Back to the mesh as loaded (undoable)");
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  const std::size_t bytes = s_.doc.history_bytes();
+  ImGui::TextDisabled("%zu/%zu", s_.doc.undo_depth(), s_.doc.budget().max_entries);
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("Undo history: %zu steps, %.1f MB. Bounded to the last %zu steps or %zu MB, whichever "
+                      "comes first; older steps are dropped (Reset still works).",
+                      s_.doc.undo_depth(), double(bytes) / (1 << 20), s_.doc.budget().max_entries,
+                      s_.doc.budget().max_bytes >> 20);
+  // The step's progress row is always there; idle, it is empty and Stop is off.
+  const bool stepping = busy && s_.work.job->kind() == Job::Kind::Step;
+  ImGui::ProgressBar(stepping ? s_.work.job->progress() : 0.f, ImVec2(-60 * content_scale_, 0),
+                     stepping ? nullptr : "");
+  ImGui::SameLine();
+  ImGui::BeginDisabled(!busy && !s_.work.playing && s_.work.run_remaining == 0);
+  if (ImGui::Button("Stop", ImVec2(-1, 0))) stop_work();
+  ImGui::EndDisabled();
+  tooltip("Stop the running step, Play or Run (Esc)");
+
+  const double e = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
+  if (s_.doc.last_stats()) {
+    const BilateralStats& st = *s_.doc.last_stats();
+    ImGui::TextDisabled("last: %zu moved, %zu fixed, %.1f neighbours", st.vertices_moved, st.vertices_fixed,
+                        st.mean_neighbours);
+    ImGui::TextDisabled("moved mean %.3g e, max %.3g e%s", st.mean_displacement / e, st.max_displacement / e,
+                        s_.doc.steps().back().preserve_volume ? "" : "");
+    if (s_.doc.last_step_too_large()) {
+      ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.f, 0.7f, 0.3f, 1.f));
+      ImGui::TextUnformatted("! a vertex moved more than ρ/2: σs too large?");
+      ImGui::PopStyleColor();
+      tooltip("The largest displacement of the last step exceeds half the neighbourhood radius: vertices are "
+              "crossing features rather than settling on the surface. Try a smaller σs (a pick on a flatter "
+              "region) or undo.");
+    } else if (s_.doc.steps().back().preserve_volume) {
+      ImGui::TextDisabled("volume scale %.6f", st.volume_scale);
+    } else {
+      ImGui::TextDisabled(" ");
+    }
+  } else {
+    ImGui::TextDisabled("last: —");
+    ImGui::TextDisabled(" ");
+    ImGui::TextDisabled(" ");
+  }
+}
+
+void Viewer::ui_view_section() {
+  ImGui::SetNextItemOpen(true, ImGuiCond_Once);
+  if (!ImGui::CollapsingHeader("View")) return;
+  int shading = s_.view.flat_shading ? 1 : 0;
+  ImGui::RadioButton("smooth", &shading, 0);
+  ImGui::SameLine();
+  ImGui::RadioButton("flat", &shading, 1);
+  s_.view.flat_shading = shading == 1;
+  ImGui::SameLine();
+  ImGui::Checkbox("wireframe", &s_.view.wireframe);
+  ImGui::Checkbox("split before / after", &s_.view.split);
+  ImGui::TextUnformatted("curvature overlay:");
+  ImGui::SameLine();
+  ImGui::BeginDisabled(!s_.view.split);
+  ImGui::Checkbox("before", &s_.view.overlay_before);
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  ImGui::Checkbox("after", &s_.view.overlay_after);
+  ImGui::PushItemWidth(-110 * content_scale_);
+  if (ImGui::SliderFloat("percentile", &s_.view.curvature_percentile, 50.f, 100.f, "%.1f %%"))
+    refit_curvature_range();
+  help_marker("The colour range is ± this percentile of |H| over the mesh as loaded, and stays fixed "
+              "across iterations so colours compare between steps.");
+  float lo = s_.view.curvature_range * 0.01f, hi = s_.view.curvature_range * 100.f;
+  if (ImGui::DragFloat("range |H|", &s_.view.curvature_range, s_.view.curvature_range * 0.01f, lo, hi, "%.4g",
+                       ImGuiSliderFlags_Logarithmic))
+    recolor();
+  ImGui::PopItemWidth();
+  if (ImGui::SmallButton("Re-fit to current")) {
+    float r = abs_percentile(s_.doc.after().curvature, s_.view.curvature_percentile);
+    if (r > 0) s_.view.curvature_range = r;
+    recolor();
+  }
+  tooltip("Fit the range to the current iteration's curvature (same percentile)");
+  ImGui::TextDisabled("back faces: olive (folds, open insides)");
+}
+
+void Viewer::ui_screenshot_section() {
+  ImGui::SetNextItemOpen(true, ImGuiCond_Once);
+  if (!ImGui::CollapsingHeader("Screenshot")) return;
+  ImGui::PushItemWidth(-110 * content_scale_);
+  ImGui::Combo("size", &s_.shot.size_mode, "window\0""2× window\0""3840×""2160\0custom\0");
+  ImGui::BeginDisabled(s_.shot.size_mode != 3);
+  ImGui::InputInt("width", &s_.shot.w, 16, 256);
+  ImGui::InputInt("height", &s_.shot.h, 16, 256);
+  ImGui::EndDisabled();
+  s_.shot.w = std::clamp(s_.shot.w, 16, 16384);
+  s_.shot.h = std::clamp(s_.shot.h, 16, 16384);
+  ImGui::PopItemWidth();
+  ImGui::Checkbox("include UI", &s_.shot.with_ui);
+  ImGui::SameLine();
+  ImGui::Checkbox("transparent", &s_.shot.transparent);
+  ImGui::Checkbox("caption with the parameters", &s_.shot.caption);
+  if (ImGui::Button("Save PNG (F12)", ImVec2(-1, 0))) s_.shot.requested = true;
+  ImGui::TextWrapped("last: %s", s_.shot.last.empty() ? "—" : s_.shot.last.c_str());
 }
 
 }  // namespace bmd::viewer

@@ -114,6 +114,12 @@ void Viewer::frame() {
     ui_dialogs();  // confirmations must still appear
   }
   ImGui::Render();
+  // Turning split view on halves each view's width: refit so neither half
+  // cuts the mesh off (and off again, so the single view is not too small).
+  if (s_.view.split != s_.view.split_shown) {
+    s_.view.split_shown = s_.view.split;
+    if (s_.doc.has_mesh()) fit_view();
+  }
 
   const bool uploaded = upload_dirty();
   Rect area = view_area_fb();
@@ -152,7 +158,9 @@ void Viewer::frame() {
   run_script();
   if (s_.shot.requested) {
     s_.shot.requested = false;
-    int w = fb_w_, h = fb_h_;
+    // "window" without the UI: the 3D area as on screen, so the framing matches.
+    const Rect va = view_area_fb();
+    int w = s_.shot.with_ui ? fb_w_ : int(va.w), h = s_.shot.with_ui ? fb_h_ : int(va.h);
     if (s_.shot.size_mode == 1) w *= 2, h *= 2;
     if (s_.shot.size_mode == 2) w = 3840, h = 2160;
     if (s_.shot.size_mode == 3) w = s_.shot.w, h = s_.shot.h;
@@ -218,9 +226,10 @@ bool Viewer::upload_dirty() {
   return any;
 }
 
-void Viewer::render_scene(int w, int h, const Rect& area, float pixel_scale, bool transparent) {
+void Viewer::render_scene(int w, int h, const Rect& area, float pixel_scale, bool transparent, const Rect* shown) {
   renderer_->clear(w, h);
   auto rects = view_rects(area);
+  const float shown_aspect = shown ? view_rects(*shown)[0].aspect() : 0.f;
   DrawSettings ds;
   ds.transparent = transparent;
   ds.flat = s_.view.flat_shading;
@@ -234,7 +243,8 @@ void Viewer::render_scene(int w, int h, const Rect& area, float pixel_scale, boo
     ViewDraw v;
     v.rect = rects[i];
     v.view = s_.view.camera.view();
-    v.proj = s_.view.camera.projection(rects[i].aspect());
+    v.proj = shown ? s_.view.camera.projection_containing(rects[i].aspect(), shown_aspect)
+                   : s_.view.camera.projection(rects[i].aspect());
     v.slot = (s_.view.split && i == 0) ? Slot::Before : Slot::After;
     v.vertex_colors = v.slot == Slot::Before ? s_.view.overlay_before : s_.view.overlay_after;
     renderer_->draw_view(v, ds, h);
@@ -265,9 +275,12 @@ bool Viewer::take_screenshot(const std::filesystem::path& path, int w, int h, bo
     ImGui_ImplOpenGL3_RenderDrawData(dd);
     dd->FramebufferScale = old;
   } else {
+    // The 3D views alone. F12 keeps at least what is on screen in view; a
+    // scripted run has framed the camera for the image already.
     float k = std::max(0.75f, float(h) / float(std::max(win_h_, 1)));
     Rect area{0, 0, float(w), float(h)};
-    render_scene(w, h, area, k, transparent);
+    const Rect shown = view_area_fb();
+    render_scene(w, h, area, k, transparent, scripted_ ? nullptr : &shown);
     draw_annotations(w, h, area, k);
   }
   std::vector<std::uint8_t> rgba;

@@ -61,6 +61,7 @@ enum class PendingAction { None, Open, Quit };
 struct ViewSettings {
   Camera camera;
   bool split = false;
+  bool split_shown = false;  // `split` as last laid out: a change refits the camera
   bool flat_shading = false;
   bool wireframe = false;
   bool overlay_before = false, overlay_after = false;
@@ -99,6 +100,7 @@ struct ShotSettings {
   int w = 1920, h = 1080;
   bool with_ui = false;
   bool transparent = false;
+  bool caption = false;  // a line with the file, iteration and parameters at the bottom
   bool requested = false;
   std::string last;  // path of the last one written
 };
@@ -177,7 +179,9 @@ class Viewer {
   void fit_view();
   void fit_view(const Rect& area);
   bool upload_dirty();  // true if anything was uploaded
-  void render_scene(int w, int h, const Rect& area, float pixel_scale, bool transparent);
+  // `shown` (screenshots): the on-screen view area whose framing the image keeps.
+  void render_scene(int w, int h, const Rect& area, float pixel_scale, bool transparent,
+                    const Rect* shown = nullptr);
   bool take_screenshot(const std::filesystem::path& path, int w, int h, bool with_ui, bool transparent,
                        std::string& error);
   std::filesystem::path next_screenshot_path() const;
@@ -200,6 +204,11 @@ class Viewer {
   void build_ui();
   void ui_menu();
   void ui_panel();
+  void ui_pick_section();
+  void ui_parameters_section();
+  void ui_iterations_section();
+  void ui_view_section();
+  void ui_screenshot_section();
   void ui_status_bar();
   void ui_dialogs();
   void ui_open_dialog();
@@ -214,6 +223,9 @@ class Viewer {
   void undo();
   void redo();
   void reset_to_loaded();
+  void stop_work();      // cancels the running step, Play and Run N
+  void copy_command();   // "Copy as command": the clipboard and the status line
+  std::string reproduce_command() const;
   void sync_document();
   void refit_curvature_range();
   void recolor();

@@ -14,7 +14,11 @@ gtest_discover_tests(test_viewer_units DISCOVERY_TIMEOUT 60 PROPERTIES LABELS vi
 # The document (meshes, history, parameters, pick) without a window: the
 # load and step jobs run for real on the bundled mesh.
 add_executable(test_document test_document.cpp)
-target_compile_definitions(test_document PRIVATE BMD_TEST_MESH="${PROJECT_SOURCE_DIR}/assets/fandisk-noisy.obj")
+target_compile_definitions(test_document PRIVATE BMD_TEST_MESH="${PROJECT_SOURCE_DIR}/assets/fandisk-noisy.obj"
+  BMD_CLI="$<$<TARGET_EXISTS:bmd>:$<TARGET_FILE:bmd>>")
+if(TARGET bmd)
+  add_dependencies(test_document bmd)
+endif()
 target_link_libraries(test_document PRIVATE bmd_viewer_lib GTest::gtest_main)
 gtest_discover_tests(test_document DISCOVERY_TIMEOUT 60 PROPERTIES LABELS viewer)
 

@@ -1,6 +1,7 @@
 // Unit tests of the viewer's document (meshes, history, parameters, pick)
 // without a window: the load and step jobs run as in the viewer, on their
 // worker threads, and the test plays the frame loop's part.
+#include "command_line.h"
 #include "document.h"
 #include "jobs.h"
 
@@ -10,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <functional>
 #include <filesystem>
 #include <thread>
@@ -145,7 +147,8 @@ TEST(Document, HistoryBudgetDropsTheOldestEntries) {
   step(small);
   step(small);
   EXPECT_EQ(small.undo_depth(), 1u);
-  EXPECT_EQ(small.history_bytes(), 6475 * (sizeof(Vec3) + sizeof(float)));
+  // iteration 2's positions and curvature, and the parameters of its 2 steps
+  EXPECT_EQ(small.history_bytes(), 6475 * (sizeof(Vec3) + sizeof(float)) + 2 * sizeof(BilateralParams));
   EXPECT_TRUE(small.undo());
   EXPECT_EQ(small.iteration(), 2);
   EXPECT_FALSE(small.undo());
@@ -214,4 +217,92 @@ TEST(Document, StepNeedsPositiveSigmas) {
   EXPECT_NE(why.find("σs"), std::string::npos);
   doc.params.adaptive = true;  // adaptive mode picks its own
   EXPECT_TRUE(doc.can_step(why));
+}
+
+TEST(Document, SavedIterationIsTheLastSave) {
+  Document doc = loaded();
+  EXPECT_EQ(doc.saved_iteration(), -1);
+  step(doc);
+  step(doc);
+  auto path = std::filesystem::temp_directory_path() / "bmd-document-saved.ply";
+  std::filesystem::remove(path);
+  doc.save(path, false);
+  step(doc);
+  EXPECT_EQ(doc.saved_iteration(), 2);
+  EXPECT_EQ(doc.saved_path().filename(), "bmd-document-saved.ply");
+  EXPECT_TRUE(doc.unsaved());
+  std::filesystem::remove(path);
+}
+
+TEST(Document, StepsFollowUndoRedoAndReset) {
+  Document doc = loaded();
+  step(doc);
+  const double first = doc.params.sigma_s;
+  doc.params.sigma_s *= 0.5;
+  step(doc);
+  ASSERT_EQ(doc.steps().size(), 2u);
+  EXPECT_EQ(doc.steps()[0].sigma_s, first);
+  EXPECT_EQ(doc.steps()[1].sigma_s, first * 0.5);
+  ASSERT_TRUE(doc.undo());
+  EXPECT_EQ(doc.steps().size(), 1u);
+  ASSERT_TRUE(doc.redo());
+  EXPECT_EQ(doc.steps().size(), 2u);
+  ASSERT_TRUE(doc.reset());
+  EXPECT_TRUE(doc.steps().empty());
+  EXPECT_FALSE(doc.last_stats());
+  ASSERT_TRUE(doc.undo());  // the reset undone: both steps are back
+  EXPECT_EQ(doc.steps().size(), 2u);
+  EXPECT_TRUE(doc.last_stats());
+}
+
+TEST(Document, LargeStepIsFlagged) {
+  Document doc = loaded();
+  step(doc);  // the first step may move an outlier of the noise by ~1 mean edge
+  step(doc);
+  EXPECT_FALSE(doc.last_step_too_large());  // defaults, second step: small moves
+  doc.params.sigma_s = 50 * doc.mean_edge();  // offsets never damped: vertices jump
+  doc.params.sigma_c = 3 * doc.mean_edge();
+  doc.params.rho = 0.5 * doc.mean_edge();  // ... by more than half of a small rho
+  step(doc);
+  ASSERT_TRUE(doc.last_stats());
+  EXPECT_GT(doc.last_stats()->max_displacement, 0.25 * doc.mean_edge());
+  EXPECT_TRUE(doc.last_step_too_large());
+}
+
+// "Copy as command" gives the viewer's mesh bit for bit, also when the
+// parameters changed between steps (two chained commands).
+TEST(Document, CommandReproducesTheSteps) {
+  const std::string bmd = BMD_CLI;
+  if (bmd.empty()) GTEST_SKIP() << "the bmd CLI is not built";
+  Document doc = loaded();
+  step(doc);
+  step(doc);
+  doc.params.sigma_s *= 0.6;
+  doc.params.preserve_volume = true;
+  step(doc);
+  auto dir = std::filesystem::temp_directory_path() / "bmd-document-command";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const auto out = dir / "out.ply";
+  std::string cmd = denoise_command(doc.path(), doc.steps(), doc.mean_edge(), out);
+  EXPECT_NE(cmd.find("--iterations 2"), std::string::npos) << cmd;
+  EXPECT_NE(cmd.find(" && "), std::string::npos) << cmd;
+  EXPECT_NE(cmd.find("--preserve-volume --iterations 1"), std::string::npos) << cmd;
+  cmd.replace(0, 3, bmd);  // "bmd" -> the built binary
+  const std::string second = " && bmd ";
+  cmd.replace(cmd.find(second), second.size(), " && " + bmd + " ");
+  ASSERT_EQ(std::system((cmd + " > /dev/null").c_str()), 0) << cmd;
+  Mesh m = load_mesh(out);
+  ASSERT_EQ(m.n_vertices(), doc.current().n_vertices());
+  std::size_t differ = 0;
+  for (auto v : m.vertices())
+    if (m.point(v) != doc.current().point(v)) ++differ;
+  EXPECT_EQ(differ, 0u);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CommandLine, QuotesWhatTheShellWouldSplit) {
+  EXPECT_EQ(shell_quote("/data/mesh.obj"), "/data/mesh.obj");
+  EXPECT_EQ(shell_quote("my mesh.obj"), "'my mesh.obj'");
+  EXPECT_EQ(shell_quote("it's.obj"), "'it'\\''s.obj'");
 }
