@@ -43,9 +43,10 @@ void Viewer::draw_annotations(int w, int h, const Rect& area_fb, float scale) {
     Rect local{0, 0, std::floor(rects[i].w / scale), std::floor(rects[i].h / scale)};
     dl.PushClipRect(ImVec2(0, 0), ImVec2(local.w, local.h));
     dl.PushTextureID(ImGui::GetIO().Fonts->TexID);
-    build_annotations(dl, local, int(i));
+    build_annotations(dl, local, int(i), scale);
     render_draw_list(dl, w, h, scale, ImVec2(rects[i].x, rects[i].y));
   }
+  if (caption_) draw_caption(w, h, scale);
   if (s_.pick.dragging && s_.pick.centre && s_.pick.end && !scripted_) {
     // Live readout beside the cursor while picking (window only).
     ImDrawList dl(ImGui::GetDrawListSharedData());
@@ -68,8 +69,54 @@ void Viewer::draw_annotations(int w, int h, const Rect& area_fb, float scale) {
   }
 }
 
-void Viewer::build_annotations(ImDrawList& dl, const Rect& r, int view_index) {
-  ImFont* font = label_font_ ? label_font_ : ImGui::GetFont();
+// A screenshot's caption: what a figure needs to be reproduced (file,
+// iteration, parameters in model units and mean edges), bottom left.
+std::string Viewer::caption_text() const {
+  const double e = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
+  const BilateralParams& p = s_.doc.steps().empty() ? s_.doc.params : s_.doc.steps().back();
+  char buf[320];
+  if (s_.doc.steps().empty())
+    std::snprintf(buf, sizeof buf, "%s  ·  as loaded", s_.doc.path().filename().string().c_str());
+  else if (p.adaptive)
+    std::snprintf(buf, sizeof buf, "%s  ·  iteration %d  ·  adaptive σ%s", s_.doc.path().filename().string().c_str(),
+                  s_.doc.iteration(), p.preserve_volume ? "  ·  volume preserved" : "");
+  else {
+    const BilateralParams r = resolve_params(p, e);
+    std::snprintf(buf, sizeof buf, "%s  ·  iteration %d  ·  σc %.4g (%.2f e)  σs %.4g (%.2f e)  ρ %.4g%s",
+                  s_.doc.path().filename().string().c_str(), s_.doc.iteration(), r.sigma_c, r.sigma_c / e, r.sigma_s,
+                  r.sigma_s / e, r.rho, p.preserve_volume ? "  ·  volume preserved" : "");
+  }
+  return buf;
+}
+
+void Viewer::draw_caption(int w, int h, float scale) {
+  ImDrawList dl(ImGui::GetDrawListSharedData());
+  dl._ResetForNewFrame();
+  const float lw = float(w) / scale, lh = float(h) / scale;
+  dl.PushClipRect(ImVec2(0, 0), ImVec2(lw, lh));
+  dl.PushTextureID(ImGui::GetIO().Fonts->TexID);
+  const std::string text = caption_text();
+  float fs = 15.f;
+  ImFont* font = (label_font_ && fs * scale >= 22.f) ? label_font_ : ImGui::GetIO().Fonts->Fonts[0];
+  ImVec2 ts = font->CalcTextSizeA(fs, 1e9f, 0, text.c_str());
+  if (ts.x > lw - 24) {  // shrink to fit the width, not below 8 physical px
+    fs = std::max(fs * (lw - 24) / ts.x, 8.f / scale);
+    ts = font->CalcTextSizeA(fs, 1e9f, 0, text.c_str());
+  }
+  ImVec2 p(12, lh - ts.y - 10);
+  dl.AddRectFilled(ImVec2(p.x - 6, p.y - 3), ImVec2(p.x + ts.x + 6, p.y + ts.y + 3), IM_COL32(15, 16, 18, 190), 4);
+  dl.AddText(font, fs, p, IM_COL32(235, 235, 235, 255), text.c_str());
+  render_draw_list(dl, w, h, scale, ImVec2(0, 0));
+}
+
+void Viewer::build_annotations(ImDrawList& dl, const Rect& r, int view_index, float scale) {
+  // Text drawn small from the 48 px atlas loses thin strokes (a "+" became
+  // a "-"): below ~22 physical px the UI's 15 px atlas is used.
+  auto font_for = [&](float logical_px) {
+    ImFont* ui = ImGui::GetIO().Fonts->Fonts.empty() ? ImGui::GetFont() : ImGui::GetIO().Fonts->Fonts[0];
+    return (label_font_ && logical_px * scale >= 22.f) ? label_font_ : ui;
+  };
+  ImFont* font = font_for(17.f);
   const float fs = 17.f;  // logical px
   const float pad = 8.f;
   char buf[128];
@@ -85,17 +132,35 @@ void Viewer::build_annotations(ImDrawList& dl, const Rect& r, int view_index) {
   }
   const bool overlay = before ? s_.view.overlay_before : s_.view.overlay_after;
   if (!overlay) return;
-  // Colour bar legend at the lower right of this view.
-  const float bar_w = 12, bar_h = std::floor(std::min(150.f, r.h * 0.3f));
-  const float fs_small = 14.f;
-  float x1 = r.x + r.w - 18, x0 = x1 - bar_w;
-  float y0 = r.y + r.h - bar_h - 24, y1 = y0 + bar_h;
+  // Colour bar legend at the lower right of this view, scaled with the view
+  // (a 400x300 screenshot must not lose a fifth of its width to it), text
+  // never below 9 physical px.
+  const float g = std::clamp(std::min(r.w / 700.f, r.h / 450.f), 9.f / (14.f * std::max(scale, 1e-3f)), 1.f);
+  const float fs_small = 14.f * g;
+  ImFont* small = font_for(fs_small);
+  const float bar_w = std::max(6.f, 12 * g), bar_h = std::floor(std::min(150.f, r.h * 0.3f));
+  float x1 = r.x + r.w - 18 * g, x0 = x1 - bar_w;
+  const float caption_h = caption_ ? 30.f : 0.f;  // the caption's band at the bottom (draw_caption)
+  float y0 = r.y + r.h - bar_h - 24 * g - caption_h, y1 = y0 + bar_h;
+  char ticks_text[3][32];
+  const float R = s_.view.curvature_range;
+  // No "+" on the top label: at small sizes its vertical stroke vanished and
+  // the scale read "-13.4 ... -13.4".
+  std::snprintf(ticks_text[0], sizeof ticks_text[0], "%.3g", double(R));
+  std::snprintf(ticks_text[1], sizeof ticks_text[1], "0");
+  std::snprintf(ticks_text[2], sizeof ticks_text[2], "%.3g", double(-R));
+  float label_w = 0;
+  for (auto& t : ticks_text) label_w = std::max(label_w, small->CalcTextSizeA(fs_small, 1e9f, 0, t).x);
   const char* title = "mean curvature H";
-  ImVec2 tts = font->CalcTextSizeA(fs_small, 1e9f, 0, title);
-  float label_w = font->CalcTextSizeA(fs_small, 1e9f, 0, "+0.000").x;
-  float box_x0 = std::min(x0 - label_w - 14, x1 - tts.x - 4);
-  dl.AddRectFilled(ImVec2(box_x0 - 6, y0 - tts.y - 16), ImVec2(x1 + 8, y1 + 10), IM_COL32(15, 16, 18, 170), 6.f);
-  dl.AddText(font, fs_small, ImVec2(x1 - tts.x, y0 - tts.y - 10), IM_COL32(230, 230, 230, 255), title);
+  ImVec2 tts = small->CalcTextSizeA(fs_small, 1e9f, 0, title);
+  if (tts.x + 12 * g > 0.25f * r.w) {  // narrow view: the short title
+    title = "H";
+    tts = small->CalcTextSizeA(fs_small, 1e9f, 0, title);
+  }
+  float box_x0 = std::min(x0 - label_w - 11 * g, x1 - tts.x - 4 * g);
+  dl.AddRectFilled(ImVec2(box_x0 - 6 * g, y0 - tts.y - 16 * g), ImVec2(x1 + 8 * g, y1 + 10 * g),
+                   IM_COL32(15, 16, 18, 170), 6.f * g);
+  dl.AddText(small, fs_small, ImVec2(x1 - tts.x, y0 - tts.y - 10 * g), IM_COL32(230, 230, 230, 255), title);
   const int segs = 24;
   auto col = [](const float* c) { return IM_COL32(int(c[0] * 255), int(c[1] * 255), int(c[2] * 255), 255); };
   for (int k = 0; k < segs; ++k) {
@@ -106,15 +171,12 @@ void Viewer::build_annotations(ImDrawList& dl, const Rect& r, int view_index) {
     dl.AddRectFilledMultiColor(ImVec2(x0, ya), ImVec2(x1, yb), col(c0), col(c0), col(c1), col(c1));
   }
   dl.AddRect(ImVec2(x0, y0), ImVec2(x1, y1), IM_COL32(0, 0, 0, 200));
-  const float R = s_.view.curvature_range;
-  const float ticks[3] = {R, 0.f, -R};
   for (int k = 0; k < 3; ++k) {
     float y = std::floor(y0 + bar_h * float(k) / 2.f);
-    if (k == 1) std::snprintf(buf, sizeof buf, "0");
-    else std::snprintf(buf, sizeof buf, "%+.3g", double(ticks[k]));
-    ImVec2 ts = font->CalcTextSizeA(fs_small, 1e9f, 0, buf);
-    dl.AddLine(ImVec2(x0 - 4, y), ImVec2(x0, y), IM_COL32(230, 230, 230, 255));
-    dl.AddText(font, fs_small, ImVec2(x0 - 7 - ts.x, y - ts.y / 2), IM_COL32(230, 230, 230, 255), buf);
+    ImVec2 ts = small->CalcTextSizeA(fs_small, 1e9f, 0, ticks_text[k]);
+    dl.AddLine(ImVec2(x0 - 4 * g, y), ImVec2(x0, y), IM_COL32(230, 230, 230, 255));
+    dl.AddText(small, fs_small, ImVec2(x0 - 7 * g - ts.x, y - ts.y / 2), IM_COL32(230, 230, 230, 255),
+               ticks_text[k]);
   }
 }
 

@@ -62,6 +62,7 @@ int main(int argc, char** argv) {
   app.add_option("--iterations", o.iterations, "Run N filter steps after loading")->check(CLI::NonNegativeNumber);
   app.add_flag("--with-ui", o.with_ui, "Screenshot includes the panels");
   app.add_flag("--transparent", o.transparent, "Screenshot with a transparent background");
+  app.add_flag("--caption", o.caption, "Screenshots carry a caption: file, iteration and parameters");
   app.add_flag("--overwrite", o.overwrite, "--screenshot may replace an existing file");
   app.add_option("--dump-state", o.dump_state,
                  "Keep this JSON file up to date with the viewer state (atomic rewrites)");

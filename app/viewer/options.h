@@ -17,6 +17,7 @@ struct Options {
   int iterations = 0;
   bool with_ui = false;          // screenshot includes the panels
   bool transparent = false;
+  bool caption = false;          // screenshot caption: file, iteration, parameters
   bool overwrite = false;        // --screenshot may replace an existing file
   std::string dump_state;
   bool no_confirm = false;

@@ -261,6 +261,7 @@ std::filesystem::path Viewer::next_screenshot_path() const {
 bool Viewer::take_screenshot(const std::filesystem::path& path, int w, int h, bool with_ui, bool transparent,
                              std::string& error) {
   if (!renderer_->begin_offscreen(w, h, error)) return false;
+  caption_ = scripted_ ? opt_.caption : s_.shot.caption;
   if (with_ui) {
     // The window as it looks, scaled to the target size.
     float kx = float(w) / float(win_w_), ky = float(h) / float(win_h_);
@@ -283,6 +284,7 @@ bool Viewer::take_screenshot(const std::filesystem::path& path, int w, int h, bo
     render_scene(w, h, area, k, transparent, scripted_ ? nullptr : &shown);
     draw_annotations(w, h, area, k);
   }
+  caption_ = false;
   std::vector<std::uint8_t> rgba;
   renderer_->end_offscreen(rgba);
   glViewport(0, 0, fb_w_, fb_h_);

@@ -240,7 +240,9 @@ class Viewer {
 
   // annotations.cpp: view labels, colour bar, pick readout
   void draw_annotations(int w, int h, const Rect& area_fb, float scale);
-  void build_annotations(ImDrawList& dl, const Rect& view_local, int view_index);
+  void build_annotations(ImDrawList& dl, const Rect& view_local, int view_index, float scale);
+  void draw_caption(int w, int h, float scale);
+  std::string caption_text() const;
 
   // automation.cpp: --screenshot script, --dump-state, --bench-frames
   void run_script();
@@ -256,6 +258,7 @@ class Viewer {
   float content_scale_ = 1;
   int win_w_ = 0, win_h_ = 0, fb_w_ = 0, fb_h_ = 0;
   bool scripted_ = false;
+  bool caption_ = false;  // draw the caption: set while a screenshot that wants one renders
   std::string gl_renderer_;
   int window_samples_ = 0;
   struct Bench {
