@@ -83,6 +83,9 @@ void Viewer::write_dump() {
   j.key("dialog").value(s_.dialog.open_dialog);
   j.key("save_confirm_overwrite").value(s_.dialog.confirm_overwrite_save);
   j.key("save_path").value(s_.dialog.save_path);
+  j.key("open_path").value(s_.dialog.open_path);
+  j.key("browse_dir").value(s_.dialog.browse_dir.string());
+  j.key("save_browse_dir").value(s_.dialog.save_browse_dir.string());
   j.key("status").value(s_.status);
   j.key("status_is_error").value(s_.status_is_error);
   j.key("frame_ready").value(s_.doc.has_mesh() && s_.frame > 0);

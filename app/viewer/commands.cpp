@@ -261,6 +261,7 @@ void Viewer::request_quit() {
 bool Viewer::save_mesh_to(const std::string& path, bool overwrite) {
   try {
     s_.doc.save(path, overwrite);
+    s_.dialog.save_dir = s_.doc.saved_path().parent_path();
     set_status("Saved " + path + " (iteration " + std::to_string(s_.doc.iteration()) + ")");
     return true;
   } catch (const Error& e) {

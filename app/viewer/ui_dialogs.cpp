@@ -8,8 +8,11 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdlib>
 #include <filesystem>
 #include <vector>
+
+#include <unistd.h>
 
 namespace bmd::viewer {
 
@@ -24,48 +27,106 @@ bool is_mesh_file(const std::filesystem::path& p) {
 
 }  // namespace
 
-void Viewer::ui_open_dialog() {
-  ImGui::SetNextItemWidth(-1);
-  bool enter =
-      ImGui::InputText("##path", &s_.dialog.open_path, ImGuiInputTextFlags_EnterReturnsTrue) || s_.input.key_enter;
+// The browser both dialogs share: folders first, then mesh files, in
+// `dir`. Clicking a folder enters it and makes `path` follow (the folder
+// for Open, folder + file name for Save); clicking a file puts it in `path`.
+// True when a file was double-clicked.
+bool Viewer::ui_file_browser(std::filesystem::path& dir, std::string& path, bool for_save) {
   std::error_code ec;
-  ImGui::TextDisabled("%s", s_.dialog.browse_dir.string().c_str());
-  ImGui::BeginChild("##browser", ImVec2(560 * content_scale_, 260 * content_scale_), true);
-  if (ImGui::Selectable("..", false, ImGuiSelectableFlags_DontClosePopups))
-    s_.dialog.browse_dir = s_.dialog.browse_dir.parent_path();
+  ImGui::TextDisabled("%s", dir.string().c_str());
+  bool chosen = false;
+  ImGui::BeginChild("##browser", ImVec2(560 * content_scale_, 240 * content_scale_), true);
   std::vector<std::filesystem::directory_entry> dirs, files;
-  for (auto it = std::filesystem::directory_iterator(s_.dialog.browse_dir, ec);
-       !ec && it != std::filesystem::directory_iterator(); it.increment(ec)) {
+  for (auto it = std::filesystem::directory_iterator(dir, ec); !ec && it != std::filesystem::directory_iterator();
+       it.increment(ec)) {
     const auto& e = *it;
     std::string name = e.path().filename().string();
     if (name.empty() || name[0] == '.') continue;
     if (e.is_directory(ec)) dirs.push_back(e);
     else if (is_mesh_file(e.path())) files.push_back(e);
   }
+  if (ec) ImGui::TextColored(ImVec4(1, 0.6f, 0.4f, 1), "cannot list this folder: %s", ec.message().c_str());
   auto by_name = [](const auto& a, const auto& b) { return a.path().filename() < b.path().filename(); };
   std::sort(dirs.begin(), dirs.end(), by_name);
   std::sort(files.begin(), files.end(), by_name);
   std::filesystem::path go_into;
+  if (dir.has_parent_path() && dir.parent_path() != dir &&
+      ImGui::Selectable("..", false, ImGuiSelectableFlags_DontClosePopups))
+    go_into = dir.parent_path();
   for (const auto& d : dirs)
     if (ImGui::Selectable((d.path().filename().string() + "/").c_str(), false, ImGuiSelectableFlags_DontClosePopups))
       go_into = d.path();
   for (const auto& f : files) {
-    bool sel = s_.dialog.open_path == f.path().string();
+    bool sel = path == f.path().string();
     if (ImGui::Selectable(f.path().filename().string().c_str(), sel,
                           ImGuiSelectableFlags_DontClosePopups | ImGuiSelectableFlags_AllowDoubleClick)) {
-      s_.dialog.open_path = f.path().string();
-      if (ImGui::IsMouseDoubleClicked(0)) enter = true;
+      path = f.path().string();
+      if (ImGui::IsMouseDoubleClicked(0)) chosen = true;
     }
   }
-  if (!go_into.empty()) s_.dialog.browse_dir = go_into;
   ImGui::EndChild();
+  if (!go_into.empty()) {
+    dir = go_into.lexically_normal();
+    if (for_save) {
+      std::string name = std::filesystem::path(path).filename().string();
+      path = (dir / name).string();
+    } else {
+      path = (dir / "").string();  // the typed path follows the browser
+    }
+  }
+  return chosen;
+}
+
+void Viewer::ui_open_dialog() {
+  std::error_code ec;
+  ImGui::SetNextItemWidth(-1);
+  // Type a path at once. The cursor goes to the end: ImGui would keep it
+  // where the last edit left it.
+  const bool focus = ImGui::IsWindowAppearing();
+  if (focus) ImGui::SetKeyboardFocusHere();
+  auto to_end = [](ImGuiInputTextCallbackData* d) {
+    bool* pending = static_cast<bool*>(d->UserData);
+    if (*pending) {
+      d->CursorPos = d->SelectionStart = d->SelectionEnd = d->BufTextLen;
+      *pending = false;
+    }
+    return 0;
+  };
+  if (focus) s_.dialog.cursor_to_end = true;
+  const bool typed_enter =
+      ImGui::InputText("##path", &s_.dialog.open_path, ImGuiInputTextFlags_EnterReturnsTrue | ImGuiInputTextFlags_CallbackAlways,
+                       to_end, &s_.dialog.cursor_to_end);
+  bool enter = typed_enter || s_.input.key_enter;
+  const bool on_folder = !s_.dialog.open_path.empty() && std::filesystem::is_directory(s_.dialog.open_path, ec);
+  if (enter && on_folder) {
+    // Enter on a folder goes into it, as in any file dialog, and typing goes
+    // on: asked now, right after the field, it is active again next frame
+    // and gets the keys typed meanwhile.
+    s_.dialog.browse_dir = std::filesystem::path(s_.dialog.open_path).lexically_normal();
+    s_.dialog.open_path = (s_.dialog.browse_dir / "").string();
+    ImGui::SetKeyboardFocusHere(-1);
+    s_.dialog.cursor_to_end = true;
+    enter = false;
+  }
+  if (ImGui::IsItemEdited()) {
+    // The browser follows what is typed: a folder, or the folder of a file.
+    std::filesystem::path t(s_.dialog.open_path);
+    if (std::filesystem::is_directory(t, ec)) s_.dialog.browse_dir = t.lexically_normal();
+    else if (t.has_parent_path() && std::filesystem::is_directory(t.parent_path(), ec))
+      s_.dialog.browse_dir = t.parent_path().lexically_normal();
+  }
+  if (ui_file_browser(s_.dialog.browse_dir, s_.dialog.open_path, false)) enter = true;
   if (!s_.dialog.recent.empty()) {
     ImGui::TextDisabled("recent");
     for (const auto& r : s_.dialog.recent)
       if (ImGui::Selectable(r.c_str(), false, ImGuiSelectableFlags_DontClosePopups)) s_.dialog.open_path = r;
   }
   if (ImGui::Button("Open", ImVec2(120 * content_scale_, 0)) || enter) {
-    if (!s_.dialog.open_path.empty()) {
+    const std::filesystem::path t(s_.dialog.open_path);
+    if (!s_.dialog.open_path.empty() && std::filesystem::is_directory(t, ec)) {
+      s_.dialog.browse_dir = t.lexically_normal();  // the Open button on a folder: into it
+      s_.dialog.open_path = (s_.dialog.browse_dir / "").string();
+    } else if (!s_.dialog.open_path.empty()) {
       ImGui::CloseCurrentPopup();
       request_open(s_.dialog.open_path);
     }
@@ -74,11 +135,30 @@ void Viewer::ui_open_dialog() {
   if (ImGui::Button("Cancel", ImVec2(120 * content_scale_, 0))) ImGui::CloseCurrentPopup();
 }
 
+// Where Save proposes to write: the last folder saved to, else the input's
+// folder when it can be written (a bundled or read-only input's is a trap),
+// else the current folder, else home.
+std::filesystem::path Viewer::save_folder() const {
+  std::error_code ec;
+  auto writable = [&](const std::filesystem::path& d) {
+    return !d.empty() && std::filesystem::is_directory(d, ec) && access(d.c_str(), W_OK | X_OK) == 0;
+  };
+  if (writable(s_.dialog.save_dir)) return s_.dialog.save_dir;
+  if (writable(s_.doc.path().parent_path())) return s_.doc.path().parent_path();
+  std::filesystem::path cwd = std::filesystem::current_path(ec);
+  if (writable(cwd)) return cwd;
+  const char* home = std::getenv("HOME");
+  return home ? std::filesystem::path(home) : cwd;
+}
+
 void Viewer::ui_dialogs() {
   if (!s_.dialog.popup_to_open.empty()) {
     if (s_.dialog.popup_to_open == "Save mesh" && s_.doc.has_mesh()) {
-      std::filesystem::path p = s_.doc.path();
-      s_.dialog.save_path = (p.parent_path() / (p.stem().string() + "-denoised" + p.extension().string())).string();
+      const std::filesystem::path& p = s_.doc.path();
+      s_.dialog.save_browse_dir = save_folder();
+      s_.dialog.save_path = (s_.dialog.save_browse_dir / (p.stem().string() + "-it" +
+                                                          std::to_string(s_.doc.iteration()) + p.extension().string()))
+                                .string();
       s_.dialog.confirm_overwrite_save = false;
     }
     if (s_.dialog.popup_to_open == "Open mesh" && s_.dialog.open_path.empty() && s_.doc.has_mesh())
@@ -103,9 +183,16 @@ void Viewer::ui_dialogs() {
   if (ImGui::BeginPopupModal("Save mesh", nullptr, f)) {
     s_.dialog.open_dialog = "Save mesh";
     ImGui::TextUnformatted("Save the current iteration to (format from the extension: obj, ply, off, stl):");
-    ImGui::SetNextItemWidth(520 * content_scale_);
+    ImGui::SetNextItemWidth(560 * content_scale_);
+    if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
     ImGui::InputText("##save", &s_.dialog.save_path);
     std::error_code ec;
+    if (ImGui::IsItemEdited()) {
+      std::filesystem::path t(s_.dialog.save_path);
+      if (t.has_parent_path() && std::filesystem::is_directory(t.parent_path(), ec))
+        s_.dialog.save_browse_dir = t.parent_path().lexically_normal();
+    }
+    if (ui_file_browser(s_.dialog.save_browse_dir, s_.dialog.save_path, true)) s_.dialog.confirm_overwrite_save = true;
     bool exists = std::filesystem::exists(s_.dialog.save_path, ec);
     if (exists && !s_.dialog.confirm_overwrite_save) {
       ImGui::TextColored(ImVec4(1, 0.7f, 0.3f, 1), "This file exists.");

@@ -108,9 +108,12 @@ struct ShotSettings {
 // The open / save / unsaved-changes / error dialogs.
 struct DialogState {
   std::string open_path;
+  bool cursor_to_end = false;  // ... with the cursor at the end of the path
   std::filesystem::path browse_dir;
   std::vector<std::string> recent;
   std::string save_path;
+  std::filesystem::path save_browse_dir;  // the Save dialog's browser
+  std::filesystem::path save_dir;         // folder of the last successful save
   std::string popup_to_open;  // ImGui popups must be opened from the UI code
   std::string error_message;
   PendingAction pending = PendingAction::None;
@@ -212,6 +215,8 @@ class Viewer {
   void ui_status_bar();
   void ui_dialogs();
   void ui_open_dialog();
+  bool ui_file_browser(std::filesystem::path& dir, std::string& path, bool for_save);
+  std::filesystem::path save_folder() const;
 
   // commands.cpp: what the UI and keys ask of the document, and its jobs
   void poll_job();

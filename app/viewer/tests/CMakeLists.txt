@@ -32,10 +32,13 @@ add_test(NAME gui_gestures
   COMMAND Python3::Interpreter ${_dir}/test_gestures.py ${_common}
           --estimate $<TARGET_FILE:bmd-viewer-estimate>
           "--bmd=$<$<TARGET_EXISTS:bmd>:$<TARGET_FILE:bmd>>")
+add_test(NAME gui_dialogs
+  COMMAND Python3::Interpreter ${_dir}/test_dialogs.py ${_common}
+          "--bmd=$<$<TARGET_EXISTS:bmd>:$<TARGET_FILE:bmd>>")
 add_test(NAME gui_bad_file
   COMMAND Python3::Interpreter ${_dir}/test_bad_file.py ${_common})
-set_tests_properties(gui_screenshots gui_gestures gui_bad_file PROPERTIES LABELS gui TIMEOUT 300
+set_tests_properties(gui_screenshots gui_gestures gui_dialogs gui_bad_file PROPERTIES LABELS gui TIMEOUT 300
   ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
 # Visible windows all open at (0,0): two at once would steal each other's
 # pointer and keyboard focus, so these never run in parallel with each other.
-set_tests_properties(gui_gestures gui_bad_file PROPERTIES RESOURCE_LOCK bmd_studio_window)
+set_tests_properties(gui_gestures gui_dialogs gui_bad_file PROPERTIES RESOURCE_LOCK bmd_studio_window)
