@@ -8,6 +8,15 @@ set(BMD_FILTER_SOURCES
   filter/neighbourhood.cpp  # the ball neighbourhood's grid
   filter/normals.cpp        # the area-weighted vertex normal and its variants
 )
+# The comparison methods of issue 15 (public header smoothing.h; internal
+# helpers in smoothing/common.h).
+set(BMD_SMOOTHING_SOURCES
+  smoothing/common.cpp            # mesh-order adjacency, progress slices, shared checks
+  smoothing/laplacian.cpp         # uniform Laplacian and Taubin lambda|mu
+  smoothing/implicit_fairing.cpp  # Desbrun et al. 1999: backward Euler with Eigen's solvers
+  smoothing/jones.cpp             # Jones, Durand, Desbrun 2003
+  smoothing/normal_bilateral.cpp  # Zheng, Fu, Au, Tai 2011
+)
 # bmd_core: geometry, IO and the filter. Links OpenMesh and tinyobjloader only;
 # nothing here knows about windows or GL.
 add_library(bmd_core STATIC
@@ -32,6 +41,7 @@ add_library(bmd_core STATIC
   estimate.cpp
   noise.cpp
   metrics.cpp
+  ${BMD_SMOOTHING_SOURCES}
 )
 # In the tree: #include "core/bilateral.h"; installed: #include <bmd/bilateral.h>.
 target_include_directories(bmd_core PUBLIC
@@ -39,7 +49,10 @@ target_include_directories(bmd_core PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(bmd_core
   PUBLIC bmd::openmesh
-  PRIVATE bmd::tinyobjloader Threads::Threads)
+  PRIVATE bmd::tinyobjloader Threads::Threads
+  # Header-only and used only inside bmd_core's sources: at build time only,
+  # so the exported bmd::core (a static library) carries no Eigen dependency.
+  $<BUILD_INTERFACE:bmd::eigen>)
 target_compile_features(bmd_core PUBLIC cxx_std_20)
 set_target_properties(bmd_core PROPERTIES EXPORT_NAME core)
 
@@ -71,7 +84,7 @@ endif()
 # Installed: the static library, the public headers (not parallel.h, which is
 # internal), and a CMake package: find_package(bmd CONFIG) -> bmd::core.
 set(BMD_PUBLIC_HEADERS
-  errors.h progress.h mesh.h topology.h io.h atomic_file.h bilateral.h volume.h curvature.h estimate.h noise.h metrics.h)
+  errors.h progress.h mesh.h topology.h io.h atomic_file.h bilateral.h smoothing.h volume.h curvature.h estimate.h noise.h metrics.h)
 install(TARGETS bmd_core bmd_openmesh bmd_tinyobjloader EXPORT bmdTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
 install(FILES ${BMD_PUBLIC_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/bmd COMPONENT dev)

@@ -1,0 +1,62 @@
+// Shared machinery of the smoothing methods (internal header, not installed):
+// adjacency in mesh vertex order, progress slices, parameter checks and the
+// one place where new positions are written back.
+#pragma once
+
+#include "core/mesh.h"
+#include "core/progress.h"
+#include "core/smoothing.h"
+
+#include <array>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace bmd::detail {
+
+// Connectivity in mesh order (CSR). Neighbour and face lists keep OpenMesh's
+// circulation order, so every sum over them runs in one fixed order.
+struct Adjacency {
+  std::size_t n_vertices = 0, n_faces = 0;
+  std::vector<std::array<int, 3>> faces;  // corners, halfedge order
+  std::vector<int> vv_off, vv;            // 1-ring of v: vv[vv_off[v] .. vv_off[v+1])
+  std::vector<int> vf_off, vf;            // faces around v
+  std::vector<char> boundary;             // 1 = on a boundary edge
+  std::vector<char> isolated;             // 1 = in no face
+};
+
+Adjacency build_adjacency(const Mesh& mesh);
+
+// Throws InvalidArgument when `mesh` is not the mesh `a` was built for
+// (vertex count, face count or any face's corners differ).
+void check_connectivity(const Mesh& mesh, const Adjacency& a, const char* who);
+
+// Faces sharing at least one vertex with face f, f itself first, then in
+// the order met walking f's corners' face lists (each face once).
+struct FaceRings {
+  std::vector<int> off, faces;
+};
+FaceRings vertex_face_rings(const Adjacency& a);
+
+// `fn` mapped onto [begin, end] of the caller's range; empty if fn is empty.
+ProgressFn progress_slice(const ProgressFn& fn, float begin, float end);
+// Calls fn(f) and throws Cancelled if it returns false.
+void report(const ProgressFn& fn, float f);
+
+// Parameter checks: throw InvalidArgument "<name> must be <rule> (got <v>)".
+void require(bool ok, const std::string& name, const std::string& rule, double value);
+void require_iterations(int iterations);
+
+// Mean edge for the *_edges fields; throws InvalidMesh if it is not positive.
+double measured_mean_edge(const Mesh& mesh, const char* who);
+
+// Face normals (unit; zero for zero-area faces), centroids and areas.
+void face_geometry(const std::vector<Vec3>& p, const Adjacency& a, int threads, std::vector<Vec3>* normals,
+                   std::vector<Vec3>* centroids, std::vector<double>* areas);
+
+// Writes next[] into the mesh where it is finite and the vertex is not
+// fixed (fixed may be empty), and fills the displacement statistics.
+SmoothingStats write_positions(Mesh& mesh, const std::vector<Vec3>& before, const std::vector<Vec3>& next,
+                               const std::vector<char>& fixed);
+
+}  // namespace bmd::detail

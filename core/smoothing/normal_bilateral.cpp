@@ -1,0 +1,171 @@
+// Bilateral normal filtering, Zheng et al. 2011, local scheme (smoothing.h):
+// face normals filtered with spatial and normal-difference Gaussians, then
+// the vertices fitted to the filtered normals.
+#include "core/errors.h"
+#include "core/parallel.h"
+#include "core/smoothing.h"
+#include "core/smoothing/common.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace bmd {
+
+namespace {
+
+void check(const NormalBilateralParams& p) {
+  detail::require(p.sigma_c_edges >= 0, "sigma_c_edges", ">= 0 (0 = the mean distance of adjacent face centroids)",
+                  p.sigma_c_edges);
+  detail::require(p.sigma_s > 0, "sigma_s", "> 0", p.sigma_s);
+  detail::require(p.normal_iterations >= 1, "normal_iterations", ">= 1", p.normal_iterations);
+  detail::require(p.vertex_iterations >= 1, "vertex_iterations", ">= 1", p.vertex_iterations);
+}
+
+// Mean distance between the centroids of faces that share an edge.
+double adjacent_centroid_distance(const Mesh& mesh, const std::vector<Vec3>& centroid) {
+  double sum = 0;
+  std::size_t n = 0;
+  for (auto e : mesh.edges()) {
+    if (mesh.is_boundary(e)) continue;
+    const auto f0 = mesh.face_handle(mesh.halfedge_handle(e, 0)), f1 = mesh.face_handle(mesh.halfedge_handle(e, 1));
+    sum += (centroid[static_cast<std::size_t>(f0.idx())] - centroid[static_cast<std::size_t>(f1.idx())]).norm();
+    ++n;
+  }
+  return n ? sum / static_cast<double>(n) : 0.0;
+}
+
+}  // namespace
+
+struct NormalBilateralFilter::Impl {
+  detail::Adjacency adj;
+  detail::FaceRings rings;
+  double mean_edge = -1, default_sigma_c = -1;  // measured at the first step that needs them
+  std::vector<char> fixed;
+  std::vector<Vec3> normal, filtered, centroid;
+  std::vector<double> area;
+
+  NormalBilateralStats step(Mesh& mesh, const NormalBilateralParams& params, const ProgressFn& progress) {
+    check(params);
+    detail::check_connectivity(mesh, adj, "NormalBilateralFilter");
+    const int threads = detail::resolve_threads(params.threads);
+    const std::vector<Vec3> p = positions(mesh);
+    detail::face_geometry(p, adj, threads, &normal, &centroid, &area);
+
+    double sigma_c;
+    if (params.sigma_c_edges > 0) {
+      if (mean_edge < 0) mean_edge = detail::measured_mean_edge(mesh, "bilateral normal filtering");
+      sigma_c = params.sigma_c_edges * mean_edge;
+    } else {
+      if (default_sigma_c < 0) default_sigma_c = adjacent_centroid_distance(mesh, centroid);
+      if (!(default_sigma_c > 0) || !std::isfinite(default_sigma_c))
+        throw InvalidMesh("bilateral normal filtering: no two faces share an edge at a non-zero distance, so "
+                          "the default sigma_c is undefined: give sigma_c_edges");
+      sigma_c = default_sigma_c;
+    }
+    const double kc = -0.5 / (sigma_c * sigma_c), ks = -0.5 / (params.sigma_s * params.sigma_s);
+    const std::vector<Vec3> input_normals = normal;
+
+    // Normal iterations (all faces from the previous iteration's normals).
+    filtered.resize(adj.n_faces);
+    for (int it = 0; it < params.normal_iterations; ++it) {
+      const float b = 0.6f * static_cast<float>(it) / static_cast<float>(params.normal_iterations);
+      const float e = 0.6f * static_cast<float>(it + 1) / static_cast<float>(params.normal_iterations);
+      if (!detail::parallel_chunks(adj.n_faces, threads, detail::progress_slice(progress, b, e),
+                                   [&](std::size_t begin, std::size_t end, int) {
+                                     for (std::size_t i = begin; i < end; ++i) {
+                                       const Vec3& ni = normal[i];
+                                       Vec3 sum(0, 0, 0);
+                                       for (int k = rings.off[i]; k < rings.off[i + 1]; ++k) {
+                                         const int j = rings.faces[k];
+                                         const double w = area[j] *
+                                                          std::exp(kc * (centroid[i] - centroid[j]).sqrnorm()) *
+                                                          std::exp(ks * (ni - normal[j]).sqrnorm());
+                                         sum += w * normal[j];
+                                       }
+                                       const double l = sum.norm();
+                                       filtered[i] = (l > 0 && std::isfinite(l)) ? sum / l : ni;
+                                     }
+                                   }))
+        throw Cancelled();
+      normal.swap(filtered);
+    }
+
+    NormalBilateralStats st;
+    st.sigma_c = sigma_c;
+    double change = 0;
+    for (std::size_t f = 0; f < adj.n_faces; ++f) {
+      if (input_normals[f].sqrnorm() == 0 || normal[f].sqrnorm() == 0) continue;
+      const double c = std::clamp(OpenMesh::dot(input_normals[f], normal[f]), -1.0, 1.0);
+      change += std::acos(c) * 180.0 / std::numbers::pi;
+    }
+    st.mean_normal_change_deg = adj.n_faces ? change / static_cast<double>(adj.n_faces) : 0.0;
+
+    // Vertex iterations: x_i += (1/|F_i|) sum_k n_k (n_k . (c_k - x_i)).
+    std::vector<Vec3> x = p, next = p;
+    for (int it = 0; it < params.vertex_iterations; ++it) {
+      detail::face_geometry(x, adj, threads, nullptr, &centroid, nullptr);
+      const float b = 0.6f + 0.4f * static_cast<float>(it) / static_cast<float>(params.vertex_iterations);
+      const float e = 0.6f + 0.4f * static_cast<float>(it + 1) / static_cast<float>(params.vertex_iterations);
+      if (!detail::parallel_chunks(adj.n_vertices, threads, detail::progress_slice(progress, b, e),
+                                   [&](std::size_t begin, std::size_t end, int) {
+                                     for (std::size_t v = begin; v < end; ++v) {
+                                       const int kb = adj.vf_off[v], ke = adj.vf_off[v + 1];
+                                       if (fixed[v] || kb == ke) {
+                                         next[v] = x[v];
+                                         continue;
+                                       }
+                                       Vec3 d(0, 0, 0);
+                                       for (int k = kb; k < ke; ++k) {
+                                         const int f = adj.vf[k];
+                                         d += OpenMesh::dot(normal[f], centroid[f] - x[v]) * normal[f];
+                                       }
+                                       next[v] = x[v] + d / static_cast<double>(ke - kb);
+                                     }
+                                   }))
+        throw Cancelled();
+      x.swap(next);
+    }
+    const double sc = st.sigma_c, nc = st.mean_normal_change_deg;
+    static_cast<SmoothingStats&>(st) = detail::write_positions(mesh, p, x, fixed);
+    st.sigma_c = sc, st.mean_normal_change_deg = nc;
+    return st;
+  }
+};
+
+NormalBilateralFilter::NormalBilateralFilter(const Mesh& mesh) : impl_(std::make_unique<Impl>()) {
+  impl_->adj = detail::build_adjacency(mesh);
+  impl_->rings = detail::vertex_face_rings(impl_->adj);
+  impl_->fixed.resize(impl_->adj.n_vertices);
+  for (std::size_t v = 0; v < impl_->adj.n_vertices; ++v)
+    impl_->fixed[v] = impl_->adj.boundary[v] || impl_->adj.isolated[v];
+}
+NormalBilateralFilter::~NormalBilateralFilter() = default;
+NormalBilateralFilter::NormalBilateralFilter(NormalBilateralFilter&&) noexcept = default;
+NormalBilateralFilter& NormalBilateralFilter::operator=(NormalBilateralFilter&&) noexcept = default;
+
+NormalBilateralStats NormalBilateralFilter::step(Mesh& mesh, const NormalBilateralParams& params,
+                                                 const ProgressFn& progress) {
+  return impl_->step(mesh, params, progress);
+}
+
+NormalBilateralStats normal_bilateral_denoise(Mesh& mesh, const NormalBilateralParams& params, int iterations,
+                                              const ProgressFn& progress) {
+  detail::require_iterations(iterations);
+  check(params);
+  const std::vector<Vec3> original = positions(mesh);
+  NormalBilateralFilter filter(mesh);
+  NormalBilateralStats last;
+  try {
+    for (int i = 0; i < iterations; ++i)
+      last = filter.step(mesh, params,
+                         detail::progress_slice(progress, static_cast<float>(i) / static_cast<float>(iterations),
+                                                static_cast<float>(i + 1) / static_cast<float>(iterations)));
+  } catch (const Cancelled&) {
+    set_positions(mesh, original);
+    throw;
+  }
+  return last;
+}
+
+}  // namespace bmd
