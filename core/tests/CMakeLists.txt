@@ -38,3 +38,10 @@ gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
 add_executable(test_long test_long.cpp)
 target_link_libraries(test_long PRIVATE bmd_test_fixtures GTest::gtest_main)
 gtest_discover_tests(test_long DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)
+
+# The comparison methods of issue 15 (core/smoothing.h).
+foreach(t IN ITEMS test_laplacian test_implicit_fairing test_jones test_normal_bilateral)
+  add_executable(${t} ${t}.cpp)
+  target_link_libraries(${t} PRIVATE bmd_test_fixtures GTest::gtest_main)
+  gtest_discover_tests(${t} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
+endforeach()
