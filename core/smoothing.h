@@ -204,7 +204,8 @@ class JonesFilter {
 // Bilateral normal filtering, local scheme (Y. Zheng, H. Fu, O. K.-C. Au,
 // C.-L. Tai, "Bilateral normal filtering for mesh denoising", IEEE TVCG
 // 17(10), 2011). Face normals n_i, centroids c_i, areas A_j; N(i): the faces
-// sharing a vertex with face i, face i included.
+// sharing a vertex with face i, face i itself not included (it enters
+// through Ws, which compares with n_i; a face with no neighbour keeps n_i).
 //   n_i' = normalise( sum_{j in N(i)} A_j Wc(|c_i - c_j|) Ws(|n_i - n_j|) n_j )
 //   Wc, Ws: Gaussians of sigma_c and sigma_s; normal_iterations times.
 // Then the vertices are fitted to the filtered normals, vertex_iterations

@@ -76,7 +76,8 @@ struct NormalBilateralFilter::Impl {
                                      for (std::size_t i = begin; i < end; ++i) {
                                        const Vec3& ni = normal[i];
                                        Vec3 sum(0, 0, 0);
-                                       for (int k = rings.off[i]; k < rings.off[i + 1]; ++k) {
+                                       // rings.off[i] holds face i itself: not a neighbour
+                                       for (int k = rings.off[i] + 1; k < rings.off[i + 1]; ++k) {
                                          const int j = rings.faces[k];
                                          const double w = area[j] *
                                                           std::exp(kc * (centroid[i] - centroid[j]).sqrnorm()) *

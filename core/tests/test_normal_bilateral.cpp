@@ -12,7 +12,7 @@ using test::noisy;
 TEST(NormalBilateral, ANoisyCubeKeepsItsRightAngledEdges) {
   // The angle between the two faces along every cube edge, at the defaults
   // with noise of 0.1 mean edges: within 2 degrees of 90 on average and 6 at
-  // worst (measured 1.1 and 4.9; the noisy input: 10 and 35). With noise of
+  // worst (measured 1.0 and 4.1; the noisy input: 10 and 35). With noise of
   // 0.2 the sides' angle over a 2-edge band stays within 4 degrees (2.6).
   const Mesh clean = test::cube(16);
   Mesh m = noisy(clean, 0.1);
