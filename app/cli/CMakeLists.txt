@@ -4,6 +4,7 @@ add_executable(bmd
   main.cpp
   common.cpp
   cmd_denoise.cpp
+  methods.cpp      # --method: the comparison methods' options and runs
   cmd_noise.cpp
   cmd_metrics.cpp
   cmd_info.cpp

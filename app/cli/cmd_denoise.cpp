@@ -1,5 +1,7 @@
-// `bmd denoise`: the bilateral filter over a mesh file.
+// `bmd denoise`: the bilateral filter over a mesh file, or with --method one
+// of the comparison methods (methods.cpp).
 #include "common.h"
+#include "methods.h"
 
 #include "core/bilateral.h"
 #include "core/errors.h"
@@ -91,27 +93,27 @@ int run_denoise(const DenoiseArgs& a) {
 Subcommand add_denoise(CLI::App& app) {
   auto args = std::make_shared<DenoiseArgs>();
   DenoiseArgs& d = *args;
-  auto* den = app.add_subcommand("denoise", "Denoise a mesh with the bilateral filter");
+  auto* den = app.add_subcommand("denoise", "Denoise a mesh with the bilateral filter or another --method");
   den->add_option("IN", d.in, "Input mesh (.obj .ply .off .stl)")->required();
   den->add_option("-o,--output", d.out, "Output mesh; format from the extension")->required();
   auto* sc = den->add_option("--sigma-c", d.sigma_c, "Closeness sigma in model units (default 1 mean edge)")->check(CLI::PositiveNumber);
   auto* sce = den->add_option("--sigma-c-edges", d.sigma_c_edges, "Closeness sigma in mean edge lengths")->check(CLI::PositiveNumber);
   auto* ss = den->add_option("--sigma-s", d.sigma_s, "Similarity sigma in model units (default 0.35 mean edge)")->check(CLI::PositiveNumber);
   auto* sse = den->add_option("--sigma-s-edges", d.sigma_s_edges, "Similarity sigma in mean edge lengths")->check(CLI::PositiveNumber);
-  den->add_option("--rho", d.rho, "Neighbourhood radius in model units (default 2 sigma_c)")->check(CLI::PositiveNumber);
+  auto* rho = den->add_option("--rho", d.rho, "Neighbourhood radius in model units (default 2 sigma_c)")->check(CLI::PositiveNumber);
   auto* est = den->add_option("--estimate-at", d.estimate_at, "The paper's scheme: sigma_c = radius, rho = 2 radius, "
                               "sigma_s = std of offsets around this vertex")->check(CLI::NonNegativeNumber);
   auto* rad = den->add_option("--radius", d.radius, "Radius for --estimate-at, model units")->check(CLI::PositiveNumber);
   auto* rade = den->add_option("--radius-edges", d.radius_edges, "Radius for --estimate-at, mean edge lengths")->check(CLI::PositiveNumber);
   auto* ada = den->add_flag("--adaptive", d.adaptive, "Per vertex: sigma_c = shortest incident edge, sigma_s = std of |h|");
-  den->add_option("--iterations", d.iterations, "Number of iterations (default 3)")->check(CLI::NonNegativeNumber);
-  den->add_flag("--preserve-volume", d.preserve_volume, "Rescale about the centroid to keep the volume after each step");
-  den->add_option("--normal-rings", d.normal_rings, "Rings of faces averaged for the normal (default 1)")->check(CLI::Range(1, 16));
-  den->add_option("--normal-weighting", d.normal_weighting, "area (default, the paper) or unit-sum")
+  auto* its = den->add_option("--iterations", d.iterations, "Number of iterations (default 3; see --method)")->check(CLI::NonNegativeNumber);
+  auto* pv = den->add_flag("--preserve-volume", d.preserve_volume, "Rescale about the centroid to keep the volume after each step");
+  auto* nr = den->add_option("--normal-rings", d.normal_rings, "Rings of faces averaged for the normal (default 1)")->check(CLI::Range(1, 16));
+  auto* nw = den->add_option("--normal-weighting", d.normal_weighting, "area (default, the paper) or unit-sum")
       ->check(CLI::IsMember({"area", "unit-sum"}));
-  den->add_option("--neighbourhood,--neighborhood", d.neighbourhood, "connected (default: grown over edges) or ball")
+  auto* nb = den->add_option("--neighbourhood,--neighborhood", d.neighbourhood, "connected (default: grown over edges) or ball")
       ->check(CLI::IsMember({"connected", "ball"}));
-  den->add_flag("--include-self", d.include_self, "Count the vertex as its own neighbour (off by default)");
+  auto* is = den->add_flag("--include-self", d.include_self, "Count the vertex as its own neighbour (off by default)");
   den->add_option("--threads", d.threads, "Threads (default 0 = all cores; the result is the same for any count)")
       ->check(CLI::NonNegativeNumber);
   den->add_flag("--ascii", d.ascii, "Write PLY or STL as text (default binary)");
@@ -127,7 +129,24 @@ Subcommand add_denoise(CLI::App& app) {
       throw CLI::ValidationError("--estimate-at", "needs --radius or --radius-edges");
   });
 
-  return {den, [args] { return run_denoise(*args); }};
+  // --method and the other methods' options; the options above are the
+  // bilateral filter's (--sigma-c-edges also normal-bilateral's spatial sigma).
+  auto methods = std::make_shared<MethodOptions>(den);
+  for (CLI::Option* o : {sc, ss, sse, rho, est, rad, rade, ada, pv, nr, nw, nb, is}) methods->belongs_to(o, {"bilateral"});
+  methods->belongs_to(sce, {"bilateral", "normal-bilateral"});
+
+  return {den, [args, methods, its] {
+            methods->check();
+            if (methods->bilateral()) return run_denoise(*args);
+            const DenoiseArgs& a = *args;
+            return methods->run({.in = a.in,
+                                 .out = a.out,
+                                 .iterations = its->count() ? std::optional<int>(a.iterations) : std::nullopt,
+                                 .sigma_c_edges = a.sigma_c_edges,
+                                 .threads = a.threads,
+                                 .overwrite = a.overwrite,
+                                 .ascii = a.ascii});
+          }};
 }
 
 }  // namespace bmd::cli

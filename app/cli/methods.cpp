@@ -1,0 +1,233 @@
+// `bmd denoise --method ...` (methods.h).
+#include "methods.h"
+
+#include "common.h"
+
+#include "core/errors.h"
+#include "core/smoothing.h"
+#include "core/volume.h"
+
+#include <algorithm>
+#include <iostream>
+
+namespace bmd::cli {
+
+const std::vector<std::string>& method_names() {
+  static const std::vector<std::string> names = {"bilateral", "laplacian", "taubin", "implicit", "jones",
+                                                 "normal-bilateral"};
+  return names;
+}
+
+namespace {
+
+std::string join(const std::vector<std::string>& v, const char* sep) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : sep) + x;
+  return s;
+}
+
+// The help group of an option owned by `methods`.
+std::string group_of(const std::vector<std::string>& methods) {
+  std::string g = "--method " + join(methods, ", ");
+  if (methods.size() == 1 && methods[0] == "bilateral") g += " (the default)";
+  return g;
+}
+
+// Steps per method when --iterations is not given.
+int default_iterations(const std::string& method) {
+  if (method == "laplacian") return 3;
+  if (method == "taubin") return 10;
+  return 1;  // implicit: one large step; jones: one pass; normal-bilateral: one run
+}
+
+void print_step(int i, const SmoothingStats& s, const std::string& extra) {
+  std::cout << "iteration " << i << ": moved " << s.vertices_moved << ", fixed " << s.vertices_fixed
+            << ", max displacement " << fmt(s.max_displacement) << ", mean displacement "
+            << fmt(s.mean_displacement) << extra << "\n";
+}
+
+}  // namespace
+
+MethodOptions::MethodOptions(CLI::App* den) : args_(std::make_shared<MethodArgs>()) {
+  MethodArgs& a = *args_;
+  den->add_option("--method", a.method,
+                  "bilateral (default: Fleishman et al. 2003), laplacian, taubin (Taubin 1995), implicit (Desbrun "
+                  "et al. 1999), jones (Jones et al. 2003) or normal-bilateral (Zheng et al. 2011); lengths in "
+                  "mean edges. --iterations: steps of the method (default 3 bilateral and laplacian, 10 taubin "
+                  "pairs, 1 otherwise)")
+      ->check(CLI::IsMember(method_names()));
+  auto own = [&](CLI::Option* o, std::vector<std::string> methods) { belongs_to(o, methods); };
+  auto lambda_range = CLI::Validator(
+      [](std::string& s) -> std::string {
+        double v = std::stod(s);
+        return v > 0 && v <= 1 ? "" : "must be in (0, 1] (got " + s + ")";
+      },
+      "in (0, 1]");
+
+  own(den->add_option("--lambda", a.lambda, "Step of the umbrella operator, in (0, 1] (default 0.5)")
+          ->check(CLI::Number & lambda_range),
+      {"laplacian", "taubin"});
+  own(den->add_option("--mu", a.mu, "Taubin's negative step, in [-1, -lambda) (default -0.53)")->check(CLI::Number),
+      {"taubin"});
+  own(den->add_option("--dt", a.dt, "lambda dt of the backward Euler step, no unit (default 10; the cotangent "
+                                    "operator is scaled to match the umbrella on equilateral triangles)")
+          ->check(CLI::PositiveNumber),
+      {"implicit"});
+  own(den->add_option("--operator", a.op, "umbrella or cotan (default: the curvature flow)")
+          ->check(CLI::IsMember({"umbrella", "cotan"})),
+      {"implicit"});
+  own(den->add_option("--solver", a.solver, "ldlt (default, Eigen's SimplicialLDLT) or cg (ConjugateGradient)")
+          ->check(CLI::IsMember({"ldlt", "cg"})),
+      {"implicit"});
+  own(den->add_option("--cg-tolerance", a.cg_tolerance, "cg: relative residual to reach, in (0, 1) (default 1e-10)")
+          ->check(CLI::Range(0.0, 1.0)),
+      {"implicit"});
+  own(den->add_option("--cg-max-iterations", a.cg_max_iterations, "cg: iteration limit (default 2000)")
+          ->check(CLI::PositiveNumber),
+      {"implicit"});
+  own(den->add_flag("--no-rescale", a.no_rescale,
+                    "Skip Desbrun et al.'s volume rescaling after each step (done by default on closed meshes)"),
+      {"implicit"});
+  own(den->add_option("--sigma-f-edges", a.sigma_f_edges, "Spatial sigma, mean edges (default 1)")
+          ->check(CLI::PositiveNumber),
+      {"jones"});
+  own(den->add_option("--sigma-g-edges", a.sigma_g_edges, "Influence sigma, mean edges (default 1)")
+          ->check(CLI::PositiveNumber),
+      {"jones"});
+  own(den->add_option("--sigma-normal", a.sigma_normal, "sigma_s on normal differences |n_i - n_j|, no unit "
+                                                        "(default 0.35); spatial sigma: --sigma-c-edges (default "
+                                                        "the mean distance of adjacent face centroids)")
+          ->check(CLI::PositiveNumber),
+      {"normal-bilateral"});
+  own(den->add_option("--normal-iterations", a.normal_iterations, "Face normal filtering iterations (default 20)")
+          ->check(CLI::PositiveNumber),
+      {"normal-bilateral"});
+  own(den->add_option("--vertex-iterations", a.vertex_iterations, "Vertex update iterations (default 10)")
+          ->check(CLI::PositiveNumber),
+      {"normal-bilateral"});
+}
+
+void MethodOptions::belongs_to(CLI::Option* option, const std::vector<std::string>& methods) {
+  option->group(group_of(methods));
+  owned_.push_back({option, methods});
+}
+
+void MethodOptions::check() const {
+  const std::string& m = args_->method;
+  for (const auto& o : owned_) {
+    if (o.option->count() == 0) continue;
+    if (std::find(o.methods.begin(), o.methods.end(), m) != o.methods.end()) continue;
+    throw InvalidArgument(o.option->get_name() + " is an option of --method " + join(o.methods, " or ") +
+                          ", not of --method " + m);
+  }
+  if (args_->cg_tolerance && !(*args_->cg_tolerance > 0 && *args_->cg_tolerance < 1))
+    throw InvalidArgument("--cg-tolerance must be in (0, 1) (got " + fmt(*args_->cg_tolerance) + ")");
+  if (m == "taubin") {
+    const double lambda = args_->lambda.value_or(TaubinParams{}.lambda), mu = args_->mu.value_or(TaubinParams{}.mu);
+    if (!(mu >= -1 && mu < -lambda))
+      throw InvalidArgument("--mu must be in [-1, -lambda) = [-1, " + fmt(-lambda) + ") (got " + fmt(mu) + ")");
+  }
+}
+
+int MethodOptions::run(const DenoiseCommon& c) const {
+  const MethodArgs& a = *args_;
+  check_output(c.out, c.overwrite);
+  Mesh mesh = load(c.in);
+  const double edge = mean_edge_length(mesh);
+  // Every method but the umbrella ones measures lengths in mean edges.
+  const bool umbrella = a.method == "laplacian" || a.method == "taubin" ||
+                        (a.method == "implicit" && a.op == "umbrella");
+  const bool centroid_default = a.method == "normal-bilateral" && !c.sigma_c_edges;
+  check_edge_units(edge, !umbrella && !centroid_default);
+  const int iterations = c.iterations.value_or(default_iterations(a.method));
+  const double v0 = signed_volume(mesh).volume;
+  Progress prog;
+  auto label = [&](int i) {
+    prog.label = a.method + " " + std::to_string(i + 1) + "/" + std::to_string(iterations);
+    return std::ref(prog);
+  };
+
+  if (a.method == "laplacian" || a.method == "taubin") {
+    LaplacianSmoother s(mesh);
+    LaplacianParams lp{.lambda = a.lambda.value_or(LaplacianParams{}.lambda), .threads = c.threads};
+    TaubinParams tp{.lambda = a.lambda.value_or(TaubinParams{}.lambda), .mu = a.mu.value_or(TaubinParams{}.mu),
+                    .threads = c.threads};
+    if (a.method == "laplacian")
+      std::cout << "parameters: laplacian lambda=" << fmt(lp.lambda) << " (boundary fixed)\n";
+    else
+      std::cout << "parameters: taubin lambda=" << fmt(tp.lambda) << " mu=" << fmt(tp.mu)
+                << " (pass band " << fmt(1 / tp.lambda + 1 / tp.mu, 4) << "; boundary fixed)\n";
+    for (int i = 0; i < iterations; ++i) {
+      auto st = a.method == "laplacian" ? s.step(mesh, lp, label(i)) : s.step(mesh, tp, label(i));
+      prog.done();
+      print_step(i + 1, st, "");
+    }
+  } else if (a.method == "implicit") {
+    ImplicitFairingParams p;
+    p.dt = a.dt.value_or(p.dt);
+    p.op = a.op == "umbrella" ? FairingOperator::Umbrella : FairingOperator::Cotangent;
+    p.solver = a.solver == "cg" ? FairingSolver::ConjugateGradient : FairingSolver::LDLT;
+    p.cg_tolerance = a.cg_tolerance.value_or(p.cg_tolerance);
+    p.cg_max_iterations = a.cg_max_iterations.value_or(p.cg_max_iterations);
+    p.preserve_volume = !a.no_rescale;
+    p.threads = c.threads;
+    std::cout << "parameters: implicit dt=" << fmt(p.dt) << " operator=" << a.op << " solver=" << a.solver
+              << (p.preserve_volume ? " volume rescaled" : "") << " (mean edge " << fmt(edge) << ")\n";
+    ImplicitFairing f(mesh);
+    for (int i = 0; i < iterations; ++i) {
+      auto st = f.step(mesh, p, label(i));
+      prog.done();
+      print_step(i + 1, st,
+                 ", residual " + fmt(st.residual, 3) +
+                     (st.solver_iterations ? ", cg iterations " + std::to_string(st.solver_iterations) : "") +
+                     ", volume scale " + fmt(st.volume_scale));
+    }
+  } else if (a.method == "jones") {
+    JonesParams p;
+    p.sigma_f_edges = a.sigma_f_edges.value_or(p.sigma_f_edges);
+    p.sigma_g_edges = a.sigma_g_edges.value_or(p.sigma_g_edges);
+    p.threads = c.threads;
+    std::cout << "parameters: jones sigma_f=" << fmt(p.sigma_f_edges * edge) << " sigma_g="
+              << fmt(p.sigma_g_edges * edge) << " (" << fmt(p.sigma_f_edges) << " and " << fmt(p.sigma_g_edges)
+              << " mean edges; mean edge " << fmt(edge) << ")\n";
+    JonesFilter f(mesh);
+    for (int i = 0; i < iterations; ++i) {
+      auto st = f.step(mesh, p, label(i));
+      prog.done();
+      print_step(i + 1, st, ", mean triangles " + fmt(st.mean_triangles, 4));
+    }
+  } else if (a.method == "normal-bilateral") {
+    NormalBilateralParams p;
+    p.sigma_c_edges = c.sigma_c_edges.value_or(0.0);
+    p.sigma_s = a.sigma_normal.value_or(p.sigma_s);
+    p.normal_iterations = a.normal_iterations.value_or(p.normal_iterations);
+    p.vertex_iterations = a.vertex_iterations.value_or(p.vertex_iterations);
+    p.threads = c.threads;
+    NormalBilateralFilter f(mesh);
+    for (int i = 0; i < iterations; ++i) {
+      auto st = f.step(mesh, p, label(i));
+      prog.done();
+      if (i == 0)
+        std::cout << "parameters: normal-bilateral sigma_c=" << fmt(st.sigma_c) << " ("
+                  << (c.sigma_c_edges ? fmt(*c.sigma_c_edges) + " mean edges" : "mean distance of adjacent centroids")
+                  << ") sigma_normal=" << fmt(p.sigma_s) << " normal iterations " << p.normal_iterations
+                  << ", vertex iterations " << p.vertex_iterations << " (boundary fixed)\n";
+      print_step(i + 1, st, ", mean normal change " + fmt(st.mean_normal_change_deg, 4) + " deg");
+    }
+  } else {
+    throw InvalidArgument("--method " + a.method + " is not one of " + join(method_names(), ", "));
+  }
+
+  auto vi = signed_volume(mesh);
+  std::cout << "volume: " << fmt(v0) << " -> " << fmt(vi.volume) << " (ratio " << fmt(v0 != 0 ? vi.volume / v0 : 0)
+            << (vi.loops_closed ? ", " + std::to_string(vi.loops_closed) + " boundary loops closed virtually" : "")
+            << ")\n";
+  SaveOptions so;
+  so.overwrite = c.overwrite;
+  so.encoding = c.ascii ? Encoding::Ascii : Encoding::Binary;
+  save(mesh, c.out, so);
+  std::cout << "wrote " << c.out << "\n";
+  return 0;
+}
+
+}  // namespace bmd::cli
