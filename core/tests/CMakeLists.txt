@@ -45,3 +45,10 @@ foreach(t IN ITEMS test_laplacian test_implicit_fairing test_jones test_normal_b
   target_link_libraries(${t} PRIVATE bmd_test_fixtures GTest::gtest_main)
   gtest_discover_tests(${t} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
 endforeach()
+
+# `bmd denoise --method ...` through the real binary.
+add_executable(test_cli_methods test_cli_methods.cpp)
+target_link_libraries(test_cli_methods PRIVATE bmd_test_fixtures GTest::gtest_main)
+target_compile_definitions(test_cli_methods PRIVATE BMD_CLI="$<TARGET_FILE:bmd>")
+add_dependencies(test_cli_methods bmd)
+gtest_discover_tests(test_cli_methods DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
