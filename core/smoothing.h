@@ -118,7 +118,9 @@ enum class FairingOperator { Umbrella, Cotangent };
 enum class FairingSolver { LDLT, ConjugateGradient };
 
 struct ImplicitFairingParams {
-  double dt = 10;  // lambda dt of the paper, > 0, no unit (see the scaling above)
+  // lambda dt of the paper, > 0, no unit (see the scaling above). 5: the best
+  // of 1, 2, 3, 5, 10 on the Fandisk0.3 benchmark pair (noise 0.3 mean edges).
+  double dt = 5;
   FairingOperator op = FairingOperator::Cotangent;
   bool preserve_volume = true;
   FairingSolver solver = FairingSolver::LDLT;

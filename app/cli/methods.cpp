@@ -69,7 +69,7 @@ MethodOptions::MethodOptions(CLI::App* den) : args_(std::make_shared<MethodArgs>
       {"laplacian", "taubin"});
   own(den->add_option("--mu", a.mu, "Taubin's negative step, in [-1, -lambda) (default -0.53)")->check(CLI::Number),
       {"taubin"});
-  own(den->add_option("--dt", a.dt, "lambda dt of the backward Euler step, no unit (default 10; the cotangent "
+  own(den->add_option("--dt", a.dt, "lambda dt of the backward Euler step, no unit (default 5; the cotangent "
                                     "operator is scaled to match the umbrella on equilateral triangles)")
           ->check(CLI::PositiveNumber),
       {"implicit"});
