@@ -178,3 +178,25 @@ TEST(ImplicitFairing, DegenerateFacesAddNothingAndLeaveNoNaN) {
   EXPECT_TRUE(test::all_finite(m));
   EXPECT_LT(s.residual, kLdltResidual);
 }
+
+TEST(ImplicitFairing, SeparatePartsSolveTogether) {
+  // Two spheres in one mesh: the system stays positive definite (the mass
+  // matrix), so isolated parts need no special case; each stays a sphere.
+  Mesh m = noisy(test::icosphere(3), 0.3, 1);
+  const Mesh other = noisy(test::icosphere(3), 0.3, 2);
+  std::vector<Mesh::VertexHandle> vh;
+  for (auto v : other.vertices()) vh.push_back(m.add_vertex(other.point(v) + Vec3(5, 0, 0)));
+  for (auto f : other.faces()) {
+    std::vector<Mesh::VertexHandle> c;
+    for (auto v : other.fv_range(f)) c.push_back(vh[static_cast<std::size_t>(v.idx())]);
+    m.add_face(c);
+  }
+  for (auto op : {FairingOperator::Umbrella, FairingOperator::Cotangent}) {
+    Mesh r = m;
+    auto s = implicit_fairing(r, {.dt = 20, .op = op}, 1);
+    EXPECT_LT(s.residual, kLdltResidual);
+    EXPECT_EQ(s.vertices_fixed, 0u);
+    EXPECT_NEAR(signed_volume(r).volume / signed_volume(m).volume, 1.0, 1e-9);
+    EXPECT_TRUE(test::all_finite(r));
+  }
+}
