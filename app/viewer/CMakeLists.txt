@@ -33,6 +33,7 @@ add_library(bmd_viewer_lib STATIC
   automation.cpp
   document.cpp
   command_line.cpp
+  method.cpp
   jobs.cpp
   render_arrays.cpp
   renderer.cpp

@@ -55,7 +55,7 @@ void Viewer::draw_annotations(int w, int h, const Rect& area_fb, float scale) {
     dl.PushTextureID(ImGui::GetIO().Fonts->TexID);
     ImFont* font = label_font_ ? label_font_ : ImGui::GetFont();
     char buf[128];
-    glm::vec2 c = s_.view.camera.project(*s_.pick.end, s_.input.drag_rect) / scale;
+    glm::vec2 c = view_camera(s_.input.drag_view).project(*s_.pick.end, s_.input.drag_rect) / scale;
     if (s_.pick.estimate)
       std::snprintf(buf, sizeof buf, "σc = %.4g   σs = %.4g   (%zu vertices)", s_.pick.radius,
                     s_.pick.estimate->sigma_s, s_.pick.estimate->neighbours);
@@ -72,21 +72,17 @@ void Viewer::draw_annotations(int w, int h, const Rect& area_fb, float scale) {
 // A screenshot's caption: what a figure needs to be reproduced (file,
 // iteration, parameters in model units and mean edges), bottom left.
 std::string Viewer::caption_text() const {
-  const double e = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
-  const BilateralParams& p = s_.doc.steps().empty() ? s_.doc.params : s_.doc.steps().back();
-  char buf[320];
-  if (s_.doc.steps().empty())
-    std::snprintf(buf, sizeof buf, "%s  ·  as loaded", s_.doc.path().filename().string().c_str());
-  else if (p.adaptive)
-    std::snprintf(buf, sizeof buf, "%s  ·  iteration %d  ·  adaptive σ%s", s_.doc.path().filename().string().c_str(),
-                  s_.doc.iteration(), p.preserve_volume ? "  ·  volume preserved" : "");
-  else {
-    const BilateralParams r = resolve_params(p, e);
-    std::snprintf(buf, sizeof buf, "%s  ·  iteration %d  ·  σc %.4g (%.2f e)  σs %.4g (%.2f e)  ρ %.4g%s",
-                  s_.doc.path().filename().string().c_str(), s_.doc.iteration(), r.sigma_c, r.sigma_c / e, r.sigma_s,
-                  r.sigma_s / e, r.rho, p.preserve_volume ? "  ·  volume preserved" : "");
-  }
-  return buf;
+  // What a pane's mesh came from: its last step's method (the panel may have
+  // changed since), or "as loaded".
+  auto side = [&](Slot sl) {
+    const Pane& p = s_.doc.pane(sl);
+    if (p.steps.empty()) return std::string("as loaded");
+    return method_summary(p.steps.back(), s_.doc.mean_edge()) + " · iteration " + std::to_string(p.iteration);
+  };
+  std::string text = s_.doc.path().filename().string() + "  ·  ";
+  if (s_.view.split) text += "A: " + side(Slot::Before) + "  |  B: " + side(Slot::After);
+  else text += side(s_.doc.active());
+  return text;
 }
 
 void Viewer::draw_caption(int w, int h, float scale) {
@@ -120,15 +116,20 @@ void Viewer::build_annotations(ImDrawList& dl, const Rect& r, int view_index, fl
   const float fs = 17.f;  // logical px
   const float pad = 8.f;
   char buf[128];
-  const bool before = s_.view.split && view_index == 0;
+  const Slot slot = view_slot(std::size_t(view_index));
+  const bool before = slot == Slot::Before;
   if (s_.view.split) {
-    if (before) std::snprintf(buf, sizeof buf, "before  ·  as loaded");
-    else std::snprintf(buf, sizeof buf, "after  ·  iteration %d", s_.doc.iteration());
+    // "A · as loaded" | "B · bilateral · iteration 3": the pane's method as its last step ran.
+    const Pane& pn = s_.doc.pane(slot);
+    const MethodKind k = pn.steps.empty() ? pn.method.kind : pn.steps.back().kind;
+    if (pn.iteration == 0) std::snprintf(buf, sizeof buf, "%s  ·  as loaded%s", before ? "A" : "B",
+                                         k == MethodKind::AsLoaded ? "" : (std::string(" (") + method_cli_name(k) + ")").c_str());
+    else std::snprintf(buf, sizeof buf, "%s  ·  %s  ·  iteration %d", before ? "A" : "B", method_cli_name(k), pn.iteration);
     ImVec2 ts = font->CalcTextSizeA(fs, 1e9f, 0, buf);
     ImVec2 p(std::floor(r.x + (r.w - ts.x) / 2), r.y + 12);
     dl.AddRectFilled(ImVec2(p.x - pad, p.y - pad / 2), ImVec2(p.x + ts.x + pad, p.y + ts.y + pad / 2),
                      IM_COL32(15, 16, 18, 190), 6.f);
-    dl.AddText(font, fs, p, before ? IM_COL32(200, 205, 215, 255) : IM_COL32(255, 255, 255, 255), buf);
+    dl.AddText(font, fs, p, slot == s_.doc.active() ? IM_COL32(255, 255, 255, 255) : IM_COL32(185, 190, 200, 255), buf);
   }
   const bool overlay = before ? s_.view.overlay_before : s_.view.overlay_after;
   if (!overlay) return;

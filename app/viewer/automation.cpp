@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cstdio>
 #include <ctime>
+#include <utility>
 
 namespace bmd::viewer {
 
@@ -23,13 +24,24 @@ void Viewer::write_dump() {
   j.key("vertices").value(static_cast<long long>(s_.doc.has_mesh() ? s_.doc.current().n_vertices() : 0));
   j.key("faces").value(static_cast<long long>(s_.doc.has_mesh() ? s_.doc.current().n_faces() : 0));
   j.key("mean_edge").value(s_.doc.mean_edge());
-  j.key("sigma_c").value(s_.doc.params.sigma_c);
-  j.key("sigma_s").value(s_.doc.params.sigma_s);
-  j.key("rho").value(s_.doc.params.rho);
-  j.key("normal_rings").value(s_.doc.params.normal_rings);
-  j.key("preserve_volume").value(s_.doc.params.preserve_volume);
-  j.key("adaptive").value(s_.doc.params.adaptive);
+  j.key("sigma_c").value(s_.doc.params().sigma_c);
+  j.key("sigma_s").value(s_.doc.params().sigma_s);
+  j.key("rho").value(s_.doc.params().rho);
+  j.key("normal_rings").value(s_.doc.params().normal_rings);
+  j.key("preserve_volume").value(s_.doc.params().preserve_volume);
+  j.key("adaptive").value(s_.doc.params().adaptive);
   j.key("iteration").value(s_.doc.iteration());
+  j.key("active_pane").value(s_.doc.active() == Slot::Before ? "A" : "B");
+  for (Slot sl : {Slot::Before, Slot::After}) {
+    const Pane& pn = s_.doc.pane(sl);
+    j.key(sl == Slot::Before ? "pane_a" : "pane_b").begin_object();
+    j.key("method").value(pn.method.kind == MethodKind::AsLoaded ? "none" : method_cli_name(pn.method.kind));
+    j.key("iteration").value(pn.iteration);
+    j.key("positions_hash").value(std::to_string(pn.positions_hash));
+    j.key("summary").value(method_summary(pn.method, s_.doc.mean_edge()));
+    j.end_object();
+  }
+  j.key("link_cameras").value(s_.view.link_cameras);
   j.key("undo_depth").value(static_cast<long long>(s_.doc.undo_depth()));
   j.key("redo_depth").value(static_cast<long long>(s_.doc.redo_depth()));
   j.key("positions_hash").value(std::to_string(s_.doc.positions_hash()));
@@ -119,6 +131,12 @@ void Viewer::run_script() {
     s_.view.flat_shading = opt_.flat;
     s_.view.wireframe = opt_.wireframe;
     s_.view.overlay_before = s_.view.overlay_after = opt_.overlay == "curvature";
+    // The panes' methods and options (checked by main.cpp; mean edges now known).
+    for (Slot sl : {Slot::Before, Slot::After}) {
+      MethodParams& m = s_.doc.method(sl);
+      m.kind = *method_from_name(sl == Slot::Before ? opt_.a_method : opt_.b_method);
+      apply_method_options(m, sl == Slot::Before ? opt_.a_options : opt_.b_options, s_.doc.mean_edge());
+    }
     if (opt_.pick_vertex >= 0) {
       try {
         EstimatedParams est = s_.doc.pick_vertex(opt_.pick_vertex, opt_.radius);
@@ -149,12 +167,24 @@ void Viewer::run_script() {
       Rect area = opt_.with_ui ? Rect{a.x * kx, a.y * ky, a.w * kx, a.h * ky} : Rect{0, 0, float(w), float(h)};
       fit_view(area);
     }
-    s_.work.run_remaining = opt_.iterations;
+    // A's steps first, then B's (Run N acts on the active pane).
+    s_.script.b_steps_pending = opt_.iterations;
+    if (opt_.a_iterations > 0) {
+      s_.doc.set_active(Slot::Before);
+      s_.work.run_remaining = opt_.a_iterations;
+    } else {
+      s_.work.run_remaining = std::exchange(s_.script.b_steps_pending, 0);
+    }
     s_.script.script_stage = 1;
     return;
   }
   if (s_.script.script_stage == 1) {
     if (s_.work.job || s_.work.run_remaining > 0) return;
+    if (s_.script.b_steps_pending > 0) {
+      s_.doc.set_active(Slot::After);
+      s_.work.run_remaining = std::exchange(s_.script.b_steps_pending, 0);
+      return;
+    }
     s_.script.script_stage = 2;
     if (!opt_.screenshot.empty()) {
       int w = opt_.shot_w > 0 ? opt_.shot_w : fb_w_, h = opt_.shot_h > 0 ? opt_.shot_h : fb_h_;

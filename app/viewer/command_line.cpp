@@ -7,19 +7,13 @@ namespace bmd::viewer {
 
 namespace {
 
-bool same(const BilateralParams& a, const BilateralParams& b) {
-  return a.sigma_c == b.sigma_c && a.sigma_s == b.sigma_s && a.rho == b.rho && a.normal_rings == b.normal_rings &&
-         a.normal_weighting == b.normal_weighting && a.neighbourhood == b.neighbourhood &&
-         a.include_self == b.include_self && a.preserve_volume == b.preserve_volume && a.adaptive == b.adaptive;
-}
-
 std::string num(double x) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.17g", x);
   return buf;
 }
 
-std::string options(const BilateralParams& p) {
+std::string bilateral_options(const BilateralParams& p) {
   std::string s;
   if (p.adaptive) s += " --adaptive";
   else s += " --sigma-c " + num(p.sigma_c) + " --sigma-s " + num(p.sigma_s) + " --rho " + num(p.rho);
@@ -29,6 +23,37 @@ std::string options(const BilateralParams& p) {
   if (p.include_self) s += " --include-self";
   if (p.preserve_volume) s += " --preserve-volume";
   return s;
+}
+
+std::string options(const MethodParams& m, double mean_edge) {
+  switch (m.kind) {
+    case MethodKind::AsLoaded: return "";
+    case MethodKind::Bilateral:
+      return bilateral_options(m.bilateral.adaptive ? m.bilateral : resolve_params(m.bilateral, mean_edge));
+    case MethodKind::Laplacian: return " --method laplacian --lambda " + num(m.laplacian.lambda);
+    case MethodKind::Taubin: return " --method taubin --lambda " + num(m.taubin.lambda) + " --mu " + num(m.taubin.mu);
+    case MethodKind::Implicit: {
+      const ImplicitFairingParams& p = m.implicit;
+      std::string s = " --method implicit --dt " + num(p.dt) + " --operator " +
+                      (p.op == FairingOperator::Umbrella ? "umbrella" : "cotan");
+      if (p.solver == FairingSolver::ConjugateGradient)
+        s += " --solver cg --cg-tolerance " + num(p.cg_tolerance) + " --cg-max-iterations " +
+             std::to_string(p.cg_max_iterations);
+      if (!p.preserve_volume) s += " --no-rescale";
+      return s;
+    }
+    case MethodKind::Jones:
+      return " --method jones --sigma-f-edges " + num(m.jones.sigma_f_edges) + " --sigma-g-edges " +
+             num(m.jones.sigma_g_edges);
+    case MethodKind::NormalBilateral: {
+      const NormalBilateralParams& p = m.normal;
+      std::string s = " --method normal-bilateral";
+      if (p.sigma_c_edges > 0) s += " --sigma-c-edges " + num(p.sigma_c_edges);
+      return s + " --sigma-normal " + num(p.sigma_s) + " --normal-iterations " + std::to_string(p.normal_iterations) +
+             " --vertex-iterations " + std::to_string(p.vertex_iterations);
+    }
+  }
+  return "";
 }
 
 }  // namespace
@@ -45,21 +70,20 @@ std::string shell_quote(const std::string& w) {
   return q + "'";
 }
 
-std::string denoise_command(const std::filesystem::path& input, std::span<const BilateralParams> steps,
+std::string denoise_command(const std::filesystem::path& input, std::span<const MethodParams> steps,
                             double mean_edge, const std::filesystem::path& output) {
   std::string cmd;
   std::filesystem::path in = input;
   std::size_t i = 0;
   int part = 0;
   while (i < steps.size()) {
-    const BilateralParams p = steps[i].adaptive ? steps[i] : resolve_params(steps[i], mean_edge);
     std::size_t j = i + 1;
-    while (j < steps.size() && same(steps[j], steps[i])) ++j;
+    while (j < steps.size() && same_step(steps[j], steps[i])) ++j;
     const bool last = j == steps.size();
     std::filesystem::path out = output;
     if (!last) out += ".step" + std::to_string(j) + ".ply";
     if (part++ > 0) cmd += " && ";
-    cmd += "bmd denoise " + shell_quote(in.string()) + " -o " + shell_quote(out.string()) + options(p) +
+    cmd += "bmd denoise " + shell_quote(in.string()) + " -o " + shell_quote(out.string()) + options(steps[i], mean_edge) +
            " --iterations " + std::to_string(j - i);
     in = out;
     i = j;

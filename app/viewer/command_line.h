@@ -4,7 +4,7 @@
 // chained commands stores doubles). GL-free; tested in tests/test_document.cpp.
 #pragma once
 
-#include "core/bilateral.h"
+#include "method.h"
 
 #include <filesystem>
 #include <span>
@@ -12,13 +12,16 @@
 
 namespace bmd::viewer {
 
-// Parameters in model units (zeros resolved against `mean_edge`, the mean
-// edge of the mesh as loaded, as the viewer's filter resolves them), printed
-// with 17 digits so they round-trip. Consecutive steps with equal parameters
-// become one command with --iterations N; a change of parameters starts a new
-// command, chained with && through `out`'s name plus ".stepK.ply". No steps:
-// an empty string.
-std::string denoise_command(const std::filesystem::path& input, std::span<const BilateralParams> steps,
+// Bilateral parameters in model units (zeros resolved against `mean_edge`,
+// the mean edge of the mesh as loaded, as the viewer's filter resolves them),
+// the other methods' in their CLI units (mean edges), all printed with 17
+// digits so they round-trip. Consecutive equal steps become one command with
+// --iterations N; a change of method or parameters starts a new command,
+// chained with && through `out`'s name plus ".stepK.ply". The other methods
+// measure the mean edge at a command's first step, as the viewer's stepper
+// does at the first step after a change (method.h), so the chain is exact
+// unless undo went back across a change and stepping resumed. No steps: "".
+std::string denoise_command(const std::filesystem::path& input, std::span<const MethodParams> steps,
                             double mean_edge, const std::filesystem::path& output);
 
 // POSIX shell quoting: the word as is when it is safe, else in single quotes.

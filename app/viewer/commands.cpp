@@ -36,7 +36,7 @@ void Viewer::poll_job() {
   if (w.job && w.job->kind() == Job::Kind::Step && !w.step_geometry_shown && w.job->geometry_ready()) {
     w.step_geometry_shown = true;
     w.job_finished = true;  // draw it now
-    apply_step_geometry(std::move(*w.job->step_geometry));
+    apply_step_geometry(w.job->pane(), std::move(*w.job->step_geometry));
   }
   if (w.job && w.job->done()) {
     w.job_finished = true;
@@ -67,7 +67,7 @@ void Viewer::poll_job() {
     } else if (job->load_result) {
       apply_load(std::move(*job->load_result));
     } else if (job->step_curvature) {
-      apply_step_curvature(std::move(*job->step_curvature));  // its geometry came first
+      apply_step_curvature(job->pane(), std::move(*job->step_curvature));  // its geometry came first
     }
     w.step_geometry_shown = false;
   }
@@ -131,8 +131,10 @@ void Viewer::sync_document() {
     refit_curvature_range();
     return;
   }
-  if (c.after_geometry) s_.scene.dirty_after = true;
-  if (c.after_curvature) recolor_after();
+  if (c.geometry[0]) s_.scene.dirty_before = true;
+  if (c.geometry[1]) s_.scene.dirty_after = true;
+  if (c.curvature[0]) recolor_slot(Slot::Before);
+  if (c.curvature[1]) recolor_slot(Slot::After);
 }
 
 bool Viewer::start_step() {
@@ -142,33 +144,34 @@ bool Viewer::start_step() {
     set_status("Cannot step: " + why, true);
     return false;
   }
-  s_.work.job = Job::step(s_.doc.work_mesh(), positions(s_.doc.current()), s_.doc.shared_topology(), s_.doc.workspace(),
-                     s_.doc.params, s_.doc.iteration() + 1);
+  s_.work.job = Job::step(s_.doc.work_mesh(), positions(s_.doc.current()), s_.doc.shared_topology(), s_.doc.stepper(),
+                          s_.doc.method(), s_.doc.iteration() + 1, s_.doc.active());
   s_.work.job_started = glfwGetTime();
   return true;
 }
 
 // The step's new shape: positions and normals. Its curvature (and colours)
 // follow when the worker has them; until then the previous ones stay.
-void Viewer::apply_step_geometry(StepResult&& r) {
+void Viewer::apply_step_geometry(Slot pane, StepResult&& r) {
   double ms = (glfwGetTime() - s_.work.job_started) * 1000.0;
   const BilateralStats stats = r.stats;
-  s_.doc.apply_step_geometry(std::move(r));
+  s_.doc.apply_step_geometry(pane, std::move(r));
   sync_document();
   s_.script.step_frame_t0 = s_.script.overlay_frame_t0 = s_.work.job_started;
   s_.pick.show_marker = false;
   if (s_.pick.highlight_on) set_highlight({});
   char buf[200];
-  std::snprintf(buf, sizeof buf, "Iteration %d: %zu vertices moved, max displacement %.3g, %.0f ms", s_.doc.iteration(),
-                stats.vertices_moved, stats.max_displacement, ms);
+  std::snprintf(buf, sizeof buf, "%s iteration %d: %zu vertices moved, max displacement %.3g, %.0f ms",
+                pane == Slot::Before ? "A" : "B", s_.doc.iteration(pane), stats.vertices_moved, stats.max_displacement,
+                ms);
   if (s_.doc.last_step_too_large())
     set_status(std::string(buf) + ". Note: a vertex moved more than half of ρ (σs too large?)");
   else
     set_status(buf);
 }
 
-void Viewer::apply_step_curvature(std::vector<float>&& curvature) {
-  s_.doc.apply_step_curvature(std::move(curvature));
+void Viewer::apply_step_curvature(Slot pane, std::vector<float>&& curvature) {
+  s_.doc.apply_step_curvature(pane, std::move(curvature));
   sync_document();
   if (s_.script.overlay_frame_t0 >= 0) s_.script.overlay_pending = true;
 }
@@ -211,6 +214,13 @@ std::string Viewer::reproduce_command() const {
   return denoise_command(in, s_.doc.steps(), s_.doc.mean_edge(), out);
 }
 
+void Viewer::swap_panes() {
+  if (s_.work.job) return set_status("Busy: wait for the step to finish");
+  s_.doc.swap_panes();
+  sync_document();
+  set_status("Swapped A and B");
+}
+
 void Viewer::copy_command() {
   const std::string cmd = reproduce_command();
   if (cmd.empty()) return set_status("Iteration 0 is the mesh as loaded: no command to copy");
@@ -226,17 +236,19 @@ void Viewer::refit_curvature_range() {
 }
 
 void Viewer::recolor() {
-  colorize_symmetric(s_.doc.before().curvature, s_.view.curvature_range, s_.scene.before_rgb);
-  colorize_symmetric(s_.doc.after().curvature, s_.view.curvature_range, s_.scene.after_rgb);
-  s_.scene.dirty_colors = true;
-  s_.scene.dirty_colors_after_only = false;
+  recolor_slot(Slot::Before);
+  recolor_slot(Slot::After);
 }
 
-// After a step only the "after" side changed: its colours alone are redone and uploaded.
-void Viewer::recolor_after() {
-  colorize_symmetric(s_.doc.after().curvature, s_.view.curvature_range, s_.scene.after_rgb);
-  if (!s_.scene.dirty_colors) s_.scene.dirty_colors_after_only = true;
-  s_.scene.dirty_colors = true;
+// After a step only its pane changed: its colours alone are redone and uploaded.
+void Viewer::recolor_slot(Slot s) {
+  if (s == Slot::Before) {
+    colorize_symmetric(s_.doc.before().curvature, s_.view.curvature_range, s_.scene.before_rgb);
+    s_.scene.dirty_colors_before = true;
+  } else {
+    colorize_symmetric(s_.doc.after().curvature, s_.view.curvature_range, s_.scene.after_rgb);
+    s_.scene.dirty_colors_after = true;
+  }
 }
 
 void Viewer::request_open(const std::string& path) {

@@ -1,5 +1,5 @@
-// The document: meshes, history, parameters, pick. Everything here runs on
-// the frame loop's thread; the workers only hand in finished results.
+// The document: meshes, panes, history, parameters, pick. Everything here
+// runs on the frame loop's thread; the workers only hand in finished results.
 #include "document.h"
 
 #include "core/errors.h"
@@ -11,40 +11,49 @@ namespace bmd::viewer {
 
 void Document::adopt(LoadResult&& r) {
   original_ = r.mesh;
-  *current_ = std::move(r.mesh);
   topology_ = std::move(r.topology);
-  work_ = std::move(r.work);
-  workspace_ = std::move(r.workspace);
   triangles_ = std::move(r.triangles);
   slot_of_ = slots_of_vertices(*topology_);
-  before_ = r.arrays;
-  after_ = std::move(r.arrays);
+  loaded_arrays_ = std::move(r.arrays);
   report_ = std::move(r.report);
   std::error_code ec;
   path_ = std::filesystem::absolute(r.path, ec);
   has_mesh_ = true;
-  iteration_ = 0;
-  undo_.clear();
-  redo_.clear();
-  last_stats_.reset();
-  mean_edge_ = mean_edge_length(*current_);
-  MeshSummary sum = summarize(*current_);
+  mean_edge_ = mean_edge_length(original_);
+  MeshSummary sum = summarize(original_);
   bbox_min_ = sum.bbox_min;
   bbox_max_ = sum.bbox_max;
-  positions_hash_ = saved_hash_ = bmd::positions_hash(*current_);
-  saved_iteration_ = -1;
-  saved_path_.clear();
-  steps_.clear();
-  default_parameters();
+  const std::uint64_t hash = bmd::positions_hash(original_);
+  for (Pane& p : panes_) {
+    p = Pane{};
+    p.arrays = loaded_arrays_;
+    p.positions_hash = p.saved_hash = hash;
+  }
+  // B gets the loader's copy, stepper and prepared lists: its first step is quick.
+  Pane& b = panes_[int(Slot::After)];
+  *b.current = std::move(r.mesh);
+  b.work = std::move(r.work);
+  b.stepper = std::make_shared<MethodStepper>(topology_, std::move(r.workspace));
+  *panes_[int(Slot::Before)].current = original_;
+  panes_[int(Slot::Before)].method.kind = MethodKind::AsLoaded;
+  default_parameters(Slot::Before);
+  default_parameters(Slot::After);
+  active_ = Slot::After;
   changes_ = DocumentChanges{};
   changes_.mesh = true;
 }
 
-void Document::default_parameters() {
+void Document::default_parameters() { default_parameters(active_); }
+
+void Document::default_parameters(Slot s) {
   // The core's one default rule (bilateral.h), as `bmd denoise` uses it, in
   // model units so the panel shows numbers; a mesh without edge lengths gets
-  // the rule for a unit edge.
-  params = resolve_params(BilateralParams{}, mean_edge_ > 0 ? mean_edge_ : 1.0);
+  // the rule for a unit edge. The other methods' defaults are their structs'.
+  MethodParams& m = method(s);
+  const MethodKind kind = m.kind;
+  m = MethodParams{};
+  m.kind = kind;
+  m.bilateral = resolve_params(BilateralParams{}, mean_edge_ > 0 ? mean_edge_ : 1.0);
 }
 
 bool Document::can_step(std::string& why) const {
@@ -52,112 +61,153 @@ bool Document::can_step(std::string& why) const {
     why = "no mesh";
     return false;
   }
-  if (!params.adaptive && (!(params.sigma_c > 0) || !(params.sigma_s > 0))) {
+  const MethodParams& m = method();
+  if (m.kind == MethodKind::AsLoaded) {
+    why = "this pane shows the mesh as loaded: choose a method for it";
+    return false;
+  }
+  if (m.kind == MethodKind::Bilateral && !m.bilateral.adaptive &&
+      (!(m.bilateral.sigma_c > 0) || !(m.bilateral.sigma_s > 0))) {
     why = "σc and σs must be > 0";
     return false;
   }
   return true;
 }
 
-Snapshot Document::snapshot_current() const { return {positions(*current_), after_.curvature, iteration_, steps_, last_stats_}; }
+std::shared_ptr<Mesh> Document::work_mesh() {
+  Pane& p = active_pane();
+  if (!p.work) p.work = std::make_shared<Mesh>(*p.current);
+  return p.work;
+}
 
-void Document::push_undo(Snapshot snap) {
-  undo_.push_back(std::move(snap));
+std::shared_ptr<MethodStepper> Document::stepper() {
+  Pane& p = active_pane();
+  if (!p.stepper) p.stepper = std::make_shared<MethodStepper>(topology_);
+  return p.stepper;
+}
+
+Snapshot Document::snapshot(const Pane& p) const {
+  return {positions(*p.current), p.arrays.curvature, p.iteration, p.steps, p.last_stats};
+}
+
+void Document::push_undo(Pane& p, Snapshot snap) {
+  p.undo.push_back(std::move(snap));
   // Bounded history: drop the oldest entries beyond the count or byte budget.
-  std::size_t bytes = history_bytes();
-  while (undo_.size() > 1 && (undo_.size() > budget_.max_entries || bytes > budget_.max_bytes)) {
-    bytes -= undo_.front().bytes();
-    undo_.pop_front();
+  std::size_t bytes = 0;
+  for (const auto& e : p.undo) bytes += e.bytes();
+  while (p.undo.size() > 1 && (p.undo.size() > budget_.max_entries || bytes > budget_.max_bytes)) {
+    bytes -= p.undo.front().bytes();
+    p.undo.pop_front();
   }
 }
 
 std::size_t Document::history_bytes() const {
   std::size_t bytes = 0;
-  for (const auto& e : undo_) bytes += e.bytes();
+  for (const auto& e : pane().undo) bytes += e.bytes();
   return bytes;
 }
 
 void Document::set_budget(HistoryBudget b) { budget_ = b; }
 
-void Document::apply_step_geometry(StepResult&& r) {
-  push_undo({std::move(r.before), after_.curvature, iteration_, steps_, last_stats_});
-  redo_.clear();
-  steps_.push_back(r.params);
+void Document::apply_step_geometry(Slot s, StepResult&& r) {
+  Pane& p = panes_[int(s)];
+  push_undo(p, {std::move(r.before), p.arrays.curvature, p.iteration, p.steps, p.last_stats});
+  p.redo.clear();
+  p.steps.push_back(r.params);
   // The two meshes trade places: the stepped one becomes current, the old
   // current is the next step's work mesh (which refreshes its positions).
-  work_ = std::move(current_);
-  current_ = std::move(r.mesh);
-  after_.positions = std::move(r.arrays.positions);
-  after_.normals = std::move(r.arrays.normals);
-  last_stats_ = r.stats;
-  ++iteration_;
-  positions_hash_ = r.positions_hash;
-  changes_.after_geometry = true;
+  p.work = std::move(p.current);
+  p.current = std::move(r.mesh);
+  p.arrays.positions = std::move(r.arrays.positions);
+  p.arrays.normals = std::move(r.arrays.normals);
+  p.last_stats = r.stats;
+  ++p.iteration;
+  p.positions_hash = r.positions_hash;
+  changes_.geometry[int(s)] = true;
 }
 
-void Document::apply_step_curvature(std::vector<float>&& curvature) {
-  after_.curvature = std::move(curvature);
-  changes_.after_curvature = true;
+void Document::apply_step_curvature(Slot s, std::vector<float>&& curvature) {
+  panes_[int(s)].arrays.curvature = std::move(curvature);
+  changes_.curvature[int(s)] = true;
 }
 
-// Makes a history entry the current state (its curvature was kept with it).
-void Document::restore(Snapshot&& snap) {
-  set_positions(*current_, snap.positions);
-  compute_arrays(*current_, after_, false, topology_.get(), NormalSource::Mesh);
-  after_.curvature = std::move(snap.curvature);
-  iteration_ = snap.iteration;
-  steps_ = std::move(snap.steps);
-  last_stats_ = snap.stats;
-  positions_hash_ = bmd::positions_hash(*current_);
-  changes_.after_geometry = changes_.after_curvature = true;
+bool Document::last_step_too_large() const {
+  const Pane& p = pane();
+  if (!p.last_stats || p.steps.empty() || p.steps.back().kind != MethodKind::Bilateral ||
+      p.steps.back().bilateral.adaptive)
+    return false;
+  const BilateralParams b = resolve_params(p.steps.back().bilateral, mean_edge_ > 0 ? mean_edge_ : 1.0);
+  return p.last_stats->max_displacement > 0.5 * b.rho;
+}
+
+// Makes a history entry a pane's current state (its curvature was kept with it).
+void Document::restore(Slot s, Snapshot&& snap) {
+  Pane& p = panes_[int(s)];
+  set_positions(*p.current, snap.positions);
+  compute_arrays(*p.current, p.arrays, false, topology_.get(), NormalSource::Mesh);
+  p.arrays.curvature = std::move(snap.curvature);
+  p.iteration = snap.iteration;
+  p.steps = std::move(snap.steps);
+  p.last_stats = snap.stats;
+  p.positions_hash = bmd::positions_hash(*p.current);
+  changes_.geometry[int(s)] = changes_.curvature[int(s)] = true;
 }
 
 bool Document::undo() {
-  if (undo_.empty()) return false;
-  redo_.push_back(snapshot_current());
-  Snapshot snap = std::move(undo_.back());
-  undo_.pop_back();
-  restore(std::move(snap));
+  Pane& p = active_pane();
+  if (p.undo.empty()) return false;
+  p.redo.push_back(snapshot(p));
+  Snapshot snap = std::move(p.undo.back());
+  p.undo.pop_back();
+  restore(active_, std::move(snap));
   return true;
 }
 
 bool Document::redo() {
-  if (redo_.empty()) return false;
-  undo_.push_back(snapshot_current());
-  Snapshot snap = std::move(redo_.back());
-  redo_.pop_back();
-  restore(std::move(snap));
+  Pane& p = active_pane();
+  if (p.redo.empty()) return false;
+  p.undo.push_back(snapshot(p));
+  Snapshot snap = std::move(p.redo.back());
+  p.redo.pop_back();
+  restore(active_, std::move(snap));
   return true;
 }
 
 bool Document::reset() {
-  if (!has_mesh_ || (iteration_ == 0 && positions_hash_ == bmd::positions_hash(original_))) return false;
-  push_undo(snapshot_current());
-  redo_.clear();
-  *current_ = original_;
-  after_ = before_;
-  iteration_ = 0;
-  steps_.clear();
-  last_stats_.reset();
-  positions_hash_ = bmd::positions_hash(*current_);
-  changes_.after_geometry = changes_.after_curvature = true;
+  Pane& p = active_pane();
+  if (!has_mesh_ || (p.iteration == 0 && p.positions_hash == bmd::positions_hash(original_))) return false;
+  push_undo(p, snapshot(p));
+  p.redo.clear();
+  *p.current = original_;
+  p.arrays = loaded_arrays_;
+  p.iteration = 0;
+  p.steps.clear();
+  p.last_stats.reset();
+  p.positions_hash = bmd::positions_hash(*p.current);
+  changes_.geometry[int(active_)] = changes_.curvature[int(active_)] = true;
   return true;
 }
 
-void Document::save(const std::filesystem::path& path, bool overwrite) {
-  SaveOptions so;
-  so.overwrite = overwrite;
-  save_mesh(*current_, path, so);
-  saved_hash_ = positions_hash_;
-  saved_iteration_ = iteration_;
-  std::error_code ec;
-  saved_path_ = std::filesystem::absolute(path, ec);
+void Document::swap_panes() {
+  std::swap(panes_[0], panes_[1]);
+  active_ = active_ == Slot::Before ? Slot::After : Slot::Before;
+  for (int i = 0; i < 2; ++i) changes_.geometry[i] = changes_.curvature[i] = true;
 }
 
-bool Document::last_step_too_large() const {
-  if (!last_stats_ || steps_.empty() || steps_.back().adaptive) return false;
-  const BilateralParams p = resolve_params(steps_.back(), mean_edge_ > 0 ? mean_edge_ : 1.0);
-  return last_stats_->max_displacement > 0.5 * p.rho;
+void Document::copy_parameters_to_other() {
+  const Slot other = active_ == Slot::Before ? Slot::After : Slot::Before;
+  panes_[int(other)].method = panes_[int(active_)].method;
+}
+
+void Document::save(const std::filesystem::path& path, bool overwrite) {
+  Pane& p = active_pane();
+  SaveOptions so;
+  so.overwrite = overwrite;
+  save_mesh(*p.current, path, so);
+  p.saved_hash = p.positions_hash;
+  p.saved_iteration = p.iteration;
+  std::error_code ec;
+  p.saved_path = std::filesystem::absolute(path, ec);
 }
 
 EstimatedParams Document::estimate_on_face(Slot s, int face, const Vec3& barycentric, double radius) const {
@@ -166,16 +216,22 @@ EstimatedParams Document::estimate_on_face(Slot s, int face, const Vec3& barycen
 
 PickOutcome Document::apply_pick(double radius, const EstimatedParams* estimate) {
   if (!(radius > 0) || !estimate) return PickOutcome::NoRadius;
+  MethodParams& m = method();
+  const double e = mean_edge_ > 0 ? mean_edge_ : 1.0;
+  // The radius is a spatial scale for the methods that have one.
+  if (m.kind == MethodKind::Jones) m.jones.sigma_f_edges = radius / e;
+  if (m.kind == MethodKind::NormalBilateral) m.normal.sigma_c_edges = radius / e;
   if (!(estimate->sigma_s > 0)) return PickOutcome::NoSigmaS;
-  params = estimate->to_params(params);  // sigma_c = the radius, rho = 2 sigma_c
+  m.bilateral = estimate->to_params(m.bilateral);  // sigma_c = the radius, rho = 2 sigma_c
   return PickOutcome::Applied;
 }
 
 EstimatedParams Document::pick_vertex(int v, double radius) {
-  if (v < 0 || std::size_t(v) >= current_->n_vertices())
-    throw InvalidArgument("--pick " + std::to_string(v) + ": the mesh has only " +
-                          std::to_string(current_->n_vertices()) + " vertices");
-  EstimatedParams est = estimate_parameters(*current_, v, radius);
+  const Mesh& m = current();
+  if (v < 0 || std::size_t(v) >= m.n_vertices())
+    throw InvalidArgument("--pick " + std::to_string(v) + ": the mesh has only " + std::to_string(m.n_vertices()) +
+                          " vertices");
+  EstimatedParams est = estimate_parameters(m, v, radius);
   if (apply_pick(radius, &est) != PickOutcome::Applied)
     throw InvalidArgument("--radius " + std::to_string(radius) + ": no vertices within it, so no sigma_s");
   return est;

@@ -1,11 +1,14 @@
 // The document the viewer edits, without a window or GL: the mesh as loaded
-// and as filtered, the render arrays of both, the undo/redo history with its
-// budget, the filter parameters and the pick that sets them. The frame loop
-// reads it to draw; the workers (jobs.h) compute what it adopts. Unit-tested
-// on its own in tests/test_document.cpp.
+// and two panes, A and B, each with its own method, parameters, result,
+// render arrays and undo/redo history (A starts as the mesh as loaded, B as
+// the bilateral filter: today's before | after). One pane is active: the
+// panel, the keys and the pick act on it. The frame loop reads the document
+// to draw; the workers (jobs.h) compute what it adopts. Unit-tested on its
+// own in tests/test_document.cpp.
 #pragma once
 
 #include "jobs.h"
+#include "method.h"
 #include "render_arrays.h"
 #include "slot.h"
 
@@ -31,10 +34,10 @@ struct Snapshot {
   std::vector<Vec3> positions;   // mesh order, as the mesh stores them
   std::vector<float> curvature;  // slot order, as the render arrays hold it
   int iteration = 0;
-  std::vector<BilateralParams> steps;  // the parameters of each step that led here
+  std::vector<MethodParams> steps;  // the method and parameters of each step that led here
   std::optional<BilateralStats> stats;  // of the last of them
   std::size_t bytes() const {
-    return positions.size() * sizeof(Vec3) + curvature.size() * sizeof(float) + steps.size() * sizeof(BilateralParams);
+    return positions.size() * sizeof(Vec3) + curvature.size() * sizeof(float) + steps.size() * sizeof(MethodParams);
   }
 };
 
@@ -47,10 +50,27 @@ struct HistoryBudget {
 // What changed since the viewer last took the changes: it uploads and
 // recolours only that.
 struct DocumentChanges {
-  bool mesh = false;             // a new mesh: topology, both sides, everything
-  bool after_geometry = false;   // the "after" positions and normals
-  bool after_curvature = false;  // the "after" curvature (colours follow)
-  bool any() const { return mesh || after_geometry || after_curvature; }
+  bool mesh = false;                 // a new mesh: topology, both sides, everything
+  bool geometry[2] = {false, false};   // a pane's positions and normals (index: Slot)
+  bool curvature[2] = {false, false};  // a pane's curvature (colours follow)
+  bool any() const { return mesh || geometry[0] || geometry[1] || curvature[0] || curvature[1]; }
+};
+
+// One side of the A | B view.
+struct Pane {
+  MethodParams method;
+  std::shared_ptr<Mesh> current = std::make_shared<Mesh>();
+  std::shared_ptr<Mesh> work;               // the next step's mesh; only a job touches it
+  std::shared_ptr<MethodStepper> stepper;   // the methods' cached state, kept across steps
+  VertexArrays arrays;
+  int iteration = 0;
+  std::deque<Snapshot> undo;
+  std::vector<Snapshot> redo;
+  std::vector<MethodParams> steps;
+  std::optional<BilateralStats> last_stats;
+  std::uint64_t positions_hash = 0, saved_hash = 0;
+  int saved_iteration = -1;
+  std::filesystem::path saved_path;
 };
 
 // Why a pick left the parameters unchanged.
@@ -59,76 +79,100 @@ enum class PickOutcome { Applied, NoRadius, NoSigmaS };
 class Document {
  public:
   // ---- the mesh
-  // Adopts a loaded mesh: history, iteration and pick-derived parameters
-  // start afresh (the parameters get the defaults below).
+  // Adopts a loaded mesh: both panes start afresh from it (A as loaded, B
+  // the bilateral filter with the defaults below), and B is active.
   void adopt(LoadResult&& r);
   bool has_mesh() const { return has_mesh_; }
   const std::filesystem::path& path() const { return path_; }
   const LoadReport& report() const { return report_; }
   const Mesh& original() const { return original_; }
-  const Mesh& current() const { return *current_; }
-  const Mesh& mesh(Slot s) const { return s == Slot::Before ? original_ : *current_; }
   const std::vector<std::uint32_t>& triangles() const { return triangles_; }
-  // Render arrays of both sides, in the renderer's slot order (render_arrays.h).
-  const VertexArrays& before() const { return before_; }
-  const VertexArrays& after() const { return after_; }
   const MeshTopology& topology() const { return *topology_; }
   int slot_of(int vertex) const { return slot_of_[std::size_t(vertex)]; }
   double mean_edge() const { return mean_edge_; }
   const Vec3& bbox_min() const { return bbox_min_; }
   const Vec3& bbox_max() const { return bbox_max_; }
 
-  // ---- parameters: edited in place by the panel
-  BilateralParams params;
-  // the core's default rule (resolve_params): σc = 1 mean edge, ρ = 2σc, σs = 0.35 mean edge
-  // (enough neighbours to be stable), half of σc where that gives none.
+  // ---- panes: A is Slot::Before (left), B is Slot::After (right)
+  Slot active() const { return active_; }
+  void set_active(Slot s) { active_ = s; }
+  const Pane& pane(Slot s) const { return panes_[int(s)]; }
+  const Pane& pane() const { return panes_[int(active_)]; }
+  const Mesh& mesh(Slot s) const { return *panes_[int(s)].current; }
+  const Mesh& current() const { return *pane().current; }
+  const VertexArrays& arrays(Slot s) const { return panes_[int(s)].arrays; }
+  const VertexArrays& before() const { return arrays(Slot::Before); }
+  const VertexArrays& after() const { return arrays(Slot::After); }
+  // The panes trade places (method, parameters, result, history); the
+  // active pane follows its content.
+  void swap_panes();
+  // The active pane's method and parameters copied to the other pane (its
+  // result and history stay).
+  void copy_parameters_to_other();
+
+  // ---- parameters of the active pane (or of `s`): edited in place by the panel
+  MethodParams& method(Slot s) { return panes_[int(s)].method; }
+  MethodParams& method() { return method(active_); }
+  const MethodParams& method() const { return pane().method; }
+  BilateralParams& params() { return method().bilateral; }
+  const BilateralParams& params() const { return pane().method.bilateral; }
+  // the core's default rule (resolve_params): σc = 1 mean edge, ρ = 2σc, σs = 0.35 mean edge,
+  // for the active pane's bilateral parameters; every other method's own defaults.
   void default_parameters();
-  // False with the reason when the parameters cannot run a step.
+  void default_parameters(Slot s);
+  // False with the reason when the active pane's method cannot run a step.
   bool can_step(std::string& why) const;
 
-  // ---- steps: the worker gets these, the results come back in two parts
-  int iteration() const { return iteration_; }
-  std::shared_ptr<Mesh> work_mesh() const { return work_; }
+  // ---- steps of the active pane: the worker gets these, the results come back in two parts
+  int iteration() const { return pane().iteration; }
+  int iteration(Slot s) const { return panes_[int(s)].iteration; }
+  std::shared_ptr<Mesh> work_mesh();  // made on the first step of a pane (A starts without one)
   std::shared_ptr<const MeshTopology> shared_topology() const { return topology_; }
-  std::shared_ptr<BilateralFilter> workspace() const { return workspace_; }
-  // The step's new shape: the previous state goes onto the undo history, the
-  // redo history is dropped. The curvature of the new shape follows later.
-  void apply_step_geometry(StepResult&& r);
-  void apply_step_curvature(std::vector<float>&& curvature);
-  const std::optional<BilateralStats>& last_stats() const { return last_stats_; }
-  // The parameters of every step from the mesh as loaded to the current one
-  // (follows undo, redo and reset): what "Copy as command" reproduces.
-  const std::vector<BilateralParams>& steps() const { return steps_; }
-  // The last step moved some vertex by more than half of its ρ (model units):
-  // a sign that σs is too large for this mesh (vertices jumping across
-  // features), said in the panel. False for adaptive steps (ρ per vertex).
+  std::shared_ptr<MethodStepper> stepper();
+  // The step's new shape on pane `s` (the pane the step started on): the
+  // previous state goes onto its undo history, its redo history is dropped.
+  // The curvature of the new shape follows later.
+  void apply_step_geometry(Slot s, StepResult&& r);
+  void apply_step_curvature(Slot s, std::vector<float>&& curvature);
+  const std::optional<BilateralStats>& last_stats() const { return pane().last_stats; }
+  // The method and parameters of every step from the mesh as loaded to the
+  // active pane's current mesh (follows undo, redo and reset): what "Copy as
+  // command" reproduces.
+  const std::vector<MethodParams>& steps() const { return pane().steps; }
+  // The last bilateral step moved some vertex by more than half of its ρ
+  // (model units): a sign that σs is too large for this mesh (vertices
+  // jumping across features). False for adaptive and other methods.
   bool last_step_too_large() const;
 
-  // ---- history: false when there is nothing to undo / redo / reset
+  // ---- history of the active pane: false when there is nothing to undo / redo / reset
   bool undo();
   bool redo();
   // Back to the mesh as loaded, as an undoable entry.
   bool reset();
-  std::size_t undo_depth() const { return undo_.size(); }
-  std::size_t redo_depth() const { return redo_.size(); }
-  std::size_t history_bytes() const;
-  const HistoryBudget& budget() const { return budget_; }
+  std::size_t undo_depth() const { return pane().undo.size(); }
+  std::size_t redo_depth() const { return pane().redo.size(); }
+  std::size_t history_bytes() const;  // of the active pane
+  const HistoryBudget& budget() const { return budget_; }  // per pane
   void set_budget(HistoryBudget b);
 
-  // ---- saving
-  std::uint64_t positions_hash() const { return positions_hash_; }
-  bool unsaved() const { return has_mesh_ && positions_hash_ != saved_hash_; }
-  // The last save of this mesh: its iteration and file (-1 and empty: never
-  // saved since it was opened).
-  int saved_iteration() const { return saved_iteration_; }
-  const std::filesystem::path& saved_path() const { return saved_path_; }
-  // Writes the current mesh (throws bmd::Error); the document is then saved.
+  // ---- saving the active pane's mesh
+  std::uint64_t positions_hash() const { return pane().positions_hash; }
+  // Either pane holds a result that is not saved.
+  bool unsaved() const { return has_mesh_ && (unsaved(Slot::Before) || unsaved(Slot::After)); }
+  bool unsaved(Slot s) const { return has_mesh_ && panes_[int(s)].positions_hash != panes_[int(s)].saved_hash; }
+  // The active pane's last save: its iteration and file (-1 and empty: never
+  // saved since the mesh was opened).
+  int saved_iteration() const { return pane().saved_iteration; }
+  const std::filesystem::path& saved_path() const { return pane().saved_path; }
+  // Writes the active pane's mesh (throws bmd::Error); that pane is then saved.
   void save(const std::filesystem::path& path, bool overwrite);
 
   // ---- picking (the paper's user-assisted selection)
-  // The estimate around a point of a face of one side's mesh (throws bmd::Error).
+  // The estimate around a point of a face of one pane's mesh (throws bmd::Error).
   EstimatedParams estimate_on_face(Slot s, int face, const Vec3& barycentric, double radius) const;
-  // σc = radius, σs = the estimate's, ρ = 2σc; unchanged unless Applied.
+  // On the active pane: σc = radius, σs = the estimate's, ρ = 2σc for the
+  // bilateral filter; the spatial sigma (radius in mean edges) of Jones and
+  // the normal filter; unchanged unless Applied.
   PickOutcome apply_pick(double radius, const EstimatedParams* estimate);
   // The same centred on vertex v (the --pick flag); throws InvalidArgument
   // naming the flags when v or the radius give no parameters.
@@ -138,38 +182,24 @@ class Document {
   DocumentChanges take_changes();
 
  private:
-  Snapshot snapshot_current() const;
-  void push_undo(Snapshot s);
-  void restore(Snapshot&& s);
+  Pane& active_pane() { return panes_[int(active_)]; }
+  Snapshot snapshot(const Pane& p) const;
+  void push_undo(Pane& p, Snapshot s);
+  void restore(Slot s, Snapshot&& snap);
 
   bool has_mesh_ = false;
   std::filesystem::path path_;
   LoadReport report_;
-  Mesh original_;  // as loaded: the "before" view and Reset
-  // After `iteration_` steps. A step's mesh becomes current_ while its worker
-  // still reads it for the curvature; the frame loop only writes current_
-  // (undo, redo, reset, load) when no job runs.
-  std::shared_ptr<Mesh> current_ = std::make_shared<Mesh>();
-  // The next step's mesh (same connectivity), the two swapping after each
-  // step; only a job touches it.
-  std::shared_ptr<Mesh> work_;
+  Mesh original_;  // as loaded: Reset, and pane A until it runs a method
+  Pane panes_[2];
+  Slot active_ = Slot::After;
   std::shared_ptr<const MeshTopology> topology_;  // adjacency of the loaded mesh, shared by all steps
-  std::shared_ptr<BilateralFilter> workspace_;  // the filter's candidate lists, kept across steps
   std::vector<std::uint32_t> triangles_;  // mesh vertex indices, for picking
   std::vector<int> slot_of_;              // mesh vertex -> slot of the render arrays
-  VertexArrays before_, after_;
+  VertexArrays loaded_arrays_;            // of the mesh as loaded (Reset)
   double mean_edge_ = 0;
   Vec3 bbox_min_{0, 0, 0}, bbox_max_{0, 0, 0};
-
-  int iteration_ = 0;
-  std::deque<Snapshot> undo_;
-  std::vector<Snapshot> redo_;
   HistoryBudget budget_;
-  std::optional<BilateralStats> last_stats_;
-  std::uint64_t positions_hash_ = 0, saved_hash_ = 0;
-  int saved_iteration_ = -1;
-  std::filesystem::path saved_path_;
-  std::vector<BilateralParams> steps_;
   DocumentChanges changes_;
 };
 

@@ -20,12 +20,15 @@ void Viewer::process_input() {
 
   if (s_.doc.has_mesh() && !io.WantCaptureMouse && io.MouseWheel != 0 && s_.input.drag == DragMode::None) {
     glm::vec2 c = cursor_fb();
-    for (const Rect& r : view_rects(view_area_fb())) {
+    auto rects = view_rects(view_area_fb());
+    for (std::size_t i = 0; i < rects.size(); ++i) {
+      const Rect& r = rects[i];
       if (!r.contains(c)) continue;
-      const Mesh& m = (s_.view.split && r.x == view_area_fb().x) ? s_.doc.original() : s_.doc.current();
-      auto hit = pick(m, s_.doc.triangles(), s_.view.camera.ray(c, r));
-      glm::dvec3 anchor = hit ? hit->point : s_.view.camera.on_view_plane(c, r, s_.view.camera.target);
-      s_.view.camera.zoom_toward(anchor, std::pow(0.87, double(io.MouseWheel)));
+      const Mesh& m = s_.doc.mesh(view_slot(i));
+      Camera& cam = view_camera(i);
+      auto hit = pick(m, s_.doc.triangles(), cam.ray(c, r));
+      glm::dvec3 anchor = hit ? hit->point : cam.on_view_plane(c, r, cam.target);
+      cam.zoom_toward(anchor, std::pow(0.87, double(io.MouseWheel)));
     }
   }
   if (!s_.input.dropped.empty()) {
@@ -39,11 +42,11 @@ std::optional<Hit> Viewer::pick_at(glm::vec2 c, Slot* slot_out, Rect* rect_out) 
   auto rects = view_rects(view_area_fb());
   for (std::size_t i = 0; i < rects.size(); ++i) {
     if (!rects[i].contains(c)) continue;
-    Slot slot = (s_.view.split && i == 0) ? Slot::Before : Slot::After;
+    Slot slot = view_slot(i);
     if (slot_out) *slot_out = slot;
     if (rect_out) *rect_out = rects[i];
-    const Mesh& m = slot == Slot::Before ? s_.doc.original() : s_.doc.current();
-    return pick(m, s_.doc.triangles(), s_.view.camera.ray(c, rects[i]));
+    const Mesh& m = s_.doc.mesh(slot);
+    return pick(m, s_.doc.triangles(), view_camera(i).ray(c, rects[i]));
   }
   return std::nullopt;
 }
@@ -70,10 +73,13 @@ void Viewer::handle_event(const InputEvent& e) {
   if (io.WantCaptureMouse || s_.input.drag != DragMode::None || !s_.doc.has_mesh()) return;
   Rect rect;
   bool inside = false;
-  for (const Rect& r : view_rects(view_area_fb()))
-    if (r.contains(c)) rect = r, inside = true;
+  std::size_t view = 0;
+  auto rects = view_rects(view_area_fb());
+  for (std::size_t i = 0; i < rects.size(); ++i)
+    if (rects[i].contains(c)) rect = rects[i], view = i, inside = true;
   if (!inside) return;
   s_.input.drag_rect = rect;
+  s_.input.drag_view = view;
   s_.input.drag_last = c;
   s_.input.drag_button = e.code;
   if (e.code == GLFW_MOUSE_BUTTON_LEFT) {
@@ -96,11 +102,15 @@ void Viewer::handle_event(const InputEvent& e) {
       double best = 1e300;
       for (int k = 0; k < 3; ++k) {
         int vi = int(s_.doc.triangles()[3 * std::size_t(hit->face) + std::size_t(k)]);
-        const Mesh& m = slot == Slot::Before ? s_.doc.original() : s_.doc.current();
+        const Mesh& m = s_.doc.mesh(slot);
         double d = glm::length(to_glm(m.point(Mesh::VertexHandle(vi))) - hit->point);
         if (d < best) best = d, s_.pick.nearest_corner = vi;
       }
       s_.pick.slot = slot;
+      // A pane that runs a method takes the pick's parameters (and becomes
+      // active); a press on A as loaded measures the noise there for the
+      // active pane, as the paper's before/after picking does.
+      if (s_.doc.pane(slot).method.kind != MethodKind::AsLoaded) s_.doc.set_active(slot);
       s_.pick.end = hit->point;
       s_.pick.end_on_surface = true;
       s_.pick.radius = 0;
@@ -118,7 +128,7 @@ void Viewer::handle_event(const InputEvent& e) {
     s_.input.last_left_pos = e.pos;
     if (dbl) {
       if (auto hit = pick_at(c)) {
-        s_.view.camera.set_center(hit->point);
+        view_camera(s_.input.drag_view).set_center(hit->point);
         set_status("Rotation centre set");
       }
       s_.input.last_left_press = -1;
@@ -138,8 +148,8 @@ void Viewer::update_drag() {
   glm::vec2 c = cursor_fb();
   if (c == s_.input.drag_last) return;
   switch (s_.input.drag) {
-    case DragMode::Rotate: s_.view.camera.rotate(s_.input.drag_last, c, s_.input.drag_rect); break;
-    case DragMode::Pan: s_.view.camera.pan(c - s_.input.drag_last, s_.input.drag_rect); break;
+    case DragMode::Rotate: view_camera(s_.input.drag_view).rotate(s_.input.drag_last, c, s_.input.drag_rect); break;
+    case DragMode::Pan: view_camera(s_.input.drag_view).pan(c - s_.input.drag_last, s_.input.drag_rect); break;
     case DragMode::Pick: update_pick(c); break;
     case DragMode::None: break;
   }
@@ -149,11 +159,12 @@ void Viewer::update_drag() {
 void Viewer::update_pick(glm::vec2 c) {
   PickState& p = s_.pick;
   if (!p.centre) return;
-  const Mesh& m = p.slot == Slot::Before ? s_.doc.original() : s_.doc.current();
-  auto hit = pick(m, s_.doc.triangles(), s_.view.camera.ray(c, s_.input.drag_rect));
+  const Mesh& m = s_.doc.mesh(p.slot);
+  const Camera& cam = view_camera(s_.input.drag_view);
+  auto hit = pick(m, s_.doc.triangles(), cam.ray(c, s_.input.drag_rect));
   // On the surface where there is one; where the cursor leaves the mesh, on
   // the view-aligned plane through the centre.
-  glm::dvec3 end = hit ? hit->point : s_.view.camera.on_view_plane(c, s_.input.drag_rect, p.centre->point);
+  glm::dvec3 end = hit ? hit->point : cam.on_view_plane(c, s_.input.drag_rect, p.centre->point);
   p.end = end;
   p.end_on_surface = hit.has_value();
   double radius = glm::length(end - p.centre->point);
@@ -189,10 +200,19 @@ void Viewer::commit_pick() {
       return;
     case PickOutcome::Applied: break;
   }
-  char buf[200];
-  std::snprintf(buf, sizeof buf, "Picked: σc = %.5g, σs = %.5g, ρ = 2σc = %.5g (%zu vertices)%s",
-                s_.doc.params.sigma_c, s_.doc.params.sigma_s, s_.doc.params.rho, p.estimate->neighbours,
-                s_.doc.params.adaptive ? " (adaptive mode is on and ignores them)" : "");
+  char buf[240];
+  const MethodKind kind = s_.doc.method().kind;
+  const double e = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
+  if (kind == MethodKind::Jones || kind == MethodKind::NormalBilateral)
+    std::snprintf(buf, sizeof buf, "Picked for %s: spatial σ = %.3g mean edges (the radius); σs of the pick %.5g",
+                  method_cli_name(kind), p.radius / e, p.estimate->sigma_s);
+  else if (kind != MethodKind::Bilateral)
+    std::snprintf(buf, sizeof buf, "Picked: σs = %.5g (%zu vertices); %s has no spatial scale to set",
+                  p.estimate->sigma_s, p.estimate->neighbours, method_cli_name(kind));
+  else
+    std::snprintf(buf, sizeof buf, "Picked: σc = %.5g, σs = %.5g, ρ = 2σc = %.5g (%zu vertices)%s",
+                  s_.doc.params().sigma_c, s_.doc.params().sigma_s, s_.doc.params().rho, p.estimate->neighbours,
+                  s_.doc.params().adaptive ? " (adaptive mode is on and ignores them)" : "");
   set_status(buf);
 }
 

@@ -80,17 +80,19 @@ std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
 }
 
 std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> start,
-                               std::shared_ptr<const MeshTopology> topology,
-                               std::shared_ptr<BilateralFilter> workspace, const BilateralParams& params,
-                               int target_iteration) {
-  std::unique_ptr<Job> job(new Job(Kind::Step, "Filter step to iteration " + std::to_string(target_iteration)));
+                               std::shared_ptr<const MeshTopology> topology, std::shared_ptr<MethodStepper> stepper,
+                               const MethodParams& params, int target_iteration, Slot pane) {
+  std::unique_ptr<Job> job(new Job(Kind::Step, std::string(pane == Slot::Before ? "A" : "B") + ": " +
+                                                   method_cli_name(params.kind) + " step to iteration " +
+                                                   std::to_string(target_iteration)));
+  job->pane_ = pane;
   Job* j = job.get();
   j->thread_ = std::thread([j, work = std::move(work), start = std::move(start), topo = std::move(topology),
-                            ws = std::move(workspace), params]() mutable {
+                            stepper = std::move(stepper), params]() mutable {
     try {
       StepResult r;
       set_positions(*work, start);
-      r.stats = ws->step(*work, params, j->progress_fn());
+      r.stats = stepper->step(*work, params, j->progress_fn());
       r.params = params;
       compute_arrays(*work, r.arrays, false, topo.get());
       r.mesh = work;

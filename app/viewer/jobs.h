@@ -5,7 +5,9 @@
 // then only read (the worker for the curvature) until the job is done.
 #pragma once
 
+#include "method.h"
 #include "render_arrays.h"
+#include "slot.h"
 
 #include "core/bilateral.h"
 #include "core/io.h"
@@ -45,7 +47,7 @@ struct StepResult {
   std::uint64_t positions_hash = 0;  // of `mesh`, computed off the frame loop
   VertexArrays arrays;  // positions and normals (slot order); the curvature follows
   BilateralStats stats;
-  BilateralParams params;  // as the step ran them (the panel may have changed since)
+  MethodParams params;  // as the step ran them (the panel may have changed since)
 };
 
 class Job {
@@ -56,16 +58,18 @@ class Job {
   // Runs on `work` (which the UI thread must not write until the job is done),
   // starting from `start`; copying positions instead of a whole OpenMesh mesh
   // keeps a step on a big mesh from paying for a mesh copy.
+  // `pane`: the document pane the result goes to.
   static std::unique_ptr<Job> step(std::shared_ptr<Mesh> work, std::vector<Vec3> start,
                                    std::shared_ptr<const MeshTopology> topology,
-                                   std::shared_ptr<BilateralFilter> workspace, const BilateralParams& params,
-                                   int target_iteration);
+                                   std::shared_ptr<MethodStepper> stepper, const MethodParams& params,
+                                   int target_iteration, Slot pane = Slot::After);
 
   Job(const Job&) = delete;
   Job& operator=(const Job&) = delete;
   ~Job();  // cancels and joins
 
   Kind kind() const { return kind_; }
+  Slot pane() const { return pane_; }
   const std::string& label() const { return label_; }
   float progress() const { return progress_.load(); }
   // What a load is doing now ("reading", "adjacency", ...): after the file is
@@ -99,6 +103,7 @@ class Job {
 
   Kind kind_;
   std::string label_;
+  Slot pane_ = Slot::After;
   std::atomic<float> progress_{0};
   std::atomic<const char*> phase_{""};  // string literals only
   std::atomic<bool> cancel_{false};

@@ -1,4 +1,5 @@
 // bmd-studio: command line -> Options -> Viewer.
+#include "method.h"
 #include "options.h"
 #include "huge_pages.h"
 #include "viewer.h"
@@ -13,6 +14,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <tuple>
 
 namespace {
 
@@ -59,7 +61,18 @@ int main(int argc, char** argv) {
   app.add_option("--pick", o.pick_vertex, "Pick parameters at this vertex (0-based) ...")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--radius", o.radius, "... over this radius (model units)")->check(CLI::PositiveNumber);
-  app.add_option("--iterations", o.iterations, "Run N filter steps after loading")->check(CLI::NonNegativeNumber);
+  app.add_option("--iterations", o.iterations, "Run N steps of pane B (the right one) after loading")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--a-method", o.a_method,
+                 "Pane A's method: none (the mesh as loaded, default), bilateral, laplacian, taubin, implicit, jones, "
+                 "normal-bilateral");
+  app.add_option("--b-method", o.b_method, "Pane B's method (default bilateral)");
+  app.add_option("--a-options", o.a_options,
+                 "Pane A's parameters, key=value,... e.g. lambda=0.5,mu=-0.53 or sigma-f-edges=1.5 (keys as bmd "
+                 "denoise's options; lengths in mean edges)");
+  app.add_option("--b-options", o.b_options, "Pane B's parameters, as --a-options");
+  app.add_option("--a-iterations", o.a_iterations, "Run N steps of pane A after loading")
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--with-ui", o.with_ui, "Screenshot includes the panels");
   app.add_flag("--transparent", o.transparent, "Screenshot with a transparent background");
   app.add_flag("--caption", o.caption, "Screenshots carry a caption: file, iteration and parameters");
@@ -91,6 +104,31 @@ int main(int argc, char** argv) {
   }
   if ((o.pick_vertex >= 0) != (o.radius > 0)) {
     std::fprintf(stderr, "bmd-studio: --pick and --radius go together\n");
+    return 2;
+  }
+  // The panes' methods and options, checked before any loading.
+  for (auto [name, opts, flag] : {std::tuple{o.a_method, o.a_options, "--a"}, std::tuple{o.b_method, o.b_options, "--b"}}) {
+    auto kind = bmd::viewer::method_from_name(name);
+    if (!kind) {
+      std::fprintf(stderr, "bmd-studio: %s-method %s: unknown method (none, bilateral, laplacian, taubin, implicit, "
+                   "jones, normal-bilateral)\n", flag, name.c_str());
+      return 2;
+    }
+    bmd::viewer::MethodParams m;
+    m.kind = *kind;
+    try {
+      bmd::viewer::apply_method_options(m, opts, 1.0);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "bmd-studio: %s-options: %s\n", flag, e.what());
+      return 2;
+    }
+  }
+  if (o.a_iterations > 0 && o.a_method == "none") {
+    std::fprintf(stderr, "bmd-studio: --a-iterations needs --a-method (pane A shows the mesh as loaded)\n");
+    return 2;
+  }
+  if ((o.pick_vertex >= 0) && o.b_method != "bilateral") {
+    std::fprintf(stderr, "bmd-studio: --pick sets the bilateral filter's parameters of pane B: use it with --b-method bilateral\n");
     return 2;
   }
   std::error_code ec;

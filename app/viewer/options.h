@@ -14,7 +14,11 @@ struct Options {
   std::string overlay = "none";  // none | curvature
   int pick_vertex = -1;          // --pick
   double radius = 0;             // --radius
-  int iterations = 0;
+  int iterations = 0;             // steps of pane B (the right one)
+  // The A | B panes in scripted runs: method names as `bmd denoise --method`
+  // (plus "none" for the mesh as loaded), options "key=value,..." (method.h).
+  std::string a_method = "none", b_method = "bilateral", a_options, b_options;
+  int a_iterations = 0;
   bool with_ui = false;          // screenshot includes the panels
   bool transparent = false;
   bool caption = false;          // screenshot caption: file, iteration, parameters

@@ -166,6 +166,7 @@ void Viewer::ui_panel() {
   if (ImGui::BeginTabBar("##tabs")) {
     if (ImGui::BeginTabItem("Denoise")) {
       ImGui::BeginDisabled(!s_.doc.has_mesh() || loading);
+      ui_pane_section();
       ui_pick_section();
       ui_parameters_section();
       ui_iterations_section();
@@ -212,10 +213,100 @@ void Viewer::ui_pick_section() {
   ImGui::PopStyleColor();
 }
 
+// Which pane the panel edits, and what it runs.
+void Viewer::ui_pane_section() {
+  const Slot active = s_.doc.active();
+  int a = active == Slot::Before ? 0 : 1;
+  ImGui::TextUnformatted("edit pane");
+  ImGui::SameLine();
+  if (ImGui::RadioButton("A (left)", &a, 0)) s_.doc.set_active(Slot::Before);
+  ImGui::SameLine();
+  if (ImGui::RadioButton("B (right)", &a, 1)) s_.doc.set_active(Slot::After);
+  tooltip("The split view is A | B: each pane has its own method, parameters and undo history. The panel, Space, "
+          "Undo and the pick act on the pane chosen here.");
+  MethodParams& m = s_.doc.method();
+  int k = int(m.kind);
+  ImGui::SetNextItemWidth(-60 * content_scale_);
+  if (ImGui::BeginCombo("method", method_label(m.kind))) {
+    for (int i = 0; i < kMethodCount; ++i)
+      if (ImGui::Selectable(method_label(MethodKind(i)), i == k)) m.kind = MethodKind(i);
+    ImGui::EndCombo();
+  }
+  ImGui::BeginDisabled(s_.work.job != nullptr);
+  if (ImGui::SmallButton("Swap A and B")) swap_panes();
+  tooltip("The panes trade places: method, parameters, result and history");
+  ImGui::SameLine();
+  if (ImGui::SmallButton("Copy parameters to the other")) {
+    s_.doc.copy_parameters_to_other();
+    set_status(std::string("Copied ") + method_cli_name(m.kind) + " parameters to pane " +
+               (active == Slot::Before ? "B" : "A"));
+  }
+  ImGui::EndDisabled();
+  tooltip("The other pane gets this pane's method and parameters (its result stays until it steps)");
+}
+
 void Viewer::ui_parameters_section() {
   ImGui::SetNextItemOpen(true, ImGuiCond_Once);
-  if (!ImGui::CollapsingHeader("Filter parameters")) return;
-  BilateralParams& p = s_.doc.params;
+  if (!ImGui::CollapsingHeader("Parameters")) return;
+  MethodParams& m = s_.doc.method();
+  ImGui::PushItemWidth(-110 * content_scale_);
+  switch (m.kind) {
+    case MethodKind::AsLoaded:
+      ImGui::TextWrapped("This pane shows the mesh as loaded. Choose a method above to run one here.");
+      break;
+    case MethodKind::Bilateral: ui_bilateral_parameters(); break;
+    case MethodKind::Laplacian:
+      input_double("λ", &m.laplacian.lambda, 0.01, 0.01, 1.0, "%.3f");
+      help_marker("Step of the umbrella Laplacian, 0 < λ <= 1: x += λ (mean of the 1-ring - x). Shrinks the "
+                  "mesh; boundary vertices stay fixed.");
+      break;
+    case MethodKind::Taubin:
+      input_double("λ", &m.taubin.lambda, 0.01, 0.01, 1.0, "%.3f");
+      help_marker("Shrinking step, 0 < λ <= 1 (Taubin 1995). One iteration is a λ step and a μ step.");
+      input_double("μ", &m.taubin.mu, 0.01, -1.0, -0.01, "%.3f");
+      help_marker("Inflating step, μ < -λ: undoes the low-frequency shrinking of λ. Pass band 1/λ + 1/μ.");
+      if (!(m.taubin.mu < -m.taubin.lambda)) ImGui::TextColored(ImVec4(1, 0.7f, 0.3f, 1), "μ must be < -λ");
+      break;
+    case MethodKind::Implicit: {
+      input_double("λ dt", &m.implicit.dt, 0.05, 0.01, 1000.0, "%.3g");
+      help_marker("Time step of one backward Euler step (I - λ dt L) x' = x (Desbrun et al. 1999), no unit: the "
+                  "cotangent operator is scaled so dt means the same for both operators.");
+      int op = m.implicit.op == FairingOperator::Umbrella ? 0 : 1;
+      if (ImGui::Combo("operator", &op, "umbrella\0cotangent (curvature flow)\0"))
+        m.implicit.op = op == 0 ? FairingOperator::Umbrella : FairingOperator::Cotangent;
+      help_marker("Umbrella: the uniform Laplacian; cotangent: mean curvature flow, which keeps a sphere round.");
+      ImGui::Checkbox("restore volume", &m.implicit.preserve_volume);
+      help_marker("Rescale about the centroid after the solve (closed meshes; their section 3.3).");
+      break;
+    }
+    case MethodKind::Jones:
+      input_double("σf spatial", &m.jones.sigma_f_edges, 0.01, 0.05, 100.0, "%.3g e");
+      help_marker("Spatial Gaussian of the triangles' predictions, in mean edges (Jones, Durand, Desbrun 2003). A "
+                  "pick's radius sets it.");
+      input_double("σg influence", &m.jones.sigma_g_edges, 0.01, 0.05, 100.0, "%.3g e");
+      help_marker("Gaussian on the distance between a vertex and a prediction, in mean edges: small keeps features.");
+      break;
+    case MethodKind::NormalBilateral:
+      input_double("σc spatial", &m.normal.sigma_c_edges, 0.01, 0.0, 100.0, "%.3g e");
+      help_marker("Spatial Gaussian between face centroids, in mean edges; 0 = the mean distance of adjacent "
+                  "centroids (Zheng et al. 2011). A pick's radius sets it.");
+      input_double("σs normals", &m.normal.sigma_s, 0.01, 0.01, 2.0, "%.3g");
+      help_marker("Gaussian on |n_i - n_j| between unit face normals: small keeps sharp edges.");
+      ImGui::SliderInt("normal its", &m.normal.normal_iterations, 1, 100);
+      help_marker("Iterations of the face normal filter per step.");
+      ImGui::SliderInt("vertex its", &m.normal.vertex_iterations, 1, 100);
+      help_marker("Iterations fitting the vertices to the filtered normals per step.");
+      break;
+  }
+  ImGui::PopItemWidth();
+  if (m.kind != MethodKind::Bilateral && m.kind != MethodKind::AsLoaded) {
+    if (ImGui::SmallButton("Defaults")) s_.doc.default_parameters();
+    tooltip("This method's defaults, as bmd denoise --method uses them");
+  }
+}
+
+void Viewer::ui_bilateral_parameters() {
+  BilateralParams& p = s_.doc.params();
   const double e = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
   // The value in model units, and beside it in mean edges: the unit the
   // defaults and the CLI's --*-edges options use.
@@ -318,10 +409,13 @@ void Viewer::ui_iterations_section() {
   const double e = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
   if (s_.doc.last_stats()) {
     const BilateralStats& st = *s_.doc.last_stats();
-    ImGui::TextDisabled("last: %zu moved, %zu fixed, %.1f neighbours", st.vertices_moved, st.vertices_fixed,
-                        st.mean_neighbours);
-    ImGui::TextDisabled("moved mean %.3g e, max %.3g e%s", st.mean_displacement / e, st.max_displacement / e,
-                        s_.doc.steps().back().preserve_volume ? "" : "");
+    if (!s_.doc.steps().empty() && s_.doc.steps().back().kind == MethodKind::Bilateral)
+      ImGui::TextDisabled("last: %zu moved, %zu fixed, %.1f neighbours", st.vertices_moved, st.vertices_fixed,
+                          st.mean_neighbours);
+    else
+      ImGui::TextDisabled("last: %zu moved, %zu fixed (%s)", st.vertices_moved, st.vertices_fixed,
+                          s_.doc.steps().empty() ? "" : method_cli_name(s_.doc.steps().back().kind));
+    ImGui::TextDisabled("moved mean %.3g e, max %.3g e", st.mean_displacement / e, st.max_displacement / e);
     if (s_.doc.last_step_too_large()) {
       ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.f, 0.7f, 0.3f, 1.f));
       ImGui::TextUnformatted("! a vertex moved more than ρ/2: σs too large?");
@@ -329,7 +423,7 @@ void Viewer::ui_iterations_section() {
       tooltip("The largest displacement of the last step exceeds half the neighbourhood radius: vertices are "
               "crossing features rather than settling on the surface. Try a smaller σs (a pick on a flatter "
               "region) or undo.");
-    } else if (s_.doc.steps().back().preserve_volume) {
+    } else if (st.volume_scale != 1) {
       ImGui::TextDisabled("volume scale %.6f", st.volume_scale);
     } else {
       ImGui::TextDisabled(" ");
@@ -351,14 +445,15 @@ void Viewer::ui_view_section() {
   s_.view.flat_shading = shading == 1;
   ImGui::SameLine();
   ImGui::Checkbox("wireframe", &s_.view.wireframe);
-  ImGui::Checkbox("split before / after", &s_.view.split);
+  ImGui::Checkbox("split A | B", &s_.view.split);
+  ImGui::SameLine();
+  ImGui::Checkbox("link cameras", &s_.view.link_cameras);
+  tooltip("Both panes seen from the same camera (off: each pane keeps its own view)");
   ImGui::TextUnformatted("curvature overlay:");
   ImGui::SameLine();
-  ImGui::BeginDisabled(!s_.view.split);
-  ImGui::Checkbox("before", &s_.view.overlay_before);
-  ImGui::EndDisabled();
+  ImGui::Checkbox("A", &s_.view.overlay_before);
   ImGui::SameLine();
-  ImGui::Checkbox("after", &s_.view.overlay_after);
+  ImGui::Checkbox("B", &s_.view.overlay_after);
   ImGui::PushItemWidth(-110 * content_scale_);
   if (ImGui::SliderFloat("percentile", &s_.view.curvature_percentile, 50.f, 100.f, "%.1f %%"))
     refit_curvature_range();

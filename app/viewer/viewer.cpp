@@ -116,6 +116,10 @@ void Viewer::frame() {
   ImGui::Render();
   // Turning split view on halves each view's width: refit so neither half
   // cuts the mesh off (and off again, so the single view is not too small).
+  if (s_.view.link_cameras != s_.view.link_shown) {
+    s_.view.link_shown = s_.view.link_cameras;
+    s_.view.camera_b = s_.view.camera;
+  }
   if (s_.view.split != s_.view.split_shown) {
     s_.view.split_shown = s_.view.split;
     if (s_.doc.has_mesh()) fit_view();
@@ -184,6 +188,7 @@ void Viewer::fit_view() { fit_view(view_area_fb()); }
 
 void Viewer::fit_view(const Rect& area) {
   s_.view.camera.fit_box(to_glm(s_.doc.bbox_min()), to_glm(s_.doc.bbox_max()), view_rects(area)[0].aspect());
+  s_.view.camera_b = s_.view.camera;
 }
 
 Rect Viewer::view_area_fb() const {
@@ -192,6 +197,18 @@ Rect Viewer::view_area_fb() const {
   float w = std::max(float(win_w_) - s_.view.panel_w, 16.f);
   float h = std::max(float(win_h_) - s_.view.menu_h - s_.view.status_h, 16.f);
   return {x * sx, y * sy, w * sx, h * sy};
+}
+
+Camera& Viewer::view_camera(std::size_t i) {
+  return (s_.view.split && !s_.view.link_cameras && i == 1) ? s_.view.camera_b : s_.view.camera;
+}
+const Camera& Viewer::view_camera(std::size_t i) const {
+  return (s_.view.split && !s_.view.link_cameras && i == 1) ? s_.view.camera_b : s_.view.camera;
+}
+
+Slot Viewer::view_slot(std::size_t i) const {
+  if (s_.view.split) return i == 0 ? Slot::Before : Slot::After;
+  return s_.doc.active();
 }
 
 std::vector<Rect> Viewer::view_rects(const Rect& a) const {
@@ -204,25 +221,22 @@ bool Viewer::upload_dirty() {
   if (!s_.doc.has_mesh()) return false;
   Renderer& r = *renderer_;
   SceneUploads& u = s_.scene;
-  const bool any = u.dirty_topology || u.dirty_before || u.dirty_after || u.dirty_colors || u.dirty_highlight;
+  const bool any = u.dirty_topology || u.dirty_before || u.dirty_after || u.dirty_colors_before ||
+                   u.dirty_colors_after || u.dirty_highlight;
   if (u.dirty_topology) {
     r.set_topology(s_.doc.topology());
-    u.dirty_before = u.dirty_after = u.dirty_colors = u.dirty_highlight = true;
-    u.dirty_colors_after_only = false;
+    u.dirty_before = u.dirty_after = u.dirty_colors_before = u.dirty_colors_after = u.dirty_highlight = true;
     u.dirty_topology = false;
   }
   if (u.dirty_before) r.upload_geometry(Slot::Before, s_.doc.before().positions, s_.doc.before().normals);
   if (u.dirty_after) r.upload_geometry(Slot::After, s_.doc.after().positions, s_.doc.after().normals);
-  if (u.dirty_colors) {
-    if (!u.dirty_colors_after_only) r.upload_colors(Slot::Before, u.before_rgb);
-    r.upload_colors(Slot::After, u.after_rgb);
-  }
+  if (u.dirty_colors_before) r.upload_colors(Slot::Before, u.before_rgb);
+  if (u.dirty_colors_after) r.upload_colors(Slot::After, u.after_rgb);
   if (u.dirty_highlight) {
     r.upload_highlight(Slot::Before, u.highlight);
     r.upload_highlight(Slot::After, u.highlight);
   }
-  u.dirty_before = u.dirty_after = u.dirty_colors = u.dirty_highlight = false;
-  u.dirty_colors_after_only = false;
+  u.dirty_before = u.dirty_after = u.dirty_colors_before = u.dirty_colors_after = u.dirty_highlight = false;
   return any;
 }
 
@@ -242,10 +256,10 @@ void Viewer::render_scene(int w, int h, const Rect& area, float pixel_scale, boo
   for (std::size_t i = 0; i < rects.size(); ++i) {
     ViewDraw v;
     v.rect = rects[i];
-    v.view = s_.view.camera.view();
-    v.proj = shown ? s_.view.camera.projection_containing(rects[i].aspect(), shown_aspect)
-                   : s_.view.camera.projection(rects[i].aspect());
-    v.slot = (s_.view.split && i == 0) ? Slot::Before : Slot::After;
+    const Camera& cam = view_camera(i);
+    v.view = cam.view();
+    v.proj = shown ? cam.projection_containing(rects[i].aspect(), shown_aspect) : cam.projection(rects[i].aspect());
+    v.slot = view_slot(i);
     v.vertex_colors = v.slot == Slot::Before ? s_.view.overlay_before : s_.view.overlay_after;
     renderer_->draw_view(v, ds, h);
   }

@@ -59,7 +59,10 @@ enum class PendingAction { None, Open, Quit };
 
 // How the document is shown: camera, view toggles, overlay range, layout.
 struct ViewSettings {
-  Camera camera;
+  Camera camera;    // every view's, or view A's when the cameras are unlinked
+  Camera camera_b;  // view B's when unlinked
+  bool link_cameras = true;
+  bool link_shown = true;  // `link_cameras` as last seen: a change starts B's camera from A's
   bool split = false;
   bool split_shown = false;  // `split` as last laid out: a change refits the camera
   bool flat_shading = false;
@@ -76,8 +79,8 @@ struct ViewSettings {
 struct SceneUploads {
   std::vector<float> before_rgb, after_rgb, highlight;
   bool dirty_topology = false, dirty_before = false, dirty_after = false;
-  bool dirty_colors = false, dirty_highlight = false;
-  bool dirty_colors_after_only = false;  // a step changed only the "after" colours
+  bool dirty_colors_before = false, dirty_colors_after = false;  // a step recolours only its own pane
+  bool dirty_highlight = false;
 };
 
 // Mouse and keys between GLFW's callbacks and the frame (input.cpp).
@@ -86,6 +89,7 @@ struct InputState {
   int drag_button = -1;
   glm::vec2 drag_last{0};
   Rect drag_rect;  // the view the drag started in
+  std::size_t drag_view = 0;  // its index in view_rects
   double last_left_press = -1;
   glm::vec2 last_left_pos{0};
   std::vector<InputEvent> events;
@@ -138,6 +142,7 @@ struct ScriptState {
   int script_stage = 0;  // 0 waiting for the mesh, 1 stepping, 2 done
   int exit_code = 0;
   bool then_open_done = false;
+  int b_steps_pending = 0;  // pane B's scripted steps, run after pane A's
   std::string dump_last;  // the dump as last written: rewritten only on change
   double step_frame_t0 = -1;  // glfw time a finished step was requested, until its frame is drawn (bench)
   double overlay_frame_t0 = -1;  // the same until the frame with its curvature colours is drawn (bench)
@@ -208,7 +213,10 @@ class Viewer {
   void ui_menu();
   void ui_panel();
   void ui_pick_section();
+  void ui_pane_section();
   void ui_parameters_section();
+  void ui_bilateral_parameters();
+  void swap_panes();
   void ui_iterations_section();
   void ui_view_section();
   void ui_screenshot_section();
@@ -223,8 +231,8 @@ class Viewer {
   void start_load(const std::filesystem::path& path);
   void apply_load(LoadResult&& r);
   bool start_step();
-  void apply_step_geometry(StepResult&& r);
-  void apply_step_curvature(std::vector<float>&& curvature);
+  void apply_step_geometry(Slot pane, StepResult&& r);
+  void apply_step_curvature(Slot pane, std::vector<float>&& curvature);
   void undo();
   void redo();
   void reset_to_loaded();
@@ -234,7 +242,12 @@ class Viewer {
   void sync_document();
   void refit_curvature_range();
   void recolor();
-  void recolor_after();
+  void recolor_slot(Slot s);
+  // What view i of the current layout shows: A | B when split, else the active pane.
+  Slot view_slot(std::size_t i) const;
+  // The camera of view i: the shared one unless split with unlinked cameras.
+  Camera& view_camera(std::size_t i);
+  const Camera& view_camera(std::size_t i) const;
   void request_open(const std::string& path);
   void request_quit();
   bool save_mesh_to(const std::string& path, bool overwrite);  // true when saved

@@ -41,16 +41,17 @@ Document loaded() {
 void step(Document& doc) {
   std::string why;
   ASSERT_TRUE(doc.can_step(why)) << why;
-  auto job = Job::step(doc.work_mesh(), positions(doc.current()), doc.shared_topology(), doc.workspace(), doc.params,
-                       doc.iteration() + 1);
+  const Slot pane = doc.active();
+  auto job = Job::step(doc.work_mesh(), positions(doc.current()), doc.shared_topology(), doc.stepper(), doc.method(),
+                       doc.iteration() + 1, pane);
   wait_for([&] { return job->geometry_ready() || job->done(); });
   ASSERT_TRUE(job->geometry_ready()) << job->error;
-  doc.apply_step_geometry(std::move(*job->step_geometry));
+  doc.apply_step_geometry(pane, std::move(*job->step_geometry));
   job->geometry_drawn();
   wait_for([&] { return job->done(); });
   job->join();
   ASSERT_TRUE(job->error.empty()) << job->error;
-  doc.apply_step_curvature(std::move(*job->step_curvature));
+  doc.apply_step_curvature(pane, std::move(*job->step_curvature));
 }
 
 }  // namespace
@@ -65,10 +66,10 @@ TEST(Document, LoadGivesDefaultsAndNoHistory) {
   EXPECT_FALSE(doc.unsaved());
   EXPECT_TRUE(doc.take_changes().mesh);
   EXPECT_FALSE(doc.take_changes().any());  // taken once
-  EXPECT_DOUBLE_EQ(doc.params.sigma_c, doc.mean_edge());
-  EXPECT_DOUBLE_EQ(doc.params.rho, 2 * doc.mean_edge());
+  EXPECT_DOUBLE_EQ(doc.params().sigma_c, doc.mean_edge());
+  EXPECT_DOUBLE_EQ(doc.params().rho, 2 * doc.mean_edge());
   // The core's one default rule, as bmd denoise applies it.
-  EXPECT_DOUBLE_EQ(doc.params.sigma_s, kDefaultSigmaSEdges * doc.mean_edge());
+  EXPECT_DOUBLE_EQ(doc.params().sigma_s, kDefaultSigmaSEdges * doc.mean_edge());
   EXPECT_EQ(doc.before().positions, doc.after().positions);
   EXPECT_EQ(doc.after().curvature.size(), 6475u);
 }
@@ -94,7 +95,7 @@ TEST(Document, UndoRestoresExactPositionsAndRedoReturns) {
   EXPECT_EQ(doc.after().curvature, curvatures[1]);
   EXPECT_EQ(doc.positions_hash(), positions_hash(doc.current()));
   DocumentChanges c = doc.take_changes();
-  EXPECT_TRUE(c.after_geometry && c.after_curvature && !c.mesh);
+  EXPECT_TRUE(c.geometry[1] && c.curvature[1] && !c.mesh);
 
   ASSERT_TRUE(doc.redo());
   EXPECT_EQ(doc.iteration(), 2);
@@ -148,7 +149,7 @@ TEST(Document, HistoryBudgetDropsTheOldestEntries) {
   step(small);
   EXPECT_EQ(small.undo_depth(), 1u);
   // iteration 2's positions and curvature, and the parameters of its 2 steps
-  EXPECT_EQ(small.history_bytes(), 6475 * (sizeof(Vec3) + sizeof(float)) + 2 * sizeof(BilateralParams));
+  EXPECT_EQ(small.history_bytes(), 6475 * (sizeof(Vec3) + sizeof(float)) + 2 * sizeof(MethodParams));
   EXPECT_TRUE(small.undo());
   EXPECT_EQ(small.iteration(), 2);
   EXPECT_FALSE(small.undo());
@@ -176,23 +177,23 @@ TEST(Document, PickSetsTheParameters) {
   Document doc = loaded();
   const double r = 0.1758;
   EstimatedParams est = doc.pick_vertex(2220, r);
-  EXPECT_DOUBLE_EQ(doc.params.sigma_c, r);
-  EXPECT_DOUBLE_EQ(doc.params.rho, 2 * r);
-  EXPECT_DOUBLE_EQ(doc.params.sigma_s, estimate_parameters(doc.current(), 2220, r).sigma_s);
+  EXPECT_DOUBLE_EQ(doc.params().sigma_c, r);
+  EXPECT_DOUBLE_EQ(doc.params().rho, 2 * r);
+  EXPECT_DOUBLE_EQ(doc.params().sigma_s, estimate_parameters(doc.current(), 2220, r).sigma_s);
   EXPECT_EQ(est.nearest_vertex, 2220);
   EXPECT_GT(est.neighbours, 1u);
 
   // Failures leave the parameters as they were.
-  const BilateralParams before = doc.params;
+  const BilateralParams before = doc.params();
   EXPECT_THROW(doc.pick_vertex(6475, r), InvalidArgument);
   EXPECT_EQ(doc.apply_pick(0, &est), PickOutcome::NoRadius);
   EXPECT_EQ(doc.apply_pick(r, nullptr), PickOutcome::NoRadius);
   EstimatedParams flat = est;
   flat.sigma_s = 0;
   EXPECT_EQ(doc.apply_pick(r, &flat), PickOutcome::NoSigmaS);
-  EXPECT_DOUBLE_EQ(doc.params.sigma_c, before.sigma_c);
-  EXPECT_DOUBLE_EQ(doc.params.sigma_s, before.sigma_s);
-  EXPECT_DOUBLE_EQ(doc.params.rho, before.rho);
+  EXPECT_DOUBLE_EQ(doc.params().sigma_c, before.sigma_c);
+  EXPECT_DOUBLE_EQ(doc.params().sigma_s, before.sigma_s);
+  EXPECT_DOUBLE_EQ(doc.params().rho, before.rho);
 
   // A pick on the "before" side reads the mesh as loaded, whatever the steps did.
   step(doc);
@@ -204,7 +205,7 @@ TEST(Document, PickSetsTheParameters) {
   EXPECT_NE(on_before.sigma_s, on_after.sigma_s);
 
   doc.default_parameters();
-  EXPECT_DOUBLE_EQ(doc.params.sigma_c, doc.mean_edge());
+  EXPECT_DOUBLE_EQ(doc.params().sigma_c, doc.mean_edge());
 }
 
 TEST(Document, StepNeedsPositiveSigmas) {
@@ -212,10 +213,10 @@ TEST(Document, StepNeedsPositiveSigmas) {
   std::string why;
   EXPECT_FALSE(doc.can_step(why));
   doc = loaded();
-  doc.params.sigma_s = 0;
+  doc.params().sigma_s = 0;
   EXPECT_FALSE(doc.can_step(why));
   EXPECT_NE(why.find("σs"), std::string::npos);
-  doc.params.adaptive = true;  // adaptive mode picks its own
+  doc.params().adaptive = true;  // adaptive mode picks its own
   EXPECT_TRUE(doc.can_step(why));
 }
 
@@ -237,12 +238,12 @@ TEST(Document, SavedIterationIsTheLastSave) {
 TEST(Document, StepsFollowUndoRedoAndReset) {
   Document doc = loaded();
   step(doc);
-  const double first = doc.params.sigma_s;
-  doc.params.sigma_s *= 0.5;
+  const double first = doc.params().sigma_s;
+  doc.params().sigma_s *= 0.5;
   step(doc);
   ASSERT_EQ(doc.steps().size(), 2u);
-  EXPECT_EQ(doc.steps()[0].sigma_s, first);
-  EXPECT_EQ(doc.steps()[1].sigma_s, first * 0.5);
+  EXPECT_EQ(doc.steps()[0].bilateral.sigma_s, first);
+  EXPECT_EQ(doc.steps()[1].bilateral.sigma_s, first * 0.5);
   ASSERT_TRUE(doc.undo());
   EXPECT_EQ(doc.steps().size(), 1u);
   ASSERT_TRUE(doc.redo());
@@ -260,9 +261,9 @@ TEST(Document, LargeStepIsFlagged) {
   step(doc);  // the first step may move an outlier of the noise by ~1 mean edge
   step(doc);
   EXPECT_FALSE(doc.last_step_too_large());  // defaults, second step: small moves
-  doc.params.sigma_s = 50 * doc.mean_edge();  // offsets never damped: vertices jump
-  doc.params.sigma_c = 3 * doc.mean_edge();
-  doc.params.rho = 0.5 * doc.mean_edge();  // ... by more than half of a small rho
+  doc.params().sigma_s = 50 * doc.mean_edge();  // offsets never damped: vertices jump
+  doc.params().sigma_c = 3 * doc.mean_edge();
+  doc.params().rho = 0.5 * doc.mean_edge();  // ... by more than half of a small rho
   step(doc);
   ASSERT_TRUE(doc.last_stats());
   EXPECT_GT(doc.last_stats()->max_displacement, 0.25 * doc.mean_edge());
@@ -277,8 +278,8 @@ TEST(Document, CommandReproducesTheSteps) {
   Document doc = loaded();
   step(doc);
   step(doc);
-  doc.params.sigma_s *= 0.6;
-  doc.params.preserve_volume = true;
+  doc.params().sigma_s *= 0.6;
+  doc.params().preserve_volume = true;
   step(doc);
   auto dir = std::filesystem::temp_directory_path() / "bmd-document-command";
   std::filesystem::remove_all(dir);
@@ -305,4 +306,78 @@ TEST(CommandLine, QuotesWhatTheShellWouldSplit) {
   EXPECT_EQ(shell_quote("/data/mesh.obj"), "/data/mesh.obj");
   EXPECT_EQ(shell_quote("my mesh.obj"), "'my mesh.obj'");
   EXPECT_EQ(shell_quote("it's.obj"), "'it'\\''s.obj'");
+}
+
+// A | B: each pane its own method, result and history.
+TEST(Document, PanesStepAndUndoOnTheirOwn) {
+  Document doc = loaded();
+  EXPECT_EQ(doc.active(), Slot::After);
+  EXPECT_EQ(doc.pane(Slot::Before).method.kind, MethodKind::AsLoaded);
+  step(doc);  // B: bilateral
+  doc.set_active(Slot::Before);
+  std::string why;
+  EXPECT_FALSE(doc.can_step(why));
+  EXPECT_EQ(why, "this pane shows the mesh as loaded: choose a method for it");
+  doc.method().kind = MethodKind::Taubin;
+  step(doc);
+  step(doc);
+  EXPECT_EQ(doc.iteration(Slot::Before), 2);
+  EXPECT_EQ(doc.iteration(Slot::After), 1);
+  EXPECT_NE(doc.pane(Slot::Before).positions_hash, doc.pane(Slot::After).positions_hash);
+  const auto b_hash = doc.pane(Slot::After).positions_hash;
+  ASSERT_TRUE(doc.undo());  // A only
+  EXPECT_EQ(doc.iteration(Slot::Before), 1);
+  EXPECT_EQ(doc.pane(Slot::After).positions_hash, b_hash);
+  // Swap: contents trade places, the active pane follows its content.
+  doc.swap_panes();
+  EXPECT_EQ(doc.active(), Slot::After);
+  EXPECT_EQ(doc.method().kind, MethodKind::Taubin);
+  EXPECT_EQ(doc.pane(Slot::Before).positions_hash, b_hash);
+  doc.copy_parameters_to_other();
+  EXPECT_EQ(doc.pane(Slot::Before).method.kind, MethodKind::Taubin);
+  EXPECT_EQ(doc.iteration(Slot::Before), 1);  // its result stays
+}
+
+// Every method of the panel runs in a pane, and its command reproduces it.
+TEST(Document, CommandReproducesOtherMethods) {
+  const std::string bmd = BMD_CLI;
+  if (bmd.empty()) GTEST_SKIP() << "the bmd CLI is not built";
+  Document doc = loaded();
+  doc.method().kind = MethodKind::Taubin;
+  step(doc);
+  step(doc);
+  doc.method().kind = MethodKind::Jones;
+  doc.method().jones.sigma_f_edges = 1.5;
+  step(doc);
+  doc.method().kind = MethodKind::Implicit;
+  step(doc);
+  doc.method().kind = MethodKind::NormalBilateral;
+  doc.method().normal.normal_iterations = 5;
+  doc.method().normal.vertex_iterations = 3;
+  step(doc);
+  doc.method().kind = MethodKind::Laplacian;
+  step(doc);
+  auto dir = std::filesystem::temp_directory_path() / "bmd-document-methods";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const auto out = dir / "out.ply";
+  std::string cmd = denoise_command(doc.path(), doc.steps(), doc.mean_edge(), out);
+  for (const char* m : {"--method taubin", "--method jones", "--method implicit", "--method normal-bilateral",
+                        "--method laplacian"})
+    EXPECT_NE(cmd.find(m), std::string::npos) << m << " in " << cmd;
+  std::string full;
+  for (std::size_t pos = 0;;) {  // each "bmd denoise" -> the built binary
+    std::size_t at = cmd.find("bmd denoise", pos);
+    full += cmd.substr(pos, at == std::string::npos ? std::string::npos : at - pos);
+    if (at == std::string::npos) break;
+    full += bmd + " denoise";
+    pos = at + 11;
+  }
+  ASSERT_EQ(std::system((full + " > /dev/null").c_str()), 0) << full;
+  Mesh m = load_mesh(out);
+  std::size_t differ = 0;
+  for (auto v : m.vertices())
+    if (m.point(v) != doc.current().point(v)) ++differ;
+  EXPECT_EQ(differ, 0u);
+  std::filesystem::remove_all(dir);
 }

@@ -260,10 +260,10 @@ def run(a, proc, work, dump):
     s = wait(lambda s: s["dialog"] == "", "Escape cancels quitting", 20)
     g.check(proc.poll() is None, "still running after cancelling")
 
-    # --- save: Ctrl+S proposes <stem>-denoised.obj beside the mesh; Enter saves.
+    # --- save: Ctrl+S proposes <stem>-it<N>.obj beside the mesh; Enter saves.
     g.xdo("key", "ctrl+s")
     s = wait(lambda s: s["dialog"] == "Save mesh", "Ctrl+S opens the save dialog", 20)
-    target = os.path.join(work, "fandisk-noisy-denoised.obj")
+    target = os.path.join(work, f"fandisk-noisy-it{s['iteration']}.obj")
     g.check(s["save_path"] == target, f"proposed path {s['save_path']}")
     g.xdo("key", "Return")
     s = wait(lambda s: s["dialog"] == "" and not s["unsaved"], "Enter saves", 30)
@@ -273,6 +273,11 @@ def run(a, proc, work, dump):
     s = wait(lambda s: s["iteration"] == 3 and not s["busy"] and s["unsaved"], "one more step, unsaved again")
     g.xdo("key", "ctrl+s")
     s = wait(lambda s: s["dialog"] == "Save mesh", "save dialog again", 20)
+    g.check(s["save_path"] == os.path.join(work, "fandisk-noisy-it3.obj"), f"a new name per iteration: {s['save_path']}")
+    time.sleep(0.3)
+    g.xdo("key", "ctrl+a")  # the field has the keyboard: type the saved file's name over it
+    g.xdo("type", "--delay", "20", target)
+    s = wait(lambda s: s["save_path"] == target, "typed the existing file's name", 20)
     g.xdo("key", "Return")
     s = wait(lambda s: s["save_confirm_overwrite"], "an existing file: the dialog asks before replacing", 20)
     g.check(open(target, "rb").read() == saved_bytes, "the existing file is untouched while asking")
@@ -299,13 +304,14 @@ def run(a, proc, work, dump):
     s = wait(lambda s: s["dialog"] == "Unsaved changes", "Ctrl+Q asks once more", 20)
     g.xdo("key", "ctrl+s")
     s = wait(lambda s: s["dialog"] == "Save mesh", "save first again", 20)
-    os.remove(target)  # so Enter saves without the replace question
+    target3 = s["save_path"]  # a new name (iteration 3) in the folder last saved to
+    g.check(target3 == os.path.join(work, "fandisk-noisy-it3.obj"), f"proposed {target3}")
     g.xdo("key", "Return")
     t0 = time.time()
     while proc.poll() is None and time.time() - t0 < 20:
         time.sleep(0.1)
     g.check(proc.returncode == 0, f"after the save the viewer quits, as asked, with exit code 0 (got {proc.returncode})")
-    g.check(os.path.exists(target) and open(target, "rb").read() != saved_bytes, "the save wrote iteration 3")
+    g.check(os.path.exists(target3) and open(target3, "rb").read() != saved_bytes, "the save wrote iteration 3")
 
 
 if __name__ == "__main__":
