@@ -9,6 +9,7 @@ set(BMD_CORE_TESTS
   test_mesh
   test_topology
   test_io
+  test_errors
   test_atomic_file
   test_bilateral
   test_reference
