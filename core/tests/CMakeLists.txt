@@ -10,6 +10,7 @@ set(BMD_CORE_TESTS
   test_topology
   test_io
   test_errors
+  test_read_file
   test_atomic_file
   test_bilateral
   test_reference

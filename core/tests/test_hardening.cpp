@@ -593,30 +593,27 @@ TEST(NothingLost, FileTruncatedWhileBeingOpened) {
   }
 }
 
-TEST(NothingLost, WriterGoesAwayHalfwayThroughAPipe) {
-  // A FIFO whose writer sends half a binary STL and closes: the reader sees
-  // the stream end early and must say so rather than hang or crash.
+TEST(NothingLost, AFifoIsRefusedNotWaitedOn) {
+  // A FIFO without a writer once made load_mesh wait forever (and one with a
+  // writer was read as a stream); a mesh must be a regular file.
   fs::path dir = test::scratch_dir("lost-pipe");
-  fs::path whole = dir / "whole.stl";
-  save_mesh(test::icosphere(2), whole);
-  const std::string bytes = test::read_text(whole);
   fs::path fifo = dir / "pipe.stl";
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0) << std::strerror(errno);
-  auto writer = std::async(std::launch::async, [&] {
-    int fd = ::open(fifo.c_str(), O_WRONLY);
-    if (fd < 0) return false;
-    bool ok = ::write(fd, bytes.data(), bytes.size() / 2) == static_cast<ssize_t>(bytes.size() / 2);
-    ::close(fd);
-    return ok;
+  auto done = std::async(std::launch::async, [&]() -> std::string {
+    try {
+      load_mesh(fifo);
+    } catch (const IoError& e) {
+      return e.what();
+    }
+    return "<no error>";
   });
-  try {
-    load_mesh(fifo);
-    FAIL();
-  } catch (const IoError& e) {
-    EXPECT_EQ(e.path(), fifo);
-    EXPECT_NE(e.reason().find("bytes"), std::string::npos) << e.reason();
+  if (done.wait_for(std::chrono::seconds(20)) != std::future_status::ready) {
+    int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);  // unblock the reader so the test can end
+    if (fd >= 0) ::close(fd);
+    done.wait();
+    FAIL() << "load_mesh waited for a writer";
   }
-  EXPECT_TRUE(writer.get());
+  EXPECT_EQ(done.get(), fifo.string() + ": is not a regular file (a FIFO)");
 }
 
 // ---------------------------------------------------------------------------
