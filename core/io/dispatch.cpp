@@ -25,16 +25,19 @@ io::Soup read_soup(const fs::path& path, const std::string& fmt, const std::stri
 
 Mesh load_data(const fs::path& path, const std::string& fmt, std::string data, LoadReport& rep,
                io::Progress& progress) {
-  if (fmt == "obj" || fmt == "off") {
-    const auto u = [&](std::size_t i) { return static_cast<unsigned char>(data[i]); };
-    if (data.size() >= 2 && ((u(0) == 0xFE && u(1) == 0xFF) || (u(0) == 0xFF && u(1) == 0xFE)))
-      throw IoError(path, "file is UTF-16 text (only ASCII / UTF-8 is supported)");
-    // A UTF-8 byte order mark would otherwise hide the first line.
-    if (data.size() >= 3 && u(0) == 0xEF && u(1) == 0xBB && u(2) == 0xBF) data.erase(0, 3);
+  // Text encodings, alike in every format: UTF-16 is refused by name and a
+  // UTF-8 byte order mark is skipped (it would otherwise hide the first line
+  // or keyword). STL decides itself: a binary STL's 80-byte header may start
+  // with any bytes, so only read_stl knows whether the file is text.
+  if (fmt != "stl") {
+    if (io::utf16_bom(data)) throw IoError(path, "file is UTF-16 text (only ASCII / UTF-8 is supported)");
+    data.erase(0, io::utf8_bom_size(data));
   }
   // One expression, so the mesh is built in place (no Mesh copy or move).
   Mesh m = fmt == "obj" ? io::load_obj(path, data, rep, progress)
                         : io::build_mesh(path, read_soup(path, fmt, data, rep, progress), rep, progress);
+  // Notes quote the file (a PLY header line): printable, as messages are.
+  for (auto& n : rep.notes) n = printable(n);
   progress.report(1.0);
   return m;
 }

@@ -1,5 +1,7 @@
 // OBJ reader: `v` and `f` (any arity, v, v/vt, v//vn or v/vt/vn corners,
-// negative indices); lines, points and materials are noted and ignored.
+// also with an empty trailing field as in "1//", negative indices), lines
+// continued with a trailing backslash; lines, points and materials are noted
+// and ignored.
 //
 // The scan below is the parse of record: every byte of the mesh comes from
 // it. tinyobjloader parses the same bytes again on a second thread only to
@@ -51,29 +53,96 @@ struct ObjScan {
   bool mtllib = false;
 };
 
-// Calls f(line text without leading blanks, line number, bytes consumed) for
-// every non-blank, non-comment line; line ends exactly as tinyobjloader's
-// safeGetline sees them: \n, \r\n or \r.
+// Where a physical line ends: at \n, \r\n or \r, as tinyobjloader's
+// safeGetline sees them. Returns the start of the next line.
+inline const char* line_end(const char* p, const char* end, std::string_view& line) {
+  const char* b = p;
+  while (p < end && *p != '\n' && *p != '\r') ++p;
+  line = std::string_view(b, static_cast<std::size_t>(p - b));
+  if (p < end) {
+    if (*p == '\r' && p + 1 < end && p[1] == '\n') ++p;
+    ++p;
+  }
+  return p;
+}
+
+// A line continued on the next one: its last non-blank byte is a backslash
+// (the OBJ format allows it). Comments are not continued: a path in a
+// comment may well end in one.
+inline bool continues(std::string_view s) {
+  std::size_t i = s.find_last_not_of(" \t");
+  return i != std::string_view::npos && s[i] == '\\' && s.substr(s.find_first_not_of(" \t"), 1) != "#";
+}
+
+// Calls f(logical line without leading blanks, number of its first physical
+// line, bytes consumed) for every non-blank, non-comment line. A logical line
+// is a physical one, or several joined at a trailing backslash (which, with
+// the line end, becomes one space).
 template <class F>
 void obj_lines(const std::string& data, F&& f) {
   const char* p = data.data();
   const char* end = p + data.size();
   std::size_t line = 0;
+  std::string joined;
   while (p < end) {
-    const char* b = p;
-    while (p < end && *p != '\n' && *p != '\r') ++p;
-    std::string_view s(b, static_cast<std::size_t>(p - b));
-    if (p < end) {
-      if (*p == '\r' && p + 1 < end && p[1] == '\n') ++p;
-      ++p;
+    std::string_view s;
+    p = line_end(p, end, s);
+    const std::size_t first = ++line;
+    if (continues(s)) {
+      joined.clear();
+      do {
+        joined.append(s.substr(0, s.find_last_not_of(" \t")));
+        joined += ' ';
+        if (p >= end) break;
+        p = line_end(p, end, s);
+        ++line;
+        if (!continues(s)) joined.append(s);
+      } while (continues(s));
+      s = joined;
     }
-    ++line;
     std::size_t i = 0;
     while (i < s.size() && is_space_or_tab(s[i])) ++i;
     s.remove_prefix(i);
     if (s.empty() || s[0] == '#') continue;
-    f(s, line, static_cast<std::size_t>(p - data.data()));
+    f(s, first, static_cast<std::size_t>(p - data.data()));
   }
+}
+
+// Whether tinyobjloader needs the text rewritten to read it as the scan
+// does: a continued line, or a corner with an empty trailing field ("1//",
+// "2/2/") -- it reads neither. A cheap over-estimate: any backslash or any
+// slash before a blank or a line end.
+bool needs_rewrite_for_tinyobj(const std::string& data) {
+  if (data.find('\\') != std::string::npos) return true;
+  for (std::size_t i = data.find('/'); i != std::string::npos; i = data.find('/', i + 1)) {
+    const char n = i + 1 < data.size() ? data[i + 1] : '\n';
+    if (n == ' ' || n == '\t' || n == '\n' || n == '\r') return true;
+  }
+  return false;
+}
+
+// The file as tinyobjloader can read it, meaning what the scan reads:
+// continued lines joined, and empty trailing fields of the corners of f, l
+// and p lines dropped ("1//" -> "1", "2/2/" -> "2/2"). Only the checked
+// structure matters here: vertex counts and corner indices.
+std::string rewritten_for_tinyobj(const std::string& data) {
+  std::string out;
+  out.reserve(data.size());
+  obj_lines(data, [&](std::string_view s, std::size_t, std::size_t) {
+    const bool corners = (s[0] == 'f' || s[0] == 'l' || s[0] == 'p') && (s.size() == 1 || is_space_or_tab(s[1]));
+    if (!corners) {
+      out.append(s);
+    } else {
+      out += s[0];
+      for_each_word(s.substr(1), [&](std::string_view w) {
+        while (!w.empty() && w.back() == '/') w.remove_suffix(1);
+        out += ' ';
+        out.append(w);
+      });
+    }
+    out += '\n';
+  });
+  return out;
 }
 
 ObjScan scan_obj(const fs::path& path, const std::string& data, Progress& progress) {
@@ -120,8 +189,8 @@ ObjScan scan_obj(const fs::path& path, const std::string& data, Progress& progre
       auto pre = [&] { return line_prefix(line) + "face " + std::to_string(fi) + ": "; };
       std::uint32_t n = 0;
       for_each_word(s.substr(1), [&](std::string_view t) {
-        // v, v/vt, v//vn or v/vt/vn, as tinyobjloader accepts them; every
-        // present index must be a non-zero integer.
+        // v, v/vt, v//vn or v/vt/vn, or any of them with empty trailing
+        // fields; every present index must be a non-zero integer.
         auto bad = [&](const char* why) { throw IoError(path, pre() + "bad corner '" + std::string(t) + "'" + why); };
         std::string_view parts[3];
         int np = 0;
@@ -134,7 +203,9 @@ ObjScan scan_obj(const fs::path& path, const std::string& data, Progress& progre
         }
         std::int64_t idx[3] = {0, 0, 0};
         for (int k = 0; k < np; ++k) {
-          if (parts[k].empty() && k == 1 && np == 3) continue;  // v//vn
+          // v//vn, and empty trailing fields ("1//", "2/2/"): the position
+          // index is unambiguous.
+          if (parts[k].empty() && k > 0) continue;
           if (!parse_int(parts[k], idx[k]) || idx[k] < INT_MIN || idx[k] > INT_MAX) bad("");
           if (idx[k] == 0) bad(" (OBJ indices start at 1)");
         }
@@ -178,8 +249,14 @@ ObjScan scan_obj(const fs::path& path, const std::string& data, Progress& progre
 class TinyObjCheck {
  public:
   explicit TinyObjCheck(const std::string& data) : buf_(data, cancel_) {
-    thread_ = std::thread([this] {
+    thread_ = std::thread([this, &data] {
       try {
+        // On this thread too: the rewrite is needed rarely, the test for it
+        // is a pass over the bytes.
+        if (needs_rewrite_for_tinyobj(data)) {
+          rewritten_ = rewritten_for_tinyobj(data);
+          buf_.data = &rewritten_;
+        }
         std::istream in(&buf_);
         // No MaterialReader: `mtllib` must never make us open another file.
         ok_ = tinyobj::LoadObj(&attrib_, &shapes_, &materials_, &warn_, &err_, &in, nullptr,
@@ -224,21 +301,22 @@ class TinyObjCheck {
  private:
   // The file's bytes in 1 MiB windows; reads as end of file once cancelled.
   struct Window : std::streambuf {
-    Window(const std::string& d, const std::atomic<bool>& c) : data(d), cancel(c) {}
+    Window(const std::string& d, const std::atomic<bool>& c) : data(&d), cancel(c) {}
     int_type underflow() override {
-      if (cancel.load(std::memory_order_relaxed) || at >= data.size()) return traits_type::eof();
-      char* b = const_cast<char*>(data.data()) + at;  // never written: the stream is input only
-      std::size_t n = std::min<std::size_t>(data.size() - at, std::size_t{1} << 20);
+      if (cancel.load(std::memory_order_relaxed) || at >= data->size()) return traits_type::eof();
+      char* b = const_cast<char*>(data->data()) + at;  // never written: the stream is input only
+      std::size_t n = std::min<std::size_t>(data->size() - at, std::size_t{1} << 20);
       at += n;
       setg(b, b, b + n);
       return traits_type::to_int_type(*b);
     }
-    const std::string& data;
+    const std::string* data;
     const std::atomic<bool>& cancel;
     std::size_t at = 0;
   };
 
   std::atomic<bool> cancel_{false};
+  std::string rewritten_;  // what tinyobjloader reads, when the file needs it
   Window buf_;
   tinyobj::attrib_t attrib_;
   std::vector<tinyobj::shape_t> shapes_;

@@ -1,9 +1,11 @@
-// OFF reader: [ST][C][N]OFF header, counts, vertices, then faces of any arity
-// (fanned into triangles). Per-vertex normals, colours and texture
-// coordinates and face colours are skipped.
+// OFF reader: [ST][C][N]OFF header, counts (also glued to the keyword, as in
+// "OFF8 6 12"), vertices, then faces of any arity (fanned into triangles).
+// Per-vertex normals, colours and texture coordinates and face colours are
+// skipped; lines after the declared faces are ignored with a note.
 #include "core/io/readers.h"
 #include "core/io/text_scan.h"
 
+#include <cctype>
 #include <cmath>
 #include <vector>
 
@@ -17,6 +19,14 @@ Soup read_off(const fs::path& path, const std::string& data, LoadReport& rep, Pr
   std::string_view head = t.next(&ln);
   // [ST][C][N][4][n]OFF; the optional parts add per-vertex values we skip.
   std::string h(head);
+  // A first count written against the keyword ("OFF8 6 12"), which other
+  // readers accept.
+  std::string glued;
+  if (auto k = h.find("OFF"); k != std::string::npos && k + 3 < h.size() &&
+                              std::isdigit(static_cast<unsigned char>(h[k + 3]))) {
+    glued = h.substr(k + 3);
+    h.resize(k + 3);
+  }
   bool ok = h.size() >= 3 && h.compare(h.size() - 3, 3, "OFF") == 0;
   std::string prefix = ok ? h.substr(0, h.size() - 3) : "";
   if (ok) {
@@ -33,7 +43,7 @@ Soup read_off(const fs::path& path, const std::string& data, LoadReport& rep, Pr
   std::uint64_t counts[2];
   const char* names[2] = {"vertex", "face"};
   for (int i = 0; i < 2; ++i) {
-    std::string_view c = t.next(&ln);
+    std::string_view c = i == 0 && !glued.empty() ? std::string_view(glued) : t.next(&ln);
     if (c.empty()) throw IoError(path, line_prefix(ln) + "unexpected end of file in the header");
     if (!parse_count(c, counts[i]))
       throw IoError(path, line_prefix(ln) + "bad " + names[i] + " count '" + std::string(c) + "'");
@@ -95,6 +105,17 @@ Soup read_off(const fs::path& path, const std::string& data, LoadReport& rep, Pr
     t.skip_line();  // optional face colour
     progress.parsed(data.size() - t.remaining(), data.size());
   }
+  // Data past the declared counts: kept out, but not silently.
+  std::size_t extra = 0, first = 0, last = 0, at = 0;
+  for (std::string_view x = t.next(&at); !x.empty(); x = t.next(&at))
+    if (at != last) {
+      if (!extra++) first = at;
+      last = at;
+    }
+  if (extra)
+    rep.notes.push_back(std::to_string(extra) + (extra == 1 ? " line" : " lines") + " after the " +
+                        std::to_string(nf) + (nf == 1 ? " face" : " faces") + " the header declares ignored (from line " +
+                        std::to_string(first) + ")");
   rep.format = "off";
   rep.file_vertices = nv;
   rep.file_faces = nf;

@@ -1,12 +1,16 @@
 // PLY reader: ASCII, binary little and big endian; `vertex` (x, y, z of any
 // scalar type), `face` and `tristrips` elements; every other element and
 // property is read past. The body is one template over two value sources
-// (BinReader, AsciiReader) so both encodings validate the same way.
+// (BinReader, AsciiReader) so both encodings validate the same way. ASCII is
+// read one element per line, so a line with more or fewer values than the
+// header declares is named as such; data past the declared elements is
+// ignored with a note.
 #include "core/io/readers.h"
 #include "core/io/text_scan.h"
 
 #include <algorithm>
 #include <bit>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -62,7 +66,8 @@ struct PlyElement {
   int indices = -1;           // property position of the index list (face, tristrips)
 };
 
-enum class ReadStatus { Ok, Eof, Bad };
+// EndOfLine: an ASCII element's line has no more values (but the file goes on).
+enum class ReadStatus { Ok, Eof, Bad, EndOfLine };
 
 struct BinReader {
   const unsigned char* p;
@@ -104,6 +109,14 @@ struct BinReader {
   bool may_hold(Scalar s, std::uint64_t n) const {
     return n <= static_cast<std::uint64_t>(end - p) / scalar_size(s);
   }
+  void begin_element() {}
+  std::size_t values_on_line() const { return 0; }
+  std::size_t values_left_on_line() { return 0; }
+  // Bytes past the last element.
+  std::string beyond() const {
+    if (p == end) return {};
+    return std::to_string(end - p) + " bytes after the elements the header declares ignored";
+  }
   std::string where() const { return {}; }
   std::string last_token() const { return {}; }
   std::string value_text(double v) const {
@@ -119,13 +132,29 @@ struct AsciiReader {
   Text t;
   std::string_view last{};
   std::size_t last_line = 0;
+  std::size_t values = 0;  // read from the current element's line
 
-  ReadStatus read(Scalar, double& out) {
-    last = t.next(&last_line);
-    if (last.empty()) {
-      last_line = t.line;
-      return ReadStatus::Eof;
+  // Moves to the next line with a value (blank lines carry nothing).
+  void begin_element() {
+    while (t.p < t.end && (Text::blank(*t.p) || *t.p == '\n' || *t.p == '\r')) {
+      if (Text::blank(*t.p))
+        ++t.p;
+      else
+        t.newline();
     }
+    last_line = t.line;
+    values = 0;
+  }
+  ReadStatus read(Scalar, double& out) {
+    if (!t.more_on_line()) {
+      last = {};
+      // Only blanks left: the file ended early; otherwise the line did.
+      const char* q = t.p;
+      while (q < t.end && std::isspace(static_cast<unsigned char>(*q))) ++q;
+      return q == t.end ? ReadStatus::Eof : ReadStatus::EndOfLine;
+    }
+    last = t.next();
+    ++values;
     return parse_float(last, out) ? ReadStatus::Ok : ReadStatus::Bad;
   }
   ReadStatus skip(Scalar s, std::uint64_t n) {
@@ -136,12 +165,40 @@ struct AsciiReader {
     }
     return ReadStatus::Ok;
   }
+  std::size_t values_on_line() const { return values; }
+  // Counts (and passes) what is left on the element's line.
+  std::size_t values_left_on_line() {
+    std::size_t n = 0;
+    while (t.more_on_line()) {
+      t.next();
+      ++n;
+    }
+    return n;
+  }
+  // Lines with values past the last element.
+  std::string beyond() {
+    std::size_t lines = 0, first = 0, at = 0, prev = 0;
+    for (std::string_view x = t.next(&at); !x.empty(); x = t.next(&at))
+      if (at != prev) {
+        if (!lines++) first = at;
+        prev = at;
+      }
+    if (!lines) return {};
+    return std::to_string(lines) + (lines == 1 ? " line" : " lines") +
+           " after the elements the header declares ignored (from line " + std::to_string(first) + ")";
+  }
   bool may_hold(Scalar, std::uint64_t n) const { return n <= t.remaining() / 2 + 1; }
   std::string where() const { return line_prefix(last_line ? last_line : t.line); }
   std::string last_token() const { return std::string(last); }
   std::string value_text(double) const { return std::string(last); }
   std::size_t offset(const char* base) const { return static_cast<std::size_t>(t.p - base); }
 };
+
+// "1 value on the line, the header declares 3" / "4 values ...".
+std::string line_count_text(std::uint64_t n, std::uint64_t declared, bool at_least) {
+  return std::to_string(n) + (n == 1 ? " value" : " values") + " on the line, the header declares " +
+         (at_least ? "at least " : "") + std::to_string(declared);
+}
 
 std::string element_label(const PlyElement& e, std::uint64_t i) {
   const char* n = e.kind == Kind::Vertex ? "vertex" : e.kind == Kind::Face ? "face"
@@ -158,19 +215,36 @@ void read_ply_body(const fs::path& path, const std::string& data, R& r, std::vec
     if (e.props.empty()) continue;  // nothing stored, however large the count
     for (std::uint64_t i = 0; i < e.count; ++i) {
       progress.parsed(r.offset(data.data()), data.size());
+      r.begin_element();
       double xyz[3] = {0, 0, 0};
       std::string coord_text[3];
       std::string coord_where;
+      std::size_t k = 0;                  // the property being read
+      std::uint64_t list_left = 0;        // values of property k's list still to come
+      bool length_known = true;           // false while property k's list length is unread
+      // Built only on error: this runs once per vertex/face.
+      auto pre = [&] { return r.where() + element_label(e, i) + ": "; };
       auto fail = [&](ReadStatus st, const std::string& what) {
-        // Built only on error: this runs once per vertex/face.
-        auto pre = [&] { return r.where() + element_label(e, i) + ": "; };
         if (st == ReadStatus::Eof) throw IoError(path, pre() + "unexpected end of file");
+        if (st == ReadStatus::EndOfLine) {
+          // What the header still asks of this line, at least: the rest of
+          // property k, then one value per later property (a list's length).
+          std::uint64_t need = length_known ? std::max<std::uint64_t>(list_left, 1) : 1;
+          bool at_least = !length_known;
+          for (std::size_t j = k + 1; j < e.props.size(); ++j) {
+            ++need;
+            at_least = at_least || e.props[j].list;
+          }
+          throw IoError(path, pre() + line_count_text(r.values_on_line(), r.values_on_line() + need, at_least));
+        }
         throw IoError(path, pre() + "bad " + what + " '" + r.last_token() + "'");
       };
-      for (std::size_t k = 0; k < e.props.size(); ++k) {
+      for (k = 0; k < e.props.size(); ++k) {
         const PlyProp& pr = e.props[k];
         double v = 0;
         ReadStatus st;
+        list_left = 0;
+        length_known = true;
         if (!pr.list) {
           if ((st = r.read(pr.type, v)) != ReadStatus::Ok) fail(st, "number");
           for (int a = 0; a < 3; ++a)
@@ -184,26 +258,33 @@ void read_ply_body(const fs::path& path, const std::string& data, R& r, std::vec
           continue;
         }
         double cnt = 0;
+        length_known = false;
         if ((st = r.read(pr.count_type, cnt)) != ReadStatus::Ok) fail(st, "list length");
         if (!(cnt >= 0) || cnt != std::floor(cnt) || cnt > 4294967295.0)
           throw IoError(path, r.where() + element_label(e, i) + ": bad list length '" +
                                   r.value_text(cnt) + "'");
         auto n = static_cast<std::uint64_t>(cnt);
+        length_known = true;
         if (e.indices != static_cast<int>(k)) {
-          if ((st = r.skip(pr.type, n)) != ReadStatus::Ok) fail(st, "number");
+          const std::size_t before = r.values_on_line();
+          if ((st = r.skip(pr.type, n)) != ReadStatus::Ok) {
+            list_left = n - (r.values_on_line() - before);
+            fail(st, "number");
+          }
           continue;
         }
         list.clear();
         if (!r.may_hold(pr.type, n)) fail(ReadStatus::Eof, "");
         for (std::uint64_t j = 0; j < n; ++j) {
+          list_left = n - j;
           if ((st = r.read(pr.type, v)) != ReadStatus::Ok) fail(st, "vertex index");
           if (v != std::floor(v) || std::fabs(v) > 9.0e15)
             throw IoError(path, r.where() + element_label(e, i) + ": bad vertex index '" + r.value_text(v) + "'");
           list.push_back(static_cast<std::int64_t>(v));
         }
       }
-      // Built only on error: this runs once per vertex/face.
-      auto pre = [&] { return r.where() + element_label(e, i) + ": "; };
+      if (std::size_t extra = r.values_left_on_line())
+        throw IoError(path, pre() + line_count_text(r.values_on_line() + extra, r.values_on_line(), false));
       auto out_of_range = [&](std::int64_t v) {
         throw IoError(path, pre() + "vertex index " + std::to_string(v) + " is out of range (the file has " +
                                 std::to_string(nv) + " vertices)");
@@ -364,11 +445,13 @@ Soup read_ply(const fs::path& path, const std::string& data, LoadReport& rep, Pr
     AsciiReader r{Text{data.data() + pos, data.data() + data.size()}};
     r.t.line = line + 1;
     read_ply_body(path, data, r, elements, nv, s, rep, degenerate, progress);
+    if (std::string b = r.beyond(); !b.empty()) rep.notes.push_back(b);
     rep.format = "ply-ascii";
   } else {
     auto* b = reinterpret_cast<const unsigned char*>(data.data());
     BinReader r{b + pos, b + data.size(), format == "binary_big_endian"};
     read_ply_body(path, data, r, elements, nv, s, rep, degenerate, progress);
+    if (std::string b = r.beyond(); !b.empty()) rep.notes.push_back(b);
     rep.format = r.big ? "ply-binary-be" : "ply-binary-le";
   }
   rep.file_vertices = nv;

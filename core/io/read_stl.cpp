@@ -1,5 +1,7 @@
-// STL reader: binary (recognised by its exact size) or ASCII. STL is a
-// triangle soup; corners with bit-identical coordinates become one vertex.
+// STL reader: binary (recognised by its exact size, or by not being text
+// while holding at least the declared triangles) or ASCII (a UTF-8 byte order
+// mark is skipped). STL is a triangle soup; corners with bit-identical
+// coordinates become one vertex.
 #include "core/io/readers.h"
 #include "core/io/text_scan.h"
 
@@ -45,6 +47,9 @@ void stl_note(LoadReport& rep, std::size_t corners, std::size_t vertices) {
 
 Soup read_stl_binary(const fs::path& path, const std::string& data, std::uint32_t n, LoadReport& rep,
                      Progress& progress) {
+  // Bytes past the declared triangles are ignored, and said so, as the PLY
+  // and OFF readers do with data past their counts.
+  const std::uint64_t used = 84 + 50 * std::uint64_t{n};
   Soup s;
   Welder weld(s);
   s.triangles.reserve(n);
@@ -71,11 +76,16 @@ Soup read_stl_binary(const fs::path& path, const std::string& data, std::uint32_
   rep.file_vertices = s.vertices.size();
   rep.file_faces = n;
   stl_note(rep, std::size_t{n} * 3, s.vertices.size());
+  if (data.size() > used)
+    rep.notes.push_back(std::to_string(data.size() - used) + " bytes after the " + std::to_string(n) +
+                        " triangles the header declares ignored");
   return s;
 }
 
-Soup read_stl_ascii(const fs::path& path, const std::string& data, LoadReport& rep, Progress& progress) {
-  Text t{data.data(), data.data() + data.size()};
+// `start`: where the text begins (after a byte order mark).
+Soup read_stl_ascii(const fs::path& path, const std::string& data, std::size_t start, LoadReport& rep,
+                    Progress& progress) {
+  Text t{data.data() + start, data.data() + data.size()};
   Soup s;
   Welder weld(s);
   std::size_t ln = 1, facets = 0, corners = 0;
@@ -166,16 +176,18 @@ Soup read_stl(const fs::path& path, const std::string& data, LoadReport& rep, Pr
                 : "not an ASCII STL, and as binary STL the header declares " + std::to_string(n) + " triangles (" +
                       std::to_string(84 + 50 * static_cast<std::uint64_t>(n)) + " bytes) but the file has " +
                       std::to_string(size) + " bytes";
-  std::size_t i = 0;
+  const std::size_t bom = utf8_bom_size(data);
+  std::size_t i = bom;
   while (i < size && std::isspace(static_cast<unsigned char>(data[i]))) ++i;
-  if (!(size - i >= 5 && iequals(std::string_view(data).substr(i, 5), "solid"))) throw IoError(path, mismatch);
   // Binary files often start with "solid" too; control bytes mean it is one.
-  bool text = std::none_of(data.begin(), data.end(), [](char ch) {
-    auto u = static_cast<unsigned char>(ch);
-    return u < 0x20 && u != '\n' && u != '\r' && u != '\t' && u != '\f' && u != '\v';
-  });
-  if (!text) throw IoError(path, mismatch);
-  return read_stl_ascii(path, data, rep, progress);
+  const bool text = size - i >= 5 && iequals(std::string_view(data).substr(i, 5), "solid") &&
+                    std::none_of(data.begin(), data.end(), [](char ch) {
+                      auto u = static_cast<unsigned char>(ch);
+                      return u < 0x20 && u != '\n' && u != '\r' && u != '\t' && u != '\f' && u != '\v';
+                    });
+  if (text) return read_stl_ascii(path, data, bom, rep, progress);
+  if (size >= 84 && 84 + 50 * static_cast<std::uint64_t>(n) < size) return read_stl_binary(path, data, n, rep, progress);
+  throw IoError(path, mismatch);
 }
 
 }  // namespace bmd::io

@@ -29,6 +29,14 @@ inline bool iequals(std::string_view a, std::string_view b) {
 
 inline std::string errno_text(int e) { return std::generic_category().message(e); }
 
+// Byte order marks at the start of a file: UTF-8 (its length, or 0) and UTF-16.
+inline std::size_t utf8_bom_size(std::string_view d) {
+  return d.size() >= 3 && d[0] == '\xEF' && d[1] == '\xBB' && d[2] == '\xBF' ? 3 : 0;
+}
+inline bool utf16_bom(std::string_view d) {
+  return d.size() >= 2 && ((d[0] == '\xFE' && d[1] == '\xFF') || (d[0] == '\xFF' && d[1] == '\xFE'));
+}
+
 inline std::string line_prefix(std::size_t line) { return "line " + std::to_string(line) + ": "; }
 
 // How a non-finite value is shown in a message.

@@ -11,6 +11,10 @@ set(BMD_CORE_TESTS
   test_io
   test_errors
   test_read_file
+  test_read_obj
+  test_read_off
+  test_read_ply
+  test_read_stl
   test_atomic_file
   test_bilateral
   test_reference
