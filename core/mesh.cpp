@@ -15,8 +15,17 @@ double mean_edge_length(const Mesh& mesh) {
 }
 
 double bbox_diagonal(const Mesh& mesh) {
-  auto s = summarize(mesh);
-  return (s.bbox_max - s.bbox_min).norm();
+  // The surface's box: an isolated point far away must not scale the noise.
+  double inf = std::numeric_limits<double>::infinity();
+  Vec3 lo(inf, inf, inf), hi(-inf, -inf, -inf);
+  bool any = false;
+  for (auto v : mesh.vertices()) {
+    if (mesh.is_isolated(v)) continue;
+    lo.minimize(mesh.point(v));
+    hi.maximize(mesh.point(v));
+    any = true;
+  }
+  return any ? (hi - lo).norm() : 0.0;
 }
 
 std::vector<Vec3> positions(const Mesh& mesh) {
@@ -55,15 +64,16 @@ MeshSummary summarize(const Mesh& mesh) {
   s.mean_edge = mean_edge_length(mesh);
   double inf = std::numeric_limits<double>::infinity();
   Vec3 lo(inf, inf, inf), hi(-inf, -inf, -inf);
+  // Every vertex, referenced or not: the box of what the file holds (a file
+  // of points only has one too).
+  bool any = false;
   for (auto v : mesh.vertices()) {
-    if (mesh.is_isolated(v)) {
-      ++s.unreferenced_vertices;
-      continue;
-    }
+    if (mesh.is_isolated(v)) ++s.unreferenced_vertices;
     lo.minimize(mesh.point(v));
     hi.maximize(mesh.point(v));
+    any = true;
   }
-  if (s.unreferenced_vertices == s.vertices) lo = hi = Vec3(0, 0, 0);
+  if (!any) lo = hi = Vec3(0, 0, 0);
   s.bbox_min = lo;
   s.bbox_max = hi;
   for (auto e : mesh.edges())

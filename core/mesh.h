@@ -44,7 +44,7 @@ struct MeshSummary {
   std::size_t boundary_edges = 0;
   std::size_t degenerate_faces = 0;  // area below 1e-12 of the squared mean edge length
   double mean_edge = 0;
-  Vec3 bbox_min{0, 0, 0}, bbox_max{0, 0, 0};
+  Vec3 bbox_min{0, 0, 0}, bbox_max{0, 0, 0};  // of every vertex, unreferenced ones included
 };
 MeshSummary summarize(const Mesh& mesh);
 

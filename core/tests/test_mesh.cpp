@@ -41,7 +41,9 @@ TEST(Mesh, IsolatedVertexCountedAndNormalZero) {
   m.add_vertex(Vec3(100, 100, 100));
   auto s = summarize(m);
   EXPECT_EQ(s.unreferenced_vertices, 1u);
-  EXPECT_DOUBLE_EQ(s.bbox_max[0], 1.0);  // the isolated vertex is not part of the surface's box
+  EXPECT_DOUBLE_EQ(s.bbox_max[0], 100.0);  // the box covers every vertex, the isolated one too
+  EXPECT_DOUBLE_EQ(s.bbox_min[0], 0.0);
+  EXPECT_NEAR(bbox_diagonal(m), std::sqrt(2.0), 1e-12);  // the surface only
   auto n = area_weighted_vertex_normals(m);
   EXPECT_EQ(n.back(), Vec3(0, 0, 0));
   EXPECT_NEAR(n[0][2], 1.0, 1e-12);
