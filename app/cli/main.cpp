@@ -113,7 +113,9 @@ void check_edge_units(double edge, bool used) {
 
 int run_denoise(const DenoiseArgs& a) {
   check_output(a.out, a.overwrite);
-  bmd::Mesh mesh = load(a.in);
+  bmd::LoadReport rep;
+  bmd::Mesh mesh = load(a.in, &rep);
+  for (const auto& n : rep.notes) std::cout << "note: " << n << "\n";  // as `bmd info` prints them
   const double edge = bmd::mean_edge_length(mesh);
   check_edge_units(edge, a.sigma_c_edges || a.sigma_s_edges || a.radius_edges ||
                              (!a.estimate_at && !a.adaptive && (!a.sigma_c || !a.sigma_s)));
