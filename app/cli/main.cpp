@@ -11,6 +11,7 @@
 #include "core/volume.h"
 
 #include "huge_pages.h"
+#include "signals.h"
 
 #include <CLI/CLI.hpp>
 
@@ -262,6 +263,7 @@ int run_estimate(const std::string& in, int vertex, std::optional<double> radius
 }  // namespace
 
 int main(int argc, char** argv) {
+  bmd::app::remove_temporaries_on_signals();  // Ctrl+C during a save leaves no temporary file
   bmd::app::use_huge_pages();  // the heap on 2 MiB pages (huge_pages.h says why)
   CLI::App app{"bmd: Bilateral Mesh Denoising (Fleishman, Drori, Cohen-Or 2003) for OBJ, PLY, OFF and STL meshes.\n"
                "Vertex indices are 0-based in file order. Exit codes: 0 ok, 1 file or mesh problem, 2 usage problem."};

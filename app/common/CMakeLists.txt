@@ -1,8 +1,11 @@
-# Start-up code shared by the three programs (nothing from bmd_core or the GUI):
-# the heap on huge pages through mimalloc, except in sanitizer builds, which
-# keep the sanitizer's allocator.
-add_library(bmd_app_common STATIC huge_pages.cpp)
-target_include_directories(bmd_app_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# Start-up code shared by the three programs (nothing from the GUI): the heap
+# on huge pages through mimalloc, except in sanitizer builds, which keep the
+# sanitizer's allocator; and the termination-signal handler that removes
+# unfinished temporary files (signals.h, whose inline part names bmd_core's
+# AtomicFile; signals.cpp itself needs nothing from bmd_core).
+add_library(bmd_app_common STATIC huge_pages.cpp signals.cpp)
+target_include_directories(bmd_app_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+                                          PRIVATE ${PROJECT_SOURCE_DIR})  # "core/atomic_file.h"
 if(NOT BMD_SANITIZE)
   target_link_libraries(bmd_app_common PUBLIC bmd::mimalloc)
 endif()

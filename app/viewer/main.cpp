@@ -1,6 +1,7 @@
 // bmd-studio: command line -> Options -> Viewer.
 #include "options.h"
 #include "huge_pages.h"
+#include "signals.h"
 #include "viewer.h"
 
 #include <CLI/CLI.hpp>
@@ -27,6 +28,7 @@ bool parse_size(const std::string& s, int& w, int& h) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  bmd::app::remove_temporaries_on_signals();  // Ctrl+C during a save leaves no temporary file
   bmd::app::use_huge_pages();  // the heap on 2 MiB pages (huge_pages.h says why)
   // Every step and every llvmpipe frame allocates and frees tens of MB (step
   // results, the rasteriser's vertex and bin buffers). glibc would hand each

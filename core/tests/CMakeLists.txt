@@ -9,12 +9,12 @@ set(BMD_CORE_TESTS
   test_mesh
   test_topology
   test_io
-  test_errors
   test_read_file
   test_read_obj
   test_read_off
   test_read_ply
   test_read_stl
+  test_errors
   test_atomic_file
   test_bilateral
   test_reference
@@ -39,6 +39,13 @@ target_link_libraries(test_cli PRIVATE bmd_test_fixtures GTest::gtest_main)
 target_compile_definitions(test_cli PRIVATE BMD_CLI="$<TARGET_FILE:bmd>" BMD_PROJECT_VERSION="${PROJECT_VERSION}")
 add_dependencies(test_cli bmd)
 gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
+
+# The CLI and files: signals during a save, --overwrite, notes, FIFOs.
+add_executable(test_cli_files test_cli_files.cpp)
+target_link_libraries(test_cli_files PRIVATE bmd_test_fixtures GTest::gtest_main)
+target_compile_definitions(test_cli_files PRIVATE BMD_CLI="$<TARGET_FILE:bmd>")
+add_dependencies(test_cli_files bmd)
+gtest_discover_tests(test_cli_files DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
 
 # Long runs (1,000 filter iterations), seconds in the normal suite; `ctest -L long`.
 add_executable(test_long test_long.cpp)
