@@ -64,25 +64,24 @@ std::vector<std::string> entries(const fs::path& dir) {
 }
 
 // A 163,842-vertex sphere as binary PLY (quick to load); written as OBJ
-// text it takes about 20 MB, long enough to be interrupted.
-fs::path big_input() {
-  static const fs::path p = [] {
-    fs::path dir = test::scratch_dir("cli-files-big");
-    save_mesh(test::icosphere(7), dir / "big.ply");
-    return dir / "big.ply";
-  }();
-  return p;
+// text it takes about 20 MB, long enough to be interrupted. One per test
+// (`tag`): ctest -j runs tests side by side, and a scratch directory is
+// recreated by whoever asks for it.
+fs::path big_input(const std::string& tag) {
+  fs::path dir = test::scratch_dir("cli-files-big-" + tag);
+  save_mesh(test::icosphere(7), dir / "big.ply");
+  return dir / "big.ply";
 }
 
 // Runs `bmd denoise BIG -o DIR/o.obj --iterations 0` and sends `sig` the
 // moment its temporary output file appears (inotify), unless `ignore`: then
 // the child starts with `sig` ignored and is left to finish. Returns the
 // wait status.
-int denoise_interrupted(const fs::path& dir, int sig, bool ignore) {
+int denoise_interrupted(const fs::path& dir, const fs::path& big, int sig, bool ignore) {
   int in = ::inotify_init1(IN_CLOEXEC | IN_NONBLOCK);
   EXPECT_GE(in, 0) << std::strerror(errno);
   EXPECT_GE(::inotify_add_watch(in, dir.c_str(), IN_CREATE), 0) << std::strerror(errno);
-  const std::string input = big_input().string(), output = (dir / "o.obj").string();
+  const std::string input = big.string(), output = (dir / "o.obj").string();
   pid_t pid = ::fork();
   if (pid == 0) {
     // As from a terminal: the signals at their default (a background job of
@@ -134,10 +133,11 @@ int denoise_interrupted(const fs::path& dir, int sig, bool ignore) {
 }  // namespace
 
 TEST(CliFiles, SignalDuringASaveRemovesTheTemporaryAndEndsByTheSignal) {
+  const fs::path big = big_input("signal");
   for (int sig : {SIGTERM, SIGINT, SIGHUP}) {
     SCOPED_TRACE(strsignal(sig));
     auto dir = test::scratch_dir("cli-files-signal");
-    int st = denoise_interrupted(dir, sig, /*ignore=*/false);
+    int st = denoise_interrupted(dir, big, sig, /*ignore=*/false);
     ASSERT_TRUE(WIFSIGNALED(st)) << "exit status " << (WIFEXITED(st) ? WEXITSTATUS(st) : -1)
                                  << ": the write finished before the signal came";
     EXPECT_EQ(WTERMSIG(st), sig);
@@ -148,7 +148,7 @@ TEST(CliFiles, SignalDuringASaveRemovesTheTemporaryAndEndsByTheSignal) {
 TEST(CliFiles, AnIgnoredSignalStaysIgnored) {
   // nohup: SIGHUP ignored from the start is not turned into an exit.
   auto dir = test::scratch_dir("cli-files-nohup");
-  int st = denoise_interrupted(dir, SIGHUP, /*ignore=*/true);
+  int st = denoise_interrupted(dir, big_input("nohup"), SIGHUP, /*ignore=*/true);
   ASSERT_TRUE(WIFEXITED(st));
   EXPECT_EQ(WEXITSTATUS(st), 0);
   EXPECT_EQ(entries(dir), std::vector<std::string>{"o.obj"});
