@@ -145,15 +145,21 @@ struct AsciiReader {
     last_line = t.line;
     values = 0;
   }
+  // The next value of the current line (one pass: this runs per value).
   ReadStatus read(Scalar, double& out) {
-    if (!t.more_on_line()) {
+    const char* p = t.p;
+    while (p < t.end && Text::blank(*p)) ++p;
+    t.p = p;
+    if (p == t.end || *p == '\n' || *p == '\r') {
       last = {};
       // Only blanks left: the file ended early; otherwise the line did.
-      const char* q = t.p;
-      while (q < t.end && std::isspace(static_cast<unsigned char>(*q))) ++q;
-      return q == t.end ? ReadStatus::Eof : ReadStatus::EndOfLine;
+      while (p < t.end && std::isspace(static_cast<unsigned char>(*p))) ++p;
+      return p == t.end ? ReadStatus::Eof : ReadStatus::EndOfLine;
     }
-    last = t.next();
+    const char* b = p;
+    while (p < t.end && !Text::blank(*p) && *p != '\n' && *p != '\r') ++p;
+    t.p = p;
+    last = std::string_view(b, static_cast<std::size_t>(p - b));
     ++values;
     return parse_float(last, out) ? ReadStatus::Ok : ReadStatus::Bad;
   }
