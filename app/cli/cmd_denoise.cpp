@@ -25,7 +25,9 @@ struct DenoiseArgs {
 
 int run_denoise(const DenoiseArgs& a) {
   check_output(a.out, a.overwrite);
-  Mesh mesh = load(a.in);
+  LoadReport rep;
+  Mesh mesh = load(a.in, &rep);
+  for (const auto& n : rep.notes) std::cout << "note: " << n << "\n";  // as `bmd info` prints them
   const double edge = mean_edge_length(mesh);
   check_edge_units(edge, a.sigma_c_edges || a.sigma_s_edges || a.radius_edges ||
                              (!a.estimate_at && !a.adaptive && (!a.sigma_c || !a.sigma_s)));
