@@ -71,7 +71,8 @@ endif()
 # Installed: the static library, the public headers (not parallel.h, which is
 # internal), and a CMake package: find_package(bmd CONFIG) -> bmd::core.
 set(BMD_PUBLIC_HEADERS
-  errors.h progress.h mesh.h topology.h io.h atomic_file.h bilateral.h volume.h curvature.h estimate.h noise.h metrics.h)
+  errors.h progress.h mesh.h topology.h io.h atomic_file.h bilateral.h volume.h curvature.h estimate.h noise.h metrics.h
+  evaluate.h self_intersections.h probe.h iteration_record.h stop_rule.h)
 install(TARGETS bmd_core bmd_openmesh bmd_tinyobjloader EXPORT bmdTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
 install(FILES ${BMD_PUBLIC_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/bmd COMPONENT dev)

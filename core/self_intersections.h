@@ -1,0 +1,29 @@
+// Pairs of triangles of one mesh that cross each other: the filter's failure
+// mode (the paper's section 5: both sides of a sharp edge move inwards until
+// the surface passes through itself). Candidate pairs come from Embree's
+// collision query (rtcCollide); each is decided by CGAL's exact predicates.
+#pragma once
+
+#include "mesh.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+namespace bmd {
+
+// Counts pairs of faces (f, g), f < g, whose triangles intersect. Pairs that
+// share vertices count only where they meet beyond what they share: two faces
+// sharing an edge only when they fold onto each other (coplanar, on the same
+// side of the edge); two faces sharing a vertex only when the edge opposite the
+// vertex in one meets the other. "Share" means the same vertex index; faces of
+// zero area (collinear corners) are skipped. If `pairs` is given it receives
+// the pairs sorted by (f, g). The result is the same for any thread count.
+std::size_t count_self_intersections(const Mesh& mesh, std::vector<std::pair<int, int>>* pairs = nullptr,
+                                     int threads = 0);
+
+// 1 for every face that is in one of `pairs`, else 0 (an overlay's flags).
+std::vector<std::uint8_t> intersecting_face_flags(std::size_t faces, const std::vector<std::pair<int, int>>& pairs);
+
+}  // namespace bmd
