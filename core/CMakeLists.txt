@@ -8,7 +8,25 @@ set(BMD_FILTER_SOURCES
   filter/neighbourhood.cpp  # the ball neighbourhood's grid
   filter/normals.cpp        # the area-weighted vertex normal and its variants
 )
-# bmd_core: geometry, IO and the filter. Links OpenMesh and tinyobjloader only;
+# Judging a result (issue 14; public headers evaluate.h, self_intersections.h,
+# probe.h, iteration_record.h, stop_rule.h; internal headers in eval/).
+set(BMD_EVAL_SOURCES
+  eval/triangles.cpp          # faces as plain arrays
+  eval/triangle_bvh.cpp       # Embree's BVH: closest points, overlapping boxes
+  eval/evaluator.cpp          # metrics against a reference
+  eval/probe.cpp              # the noise probe
+  eval/iteration_record.cpp   # per-iteration records as CSV and JSON
+  eval/plot_svg.cpp           # ... and as an SVG chart
+  eval/stop_rule.cpp          # when to stop stepping
+)
+# The exact triangle-pair tests (CGAL) on the BVH's candidates, compiled apart:
+# CGAL asks for -frounding-math, which the filter's code must not get.
+add_library(bmd_core_exact OBJECT eval/self_intersections.cpp)
+target_include_directories(bmd_core_exact PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(bmd_core_exact PRIVATE bmd::openmesh bmd::cgal bmd::embree bmd_tbb)
+target_compile_features(bmd_core_exact PRIVATE cxx_std_20)
+# bmd_core: geometry, IO and the filter. Links OpenMesh, tinyobjloader and, for
+# the evaluation, Embree, CGAL, TBB and (header-only, inside) nlohmann/json;
 # nothing here knows about windows or GL.
 add_library(bmd_core STATIC
   mesh.cpp
@@ -32,6 +50,7 @@ add_library(bmd_core STATIC
   estimate.cpp
   noise.cpp
   metrics.cpp
+  ${BMD_EVAL_SOURCES}
 )
 # In the tree: #include "core/bilateral.h"; installed: #include <bmd/bilateral.h>.
 target_include_directories(bmd_core PUBLIC
@@ -39,7 +58,8 @@ target_include_directories(bmd_core PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(bmd_core
   PUBLIC bmd::openmesh
-  PRIVATE bmd::tinyobjloader Threads::Threads)
+  PRIVATE bmd_core_exact bmd::tinyobjloader bmd::embree bmd_tbb Threads::Threads
+          $<BUILD_INTERFACE:bmd::nlohmann_json>)
 target_compile_features(bmd_core PUBLIC cxx_std_20)
 set_target_properties(bmd_core PROPERTIES EXPORT_NAME core)
 
@@ -73,7 +93,7 @@ endif()
 set(BMD_PUBLIC_HEADERS
   errors.h progress.h mesh.h topology.h io.h atomic_file.h bilateral.h volume.h curvature.h estimate.h noise.h metrics.h
   evaluate.h self_intersections.h probe.h iteration_record.h stop_rule.h)
-install(TARGETS bmd_core bmd_openmesh bmd_tinyobjloader EXPORT bmdTargets
+install(TARGETS bmd_core bmd_core_exact bmd_openmesh bmd_tinyobjloader bmd_embree bmd_cgal bmd_tbb EXPORT bmdTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
 install(FILES ${BMD_PUBLIC_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/bmd COMPONENT dev)
 set(_cmakedir ${CMAKE_INSTALL_LIBDIR}/cmake/bmd)

@@ -1,0 +1,174 @@
+#include "triangle_bvh.h"
+
+#include "closest_point.h"
+#include "core/errors.h"
+#include "core/parallel.h"
+
+#include <embree3/rtcore.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+#include <string>
+
+namespace bmd::detail {
+namespace {
+
+// The float nearest to x on the side away from the box's inside.
+float down(double x) {
+  float f = static_cast<float>(x);
+  return static_cast<double>(f) > x ? std::nextafter(f, -std::numeric_limits<float>::infinity()) : f;
+}
+float up(double x) {
+  float f = static_cast<float>(x);
+  return static_cast<double>(f) < x ? std::nextafter(f, std::numeric_limits<float>::infinity()) : f;
+}
+
+void bounds(const RTCBoundsFunctionArguments* args) {
+  const auto* tris = static_cast<const Triangle*>(args->geometryUserPtr);
+  const Triangle& t = tris[args->primID];
+  RTCBounds* b = args->bounds_o;
+  b->lower_x = down(std::min({t.p[0][0], t.p[1][0], t.p[2][0]}));
+  b->lower_y = down(std::min({t.p[0][1], t.p[1][1], t.p[2][1]}));
+  b->lower_z = down(std::min({t.p[0][2], t.p[1][2], t.p[2][2]}));
+  b->upper_x = up(std::max({t.p[0][0], t.p[1][0], t.p[2][0]}));
+  b->upper_y = up(std::max({t.p[0][1], t.p[1][1], t.p[2][1]}));
+  b->upper_z = up(std::max({t.p[0][2], t.p[1][2], t.p[2][2]}));
+}
+
+struct Query {
+  const Triangle* tris;
+  const Vec3* normals;
+  Vec3 p;
+  double pad;
+  TriangleBvh::Hit best;
+};
+
+// Embree's search radius: the best distance so far, widened by the float
+// rounding of the query point (pad) and of the radius itself.
+float search_radius(double d2, double pad) {
+  if (!std::isfinite(d2)) return std::numeric_limits<float>::infinity();
+  return up(std::sqrt(d2) + pad);
+}
+
+bool visit(RTCPointQueryFunctionArguments* args) {
+  auto* q = static_cast<Query*>(args->userPtr);
+  const Triangle& t = q->tris[args->primID];
+  // The distance to the triangle's plane is a lower bound: most candidates
+  // end here without the full closest-point computation.
+  const double h = OpenMesh::dot(q->normals[args->primID], q->p - t.p[0]);
+  if (h * h > q->best.d2) return false;
+  double d2 = point_triangle_distance2(q->p, t.p[0], t.p[1], t.p[2]);
+  int f = static_cast<int>(args->primID);
+  if (d2 < q->best.d2 || (d2 == q->best.d2 && f < q->best.face)) {
+    q->best = {d2, f};
+    args->query->radius = search_radius(d2, q->pad);
+    return true;
+  }
+  return false;
+}
+
+struct Pairs {
+  const std::function<bool(int, int)>* keep;
+  std::mutex mutex;
+  std::vector<std::pair<int, int>> out;
+};
+
+void collided(void* user, RTCCollision* c, unsigned int n) {
+  auto* pairs = static_cast<Pairs*>(user);
+  std::vector<std::pair<int, int>> batch;
+  for (unsigned int i = 0; i < n; ++i) {
+    int a = static_cast<int>(c[i].primID0), b = static_cast<int>(c[i].primID1);
+    if (a == b) continue;
+    if (a > b) std::swap(a, b);
+    if ((*pairs->keep)(a, b)) batch.emplace_back(a, b);
+  }
+  if (batch.empty()) return;
+  std::lock_guard<std::mutex> lock(pairs->mutex);
+  pairs->out.insert(pairs->out.end(), batch.begin(), batch.end());
+}
+
+}  // namespace
+
+struct TriangleBvh::Embree {
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  ~Embree() {
+    if (scene) rtcReleaseScene(scene);
+    if (device) rtcReleaseDevice(device);
+  }
+};
+
+TriangleBvh::TriangleBvh(std::vector<Triangle> triangles, int threads)
+    : tris_(std::move(triangles)), rt_(std::make_unique<Embree>()) {
+  double extent = 0;
+  for (const auto& t : tris_)
+    for (const auto& p : t.p) extent = std::max({extent, std::abs(p[0]), std::abs(p[1]), std::abs(p[2])});
+  // A query point rounded to float moves by at most half an ulp per axis.
+  unit_normals_.resize(tris_.size());
+  for (std::size_t f = 0; f < tris_.size(); ++f) {
+    const Triangle& t = tris_[f];
+    Vec3 n = OpenMesh::cross(t.p[1] - t.p[0], t.p[2] - t.p[0]);
+    const double l = n.norm();
+    // Rounding in the unit normal could make the plane bound exceed the true
+    // distance by ~1e-16 relative; shrink it so it stays a lower bound.
+    unit_normals_[f] = l > 0 && std::isfinite(l) ? n * ((1 - 1e-12) / l) : Vec3(0, 0, 0);
+  }
+  pad_ = 4 * static_cast<double>(std::numeric_limits<float>::epsilon()) * extent;
+
+  rt_->device = rtcNewDevice(nullptr);
+  if (!rt_->device) throw InvalidMesh("Embree could not start (error " + std::to_string(rtcGetDeviceError(nullptr)) + ")");
+  rt_->scene = rtcNewScene(rt_->device);
+  rtcSetSceneBuildQuality(rt_->scene, RTC_BUILD_QUALITY_MEDIUM);
+  RTCGeometry g = rtcNewGeometry(rt_->device, RTC_GEOMETRY_TYPE_USER);
+  rtcSetGeometryUserPrimitiveCount(g, static_cast<unsigned>(tris_.size()));
+  rtcSetGeometryUserData(g, tris_.data());
+  rtcSetGeometryBoundsFunction(g, bounds, tris_.data());
+  rtcCommitGeometry(g);
+  rtcAttachGeometry(rt_->scene, g);
+  rtcReleaseGeometry(g);
+  // Embree builds with TBB; the arena holds it to the caller's thread count.
+  tbb::task_arena arena(resolve_threads(threads));
+  arena.execute([&] { rtcCommitScene(rt_->scene); });
+  if (rtcGetDeviceError(rt_->device) != RTC_ERROR_NONE) throw InvalidMesh("Embree could not build the BVH");
+}
+
+TriangleBvh::~TriangleBvh() = default;
+
+TriangleBvh::Hit TriangleBvh::distance_to(const Vec3& p, int f) const {
+  const Triangle& t = tris_[f];
+  return {point_triangle_distance2(p, t.p[0], t.p[1], t.p[2]), f};
+}
+
+TriangleBvh::Hit TriangleBvh::nearest(const Vec3& p, Hit start) const {
+  if (tris_.empty()) return {};
+  // The float query point is off by up to half an ulp of its own size too.
+  const double pad = pad_ + 4 * static_cast<double>(std::numeric_limits<float>::epsilon()) *
+                                std::max({std::abs(p[0]), std::abs(p[1]), std::abs(p[2])});
+  Query q{tris_.data(), unit_normals_.data(), p, pad, start};
+  RTCPointQuery pq;
+  pq.x = static_cast<float>(p[0]);
+  pq.y = static_cast<float>(p[1]);
+  pq.z = static_cast<float>(p[2]);
+  pq.time = 0;
+  pq.radius = search_radius(start.d2, pad);
+  RTCPointQueryContext ctx;
+  rtcInitPointQueryContext(&ctx);
+  rtcPointQuery(rt_->scene, &pq, &ctx, visit, &q);
+  return q.best;
+}
+
+std::vector<std::pair<int, int>> TriangleBvh::overlapping_pairs(int threads,
+                                                               const std::function<bool(int, int)>& keep) const {
+  Pairs pairs;
+  pairs.keep = &keep;
+  tbb::task_arena arena(resolve_threads(threads));
+  arena.execute([&] { rtcCollide(rt_->scene, rt_->scene, collided, &pairs); });
+  // Batches arrive in any order and a pair may come twice.
+  std::sort(pairs.out.begin(), pairs.out.end());
+  pairs.out.erase(std::unique(pairs.out.begin(), pairs.out.end()), pairs.out.end());
+  return std::move(pairs.out);
+}
+
+}  // namespace bmd::detail

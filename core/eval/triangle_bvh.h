@@ -1,0 +1,53 @@
+// Embree's BVH over a set of triangles held in double precision (internal).
+// Embree sees only float boxes rounded outwards, so pruning never loses the
+// true answer; every distance and every decision is made in double.
+#pragma once
+
+#include "triangles.h"
+
+#include <functional>
+#include <limits>
+#include <memory>
+#include <utility>
+#include <vector>
+
+namespace bmd::detail {
+
+class TriangleBvh {
+ public:
+  // Builds on at most `threads` threads (0 = all); the structure may depend
+  // on the count, the answers do not.
+  TriangleBvh(std::vector<Triangle> triangles, int threads);
+  ~TriangleBvh();
+  TriangleBvh(const TriangleBvh&) = delete;
+  TriangleBvh& operator=(const TriangleBvh&) = delete;
+
+  struct Hit {
+    double d2 = std::numeric_limits<double>::infinity();  // squared distance, model units^2
+    int face = -1;
+  };
+  // The nearest triangle to p (the smallest index among equally near ones).
+  // `start`, if known, is a triangle and its exact squared distance: an upper
+  // bound that lets the search prune from the first node. Thread-safe.
+  Hit nearest(const Vec3& p, Hit start) const;
+  Hit nearest(const Vec3& p) const { return nearest(p, Hit{}); }
+  // The exact squared distance from p to triangle f, for a `start`.
+  Hit distance_to(const Vec3& p, int f) const;
+
+  // Pairs (f, g), f < g, whose boxes overlap and for which keep(f, g) holds,
+  // sorted. keep is called concurrently from Embree's threads (it decides the
+  // candidates of a self-intersection test as they come, so they need not be
+  // stored).
+  std::vector<std::pair<int, int>> overlapping_pairs(int threads, const std::function<bool(int, int)>& keep) const;
+
+  const std::vector<Triangle>& triangles() const { return tris_; }
+
+ private:
+  struct Embree;
+  std::vector<Triangle> tris_;
+  std::vector<Vec3> unit_normals_;  // zero for degenerate triangles
+  double pad_ = 0;  // absolute slack for the float query point and radius
+  std::unique_ptr<Embree> rt_;
+};
+
+}  // namespace bmd::detail
