@@ -4,14 +4,17 @@
 //   bmd-bench --quick    only the ~557K cases (under a minute on 2 cores)
 //   bmd-bench --runs N   timed runs per case (median reported; one warm-up run first)
 //   bmd-bench --write-mesh OUT.ply   save the noisy ~557K mesh (for `bmd-studio OUT.ply --bench-frames N`) and exit
+//   bmd-bench --eval     only the evaluation cases (metrics against the clean mesh, self-intersections)
 //
 // The reference is OpenMesh's JacobiLaplaceSmootherT (one iteration, one
 // thread) on the same mesh in the same run, so ratios hold on a busy machine.
 #include "core/bilateral.h"
 #include "core/curvature.h"
 #include "core/errors.h"
+#include "core/evaluate.h"
 #include "core/io.h"
 #include "core/noise.h"
+#include "core/self_intersections.h"
 #include "huge_pages.h"
 
 #include <OpenMesh/Tools/Smoother/JacobiLaplaceSmootherT.hh>
@@ -207,19 +210,54 @@ void io_case(const std::string& name, const bmd::Mesh& mesh, int runs) {
   }
 }
 
+// Issue 14's budgets at ~557K vertices on 2 threads: the metrics against the
+// clean mesh in <= 100 ms, the self-intersection count in <= 300 ms. On the
+// noisy mesh and after 3 filter steps (where the filter makes intersections).
+void eval_case(const std::string& name, const bmd::Mesh& clean, const bmd::Mesh& noisy, int runs,
+               const std::vector<int>& thread_counts) {
+  auto t0 = Clock::now();
+  bmd::Evaluator eval(clean);
+  const double build_ms = ms_since(t0);
+  bmd::Mesh filtered = noisy;
+  bmd::BilateralParams p;
+  bmd::bilateral_denoise(filtered, p, 3);
+  for (const auto* which : {"noisy", "filtered3"}) {
+    const bmd::Mesh& m = std::string(which) == "noisy" ? noisy : filtered;
+    for (int th : thread_counts) {
+      bmd::ReferenceMetrics r;
+      bmd::EvalOptions o;
+      o.threads = th;
+      const double ms = median_ms(runs, [] {}, [&] { r = eval.evaluate(m, o); });
+      o.surface_distance = bmd::SurfaceDistance::Always;
+      bmd::ReferenceMetrics rs;
+      const double two_sided_ms = median_ms(runs, [] {}, [&] { rs = eval.evaluate(m, o); });
+      const double face_ms = median_ms(runs, [] {}, [&] { auto e = eval.face_normal_error_deg(m, th); });
+      std::size_t count = 0;
+      const double si_ms = median_ms(runs, [] {}, [&] { count = bmd::count_self_intersections(m, nullptr, th); });
+      std::printf("case=eval-%s-%s V=%zu threads=%d evaluate_ms=%.1f theta_deg=%.4f ev=%.6g "
+                  "evaluate_two_sided_ms=%.1f hausdorff=%.6g face_error_ms=%.1f self_intersections=%zu "
+                  "self_intersections_ms=%.1f evaluator_build_ms=%.1f\n",
+                  name.c_str(), which, m.n_vertices(), th, ms, r.theta_deg, r.ev, two_sided_ms, rs.hausdorff, face_ms,
+                  count, si_ms, build_ms);
+      std::fflush(stdout);
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   bmd::app::use_huge_pages();  // as the other programs do, so the figures are theirs
-  bool quick = false;
+  bool quick = false, eval_only = false;
   int runs = 3;
   std::string write_mesh;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--quick")) quick = true;
     else if (!std::strcmp(argv[i], "--runs") && i + 1 < argc) runs = std::max(1, std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--write-mesh") && i + 1 < argc) write_mesh = argv[++i], quick = true;
+    else if (!std::strcmp(argv[i], "--eval")) eval_only = quick = true;
     else {
-      std::fprintf(stderr, "usage: bmd-bench [--quick] [--runs N] [--write-mesh OUT]\n");
+      std::fprintf(stderr, "usage: bmd-bench [--quick] [--runs N] [--write-mesh OUT] [--eval]\n");
       return 2;
     }
   }
@@ -234,7 +272,9 @@ int main(int argc, char** argv) {
   if (!quick) meshes.push_back({"bunny", bunny});
   meshes.push_back({"bunny-sub2", loop_subdivide(bunny, 2)});
   if (!quick) meshes.push_back({"bunny-sub3", loop_subdivide(meshes.back().mesh, 1)});
+  std::vector<bmd::Mesh> clean;
   for (auto& m : meshes) {
+    clean.push_back(m.mesh);
     bmd::NoiseParams np;
     np.sigma = 0.2;
     np.seed = 2003;
@@ -255,6 +295,9 @@ int main(int argc, char** argv) {
   Summary sum;
   // One thread and all cores (just one case on a single-core machine).
   const std::vector<int> thread_counts = hw > 1 ? std::vector<int>{1, hw} : std::vector<int>{1};
+  for (std::size_t i = 0; i < meshes.size(); ++i)
+    if (meshes[i].name == "bunny-sub2") eval_case(meshes[i].name, clean[i], meshes[i].mesh, runs, thread_counts);
+  if (eval_only) return 0;
   for (auto& [name, mesh] : meshes) {
     const double ref = reference_ms(mesh, runs);
     for (double sc : {1.0, 2.0}) {

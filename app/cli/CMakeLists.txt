@@ -8,6 +8,8 @@ add_executable(bmd
   cmd_metrics.cpp
   cmd_info.cpp
   cmd_estimate.cpp
+  cmd_sweep.cpp
+  evaluate_loop.cpp  # the per-iteration evaluation shared by denoise and sweep
 )
 target_link_libraries(bmd PRIVATE bmd_core bmd_app_common bmd::cli11)
 target_compile_definitions(bmd PRIVATE BMD_VERSION="${BMD_VERSION}")

@@ -1,5 +1,6 @@
 // `bmd denoise`: the bilateral filter over a mesh file.
 #include "common.h"
+#include "evaluate_loop.h"
 
 #include "core/bilateral.h"
 #include "core/errors.h"
@@ -19,10 +20,12 @@ struct DenoiseArgs {
   bool adaptive = false, preserve_volume = false, include_self = false, overwrite = false, ascii = false;
   int iterations = 3, normal_rings = 1, threads = 0;
   std::string neighbourhood = "connected", normal_weighting = "area";
+  EvalArgs eval;  // --reference --report --plot --stop-when (evaluate_loop.h)
 };
 
 int run_denoise(const DenoiseArgs& a) {
   check_output(a.out, a.overwrite);
+  check_report_outputs(a.eval.report, a.eval.plot, a.overwrite);
   Mesh mesh = load(a.in);
   const double edge = mean_edge_length(mesh);
   check_edge_units(edge, a.sigma_c_edges || a.sigma_s_edges || a.radius_edges ||
@@ -65,6 +68,10 @@ int run_denoise(const DenoiseArgs& a) {
   const double v0 = signed_volume(mesh).volume;
   Progress prog;
   BilateralStats s;
+  if (a.eval.active()) {
+    run_denoise_evaluated(mesh, p, a.iterations, a.eval, a.estimate_at, a.radius ? *a.radius : a.radius_edges ? *a.radius_edges * edge : 0,
+                          a.threads, a.overwrite);
+  } else {
   BilateralFilter filter(mesh);
   for (int i = 0; i < a.iterations; ++i) {
     prog.label = "iteration " + std::to_string(i + 1) + "/" + std::to_string(a.iterations);
@@ -73,6 +80,7 @@ int run_denoise(const DenoiseArgs& a) {
     std::cout << "iteration " << i + 1 << ": moved " << s.vertices_moved << ", fixed " << s.vertices_fixed
               << ", mean neighbours " << fmt(s.mean_neighbours, 4) << ", max displacement " << fmt(s.max_displacement)
               << ", mean displacement " << fmt(s.mean_displacement) << "\n";
+  }
   }
   auto vi = signed_volume(mesh);
   std::cout << "volume: " << fmt(v0) << " -> " << fmt(vi.volume) << " (ratio " << fmt(v0 != 0 ? vi.volume / v0 : 0)
@@ -122,6 +130,7 @@ Subcommand add_denoise(CLI::App& app) {
   rad->needs(est);
   rade->needs(est);
   ada->excludes(est)->excludes(sc)->excludes(sce)->excludes(ss)->excludes(sse);
+  add_eval_options(den, d.eval);
   den->callback([&d] {
     if (d.estimate_at && !d.radius && !d.radius_edges)
       throw CLI::ValidationError("--estimate-at", "needs --radius or --radius-edges");

@@ -1,6 +1,7 @@
 // `bmd info`: what a mesh file holds.
 #include "common.h"
 
+#include "core/self_intersections.h"
 #include "core/topology.h"
 #include "core/volume.h"
 
@@ -23,6 +24,7 @@ int run_info(const std::string& in) {
             << "non-manifold: " << rep.faces_on_split_vertices << " faces kept on " << rep.vertices_added_by_split
             << " split vertices\n"
             << "degenerate faces: " << s.degenerate_faces << "\n"
+            << "self-intersections: " << count_self_intersections(m) << " crossing face pairs\n"
             << "mean edge length: " << fmt(s.mean_edge) << "\n"
             << "bounding box: [" << fmt(s.bbox_min[0]) << ", " << fmt(s.bbox_min[1]) << ", " << fmt(s.bbox_min[2])
             << "] - [" << fmt(s.bbox_max[0]) << ", " << fmt(s.bbox_max[1]) << ", " << fmt(s.bbox_max[2]) << "]\n"

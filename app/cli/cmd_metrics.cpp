@@ -2,6 +2,7 @@
 #include "common.h"
 
 #include "core/metrics.h"
+#include "core/self_intersections.h"
 
 #include <iostream>
 
@@ -11,14 +12,15 @@ namespace {
 int run_metrics(const std::string& result, const std::string& reference, bool json) {
   Mesh r = load(result), c = load(reference);
   auto m = compare_meshes(r, c);
+  const std::size_t si = count_self_intersections(r);
   if (json) {
     std::cout << "{\"theta_deg\": " << exact(m.theta_deg) << ", \"ev\": " << exact(m.ev)
               << ", \"mean_vertex_distance\": " << exact(m.mean_vertex_distance)
-              << ", \"volume_ratio\": " << exact(m.volume_ratio) << "}\n";
+              << ", \"volume_ratio\": " << exact(m.volume_ratio) << ", \"self_intersections\": " << si << "}\n";
   } else {
     std::cout << "theta_deg=" << fmt(m.theta_deg) << "\nev=" << fmt(m.ev)
               << "\nmean_vertex_distance=" << fmt(m.mean_vertex_distance) << "\nvolume_ratio=" << fmt(m.volume_ratio)
-              << "\n";
+              << "\nself_intersections=" << si << "\n";
   }
   return 0;
 }
@@ -35,7 +37,7 @@ Subcommand add_metrics(CLI::App& app) {
   auto* met = app.add_subcommand("metrics", "Error of a result against a clean mesh with the same connectivity");
   met->add_option("RESULT", result, "Denoised mesh")->required();
   met->add_option("--reference", reference, "Clean mesh")->required();
-  met->add_flag("--json", json, "Print JSON (keys theta_deg, ev, mean_vertex_distance, volume_ratio)");
+  met->add_flag("--json", json, "Print JSON (keys theta_deg, ev, mean_vertex_distance, volume_ratio, self_intersections)");
 
   return {met, [args] { return run_metrics(args->result, args->reference, args->json); }};
 }

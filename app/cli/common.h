@@ -54,5 +54,6 @@ Subcommand add_noise(CLI::App& app);
 Subcommand add_metrics(CLI::App& app);
 Subcommand add_info(CLI::App& app);
 Subcommand add_estimate(CLI::App& app);
+Subcommand add_sweep(CLI::App& app);
 
 }  // namespace bmd::cli

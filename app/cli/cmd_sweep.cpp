@@ -1,0 +1,215 @@
+// `bmd sweep`: every combination of the given parameters stepped once per
+// iteration with metrics after each; the best setting and iteration.
+#include "common.h"
+#include "evaluate_loop.h"
+
+#include "core/errors.h"
+#include "core/estimate.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+namespace bmd::cli {
+namespace {
+
+struct SweepArgs {
+  std::string in, reference, out, report, plot, by = "theta_deg", preserve_volume = "off";
+  std::vector<double> sigma_c_edges, sigma_s_edges, radius_edges;
+  std::optional<int> estimate_at;
+  int iterations = 20, threads = 0;
+  bool overwrite = false, ascii = false, no_self_intersections = false;
+};
+
+struct Setting {
+  std::string label;
+  BilateralParams params;
+  std::optional<ProbePoint> probe;
+};
+
+std::vector<Setting> settings(const SweepArgs& a, const Mesh& mesh, double edge) {
+  std::vector<bool> volumes;
+  if (a.preserve_volume == "off" || a.preserve_volume == "both") volumes.push_back(false);
+  if (a.preserve_volume == "on" || a.preserve_volume == "both") volumes.push_back(true);
+  std::vector<Setting> out;
+  for (bool pv : volumes) {
+    auto suffix = std::string(pv ? " pv" : "");
+    if (a.estimate_at) {
+      for (double k : a.radius_edges) {
+        const double r = k * edge;
+        auto e = estimate_parameters(mesh, *a.estimate_at, r);
+        if (e.neighbours == 0 || !(e.sigma_s > 0))
+          throw InvalidArgument("--radius-edges " + fmt(k) + ": no offsets within radius " + fmt(r) + " of vertex " +
+                                std::to_string(*a.estimate_at) + ": choose a larger radius");
+        Setting s;
+        s.params = e.to_params();
+        s.params.preserve_volume = pv;
+        std::ostringstream l;
+        l << "r=" << fmt(k, 4) << "e" << suffix;
+        s.label = l.str();
+        ProbePoint pp;
+        pp.vertex = *a.estimate_at;
+        pp.radius = r;
+        s.probe = pp;
+        out.push_back(s);
+      }
+    } else {
+      for (double c : a.sigma_c_edges)
+        for (double sg : a.sigma_s_edges) {
+          Setting s;
+          s.params.sigma_c = c * edge;
+          s.params.sigma_s = sg * edge;
+          s.params.preserve_volume = pv;
+          std::ostringstream l;
+          l << "sc=" << fmt(c, 4) << "e ss=" << fmt(sg, 4) << "e" << suffix;
+          s.label = l.str();
+          out.push_back(s);
+        }
+    }
+  }
+  return out;
+}
+
+int run_sweep(const SweepArgs& a) {
+  if (!a.out.empty()) check_output(a.out, a.overwrite);
+  if (!a.plot.empty() && a.report.empty()) throw InvalidArgument("--plot needs --report");
+  check_report_outputs(a.report, a.plot, a.overwrite);
+  (void)record_value(IterationRecord{}, a.by);  // an unknown --by fails before any work
+  Mesh mesh = load(a.in);
+  const double edge = mean_edge_length(mesh);
+  check_edge_units(edge, true);
+  auto evaluator = load_reference(a.reference, mesh, a.threads);
+  const auto list = settings(a, mesh, edge);
+
+  // Settings in parallel, each on one thread: every setting's numbers are its
+  // own, so the table is the same for any --threads.
+  std::vector<RecordSeries> series(list.size());
+  std::atomic<std::size_t> next{0}, done{0};
+  std::mutex err_mutex;
+  std::exception_ptr error;
+  auto work = [&] {
+    for (;;) {
+      const std::size_t i = next.fetch_add(1);
+      if (i >= list.size()) return;
+      try {
+        Mesh m = mesh;
+        LoopOptions o;
+        o.iterations = a.iterations;
+        o.evaluator = evaluator ? &*evaluator : nullptr;
+        o.probe = list[i].probe;
+        o.self_intersections = !a.no_self_intersections;
+        o.threads = 1;
+        series[i] = {list[i].label, run_evaluated(m, list[i].params, o).records};
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(err_mutex);
+        if (!error) error = std::current_exception();
+      }
+      const std::size_t d = done.fetch_add(1) + 1;
+      std::lock_guard<std::mutex> lock(err_mutex);
+      std::cerr << "sweep: " << d << "/" << list.size() << " settings done\n";
+    }
+  };
+  const int threads = std::max(1, std::min<int>(a.threads > 0 ? a.threads : static_cast<int>(std::thread::hardware_concurrency()),
+                                                static_cast<int>(list.size())));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+
+  // The best: the smallest --by over iterations 1..N (ties: first setting, first iteration).
+  int best_s = -1, best_it = -1;
+  double best = std::numeric_limits<double>::infinity();
+  std::cout << "setting                     best_iteration  " << a.by << "  theta_deg  ev  volume_ratio  self_intersections\n";
+  for (std::size_t i = 0; i < series.size(); ++i) {
+    int it = -1;
+    double v = std::numeric_limits<double>::infinity();
+    const IterationRecord* rec = nullptr;
+    for (const auto& r : series[i].records) {
+      const double x = record_value(r, a.by);
+      if (r.iteration > 0 && std::isfinite(x) && x < v) v = x, it = r.iteration, rec = &r;
+    }
+    if (rec && v < best) best = v, best_s = static_cast<int>(i), best_it = it;
+    std::cout << series[i].label << "  " << it << "  " << (rec ? fmt(v) : "-") << "  "
+              << (rec ? fmt(rec->theta_deg) : "-") << "  " << (rec ? fmt(rec->ev) : "-") << "  "
+              << (rec ? fmt(rec->volume_ratio) : "-") << "  " << (rec ? std::to_string(rec->self_intersections) : "-")
+              << "\n";
+  }
+  if (best_s < 0) throw InvalidArgument("--by " + a.by + ": no setting has a value (needs --reference or --estimate-at?)");
+  std::cout << "best: " << series[best_s].label << " at iteration " << best_it << " (" << a.by << " " << fmt(best)
+            << ")\n";
+  if (!a.report.empty()) {
+    write_report(a.report, series, a.overwrite);
+    std::cout << "wrote " << a.report << "\n";
+  }
+  if (!a.plot.empty()) {
+    PlotOptions po;
+    po.metrics = {a.by};
+    if (a.by != "theta_deg") po.metrics.push_back("theta_deg");
+    po.metrics.push_back("volume_ratio");
+    po.title = "bmd sweep: " + a.by;
+    po.best_series = best_s;
+    po.best_iteration = best_it;
+    write_plot(a.plot, series, po, a.overwrite);
+    std::cout << "wrote " << a.plot << "\n";
+  }
+  if (!a.out.empty()) {
+    // Stepped again to the best iteration: the same bits as in the sweep.
+    Mesh m = mesh;
+    BilateralFilter filter(m);
+    BilateralParams p = list[best_s].params;
+    p.threads = a.threads;
+    for (int i = 0; i < best_it; ++i) filter.step(m, p, {}, i + 1 < best_it);
+    SaveOptions so;
+    so.overwrite = a.overwrite;
+    so.encoding = a.ascii ? Encoding::Ascii : Encoding::Binary;
+    save(m, a.out, so);
+    std::cout << "wrote " << a.out << "\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+Subcommand add_sweep(CLI::App& app) {
+  auto args = std::make_shared<SweepArgs>();
+  SweepArgs& d = *args;
+  auto* sw = app.add_subcommand("sweep", "Step every combination of parameters and measure after each iteration");
+  sw->add_option("IN", d.in, "Noisy mesh")->required();
+  sw->add_option("--reference", d.reference, "Clean mesh to measure against");
+  auto* sce = sw->add_option("--sigma-c-edges", d.sigma_c_edges, "Closeness sigmas, mean edges (comma-separated)")
+                  ->delimiter(',')->check(CLI::PositiveNumber);
+  auto* sse = sw->add_option("--sigma-s-edges", d.sigma_s_edges, "Similarity sigmas, mean edges (comma-separated)")
+                  ->delimiter(',')->check(CLI::PositiveNumber);
+  auto* est = sw->add_option("--estimate-at", d.estimate_at, "The paper's scheme at this vertex, one setting per radius")
+                  ->check(CLI::NonNegativeNumber);
+  auto* rade = sw->add_option("--radius-edges", d.radius_edges, "Radii for --estimate-at, mean edges (comma-separated)")
+                   ->delimiter(',')->check(CLI::PositiveNumber);
+  sw->add_option("--iterations", d.iterations, "Iterations per setting (default 20)")->check(CLI::Range(1, 100000));
+  sw->add_option("--preserve-volume", d.preserve_volume, "off (default), on or both")
+      ->check(CLI::IsMember({"off", "on", "both"}));
+  sw->add_option("--by", d.by, "The metric that picks the best (default theta_deg)");
+  sw->add_option("--report", d.report, "Every setting's per-iteration metrics to FILE.csv or FILE.json");
+  sw->add_option("--plot", d.plot, "The curves as an SVG chart (needs --report)");
+  sw->add_option("-o,--output", d.out, "Write the best setting's mesh at its best iteration");
+  sw->add_flag("--no-self-intersections", d.no_self_intersections, "Do not count self-intersections (large meshes)");
+  sw->add_option("--threads", d.threads, "Settings run in parallel (default 0 = all cores; results do not depend on it)")
+      ->check(CLI::NonNegativeNumber);
+  sw->add_flag("--ascii", d.ascii, "Write PLY or STL as text (default binary)");
+  sw->add_flag("--overwrite", d.overwrite, "Replace output files that exist");
+  rade->needs(est);
+  est->needs(rade);
+  est->excludes(sce)->excludes(sse);
+  sw->callback([&d] {
+    if (!d.estimate_at && (d.sigma_c_edges.empty() || d.sigma_s_edges.empty()))
+      throw CLI::ValidationError("sweep", "give --sigma-c-edges and --sigma-s-edges, or --estimate-at with --radius-edges");
+  });
+  return {sw, [args] { return run_sweep(*args); }};
+}
+
+}  // namespace bmd::cli

@@ -1,0 +1,175 @@
+#include "evaluate_loop.h"
+
+#include "common.h"
+
+#include "core/atomic_file.h"
+#include "core/errors.h"
+#include "core/self_intersections.h"
+#include "core/volume.h"
+
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+#include <limits>
+
+namespace bmd::cli {
+namespace {
+
+// As check_output, for files that are not meshes.
+void check_new_file(const std::string& path, bool overwrite) {
+  if (!overwrite && std::filesystem::exists(path)) throw IoError(path, "file exists (use --overwrite to replace it)");
+}
+
+bool ends_with(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+}  // namespace
+
+LoopOutcome run_evaluated(Mesh& mesh, const BilateralParams& params, const LoopOptions& o,
+                          const std::function<void(const IterationRecord&, const BilateralStats*)>& each) {
+  LoopOutcome out;
+  const double v0 = signed_volume(mesh).volume;
+  auto measure = [&](int iteration, const BilateralStats* st, double ms) {
+    IterationRecord r;
+    r.iteration = iteration;
+    r.ms = ms;
+    if (st) r.max_displacement = st->max_displacement;
+    else r.max_displacement = 0;
+    if (o.evaluator) {
+      EvalOptions eo;
+      eo.threads = o.threads;
+      auto m = o.evaluator->evaluate(mesh, eo);
+      r.theta_deg = m.theta_deg;
+      r.ev = m.ev;
+      r.mean_vertex_distance = m.mean_vertex_distance;
+      r.hausdorff = m.hausdorff;
+      r.volume_ratio = m.volume_ratio;
+    }
+    if (!std::isfinite(r.volume_ratio)) {
+      const double v = signed_volume(mesh).volume;
+      r.volume_ratio = v0 != 0 ? v / v0 : kNotComputed;
+    }
+    if (o.probe) r.probe_sigma = probe_sigma(mesh, *o.probe);
+    if (o.self_intersections) r.self_intersections = static_cast<std::int64_t>(count_self_intersections(mesh, nullptr, o.threads));
+    out.records.push_back(r);
+    if (each) each(r, st);
+  };
+  measure(0, nullptr, kNotComputed);  // no step, no time
+  BilateralFilter filter(mesh);
+  std::vector<Vec3> previous;
+  for (int i = 1; i <= o.iterations; ++i) {
+    if (o.stop.any()) previous = positions(mesh);
+    BilateralParams p = params;
+    p.threads = o.threads;
+    auto t0 = std::chrono::steady_clock::now();
+    out.stats.push_back(filter.step(mesh, p, {}, i < o.iterations));
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    measure(i, &out.stats.back(), ms);
+    if (auto why = should_stop(o.stop, out.records)) {
+      if (why->keep_iteration != i) set_positions(mesh, previous);
+      out.stopped = why;
+      break;
+    }
+  }
+  return out;
+}
+
+void run_denoise_evaluated(Mesh& mesh, const BilateralParams& params, int iterations, const EvalArgs& args,
+                           std::optional<int> estimate_at, double radius, int threads, bool overwrite) {
+  if (!args.plot.empty() && args.report.empty()) throw InvalidArgument("--plot needs --report");
+  LoopOptions o;
+  o.iterations = iterations;
+  o.threads = threads;
+  o.stop = args.stop_when.empty() ? StopRule{} : parse_stop_rule(args.stop_when);
+  auto evaluator = load_reference(args.reference, mesh, threads);
+  if (evaluator) o.evaluator = &*evaluator;
+  if (o.stop.theta_past_minimum && !(evaluator && evaluator->same_connectivity(mesh)))
+    throw InvalidArgument("--stop-when theta needs --reference with the same connectivity");
+  if (estimate_at) {
+    ProbePoint pp;
+    pp.vertex = *estimate_at;
+    pp.radius = radius;
+    o.probe = pp;
+  } else if (o.stop.probe_relative_change > 0) {
+    throw InvalidArgument("--stop-when probe needs --estimate-at (the probe is the pick re-measured)");
+  }
+  auto line = [&](const IterationRecord& r, const BilateralStats* st) {
+    std::cout << "iteration " << r.iteration << ":";
+    if (st)
+      std::cout << " moved " << st->vertices_moved << ", fixed " << st->vertices_fixed << ", max displacement "
+                << fmt(st->max_displacement) << ",";
+    if (std::isfinite(r.theta_deg)) std::cout << " theta_deg " << fmt(r.theta_deg) << ", ev " << fmt(r.ev) << ",";
+    if (std::isfinite(r.hausdorff)) std::cout << " hausdorff " << fmt(r.hausdorff) << ",";
+    if (std::isfinite(r.probe_sigma)) std::cout << " probe_sigma " << fmt(r.probe_sigma) << ",";
+    std::cout << " volume_ratio " << fmt(r.volume_ratio) << ", self_intersections " << r.self_intersections << "\n";
+  };
+  auto outcome = run_evaluated(mesh, params, o, line);
+  if (outcome.stopped)
+    std::cout << outcome.stopped->text << "; the result is iteration " << outcome.stopped->keep_iteration << "\n";
+  if (!args.report.empty()) {
+    std::vector<RecordSeries> series{{"", outcome.records}};
+    write_report(args.report, series, overwrite);
+    std::cout << "wrote " << args.report << "\n";
+    if (!args.plot.empty()) {
+      PlotOptions po;
+      po.metrics = {"theta_deg", "hausdorff", "probe_sigma", "volume_ratio", "max_displacement", "self_intersections"};
+      po.title = "bmd denoise";
+      // The best by theta when there is a reference; else where the rule stopped.
+      double best = std::numeric_limits<double>::infinity();
+      for (const auto& r : outcome.records)
+        if (r.iteration > 0 && std::isfinite(r.theta_deg) && r.theta_deg < best) best = r.theta_deg, po.best_iteration = r.iteration;
+      if (po.best_iteration < 0 && outcome.stopped) po.best_iteration = outcome.stopped->keep_iteration;
+      po.best_series = po.best_iteration >= 0 ? 0 : -1;
+      write_plot(args.plot, series, po, overwrite);
+      std::cout << "wrote " << args.plot << "\n";
+    }
+  }
+}
+
+void add_eval_options(CLI::App* cmd, EvalArgs& a) {
+  cmd->add_option("--reference", a.reference, "Clean mesh: theta, Ev, distances and volume ratio after every iteration "
+                                             "(surface distances when the connectivity differs)");
+  cmd->add_option("--report", a.report, "Per-iteration metrics to FILE.csv or FILE.json");
+  cmd->add_option("--plot", a.plot, "The metric curves against iteration as an SVG chart (needs --report)");
+  cmd->add_option("--stop-when", a.stop_when,
+                  "Stop early: comma-separated self-intersections, theta (needs --reference), probe:FRACTION "
+                  "(needs --estimate-at)");
+}
+
+std::optional<Evaluator> load_reference(const std::string& path, const Mesh& current, int threads) {
+  if (path.empty()) return std::nullopt;
+  Mesh ref = load(path);
+  if (ref.n_faces() == 0) throw InvalidMesh(path + ": the reference has no faces");
+  Evaluator e(ref, threads);
+  if (!e.same_connectivity(current))
+    std::cerr << "bmd: note: the reference " << path << " has other connectivity (" << ref.n_vertices()
+              << " vertices / " << ref.n_faces() << " faces against " << current.n_vertices() << " / "
+              << current.n_faces() << "): surface distances only\n";
+  const std::string w = e.units_warning(current);
+  if (!w.empty()) std::cerr << "bmd: warning: " << path << ": " << w << "\n";
+  return e;
+}
+
+void check_report_outputs(const std::string& report, const std::string& plot, bool overwrite) {
+  if (!report.empty()) {
+    if (!ends_with(report, ".csv") && !ends_with(report, ".json"))
+      throw InvalidArgument("--report " + report + ": the name must end in .csv or .json");
+    check_new_file(report, overwrite);
+  }
+  if (!plot.empty()) {
+    if (!ends_with(plot, ".svg")) throw InvalidArgument("--plot " + plot + ": the name must end in .svg");
+    check_new_file(plot, overwrite);
+  }
+}
+
+void write_report(const std::string& path, std::span<const RecordSeries> series, bool overwrite) {
+  write_file_atomically(path, ends_with(path, ".json") ? records_json(series) : records_csv(series), overwrite);
+}
+
+void write_plot(const std::string& path, std::span<const RecordSeries> series, const PlotOptions& options,
+                bool overwrite) {
+  write_file_atomically(path, records_svg(series, options), overwrite);
+}
+
+}  // namespace bmd::cli
