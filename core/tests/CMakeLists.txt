@@ -20,6 +20,11 @@ set(BMD_CORE_TESTS
   test_metrics
   test_regressions
   test_hardening
+  test_eval_evaluator
+  test_eval_self_intersections
+  test_eval_probe
+  test_eval_stop_rule
+  test_eval_record
 )
 foreach(t IN LISTS BMD_CORE_TESTS)
   add_executable(${t} ${t}.cpp)
@@ -27,12 +32,21 @@ foreach(t IN LISTS BMD_CORE_TESTS)
   gtest_discover_tests(${t} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
 endforeach()
 
+# The JSON report is read back with the library that wrote it.
+target_link_libraries(test_eval_record PRIVATE bmd::nlohmann_json)
+
 # The CLI tests run the real `bmd` binary.
 add_executable(test_cli test_cli.cpp)
 target_link_libraries(test_cli PRIVATE bmd_test_fixtures GTest::gtest_main)
 target_compile_definitions(test_cli PRIVATE BMD_CLI="$<TARGET_FILE:bmd>" BMD_PROJECT_VERSION="${PROJECT_VERSION}")
 add_dependencies(test_cli bmd)
 gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
+
+add_executable(test_cli_eval test_cli_eval.cpp)
+target_link_libraries(test_cli_eval PRIVATE bmd_test_fixtures GTest::gtest_main bmd::nlohmann_json)
+target_compile_definitions(test_cli_eval PRIVATE BMD_CLI="$<TARGET_FILE:bmd>")
+add_dependencies(test_cli_eval bmd)
+gtest_discover_tests(test_cli_eval DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
 
 # Long runs (1,000 filter iterations), seconds in the normal suite; `ctest -L long`.
 add_executable(test_long test_long.cpp)

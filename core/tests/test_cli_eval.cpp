@@ -1,0 +1,185 @@
+// `bmd denoise --reference --report --plot --stop-when`, `bmd sweep`, and the
+// self-intersection counts of `bmd info` and `bmd metrics`, run as a user would.
+#include "fixtures.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <sys/wait.h>
+
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace bmd;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+  int code = -1;
+  std::string out, err;
+};
+
+Run bmd_cli(const std::string& args, const fs::path& dir) {
+  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+  const std::string cmd = std::string(BMD_CLI) + " " + args + " >" + out.string() + " 2>" + err.string() + " </dev/null";
+  const int status = std::system(cmd.c_str());
+  Run r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = test::read_text(out);
+  r.err = test::read_text(err);
+  fs::remove(out);
+  fs::remove(err);
+  return r;
+}
+
+std::string q(const fs::path& p) {
+  std::string s = "'";
+  s += p.string();
+  s += '\'';
+  return s;
+}
+
+std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::string cell;
+    bool quoted = false;
+    for (char c : line) {
+      if (c == '"') quoted = !quoted;
+      else if (c == ',' && !quoted) f.push_back(cell), cell.clear();
+      else cell += c;
+    }
+    f.push_back(cell);
+    rows.push_back(f);
+  }
+  return rows;
+}
+
+const fs::path kNoisy = test::asset_path("fandisk-noisy.obj");
+const fs::path kClean = test::asset_path("fandisk-clean.obj");
+
+}  // namespace
+
+TEST(CliEval, DenoiseReportMatchesMetricsOfTheSavedMesh) {
+  auto dir = test::scratch_dir("clieval-report");
+  auto r = bmd_cli("denoise " + q(kNoisy) + " -o " + q(dir / "out.ply") + " --estimate-at 2220 --radius-edges 1.5" +
+                       " --iterations 3 --reference " + q(kClean) + " --report " + q(dir / "r.csv") + " --plot " +
+                       q(dir / "r.svg"),
+                   dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto rows = csv_rows(test::read_text(dir / "r.csv"));
+  ASSERT_EQ(rows.size(), 5u);  // header + iterations 0..3
+  EXPECT_EQ(rows[0][0], "iteration");
+  EXPECT_EQ(rows[0][1], "theta_deg");
+  EXPECT_EQ(rows[0][7], "self_intersections");
+  EXPECT_EQ(rows[4][0], "3");
+  // The report's last theta is `bmd metrics` of the written mesh, to the bit.
+  auto m = bmd_cli("metrics " + q(dir / "out.ply") + " --reference " + q(kClean) + " --json", dir);
+  ASSERT_EQ(m.code, 0) << m.err;
+  auto j = nlohmann::json::parse(m.out);
+  EXPECT_EQ(std::stod(rows[4][1]), j["theta_deg"].get<double>());
+  EXPECT_EQ(std::stod(rows[4][2]), j["ev"].get<double>());
+  EXPECT_EQ(std::stoll(rows[4][7]), j["self_intersections"].get<long long>());
+  // The probe falls from the estimate's sigma_s.
+  EXPECT_LT(std::stod(rows[4][6]), std::stod(rows[1][6]));
+  const std::string svg = test::read_text(dir / "r.svg");
+  EXPECT_NE(svg.find(">theta_deg</text>"), std::string::npos);
+  EXPECT_EQ(svg.find("nan"), std::string::npos);
+}
+
+TEST(CliEval, StopWhenThetaKeepsTheBestIteration) {
+  auto dir = test::scratch_dir("clieval-stop");
+  auto r = bmd_cli("denoise " + q(kNoisy) + " -o " + q(dir / "out.ply") + " --estimate-at 2220 --radius-edges 1.5" +
+                       " --iterations 20 --reference " + q(kClean) + " --stop-when theta --report " + q(dir / "r.json"),
+                   dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto j = nlohmann::json::parse(test::read_text(dir / "r.json"));
+  const auto& rec = j["series"][0]["records"];
+  ASSERT_GE(rec.size(), 3u);
+  const std::size_t last = rec.size() - 1;
+  ASSERT_LT(last, 20u) << "theta never rose in 20 iterations";
+  EXPECT_GT(rec[last]["theta_deg"].get<double>(), rec[last - 1]["theta_deg"].get<double>());
+  EXPECT_NE(r.out.find("stopped after iteration " + std::to_string(last) + ": theta rose"), std::string::npos) << r.out;
+  auto m = bmd_cli("metrics " + q(dir / "out.ply") + " --reference " + q(kClean) + " --json", dir);
+  EXPECT_EQ(nlohmann::json::parse(m.out)["theta_deg"].get<double>(), rec[last - 1]["theta_deg"].get<double>());
+}
+
+TEST(CliEval, SweepBestIsTheMinimumOfItsTable) {
+  auto dir = test::scratch_dir("clieval-sweep");
+  auto r = bmd_cli("sweep " + q(kNoisy) + " --reference " + q(kClean) +
+                       " --sigma-c-edges 1,2 --sigma-s-edges 0.2,0.5 --iterations 4 --report " + q(dir / "s.csv") +
+                       " --plot " + q(dir / "s.svg") + " -o " + q(dir / "best.ply"),
+                   dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto rows = csv_rows(test::read_text(dir / "s.csv"));
+  ASSERT_EQ(rows.size(), 1u + 4 * 5);
+  EXPECT_EQ(rows[0][0], "setting");
+  double best = 1e300;
+  std::string label;
+  int it = -1;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    if (rows[i][1] == "0") continue;
+    const double t = std::stod(rows[i][2]);
+    if (t < best) best = t, label = rows[i][0], it = std::stoi(rows[i][1]);
+  }
+  EXPECT_NE(r.out.find("best: " + label + " at iteration " + std::to_string(it)), std::string::npos) << r.out;
+  auto m = bmd_cli("metrics " + q(dir / "best.ply") + " --reference " + q(kClean) + " --json", dir);
+  EXPECT_EQ(nlohmann::json::parse(m.out)["theta_deg"].get<double>(), best);
+  EXPECT_NE(r.err.find("sweep: 4/4 settings done"), std::string::npos);
+  // Thread-invariant: the same table on one thread.
+  auto one = bmd_cli("sweep " + q(kNoisy) + " --reference " + q(kClean) +
+                         " --sigma-c-edges 1,2 --sigma-s-edges 0.2,0.5 --iterations 4 --threads 1 --report " +
+                         q(dir / "s1.csv"),
+                     dir);
+  ASSERT_EQ(one.code, 0) << one.err;
+  EXPECT_EQ(csv_rows(test::read_text(dir / "s1.csv")).size(), rows.size());
+  auto a = csv_rows(test::read_text(dir / "s1.csv")), b = rows;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (std::size_t k = 0; k < 9; ++k) EXPECT_EQ(a[i][k], b[i][k]) << i << "," << k;  // not ms
+}
+
+TEST(CliEval, InfoAndMetricsCountSelfIntersections) {
+  auto dir = test::scratch_dir("clieval-info");
+  auto r = bmd_cli("info " + q(kClean), dir);
+  ASSERT_EQ(r.code, 0);
+  EXPECT_NE(r.out.find("self-intersections: 0 crossing face pairs\n"), std::string::npos) << r.out;
+  r = bmd_cli("metrics " + q(kClean) + " --reference " + q(kClean), dir);
+  EXPECT_NE(r.out.find("self_intersections=0\n"), std::string::npos) << r.out;
+}
+
+TEST(CliEval, BadInput) {
+  auto dir = test::scratch_dir("clieval-bad");
+  const std::string base = "denoise " + q(kNoisy) + " -o " + q(dir / "o.ply");
+  auto r = bmd_cli(base + " --report " + q(dir / "r.txt"), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "bmd: error: --report " + (dir / "r.txt").string() + ": the name must end in .csv or .json\n");
+  r = bmd_cli(base + " --stop-when sometimes", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "bmd: error: --stop-when: unknown rule 'sometimes' (known: self-intersections, theta, probe:FRACTION)\n");
+  r = bmd_cli(base + " --stop-when theta", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "bmd: error: --stop-when theta needs --reference with the same connectivity\n");
+  // A reference that fails to load: exit 1, and no output at all.
+  r = bmd_cli(base + " --reference " + q(dir / "missing.obj") + " --report " + q(dir / "r.csv"), dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("missing.obj"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "o.ply"));
+  EXPECT_FALSE(fs::exists(dir / "r.csv"));
+  // Other connectivity is said, not an error: surface distances only.
+  r = bmd_cli(base + " --iterations 1 --reference " + q(test::data_path("stanford-bunny.obj")) + " --report " +
+                  q(dir / "d.csv"),
+              dir);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("has other connectivity"), std::string::npos) << r.err;
+  auto rows = csv_rows(test::read_text(dir / "d.csv"));
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[1][1], "");   // theta: not computed
+  EXPECT_NE(rows[1][4], "");   // hausdorff
+}

@@ -1,0 +1,151 @@
+// The Evaluator against hand-computed values (core/eval/evaluator.cpp).
+#include "core/errors.h"
+#include "core/evaluate.h"
+#include "core/metrics.h"
+#include "core/noise.h"
+#include "fixtures.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace bmd;
+
+namespace {
+
+Mesh scaled(Mesh m, double s) {
+  for (auto v : m.vertices()) m.set_point(v, m.point(v) * s);
+  return m;
+}
+
+}  // namespace
+
+// Scaling an icosphere about its centre by s: every vertex moves radially by
+// (s - 1) r, which lies in its normal cone, so its distance to the clean
+// surface is (s - 1) r too; normals do not change; the volume goes as s^3.
+TEST(EvalEvaluator, ScaledIcosphere) {
+  const Mesh clean = test::icosphere(2, 1.0);
+  const Mesh cur = scaled(clean, 1.01);
+  Evaluator e(clean);
+  auto m = e.evaluate(cur);
+  EXPECT_TRUE(m.same_connectivity);
+  EXPECT_NEAR(m.theta_deg, 0.0, 1e-6);
+  EXPECT_NEAR(m.mean_vertex_distance, 0.01, 1e-12);
+  EXPECT_NEAR(m.max_vertex_distance, 0.01, 1e-12);
+  EXPECT_NEAR(m.ev, 0.01, 1e-12);
+  EXPECT_NEAR(m.volume_ratio, 1.01 * 1.01 * 1.01, 1e-12);
+  EXPECT_TRUE(std::isnan(m.hausdorff));  // same connectivity, Auto: not computed
+  EXPECT_TRUE(std::isnan(m.surface_mean));
+}
+
+// Rotating a cube by a about z turns the normals of 4 of its 6 sides by a and
+// leaves the other 2: theta = 4/6 a.
+TEST(EvalEvaluator, RotatedCubeTheta) {
+  const Mesh clean = test::cube(2, 1.0);
+  Mesh cur = clean;
+  const double a = 10.0 * M_PI / 180;
+  for (auto v : cur.vertices()) {
+    Vec3 p = cur.point(v);
+    cur.set_point(v, Vec3(std::cos(a) * p[0] - std::sin(a) * p[1], std::sin(a) * p[0] + std::cos(a) * p[1], p[2]));
+  }
+  auto m = Evaluator(clean).evaluate(cur);
+  EXPECT_NEAR(m.theta_deg, 10.0 * 4 / 6, 1e-9);
+  EXPECT_NEAR(m.volume_ratio, 1.0, 1e-12);
+  auto per_face = Evaluator(clean).face_normal_error_deg(cur);
+  ASSERT_EQ(per_face.size(), cur.n_faces());
+  int turned = 0;
+  for (float x : per_face) {
+    EXPECT_TRUE(std::abs(x) < 1e-4 || std::abs(x - 10.0f) < 1e-4) << x;
+    turned += std::abs(x - 10.0f) < 1e-4;
+  }
+  EXPECT_EQ(turned, static_cast<int>(cur.n_faces()) * 4 / 6);
+}
+
+// A cube of half-size 0.5 against one of 0.55 with another subdivision: the
+// reference's vertices all lie 0.05 inside the bigger cube; the bigger cube's
+// vertices lie 0.05 (sides), 0.05 sqrt 2 (edges) or 0.05 sqrt 3 (corners) off.
+TEST(EvalEvaluator, ScaledCubeTwoSidedDistance) {
+  const Mesh clean = test::cube(2, 0.5);
+  const Mesh cur = test::cube(3, 0.55);
+  ASSERT_EQ(cur.n_vertices(), 56u);  // 8 corners, 24 on edges, 24 inside sides
+  Evaluator e(clean);
+  EXPECT_FALSE(e.same_connectivity(cur));
+  auto m = e.evaluate(cur);
+  EXPECT_FALSE(m.same_connectivity);
+  EXPECT_TRUE(std::isnan(m.theta_deg));
+  EXPECT_TRUE(std::isnan(m.ev));
+  const double diag = std::sqrt(3.0);
+  const double mean_cur = (24 * 0.05 + 24 * 0.05 * std::sqrt(2.0) + 8 * 0.05 * std::sqrt(3.0)) / 56;
+  EXPECT_NEAR(m.surface_mean, 0.5 * (mean_cur + 0.05) / diag, 1e-12);
+  EXPECT_NEAR(m.hausdorff, 0.05 * std::sqrt(3.0) / diag, 1e-12);
+  EXPECT_TRUE(e.units_warning(cur).empty());
+}
+
+TEST(EvalEvaluator, SurfaceDistanceAlwaysAgreesWithVertexDistance) {
+  const Mesh clean = test::icosphere(2, 1.0);
+  EvalOptions o;
+  o.surface_distance = SurfaceDistance::Always;
+  auto m = Evaluator(clean).evaluate(scaled(clean, 1.02), o);
+  // A clean vertex lies 0.02 h_f from a scaled face's plane (h_f < 1 the
+  // face's distance from the centre), so the larger side is the scaled
+  // vertices' 0.02.
+  EXPECT_NEAR(m.hausdorff, 0.02 / bbox_diagonal(clean), 1e-12);
+  EXPECT_NEAR(m.ev, 0.02, 1e-12);
+}
+
+TEST(EvalEvaluator, UnitsWarning) {
+  const Mesh clean = test::cube(2, 0.5);
+  Evaluator e(clean);
+  const std::string w = e.units_warning(scaled(clean, 1000));
+  EXPECT_NE(w.find("differ by more than 10x"), std::string::npos) << w;
+  EXPECT_TRUE(e.units_warning(scaled(clean, 9)).empty());
+}
+
+TEST(EvalEvaluator, MatchesCompareMeshesAndThreads) {
+  const Mesh clean = test::icosphere(3, 1.0);
+  const Mesh noisy = test::noisy(clean, 0.3);
+  Evaluator e(clean);
+  auto c = compare_meshes(noisy, clean);
+  EvalOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  one.surface_distance = two.surface_distance = SurfaceDistance::Always;
+  auto a = e.evaluate(noisy, one), b = e.evaluate(noisy, two);
+  EXPECT_EQ(a.theta_deg, c.theta_deg);
+  EXPECT_EQ(a.ev, c.ev);
+  // Bit-identical for any thread count.
+  EXPECT_EQ(a.theta_deg, b.theta_deg);
+  EXPECT_EQ(a.ev, b.ev);
+  EXPECT_EQ(a.hausdorff, b.hausdorff);
+  EXPECT_EQ(a.surface_mean, b.surface_mean);
+  EXPECT_EQ(e.face_normal_error_deg(noisy, 1), e.face_normal_error_deg(noisy, 2));
+  EXPECT_GT(a.theta_deg, 1.0);
+}
+
+// The exact distance agrees with a brute-force minimum over all triangles.
+TEST(EvalEvaluator, DistancesMatchBruteForce) {
+  const Mesh clean = test::icosphere(2, 1.0);
+  Evaluator e(clean);
+  std::vector<Vec3> pts = {{0, 0, 0}, {2, 0.3, -0.1}, {0.1, 0.9, 0.2}, {-0.5, -0.5, 0.7}, {0, 0, 5}};
+  auto d = e.distances_to_reference(pts);
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    double best = 1e300;
+    for (auto f : clean.faces()) {
+      std::vector<Vec3> c;
+      for (auto v : clean.fv_range(f)) c.push_back(clean.point(v));
+      best = std::min(best, point_triangle_distance(pts[i], c[0], c[1], c[2]));
+    }
+    EXPECT_EQ(d[i], best) << i;
+  }
+}
+
+TEST(EvalEvaluator, ReferenceWithoutFacesRejected) {
+  Mesh empty;
+  empty.add_vertex(Vec3(0, 0, 0));
+  try {
+    Evaluator e(empty);
+    FAIL() << "expected InvalidMesh";
+  } catch (const InvalidMesh& x) {
+    EXPECT_STREQ(x.what(), "the reference mesh has no faces");
+  }
+}
