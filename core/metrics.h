@@ -13,7 +13,8 @@ struct ErrorMetrics {
 };
 
 // d_i is the exact distance from result vertex i to the clean surface (nearest
-// point on any clean triangle, through an AABB tree). Throws InvalidMesh when
+// point on any clean triangle, through the Evaluator's Embree BVH, evaluate.h).
+// Throws InvalidMesh when
 // vertex or face counts differ or faces differ.
 ErrorMetrics compare_meshes(const Mesh& result, const Mesh& clean);
 
