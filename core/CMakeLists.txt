@@ -17,6 +17,25 @@ set(BMD_SMOOTHING_SOURCES
   smoothing/jones.cpp             # Jones, Durand, Desbrun 2003
   smoothing/normal_bilateral.cpp  # Zheng, Fu, Au, Tai 2011
 )
+# Judging a result (issue 14; public headers evaluate.h, self_intersections.h,
+# probe.h, iteration_record.h, stop_rule.h; internal headers in eval/).
+set(BMD_EVAL_SOURCES
+  eval/triangles.cpp          # faces as plain arrays
+  eval/triangle_bvh.cpp       # Embree's BVH: closest points, overlapping boxes
+  eval/evaluator.cpp          # metrics against a reference
+  eval/probe.cpp              # the noise probe
+  eval/iteration_record.cpp   # per-iteration records as CSV and JSON
+  eval/plot_svg.cpp           # ... and as an SVG chart
+  eval/stop_rule.cpp          # when to stop stepping
+)
+# The exact triangle-pair tests (CGAL) on the BVH's candidates, compiled apart:
+# CGAL asks for -frounding-math, which the filter's code must not get.
+add_library(bmd_core_exact OBJECT eval/self_intersections.cpp)
+target_include_directories(bmd_core_exact PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(bmd_core_exact PRIVATE bmd::openmesh bmd::cgal bmd::embree bmd_tbb)
+target_compile_features(bmd_core_exact PRIVATE cxx_std_20)
+# bmd_core: geometry, IO and the filter. Links OpenMesh, tinyobjloader and, for
+# the evaluation, Embree, CGAL, TBB and (header-only, inside) nlohmann/json;
 # bmd_core: geometry, IO and the filter. Links OpenMesh and tinyobjloader only;
 # nothing here knows about windows or GL.
 add_library(bmd_core STATIC
@@ -42,6 +61,7 @@ add_library(bmd_core STATIC
   noise.cpp
   metrics.cpp
   ${BMD_SMOOTHING_SOURCES}
+  ${BMD_EVAL_SOURCES}
 )
 # In the tree: #include "core/bilateral.h"; installed: #include <bmd/bilateral.h>.
 target_include_directories(bmd_core PUBLIC
@@ -49,7 +69,8 @@ target_include_directories(bmd_core PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(bmd_core
   PUBLIC bmd::openmesh
-  PRIVATE bmd::tinyobjloader Threads::Threads
+  PRIVATE bmd_core_exact bmd::tinyobjloader bmd::embree bmd_tbb Threads::Threads
+          $<BUILD_INTERFACE:bmd::nlohmann_json>
   # Header-only and used only inside bmd_core's sources: at build time only,
   # so the exported bmd::core (a static library) carries no Eigen dependency.
   $<BUILD_INTERFACE:bmd::eigen>)
@@ -84,8 +105,9 @@ endif()
 # Installed: the static library, the public headers (not parallel.h, which is
 # internal), and a CMake package: find_package(bmd CONFIG) -> bmd::core.
 set(BMD_PUBLIC_HEADERS
-  errors.h progress.h mesh.h topology.h io.h atomic_file.h bilateral.h smoothing.h volume.h curvature.h estimate.h noise.h metrics.h)
-install(TARGETS bmd_core bmd_openmesh bmd_tinyobjloader EXPORT bmdTargets
+  errors.h progress.h mesh.h topology.h io.h atomic_file.h bilateral.h smoothing.h volume.h curvature.h estimate.h
+  noise.h metrics.h evaluate.h self_intersections.h probe.h iteration_record.h stop_rule.h)
+install(TARGETS bmd_core bmd_core_exact bmd_openmesh bmd_tinyobjloader bmd_embree bmd_cgal bmd_tbb EXPORT bmdTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
 install(FILES ${BMD_PUBLIC_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/bmd COMPONENT dev)
 set(_cmakedir ${CMAKE_INSTALL_LIBDIR}/cmake/bmd)

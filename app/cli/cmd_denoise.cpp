@@ -1,6 +1,7 @@
 // `bmd denoise`: the bilateral filter over a mesh file, or with --method one
 // of the comparison methods (methods.cpp).
 #include "common.h"
+#include "evaluate_loop.h"
 #include "methods.h"
 
 #include "core/bilateral.h"
@@ -21,10 +22,12 @@ struct DenoiseArgs {
   bool adaptive = false, preserve_volume = false, include_self = false, overwrite = false, ascii = false;
   int iterations = 3, normal_rings = 1, threads = 0;
   std::string neighbourhood = "connected", normal_weighting = "area";
+  EvalArgs eval;  // --reference --report --plot --stop-when (evaluate_loop.h)
 };
 
 int run_denoise(const DenoiseArgs& a) {
   check_output(a.out, a.overwrite);
+  check_report_outputs(a.eval.report, a.eval.plot, a.overwrite);
   LoadReport rep;
   Mesh mesh = load(a.in, &rep);
   for (const auto& n : rep.notes) std::cout << "note: " << n << "\n";  // as `bmd info` prints them
@@ -69,6 +72,10 @@ int run_denoise(const DenoiseArgs& a) {
   const double v0 = signed_volume(mesh).volume;
   Progress prog;
   BilateralStats s;
+  if (a.eval.active()) {
+    run_denoise_evaluated(mesh, p, a.iterations, a.eval, a.estimate_at, a.radius ? *a.radius : a.radius_edges ? *a.radius_edges * edge : 0,
+                          a.threads, a.overwrite);
+  } else {
   BilateralFilter filter(mesh);
   for (int i = 0; i < a.iterations; ++i) {
     prog.label = "iteration " + std::to_string(i + 1) + "/" + std::to_string(a.iterations);
@@ -77,6 +84,7 @@ int run_denoise(const DenoiseArgs& a) {
     std::cout << "iteration " << i + 1 << ": moved " << s.vertices_moved << ", fixed " << s.vertices_fixed
               << ", mean neighbours " << fmt(s.mean_neighbours, 4) << ", max displacement " << fmt(s.max_displacement)
               << ", mean displacement " << fmt(s.mean_displacement) << "\n";
+  }
   }
   auto vi = signed_volume(mesh);
   std::cout << "volume: " << fmt(v0) << " -> " << fmt(vi.volume) << " (ratio " << fmt(v0 != 0 ? vi.volume / v0 : 0)
@@ -126,6 +134,7 @@ Subcommand add_denoise(CLI::App& app) {
   rad->needs(est);
   rade->needs(est);
   ada->excludes(est)->excludes(sc)->excludes(sce)->excludes(ss)->excludes(sse);
+  add_eval_options(den, d.eval);
   den->callback([&d] {
     if (d.estimate_at && !d.radius && !d.radius_edges)
       throw CLI::ValidationError("--estimate-at", "needs --radius or --radius-edges");
