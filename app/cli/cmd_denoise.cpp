@@ -98,17 +98,17 @@ Subcommand add_denoise(CLI::App& app) {
   auto* den = app.add_subcommand("denoise", "Denoise a mesh with the bilateral filter or another --method");
   den->add_option("IN", d.in, "Input mesh (.obj .ply .off .stl)")->required();
   den->add_option("-o,--output", d.out, "Output mesh; format from the extension")->required();
-  auto* sc = den->add_option("--sigma-c", d.sigma_c, "Closeness sigma in model units (default 1 mean edge)")->check(CLI::PositiveNumber);
-  auto* sce = den->add_option("--sigma-c-edges", d.sigma_c_edges, "Closeness sigma in mean edge lengths")->check(CLI::PositiveNumber);
-  auto* ss = den->add_option("--sigma-s", d.sigma_s, "Similarity sigma in model units (default 0.35 mean edge)")->check(CLI::PositiveNumber);
-  auto* sse = den->add_option("--sigma-s-edges", d.sigma_s_edges, "Similarity sigma in mean edge lengths")->check(CLI::PositiveNumber);
-  auto* rho = den->add_option("--rho", d.rho, "Neighbourhood radius in model units (default 2 sigma_c)")->check(CLI::PositiveNumber);
+  auto* sc = den->add_option("--sigma-c", d.sigma_c, "Closeness sigma in model units (default 1 mean edge)")->check(positive_number());
+  auto* sce = den->add_option("--sigma-c-edges", d.sigma_c_edges, "Closeness sigma in mean edge lengths")->check(positive_number());
+  auto* ss = den->add_option("--sigma-s", d.sigma_s, "Similarity sigma in model units (default 0.35 mean edge)")->check(positive_number());
+  auto* sse = den->add_option("--sigma-s-edges", d.sigma_s_edges, "Similarity sigma in mean edge lengths")->check(positive_number());
+  auto* rho = den->add_option("--rho", d.rho, "Neighbourhood radius in model units (default 2 sigma_c)")->check(positive_number());
   auto* est = den->add_option("--estimate-at", d.estimate_at, "The paper's scheme: sigma_c = radius, rho = 2 radius, "
-                              "sigma_s = std of offsets around this vertex")->check(CLI::NonNegativeNumber);
-  auto* rad = den->add_option("--radius", d.radius, "Radius for --estimate-at, model units")->check(CLI::PositiveNumber);
-  auto* rade = den->add_option("--radius-edges", d.radius_edges, "Radius for --estimate-at, mean edge lengths")->check(CLI::PositiveNumber);
+                              "sigma_s = std of offsets around this vertex")->check(non_negative_number());
+  auto* rad = den->add_option("--radius", d.radius, "Radius for --estimate-at, model units")->check(positive_number());
+  auto* rade = den->add_option("--radius-edges", d.radius_edges, "Radius for --estimate-at, mean edge lengths")->check(positive_number());
   auto* ada = den->add_flag("--adaptive", d.adaptive, "Per vertex: sigma_c = shortest incident edge, sigma_s = std of |h|");
-  auto* its = den->add_option("--iterations", d.iterations, "Number of iterations (default 3; see --method)")->check(CLI::NonNegativeNumber);
+  auto* its = den->add_option("--iterations", d.iterations, "Number of iterations (default 3; see --method)")->check(non_negative_number());
   auto* pv = den->add_flag("--preserve-volume", d.preserve_volume, "Rescale about the centroid to keep the volume after each step");
   auto* nr = den->add_option("--normal-rings", d.normal_rings, "Rings of faces averaged for the normal (default 1)")->check(CLI::Range(1, 16));
   auto* nw = den->add_option("--normal-weighting", d.normal_weighting, "area (default, the paper) or unit-sum")
@@ -117,7 +117,7 @@ Subcommand add_denoise(CLI::App& app) {
       ->check(CLI::IsMember({"connected", "ball"}));
   auto* is = den->add_flag("--include-self", d.include_self, "Count the vertex as its own neighbour (off by default)");
   den->add_option("--threads", d.threads, "Threads (default 0 = all cores; the result is the same for any count)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_number());
   den->add_flag("--ascii", d.ascii, "Write PLY or STL as text (default binary)");
   den->add_flag("--overwrite", d.overwrite, "Replace the output file if it exists");
   sc->excludes(sce);

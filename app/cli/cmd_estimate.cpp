@@ -32,9 +32,9 @@ Subcommand add_estimate(CLI::App& app) {
   auto& [est_in, est_vertex, est_r, est_re] = *args;
   auto* esc = app.add_subcommand("estimate", "The paper's parameter estimate around a vertex");
   esc->add_option("IN", est_in, "Mesh")->required();
-  esc->add_option("--vertex", est_vertex, "Centre vertex, 0-based")->required()->check(CLI::NonNegativeNumber);
-  auto* er = esc->add_option("--radius", est_r, "Radius in model units")->check(CLI::PositiveNumber);
-  auto* ere = esc->add_option("--radius-edges", est_re, "Radius in mean edge lengths")->check(CLI::PositiveNumber);
+  esc->add_option("--vertex", est_vertex, "Centre vertex, 0-based")->required()->check(non_negative_number());
+  auto* er = esc->add_option("--radius", est_r, "Radius in model units")->check(positive_number());
+  auto* ere = esc->add_option("--radius-edges", est_re, "Radius in mean edge lengths")->check(positive_number());
   er->excludes(ere);
   esc->callback([&est_r, &est_re] {
     if (!est_r && !est_re) throw CLI::RequiredError("--radius or --radius-edges");

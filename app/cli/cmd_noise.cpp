@@ -50,9 +50,9 @@ Subcommand add_noise(CLI::App& app) {
   auto* noi = app.add_subcommand("noise", "Add seeded synthetic noise");
   noi->add_option("IN", n.in, "Input mesh")->required();
   noi->add_option("-o,--output", n.out, "Output mesh")->required();
-  auto* se = noi->add_option("--sigma-edges", n.sigma_edges, "Noise sigma in mean edge lengths")->check(CLI::NonNegativeNumber);
+  auto* se = noi->add_option("--sigma-edges", n.sigma_edges, "Noise sigma in mean edge lengths")->check(non_negative_number());
   auto* sd = noi->add_option("--sigma-diagonal", n.sigma_diagonal, "Noise sigma as a fraction of the bounding-box diagonal")
-                 ->check(CLI::NonNegativeNumber);
+                 ->check(non_negative_number());
   se->excludes(sd);
   noi->add_option("--direction", n.direction, "normal (default) or random")->check(CLI::IsMember({"normal", "random"}));
   noi->add_option("--impulsive", n.impulsive, "Displace only this fraction of the vertices (0..1)")->check(CLI::Range(0.0, 1.0));

@@ -24,6 +24,12 @@ struct Subcommand {
 std::string fmt(double x, int digits = 6);
 inline std::string exact(double x) { return fmt(x, 17); }
 
+// Option checks whose messages a user can read ("must be > 0 (got -1)"), where
+// CLI11's ranges print the largest double in 309 digits. Both refuse
+// non-numbers, NaN and infinities.
+CLI::Validator positive_number();      // > 0
+CLI::Validator non_negative_number();  // >= 0
+
 // A progress line on stderr that redraws in place on a terminal and stays quiet
 // otherwise (logs get one line per iteration instead).
 struct Progress {

@@ -71,7 +71,7 @@ MethodOptions::MethodOptions(CLI::App* den) : args_(std::make_shared<MethodArgs>
       {"taubin"});
   own(den->add_option("--dt", a.dt, "lambda dt of the backward Euler step, no unit (default 5; the cotangent "
                                     "operator is scaled to match the umbrella on equilateral triangles)")
-          ->check(CLI::PositiveNumber),
+          ->check(positive_number()),
       {"implicit"});
   own(den->add_option("--operator", a.op, "umbrella or cotan (default: the curvature flow)")
           ->check(CLI::IsMember({"umbrella", "cotan"})),
@@ -83,27 +83,27 @@ MethodOptions::MethodOptions(CLI::App* den) : args_(std::make_shared<MethodArgs>
           ->check(CLI::Range(0.0, 1.0)),
       {"implicit"});
   own(den->add_option("--cg-max-iterations", a.cg_max_iterations, "cg: iteration limit (default 2000)")
-          ->check(CLI::PositiveNumber),
+          ->check(positive_number()),
       {"implicit"});
   own(den->add_flag("--no-rescale", a.no_rescale,
                     "Skip Desbrun et al.'s volume rescaling after each step (done by default on closed meshes)"),
       {"implicit"});
   own(den->add_option("--sigma-f-edges", a.sigma_f_edges, "Spatial sigma, mean edges (default 1)")
-          ->check(CLI::PositiveNumber),
+          ->check(positive_number()),
       {"jones"});
   own(den->add_option("--sigma-g-edges", a.sigma_g_edges, "Influence sigma, mean edges (default 1)")
-          ->check(CLI::PositiveNumber),
+          ->check(positive_number()),
       {"jones"});
   own(den->add_option("--sigma-normal", a.sigma_normal, "sigma_s on normal differences |n_i - n_j|, no unit "
                                                         "(default 0.35); spatial sigma: --sigma-c-edges (default "
                                                         "the mean distance of adjacent face centroids)")
-          ->check(CLI::PositiveNumber),
+          ->check(positive_number()),
       {"normal-bilateral"});
   own(den->add_option("--normal-iterations", a.normal_iterations, "Face normal filtering iterations (default 20)")
-          ->check(CLI::PositiveNumber),
+          ->check(positive_number()),
       {"normal-bilateral"});
   own(den->add_option("--vertex-iterations", a.vertex_iterations, "Vertex update iterations (default 10)")
-          ->check(CLI::PositiveNumber),
+          ->check(positive_number()),
       {"normal-bilateral"});
 }
 

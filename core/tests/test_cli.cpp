@@ -289,3 +289,27 @@ TEST(Cli, MtllibIsNotFollowed) {
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("note: mtllib ignored: materials are not needed for geometry\n"), std::string::npos) << r.out;
 }
+
+// Issue 13 item 20: a range error names the bound, not the largest double.
+TEST(Cli, RangeErrorsSayTheBound) {
+  auto dir = test::scratch_dir("cli-range");
+  const std::string in = q(test::asset_path("fandisk-noisy.obj")), out = " -o " + q(dir / "o.ply");
+  const std::string help = "Run with --help for more information.\n";
+  const std::pair<std::string, std::string> cases[] = {
+      {"denoise " + in + out + " --sigma-c -1", "--sigma-c: must be > 0 (got -1)\n"},
+      {"denoise " + in + out + " --sigma-c 0", "--sigma-c: must be > 0 (got 0)\n"},
+      {"denoise " + in + out + " --sigma-s-edges inf", "--sigma-s-edges: must be a finite number > 0 (got 'inf')\n"},
+      {"denoise " + in + out + " --rho nan", "--rho: must be a finite number > 0 (got 'nan')\n"},
+      {"denoise " + in + out + " --iterations -1", "--iterations: must be >= 0 (got -1)\n"},
+      {"denoise " + in + out + " --threads -2", "--threads: must be >= 0 (got -2)\n"},
+      {"estimate " + in + " --vertex 1 --radius -0.5", "--radius: must be > 0 (got -0.5)\n"},
+      {"estimate " + in + " --vertex x --radius 1", "--vertex: must be a finite number >= 0 (got 'x')\n"},
+      {"noise " + in + out + " --sigma-edges -1", "--sigma-edges: must be >= 0 (got -1)\n"},
+  };
+  for (const auto& [args, msg] : cases) {
+    auto r = bmd_cli(args, dir);
+    EXPECT_EQ(r.code, 2) << args;
+    EXPECT_EQ(r.err, msg + help) << args;
+  }
+  EXPECT_FALSE(fs::exists(dir / "o.ply"));
+}
