@@ -36,7 +36,7 @@ int run_denoise(const DenoiseArgs& a) {
   p.preserve_volume = a.preserve_volume;
   p.include_self = a.include_self;
   p.normal_rings = a.normal_rings;
-  p.threads = a.threads;
+  p.threads = cap_threads(a.threads);
   p.neighbourhood = a.neighbourhood == "ball" ? Neighbourhood::Ball : Neighbourhood::Connected;
   p.normal_weighting = a.normal_weighting == "unit-sum" ? NormalWeighting::UnitSum : NormalWeighting::Area;
   std::string how;
@@ -116,7 +116,7 @@ Subcommand add_denoise(CLI::App& app) {
   auto* nb = den->add_option("--neighbourhood,--neighborhood", d.neighbourhood, "connected (default: grown over edges) or ball")
       ->check(CLI::IsMember({"connected", "ball"}));
   auto* is = den->add_flag("--include-self", d.include_self, "Count the vertex as its own neighbour (off by default)");
-  den->add_option("--threads", d.threads, "Threads (default 0 = all cores; the result is the same for any count)")
+  den->add_option("--threads", d.threads, "Threads (default 0 = all; at most the hardware threads; the result is the same for any count)")
       ->check(non_negative_number());
   den->add_flag("--ascii", d.ascii, "Write PLY or STL as text (default binary)");
   den->add_flag("--overwrite", d.overwrite, "Replace the output file if it exists");
@@ -145,7 +145,7 @@ Subcommand add_denoise(CLI::App& app) {
                                  .out = a.out,
                                  .iterations = its->count() ? std::optional<int>(a.iterations) : std::nullopt,
                                  .sigma_c_edges = a.sigma_c_edges,
-                                 .threads = a.threads,
+                                 .threads = cap_threads(a.threads),
                                  .overwrite = a.overwrite,
                                  .ascii = a.ascii});
           }};

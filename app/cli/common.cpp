@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <thread>
 
 namespace fs = std::filesystem;
 
@@ -87,6 +88,17 @@ void save(const Mesh& mesh, const std::string& out, const SaveOptions& so) {
     if (e.reason() != "file exists") throw;
     throw IoError(e.path(), e.reason() + " (use --overwrite to replace it)");
   }
+}
+
+// More threads than the machine runs at once buy nothing (the result is the
+// same for any count) and each costs its own stack and scratch: 100000 took
+// 21.7 s and 3.6 GB for a 3K-vertex mesh on 2 cores.
+int cap_threads(int requested) {
+  const unsigned hw = std::thread::hardware_concurrency();
+  if (requested <= 0 || hw == 0 || static_cast<unsigned>(requested) <= hw) return requested;
+  std::cerr << "bmd: note: --threads " << requested << " capped at " << hw
+            << ", the hardware threads of this machine (the result is the same for any count)\n";
+  return static_cast<int>(hw);
 }
 
 // Without this check a mesh of isolated points or of faces collapsed to points

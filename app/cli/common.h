@@ -54,6 +54,10 @@ void save(const Mesh& mesh, const std::string& out, const SaveOptions& so);
 // of non-zero length.
 void check_edge_units(double edge, bool used);
 
+// --threads as the filter should take it: above the machine's hardware
+// threads it is capped, with a note on stderr.
+int cap_threads(int requested);
+
 // One function per subcommand, each in its own cmd_*.cpp.
 Subcommand add_denoise(CLI::App& app);
 Subcommand add_noise(CLI::App& app);

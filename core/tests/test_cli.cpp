@@ -11,6 +11,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <thread>
+#include <utility>
 
 using namespace bmd;
 namespace fs = std::filesystem;
@@ -312,4 +314,20 @@ TEST(Cli, RangeErrorsSayTheBound) {
     EXPECT_EQ(r.err, msg + help) << args;
   }
   EXPECT_FALSE(fs::exists(dir / "o.ply"));
+}
+
+// Issue 13 item 17: more threads than the machine has are capped, and said so.
+TEST(Cli, ThreadsAboveTheHardwareAreCapped) {
+  const unsigned hw = std::thread::hardware_concurrency();
+  if (hw == 0 || hw >= 100000) GTEST_SKIP() << "hardware thread count unknown or huge: " << hw;
+  auto dir = test::scratch_dir("cli-threads-cap");
+  auto in = test::asset_path("fandisk-noisy.obj");
+  auto r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "many.ply") + " --threads 100000 --iterations 1", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "bmd: note: --threads 100000 capped at " + std::to_string(hw) +
+                       ", the hardware threads of this machine (the result is the same for any count)\n");
+  auto one = bmd_cli("denoise " + q(in) + " -o " + q(dir / "one.ply") + " --threads 1 --iterations 1", dir);
+  ASSERT_EQ(one.code, 0) << one.err;
+  EXPECT_EQ(one.err, "");
+  EXPECT_EQ(test::read_text(dir / "many.ply"), test::read_text(dir / "one.ply"));
 }
