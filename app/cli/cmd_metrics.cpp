@@ -1,6 +1,7 @@
 // `bmd metrics`: error of a result against a clean mesh.
 #include "common.h"
 
+#include "core/errors.h"
 #include "core/metrics.h"
 
 #include <iostream>
@@ -10,7 +11,12 @@ namespace {
 
 int run_metrics(const std::string& result, const std::string& reference, bool json) {
   Mesh r = load(result), c = load(reference);
-  auto m = compare_meshes(r, c);
+  ErrorMetrics m;
+  try {
+    m = compare_meshes(r, c);
+  } catch (const InvalidMesh& e) {  // core's message has the counts; the files are the CLI's to name
+    throw InvalidMesh(result + " against the reference " + reference + ": " + e.what());
+  }
   if (json) {
     std::cout << "{\"theta_deg\": " << exact(m.theta_deg) << ", \"ev\": " << exact(m.ev)
               << ", \"mean_vertex_distance\": " << exact(m.mean_vertex_distance)

@@ -156,7 +156,10 @@ TEST(Cli, BadInputNamesTheFileAndWritesNothing) {
   r = bmd_cli("metrics " + q(test::asset_path("fandisk-noisy.obj")) + " --reference " +
                   q(test::data_path("spot.obj")), dir);
   EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.err.find("meshes differ in size"), std::string::npos) << r.err;
+  // Issue 13 item 24: both files and both sizes.
+  EXPECT_EQ(r.err, "bmd: error: " + test::asset_path("fandisk-noisy.obj").string() + " against the reference " +
+                       test::data_path("spot.obj").string() +
+                       ": meshes differ in size: result has 6475 vertices / 12946 faces, reference has 2930 / 5856\n");
 }
 
 TEST(Cli, ThreadCountDoesNotChangeOutputBytes) {
@@ -330,4 +333,15 @@ TEST(Cli, ThreadsAboveTheHardwareAreCapped) {
   ASSERT_EQ(one.code, 0) << one.err;
   EXPECT_EQ(one.err, "");
   EXPECT_EQ(test::read_text(dir / "many.ply"), test::read_text(dir / "one.ply"));
+}
+
+TEST(Cli, MetricsOnOtherConnectivityNamesBothFiles) {
+  auto dir = test::scratch_dir("cli-metrics-conn");
+  const std::string v = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\n";
+  test::write_text(dir / "a.obj", v + "f 1 2 3\nf 2 4 3\n");
+  test::write_text(dir / "b.obj", v + "f 1 2 4\nf 1 4 3\n");
+  auto r = bmd_cli("metrics " + q(dir / "a.obj") + " --reference " + q(dir / "b.obj"), dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.err, "bmd: error: " + (dir / "a.obj").string() + " against the reference " + (dir / "b.obj").string() +
+                       ": meshes differ in connectivity: face 0 has other vertices in the reference\n");
 }
