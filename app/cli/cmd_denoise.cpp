@@ -29,8 +29,15 @@ int run_denoise(const DenoiseArgs& a) {
   Mesh mesh = load(a.in, &rep);
   for (const auto& n : rep.notes) std::cout << "note: " << n << "\n";  // as `bmd info` prints them
   const double edge = mean_edge_length(mesh);
-  check_edge_units(edge, a.sigma_c_edges || a.sigma_s_edges || a.radius_edges ||
-                             (!a.estimate_at && !a.adaptive && (!a.sigma_c || !a.sigma_s)));
+  std::string in_edges;  // the model-unit options replacing what is in mean edges
+  auto add = [&](bool used, const char* option) {
+    if (used) in_edges += (in_edges.empty() ? "" : ", ") + std::string(option);
+  };
+  const bool defaults = !a.estimate_at && !a.adaptive;
+  add(a.sigma_c_edges || (defaults && !a.sigma_c), "--sigma-c");
+  add(a.sigma_s_edges || (defaults && !a.sigma_s), "--sigma-s");
+  add(a.radius_edges.has_value(), "--radius");
+  check_edge_units(a.in, edge, in_edges);
   BilateralParams p;  // sigmas left at 0 take the core's defaults, relative to the mean edge
   p.adaptive = a.adaptive;
   p.preserve_volume = a.preserve_volume;

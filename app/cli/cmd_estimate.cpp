@@ -12,7 +12,7 @@ namespace {
 
 int run_estimate(const std::string& in, int vertex, std::optional<double> radius, std::optional<double> radius_edges) {
   Mesh m = load(in);
-  check_edge_units(mean_edge_length(m), !radius);
+  check_edge_units(in, mean_edge_length(m), radius ? "" : "--radius");
   double r = radius ? *radius : *radius_edges * mean_edge_length(m);
   auto e = estimate_parameters(m, vertex, r);
   std::cout << "sigma_c=" << exact(e.sigma_c) << "\nsigma_s=" << exact(e.sigma_s) << "\nrho=" << exact(e.rho)

@@ -104,11 +104,10 @@ int cap_threads(int requested) {
 // Without this check a mesh of isolated points or of faces collapsed to points
 // was reported as "sigma_c must be a positive number (got 0.000000)", a usage
 // error about an option the user never gave.
-void check_edge_units(double edge, bool used) {
-  if (used && !(edge > 0))
-    throw InvalidMesh(
-        "the mesh has no edge of non-zero length, so parameters in mean edge lengths are undefined: "
-        "give them in model units (--sigma-c, --sigma-s, --radius)");
+void check_edge_units(const std::string& path, double edge, const std::string& instead) {
+  if (!instead.empty() && !(edge > 0))
+    throw InvalidMesh(path + ": the mesh has no edge of non-zero length, so parameters in mean edge lengths are "
+                      "undefined: give them in model units (" + instead + ")");
 }
 
 }  // namespace bmd::cli

@@ -51,8 +51,9 @@ void check_output(const std::string& out, bool overwrite);
 void save(const Mesh& mesh, const std::string& out, const SaveOptions& so);
 
 // Values given in mean edge lengths (and the defaults, which are) need an edge
-// of non-zero length.
-void check_edge_units(double edge, bool used);
+// of non-zero length. `instead`: the options in model units that replace them
+// ("--sigma-c, --sigma-s"); empty if nothing is in mean edges.
+void check_edge_units(const std::string& path, double edge, const std::string& instead);
 
 // --threads as the filter should take it: above the machine's hardware
 // threads it is capped, with a note on stderr.

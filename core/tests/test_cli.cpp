@@ -257,17 +257,28 @@ TEST(Cli, MeshWithoutEdgeLengthRefusesEdgeUnits) {
   auto dir = test::scratch_dir("cli-no-edge");
   auto in = dir / "points.obj";
   test::write_text(in, "v 1 2 3\nv 1 2 3\nv 1 2 3\nf 1 2 3\n");  // a face collapsed to a point
-  const std::string msg =
-      "bmd: error: the mesh has no edge of non-zero length, so parameters in mean edge lengths are undefined: "
-      "give them in model units (--sigma-c, --sigma-s, --radius)\n";
-  for (const std::string& args : {"denoise " + q(in) + " -o " + q(dir / "o.obj"),
-                                  "denoise " + q(in) + " -o " + q(dir / "o.obj") + " --sigma-c 1",
-                                  "denoise " + q(in) + " -o " + q(dir / "o.obj") + " --sigma-c 1 --sigma-s-edges 1",
-                                  "estimate " + q(in) + " --vertex 0 --radius-edges 2"}) {
+  // Issue 13 item 30: the file, and only options that apply.
+  const std::string msg = "bmd: error: " + in.string() +
+                          ": the mesh has no edge of non-zero length, so parameters in mean edge lengths are "
+                          "undefined: give them in model units (";
+  const std::pair<std::string, std::string> cases[] = {
+      {"denoise " + q(in) + " -o " + q(dir / "o.obj"), "--sigma-c, --sigma-s"},
+      {"denoise " + q(in) + " -o " + q(dir / "o.obj") + " --sigma-c 1", "--sigma-s"},
+      {"denoise " + q(in) + " -o " + q(dir / "o.obj") + " --sigma-c 1 --sigma-s-edges 1", "--sigma-s"},
+      {"denoise " + q(in) + " -o " + q(dir / "o.obj") + " --estimate-at 0 --radius-edges 1", "--radius"},
+      {"estimate " + q(in) + " --vertex 0 --radius-edges 2", "--radius"}};
+  for (const auto& [args, options] : cases) {
     auto r = bmd_cli(args, dir);
     EXPECT_EQ(r.code, 1) << args;
-    EXPECT_EQ(r.err, msg) << args;
+    EXPECT_EQ(r.err, msg + options + ")\n") << args;
   }
+  auto cloud = dir / "cloud.obj";  // points only, no face at all
+  test::write_text(cloud, "v 0 0 0\nv 1 0 0\nv 0 1 0\n");
+  auto c = bmd_cli("denoise " + q(cloud) + " -o " + q(dir / "o.obj"), dir);
+  EXPECT_EQ(c.code, 1);
+  EXPECT_EQ(c.err, "bmd: error: " + cloud.string() +
+                       ": the mesh has no edge of non-zero length, so parameters in mean edge lengths are "
+                       "undefined: give them in model units (--sigma-c, --sigma-s)\n");
   EXPECT_FALSE(fs::exists(dir / "o.obj"));
   // In model units it runs (nothing can move) and writes a finite mesh.
   auto r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "o.obj") + " --sigma-c 1 --sigma-s 0.5", dir);
