@@ -4,6 +4,7 @@
 #include "filter/neighbourhood.h"
 #include "filter/normals.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -16,6 +17,23 @@ Vec3 vertex_normal(const Mesh& mesh, Mesh::VertexHandle v) { return detail::area
 void check_radius(double radius) {
   if (!(radius > 0) || !std::isfinite(radius))
     throw InvalidArgument("radius must be a positive number (got " + std::to_string(radius) + ")");
+}
+
+// Growth from `seeds` admits first the nearest vertex `a` of the seeds and
+// their neighbours, then the nearest other one of those or of a's neighbours:
+// the radius that admits that second vertex.
+double radius_for_two(const Mesh& mesh, const std::vector<Mesh::VertexHandle>& seeds, const Vec3& center) {
+  auto dist = [&](Mesh::VertexHandle q) { return (mesh.point(q) - center).norm(); };
+  std::vector<Mesh::VertexHandle> reach = seeds;
+  for (auto s : seeds)
+    for (auto w : mesh.vv_range(s)) reach.push_back(w);
+  auto a = *std::min_element(reach.begin(), reach.end(),
+                             [&](Mesh::VertexHandle x, Mesh::VertexHandle y) { return dist(x) < dist(y); });
+  for (auto w : mesh.vv_range(a)) reach.push_back(w);
+  double second = std::numeric_limits<double>::infinity();
+  for (auto q : reach)
+    if (q != a) second = std::min(second, dist(q));
+  return std::max(dist(a), second);
 }
 
 // Grows over mesh edges from `seeds`, keeping vertices strictly within `radius`
@@ -47,6 +65,7 @@ EstimatedParams grow(const Mesh& mesh, const std::vector<Mesh::VertexHandle>& se
     e.vertices.push_back(u);
   }
   e.neighbours = e.vertices.size();
+  e.radius_for_two = radius_for_two(mesh, seeds, center);
   if (e.neighbours > 0) {
     m1 /= static_cast<double>(e.neighbours);
     m2 /= static_cast<double>(e.neighbours);

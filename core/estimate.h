@@ -19,6 +19,10 @@ struct EstimatedParams {
   Vec3 normal{0, 0, 0};  // tangent-plane normal used for the offsets
   int nearest_vertex = -1;
   std::vector<int> vertices;  // indices of the vertices within the radius
+  // The smallest radius (model units) that finds two vertices, the fewest with
+  // a spread of offsets: any radius above it does. For a vertex centre, the
+  // distance to its nearest neighbour. Infinite if no second vertex is reachable.
+  double radius_for_two = 0;
 
   // The estimate as filter parameters: `base` with sigma_c, sigma_s and rho
   // taken from it (the one place these are copied over).

@@ -50,12 +50,7 @@ int run_denoise(const DenoiseArgs& a) {
   if (a.estimate_at) {
     double r = a.radius ? *a.radius : *a.radius_edges * edge;
     auto e = estimate_parameters(mesh, *a.estimate_at, r);
-    if (e.neighbours == 0)
-      throw InvalidArgument("no vertex lies within radius " + fmt(r) + " of vertex " +
-                                 std::to_string(*a.estimate_at) + ": choose a larger radius");
-    // A zero estimate must not fall back to the default silently.
-    if (!(e.sigma_s > 0) && !a.sigma_s && !a.sigma_s_edges && !a.adaptive)
-      throw InvalidArgument("sigma_s must be a positive number (got " + std::to_string(e.sigma_s) + ")");
+    check_estimate(e, "vertex " + std::to_string(*a.estimate_at), true, !a.sigma_s && !a.sigma_s_edges);
     p = e.to_params(p);
     how = "estimated at vertex " + std::to_string(*a.estimate_at) + " from " + std::to_string(e.neighbours) + " neighbours";
   }

@@ -15,6 +15,7 @@ int run_estimate(const std::string& in, int vertex, std::optional<double> radius
   check_edge_units(in, mean_edge_length(m), radius ? "" : "--radius");
   double r = radius ? *radius : *radius_edges * mean_edge_length(m);
   auto e = estimate_parameters(m, vertex, r);
+  check_estimate(e, "vertex " + std::to_string(vertex), true, false);
   std::cout << "sigma_c=" << exact(e.sigma_c) << "\nsigma_s=" << exact(e.sigma_s) << "\nrho=" << exact(e.rho)
             << "\nneighbours=" << e.neighbours << "\n";
   return 0;

@@ -90,6 +90,23 @@ void save(const Mesh& mesh, const std::string& out, const SaveOptions& so) {
   }
 }
 
+void check_estimate(const EstimatedParams& e, const std::string& centre, bool is_vertex, bool sigma_s_used) {
+  const std::string within = "within radius " + fmt(e.sigma_c) + " of " + centre;
+  if (e.neighbours < 2) {
+    if (is_vertex)
+      throw InvalidArgument("no vertex but the centre lies " + within + ": its nearest neighbour lies " +
+                            fmt(e.radius_for_two) + " away, so the radius must exceed that");
+    throw InvalidArgument("fewer than two vertices lie " + within + ": the radius must exceed " +
+                          fmt(e.radius_for_two) + " to reach two");
+  }
+  if (sigma_s_used && !(e.sigma_s > 0))
+    throw InvalidArgument("the " + std::to_string(e.neighbours) + " vertices " + within +
+                          " all lie in its tangent plane, so sigma_s would be 0: pick a noisy region or give --sigma-s");
+  if (e.neighbours < kSteadyEstimate)
+    std::cerr << "bmd: warning: the estimate rests on only " << e.neighbours << " vertices " << within
+              << "; with fewer than " << kSteadyEstimate << ", sigma_s is unsteady: a larger radius steadies it\n";
+}
+
 // More threads than the machine runs at once buy nothing (the result is the
 // same for any count) and each costs its own stack and scratch: 100000 took
 // 21.7 s and 3.6 GB for a 3K-vertex mesh on 2 cores.

@@ -2,6 +2,7 @@
 // progress line, and loading/saving with the CLI's own hints.
 #pragma once
 
+#include "core/estimate.h"
 #include "core/io.h"
 
 #include <CLI/CLI.hpp>
@@ -54,6 +55,15 @@ void save(const Mesh& mesh, const std::string& out, const SaveOptions& so);
 // of non-zero length. `instead`: the options in model units that replace them
 // ("--sigma-c, --sigma-s"); empty if nothing is in mean edges.
 void check_edge_units(const std::string& path, double edge, const std::string& instead);
+
+// What `denoise --estimate-at` and `estimate` check of the paper's estimate.
+// Fewer than two vertices have no spread of offsets: refused, with the radius
+// that would reach two. A sigma_s of 0 is refused when it would be used
+// (`sigma_s_used`). Below kSteadyEstimate vertices a warning goes to stderr.
+// `centre` names the centre in messages ("vertex 2220"); `is_vertex`: the
+// centre is a vertex (counted among the estimate's vertices).
+inline constexpr std::size_t kSteadyEstimate = 8;
+void check_estimate(const EstimatedParams& e, const std::string& centre, bool is_vertex, bool sigma_s_used);
 
 // --threads as the filter should take it: above the machine's hardware
 // threads it is capped, with a note on stderr.

@@ -356,3 +356,38 @@ TEST(Cli, MetricsOnOtherConnectivityNamesBothFiles) {
   EXPECT_EQ(r.err, "bmd: error: " + (dir / "a.obj").string() + " against the reference " + (dir / "b.obj").string() +
                        ": meshes differ in connectivity: face 0 has other vertices in the reference\n");
 }
+
+// Issue 13 item 25: a radius that reaches no neighbour says which would.
+TEST(Cli, EstimateRadiusTooSmallSaysWhatReaches) {
+  auto dir = test::scratch_dir("cli-estimate-radius");
+  auto in = test::asset_path("fandisk-noisy.obj");
+  auto e = estimate_parameters(load_mesh(in), 2220, 0.001);
+  ASSERT_EQ(e.neighbours, 1u);
+  const std::string msg = "bmd: error: no vertex but the centre lies within radius 0.001 of vertex 2220: its nearest "
+                          "neighbour lies 0.0536356 away, so the radius must exceed that\n";
+  for (const std::string& args : {"estimate " + q(in) + " --vertex 2220 --radius 0.001",
+                                  "denoise " + q(in) + " -o " + q(dir / "o.ply") + " --estimate-at 2220 --radius 0.001"}) {
+    auto r = bmd_cli(args, dir);
+    EXPECT_EQ(r.code, 2) << args;
+    EXPECT_EQ(r.err, msg) << args;
+  }
+  EXPECT_FALSE(fs::exists(dir / "o.ply"));
+  // Just above it the estimate works, with a warning: two vertices are few.
+  auto r = bmd_cli("estimate " + q(in) + " --vertex 2220 --radius 0.0537", dir);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(value_of(r.out, "neighbours"), 2.0);
+  EXPECT_EQ(r.err, "bmd: warning: the estimate rests on only 2 vertices within radius 0.0537 of vertex 2220; with "
+                   "fewer than 8, sigma_s is unsteady: a larger radius steadies it\n");
+  r = bmd_cli("estimate " + q(in) + " --vertex 2220 --radius 0.2", dir);  // 13 vertices: no warning
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  // A flat patch: every offset is 0, so the estimate cannot be used as sigma_s.
+  auto flat = dir / "flat.obj";
+  test::write_text(flat, "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n");
+  r = bmd_cli("denoise " + q(flat) + " -o " + q(dir / "o.ply") + " --estimate-at 0 --radius 1.5", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "bmd: error: the 4 vertices within radius 1.5 of vertex 0 all lie in its tangent plane, so "
+                   "sigma_s would be 0: pick a noisy region or give --sigma-s\n");
+  r = bmd_cli("denoise " + q(flat) + " -o " + q(dir / "o.ply") + " --estimate-at 0 --radius 1.5 --sigma-s 0.1", dir);
+  EXPECT_EQ(r.code, 0) << r.err;
+}

@@ -121,3 +121,25 @@ TEST(Estimate, ConvertsToFilterParameters) {
   EXPECT_TRUE(p.adaptive);
   EXPECT_EQ(p.normal_rings, 2);
 }
+
+// Issue 13 item 25: the radius that reaches a second vertex, exactly.
+TEST(Estimate, RadiusForTwoIsTheThreshold) {
+  Mesh m = test::plane(10, 10.0);  // unit grid
+  const int centre = 5 * 11 + 5;
+  auto e = estimate_parameters(m, centre, 0.25);
+  EXPECT_EQ(e.neighbours, 1u);  // the centre alone
+  EXPECT_DOUBLE_EQ(e.radius_for_two, 1.0);  // its nearest neighbour, one edge away
+  EXPECT_EQ(estimate_parameters(m, centre, 1.0).neighbours, 1u);  // strictly within: not yet
+  EXPECT_EQ(estimate_parameters(m, centre, 1.0 + 1e-9).neighbours, 5u);
+  // On a face (growth from its corners): just below the threshold at most one
+  // vertex, just above it two or more (at it, sqrt's rounding decides).
+  Mesh noisy = test::noisy(test::icosphere(3), 0.2);
+  for (int f : {0, 17, 101}) {
+    const Vec3 bary(0.7, 0.2, 0.1);
+    auto p = estimate_parameters(noisy, f, bary, 1e-6);
+    ASSERT_LE(p.neighbours, 1u);
+    ASSERT_TRUE(std::isfinite(p.radius_for_two));
+    EXPECT_LE(estimate_parameters(noisy, f, bary, p.radius_for_two * (1 - 1e-12)).neighbours, 1u) << f;
+    EXPECT_GE(estimate_parameters(noisy, f, bary, p.radius_for_two * (1 + 1e-12)).neighbours, 2u) << f;
+  }
+}
