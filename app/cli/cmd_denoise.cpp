@@ -28,6 +28,7 @@ int run_denoise(const DenoiseArgs& a) {
   LoadReport rep;
   Mesh mesh = load(a.in, &rep);
   for (const auto& n : rep.notes) std::cout << "note: " << n << "\n";  // as `bmd info` prints them
+  const ModelScale scale = to_work_frame(mesh);  // lengths below are in its work frame
   const double edge = mean_edge_length(mesh);
   std::string in_edges;  // the model-unit options replacing what is in mean edges
   auto add = [&](bool used, const char* option) {
@@ -48,26 +49,27 @@ int run_denoise(const DenoiseArgs& a) {
   p.normal_weighting = a.normal_weighting == "unit-sum" ? NormalWeighting::UnitSum : NormalWeighting::Area;
   std::string how;
   if (a.estimate_at) {
-    double r = a.radius ? *a.radius : *a.radius_edges * edge;
+    double r = a.radius ? scale.to_work(*a.radius) : *a.radius_edges * edge;
     auto e = estimate_parameters(mesh, *a.estimate_at, r);
-    check_estimate(e, "vertex " + std::to_string(*a.estimate_at), true, !a.sigma_s && !a.sigma_s_edges);
+    check_estimate(e, "vertex " + std::to_string(*a.estimate_at), true, !a.sigma_s && !a.sigma_s_edges, scale);
     p = e.to_params(p);
     how = "estimated at vertex " + std::to_string(*a.estimate_at) + " from " + std::to_string(e.neighbours) + " neighbours";
   }
-  if (a.sigma_c) p.sigma_c = *a.sigma_c;
+  if (a.sigma_c) p.sigma_c = scale.to_work(*a.sigma_c);
   if (a.sigma_c_edges) p.sigma_c = *a.sigma_c_edges * edge;
-  if (a.sigma_s) p.sigma_s = *a.sigma_s;
+  if (a.sigma_s) p.sigma_s = scale.to_work(*a.sigma_s);
   if (a.sigma_s_edges) p.sigma_s = *a.sigma_s_edges * edge;
-  if (a.rho) p.rho = *a.rho;
+  if (a.rho) p.rho = scale.to_work(*a.rho);
   else if (!a.estimate_at) p.rho = 0;  // 2 sigma_c
   if (a.estimate_at && (a.sigma_c || a.sigma_c_edges)) p.rho = 2 * p.sigma_c;
   if (!p.adaptive) p = resolve_params(p, edge);  // in model units, to print them
 
+  std::cout << frame_note(scale);
   if (p.adaptive)
     std::cout << "parameters: adaptive (per vertex sigma_c = shortest edge, sigma_s = std of |h|)\n";
   else
-    std::cout << "parameters: sigma_c=" << fmt(p.sigma_c) << " sigma_s=" << fmt(p.sigma_s) << " rho=" << fmt(p.rho)
-              << " (mean edge " << fmt(edge) << (how.empty() ? "" : "; " + how) << ")\n";
+    std::cout << "parameters: sigma_c=" << fmt(scale.to_model(p.sigma_c)) << " sigma_s=" << fmt(scale.to_model(p.sigma_s))
+              << " rho=" << fmt(scale.to_model(p.rho)) << " (mean edge " << fmt(scale.to_model(edge)) << (how.empty() ? "" : "; " + how) << ")\n";
   const double v0 = signed_volume(mesh).volume;
   Progress prog;
   BilateralStats s;
@@ -77,13 +79,14 @@ int run_denoise(const DenoiseArgs& a) {
     s = filter.step(mesh, p, std::ref(prog), a.iterations > 1);
     prog.done();
     std::cout << "iteration " << i + 1 << ": moved " << s.vertices_moved << ", fixed " << s.vertices_fixed
-              << ", mean neighbours " << fmt(s.mean_neighbours, 4) << ", max displacement " << fmt(s.max_displacement)
-              << ", mean displacement " << fmt(s.mean_displacement) << "\n";
+              << ", mean neighbours " << fmt(s.mean_neighbours, 4) << ", max displacement " << fmt(scale.to_model(s.max_displacement))
+              << ", mean displacement " << fmt(scale.to_model(s.mean_displacement)) << "\n";
   }
   auto vi = signed_volume(mesh);
-  std::cout << "volume: " << fmt(v0) << " -> " << fmt(vi.volume) << " (ratio " << fmt(v0 != 0 ? vi.volume / v0 : 0)
+  std::cout << "volume: " << scale.volume(v0) << " -> " << scale.volume(vi.volume) << " (ratio " << fmt(v0 != 0 ? vi.volume / v0 : 0)
             << (vi.loops_closed ? ", " + std::to_string(vi.loops_closed) + " boundary loops closed virtually" : "")
             << (p.preserve_volume ? ", preserved" : "") << ")\n";
+  to_model_frame(mesh, scale);
   SaveOptions so;
   so.overwrite = a.overwrite;
   so.encoding = a.ascii ? Encoding::Ascii : Encoding::Binary;

@@ -12,11 +12,13 @@ namespace {
 
 int run_estimate(const std::string& in, int vertex, std::optional<double> radius, std::optional<double> radius_edges) {
   Mesh m = load(in);
+  const ModelScale scale = to_work_frame(m);  // lengths below are in its work frame
   check_edge_units(in, mean_edge_length(m), radius ? "" : "--radius");
-  double r = radius ? *radius : *radius_edges * mean_edge_length(m);
+  double r = radius ? scale.to_work(*radius) : *radius_edges * mean_edge_length(m);
   auto e = estimate_parameters(m, vertex, r);
-  check_estimate(e, "vertex " + std::to_string(vertex), true, false);
-  std::cout << "sigma_c=" << exact(e.sigma_c) << "\nsigma_s=" << exact(e.sigma_s) << "\nrho=" << exact(e.rho)
+  check_estimate(e, "vertex " + std::to_string(vertex), true, false, scale);
+  std::cout << frame_note(scale) << "sigma_c=" << exact(scale.to_model(e.sigma_c))
+            << "\nsigma_s=" << exact(scale.to_model(e.sigma_s)) << "\nrho=" << exact(scale.to_model(e.rho))
             << "\nneighbours=" << e.neighbours << "\n";
   return 0;
 }

@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -90,14 +91,63 @@ void save(const Mesh& mesh, const std::string& out, const SaveOptions& so) {
   }
 }
 
-void check_estimate(const EstimatedParams& e, const std::string& centre, bool is_vertex, bool sigma_s_used) {
-  const std::string within = "within radius " + fmt(e.sigma_c) + " of " + centre;
+std::string ModelScale::volume(double work) const {
+  const double v = std::ldexp(work, 3 * exp2);
+  if (exp2 == 0 || work == 0 || !std::isfinite(work) || std::fpclassify(v) == FP_NORMAL) return fmt(v);
+  // |work| 2^(3 exp2) = m 10^d with m in [1, 10), to fmt's 6 digits.
+  const double l = std::log10(std::abs(work)) + 3.0 * exp2 * std::log10(2.0);
+  double d = std::floor(l), m = std::pow(10.0, l - d);
+  if (m >= 9.999995) m /= 10, d += 1;
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%s%.6ge%+03d", work < 0 ? "-" : "", m, static_cast<int>(d));
+  return buf;
+}
+
+namespace {
+
+// Applies 2^e to every vertex on a face.
+void scale_surface(Mesh& mesh, int e) {
+  for (auto v : mesh.vertices()) {
+    if (mesh.is_isolated(v)) continue;
+    Vec3& x = mesh.point(v);
+    for (int k = 0; k < 3; ++k) x[k] = std::ldexp(x[k], e);
+  }
+}
+
+}  // namespace
+
+ModelScale to_work_frame(Mesh& mesh) {
+  ModelScale s;
+  for (auto v : mesh.vertices())
+    if (!mesh.is_isolated(v))
+      for (int k = 0; k < 3; ++k) s.largest = std::max(s.largest, std::abs(mesh.point(v)[k]));
+  if (!(s.largest > 0) || !std::isfinite(s.largest)) return s;
+  const int e = std::ilogb(s.largest);  // largest in [2^e, 2^(e+1))
+  if (e >= -64 && e < 64) return s;
+  s.exp2 = e + 1;
+  scale_surface(mesh, -s.exp2);
+  return s;
+}
+
+void to_model_frame(Mesh& mesh, const ModelScale& scale) {
+  if (scale.exp2 != 0) scale_surface(mesh, scale.exp2);
+}
+
+std::string frame_note(const ModelScale& scale) {
+  if (scale.exp2 == 0) return {};
+  return "frame: coordinates up to " + fmt(scale.largest) + ", computed scaled by 2^" + std::to_string(-scale.exp2) +
+         " (exact); all figures in model units\n";
+}
+
+void check_estimate(const EstimatedParams& e, const std::string& centre, bool is_vertex, bool sigma_s_used,
+                    const ModelScale& scale) {
+  const std::string within = "within radius " + fmt(scale.to_model(e.sigma_c)) + " of " + centre;
   if (e.neighbours < 2) {
     if (is_vertex)
       throw InvalidArgument("no vertex but the centre lies " + within + ": its nearest neighbour lies " +
-                            fmt(e.radius_for_two) + " away, so the radius must exceed that");
+                            fmt(scale.to_model(e.radius_for_two)) + " away, so the radius must exceed that");
     throw InvalidArgument("fewer than two vertices lie " + within + ": the radius must exceed " +
-                          fmt(e.radius_for_two) + " to reach two");
+                          fmt(scale.to_model(e.radius_for_two)) + " to reach two");
   }
   if (sigma_s_used && !(e.sigma_s > 0))
     throw InvalidArgument("the " + std::to_string(e.neighbours) + " vertices " + within +

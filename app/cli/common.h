@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <functional>
 #include <memory>
 #include <string>
@@ -56,6 +57,30 @@ void save(const Mesh& mesh, const std::string& out, const SaveOptions& so);
 // ("--sigma-c, --sigma-s"); empty if nothing is in mean edges.
 void check_edge_units(const std::string& path, double edge, const std::string& instead);
 
+// The frame the CLI computes in. Coordinates of ~1e80 and more overflow the
+// filter's squares (a normal is a cross product of edges, squared to
+// normalise: x^4), ~1e-100 and less underflow them, so every vertex was left
+// "fixed". A mesh whose largest |coordinate| lies outside [2^-64, 2^64] is
+// therefore scaled by a power of two into [0.5, 1) for the computation and
+// back before saving: exact, since only exponents change, and the filter is
+// the same in both frames (it has no length constant of its own; the one
+// exception, the optional GNF floor of sigma_s at 1e-12, applies in the work
+// frame). Meshes within that range are not touched at all. Vertices on no
+// face are left as they are (never moved, and not worth a lossy underflow).
+struct ModelScale {
+  int exp2 = 0;    // model = work * 2^exp2
+  double largest = 0;  // largest |coordinate| of a vertex on a face, model units
+  double to_work(double model) const { return std::ldexp(model, -exp2); }
+  double to_model(double work) const { return std::ldexp(work, exp2); }
+  // A volume (length^3) of the work frame in model units, which may lie
+  // beyond double's range (1e160^3), so formatted directly.
+  std::string volume(double work) const;
+};
+ModelScale to_work_frame(Mesh& mesh);
+void to_model_frame(Mesh& mesh, const ModelScale& scale);
+// The line `denoise` and `estimate` print when the mesh was scaled; "" if not.
+std::string frame_note(const ModelScale& scale);
+
 // What `denoise --estimate-at` and `estimate` check of the paper's estimate.
 // Fewer than two vertices have no spread of offsets: refused, with the radius
 // that would reach two. A sigma_s of 0 is refused when it would be used
@@ -63,7 +88,9 @@ void check_edge_units(const std::string& path, double edge, const std::string& i
 // `centre` names the centre in messages ("vertex 2220"); `is_vertex`: the
 // centre is a vertex (counted among the estimate's vertices).
 inline constexpr std::size_t kSteadyEstimate = 8;
-void check_estimate(const EstimatedParams& e, const std::string& centre, bool is_vertex, bool sigma_s_used);
+// `e` is in the work frame of `scale`; messages are in model units.
+void check_estimate(const EstimatedParams& e, const std::string& centre, bool is_vertex, bool sigma_s_used,
+                    const ModelScale& scale);
 
 // --threads as the filter should take it: above the machine's hardware
 // threads it is capped, with a note on stderr.

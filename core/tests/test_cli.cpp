@@ -10,6 +10,8 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <cmath>
+#include <iterator>
 #include <string>
 #include <thread>
 #include <utility>
@@ -38,6 +40,12 @@ Run bmd_cli(const std::string& args, const fs::path& dir) {
 }
 
 std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+
+std::string printed(const char* format, double x) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, x);
+  return buf;
+}
 
 double value_of(const std::string& text, const std::string& key) {
   auto pos = text.find(key + "=");
@@ -390,4 +398,66 @@ TEST(Cli, EstimateRadiusTooSmallSaysWhatReaches) {
                    "sigma_s would be 0: pick a noisy region or give --sigma-s\n");
   r = bmd_cli("denoise " + q(flat) + " -o " + q(dir / "o.ply") + " --estimate-at 0 --radius 1.5 --sigma-s 0.1", dir);
   EXPECT_EQ(r.code, 0) << r.err;
+}
+
+// Issue 13 item 19: any finite scale. Fandisk scaled by 2^k (exact) must give
+// the same result scaled by 2^k as at its own scale: at 1e160 the defaults were
+// "sigma_c ... (got inf)", at 1e80 and 1e-100 every vertex stayed "fixed", at
+// 1e-200 "no edge of non-zero length". Powers of two keep the comparison exact.
+TEST(Cli, AnyFiniteScaleGivesTheScaledResult) {
+  auto dir = test::scratch_dir("cli-scale");
+  const Mesh base = load_mesh(test::asset_path("fandisk-noisy.obj"));
+  save_mesh(base, dir / "k0.ply");
+  const std::string opts[] = {"--iterations 2 --preserve-volume", "--adaptive --iterations 1",
+                              "--neighbourhood ball --iterations 1", "--estimate-at 2220 --radius-edges 1.5 --iterations 1"};
+  // The frame line: the largest |coordinate| and the power of two applied.
+  const std::pair<int, std::string> scales[] = {
+      {532, "frame: coordinates up to 2.51647e+161, computed scaled by 2^-537 (exact); all figures in model units\n"},
+      {270, "frame: coordinates up to 3.39572e+82, computed scaled by 2^-275 (exact); all figures in model units\n"},
+      {-335, "frame: coordinates up to 2.55732e-100, computed scaled by 2^330 (exact); all figures in model units\n"},
+      {-665, "frame: coordinates up to 1.16919e-199, computed scaled by 2^660 (exact); all figures in model units\n"}};
+  auto moved_fixed = [](const std::string& out) {  // "moved 6475, fixed 0" of iteration 1
+    const auto b = out.find("moved "), e = out.find(", mean neighbours");
+    return b < e && e != std::string::npos ? out.substr(b, e - b) : "(none)";
+  };
+  auto scaled = [](Mesh m, int k) {
+    std::vector<Vec3> p = positions(m);
+    for (Vec3& x : p)
+      for (int c = 0; c < 3; ++c) x[c] = std::ldexp(x[c], k);
+    set_positions(m, p);
+    return m;
+  };
+  for (std::size_t o = 0; o < std::size(opts); ++o) {
+    auto ref = bmd_cli("denoise " + q(dir / "k0.ply") + " -o " + q(dir / ("r" + std::to_string(o) + ".ply")) + " " +
+                           opts[o], dir);
+    ASSERT_EQ(ref.code, 0) << ref.err;
+    EXPECT_EQ(ref.out.find("frame:"), std::string::npos);  // at its own scale the mesh is not touched
+    const Mesh expect = load_mesh(dir / ("r" + std::to_string(o) + ".ply"));
+    for (const auto& [k, frame] : scales) {
+      const std::string tag = std::to_string(k) + "-" + std::to_string(o);
+      if (o == 0) save_mesh(scaled(base, k), dir / ("k" + std::to_string(k) + ".ply"));
+      auto r = bmd_cli("denoise " + q(dir / ("k" + std::to_string(k) + ".ply")) + " -o " + q(dir / (tag + ".ply")) +
+                           " " + opts[o], dir);
+      ASSERT_EQ(r.code, 0) << opts[o] << " at 2^" << k << ": " << r.err;
+      EXPECT_EQ(r.out.rfind(frame, 0), 0u) << r.out;
+      EXPECT_EQ(moved_fixed(r.out), moved_fixed(ref.out)) << r.out;  // not all "fixed"
+      const Mesh got = load_mesh(dir / (tag + ".ply"));
+      ASSERT_EQ(got.n_vertices(), expect.n_vertices());
+      EXPECT_EQ(positions_hash(scaled(expect, k)), positions_hash(got)) << opts[o] << " at 2^" << k;
+    }
+  }
+  // Model-unit options are scaled into the frame and printed back.
+  const double sc = std::ldexp(0.1, -665), ss = std::ldexp(0.03, -665);
+  auto r = bmd_cli("denoise " + q(dir / "k-665.ply") + " -o " + q(dir / "m.ply") + " --iterations 1 --sigma-c " +
+                       printed("%.17g", sc) + " --sigma-s " + printed("%.17g", ss), dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("parameters: sigma_c=" + printed("%g", sc) + " sigma_s=" + printed("%g", ss) +
+                       " rho=" + printed("%g", 2 * sc)), std::string::npos) << r.out;
+  // 20.2834 (fandisk's volume) * 2^-1995 lies beyond double's range, and is printed.
+  EXPECT_NE(r.out.find("volume: 5.65326e-600 -> "), std::string::npos) << r.out;
+  r = bmd_cli("estimate " + q(dir / "k532.ply") + " --vertex 2220 --radius-edges 1.5", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto e = estimate_parameters(base, 2220, 1.5 * mean_edge_length(base));
+  EXPECT_EQ(value_of(r.out, "sigma_s"), std::ldexp(e.sigma_s, 532));
+  EXPECT_EQ(value_of(r.out, "neighbours"), static_cast<double>(e.neighbours));
 }
