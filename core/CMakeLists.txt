@@ -39,6 +39,7 @@ add_library(bmd_core STATIC
   volume.cpp
   curvature.cpp
   estimate.cpp
+  closest_point.cpp  # nearest surface point by a linear scan (one pick)
   noise.cpp
   metrics.cpp
   ${BMD_SMOOTHING_SOURCES}
@@ -84,7 +85,7 @@ endif()
 # Installed: the static library, the public headers (not parallel.h, which is
 # internal), and a CMake package: find_package(bmd CONFIG) -> bmd::core.
 set(BMD_PUBLIC_HEADERS
-  errors.h progress.h mesh.h topology.h io.h atomic_file.h bilateral.h smoothing.h volume.h curvature.h estimate.h noise.h metrics.h)
+  errors.h progress.h mesh.h topology.h io.h atomic_file.h bilateral.h smoothing.h volume.h curvature.h estimate.h closest_point.h noise.h metrics.h)
 install(TARGETS bmd_core bmd_openmesh bmd_tinyobjloader EXPORT bmdTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
 install(FILES ${BMD_PUBLIC_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/bmd COMPONENT dev)

@@ -22,6 +22,7 @@ set(BMD_CORE_TESTS
   test_volume
   test_curvature
   test_estimate
+  test_closest_point
   test_noise
   test_metrics
   test_regressions
