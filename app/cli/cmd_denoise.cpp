@@ -18,6 +18,7 @@ struct DenoiseArgs {
   std::string in, out;
   std::optional<double> sigma_c, sigma_c_edges, sigma_s, sigma_s_edges, rho, radius, radius_edges;
   std::optional<int> estimate_at;
+  std::optional<std::string> estimate_at_point;
   bool adaptive = false, preserve_volume = false, include_self = false, overwrite = false, ascii = false;
   int iterations = 3, normal_rings = 1, threads = 0;
   std::string neighbourhood = "connected", normal_weighting = "area";
@@ -29,12 +30,14 @@ int run_denoise(const DenoiseArgs& a) {
   Mesh mesh = load(a.in, &rep);
   for (const auto& n : rep.notes) std::cout << "note: " << n << "\n";  // as `bmd info` prints them
   const ModelScale scale = to_work_frame(mesh);  // lengths below are in its work frame
+  std::cout << frame_note(scale);
+  const bool estimating = a.estimate_at || a.estimate_at_point;
   const double edge = mean_edge_length(mesh);
   std::string in_edges;  // the model-unit options replacing what is in mean edges
   auto add = [&](bool used, const char* option) {
     if (used) in_edges += (in_edges.empty() ? "" : ", ") + std::string(option);
   };
-  const bool defaults = !a.estimate_at && !a.adaptive;
+  const bool defaults = !estimating && !a.adaptive;
   add(a.sigma_c_edges || (defaults && !a.sigma_c), "--sigma-c");
   add(a.sigma_s_edges || (defaults && !a.sigma_s), "--sigma-s");
   add(a.radius_edges.has_value(), "--radius");
@@ -48,23 +51,27 @@ int run_denoise(const DenoiseArgs& a) {
   p.neighbourhood = a.neighbourhood == "ball" ? Neighbourhood::Ball : Neighbourhood::Connected;
   p.normal_weighting = a.normal_weighting == "unit-sum" ? NormalWeighting::UnitSum : NormalWeighting::Area;
   std::string how;
+  const double r = a.radius ? scale.to_work(*a.radius) : a.radius_edges ? *a.radius_edges * edge : 0;
   if (a.estimate_at) {
-    double r = a.radius ? scale.to_work(*a.radius) : *a.radius_edges * edge;
     auto e = estimate_parameters(mesh, *a.estimate_at, r);
     check_estimate(e, "vertex " + std::to_string(*a.estimate_at), true, !a.sigma_s && !a.sigma_s_edges, scale);
     p = e.to_params(p);
     how = "estimated at vertex " + std::to_string(*a.estimate_at) + " from " + std::to_string(e.neighbours) + " neighbours";
+  } else if (a.estimate_at_point) {
+    auto pick = estimate_at_point(a.in, mesh, parse_point(*a.estimate_at_point), r, !a.sigma_s && !a.sigma_s_edges, scale);
+    std::cout << "estimate point: " << describe(pick, scale) << "\n";
+    p = pick.estimate.to_params(p);
+    how = "estimated at that point from " + std::to_string(pick.estimate.neighbours) + " vertices";
   }
   if (a.sigma_c) p.sigma_c = scale.to_work(*a.sigma_c);
   if (a.sigma_c_edges) p.sigma_c = *a.sigma_c_edges * edge;
   if (a.sigma_s) p.sigma_s = scale.to_work(*a.sigma_s);
   if (a.sigma_s_edges) p.sigma_s = *a.sigma_s_edges * edge;
   if (a.rho) p.rho = scale.to_work(*a.rho);
-  else if (!a.estimate_at) p.rho = 0;  // 2 sigma_c
-  if (a.estimate_at && (a.sigma_c || a.sigma_c_edges)) p.rho = 2 * p.sigma_c;
+  else if (!estimating) p.rho = 0;  // 2 sigma_c
+  if (estimating && (a.sigma_c || a.sigma_c_edges)) p.rho = 2 * p.sigma_c;
   if (!p.adaptive) p = resolve_params(p, edge);  // in model units, to print them
 
-  std::cout << frame_note(scale);
   if (p.adaptive)
     std::cout << "parameters: adaptive (per vertex sigma_c = shortest edge, sigma_s = std of |h|)\n";
   else
@@ -110,8 +117,10 @@ Subcommand add_denoise(CLI::App& app) {
   auto* rho = den->add_option("--rho", d.rho, "Neighbourhood radius in model units (default 2 sigma_c)")->check(positive_number());
   auto* est = den->add_option("--estimate-at", d.estimate_at, "The paper's scheme: sigma_c = radius, rho = 2 radius, "
                               "sigma_s = std of offsets around this vertex")->check(non_negative_number());
-  auto* rad = den->add_option("--radius", d.radius, "Radius for --estimate-at, model units")->check(positive_number());
-  auto* rade = den->add_option("--radius-edges", d.radius_edges, "Radius for --estimate-at, mean edge lengths")->check(positive_number());
+  auto* estp = den->add_option("--estimate-at-point", d.estimate_at_point, "The same at the surface point nearest X,Y,Z "
+                               "(model units; what the viewer's pick copies)")->check(point_triple());
+  auto* rad = den->add_option("--radius", d.radius, "Radius for --estimate-at(-point), model units")->check(positive_number());
+  auto* rade = den->add_option("--radius-edges", d.radius_edges, "Radius for --estimate-at(-point), mean edge lengths")->check(positive_number());
   auto* ada = den->add_flag("--adaptive", d.adaptive, "Per vertex: sigma_c = shortest incident edge, sigma_s = std of |h|");
   auto* its = den->add_option("--iterations", d.iterations, "Number of iterations (default 3; see --method)")->check(non_negative_number());
   auto* pv = den->add_flag("--preserve-volume", d.preserve_volume, "Rescale about the centroid to keep the volume after each step");
@@ -128,12 +137,15 @@ Subcommand add_denoise(CLI::App& app) {
   sc->excludes(sce);
   ss->excludes(sse);
   rad->excludes(rade);
-  rad->needs(est);
-  rade->needs(est);
-  ada->excludes(est)->excludes(sc)->excludes(sce)->excludes(ss)->excludes(sse);
+  est->excludes(estp);
+  ada->excludes(est)->excludes(estp)->excludes(sc)->excludes(sce)->excludes(ss)->excludes(sse);
   den->callback([&d] {
     if (d.estimate_at && !d.radius && !d.radius_edges)
       throw CLI::ValidationError("--estimate-at", "needs --radius or --radius-edges");
+    if (d.estimate_at_point && !d.radius && !d.radius_edges)
+      throw CLI::ValidationError("--estimate-at-point", "needs --radius or --radius-edges");
+    if ((d.radius || d.radius_edges) && !d.estimate_at && !d.estimate_at_point)
+      throw CLI::ValidationError(d.radius ? "--radius" : "--radius-edges", "needs --estimate-at or --estimate-at-point");
   });
 
   // --method and the other methods' options; the options above are the

@@ -39,7 +39,39 @@ CLI::Validator number_check(bool zero_ok) {
       zero_ok ? "NONNEGATIVE" : "POSITIVE");
 }
 
+// The three numbers of "X,Y,Z", or false.
+bool split_point(const std::string& s, Vec3& out) {
+  const char* c = s.c_str();
+  for (int k = 0; k < 3; ++k) {
+    char* end = nullptr;
+    out[k] = std::strtod(c, &end);
+    if (end == c || !std::isfinite(out[k])) return false;
+    c = end;
+    if (k < 2) {
+      if (*c != ',') return false;
+      ++c;
+    }
+  }
+  return *c == '\0';
+}
+
 }  // namespace
+
+CLI::Validator point_triple() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        Vec3 p;
+        if (!split_point(s, p)) return "must be X,Y,Z: three finite numbers separated by commas (got '" + s + "')";
+        return {};
+      },
+      "X,Y,Z");
+}
+
+Vec3 parse_point(const std::string& text) {
+  Vec3 p(0, 0, 0);
+  if (!split_point(text, p)) throw InvalidArgument("not a point X,Y,Z: '" + text + "'");
+  return p;
+}
 
 CLI::Validator positive_number() { return number_check(false); }
 CLI::Validator non_negative_number() { return number_check(true); }
@@ -155,6 +187,27 @@ void check_estimate(const EstimatedParams& e, const std::string& centre, bool is
   if (e.neighbours < kSteadyEstimate)
     std::cerr << "bmd: warning: the estimate rests on only " << e.neighbours << " vertices " << within
               << "; with fewer than " << kSteadyEstimate << ", sigma_s is unsteady: a larger radius steadies it\n";
+}
+
+PointPick estimate_at_point(const std::string& path, const Mesh& mesh, const Vec3& query, double radius,
+                            bool sigma_s_used, const ModelScale& scale) {
+  PointPick pick;
+  const Vec3 q(scale.to_work(query[0]), scale.to_work(query[1]), scale.to_work(query[2]));
+  pick.surface = closest_surface_point(mesh, q);
+  if (pick.surface.face < 0) throw InvalidMesh(path + ": the mesh has no face, so no surface point to estimate at");
+  pick.estimate = estimate_parameters(mesh, pick.surface.face, pick.surface.barycentric, radius);
+  check_estimate(pick.estimate, "the surface point nearest " + fmt(query[0]) + "," + fmt(query[1]) + "," + fmt(query[2]),
+                 false, sigma_s_used, scale);
+  return pick;
+}
+
+std::string describe(const PointPick& pick, const ModelScale& scale) {
+  const SurfacePoint& s = pick.surface;
+  const Vec3& b = s.barycentric;
+  return exact(scale.to_model(s.point[0])) + "," + exact(scale.to_model(s.point[1])) + "," +
+         exact(scale.to_model(s.point[2])) + " on face " + std::to_string(s.face) + " (barycentric " + fmt(b[0]) +
+         ", " + fmt(b[1]) + ", " + fmt(b[2]) + "), nearest vertex " + std::to_string(pick.estimate.nearest_vertex) +
+         ", " + fmt(scale.to_model(s.distance)) + " from the given point";
 }
 
 // More threads than the machine runs at once buy nothing (the result is the

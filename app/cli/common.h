@@ -2,6 +2,7 @@
 // progress line, and loading/saving with the CLI's own hints.
 #pragma once
 
+#include "core/closest_point.h"
 #include "core/estimate.h"
 #include "core/io.h"
 
@@ -31,6 +32,9 @@ inline std::string exact(double x) { return fmt(x, 17); }
 // non-numbers, NaN and infinities.
 CLI::Validator positive_number();      // > 0
 CLI::Validator non_negative_number();  // >= 0
+// "X,Y,Z": three finite numbers separated by commas (no spaces needed).
+CLI::Validator point_triple();
+Vec3 parse_point(const std::string& text);  // a text point_triple() accepted
 
 // A progress line on stderr that redraws in place on a terminal and stays quiet
 // otherwise (logs get one line per iteration instead).
@@ -91,6 +95,20 @@ inline constexpr std::size_t kSteadyEstimate = 8;
 // `e` is in the work frame of `scale`; messages are in model units.
 void check_estimate(const EstimatedParams& e, const std::string& centre, bool is_vertex, bool sigma_s_used,
                     const ModelScale& scale);
+
+// A pick by position (`--estimate-at-point`, `estimate --point`): the surface
+// point nearest `query` (model units) on `mesh` (in the work frame of
+// `scale`), and the paper's estimate there, checked as check_estimate does.
+// Throws InvalidMesh naming `path` if the mesh has no face.
+struct PointPick {
+  SurfacePoint surface;      // work frame
+  EstimatedParams estimate;  // work frame
+};
+PointPick estimate_at_point(const std::string& path, const Mesh& mesh, const Vec3& query, double radius,
+                            bool sigma_s_used, const ModelScale& scale);
+// The point in model units with 17 digits (so it can be given again exactly),
+// its face, weights, nearest vertex and distance from the query.
+std::string describe(const PointPick& pick, const ModelScale& scale);
 
 // --threads as the filter should take it: above the machine's hardware
 // threads it is capped, with a note on stderr.

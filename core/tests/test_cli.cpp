@@ -461,3 +461,72 @@ TEST(Cli, AnyFiniteScaleGivesTheScaledResult) {
   EXPECT_EQ(value_of(r.out, "sigma_s"), std::ldexp(e.sigma_s, 532));
   EXPECT_EQ(value_of(r.out, "neighbours"), static_cast<double>(e.neighbours));
 }
+
+// Issue 13 item 4 (the command-line half): a pick by position, as the viewer
+// copies it, is the surface point nearest it: a face and weights.
+TEST(Cli, EstimateAtAPointUsesTheNearestSurfacePoint) {
+  auto dir = test::scratch_dir("cli-point");
+  auto in = test::asset_path("fandisk-noisy.obj");
+  const Mesh m = load_mesh(in);
+  const double r = 1.5 * mean_edge_length(m);
+  // A point inside face 5156 (weights 0.2, 0.3, 0.5 of its corners).
+  const int face = 5156;
+  const Vec3 w(0.2, 0.3, 0.5);
+  Vec3 c[3];
+  int k = 0;
+  for (auto v : m.fv_range(m.face_handle(face))) c[k++] = m.point(v);
+  const Vec3 x = c[0] * w[0] + c[1] * w[1] + c[2] * w[2];
+  const std::string xyz = printed("%.17g", x[0]) + "," + printed("%.17g", x[1]) + "," + printed("%.17g", x[2]);
+  auto r1 = bmd_cli("estimate " + q(in) + " --point " + xyz + " --radius-edges 1.5", dir);
+  ASSERT_EQ(r1.code, 0) << r1.err;
+  EXPECT_EQ(value_of(r1.out, "face"), face);
+  EXPECT_LT(value_of(r1.out, "distance"), 1e-15);
+  const auto lib = estimate_parameters(m, face, w, r);
+  EXPECT_NEAR(value_of(r1.out, "sigma_s"), lib.sigma_s, 1e-12 * lib.sigma_s);
+  EXPECT_EQ(value_of(r1.out, "neighbours"), static_cast<double>(lib.neighbours));
+  EXPECT_EQ(value_of(r1.out, "nearest_vertex"), lib.nearest_vertex);
+  EXPECT_NE(r1.out.find("\nbarycentric=0.2"), std::string::npos) << r1.out;
+  // Off the surface: the point above vertex 2220 along its normal picks it.
+  const Vec3 v = m.point(m.vertex_handle(2220));
+  const auto at_vertex = estimate_parameters(m, 2220, r);
+  const Vec3 above = v + at_vertex.normal * 0.01;
+  const std::string pt = printed("%.17g", above[0]) + "," + printed("%.17g", above[1]) + "," + printed("%.17g", above[2]);
+  auto d = bmd_cli("denoise " + q(in) + " -o " + q(dir / "p.ply") + " --estimate-at-point " + pt +
+                       " --radius-edges 1.5 --iterations 1", dir);
+  ASSERT_EQ(d.code, 0) << d.err;
+  EXPECT_EQ(d.err, "");
+  const auto line = d.out.substr(0, d.out.find('\n'));
+  EXPECT_EQ(line.rfind("estimate point: ", 0), 0u) << line;
+  EXPECT_NE(line.find(", nearest vertex 2220, "), std::string::npos) << line;
+  EXPECT_NE(d.out.find("; estimated at that point from 13 vertices)"), std::string::npos) << d.out;
+  // Bad points and missing pieces are usage errors.
+  const std::string help = "Run with --help for more information.\n";
+  const std::pair<std::string, std::string> bad[] = {
+      {"estimate " + q(in) + " --point 1,2 --radius 1",
+       "--point: must be X,Y,Z: three finite numbers separated by commas (got '1,2')\n"},
+      {"estimate " + q(in) + " --point 1,2,inf --radius 1",
+       "--point: must be X,Y,Z: three finite numbers separated by commas (got '1,2,inf')\n"},
+      {"estimate " + q(in) + " --radius 1", "--vertex or --point is required\n"},
+      {"denoise " + q(in) + " -o " + q(dir / "o.ply") + " --estimate-at-point 1,2,3",
+       "--estimate-at-point: needs --radius or --radius-edges\n"},
+      {"denoise " + q(in) + " -o " + q(dir / "o.ply") + " --radius 1", "--radius: needs --estimate-at or --estimate-at-point\n"},
+  };
+  for (const auto& [args, msg] : bad) {
+    auto r = bmd_cli(args, dir);
+    EXPECT_EQ(r.code, 2) << args;
+    EXPECT_EQ(r.err, msg + help) << args;
+  }
+  // Too small a radius at a point says what reaches two vertices.
+  auto small = bmd_cli("estimate " + q(in) + " --point " + xyz + " --radius 1e-6", dir);
+  EXPECT_EQ(small.code, 2);
+  EXPECT_EQ(small.err.rfind("bmd: error: fewer than two vertices lie within radius 1e-06 of the surface point nearest " +
+                                printed("%g", x[0]) + "," + printed("%g", x[1]) + "," + printed("%g", x[2]) +
+                                ": the radius must exceed ", 0), 0u) << small.err;
+  // A mesh without faces has no surface point.
+  auto cloud = dir / "cloud.obj";
+  test::write_text(cloud, "v 0 0 0\nv 1 0 0\n");
+  auto none = bmd_cli("estimate " + q(cloud) + " --point 0,0,0 --radius 1", dir);
+  EXPECT_EQ(none.code, 1);
+  EXPECT_EQ(none.err, "bmd: error: " + cloud.string() + ": the mesh has no face, so no surface point to estimate at\n");
+  EXPECT_FALSE(fs::exists(dir / "o.ply"));
+}
