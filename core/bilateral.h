@@ -35,6 +35,18 @@ enum class Neighbourhood {
   Ball,       // every surface vertex within rho, found with a spatial grid
 };
 
+// Adaptive mode's sigma_s: the standard deviation of |h| over which vertices.
+enum class AdaptiveSigmaS {
+  Neighbours,  // over the neighbours q (default): the centre is not one of them
+  // As the GNF code (Zhang et al. 2015, BilateralMeshDenoising.cpp, the other
+  // public implementation of this filter) computes it: the population standard
+  // deviation of |h| over the neighbours and the centre (h = 0), raised by
+  // 1e-12 (model units) when below 1e-12. With include_self and
+  // NormalWeighting::UnitSum this is that code's filter (`bmd denoise
+  // --adaptive --include-self --normal-weighting unit-sum --adaptive-sigma-s gnf`).
+  WithCentreGnf,
+};
+
 // The default sigmas, in mean edge lengths of the mesh: a one-edge closeness
 // window, and offsets up to about a third of an edge treated as noise (what
 // `bmd denoise` uses when no sigma is given).
@@ -61,6 +73,7 @@ struct BilateralParams {
   // Per vertex: sigma_c = shortest incident edge, rho = 2 sigma_c,
   // sigma_s = standard deviation of |h| over that neighbourhood.
   bool adaptive = false;
+  AdaptiveSigmaS adaptive_sigma_s = AdaptiveSigmaS::Neighbours;  // read only when adaptive
   int threads = 0;  // 0 = all hardware threads; the result is the same for any count
 };
 

@@ -123,11 +123,15 @@ std::vector<Vec3> reference_step(const Mesh& m, const BilateralParams& p) {
     }
     if (q.empty()) continue;
     if (p.adaptive) {  // sigma_s = the standard deviation of |h| over the neighbourhood
+      // GNF: over the neighbours and the centre, whose |h| is 0 (bilateral.h).
+      const bool gnf = p.adaptive_sigma_s == AdaptiveSigmaS::WithCentreGnf;
+      const double count = static_cast<double>(q.size()) + (gnf ? 1 : 0);
       double m1 = 0, m2 = 0;
       for (double hi : h) m1 += std::abs(hi), m2 += hi * hi;
-      m1 /= static_cast<double>(q.size());
-      m2 /= static_cast<double>(q.size());
+      m1 /= count;
+      m2 /= count;
       sigma_s = std::sqrt(std::max(0.0, m2 - m1 * m1));
+      if (gnf && sigma_s < 1e-12) sigma_s += 1e-12;  // that code's floor
       if (!(sigma_s > 0)) continue;
     }
     double sum = 0, norm = 0;

@@ -254,9 +254,13 @@ BilateralStats step(Mesh& mesh, const BilateralParams& params, const MeshTopolog
       const double sc = f.sigma_c_v[vi];
       inv2sc2 = 1.0 / (2 * sc * sc);
       for (std::size_t k = 0; k < cnt; ++k) s.w[k] = std::abs(h[k]), s.wh[k] = h[k] * h[k];
-      const double m1 = kern.order_free_sum(s.w.data(), count) / count;
-      const double m2 = kern.order_free_sum(s.wh.data(), count) / count;
-      const double ss = std::sqrt(std::max(0.0, m2 - m1 * m1));
+      // The GNF convention also counts the centre's |h| = 0 (bilateral.h).
+      const bool gnf = params.adaptive_sigma_s == AdaptiveSigmaS::WithCentreGnf;
+      const double over = gnf ? count + 1.0 : count;
+      const double m1 = kern.order_free_sum(s.w.data(), count) / over;
+      const double m2 = kern.order_free_sum(s.wh.data(), count) / over;
+      double ss = std::sqrt(std::max(0.0, m2 - m1 * m1));
+      if (gnf && ss < 1e-12) ss += 1e-12;
       if (!(ss > 0)) return false;  // all offsets alike: nothing to tell noise from shape
       inv2ss2 = 1.0 / (2 * ss * ss);
     }

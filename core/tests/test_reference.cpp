@@ -19,7 +19,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <functional>
+#include <iostream>
 #include <ostream>
 #include <string>
 
@@ -70,6 +73,13 @@ std::vector<Option> options() {
        [](BilateralParams& p, double) {
          p.normal_rings = 3;
          p.normal_weighting = NormalWeighting::UnitSum;
+       }},
+      {"adaptive_gnf",  // issue 13 item 32: the GNF code's sigma_s
+       [](BilateralParams& p, double) {
+         p.adaptive = true;
+         p.include_self = true;
+         p.normal_weighting = NormalWeighting::UnitSum;
+         p.adaptive_sigma_s = AdaptiveSigmaS::WithCentreGnf;
        }},
       {"preserve_volume", [](BilateralParams& p, double) { p.preserve_volume = true; }},
       {"wide_rho", [](BilateralParams& p, double edge) { p.rho = 3 * edge; }},
@@ -153,4 +163,95 @@ TEST(Reference, IsTheFormulaOnATinyCase) {
   EXPECT_GT(out[0][2], 0.0);
 }
 
+// Issue 13 item 32. One iteration of the adaptive filter as the GNF code
+// (Zhang et al. 2015, BilateralMeshDenoising.cpp) runs it, written out here
+// from its description, independently of core: OpenMesh's vertex normals (the
+// normalised sum of unit face normals); sigma_c = the shortest incident edge;
+// the neighbours grown over edges within 2 sigma_c (inclusive), the centre
+// among them; sigma_s = the population standard deviation of |h| over that
+// list (two passes), raised by 1e-12 when below it; plain sums of the weights.
+std::vector<Vec3> gnf_iteration(const Mesh& mesh) {
+  Mesh m = mesh;
+  m.request_face_normals();
+  m.request_vertex_normals();
+  m.update_normals();
+  std::vector<Vec3> out(m.n_vertices());
+  for (auto v : m.vertices()) {
+    const Vec3 pi = m.point(v), ni = m.normal(v);
+    double sigma_c = 1e10;
+    for (auto w : m.vv_range(v)) sigma_c = std::min(sigma_c, (pi - m.point(w)).norm());
+    std::vector<Mesh::VertexHandle> list;
+    std::vector<bool> seen(m.n_vertices(), false);
+    std::vector<Mesh::VertexHandle> queue{v};
+    seen[v.idx()] = true;
+    for (std::size_t k = 0; k < queue.size(); ++k) {
+      list.push_back(queue[k]);
+      for (auto w : m.vv_range(queue[k]))
+        if (!seen[w.idx()]) {
+          seen[w.idx()] = true;
+          if ((m.point(w) - pi).norm() <= 2 * sigma_c) queue.push_back(w);
+        }
+    }
+    double mean = 0;
+    for (auto q : list) mean += std::abs(OpenMesh::dot(m.point(q) - pi, ni));
+    mean /= static_cast<double>(list.size());
+    double var = 0;
+    for (auto q : list) {
+      const double d = std::abs(OpenMesh::dot(m.point(q) - pi, ni)) - mean;
+      var += d * d;
+    }
+    var /= static_cast<double>(list.size());
+    const double sigma_s = std::sqrt(var) < 1e-12 ? std::sqrt(var) + 1e-12 : std::sqrt(var);
+    double sum = 0, norm = 0;
+    for (auto q : list) {
+      const double t = (pi - m.point(q)).norm(), h = OpenMesh::dot(m.point(q) - pi, ni);
+      const double w = std::exp(-0.5 * t * t / (sigma_c * sigma_c)) * std::exp(-0.5 * h * h / (sigma_s * sigma_s));
+      sum += w * h;
+      norm += w;
+    }
+    out[v.idx()] = pi + ni * (sum / norm);
+  }
+  return out;
+}
+
+double diagonal(const Mesh& m) {
+  Vec3 lo = m.point(m.vertex_handle(0)), hi = lo;
+  for (auto v : m.vertices()) lo.minimize(m.point(v)), hi.maximize(m.point(v));
+  return (hi - lo).norm();
+}
+
 }  // namespace
+
+// bmd with the GNF options follows that code to 1e-12 of the bounding-box
+// diagonal over 5 iterations; with bmd's own sigma_s it does not (so the test
+// can tell). Float32-exact input, as OpenMesh's OBJ reader would give that code.
+TEST(Reference, GnfOptionsReproduceTheGnfCode) {
+  for (const std::string name : {"sphere", "fandisk"}) {
+    Mesh m = name == "sphere" ? noisy(test::icosphere(3), 0.2)
+                              : load_mesh(test::data_path("benchmark/Fandisk0.3/Noisy.obj"));
+    std::vector<Vec3> p = positions(m);
+    for (Vec3& x : p)
+      for (int k = 0; k < 3; ++k) x[k] = static_cast<float>(x[k]);
+    set_positions(m, p);
+    Mesh gnf = m;
+    for (int i = 0; i < 5; ++i) set_positions(gnf, gnf_iteration(gnf));
+    BilateralParams params;
+    params.adaptive = true;
+    params.include_self = true;
+    params.normal_weighting = NormalWeighting::UnitSum;
+    Mesh own = m;
+    bilateral_denoise(own, params, 5);
+    params.adaptive_sigma_s = AdaptiveSigmaS::WithCentreGnf;
+    bilateral_denoise(m, params, 5);
+    const double diag = diagonal(gnf);
+    double worst = 0, worst_own = 0;
+    for (auto v : m.vertices()) {
+      worst = std::max(worst, (m.point(v) - gnf.point(v)).norm());
+      worst_own = std::max(worst_own, (own.point(v) - gnf.point(v)).norm());
+    }
+    EXPECT_LE(worst / diag, 1e-12) << name;
+    EXPECT_GT(worst_own / diag, 1e-6) << name;
+    std::cout << name << ": GNF option " << worst / diag << ", bmd's sigma_s " << worst_own / diag
+              << " of the diagonal\n";
+  }
+}
