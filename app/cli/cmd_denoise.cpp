@@ -21,7 +21,7 @@ struct DenoiseArgs {
   std::optional<std::string> estimate_at_point;
   bool adaptive = false, preserve_volume = false, include_self = false, overwrite = false, ascii = false;
   int iterations = 3, normal_rings = 1, threads = 0;
-  std::string neighbourhood = "connected", normal_weighting = "area";
+  std::string neighbourhood = "connected", normal_weighting = "area", adaptive_sigma_s = "neighbours";
 };
 
 int run_denoise(const DenoiseArgs& a) {
@@ -44,6 +44,7 @@ int run_denoise(const DenoiseArgs& a) {
   check_edge_units(a.in, edge, in_edges);
   BilateralParams p;  // sigmas left at 0 take the core's defaults, relative to the mean edge
   p.adaptive = a.adaptive;
+  if (a.adaptive_sigma_s == "gnf") p.adaptive_sigma_s = AdaptiveSigmaS::WithCentreGnf;
   p.preserve_volume = a.preserve_volume;
   p.include_self = a.include_self;
   p.normal_rings = a.normal_rings;
@@ -73,7 +74,8 @@ int run_denoise(const DenoiseArgs& a) {
   if (!p.adaptive) p = resolve_params(p, edge);  // in model units, to print them
 
   if (p.adaptive)
-    std::cout << "parameters: adaptive (per vertex sigma_c = shortest edge, sigma_s = std of |h|)\n";
+    std::cout << "parameters: adaptive (per vertex sigma_c = shortest edge, sigma_s = std of |h|"
+              << (a.adaptive_sigma_s == "gnf" ? " with the centre, as the GNF code" : "") << ")\n";
   else
     std::cout << "parameters: sigma_c=" << fmt(scale.to_model(p.sigma_c)) << " sigma_s=" << fmt(scale.to_model(p.sigma_s))
               << " rho=" << fmt(scale.to_model(p.rho)) << " (mean edge " << fmt(scale.to_model(edge)) << (how.empty() ? "" : "; " + how) << ")\n";
@@ -122,6 +124,10 @@ Subcommand add_denoise(CLI::App& app) {
   auto* rad = den->add_option("--radius", d.radius, "Radius for --estimate-at(-point), model units")->check(positive_number());
   auto* rade = den->add_option("--radius-edges", d.radius_edges, "Radius for --estimate-at(-point), mean edge lengths")->check(positive_number());
   auto* ada = den->add_flag("--adaptive", d.adaptive, "Per vertex: sigma_c = shortest incident edge, sigma_s = std of |h|");
+  auto* ass = den->add_option("--adaptive-sigma-s", d.adaptive_sigma_s, "neighbours (default) or gnf: also count the "
+                              "centre's h = 0, as the GNF code (Zhang et al. 2015) computes it")
+                  ->check(CLI::IsMember({"neighbours", "gnf"}))
+                  ->needs(ada);
   auto* its = den->add_option("--iterations", d.iterations, "Number of iterations (default 3; see --method)")->check(non_negative_number());
   auto* pv = den->add_flag("--preserve-volume", d.preserve_volume, "Rescale about the centroid to keep the volume after each step");
   auto* nr = den->add_option("--normal-rings", d.normal_rings, "Rings of faces averaged for the normal (default 1)")->check(CLI::Range(1, 16));
@@ -151,7 +157,7 @@ Subcommand add_denoise(CLI::App& app) {
   // --method and the other methods' options; the options above are the
   // bilateral filter's (--sigma-c-edges also normal-bilateral's spatial sigma).
   auto methods = std::make_shared<MethodOptions>(den);
-  for (CLI::Option* o : {sc, ss, sse, rho, est, rad, rade, ada, pv, nr, nw, nb, is}) methods->belongs_to(o, {"bilateral"});
+  for (CLI::Option* o : {sc, ss, sse, rho, est, estp, rad, rade, ada, ass, pv, nr, nw, nb, is}) methods->belongs_to(o, {"bilateral"});
   methods->belongs_to(sce, {"bilateral", "normal-bilateral"});
 
   return {den, [args, methods, its] {

@@ -1,5 +1,6 @@
 // Runs the real `bmd` binary as a user would and checks its output, exit codes
 // and files.
+#include "core/bilateral.h"
 #include "core/estimate.h"
 #include "core/io.h"
 #include "fixtures.h"
@@ -529,4 +530,33 @@ TEST(Cli, EstimateAtAPointUsesTheNearestSurfacePoint) {
   EXPECT_EQ(none.code, 1);
   EXPECT_EQ(none.err, "bmd: error: " + cloud.string() + ": the mesh has no face, so no surface point to estimate at\n");
   EXPECT_FALSE(fs::exists(dir / "o.ply"));
+}
+
+// Issue 13 item 32: the GNF code's adaptive sigma_s from the command line.
+TEST(Cli, AdaptiveSigmaSAsTheGnfCode) {
+  auto dir = test::scratch_dir("cli-gnf");
+  auto in = test::data_path("benchmark/Fandisk0.3/Noisy.obj");
+  const std::string gnf = " --adaptive --include-self --normal-weighting unit-sum --iterations 2";
+  auto r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "g.ply") + gnf + " --adaptive-sigma-s gnf", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("parameters: adaptive (per vertex sigma_c = shortest edge, sigma_s = std of |h| with the "
+                        "centre, as the GNF code)\n", 0), 0u) << r.out;
+  Mesh m = load_mesh(in);
+  BilateralParams p;
+  p.adaptive = true;
+  p.include_self = true;
+  p.normal_weighting = NormalWeighting::UnitSum;
+  p.adaptive_sigma_s = AdaptiveSigmaS::WithCentreGnf;
+  bilateral_denoise(m, p, 2);
+  EXPECT_EQ(positions_hash(load_mesh(dir / "g.ply")), positions_hash(m));
+  r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "n.ply") + gnf + " --adaptive-sigma-s neighbours", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(positions_hash(load_mesh(dir / "n.ply")), positions_hash(m));
+  r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "x.ply") + " --adaptive-sigma-s gnf", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "--adaptive-sigma-s requires --adaptive\nRun with --help for more information.\n");
+  r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "x.ply") + " --adaptive --adaptive-sigma-s gfn", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("gfn"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "x.ply"));
 }
