@@ -230,4 +230,10 @@ void check_edge_units(const std::string& path, double edge, const std::string& i
                       "undefined: give them in model units (" + instead + ")");
 }
 
+void check_method_edge_units(const std::string& path, double edge, bool used, const std::string& method) {
+  if (used && !(edge > 0))
+    throw InvalidMesh(path + ": the mesh has no edge of non-zero length, and --method " + method +
+                      " measures its lengths in mean edges");
+}
+
 }  // namespace bmd::cli

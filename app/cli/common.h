@@ -60,6 +60,8 @@ void save(const Mesh& mesh, const std::string& out, const SaveOptions& so);
 // of non-zero length. `instead`: the options in model units that replace them
 // ("--sigma-c, --sigma-s"); empty if nothing is in mean edges.
 void check_edge_units(const std::string& path, double edge, const std::string& instead);
+// The same for a --method whose lengths are all in mean edges (`used`).
+void check_method_edge_units(const std::string& path, double edge, bool used, const std::string& method);
 
 // The frame the CLI computes in. Coordinates of ~1e80 and more overflow the
 // filter's squares (a normal is a cross product of edges, squared to

@@ -138,7 +138,7 @@ int MethodOptions::run(const DenoiseCommon& c) const {
   const bool umbrella = a.method == "laplacian" || a.method == "taubin" ||
                         (a.method == "implicit" && a.op == "umbrella");
   const bool centroid_default = a.method == "normal-bilateral" && !c.sigma_c_edges;
-  check_edge_units(edge, !umbrella && !centroid_default);
+  check_method_edge_units(c.in, edge, !umbrella && !centroid_default, a.method);
   const int iterations = c.iterations.value_or(default_iterations(a.method));
   const double v0 = signed_volume(mesh).volume;
   Progress prog;

@@ -281,6 +281,12 @@ TEST(Cli, MeshWithoutEdgeLengthRefusesEdgeUnits) {
     EXPECT_EQ(r.code, 1) << args;
     EXPECT_EQ(r.err, msg + options + ")\n") << args;
   }
+  // A comparison method with lengths only in mean edges says so.
+  auto jr = bmd_cli("denoise " + q(in) + " -o " + q(dir / "o.obj") + " --method jones", dir);
+  EXPECT_EQ(jr.code, 1);
+  EXPECT_EQ(jr.err, "bmd: error: " + in.string() +
+                        ": the mesh has no edge of non-zero length, and --method jones measures its lengths in mean "
+                        "edges\n");
   auto cloud = dir / "cloud.obj";  // points only, no face at all
   test::write_text(cloud, "v 0 0 0\nv 1 0 0\nv 0 1 0\n");
   auto c = bmd_cli("denoise " + q(cloud) + " -o " + q(dir / "o.obj"), dir);
