@@ -58,6 +58,7 @@ add_library(bmd_core STATIC
   volume.cpp
   curvature.cpp
   estimate.cpp
+  closest_point.cpp  # nearest surface point by a linear scan (one pick)
   noise.cpp
   metrics.cpp
   ${BMD_SMOOTHING_SOURCES}
@@ -105,7 +106,7 @@ endif()
 # Installed: the static library, the public headers (not parallel.h, which is
 # internal), and a CMake package: find_package(bmd CONFIG) -> bmd::core.
 set(BMD_PUBLIC_HEADERS
-  errors.h progress.h mesh.h topology.h io.h atomic_file.h bilateral.h smoothing.h volume.h curvature.h estimate.h
+  errors.h progress.h mesh.h topology.h io.h atomic_file.h bilateral.h smoothing.h volume.h curvature.h estimate.h closest_point.h
   noise.h metrics.h evaluate.h self_intersections.h probe.h iteration_record.h stop_rule.h)
 install(TARGETS bmd_core bmd_core_exact bmd_openmesh bmd_tinyobjloader bmd_embree bmd_cgal bmd_tbb EXPORT bmdTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)

@@ -4,9 +4,13 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <thread>
 
 namespace fs = std::filesystem;
 
@@ -17,6 +21,60 @@ std::string fmt(double x, int digits) {
   std::snprintf(buf, sizeof buf, "%.*g", digits, x);
   return buf;
 }
+
+namespace {
+
+// The string as a finite number, or an explanation of why it is not one.
+CLI::Validator number_check(bool zero_ok) {
+  const std::string want = zero_ok ? ">= 0" : "> 0";
+  return CLI::Validator(
+      [zero_ok, want](std::string& s) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(s.c_str(), &end);
+        if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(v))
+          return "must be a finite number " + want + " (got '" + s + "')";
+        if (zero_ok ? !(v >= 0) : !(v > 0)) return "must be " + want + " (got " + s + ")";
+        return {};
+      },
+      zero_ok ? "NONNEGATIVE" : "POSITIVE");
+}
+
+// The three numbers of "X,Y,Z", or false.
+bool split_point(const std::string& s, Vec3& out) {
+  const char* c = s.c_str();
+  for (int k = 0; k < 3; ++k) {
+    char* end = nullptr;
+    out[k] = std::strtod(c, &end);
+    if (end == c || !std::isfinite(out[k])) return false;
+    c = end;
+    if (k < 2) {
+      if (*c != ',') return false;
+      ++c;
+    }
+  }
+  return *c == '\0';
+}
+
+}  // namespace
+
+CLI::Validator point_triple() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        Vec3 p;
+        if (!split_point(s, p)) return "must be X,Y,Z: three finite numbers separated by commas (got '" + s + "')";
+        return {};
+      },
+      "X,Y,Z");
+}
+
+Vec3 parse_point(const std::string& text) {
+  Vec3 p(0, 0, 0);
+  if (!split_point(text, p)) throw InvalidArgument("not a point X,Y,Z: '" + text + "'");
+  return p;
+}
+
+CLI::Validator positive_number() { return number_check(false); }
+CLI::Validator non_negative_number() { return number_check(true); }
 
 Progress::Progress(std::string l) : label(std::move(l)), tty(isatty(STDERR_FILENO)) {}
 
@@ -65,14 +123,117 @@ void save(const Mesh& mesh, const std::string& out, const SaveOptions& so) {
   }
 }
 
+std::string ModelScale::volume(double work) const {
+  const double v = std::ldexp(work, 3 * exp2);
+  if (exp2 == 0 || work == 0 || !std::isfinite(work) || std::fpclassify(v) == FP_NORMAL) return fmt(v);
+  // |work| 2^(3 exp2) = m 10^d with m in [1, 10), to fmt's 6 digits.
+  const double l = std::log10(std::abs(work)) + 3.0 * exp2 * std::log10(2.0);
+  double d = std::floor(l), m = std::pow(10.0, l - d);
+  if (m >= 9.999995) m /= 10, d += 1;
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%s%.6ge%+03d", work < 0 ? "-" : "", m, static_cast<int>(d));
+  return buf;
+}
+
+namespace {
+
+// Applies 2^e to every vertex on a face.
+void scale_surface(Mesh& mesh, int e) {
+  for (auto v : mesh.vertices()) {
+    if (mesh.is_isolated(v)) continue;
+    Vec3& x = mesh.point(v);
+    for (int k = 0; k < 3; ++k) x[k] = std::ldexp(x[k], e);
+  }
+}
+
+}  // namespace
+
+ModelScale to_work_frame(Mesh& mesh) {
+  ModelScale s;
+  for (auto v : mesh.vertices())
+    if (!mesh.is_isolated(v))
+      for (int k = 0; k < 3; ++k) s.largest = std::max(s.largest, std::abs(mesh.point(v)[k]));
+  if (!(s.largest > 0) || !std::isfinite(s.largest)) return s;
+  const int e = std::ilogb(s.largest);  // largest in [2^e, 2^(e+1))
+  if (e >= -64 && e < 64) return s;
+  s.exp2 = e + 1;
+  scale_surface(mesh, -s.exp2);
+  return s;
+}
+
+void to_model_frame(Mesh& mesh, const ModelScale& scale) {
+  if (scale.exp2 != 0) scale_surface(mesh, scale.exp2);
+}
+
+std::string frame_note(const ModelScale& scale) {
+  if (scale.exp2 == 0) return {};
+  return "frame: coordinates up to " + fmt(scale.largest) + ", computed scaled by 2^" + std::to_string(-scale.exp2) +
+         " (exact); all figures in model units\n";
+}
+
+void check_estimate(const EstimatedParams& e, const std::string& centre, bool is_vertex, bool sigma_s_used,
+                    const ModelScale& scale) {
+  const std::string within = "within radius " + fmt(scale.to_model(e.sigma_c)) + " of " + centre;
+  if (e.neighbours < 2) {
+    if (is_vertex)
+      throw InvalidArgument("no vertex but the centre lies " + within + ": its nearest neighbour lies " +
+                            fmt(scale.to_model(e.radius_for_two)) + " away, so the radius must exceed that");
+    throw InvalidArgument("fewer than two vertices lie " + within + ": the radius must exceed " +
+                          fmt(scale.to_model(e.radius_for_two)) + " to reach two");
+  }
+  if (sigma_s_used && !(e.sigma_s > 0))
+    throw InvalidArgument("the " + std::to_string(e.neighbours) + " vertices " + within +
+                          " all lie in its tangent plane, so sigma_s would be 0: pick a noisy region or give --sigma-s");
+  if (e.neighbours < kSteadyEstimate)
+    std::cerr << "bmd: warning: the estimate rests on only " << e.neighbours << " vertices " << within
+              << "; with fewer than " << kSteadyEstimate << ", sigma_s is unsteady: a larger radius steadies it\n";
+}
+
+PointPick estimate_at_point(const std::string& path, const Mesh& mesh, const Vec3& query, double radius,
+                            bool sigma_s_used, const ModelScale& scale) {
+  PointPick pick;
+  const Vec3 q(scale.to_work(query[0]), scale.to_work(query[1]), scale.to_work(query[2]));
+  pick.surface = closest_surface_point(mesh, q);
+  if (pick.surface.face < 0) throw InvalidMesh(path + ": the mesh has no face, so no surface point to estimate at");
+  pick.estimate = estimate_parameters(mesh, pick.surface.face, pick.surface.barycentric, radius);
+  check_estimate(pick.estimate, "the surface point nearest " + fmt(query[0]) + "," + fmt(query[1]) + "," + fmt(query[2]),
+                 false, sigma_s_used, scale);
+  return pick;
+}
+
+std::string describe(const PointPick& pick, const ModelScale& scale) {
+  const SurfacePoint& s = pick.surface;
+  const Vec3& b = s.barycentric;
+  return exact(scale.to_model(s.point[0])) + "," + exact(scale.to_model(s.point[1])) + "," +
+         exact(scale.to_model(s.point[2])) + " on face " + std::to_string(s.face) + " (barycentric " + fmt(b[0]) +
+         ", " + fmt(b[1]) + ", " + fmt(b[2]) + "), nearest vertex " + std::to_string(pick.estimate.nearest_vertex) +
+         ", " + fmt(scale.to_model(s.distance)) + " from the given point";
+}
+
+// More threads than the machine runs at once buy nothing (the result is the
+// same for any count) and each costs its own stack and scratch: 100000 took
+// 21.7 s and 3.6 GB for a 3K-vertex mesh on 2 cores.
+int cap_threads(int requested) {
+  const unsigned hw = std::thread::hardware_concurrency();
+  if (requested <= 0 || hw == 0 || static_cast<unsigned>(requested) <= hw) return requested;
+  std::cerr << "bmd: note: --threads " << requested << " capped at " << hw
+            << ", the hardware threads of this machine (the result is the same for any count)\n";
+  return static_cast<int>(hw);
+}
+
 // Without this check a mesh of isolated points or of faces collapsed to points
 // was reported as "sigma_c must be a positive number (got 0.000000)", a usage
 // error about an option the user never gave.
-void check_edge_units(double edge, bool used) {
+void check_edge_units(const std::string& path, double edge, const std::string& instead) {
+  if (!instead.empty() && !(edge > 0))
+    throw InvalidMesh(path + ": the mesh has no edge of non-zero length, so parameters in mean edge lengths are "
+                      "undefined: give them in model units (" + instead + ")");
+}
+
+void check_method_edge_units(const std::string& path, double edge, bool used, const std::string& method) {
   if (used && !(edge > 0))
-    throw InvalidMesh(
-        "the mesh has no edge of non-zero length, so parameters in mean edge lengths are undefined: "
-        "give them in model units (--sigma-c, --sigma-s, --radius)");
+    throw InvalidMesh(path + ": the mesh has no edge of non-zero length, and --method " + method +
+                      " measures its lengths in mean edges");
 }
 
 }  // namespace bmd::cli

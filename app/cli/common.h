@@ -2,10 +2,13 @@
 // progress line, and loading/saving with the CLI's own hints.
 #pragma once
 
+#include "core/closest_point.h"
+#include "core/estimate.h"
 #include "core/io.h"
 
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <functional>
 #include <memory>
 #include <string>
@@ -23,6 +26,15 @@ struct Subcommand {
 
 std::string fmt(double x, int digits = 6);
 inline std::string exact(double x) { return fmt(x, 17); }
+
+// Option checks whose messages a user can read ("must be > 0 (got -1)"), where
+// CLI11's ranges print the largest double in 309 digits. Both refuse
+// non-numbers, NaN and infinities.
+CLI::Validator positive_number();      // > 0
+CLI::Validator non_negative_number();  // >= 0
+// "X,Y,Z": three finite numbers separated by commas (no spaces needed).
+CLI::Validator point_triple();
+Vec3 parse_point(const std::string& text);  // a text point_triple() accepted
 
 // A progress line on stderr that redraws in place on a terminal and stays quiet
 // otherwise (logs get one line per iteration instead).
@@ -45,8 +57,64 @@ void check_output(const std::string& out, bool overwrite);
 void save(const Mesh& mesh, const std::string& out, const SaveOptions& so);
 
 // Values given in mean edge lengths (and the defaults, which are) need an edge
-// of non-zero length.
-void check_edge_units(double edge, bool used);
+// of non-zero length. `instead`: the options in model units that replace them
+// ("--sigma-c, --sigma-s"); empty if nothing is in mean edges.
+void check_edge_units(const std::string& path, double edge, const std::string& instead);
+// The same for a --method whose lengths are all in mean edges (`used`).
+void check_method_edge_units(const std::string& path, double edge, bool used, const std::string& method);
+
+// The frame the CLI computes in. Coordinates of ~1e80 and more overflow the
+// filter's squares (a normal is a cross product of edges, squared to
+// normalise: x^4), ~1e-100 and less underflow them, so every vertex was left
+// "fixed". A mesh whose largest |coordinate| lies outside [2^-64, 2^64] is
+// therefore scaled by a power of two into [0.5, 1) for the computation and
+// back before saving: exact, since only exponents change, and the filter is
+// the same in both frames (it has no length constant of its own; the one
+// exception, the optional GNF floor of sigma_s at 1e-12, applies in the work
+// frame). Meshes within that range are not touched at all. Vertices on no
+// face are left as they are (never moved, and not worth a lossy underflow).
+struct ModelScale {
+  int exp2 = 0;    // model = work * 2^exp2
+  double largest = 0;  // largest |coordinate| of a vertex on a face, model units
+  double to_work(double model) const { return std::ldexp(model, -exp2); }
+  double to_model(double work) const { return std::ldexp(work, exp2); }
+  // A volume (length^3) of the work frame in model units, which may lie
+  // beyond double's range (1e160^3), so formatted directly.
+  std::string volume(double work) const;
+};
+ModelScale to_work_frame(Mesh& mesh);
+void to_model_frame(Mesh& mesh, const ModelScale& scale);
+// The line `denoise` and `estimate` print when the mesh was scaled; "" if not.
+std::string frame_note(const ModelScale& scale);
+
+// What `denoise --estimate-at` and `estimate` check of the paper's estimate.
+// Fewer than two vertices have no spread of offsets: refused, with the radius
+// that would reach two. A sigma_s of 0 is refused when it would be used
+// (`sigma_s_used`). Below kSteadyEstimate vertices a warning goes to stderr.
+// `centre` names the centre in messages ("vertex 2220"); `is_vertex`: the
+// centre is a vertex (counted among the estimate's vertices).
+inline constexpr std::size_t kSteadyEstimate = 8;
+// `e` is in the work frame of `scale`; messages are in model units.
+void check_estimate(const EstimatedParams& e, const std::string& centre, bool is_vertex, bool sigma_s_used,
+                    const ModelScale& scale);
+
+// A pick by position (`--estimate-at-point`, `estimate --point`): the surface
+// point nearest `query` (model units) on `mesh` (in the work frame of
+// `scale`), and the paper's estimate there, checked as check_estimate does.
+// Throws InvalidMesh naming `path` if the mesh has no face.
+struct PointPick {
+  SurfacePoint surface;      // work frame
+  EstimatedParams estimate;  // work frame
+};
+PointPick estimate_at_point(const std::string& path, const Mesh& mesh, const Vec3& query, double radius,
+                            bool sigma_s_used, const ModelScale& scale);
+// The point in model units with 17 digits (so it can be given again exactly),
+// its face, weights, nearest vertex and distance from the query.
+std::string describe(const PointPick& pick, const ModelScale& scale);
+
+// --threads as the filter should take it: above the machine's hardware
+// threads it is capped, with a note on stderr.
+int cap_threads(int requested);
 
 // One function per subcommand, each in its own cmd_*.cpp.
 Subcommand add_denoise(CLI::App& app);

@@ -1,5 +1,6 @@
 // Runs the real `bmd` binary as a user would and checks its output, exit codes
 // and files.
+#include "core/bilateral.h"
 #include "core/estimate.h"
 #include "core/io.h"
 #include "fixtures.h"
@@ -10,7 +11,11 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <cmath>
+#include <iterator>
 #include <string>
+#include <thread>
+#include <utility>
 
 using namespace bmd;
 namespace fs = std::filesystem;
@@ -36,6 +41,12 @@ Run bmd_cli(const std::string& args, const fs::path& dir) {
 }
 
 std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+
+std::string printed(const char* format, double x) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, x);
+  return buf;
+}
 
 double value_of(const std::string& text, const std::string& key) {
   auto pos = text.find(key + "=");
@@ -154,7 +165,10 @@ TEST(Cli, BadInputNamesTheFileAndWritesNothing) {
   r = bmd_cli("metrics " + q(test::asset_path("fandisk-noisy.obj")) + " --reference " +
                   q(test::data_path("spot.obj")), dir);
   EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.err.find("meshes differ in size"), std::string::npos) << r.err;
+  // Issue 13 item 24: both files and both sizes.
+  EXPECT_EQ(r.err, "bmd: error: " + test::asset_path("fandisk-noisy.obj").string() + " against the reference " +
+                       test::data_path("spot.obj").string() +
+                       ": meshes differ in size: result has 6475 vertices / 12946 faces, reference has 2930 / 5856\n");
 }
 
 TEST(Cli, ThreadCountDoesNotChangeOutputBytes) {
@@ -252,17 +266,34 @@ TEST(Cli, MeshWithoutEdgeLengthRefusesEdgeUnits) {
   auto dir = test::scratch_dir("cli-no-edge");
   auto in = dir / "points.obj";
   test::write_text(in, "v 1 2 3\nv 1 2 3\nv 1 2 3\nf 1 2 3\n");  // a face collapsed to a point
-  const std::string msg =
-      "bmd: error: the mesh has no edge of non-zero length, so parameters in mean edge lengths are undefined: "
-      "give them in model units (--sigma-c, --sigma-s, --radius)\n";
-  for (const std::string& args : {"denoise " + q(in) + " -o " + q(dir / "o.obj"),
-                                  "denoise " + q(in) + " -o " + q(dir / "o.obj") + " --sigma-c 1",
-                                  "denoise " + q(in) + " -o " + q(dir / "o.obj") + " --sigma-c 1 --sigma-s-edges 1",
-                                  "estimate " + q(in) + " --vertex 0 --radius-edges 2"}) {
+  // Issue 13 item 30: the file, and only options that apply.
+  const std::string msg = "bmd: error: " + in.string() +
+                          ": the mesh has no edge of non-zero length, so parameters in mean edge lengths are "
+                          "undefined: give them in model units (";
+  const std::pair<std::string, std::string> cases[] = {
+      {"denoise " + q(in) + " -o " + q(dir / "o.obj"), "--sigma-c, --sigma-s"},
+      {"denoise " + q(in) + " -o " + q(dir / "o.obj") + " --sigma-c 1", "--sigma-s"},
+      {"denoise " + q(in) + " -o " + q(dir / "o.obj") + " --sigma-c 1 --sigma-s-edges 1", "--sigma-s"},
+      {"denoise " + q(in) + " -o " + q(dir / "o.obj") + " --estimate-at 0 --radius-edges 1", "--radius"},
+      {"estimate " + q(in) + " --vertex 0 --radius-edges 2", "--radius"}};
+  for (const auto& [args, options] : cases) {
     auto r = bmd_cli(args, dir);
     EXPECT_EQ(r.code, 1) << args;
-    EXPECT_EQ(r.err, msg) << args;
+    EXPECT_EQ(r.err, msg + options + ")\n") << args;
   }
+  // A comparison method with lengths only in mean edges says so.
+  auto jr = bmd_cli("denoise " + q(in) + " -o " + q(dir / "o.obj") + " --method jones", dir);
+  EXPECT_EQ(jr.code, 1);
+  EXPECT_EQ(jr.err, "bmd: error: " + in.string() +
+                        ": the mesh has no edge of non-zero length, and --method jones measures its lengths in mean "
+                        "edges\n");
+  auto cloud = dir / "cloud.obj";  // points only, no face at all
+  test::write_text(cloud, "v 0 0 0\nv 1 0 0\nv 0 1 0\n");
+  auto c = bmd_cli("denoise " + q(cloud) + " -o " + q(dir / "o.obj"), dir);
+  EXPECT_EQ(c.code, 1);
+  EXPECT_EQ(c.err, "bmd: error: " + cloud.string() +
+                       ": the mesh has no edge of non-zero length, so parameters in mean edge lengths are "
+                       "undefined: give them in model units (--sigma-c, --sigma-s)\n");
   EXPECT_FALSE(fs::exists(dir / "o.obj"));
   // In model units it runs (nothing can move) and writes a finite mesh.
   auto r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "o.obj") + " --sigma-c 1 --sigma-s 0.5", dir);
@@ -288,4 +319,250 @@ TEST(Cli, MtllibIsNotFollowed) {
   auto r = bmd_cli("info " + q(in), dir);
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("note: mtllib ignored: materials are not needed for geometry\n"), std::string::npos) << r.out;
+}
+
+// Issue 13 item 20: a range error names the bound, not the largest double.
+TEST(Cli, RangeErrorsSayTheBound) {
+  auto dir = test::scratch_dir("cli-range");
+  const std::string in = q(test::asset_path("fandisk-noisy.obj")), out = " -o " + q(dir / "o.ply");
+  const std::string help = "Run with --help for more information.\n";
+  const std::pair<std::string, std::string> cases[] = {
+      {"denoise " + in + out + " --sigma-c -1", "--sigma-c: must be > 0 (got -1)\n"},
+      {"denoise " + in + out + " --sigma-c 0", "--sigma-c: must be > 0 (got 0)\n"},
+      {"denoise " + in + out + " --sigma-s-edges inf", "--sigma-s-edges: must be a finite number > 0 (got 'inf')\n"},
+      {"denoise " + in + out + " --rho nan", "--rho: must be a finite number > 0 (got 'nan')\n"},
+      {"denoise " + in + out + " --iterations -1", "--iterations: must be >= 0 (got -1)\n"},
+      {"denoise " + in + out + " --threads -2", "--threads: must be >= 0 (got -2)\n"},
+      {"estimate " + in + " --vertex 1 --radius -0.5", "--radius: must be > 0 (got -0.5)\n"},
+      {"estimate " + in + " --vertex x --radius 1", "--vertex: must be a finite number >= 0 (got 'x')\n"},
+      {"noise " + in + out + " --sigma-edges -1", "--sigma-edges: must be >= 0 (got -1)\n"},
+  };
+  for (const auto& [args, msg] : cases) {
+    auto r = bmd_cli(args, dir);
+    EXPECT_EQ(r.code, 2) << args;
+    EXPECT_EQ(r.err, msg + help) << args;
+  }
+  EXPECT_FALSE(fs::exists(dir / "o.ply"));
+}
+
+// Issue 13 item 17: more threads than the machine has are capped, and said so.
+TEST(Cli, ThreadsAboveTheHardwareAreCapped) {
+  const unsigned hw = std::thread::hardware_concurrency();
+  if (hw == 0 || hw >= 100000) GTEST_SKIP() << "hardware thread count unknown or huge: " << hw;
+  auto dir = test::scratch_dir("cli-threads-cap");
+  auto in = test::asset_path("fandisk-noisy.obj");
+  auto r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "many.ply") + " --threads 100000 --iterations 1", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "bmd: note: --threads 100000 capped at " + std::to_string(hw) +
+                       ", the hardware threads of this machine (the result is the same for any count)\n");
+  auto one = bmd_cli("denoise " + q(in) + " -o " + q(dir / "one.ply") + " --threads 1 --iterations 1", dir);
+  ASSERT_EQ(one.code, 0) << one.err;
+  EXPECT_EQ(one.err, "");
+  EXPECT_EQ(test::read_text(dir / "many.ply"), test::read_text(dir / "one.ply"));
+}
+
+TEST(Cli, MetricsOnOtherConnectivityNamesBothFiles) {
+  auto dir = test::scratch_dir("cli-metrics-conn");
+  const std::string v = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\n";
+  test::write_text(dir / "a.obj", v + "f 1 2 3\nf 2 4 3\n");
+  test::write_text(dir / "b.obj", v + "f 1 2 4\nf 1 4 3\n");
+  auto r = bmd_cli("metrics " + q(dir / "a.obj") + " --reference " + q(dir / "b.obj"), dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.err, "bmd: error: " + (dir / "a.obj").string() + " against the reference " + (dir / "b.obj").string() +
+                       ": meshes differ in connectivity: face 0 has other vertices in the reference\n");
+}
+
+// Issue 13 item 25: a radius that reaches no neighbour says which would.
+TEST(Cli, EstimateRadiusTooSmallSaysWhatReaches) {
+  auto dir = test::scratch_dir("cli-estimate-radius");
+  auto in = test::asset_path("fandisk-noisy.obj");
+  auto e = estimate_parameters(load_mesh(in), 2220, 0.001);
+  ASSERT_EQ(e.neighbours, 1u);
+  const std::string msg = "bmd: error: no vertex but the centre lies within radius 0.001 of vertex 2220: its nearest "
+                          "neighbour lies 0.0536356 away, so the radius must exceed that\n";
+  for (const std::string& args : {"estimate " + q(in) + " --vertex 2220 --radius 0.001",
+                                  "denoise " + q(in) + " -o " + q(dir / "o.ply") + " --estimate-at 2220 --radius 0.001"}) {
+    auto r = bmd_cli(args, dir);
+    EXPECT_EQ(r.code, 2) << args;
+    EXPECT_EQ(r.err, msg) << args;
+  }
+  EXPECT_FALSE(fs::exists(dir / "o.ply"));
+  // Just above it the estimate works, with a warning: two vertices are few.
+  auto r = bmd_cli("estimate " + q(in) + " --vertex 2220 --radius 0.0537", dir);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(value_of(r.out, "neighbours"), 2.0);
+  EXPECT_EQ(r.err, "bmd: warning: the estimate rests on only 2 vertices within radius 0.0537 of vertex 2220; with "
+                   "fewer than 8, sigma_s is unsteady: a larger radius steadies it\n");
+  r = bmd_cli("estimate " + q(in) + " --vertex 2220 --radius 0.2", dir);  // 13 vertices: no warning
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  // A flat patch: every offset is 0, so the estimate cannot be used as sigma_s.
+  auto flat = dir / "flat.obj";
+  test::write_text(flat, "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n");
+  r = bmd_cli("denoise " + q(flat) + " -o " + q(dir / "o.ply") + " --estimate-at 0 --radius 1.5", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "bmd: error: the 4 vertices within radius 1.5 of vertex 0 all lie in its tangent plane, so "
+                   "sigma_s would be 0: pick a noisy region or give --sigma-s\n");
+  r = bmd_cli("denoise " + q(flat) + " -o " + q(dir / "o.ply") + " --estimate-at 0 --radius 1.5 --sigma-s 0.1", dir);
+  EXPECT_EQ(r.code, 0) << r.err;
+}
+
+// Issue 13 item 19: any finite scale. Fandisk scaled by 2^k (exact) must give
+// the same result scaled by 2^k as at its own scale: at 1e160 the defaults were
+// "sigma_c ... (got inf)", at 1e80 and 1e-100 every vertex stayed "fixed", at
+// 1e-200 "no edge of non-zero length". Powers of two keep the comparison exact.
+TEST(Cli, AnyFiniteScaleGivesTheScaledResult) {
+  auto dir = test::scratch_dir("cli-scale");
+  const Mesh base = load_mesh(test::asset_path("fandisk-noisy.obj"));
+  save_mesh(base, dir / "k0.ply");
+  const std::string opts[] = {"--iterations 2 --preserve-volume", "--adaptive --iterations 1",
+                              "--neighbourhood ball --iterations 1", "--estimate-at 2220 --radius-edges 1.5 --iterations 1"};
+  // The frame line: the largest |coordinate| and the power of two applied.
+  const std::pair<int, std::string> scales[] = {
+      {532, "frame: coordinates up to 2.51647e+161, computed scaled by 2^-537 (exact); all figures in model units\n"},
+      {270, "frame: coordinates up to 3.39572e+82, computed scaled by 2^-275 (exact); all figures in model units\n"},
+      {-335, "frame: coordinates up to 2.55732e-100, computed scaled by 2^330 (exact); all figures in model units\n"},
+      {-665, "frame: coordinates up to 1.16919e-199, computed scaled by 2^660 (exact); all figures in model units\n"}};
+  auto moved_fixed = [](const std::string& out) {  // "moved 6475, fixed 0" of iteration 1
+    const auto b = out.find("moved "), e = out.find(", mean neighbours");
+    return b < e && e != std::string::npos ? out.substr(b, e - b) : "(none)";
+  };
+  auto scaled = [](Mesh m, int k) {
+    std::vector<Vec3> p = positions(m);
+    for (Vec3& x : p)
+      for (int c = 0; c < 3; ++c) x[c] = std::ldexp(x[c], k);
+    set_positions(m, p);
+    return m;
+  };
+  for (std::size_t o = 0; o < std::size(opts); ++o) {
+    auto ref = bmd_cli("denoise " + q(dir / "k0.ply") + " -o " + q(dir / ("r" + std::to_string(o) + ".ply")) + " " +
+                           opts[o], dir);
+    ASSERT_EQ(ref.code, 0) << ref.err;
+    EXPECT_EQ(ref.out.find("frame:"), std::string::npos);  // at its own scale the mesh is not touched
+    const Mesh expect = load_mesh(dir / ("r" + std::to_string(o) + ".ply"));
+    for (const auto& [k, frame] : scales) {
+      const std::string tag = std::to_string(k) + "-" + std::to_string(o);
+      if (o == 0) save_mesh(scaled(base, k), dir / ("k" + std::to_string(k) + ".ply"));
+      auto r = bmd_cli("denoise " + q(dir / ("k" + std::to_string(k) + ".ply")) + " -o " + q(dir / (tag + ".ply")) +
+                           " " + opts[o], dir);
+      ASSERT_EQ(r.code, 0) << opts[o] << " at 2^" << k << ": " << r.err;
+      EXPECT_EQ(r.out.rfind(frame, 0), 0u) << r.out;
+      EXPECT_EQ(moved_fixed(r.out), moved_fixed(ref.out)) << r.out;  // not all "fixed"
+      const Mesh got = load_mesh(dir / (tag + ".ply"));
+      ASSERT_EQ(got.n_vertices(), expect.n_vertices());
+      EXPECT_EQ(positions_hash(scaled(expect, k)), positions_hash(got)) << opts[o] << " at 2^" << k;
+    }
+  }
+  // Model-unit options are scaled into the frame and printed back.
+  const double sc = std::ldexp(0.1, -665), ss = std::ldexp(0.03, -665);
+  auto r = bmd_cli("denoise " + q(dir / "k-665.ply") + " -o " + q(dir / "m.ply") + " --iterations 1 --sigma-c " +
+                       printed("%.17g", sc) + " --sigma-s " + printed("%.17g", ss), dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("parameters: sigma_c=" + printed("%g", sc) + " sigma_s=" + printed("%g", ss) +
+                       " rho=" + printed("%g", 2 * sc)), std::string::npos) << r.out;
+  // 20.2834 (fandisk's volume) * 2^-1995 lies beyond double's range, and is printed.
+  EXPECT_NE(r.out.find("volume: 5.65326e-600 -> "), std::string::npos) << r.out;
+  r = bmd_cli("estimate " + q(dir / "k532.ply") + " --vertex 2220 --radius-edges 1.5", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto e = estimate_parameters(base, 2220, 1.5 * mean_edge_length(base));
+  EXPECT_EQ(value_of(r.out, "sigma_s"), std::ldexp(e.sigma_s, 532));
+  EXPECT_EQ(value_of(r.out, "neighbours"), static_cast<double>(e.neighbours));
+}
+
+// Issue 13 item 4 (the command-line half): a pick by position, as the viewer
+// copies it, is the surface point nearest it: a face and weights.
+TEST(Cli, EstimateAtAPointUsesTheNearestSurfacePoint) {
+  auto dir = test::scratch_dir("cli-point");
+  auto in = test::asset_path("fandisk-noisy.obj");
+  const Mesh m = load_mesh(in);
+  const double r = 1.5 * mean_edge_length(m);
+  // A point inside face 5156 (weights 0.2, 0.3, 0.5 of its corners).
+  const int face = 5156;
+  const Vec3 w(0.2, 0.3, 0.5);
+  Vec3 c[3];
+  int k = 0;
+  for (auto v : m.fv_range(m.face_handle(face))) c[k++] = m.point(v);
+  const Vec3 x = c[0] * w[0] + c[1] * w[1] + c[2] * w[2];
+  const std::string xyz = printed("%.17g", x[0]) + "," + printed("%.17g", x[1]) + "," + printed("%.17g", x[2]);
+  auto r1 = bmd_cli("estimate " + q(in) + " --point " + xyz + " --radius-edges 1.5", dir);
+  ASSERT_EQ(r1.code, 0) << r1.err;
+  EXPECT_EQ(value_of(r1.out, "face"), face);
+  EXPECT_LT(value_of(r1.out, "distance"), 1e-15);
+  const auto lib = estimate_parameters(m, face, w, r);
+  EXPECT_NEAR(value_of(r1.out, "sigma_s"), lib.sigma_s, 1e-12 * lib.sigma_s);
+  EXPECT_EQ(value_of(r1.out, "neighbours"), static_cast<double>(lib.neighbours));
+  EXPECT_EQ(value_of(r1.out, "nearest_vertex"), lib.nearest_vertex);
+  EXPECT_NE(r1.out.find("\nbarycentric=0.2"), std::string::npos) << r1.out;
+  // Off the surface: the point above vertex 2220 along its normal picks it.
+  const Vec3 v = m.point(m.vertex_handle(2220));
+  const auto at_vertex = estimate_parameters(m, 2220, r);
+  const Vec3 above = v + at_vertex.normal * 0.01;
+  const std::string pt = printed("%.17g", above[0]) + "," + printed("%.17g", above[1]) + "," + printed("%.17g", above[2]);
+  auto d = bmd_cli("denoise " + q(in) + " -o " + q(dir / "p.ply") + " --estimate-at-point " + pt +
+                       " --radius-edges 1.5 --iterations 1", dir);
+  ASSERT_EQ(d.code, 0) << d.err;
+  EXPECT_EQ(d.err, "");
+  const auto line = d.out.substr(0, d.out.find('\n'));
+  EXPECT_EQ(line.rfind("estimate point: ", 0), 0u) << line;
+  EXPECT_NE(line.find(", nearest vertex 2220, "), std::string::npos) << line;
+  EXPECT_NE(d.out.find("; estimated at that point from 13 vertices)"), std::string::npos) << d.out;
+  // Bad points and missing pieces are usage errors.
+  const std::string help = "Run with --help for more information.\n";
+  const std::pair<std::string, std::string> bad[] = {
+      {"estimate " + q(in) + " --point 1,2 --radius 1",
+       "--point: must be X,Y,Z: three finite numbers separated by commas (got '1,2')\n"},
+      {"estimate " + q(in) + " --point 1,2,inf --radius 1",
+       "--point: must be X,Y,Z: three finite numbers separated by commas (got '1,2,inf')\n"},
+      {"estimate " + q(in) + " --radius 1", "--vertex or --point is required\n"},
+      {"denoise " + q(in) + " -o " + q(dir / "o.ply") + " --estimate-at-point 1,2,3",
+       "--estimate-at-point: needs --radius or --radius-edges\n"},
+      {"denoise " + q(in) + " -o " + q(dir / "o.ply") + " --radius 1", "--radius: needs --estimate-at or --estimate-at-point\n"},
+  };
+  for (const auto& [args, msg] : bad) {
+    auto r = bmd_cli(args, dir);
+    EXPECT_EQ(r.code, 2) << args;
+    EXPECT_EQ(r.err, msg + help) << args;
+  }
+  // Too small a radius at a point says what reaches two vertices.
+  auto small = bmd_cli("estimate " + q(in) + " --point " + xyz + " --radius 1e-6", dir);
+  EXPECT_EQ(small.code, 2);
+  EXPECT_EQ(small.err.rfind("bmd: error: fewer than two vertices lie within radius 1e-06 of the surface point nearest " +
+                                printed("%g", x[0]) + "," + printed("%g", x[1]) + "," + printed("%g", x[2]) +
+                                ": the radius must exceed ", 0), 0u) << small.err;
+  // A mesh without faces has no surface point.
+  auto cloud = dir / "cloud.obj";
+  test::write_text(cloud, "v 0 0 0\nv 1 0 0\n");
+  auto none = bmd_cli("estimate " + q(cloud) + " --point 0,0,0 --radius 1", dir);
+  EXPECT_EQ(none.code, 1);
+  EXPECT_EQ(none.err, "bmd: error: " + cloud.string() + ": the mesh has no face, so no surface point to estimate at\n");
+  EXPECT_FALSE(fs::exists(dir / "o.ply"));
+}
+
+// Issue 13 item 32: the GNF code's adaptive sigma_s from the command line.
+TEST(Cli, AdaptiveSigmaSAsTheGnfCode) {
+  auto dir = test::scratch_dir("cli-gnf");
+  auto in = test::data_path("benchmark/Fandisk0.3/Noisy.obj");
+  const std::string gnf = " --adaptive --include-self --normal-weighting unit-sum --iterations 2";
+  auto r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "g.ply") + gnf + " --adaptive-sigma-s gnf", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("parameters: adaptive (per vertex sigma_c = shortest edge, sigma_s = std of |h| with the "
+                        "centre, as the GNF code)\n", 0), 0u) << r.out;
+  Mesh m = load_mesh(in);
+  BilateralParams p;
+  p.adaptive = true;
+  p.include_self = true;
+  p.normal_weighting = NormalWeighting::UnitSum;
+  p.adaptive_sigma_s = AdaptiveSigmaS::WithCentreGnf;
+  bilateral_denoise(m, p, 2);
+  EXPECT_EQ(positions_hash(load_mesh(dir / "g.ply")), positions_hash(m));
+  r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "n.ply") + gnf + " --adaptive-sigma-s neighbours", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(positions_hash(load_mesh(dir / "n.ply")), positions_hash(m));
+  r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "x.ply") + " --adaptive-sigma-s gnf", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "--adaptive-sigma-s requires --adaptive\nRun with --help for more information.\n");
+  r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "x.ply") + " --adaptive --adaptive-sigma-s gfn", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("gfn"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "x.ply"));
 }
