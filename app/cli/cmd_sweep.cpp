@@ -82,7 +82,7 @@ int run_sweep(const SweepArgs& a) {
   (void)record_value(IterationRecord{}, a.by);  // an unknown --by fails before any work
   Mesh mesh = load(a.in);
   const double edge = mean_edge_length(mesh);
-  check_edge_units(edge, true);
+  check_method_edge_units(a.in, edge, true, "bilateral (bmd sweep)");
   auto evaluator = load_reference(a.reference, mesh, a.threads);
   const auto list = settings(a, mesh, edge);
 

@@ -285,7 +285,9 @@ TEST_F(BadGeometry, OnlyIsolatedVertices) {
   EXPECT_EQ(run_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\n"),
             (Failures{{"estimate", "radius must be a positive number (got 0.000000)"},
                       {"denoise", kNoEdge},
-                      {"denoise-volume", kNoEdge}}));
+                      {"denoise-volume", kNoEdge},
+                      // metrics against a mesh without faces: no normals, no surface to measure to
+                      {"metrics", "the reference mesh has no faces"}}));
   try {
     estimate_parameters(load_mesh(dir_ / "in.obj"), 0, 1.0);
     FAIL();
