@@ -17,6 +17,15 @@ set(BMD_SMOOTHING_SOURCES
   smoothing/jones.cpp             # Jones, Durand, Desbrun 2003
   smoothing/normal_bilateral.cpp  # Zheng, Fu, Au, Tai 2011
 )
+# Tiles with halos (public header tile.h; internal header tile/tile_files.h).
+set(BMD_TILE_SOURCES
+  tile/partition.cpp  # the spatial cut: median bisection into N cells
+  tile/halo.cpp       # the halo the options need, and the proof that it sufficed
+  tile/manifest.cpp   # manifest.json and the binary ids, faces and results
+  tile/cut.cpp        # writing the tiles
+  tile/run.cpp        # one tile's job
+  tile/merge.cpp      # the whole mesh from the tiles' cores
+)
 # bmd_core: geometry, IO and the filter. Links OpenMesh and tinyobjloader only;
 # nothing here knows about windows or GL.
 add_library(bmd_core STATIC
@@ -42,6 +51,7 @@ add_library(bmd_core STATIC
   noise.cpp
   metrics.cpp
   ${BMD_SMOOTHING_SOURCES}
+  ${BMD_TILE_SOURCES}
 )
 # In the tree: #include "core/bilateral.h"; installed: #include <bmd/bilateral.h>.
 target_include_directories(bmd_core PUBLIC
@@ -52,7 +62,8 @@ target_link_libraries(bmd_core
   PRIVATE bmd::tinyobjloader Threads::Threads
   # Header-only and used only inside bmd_core's sources: at build time only,
   # so the exported bmd::core (a static library) carries no Eigen dependency.
-  $<BUILD_INTERFACE:bmd::eigen>)
+  $<BUILD_INTERFACE:bmd::eigen>
+  $<BUILD_INTERFACE:bmd::nlohmann_json>)
 target_compile_features(bmd_core PUBLIC cxx_std_20)
 set_target_properties(bmd_core PROPERTIES EXPORT_NAME core)
 
@@ -84,7 +95,7 @@ endif()
 # Installed: the static library, the public headers (not parallel.h, which is
 # internal), and a CMake package: find_package(bmd CONFIG) -> bmd::core.
 set(BMD_PUBLIC_HEADERS
-  errors.h progress.h mesh.h topology.h io.h atomic_file.h bilateral.h smoothing.h volume.h curvature.h estimate.h noise.h metrics.h)
+  errors.h progress.h mesh.h topology.h io.h atomic_file.h bilateral.h smoothing.h volume.h curvature.h estimate.h noise.h metrics.h tile.h)
 install(TARGETS bmd_core bmd_openmesh bmd_tinyobjloader EXPORT bmdTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
 install(FILES ${BMD_PUBLIC_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/bmd COMPONENT dev)

@@ -9,6 +9,8 @@ add_executable(bmd
   cmd_metrics.cpp
   cmd_info.cpp
   cmd_estimate.cpp
+  cmd_tile.cpp     # tiles with halos for a tiled denoise, and one tile's job
+  cmd_merge.cpp    # the whole mesh from the tiles' results
 )
 target_link_libraries(bmd PRIVATE bmd_core bmd_app_common bmd::cli11)
 target_compile_definitions(bmd PRIVATE BMD_VERSION="${BMD_VERSION}")

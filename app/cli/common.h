@@ -54,5 +54,7 @@ Subcommand add_noise(CLI::App& app);
 Subcommand add_metrics(CLI::App& app);
 Subcommand add_info(CLI::App& app);
 Subcommand add_estimate(CLI::App& app);
+Subcommand add_tile(CLI::App& app);
+Subcommand add_merge(CLI::App& app);
 
 }  // namespace bmd::cli

@@ -22,7 +22,9 @@ int main(int argc, char** argv) {
   app.get_formatter()->column_width(40);
 
   const std::vector<Subcommand> commands = {add_denoise(app), add_noise(app), add_metrics(app), add_info(app),
-                                            add_estimate(app)};
+                                            add_estimate(app),
+                                            add_tile(app),
+                                            add_merge(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,191 @@
+// `bmd tile`: cuts a mesh into spatial tiles with halos for a tiled
+// `bmd denoise` (core/tile.h), and runs one tile's job. The jobs go to
+// DIR/jobs.txt, one ready command line per tile, for whatever batch engine
+// the user has (GNU parallel, xargs -P, a Slurm array, ...).
+#include "common.h"
+
+#include "core/atomic_file.h"
+#include "core/bilateral.h"
+#include "core/errors.h"
+#include "core/estimate.h"
+#include "core/tile.h"
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <iostream>
+#include <optional>
+
+namespace fs = std::filesystem;
+
+namespace bmd::cli {
+namespace {
+
+struct TileArgs {
+  std::string in, out, for_options;
+  int tiles = 0;
+  std::optional<int> run;
+  std::optional<double> halo, halo_edges;
+  int threads = 0;
+  bool overwrite = false;
+};
+
+// The denoise options a tiled run accepts, parsed from --for as `bmd denoise`
+// parses them, and resolved to model units on the whole mesh exactly as
+// `bmd denoise` resolves them (so both runs use the same bits).
+TiledDenoise parse_for(const std::string& text, const Mesh& mesh) {
+  CLI::App d{"denoise options"};
+  d.allow_extras(false);
+  std::optional<double> sigma_c, sigma_c_edges, sigma_s, sigma_s_edges, rho, radius, radius_edges;
+  std::optional<int> estimate_at;
+  bool adaptive = false, preserve_volume = false, include_self = false;
+  int iterations = 3, normal_rings = 1, threads = 0;
+  std::string neighbourhood = "connected", normal_weighting = "area";
+  auto* sc = d.add_option("--sigma-c", sigma_c)->check(CLI::PositiveNumber);
+  auto* sce = d.add_option("--sigma-c-edges", sigma_c_edges)->check(CLI::PositiveNumber);
+  auto* ss = d.add_option("--sigma-s", sigma_s)->check(CLI::PositiveNumber);
+  auto* sse = d.add_option("--sigma-s-edges", sigma_s_edges)->check(CLI::PositiveNumber);
+  d.add_option("--rho", rho)->check(CLI::PositiveNumber);
+  auto* est = d.add_option("--estimate-at", estimate_at)->check(CLI::NonNegativeNumber);
+  auto* rad = d.add_option("--radius", radius)->check(CLI::PositiveNumber);
+  auto* rade = d.add_option("--radius-edges", radius_edges)->check(CLI::PositiveNumber);
+  d.add_flag("--adaptive", adaptive);
+  d.add_option("--iterations", iterations)->check(CLI::PositiveNumber);
+  d.add_flag("--preserve-volume", preserve_volume);
+  d.add_option("--normal-rings", normal_rings)->check(CLI::Range(1, 16));
+  d.add_option("--normal-weighting", normal_weighting)->check(CLI::IsMember({"area", "unit-sum"}));
+  d.add_option("--neighbourhood,--neighborhood", neighbourhood)->check(CLI::IsMember({"connected", "ball"}));
+  d.add_flag("--include-self", include_self);
+  d.add_option("--threads", threads)->check(CLI::NonNegativeNumber);
+  sc->excludes(sce);
+  ss->excludes(sse);
+  rad->excludes(rade);
+  rad->needs(est);
+  rade->needs(est);
+  try {
+    d.parse(text, false);
+  } catch (const CLI::ParseError& e) {
+    throw InvalidArgument("--for \"" + text + "\": " + e.what());
+  }
+  if (estimate_at && !radius && !radius_edges) throw InvalidArgument("--for: --estimate-at needs --radius or --radius-edges");
+
+  const double edge = mean_edge_length(mesh);
+  check_edge_units(edge, sigma_c_edges || sigma_s_edges || radius_edges || (!estimate_at && !adaptive && (!sigma_c || !sigma_s)));
+  TiledDenoise job;
+  job.iterations = iterations;
+  job.options_text = text;
+  BilateralParams& p = job.params;
+  p.adaptive = adaptive;
+  p.preserve_volume = preserve_volume;
+  p.include_self = include_self;
+  p.normal_rings = normal_rings;
+  p.threads = threads;
+  p.neighbourhood = neighbourhood == "ball" ? Neighbourhood::Ball : Neighbourhood::Connected;
+  p.normal_weighting = normal_weighting == "unit-sum" ? NormalWeighting::UnitSum : NormalWeighting::Area;
+  if (adaptive || preserve_volume || p.neighbourhood == Neighbourhood::Ball) check_tileable(p);  // the reason, first
+  if (estimate_at) {
+    const double r = radius ? *radius : *radius_edges * edge;
+    auto e = estimate_parameters(mesh, *estimate_at, r);
+    if (e.neighbours == 0)
+      throw InvalidArgument("no vertex lies within radius " + fmt(r) + " of vertex " + std::to_string(*estimate_at) +
+                            ": choose a larger radius");
+    if (!(e.sigma_s > 0) && !sigma_s && !sigma_s_edges)
+      throw InvalidArgument("sigma_s must be a positive number (got " + std::to_string(e.sigma_s) + ")");
+    p = e.to_params(p);
+  }
+  if (sigma_c) p.sigma_c = *sigma_c;
+  if (sigma_c_edges) p.sigma_c = *sigma_c_edges * edge;
+  if (sigma_s) p.sigma_s = *sigma_s;
+  if (sigma_s_edges) p.sigma_s = *sigma_s_edges * edge;
+  if (rho) p.rho = *rho;
+  else if (!estimate_at) p.rho = 0;
+  if (estimate_at && (sigma_c || sigma_c_edges)) p.rho = 2 * p.sigma_c;
+  p = resolve_params(p, edge);
+  check_tileable(p);
+  return job;
+}
+
+// Single quotes for a POSIX shell: GNU parallel, xargs sh -c and Slurm's
+// bash all read jobs.txt lines through one.
+std::string quoted(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string self_path() {
+  std::error_code ec;
+  fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("bmd") : p.string();
+}
+
+int run_cut(const TileArgs& a) {
+  const fs::path dir = fs::absolute(a.out);
+  if (!a.overwrite && fs::exists(dir / "manifest.json"))
+    throw IoError(dir / "manifest.json", "file exists (use --overwrite to replace the cut)");
+  Mesh mesh = load(a.in);
+  TiledDenoise job = parse_for(a.for_options, mesh);
+  double halo = 0;
+  if (a.halo) halo = *a.halo;
+  if (a.halo_edges) halo = *a.halo_edges * mean_edge_length(mesh);
+  Progress prog("writing tiles");
+  auto rep = cut_tiles(mesh, a.in, a.tiles, job, halo, dir, a.overwrite, std::ref(prog));
+  prog.done();
+  std::string jobs;
+  const std::string bmd = quoted(self_path());
+  for (int t = 0; t < a.tiles; ++t) jobs += bmd + " tile " + quoted(dir.string()) + " --run " + std::to_string(t) + "\n";
+  write_file_atomically(dir / "jobs.txt", jobs, true);
+  std::cout << "parameters: sigma_c=" << fmt(job.params.sigma_c) << " sigma_s=" << fmt(job.params.sigma_s)
+            << " rho=" << fmt(job.params.rho) << " iterations=" << job.iterations << "\n"
+            << "halo: " << fmt(rep.halo) << " (reach " << fmt(rep.reach) << ", longest edge " << fmt(rep.longest_edge)
+            << ")\n";
+  for (int t = 0; t < a.tiles; ++t)
+    std::cout << "tile " << t << ": " << rep.core[static_cast<std::size_t>(t)] << " core vertices, "
+              << rep.vertices[static_cast<std::size_t>(t)] << " with the halo\n";
+  std::cout << "wrote " << (dir / "manifest.json").string() << " and " << (dir / "jobs.txt").string() << " ("
+            << a.tiles << " jobs)\n";
+  return 0;
+}
+
+int run_job(const TileArgs& a) {
+  Progress prog("tile " + std::to_string(*a.run));
+  auto r = run_tile(a.in, *a.run, a.threads, std::ref(prog));
+  prog.done();
+  std::cout << "tile " << r.index << ": " << r.proven << " of " << r.core << " core vertices proven exact ("
+            << r.vertices << " vertices with the halo, max displacement " << fmt(r.max_displacement) << ")\n";
+  return 0;
+}
+
+}  // namespace
+
+Subcommand add_tile(CLI::App& app) {
+  auto args = std::make_shared<TileArgs>();
+  TileArgs& a = *args;
+  auto* t = app.add_subcommand("tile", "Cut a mesh into tiles with halos for a tiled denoise (IN --tiles N --for "
+                                       "\"OPTIONS\" -o DIR), or run one tile's job (DIR --run I)");
+  t->add_option("IN", a.in, "Input mesh to cut, or the cut's directory with --run")->required();
+  auto* tiles = t->add_option("--tiles", a.tiles, "Number of spatial tiles")->check(CLI::PositiveNumber);
+  auto* fo = t->add_option("--for", a.for_options,
+                           "The `bmd denoise` options of the run, as one string (e.g. \"--iterations 5 --sigma-c-edges 1\")");
+  auto* out = t->add_option("-o,--output", a.out, "Directory for the tiles, manifest.json and jobs.txt");
+  auto* halo = t->add_option("--halo", a.halo, "Halo width in model units (default: the options' reach + 2 sigma_s per iteration)")
+                   ->check(CLI::PositiveNumber);
+  auto* halo_e = t->add_option("--halo-edges", a.halo_edges, "Halo width in mean edge lengths")->check(CLI::PositiveNumber);
+  auto* run = t->add_option("--run", a.run, "Run tile I of the cut in directory IN (a line of jobs.txt)")
+                  ->check(CLI::NonNegativeNumber);
+  auto* th = t->add_option("--threads", a.threads, "Threads for --run (default: the options'; same result for any count)")
+                 ->check(CLI::NonNegativeNumber);
+  auto* ow = t->add_flag("--overwrite", a.overwrite, "Replace an earlier cut in DIR");
+  halo->excludes(halo_e);
+  for (CLI::Option* o : {tiles, fo, out, halo, halo_e, ow}) run->excludes(o);
+  th->needs(run);
+  return {t, [args, tiles, fo, out] {
+            const TileArgs& a = *args;
+            if (a.run) return run_job(a);
+            if (!tiles->count() || !fo->count() || !out->count())
+              throw InvalidArgument("cutting a mesh needs --tiles N, --for \"OPTIONS\" and -o DIR");
+            return run_cut(a);
+          }};
+}
+
+}  // namespace bmd::cli

@@ -1,0 +1,99 @@
+// Meshes larger than one machine: the bilateral filter run tile by tile.
+//
+// cut_tiles splits a mesh into N spatial tiles (recursive median bisection of
+// the vertices), each written with the halo its options need, plus a manifest;
+// run_tile runs the filter on one tile in a process of its own (memory bounded
+// by the tile); merge_tiles keeps every tile's core vertices and rebuilds the
+// whole mesh. Any batch engine runs the tiles: nothing here schedules them.
+//
+// Exactness. One step at a vertex v reads the positions its connected
+// neighbourhood search touches (the vertices within rho reached over edges,
+// and their 1-rings: within rho + one edge of v) and the faces of its
+// normal's k-ring (within k edges). So k steps of a region depend only on
+// positions within about k (rho + rings * longest edge) of it, measured at
+// the positions of each step. Vertices move between steps, so that width is
+// what a halo can never be smaller than (merge refuses it), and the default
+// adds 2 sigma_s of motion per step. The tile process then proves its own
+// result: before each step it marks every vertex whose search and normal
+// touched only vertices still exact and complete (all their faces in the
+// tile); a core vertex still marked after k steps is bit-identical to the
+// whole-mesh run. A tile whose core is not proven is refused by merge.
+//
+// Lengths are model units. Volume preservation (one whole-mesh reduction per
+// step), adaptive parameters (a radius per vertex and step) and the ball
+// neighbourhood (it reaches across gaps the halo does not follow) are refused.
+#pragma once
+
+#include "bilateral.h"
+#include "mesh.h"
+#include "progress.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace bmd {
+
+// What every tile of a run applies.
+struct TiledDenoise {
+  BilateralParams params;    // resolved (resolve_params): model units, no zeros
+  int iterations = 3;        // >= 1
+  std::string options_text;  // the user's options, recorded in the manifest
+};
+
+// Throws InvalidArgument with the reason when `params` cannot run tiled.
+void check_tileable(const BilateralParams& params);
+
+// Longest edge of the mesh, model units (0 without edges).
+double longest_edge_length(const Mesh& mesh);
+
+// The reach of `iterations` steps at fixed positions:
+// iterations * (rho + normal_rings * longest_edge). A smaller halo is refused.
+double tile_reach(const BilateralParams& resolved, int iterations, double longest_edge);
+// The default halo: the reach plus 2 sigma_s of motion per step.
+double default_tile_halo(const BilateralParams& resolved, int iterations, double longest_edge);
+
+struct TileCutReport {
+  double halo = 0, reach = 0, longest_edge = 0;
+  std::vector<std::size_t> core, vertices;  // per tile: core vertices, all vertices (core + halo)
+};
+
+// Writes into `dir` (created if needed; an existing manifest is replaced only
+// with `overwrite`): manifest.json, faces.bin (the whole mesh's faces, for the
+// merge) and per tile tile-NNN.ply (binary, exact doubles) with tile-NNN.ids
+// (global index and face count of each tile vertex). `halo` 0 means
+// default_tile_halo; a halo below tile_reach is InvalidArgument. The manifest
+// is written last, so a failed cut leaves no manifest. `source` names the
+// mesh's file (recorded with its size and positions hash).
+TileCutReport cut_tiles(const Mesh& mesh, const std::filesystem::path& source, int tiles, const TiledDenoise& job,
+                        double halo, const std::filesystem::path& dir, bool overwrite = false,
+                        const ProgressFn& progress = {});
+
+struct TileRunReport {
+  int index = 0;
+  std::size_t core = 0, proven = 0, vertices = 0;
+  double max_displacement = 0;  // model units, over the tile's steps
+};
+
+// Runs tile `index` of the cut in `dir`: writes tile-NNN.result.bin (its core
+// vertices' positions) and tile-NNN.result.json (the proof's counts), the
+// JSON last. Throws InvalidMesh (after writing both) when a core vertex is not
+// proven exact; IoError for a missing or foreign tile file. `threads` 0 means
+// the manifest's (the result is the same for any count).
+TileRunReport run_tile(const std::filesystem::path& dir, int index, int threads = 0, const ProgressFn& progress = {});
+
+struct TileMergeReport {
+  int tiles = 0;
+  std::size_t vertices = 0, faces = 0;
+  std::filesystem::path source;
+  std::string options_text;
+};
+
+// The whole mesh from the tiles' results. Throws (before building anything)
+// IoError naming the tile for a missing, failed or foreign result (another
+// source or other options), InvalidMesh for a halo too small for the options.
+Mesh merge_tiles(const std::filesystem::path& dir, TileMergeReport* report = nullptr);
+
+}  // namespace bmd

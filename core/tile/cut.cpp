@@ -1,0 +1,125 @@
+// Writing a cut: each tile holds its core (the vertices of its cell), every
+// vertex within the halo of the cell's box, and every face touching one of
+// those, so each of them keeps all its faces. Faces keep the whole mesh's
+// order and corner order, so a tile vertex whose faces are all there gets the
+// same ring, in the same circulation order, as in the whole mesh.
+#include "core/tile/tile_files.h"
+
+#include "core/errors.h"
+#include "core/io.h"
+#include "core/io/writers.h"
+
+#include <algorithm>
+#include <cmath>
+#include <system_error>
+
+namespace bmd {
+
+using namespace tile;
+
+TileCutReport cut_tiles(const Mesh& mesh, const fs::path& source, int tiles, const TiledDenoise& job, double halo,
+                        const fs::path& dir, bool overwrite, const ProgressFn& progress) {
+  check_tileable(job.params);
+  if (job.iterations < 1) throw InvalidArgument("a tiled run needs --iterations >= 1");
+  if (mesh.n_vertices() >= (std::size_t{1} << 32) || mesh.n_faces() >= (std::size_t{1} << 32))
+    throw InvalidMesh("bmd tile handles up to 2^32 - 1 vertices and faces");
+  Manifest m;
+  std::error_code ec;
+  m.source_path = fs::absolute(source).lexically_normal().string();
+  m.source_bytes = fs::exists(source, ec) ? fs::file_size(source) : 0;
+  m.source_positions_hash = positions_hash(mesh);
+  m.vertices = mesh.n_vertices();
+  m.faces = mesh.n_faces();
+  m.job = job;
+  m.longest_edge = longest_edge_length(mesh);
+  m.mean_edge = mean_edge_length(mesh);
+  m.reach = tile_reach(job.params, job.iterations, m.longest_edge);
+  m.halo = halo > 0 ? halo : default_tile_halo(job.params, job.iterations, m.longest_edge);
+  if (m.halo < m.reach)
+    throw InvalidArgument("halo " + std::to_string(m.halo) + " is smaller than the " + std::to_string(m.reach) +
+                          " these options reach (iterations * (rho + normal_rings * longest edge))");
+  if (!overwrite && fs::exists(dir / "manifest.json"))
+    throw IoError(dir / "manifest.json", "file exists (use --overwrite to replace the cut)");
+  fs::create_directories(dir);
+
+  const std::vector<Vec3> p = positions(mesh);
+  std::vector<int> tile_of;
+  const auto cells = partition(p, tiles, tile_of);
+  m.tiles.resize(static_cast<std::size_t>(tiles));
+  for (int t = 0; t < tiles; ++t) m.tiles[static_cast<std::size_t>(t)].box = cells[static_cast<std::size_t>(t)];
+  m.cut_id = cut_id_of(m);
+
+  // Faces as add_face was given them (fv from the face's halfedge), and each
+  // vertex's face count, which a tile vertex must match to count as complete.
+  const std::size_t n = mesh.n_vertices();
+  std::vector<std::array<std::uint32_t, 3>> faces;
+  faces.reserve(mesh.n_faces());
+  std::vector<std::uint32_t> degree(n, 0);
+  for (auto f : mesh.faces()) {
+    std::array<std::uint32_t, 3> c{};
+    int k = 0;
+    for (auto v : mesh.fv_range(f)) {
+      if (k == 3) throw InvalidMesh("bmd tile needs a triangle mesh");
+      c[static_cast<std::size_t>(k++)] = static_cast<std::uint32_t>(v.idx());
+    }
+    for (auto v : c) ++degree[v];
+    faces.push_back(c);
+  }
+
+  TileCutReport rep;
+  rep.halo = m.halo;
+  rep.reach = m.reach;
+  rep.longest_edge = m.longest_edge;
+  std::vector<char> region(n), used(n);
+  std::vector<int> local(n, -1);
+  for (int t = 0; t < tiles; ++t) {
+    const auto& b = cells[static_cast<std::size_t>(t)];
+    for (std::size_t v = 0; v < n; ++v) {
+      bool in = true;
+      for (int k = 0; k < 3 && in; ++k) in = p[v][k] >= b[k] - m.halo && p[v][k] <= b[3 + k] + m.halo;
+      region[v] = in || tile_of[v] == t;
+      used[v] = region[v];
+    }
+    io::Soup soup;
+    std::vector<std::array<std::uint32_t, 3>> tf;
+    for (const auto& f : faces)
+      if (region[f[0]] || region[f[1]] || region[f[2]]) {
+        tf.push_back(f);
+        for (auto v : f) used[v] = 1;
+      }
+    TileIds ids;
+    ids.cut_id = m.cut_id;
+    for (int pass = 0; pass < 2; ++pass)  // core first, then the halo, each in mesh order
+      for (std::size_t v = 0; v < n; ++v)
+        if (used[v] && (tile_of[v] == t) == (pass == 0)) {
+          local[v] = static_cast<int>(ids.global.size());
+          ids.global.push_back(static_cast<std::uint32_t>(v));
+          ids.degree.push_back(degree[v]);
+          soup.vertices.push_back(p[v]);
+          if (pass == 0) ++ids.core;
+        }
+    soup.triangles.reserve(tf.size());
+    for (const auto& f : tf) soup.triangles.push_back({local[f[0]], local[f[1]], local[f[2]]});
+    for (auto v : ids.global) local[v] = -1;
+
+    AtomicFile out(dir / tile_name(t, ".ply"), overwrite);
+    io::write_ply(out, soup, Encoding::Binary);
+    out.commit();
+    write_ids(dir / tile_name(t, ".ids"), ids, overwrite);
+    auto& mt = m.tiles[static_cast<std::size_t>(t)];
+    mt.core = ids.core;
+    mt.vertices = ids.global.size();
+    mt.faces = tf.size();
+    rep.core.push_back(mt.core);
+    rep.vertices.push_back(mt.vertices);
+    // A result of an earlier cut in this directory must not be merged with this one.
+    fs::remove(dir / tile_name(t, ".result.json"), ec);
+    fs::remove(dir / tile_name(t, ".result.bin"), ec);
+    if (progress && !progress(static_cast<float>(t + 1) / static_cast<float>(tiles))) throw Cancelled();
+  }
+  write_faces(dir / "faces.bin", m.cut_id, n, faces, overwrite);
+  write_manifest(dir, m, overwrite);
+  return rep;
+}
+
+}  // namespace bmd

@@ -1,0 +1,287 @@
+// The cut's files: manifest.json (nlohmann/json; doubles are printed in the
+// shortest form that reads back exactly, so the options keep every bit) and
+// the binary ids, faces and results, each with a magic and the cut id.
+#include "core/tile/tile_files.h"
+
+#include "core/atomic_file.h"
+#include "core/errors.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace bmd::tile {
+
+using nlohmann::json;
+
+std::string tile_name(int index, const char* suffix) {
+  char b[32];
+  std::snprintf(b, sizeof b, "tile-%03d", index);
+  return std::string(b) + suffix;
+}
+
+std::string hex(std::uint64_t x) {
+  char b[24];
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(x));
+  return b;
+}
+
+namespace {
+
+std::uint64_t parse_hex(const std::string& s) { return std::stoull(s, nullptr, 16); }
+
+json job_json(const TiledDenoise& j) {
+  const BilateralParams& p = j.params;
+  return {{"text", j.options_text},
+          {"iterations", j.iterations},
+          {"sigma_c", p.sigma_c},
+          {"sigma_s", p.sigma_s},
+          {"rho", p.rho},
+          {"normal_rings", p.normal_rings},
+          {"normal_weighting", p.normal_weighting == NormalWeighting::UnitSum ? "unit-sum" : "area"},
+          {"include_self", p.include_self},
+          {"threads", p.threads}};
+}
+
+TiledDenoise job_of(const json& o) {
+  TiledDenoise j;
+  j.options_text = o.at("text").get<std::string>();
+  j.iterations = o.at("iterations").get<int>();
+  j.params.sigma_c = o.at("sigma_c").get<double>();
+  j.params.sigma_s = o.at("sigma_s").get<double>();
+  j.params.rho = o.at("rho").get<double>();
+  j.params.normal_rings = o.at("normal_rings").get<int>();
+  j.params.normal_weighting =
+      o.at("normal_weighting").get<std::string>() == "unit-sum" ? NormalWeighting::UnitSum : NormalWeighting::Area;
+  j.params.include_self = o.at("include_self").get<bool>();
+  j.params.threads = o.at("threads").get<int>();
+  return j;
+}
+
+// JSON has no infinity: the outer cells' open sides are null.
+json box_json(const std::array<double, 6>& b) {
+  json a = json::array();
+  for (double x : b) a.push_back(std::isfinite(x) ? json(x) : json(nullptr));
+  return a;
+}
+
+std::array<double, 6> box_of(const json& a) {
+  std::array<double, 6> b{};
+  for (int k = 0; k < 6; ++k)
+    b[k] = a.at(k).is_null() ? (k < 3 ? -1 : 1) * std::numeric_limits<double>::infinity() : a.at(k).get<double>();
+  return b;
+}
+
+// Binary files: magic, cut id, then the payload; read whole.
+std::string read_all(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw IoError(file, "cannot open: does not exist or is not readable");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct Reader {
+  const fs::path& file;
+  const std::string& bytes;
+  std::size_t at = 0;
+  template <class T>
+  T get() {
+    T v;
+    need(sizeof v);
+    std::memcpy(&v, bytes.data() + at, sizeof v);
+    at += sizeof v;
+    return v;
+  }
+  void need(std::size_t n) {
+    if (bytes.size() - at < n) throw IoError(file, "truncated (" + std::to_string(bytes.size()) + " bytes)");
+  }
+  template <class T>
+  void array(T* out, std::size_t n) {
+    need(n * sizeof(T));
+    std::memcpy(out, bytes.data() + at, n * sizeof(T));
+    at += n * sizeof(T);
+  }
+  void done() {
+    if (at != bytes.size()) throw IoError(file, "has " + std::to_string(bytes.size() - at) + " bytes past its end");
+  }
+};
+
+Reader open_binary(const fs::path& file, const std::string& bytes, const char magic[8], std::uint64_t cut_id) {
+  Reader r{file, bytes};
+  r.need(16);
+  if (std::memcmp(bytes.data(), magic, 8) != 0)
+    throw IoError(file, std::string("not a ") + std::string(magic, 7) + " file of bmd tile");
+  r.at = 8;
+  const auto id = r.get<std::uint64_t>();
+  if (id != cut_id)
+    throw IoError(file, "belongs to another cut (id " + hex(id) + ", the manifest's is " + hex(cut_id) + ")");
+  return r;
+}
+
+template <class T>
+void put(AtomicFile& f, const T& v) {
+  f.write(&v, sizeof v);
+}
+
+constexpr char kIdsMagic[8] = {'B', 'M', 'D', 'T', 'I', 'D', 'S', '1'};
+constexpr char kFacesMagic[8] = {'B', 'M', 'D', 'T', 'F', 'A', 'C', '1'};
+constexpr char kResultMagic[8] = {'B', 'M', 'D', 'T', 'R', 'E', 'S', '1'};
+
+}  // namespace
+
+std::uint64_t cut_id_of(const Manifest& m) {
+  // The source's identity and the options that change bits (not threads, not
+  // the user's wording): two cuts agree on these or their tiles never mix.
+  json key = {{"source", m.source_path},    {"bytes", m.source_bytes}, {"hash", m.source_positions_hash},
+              {"vertices", m.vertices},     {"faces", m.faces},        {"job", job_json(m.job)},
+              {"halo", m.halo},             {"tiles", m.tiles.size()}};
+  key["job"].erase("threads");
+  key["job"].erase("text");
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : key.dump()) h = (h ^ c) * 1099511628211ull;
+  return h;
+}
+
+void write_manifest(const fs::path& dir, const Manifest& m, bool overwrite) {
+  json tiles = json::array();
+  for (const auto& t : m.tiles)
+    tiles.push_back({{"core", t.core}, {"vertices", t.vertices}, {"faces", t.faces}, {"cell", box_json(t.box)}});
+  json j = {{"format", "bmd-tiles"},
+            {"version", 1},
+            {"cut_id", hex(m.cut_id)},
+            {"source",
+             {{"path", m.source_path},
+              {"bytes", m.source_bytes},
+              {"positions_hash", hex(m.source_positions_hash)},
+              {"vertices", m.vertices},
+              {"faces", m.faces}}},
+            {"options", job_json(m.job)},
+            {"halo", m.halo},
+            {"reach", m.reach},
+            {"longest_edge", m.longest_edge},
+            {"mean_edge", m.mean_edge},
+            {"tiles", tiles}};
+  write_file_atomically(dir / "manifest.json", j.dump(2) + "\n", overwrite);
+}
+
+Manifest read_manifest(const fs::path& dir) {
+  const fs::path file = dir / "manifest.json";
+  if (!fs::exists(file)) throw IoError(file, "no manifest here: not a directory written by `bmd tile`");
+  Manifest m;
+  try {
+    json j = json::parse(read_all(file));
+    if (j.at("format") != "bmd-tiles" || j.at("version") != 1)
+      throw IoError(file, "not a bmd-tiles manifest of version 1");
+    m.cut_id = parse_hex(j.at("cut_id").get<std::string>());
+    const json& s = j.at("source");
+    m.source_path = s.at("path").get<std::string>();
+    m.source_bytes = s.at("bytes").get<std::uint64_t>();
+    m.source_positions_hash = parse_hex(s.at("positions_hash").get<std::string>());
+    m.vertices = s.at("vertices").get<std::size_t>();
+    m.faces = s.at("faces").get<std::size_t>();
+    m.job = job_of(j.at("options"));
+    m.halo = j.at("halo").get<double>();
+    m.reach = j.at("reach").get<double>();
+    m.longest_edge = j.at("longest_edge").get<double>();
+    m.mean_edge = j.at("mean_edge").get<double>();
+    for (const json& t : j.at("tiles"))
+      m.tiles.push_back({t.at("core").get<std::size_t>(), t.at("vertices").get<std::size_t>(),
+                         t.at("faces").get<std::size_t>(), box_of(t.at("cell"))});
+  } catch (const json::exception& e) {
+    throw IoError(file, std::string("malformed manifest: ") + e.what());
+  } catch (const std::invalid_argument&) {
+    throw IoError(file, "malformed manifest: a hash is not hexadecimal");
+  }
+  if (m.tiles.empty()) throw IoError(file, "malformed manifest: no tiles");
+  if (cut_id_of(m) != m.cut_id)
+    throw IoError(file, "the cut id " + hex(m.cut_id) + " does not match its source and options (edited by hand?)");
+  return m;
+}
+
+void write_ids(const fs::path& file, const TileIds& ids, bool overwrite) {
+  AtomicFile f(file, overwrite);
+  f.write(kIdsMagic, 8);
+  put(f, ids.cut_id);
+  put<std::uint64_t>(f, ids.global.size());
+  put<std::uint64_t>(f, ids.core);
+  f.write(ids.global.data(), ids.global.size() * 4);
+  f.write(ids.degree.data(), ids.degree.size() * 4);
+  f.commit();
+}
+
+TileIds read_ids(const fs::path& file) {
+  const std::string bytes = read_all(file);
+  Reader r{file, bytes};
+  r.need(8);
+  if (std::memcmp(bytes.data(), kIdsMagic, 8) != 0) throw IoError(file, "not a tile ids file of bmd tile");
+  r.at = 8;
+  TileIds ids;
+  ids.cut_id = r.get<std::uint64_t>();
+  const auto n = r.get<std::uint64_t>();
+  ids.core = r.get<std::uint64_t>();
+  r.need(n * 8);  // before allocating: a corrupt count must not ask for terabytes
+  if (ids.core > n) throw IoError(file, "more core vertices than vertices");
+  ids.global.resize(n);
+  ids.degree.resize(n);
+  r.array(ids.global.data(), n);
+  r.array(ids.degree.data(), n);
+  r.done();
+  return ids;
+}
+
+void write_faces(const fs::path& file, std::uint64_t cut_id, std::size_t vertices,
+                 const std::vector<std::array<std::uint32_t, 3>>& faces, bool overwrite) {
+  AtomicFile f(file, overwrite);
+  f.write(kFacesMagic, 8);
+  put(f, cut_id);
+  put<std::uint64_t>(f, vertices);
+  put<std::uint64_t>(f, faces.size());
+  f.write(faces.data(), faces.size() * sizeof faces[0]);
+  f.commit();
+}
+
+std::vector<std::array<std::uint32_t, 3>> read_faces(const fs::path& file, std::uint64_t cut_id,
+                                                     std::size_t vertices) {
+  const std::string bytes = read_all(file);
+  Reader r = open_binary(file, bytes, kFacesMagic, cut_id);
+  if (r.get<std::uint64_t>() != vertices) throw IoError(file, "vertex count differs from the manifest's");
+  const auto m = r.get<std::uint64_t>();
+  r.need(m * 12);
+  std::vector<std::array<std::uint32_t, 3>> faces(m);
+  r.array(faces.data(), m);
+  r.done();
+  for (const auto& f : faces)
+    for (auto v : f)
+      if (v >= vertices) throw IoError(file, "a face refers to vertex " + std::to_string(v) + " of " + std::to_string(vertices));
+  return faces;
+}
+
+void write_result(const fs::path& file, std::uint64_t cut_id, int index, const std::vector<Vec3>& core,
+                  bool overwrite) {
+  AtomicFile f(file, overwrite);
+  f.write(kResultMagic, 8);
+  put(f, cut_id);
+  put<std::uint64_t>(f, static_cast<std::uint64_t>(index));
+  put<std::uint64_t>(f, core.size());
+  f.write(core.data(), core.size() * sizeof(Vec3));
+  f.commit();
+}
+
+std::vector<Vec3> read_result(const fs::path& file, std::uint64_t cut_id, int index, std::size_t core) {
+  const std::string bytes = read_all(file);
+  Reader r = open_binary(file, bytes, kResultMagic, cut_id);
+  if (r.get<std::uint64_t>() != static_cast<std::uint64_t>(index)) throw IoError(file, "is the result of another tile");
+  if (r.get<std::uint64_t>() != core) throw IoError(file, "core vertex count differs from the manifest's");
+  static_assert(sizeof(Vec3) == 24);
+  std::vector<Vec3> p(core);
+  r.array(p.data(), core);
+  r.done();
+  return p;
+}
+
+}  // namespace bmd::tile

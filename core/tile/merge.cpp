@@ -1,0 +1,97 @@
+// The merge: every check first (manifest, halo, each tile's result and proof),
+// then the whole mesh rebuilt in the source's vertex and face order from
+// faces.bin and the tiles' core positions, by the same add_face calls the
+// loader made, so saving it gives the bytes `bmd denoise` writes.
+#include "core/tile/tile_files.h"
+
+#include "core/errors.h"
+
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+
+namespace bmd {
+
+using namespace tile;
+
+namespace {
+
+std::string describe(const std::string& source, const std::string& options) {
+  return "source " + source + ", options \"" + options + "\"";
+}
+
+}  // namespace
+
+Mesh merge_tiles(const fs::path& dir, TileMergeReport* report) {
+  const Manifest m = read_manifest(dir);
+  const double reach = tile_reach(m.job.params, m.job.iterations, m.longest_edge);
+  if (m.halo < reach)
+    throw InvalidMesh(dir.string() + ": the halo " + std::to_string(m.halo) + " is too small for these options (" +
+                      std::to_string(m.job.iterations) + " iterations reach " + std::to_string(reach) +
+                      "): cut again with a larger --halo");
+  const int n_tiles = static_cast<int>(m.tiles.size());
+  // Every result is checked before any is read in full.
+  for (int t = 0; t < n_tiles; ++t) {
+    const fs::path jf = dir / tile_name(t, ".result.json");
+    if (!fs::exists(jf))
+      throw IoError(jf, "tile " + std::to_string(t) + " has no result: its job has not run or failed (run `bmd tile " +
+                            dir.string() + " --run " + std::to_string(t) + "`)");
+    nlohmann::json j;
+    try {
+      std::ifstream in(jf);
+      j = nlohmann::json::parse(in);
+      if (j.at("cut_id").get<std::string>() != hex(m.cut_id))
+        throw IoError(jf, "tile " + std::to_string(t) + " is of another cut (" +
+                              describe(j.at("source").get<std::string>(), j.at("options").get<std::string>()) +
+                              "), not this manifest's (" + describe(m.source_path, m.job.options_text) +
+                              "): tiles of different sources or options never merge");
+      const auto core = j.at("core").get<std::size_t>(), proven = j.at("proven").get<std::size_t>();
+      if (j.at("tile").get<int>() != t || core != m.tiles[static_cast<std::size_t>(t)].core)
+        throw IoError(jf, "is not the result of tile " + std::to_string(t) + " of this cut");
+      if (proven != core)
+        throw InvalidMesh(jf.string() + ": tile " + std::to_string(t) + " failed: its halo " + std::to_string(m.halo) +
+                          " is too small for these options (" + std::to_string(core - proven) + " of " +
+                          std::to_string(core) + " core vertices read vertices outside it): cut again with a larger --halo");
+    } catch (const nlohmann::json::exception& e) {
+      throw IoError(jf, std::string("malformed tile result: ") + e.what());
+    }
+  }
+
+  const auto faces = read_faces(dir / "faces.bin", m.cut_id, m.vertices);
+  if (faces.size() != m.faces) throw IoError(dir / "faces.bin", "face count differs from the manifest's");
+  std::vector<Vec3> p(m.vertices);
+  std::vector<char> seen(m.vertices, 0);
+  for (int t = 0; t < n_tiles; ++t) {
+    const fs::path idf = dir / tile_name(t, ".ids");
+    const TileIds ids = read_ids(idf);
+    if (ids.cut_id != m.cut_id) throw IoError(idf, "belongs to another cut");
+    const auto core = read_result(dir / tile_name(t, ".result.bin"), m.cut_id, t, ids.core);
+    for (std::size_t i = 0; i < ids.core; ++i) {
+      const std::uint32_t g = ids.global[i];
+      if (g >= m.vertices || seen[g]) throw IoError(idf, "core vertex " + std::to_string(g) + " is out of range or in two tiles");
+      seen[g] = 1;
+      p[g] = core[i];
+    }
+  }
+  for (std::size_t v = 0; v < m.vertices; ++v)
+    if (!seen[v]) throw IoError(dir / "manifest.json", "vertex " + std::to_string(v) + " is in no tile's core");
+
+  Mesh mesh;
+  mesh.reserve(m.vertices, faces.size() * 3 / 2 + 3, faces.size());
+  for (const auto& q : p) mesh.add_vertex(q);
+  for (const auto& f : faces) {
+    auto h = mesh.add_face(Mesh::VertexHandle(static_cast<int>(f[0])), Mesh::VertexHandle(static_cast<int>(f[1])),
+                           Mesh::VertexHandle(static_cast<int>(f[2])));
+    if (!h.is_valid()) throw IoError(dir / "faces.bin", "face " + std::to_string(mesh.n_faces()) + " cannot be rebuilt");
+  }
+  if (report) {
+    report->tiles = n_tiles;
+    report->vertices = mesh.n_vertices();
+    report->faces = mesh.n_faces();
+    report->source = m.source_path;
+    report->options_text = m.job.options_text;
+  }
+  return mesh;
+}
+
+}  // namespace bmd
