@@ -20,6 +20,7 @@ set(BMD_CORE_TESTS
   test_metrics
   test_regressions
   test_hardening
+  test_tile
 )
 foreach(t IN LISTS BMD_CORE_TESTS)
   add_executable(${t} ${t}.cpp)
@@ -52,3 +53,17 @@ target_link_libraries(test_cli_methods PRIVATE bmd_test_fixtures GTest::gtest_ma
 target_compile_definitions(test_cli_methods PRIVATE BMD_CLI="$<TARGET_FILE:bmd>")
 add_dependencies(test_cli_methods bmd)
 gtest_discover_tests(test_cli_methods DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
+
+# `bmd tile` / `bmd merge` through the real binary; the long variant is the
+# issue's check: the ~557K-vertex bunny in 8 tiles through GNU parallel,
+# bit-identical to the whole-mesh run (`ctest -L long`).
+add_executable(test_cli_tile test_cli_tile.cpp)
+target_link_libraries(test_cli_tile PRIVATE bmd_test_fixtures GTest::gtest_main)
+target_compile_definitions(test_cli_tile PRIVATE BMD_CLI="$<TARGET_FILE:bmd>")
+add_dependencies(test_cli_tile bmd)
+gtest_discover_tests(test_cli_tile DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
+add_executable(test_cli_tile_long test_cli_tile.cpp)
+target_link_libraries(test_cli_tile_long PRIVATE bmd_test_fixtures GTest::gtest_main)
+target_compile_definitions(test_cli_tile_long PRIVATE BMD_CLI="$<TARGET_FILE:bmd>" BMD_TILE_LONG=1)
+add_dependencies(test_cli_tile_long bmd)
+gtest_discover_tests(test_cli_tile_long DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long TIMEOUT 900)

@@ -1,0 +1,190 @@
+// `bmd tile` and `bmd merge` through the real binary: the tiled run, its jobs
+// run by GNU parallel, gives the bytes of `bmd denoise` on the whole mesh;
+// bad input is refused with the file and the reason, and no output.
+// Built twice: test_cli_tile (Fandisk, seconds) and, with BMD_TILE_LONG,
+// test_cli_tile_long (the ~557K-vertex bunny in 8 tiles, label long).
+#include "core/io.h"
+#include "core/noise.h"
+#include "fixtures.h"
+
+#include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+using namespace bmd;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+  int code = -1;
+  std::string out, err;
+};
+
+Run sh(const std::string& cmd, const fs::path& dir) {
+  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+  const std::string full = "(" + cmd + ") >'" + out.string() + "' 2>'" + err.string() + "' </dev/null";
+  const int status = std::system(full.c_str());
+  Run r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = test::read_text(out);
+  r.err = test::read_text(err);
+  fs::remove(out);
+  fs::remove(err);
+  return r;
+}
+
+Run bmd_cli(const std::string& args, const fs::path& dir) { return sh(std::string(BMD_CLI) + " " + args, dir); }
+
+// (appended, not "'" + s + "'": GCC 12 warns falsely on that under -O2: -Wrestrict)
+std::string q(const fs::path& p) {
+  std::string s(1, '\'');
+  s.append(p.string());
+  s.push_back('\'');
+  return s;
+}
+
+bool have_parallel() { return std::system("parallel --version >/dev/null 2>&1") == 0; }
+
+// The whole-mesh run and the tiled one (jobs through GNU parallel) on `in`.
+void expect_tiled_equals_whole(const fs::path& in, int tiles, const std::string& options, const fs::path& dir) {
+  auto whole = bmd_cli("denoise " + q(in) + " -o " + q(dir / "whole.ply") + " " + options, dir);
+  ASSERT_EQ(whole.code, 0) << whole.err;
+  auto cut = bmd_cli("tile " + q(in) + " --tiles " + std::to_string(tiles) + " --for '" + options + "' -o " +
+                         q(dir / "cut"),
+                     dir);
+  ASSERT_EQ(cut.code, 0) << cut.err;
+  EXPECT_NE(cut.out.find("(" + std::to_string(tiles) + " jobs)"), std::string::npos) << cut.out;
+  auto jobs = sh("parallel -j2 --halt now,fail=1 < " + q(dir / "cut" / "jobs.txt"), dir);
+  ASSERT_EQ(jobs.code, 0) << jobs.out << jobs.err;
+  for (int t = 0; t < tiles; ++t)
+    EXPECT_NE(jobs.out.find("tile " + std::to_string(t) + ": "), std::string::npos) << jobs.out;
+  auto merge = bmd_cli("merge " + q(dir / "cut") + " -o " + q(dir / "merged.ply"), dir);
+  ASSERT_EQ(merge.code, 0) << merge.err;
+  const std::string a = test::read_text(dir / "whole.ply"), b = test::read_text(dir / "merged.ply");
+  ASSERT_GT(a.size(), 1000u);
+  EXPECT_TRUE(a == b) << "the merged mesh differs from the whole-mesh run";
+}
+
+}  // namespace
+
+#ifndef BMD_TILE_LONG
+
+TEST(CliTile, TiledRunThroughGnuParallelIsBitIdentical) {
+  if (!have_parallel()) GTEST_SKIP() << "GNU parallel is not installed (Debian: parallel)";
+  const fs::path dir = test::scratch_dir("cli_tile_bits");
+  expect_tiled_equals_whole(test::asset_path("fandisk-noisy.obj"), 3, "--iterations 2 --sigma-c-edges 1.5", dir);
+}
+
+TEST(CliTile, JobsRunWithXargsToo) {
+  const fs::path dir = test::scratch_dir("cli_tile_xargs");
+  const fs::path in = test::asset_path("fandisk-noisy.obj");
+  ASSERT_EQ(bmd_cli("denoise " + q(in) + " -o " + q(dir / "whole.obj") + " --iterations 2 --normal-rings 2", dir).code, 0);
+  ASSERT_EQ(bmd_cli("tile " + q(in) + " --tiles 2 --for '--iterations 2 --normal-rings 2' -o " + q(dir / "cut"), dir).code, 0);
+  auto jobs = sh("xargs -P 2 -I{} sh -c {} < " + q(dir / "cut" / "jobs.txt"), dir);
+  ASSERT_EQ(jobs.code, 0) << jobs.err;
+  ASSERT_EQ(bmd_cli("merge " + q(dir / "cut") + " -o " + q(dir / "merged.obj"), dir).code, 0);
+  EXPECT_EQ(test::read_text(dir / "whole.obj"), test::read_text(dir / "merged.obj"));
+}
+
+TEST(CliTile, RefusesOptionsThatCannotRunTiled) {
+  const fs::path dir = test::scratch_dir("cli_tile_refuse");
+  const fs::path in = test::asset_path("fandisk-noisy.obj");
+  auto r = bmd_cli("tile " + q(in) + " --tiles 2 --for '--preserve-volume' -o " + q(dir / "cut"), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err,
+            "bmd: error: --preserve-volume cannot run tiled: every step rescales by the volume of the whole mesh, "
+            "which no tile holds; run `bmd denoise` on the whole mesh\n");
+  r = bmd_cli("tile " + q(in) + " --tiles 2 --for '--adaptive' -o " + q(dir / "cut"), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--adaptive cannot run tiled"), std::string::npos) << r.err;
+  r = bmd_cli("tile " + q(in) + " --tiles 2 --for '--method jones' -o " + q(dir / "cut"), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("bmd: error: --for \"--method jones\": "), std::string::npos) << r.err;
+  r = bmd_cli("tile " + q(in) + " --tiles 2 --for '--iterations 2' --halo 0.01 -o " + q(dir / "cut"), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("bmd: error: halo 0.010000 is smaller than the "), std::string::npos) << r.err;
+  r = bmd_cli("tile " + q(in) + " --tiles 2 -o " + q(dir / "cut"), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "bmd: error: cutting a mesh needs --tiles N, --for \"OPTIONS\" and -o DIR\n");
+  EXPECT_FALSE(fs::exists(dir / "cut" / "manifest.json"));
+}
+
+TEST(CliTile, MergeRefusesMissingFailedAndForeignTilesWithNoOutput) {
+  const fs::path dir = test::scratch_dir("cli_tile_merge_bad");
+  const fs::path in = test::asset_path("fandisk-noisy.obj");
+  ASSERT_EQ(bmd_cli("tile " + q(in) + " --tiles 3 --for '--iterations 2' -o " + q(dir / "a"), dir).code, 0);
+  // Tiles 0 and 2 only.
+  auto jobs = sh("sed -n '1p;3p' " + q(dir / "a" / "jobs.txt") + " | sh", dir);
+  ASSERT_EQ(jobs.code, 0) << jobs.err;
+  const fs::path out = dir / "out.ply";
+  auto r = bmd_cli("merge " + q(dir / "a") + " -o " + q(out), dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.err, "bmd: error: " + (dir / "a" / "tile-001.result.json").string() +
+                       ": tile 1 has no result: its job has not run or failed (run `bmd tile " + (dir / "a").string() +
+                       " --run 1`)\n");
+  EXPECT_FALSE(fs::exists(out));
+
+  // A tile whose proof failed (its result says so).
+  ASSERT_EQ(bmd_cli("tile " + q(dir / "a") + " --run 1", dir).code, 0);
+  const fs::path rj = dir / "a" / "tile-001.result.json";
+  std::string text = test::read_text(rj);
+  const auto at = text.find("\"proven\": ");
+  ASSERT_NE(at, std::string::npos);
+  const std::string failed = text.substr(0, at) + "\"proven\": 7,\n" + text.substr(text.find('\n', at) + 1);
+  test::write_text(rj, failed);
+  r = bmd_cli("merge " + q(dir / "a") + " -o " + q(out), dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("tile 1 failed: its halo "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("is too small for these options"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+
+  // A tile of another source copied in.
+  const fs::path other = dir / "other.obj";
+  fs::copy_file(test::asset_path("fandisk-clean.obj"), other);
+  ASSERT_EQ(bmd_cli("tile " + q(other) + " --tiles 3 --for '--iterations 2' -o " + q(dir / "b"), dir).code, 0);
+  ASSERT_EQ(bmd_cli("tile " + q(dir / "b") + " --run 1", dir).code, 0);
+  fs::copy_file(dir / "b" / "tile-001.result.json", rj, fs::copy_options::overwrite_existing);
+  r = bmd_cli("merge " + q(dir / "a") + " -o " + q(out), dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("tile 1 is of another cut (source " + other.string()), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("tiles of different sources or options never merge"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+
+  // Not a cut at all.
+  r = bmd_cli("merge " + q(dir) + " -o " + q(out), dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.err, "bmd: error: " + (dir / "manifest.json").string() +
+                       ": no manifest here: not a directory written by `bmd tile`\n");
+}
+
+#else
+
+// The check: ~557K vertices (the bunny Loop-subdivided twice, noisy
+// as bmd-bench makes it), 8 tiles through GNU parallel, 3 iterations.
+TEST(CliTileLong, BunnyIn8TilesThroughGnuParallelIsBitIdentical) {
+  if (!have_parallel()) GTEST_SKIP() << "GNU parallel is not installed (Debian: parallel)";
+  const fs::path dir = test::scratch_dir("cli_tile_long");
+  Mesh m = load_mesh(test::data_path("stanford-bunny.obj"));
+  for (auto v : m.vertices())
+    if (m.is_isolated(v)) m.delete_vertex(v, false);
+  m.garbage_collection();
+  OpenMesh::Subdivider::Uniform::LoopT<Mesh, double> loop;
+  loop.attach(m);
+  loop(2);
+  loop.detach();
+  NoiseParams np;
+  np.sigma = 0.2;
+  np.seed = 2003;
+  add_noise(m, np);
+  ASSERT_GT(m.n_vertices(), 550000u);
+  save_mesh(m, dir / "bunny-sub2.ply");
+  expect_tiled_equals_whole(dir / "bunny-sub2.ply", 8, "--iterations 3", dir);
+}
+
+#endif

@@ -1,0 +1,198 @@
+// Tiles with halos (core/tile.h): the partition, the halo, the exactness
+// proof, and cut + run + merge giving the whole-mesh run's bits.
+#include "core/tile.h"
+#include "core/tile/tile_files.h"
+
+#include "core/errors.h"
+#include "core/io.h"
+#include "fixtures.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+using namespace bmd;
+namespace fs = std::filesystem;
+
+namespace {
+
+TiledDenoise job_for(const Mesh& m, int iterations, int rings = 1) {
+  TiledDenoise j;
+  j.iterations = iterations;
+  j.params.normal_rings = rings;
+  j.params = resolve_params(j.params, m);
+  j.options_text = "--iterations " + std::to_string(iterations);
+  return j;
+}
+
+Mesh whole_run(Mesh m, const TiledDenoise& j) {
+  BilateralFilter f(m);
+  for (int i = 0; i < j.iterations; ++i) f.step(m, j.params, {}, j.iterations > 1);
+  return m;
+}
+
+Mesh tiled_run(const Mesh& m, const TiledDenoise& j, int tiles, const fs::path& dir, double halo = 0) {
+  cut_tiles(m, dir / "source.ply", tiles, j, halo, dir / "cut");
+  for (int t = 0; t < tiles; ++t) {
+    auto r = run_tile(dir / "cut", t);
+    EXPECT_EQ(r.proven, r.core) << "tile " << t;
+  }
+  return merge_tiles(dir / "cut");
+}
+
+}  // namespace
+
+TEST(TilePartition, BalancedDeterministicAndInsideTheCells) {
+  const Mesh m = test::noisy(test::icosphere(4), 0.2);
+  const auto p = positions(m);
+  for (int n : {1, 2, 3, 7, 8}) {
+    std::vector<int> a, b;
+    const auto cells = tile::partition(p, n, a);
+    tile::partition(p, n, b);
+    EXPECT_EQ(a, b);
+    ASSERT_EQ(cells.size(), static_cast<std::size_t>(n));
+    std::vector<std::size_t> count(static_cast<std::size_t>(n), 0);
+    for (std::size_t v = 0; v < p.size(); ++v) {
+      ASSERT_GE(a[v], 0);
+      ++count[static_cast<std::size_t>(a[v])];
+      const auto& c = cells[static_cast<std::size_t>(a[v])];
+      for (int k = 0; k < 3; ++k) {
+        EXPECT_GE(p[v][k], c[k]);
+        EXPECT_LE(p[v][k], c[3 + k]);
+      }
+    }
+    const auto [lo, hi] = std::minmax_element(count.begin(), count.end());
+    EXPECT_LE(*hi - *lo, 1u) << n << " tiles of " << p.size();
+  }
+  std::vector<int> t;
+  EXPECT_THROW(tile::partition(p, 0, t), InvalidArgument);
+}
+
+TEST(TileHalo, ReachIsIterationsTimesRhoPlusRingsTimesLongestEdge) {
+  BilateralParams p;
+  p.sigma_c = 1;
+  p.sigma_s = 0.25;
+  p.rho = 2;
+  p.normal_rings = 3;
+  EXPECT_DOUBLE_EQ(tile_reach(p, 4, 0.5), 4 * (2 + 3 * 0.5));
+  EXPECT_DOUBLE_EQ(default_tile_halo(p, 4, 0.5), 4 * (2 + 3 * 0.5) + 2 * 4 * 0.25);
+  EXPECT_DOUBLE_EQ(longest_edge_length(test::cube(1, 1.0)), std::sqrt(8.0));  // the faces' diagonals
+}
+
+TEST(TileHalo, RefusesWhatNoTileCanHold) {
+  BilateralParams p;
+  p.sigma_c = p.sigma_s = p.rho = 1;
+  p.preserve_volume = true;
+  try {
+    check_tileable(p);
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "--preserve-volume cannot run tiled: every step rescales by the volume of the whole mesh, which no "
+              "tile holds; run `bmd denoise` on the whole mesh");
+  }
+  p.preserve_volume = false;
+  p.adaptive = true;
+  EXPECT_THROW(check_tileable(p), InvalidArgument);
+  p.adaptive = false;
+  p.neighbourhood = Neighbourhood::Ball;
+  EXPECT_THROW(check_tileable(p), InvalidArgument);
+  p.neighbourhood = Neighbourhood::Connected;
+  EXPECT_NO_THROW(check_tileable(p));
+}
+
+// On a flat grid of unit spacing with rho = 1.5 and one incomplete vertex c:
+// a step spoils the vertices whose search enters c (within rho of it), and
+// every later step the vertices whose search tests a spoilt one (an entered
+// vertex's ring), so the damage grows by rho + one edge per step at most.
+TEST(TileProof, SpreadsFromIncompleteVerticesAsTheSearchReaches) {
+  const Mesh m = test::plane(20, 20.0);  // 21 x 21 vertices, spacing 1, vertex y * 21 + x
+  const MeshTopology topo = build_topology(m);
+  const auto p = positions(m);
+  std::vector<Vec3> slot_p(topo.n_vertices);
+  std::vector<int> slot_of(topo.n_vertices);
+  for (std::size_t s = 0; s < topo.n_vertices; ++s) {
+    slot_p[s] = p[static_cast<std::size_t>(topo.order[s])];
+    slot_of[static_cast<std::size_t>(topo.order[s])] = static_cast<int>(s);
+  }
+  const auto at = [&](int x, int y) { return static_cast<std::size_t>(slot_of[static_cast<std::size_t>(y * 21 + x)]); };
+  std::vector<char> complete(topo.n_vertices, 1);
+  complete[at(10, 10)] = 0;
+  BilateralParams bp;
+  bp.sigma_c = 0.75;
+  bp.sigma_s = 0.3;
+  bp.rho = 1.5;
+  tile::ExactnessProof proof(topo, complete, bp, 2);
+  proof.advance(slot_p);
+  EXPECT_FALSE(proof.exact(at(10, 10)));
+  EXPECT_FALSE(proof.exact(at(11, 10)));  // enters c at distance 1
+  EXPECT_FALSE(proof.exact(at(9, 11)));   // ... and at 1.41 < rho
+  EXPECT_TRUE(proof.exact(at(12, 10)));   // tests c (a neighbour of (11, 10)) but c's position is still exact
+  EXPECT_TRUE(proof.exact(at(10, 14)));
+  proof.advance(slot_p);
+  EXPECT_FALSE(proof.exact(at(12, 10)));  // enters (11, 10), spoilt by step 1
+  EXPECT_FALSE(proof.exact(at(13, 10)));  // enters (12, 10), whose ring holds (11, 10)
+  EXPECT_TRUE(proof.exact(at(14, 10)));
+  EXPECT_TRUE(proof.exact(at(10, 14)));
+}
+
+TEST(TileRun, CutRunMergeGivesTheWholeMeshBits) {
+  const Mesh m = load_mesh(test::asset_path("fandisk-noisy.obj"));
+  for (int rings : {1, 2}) {
+    const fs::path dir = test::scratch_dir("tile_bits_" + std::to_string(rings));
+    const TiledDenoise j = job_for(m, 3, rings);
+    const Mesh whole = whole_run(m, j);
+    const Mesh merged = tiled_run(m, j, 5, dir);
+    ASSERT_EQ(merged.n_vertices(), whole.n_vertices());
+    ASSERT_EQ(merged.n_faces(), whole.n_faces());
+    EXPECT_EQ(positions_hash(merged), positions_hash(whole)) << rings << " rings";
+    EXPECT_NE(positions_hash(merged), positions_hash(m));
+    // Saved, the two give the same bytes.
+    save_mesh(whole, dir / "whole.ply");
+    save_mesh(merged, dir / "merged.ply");
+    EXPECT_EQ(test::read_text(dir / "whole.ply"), test::read_text(dir / "merged.ply"));
+  }
+}
+
+TEST(TileRun, AHaloBelowTheReachIsRefusedAtTheCut) {
+  const Mesh m = load_mesh(test::asset_path("fandisk-noisy.obj"));
+  const fs::path dir = test::scratch_dir("tile_small_halo");
+  const TiledDenoise j = job_for(m, 2);
+  const double reach = tile_reach(j.params, 2, longest_edge_length(m));
+  EXPECT_THROW(cut_tiles(m, dir / "s.ply", 2, j, reach * 0.5, dir / "cut"), InvalidArgument);
+  EXPECT_FALSE(fs::exists(dir / "cut" / "manifest.json"));
+}
+
+TEST(TileRun, MergeNamesAMissingTileAndAForeignOne) {
+  const Mesh m = load_mesh(test::asset_path("fandisk-noisy.obj"));
+  const fs::path dir = test::scratch_dir("tile_missing");
+  const TiledDenoise j = job_for(m, 2);
+  cut_tiles(m, dir / "s.ply", 3, j, 0, dir / "a");
+  for (int t : {0, 2}) run_tile(dir / "a", t);
+  try {
+    merge_tiles(dir / "a");
+    FAIL();
+  } catch (const IoError& e) {
+    EXPECT_EQ(e.path(), dir / "a" / "tile-001.result.json");
+    EXPECT_NE(std::string(e.what()).find("tile 1 has no result: its job has not run or failed"), std::string::npos)
+        << e.what();
+  }
+  // A tile of a cut with other options (4 iterations) copied in.
+  TiledDenoise other = job_for(m, 4);
+  cut_tiles(m, dir / "s.ply", 3, other, 0, dir / "b");
+  run_tile(dir / "b", 1);
+  fs::copy_file(dir / "b" / "tile-001.result.json", dir / "a" / "tile-001.result.json");
+  fs::copy_file(dir / "b" / "tile-001.result.bin", dir / "a" / "tile-001.result.bin");
+  try {
+    merge_tiles(dir / "a");
+    FAIL();
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("tile 1 is of another cut"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("options \"--iterations 4\""), std::string::npos) << e.what();
+  }
+  // A tile's ids file from the other cut is refused by its job.
+  fs::copy_file(dir / "b" / "tile-002.ids", dir / "a" / "tile-002.ids", fs::copy_options::overwrite_existing);
+  EXPECT_THROW(run_tile(dir / "a", 2), IoError);
+  EXPECT_THROW(run_tile(dir / "a", 3), InvalidArgument);  // no such tile
+}
