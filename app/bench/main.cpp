@@ -4,6 +4,10 @@
 //   bmd-bench --quick    only the ~557K cases (under a minute on 2 cores)
 //   bmd-bench --runs N   timed runs per case (median reported; one warm-up run first)
 //   bmd-bench --write-mesh OUT.ply   save the noisy ~557K mesh (for `bmd-studio OUT.ply --bench-frames N`) and exit
+//   bmd-bench --huge     only the CLI path at ~8.9M vertices (the bunny Loop-subdivided 4 times):
+//                        load, 2 steps, save and peak memory per vertex of a process doing just that
+//   bmd-bench --huge --write-mesh OUT.ply   save that ~8.9M mesh and exit
+//   bmd-bench --huge --mesh FILE            the same CLI-path case on FILE (no subdividing)
 //
 // The reference is OpenMesh's JacobiLaplaceSmootherT (one iteration, one
 // thread) on the same mesh in the same run, so ratios hold on a busy machine.
@@ -13,6 +17,10 @@
 #include "core/io.h"
 #include "core/noise.h"
 #include "huge_pages.h"
+
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
 
 #include <OpenMesh/Tools/Smoother/JacobiLaplaceSmootherT.hh>
 #include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
@@ -207,24 +215,140 @@ void io_case(const std::string& name, const bmd::Mesh& mesh, int runs) {
   }
 }
 
+
+// The CLI path at scale, as `bmd denoise IN -o OUT --iterations 2` does it:
+// load the binary PLY, build the filter, step, save. Runs in a child process
+// (cli_path_child) so that its peak RSS is that of a process doing only
+// this, not of the bench that subdivided the mesh.
+int cli_path_child(const std::string& file, int iterations) {
+  auto t0 = Clock::now();
+  bmd::Mesh mesh = bmd::load_mesh(file);
+  const double load = ms_since(t0);
+  const double v = static_cast<double>(mesh.n_vertices());
+  bmd::BilateralParams p;  // the defaults of `bmd denoise`: sigma_c 1 edge, sigma_s 0.35 edge
+  t0 = Clock::now();
+  bmd::BilateralFilter filter(mesh);
+  const double topo = ms_since(t0);
+  std::string steps;
+  double steps_total = 0;
+  for (int i = 0; i < iterations; ++i) {
+    t0 = Clock::now();
+    filter.step(mesh, p, {}, iterations > 1);
+    const double ms = ms_since(t0);
+    steps_total += ms;
+    if (i) steps.push_back(',');
+    steps.append(std::to_string(static_cast<int>(ms)));
+  }
+  const fs::path out = fs::temp_directory_path() / "bmd-bench" / "cli-path-out.ply";
+  fs::create_directories(out.parent_path());
+  bmd::SaveOptions so;
+  so.overwrite = true;
+  t0 = Clock::now();
+  bmd::save_mesh(mesh, out, so);
+  const double save = ms_since(t0);
+  fs::remove(out);
+  std::printf("V=%zu load_ms=%.0f topology_ms=%.0f steps_ms=%s steps_total_ms=%.0f save_ms=%.0f "
+              "heap_peak_bytes_per_vertex=%.0f",
+              mesh.n_vertices(), load, topo, steps.c_str(), steps_total, save,
+              static_cast<double>(g_peak.load()) / v);
+  std::fflush(stdout);
+  return 0;
+}
+
+// Runs cli_path_child in a fresh process and adds its peak RSS (whole
+// process: heap, adjacency, lists, page tables' worth of what it touched).
+bool cli_path_case(const std::string& name, const std::string& file, std::size_t vertices, int iterations) {
+  std::printf("case=cli-%s iterations=%d ", name.c_str(), iterations);
+  std::fflush(stdout);
+  const std::string its = std::to_string(iterations);
+  std::string self = fs::read_symlink("/proc/self/exe").string();
+  std::vector<char*> argv = {self.data(), const_cast<char*>("--cli-path"), const_cast<char*>(file.c_str()),
+                             const_cast<char*>("--iterations"), const_cast<char*>(its.c_str()), nullptr};
+  pid_t pid;
+  const auto t0 = Clock::now();
+  if (posix_spawn(&pid, self.c_str(), nullptr, nullptr, argv.data(), environ) != 0) {
+    std::printf("error=spawn\n");
+    return false;
+  }
+  int status = 0;
+  rusage ru{};
+  wait4(pid, &status, 0, &ru);
+  const double wall = ms_since(t0);
+  const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  std::printf(" process_ms=%.0f peak_rss_mb=%.0f peak_rss_bytes_per_vertex=%.0f%s\n", wall, ru.ru_maxrss / 1024.0,
+              ru.ru_maxrss * 1024.0 / static_cast<double>(vertices), ok ? "" : " error=child_failed");
+  std::fflush(stdout);
+  return ok;
+}
+
+// The ~8.9M-vertex bunny (Loop-subdivided 4 times, noisy as the others).
+bmd::Mesh huge_bunny(const bmd::Mesh& bunny) {
+  bmd::Mesh m = loop_subdivide(bunny, 4);
+  bmd::NoiseParams np;
+  np.sigma = 0.2;
+  np.seed = 2003;
+  bmd::add_noise(m, np);
+  return m;
+}
+
+int huge_case(const bmd::Mesh& bunny, const std::string& write_mesh, const std::string& mesh_file) {
+  std::string file = mesh_file;
+  std::size_t vertices = 0;
+  try {
+    if (file.empty()) {
+      auto t0 = Clock::now();
+      bmd::Mesh m = huge_bunny(bunny);
+      vertices = m.n_vertices();
+      std::fprintf(stderr, "bunny-sub4 (%zu vertices) prepared in %.1f s\n", vertices, ms_since(t0) / 1000);
+      bmd::SaveOptions so;
+      so.overwrite = !write_mesh.empty() ? false : true;
+      file = !write_mesh.empty() ? write_mesh : (fs::temp_directory_path() / "bmd-bench" / "bunny-sub4.ply").string();
+      fs::create_directories(fs::absolute(file).parent_path());
+      bmd::save_mesh(m, file, so);
+      if (!write_mesh.empty()) {
+        std::printf("wrote %s (%zu vertices)\n", file.c_str(), vertices);
+        return 0;
+      }
+    } else {
+      vertices = bmd::load_mesh(file).n_vertices();
+    }
+  } catch (const bmd::Error& e) {
+    std::fprintf(stderr, "bmd-bench: %s\n", e.what());
+    return 1;
+  }
+  const bool ok = cli_path_case(mesh_file.empty() ? "bunny-sub4" : fs::path(file).stem().string(), file, vertices, 2);
+  if (mesh_file.empty()) fs::remove(file);
+  std::printf("summary cases=1 V=%zu malloc_huge_pages=%d\n", vertices, bmd::app::heap_info().advised ? 1 : 0);
+  return ok ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   bmd::app::use_huge_pages();  // as the other programs do, so the figures are theirs
   bool quick = false;
   int runs = 3;
-  std::string write_mesh;
+  std::string write_mesh, mesh_file, cli_path;
+  bool huge = false;
+  int iterations = 2;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--quick")) quick = true;
     else if (!std::strcmp(argv[i], "--runs") && i + 1 < argc) runs = std::max(1, std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--write-mesh") && i + 1 < argc) write_mesh = argv[++i], quick = true;
+    else if (!std::strcmp(argv[i], "--huge")) huge = true;
+    else if (!std::strcmp(argv[i], "--mesh") && i + 1 < argc) mesh_file = argv[++i];
+    else if (!std::strcmp(argv[i], "--cli-path") && i + 1 < argc) cli_path = argv[++i];
+    else if (!std::strcmp(argv[i], "--iterations") && i + 1 < argc) iterations = std::max(1, std::atoi(argv[++i]));
     else {
-      std::fprintf(stderr, "usage: bmd-bench [--quick] [--runs N] [--write-mesh OUT]\n");
+      std::fprintf(stderr, "usage: bmd-bench [--quick] [--runs N] [--write-mesh OUT] [--huge [--mesh FILE]]\n");
       return 2;
     }
   }
+  if (!cli_path.empty()) return cli_path_child(cli_path, iterations);  // the child of cli_path_case
   const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (huge && !mesh_file.empty()) return huge_case({}, write_mesh, mesh_file);
   bmd::Mesh bunny = bmd::load_mesh(fs::path(BMD_BENCH_DATA) / "stanford-bunny.obj");
+  if (huge) return huge_case(bunny, write_mesh, mesh_file);
   struct Named {
     std::string name;
     bmd::Mesh mesh;
