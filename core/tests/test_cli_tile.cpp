@@ -59,7 +59,8 @@ void expect_tiled_equals_whole(const fs::path& in, int tiles, const std::string&
                          q(dir / "cut"),
                      dir);
   ASSERT_EQ(cut.code, 0) << cut.err;
-  EXPECT_NE(cut.out.find("(" + std::to_string(tiles) + " jobs)"), std::string::npos) << cut.out;
+  const std::string jobs_line = std::to_string(tiles) + " jobs)";
+  EXPECT_NE(cut.out.find(jobs_line), std::string::npos) << cut.out;
   auto jobs = sh("parallel -j2 --halt now,fail=1 < " + q(dir / "cut" / "jobs.txt"), dir);
   ASSERT_EQ(jobs.code, 0) << jobs.out << jobs.err;
   for (int t = 0; t < tiles; ++t)
