@@ -21,7 +21,8 @@
 //
 // Lengths are model units. Volume preservation (one whole-mesh reduction per
 // step), adaptive parameters (a radius per vertex and step) and the ball
-// neighbourhood (it reaches across gaps the halo does not follow) are refused.
+// neighbourhood (it reads surfaces not connected to the tile's, which the
+// proof does not follow) are refused.
 #pragma once
 
 #include "bilateral.h"

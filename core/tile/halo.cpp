@@ -30,8 +30,9 @@ void check_tileable(const BilateralParams& p) {
         "run; give --sigma-c or --sigma-c-edges");
   if (p.neighbourhood == Neighbourhood::Ball)
     throw InvalidArgument(
-        "--neighbourhood ball cannot run tiled: it reaches across gaps to surfaces the halo does not follow; use "
-        "the connected neighbourhood (the default)");
+        "--neighbourhood ball cannot run tiled: it reads every vertex within rho, also on surfaces not connected "
+        "to the tile's, which the tile's exactness proof does not follow; use the connected neighbourhood (the "
+        "default)");
   if (!(p.rho > 0) || !(p.sigma_c > 0) || !(p.sigma_s > 0) || !std::isfinite(p.rho))
     throw InvalidArgument("a tiled run needs resolved parameters (positive sigma_c, sigma_s, rho in model units)");
   if (p.normal_rings < 1) throw InvalidArgument("normal rings must be >= 1");
