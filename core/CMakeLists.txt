@@ -34,6 +34,15 @@ add_library(bmd_core_exact OBJECT eval/self_intersections.cpp)
 target_include_directories(bmd_core_exact PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(bmd_core_exact PRIVATE bmd::openmesh bmd::cgal bmd::embree bmd_tbb)
 target_compile_features(bmd_core_exact PRIVATE cxx_std_20)
+# Tiles with halos (public header tile.h; internal header tile/tile_files.h).
+set(BMD_TILE_SOURCES
+  tile/partition.cpp  # the spatial cut: median bisection into N cells
+  tile/halo.cpp       # the halo the options need, and the proof that it sufficed
+  tile/manifest.cpp   # manifest.json and the binary ids, faces and results
+  tile/cut.cpp        # writing the tiles
+  tile/run.cpp        # one tile's job
+  tile/merge.cpp      # the whole mesh from the tiles' cores
+)
 # bmd_core: geometry, IO and the filter. Links OpenMesh, tinyobjloader and, for
 # the evaluation, Embree, CGAL, TBB and (header-only, inside) nlohmann/json;
 # bmd_core: geometry, IO and the filter. Links OpenMesh and tinyobjloader only;
@@ -63,6 +72,7 @@ add_library(bmd_core STATIC
   metrics.cpp
   ${BMD_SMOOTHING_SOURCES}
   ${BMD_EVAL_SOURCES}
+  ${BMD_TILE_SOURCES}
 )
 # In the tree: #include "core/bilateral.h"; installed: #include <bmd/bilateral.h>.
 target_include_directories(bmd_core PUBLIC
@@ -74,7 +84,8 @@ target_link_libraries(bmd_core
           $<BUILD_INTERFACE:bmd::nlohmann_json>
   # Header-only and used only inside bmd_core's sources: at build time only,
   # so the exported bmd::core (a static library) carries no Eigen dependency.
-  $<BUILD_INTERFACE:bmd::eigen>)
+  $<BUILD_INTERFACE:bmd::eigen>
+  $<BUILD_INTERFACE:bmd::nlohmann_json>)
 target_compile_features(bmd_core PUBLIC cxx_std_20)
 set_target_properties(bmd_core PROPERTIES EXPORT_NAME core)
 
@@ -107,7 +118,7 @@ endif()
 # internal), and a CMake package: find_package(bmd CONFIG) -> bmd::core.
 set(BMD_PUBLIC_HEADERS
   errors.h progress.h mesh.h topology.h io.h atomic_file.h bilateral.h smoothing.h volume.h curvature.h estimate.h closest_point.h
-  noise.h metrics.h evaluate.h self_intersections.h probe.h iteration_record.h stop_rule.h)
+  noise.h metrics.h evaluate.h self_intersections.h probe.h iteration_record.h stop_rule.h tile.h)
 install(TARGETS bmd_core bmd_core_exact bmd_openmesh bmd_tinyobjloader bmd_embree bmd_cgal bmd_tbb EXPORT bmdTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
 install(FILES ${BMD_PUBLIC_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/bmd COMPONENT dev)
