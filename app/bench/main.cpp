@@ -250,7 +250,7 @@ void eval_case(const std::string& name, const bmd::Mesh& clean, const bmd::Mesh&
       std::fflush(stdout);
     }
   }
-
+}
 
 // The CLI path at scale, as `bmd denoise IN -o OUT --iterations 2` does it:
 // load the binary PLY, build the filter, step, save. Runs in a child process

@@ -33,7 +33,7 @@ struct TileArgs {
 // The denoise options a tiled run accepts, parsed from --for as `bmd denoise`
 // parses them, and resolved to model units on the whole mesh exactly as
 // `bmd denoise` resolves them (so both runs use the same bits).
-TiledDenoise parse_for(const std::string& text, const Mesh& mesh) {
+TiledDenoise parse_for(const std::string& text, const Mesh& mesh, const std::string& path) {
   CLI::App d{"denoise options"};
   d.allow_extras(false);
   std::optional<double> sigma_c, sigma_c_edges, sigma_s, sigma_s_edges, rho, radius, radius_edges;
@@ -70,7 +70,12 @@ TiledDenoise parse_for(const std::string& text, const Mesh& mesh) {
   if (estimate_at && !radius && !radius_edges) throw InvalidArgument("--for: --estimate-at needs --radius or --radius-edges");
 
   const double edge = mean_edge_length(mesh);
-  check_edge_units(edge, sigma_c_edges || sigma_s_edges || radius_edges || (!estimate_at && !adaptive && (!sigma_c || !sigma_s)));
+  std::string in_edges;  // the model-unit options replacing what is in mean edges
+  const bool defaults = !estimate_at && !adaptive;
+  if (sigma_c_edges || (defaults && !sigma_c)) in_edges += "--sigma-c";
+  if (sigma_s_edges || (defaults && !sigma_s)) in_edges += std::string(in_edges.empty() ? "" : ", ") + "--sigma-s";
+  if (radius_edges) in_edges += std::string(in_edges.empty() ? "" : ", ") + "--radius";
+  check_edge_units(path, edge, in_edges);
   TiledDenoise job;
   job.iterations = iterations;
   job.options_text = text;
@@ -124,7 +129,7 @@ int run_cut(const TileArgs& a) {
   if (!a.overwrite && fs::exists(dir / "manifest.json"))
     throw IoError(dir / "manifest.json", "file exists (use --overwrite to replace the cut)");
   Mesh mesh = load(a.in);
-  TiledDenoise job = parse_for(a.for_options, mesh);
+  TiledDenoise job = parse_for(a.for_options, mesh, a.in);
   double halo = 0;
   if (a.halo) halo = *a.halo;
   if (a.halo_edges) halo = *a.halo_edges * mean_edge_length(mesh);
