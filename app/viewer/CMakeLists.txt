@@ -34,6 +34,7 @@ add_library(bmd_viewer_lib STATIC
   document.cpp
   command_line.cpp
   method.cpp
+  judge.cpp
   jobs.cpp
   render_arrays.cpp
   renderer.cpp

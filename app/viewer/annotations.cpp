@@ -147,15 +147,28 @@ void Viewer::build_annotations(ImDrawList& dl, const Rect& r, int view_index, fl
   const float R = s_.view.curvature_range;
   // No "+" on the top label: at small sizes its vertical stroke vanished and
   // the scale read "-13.4 ... -13.4".
-  std::snprintf(ticks_text[0], sizeof ticks_text[0], "%.3g", double(R));
-  std::snprintf(ticks_text[1], sizeof ticks_text[1], "0");
-  std::snprintf(ticks_text[2], sizeof ticks_text[2], "%.3g", double(-R));
+  const OverlayKind kind = s_.view.overlay;
+  const bool sequential = kind != OverlayKind::Curvature;
+  // Sequential maps run 0 .. range (top: range); the curvature -R .. R.
+  const float top = kind == OverlayKind::NormalError    ? s_.view.error_range_deg
+                    : kind == OverlayKind::Displacement ? s_.view.displacement_range_edges
+                    : kind == OverlayKind::SelfIntersections ? 1.f
+                                                              : R;
+  std::snprintf(ticks_text[0], sizeof ticks_text[0], kind == OverlayKind::SelfIntersections ? "crossing" : "%.3g",
+                double(top));
+  std::snprintf(ticks_text[1], sizeof ticks_text[1], sequential ? "%.3g" : "0", double(top / 2));
+  if (kind == OverlayKind::SelfIntersections) std::snprintf(ticks_text[1], sizeof ticks_text[1], " ");
+  std::snprintf(ticks_text[2], sizeof ticks_text[2], kind == OverlayKind::SelfIntersections ? "none" : "%.3g",
+                sequential ? 0.0 : double(-R));
   float label_w = 0;
   for (auto& t : ticks_text) label_w = std::max(label_w, small->CalcTextSizeA(fs_small, 1e9f, 0, t).x);
-  const char* title = "mean curvature H";
+  const char* title = kind == OverlayKind::NormalError    ? "normal error (degrees)"
+                      : kind == OverlayKind::Displacement ? "displacement (mean edges)"
+                      : kind == OverlayKind::SelfIntersections ? "self-intersections"
+                                                                : "mean curvature H";
   ImVec2 tts = small->CalcTextSizeA(fs_small, 1e9f, 0, title);
   if (tts.x + 12 * g > 0.25f * r.w) {  // narrow view: the short title
-    title = "H";
+    title = kind == OverlayKind::NormalError ? "°" : kind == OverlayKind::Displacement ? "e" : kind == OverlayKind::SelfIntersections ? "SI" : "H";
     tts = small->CalcTextSizeA(fs_small, 1e9f, 0, title);
   }
   float box_x0 = std::min(x0 - label_w - 11 * g, x1 - tts.x - 4 * g);
@@ -166,8 +179,13 @@ void Viewer::build_annotations(ImDrawList& dl, const Rect& r, int view_index, fl
   auto col = [](const float* c) { return IM_COL32(int(c[0] * 255), int(c[1] * 255), int(c[2] * 255), 255); };
   for (int k = 0; k < segs; ++k) {
     float c0[3], c1[3];
-    diverging_color(1.f - 2.f * float(k) / segs, c0);
-    diverging_color(1.f - 2.f * float(k + 1) / segs, c1);
+    if (sequential) {
+      viridis_color(1.f - float(k) / segs, c0);
+      viridis_color(1.f - float(k + 1) / segs, c1);
+    } else {
+      diverging_color(1.f - 2.f * float(k) / segs, c0);
+      diverging_color(1.f - 2.f * float(k + 1) / segs, c1);
+    }
     float ya = y0 + bar_h * float(k) / segs, yb = y0 + bar_h * float(k + 1) / segs;
     dl.AddRectFilledMultiColor(ImVec2(x0, ya), ImVec2(x1, yb), col(c0), col(c0), col(c1), col(c1));
   }

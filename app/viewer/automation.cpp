@@ -42,6 +42,23 @@ void Viewer::write_dump() {
     j.end_object();
   }
   j.key("link_cameras").value(s_.view.link_cameras);
+  j.key("reference").value(s_.judge.reference_path.string());
+  j.key("reference_loaded").value(s_.judge.evaluator != nullptr);
+  j.key("reference_notes").value(s_.judge.notes.empty() ? std::string() : s_.judge.notes.front());
+  {
+    // The active pane's record of its current iteration (null fields when not judged).
+    const auto recs = s_.doc.records(s_.doc.active());
+    const IterationRecord* r =
+        (!recs.empty() && recs.back().iteration == s_.doc.iteration()) ? &recs.back() : nullptr;
+    j.key("judged").value(r != nullptr);
+    j.key("theta_deg").value(r ? r->theta_deg : kNotComputed);
+    j.key("ev").value(r ? r->ev : kNotComputed);
+    j.key("mean_vertex_distance").value(r ? r->mean_vertex_distance : kNotComputed);
+    j.key("volume_ratio").value(r ? r->volume_ratio : kNotComputed);
+    j.key("probe_sigma").value(r ? r->probe_sigma : kNotComputed);
+    j.key("self_intersections").value(static_cast<long long>(r ? r->self_intersections : -1));
+    j.key("judged_iterations").value(static_cast<long long>(recs.size()));
+  }
   j.key("undo_depth").value(static_cast<long long>(s_.doc.undo_depth()));
   j.key("redo_depth").value(static_cast<long long>(s_.doc.redo_depth()));
   j.key("positions_hash").value(std::to_string(s_.doc.positions_hash()));
@@ -130,7 +147,12 @@ void Viewer::run_script() {
     s_.view.split = s_.view.split_shown = opt_.split;  // framed below for the image
     s_.view.flat_shading = opt_.flat;
     s_.view.wireframe = opt_.wireframe;
-    s_.view.overlay_before = s_.view.overlay_after = opt_.overlay == "curvature";
+    s_.view.overlay_before = s_.view.overlay_after = opt_.overlay != "none";
+    s_.view.overlay = opt_.overlay == "error"                ? OverlayKind::NormalError
+                      : opt_.overlay == "displacement"       ? OverlayKind::Displacement
+                      : opt_.overlay == "self-intersections" ? OverlayKind::SelfIntersections
+                                                             : OverlayKind::Curvature;
+    recolor();
     // The panes' methods and options (checked by main.cpp; mean edges now known).
     for (Slot sl : {Slot::Before, Slot::After}) {
       MethodParams& m = s_.doc.method(sl);

@@ -41,4 +41,28 @@ float abs_percentile(std::span<const float> values, float percent) {
   return a[k];
 }
 
+// Nine samples of matplotlib's viridis (sRGB), linearly interpolated: enough
+// for an overlay, and the map stays monotone in lightness.
+void viridis_color(float t, float rgb[3]) {
+  static const float k[9][3] = {{0.267f, 0.005f, 0.329f}, {0.283f, 0.141f, 0.458f}, {0.254f, 0.265f, 0.530f},
+                                {0.207f, 0.372f, 0.553f}, {0.164f, 0.471f, 0.558f}, {0.128f, 0.567f, 0.551f},
+                                {0.135f, 0.659f, 0.518f}, {0.478f, 0.821f, 0.318f}, {0.993f, 0.906f, 0.144f}};
+  if (!(t > 0)) t = 0;
+  if (t > 1) t = 1;
+  const float x = t * 8.f;
+  const int i = std::min(int(x), 7);
+  const float f = x - float(i);
+  for (int c = 0; c < 3; ++c) rgb[c] = k[i][c] + (k[i + 1][c] - k[i][c]) * f;
+}
+
+void colorize_sequential(std::span<const float> values, float range, std::vector<float>& rgb_out) {
+  rgb_out.resize(values.size() * 3);
+  const float inv = range > 0 ? 1.f / range : 0.f;
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    float* c = &rgb_out[3 * i];
+    if (std::isnan(values[i])) c[0] = c[1] = c[2] = 0.5f;
+    else viridis_color(values[i] * inv, c);
+  }
+}
+
 }  // namespace bmd::viewer

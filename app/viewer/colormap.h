@@ -12,6 +12,12 @@ void diverging_color(float t, float rgb[3]);
 // Maps values to RGB triples (3 floats per value) with the range [-range, +range].
 void colorize_symmetric(std::span<const float> values, float range, std::vector<float>& rgb_out);
 
+// Perceptually uniform sequential map (viridis): 0 -> dark purple, 1 ->
+// yellow (input clamped).
+void viridis_color(float t, float rgb[3]);
+// Maps values to RGB with [0, range] over viridis; NaN values get grey.
+void colorize_sequential(std::span<const float> values, float range, std::vector<float>& rgb_out);
+
 // The p-th percentile (0..100) of |values|; 0 for an empty input.
 float abs_percentile(std::span<const float> values, float percent);
 

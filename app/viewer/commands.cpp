@@ -13,6 +13,7 @@
 #include <imgui.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -45,7 +46,20 @@ void Viewer::poll_job() {
     if (!job->error.empty()) {
       w.playing = false;
       w.run_remaining = 0;
-      if (job->kind() == Job::Kind::Load && job->cancelled) {
+      if (job->kind() == Job::Kind::Reference) {
+        // A reference that fails to load changes nothing else.
+        set_status("Reference not loaded: " + job->error, true);
+        if (!job->cancelled) {
+          s_.dialog.error_message = "Could not load the reference.\n\n" + job->error;
+          s_.dialog.popup_to_open = "Error";
+        }
+        if (scripted_) {
+          s_.script.exit_code = 1;
+          s_.quit = true;
+        }
+      } else if (job->kind() == Job::Kind::Evaluate) {
+        set_status("Judging failed: " + job->error, true);
+      } else if (job->kind() == Job::Kind::Load && job->cancelled) {
         set_status(s_.doc.has_mesh() ? "Open cancelled; kept the current mesh" : "Open cancelled");
       } else if (job->kind() == Job::Kind::Load) {
         set_status("Open failed: " + job->error + (s_.doc.has_mesh() ? " (kept the current mesh)" : ""), true);
@@ -66,8 +80,25 @@ void Viewer::poll_job() {
       }
     } else if (job->load_result) {
       apply_load(std::move(*job->load_result));
+    } else if (job->reference_result) {
+      s_.judge.evaluator = std::move(job->reference_result);
+      s_.judge.reference_path = job->reference_path;
+      s_.judge.notes = std::move(job->reference_notes);
+      s_.doc.clear_judgements();  // measured against another reference (or none) until now
+      std::string msg = "Reference " + s_.judge.reference_path.filename().string();
+      for (const auto& n : s_.judge.notes) msg += "; " + n;
+      set_status(msg);
+    } else if (job->kind() == Job::Kind::Evaluate && job->judgement) {
+      s_.doc.set_judgement(job->pane(), job->judged_iteration, s_.judge.evaluating_hash, std::move(*job->judgement));
+      sync_document();
     } else if (job->step_curvature) {
       apply_step_curvature(job->pane(), std::move(*job->step_curvature));  // its geometry came first
+      if (job->judgement) {
+        s_.doc.set_judgement(job->pane(), job->judged_iteration, s_.doc.pane(job->pane()).positions_hash,
+                             std::move(*job->judgement));
+        sync_document();
+        apply_stop_rule(job->pane());
+      }
     }
     w.step_geometry_shown = false;
   }
@@ -86,6 +117,83 @@ void Viewer::poll_job() {
       w.run_remaining = 0;
     }
   }
+  maybe_start_judging();
+}
+
+std::shared_ptr<const JudgeContext> Viewer::judge_context() const {
+  if (!s_.doc.has_mesh()) return nullptr;
+  auto ctx = std::make_shared<JudgeContext>();
+  ctx->evaluator = s_.judge.evaluator;
+  ctx->self_intersections = s_.judge.self_intersections;
+  ctx->volume0 = s_.doc.volume0();
+  if (s_.pick.centre && s_.pick.radius > 0 && !s_.pick.dragging) {
+    ProbePoint pp;
+    pp.face = s_.pick.centre->face;  // -1 for --pick VERTEX: then the vertex
+    pp.vertex = s_.pick.nearest_corner;
+    const glm::dvec3& b = s_.pick.centre->bary;
+    pp.barycentric = Vec3(b.x, b.y, b.z);
+    pp.radius = s_.pick.radius;
+    ctx->probe = pp;
+  }
+  if (!ctx->evaluator && !ctx->probe && !ctx->self_intersections) return nullptr;
+  return ctx;
+}
+
+// An idle viewer judges what has no record yet (the mesh just loaded, a new
+// reference, a state reached by undo across a dropped branch), one pane at a
+// time, off the frame loop.
+void Viewer::maybe_start_judging() {
+  WorkState& w = s_.work;
+  if (w.job || w.playing || w.run_remaining > 0 || !s_.doc.has_mesh() || opt_.bench_frames > 0) return;
+  auto ctx = judge_context();
+  if (!ctx) return;
+  const bool overlays = s_.view.overlay == OverlayKind::NormalError || s_.view.overlay == OverlayKind::SelfIntersections;
+  for (Slot sl : {s_.doc.active(), s_.doc.active() == Slot::Before ? Slot::After : Slot::Before}) {
+    if (!s_.doc.needs_judgement(sl, overlays)) continue;
+    const Pane& p = s_.doc.pane(sl);
+    s_.judge.evaluating_hash = p.positions_hash;
+    w.job = Job::evaluate(p.current, ctx, p.iteration, sl);
+    w.job_started = glfwGetTime();
+    return;
+  }
+}
+
+void Viewer::start_reference(const std::filesystem::path& path) {
+  if (!s_.doc.has_mesh()) return set_status("Open a mesh first, then its reference");
+  if (s_.work.job) return set_status("Busy: wait for the current job");
+  s_.work.playing = false;
+  s_.work.run_remaining = 0;
+  s_.work.job = Job::reference(path, s_.doc.pane(s_.doc.active()).current);
+  s_.work.job_started = glfwGetTime();
+  set_status("Loading reference " + path.string() + " ...");
+}
+
+// Play and Run N stop by themselves when the chosen rule fires on the pane's
+// records, and go back to the iteration the rule keeps (undoable).
+void Viewer::apply_stop_rule(Slot pane) {
+  if (!(s_.work.playing || s_.work.run_remaining > 0) || pane != s_.doc.active()) return;
+  StopRule rule;
+  rule.on_self_intersections = s_.judge.stop_on_self_intersections && s_.judge.self_intersections;
+  rule.probe_relative_change = s_.judge.stop_on_probe ? double(s_.judge.probe_change) : 0.0;
+  rule.theta_past_minimum = s_.judge.stop_on_theta && s_.judge.evaluator != nullptr;
+  if (!rule.any()) return;
+  const auto recs = s_.doc.records(pane);
+  auto why = should_stop(rule, recs);
+  if (!why) return;
+  s_.work.playing = false;
+  s_.work.run_remaining = 0;
+  go_to_iteration(why->keep_iteration);
+  set_status(why->text + (s_.doc.iteration() == why->keep_iteration
+                              ? " · showing iteration " + std::to_string(why->keep_iteration) + " (Redo: the later ones)"
+                              : ""));
+}
+
+bool Viewer::go_to_iteration(int target) {
+  if (s_.work.job) return false;
+  while (s_.doc.iteration() > target && s_.doc.undo_depth() > 0) s_.doc.undo();
+  while (s_.doc.iteration() < target && s_.doc.redo_depth() > 0) s_.doc.redo();
+  sync_document();
+  return s_.doc.iteration() == target;
 }
 
 void Viewer::start_load(const std::filesystem::path& path) {
@@ -99,6 +207,11 @@ void Viewer::start_load(const std::filesystem::path& path) {
 
 void Viewer::apply_load(LoadResult&& r) {
   s_.doc.adopt(std::move(r));
+  // A reference belongs to the mesh it was loaded for.
+  const bool had_reference = s_.judge.evaluator != nullptr;
+  s_.judge.evaluator.reset();
+  s_.judge.notes.clear();
+  s_.judge.self_intersections = s_.doc.original().n_vertices() <= 200000;  // ~1 s per step above that
   s_.load_frame = s_.frame;
   s_.pick.centre.reset();
   s_.pick.end.reset();
@@ -119,7 +232,12 @@ void Viewer::apply_load(LoadResult&& r) {
                     " vertices, " + std::to_string(s_.doc.current().n_faces()) + " faces";
   if (rep.polygons_triangulated) msg += ", " + std::to_string(rep.polygons_triangulated) + " polygons triangulated";
   if (rep.vertices_added_by_split) msg += ", " + std::to_string(rep.vertices_added_by_split) + " vertices split";
+  if (had_reference) msg += " (the reference was for the previous mesh: cleared)";
   set_status(msg);
+  if (!opt_.reference.empty() && !s_.script.reference_started) {
+    s_.script.reference_started = true;
+    start_reference(opt_.reference);
+  }
 }
 
 // What the document changed becomes what the view re-uploads and recolours.
@@ -133,11 +251,18 @@ void Viewer::sync_document() {
   }
   if (c.geometry[0]) s_.scene.dirty_before = true;
   if (c.geometry[1]) s_.scene.dirty_after = true;
-  if (c.curvature[0]) recolor_slot(Slot::Before);
-  if (c.curvature[1]) recolor_slot(Slot::After);
+  const bool judged_overlay = s_.view.overlay == OverlayKind::NormalError ||
+                              s_.view.overlay == OverlayKind::SelfIntersections;
+  const bool moved_overlay = s_.view.overlay == OverlayKind::Displacement;
+  for (int i = 0; i < 2; ++i)
+    if (c.curvature[i] || (judged_overlay && c.judged[i]) || (moved_overlay && c.geometry[i])) recolor_slot(Slot(i));
 }
 
 bool Viewer::start_step() {
+  if (s_.work.job && s_.work.job->kind() == Job::Kind::Evaluate) {
+    ++s_.work.run_remaining;  // after the judgement in progress
+    return true;
+  }
   if (!s_.doc.has_mesh() || s_.work.job) return false;
   std::string why;
   if (!s_.doc.can_step(why)) {
@@ -145,7 +270,7 @@ bool Viewer::start_step() {
     return false;
   }
   s_.work.job = Job::step(s_.doc.work_mesh(), positions(s_.doc.current()), s_.doc.shared_topology(), s_.doc.stepper(),
-                          s_.doc.method(), s_.doc.iteration() + 1, s_.doc.active());
+                          s_.doc.method(), s_.doc.iteration() + 1, s_.doc.active(), judge_context());
   s_.work.job_started = glfwGetTime();
   return true;
 }
@@ -242,13 +367,50 @@ void Viewer::recolor() {
 
 // After a step only its pane changed: its colours alone are redone and uploaded.
 void Viewer::recolor_slot(Slot s) {
-  if (s == Slot::Before) {
-    colorize_symmetric(s_.doc.before().curvature, s_.view.curvature_range, s_.scene.before_rgb);
-    s_.scene.dirty_colors_before = true;
-  } else {
-    colorize_symmetric(s_.doc.after().curvature, s_.view.curvature_range, s_.scene.after_rgb);
-    s_.scene.dirty_colors_after = true;
+  std::vector<float>& rgb = s == Slot::Before ? s_.scene.before_rgb : s_.scene.after_rgb;
+  const Pane& p = s_.doc.pane(s);
+  const Mesh& mesh = *p.current;
+  // Per-vertex values in slot order, for the overlays that are not the curvature.
+  auto to_slots = [&](const std::vector<float>& per_vertex) {
+    std::vector<float> slots(per_vertex.size());
+    for (std::size_t v = 0; v < per_vertex.size(); ++v) slots[std::size_t(s_.doc.slot_of(int(v)))] = per_vertex[v];
+    return slots;
+  };
+  switch (s_.view.overlay) {
+    case OverlayKind::Curvature: colorize_symmetric(p.arrays.curvature, s_.view.curvature_range, rgb); break;
+    case OverlayKind::NormalError: {
+      // Judged per face; shown per vertex as the mean over its faces (the
+      // renderer's colours are per vertex). Grey until judged.
+      const bool have = p.judged_overlays && p.judged_hash == p.positions_hash &&
+                        p.face_error_deg.size() == mesh.n_faces();
+      std::vector<float> v = have ? face_values_to_vertices(mesh, p.face_error_deg)
+                                  : std::vector<float>(mesh.n_vertices(), NAN);
+      colorize_sequential(to_slots(v), s_.view.error_range_deg, rgb);
+      break;
+    }
+    case OverlayKind::Displacement: {
+      const Mesh& o = s_.doc.original();
+      const double e = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
+      std::vector<float> v(mesh.n_vertices());
+      for (auto vh : mesh.vertices())
+        v[std::size_t(vh.idx())] = float((mesh.point(vh) - o.point(vh)).norm() / e);
+      colorize_sequential(to_slots(v), s_.view.displacement_range_edges, rgb);
+      break;
+    }
+    case OverlayKind::SelfIntersections: {
+      const bool have = p.judged_overlays && p.judged_hash == p.positions_hash &&
+                        p.intersecting_faces.size() == mesh.n_faces();
+      std::vector<float> v(mesh.n_vertices(), have ? 0.f : NAN);
+      if (have)
+        for (auto f : mesh.faces())
+          if (p.intersecting_faces[std::size_t(f.idx())])
+            for (auto vh : mesh.fv_range(f)) v[std::size_t(vh.idx())] = 1.f;
+      colorize_sequential(to_slots(v), 1.f, rgb);  // crossing faces yellow, the rest dark
+      break;
+    }
   }
+  if (s == Slot::Before) s_.scene.dirty_colors_before = true;
+  else s_.scene.dirty_colors_after = true;
 }
 
 void Viewer::request_open(const std::string& path) {

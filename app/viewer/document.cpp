@@ -3,6 +3,7 @@
 #include "document.h"
 
 #include "core/errors.h"
+#include "core/volume.h"
 
 #include <algorithm>
 #include <string>
@@ -20,6 +21,7 @@ void Document::adopt(LoadResult&& r) {
   path_ = std::filesystem::absolute(r.path, ec);
   has_mesh_ = true;
   mean_edge_ = mean_edge_length(original_);
+  volume0_ = signed_volume(original_).volume;
   MeshSummary sum = summarize(original_);
   bbox_min_ = sum.bbox_min;
   bbox_max_ = sum.bbox_max;
@@ -114,6 +116,7 @@ void Document::apply_step_geometry(Slot s, StepResult&& r) {
   push_undo(p, {std::move(r.before), p.arrays.curvature, p.iteration, p.steps, p.last_stats});
   p.redo.clear();
   p.steps.push_back(r.params);
+  if (p.records.size() > std::size_t(p.iteration) + 1) p.records.resize(std::size_t(p.iteration) + 1);  // the redo branch's
   // The two meshes trade places: the stepped one becomes current, the old
   // current is the next step's work mesh (which refreshes its positions).
   p.work = std::move(p.current);
@@ -235,6 +238,46 @@ EstimatedParams Document::pick_vertex(int v, double radius) {
   if (apply_pick(radius, &est) != PickOutcome::Applied)
     throw InvalidArgument("--radius " + std::to_string(radius) + ": no vertices within it, so no sigma_s");
   return est;
+}
+
+bool Document::needs_judgement(Slot s, bool overlays) const {
+  const Pane& p = panes_[int(s)];
+  const std::size_t i = std::size_t(p.iteration);
+  if (i >= p.records.size() || p.records[i].iteration != p.iteration) return true;
+  return overlays && (!p.judged_overlays || p.judged_hash != p.positions_hash);
+}
+
+void Document::set_judgement(Slot s, int iteration, std::uint64_t positions_hash, Judgement&& j) {
+  Pane& p = panes_[int(s)];
+  if (iteration != p.iteration || positions_hash != p.positions_hash) return;  // stale
+  if (p.records.size() <= std::size_t(iteration)) {
+    IterationRecord none;
+    none.iteration = -1;
+    p.records.resize(std::size_t(iteration) + 1, none);
+  }
+  p.records[std::size_t(iteration)] = j.record;
+  p.intersecting_faces = std::move(j.intersecting_faces);
+  p.face_error_deg = std::move(j.face_error_deg);
+  p.judged_hash = positions_hash;
+  p.judged_overlays = true;
+  changes_.judged[int(s)] = true;
+}
+
+void Document::clear_judgements() {
+  for (Pane& p : panes_) {
+    p.records.clear();
+    p.intersecting_faces.clear();
+    p.face_error_deg.clear();
+    p.judged_overlays = false;
+  }
+}
+
+std::vector<IterationRecord> Document::records(Slot s) const {
+  const Pane& p = panes_[int(s)];
+  std::vector<IterationRecord> out;
+  for (std::size_t i = 0; i < p.records.size() && i <= std::size_t(p.iteration); ++i)
+    if (p.records[i].iteration == int(i)) out.push_back(p.records[i]);
+  return out;
 }
 
 DocumentChanges Document::take_changes() {

@@ -8,6 +8,7 @@
 #pragma once
 
 #include "jobs.h"
+#include "judge.h"
 #include "method.h"
 #include "render_arrays.h"
 #include "slot.h"
@@ -53,6 +54,7 @@ struct DocumentChanges {
   bool mesh = false;                 // a new mesh: topology, both sides, everything
   bool geometry[2] = {false, false};   // a pane's positions and normals (index: Slot)
   bool curvature[2] = {false, false};  // a pane's curvature (colours follow)
+  bool judged[2] = {false, false};     // a pane's judgement came in (its overlays may follow)
   bool any() const { return mesh || geometry[0] || geometry[1] || curvature[0] || curvature[1]; }
 };
 
@@ -71,6 +73,14 @@ struct Pane {
   std::uint64_t positions_hash = 0, saved_hash = 0;
   int saved_iteration = -1;
   std::filesystem::path saved_path;
+  // Judgements by iteration along the current branch (records[i].iteration
+  // == i when iteration i was judged, -1 when not), and the per-face
+  // overlays of the state whose positions hash is judged_hash.
+  std::vector<IterationRecord> records;
+  std::vector<std::uint8_t> intersecting_faces;
+  std::vector<float> face_error_deg;
+  std::uint64_t judged_hash = 0;
+  bool judged_overlays = false;
 };
 
 // Why a pick left the parameters unchanged.
@@ -90,6 +100,7 @@ class Document {
   const MeshTopology& topology() const { return *topology_; }
   int slot_of(int vertex) const { return slot_of_[std::size_t(vertex)]; }
   double mean_edge() const { return mean_edge_; }
+  double volume0() const { return volume0_; }  // of the mesh as loaded
   const Vec3& bbox_min() const { return bbox_min_; }
   const Vec3& bbox_max() const { return bbox_max_; }
 
@@ -178,6 +189,18 @@ class Document {
   // naming the flags when v or the radius give no parameters.
   EstimatedParams pick_vertex(int v, double radius);
 
+  // ---- judging (issue 14): records per iteration, see Pane
+  // Whether the pane's current state lacks its record (or, with `overlays`,
+  // the per-face arrays of its current positions).
+  bool needs_judgement(Slot s, bool overlays) const;
+  // Adopts a worker's judgement of pane `s` at `iteration` (ignored when the
+  // pane has moved on meanwhile).
+  void set_judgement(Slot s, int iteration, std::uint64_t positions_hash, Judgement&& j);
+  // Forget every judgement (a new reference or probe makes them stale).
+  void clear_judgements();
+  // The records of pane `s` from iteration 0 to its current one, judged ones only.
+  std::vector<IterationRecord> records(Slot s) const;
+
   // What changed since the last call; the flags are then cleared.
   DocumentChanges take_changes();
 
@@ -198,6 +221,7 @@ class Document {
   std::vector<int> slot_of_;              // mesh vertex -> slot of the render arrays
   VertexArrays loaded_arrays_;            // of the mesh as loaded (Reset)
   double mean_edge_ = 0;
+  double volume0_ = 0;
   Vec3 bbox_min_{0, 0, 0}, bbox_max_{0, 0, 0};
   HistoryBudget budget_;
   DocumentChanges changes_;

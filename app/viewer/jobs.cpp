@@ -6,6 +6,7 @@
 
 #include <GLFW/glfw3.h>  // glfwPostEmptyEvent (GLFW_INCLUDE_NONE is set by CMake)
 
+#include <chrono>
 #include <cmath>
 #include <exception>
 
@@ -81,23 +82,28 @@ std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
 
 std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> start,
                                std::shared_ptr<const MeshTopology> topology, std::shared_ptr<MethodStepper> stepper,
-                               const MethodParams& params, int target_iteration, Slot pane) {
+                               const MethodParams& params, int target_iteration, Slot pane,
+                               std::shared_ptr<const JudgeContext> judge_ctx) {
   std::unique_ptr<Job> job(new Job(Kind::Step, std::string(pane == Slot::Before ? "A" : "B") + ": " +
                                                    method_cli_name(params.kind) + " step to iteration " +
                                                    std::to_string(target_iteration)));
   job->pane_ = pane;
   Job* j = job.get();
   j->thread_ = std::thread([j, work = std::move(work), start = std::move(start), topo = std::move(topology),
-                            stepper = std::move(stepper), params]() mutable {
+                            stepper = std::move(stepper), params, judge_ctx = std::move(judge_ctx),
+                            target_iteration]() mutable {
     try {
       StepResult r;
       set_positions(*work, start);
+      const auto t0 = std::chrono::steady_clock::now();
       r.stats = stepper->step(*work, params, j->progress_fn());
+      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       r.params = params;
       compute_arrays(*work, r.arrays, false, topo.get());
       r.mesh = work;
       r.positions_hash = positions_hash(*work);
       r.before = std::move(start);
+      const double max_displacement = r.stats.max_displacement;
       j->step_geometry = std::move(r);
       j->geometry_ready_.store(true, std::memory_order_release);
       glfwPostEmptyEvent();  // show the new shape, then compute the curvature
@@ -106,6 +112,11 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> sta
         j->drawn_cv_.wait_for(lock, std::chrono::milliseconds(500), [j] { return j->drawn_; });
       }
       j->step_curvature = slot_curvature(*work, *topo);
+      // The judgement after the curvature: the shape is on screen already.
+      if (judge_ctx && !j->cancel_) {
+        j->judgement = judge(*work, *judge_ctx, target_iteration, max_displacement, ms);
+        j->judged_iteration = target_iteration;
+      }
     } catch (const Cancelled& e) {
       j->error = e.what();
       j->cancelled = true;
@@ -114,6 +125,56 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> sta
     }
     j->done_ = true;
     glfwPostEmptyEvent();  // wake the frame loop now rather than at its next timeout
+  });
+  return job;
+}
+
+std::unique_ptr<Job> Job::reference(const std::filesystem::path& path, std::shared_ptr<const Mesh> current) {
+  std::unique_ptr<Job> job(new Job(Kind::Reference, "Loading reference " + path.filename().string()));
+  Job* j = job.get();
+  j->thread_ = std::thread([j, path, current = std::move(current)] {
+    try {
+      LoadOptions opt;
+      opt.progress = j->phase_fn("reading", 0.f, 0.7f);
+      Mesh ref = load_mesh(path, nullptr, opt);
+      j->phase_fn("BVH", 0.7f, 1.f);
+      auto ev = std::make_shared<const Evaluator>(ref);
+      if (!ev->same_connectivity(*current))
+        j->reference_notes.push_back("other connectivity (" + std::to_string(ref.n_vertices()) + " vertices, " +
+                                     std::to_string(ref.n_faces()) + " faces against " +
+                                     std::to_string(current->n_vertices()) + " and " +
+                                     std::to_string(current->n_faces()) +
+                                     "): surface distances only, as fractions of its bounding-box diagonal");
+      if (std::string w = ev->units_warning(*current); !w.empty()) j->reference_notes.push_back(w);
+      j->reference_path = path;
+      j->reference_result = std::move(ev);
+    } catch (const Cancelled& e) {
+      j->error = e.what();
+      j->cancelled = true;
+    } catch (const std::exception& e) {
+      j->error = e.what();
+    }
+    j->done_ = true;
+    glfwPostEmptyEvent();
+  });
+  return job;
+}
+
+std::unique_ptr<Job> Job::evaluate(std::shared_ptr<const Mesh> mesh, std::shared_ptr<const JudgeContext> ctx,
+                                   int iteration, Slot pane) {
+  std::unique_ptr<Job> job(new Job(Kind::Evaluate, std::string("Judging ") + (pane == Slot::Before ? "A" : "B") +
+                                                       " at iteration " + std::to_string(iteration)));
+  job->pane_ = pane;
+  Job* j = job.get();
+  j->thread_ = std::thread([j, mesh = std::move(mesh), ctx = std::move(ctx), iteration] {
+    try {
+      j->judgement = judge(*mesh, *ctx, iteration, kNotComputed, kNotComputed);
+      j->judged_iteration = iteration;
+    } catch (const std::exception& e) {
+      j->error = e.what();
+    }
+    j->done_ = true;
+    glfwPostEmptyEvent();
   });
   return job;
 }

@@ -5,6 +5,7 @@
 // then only read (the worker for the curvature) until the job is done.
 #pragma once
 
+#include "judge.h"
 #include "method.h"
 #include "render_arrays.h"
 #include "slot.h"
@@ -52,7 +53,7 @@ struct StepResult {
 
 class Job {
  public:
-  enum class Kind { Load, Step };
+  enum class Kind { Load, Step, Reference, Evaluate };
 
   static std::unique_ptr<Job> load(const std::filesystem::path& path);
   // Runs on `work` (which the UI thread must not write until the job is done),
@@ -62,7 +63,15 @@ class Job {
   static std::unique_ptr<Job> step(std::shared_ptr<Mesh> work, std::vector<Vec3> start,
                                    std::shared_ptr<const MeshTopology> topology,
                                    std::shared_ptr<MethodStepper> stepper, const MethodParams& params,
-                                   int target_iteration, Slot pane = Slot::After);
+                                   int target_iteration, Slot pane = Slot::After,
+                                   std::shared_ptr<const JudgeContext> judge = nullptr);
+  // Loads a reference mesh and builds its evaluator (BVH) against `current`
+  // (for the notes: other connectivity, other units).
+  static std::unique_ptr<Job> reference(const std::filesystem::path& path, std::shared_ptr<const Mesh> current);
+  // Judges `mesh` (a pane's current mesh, which the frame loop leaves alone
+  // while a job runs) at `iteration`.
+  static std::unique_ptr<Job> evaluate(std::shared_ptr<const Mesh> mesh, std::shared_ptr<const JudgeContext> ctx,
+                                       int iteration, Slot pane);
 
   Job(const Job&) = delete;
   Job& operator=(const Job&) = delete;
@@ -94,6 +103,11 @@ class Job {
   bool cancelled = false;  // the error is a bmd::Cancelled (the user asked)
   std::optional<LoadResult> load_result;
   std::optional<std::vector<float>> step_curvature;  // the step's mean curvature per slot
+  std::optional<Judgement> judgement;  // a step's (when judged) or an Evaluate job's
+  int judged_iteration = 0;
+  std::shared_ptr<const Evaluator> reference_result;  // a Reference job's
+  std::filesystem::path reference_path;
+  std::vector<std::string> reference_notes;
 
  private:
   Job(Kind k, std::string label) : kind_(k), label_(std::move(label)) {}

@@ -54,12 +54,16 @@ int main(int argc, char** argv) {
                "--pick V --radius R sets sigma_c = R, rho = 2R, sigma_s = estimate at vertex V."};
   std::string size, window;
   app.add_option("mesh", o.mesh, "Mesh to open (obj, ply, off, stl)");
+  app.add_option("--reference", o.reference, "A clean mesh to judge against (Judge tab): theta, Ev, distances");
   app.add_option("--screenshot", o.screenshot, "Render to this PNG and exit (refuses to overwrite; see --overwrite)");
   app.add_option("--size", size, "Screenshot size WxH (default: window size)");
   app.add_flag("--split", o.split, "Split view: before (as loaded) | after (current)");
   app.add_flag("--flat", o.flat, "Flat shading");
   app.add_flag("--wireframe", o.wireframe, "Wireframe overlay");
-  app.add_option("--overlay", o.overlay, "Overlay: curvature | none")->check(CLI::IsMember({"curvature", "none"}));
+  app.add_option("--overlay", o.overlay, "Overlay: curvature | error | displacement | self-intersections | none")
+      ->check(CLI::IsMember({"curvature", "error", "displacement", "self-intersections", "none"}));
+  app.add_option("--tab", o.tab, "Panel tab shown first: denoise | judge | view")
+      ->check(CLI::IsMember({"denoise", "judge", "view"}));
   app.add_option("--pick", o.pick_vertex, "Pick parameters at this vertex (0-based) ...")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--radius", o.radius, "... over this radius (model units)")->check(CLI::PositiveNumber);
@@ -153,6 +157,10 @@ int main(int argc, char** argv) {
       !check_folder(std::filesystem::path(o.screenshot).parent_path(), "--screenshot " + o.screenshot))
     return 1;
   if (!o.screenshot_dir.empty() && !check_folder(o.screenshot_dir, "--screenshot-dir " + o.screenshot_dir)) return 1;
+  if (!o.reference.empty() && !std::filesystem::exists(o.reference, ec)) {
+    std::fprintf(stderr, "bmd-studio: %s: no such file (--reference)\n", o.reference.c_str());
+    return 1;
+  }
   if (!o.mesh.empty() && !std::filesystem::exists(o.mesh, ec)) {
     std::fprintf(stderr, "bmd-studio: %s: no such file\n", o.mesh.c_str());
     return 1;

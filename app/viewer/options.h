@@ -7,11 +7,13 @@ namespace bmd::viewer {
 
 struct Options {
   std::string mesh;              // empty: the bundled default mesh
+  std::string reference;         // --reference: a clean mesh to judge against
   std::string screenshot;        // scripted: render this PNG and exit
   int shot_w = 0, shot_h = 0;    // --size; 0: window size
   bool split = false;
   bool flat = false, wireframe = false;
-  std::string overlay = "none";  // none | curvature
+  std::string overlay = "none";  // none | curvature | error | displacement | self-intersections
+  std::string tab = "denoise";   // the panel's first tab
   int pick_vertex = -1;          // --pick
   double radius = 0;             // --radius
   int iterations = 0;             // steps of pane B (the right one)

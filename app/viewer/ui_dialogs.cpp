@@ -128,11 +128,16 @@ void Viewer::ui_open_dialog() {
       s_.dialog.open_path = (s_.dialog.browse_dir / "").string();
     } else if (!s_.dialog.open_path.empty()) {
       ImGui::CloseCurrentPopup();
-      request_open(s_.dialog.open_path);
+      if (s_.judge.reference_dialog) start_reference(s_.dialog.open_path);
+      else request_open(s_.dialog.open_path);
+      s_.judge.reference_dialog = false;
     }
   }
   ImGui::SameLine();
-  if (ImGui::Button("Cancel", ImVec2(120 * content_scale_, 0))) ImGui::CloseCurrentPopup();
+  if (ImGui::Button("Cancel", ImVec2(120 * content_scale_, 0))) {
+    ImGui::CloseCurrentPopup();
+    s_.judge.reference_dialog = false;
+  }
 }
 
 // Where Save proposes to write: the last folder saved to, else the input's
@@ -174,8 +179,12 @@ void Viewer::ui_dialogs() {
   ImGui::SetNextWindowPos(centre, ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
   if (ImGui::BeginPopupModal("Open mesh", nullptr, f)) {
     s_.dialog.open_dialog = "Open mesh";
+    if (s_.judge.reference_dialog) ImGui::TextUnformatted("Choose the reference (clean) mesh to measure against:");
     ui_open_dialog();
-    if (s_.input.key_escape) ImGui::CloseCurrentPopup();
+    if (s_.input.key_escape) {
+      ImGui::CloseCurrentPopup();
+      s_.judge.reference_dialog = false;
+    }
     ImGui::EndPopup();
   }
 

@@ -8,6 +8,7 @@
 #include <imgui.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 namespace bmd::viewer {
@@ -54,6 +55,10 @@ void Viewer::ui_menu() {
         ImGui::EndMenu();
       }
       if (ImGui::MenuItem("Save mesh as...", "Ctrl+S", false, s_.doc.has_mesh())) s_.dialog.popup_to_open = "Save mesh";
+      if (ImGui::MenuItem("Load reference...", nullptr, false, s_.doc.has_mesh() && !s_.work.job)) {
+        s_.judge.reference_dialog = true;
+        s_.dialog.popup_to_open = "Open mesh";
+      }
       ImGui::Separator();
       if (ImGui::MenuItem("Save screenshot", "F12", false, s_.doc.has_mesh())) s_.shot.requested = true;
       ImGui::Separator();
@@ -164,7 +169,11 @@ void Viewer::ui_panel() {
   ImGui::Separator();
 
   if (ImGui::BeginTabBar("##tabs")) {
-    if (ImGui::BeginTabItem("Denoise")) {
+    // --tab: the first frames select the tab asked for (a scripted screenshot of the Judge tab).
+    auto first = [&](const char* name) {
+      return (s_.frame < 2 && opt_.tab == name) ? ImGuiTabItemFlags_SetSelected : ImGuiTabItemFlags_None;
+    };
+    if (ImGui::BeginTabItem("Denoise", nullptr, first("denoise"))) {
       ImGui::BeginDisabled(!s_.doc.has_mesh() || loading);
       ui_pane_section();
       ui_pick_section();
@@ -173,7 +182,11 @@ void Viewer::ui_panel() {
       ImGui::EndDisabled();
       ImGui::EndTabItem();
     }
-    if (ImGui::BeginTabItem("View")) {
+    if (ImGui::BeginTabItem("Judge", nullptr, first("judge"))) {
+      ui_judge_tab();
+      ImGui::EndTabItem();
+    }
+    if (ImGui::BeginTabItem("View", nullptr, first("view"))) {
       ui_view_section();
       ui_screenshot_section();
       ImGui::EndTabItem();
@@ -435,6 +448,118 @@ void Viewer::ui_iterations_section() {
   }
 }
 
+// Issue 14: the numbers and curves that say whether a choice is good.
+void Viewer::ui_judge_tab() {
+  const bool busy = s_.work.job != nullptr;
+  ImGui::TextUnformatted("reference:");
+  ImGui::SameLine();
+  if (s_.judge.evaluator) ImGui::TextUnformatted(s_.judge.reference_path.filename().string().c_str());
+  else ImGui::TextDisabled("none");
+  ImGui::BeginDisabled(busy || !s_.doc.has_mesh());
+  if (ImGui::SmallButton("Load reference...")) {
+    s_.judge.reference_dialog = true;
+    s_.dialog.popup_to_open = "Open mesh";
+  }
+  ImGui::EndDisabled();
+  tooltip("A clean mesh to measure against: the same connectivity gives θ, Ev and vertex distances; "
+          "another (a scan against its CAD model) gives surface distances. Also --reference CLEAN.");
+  ImGui::SameLine();
+  ImGui::BeginDisabled(!s_.judge.evaluator || busy);
+  if (ImGui::SmallButton("Clear")) {
+    s_.judge.evaluator.reset();
+    s_.judge.notes.clear();
+    s_.doc.clear_judgements();
+  }
+  ImGui::EndDisabled();
+  for (const auto& n : s_.judge.notes) ImGui::TextWrapped("%s", n.c_str());
+  if (ImGui::Checkbox("count self-intersections", &s_.judge.self_intersections)) s_.doc.clear_judgements();
+  tooltip("After every step: triangle pairs that cross (touching neighbours do not count). The paper's failure "
+          "mode: both sides of a sharp edge moving inwards until they cross.");
+  ImGui::TextDisabled(s_.pick.centre ? "probe: σs re-measured at the pick" : "probe: pick a point to measure noise");
+  ImGui::Separator();
+
+  const Slot sl = s_.doc.active();
+  const auto recs = s_.doc.records(sl);
+  const IterationRecord* cur = (!recs.empty() && recs.back().iteration == s_.doc.iteration()) ? &recs.back() : nullptr;
+  ImGui::Text("pane %s, iteration %d%s", sl == Slot::Before ? "A" : "B", s_.doc.iteration(),
+              cur ? "" : (busy ? "  (judging...)" : "  (not judged)"));
+  auto row = [&](const char* name, double v, const char* fmt_unit) {
+    ImGui::TextUnformatted(name);
+    ImGui::SameLine(150 * content_scale_);
+    if (std::isnan(v)) ImGui::TextDisabled("—");
+    else ImGui::Text(fmt_unit, v);
+  };
+  const double nan = std::nan("");
+  const double e = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
+  row("θ normal error", cur ? cur->theta_deg : nan, "%.3f°");
+  row("Ev", cur ? cur->ev : nan, "%.4g");
+  row(s_.judge.evaluator && !s_.judge.notes.empty() ? "surface mean" : "mean vertex dist.", cur ? cur->mean_vertex_distance : nan, "%.4g");
+  row("Hausdorff", cur ? cur->hausdorff : nan, "%.4g");
+  row("volume ratio", cur ? cur->volume_ratio : nan, "%.5f");
+  row("probe σs", cur ? cur->probe_sigma : nan, "%.4g");
+  row("probe σs / edge", cur ? cur->probe_sigma / e : nan, "%.3f e");
+  row("self-intersections", cur && cur->self_intersections >= 0 ? double(cur->self_intersections) : nan, "%.0f");
+
+  // Curves over the iterations judged so far, the best θ marked.
+  auto plot = [&](const char* label, auto value) {
+    std::vector<float> ys;
+    for (const auto& r : recs) {
+      double v = value(r);
+      if (!std::isnan(v)) ys.push_back(float(v));
+    }
+    if (ys.size() < 2) {
+      ImGui::TextDisabled("%s: needs two judged iterations", label);
+      return;
+    }
+    auto [lo, hi] = std::minmax_element(ys.begin(), ys.end());
+    char overlay[96];
+    std::snprintf(overlay, sizeof overlay, "%s  %.3g .. %.3g", label, double(*lo), double(*hi));
+    ImGui::PlotLines("##plot", ys.data(), int(ys.size()), 0, overlay, *lo, *hi,
+                     ImVec2(ImGui::GetContentRegionAvail().x, 52 * content_scale_));
+  };
+  ImGui::PushID("theta");
+  if (s_.judge.evaluator && s_.judge.notes.empty()) plot("θ", [](const IterationRecord& r) { return r.theta_deg; });
+  else if (s_.judge.evaluator) plot("Hausdorff", [](const IterationRecord& r) { return r.hausdorff; });
+  ImGui::PopID();
+  ImGui::PushID("probe");
+  if (s_.pick.centre) plot("probe σs", [](const IterationRecord& r) { return r.probe_sigma; });
+  ImGui::PopID();
+  ImGui::PushID("si");
+  if (s_.judge.self_intersections)
+    plot("self-intersections", [](const IterationRecord& r) { return double(r.self_intersections < 0 ? -1 : r.self_intersections); });
+  ImGui::PopID();
+  // The best iteration by θ among those judged.
+  const IterationRecord* best = nullptr;
+  for (const auto& r : recs)
+    if (!std::isnan(r.theta_deg) && (!best || r.theta_deg < best->theta_deg)) best = &r;
+  if (best) {
+    ImGui::Text("best θ %.3f° at iteration %d", best->theta_deg, best->iteration);
+    ImGui::SameLine();
+    ImGui::BeginDisabled(busy || best->iteration == s_.doc.iteration());
+    if (ImGui::SmallButton("Go to best")) {
+      const int target = best->iteration;
+      if (go_to_iteration(target)) set_status("Iteration " + std::to_string(target) + ": the best θ so far");
+      else set_status("Iteration " + std::to_string(target) + " is no longer in the undo history", true);
+    }
+    ImGui::EndDisabled();
+  }
+  ImGui::Separator();
+  ImGui::TextUnformatted("Play and Run stop by themselves when:");
+  ImGui::BeginDisabled(!s_.judge.evaluator);
+  ImGui::Checkbox("θ passed its minimum", &s_.judge.stop_on_theta);
+  ImGui::EndDisabled();
+  ImGui::BeginDisabled(!s_.judge.self_intersections);
+  ImGui::Checkbox("self-intersections grow", &s_.judge.stop_on_self_intersections);
+  ImGui::EndDisabled();
+  tooltip("More crossing pairs than the fewest seen so far (a noisy scan may have some from the start)");
+  ImGui::Checkbox("the probe stops falling", &s_.judge.stop_on_probe);
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(70 * content_scale_);
+  float pct = s_.judge.probe_change * 100.f;
+  if (ImGui::DragFloat("##probe_change", &pct, 0.1f, 0.1f, 50.f, "< %.1f %%")) s_.judge.probe_change = pct / 100.f;
+  tooltip("The probe's σs fell by less than this fraction in the last step: the noise at the pick is gone.");
+}
+
 void Viewer::ui_view_section() {
   ImGui::SetNextItemOpen(true, ImGuiCond_Once);
   if (!ImGui::CollapsingHeader("View")) return;
@@ -449,11 +574,29 @@ void Viewer::ui_view_section() {
   ImGui::SameLine();
   ImGui::Checkbox("link cameras", &s_.view.link_cameras);
   tooltip("Both panes seen from the same camera (off: each pane keeps its own view)");
-  ImGui::TextUnformatted("curvature overlay:");
+  int ov = int(s_.view.overlay);
+  ImGui::SetNextItemWidth(-110 * content_scale_);
+  if (ImGui::Combo("overlay", &ov, "mean curvature H\0normal error (°)\0displacement (mean edges)\0self-intersections\0")) {
+    s_.view.overlay = OverlayKind(ov);
+    if (!s_.view.overlay_before && !s_.view.overlay_after) s_.view.overlay_after = true;
+    recolor();
+  }
+  help_marker("Normal error: per face against the reference, viridis over a fixed range (needs a reference). "
+              "Displacement: how far each vertex moved from the mesh as loaded. Self-intersections: faces in "
+              "crossing pairs, yellow.");
+  ImGui::TextUnformatted("show on:");
   ImGui::SameLine();
   ImGui::Checkbox("A", &s_.view.overlay_before);
   ImGui::SameLine();
   ImGui::Checkbox("B", &s_.view.overlay_after);
+  if (s_.view.overlay == OverlayKind::NormalError) {
+    ImGui::SetNextItemWidth(-110 * content_scale_);
+    if (ImGui::SliderFloat("range °", &s_.view.error_range_deg, 1.f, 90.f, "0 .. %.0f°")) recolor();
+  }
+  if (s_.view.overlay == OverlayKind::Displacement) {
+    ImGui::SetNextItemWidth(-110 * content_scale_);
+    if (ImGui::SliderFloat("range e", &s_.view.displacement_range_edges, 0.05f, 10.f, "0 .. %.2f e")) recolor();
+  }
   ImGui::PushItemWidth(-110 * content_scale_);
   if (ImGui::SliderFloat("percentile", &s_.view.curvature_percentile, 50.f, 100.f, "%.1f %%"))
     refit_curvature_range();

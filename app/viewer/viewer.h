@@ -57,6 +57,11 @@ struct PickState {
 
 enum class PendingAction { None, Open, Quit };
 
+// What the colour overlay shows: mean curvature, the normal error against
+// the reference (degrees), the displacement from the mesh as loaded (mean
+// edges), or the faces in self-intersecting pairs.
+enum class OverlayKind { Curvature, NormalError, Displacement, SelfIntersections };
+
 // How the document is shown: camera, view toggles, overlay range, layout.
 struct ViewSettings {
   Camera camera;    // every view's, or view A's when the cameras are unlinked
@@ -67,7 +72,10 @@ struct ViewSettings {
   bool split_shown = false;  // `split` as last laid out: a change refits the camera
   bool flat_shading = false;
   bool wireframe = false;
-  bool overlay_before = false, overlay_after = false;
+  bool overlay_before = false, overlay_after = false;  // shown on A, on B
+  OverlayKind overlay = OverlayKind::Curvature;
+  float error_range_deg = 30.f;        // normal error overlay: 0 .. this
+  float displacement_range_edges = 1.f;  // displacement overlay: 0 .. this many mean edges
   float curvature_percentile = 95.f;
   float curvature_range = 1.f;  // |H| mapped to full red/blue; held across steps
   bool show_ui = true;
@@ -142,11 +150,27 @@ struct ScriptState {
   int script_stage = 0;  // 0 waiting for the mesh, 1 stepping, 2 done
   int exit_code = 0;
   bool then_open_done = false;
-  int b_steps_pending = 0;  // pane B's scripted steps, run after pane A's
+  int b_steps_pending = 0;
+  bool reference_started = false;  // --reference has been asked for  // pane B's scripted steps, run after pane A's
   std::string dump_last;  // the dump as last written: rewritten only on change
   double step_frame_t0 = -1;  // glfw time a finished step was requested, until its frame is drawn (bench)
   double overlay_frame_t0 = -1;  // the same until the frame with its curvature colours is drawn (bench)
   bool overlay_pending = false;  // bench: the curvature colours arrived; report their frame
+};
+
+// Judging results (issue 14): the reference, what is measured after each
+// step, and when Play / Run stop by themselves.
+struct JudgeState {
+  std::shared_ptr<const Evaluator> evaluator;  // null: no reference loaded
+  std::filesystem::path reference_path;
+  std::vector<std::string> notes;  // other connectivity, other units
+  bool self_intersections = true;  // count them after every step (off by default on big meshes)
+  bool stop_on_self_intersections = false;
+  bool stop_on_probe = false;
+  float probe_change = 0.05f;  // relative fall below which the probe "stopped falling"
+  bool stop_on_theta = true;   // with a reference
+  std::uint64_t evaluating_hash = 0;  // positions an Evaluate job judges
+  bool reference_dialog = false;  // the Open dialog is choosing a reference
 };
 
 // All the viewer's state, one member per concern; nothing lives in statics.
@@ -160,6 +184,7 @@ struct ViewerState {
   ShotSettings shot;
   DialogState dialog;
   ScriptState script;
+  JudgeState judge;
   std::string status;
   bool status_is_error = false;
   int frame = 0;
@@ -243,6 +268,12 @@ class Viewer {
   void refit_curvature_range();
   void recolor();
   void recolor_slot(Slot s);
+  std::shared_ptr<const JudgeContext> judge_context() const;  // null when nothing is judged
+  void maybe_start_judging();  // an idle pane without its record gets an Evaluate job
+  void start_reference(const std::filesystem::path& path);
+  void apply_stop_rule(Slot pane);  // after a judged step of Play / Run
+  bool go_to_iteration(int iteration);  // through undo / redo on the active pane
+  void ui_judge_tab();
   // What view i of the current layout shows: A | B when split, else the active pane.
   Slot view_slot(std::size_t i) const;
   // The camera of view i: the shared one unless split with unlinked cameras.

@@ -35,10 +35,14 @@ add_test(NAME gui_gestures
 add_test(NAME gui_dialogs
   COMMAND Python3::Interpreter ${_dir}/test_dialogs.py ${_common}
           "--bmd=$<$<TARGET_EXISTS:bmd>:$<TARGET_FILE:bmd>>")
+add_test(NAME gui_judge
+  COMMAND Python3::Interpreter ${_dir}/test_judge.py ${_common}
+          "--bmd=$<$<TARGET_EXISTS:bmd>:$<TARGET_FILE:bmd>>"
+          --pair ${PROJECT_SOURCE_DIR}/core/tests/data/benchmark/Fandisk0.3)
 add_test(NAME gui_bad_file
   COMMAND Python3::Interpreter ${_dir}/test_bad_file.py ${_common})
-set_tests_properties(gui_screenshots gui_gestures gui_dialogs gui_bad_file PROPERTIES LABELS gui TIMEOUT 300
+set_tests_properties(gui_screenshots gui_gestures gui_dialogs gui_judge gui_bad_file PROPERTIES LABELS gui TIMEOUT 300
   ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
 # Visible windows all open at (0,0): two at once would steal each other's
 # pointer and keyboard focus, so these never run in parallel with each other.
-set_tests_properties(gui_gestures gui_dialogs gui_bad_file PROPERTIES RESOURCE_LOCK bmd_studio_window)
+set_tests_properties(gui_gestures gui_dialogs gui_judge gui_bad_file PROPERTIES RESOURCE_LOCK bmd_studio_window)
