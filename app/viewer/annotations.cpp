@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 
 namespace bmd::viewer {
 
@@ -125,6 +126,12 @@ void Viewer::build_annotations(ImDrawList& dl, const Rect& r, int view_index, fl
     if (pn.iteration == 0) std::snprintf(buf, sizeof buf, "%s  ·  as loaded%s", before ? "A" : "B",
                                          k == MethodKind::AsLoaded ? "" : (std::string(" (") + method_cli_name(k) + ")").c_str());
     else std::snprintf(buf, sizeof buf, "%s  ·  %s  ·  iteration %d", before ? "A" : "B", method_cli_name(k), pn.iteration);
+    // With a reference, each pane says how good it is: "which is better here" on screen.
+    const std::size_t it = std::size_t(pn.iteration);
+    if (it < pn.records.size() && pn.records[it].iteration == pn.iteration && !std::isnan(pn.records[it].theta_deg)) {
+      const std::size_t n = std::strlen(buf);
+      std::snprintf(buf + n, sizeof buf - n, "  ·  θ %.2f°", pn.records[it].theta_deg);
+    }
     ImVec2 ts = font->CalcTextSizeA(fs, 1e9f, 0, buf);
     ImVec2 p(std::floor(r.x + (r.w - ts.x) / 2), r.y + 12);
     dl.AddRectFilled(ImVec2(p.x - pad, p.y - pad / 2), ImVec2(p.x + ts.x + pad, p.y + ts.y + pad / 2),

@@ -67,7 +67,10 @@ void Viewer::set_status(std::string s, bool error) {
 }
 
 void Viewer::frame() {
-  const bool interacting = s_.input.drag != DragMode::None || !s_.input.events.empty() || !s_.input.dropped.empty();
+  const auto input_pending = [&] {
+    return s_.input.drag != DragMode::None || !s_.input.events.empty() || !s_.input.dropped.empty();
+  };
+  bool interacting = input_pending();
   const bool animating = s_.work.job || s_.work.playing || s_.work.run_remaining > 0 || s_.shot.requested ||
                          s_.frame < 3 || (!opt_.then_open.empty() && !s_.script.then_open_done);
   // Drags get every event at once; a running job redraws its progress at
@@ -80,6 +83,10 @@ void Viewer::frame() {
   else if (animating) glfwWaitEventsTimeout(s_.work.job ? 1.0 / 5 : 1.0 / 15);
   else glfwWaitEventsTimeout(0.25);
 
+  // Input that arrived during the wait counts now: with the value from before
+  // the wait, a click could be left queued until some later event woke the
+  // loop again (issue 13, item 14: a lost wake-up).
+  interacting = interacting || input_pending();
   poll_job();
   if (s_.wake) s_.quiet_frames = 0;
   s_.wake = false;
