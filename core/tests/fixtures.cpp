@@ -1,5 +1,10 @@
 #include "fixtures.h"
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+
 #include "core/noise.h"
 
 #include <cmath>
@@ -125,10 +130,28 @@ Mesh plane(int n, double size) {
 std::filesystem::path data_path(const std::string& name) { return std::filesystem::path(BMD_TEST_DATA) / name; }
 std::filesystem::path asset_path(const std::string& name) { return std::filesystem::path(BMD_ASSETS) / name; }
 
+namespace {
+std::vector<std::filesystem::path>* scratch_dirs_made() {
+  static auto* v = new std::vector<std::filesystem::path>;  // never destroyed: used from atexit
+  return v;
+}
+}  // namespace
+
+// One folder per test and process: two checkouts (or ctest -j) running the
+// same test at once must not share files. Removed when the process ends.
 std::filesystem::path scratch_dir(const std::string& test_name) {
-  auto dir = std::filesystem::temp_directory_path() / ("bmd-test-" + test_name);
+  static const bool cleanup = [] {
+    return std::atexit([] {
+      std::error_code ec;
+      for (const auto& d : *scratch_dirs_made()) std::filesystem::remove_all(d, ec);
+    }) == 0;
+  }();
+  (void)cleanup;
+  auto dir = std::filesystem::temp_directory_path() /
+             ("bmd-test-" + test_name + "-" + std::to_string(static_cast<long>(getpid())));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  scratch_dirs_made()->push_back(dir);
   return dir;
 }
 
@@ -162,6 +185,29 @@ Mesh two_sheets() {
     a.add_face(c);
   }
   return a;
+}
+
+Run run_shell(const std::string& cmd, const std::filesystem::path& dir) {
+  const std::filesystem::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+  const std::string full = "(" + cmd + ") >" + shell_quoted(out) + " 2>" + shell_quoted(err) + " </dev/null";
+  const int status = std::system(full.c_str());
+  Run r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = read_text(out);
+  r.err = read_text(err);
+  std::filesystem::remove(out);
+  std::filesystem::remove(err);
+  return r;
+}
+
+std::string shell_quoted(const std::filesystem::path& p) {
+  std::string s(1, '\'');  // appended, not "'" + s + "'": GCC 12 warns falsely on that (-Wrestrict)
+  for (char c : p.string()) {
+    if (c == '\'') s += "'\\''";
+    else s += c;
+  }
+  s += '\'';
+  return s;
 }
 
 }  // namespace bmd::test

@@ -38,4 +38,14 @@ std::filesystem::path scratch_dir(const std::string& test_name);
 void write_text(const std::filesystem::path& p, const std::string& text);
 std::string read_text(const std::filesystem::path& p);
 
+// A shell command run to the end with stdin closed; its exit code (-1 when
+// killed by a signal) and what it wrote. The CLI tests run `bmd` this way.
+struct Run {
+  int code = -1;
+  std::string out, err;
+};
+Run run_shell(const std::string& cmd, const std::filesystem::path& dir);
+// The path quoted for the shell (single quotes).
+std::string shell_quoted(const std::filesystem::path& p);
+
 }  // namespace bmd::test

@@ -18,23 +18,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
+using test::Run;
 
-Run bmd_cli(const std::string& args, const fs::path& dir) {
-  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd = std::string(BMD_CLI) + " " + args + " >" + out.string() + " 2>" + err.string() + " </dev/null";
-  const int status = std::system(cmd.c_str());
-  Run r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = test::read_text(out);
-  r.err = test::read_text(err);
-  fs::remove(out);
-  fs::remove(err);
-  return r;
-}
+Run bmd_cli(const std::string& args, const fs::path& dir) { return test::run_shell(std::string(BMD_CLI) + " " + args, dir); }
 
 std::string q(const fs::path& p) {
   std::string s = "'";

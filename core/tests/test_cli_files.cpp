@@ -29,10 +29,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
+using test::Run;
 
 // Appended piecewise: GCC 12 warns (-Wrestrict, wrongly) on "'" + string.
 std::string q(const fs::path& p) {
@@ -42,19 +39,7 @@ std::string q(const fs::path& p) {
   return s;
 }
 
-Run bmd_cli(const std::string& args, const fs::path& dir) {
-  fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  std::string cmd =
-      "timeout 60 " + std::string(BMD_CLI) + " " + args + " >" + out.string() + " 2>" + err.string() + " </dev/null";
-  int status = std::system(cmd.c_str());
-  Run r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = test::read_text(out);
-  r.err = test::read_text(err);
-  fs::remove(out);
-  fs::remove(err);
-  return r;
-}
+Run bmd_cli(const std::string& args, const fs::path& dir) { return test::run_shell("timeout 60 " + std::string(BMD_CLI) + " " + args, dir); }
 
 std::vector<std::string> entries(const fs::path& dir) {
   std::vector<std::string> r;

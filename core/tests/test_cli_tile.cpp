@@ -21,23 +21,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
+using test::Run;
 
-Run sh(const std::string& cmd, const fs::path& dir) {
-  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string full = "(" + cmd + ") >'" + out.string() + "' 2>'" + err.string() + "' </dev/null";
-  const int status = std::system(full.c_str());
-  Run r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = test::read_text(out);
-  r.err = test::read_text(err);
-  fs::remove(out);
-  fs::remove(err);
-  return r;
-}
+Run sh(const std::string& cmd, const fs::path& dir) { return test::run_shell(cmd, dir); }
 
 Run bmd_cli(const std::string& args, const fs::path& dir) { return sh(std::string(BMD_CLI) + " " + args, dir); }
 

@@ -429,12 +429,9 @@ std::vector<std::string> others(const fs::path& dir, const std::string& keep) {
   return r;
 }
 
-fs::path fresh_dir(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("bmd-test-" + name);
-  // A mount left behind by a killed run would make remove_all fail.
-  for (const char* sub : {"mnt", "ro"}) ::umount2((d / sub).c_str(), MNT_DETACH);
-  return test::scratch_dir(name);
-}
+// The scratch folder is per process (fixtures.cpp), so a mount left behind
+// by a killed run cannot be in it.
+fs::path fresh_dir(const std::string& name) { return test::scratch_dir(name); }
 
 }  // namespace
 
