@@ -48,6 +48,14 @@ enum class Encoding { Binary, Ascii };
 struct SaveOptions {
   Encoding encoding = Encoding::Binary;
   bool overwrite = false;  // without it an existing target is an IoError ("file exists")
+  // How the mesh was made, one line each: OBJ and OFF `#` lines at the top
+  // (OFF: after the keyword line), PLY `comment` lines in the header, the
+  // ASCII STL `solid` line (the lines joined by "; "), and the binary STL's
+  // 80-byte header (the same, truncated). Each line is made printable first
+  // (printable() in errors.h: a newline or control byte becomes "\xHH"), so
+  // nothing in it can start a line of data. Readers skip these as they skip
+  // every comment. Empty: the files are as without this field.
+  std::vector<std::string> comment;
 };
 
 // Writes through an AtomicFile (atomic_file.h), so a failed save leaves no

@@ -79,15 +79,16 @@ Mesh load_mesh_from_memory(std::string_view bytes, std::string_view format, cons
 void save_mesh(const Mesh& mesh, const fs::path& path, const SaveOptions& options) {
   const std::string fmt = mesh_format_of(path);
   io::Soup m = io::soup_of(mesh, path);  // validates before anything touches the disk
+  const std::vector<std::string> comment = io::comment_lines(options.comment);
   AtomicFile out(path, options.overwrite);
   if (fmt == "obj")
-    io::write_obj(out, m);
+    io::write_obj(out, m, comment);
   else if (fmt == "ply")
-    io::write_ply(out, m, options.encoding);
+    io::write_ply(out, m, options.encoding, comment);
   else if (fmt == "off")
-    io::write_off(out, m);
+    io::write_off(out, m, comment);
   else
-    io::write_stl(out, m, options.encoding);
+    io::write_stl(out, m, options.encoding, comment);
   out.commit();
 }
 

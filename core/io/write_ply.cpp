@@ -1,13 +1,14 @@
 // PLY writer: double x, y, z and uchar/int triangle lists, ASCII or binary
-// little endian.
+// little endian; the comment as `comment` lines of the header.
 #include "core/io/writers.h"
 
 namespace bmd::io {
 
-void write_ply(AtomicFile& out, const Soup& m, Encoding encoding) {
+void write_ply(AtomicFile& out, const Soup& m, Encoding encoding, const std::vector<std::string>& comment) {
   const bool ascii = encoding == Encoding::Ascii;
-  out.write(std::string("ply\nformat ") + (ascii ? "ascii" : "binary_little_endian") +
-            " 1.0\ncomment BMD Studio\nelement vertex " + std::to_string(m.vertices.size()) +
+  out.write(std::string("ply\nformat ") + (ascii ? "ascii" : "binary_little_endian") + " 1.0\ncomment BMD Studio\n");
+  for (const auto& l : comment) out.write("comment " + l + "\n");
+  out.write("element vertex " + std::to_string(m.vertices.size()) +
             "\nproperty double x\nproperty double y\nproperty double z\nelement face " +
             std::to_string(m.triangles.size()) + "\nproperty list uchar int vertex_indices\nend_header\n");
   for (const auto& p : m.vertices) {

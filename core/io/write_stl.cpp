@@ -1,14 +1,38 @@
 // STL writer, binary or ASCII: float32 corners and a recomputed unit normal
-// per triangle.
+// per triangle. STL has one place for text: the ASCII `solid` name and the
+// binary 80-byte header, which carry the comment's lines joined by "; ".
 #include "core/io/writers.h"
 
 #include "core/errors.h"
 
+#include <cctype>
 #include <cstring>
 
 namespace bmd::io {
 
-void write_stl(AtomicFile& out, const Soup& m, Encoding encoding) {
+namespace {
+
+// The binary header's text: ASCII only (a UTF-8 sequence becomes '?', as the
+// header has no encoding), at most 80 bytes, and never starting with "solid",
+// which would make readers that look no further take the file for ASCII STL.
+std::string binary_header_text(const std::string& summary) {
+  std::string a;
+  for (std::size_t i = 0; i < summary.size(); ++i) {
+    const auto c = static_cast<unsigned char>(summary[i]);
+    if (c < 0x80) a += static_cast<char>(c);
+    else if ((c & 0xc0) != 0x80) a += '?';  // a lead byte; its continuation bytes are dropped
+  }
+  std::size_t k = a.find_first_not_of(" \t");
+  std::string head = k == std::string::npos ? "" : a.substr(k, 5);
+  for (auto& ch : head) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  if (head == "solid") a = "bmd: " + a;
+  if (a.size() > 80) a.resize(80);
+  return a;
+}
+
+}  // namespace
+
+void write_stl(AtomicFile& out, const Soup& m, Encoding encoding, const std::vector<std::string>& comment) {
   const bool ascii = encoding == Encoding::Ascii;
   if (m.triangles.size() > 0xffffffffull) throw IoError(out.target(), "too many faces for STL");
   auto normal = [&](const std::array<int, 3>& t) {
@@ -16,8 +40,11 @@ void write_stl(AtomicFile& out, const Soup& m, Encoding encoding) {
     double l = n.norm();
     return l > 0 ? Vec3(n / l) : Vec3(0, 0, 0);
   };
+  const std::string summary = comment_summary(comment);
   if (ascii) {
-    out.write("solid bmd\n");
+    // The name runs to the line's end; without a comment it stays "bmd".
+    const std::string name = summary.empty() ? "bmd" : summary;
+    out.write("solid " + name + "\n");
     for (const auto& t : m.triangles) {
       Vec3 n = normal(t);
       out.write("facet normal ");
@@ -38,14 +65,14 @@ void write_stl(AtomicFile& out, const Soup& m, Encoding encoding) {
       }
       out.write("endloop\nendfacet\n");
     }
-    out.write("endsolid bmd\n");
+    out.write("endsolid " + name + "\n");
     return;
   }
   // The header must not start with "solid", or readers may take it for ASCII.
   char header[80];
   std::memset(header, ' ', sizeof header);
-  const char id[] = "BMD Studio binary STL";
-  std::memcpy(header, id, sizeof id - 1);
+  const std::string id = summary.empty() ? std::string("BMD Studio binary STL") : binary_header_text(summary);
+  std::memcpy(header, id.data(), id.size());
   out.write(header, sizeof header);
   put_le(out, static_cast<std::uint32_t>(m.triangles.size()));
   for (const auto& t : m.triangles) {

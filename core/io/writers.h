@@ -3,6 +3,7 @@
 #pragma once
 
 #include "core/atomic_file.h"
+#include "core/errors.h"
 #include "core/io.h"
 #include "core/io/mesh_build.h"
 
@@ -10,14 +11,34 @@
 #include <bit>
 #include <charconv>
 #include <cstring>
+#include <string>
 #include <string_view>
+#include <vector>
 
 namespace bmd::io {
 
-void write_obj(AtomicFile& out, const Soup& m);
-void write_ply(AtomicFile& out, const Soup& m, Encoding encoding);
-void write_off(AtomicFile& out, const Soup& m);
-void write_stl(AtomicFile& out, const Soup& m, Encoding encoding);
+// `comment`: SaveOptions::comment made safe by comment_lines.
+void write_obj(AtomicFile& out, const Soup& m, const std::vector<std::string>& comment = {});
+void write_ply(AtomicFile& out, const Soup& m, Encoding encoding, const std::vector<std::string>& comment = {});
+void write_off(AtomicFile& out, const Soup& m, const std::vector<std::string>& comment = {});
+void write_stl(AtomicFile& out, const Soup& m, Encoding encoding, const std::vector<std::string>& comment = {});
+
+// The caller's comment lines as they may be written: printable() turns a
+// newline, CR, NUL or other control byte into "\xHH" text, so a line can
+// neither end early nor start a data line of its own.
+inline std::vector<std::string> comment_lines(const std::vector<std::string>& lines) {
+  std::vector<std::string> out;
+  out.reserve(lines.size());
+  for (const auto& l : lines) out.push_back(printable(l));
+  return out;
+}
+
+// The lines of comment_lines() joined by "; ", for STL's single name.
+inline std::string comment_summary(const std::vector<std::string>& lines) {
+  std::string s;
+  for (const auto& l : lines) s += (s.empty() ? "" : "; ") + l;
+  return s;
+}
 
 // The shortest form that reads back exactly (std::to_chars).
 inline void put_number(AtomicFile& out, double v) {

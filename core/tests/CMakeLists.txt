@@ -14,6 +14,7 @@ set(BMD_CORE_TESTS
   test_read_off
   test_read_ply
   test_read_stl
+  test_write_comment
   test_errors
   test_atomic_file
   test_bilateral
