@@ -76,13 +76,15 @@ int run_denoise(const DenoiseArgs& a) {
   if (estimating && (a.sigma_c || a.sigma_c_edges)) p.rho = 2 * p.sigma_c;
   if (!p.adaptive) p = resolve_params(p, edge);  // in model units, to print them
 
-  if (p.adaptive)
-    std::cout << "parameters: adaptive (per vertex sigma_c = shortest edge, sigma_s = std of |h|"
-              << (a.adaptive_sigma_s == "gnf" ? " with the centre, as the GNF code" : "") << ")\n";
-  else
-    std::cout << "parameters: sigma_c=" << fmt(scale.to_model(p.sigma_c)) << " sigma_s=" << fmt(scale.to_model(p.sigma_s))
-              << " rho=" << fmt(scale.to_model(p.rho)) << " (mean edge " << fmt(scale.to_model(edge)) << (how.empty() ? "" : "; " + how) << ")\n";
+  const std::string parameters =
+      p.adaptive ? std::string("parameters: adaptive (per vertex sigma_c = shortest edge, sigma_s = std of |h|") +
+                       (a.adaptive_sigma_s == "gnf" ? " with the centre, as the GNF code" : "") + ")"
+                 : "parameters: sigma_c=" + fmt(scale.to_model(p.sigma_c)) + " sigma_s=" + fmt(scale.to_model(p.sigma_s)) +
+                       " rho=" + fmt(scale.to_model(p.rho)) + " (mean edge " + fmt(scale.to_model(edge)) +
+                       (how.empty() ? "" : "; " + how) + ")";
+  std::cout << parameters << "\n";
   const double v0 = signed_volume(mesh).volume;
+  int iterations_done = a.iterations;
   Progress prog;
   BilateralStats s;
   if (a.eval.active()) {
@@ -90,7 +92,7 @@ int run_denoise(const DenoiseArgs& a) {
     if (scale.exp2 != 0)
       throw InvalidArgument(a.in + ": --reference, --report and --stop-when need coordinates within 2^-64..2^64 "
                             "in magnitude (this mesh is computed in a scaled frame)");
-    run_denoise_evaluated(mesh, p, a.iterations, a.eval, a.estimate_at,
+    iterations_done = run_denoise_evaluated(mesh, p, a.iterations, a.eval, a.estimate_at,
                           a.radius ? *a.radius : a.radius_edges ? *a.radius_edges * edge : 0, a.threads, a.overwrite);
   } else {
     BilateralFilter filter(mesh);
@@ -112,6 +114,16 @@ int run_denoise(const DenoiseArgs& a) {
   SaveOptions so;
   so.overwrite = a.overwrite;
   so.encoding = a.ascii ? Encoding::Ascii : Encoding::Binary;
+  // How the file was made, in its header: the line printed above, the options
+  // that shape the filter without a number of their own, and the iterations.
+  so.comment = made_by("denoise", a.in);
+  so.comment.push_back("method: bilateral");
+  so.comment.push_back(parameters);
+  so.comment.push_back("options: neighbourhood " + a.neighbourhood + ", normal rings " + std::to_string(p.normal_rings) +
+                       ", normal weighting " + a.normal_weighting + (p.include_self ? ", include self" : "") +
+                       (p.preserve_volume ? ", preserve volume" : "") +
+                       (scale.exp2 ? ", computed scaled by 2^" + std::to_string(-scale.exp2) : ""));
+  so.comment.push_back("iterations: " + std::to_string(iterations_done));
   save(mesh, a.out, so);
   std::cout << "wrote " << a.out << "\n";
   return 0;

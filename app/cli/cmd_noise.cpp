@@ -37,6 +37,12 @@ int run_noise(const NoiseArgs& a) {
   SaveOptions so;
   so.overwrite = a.overwrite;
   so.encoding = a.ascii ? Encoding::Ascii : Encoding::Binary;
+  so.comment = made_by("noise", a.in);
+  so.comment.push_back("noise: sigma=" + fmt(s.sigma_model) + " (model units; " +
+                       (a.sigma_diagonal ? fmt(*a.sigma_diagonal) + " bounding-box diagonals"
+                                         : fmt(*a.sigma_edges) + " mean edges") +
+                       "), direction " + a.direction + ", seed " + std::to_string(a.seed) +
+                       (a.impulsive > 0 ? ", impulsive fraction " + fmt(a.impulsive) : ""));
   save(mesh, a.out, so);
   std::cout << "wrote " << a.out << "\n";
   return 0;

@@ -73,6 +73,10 @@ Vec3 parse_point(const std::string& text) {
   return p;
 }
 
+std::vector<std::string> made_by(const std::string& command, const std::string& in) {
+  return {"made by bmd " BMD_VERSION " (bmd " + command + ")", "input: " + fs::path(in).filename().string()};
+}
+
 CLI::Validator positive_number() { return number_check(false); }
 CLI::Validator non_negative_number() { return number_check(true); }
 

@@ -12,6 +12,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace bmd::cli {
 
@@ -55,6 +56,11 @@ void check_output(const std::string& out, bool overwrite);
 
 // Core says "file exists"; the flag that changes that is the CLI's to name.
 void save(const Mesh& mesh, const std::string& out, const SaveOptions& so);
+
+// The first lines of a saved mesh's comment (SaveOptions::comment): "made by
+// bmd <version> (bmd <command>)" and "input: <file name>". The name without
+// its folder, and no date: the same input and options give the same bytes.
+std::vector<std::string> made_by(const std::string& command, const std::string& in);
 
 // Values given in mean edge lengths (and the defaults, which are) need an edge
 // of non-zero length. `instead`: the options in model units that replace them

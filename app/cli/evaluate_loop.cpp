@@ -75,7 +75,7 @@ LoopOutcome run_evaluated(Mesh& mesh, const BilateralParams& params, const LoopO
   return out;
 }
 
-void run_denoise_evaluated(Mesh& mesh, const BilateralParams& params, int iterations, const EvalArgs& args,
+int run_denoise_evaluated(Mesh& mesh, const BilateralParams& params, int iterations, const EvalArgs& args,
                            std::optional<int> estimate_at, double radius, int threads, bool overwrite) {
   if (!args.plot.empty() && args.report.empty()) throw InvalidArgument("--plot needs --report");
   LoopOptions o;
@@ -125,6 +125,7 @@ void run_denoise_evaluated(Mesh& mesh, const BilateralParams& params, int iterat
       std::cout << "wrote " << args.plot << "\n";
     }
   }
+  return outcome.stopped ? outcome.stopped->keep_iteration : iterations;
 }
 
 void add_eval_options(CLI::App* cmd, EvalArgs& a) {

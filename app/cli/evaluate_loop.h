@@ -48,8 +48,9 @@ void add_eval_options(CLI::App* cmd, EvalArgs& args);
 
 // `bmd denoise`'s loop with these options: the probe at `estimate_at` with
 // `radius` (model units) when given, a line per iteration with its metrics,
-// the stop rule's reason, then the report and plot files.
-void run_denoise_evaluated(Mesh& mesh, const BilateralParams& params, int iterations, const EvalArgs& args,
+// the stop rule's reason, then the report and plot files. Returns the
+// iteration the mesh is left at (the stop rule's choice, or `iterations`).
+int run_denoise_evaluated(Mesh& mesh, const BilateralParams& params, int iterations, const EvalArgs& args,
                            std::optional<int> estimate_at, double radius, int threads, bool overwrite);
 
 // Loads the reference (and says what it can measure), or nullopt without one.

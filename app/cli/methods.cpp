@@ -141,6 +141,11 @@ int MethodOptions::run(const DenoiseCommon& c) const {
   check_method_edge_units(c.in, edge, !umbrella && !centroid_default, a.method);
   const int iterations = c.iterations.value_or(default_iterations(a.method));
   const double v0 = signed_volume(mesh).volume;
+  std::string parameters;  // the line printed, and kept in the saved file's comment
+  auto print_parameters = [&](std::string line) {
+    parameters = std::move(line);
+    std::cout << parameters << "\n";
+  };
   Progress prog;
   auto label = [&](int i) {
     prog.label = a.method + " " + std::to_string(i + 1) + "/" + std::to_string(iterations);
@@ -153,10 +158,10 @@ int MethodOptions::run(const DenoiseCommon& c) const {
     TaubinParams tp{.lambda = a.lambda.value_or(TaubinParams{}.lambda), .mu = a.mu.value_or(TaubinParams{}.mu),
                     .threads = c.threads};
     if (a.method == "laplacian")
-      std::cout << "parameters: laplacian lambda=" << fmt(lp.lambda) << " (boundary fixed)\n";
+      print_parameters("parameters: laplacian lambda=" + fmt(lp.lambda) + " (boundary fixed)");
     else
-      std::cout << "parameters: taubin lambda=" << fmt(tp.lambda) << " mu=" << fmt(tp.mu)
-                << " (pass band " << fmt(1 / tp.lambda + 1 / tp.mu, 4) << "; boundary fixed)\n";
+      print_parameters("parameters: taubin lambda=" + fmt(tp.lambda) + " mu=" + fmt(tp.mu) + " (pass band " +
+                       fmt(1 / tp.lambda + 1 / tp.mu, 4) + "; boundary fixed)");
     for (int i = 0; i < iterations; ++i) {
       auto st = a.method == "laplacian" ? s.step(mesh, lp, label(i)) : s.step(mesh, tp, label(i));
       prog.done();
@@ -171,8 +176,8 @@ int MethodOptions::run(const DenoiseCommon& c) const {
     p.cg_max_iterations = a.cg_max_iterations.value_or(p.cg_max_iterations);
     p.preserve_volume = !a.no_rescale;
     p.threads = c.threads;
-    std::cout << "parameters: implicit dt=" << fmt(p.dt) << " operator=" << a.op << " solver=" << a.solver
-              << (p.preserve_volume ? " volume rescaled" : "") << " (mean edge " << fmt(edge) << ")\n";
+    print_parameters("parameters: implicit dt=" + fmt(p.dt) + " operator=" + a.op + " solver=" + a.solver +
+                     (p.preserve_volume ? " volume rescaled" : "") + " (mean edge " + fmt(edge) + ")");
     ImplicitFairing f(mesh);
     for (int i = 0; i < iterations; ++i) {
       auto st = f.step(mesh, p, label(i));
@@ -187,9 +192,9 @@ int MethodOptions::run(const DenoiseCommon& c) const {
     p.sigma_f_edges = a.sigma_f_edges.value_or(p.sigma_f_edges);
     p.sigma_g_edges = a.sigma_g_edges.value_or(p.sigma_g_edges);
     p.threads = c.threads;
-    std::cout << "parameters: jones sigma_f=" << fmt(p.sigma_f_edges * edge) << " sigma_g="
-              << fmt(p.sigma_g_edges * edge) << " (" << fmt(p.sigma_f_edges) << " and " << fmt(p.sigma_g_edges)
-              << " mean edges; mean edge " << fmt(edge) << ")\n";
+    print_parameters("parameters: jones sigma_f=" + fmt(p.sigma_f_edges * edge) + " sigma_g=" +
+                     fmt(p.sigma_g_edges * edge) + " (" + fmt(p.sigma_f_edges) + " and " + fmt(p.sigma_g_edges) +
+                     " mean edges; mean edge " + fmt(edge) + ")");
     JonesFilter f(mesh);
     for (int i = 0; i < iterations; ++i) {
       auto st = f.step(mesh, p, label(i));
@@ -208,10 +213,11 @@ int MethodOptions::run(const DenoiseCommon& c) const {
       auto st = f.step(mesh, p, label(i));
       prog.done();
       if (i == 0)
-        std::cout << "parameters: normal-bilateral sigma_c=" << fmt(st.sigma_c) << " ("
-                  << (c.sigma_c_edges ? fmt(*c.sigma_c_edges) + " mean edges" : "mean distance of adjacent centroids")
-                  << ") sigma_normal=" << fmt(p.sigma_s) << " normal iterations " << p.normal_iterations
-                  << ", vertex iterations " << p.vertex_iterations << " (boundary fixed)\n";
+        print_parameters("parameters: normal-bilateral sigma_c=" + fmt(st.sigma_c) + " (" +
+                         (c.sigma_c_edges ? fmt(*c.sigma_c_edges) + " mean edges" : "mean distance of adjacent centroids") +
+                         ") sigma_normal=" + fmt(p.sigma_s) + " normal iterations " +
+                         std::to_string(p.normal_iterations) + ", vertex iterations " +
+                         std::to_string(p.vertex_iterations) + " (boundary fixed)");
       print_step(i + 1, st, ", mean normal change " + fmt(st.mean_normal_change_deg, 4) + " deg");
     }
   } else {
@@ -225,6 +231,11 @@ int MethodOptions::run(const DenoiseCommon& c) const {
   SaveOptions so;
   so.overwrite = c.overwrite;
   so.encoding = c.ascii ? Encoding::Ascii : Encoding::Binary;
+  so.comment = made_by("denoise", c.in);
+  so.comment.push_back("method: " + a.method);
+  // normal-bilateral prints its line after its first step: none without one.
+  if (!parameters.empty()) so.comment.push_back(parameters);
+  so.comment.push_back("iterations: " + std::to_string(iterations));
   save(mesh, c.out, so);
   std::cout << "wrote " << c.out << "\n";
   return 0;

@@ -566,3 +566,63 @@ TEST(Cli, AdaptiveSigmaSAsTheGnfCode) {
   EXPECT_NE(r.err.find("gfn"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "x.ply"));
 }
+
+// The parameters line on stdout, exactly, from a run's output.
+static std::string parameters_line(const std::string& out) {
+  auto b = out.find("parameters: ");
+  if (b == std::string::npos) return {};
+  return out.substr(b, out.find('\n', b) - b);
+}
+
+TEST(Cli, SavedMeshesRecordHowTheyWereMade) {
+  auto dir = test::scratch_dir("cli-comment");
+  auto in = test::asset_path("fandisk-noisy.obj");
+  auto r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "a.ply") + " --ascii --iterations 2 --sigma-c-edges 1.5 "
+                   "--include-self",
+                   dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string params = parameters_line(r.out);
+  ASSERT_EQ(params.rfind("parameters: sigma_c=", 0), 0u) << r.out;
+  const std::string ply = test::read_text(dir / "a.ply");
+  EXPECT_EQ(ply.rfind("ply\nformat ascii 1.0\ncomment BMD Studio\n"
+                      "comment made by bmd " BMD_PROJECT_VERSION " (bmd denoise)\n"
+                      "comment input: fandisk-noisy.obj\ncomment method: bilateral\n"
+                      "comment " + params + "\n"
+                      "comment options: neighbourhood connected, normal rings 1, normal weighting area, include self\n"
+                      "comment iterations: 2\nelement vertex 6475\n",
+                      0),
+            0u)
+      << ply.substr(0, 600);
+  // No date or path in it: the same run elsewhere gives the same bytes.
+  fs::create_directories(dir / "elsewhere");
+  r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "elsewhere" / "a.ply") + " --ascii --iterations 2 "
+              "--sigma-c-edges 1.5 --include-self",
+              dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(test::read_text(dir / "elsewhere" / "a.ply"), ply);
+
+  // --method: its own parameters line and iteration count.
+  r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "t.obj") + " --method taubin --iterations 4", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(parameters_line(r.out), "parameters: taubin lambda=0.5 mu=-0.53 (pass band 0.1132; boundary fixed)");
+  EXPECT_EQ(test::read_text(dir / "t.obj")
+                .rfind("# BMD Studio\n# made by bmd " BMD_PROJECT_VERSION " (bmd denoise)\n# input: fandisk-noisy.obj\n"
+                       "# method: taubin\n# parameters: taubin lambda=0.5 mu=-0.53 (pass band 0.1132; boundary fixed)\n"
+                       "# iterations: 4\nv ",
+                       0),
+            0u);
+
+  // noise: sigma in model units and as given, direction, seed.
+  r = bmd_cli("noise " + q(in) + " -o " + q(dir / "n.off") + " --sigma-edges 0.2 --direction random --seed 5", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string off = test::read_text(dir / "n.off");
+  const auto b = r.out.find("sigma=") + 6;
+  const std::string sigma = r.out.substr(b, r.out.find(' ', b) - b);
+  EXPECT_EQ(off.rfind("OFF\n# made by bmd " BMD_PROJECT_VERSION " (bmd noise)\n# input: fandisk-noisy.obj\n"
+                      "# noise: sigma=" + sigma + " (model units; 0.2 mean edges), direction random, seed 5\n",
+                      0),
+            0u)
+      << off.substr(0, 300);
+  // And the file reads back as a mesh (the comment is skipped).
+  EXPECT_EQ(load_mesh(dir / "n.off").n_vertices(), 6475u);
+}
