@@ -24,21 +24,6 @@ std::string fmt(double x, int digits) {
 
 namespace {
 
-// The string as a finite number, or an explanation of why it is not one.
-CLI::Validator number_check(bool zero_ok) {
-  const std::string want = zero_ok ? ">= 0" : "> 0";
-  return CLI::Validator(
-      [zero_ok, want](std::string& s) -> std::string {
-        char* end = nullptr;
-        const double v = std::strtod(s.c_str(), &end);
-        if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(v))
-          return "must be a finite number " + want + " (got '" + s + "')";
-        if (zero_ok ? !(v >= 0) : !(v > 0)) return "must be " + want + " (got " + s + ")";
-        return {};
-      },
-      zero_ok ? "NONNEGATIVE" : "POSITIVE");
-}
-
 // The three numbers of "X,Y,Z", or false.
 bool split_point(const std::string& s, Vec3& out) {
   const char* c = s.c_str();
@@ -77,8 +62,6 @@ std::vector<std::string> made_by(const std::string& command, const std::string& 
   return {"made by bmd " BMD_VERSION " (bmd " + command + ")", "input: " + fs::path(in).filename().string()};
 }
 
-CLI::Validator positive_number() { return number_check(false); }
-CLI::Validator non_negative_number() { return number_check(true); }
 
 Progress::Progress(std::string l) : label(std::move(l)), tty(isatty(STDERR_FILENO)) {}
 

@@ -6,6 +6,8 @@
 #include "core/estimate.h"
 #include "core/io.h"
 
+#include "number_checks.h"
+
 #include <CLI/CLI.hpp>
 
 #include <cmath>
@@ -28,11 +30,10 @@ struct Subcommand {
 std::string fmt(double x, int digits = 6);
 inline std::string exact(double x) { return fmt(x, 17); }
 
-// Option checks whose messages a user can read ("must be > 0 (got -1)"), where
-// CLI11's ranges print the largest double in 309 digits. Both refuse
-// non-numbers, NaN and infinities.
-CLI::Validator positive_number();      // > 0
-CLI::Validator non_negative_number();  // >= 0
+// Option checks whose messages a user can read ("must be > 0 (got -1)"),
+// shared with the viewer (app/common/number_checks.h).
+using app::non_negative_number;
+using app::positive_number;
 // "X,Y,Z": three finite numbers separated by commas (no spaces needed).
 CLI::Validator point_triple();
 Vec3 parse_point(const std::string& text);  // a text point_triple() accepted

@@ -55,7 +55,7 @@ target_compile_features(bmd_viewer_lib PUBLIC cxx_std_20)
 
 add_executable(bmd-studio main.cpp)
 target_compile_definitions(bmd-studio PRIVATE BMD_STUDIO_VERSION="${PROJECT_VERSION}")
-target_link_libraries(bmd-studio PRIVATE bmd_viewer_lib bmd_app_common bmd::cli11)
+target_link_libraries(bmd-studio PRIVATE bmd_viewer_lib bmd_app_common bmd_number_checks bmd::cli11)
 # Shaders are embedded, so the binary needs only its default mesh at run time
 # (found as bin/../share/bmd-studio/), plus the desktop integration.
 install(TARGETS bmd-studio RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)

@@ -2,6 +2,7 @@
 #include "method.h"
 #include "options.h"
 #include "huge_pages.h"
+#include "number_checks.h"
 #include "signals.h"
 #include "viewer.h"
 
@@ -61,10 +62,10 @@ int main(int argc, char** argv) {
   app.add_flag("--wireframe", o.wireframe, "Wireframe overlay");
   app.add_option("--overlay", o.overlay, "Overlay: curvature | none")->check(CLI::IsMember({"curvature", "none"}));
   app.add_option("--pick", o.pick_vertex, "Pick parameters at this vertex (0-based) ...")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--radius", o.radius, "... over this radius (model units)")->check(CLI::PositiveNumber);
+      ->check(bmd::app::non_negative_number());
+  app.add_option("--radius", o.radius, "... over this radius (model units)")->check(bmd::app::positive_number());
   app.add_option("--iterations", o.iterations, "Run N steps of pane B (the right one) after loading")
-      ->check(CLI::NonNegativeNumber);
+      ->check(bmd::app::non_negative_number());
   app.add_option("--a-method", o.a_method,
                  "Pane A's method: none (the mesh as loaded, default), bilateral, laplacian, taubin, implicit, jones, "
                  "normal-bilateral");
@@ -74,7 +75,7 @@ int main(int argc, char** argv) {
                  "denoise's options; lengths in mean edges)");
   app.add_option("--b-options", o.b_options, "Pane B's parameters, as --a-options");
   app.add_option("--a-iterations", o.a_iterations, "Run N steps of pane A after loading")
-      ->check(CLI::NonNegativeNumber);
+      ->check(bmd::app::non_negative_number());
   app.add_flag("--with-ui", o.with_ui, "Screenshot includes the panels");
   app.add_flag("--transparent", o.transparent, "Screenshot with a transparent background");
   app.add_flag("--caption", o.caption, "Screenshots carry a caption: file, iteration and parameters");
@@ -85,7 +86,7 @@ int main(int argc, char** argv) {
   app.add_flag("--pick-mode", o.pick_mode, "Start in parameter-picking mode");
   app.add_option("--then-open", o.then_open, "Open this path once the first mesh is shown (tests the error path)");
   app.add_option("--bench-frames", o.bench_frames, "Render N frames once loaded, print ms/frame, exit")
-      ->check(CLI::PositiveNumber);
+      ->check(bmd::app::positive_number());
   app.add_option("--msaa", o.msaa,
                  "Multisamples of the window (default: 4 on a GPU, 0 on software GL; screenshots always 4x)")
       ->check(CLI::Range(0, 16));
@@ -94,7 +95,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version exit 0; every usage error 2, as bmd's and the
+    // checks below (CLI11's own codes are 100 and up).
+    return app.exit(e) == 0 ? 0 : 2;
   }
   if (!size.empty() && !parse_size(size, o.shot_w, o.shot_h)) {
     std::fprintf(stderr, "bmd-studio: --size %s: expected WxH, e.g. 1920x1080 (16..16384)\n", size.c_str());

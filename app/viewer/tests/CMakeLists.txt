@@ -39,6 +39,10 @@ add_test(NAME gui_bad_file
   COMMAND Python3::Interpreter ${_dir}/test_bad_file.py ${_common})
 set_tests_properties(gui_screenshots gui_gestures gui_dialogs gui_bad_file PROPERTIES LABELS gui TIMEOUT 300
   ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
+# Refused before any window opens: no display needed, so not in the gui label.
+add_test(NAME viewer_bad_options
+  COMMAND Python3::Interpreter ${_dir}/test_bad_options.py ${_common})
+set_tests_properties(viewer_bad_options PROPERTIES LABELS viewer TIMEOUT 120 ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
 # Visible windows all open at (0,0): two at once would steal each other's
 # pointer and keyboard focus, so these never run in parallel with each other.
 set_tests_properties(gui_gestures gui_dialogs gui_bad_file PROPERTIES RESOURCE_LOCK bmd_studio_window)
