@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <string_view>
 
 using namespace bmd;
 namespace fs = std::filesystem;
@@ -49,6 +50,28 @@ std::string q(const fs::path& p) {
   return s;
 }
 
+// A saved mesh without its comment lines (OBJ '#', PLY header 'comment'):
+// the whole-mesh run records how `bmd denoise` made it, the merge does not,
+// and the data after them must be the same bytes.
+std::string without_comments(const std::string& file) {
+  std::string out;
+  std::size_t pos = 0;
+  const bool ply = file.rfind("ply\n", 0) == 0;
+  while (pos < file.size()) {
+    std::size_t nl = file.find('\n', pos);
+    const std::size_t end = nl == std::string::npos ? file.size() : nl + 1;
+    const std::string_view line(file.data() + pos, end - pos);
+    const bool comment = ply ? line.rfind("comment ", 0) == 0 : line.rfind("#", 0) == 0;
+    if (!comment) out.append(line);
+    pos = end;
+    if (ply && line == "end_header\n") {  // binary data follows: keep it whole
+      out.append(file, pos);
+      break;
+    }
+  }
+  return out;
+}
+
 bool have_parallel() { return std::system("parallel --version >/dev/null 2>&1") == 0; }
 
 // The whole-mesh run and the tiled one (jobs through GNU parallel) on `in`.
@@ -67,7 +90,8 @@ void expect_tiled_equals_whole(const fs::path& in, int tiles, const std::string&
     EXPECT_NE(jobs.out.find("tile " + std::to_string(t) + ": "), std::string::npos) << jobs.out;
   auto merge = bmd_cli("merge " + q(dir / "cut") + " -o " + q(dir / "merged.ply"), dir);
   ASSERT_EQ(merge.code, 0) << merge.err;
-  const std::string a = test::read_text(dir / "whole.ply"), b = test::read_text(dir / "merged.ply");
+  const std::string a = without_comments(test::read_text(dir / "whole.ply")),
+                    b = without_comments(test::read_text(dir / "merged.ply"));
   ASSERT_GT(a.size(), 1000u);
   EXPECT_TRUE(a == b) << "the merged mesh differs from the whole-mesh run";
 }
@@ -90,7 +114,7 @@ TEST(CliTile, JobsRunWithXargsToo) {
   auto jobs = sh("xargs -P 2 -I{} sh -c {} < " + q(dir / "cut" / "jobs.txt"), dir);
   ASSERT_EQ(jobs.code, 0) << jobs.err;
   ASSERT_EQ(bmd_cli("merge " + q(dir / "cut") + " -o " + q(dir / "merged.obj"), dir).code, 0);
-  EXPECT_EQ(test::read_text(dir / "whole.obj"), test::read_text(dir / "merged.obj"));
+  EXPECT_EQ(without_comments(test::read_text(dir / "whole.obj")), without_comments(test::read_text(dir / "merged.obj")));
 }
 
 TEST(CliTile, RefusesOptionsThatCannotRunTiled) {
