@@ -109,6 +109,9 @@ TEST(CliEval, StopWhenThetaKeepsTheBestIteration) {
   EXPECT_NE(r.out.find("stopped after iteration " + std::to_string(last) + ": theta rose"), std::string::npos) << r.out;
   auto m = bmd_cli("metrics " + q(dir / "out.ply") + " --reference " + q(kClean) + " --json", dir);
   EXPECT_EQ(nlohmann::json::parse(m.out)["theta_deg"].get<double>(), rec[last - 1]["theta_deg"].get<double>());
+  // The file records the iteration it holds, not the 20 asked for.
+  EXPECT_NE(test::read_text(dir / "out.ply").find("\ncomment iterations: " + std::to_string(last - 1) + "\nelement "),
+            std::string::npos);
 }
 
 TEST(CliEval, SweepBestIsTheMinimumOfItsTable) {
