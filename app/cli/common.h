@@ -6,12 +6,15 @@
 #include "core/estimate.h"
 #include "core/io.h"
 
+#include "number_checks.h"
+
 #include <CLI/CLI.hpp>
 
 #include <cmath>
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace bmd::cli {
 
@@ -27,11 +30,10 @@ struct Subcommand {
 std::string fmt(double x, int digits = 6);
 inline std::string exact(double x) { return fmt(x, 17); }
 
-// Option checks whose messages a user can read ("must be > 0 (got -1)"), where
-// CLI11's ranges print the largest double in 309 digits. Both refuse
-// non-numbers, NaN and infinities.
-CLI::Validator positive_number();      // > 0
-CLI::Validator non_negative_number();  // >= 0
+// Option checks whose messages a user can read ("must be > 0 (got -1)"),
+// shared with the viewer (app/common/number_checks.h).
+using app::non_negative_number;
+using app::positive_number;
 // "X,Y,Z": three finite numbers separated by commas (no spaces needed).
 CLI::Validator point_triple();
 Vec3 parse_point(const std::string& text);  // a text point_triple() accepted
@@ -55,6 +57,11 @@ void check_output(const std::string& out, bool overwrite);
 
 // Core says "file exists"; the flag that changes that is the CLI's to name.
 void save(const Mesh& mesh, const std::string& out, const SaveOptions& so);
+
+// The first lines of a saved mesh's comment (SaveOptions::comment): "made by
+// bmd <version> (bmd <command>)" and "input: <file name>". The name without
+// its folder, and no date: the same input and options give the same bytes.
+std::vector<std::string> made_by(const std::string& command, const std::string& in);
 
 // Values given in mean edge lengths (and the defaults, which are) need an edge
 // of non-zero length. `instead`: the options in model units that replace them
