@@ -55,6 +55,7 @@ int run_denoise(const DenoiseArgs& a) {
   p.neighbourhood = a.neighbourhood == "ball" ? Neighbourhood::Ball : Neighbourhood::Connected;
   p.normal_weighting = a.normal_weighting == "unit-sum" ? NormalWeighting::UnitSum : NormalWeighting::Area;
   std::string how;
+  std::optional<ProbePoint> probe_at_point;  // --estimate-at-point's pick, re-measured by --report
   const double r = a.radius ? scale.to_work(*a.radius) : a.radius_edges ? *a.radius_edges * edge : 0;
   if (a.estimate_at) {
     auto e = estimate_parameters(mesh, *a.estimate_at, r);
@@ -63,6 +64,7 @@ int run_denoise(const DenoiseArgs& a) {
     how = "estimated at vertex " + std::to_string(*a.estimate_at) + " from " + std::to_string(e.neighbours) + " neighbours";
   } else if (a.estimate_at_point) {
     auto pick = estimate_at_point(a.in, mesh, parse_point(*a.estimate_at_point), r, !a.sigma_s && !a.sigma_s_edges, scale);
+    probe_at_point = ProbePoint{pick.surface.face, pick.surface.barycentric, -1, r};
     std::cout << "estimate point: " << describe(pick, scale) << "\n";
     p = pick.estimate.to_params(p);
     how = "estimated at that point from " + std::to_string(pick.estimate.neighbours) + " vertices";
@@ -90,8 +92,9 @@ int run_denoise(const DenoiseArgs& a) {
     if (scale.exp2 != 0)
       throw InvalidArgument(a.in + ": --reference, --report and --stop-when need coordinates within 2^-64..2^64 "
                             "in magnitude (this mesh is computed in a scaled frame)");
-    run_denoise_evaluated(mesh, p, a.iterations, a.eval, a.estimate_at,
-                          a.radius ? *a.radius : a.radius_edges ? *a.radius_edges * edge : 0, a.threads, a.overwrite);
+    std::optional<ProbePoint> probe = probe_at_point;
+    if (a.estimate_at) probe = ProbePoint{-1, {}, *a.estimate_at, r};
+    run_denoise_evaluated(mesh, bilateral_stepper(mesh, p), a.iterations, a.eval, probe, a.threads, a.overwrite);
   } else {
     BilateralFilter filter(mesh);
     for (int i = 0; i < a.iterations; ++i) {
@@ -171,20 +174,31 @@ Subcommand add_denoise(CLI::App& app) {
   // --method and the other methods' options; the options above are the
   // bilateral filter's (--sigma-c-edges also normal-bilateral's spatial sigma).
   auto methods = std::make_shared<MethodOptions>(den);
-  for (CLI::Option* o : {sc, ss, sse, rho, est, estp, rad, rade, ada, ass, pv, nr, nw, nb, is}) methods->belongs_to(o, {"bilateral"});
+  // --estimate-at(-point) and its radius: the bilateral filter's estimate,
+  // and for every method the probe of --report (refused below without it).
+  for (CLI::Option* o : {sc, ss, sse, rho, ada, ass, pv, nr, nw, nb, is}) methods->belongs_to(o, {"bilateral"});
   methods->belongs_to(sce, {"bilateral", "normal-bilateral"});
 
   return {den, [args, methods, its] {
             methods->check();
             if (methods->bilateral()) return run_denoise(*args);
             const DenoiseArgs& a = *args;
+            if ((a.estimate_at || a.estimate_at_point) && !a.eval.active())
+              throw InvalidArgument(std::string(a.estimate_at ? "--estimate-at" : "--estimate-at-point") +
+                                    " with --method " + methods->args().method +
+                                    " places the probe of --reference, --report or --stop-when: give one of them");
             return methods->run({.in = a.in,
                                  .out = a.out,
                                  .iterations = its->count() ? std::optional<int>(a.iterations) : std::nullopt,
                                  .sigma_c_edges = a.sigma_c_edges,
                                  .threads = cap_threads(a.threads),
                                  .overwrite = a.overwrite,
-                                 .ascii = a.ascii});
+                                 .ascii = a.ascii,
+                                 .eval = a.eval,
+                                 .estimate_at = a.estimate_at,
+                                 .estimate_at_point = a.estimate_at_point,
+                                 .radius = a.radius,
+                                 .radius_edges = a.radius_edges});
           }};
 }
 

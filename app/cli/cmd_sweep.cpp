@@ -104,7 +104,7 @@ int run_sweep(const SweepArgs& a) {
         o.probe = list[i].probe;
         o.self_intersections = !a.no_self_intersections;
         o.threads = 1;
-        series[i] = {list[i].label, run_evaluated(m, list[i].params, o).records};
+        series[i] = {list[i].label, run_evaluated(m, bilateral_stepper(m, list[i].params), o).records};
       } catch (...) {
         std::lock_guard<std::mutex> lock(err_mutex);
         if (!error) error = std::current_exception();

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <iostream>
 #include <limits>
+#include <memory>
 
 namespace bmd::cli {
 namespace {
@@ -26,11 +27,21 @@ bool ends_with(const std::string& s, const std::string& tail) {
 
 }  // namespace
 
-LoopOutcome run_evaluated(Mesh& mesh, const BilateralParams& params, const LoopOptions& o,
-                          const std::function<void(const IterationRecord&, const BilateralStats*)>& each) {
+StepFn bilateral_stepper(const Mesh& mesh, const BilateralParams& params) {
+  auto filter = std::make_shared<BilateralFilter>(mesh);
+  return [filter, params](Mesh& m, bool more, int threads) {
+    BilateralParams p = params;
+    p.threads = threads;
+    const BilateralStats s = filter->step(m, p, {}, more);
+    return StepStats{s.vertices_moved, s.vertices_fixed, s.max_displacement, s.mean_displacement};
+  };
+}
+
+LoopOutcome run_evaluated(Mesh& mesh, const StepFn& step, const LoopOptions& o,
+                          const std::function<void(const IterationRecord&, const StepStats*)>& each) {
   LoopOutcome out;
   const double v0 = signed_volume(mesh).volume;
-  auto measure = [&](int iteration, const BilateralStats* st, double ms) {
+  auto measure = [&](int iteration, const StepStats* st, double ms) {
     IterationRecord r;
     r.iteration = iteration;
     r.ms = ms;
@@ -56,14 +67,11 @@ LoopOutcome run_evaluated(Mesh& mesh, const BilateralParams& params, const LoopO
     if (each) each(r, st);
   };
   measure(0, nullptr, kNotComputed);  // no step, no time
-  BilateralFilter filter(mesh);
   std::vector<Vec3> previous;
   for (int i = 1; i <= o.iterations; ++i) {
     if (o.stop.any()) previous = positions(mesh);
-    BilateralParams p = params;
-    p.threads = o.threads;
     auto t0 = std::chrono::steady_clock::now();
-    out.stats.push_back(filter.step(mesh, p, {}, i < o.iterations));
+    out.stats.push_back(step(mesh, i < o.iterations, o.threads));
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     measure(i, &out.stats.back(), ms);
     if (auto why = should_stop(o.stop, out.records)) {
@@ -75,8 +83,8 @@ LoopOutcome run_evaluated(Mesh& mesh, const BilateralParams& params, const LoopO
   return out;
 }
 
-void run_denoise_evaluated(Mesh& mesh, const BilateralParams& params, int iterations, const EvalArgs& args,
-                           std::optional<int> estimate_at, double radius, int threads, bool overwrite) {
+void run_denoise_evaluated(Mesh& mesh, const StepFn& step, int iterations, const EvalArgs& args,
+                           std::optional<ProbePoint> probe, int threads, bool overwrite, const std::string& title) {
   if (!args.plot.empty() && args.report.empty()) throw InvalidArgument("--plot needs --report");
   LoopOptions o;
   o.iterations = iterations;
@@ -86,15 +94,11 @@ void run_denoise_evaluated(Mesh& mesh, const BilateralParams& params, int iterat
   if (evaluator) o.evaluator = &*evaluator;
   if (o.stop.theta_past_minimum && !(evaluator && evaluator->same_connectivity(mesh)))
     throw InvalidArgument("--stop-when theta needs --reference with the same connectivity");
-  if (estimate_at) {
-    ProbePoint pp;
-    pp.vertex = *estimate_at;
-    pp.radius = radius;
-    o.probe = pp;
-  } else if (o.stop.probe_relative_change > 0) {
+  o.probe = probe;
+  if (!probe && o.stop.probe_relative_change > 0) {
     throw InvalidArgument("--stop-when probe needs --estimate-at (the probe is the pick re-measured)");
   }
-  auto line = [&](const IterationRecord& r, const BilateralStats* st) {
+  auto line = [&](const IterationRecord& r, const StepStats* st) {
     std::cout << "iteration " << r.iteration << ":";
     if (st)
       std::cout << " moved " << st->vertices_moved << ", fixed " << st->vertices_fixed << ", max displacement "
@@ -104,7 +108,7 @@ void run_denoise_evaluated(Mesh& mesh, const BilateralParams& params, int iterat
     if (std::isfinite(r.probe_sigma)) std::cout << " probe_sigma " << fmt(r.probe_sigma) << ",";
     std::cout << " volume_ratio " << fmt(r.volume_ratio) << ", self_intersections " << r.self_intersections << "\n";
   };
-  auto outcome = run_evaluated(mesh, params, o, line);
+  auto outcome = run_evaluated(mesh, step, o, line);
   if (outcome.stopped)
     std::cout << outcome.stopped->text << "; the result is iteration " << outcome.stopped->keep_iteration << "\n";
   if (!args.report.empty()) {
@@ -114,7 +118,7 @@ void run_denoise_evaluated(Mesh& mesh, const BilateralParams& params, int iterat
     if (!args.plot.empty()) {
       PlotOptions po;
       po.metrics = {"theta_deg", "hausdorff", "probe_sigma", "volume_ratio", "max_displacement", "self_intersections"};
-      po.title = "bmd denoise";
+      po.title = title;
       // The best by theta when there is a reference; else where the rule stopped.
       double best = std::numeric_limits<double>::infinity();
       for (const auto& r : outcome.records)

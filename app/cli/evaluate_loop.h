@@ -26,18 +26,32 @@ struct LoopOptions {
   int threads = 0;  // for the filter and the measurements (results do not depend on it)
 };
 
+// What one step of any method tells the loop (displacements in model units).
+struct StepStats {
+  std::size_t vertices_moved = 0, vertices_fixed = 0;
+  double max_displacement = 0, mean_displacement = 0;
+};
+
+// One step of a method over the mesh it was made for (the stepper keeps what
+// repeated steps reuse); `more` says another step follows. `threads` is the
+// count for this step (results do not depend on it).
+using StepFn = std::function<StepStats(Mesh& mesh, bool more, int threads)>;
+
+// The bilateral filter's stepper with these parameters, over `mesh`.
+StepFn bilateral_stepper(const Mesh& mesh, const BilateralParams& params);
+
 struct LoopOutcome {
   std::vector<IterationRecord> records;  // records[0] = the mesh as given
   std::optional<StopReason> stopped;     // the mesh was put back to stopped->keep_iteration
-  std::vector<BilateralStats> stats;     // per step
+  std::vector<StepStats> stats;          // per step
 };
 
 // Measures the mesh as given, then steps up to `iterations` times, measuring
 // after each; `each` sees every record as it is made (and the step's stats,
 // null for iteration 0). A stop rule that fires leaves `mesh` at the
 // iteration it says to keep.
-LoopOutcome run_evaluated(Mesh& mesh, const BilateralParams& params, const LoopOptions& options,
-                          const std::function<void(const IterationRecord&, const BilateralStats*)>& each = {});
+LoopOutcome run_evaluated(Mesh& mesh, const StepFn& step, const LoopOptions& options,
+                          const std::function<void(const IterationRecord&, const StepStats*)>& each = {});
 
 // The options `denoise` takes for this (registered on its subcommand).
 struct EvalArgs {
@@ -46,11 +60,12 @@ struct EvalArgs {
 };
 void add_eval_options(CLI::App* cmd, EvalArgs& args);
 
-// `bmd denoise`'s loop with these options: the probe at `estimate_at` with
-// `radius` (model units) when given, a line per iteration with its metrics,
-// the stop rule's reason, then the report and plot files.
-void run_denoise_evaluated(Mesh& mesh, const BilateralParams& params, int iterations, const EvalArgs& args,
-                           std::optional<int> estimate_at, double radius, int threads, bool overwrite);
+// `bmd denoise`'s loop with these options, for any method's stepper: the
+// probe (radius in model units) when given, a line per iteration with its
+// metrics, the stop rule's reason, then the report and plot files.
+void run_denoise_evaluated(Mesh& mesh, const StepFn& step, int iterations, const EvalArgs& args,
+                           std::optional<ProbePoint> probe, int threads, bool overwrite,
+                           const std::string& title = "bmd denoise");
 
 // Loads the reference (and says what it can measure), or nullopt without one.
 std::optional<Evaluator> load_reference(const std::string& path, const Mesh& current, int threads);

@@ -3,6 +3,7 @@
 
 #include "common.h"
 
+#include "core/closest_point.h"
 #include "core/errors.h"
 #include "core/smoothing.h"
 #include "core/volume.h"
@@ -46,7 +47,105 @@ void print_step(int i, const SmoothingStats& s, const std::string& extra) {
             << fmt(s.mean_displacement) << extra << "\n";
 }
 
+// Each method's parameters from the options (unset: the core's defaults).
+LaplacianParams laplacian_params(const MethodArgs& a) {
+  return {.lambda = a.lambda.value_or(LaplacianParams{}.lambda), .threads = 0};
+}
+TaubinParams taubin_params(const MethodArgs& a) {
+  return {.lambda = a.lambda.value_or(TaubinParams{}.lambda), .mu = a.mu.value_or(TaubinParams{}.mu), .threads = 0};
+}
+ImplicitFairingParams implicit_params(const MethodArgs& a) {
+  ImplicitFairingParams p;
+  p.dt = a.dt.value_or(p.dt);
+  p.op = a.op == "umbrella" ? FairingOperator::Umbrella : FairingOperator::Cotangent;
+  p.solver = a.solver == "cg" ? FairingSolver::ConjugateGradient : FairingSolver::LDLT;
+  p.cg_tolerance = a.cg_tolerance.value_or(p.cg_tolerance);
+  p.cg_max_iterations = a.cg_max_iterations.value_or(p.cg_max_iterations);
+  p.preserve_volume = !a.no_rescale;
+  return p;
+}
+JonesParams jones_params(const MethodArgs& a) {
+  JonesParams p;
+  p.sigma_f_edges = a.sigma_f_edges.value_or(p.sigma_f_edges);
+  p.sigma_g_edges = a.sigma_g_edges.value_or(p.sigma_g_edges);
+  return p;
+}
+NormalBilateralParams normal_bilateral_params(const MethodArgs& a, std::optional<double> sigma_c_edges) {
+  NormalBilateralParams p;
+  p.sigma_c_edges = sigma_c_edges.value_or(0.0);
+  p.sigma_s = a.sigma_normal.value_or(p.sigma_s);
+  p.normal_iterations = a.normal_iterations.value_or(p.normal_iterations);
+  p.vertex_iterations = a.vertex_iterations.value_or(p.vertex_iterations);
+  return p;
+}
+
+StepStats to_step(const SmoothingStats& s) {
+  return {s.vertices_moved, s.vertices_fixed, s.max_displacement, s.mean_displacement};
+}
+
+// A stepper over a class that keeps what repeated steps reuse.
+template <class Stepper, class Params>
+StepFn stepper_of(const Mesh& mesh, Params params) {
+  auto stepper = std::make_shared<Stepper>(mesh);
+  return [stepper, params](Mesh& m, bool, int threads) {
+    Params p = params;
+    p.threads = threads;
+    return to_step(stepper->step(m, p));
+  };
+}
+
 }  // namespace
+
+std::string not_an_option_of(const std::string& option, const std::vector<std::string>& methods,
+                             const std::string& method) {
+  return option + " is an option of --method " + join(methods, " or ") + ", not of --method " + method;
+}
+
+void check_method_values(const MethodArgs& a) {
+  if (a.cg_tolerance && !(*a.cg_tolerance > 0 && *a.cg_tolerance < 1))
+    throw InvalidArgument("--cg-tolerance must be in (0, 1) (got " + fmt(*a.cg_tolerance) + ")");
+  if (a.method == "taubin") {
+    const double lambda = a.lambda.value_or(TaubinParams{}.lambda), mu = a.mu.value_or(TaubinParams{}.mu);
+    if (!(mu >= -1 && mu < -lambda))
+      throw InvalidArgument("--mu must be in [-1, -lambda) = [-1, " + fmt(-lambda) + ") (got " + fmt(mu) + ")");
+  }
+}
+
+StepFn method_stepper(const MethodArgs& a, const Mesh& mesh, std::optional<double> sigma_c_edges) {
+  if (a.method == "laplacian") return stepper_of<LaplacianSmoother>(mesh, laplacian_params(a));
+  if (a.method == "taubin") return stepper_of<LaplacianSmoother>(mesh, taubin_params(a));
+  if (a.method == "implicit") return stepper_of<ImplicitFairing>(mesh, implicit_params(a));
+  if (a.method == "jones") return stepper_of<JonesFilter>(mesh, jones_params(a));
+  if (a.method == "normal-bilateral")
+    return stepper_of<NormalBilateralFilter>(mesh, normal_bilateral_params(a, sigma_c_edges));
+  throw InvalidArgument("--method " + a.method + " has no stepper here (one of " + join(method_names(), ", ") + ")");
+}
+
+bool method_uses_edges(const MethodArgs& a, bool sigma_c_edges_given) {
+  const bool umbrella = a.method == "laplacian" || a.method == "taubin" ||
+                        (a.method == "implicit" && a.op == "umbrella");
+  const bool centroid_default = a.method == "normal-bilateral" && !sigma_c_edges_given;
+  return !umbrella && !centroid_default;
+}
+
+std::string describe_method(const MethodArgs& a, std::optional<double> sigma_c_edges) {
+  std::string s = a.method;
+  if (a.method == "laplacian") s += " lambda=" + fmt(laplacian_params(a).lambda);
+  if (a.method == "taubin") s += " lambda=" + fmt(taubin_params(a).lambda) + " mu=" + fmt(taubin_params(a).mu);
+  if (a.method == "implicit") {
+    const auto p = implicit_params(a);
+    s += " dt=" + fmt(p.dt) + " operator=" + a.op + " solver=" + a.solver + (p.preserve_volume ? " rescaled" : "");
+  }
+  if (a.method == "jones")
+    s += " sigma_f=" + fmt(jones_params(a).sigma_f_edges) + "e sigma_g=" + fmt(jones_params(a).sigma_g_edges) + "e";
+  if (a.method == "normal-bilateral") {
+    const auto p = normal_bilateral_params(a, sigma_c_edges);
+    s += " sigma_c=" + (sigma_c_edges ? fmt(*sigma_c_edges) + "e" : std::string("centroids")) +
+         " sigma_normal=" + fmt(p.sigma_s) + " normal_iterations=" + std::to_string(p.normal_iterations) +
+         " vertex_iterations=" + std::to_string(p.vertex_iterations);
+  }
+  return s;
+}
 
 MethodOptions::MethodOptions(CLI::App* den) : args_(std::make_shared<MethodArgs>()) {
   MethodArgs& a = *args_;
@@ -117,28 +216,19 @@ void MethodOptions::check() const {
   for (const auto& o : owned_) {
     if (o.option->count() == 0) continue;
     if (std::find(o.methods.begin(), o.methods.end(), m) != o.methods.end()) continue;
-    throw InvalidArgument(o.option->get_name() + " is an option of --method " + join(o.methods, " or ") +
-                          ", not of --method " + m);
+    throw InvalidArgument(not_an_option_of(o.option->get_name(), o.methods, m));
   }
-  if (args_->cg_tolerance && !(*args_->cg_tolerance > 0 && *args_->cg_tolerance < 1))
-    throw InvalidArgument("--cg-tolerance must be in (0, 1) (got " + fmt(*args_->cg_tolerance) + ")");
-  if (m == "taubin") {
-    const double lambda = args_->lambda.value_or(TaubinParams{}.lambda), mu = args_->mu.value_or(TaubinParams{}.mu);
-    if (!(mu >= -1 && mu < -lambda))
-      throw InvalidArgument("--mu must be in [-1, -lambda) = [-1, " + fmt(-lambda) + ") (got " + fmt(mu) + ")");
-  }
+  check_method_values(*args_);
 }
 
 int MethodOptions::run(const DenoiseCommon& c) const {
   const MethodArgs& a = *args_;
   check_output(c.out, c.overwrite);
+  check_report_outputs(c.eval.report, c.eval.plot, c.overwrite);
   Mesh mesh = load(c.in);
   const double edge = mean_edge_length(mesh);
   // Every method but the umbrella ones measures lengths in mean edges.
-  const bool umbrella = a.method == "laplacian" || a.method == "taubin" ||
-                        (a.method == "implicit" && a.op == "umbrella");
-  const bool centroid_default = a.method == "normal-bilateral" && !c.sigma_c_edges;
-  check_method_edge_units(c.in, edge, !umbrella && !centroid_default, a.method);
+  check_method_edge_units(c.in, edge, method_uses_edges(a, c.sigma_c_edges.has_value()), a.method);
   const int iterations = c.iterations.value_or(default_iterations(a.method));
   const double v0 = signed_volume(mesh).volume;
   Progress prog;
@@ -147,11 +237,29 @@ int MethodOptions::run(const DenoiseCommon& c) const {
     return std::ref(prog);
   };
 
-  if (a.method == "laplacian" || a.method == "taubin") {
+  if (c.eval.active()) {
+    // The same steps as below, each measured (evaluate_loop.h); the probe
+    // only watches the noise, it sets no parameter of these methods.
+    std::optional<ProbePoint> probe;
+    const double r = c.radius ? *c.radius : c.radius_edges ? *c.radius_edges * edge : 0;
+    if (c.estimate_at) {
+      if (*c.estimate_at >= static_cast<int>(mesh.n_vertices()))
+        throw InvalidArgument(c.in + ": --estimate-at " + std::to_string(*c.estimate_at) + ": the mesh has " +
+                              std::to_string(mesh.n_vertices()) + " vertices");
+      probe = ProbePoint{-1, {}, *c.estimate_at, r};
+    } else if (c.estimate_at_point) {
+      const SurfacePoint sp = closest_surface_point(mesh, parse_point(*c.estimate_at_point));
+      if (sp.face < 0) throw InvalidMesh(c.in + ": the mesh has no face, so no surface point to probe at");
+      probe = ProbePoint{sp.face, sp.barycentric, -1, r};
+    }
+    std::cout << "parameters: " << describe_method(a, c.sigma_c_edges) << " (mean edge " << fmt(edge) << ")\n";
+    run_denoise_evaluated(mesh, method_stepper(a, mesh, c.sigma_c_edges), iterations, c.eval, probe, c.threads,
+                          c.overwrite, "bmd denoise --method " + a.method);
+  } else if (a.method == "laplacian" || a.method == "taubin") {
     LaplacianSmoother s(mesh);
-    LaplacianParams lp{.lambda = a.lambda.value_or(LaplacianParams{}.lambda), .threads = c.threads};
-    TaubinParams tp{.lambda = a.lambda.value_or(TaubinParams{}.lambda), .mu = a.mu.value_or(TaubinParams{}.mu),
-                    .threads = c.threads};
+    LaplacianParams lp = laplacian_params(a);
+    TaubinParams tp = taubin_params(a);
+    lp.threads = tp.threads = c.threads;
     if (a.method == "laplacian")
       std::cout << "parameters: laplacian lambda=" << fmt(lp.lambda) << " (boundary fixed)\n";
     else
@@ -163,13 +271,7 @@ int MethodOptions::run(const DenoiseCommon& c) const {
       print_step(i + 1, st, "");
     }
   } else if (a.method == "implicit") {
-    ImplicitFairingParams p;
-    p.dt = a.dt.value_or(p.dt);
-    p.op = a.op == "umbrella" ? FairingOperator::Umbrella : FairingOperator::Cotangent;
-    p.solver = a.solver == "cg" ? FairingSolver::ConjugateGradient : FairingSolver::LDLT;
-    p.cg_tolerance = a.cg_tolerance.value_or(p.cg_tolerance);
-    p.cg_max_iterations = a.cg_max_iterations.value_or(p.cg_max_iterations);
-    p.preserve_volume = !a.no_rescale;
+    ImplicitFairingParams p = implicit_params(a);
     p.threads = c.threads;
     std::cout << "parameters: implicit dt=" << fmt(p.dt) << " operator=" << a.op << " solver=" << a.solver
               << (p.preserve_volume ? " volume rescaled" : "") << " (mean edge " << fmt(edge) << ")\n";
@@ -183,9 +285,7 @@ int MethodOptions::run(const DenoiseCommon& c) const {
                      ", volume scale " + fmt(st.volume_scale));
     }
   } else if (a.method == "jones") {
-    JonesParams p;
-    p.sigma_f_edges = a.sigma_f_edges.value_or(p.sigma_f_edges);
-    p.sigma_g_edges = a.sigma_g_edges.value_or(p.sigma_g_edges);
+    JonesParams p = jones_params(a);
     p.threads = c.threads;
     std::cout << "parameters: jones sigma_f=" << fmt(p.sigma_f_edges * edge) << " sigma_g="
               << fmt(p.sigma_g_edges * edge) << " (" << fmt(p.sigma_f_edges) << " and " << fmt(p.sigma_g_edges)
@@ -197,11 +297,7 @@ int MethodOptions::run(const DenoiseCommon& c) const {
       print_step(i + 1, st, ", mean triangles " + fmt(st.mean_triangles, 4));
     }
   } else if (a.method == "normal-bilateral") {
-    NormalBilateralParams p;
-    p.sigma_c_edges = c.sigma_c_edges.value_or(0.0);
-    p.sigma_s = a.sigma_normal.value_or(p.sigma_s);
-    p.normal_iterations = a.normal_iterations.value_or(p.normal_iterations);
-    p.vertex_iterations = a.vertex_iterations.value_or(p.vertex_iterations);
+    NormalBilateralParams p = normal_bilateral_params(a, c.sigma_c_edges);
     p.threads = c.threads;
     NormalBilateralFilter f(mesh);
     for (int i = 0; i < iterations; ++i) {

@@ -5,6 +5,8 @@
 // that one, as before).
 #pragma once
 
+#include "evaluate_loop.h"
+
 #include <CLI/CLI.hpp>
 
 #include <memory>
@@ -30,7 +32,32 @@ struct DenoiseCommon {
   std::optional<double> sigma_c_edges;   // --sigma-c-edges, also normal-bilateral's spatial sigma
   int threads = 0;
   bool overwrite = false, ascii = false;
+  EvalArgs eval;  // --reference --report --plot --stop-when
+  // The probe of the evaluation (for these methods it sets no parameter):
+  // --estimate-at or --estimate-at-point, radius in model units or mean edges.
+  std::optional<int> estimate_at;
+  std::optional<std::string> estimate_at_point;
+  std::optional<double> radius, radius_edges;
 };
+
+// The message refusing `option` (owned by `methods`) under --method `method`.
+std::string not_an_option_of(const std::string& option, const std::vector<std::string>& methods,
+                             const std::string& method);
+
+// Throws InvalidArgument for values out of range that depend on each other
+// (--mu against --lambda) and for --cg-tolerance outside (0, 1).
+void check_method_values(const MethodArgs& args);
+
+// A fresh stepper of the (non-bilateral) method in `args` over `mesh`, one
+// step per call; sigma_c_edges is normal-bilateral's spatial sigma (unset:
+// its default).
+StepFn method_stepper(const MethodArgs& args, const Mesh& mesh, std::optional<double> sigma_c_edges);
+
+// Whether the method measures lengths in mean edges (for the units check).
+bool method_uses_edges(const MethodArgs& args, bool sigma_c_edges_given);
+
+// The method's parameters as one line, e.g. "taubin lambda=0.5 mu=-0.53".
+std::string describe_method(const MethodArgs& args, std::optional<double> sigma_c_edges);
 
 class MethodOptions {
  public:
