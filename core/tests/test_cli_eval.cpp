@@ -183,3 +183,123 @@ TEST(CliEval, BadInput) {
   EXPECT_EQ(rows[1][1], "");   // theta: not computed
   EXPECT_NE(rows[1][4], "");   // hausdorff
 }
+
+// --method with the evaluation: the same report for every method.
+TEST(CliEval, DenoiseMethodReportMatchesMetricsOfTheSavedMesh) {
+  auto dir = test::scratch_dir("clieval-method-report");
+  auto r = bmd_cli("denoise " + q(kNoisy) + " -o " + q(dir / "out.ply") + " --method taubin --iterations 3" +
+                       " --estimate-at 2220 --radius-edges 1.5 --reference " + q(kClean) + " --report " +
+                       q(dir / "r.csv") + " --plot " + q(dir / "r.svg"),
+                   dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("parameters: taubin lambda=0.5 mu=-0.53"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("iteration 3: moved "), std::string::npos) << r.out;
+  auto rows = csv_rows(test::read_text(dir / "r.csv"));
+  ASSERT_EQ(rows.size(), 5u);  // header + iterations 0..3
+  EXPECT_EQ(rows[4][0], "3");
+  auto m = bmd_cli("metrics " + q(dir / "out.ply") + " --reference " + q(kClean) + " --json", dir);
+  ASSERT_EQ(m.code, 0) << m.err;
+  auto j = nlohmann::json::parse(m.out);
+  EXPECT_EQ(std::stod(rows[4][1]), j["theta_deg"].get<double>());
+  EXPECT_EQ(std::stod(rows[4][2]), j["ev"].get<double>());
+  EXPECT_EQ(std::stoll(rows[4][7]), j["self_intersections"].get<long long>());
+  // Taubin smooths: theta and the probe's noise fall below the input's (iteration 0).
+  EXPECT_LT(std::stod(rows[4][1]), std::stod(rows[1][1]));
+  EXPECT_LT(std::stod(rows[4][6]), std::stod(rows[1][6]));  // rows[1]: iteration 0
+  EXPECT_TRUE(fs::exists(dir / "r.svg"));
+
+  // The stop rule keeps the best iteration for a method too.
+  r = bmd_cli("denoise " + q(kNoisy) + " -o " + q(dir / "imp.ply") + " --method implicit --iterations 6" +
+                  " --reference " + q(kClean) + " --stop-when theta --report " + q(dir / "i.json"),
+              dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto rec = nlohmann::json::parse(test::read_text(dir / "i.json"))["series"][0]["records"];
+  ASSERT_GE(rec.size(), 3u);
+  const std::size_t last = rec.size() - 1;
+  ASSERT_LT(last, 6u) << "theta never rose in 6 implicit steps";
+  auto mi = bmd_cli("metrics " + q(dir / "imp.ply") + " --reference " + q(kClean) + " --json", dir);
+  EXPECT_EQ(nlohmann::json::parse(mi.out)["theta_deg"].get<double>(), rec[last - 1]["theta_deg"].get<double>());
+}
+
+namespace {
+
+// Runs a sweep with a report and -o, and checks that its best is the
+// minimum of its own table and that -o wrote that mesh.
+void expect_best_is_the_minimum(const std::string& method_options, int settings, int iterations,
+                                const fs::path& dir) {
+  auto r = bmd_cli("sweep " + q(kNoisy) + " --reference " + q(kClean) + " " + method_options + " --iterations " +
+                       std::to_string(iterations) + " --report " + q(dir / "s.csv") + " -o " + q(dir / "best.ply"),
+                   dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto rows = csv_rows(test::read_text(dir / "s.csv"));
+  ASSERT_EQ(rows.size(), 1u + settings * (iterations + 1)) << method_options;
+  double best = 1e300;
+  std::string label;
+  int it = -1;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    if (rows[i][1] == "0") continue;
+    const double t = std::stod(rows[i][2]);
+    if (t < best) best = t, label = rows[i][0], it = std::stoi(rows[i][1]);
+  }
+  EXPECT_NE(r.out.find("best: " + label + " at iteration " + std::to_string(it) + " "), std::string::npos) << r.out;
+  auto m = bmd_cli("metrics " + q(dir / "best.ply") + " --reference " + q(kClean) + " --json", dir);
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_EQ(nlohmann::json::parse(m.out)["theta_deg"].get<double>(), best) << method_options;
+  EXPECT_NE(r.err.find("sweep: " + std::to_string(settings) + "/" + std::to_string(settings) + " settings done"),
+            std::string::npos);
+  // Thread-invariant: the same table on one thread.
+  auto one = bmd_cli("sweep " + q(kNoisy) + " --reference " + q(kClean) + " " + method_options + " --iterations " +
+                         std::to_string(iterations) + " --threads 1 --report " + q(dir / "s1.csv"),
+                     dir);
+  ASSERT_EQ(one.code, 0) << one.err;
+  auto a = csv_rows(test::read_text(dir / "s1.csv"));
+  ASSERT_EQ(a.size(), rows.size());
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (std::size_t k = 0; k < 9; ++k) EXPECT_EQ(a[i][k], rows[i][k]) << i << "," << k;  // not ms
+}
+
+}  // namespace
+
+TEST(CliEval, SweepMethodBestIsTheMinimumOfItsTable) {
+  {
+    auto dir = test::scratch_dir("clieval-sweep-taubin");
+    expect_best_is_the_minimum("--method taubin --lambda 0.3,0.5 --mu -0.53,-0.6", 4, 3, dir);
+    // The labels name each combination, first list slowest.
+    auto rows = csv_rows(test::read_text(dir / "s.csv"));
+    EXPECT_EQ(rows[1][0], "lambda=0.3 mu=-0.53");
+    EXPECT_EQ(rows[1 + 3 * 4][0], "lambda=0.5 mu=-0.6");
+  }
+  {
+    auto dir = test::scratch_dir("clieval-sweep-implicit");
+    expect_best_is_the_minimum("--method implicit --dt 1,2 --operator umbrella,cotan", 4, 2, dir);
+  }
+}
+
+TEST(CliEval, SweepMethodRefusesOtherMethodsOptions) {
+  auto dir = test::scratch_dir("clieval-sweep-bad");
+  const std::string base = "sweep " + q(kNoisy) + " --reference " + q(kClean) + " -o " + q(dir / "o.ply") + " ";
+  auto r = bmd_cli(base + "--method jones --sigma-f-edges 1 --sigma-s-edges 0.5", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "bmd: error: --sigma-s-edges is an option of --method bilateral, not of --method jones\n");
+  r = bmd_cli(base + "--sigma-c-edges 1 --sigma-s-edges 0.5 --lambda 0.5", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "bmd: error: --lambda is an option of --method laplacian or taubin, not of --method bilateral\n");
+  r = bmd_cli(base + "--method implicit --sigma-normal 0.3", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "bmd: error: --sigma-normal is an option of --method normal-bilateral, not of --method implicit\n");
+  r = bmd_cli(base + "--method taubin --lambda 0.5 --mu -0.6,-0.3", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "bmd: error: --mu must be in [-1, -lambda) = [-1, -0.5) (got -0.3)\n");
+  r = bmd_cli(base + "--method taubin --estimate-at 5 --radius-edges 1,2", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "bmd: error: --radius-edges: with --method taubin --estimate-at places the probe, so give one "
+                   "radius (got 2)\n");
+  EXPECT_FALSE(fs::exists(dir / "o.ply"));
+  // denoise: the probe of a method needs the evaluation it belongs to.
+  r = bmd_cli("denoise " + q(kNoisy) + " -o " + q(dir / "o.ply") + " --method jones --estimate-at 5 --radius-edges 2",
+              dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "bmd: error: --estimate-at with --method jones places the probe of --reference, --report or "
+                   "--stop-when: give one of them\n");
+  EXPECT_FALSE(fs::exists(dir / "o.ply"));
+}
