@@ -48,7 +48,7 @@ add_library(bmd_viewer_lib STATIC
 target_include_directories(bmd_viewer_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(bmd_viewer_lib
   PUBLIC GLFW_INCLUDE_NONE
-  PRIVATE BMD_DEFAULT_MESH="${PROJECT_SOURCE_DIR}/assets/fandisk-noisy.obj")
+  PRIVATE BMD_DEFAULT_MESH="${PROJECT_SOURCE_DIR}/assets/fandisk-noisy.obj" BMD_VERSION="${BMD_VERSION}")
 target_link_libraries(bmd_viewer_lib PUBLIC
   bmd_core bmd::glfw bmd::imgui bmd::glm bmd::epoxy Threads::Threads
   PRIVATE bmd::stb)

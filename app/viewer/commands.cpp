@@ -434,7 +434,22 @@ void Viewer::request_quit() {
 
 bool Viewer::save_mesh_to(const std::string& path, bool overwrite) {
   try {
-    s_.doc.save(path, overwrite);
+    // The file says how it was made: the iteration and the command that
+    // reproduces it (issue 13, item 15).
+    std::vector<std::string> comment = {"made by bmd-studio " BMD_VERSION,
+                                        "input: " + s_.doc.path().filename().string(),
+                                        std::string("pane ") + (s_.doc.active() == Slot::Before ? "A" : "B") +
+                                            ", iteration " + std::to_string(s_.doc.iteration())};
+    const auto& steps = s_.doc.steps();
+    for (std::size_t i = 0; i < steps.size();) {  // a run of equal steps is one line
+      std::size_t j = i + 1;
+      while (j < steps.size() && same_step(steps[j], steps[i])) ++j;
+      comment.push_back("steps " + std::to_string(i + 1) + "-" + std::to_string(j) + ": " +
+                        method_summary(steps[i], s_.doc.mean_edge()));
+      i = j;
+    }
+    if (const std::string cmd = reproduce_command(); !cmd.empty()) comment.push_back("reproduce: " + cmd);
+    s_.doc.save(path, overwrite, std::move(comment));
     s_.dialog.save_dir = s_.doc.saved_path().parent_path();
     set_status("Saved " + path + " (iteration " + std::to_string(s_.doc.iteration()) + ")");
     return true;

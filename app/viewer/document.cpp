@@ -202,10 +202,11 @@ void Document::copy_parameters_to_other() {
   panes_[int(other)].method = panes_[int(active_)].method;
 }
 
-void Document::save(const std::filesystem::path& path, bool overwrite) {
+void Document::save(const std::filesystem::path& path, bool overwrite, std::vector<std::string> comment) {
   Pane& p = active_pane();
   SaveOptions so;
   so.overwrite = overwrite;
+  so.comment = std::move(comment);
   save_mesh(*p.current, path, so);
   p.saved_hash = p.positions_hash;
   p.saved_iteration = p.iteration;

@@ -175,8 +175,9 @@ class Document {
   // saved since the mesh was opened).
   int saved_iteration() const { return pane().saved_iteration; }
   const std::filesystem::path& saved_path() const { return pane().saved_path; }
-  // Writes the active pane's mesh (throws bmd::Error); that pane is then saved.
-  void save(const std::filesystem::path& path, bool overwrite);
+  // Writes the active pane's mesh (throws bmd::Error); that pane is then
+  // saved. `comment`: header lines of the file (how it was made).
+  void save(const std::filesystem::path& path, bool overwrite, std::vector<std::string> comment = {});
 
   // ---- picking (the paper's user-assisted selection)
   // The estimate around a point of a face of one pane's mesh (throws bmd::Error).
