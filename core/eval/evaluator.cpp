@@ -6,6 +6,7 @@
 #include "triangle_bvh.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -53,18 +54,75 @@ struct Evaluator::Impl {
   std::vector<int> vf_begin, vf_faces;  // faces around each reference vertex
   double diagonal = 0;
   double volume = 0;
+  std::vector<std::vector<int>> loops;  // the reference's boundary loops, which signed_volume closes
 
   const std::vector<Triangle>& tris() const { return bvh->triangles(); }
 
-  // Squared distance of p (current vertex v) to the reference surface,
-  // started from the faces around reference vertex v.
-  double d2_from_vertex(const Vec3& p, int v) const {
+  // Per reference vertex: its distance to the nearest face not around it
+  // (model units; infinity when every face is around it). A current vertex
+  // within that of its reference position has its nearest face among the ring
+  // whenever the ring's best distance plus the displacement stays below it
+  // (triangle inequality), which spares the BVH for nearly every vertex.
+  std::vector<double> clearance;
+  double scale = 0;  // largest |coordinate| of the reference, model units
+
+  // Squared distance of p (current vertex v, at distance dv from reference
+  // vertex v) to the reference surface.
+  double d2_from_vertex(const Vec3& p, int v, double dv) const {
     TriangleBvh::Hit start;
     for (int k = vf_begin[v]; k < vf_begin[v + 1]; ++k) {
       auto h = bvh->distance_to(p, vf_faces[k]);
       if (h.d2 < start.d2 || (h.d2 == start.d2 && h.face < start.face)) start = h;
     }
+    // Slack for the rounding of the computed distances, which are exact to a
+    // few ulps of the coordinates: 1e-9 of them is millions of ulps.
+    const double tol = 1e-9 * (scale + std::max({std::abs(p[0]), std::abs(p[1]), std::abs(p[2])}));
+    if (std::sqrt(start.d2) + dv + tol < clearance[v]) return start.d2;
     return bvh->nearest(p, start).d2;
+  }
+
+  bool same_connectivity(const Mesh& current, int threads) const {
+    if (current.n_vertices() != reference.n_vertices() || current.n_faces() != reference.n_faces()) return false;
+    std::atomic<bool> same{true};
+    parallel_chunks(corners.size(), detail::resolve_threads(threads), {}, [&](std::size_t b, std::size_t e, int) {
+      for (std::size_t f = b; f < e && same.load(std::memory_order_relaxed); ++f) {
+        auto h = current.halfedge_handle(Mesh::FaceHandle(static_cast<int>(f)));
+        for (int k = 0; k < 3; ++k) {
+          if (current.to_vertex_handle(h).idx() != corners[f][k]) same = false;
+          h = current.next_halfedge_handle(h);
+        }
+      }
+    });
+    return same;
+  }
+
+  void compute_clearance(int threads) {
+    const std::size_t nv = vf_begin.size() - 1;
+    clearance.assign(nv, std::numeric_limits<double>::infinity());
+    const Vec3* pts = reference.points();
+    parallel_chunks(nv, threads, {}, [&](std::size_t b, std::size_t e, int) {
+      for (std::size_t v = b; v < e; ++v) {
+        const int* ring = vf_faces.data() + vf_begin[v];
+        const int n = vf_begin[v + 1] - vf_begin[v];
+        if (n == 0) continue;
+        auto around = [&](int f) { return std::find(ring, ring + n, f) != ring + n; };
+        // Start from the next ring out (faces at the ring's other corners) so
+        // that the search prunes from its first node.
+        TriangleBvh::Hit start;
+        for (int k = 0; k < n; ++k)
+          for (int u : corners[ring[k]]) {
+            if (u == static_cast<int>(v)) continue;
+            for (int j = vf_begin[u]; j < vf_begin[u + 1]; ++j) {
+              const int g = vf_faces[j];
+              if (around(g)) continue;
+              auto h = bvh->distance_to(pts[v], g);
+              if (h.d2 < start.d2) start = h;
+            }
+          }
+        const auto hit = bvh->nearest_excluding(pts[v], start, ring, n);
+        if (hit.face >= 0) clearance[v] = std::sqrt(hit.d2);
+      }
+    });
   }
 };
 
@@ -85,8 +143,13 @@ Evaluator::Evaluator(const Mesh& reference, int threads) : impl_(std::make_uniqu
   std::vector<int> fill(m.vf_begin.begin(), m.vf_begin.end() - 1);
   for (std::size_t f = 0; f < m.corners.size(); ++f)
     for (int v : m.corners[f]) m.vf_faces[fill[v]++] = static_cast<int>(f);
+  for (auto v : reference.vertices())
+    for (int k = 0; k < 3; ++k) m.scale = std::max(m.scale, std::abs(reference.point(v)[k]));
+  m.compute_clearance(detail::resolve_threads(threads));
   m.diagonal = bbox_diagonal(reference);
-  m.volume = signed_volume(reference).volume;
+  const auto vol = signed_volume(reference);
+  m.volume = vol.volume;
+  m.loops = boundary_loops(reference);
 }
 
 Evaluator::~Evaluator() = default;
@@ -96,18 +159,7 @@ Evaluator& Evaluator::operator=(Evaluator&&) noexcept = default;
 const Mesh& Evaluator::reference() const { return impl_->reference; }
 double Evaluator::reference_bbox_diagonal() const { return impl_->diagonal; }
 
-bool Evaluator::same_connectivity(const Mesh& current) const {
-  const Impl& m = *impl_;
-  if (current.n_vertices() != m.reference.n_vertices() || current.n_faces() != m.reference.n_faces()) return false;
-  for (auto f : current.faces()) {
-    auto h = current.halfedge_handle(f);
-    for (int k = 0; k < 3; ++k) {
-      if (current.to_vertex_handle(h).idx() != m.corners[f.idx()][k]) return false;
-      h = current.next_halfedge_handle(h);
-    }
-  }
-  return true;
-}
+bool Evaluator::same_connectivity(const Mesh& current) const { return impl_->same_connectivity(current, 0); }
 
 std::string Evaluator::units_warning(const Mesh& current) const {
   const double a = bbox_diagonal(current), b = impl_->diagonal;
@@ -137,10 +189,11 @@ ReferenceMetrics Evaluator::evaluate(const Mesh& current, const EvalOptions& opt
   const Impl& m = *impl_;
   const int threads = detail::resolve_threads(options.threads);
   ReferenceMetrics r;
-  r.same_connectivity = same_connectivity(current);
+  r.same_connectivity = m.same_connectivity(current, threads);
   r.theta_deg = r.ev = r.mean_vertex_distance = r.max_vertex_distance = r.volume_ratio = kNaN;
   r.surface_mean = r.hausdorff = kNaN;
   const Vec3* pts = current.points();
+  const Vec3* ref_pts = m.reference.points();
   const std::size_t nv = current.n_vertices(), nf = current.n_faces();
 
   std::vector<double> d2;  // current vertex -> reference surface, squared
@@ -151,8 +204,8 @@ ReferenceMetrics Evaluator::evaluate(const Mesh& current, const EvalOptions& opt
       Partial& p = dist[b / kParallelChunk];
       for (std::size_t v = b; v < e; ++v) {
         if (m.vf_begin[v] == m.vf_begin[v + 1]) continue;  // unreferenced: never moved, never counted
-        d2[v] = m.d2_from_vertex(pts[v], static_cast<int>(v));
-        const double dv = (pts[v] - m.reference.point(m.reference.vertex_handle(static_cast<int>(v)))).norm();
+        const double dv = (pts[v] - ref_pts[v]).norm();
+        d2[v] = m.d2_from_vertex(pts[v], static_cast<int>(v), dv);
         p.sum += dv;
         p.max = std::max(p.max, dv);
         ++p.count;
@@ -162,7 +215,11 @@ ReferenceMetrics Evaluator::evaluate(const Mesh& current, const EvalOptions& opt
     r.mean_vertex_distance = dv.count ? dv.sum / static_cast<double>(dv.count) : 0;
     r.max_vertex_distance = dv.max;
 
-    auto theta = partials(nf), ev = partials(nf);
+    // The volume as signed_volume sums it (tetrahedra from the vertex
+    // centroid, boundary loops closed by fans), the faces in chunks so that
+    // they run in parallel; the same connectivity has the reference's loops.
+    const Vec3 o = vertex_centroid(current);
+    auto theta = partials(nf), ev = partials(nf), six_v = partials(nf);
     parallel_chunks(nf, threads, {}, [&](std::size_t b, std::size_t e, int) {
       Partial& t = theta[b / kParallelChunk];
       Partial& a = ev[b / kParallelChunk];
@@ -171,6 +228,7 @@ ReferenceMetrics Evaluator::evaluate(const Mesh& current, const EvalOptions& opt
         const Vec3 n = OpenMesh::cross(pts[c[1]] - pts[c[0]], pts[c[2]] - pts[c[0]]);
         const double area = 0.5 * n.norm();
         a.sum += area * (d2[c[0]] + d2[c[1]] + d2[c[2]]);
+        six_v[b / kParallelChunk].sum += OpenMesh::dot(pts[c[0]] - o, OpenMesh::cross(pts[c[1]] - o, pts[c[2]] - o));
         a.max += area;  // the total area, summed in the same chunk order
         if (n.sqrnorm() == 0 || m.normals[f].sqrnorm() == 0) continue;
         t.sum += angle(n, m.normals[f]);
@@ -182,7 +240,16 @@ ReferenceMetrics Evaluator::evaluate(const Mesh& current, const EvalOptions& opt
     double num = 0, area = 0;
     for (const auto& p : ev) num += p.sum, area += p.max;
     r.ev = area > 0 ? std::sqrt(num / (3 * area)) : 0;
-    r.volume_ratio = m.volume != 0 ? signed_volume(current).volume / m.volume : 0;
+    double six = combine(six_v).sum;
+    for (const auto& loop : m.loops) {
+      Vec3 lc(0, 0, 0);
+      for (int v : loop) lc += pts[v];
+      lc = lc / static_cast<double>(loop.size()) - o;
+      for (std::size_t i = 0; i < loop.size(); ++i)
+        six += OpenMesh::dot(pts[loop[(i + loop.size() - 1) % loop.size()]] - o, OpenMesh::cross(pts[loop[i]] - o, lc));
+    }
+    const double volume = six / 6.0;
+    r.volume_ratio = m.volume != 0 ? volume / m.volume : 0;
   }
 
   const bool surface = options.surface_distance == SurfaceDistance::Always ||

@@ -43,6 +43,8 @@ struct Query {
   Vec3 p;
   double pad;
   TriangleBvh::Hit best;
+  const int* skip = nullptr;  // faces not to consider
+  int n_skip = 0;
 };
 
 // Embree's search radius: the best distance so far, widened by the float
@@ -59,6 +61,8 @@ bool visit(RTCPointQueryFunctionArguments* args) {
   // end here without the full closest-point computation.
   const double h = OpenMesh::dot(q->normals[args->primID], q->p - t.p[0]);
   if (h * h > q->best.d2) return false;
+  for (int k = 0; k < q->n_skip; ++k)
+    if (q->skip[k] == static_cast<int>(args->primID)) return false;
   double d2 = point_triangle_distance2(q->p, t.p[0], t.p[1], t.p[2]);
   int f = static_cast<int>(args->primID);
   if (d2 < q->best.d2 || (d2 == q->best.d2 && f < q->best.face)) {
@@ -141,12 +145,14 @@ TriangleBvh::Hit TriangleBvh::distance_to(const Vec3& p, int f) const {
   return {point_triangle_distance2(p, t.p[0], t.p[1], t.p[2]), f};
 }
 
-TriangleBvh::Hit TriangleBvh::nearest(const Vec3& p, Hit start) const {
+TriangleBvh::Hit TriangleBvh::nearest(const Vec3& p, Hit start) const { return nearest_excluding(p, start, nullptr, 0); }
+
+TriangleBvh::Hit TriangleBvh::nearest_excluding(const Vec3& p, Hit start, const int* skip, int n_skip) const {
   if (tris_.empty()) return {};
   // The float query point is off by up to half an ulp of its own size too.
   const double pad = pad_ + 4 * static_cast<double>(std::numeric_limits<float>::epsilon()) *
                                 std::max({std::abs(p[0]), std::abs(p[1]), std::abs(p[2])});
-  Query q{tris_.data(), unit_normals_.data(), p, pad, start};
+  Query q{tris_.data(), unit_normals_.data(), p, pad, start, skip, n_skip};
   RTCPointQuery pq;
   pq.x = static_cast<float>(p[0]);
   pq.y = static_cast<float>(p[1]);

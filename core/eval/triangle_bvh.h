@@ -33,6 +33,9 @@ class TriangleBvh {
   Hit nearest(const Vec3& p) const { return nearest(p, Hit{}); }
   // The exact squared distance from p to triangle f, for a `start`.
   Hit distance_to(const Vec3& p, int f) const;
+  // As nearest, ignoring the faces in [skip, skip + n_skip) (a vertex's ring:
+  // the clearance behind the Evaluator's fast path).
+  Hit nearest_excluding(const Vec3& p, Hit start, const int* skip, int n_skip) const;
 
   // Pairs (f, g), f < g, whose boxes overlap and for which keep(f, g) holds,
   // sorted. keep is called concurrently from Embree's threads (it decides the
