@@ -83,15 +83,43 @@ int fast_orientation(const Vec3& p, const Vec3& q, const Vec3& r, const Vec3& s)
   return 0;
 }
 
+// A face's plane for fast_orientation(t0, t1, t2, s) with the parts that do
+// not depend on s computed once: the same determinant expanded along s - t0
+// (the cross product u x v of the edges from t0, and the magnitudes of its
+// products for the permanent), so the same static bound holds.
+struct Plane {
+  Vec3 o;
+  double n[3], m[3];
+};
+
+Plane plane_of(const Vec3* t) {
+  const double ux = t[1][0] - t[0][0], uy = t[1][1] - t[0][1], uz = t[1][2] - t[0][2];
+  const double vx = t[2][0] - t[0][0], vy = t[2][1] - t[0][1], vz = t[2][2] - t[0][2];
+  const double a = uy * vz, b = uz * vy, c = uz * vx, d = ux * vz, e = ux * vy, f = uy * vx;
+  return {t[0], {a - b, c - d, e - f}, {std::abs(a) + std::abs(b), std::abs(c) + std::abs(d), std::abs(e) + std::abs(f)}};
+}
+
+int side(const Plane& pl, const Vec3& s) {
+  const double wx = s[0] - pl.o[0], wy = s[1] - pl.o[1], wz = s[2] - pl.o[2];
+  const double det = wx * pl.n[0] + wy * pl.n[1] + wz * pl.n[2];
+  const double perm = std::abs(wx) * pl.m[0] + std::abs(wy) * pl.m[1] + std::abs(wz) * pl.m[2];
+  constexpr double eps = 0x1p-53;
+  const double bound = (7.0 + 56.0 * eps) * eps * perm;
+  if (det > bound) return 1;
+  if (-det > bound) return -1;
+  return 0;
+}
+
 // True when all three corners of u lie certainly strictly on one side of t's plane.
-bool apart(const Vec3* t, const Vec3& u0, const Vec3& u1, const Vec3& u2) {
-  const int a = fast_orientation(t[0], t[1], t[2], u0);
-  return a != 0 && a == fast_orientation(t[0], t[1], t[2], u1) && a == fast_orientation(t[0], t[1], t[2], u2);
+bool apart(const Plane& t, const Vec3* u) {
+  const int a = side(t, u[0]);
+  return a != 0 && a == side(t, u[1]) && a == side(t, u[2]);
 }
 
 // Decides in double precision the pairs that certainly do not cross (nearly
 // all candidates: neighbours on a surface); false means "ask CGAL".
-bool certainly_apart(const std::array<int, 3>& fi, const std::array<int, 3>& gi, const Vec3* f, const Vec3* g) {
+bool certainly_apart(const std::array<int, 3>& fi, const std::array<int, 3>& gi, const Vec3* f, const Vec3* g,
+                     const Plane& pf, const Plane& pg) {
   int shared_g[3], shared_f[3], n = 0;
   for (int k = 0; k < 3; ++k) shared_f[k] = -1;
   for (int k = 0; k < 3; ++k) {
@@ -105,7 +133,7 @@ bool certainly_apart(const std::array<int, 3>& fi, const std::array<int, 3>& gi,
     int gk = 0, fk = 0;
     while (shared_g[gk] >= 0) ++gk;
     while (shared_f[fk] >= 0) ++fk;
-    return fast_orientation(f[0], f[1], f[2], g[gk]) != 0;  // not coplanar: no fold
+    return side(pf, g[gk]) != 0;  // not coplanar: no fold
   }
   if (n == 1) {
     int gk = 0, fk = 0;
@@ -115,17 +143,39 @@ bool certainly_apart(const std::array<int, 3>& fi, const std::array<int, 3>& gi,
     // Segment (a, b) certainly misses triangle t: both ends on one side of its
     // plane, or it crosses the plane outside t (the three edge orientations
     // seen along the segment disagree).
-    auto misses = [](const Vec3* t, const Vec3& a, const Vec3& b) {
-      const int x = fast_orientation(t[0], t[1], t[2], a), y = fast_orientation(t[0], t[1], t[2], b);
+    auto misses = [](const Vec3* t, const Plane& pt, const Vec3& a, const Vec3& b) {
+      const int x = side(pt, a), y = side(pt, b);
       if (x != 0 && x == y) return true;
       if (x == 0 || y == 0) return false;
       const int e0 = fast_orientation(a, b, t[0], t[1]), e1 = fast_orientation(a, b, t[1], t[2]),
                 e2 = fast_orientation(a, b, t[2], t[0]);
       return e0 != 0 && e1 != 0 && e2 != 0 && !(e0 == e1 && e1 == e2);
     };
-    return misses(g, f1, f2) && misses(f, g1, g2);
+    return misses(g, pg, f1, f2) && misses(f, pf, g1, g2);
   }
-  return apart(f, g[0], g[1], g[2]) || apart(g, f[0], f[1], f[2]);
+  return apart(pf, g) || apart(pg, f);
+}
+
+// What the collision callback reads.
+struct Faces {
+  const std::vector<std::array<int, 3>>* corners;
+  const detail::Triangle* tris;
+  const Plane* planes;
+  const char* degenerate;
+};
+
+bool decide(const void* context, int f, int g) {
+  const auto& c = *static_cast<const Faces*>(context);
+  if (c.degenerate[f] || c.degenerate[g]) return false;
+  const auto& fi = (*c.corners)[f];
+  const auto& gi = (*c.corners)[g];
+  const Vec3* tf = c.tris[f].p;
+  const Vec3* tg = c.tris[g].p;
+  if (certainly_apart(fi, gi, tf, tg, c.planes[f], c.planes[g])) return false;
+  // The ambiguous remainder (a few in a thousand candidates): CGAL decides.
+  const std::array<P, 3> pf = {cgal(tf[0]), cgal(tf[1]), cgal(tf[2])};
+  const std::array<P, 3> pg = {cgal(tg[0]), cgal(tg[1]), cgal(tg[2])};
+  return crosses(fi, gi, pf, pg);
 }
 
 }  // namespace
@@ -136,24 +186,20 @@ std::size_t count_self_intersections(const Mesh& mesh, std::vector<std::pair<int
   if (mesh.n_faces() < 2) return 0;
   const auto corners = detail::face_corners(mesh);
   const std::size_t nf = corners.size();
-  std::vector<std::array<P, 3>> tri(nf);
-  std::vector<char> degenerate(nf);
-  const Vec3* pts = mesh.points();
-  detail::parallel_chunks(nf, threads, {}, [&](std::size_t b, std::size_t e, int) {
-    for (std::size_t f = b; f < e; ++f) {
-      for (int k = 0; k < 3; ++k) tri[f][k] = cgal(pts[corners[f][k]]);
-      degenerate[f] = CGAL::collinear(tri[f][0], tri[f][1], tri[f][2]);
-    }
-  });
   const detail::TriangleBvh bvh(detail::face_triangles(mesh, corners), threads);
   const auto& t = bvh.triangles();
+  std::vector<Plane> planes(nf);
+  std::vector<char> degenerate(nf);
+  detail::parallel_chunks(nf, threads, {}, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t f = b; f < e; ++f) {
+      planes[f] = plane_of(t[f].p);
+      degenerate[f] = CGAL::collinear(cgal(t[f].p[0]), cgal(t[f].p[1]), cgal(t[f].p[2]));
+    }
+  });
   // Each candidate is decided as Embree finds it; only the crossing pairs
   // are kept (sorted by the BVH), so the count does not depend on the order.
-  auto found = bvh.overlapping_pairs(threads, [&](int f, int g) {
-    if (degenerate[f] || degenerate[g]) return false;
-    if (certainly_apart(corners[f], corners[g], t[f].p, t[g].p)) return false;
-    return crosses(corners[f], corners[g], tri[f], tri[g]);
-  });
+  const Faces faces{&corners, t.data(), planes.data(), degenerate.data()};
+  auto found = bvh.overlapping_pairs(threads, decide, &faces);
   const std::size_t count = found.size();
   if (pairs) *pairs = std::move(found);
   return count;

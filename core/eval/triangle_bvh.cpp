@@ -8,6 +8,8 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cstdint>
 #include <cmath>
 #include <mutex>
 #include <string>
@@ -73,24 +75,59 @@ bool visit(RTCPointQueryFunctionArguments* args) {
   return false;
 }
 
+// Embree reports each overlapping pair of one scene twice, as (f, g) and
+// (g, f); only f < g is decided. The other order is tallied (count and an
+// xor of hashed pairs) to check that assumption: if the two tallies differ,
+// every report is decided instead.
 struct Pairs {
-  const std::function<bool(int, int)>* keep;
+  TriangleBvh::KeepFn keep;
+  const void* context;
+  bool both_orders = false;  // decide (g, f) reports too
   std::mutex mutex;
   std::vector<std::pair<int, int>> out;
+  std::atomic<std::uint64_t> lo_count{0}, hi_count{0}, lo_hash{0}, hi_hash{0};
 };
+
+std::uint64_t mix(int a, int b) {
+  // splitmix64's finaliser over the packed pair.
+  std::uint64_t x = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+  x ^= x >> 30;
+  x *= 0xbf58476d1ce4e5b9ULL;
+  x ^= x >> 27;
+  x *= 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
 
 void collided(void* user, RTCCollision* c, unsigned int n) {
   auto* pairs = static_cast<Pairs*>(user);
-  std::vector<std::pair<int, int>> batch;
+  std::pair<int, int> found[16];
+  int n_found = 0;
+  std::uint64_t lo = 0, hi = 0, lo_h = 0, hi_h = 0;
+  auto flush = [&] {
+    std::lock_guard<std::mutex> lock(pairs->mutex);
+    pairs->out.insert(pairs->out.end(), found, found + n_found);
+    n_found = 0;
+  };
   for (unsigned int i = 0; i < n; ++i) {
     int a = static_cast<int>(c[i].primID0), b = static_cast<int>(c[i].primID1);
     if (a == b) continue;
-    if (a > b) std::swap(a, b);
-    if ((*pairs->keep)(a, b)) batch.emplace_back(a, b);
+    if (a > b) {
+      std::swap(a, b);
+      ++hi, hi_h ^= mix(a, b);
+      if (!pairs->both_orders) continue;
+    } else {
+      ++lo, lo_h ^= mix(a, b);
+    }
+    if (pairs->keep(pairs->context, a, b)) {
+      found[n_found++] = {a, b};
+      if (n_found == 16) flush();
+    }
   }
-  if (batch.empty()) return;
-  std::lock_guard<std::mutex> lock(pairs->mutex);
-  pairs->out.insert(pairs->out.end(), batch.begin(), batch.end());
+  if (n_found) flush();
+  pairs->lo_count.fetch_add(lo, std::memory_order_relaxed);
+  pairs->hi_count.fetch_add(hi, std::memory_order_relaxed);
+  pairs->lo_hash.fetch_xor(lo_h, std::memory_order_relaxed);
+  pairs->hi_hash.fetch_xor(hi_h, std::memory_order_relaxed);
 }
 
 }  // namespace
@@ -124,6 +161,8 @@ TriangleBvh::TriangleBvh(std::vector<Triangle> triangles, int threads)
   rt_->device = rtcNewDevice(nullptr);
   if (!rt_->device) throw InvalidMesh("Embree could not start (error " + std::to_string(rtcGetDeviceError(nullptr)) + ")");
   rt_->scene = rtcNewScene(rt_->device);
+  // Medium quality: low builds faster but its looser leaves double the pairs
+  // that rtcCollide reports (measured on the bench's 1.1M faces).
   rtcSetSceneBuildQuality(rt_->scene, RTC_BUILD_QUALITY_MEDIUM);
   RTCGeometry g = rtcNewGeometry(rt_->device, RTC_GEOMETRY_TYPE_USER);
   rtcSetGeometryUserPrimitiveCount(g, static_cast<unsigned>(tris_.size()));
@@ -165,16 +204,21 @@ TriangleBvh::Hit TriangleBvh::nearest_excluding(const Vec3& p, Hit start, const 
   return q.best;
 }
 
-std::vector<std::pair<int, int>> TriangleBvh::overlapping_pairs(int threads,
-                                                               const std::function<bool(int, int)>& keep) const {
-  Pairs pairs;
-  pairs.keep = &keep;
+std::vector<std::pair<int, int>> TriangleBvh::overlapping_pairs(int threads, KeepFn keep, const void* context) const {
   tbb::task_arena arena(resolve_threads(threads));
-  arena.execute([&] { rtcCollide(rt_->scene, rt_->scene, collided, &pairs); });
-  // Batches arrive in any order and a pair may come twice.
-  std::sort(pairs.out.begin(), pairs.out.end());
-  pairs.out.erase(std::unique(pairs.out.begin(), pairs.out.end()), pairs.out.end());
-  return std::move(pairs.out);
+  for (bool both : {false, true}) {
+    Pairs pairs;
+    pairs.keep = keep;
+    pairs.context = context;
+    pairs.both_orders = both;
+    arena.execute([&] { rtcCollide(rt_->scene, rt_->scene, collided, &pairs); });
+    if (!both && (pairs.lo_count != pairs.hi_count || pairs.lo_hash != pairs.hi_hash)) continue;
+    // Batches arrive in any order (and with both_orders a pair comes twice).
+    std::sort(pairs.out.begin(), pairs.out.end());
+    pairs.out.erase(std::unique(pairs.out.begin(), pairs.out.end()), pairs.out.end());
+    return std::move(pairs.out);
+  }
+  return {};
 }
 
 }  // namespace bmd::detail
