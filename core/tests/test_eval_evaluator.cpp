@@ -7,7 +7,10 @@
 
 #include <gtest/gtest.h>
 
+#include "core/eval/closest_point.h"
+
 #include <cmath>
+#include <random>
 
 using namespace bmd;
 
@@ -136,6 +139,51 @@ TEST(EvalEvaluator, DistancesMatchBruteForce) {
       best = std::min(best, point_triangle_distance(pts[i], c[0], c[1], c[2]));
     }
     EXPECT_EQ(d[i], best) << i;
+  }
+}
+
+// The ring fast path (a clearance proves the ring's nearest face) gives the
+// same Ev bits as a brute-force minimum over all faces, for small moves that
+// take it and large ones that fall back to the BVH: 20 x 162 random points.
+// 320 faces are one summation chunk, so the sums below run in its order.
+TEST(EvalEvaluator, RingFastPathMatchesBruteForce) {
+  const Mesh clean = test::icosphere(2, 1.0);
+  Evaluator e(clean);
+  std::vector<std::array<int, 3>> corners;
+  for (auto f : clean.faces()) {
+    auto h = clean.halfedge_handle(f);
+    std::array<int, 3> c{};
+    for (int k = 0; k < 3; ++k, h = clean.next_halfedge_handle(h)) c[k] = clean.to_vertex_handle(h).idx();
+    corners.push_back(c);
+  }
+  ASSERT_LT(corners.size(), 1024u);
+  std::mt19937 rng(14);
+  for (int trial = 0; trial < 20; ++trial) {
+    const double scale = 0.002 * std::pow(1.4, trial);  // up to ~1 mean edge (0.3) and beyond
+    std::normal_distribution<double> n(0, scale);
+    Mesh cur = clean;
+    for (auto v : cur.vertices()) cur.set_point(v, cur.point(v) + Vec3(n(rng), n(rng), n(rng)));
+    const Vec3* p = cur.points();
+    const Vec3* q = clean.points();
+    std::vector<double> d2(cur.n_vertices());
+    for (std::size_t v = 0; v < d2.size(); ++v) {
+      double best = std::numeric_limits<double>::infinity();
+      for (const auto& c : corners) best = std::min(best, detail::point_triangle_distance2(p[v], q[c[0]], q[c[1]], q[c[2]]));
+      d2[v] = best;
+    }
+    double num = 0, area = 0;
+    for (const auto& c : corners) {
+      const double a = 0.5 * OpenMesh::cross(p[c[1]] - p[c[0]], p[c[2]] - p[c[0]]).norm();
+      num += a * (d2[c[0]] + d2[c[1]] + d2[c[2]]);
+      area += a;
+    }
+    EvalOptions one, two;
+    one.threads = 1;
+    two.threads = 2;
+    const auto r1 = e.evaluate(cur, one), r2 = e.evaluate(cur, two);
+    EXPECT_EQ(r1.ev, std::sqrt(num / (3 * area))) << "trial " << trial;
+    EXPECT_EQ(r1.ev, r2.ev) << "trial " << trial;
+    EXPECT_GT(r1.ev, 0);
   }
 }
 
