@@ -12,6 +12,24 @@
 
 namespace bmd::viewer {
 
+// Every job's thread: the body, then its outcome for the frame loop (an
+// error text, and whether it was a cancel), then a wake-up of the loop now
+// rather than at its next timeout.
+void Job::run(std::function<void()> body) {
+  thread_ = std::thread([this, body = std::move(body)]() mutable {
+    try {
+      body();
+    } catch (const Cancelled& e) {
+      error = e.what();
+      cancelled = true;
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    done_ = true;
+    glfwPostEmptyEvent();
+  });
+}
+
 ProgressFn Job::progress_fn() {
   return [this](float f) {
     progress_ = f;
@@ -31,51 +49,42 @@ ProgressFn Job::phase_fn(const char* name, float from, float to) {
 std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
   std::unique_ptr<Job> job(new Job(Kind::Load, "Loading " + path.filename().string()));
   Job* j = job.get();
-  j->thread_ = std::thread([j, path] {
-    try {
-      LoadResult r;
-      r.path = path;
-      LoadOptions opt;
-      // Shares of the bar measured on a 557K-vertex binary PLY.
-      opt.progress = j->phase_fn("reading", 0.f, 0.45f);
-      r.mesh = load_mesh(path, &r.report, opt);
-      if (r.mesh.n_faces() == 0) throw InvalidMesh(path.string() + ": the file has no faces to show");
-      auto check = [j] {
-        if (j->cancel_) throw Cancelled();
-      };
-      j->phase_fn("adjacency", 0.45f, 0.55f);
-      r.triangles = triangle_indices(r.mesh);
-      r.topology = std::make_shared<const MeshTopology>(build_topology(r.mesh));
-      check();
-      j->phase_fn("copy for the steps", 0.55f, 0.6f);
-      r.work = std::make_shared<Mesh>(r.mesh);
-      check();
-      j->phase_fn("normals and curvature", 0.6f, 0.75f);
-      compute_arrays(r.mesh, r.arrays, true, r.topology.get());
-      check();
-      r.workspace = std::make_shared<BilateralFilter>(r.topology);
-      const BilateralParams lists;  // the core's defaults: rho = 2 mean edges, as the viewer's default
-      const double edge = mean_edge_length(r.mesh);
-      // The lists are only a shortcut, so a failure here (out of memory, a
-      // radius that overflows) must not fail the load: the first step builds them.
-      if (std::isfinite(edge) && edge > 0) {
-        try {
-          r.workspace->prepare(r.mesh, lists, j->phase_fn("neighbour lists", 0.75f, 1.f));
-        } catch (const std::exception&) {
-          if (j->cancel_) throw;
-          r.workspace = std::make_shared<BilateralFilter>(r.topology);
-        }
+  j->run([j, path]() {
+    LoadResult r;
+    r.path = path;
+    LoadOptions opt;
+    // Shares of the bar measured on a 557K-vertex binary PLY.
+    opt.progress = j->phase_fn("reading", 0.f, 0.45f);
+    r.mesh = load_mesh(path, &r.report, opt);
+    if (r.mesh.n_faces() == 0) throw InvalidMesh(path.string() + ": the file has no faces to show");
+    auto check = [j] {
+      if (j->cancel_) throw Cancelled();
+    };
+    j->phase_fn("adjacency", 0.45f, 0.55f);
+    r.triangles = triangle_indices(r.mesh);
+    r.topology = std::make_shared<const MeshTopology>(build_topology(r.mesh));
+    check();
+    j->phase_fn("copy for the steps", 0.55f, 0.6f);
+    r.work = std::make_shared<Mesh>(r.mesh);
+    check();
+    j->phase_fn("normals and curvature", 0.6f, 0.75f);
+    compute_arrays(r.mesh, r.arrays, true, r.topology.get());
+    check();
+    r.workspace = std::make_shared<BilateralFilter>(r.topology);
+    const BilateralParams lists;  // the core's defaults: rho = 2 mean edges, as the viewer's default
+    const double edge = mean_edge_length(r.mesh);
+    // The lists are only a shortcut, so a failure here (out of memory, a
+    // radius that overflows) must not fail the load: the first step builds them.
+    if (std::isfinite(edge) && edge > 0) {
+      try {
+        r.workspace->prepare(r.mesh, lists, j->phase_fn("neighbour lists", 0.75f, 1.f));
+      } catch (const std::exception&) {
+        if (j->cancel_) throw;
+        r.workspace = std::make_shared<BilateralFilter>(r.topology);
       }
-      j->progress_ = 1.f;
-      j->load_result = std::move(r);
-    } catch (const Cancelled& e) {
-      j->error = e.what();
-      j->cancelled = true;
-    } catch (const std::exception& e) {
-      j->error = e.what();
     }
-    j->done_ = true;
-    glfwPostEmptyEvent();  // wake the frame loop now rather than at its next timeout
+    j->progress_ = 1.f;
+    j->load_result = std::move(r);
   });
   return job;
 }
@@ -89,42 +98,33 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> sta
                                                    std::to_string(target_iteration)));
   job->pane_ = pane;
   Job* j = job.get();
-  j->thread_ = std::thread([j, work = std::move(work), start = std::move(start), topo = std::move(topology),
-                            stepper = std::move(stepper), params, judge_ctx = std::move(judge_ctx),
-                            target_iteration]() mutable {
-    try {
-      StepResult r;
-      set_positions(*work, start);
-      const auto t0 = std::chrono::steady_clock::now();
-      r.stats = stepper->step(*work, params, j->progress_fn());
-      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-      r.params = params;
-      compute_arrays(*work, r.arrays, false, topo.get());
-      r.mesh = work;
-      r.positions_hash = positions_hash(*work);
-      r.before = std::move(start);
-      const double max_displacement = r.stats.max_displacement;
-      j->step_geometry = std::move(r);
-      j->geometry_ready_.store(true, std::memory_order_release);
-      glfwPostEmptyEvent();  // show the new shape, then compute the curvature
-      {
-        std::unique_lock lock(j->drawn_mutex_);
-        j->drawn_cv_.wait_for(lock, std::chrono::milliseconds(500), [j] { return j->drawn_; });
-      }
-      j->step_curvature = slot_curvature(*work, *topo);
-      // The judgement after the curvature: the shape is on screen already.
-      if (judge_ctx && !j->cancel_) {
-        j->judgement = judge(*work, *judge_ctx, target_iteration, max_displacement, ms);
-        j->judged_iteration = target_iteration;
-      }
-    } catch (const Cancelled& e) {
-      j->error = e.what();
-      j->cancelled = true;
-    } catch (const std::exception& e) {
-      j->error = e.what();
+  j->run([j, work = std::move(work), start = std::move(start), topo = std::move(topology),
+          stepper = std::move(stepper), params, judge_ctx = std::move(judge_ctx),
+          target_iteration]() mutable {
+    StepResult r;
+    set_positions(*work, start);
+    const auto t0 = std::chrono::steady_clock::now();
+    r.stats = stepper->step(*work, params, j->progress_fn());
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    r.params = params;
+    compute_arrays(*work, r.arrays, false, topo.get());
+    r.mesh = work;
+    r.positions_hash = positions_hash(*work);
+    r.before = std::move(start);
+    const double max_displacement = r.stats.max_displacement;
+    j->step_geometry = std::move(r);
+    j->geometry_ready_.store(true, std::memory_order_release);
+    glfwPostEmptyEvent();  // show the new shape, then compute the curvature
+    {
+      std::unique_lock lock(j->drawn_mutex_);
+      j->drawn_cv_.wait_for(lock, std::chrono::milliseconds(500), [j] { return j->drawn_; });
     }
-    j->done_ = true;
-    glfwPostEmptyEvent();  // wake the frame loop now rather than at its next timeout
+    j->step_curvature = slot_curvature(*work, *topo);
+    // The judgement after the curvature: the shape is on screen already.
+    if (judge_ctx && !j->cancel_) {
+      j->judgement = judge(*work, *judge_ctx, target_iteration, max_displacement, ms);
+      j->judged_iteration = target_iteration;
+    }
   });
   return job;
 }
@@ -132,30 +132,21 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> sta
 std::unique_ptr<Job> Job::reference(const std::filesystem::path& path, std::shared_ptr<const Mesh> current) {
   std::unique_ptr<Job> job(new Job(Kind::Reference, "Loading reference " + path.filename().string()));
   Job* j = job.get();
-  j->thread_ = std::thread([j, path, current = std::move(current)] {
-    try {
-      LoadOptions opt;
-      opt.progress = j->phase_fn("reading", 0.f, 0.7f);
-      Mesh ref = load_mesh(path, nullptr, opt);
-      j->phase_fn("BVH", 0.7f, 1.f);
-      auto ev = std::make_shared<const Evaluator>(ref);
-      if (!ev->same_connectivity(*current))
-        j->reference_notes.push_back("other connectivity (" + std::to_string(ref.n_vertices()) + " vertices, " +
-                                     std::to_string(ref.n_faces()) + " faces against " +
-                                     std::to_string(current->n_vertices()) + " and " +
-                                     std::to_string(current->n_faces()) +
-                                     "): surface distances only, as fractions of its bounding-box diagonal");
-      if (std::string w = ev->units_warning(*current); !w.empty()) j->reference_notes.push_back(w);
-      j->reference_path = path;
-      j->reference_result = std::move(ev);
-    } catch (const Cancelled& e) {
-      j->error = e.what();
-      j->cancelled = true;
-    } catch (const std::exception& e) {
-      j->error = e.what();
-    }
-    j->done_ = true;
-    glfwPostEmptyEvent();
+  j->run([j, path, current = std::move(current)]() {
+    LoadOptions opt;
+    opt.progress = j->phase_fn("reading", 0.f, 0.7f);
+    Mesh ref = load_mesh(path, nullptr, opt);
+    j->phase_fn("BVH", 0.7f, 1.f);
+    auto ev = std::make_shared<const Evaluator>(ref);
+    if (!ev->same_connectivity(*current))
+      j->reference_notes.push_back("other connectivity (" + std::to_string(ref.n_vertices()) + " vertices, " +
+                                   std::to_string(ref.n_faces()) + " faces against " +
+                                   std::to_string(current->n_vertices()) + " and " +
+                                   std::to_string(current->n_faces()) +
+                                   "): surface distances only, as fractions of its bounding-box diagonal");
+    if (std::string w = ev->units_warning(*current); !w.empty()) j->reference_notes.push_back(w);
+    j->reference_path = path;
+    j->reference_result = std::move(ev);
   });
   return job;
 }
@@ -166,15 +157,9 @@ std::unique_ptr<Job> Job::evaluate(std::shared_ptr<const Mesh> mesh, std::shared
                                                        " at iteration " + std::to_string(iteration)));
   job->pane_ = pane;
   Job* j = job.get();
-  j->thread_ = std::thread([j, mesh = std::move(mesh), ctx = std::move(ctx), iteration] {
-    try {
-      j->judgement = judge(*mesh, *ctx, iteration, kNotComputed, kNotComputed);
-      j->judged_iteration = iteration;
-    } catch (const std::exception& e) {
-      j->error = e.what();
-    }
-    j->done_ = true;
-    glfwPostEmptyEvent();
+  j->run([j, mesh = std::move(mesh), ctx = std::move(ctx), iteration]() {
+    j->judgement = judge(*mesh, *ctx, iteration, kNotComputed, kNotComputed);
+    j->judged_iteration = iteration;
   });
   return job;
 }

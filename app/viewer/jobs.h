@@ -18,6 +18,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -112,6 +113,7 @@ class Job {
  private:
   Job(Kind k, std::string label) : kind_(k), label_(std::move(label)) {}
   ProgressFn progress_fn();
+  void run(std::function<void()> body);  // starts the worker thread
   // Progress of one phase mapped into [from, to] of the bar.
   ProgressFn phase_fn(const char* name, float from, float to);
 

@@ -3,6 +3,7 @@
 // one place where new positions are written back.
 #pragma once
 
+#include "core/errors.h"
 #include "core/mesh.h"
 #include "core/progress.h"
 #include "core/smoothing.h"
@@ -46,6 +47,28 @@ void report(const ProgressFn& fn, float f);
 // Parameter checks: throw InvalidArgument "<name> must be <rule> (got <v>)".
 void require(bool ok, const std::string& name, const std::string& rule, double value);
 void require_iterations(int iterations);
+
+// The one-call form of a method: `iterations` steps of a fresh Stepper on
+// `mesh`, each a slice of `progress`; all or nothing (a cancel or a failed
+// step restores the positions). `check(params)` runs first (found by ADL
+// or in namespace bmd, beside each method's parameters).
+template <class Stepper, class Params>
+auto run_steps(Mesh& mesh, const Params& params, int iterations, const ProgressFn& progress) {
+  require_iterations(iterations);
+  const std::vector<Vec3> original = positions(mesh);
+  Stepper stepper(mesh);
+  decltype(stepper.step(mesh, params, progress)) last{};
+  try {
+    for (int i = 0; i < iterations; ++i)
+      last = stepper.step(mesh, params,
+                          progress_slice(progress, static_cast<float>(i) / static_cast<float>(iterations),
+                                         static_cast<float>(i + 1) / static_cast<float>(iterations)));
+  } catch (const Error&) {
+    set_positions(mesh, original);
+    throw;
+  }
+  return last;
+}
 
 // Mean edge for the *_edges fields; throws InvalidMesh if it is not positive.
 double measured_mean_edge(const Mesh& mesh, const char* who);

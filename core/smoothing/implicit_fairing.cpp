@@ -247,21 +247,8 @@ ImplicitFairingStats ImplicitFairing::step(Mesh& mesh, const ImplicitFairingPara
 
 ImplicitFairingStats implicit_fairing(Mesh& mesh, const ImplicitFairingParams& params, int iterations,
                                       const ProgressFn& progress) {
-  detail::require_iterations(iterations);
   check(params);
-  const std::vector<Vec3> original = positions(mesh);
-  ImplicitFairing fairing(mesh);
-  ImplicitFairingStats last;
-  try {
-    for (int i = 0; i < iterations; ++i)
-      last = fairing.step(mesh, params,
-                          detail::progress_slice(progress, static_cast<float>(i) / static_cast<float>(iterations),
-                                                 static_cast<float>(i + 1) / static_cast<float>(iterations)));
-  } catch (const Error&) {
-    set_positions(mesh, original);  // cancelled or failed: all or nothing
-    throw;
-  }
-  return last;
+  return detail::run_steps<ImplicitFairing>(mesh, params, iterations, progress);  // a failed solve: all or nothing
 }
 
 }  // namespace bmd

@@ -60,21 +60,8 @@ void check(const TaubinParams& p) {
 
 template <class Params>
 SmoothingStats run_iterations(Mesh& mesh, const Params& params, int iterations, const ProgressFn& progress) {
-  detail::require_iterations(iterations);
   check(params);
-  const std::vector<Vec3> original = positions(mesh);
-  LaplacianSmoother smoother(mesh);
-  SmoothingStats last;
-  try {
-    for (int i = 0; i < iterations; ++i)
-      last = smoother.step(mesh, params,
-                           detail::progress_slice(progress, static_cast<float>(i) / static_cast<float>(iterations),
-                                                  static_cast<float>(i + 1) / static_cast<float>(iterations)));
-  } catch (const Cancelled&) {
-    set_positions(mesh, original);  // the one-call form is one operation: all or nothing
-    throw;
-  }
-  return last;
+  return detail::run_steps<LaplacianSmoother>(mesh, params, iterations, progress);
 }
 
 }  // namespace

@@ -152,21 +152,8 @@ NormalBilateralStats NormalBilateralFilter::step(Mesh& mesh, const NormalBilater
 
 NormalBilateralStats normal_bilateral_denoise(Mesh& mesh, const NormalBilateralParams& params, int iterations,
                                               const ProgressFn& progress) {
-  detail::require_iterations(iterations);
   check(params);
-  const std::vector<Vec3> original = positions(mesh);
-  NormalBilateralFilter filter(mesh);
-  NormalBilateralStats last;
-  try {
-    for (int i = 0; i < iterations; ++i)
-      last = filter.step(mesh, params,
-                         detail::progress_slice(progress, static_cast<float>(i) / static_cast<float>(iterations),
-                                                static_cast<float>(i + 1) / static_cast<float>(iterations)));
-  } catch (const Cancelled&) {
-    set_positions(mesh, original);
-    throw;
-  }
-  return last;
+  return detail::run_steps<NormalBilateralFilter>(mesh, params, iterations, progress);
 }
 
 }  // namespace bmd
