@@ -112,7 +112,7 @@ void Viewer::poll_job() {
       opt_.bench_frames > 0 && (s_.script.step_frame_t0 >= 0 || s_.script.overlay_frame_t0 >= 0 || first_unsettled);
   if (!w.job && s_.doc.has_mesh() && (w.playing || w.run_remaining > 0) && !bench_hold) {
     if (w.run_remaining > 0) --w.run_remaining;
-    if (!start_step()) {
+    if (!start_step(true)) {
       w.playing = false;
       w.run_remaining = 0;
     }
@@ -171,7 +171,8 @@ void Viewer::start_reference(const std::filesystem::path& path) {
 // Play and Run N stop by themselves when the chosen rule fires on the pane's
 // records, and go back to the iteration the rule keeps (undoable).
 void Viewer::apply_stop_rule(Slot pane) {
-  if (!(s_.work.playing || s_.work.run_remaining > 0) || pane != s_.doc.active()) return;
+  // Steps of Play or Run N, the last one of a Run included.
+  if (!s_.work.auto_step || pane != s_.doc.active()) return;
   StopRule rule;
   rule.on_self_intersections = s_.judge.stop_on_self_intersections && s_.judge.self_intersections;
   rule.probe_relative_change = s_.judge.stop_on_probe ? double(s_.judge.probe_change) : 0.0;
@@ -258,7 +259,8 @@ void Viewer::sync_document() {
     if (c.curvature[i] || (judged_overlay && c.judged[i]) || (moved_overlay && c.geometry[i])) recolor_slot(Slot(i));
 }
 
-bool Viewer::start_step() {
+bool Viewer::start_step(bool automatic) {
+  s_.work.auto_step = automatic;
   if (s_.work.job && s_.work.job->kind() == Job::Kind::Evaluate) {
     ++s_.work.run_remaining;  // after the judgement in progress
     return true;

@@ -478,6 +478,16 @@ void Viewer::ui_judge_tab() {
   ImGui::TextDisabled(s_.pick.centre ? "probe: σs re-measured at the pick" : "probe: pick a point to measure noise");
   ImGui::Separator();
 
+  // Both panes at a glance ("which is better here"), then the active one in full.
+  if (s_.judge.evaluator) {
+    auto theta_of = [&](Slot p) {
+      const auto r = s_.doc.records(p);
+      return (!r.empty() && r.back().iteration == s_.doc.iteration(p)) ? r.back().theta_deg : std::nan("");
+    };
+    const double ta = theta_of(Slot::Before), tb = theta_of(Slot::After);
+    ImGui::Text("θ  A: %s   B: %s", std::isnan(ta) ? "—" : (std::to_string(ta).substr(0, 6) + "°").c_str(),
+                std::isnan(tb) ? "—" : (std::to_string(tb).substr(0, 6) + "°").c_str());
+  }
   const Slot sl = s_.doc.active();
   const auto recs = s_.doc.records(sl);
   const IterationRecord* cur = (!recs.empty() && recs.back().iteration == s_.doc.iteration()) ? &recs.back() : nullptr;

@@ -141,6 +141,7 @@ struct WorkState {
   int run_n = 10;
   int run_remaining = 0;
   bool playing = false;
+  bool auto_step = false;  // the running step was started by Play or Run N (the stop rules apply)
   bool step_geometry_shown = false;  // the running step's geometry is in; its curvature is pending
   bool job_finished = false;         // a job delivered: draw a frame now
 };
@@ -255,7 +256,7 @@ class Viewer {
   void poll_job();
   void start_load(const std::filesystem::path& path);
   void apply_load(LoadResult&& r);
-  bool start_step();
+  bool start_step(bool automatic = false);  // automatic: Play or Run N asked
   void apply_step_geometry(Slot pane, StepResult&& r);
   void apply_step_curvature(Slot pane, std::vector<float>&& curvature);
   void undo();
