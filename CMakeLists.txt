@@ -52,6 +52,7 @@ if(BMD_BUILD_VIEWER)
   include(glm)
   include(epoxy)
   include(stb)
+  include(meshoptimizer)
   add_subdirectory(app/viewer)
 endif()
 

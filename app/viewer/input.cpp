@@ -24,11 +24,11 @@ void Viewer::process_input() {
     for (std::size_t i = 0; i < rects.size(); ++i) {
       const Rect& r = rects[i];
       if (!r.contains(c)) continue;
-      const Mesh& m = s_.doc.mesh(view_slot(i));
       Camera& cam = view_camera(i);
-      auto hit = pick(m, s_.doc.triangles(), cam.ray(c, r));
+      auto hit = pick_ray(view_slot(i), cam.ray(c, r));
       glm::dvec3 anchor = hit ? hit->point : cam.on_view_plane(c, r, cam.target);
       cam.zoom_toward(anchor, std::pow(0.87, double(io.MouseWheel)));
+      s_.view.camera_moved_at = glfwGetTime();
     }
   }
   if (!s_.input.dropped.empty()) {
@@ -45,10 +45,35 @@ std::optional<Hit> Viewer::pick_at(glm::vec2 c, Slot* slot_out, Rect* rect_out) 
     Slot slot = view_slot(i);
     if (slot_out) *slot_out = slot;
     if (rect_out) *rect_out = rects[i];
-    const Mesh& m = s_.doc.mesh(slot);
-    return pick(m, s_.doc.triangles(), view_camera(i).ray(c, rects[i]));
+    return pick_ray(slot, view_camera(i).ray(c, rects[i]));
   }
   return std::nullopt;
+}
+
+PickKey Viewer::pick_key(Slot slot) const {
+  const auto& tris = s_.doc.triangles();
+  return {s_.doc.topology().id, tris.data(), tris.size() / 3, s_.doc.pane(slot).positions_hash};
+}
+
+std::optional<Hit> Viewer::pick_ray(Slot slot, const Ray& ray) {
+  return pickers_[int(slot)].pick(s_.doc.mesh(slot), s_.doc.triangles(), pick_key(slot), ray);
+}
+
+// Idle: bring the BVHs of the panes on screen up to date on their own thread
+// (a build after a load, a refit after a step), so the next pick does not
+// wait. Not while a job runs: it has the CPU.
+void Viewer::prewarm_picking() {
+  if (!s_.doc.has_mesh() || s_.work.job) return;
+  auto rects = view_rects(view_area_fb());
+  for (std::size_t i = 0; i < rects.size(); ++i) {
+    const Slot slot = view_slot(i);
+    pickers_[int(slot)].update(s_.doc.mesh(slot), s_.doc.triangles(), pick_key(slot));
+  }
+}
+
+bool Viewer::camera_moving() const {
+  const bool dragging = s_.input.drag == DragMode::Rotate || s_.input.drag == DragMode::Pan;
+  return dragging || glfwGetTime() - s_.view.camera_moved_at < 0.15;
 }
 
 void Viewer::handle_event(const InputEvent& e) {
@@ -148,8 +173,14 @@ void Viewer::update_drag() {
   glm::vec2 c = cursor_fb();
   if (c == s_.input.drag_last) return;
   switch (s_.input.drag) {
-    case DragMode::Rotate: view_camera(s_.input.drag_view).rotate(s_.input.drag_last, c, s_.input.drag_rect); break;
-    case DragMode::Pan: view_camera(s_.input.drag_view).pan(c - s_.input.drag_last, s_.input.drag_rect); break;
+    case DragMode::Rotate:
+      view_camera(s_.input.drag_view).rotate(s_.input.drag_last, c, s_.input.drag_rect);
+      s_.view.camera_moved_at = glfwGetTime();
+      break;
+    case DragMode::Pan:
+      view_camera(s_.input.drag_view).pan(c - s_.input.drag_last, s_.input.drag_rect);
+      s_.view.camera_moved_at = glfwGetTime();
+      break;
     case DragMode::Pick: update_pick(c); break;
     case DragMode::None: break;
   }
@@ -159,9 +190,8 @@ void Viewer::update_drag() {
 void Viewer::update_pick(glm::vec2 c) {
   PickState& p = s_.pick;
   if (!p.centre) return;
-  const Mesh& m = s_.doc.mesh(p.slot);
   const Camera& cam = view_camera(s_.input.drag_view);
-  auto hit = pick(m, s_.doc.triangles(), cam.ray(c, s_.input.drag_rect));
+  auto hit = pick_ray(p.slot, cam.ray(c, s_.input.drag_rect));
   // On the surface where there is one; where the cursor leaves the mesh, on
   // the view-aligned plane through the centre.
   glm::dvec3 end = hit ? hit->point : cam.on_view_plane(c, s_.input.drag_rect, p.centre->point);

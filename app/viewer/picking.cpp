@@ -1,6 +1,12 @@
 #include "picking.h"
 
+#include <embree3/rtcore.h>
+
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <limits>
 
 namespace bmd::viewer {
@@ -24,25 +30,200 @@ bool intersect_triangle(const Ray& ray, const glm::dvec3& a, const glm::dvec3& b
   return t > 0;
 }
 
-std::optional<Hit> pick(const Mesh& mesh, std::span<const std::uint32_t> triangles, const Ray& ray) {
+namespace {
+
+struct Corners {
+  glm::dvec3 a, b, c;
+};
+
+Corners corners(const Mesh& mesh, std::span<const std::uint32_t> triangles, std::size_t f) {
+  auto at = [&](std::size_t k) { return to_glm(mesh.point(Mesh::VertexHandle(int(triangles[3 * f + k])))); };
+  return {at(0), at(1), at(2)};
+}
+
+// The exact test of face f: its hit, if the ray crosses it in front of the origin.
+std::optional<Hit> exact_hit(const Mesh& mesh, std::span<const std::uint32_t> triangles, const Ray& ray,
+                             std::size_t f) {
+  const Corners k = corners(mesh, triangles, f);
+  double t, u, v;
+  if (!intersect_triangle(ray, k.a, k.b, k.c, t, u, v)) return std::nullopt;
+  Hit h;
+  h.t = t;
+  h.face = int(f);
+  h.bary = {1 - u - v, u, v};
+  h.point = k.a * h.bary.x + k.b * h.bary.y + k.c * h.bary.z;
+  return h;
+}
+
+// The brute force's order: nearer, or as near with a smaller face index.
+bool better(const Hit& h, const Hit& best) { return h.t < best.t || (h.t == best.t && h.face < best.face); }
+
+// What a ray's filter callback works with: the exact best hit so far, and
+// Embree's own nearest hit for the rare ray that only the float test sees
+// (through a shared edge, where double and float round differently).
+struct Query {
+  const Mesh* mesh;
+  std::span<const std::uint32_t> triangles;
+  Ray ray;
+  Hit best;
+  Hit float_best;
+};
+
+// Embree passes the context to the filter; the query rides behind it.
+struct QueryContext {
+  RTCIntersectContext context;
+  Query* query;
+};
+
+// Called for every triangle Embree's float test hits. Each is confirmed in
+// double and then rejected, so that traversal goes on along the whole ray:
+// a float t that rounds past a nearer double t can never prune the right
+// face. A ray crosses the surface a few times, so this costs little.
+void confirm_in_double(const RTCFilterFunctionNArguments* args) {
+  Query& q = *reinterpret_cast<const QueryContext*>(args->context)->query;
+  const unsigned f = RTCHitN_primID(args->hit, args->N, 0);
+  if (auto h = exact_hit(*q.mesh, q.triangles, q.ray, f)) {
+    if (better(*h, q.best)) q.best = *h;
+  } else {
+    const double t = RTCRayN_tfar(args->ray, args->N, 0);
+    if (t < q.float_best.t) {
+      // Embree's barycentrics, clamped into the triangle; the point from the
+      // double corners.
+      double u = std::clamp(double(RTCHitN_u(args->hit, args->N, 0)), 0.0, 1.0);
+      double v = std::clamp(double(RTCHitN_v(args->hit, args->N, 0)), 0.0, 1.0 - u);
+      const Corners k = corners(*q.mesh, q.triangles, f);
+      q.float_best.face = int(f);
+      q.float_best.bary = {1 - u - v, u, v};
+      q.float_best.point = k.a * (1 - u - v) + k.b * u + k.c * v;
+      q.float_best.t = t;
+    }
+  }
+  args->valid[0] = 0;
+}
+
+}  // namespace
+
+std::optional<Hit> pick_brute_force(const Mesh& mesh, std::span<const std::uint32_t> triangles, const Ray& ray) {
   Hit best;
   best.t = std::numeric_limits<double>::infinity();
   const std::size_t n = triangles.size() / 3;
-  for (std::size_t f = 0; f < n; ++f) {
-    const auto ia = triangles[3 * f], ib = triangles[3 * f + 1], ic = triangles[3 * f + 2];
-    glm::dvec3 a = to_glm(mesh.point(Mesh::VertexHandle(int(ia))));
-    glm::dvec3 b = to_glm(mesh.point(Mesh::VertexHandle(int(ib))));
-    glm::dvec3 c = to_glm(mesh.point(Mesh::VertexHandle(int(ic))));
-    double t, u, v;
-    if (intersect_triangle(ray, a, b, c, t, u, v) && t < best.t) {
-      best.t = t;
-      best.face = int(f);
-      best.bary = {1 - u - v, u, v};
-      best.point = a * best.bary.x + b * best.bary.y + c * best.bary.z;
-    }
-  }
+  for (std::size_t f = 0; f < n; ++f)
+    if (auto h = exact_hit(mesh, triangles, ray, f); h && better(*h, best)) best = *h;
   if (best.face < 0) return std::nullopt;
   return best;
+}
+
+struct PickScene::Embree {
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  RTCGeometry geometry = nullptr;  // attached to `scene`; the scene holds the reference
+  ~Embree() {
+    if (scene) rtcReleaseScene(scene);
+    if (device) rtcReleaseDevice(device);
+  }
+};
+
+PickScene::PickScene() : rt_(std::make_unique<Embree>()) {}
+
+PickScene::~PickScene() { wait(); }
+
+void PickScene::wait() {
+  if (!work_.valid()) return;
+  last_ms_ = work_.get();
+  last_refit_ = pending_refit_;
+  if (rt_->device && rtcGetDeviceError(rt_->device) != RTC_ERROR_NONE) {
+    // Out of memory, most likely: picking falls back to the brute force.
+    std::fprintf(stderr, "bmd-studio: Embree could not build the picking BVH; picking tests every triangle\n");
+    built_ = false;
+  }
+}
+
+bool PickScene::ready(const PickKey& key) const {
+  if (!built_ || !(key == key_)) return false;
+  return !work_.valid() || work_.wait_for(std::chrono::seconds(0)) == std::future_status::ready;
+}
+
+void PickScene::update(const Mesh& mesh, std::span<const std::uint32_t> triangles, const PickKey& key) {
+  if (built_ && key == key_) return;  // there, or on its way
+  wait();
+  Embree& e = *rt_;
+  if (!e.device) {
+    e.device = rtcNewDevice(nullptr);
+    if (!e.device) {
+      std::fprintf(stderr, "bmd-studio: Embree could not start; picking tests every triangle\n");
+      return;
+    }
+  }
+  const std::size_t nv = mesh.n_vertices(), nf = triangles.size() / 3;
+  const bool refit = built_ && key.connectivity == key_.connectivity && key.triangles == key_.triangles &&
+                     key.n_triangles == key_.n_triangles && e.geometry;
+  if (!refit) {
+    if (e.scene) rtcReleaseScene(e.scene);
+    e.scene = rtcNewScene(e.device);
+    // Robust: a ray through a shared edge or vertex hits at least one of its faces.
+    rtcSetSceneFlags(e.scene, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_DYNAMIC);
+    e.geometry = rtcNewGeometry(e.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    // Refit quality: later commits with new positions keep the tree and
+    // recompute its boxes.
+    rtcSetGeometryBuildQuality(e.geometry, RTC_BUILD_QUALITY_REFIT);
+    auto* idx = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
+        e.geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), nf));
+    if (idx) std::memcpy(idx, triangles.data(), 3 * nf * sizeof(std::uint32_t));
+    rtcSetNewGeometryBuffer(e.geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), nv);
+    rtcSetGeometryIntersectFilterFunction(e.geometry, confirm_in_double);
+    rtcAttachGeometry(e.scene, e.geometry);
+    rtcReleaseGeometry(e.geometry);  // the scene keeps it
+  }
+  auto* pos = static_cast<float*>(rtcGetGeometryBufferData(e.geometry, RTC_BUFFER_TYPE_VERTEX, 0));
+  if (!pos) {
+    built_ = false;
+    std::fprintf(stderr, "bmd-studio: Embree could not allocate the picking BVH; picking tests every triangle\n");
+    return;
+  }
+  const Vec3* pts = mesh.points();
+  for (std::size_t i = 0; i < nv; ++i)
+    for (int k = 0; k < 3; ++k) pos[3 * i + k] = float(pts[i][k]);
+  if (refit) rtcUpdateGeometryBuffer(e.geometry, RTC_BUFFER_TYPE_VERTEX, 0);
+  rtcCommitGeometry(e.geometry);
+  key_ = key;
+  built_ = true;
+  pending_refit_ = refit;
+  RTCScene scene = e.scene;
+  work_ = std::async(std::launch::async, [scene] {
+    const auto t0 = std::chrono::steady_clock::now();
+    rtcCommitScene(scene);
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  });
+}
+
+std::optional<Hit> PickScene::pick(const Mesh& mesh, std::span<const std::uint32_t> triangles, const PickKey& key,
+                                   const Ray& ray) {
+  update(mesh, triangles, key);
+  wait();
+  if (!built_) return pick_brute_force(mesh, triangles, ray);
+  Query q{&mesh, triangles, ray, {}, {}};
+  q.best.t = q.float_best.t = std::numeric_limits<double>::infinity();
+  QueryContext qc;
+  rtcInitIntersectContext(&qc.context);
+  qc.query = &q;
+  RTCRayHit rh{};
+  rh.ray.org_x = float(ray.origin.x);
+  rh.ray.org_y = float(ray.origin.y);
+  rh.ray.org_z = float(ray.origin.z);
+  rh.ray.dir_x = float(ray.dir.x);
+  rh.ray.dir_y = float(ray.dir.y);
+  rh.ray.dir_z = float(ray.dir.z);
+  rh.ray.tnear = 0.f;
+  rh.ray.tfar = std::numeric_limits<float>::infinity();
+  rh.ray.mask = ~0u;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(rt_->scene, &qc.context, &rh);
+  // The float-only hit counts where it is clearly in front of every exact
+  // one (its t is good to float precision only).
+  const bool float_in_front = q.float_best.face >= 0 && q.float_best.t < q.best.t * (1 - 1e-5);
+  if (q.best.face >= 0 && !float_in_front) return q.best;
+  if (q.float_best.face >= 0) return q.float_best;
+  return std::nullopt;
 }
 
 }  // namespace bmd::viewer

@@ -1,4 +1,7 @@
-// Exact ray-triangle picking on the CPU (core has no spatial queries for rays).
+// Ray picking on the CPU, GL-free: an Embree BVH over the triangles in float
+// finds the candidates, and every candidate is confirmed in double against
+// the mesh, so a hit is the exact brute-force answer (same face, same t, same
+// barycentrics) wherever Embree's float test agrees that the ray crosses it.
 #pragma once
 
 #include "camera.h"
@@ -6,6 +9,8 @@
 #include "core/mesh.h"
 
 #include <cstdint>
+#include <future>
+#include <memory>
 #include <optional>
 #include <span>
 
@@ -17,16 +22,64 @@ struct Hit {
   int face = -1;
   glm::dvec3 bary{0};   // weights of the face's corners in halfedge order
   glm::dvec3 point{0};  // model space
-  double t = 0;         // distance along the ray
+  double t = 0;         // distance along the ray (model units; the ray's direction is unit length)
 };
 
-// Nearest hit of the ray with the triangles (3 vertex indices each, face order).
-// Brute force: ~70k triangles cost well under a millisecond, which is cheaper
-// than keeping a BVH in sync with every filter step.
-std::optional<Hit> pick(const Mesh& mesh, std::span<const std::uint32_t> triangles, const Ray& ray);
+// Nearest hit of the ray with the triangles (3 mesh vertex indices each, face
+// order) by testing every triangle: the reference the BVH is tested against.
+std::optional<Hit> pick_brute_force(const Mesh& mesh, std::span<const std::uint32_t> triangles, const Ray& ray);
 
 // Möller-Trumbore; returns t and barycentrics (of b, c) on a hit in front of the origin.
 bool intersect_triangle(const Ray& ray, const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c,
                         double& t, double& u, double& v);
+
+// What a PickScene's BVH was built from: a connectivity and a version of the
+// positions. A new connectivity (id, data or size) builds the BVH anew; only
+// new positions refit it (same tree, new boxes: cheap, and a filter step moves
+// vertices by a fraction of an edge, so the tree stays good).
+struct PickKey {
+  std::uint64_t connectivity = 0;  // e.g. MeshTopology::id
+  const void* triangles = nullptr;
+  std::size_t n_triangles = 0;
+  std::uint64_t positions = 0;     // e.g. the pane's positions hash
+  bool operator==(const PickKey&) const = default;
+};
+
+// One mesh's BVH, kept across frames. Not thread-safe: one thread calls it
+// (the frame loop); builds and refits run on a thread of their own.
+class PickScene {
+ public:
+  PickScene();
+  ~PickScene();
+  PickScene(const PickScene&) = delete;
+  PickScene& operator=(const PickScene&) = delete;
+
+  // Starts bringing the BVH up to `key` unless it is there or on its way:
+  // copies the positions (and, for a build, the triangles) now, and builds or
+  // refits on a worker thread, so the caller neither waits nor needs to keep
+  // `mesh` alive. A later pick waits for the work if it is not done yet.
+  void update(const Mesh& mesh, std::span<const std::uint32_t> triangles, const PickKey& key);
+
+  // Nearest hit (as pick_brute_force) of the ray with `mesh`, whose
+  // connectivity and positions `key` names; updates the BVH first if needed.
+  std::optional<Hit> pick(const Mesh& mesh, std::span<const std::uint32_t> triangles, const PickKey& key,
+                          const Ray& ray);
+
+  bool ready(const PickKey& key) const;  // built for `key` and not working
+  // Time of the last build or refit on the worker (ms) and which it was.
+  double last_update_ms() const { return last_ms_; }
+  bool last_update_was_refit() const { return last_refit_; }
+
+ private:
+  struct Embree;
+  void wait();
+  std::unique_ptr<Embree> rt_;
+  std::future<double> work_;  // the running build or refit: its time in ms
+  PickKey key_;               // what the BVH holds (or will, once work_ is done)
+  bool built_ = false;
+  double last_ms_ = 0;
+  bool last_refit_ = false;
+  bool pending_refit_ = false;
+};
 
 }  // namespace bmd::viewer

@@ -5,6 +5,10 @@
 #include "core/bilateral.h"
 #include "core/curvature.h"
 
+#include <meshoptimizer.h>
+
+#include <chrono>
+
 namespace bmd::viewer {
 
 void to_slot_order(const MeshTopology& topology, std::span<const float> mesh_order, std::size_t components,
@@ -51,6 +55,38 @@ std::vector<int> slots_of_vertices(const MeshTopology& topology) {
   std::vector<int> slot(topology.order.size());
   for (std::size_t s = 0; s < topology.order.size(); ++s) slot[std::size_t(topology.order[s])] = int(s);
   return slot;
+}
+
+std::vector<std::uint32_t> plain_indices(const MeshTopology& topology) {
+  std::vector<std::uint32_t> indices(3 * topology.faces.size());
+  for (std::size_t f = 0; f < topology.faces.size(); ++f)
+    for (int k = 0; k < 3; ++k) indices[3 * f + std::size_t(k)] = std::uint32_t(topology.faces[f][std::size_t(k)]);
+  return indices;
+}
+
+DrawIndices draw_indices(const MeshTopology& topology, std::span<const float> positions,
+                         std::size_t proxy_triangles) {
+  const auto t0 = std::chrono::steady_clock::now();
+  DrawIndices d;
+  const std::vector<std::uint32_t> plain = plain_indices(topology);
+  const std::size_t nv = topology.order.size();
+  // meshopt keeps each triangle's corner order, so faces keep their facing.
+  d.full.resize(plain.size());
+  meshopt_optimizeVertexCache(d.full.data(), plain.data(), plain.size(), nv);
+  if (topology.faces.size() > proxy_triangles && positions.size() == 3 * nv) {
+    std::vector<std::uint32_t> simple(d.full.size());
+    float error = 0;
+    // Up to 2 % of the extent: loose enough to reach the target on a dense
+    // scan; the proxy is only seen while the view moves.
+    const std::size_t n = meshopt_simplify(simple.data(), d.full.data(), d.full.size(), positions.data(), nv,
+                                           3 * sizeof(float), 3 * proxy_triangles, 0.02f, 0, &error);
+    simple.resize(n);
+    d.proxy.resize(n);
+    meshopt_optimizeVertexCache(d.proxy.data(), simple.data(), n, nv);
+    d.proxy_error = error;
+  }
+  d.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return d;
 }
 
 std::vector<std::uint32_t> triangle_indices(const Mesh& mesh) {

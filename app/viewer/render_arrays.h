@@ -43,6 +43,28 @@ void to_slot_order(const MeshTopology& topology, std::span<const float> mesh_ord
 // Slot of each mesh vertex (the inverse of MeshTopology::order).
 std::vector<int> slots_of_vertices(const MeshTopology& topology);
 
+// The renderer's index buffers, in slot indices, built with meshoptimizer off
+// the frame loop. `full` is every face in vertex-cache order (llvmpipe shades
+// vertices in runs of ~1024 indices through a small cache keyed by index, so
+// reuse within a run saves most vertex work); `proxy` is a simplification of
+// it to about `proxy_triangles` faces over the same vertices, empty when the
+// mesh has no more faces than that. The proxy's indices refer to the full
+// vertex buffer, so it follows every step's positions and colours with no
+// work of its own; only a new mesh rebuilds it.
+inline constexpr std::size_t kProxyTriangles = 300'000;  // the proxy's target size
+
+struct DrawIndices {
+  std::vector<std::uint32_t> full, proxy;
+  double proxy_error = 0;  // meshopt's deviation, relative to the mesh extent
+  double ms = 0;           // time to build both
+};
+// Faces flattened as they are in `topology` (what is drawn until the
+// optimised order is ready).
+std::vector<std::uint32_t> plain_indices(const MeshTopology& topology);
+// `positions`: xyz per slot, the mesh the proxy simplifies.
+DrawIndices draw_indices(const MeshTopology& topology, std::span<const float> positions,
+                         std::size_t proxy_triangles);
+
 // Corners of every face in halfedge order (the order picking's barycentric
 // weights refer to), index = mesh vertex.
 std::vector<std::uint32_t> triangle_indices(const Mesh& mesh);

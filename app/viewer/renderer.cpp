@@ -1,5 +1,6 @@
 #include "renderer.h"
 
+#include "render_arrays.h"
 #include "shader_sources.h"
 
 #include <glm/gtc/type_ptr.hpp>
@@ -79,6 +80,7 @@ Renderer::~Renderer() {
     glDeleteVertexArrays(1, &m.vao);
   }
   glDeleteBuffers(1, &ebo_);
+  glDeleteBuffers(1, &proxy_ebo_);
   glDeleteBuffers(1, &marker_vbo_);
   glDeleteVertexArrays(1, &marker_vao_);
   glDeleteVertexArrays(1, &empty_vao_);
@@ -100,6 +102,7 @@ bool Renderer::init(std::string& error) {
 
   glGenVertexArrays(1, &empty_vao_);
   glGenBuffers(1, &ebo_);
+  glGenBuffers(1, &proxy_ebo_);
   for (auto& m : meshes_) {
     glGenVertexArrays(1, &m.vao);
     GLuint bufs[4];
@@ -130,29 +133,27 @@ bool Renderer::init(std::string& error) {
 }
 
 void Renderer::set_topology(const MeshTopology& topology) {
-  const std::size_t nv = topology.order.size(), nf = topology.faces.size();
+  const std::size_t nv = topology.order.size();
   n_vertices_ = nv;
-  // Counting sort by lowest corner slot: stable, linear.
-  std::vector<std::uint32_t> start(nv + 1, 0);
-  auto lowest = [&](const std::array<int, 3>& f) { return std::uint32_t(std::min({f[0], f[1], f[2]})); };
-  for (const auto& f : topology.faces) ++start[lowest(f) + 1];
-  for (std::size_t i = 0; i < nv; ++i) start[i + 1] += start[i];
-  std::vector<std::uint32_t> indices(3 * nf);
-  for (const auto& f : topology.faces) {
-    std::uint32_t* out = &indices[3 * std::size_t(start[lowest(f)]++)];
-    for (int k = 0; k < 3; ++k) out[k] = std::uint32_t(f[k]);  // halfedge order kept: same facing
-  }
-  glBindVertexArray(0);
-  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo_);
-  glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(indices.size() * sizeof(std::uint32_t)), indices.data(),
-               GL_STATIC_DRAW);
-  index_count_ = GLsizei(indices.size());
+  const std::vector<std::uint32_t> indices = plain_indices(topology);
+  set_draw_indices(indices, {});
   // Sensible defaults until the caller uploads real data.
   std::vector<float> zeros(nv, 0.f), grey(nv * 3, 0.8f);
   for (int s = 0; s < 2; ++s) {
     upload(meshes_[s].hl, zeros, 1);
     upload(meshes_[s].col, grey, 3);
   }
+}
+
+void Renderer::set_draw_indices(std::span<const std::uint32_t> full, std::span<const std::uint32_t> proxy) {
+  glBindVertexArray(0);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo_);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(full.size() * sizeof(std::uint32_t)), full.data(), GL_STATIC_DRAW);
+  index_count_ = GLsizei(full.size());
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, proxy_ebo_);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(proxy.size() * sizeof(std::uint32_t)),
+               proxy.empty() ? nullptr : proxy.data(), GL_STATIC_DRAW);
+  proxy_count_ = GLsizei(proxy.size());
 }
 
 void Renderer::upload(GLuint buffer, std::span<const float> data, int components) {
@@ -230,7 +231,10 @@ void Renderer::draw_view(const ViewDraw& v, const DrawSettings& s, int target_h)
   glUniform3f(loc(prog, "u_back_color"), 0.42f, 0.62f, 0.30f);  // olive: apart from the grey and the red/blue overlay
   glUniform1f(loc(prog, "u_wire_width"), 0.6f * s.pixel_scale);
   glBindVertexArray(meshes_[int(v.slot)].vao);
-  glDrawElements(GL_TRIANGLES, index_count_, GL_UNSIGNED_INT, nullptr);
+  // The element buffer is part of the VAO's state: choose it per draw.
+  const bool proxy = s.proxy && proxy_count_ > 0;
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, proxy ? proxy_ebo_ : ebo_);
+  glDrawElements(GL_TRIANGLES, proxy ? proxy_count_ : index_count_, GL_UNSIGNED_INT, nullptr);
 
   if (s.marker) {
     float pts[6] = {s.marker->x, s.marker->y, s.marker->z, 0, 0, 0};

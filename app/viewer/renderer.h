@@ -31,6 +31,7 @@ struct DrawSettings {
   bool wireframe = false;
   bool transparent = false;              // no gradient behind the mesh
   float pixel_scale = 1;                 // wire width and marker size scale with the target
+  bool proxy = false;                    // draw the simplified proxy, if there is one (the camera moves)
   std::optional<glm::vec3> marker;       // pick centre
   std::optional<glm::vec3> marker_end;   // point under the cursor while dragging
 };
@@ -46,13 +47,14 @@ class Renderer {
   bool init(std::string& error);
 
   // Connectivity shared by both slots (same mesh, different positions).
-  // Buffers hold the vertices in the topology's slot order (a Morton curve)
-  // and the triangles sorted by their lowest slot; uploads take arrays
-  // already in that order (render_arrays.h builds them so) and copy them as
-  // they are. Why the order: llvmpipe shades
-  // vertices per run of ~1024 indices through a small cache keyed by index,
-  // so indices that are close in space and in value save most vertex work.
+  // Buffers hold the vertices in the topology's slot order (a Morton curve);
+  // uploads take arrays already in that order (render_arrays.h builds them
+  // so) and copy them as they are. The triangles start in the topology's
+  // order, without a proxy; set_draw_indices then gives meshoptimizer's
+  // vertex-cache order and the proxy (render_arrays.h says why).
   void set_topology(const MeshTopology& topology);
+  void set_draw_indices(std::span<const std::uint32_t> full, std::span<const std::uint32_t> proxy);
+  bool has_proxy() const { return proxy_count_ > 0; }
   void upload_geometry(Slot s, std::span<const float> positions, std::span<const float> normals);
   void upload_colors(Slot s, std::span<const float> rgb);
   void upload_highlight(Slot s, std::span<const float> weights);
@@ -94,7 +96,8 @@ class Renderer {
 
   GLuint mesh_prog_ = 0, wire_prog_ = 0, bg_prog_ = 0, marker_prog_ = 0;
   GLuint empty_vao_ = 0, marker_vao_ = 0, marker_vbo_ = 0;
-  GLuint ebo_ = 0;
+  GLuint ebo_ = 0, proxy_ebo_ = 0;
+  GLsizei proxy_count_ = 0;
   std::array<MeshGpu, 2> meshes_{};
   GLsizei index_count_ = 0;
   std::size_t n_vertices_ = 0;

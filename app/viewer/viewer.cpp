@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <utility>
 
 namespace bmd::viewer {
 
@@ -71,8 +72,13 @@ void Viewer::frame() {
     return s_.input.drag != DragMode::None || !s_.input.events.empty() || !s_.input.dropped.empty();
   };
   bool interacting = input_pending();
+  // The proxy drawn last frame is replaced by the full mesh once the camera
+  // has been still for ~150 ms, and the optimised index buffers go up when
+  // they are ready: both need a frame without input.
   const bool animating = s_.work.job || s_.work.playing || s_.work.run_remaining > 0 || s_.shot.requested ||
-                         s_.frame < 3 || (!opt_.then_open.empty() && !s_.script.then_open_done);
+                         s_.frame < 3 || (!opt_.then_open.empty() && !s_.script.then_open_done) || drew_proxy_ ||
+                         (draw_indices_.valid() &&
+                          draw_indices_.wait_for(std::chrono::seconds(0)) == std::future_status::ready);
   // Drags get every event at once; a running job redraws its progress at
   // ~15 Hz so the worker keeps the CPU; idle waits for input (waking now and
   // then so the dump file stays fresh).
@@ -133,6 +139,8 @@ void Viewer::frame() {
   }
 
   const bool uploaded = upload_dirty();
+  prewarm_picking();
+  draw_proxy_ = renderer_->has_proxy() && camera_moving();
   Rect area = view_area_fb();
   float px = float(fb_w_) / float(win_w_);
   const bool timing = opt_.bench_frames > 0 && s_.script.script_stage >= 2;
@@ -144,7 +152,8 @@ void Viewer::frame() {
   // (a GPU: drawing is cheap there) nor in scripted runs, except while the
   // frame benchmark steps.
   const bool cacheable = window_samples_ == 0 && (!scripted_ || (opt_.bench_frames > 0 && s_.script.script_stage == 1));
-  if (uploaded || s_.quiet_frames <= 4 || !cacheable) renderer_->invalidate_scene_cache();
+  if (uploaded || s_.quiet_frames <= 4 || !cacheable || draw_proxy_ != drew_proxy_)
+    renderer_->invalidate_scene_cache();
   if (cacheable && renderer_->prepare_scene_cache(fb_w_, fb_h_)) {
     if (!renderer_->scene_cache_valid()) {
       renderer_->begin_scene_cache();
@@ -157,6 +166,7 @@ void Viewer::frame() {
     render_scene(fb_w_, fb_h_, area, px, false);
     draw_annotations(fb_w_, fb_h_, area, px);
   }
+  drew_proxy_ = std::exchange(draw_proxy_, false);  // screenshots below never use it
   double t1 = timing ? (glFinish(), glfwGetTime()) : 0;
   ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
   if (timing) {
@@ -230,8 +240,26 @@ bool Viewer::upload_dirty() {
   SceneUploads& u = s_.scene;
   const bool any = u.dirty_topology || u.dirty_before || u.dirty_after || u.dirty_colors_before ||
                    u.dirty_colors_after || u.dirty_highlight;
+  bool indices = false;
+  if (draw_indices_.valid() && draw_indices_.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
+    const DrawIndices d = draw_indices_.get();
+    // Only for the mesh it was made for (a newer load's job may follow).
+    if (!u.dirty_topology && d.full.size() == 3 * s_.doc.topology().faces.size()) {
+      r.set_draw_indices(d.full, d.proxy);
+      indices = true;
+      if (scripted_)
+        std::fprintf(stderr, "bmd-studio: draw order and proxy ready: %zu -> %zu faces (error %.2g of the extent) "
+                     "in %.0f ms\n", d.full.size() / 3, d.proxy.size() / 3, d.proxy_error, d.ms);
+    }
+  }
   if (u.dirty_topology) {
     r.set_topology(s_.doc.topology());
+    // The cache order and the proxy on a thread of their own; the topology's
+    // order is drawn until then. The proxy simplifies the mesh as loaded.
+    draw_indices_ = std::async(std::launch::async, [topo = s_.doc.shared_topology(),
+                                                    pos = s_.doc.before().positions] {
+      return draw_indices(*topo, pos, kProxyTriangles);
+    });
     u.dirty_before = u.dirty_after = u.dirty_colors_before = u.dirty_colors_after = u.dirty_highlight = true;
     u.dirty_topology = false;
   }
@@ -244,7 +272,7 @@ bool Viewer::upload_dirty() {
     r.upload_highlight(Slot::After, u.highlight);
   }
   u.dirty_before = u.dirty_after = u.dirty_colors_before = u.dirty_colors_after = u.dirty_highlight = false;
-  return any;
+  return any || indices;
 }
 
 void Viewer::render_scene(int w, int h, const Rect& area, float pixel_scale, bool transparent, const Rect* shown) {
@@ -256,6 +284,7 @@ void Viewer::render_scene(int w, int h, const Rect& area, float pixel_scale, boo
   ds.flat = s_.view.flat_shading;
   ds.wireframe = s_.view.wireframe;
   ds.pixel_scale = pixel_scale;
+  ds.proxy = draw_proxy_;
   if (s_.pick.centre && s_.pick.show_marker) {
     ds.marker = glm::vec3(s_.pick.centre->point);
     if (s_.pick.dragging && s_.pick.end) ds.marker_end = glm::vec3(*s_.pick.end);

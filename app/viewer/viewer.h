@@ -10,15 +10,18 @@
 #include "jobs.h"
 #include "options.h"
 #include "picking.h"
+#include "render_arrays.h"
 #include "renderer.h"
 
 #include "core/bilateral.h"
 #include "core/estimate.h"
 #include "core/mesh.h"
 
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
+#include <future>
 #include <memory>
 #include <optional>
 #include <string>
@@ -79,6 +82,7 @@ struct ViewSettings {
   float curvature_percentile = 95.f;
   float curvature_range = 1.f;  // |H| mapped to full red/blue; held across steps
   bool show_ui = true;
+  double camera_moved_at = -1;  // glfw time of the last rotate, pan or zoom: the proxy is drawn ~150 ms after
   float panel_w = 0, menu_h = 0, status_h = 0;  // layout in logical px, measured by the UI each frame
 };
 
@@ -232,6 +236,10 @@ class Viewer {
   void update_pick(glm::vec2 cursor_fb);
   void commit_pick();
   std::optional<Hit> pick_at(glm::vec2 cursor_fb, Slot* slot_out = nullptr, Rect* rect_out = nullptr);
+  std::optional<Hit> pick_ray(Slot slot, const Ray& ray);  // through the pane's BVH
+  PickKey pick_key(Slot slot) const;
+  void prewarm_picking();
+  bool camera_moving() const;  // a drag turns or pans the view, or it changed in the last ~150 ms
   void set_highlight(const std::vector<int>& vertices);
 
   // ui_panels.cpp: menu, panel, status bar; ui_dialogs.cpp: the modal dialogs
@@ -317,6 +325,10 @@ class Viewer {
     double scene_ms = 0, ui_ms = 0;
   };
   Bench bench_;
+  std::array<PickScene, 2> pickers_;  // per pane: its BVH, kept across frames
+  std::future<DrawIndices> draw_indices_;  // cache order and proxy of the mesh just loaded
+  bool draw_proxy_ = false;   // this frame's window draw uses the proxy
+  bool drew_proxy_ = false;   // the last one did: draw again until the full mesh is back
 };
 
 }  // namespace bmd::viewer

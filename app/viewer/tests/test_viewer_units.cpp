@@ -15,6 +15,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <random>
+#include <set>
 
 using namespace bmd::viewer;
 
@@ -35,6 +37,58 @@ std::vector<std::uint32_t> tris_of(const bmd::Mesh& m) {
   for (auto f : m.faces())
     for (auto v : m.fv_range(f)) t.push_back(std::uint32_t(v.idx()));
   return t;
+}
+
+// Two wavy sheets over [0,1]^2, n x n quads each, the upper one 0.05 above:
+// rays from above must stop at the upper sheet, rays from below at the lower.
+bmd::Mesh wavy_sheets(int n, double phase) {
+  bmd::Mesh m;
+  for (int layer = 0; layer < 2; ++layer) {
+    std::vector<bmd::Mesh::VertexHandle> v;
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i) {
+        const double x = double(i) / n, y = double(j) / n;
+        v.push_back(m.add_vertex({x, y, 0.05 * layer + 0.03 * std::sin(7 * x + phase) * std::cos(5 * y)}));
+      }
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        auto at = [&](int a, int b) { return v[std::size_t(b * (n + 1) + a)]; };
+        m.add_face(at(i, j), at(i + 1, j), at(i + 1, j + 1));
+        m.add_face(at(i, j), at(i + 1, j + 1), at(i, j + 1));
+      }
+  }
+  return m;
+}
+
+// Random rays through the sheets' box from above, below and the sides.
+std::vector<Ray> random_rays(int count, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-0.2, 1.2), w(-1, 1);
+  std::vector<Ray> rays;
+  for (int i = 0; i < count; ++i) {
+    glm::dvec3 target(u(rng), u(rng), 0.05 * u(rng));
+    glm::dvec3 dir = glm::normalize(glm::dvec3(0.6 * w(rng), 0.6 * w(rng), w(rng) < 0 ? -1 : 1));
+    rays.push_back({target - 3.0 * dir, dir});
+  }
+  return rays;
+}
+
+// The BVH's answer must be the brute force's: same face, t, barycentrics.
+int expect_same_as_brute_force(PickScene& scene, const bmd::Mesh& m, const std::vector<std::uint32_t>& tris,
+                               const PickKey& key, const std::vector<Ray>& rays) {
+  int hits = 0;
+  for (const Ray& r : rays) {
+    auto want = pick_brute_force(m, tris, r);
+    auto got = scene.pick(m, tris, key, r);
+    EXPECT_EQ(want.has_value(), got.has_value());
+    if (!want || !got) continue;
+    ++hits;
+    EXPECT_EQ(got->face, want->face);
+    EXPECT_EQ(got->t, want->t);
+    EXPECT_EQ(got->bary, want->bary);
+    EXPECT_EQ(got->point, want->point);
+  }
+  return hits;
 }
 
 }  // namespace
@@ -83,7 +137,7 @@ TEST(Picking, HitsTheRightFaceWithBarycentrics) {
   bmd::Mesh m = unit_square();
   auto tris = tris_of(m);
   Ray r{{0.8, 0.3, 5}, {0, 0, -1}};
-  auto hit = pick(m, tris, r);
+  auto hit = pick_brute_force(m, tris, r);
   ASSERT_TRUE(hit);
   EXPECT_EQ(hit->face, 0);
   EXPECT_NEAR(hit->t, 5.0, 1e-12);
@@ -91,9 +145,84 @@ TEST(Picking, HitsTheRightFaceWithBarycentrics) {
   EXPECT_NEAR(hit->point.y, 0.3, 1e-12);
   EXPECT_NEAR(hit->bary.x + hit->bary.y + hit->bary.z, 1.0, 1e-12);
   Ray miss{{1.5, 0.5, 5}, {0, 0, -1}};
-  EXPECT_FALSE(pick(m, tris, miss));
+  EXPECT_FALSE(pick_brute_force(m, tris, miss));
   Ray behind{{0.5, 0.5, -1}, {0, 0, -1}};
-  EXPECT_FALSE(pick(m, tris, behind));
+  EXPECT_FALSE(pick_brute_force(m, tris, behind));
+}
+
+TEST(Picking, EmbreeAgreesWithBruteForceAndFollowsSteps) {
+  bmd::Mesh m = wavy_sheets(40, 0);
+  const auto tris = tris_of(m);
+  const auto rays = random_rays(2000, 7);
+  PickScene scene;
+  PickKey key{1, tris.data(), tris.size() / 3, 100};
+  const int hits = expect_same_as_brute_force(scene, m, tris, key, rays);
+  EXPECT_GT(hits, 1000);  // most rays cross the sheets; the rest miss beside them
+  EXPECT_LT(hits, 2000);
+  EXPECT_FALSE(scene.last_update_was_refit());
+
+  // A "step": every vertex moves; a new positions key refits the same tree.
+  const bmd::Mesh moved = wavy_sheets(40, 1.3);
+  for (auto v : m.vertices()) m.set_point(v, moved.point(v));
+  key.positions = 101;
+  EXPECT_FALSE(scene.ready(key));
+  EXPECT_GT(expect_same_as_brute_force(scene, m, tris, key, rays), 1000);
+  EXPECT_TRUE(scene.last_update_was_refit());
+  EXPECT_TRUE(scene.ready(key));
+
+  // Rays from above stop at the upper sheet (z >= 0.02), from below at the lower.
+  Ray down{{0.5, 0.5, 2}, {0, 0, -1}}, up{{0.5, 0.5, -2}, {0, 0, 1}};
+  auto top = scene.pick(m, tris, key, down), bottom = scene.pick(m, tris, key, up);
+  ASSERT_TRUE(top && bottom);
+  EXPECT_GT(top->point.z, 0.02);
+  EXPECT_LT(bottom->point.z, 0.03);
+  EXPECT_GE(top->face, int(tris.size() / 6));  // the upper sheet's faces come second
+  EXPECT_LT(bottom->face, int(tris.size() / 6));
+}
+
+TEST(Picking, NewConnectivityRebuilds) {
+  bmd::Mesh a = unit_square();
+  auto ta = tris_of(a);
+  PickScene scene;
+  Ray r{{0.2, 0.7, 5}, {0, 0, -1}};
+  auto h = scene.pick(a, ta, {1, ta.data(), 2, 0}, r);
+  ASSERT_TRUE(h);
+  EXPECT_EQ(h->face, 1);
+  bmd::Mesh b = wavy_sheets(3, 0);
+  auto tb = tris_of(b);
+  auto g = scene.pick(b, tb, {2, tb.data(), tb.size() / 3, 0}, r);
+  EXPECT_FALSE(scene.last_update_was_refit());
+  auto want = pick_brute_force(b, tb, r);
+  ASSERT_TRUE(g && want);
+  EXPECT_EQ(g->face, want->face);
+  EXPECT_EQ(g->t, want->t);
+}
+
+TEST(RenderArrays, DrawIndicesKeepEveryFaceAndSimplifyTheProxy) {
+  bmd::Mesh m = wavy_sheets(40, 0);
+  const bmd::MeshTopology topo = bmd::build_topology(m);
+  VertexArrays arr;
+  compute_arrays(m, arr, false, &topo);
+  const DrawIndices d = draw_indices(topo, arr.positions, 1000);
+  // Every face once, with its corners in their cyclic (facing) order.
+  auto canonical = [](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+    std::array<std::uint32_t, 3> t{a, b, c};
+    std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+    return t;
+  };
+  std::multiset<std::array<std::uint32_t, 3>> want, got;
+  for (const auto& f : topo.faces) want.insert(canonical(std::uint32_t(f[0]), std::uint32_t(f[1]), std::uint32_t(f[2])));
+  ASSERT_EQ(d.full.size(), 3 * topo.faces.size());
+  for (std::size_t i = 0; i < d.full.size(); i += 3) got.insert(canonical(d.full[i], d.full[i + 1], d.full[i + 2]));
+  EXPECT_EQ(got, want);
+  // The proxy: at most the target, not degenerate, over the same vertices.
+  EXPECT_LE(d.proxy.size(), 3u * 1000);
+  EXPECT_GE(d.proxy.size(), 3u * 300);
+  EXPECT_EQ(d.proxy.size() % 3, 0u);
+  for (std::uint32_t i : d.proxy) EXPECT_LT(i, topo.order.size());
+  EXPECT_LT(d.proxy_error, 0.02);
+  // No proxy for a mesh already small enough.
+  EXPECT_TRUE(draw_indices(topo, arr.positions, topo.faces.size()).proxy.empty());
 }
 
 TEST(Colormap, DivergingEndsAndCentre) {
