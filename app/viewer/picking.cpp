@@ -130,7 +130,7 @@ PickScene::~PickScene() { wait(); }
 void PickScene::wait() {
   if (!work_.valid()) return;
   last_ms_ = work_.get();
-  last_refit_ = pending_refit_;
+  last_positions_only_ = pending_positions_only_;
   if (rt_->device && rtcGetDeviceError(rt_->device) != RTC_ERROR_NONE) {
     // Out of memory, most likely: picking falls back to the brute force.
     std::fprintf(stderr, "bmd-studio: Embree could not build the picking BVH; picking tests every triangle\n");
@@ -138,9 +138,11 @@ void PickScene::wait() {
   }
 }
 
-bool PickScene::ready(const PickKey& key) const {
+bool PickScene::ready(const PickKey& key) {
   if (!built_ || !(key == key_)) return false;
-  return !work_.valid() || work_.wait_for(std::chrono::seconds(0)) == std::future_status::ready;
+  if (work_.valid() && work_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return false;
+  wait();
+  return built_;
 }
 
 void PickScene::update(const Mesh& mesh, std::span<const std::uint32_t> triangles, const PickKey& key) {
@@ -155,17 +157,20 @@ void PickScene::update(const Mesh& mesh, std::span<const std::uint32_t> triangle
     }
   }
   const std::size_t nv = mesh.n_vertices(), nf = triangles.size() / 3;
-  const bool refit = built_ && key.connectivity == key_.connectivity && key.triangles == key_.triangles &&
+  const bool positions_only = built_ && key.connectivity == key_.connectivity && key.triangles == key_.triangles &&
                      key.n_triangles == key_.n_triangles && e.geometry;
-  if (!refit) {
+  if (!positions_only) {
     if (e.scene) rtcReleaseScene(e.scene);
     e.scene = rtcNewScene(e.device);
     // Robust: a ray through a shared edge or vertex hits at least one of its faces.
     rtcSetSceneFlags(e.scene, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_DYNAMIC);
+    // Low quality (Embree's Morton builder), also for new positions: on 500K
+    // faces it built in 125 ms and rebuilt in 22-25 ms, where
+    // RTC_BUILD_QUALITY_REFIT took 400 ms to build and 186 ms to refit. A
+    // pick is a few microseconds in either tree.
+    rtcSetSceneBuildQuality(e.scene, RTC_BUILD_QUALITY_LOW);
     e.geometry = rtcNewGeometry(e.device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    // Refit quality: later commits with new positions keep the tree and
-    // recompute its boxes.
-    rtcSetGeometryBuildQuality(e.geometry, RTC_BUILD_QUALITY_REFIT);
+    rtcSetGeometryBuildQuality(e.geometry, RTC_BUILD_QUALITY_LOW);
     auto* idx = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
         e.geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), nf));
     if (idx) std::memcpy(idx, triangles.data(), 3 * nf * sizeof(std::uint32_t));
@@ -183,11 +188,11 @@ void PickScene::update(const Mesh& mesh, std::span<const std::uint32_t> triangle
   const Vec3* pts = mesh.points();
   for (std::size_t i = 0; i < nv; ++i)
     for (int k = 0; k < 3; ++k) pos[3 * i + k] = float(pts[i][k]);
-  if (refit) rtcUpdateGeometryBuffer(e.geometry, RTC_BUFFER_TYPE_VERTEX, 0);
+  if (positions_only) rtcUpdateGeometryBuffer(e.geometry, RTC_BUFFER_TYPE_VERTEX, 0);
   rtcCommitGeometry(e.geometry);
   key_ = key;
   built_ = true;
-  pending_refit_ = refit;
+  pending_positions_only_ = positions_only;
   RTCScene scene = e.scene;
   work_ = std::async(std::launch::async, [scene] {
     const auto t0 = std::chrono::steady_clock::now();

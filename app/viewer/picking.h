@@ -34,9 +34,9 @@ bool intersect_triangle(const Ray& ray, const glm::dvec3& a, const glm::dvec3& b
                         double& t, double& u, double& v);
 
 // What a PickScene's BVH was built from: a connectivity and a version of the
-// positions. A new connectivity (id, data or size) builds the BVH anew; only
-// new positions refit it (same tree, new boxes: cheap, and a filter step moves
-// vertices by a fraction of an edge, so the tree stays good).
+// positions. A new connectivity (id, data or size) makes a new Embree
+// geometry; new positions only go into its vertex buffer, and the BVH is
+// rebuilt from them (picking.cpp says why a rebuild, not a refit).
 struct PickKey {
   std::uint64_t connectivity = 0;  // e.g. MeshTopology::id
   const void* triangles = nullptr;
@@ -46,7 +46,7 @@ struct PickKey {
 };
 
 // One mesh's BVH, kept across frames. Not thread-safe: one thread calls it
-// (the frame loop); builds and refits run on a thread of their own.
+// (the frame loop); builds run on a thread of their own.
 class PickScene {
  public:
   PickScene();
@@ -56,8 +56,8 @@ class PickScene {
 
   // Starts bringing the BVH up to `key` unless it is there or on its way:
   // copies the positions (and, for a build, the triangles) now, and builds or
-  // refits on a worker thread, so the caller neither waits nor needs to keep
-  // `mesh` alive. A later pick waits for the work if it is not done yet.
+  // rebuilds on a worker thread, so the caller neither waits nor needs to keep
+  // `mesh` alive. A later pick waits for the build if it is not done yet.
   void update(const Mesh& mesh, std::span<const std::uint32_t> triangles, const PickKey& key);
 
   // Nearest hit (as pick_brute_force) of the ray with `mesh`, whose
@@ -65,21 +65,22 @@ class PickScene {
   std::optional<Hit> pick(const Mesh& mesh, std::span<const std::uint32_t> triangles, const PickKey& key,
                           const Ray& ray);
 
-  bool ready(const PickKey& key) const;  // built for `key` and not working
-  // Time of the last build or refit on the worker (ms) and which it was.
+  bool ready(const PickKey& key);  // built for `key` and not working (collects finished work)
+  // Time of the last build on the worker (ms), and whether it was for new
+  // positions only (the geometry kept).
   double last_update_ms() const { return last_ms_; }
-  bool last_update_was_refit() const { return last_refit_; }
+  bool last_update_positions_only() const { return last_positions_only_; }
 
  private:
   struct Embree;
   void wait();
   std::unique_ptr<Embree> rt_;
-  std::future<double> work_;  // the running build or refit: its time in ms
+  std::future<double> work_;  // the running build: its time in ms
   PickKey key_;               // what the BVH holds (or will, once work_ is done)
   bool built_ = false;
   double last_ms_ = 0;
-  bool last_refit_ = false;
-  bool pending_refit_ = false;
+  bool last_positions_only_ = false;
+  bool pending_positions_only_ = false;
 };
 
 }  // namespace bmd::viewer

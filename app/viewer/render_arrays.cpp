@@ -71,18 +71,32 @@ DrawIndices draw_indices(const MeshTopology& topology, std::span<const float> po
   const std::vector<std::uint32_t> plain = plain_indices(topology);
   const std::size_t nv = topology.order.size();
   // meshopt keeps each triangle's corner order, so faces keep their facing.
+  // Its FIFO variant: about 3x faster than the full optimiser (2.9 s on 1.1M
+  // faces with other work on the machine), and llvmpipe's cache is a plain
+  // index cache anyway.
   d.full.resize(plain.size());
-  meshopt_optimizeVertexCache(d.full.data(), plain.data(), plain.size(), nv);
+  meshopt_optimizeVertexCacheFifo(d.full.data(), plain.data(), plain.size(), nv, 16);
+  d.cache_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (topology.faces.size() > proxy_triangles && positions.size() == 3 * nv) {
-    std::vector<std::uint32_t> simple(d.full.size());
+    const float* xyz = positions.data();
+    const std::size_t stride = 3 * sizeof(float);
+    std::vector<std::uint32_t> source = d.full, simple(d.full.size());
+    // On a mesh far above the target the sloppy (clustering) simplifier
+    // first cuts it to 4x the target: meshopt_simplify alone took 7 s on
+    // 1.1M faces, and would take minutes on 17M.
+    if (topology.faces.size() > 4 * proxy_triangles) {
+      const std::size_t n = meshopt_simplifySloppy(simple.data(), source.data(), source.size(), xyz, nv, stride,
+                                                   3 * 4 * proxy_triangles, 0.01f, nullptr);
+      source.assign(simple.begin(), simple.begin() + std::ptrdiff_t(n));
+    }
     float error = 0;
     // Up to 2 % of the extent: loose enough to reach the target on a dense
     // scan; the proxy is only seen while the view moves.
-    const std::size_t n = meshopt_simplify(simple.data(), d.full.data(), d.full.size(), positions.data(), nv,
-                                           3 * sizeof(float), 3 * proxy_triangles, 0.02f, 0, &error);
+    const std::size_t n = meshopt_simplify(simple.data(), source.data(), source.size(), xyz, nv, stride,
+                                           3 * proxy_triangles, 0.02f, 0, &error);
     simple.resize(n);
     d.proxy.resize(n);
-    meshopt_optimizeVertexCache(d.proxy.data(), simple.data(), n, nv);
+    meshopt_optimizeVertexCacheFifo(d.proxy.data(), simple.data(), n, nv, 16);
     d.proxy_error = error;
   }
   d.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -51,12 +51,13 @@ std::vector<int> slots_of_vertices(const MeshTopology& topology);
 // mesh has no more faces than that. The proxy's indices refer to the full
 // vertex buffer, so it follows every step's positions and colours with no
 // work of its own; only a new mesh rebuilds it.
-inline constexpr std::size_t kProxyTriangles = 300'000;  // the proxy's target size
+inline constexpr std::size_t kProxyTriangles = 200'000;  // the proxy's target size (faces)
 
 struct DrawIndices {
   std::vector<std::uint32_t> full, proxy;
   double proxy_error = 0;  // meshopt's deviation, relative to the mesh extent
   double ms = 0;           // time to build both
+  double cache_ms = 0;     // of which the full mesh's cache order
 };
 // Faces flattened as they are in `topology` (what is drawn until the
 // optimised order is ready).

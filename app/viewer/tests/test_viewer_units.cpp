@@ -159,15 +159,15 @@ TEST(Picking, EmbreeAgreesWithBruteForceAndFollowsSteps) {
   const int hits = expect_same_as_brute_force(scene, m, tris, key, rays);
   EXPECT_GT(hits, 1000);  // most rays cross the sheets; the rest miss beside them
   EXPECT_LT(hits, 2000);
-  EXPECT_FALSE(scene.last_update_was_refit());
+  EXPECT_FALSE(scene.last_update_positions_only());
 
-  // A "step": every vertex moves; a new positions key refits the same tree.
+  // A "step": every vertex moves; a new positions key rebuilds from the new positions.
   const bmd::Mesh moved = wavy_sheets(40, 1.3);
   for (auto v : m.vertices()) m.set_point(v, moved.point(v));
   key.positions = 101;
   EXPECT_FALSE(scene.ready(key));
   EXPECT_GT(expect_same_as_brute_force(scene, m, tris, key, rays), 1000);
-  EXPECT_TRUE(scene.last_update_was_refit());
+  EXPECT_TRUE(scene.last_update_positions_only());
   EXPECT_TRUE(scene.ready(key));
 
   // Rays from above stop at the upper sheet (z >= 0.02), from below at the lower.
@@ -191,7 +191,7 @@ TEST(Picking, NewConnectivityRebuilds) {
   bmd::Mesh b = wavy_sheets(3, 0);
   auto tb = tris_of(b);
   auto g = scene.pick(b, tb, {2, tb.data(), tb.size() / 3, 0}, r);
-  EXPECT_FALSE(scene.last_update_was_refit());
+  EXPECT_FALSE(scene.last_update_positions_only());
   auto want = pick_brute_force(b, tb, r);
   ASSERT_TRUE(g && want);
   EXPECT_EQ(g->face, want->face);
