@@ -1,5 +1,6 @@
 // Automation: the scripted run behind --screenshot / --pick / --iterations,
-// the --dump-state file the GUI tests poll, and the --bench-frames timings.
+// the --dump-state file the GUI tests poll, the --bench-frames timings and
+// the --benchmark figures.
 #include "viewer.h"
 
 #include "state_dump.h"
@@ -269,6 +270,132 @@ void Viewer::bench_count_frame() {
               s_.doc.current().n_faces(), fb_w_, fb_h_, window_samples_, gl_renderer_.c_str(),
               s_.view.split ? ", split" : "", s_.view.wireframe ? ", wireframe" : "");
   s_.quit = true;
+}
+
+}  // namespace bmd::viewer
+
+namespace bmd::viewer {
+
+namespace {
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void figure(const char* key, double value) {
+  std::printf("%s=%.1f\n", key, value);
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+// --benchmark, one stage after another, each after a drawn frame (glFinish:
+// llvmpipe's work is done when the clock is read):
+//   0 load to the first frame with the mesh
+//   1 the cache order, proxy and picking BVH ready (their build times)
+//   2 synthetic picks through the real path (pick_at) over a grid of the view
+//   3 frames while the camera turns (the proxy), 4 the same without the proxy,
+//   5 frames with the camera still (the full mesh)
+//   6 one filter step to the frame that shows it, then picks on the rebuilt BVH
+void Viewer::benchmark_after_frame() {
+  using clock = std::chrono::steady_clock;
+  constexpr int kFrames = 12, kPicks = 400;
+  Benchmark& b = benchmark_;
+  if (s_.quit) return;
+  glFinish();
+  const Slot slot = view_slot(0);
+  const Rect rect = view_rects(view_area_fb())[0];
+  auto run_picks = [&](const char* rate_key) {
+    const auto t0 = clock::now();
+    int hits = 0;
+    const int side = 20;  // kPicks = side^2 cursor positions over the middle of the view
+    for (int k = 0; k < kPicks; ++k) {
+      glm::vec2 c(rect.x + rect.w * (0.2f + 0.6f * float(k % side) / side),
+                  rect.y + rect.h * (0.2f + 0.6f * float(k / side) / side));
+      if (pick_at(c)) ++hits;
+    }
+    const double ms = ms_since(t0);
+    figure(rate_key, kPicks / (ms / 1000));
+    std::printf("pick_hits=%d/%d\n", hits, kPicks);
+  };
+  switch (b.stage) {
+    case 0:
+      if (!s_.doc.has_mesh() || s_.frame <= s_.load_frame) return;
+      std::printf("mesh=%s\nvertices=%zu\nfaces=%zu\nrenderer=%s\nframebuffer=%dx%d\n", s_.doc.path().c_str(),
+                  s_.doc.current().n_vertices(), s_.doc.current().n_faces(), gl_renderer_.c_str(), fb_w_, fb_h_);
+      figure("load_to_first_frame_ms", ms_since(b.start));
+      b.stage = 1;
+      b.t0 = clock::now();
+      return;
+    case 1: {
+      if (draw_indices_.valid() || !pickers_[int(slot)].ready(pick_key(slot))) return;
+      figure("draw_order_and_proxy_ms", b.last_indices_ms);
+      figure("pick_bvh_build_ms", pickers_[int(slot)].last_update_ms());
+      figure("ready_after_first_frame_ms", ms_since(b.t0));
+      run_picks("picks_per_s");
+      b.stage = 2;
+      b.frames = -1;
+      return;
+    }
+    case 2: case 3: case 4: {
+      // Turning: 6 px of trackball per frame, the camera marked as moving;
+      // stage 3 without the proxy, stage 4 still.
+      if (b.frames >= 0 && ++b.frames == kFrames) {
+        const double ms = ms_since(b.t0) / kFrames;
+        if (b.stage == 2) {
+          figure("frame_ms_rotating_proxy", ms);
+          std::printf("proxy_faces=%s\n", renderer_->has_proxy() ? "yes" : "none (mesh is small)");
+        }
+        if (b.stage == 3) figure("frame_ms_rotating_full", ms);
+        if (b.stage == 4) figure("frame_ms_still", ms);
+        ++b.stage;
+        b.frames = -1;
+        if (b.stage == 5) {
+          s_.view.camera_moved_at = -1;
+          b.t0 = clock::now();
+          if (!start_step()) {
+            std::fprintf(stderr, "bmd-studio: benchmark: the step could not start\n");
+            s_.script.exit_code = 1;
+            s_.quit = true;
+          }
+          return;
+        }
+      }
+      if (b.frames < 0) {
+        b.frames = 0;
+        b.t0 = clock::now();
+      }
+      if (b.stage == 4) {
+        s_.view.camera_moved_at = -1;
+      } else {
+        const glm::vec2 mid(rect.x + rect.w / 2, rect.y + rect.h / 2);
+        view_camera(0).rotate(mid, mid + glm::vec2(6, 0), rect);
+        // Stage 3 is the same motion drawn in full.
+        s_.view.camera_moved_at = b.stage == 2 ? glfwGetTime() : -1;
+      }
+      return;
+    }
+    case 5:
+      // The frame that drew the step's geometry (the curvature follows).
+      if (!s_.work.step_geometry_shown && s_.work.job) return;
+      figure("step_to_frame_ms", ms_since(b.t0));
+      b.stage = 6;
+      return;
+    case 6: {
+      if (s_.work.job) return;  // the step's curvature and judging
+      const auto t0 = clock::now();
+      const glm::vec2 mid(rect.x + rect.w / 2, rect.y + rect.h / 2);
+      pick_at(mid);  // brings the BVH to the new positions first
+      figure("first_pick_after_step_ms", ms_since(t0));
+      std::printf("pick_update=%s %.1f ms\n", pickers_[int(slot)].last_update_positions_only() ? "positions" : "new geometry",
+                  pickers_[int(slot)].last_update_ms());
+      run_picks("picks_per_s_after_step");
+      s_.script.exit_code = 0;
+      s_.quit = true;
+      return;
+    }
+    default: return;
+  }
 }
 
 }  // namespace bmd::viewer

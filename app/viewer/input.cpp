@@ -60,7 +60,7 @@ std::optional<Hit> Viewer::pick_ray(Slot slot, const Ray& ray) {
 }
 
 // Idle: bring the BVHs of the panes on screen up to date on their own thread
-// (a build after a load, a refit after a step), so the next pick does not
+// (after a load or a step), so the next pick does not
 // wait. Not while a job runs: it has the CPU.
 void Viewer::prewarm_picking() {
   if (!s_.doc.has_mesh() || s_.work.job) return;

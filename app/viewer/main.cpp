@@ -91,6 +91,9 @@ int main(int argc, char** argv) {
   app.add_option("--then-open", o.then_open, "Open this path once the first mesh is shown (tests the error path)");
   app.add_option("--bench-frames", o.bench_frames, "Render N frames once loaded, print ms/frame, exit")
       ->check(bmd::app::positive_number());
+  app.add_flag("--benchmark", o.benchmark,
+               "Time load to first frame, picks/s, frames while rotating (proxy) and still, one step to its "
+               "frame; print key=value lines, exit");
   app.add_option("--msaa", o.msaa,
                  "Multisamples of the window (default: 4 on a GPU, 0 on software GL; screenshots always 4x)")
       ->check(CLI::Range(0, 16));

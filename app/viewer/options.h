@@ -30,6 +30,7 @@ struct Options {
   bool pick_mode = false;
   std::string then_open;         // test hook: open this path once the first mesh is shown
   int bench_frames = 0;
+  bool benchmark = false;        // --benchmark: load, pick, rotate, step; print key=value figures; exit
   int window_w = 1280, window_h = 800;
   int msaa = -1;                 // samples of the window's framebuffer; -1: auto
   std::string screenshot_dir;    // where F12 writes; default: current directory

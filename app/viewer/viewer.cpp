@@ -37,7 +37,8 @@ std::filesystem::path default_mesh_path() {
 }  // namespace
 
 Viewer::Viewer(Options opt) : opt_(std::move(opt)) {
-  scripted_ = !opt_.screenshot.empty() || opt_.bench_frames > 0;
+  scripted_ = !opt_.screenshot.empty() || opt_.bench_frames > 0 || opt_.benchmark;
+  benchmark_.start = std::chrono::steady_clock::now();
   std::error_code ec;
   s_.dialog.browse_dir = std::filesystem::current_path(ec);
   s_.pick.mode = opt_.pick_mode;
@@ -57,6 +58,7 @@ int Viewer::run() {
       request_quit();
     }
     if (opt_.bench_frames > 0 && s_.script.script_stage >= 2) bench_count_frame();
+    if (opt_.benchmark) benchmark_after_frame();
   }
   return s_.script.exit_code;
 }
@@ -247,9 +249,10 @@ bool Viewer::upload_dirty() {
     if (!u.dirty_topology && d.full.size() == 3 * s_.doc.topology().faces.size()) {
       r.set_draw_indices(d.full, d.proxy);
       indices = true;
+      benchmark_.last_indices_ms = d.ms;
       if (scripted_)
         std::fprintf(stderr, "bmd-studio: draw order and proxy ready: %zu -> %zu faces (error %.2g of the extent) "
-                     "in %.0f ms\n", d.full.size() / 3, d.proxy.size() / 3, d.proxy_error, d.ms);
+                     "in %.0f ms (cache order %.0f ms)\n", d.full.size() / 3, d.proxy.size() / 3, d.proxy_error, d.ms, d.cache_ms);
     }
   }
   if (u.dirty_topology) {

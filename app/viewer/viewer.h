@@ -307,6 +307,7 @@ class Viewer {
   void write_dump();
   void bench_report_step();
   void bench_count_frame();
+  void benchmark_after_frame();  // --benchmark's stages, after each frame
 
   Options opt_;
   ViewerState s_;
@@ -325,6 +326,14 @@ class Viewer {
     double scene_ms = 0, ui_ms = 0;
   };
   Bench bench_;
+  // --benchmark: its stage, when it began, the frames timed in it.
+  struct Benchmark {
+    int stage = 0;
+    std::chrono::steady_clock::time_point start, t0;
+    int frames = 0;
+    double last_indices_ms = 0;
+  };
+  Benchmark benchmark_;
   std::array<PickScene, 2> pickers_;  // per pane: its BVH, kept across frames
   std::future<DrawIndices> draw_indices_;  // cache order and proxy of the mesh just loaded
   bool draw_proxy_ = false;   // this frame's window draw uses the proxy
