@@ -5,6 +5,10 @@
 #include "core/bilateral.h"
 #include "core/curvature.h"
 
+#include <meshoptimizer.h>
+
+#include <chrono>
+
 namespace bmd::viewer {
 
 void to_slot_order(const MeshTopology& topology, std::span<const float> mesh_order, std::size_t components,
@@ -51,6 +55,52 @@ std::vector<int> slots_of_vertices(const MeshTopology& topology) {
   std::vector<int> slot(topology.order.size());
   for (std::size_t s = 0; s < topology.order.size(); ++s) slot[std::size_t(topology.order[s])] = int(s);
   return slot;
+}
+
+std::vector<std::uint32_t> plain_indices(const MeshTopology& topology) {
+  std::vector<std::uint32_t> indices(3 * topology.faces.size());
+  for (std::size_t f = 0; f < topology.faces.size(); ++f)
+    for (int k = 0; k < 3; ++k) indices[3 * f + std::size_t(k)] = std::uint32_t(topology.faces[f][std::size_t(k)]);
+  return indices;
+}
+
+DrawIndices draw_indices(const MeshTopology& topology, std::span<const float> positions,
+                         std::size_t proxy_triangles) {
+  const auto t0 = std::chrono::steady_clock::now();
+  DrawIndices d;
+  const std::vector<std::uint32_t> plain = plain_indices(topology);
+  const std::size_t nv = topology.order.size();
+  // meshopt keeps each triangle's corner order, so faces keep their facing.
+  // Its FIFO variant: about 3x faster than the full optimiser (2.9 s on 1.1M
+  // faces with other work on the machine), and llvmpipe's cache is a plain
+  // index cache anyway.
+  d.full.resize(plain.size());
+  meshopt_optimizeVertexCacheFifo(d.full.data(), plain.data(), plain.size(), nv, 16);
+  d.cache_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (topology.faces.size() > proxy_triangles && positions.size() == 3 * nv) {
+    const float* xyz = positions.data();
+    const std::size_t stride = 3 * sizeof(float);
+    std::vector<std::uint32_t> source = d.full, simple(d.full.size());
+    // On a mesh far above the target the sloppy (clustering) simplifier
+    // first cuts it to 4x the target: meshopt_simplify alone took 7 s on
+    // 1.1M faces, and would take minutes on 17M.
+    if (topology.faces.size() > 4 * proxy_triangles) {
+      const std::size_t n = meshopt_simplifySloppy(simple.data(), source.data(), source.size(), xyz, nv, stride,
+                                                   3 * 4 * proxy_triangles, 0.01f, nullptr);
+      source.assign(simple.begin(), simple.begin() + std::ptrdiff_t(n));
+    }
+    float error = 0;
+    // Up to 2 % of the extent: loose enough to reach the target on a dense
+    // scan; the proxy is only seen while the view moves.
+    const std::size_t n = meshopt_simplify(simple.data(), source.data(), source.size(), xyz, nv, stride,
+                                           3 * proxy_triangles, 0.02f, 0, &error);
+    simple.resize(n);
+    d.proxy.resize(n);
+    meshopt_optimizeVertexCacheFifo(d.proxy.data(), simple.data(), n, nv, 16);
+    d.proxy_error = error;
+  }
+  d.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return d;
 }
 
 std::vector<std::uint32_t> triangle_indices(const Mesh& mesh) {
