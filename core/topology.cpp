@@ -20,6 +20,8 @@ std::uint64_t spread3(std::uint64_t x) {
   return x;
 }
 
+}  // namespace
+
 std::vector<int> morton_order(const Mesh& mesh) {
   const std::size_t n = mesh.n_vertices();
   double inf = std::numeric_limits<double>::infinity();
@@ -45,8 +47,6 @@ std::vector<int> morton_order(const Mesh& mesh) {
   for (std::size_t i = 0; i < n; ++i) order[i] = key[i].second;
   return order;
 }
-
-}  // namespace
 
 MeshTopology build_topology(const Mesh& mesh) {
   static std::atomic<std::uint64_t> next_id{1};

@@ -30,6 +30,11 @@ struct MeshTopology {
 
 MeshTopology build_topology(const Mesh& mesh);
 
+// The mesh's vertex indices along a Morton curve through their positions
+// (ties by index, so the order is fixed): neighbours in space sit near each
+// other, which is what a pass over vertices wants from the caches.
+std::vector<int> morton_order(const Mesh& mesh);
+
 // Heap bytes held by the arrays.
 std::size_t topology_bytes(const MeshTopology& t);
 

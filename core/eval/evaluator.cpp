@@ -2,7 +2,9 @@
 
 #include "core/errors.h"
 #include "core/parallel.h"
+#include "core/topology.h"
 #include "core/volume.h"
+#include "closest_point.h"
 #include "triangle_bvh.h"
 
 #include <algorithm>
@@ -48,10 +50,16 @@ double angle(const Vec3& a, const Vec3& b) { return std::atan2(OpenMesh::cross(a
 
 struct Evaluator::Impl {
   Mesh reference;
-  std::vector<std::array<int, 3>> corners;
+  std::vector<std::array<int, 3>> corners;  // per reference face, in the mesh's order
+  // The BVH holds the faces sorted along the vertices' Morton curve, so that
+  // a vertex's ring and the leaves a query visits sit close in memory (the
+  // passes are bound by fetching triangles). BVH face k is reference face
+  // bvh_face[k]; vf_faces and bvh_corners use the BVH's numbering.
   std::unique_ptr<TriangleBvh> bvh;
-  std::vector<Vec3> normals;  // per reference face, unnormalised
-  std::vector<int> vf_begin, vf_faces;  // faces around each reference vertex
+  std::vector<int> bvh_face;
+  std::vector<std::array<int, 3>> bvh_corners;
+  std::vector<Vec3> normals;  // per reference face (mesh order), unnormalised
+  std::vector<int> vf_begin, vf_faces;  // faces around each reference vertex (BVH numbering)
   double diagonal = 0;
   double volume = 0;
   std::vector<std::vector<int>> loops;  // the reference's boundary loops, which signed_volume closes
@@ -64,14 +72,20 @@ struct Evaluator::Impl {
   // whenever the ring's best distance plus the displacement stays below it
   // (triangle inequality), which spares the BVH for nearly every vertex.
   std::vector<double> clearance;
+  // Reference vertices along a Morton curve: the per-vertex passes run in
+  // this order so that consecutive queries share rings and BVH nodes in cache
+  // (the values are stored per vertex and summed in index order).
+  std::vector<int> order;
   double scale = 0;  // largest |coordinate| of the reference, model units
 
   // Squared distance of p (current vertex v, at distance dv from reference
   // vertex v) to the reference surface.
   double d2_from_vertex(const Vec3& p, int v, double dv) const {
     TriangleBvh::Hit start;
+    const auto& t = tris();
     for (int k = vf_begin[v]; k < vf_begin[v + 1]; ++k) {
-      auto h = bvh->distance_to(p, vf_faces[k]);
+      const int f = vf_faces[k];
+      const TriangleBvh::Hit h{detail::point_triangle_distance2(p, t[f].p[0], t[f].p[1], t[f].p[2]), f};
       if (h.d2 < start.d2 || (h.d2 == start.d2 && h.face < start.face)) start = h;
     }
     // Slack for the rounding of the computed distances, which are exact to a
@@ -101,7 +115,8 @@ struct Evaluator::Impl {
     clearance.assign(nv, std::numeric_limits<double>::infinity());
     const Vec3* pts = reference.points();
     parallel_chunks(nv, threads, {}, [&](std::size_t b, std::size_t e, int) {
-      for (std::size_t v = b; v < e; ++v) {
+      for (std::size_t i = b; i < e; ++i) {
+        const std::size_t v = static_cast<std::size_t>(order[i]);
         const int* ring = vf_faces.data() + vf_begin[v];
         const int n = vf_begin[v + 1] - vf_begin[v];
         if (n == 0) continue;
@@ -110,7 +125,7 @@ struct Evaluator::Impl {
         // that the search prunes from its first node.
         TriangleBvh::Hit start;
         for (int k = 0; k < n; ++k)
-          for (int u : corners[ring[k]]) {
+          for (int u : bvh_corners[ring[k]]) {
             if (u == static_cast<int>(v)) continue;
             for (int j = vf_begin[u]; j < vf_begin[u + 1]; ++j) {
               const int g = vf_faces[j];
@@ -131,18 +146,22 @@ Evaluator::Evaluator(const Mesh& reference, int threads) : impl_(std::make_uniqu
   if (reference.n_faces() == 0) throw InvalidMesh("the reference mesh has no faces");
   m.reference = reference;
   m.corners = detail::face_corners(reference);
-  m.bvh = std::make_unique<TriangleBvh>(detail::face_triangles(reference, m.corners), threads);
-  m.normals.resize(m.corners.size());
-  for (std::size_t f = 0; f < m.corners.size(); ++f) m.normals[f] = cross_normal(m.tris()[f]);
-  const std::size_t nv = reference.n_vertices();
+  const std::size_t nv = reference.n_vertices(), nf = m.corners.size();
+  m.order = morton_order(reference);
+  m.bvh_face = detail::faces_along_curve(reference, m.corners);
+  m.bvh_corners.resize(nf);
+  for (std::size_t k = 0; k < nf; ++k) m.bvh_corners[k] = m.corners[m.bvh_face[k]];
+  m.bvh = std::make_unique<TriangleBvh>(detail::face_triangles(reference, m.bvh_corners), threads);
+  m.normals.resize(nf);
+  for (std::size_t k = 0; k < nf; ++k) m.normals[m.bvh_face[k]] = cross_normal(m.tris()[k]);
   m.vf_begin.assign(nv + 1, 0);
   for (const auto& c : m.corners)
     for (int v : c) ++m.vf_begin[v + 1];
   for (std::size_t v = 0; v < nv; ++v) m.vf_begin[v + 1] += m.vf_begin[v];
   m.vf_faces.resize(m.vf_begin[nv]);
   std::vector<int> fill(m.vf_begin.begin(), m.vf_begin.end() - 1);
-  for (std::size_t f = 0; f < m.corners.size(); ++f)
-    for (int v : m.corners[f]) m.vf_faces[fill[v]++] = static_cast<int>(f);
+  for (std::size_t k = 0; k < nf; ++k)
+    for (int v : m.bvh_corners[k]) m.vf_faces[fill[v]++] = static_cast<int>(k);
   for (auto v : reference.vertices())
     for (int k = 0; k < 3; ++k) m.scale = std::max(m.scale, std::abs(reference.point(v)[k]));
   m.compute_clearance(detail::resolve_threads(threads));
@@ -199,15 +218,22 @@ ReferenceMetrics Evaluator::evaluate(const Mesh& current, const EvalOptions& opt
   std::vector<double> d2;  // current vertex -> reference surface, squared
   if (r.same_connectivity) {
     d2.assign(nv, 0);
+    std::vector<double> dvs(nv, 0);
+    parallel_chunks(nv, threads, {}, [&](std::size_t b, std::size_t e, int) {
+      for (std::size_t i = b; i < e; ++i) {
+        const int v = m.order[i];
+        if (m.vf_begin[v] == m.vf_begin[v + 1]) continue;  // unreferenced: never moved, never counted
+        dvs[v] = (pts[v] - ref_pts[v]).norm();
+        d2[v] = m.d2_from_vertex(pts[v], v, dvs[v]);
+      }
+    });
     auto dist = partials(nv);
     parallel_chunks(nv, threads, {}, [&](std::size_t b, std::size_t e, int) {
       Partial& p = dist[b / kParallelChunk];
       for (std::size_t v = b; v < e; ++v) {
-        if (m.vf_begin[v] == m.vf_begin[v + 1]) continue;  // unreferenced: never moved, never counted
-        const double dv = (pts[v] - ref_pts[v]).norm();
-        d2[v] = m.d2_from_vertex(pts[v], static_cast<int>(v), dv);
-        p.sum += dv;
-        p.max = std::max(p.max, dv);
+        if (m.vf_begin[v] == m.vf_begin[v + 1]) continue;
+        p.sum += dvs[v];
+        p.max = std::max(p.max, dvs[v]);
         ++p.count;
       }
     });
@@ -320,7 +346,7 @@ std::vector<float> Evaluator::face_normal_error_deg(const Mesh& current, int thr
         last = m.bvh->nearest(centroid, start);
         g = last.face;
       }
-      const Vec3& rn = m.normals[g];
+      const Vec3& rn = m.normals[same ? g : m.bvh_face[g]];
       out[f] = (n.sqrnorm() == 0 || rn.sqrnorm() == 0) ? std::numeric_limits<float>::quiet_NaN()
                                                        : static_cast<float>(angle(n, rn) * kDeg);
     }

@@ -1,6 +1,19 @@
 #include "triangles.h"
 
+#include "core/topology.h"
+
+#include <algorithm>
+
 namespace bmd::detail {
+
+FloatBox float_box(const Triangle& t) {
+  FloatBox b;
+  for (int k = 0; k < 3; ++k) {
+    b.lo[k] = round_down(std::min({t.p[0][k], t.p[1][k], t.p[2][k]}));
+    b.hi[k] = round_up(std::max({t.p[0][k], t.p[1][k], t.p[2][k]}));
+  }
+  return b;
+}
 
 std::vector<std::array<int, 3>> face_corners(const Mesh& mesh) {
   std::vector<std::array<int, 3>> out(mesh.n_faces());
@@ -12,6 +25,19 @@ std::vector<std::array<int, 3>> face_corners(const Mesh& mesh) {
       h = mesh.next_halfedge_handle(h);
     }
   }
+  return out;
+}
+
+std::vector<int> faces_along_curve(const Mesh& mesh, const std::vector<std::array<int, 3>>& corners) {
+  const auto order = morton_order(mesh);
+  std::vector<int> slot(order.size());
+  for (std::size_t i = 0; i < order.size(); ++i) slot[order[i]] = static_cast<int>(i);
+  std::vector<std::pair<int, int>> key(corners.size());
+  for (std::size_t f = 0; f < corners.size(); ++f)
+    key[f] = {std::min({slot[corners[f][0]], slot[corners[f][1]], slot[corners[f][2]]}), static_cast<int>(f)};
+  std::sort(key.begin(), key.end());
+  std::vector<int> out(corners.size());
+  for (std::size_t k = 0; k < key.size(); ++k) out[k] = key[k].second;
   return out;
 }
 
