@@ -21,7 +21,8 @@ set(BMD_SMOOTHING_SOURCES
 # probe.h, iteration_record.h, stop_rule.h; internal headers in eval/).
 set(BMD_EVAL_SOURCES
   eval/triangles.cpp          # faces as plain arrays
-  eval/triangle_bvh.cpp       # Embree's BVH: closest points, overlapping boxes
+  eval/triangle_bvh.cpp       # Embree's BVH: closest points
+  eval/box_pairs.cpp          # Embree's collision query: overlapping boxes
   eval/evaluator.cpp          # metrics against a reference
   eval/probe.cpp              # the noise probe
   eval/iteration_record.cpp   # per-iteration records as CSV and JSON

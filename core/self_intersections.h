@@ -1,13 +1,15 @@
 // Pairs of triangles of one mesh that cross each other: the filter's failure
 // mode (the paper's section 5: both sides of a sharp edge move inwards until
-// the surface passes through itself). Candidate pairs come from Embree's
-// collision query (rtcCollide); each is decided by CGAL's exact predicates.
+// the surface passes through itself). Candidates come from Embree's collision
+// query (rtcCollide) over clusters of faces, then face boxes; each candidate
+// pair is decided exactly (double-precision filters, CGAL's predicates).
 #pragma once
 
 #include "mesh.h"
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <utility>
 #include <vector>
 
@@ -22,6 +24,24 @@ namespace bmd {
 // the pairs sorted by (f, g). The result is the same for any thread count.
 std::size_t count_self_intersections(const Mesh& mesh, std::vector<std::pair<int, int>>* pairs = nullptr,
                                      int threads = 0);
+
+// The same, kept across the steps of a run: the face layout (clusters along
+// a Morton curve) is made once per connectivity and reused while the faces
+// stay the same, which spares about a third of each count.
+class SelfIntersectionFinder {
+ public:
+  SelfIntersectionFinder();
+  ~SelfIntersectionFinder();
+  SelfIntersectionFinder(SelfIntersectionFinder&&) noexcept;
+  SelfIntersectionFinder& operator=(SelfIntersectionFinder&&) noexcept;
+
+  // As count_self_intersections.
+  std::size_t count(const Mesh& mesh, std::vector<std::pair<int, int>>* pairs = nullptr, int threads = 0);
+
+ private:
+  struct Layout;
+  std::unique_ptr<Layout> layout_;
+};
 
 // 1 for every face that is in one of `pairs`, else 0 (an overlay's flags).
 std::vector<std::uint8_t> intersecting_face_flags(std::size_t faces, const std::vector<std::pair<int, int>>& pairs);

@@ -242,11 +242,16 @@ void eval_case(const std::string& name, const bmd::Mesh& clean, const bmd::Mesh&
       const double face_ms = median_ms(runs, [] {}, [&] { auto e = eval.face_normal_error_deg(m, th); });
       std::size_t count = 0;
       const double si_ms = median_ms(runs, [] {}, [&] { count = bmd::count_self_intersections(m, nullptr, th); });
+      // After a step, as the viewer and `denoise --report` count: the finder
+      // has seen this connectivity already (its layout is kept).
+      bmd::SelfIntersectionFinder finder;
+      finder.count(noisy, nullptr, th);
+      const double step_ms = median_ms(runs, [] {}, [&] { finder.count(m, nullptr, th); });
       std::printf("case=eval-%s-%s V=%zu threads=%d evaluate_ms=%.1f theta_deg=%.4f ev=%.6g "
                   "evaluate_two_sided_ms=%.1f hausdorff=%.6g face_error_ms=%.1f self_intersections=%zu "
-                  "self_intersections_ms=%.1f evaluator_build_ms=%.1f\n",
+                  "self_intersections_ms=%.1f self_intersections_step_ms=%.1f evaluator_build_ms=%.1f\n",
                   name.c_str(), which, m.n_vertices(), th, ms, r.theta_deg, r.ev, two_sided_ms, rs.hausdorff, face_ms,
-                  count, si_ms, build_ms);
+                  count, si_ms, step_ms, build_ms);
       std::fflush(stdout);
     }
   }

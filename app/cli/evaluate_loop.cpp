@@ -41,6 +41,7 @@ LoopOutcome run_evaluated(Mesh& mesh, const StepFn& step, const LoopOptions& o,
                           const std::function<void(const IterationRecord&, const StepStats*)>& each) {
   LoopOutcome out;
   const double v0 = signed_volume(mesh).volume;
+  SelfIntersectionFinder finder;  // its face layout, made once for the run
   auto measure = [&](int iteration, const StepStats* st, double ms) {
     IterationRecord r;
     r.iteration = iteration;
@@ -62,7 +63,7 @@ LoopOutcome run_evaluated(Mesh& mesh, const StepFn& step, const LoopOptions& o,
       r.volume_ratio = v0 != 0 ? v / v0 : kNotComputed;
     }
     if (o.probe) r.probe_sigma = probe_sigma(mesh, *o.probe);
-    if (o.self_intersections) r.self_intersections = static_cast<std::int64_t>(count_self_intersections(mesh, nullptr, o.threads));
+    if (o.self_intersections) r.self_intersections = static_cast<std::int64_t>(finder.count(mesh, nullptr, o.threads));
     out.records.push_back(r);
     if (each) each(r, st);
   };

@@ -125,6 +125,7 @@ std::shared_ptr<const JudgeContext> Viewer::judge_context() const {
   auto ctx = std::make_shared<JudgeContext>();
   ctx->evaluator = s_.judge.evaluator;
   ctx->self_intersections = s_.judge.self_intersections;
+  ctx->finder = s_.judge.finder;
   ctx->volume0 = s_.doc.volume0();
   if (s_.pick.centre && s_.pick.radius > 0 && !s_.pick.dragging) {
     ProbePoint pp;

@@ -30,7 +30,12 @@ Judgement judge(const Mesh& mesh, const JudgeContext& ctx, int iteration, double
   if (ctx.probe) r.probe_sigma = probe_sigma(mesh, *ctx.probe);
   if (ctx.self_intersections) {
     std::vector<std::pair<int, int>> pairs;
-    r.self_intersections = std::int64_t(count_self_intersections(mesh, &pairs));
+    if (ctx.finder) {
+      std::lock_guard<std::mutex> lock(ctx.finder->mutex);
+      r.self_intersections = std::int64_t(ctx.finder->finder.count(mesh, &pairs));
+    } else {
+      r.self_intersections = std::int64_t(count_self_intersections(mesh, &pairs));
+    }
     j.intersecting_faces = intersecting_face_flags(mesh.n_faces(), pairs);
   }
   return j;

@@ -9,20 +9,29 @@
 #include "core/iteration_record.h"
 #include "core/mesh.h"
 #include "core/probe.h"
+#include "core/self_intersections.h"
 #include "core/stop_rule.h"
 
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <vector>
 
 namespace bmd::viewer {
+
+// A finder the judging jobs take turns with (it caches per connectivity).
+struct SharedSelfIntersectionFinder {
+  std::mutex mutex;
+  SelfIntersectionFinder finder;
+};
 
 // What an evaluation needs; immutable once handed to a worker.
 struct JudgeContext {
   std::shared_ptr<const Evaluator> evaluator;  // null: no reference
   std::optional<ProbePoint> probe;             // the pick, when there is one
   bool self_intersections = true;
+  std::shared_ptr<SharedSelfIntersectionFinder> finder;  // null: a finder of its own
   double volume0 = 0;  // of the mesh as loaded: the volume ratio without a reference
 };
 

@@ -170,6 +170,9 @@ struct JudgeState {
   std::filesystem::path reference_path;
   std::vector<std::string> notes;  // other connectivity, other units
   bool self_intersections = true;  // count them after every step (off by default on big meshes)
+  // Kept across steps (its face layout is made once per connectivity); the
+  // judging jobs share it, one at a time.
+  std::shared_ptr<SharedSelfIntersectionFinder> finder = std::make_shared<SharedSelfIntersectionFinder>();
   bool stop_on_self_intersections = false;
   bool stop_on_probe = false;
   float probe_change = 0.05f;  // relative fall below which the probe "stopped falling"

@@ -1,14 +1,21 @@
 #include "core/self_intersections.h"
 
 #include "core/parallel.h"
-#include "triangle_bvh.h"
+#include "box_pairs.h"
+#include "triangles.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/intersections.h>
 
 #include <algorithm>
 #include <array>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+#include <bit>
+#include <limits>
 #include <cmath>
+#include <memory>
 
 namespace bmd {
 namespace {
@@ -83,6 +90,21 @@ int fast_orientation(const Vec3& p, const Vec3& q, const Vec3& r, const Vec3& s)
   return 0;
 }
 
+// True when p, q, r are certainly not collinear: one of the three coordinate
+// projections has an orientation beyond the static error bound of Shewchuk's
+// orient2d ((3 + 16 eps) eps times the permanent). False sends the face to
+// CGAL, which decides exactly (nearly never: only for slivers).
+bool certainly_not_collinear(const Vec3& p, const Vec3& q, const Vec3& r) {
+  constexpr double eps = 0x1p-53;
+  constexpr double bound = (3.0 + 16.0 * eps) * eps;
+  for (int i = 0; i < 3; ++i) {
+    const int j = (i + 1) % 3;
+    const double a = (q[i] - p[i]) * (r[j] - p[j]), b = (q[j] - p[j]) * (r[i] - p[i]);
+    if (std::abs(a - b) > bound * (std::abs(a) + std::abs(b))) return true;
+  }
+  return false;
+}
+
 // A face's plane for fast_orientation(t0, t1, t2, s) with the parts that do
 // not depend on s computed once: the same determinant expanded along s - t0
 // (the cross product u x v of the edges from t0, and the magnitudes of its
@@ -151,24 +173,30 @@ bool certainly_apart(const std::array<int, 3>& fi, const std::array<int, 3>& gi,
                 e2 = fast_orientation(a, b, t[2], t[0]);
       return e0 != 0 && e1 != 0 && e2 != 0 && !(e0 == e1 && e1 == e2);
     };
+    // Either face lying strictly on one side of the other's plane, but for the
+    // shared corner, settles it alone (the usual case on a surface; checking
+    // both segments would double the work).
+    const int s1 = side(pg, f1);
+    if (s1 != 0 && s1 == side(pg, f2)) return true;
+    const int s2 = side(pf, g1);
+    if (s2 != 0 && s2 == side(pf, g2)) return true;
     return misses(g, pg, f1, f2) && misses(f, pf, g1, g2);
   }
   return apart(pf, g) || apart(pg, f);
 }
 
-// What the collision callback reads.
+// What the narrow phase reads, in the finder's face order.
 struct Faces {
-  const std::vector<std::array<int, 3>>* corners;
+  const std::array<int, 3>* corners;
   const detail::Triangle* tris;
   const Plane* planes;
   const char* degenerate;
 };
 
-bool decide(const void* context, int f, int g) {
-  const auto& c = *static_cast<const Faces*>(context);
+bool decide(const Faces& c, int f, int g) {
   if (c.degenerate[f] || c.degenerate[g]) return false;
-  const auto& fi = (*c.corners)[f];
-  const auto& gi = (*c.corners)[g];
+  const auto& fi = c.corners[f];
+  const auto& gi = c.corners[g];
   const Vec3* tf = c.tris[f].p;
   const Vec3* tg = c.tris[g].p;
   if (certainly_apart(fi, gi, tf, tg, c.planes[f], c.planes[g])) return false;
@@ -178,31 +206,156 @@ bool decide(const void* context, int f, int g) {
   return crosses(fi, gi, pf, pg);
 }
 
+// Faces per cluster: the broad phase sees clusters, so Embree reports a few
+// pairs per cluster instead of a dozen per face (every face's neighbours
+// overlap it), and the narrow phase runs over faces that sit together in
+// memory. 16 was the fastest of 8, 16 and 32 on the bench's 1.1M faces.
+constexpr int kCluster = 16;
+static_assert(kCluster % 4 == 0 && kCluster < 32, "SSE groups of four; a face's bits fit an unsigned");
+
+// A cluster's face boxes as columns, so that one face is tested against the
+// whole other cluster in a loop the compiler vectorises. Slots past the last
+// face hold empty boxes (lo > hi), which overlap nothing.
+struct ClusterBoxes {
+  float lo[3][kCluster], hi[3][kCluster];
+};
+
+// Bit j set when face box (lo, hi) overlaps or touches slot j of c: the
+// inner loop of the narrow phase, four slots per SSE instruction where the
+// target has SSE2 (every x86-64), one at a time elsewhere.
+unsigned overlap_mask(const float* lo, const float* hi, const ClusterBoxes& c) {
+  unsigned m = 0;
+#if defined(__SSE2__)
+  const __m128 l0 = _mm_set1_ps(lo[0]), l1 = _mm_set1_ps(lo[1]), l2 = _mm_set1_ps(lo[2]);
+  const __m128 h0 = _mm_set1_ps(hi[0]), h1 = _mm_set1_ps(hi[1]), h2 = _mm_set1_ps(hi[2]);
+  for (int j = 0; j < kCluster; j += 4) {
+    __m128 o = _mm_and_ps(_mm_cmple_ps(l0, _mm_loadu_ps(c.hi[0] + j)), _mm_cmple_ps(_mm_loadu_ps(c.lo[0] + j), h0));
+    o = _mm_and_ps(o, _mm_and_ps(_mm_cmple_ps(l1, _mm_loadu_ps(c.hi[1] + j)), _mm_cmple_ps(_mm_loadu_ps(c.lo[1] + j), h1)));
+    o = _mm_and_ps(o, _mm_and_ps(_mm_cmple_ps(l2, _mm_loadu_ps(c.hi[2] + j)), _mm_cmple_ps(_mm_loadu_ps(c.lo[2] + j), h2)));
+    m |= static_cast<unsigned>(_mm_movemask_ps(o)) << j;
+  }
+#else
+  for (int j = 0; j < kCluster; ++j) {
+    const bool o = lo[0] <= c.hi[0][j] && c.lo[0][j] <= hi[0] && lo[1] <= c.hi[1][j] && c.lo[1][j] <= hi[1] &&
+                   lo[2] <= c.hi[2][j] && c.lo[2][j] <= hi[2];
+    m |= static_cast<unsigned>(o) << j;
+  }
+#endif
+  return m;
+}
+
 }  // namespace
 
-std::size_t count_self_intersections(const Mesh& mesh, std::vector<std::pair<int, int>>* pairs, int threads) {
+struct SelfIntersectionFinder::Layout {
+  std::vector<std::array<int, 3>> mesh_corners;  // what the layout was made for
+  std::vector<int> face_of;                      // finder face k is mesh face face_of[k]
+  std::vector<std::array<int, 3>> corners;       // in finder order
+  // Per face in finder order, kept between counts so that a step does not
+  // pay for fresh pages (they were a third of the time).
+  std::vector<detail::Triangle> tris;
+  std::vector<Plane> planes;
+  std::vector<char> degenerate;
+  std::vector<ClusterBoxes> face_boxes;  // per cluster
+  std::vector<detail::FloatBox> cluster_boxes;
+};
+
+SelfIntersectionFinder::SelfIntersectionFinder() = default;
+SelfIntersectionFinder::~SelfIntersectionFinder() = default;
+SelfIntersectionFinder::SelfIntersectionFinder(SelfIntersectionFinder&&) noexcept = default;
+SelfIntersectionFinder& SelfIntersectionFinder::operator=(SelfIntersectionFinder&&) noexcept = default;
+
+std::size_t SelfIntersectionFinder::count(const Mesh& mesh, std::vector<std::pair<int, int>>* pairs, int threads) {
   threads = detail::resolve_threads(threads);
   if (pairs) pairs->clear();
   if (mesh.n_faces() < 2) return 0;
-  const auto corners = detail::face_corners(mesh);
-  const std::size_t nf = corners.size();
-  const detail::TriangleBvh bvh(detail::face_triangles(mesh, corners), threads);
-  const auto& t = bvh.triangles();
-  std::vector<Plane> planes(nf);
-  std::vector<char> degenerate(nf);
-  detail::parallel_chunks(nf, threads, {}, [&](std::size_t b, std::size_t e, int) {
-    for (std::size_t f = b; f < e; ++f) {
-      planes[f] = plane_of(t[f].p);
-      degenerate[f] = CGAL::collinear(cgal(t[f].p[0]), cgal(t[f].p[1]), cgal(t[f].p[2]));
+  auto mesh_corners = detail::face_corners(mesh);
+  if (!layout_ || layout_->mesh_corners != mesh_corners) {
+    // Faces along the vertices' Morton curve (by their first corner on it),
+    // so that consecutive faces make compact clusters.
+    auto l = std::make_unique<Layout>();
+    l->face_of = detail::faces_along_curve(mesh, mesh_corners);
+    l->corners.resize(l->face_of.size());
+    for (std::size_t k = 0; k < l->face_of.size(); ++k) l->corners[k] = mesh_corners[l->face_of[k]];
+    l->mesh_corners = std::move(mesh_corners);
+    layout_ = std::move(l);
+  }
+  Layout& l = *layout_;
+  const std::size_t nf = l.corners.size(), nc = (nf + kCluster - 1) / kCluster;
+
+  const Vec3* pts = mesh.points();
+  l.tris.resize(nf), l.planes.resize(nf), l.degenerate.resize(nf), l.face_boxes.resize(nc), l.cluster_boxes.resize(nc);
+  auto& tris = l.tris;
+  auto& planes = l.planes;
+  auto& degenerate = l.degenerate;
+  auto& face_boxes = l.face_boxes;
+  auto& cluster_boxes = l.cluster_boxes;
+  detail::parallel_chunks(nc, threads, {}, [&](std::size_t b, std::size_t e, int) {
+    constexpr float inf = std::numeric_limits<float>::infinity();
+    for (std::size_t c = b; c < e; ++c) {
+      ClusterBoxes& fb = face_boxes[c];
+      detail::FloatBox& cb = cluster_boxes[c];
+      for (int k = 0; k < 3; ++k) cb.lo[k] = inf, cb.hi[k] = -inf;
+      for (int j = 0; j < kCluster; ++j) {
+        const std::size_t f = c * kCluster + j;
+        if (f >= nf) {
+          for (int k = 0; k < 3; ++k) fb.lo[k][j] = inf, fb.hi[k][j] = -inf;
+          continue;
+        }
+        for (int k = 0; k < 3; ++k) tris[f].p[k] = pts[l.corners[f][k]];
+        const auto& t = tris[f].p;
+        planes[f] = plane_of(t);
+        degenerate[f] = !certainly_not_collinear(t[0], t[1], t[2]) && CGAL::collinear(cgal(t[0]), cgal(t[1]), cgal(t[2]));
+        const detail::FloatBox box = detail::float_box(tris[f]);
+        for (int k = 0; k < 3; ++k) {
+          fb.lo[k][j] = box.lo[k], fb.hi[k][j] = box.hi[k];
+          cb.lo[k] = std::min(cb.lo[k], box.lo[k]), cb.hi[k] = std::max(cb.hi[k], box.hi[k]);
+        }
+      }
     }
   });
-  // Each candidate is decided as Embree finds it; only the crossing pairs
-  // are kept (sorted by the BVH), so the count does not depend on the order.
-  const Faces faces{&corners, t.data(), planes.data(), degenerate.data()};
-  auto found = bvh.overlapping_pairs(threads, decide, &faces);
-  const std::size_t count = found.size();
-  if (pairs) *pairs = std::move(found);
+  const auto cluster_pairs = detail::overlapping_box_pairs(cluster_boxes, threads);
+
+  // The narrow phase: every face pair within a cluster and between two
+  // overlapping clusters whose boxes overlap, decided exactly. Work item w <
+  // nc is cluster w with itself, then the cluster pairs (in the broad
+  // phase's order, which varies: the crossings are sorted at the end).
+  const Faces faces{l.corners.data(), tris.data(), planes.data(), degenerate.data()};
+  const std::size_t items = nc + cluster_pairs.size();
+  std::vector<std::vector<std::pair<int, int>>> found((items + detail::kParallelChunk - 1) / detail::kParallelChunk);
+  detail::parallel_chunks(items, threads, {}, [&](std::size_t b, std::size_t e, int) {
+    auto& out = found[b / detail::kParallelChunk];
+    for (std::size_t w = b; w < e; ++w) {
+      const bool self = w < nc;
+      const int ca = self ? static_cast<int>(w) : cluster_pairs[w - nc].first;
+      const int cb = self ? ca : cluster_pairs[w - nc].second;
+      const ClusterBoxes& A = face_boxes[ca];
+      const ClusterBoxes& B = face_boxes[cb];
+      // Faces of A that reach into B's box, each against all of B at once.
+      const unsigned reach = overlap_mask(cluster_boxes[cb].lo, cluster_boxes[cb].hi, A);
+      for (int i = 0; i < kCluster; ++i) {
+        if (!(reach >> i & 1)) continue;
+        const float lo[3] = {A.lo[0][i], A.lo[1][i], A.lo[2][i]}, hi[3] = {A.hi[0][i], A.hi[1][i], A.hi[2][i]};
+        unsigned m = overlap_mask(lo, hi, B);
+        if (self) m &= ~((2u << i) - 1);  // pairs i < j only
+        for (; m; m &= m - 1) {
+          const int f = ca * kCluster + i, g = cb * kCluster + std::countr_zero(m);
+          if (!decide(faces, f, g)) continue;
+          const int mf = l.face_of[f], mg = l.face_of[g];
+          out.emplace_back(std::min(mf, mg), std::max(mf, mg));
+        }
+      }
+    }
+  });
+  std::vector<std::pair<int, int>> all;
+  for (auto& f : found) all.insert(all.end(), f.begin(), f.end());
+  std::sort(all.begin(), all.end());
+  const std::size_t count = all.size();
+  if (pairs) *pairs = std::move(all);
   return count;
+}
+
+std::size_t count_self_intersections(const Mesh& mesh, std::vector<std::pair<int, int>>* pairs, int threads) {
+  return SelfIntersectionFinder().count(mesh, pairs, threads);
 }
 
 std::vector<std::uint8_t> intersecting_face_flags(std::size_t faces, const std::vector<std::pair<int, int>>& pairs) {

@@ -8,35 +8,18 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
-#include <atomic>
-#include <cstdint>
 #include <cmath>
-#include <mutex>
 #include <string>
 
 namespace bmd::detail {
 namespace {
 
-// The float nearest to x on the side away from the box's inside.
-float down(double x) {
-  float f = static_cast<float>(x);
-  return static_cast<double>(f) > x ? std::nextafter(f, -std::numeric_limits<float>::infinity()) : f;
-}
-float up(double x) {
-  float f = static_cast<float>(x);
-  return static_cast<double>(f) < x ? std::nextafter(f, std::numeric_limits<float>::infinity()) : f;
-}
-
 void bounds(const RTCBoundsFunctionArguments* args) {
   const auto* tris = static_cast<const Triangle*>(args->geometryUserPtr);
-  const Triangle& t = tris[args->primID];
-  RTCBounds* b = args->bounds_o;
-  b->lower_x = down(std::min({t.p[0][0], t.p[1][0], t.p[2][0]}));
-  b->lower_y = down(std::min({t.p[0][1], t.p[1][1], t.p[2][1]}));
-  b->lower_z = down(std::min({t.p[0][2], t.p[1][2], t.p[2][2]}));
-  b->upper_x = up(std::max({t.p[0][0], t.p[1][0], t.p[2][0]}));
-  b->upper_y = up(std::max({t.p[0][1], t.p[1][1], t.p[2][1]}));
-  b->upper_z = up(std::max({t.p[0][2], t.p[1][2], t.p[2][2]}));
+  const FloatBox b = float_box(tris[args->primID]);
+  RTCBounds* o = args->bounds_o;
+  o->lower_x = b.lo[0], o->lower_y = b.lo[1], o->lower_z = b.lo[2];
+  o->upper_x = b.hi[0], o->upper_y = b.hi[1], o->upper_z = b.hi[2];
 }
 
 struct Query {
@@ -53,7 +36,7 @@ struct Query {
 // rounding of the query point (pad) and of the radius itself.
 float search_radius(double d2, double pad) {
   if (!std::isfinite(d2)) return std::numeric_limits<float>::infinity();
-  return up(std::sqrt(d2) + pad);
+  return round_up(std::sqrt(d2) + pad);
 }
 
 bool visit(RTCPointQueryFunctionArguments* args) {
@@ -73,61 +56,6 @@ bool visit(RTCPointQueryFunctionArguments* args) {
     return true;
   }
   return false;
-}
-
-// Embree reports each overlapping pair of one scene twice, as (f, g) and
-// (g, f); only f < g is decided. The other order is tallied (count and an
-// xor of hashed pairs) to check that assumption: if the two tallies differ,
-// every report is decided instead.
-struct Pairs {
-  TriangleBvh::KeepFn keep;
-  const void* context;
-  bool both_orders = false;  // decide (g, f) reports too
-  std::mutex mutex;
-  std::vector<std::pair<int, int>> out;
-  std::atomic<std::uint64_t> lo_count{0}, hi_count{0}, lo_hash{0}, hi_hash{0};
-};
-
-std::uint64_t mix(int a, int b) {
-  // splitmix64's finaliser over the packed pair.
-  std::uint64_t x = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
-  x ^= x >> 30;
-  x *= 0xbf58476d1ce4e5b9ULL;
-  x ^= x >> 27;
-  x *= 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
-void collided(void* user, RTCCollision* c, unsigned int n) {
-  auto* pairs = static_cast<Pairs*>(user);
-  std::pair<int, int> found[16];
-  int n_found = 0;
-  std::uint64_t lo = 0, hi = 0, lo_h = 0, hi_h = 0;
-  auto flush = [&] {
-    std::lock_guard<std::mutex> lock(pairs->mutex);
-    pairs->out.insert(pairs->out.end(), found, found + n_found);
-    n_found = 0;
-  };
-  for (unsigned int i = 0; i < n; ++i) {
-    int a = static_cast<int>(c[i].primID0), b = static_cast<int>(c[i].primID1);
-    if (a == b) continue;
-    if (a > b) {
-      std::swap(a, b);
-      ++hi, hi_h ^= mix(a, b);
-      if (!pairs->both_orders) continue;
-    } else {
-      ++lo, lo_h ^= mix(a, b);
-    }
-    if (pairs->keep(pairs->context, a, b)) {
-      found[n_found++] = {a, b};
-      if (n_found == 16) flush();
-    }
-  }
-  if (n_found) flush();
-  pairs->lo_count.fetch_add(lo, std::memory_order_relaxed);
-  pairs->hi_count.fetch_add(hi, std::memory_order_relaxed);
-  pairs->lo_hash.fetch_xor(lo_h, std::memory_order_relaxed);
-  pairs->hi_hash.fetch_xor(hi_h, std::memory_order_relaxed);
 }
 
 }  // namespace
@@ -202,23 +130,6 @@ TriangleBvh::Hit TriangleBvh::nearest_excluding(const Vec3& p, Hit start, const 
   rtcInitPointQueryContext(&ctx);
   rtcPointQuery(rt_->scene, &pq, &ctx, visit, &q);
   return q.best;
-}
-
-std::vector<std::pair<int, int>> TriangleBvh::overlapping_pairs(int threads, KeepFn keep, const void* context) const {
-  tbb::task_arena arena(resolve_threads(threads));
-  for (bool both : {false, true}) {
-    Pairs pairs;
-    pairs.keep = keep;
-    pairs.context = context;
-    pairs.both_orders = both;
-    arena.execute([&] { rtcCollide(rt_->scene, rt_->scene, collided, &pairs); });
-    if (!both && (pairs.lo_count != pairs.hi_count || pairs.lo_hash != pairs.hi_hash)) continue;
-    // Batches arrive in any order (and with both_orders a pair comes twice).
-    std::sort(pairs.out.begin(), pairs.out.end());
-    pairs.out.erase(std::unique(pairs.out.begin(), pairs.out.end()), pairs.out.end());
-    return std::move(pairs.out);
-  }
-  return {};
 }
 
 }  // namespace bmd::detail

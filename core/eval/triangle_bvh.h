@@ -7,7 +7,6 @@
 
 #include <limits>
 #include <memory>
-#include <utility>
 #include <vector>
 
 namespace bmd::detail {
@@ -35,13 +34,6 @@ class TriangleBvh {
   // As nearest, ignoring the faces in [skip, skip + n_skip) (a vertex's ring:
   // the clearance behind the Evaluator's fast path).
   Hit nearest_excluding(const Vec3& p, Hit start, const int* skip, int n_skip) const;
-
-  // Pairs (f, g), f < g, whose boxes overlap and for which keep(context, f, g)
-  // holds, sorted; keep is asked once per pair. It is called concurrently
-  // from Embree's threads (it decides the candidates of a self-intersection
-  // test as they come, so they need not be stored).
-  using KeepFn = bool (*)(const void* context, int f, int g);
-  std::vector<std::pair<int, int>> overlapping_pairs(int threads, KeepFn keep, const void* context) const;
 
   const std::vector<Triangle>& triangles() const { return tris_; }
 

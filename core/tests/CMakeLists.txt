@@ -41,6 +41,10 @@ foreach(t IN LISTS BMD_CORE_TESTS)
   gtest_discover_tests(${t} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
 endforeach()
 
+# The self-intersection count is checked against CGAL's triangle test on
+# every pair (a brute force independent of the clusters and filters).
+target_link_libraries(test_eval_self_intersections PRIVATE bmd::cgal)
+
 # The JSON report is read back with the library that wrote it.
 target_link_libraries(test_eval_record PRIVATE bmd::nlohmann_json)
 

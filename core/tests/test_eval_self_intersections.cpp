@@ -3,9 +3,14 @@
 #include "core/self_intersections.h"
 #include "fixtures.h"
 
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/intersections.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <initializer_list>
+#include <random>
+#include <set>
 
 using namespace bmd;
 
@@ -17,6 +22,60 @@ Mesh soup(std::initializer_list<Vec3> pts, std::initializer_list<std::array<int,
   for (const auto& p : pts) vh.push_back(m.add_vertex(p));
   for (const auto& f : faces) EXPECT_TRUE(m.add_face(vh[f[0]], vh[f[1]], vh[f[2]]).is_valid());
   return m;
+}
+
+// Every pair of faces sharing no vertex that CGAL says intersect: the
+// reference for what the clustered broad phase must find (pairs sharing
+// vertices have their own constructed tests above).
+std::set<std::pair<int, int>> disjoint_crossings_brute_force(const Mesh& m) {
+  using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+  std::vector<K::Triangle_3> t;
+  std::vector<std::array<int, 3>> c;
+  for (auto f : m.faces()) {
+    std::array<int, 3> idx{};
+    std::array<K::Point_3, 3> p;
+    int k = 0;
+    for (auto v : m.fv_range(f)) {
+      idx[k] = v.idx();
+      const Vec3& q = m.point(v);
+      p[k++] = K::Point_3(q[0], q[1], q[2]);
+    }
+    c.push_back(idx);
+    t.emplace_back(p[0], p[1], p[2]);
+  }
+  std::set<std::pair<int, int>> out;
+  for (std::size_t f = 0; f < t.size(); ++f)
+    for (std::size_t g = f + 1; g < t.size(); ++g) {
+      bool shares = false;
+      for (int a : c[f])
+        for (int b : c[g]) shares |= a == b;
+      if (!shares && !t[f].is_degenerate() && !t[g].is_degenerate() && CGAL::do_intersect(t[f], t[g]))
+        out.insert({static_cast<int>(f), static_cast<int>(g)});
+    }
+  return out;
+}
+
+// Every vertex moved by a seeded random offset in a cube of half-side `amount`
+// (model units): crumpling in every direction, not only along normals.
+Mesh jittered(Mesh m, double amount, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-amount, amount);
+  for (auto v : m.vertices()) {
+    const double dx = u(rng), dy = u(rng), dz = u(rng);
+    m.set_point(v, m.point(v) + Vec3(dx, dy, dz));
+  }
+  return m;
+}
+
+std::set<std::pair<int, int>> disjoint_only(const Mesh& m, const std::vector<std::pair<int, int>>& pairs) {
+  std::set<std::pair<int, int>> out;
+  for (auto [f, g] : pairs) {
+    bool shares = false;
+    for (auto a : m.fv_range(m.face_handle(f)))
+      for (auto b : m.fv_range(m.face_handle(g))) shares |= a == b;
+    if (!shares) out.insert({f, g});
+  }
+  return out;
 }
 
 }  // namespace
@@ -81,4 +140,42 @@ TEST(EvalSelfIntersections, PushedThroughVertexAndThreads) {
   EXPECT_EQ(n1, n2);
   EXPECT_EQ(one, two);
   for (auto [f, g] : one) EXPECT_LT(f, g);
+}
+
+TEST(EvalSelfIntersections, CrumpledSphereMatchesBruteForce) {
+  // Offsets of up to 0.25 (about 2.5 edges) crumple a 1,280-face sphere (80
+  // clusters) into crossings between faces far apart in the face order.
+  const Mesh m = jittered(test::icosphere(3), 0.25, 11);
+  const auto expected = disjoint_crossings_brute_force(m);
+  ASSERT_GT(expected.size(), 50u);
+  std::vector<std::pair<int, int>> one, two;
+  count_self_intersections(m, &one, 1);
+  count_self_intersections(m, &two, 2);
+  EXPECT_EQ(one, two);
+  EXPECT_TRUE(std::is_sorted(one.begin(), one.end()));
+  EXPECT_EQ(disjoint_only(m, one), expected);
+}
+
+TEST(EvalSelfIntersections, FinderFollowsStepsAndNewConnectivity) {
+  // One finder across changing positions and then another mesh: every
+  // answer equals a fresh count of the same mesh.
+  SelfIntersectionFinder finder;
+  Mesh m = test::icosphere(3);
+  std::vector<std::pair<int, int>> kept, fresh;
+  EXPECT_EQ(finder.count(m, &kept), 0u);
+  for (std::uint64_t seed : {3u, 4u, 5u}) {
+    const Mesh step = jittered(m, 0.05 * static_cast<double>(seed), static_cast<unsigned>(seed));
+    const std::size_t n = finder.count(step, &kept, 2);
+    EXPECT_EQ(n, count_self_intersections(step, &fresh, 1)) << "seed " << seed;
+    EXPECT_EQ(kept, fresh) << "seed " << seed;
+    if (seed == 5) {
+      EXPECT_GT(n, 10u);  // crumpled enough to cross
+    }
+  }
+  const Mesh other = jittered(test::cube(6), 0.3, 9);
+  const std::size_t n = finder.count(other, &kept);
+  EXPECT_GT(n, 10u);
+  EXPECT_EQ(n, count_self_intersections(other, &fresh));
+  EXPECT_EQ(kept, fresh);
+  EXPECT_EQ(disjoint_only(other, kept), disjoint_crossings_brute_force(other));
 }
