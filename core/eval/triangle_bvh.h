@@ -36,6 +36,9 @@ class TriangleBvh {
   Hit nearest_excluding(const Vec3& p, Hit start, const int* skip, int n_skip) const;
 
   const std::vector<Triangle>& triangles() const { return tris_; }
+  // Face f's unit normal, shortened by 1e-12 so that |n . (p - corner)| is a
+  // lower bound of p's distance to the face; zero for degenerate faces.
+  const Vec3& unit_normal(int f) const { return unit_normals_[f]; }
 
  private:
   struct Embree;
