@@ -149,7 +149,7 @@ Evaluator::Evaluator(const Mesh& reference, int threads) : impl_(std::make_uniqu
   Impl& m = *impl_;
   if (reference.n_faces() == 0) throw InvalidMesh("the reference mesh has no faces");
   m.reference = reference;
-  m.corners = detail::face_corners(reference);
+  m.corners = detail::face_corners(reference, threads);
   const std::size_t nv = reference.n_vertices(), nf = m.corners.size();
   m.order = morton_order(reference);
   m.bvh_face = detail::faces_along_curve(reference, m.corners);
@@ -285,7 +285,7 @@ ReferenceMetrics Evaluator::evaluate(const Mesh& current, const EvalOptions& opt
   const bool surface = options.surface_distance == SurfaceDistance::Always ||
                        (options.surface_distance == SurfaceDistance::Auto && !r.same_connectivity);
   if (surface && nf > 0 && m.diagonal > 0) {
-    const auto corners = detail::face_corners(current);
+    const auto corners = detail::face_corners(current, threads);
     std::vector<char> used(nv, 0);
     for (const auto& c : corners)
       for (int v : c) used[v] = 1;
@@ -335,7 +335,7 @@ ReferenceMetrics Evaluator::evaluate(const Mesh& current, const EvalOptions& opt
 std::vector<float> Evaluator::face_normal_error_deg(const Mesh& current, int threads) const {
   const Impl& m = *impl_;
   const bool same = same_connectivity(current);
-  const auto corners = same ? m.corners : detail::face_corners(current);
+  const auto corners = same ? m.corners : detail::face_corners(current, threads);
   const Vec3* pts = current.points();
   std::vector<float> out(corners.size());
   parallel_chunks(corners.size(), detail::resolve_threads(threads), {}, [&](std::size_t b, std::size_t e, int) {

@@ -268,7 +268,7 @@ std::size_t SelfIntersectionFinder::count(const Mesh& mesh, std::vector<std::pai
   threads = detail::resolve_threads(threads);
   if (pairs) pairs->clear();
   if (mesh.n_faces() < 2) return 0;
-  auto mesh_corners = detail::face_corners(mesh);
+  auto mesh_corners = detail::face_corners(mesh, threads);
   if (!layout_ || layout_->mesh_corners != mesh_corners) {
     // Faces along the vertices' Morton curve (by their first corner on it),
     // so that consecutive faces make compact clusters.

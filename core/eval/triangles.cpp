@@ -1,5 +1,6 @@
 #include "triangles.h"
 
+#include "core/parallel.h"
 #include "core/topology.h"
 
 #include <algorithm>
@@ -15,16 +16,18 @@ FloatBox float_box(const Triangle& t) {
   return b;
 }
 
-std::vector<std::array<int, 3>> face_corners(const Mesh& mesh) {
+std::vector<std::array<int, 3>> face_corners(const Mesh& mesh, int threads) {
   std::vector<std::array<int, 3>> out(mesh.n_faces());
-  for (auto f : mesh.faces()) {
-    auto h = mesh.halfedge_handle(f);
-    auto& c = out[f.idx()];
-    for (int k = 0; k < 3; ++k) {
-      c[k] = mesh.to_vertex_handle(h).idx();
-      h = mesh.next_halfedge_handle(h);
+  parallel_chunks(out.size(), resolve_threads(threads), {}, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t f = b; f < e; ++f) {
+      auto h = mesh.halfedge_handle(Mesh::FaceHandle(static_cast<int>(f)));
+      auto& c = out[f];
+      for (int k = 0; k < 3; ++k) {
+        c[k] = mesh.to_vertex_handle(h).idx();
+        h = mesh.next_halfedge_handle(h);
+      }
     }
-  }
+  });
   return out;
 }
 

@@ -41,7 +41,7 @@ inline float round_up(double x) {
 
 FloatBox float_box(const Triangle& t);
 
-std::vector<std::array<int, 3>> face_corners(const Mesh& mesh);
+std::vector<std::array<int, 3>> face_corners(const Mesh& mesh, int threads = 0);  // 0 = all hardware threads
 
 // The faces in the order of their first corner along the vertices' Morton
 // curve (ties by index): entry k is a face index. Spatial neighbours end up
