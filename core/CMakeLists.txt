@@ -54,6 +54,7 @@ add_library(bmd_core STATIC
   atomic_file.cpp
   io/dispatch.cpp
   io/mesh_build.cpp
+  io/mesh_build_direct.cpp
   io/read_file.cpp
   io/read_obj.cpp
   io/read_off.cpp

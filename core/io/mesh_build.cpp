@@ -3,7 +3,9 @@
 #include "core/io/mesh_build.h"
 
 #include "core/errors.h"
+#include "core/parallel.h"
 
+#include <atomic>
 #include <climits>
 #include <cmath>
 #include <string>
@@ -43,6 +45,20 @@ bool can_add(const Mesh& m, const std::array<Mesh::VertexHandle, 3>& v) {
   return true;
 }
 
+// The report's counts of what the built mesh holds.
+void finish(const Mesh& m, LoadReport& rep) {
+  std::atomic<std::size_t> unreferenced{0};
+  detail::parallel_chunks(m.n_vertices(), 0, {}, [&](std::size_t b, std::size_t e, int) {
+    std::size_t n = 0;
+    for (std::size_t v = b; v < e; ++v) n += !m.halfedge_handle(Mesh::VertexHandle(static_cast<int>(v))).is_valid();
+    unreferenced += n;
+  });
+  rep.unreferenced_vertices = unreferenced;
+  if (rep.faces_on_split_vertices)
+    rep.notes.push_back(std::to_string(rep.faces_on_split_vertices) +
+                        " faces added on copied vertices (non-manifold edges or vertices, or repeated corners)");
+}
+
 }  // namespace
 
 Mesh build_mesh(const std::filesystem::path& path, const Soup& s, LoadReport& rep, Progress& progress) {
@@ -51,6 +67,15 @@ Mesh build_mesh(const std::filesystem::path& path, const Soup& s, LoadReport& re
     throw IoError(path, "mesh too large (more than " + std::to_string(INT_MAX) + " vertices)");
   progress.report(0.8);
   Mesh m;
+  if (build_connectivity_direct(s, m))
+    finish(m, rep);
+  else
+    build_face_by_face(s, m, rep, progress);
+  return m;
+}
+
+void build_face_by_face(const Soup& s, Mesh& m, LoadReport& rep, Progress& progress) {
+  m.clear();
   m.reserve(s.vertices.size(), s.triangles.size() * 3 / 2 + 3, s.triangles.size());
   for (const auto& p : s.vertices) m.add_vertex(p);
   std::size_t k = 0;
@@ -70,13 +95,7 @@ Mesh build_mesh(const std::filesystem::path& path, const Soup& s, LoadReport& re
     ++rep.faces_on_split_vertices;
     rep.vertices_added_by_split += 3;
   }
-  rep.unreferenced_vertices = 0;
-  for (auto vh : m.vertices())
-    if (!m.halfedge_handle(vh).is_valid()) ++rep.unreferenced_vertices;
-  if (rep.faces_on_split_vertices)
-    rep.notes.push_back(std::to_string(rep.faces_on_split_vertices) +
-                        " faces added on copied vertices (non-manifold edges or vertices, or repeated corners)");
-  return m;
+  finish(m, rep);
 }
 
 Soup soup_of(const Mesh& m, const std::filesystem::path& path) {

@@ -32,6 +32,15 @@ inline void fan(Soup& s, const int* c, std::size_t n, LoadReport& rep) {
 // indices. Reports progress 0.8..1.
 Mesh build_mesh(const std::filesystem::path& path, const Soup& s, LoadReport& rep, Progress& progress);
 
+// The two ways build_mesh builds: the direct one computes, in parallel, the
+// connectivity that adding the faces one by one with add_face would leave
+// (same vertex, edge, halfedge and face order, same links, same outgoing
+// halfedges) and returns false, leaving `m` to be cleared, when add_face would
+// refuse some face; the face-by-face one adds them in order, refused faces on
+// copied corners. Both take the vertices in order, and no other check.
+bool build_connectivity_direct(const Soup& s, Mesh& m);
+void build_face_by_face(const Soup& s, Mesh& m, LoadReport& rep, Progress& progress);
+
 // Mesh -> Soup for writing: non-deleted vertices in index order and the
 // triangles over them. Throws IoError (naming `path`) for a non-finite
 // coordinate or a face that is not a triangle, before anything is written.

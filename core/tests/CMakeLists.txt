@@ -8,6 +8,7 @@ target_compile_definitions(bmd_test_fixtures PUBLIC
 set(BMD_CORE_TESTS
   test_mesh
   test_topology
+  test_mesh_build
   test_io
   test_read_file
   test_read_obj
