@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdint>
+#include <thread>
 #include <vector>
 
 namespace bmd::io {
@@ -23,6 +24,13 @@ namespace bmd::io {
 namespace {
 
 using HH = Mesh::HalfedgeHandle;
+
+// Corner j of face f, kept in the list of its vertex v: slot 3f+j (the
+// halfedge v->next) and the face's other two corners, so that walking a
+// vertex's corners reads no face.
+struct Corner {
+  int slot, next, prev;
+};
 
 // One neighbour u of the corner vertex v, as add_face sees it at v.
 struct Nb {
@@ -44,6 +52,11 @@ struct Replay {
   std::vector<Link> pending;
 
   int local(int vertex) const {
+    if (ids.size() <= 16) {
+      int i = 0;
+      while (ids[i] != vertex) ++i;
+      return i;
+    }
     return static_cast<int>(std::lower_bound(ids.begin(), ids.end(), vertex) - ids.begin());
   }
   void set_next(int u, int w) {
@@ -54,13 +67,11 @@ struct Replay {
 
 // Replays add_face at vertex v over its corners (slot ids 3f+j, ascending).
 // Writes v's part of the mesh; false if some face would be refused at v.
-bool replay_vertex(int v, const int* corners, std::size_t n, const std::vector<std::array<int, 3>>& tri,
-                   const std::vector<int>& H, Mesh& m, Replay& r) {
+bool replay_vertex(int v, const Corner* corners, std::size_t n, const std::vector<int>& H, Mesh& m, Replay& r) {
   r.ids.clear();
   for (std::size_t k = 0; k < n; ++k) {
-    const int f = corners[k] / 3, j = corners[k] % 3;
-    r.ids.push_back(tri[f][(j + 1) % 3]);
-    r.ids.push_back(tri[f][(j + 2) % 3]);
+    r.ids.push_back(corners[k].next);
+    r.ids.push_back(corners[k].prev);
   }
   std::sort(r.ids.begin(), r.ids.end());
   r.ids.erase(std::unique(r.ids.begin(), r.ids.end()), r.ids.end());
@@ -70,9 +81,9 @@ bool replay_vertex(int v, const int* corners, std::size_t n, const std::vector<s
   const int limit = static_cast<int>(nb.size()) + 1;  // a walk longer than this is a cycle without boundary
   int hv = -1;                                          // outgoing halfedge of v (as a neighbour)
   for (std::size_t k = 0; k < n; ++k) {
-    const int f = corners[k] / 3, j = corners[k] % 3;
-    const int a = r.local(tri[f][(j + 2) % 3]);  // face's halfedge a->v (inner_prev)
-    const int b = r.local(tri[f][(j + 1) % 3]);  // and v->b (inner_next)
+    const int f = corners[k].slot / 3, j = corners[k].slot % 3;
+    const int a = r.local(corners[k].prev);  // face's halfedge a->v (inner_prev)
+    const int b = r.local(corners[k].next);  // and v->b (inner_next)
     // add_face's checks at this corner (can_add in mesh_build.cpp).
     if (hv >= 0 && nb[hv].out_face >= 0) return false;  // complex vertex
     if (nb[a].exists && nb[a].in_face >= 0) return false;  // complex edge
@@ -147,19 +158,39 @@ bool replay_vertex(int v, const int* corners, std::size_t n, const std::vector<s
       } while (x != hv);
     }
   }
-  // Every halfedge is into exactly one vertex: v writes those into it, and
-  // the prev links of those out of it (which only v's corners set).
+  // A face's halfedges keep the links add_face gave them when the face came
+  // (build_connectivity_direct writes those, face by face); what v decides
+  // is its outgoing halfedge and the links of the boundary halfedges at v:
+  // next and the vertex of those into v, prev of those out of v.
   const Mesh::VertexHandle vh(v);
   m.set_halfedge_handle(vh, hv >= 0 ? HH(nb[hv].h_out) : HH());
   for (const auto& u : nb) {
-    if (!u.exists || u.in_next < 0 || u.out_prev < 0) return false;
-    const HH in(u.h_in), out(u.h_out);
-    m.set_vertex_handle(in, vh);
-    m.set_face_handle(in, Mesh::FaceHandle(u.in_face));
-    m.set_next_halfedge_handle(in, HH(nb[u.in_next].h_out));
+    if (u.in_next < 0 || u.out_prev < 0) return false;
+    // A boundary halfedge's next is a boundary halfedge (set_next below
+    // also writes the prev of that one, which only v writes).
+    if (u.in_face < 0 && nb[u.in_next].out_face >= 0) return false;
   }
-  for (const auto& u : nb) m.set_prev_halfedge_handle(HH(u.h_out), HH(nb[u.out_prev].h_in));
+  for (const auto& u : nb)
+    if (u.in_face < 0) {
+      m.set_vertex_handle(HH(u.h_in), vh);
+      m.set_next_halfedge_handle(HH(u.h_in), HH(nb[u.in_next].h_out));
+    }
+  for (const auto& u : nb)
+    if (u.out_face < 0) m.set_prev_halfedge_handle(HH(u.h_out), HH(nb[u.out_prev].h_in));
   return true;
+}
+
+// Runs fn(p) for p in [0, parts) on up to `parts` threads.
+template <class Fn>
+void for_parts(std::size_t parts, Fn fn) {
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t p; (p = next.fetch_add(1)) < parts;) fn(p);
+  };
+  std::vector<std::thread> pool;
+  for (std::size_t i = 1; i < parts; ++i) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
 }
 
 }  // namespace
@@ -167,58 +198,61 @@ bool replay_vertex(int v, const int* corners, std::size_t n, const std::vector<s
 bool build_connectivity_direct(const Soup& s, Mesh& m) {
   const auto& tri = s.triangles;
   const std::size_t nv = s.vertices.size(), nf = tri.size(), ns = 3 * nf;
-  for (const auto& t : tri)
-    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) return false;  // refused by add_face: the slow path
   const int threads = 0;
-
-  // Corners around each vertex, in face order (counting sort; each list is
-  // sorted afterwards, so the parallel fill leaves no trace).
+  // Corners around each vertex, in face order: each part of the vertex range
+  // is filled by one thread scanning all faces, so no two threads write one
+  // list and every list comes out in face order, for any thread count.
+  const std::size_t parts = static_cast<std::size_t>(detail::resolve_threads(threads));
+  auto part_lo = [&](std::size_t p) { return static_cast<int>(nv * p / parts); };
   std::vector<int> off(nv + 1, 0);
-  detail::parallel_chunks(nf, threads, {}, [&](std::size_t b, std::size_t e, int) {
-    for (std::size_t f = b; f < e; ++f)
-      for (int v : tri[f]) std::atomic_ref<int>(off[v + 1]).fetch_add(1, std::memory_order_relaxed);
+  std::atomic<bool> ok{true};
+  for_parts(parts, [&](std::size_t p) {
+    const int lo = part_lo(p), hi = part_lo(p + 1);
+    bool degenerate = false;
+    for (const auto& t : tri) {
+      degenerate |= t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
+      for (int v : t)
+        if (v >= lo && v < hi) ++off[v + 1];
+    }
+    if (degenerate) ok = false;  // refused by add_face: the slow path
   });
+  if (!ok) return false;
   for (std::size_t v = 0; v < nv; ++v) off[v + 1] += off[v];
-  std::vector<int> corner(ns);
-  {
-    std::vector<int> cursor(off.begin(), off.end() - 1);
-    detail::parallel_chunks(nf, threads, {}, [&](std::size_t b, std::size_t e, int) {
-      for (std::size_t f = b; f < e; ++f)
-        for (int j = 0; j < 3; ++j) {
-          const int at = std::atomic_ref<int>(cursor[tri[f][j]]).fetch_add(1, std::memory_order_relaxed);
-          corner[at] = static_cast<int>(3 * f) + j;
-        }
-    });
-  }
-  detail::parallel_chunks(nv, threads, {}, [&](std::size_t b, std::size_t e, int) {
-    for (std::size_t v = b; v < e; ++v) std::sort(corner.begin() + off[v], corner.begin() + off[v + 1]);
+  std::vector<Corner> corner(ns);
+  for_parts(parts, [&](std::size_t p) {
+    const int lo = part_lo(p), hi = part_lo(p + 1);
+    std::vector<int> cursor(off.begin() + lo, off.begin() + hi);
+    for (std::size_t f = 0; f < nf; ++f)
+      for (int j = 0; j < 3; ++j) {
+        const int v = tri[f][j];
+        if (v >= lo && v < hi)
+          corner[cursor[v - lo]++] = {static_cast<int>(3 * f) + j, tri[f][(j + 1) % 3], tri[f][(j + 2) % 3]};
+      }
   });
 
   // The opposite of each slot (halfedge tri[f][i] -> tri[f][i+1] is slot
   // 3f+i), found at its start vertex; -1 on the boundary. An edge used twice
   // in one direction or more than twice: the slow path.
   std::vector<int> H(ns);
-  std::atomic<bool> ok{true};
   detail::parallel_chunks(nv, threads, {}, [&](std::size_t b, std::size_t e, int) {
     for (std::size_t v = b; v < e && ok.load(std::memory_order_relaxed); ++v) {
-      for (int c = off[v]; c < off[v + 1]; ++c) {
-        const int sc = corner[c], to = tri[sc / 3][(sc % 3 + 1) % 3];
+      const Corner* around = corner.data() + off[v];
+      const int n = off[v + 1] - off[v];
+      for (int c = 0; c < n; ++c) {
+        const int to = around[c].next;
         int opp = -1, found = 0;
-        for (int d = off[v]; d < off[v + 1]; ++d) {
-          const int sd = corner[d], g = sd / 3, k = sd % 3;
-          if (d != c && tri[g][(k + 1) % 3] == to) found = 2;  // same direction twice
-          if (tri[g][(k + 2) % 3] == to) {
-            opp = 3 * g + (k + 2) % 3;
+        for (int d = 0; d < n; ++d) {
+          if (d != c && around[d].next == to) found = 2;  // same direction twice
+          if (around[d].prev == to) {
+            opp = around[d].slot / 3 * 3 + (around[d].slot % 3 + 2) % 3;  // the slot prev->v
             ++found;
           }
         }
         if (found > 1) ok = false;
-        H[sc] = opp;
+        H[around[c].slot] = opp;
       }
     }
   });
-  if (!ok) return false;
-
   // Edges are numbered as add_face creates them: by the first slot that uses
   // them. Fixed chunks, so the numbering is the same for any thread count.
   constexpr std::size_t kSlots = std::size_t{1} << 16;
@@ -257,14 +291,25 @@ bool build_connectivity_direct(const Soup& s, Mesh& m) {
   detail::parallel_chunks(nv, threads, {}, [&](std::size_t b, std::size_t e, int) {
     for (std::size_t v = b; v < e; ++v) m.point(Mesh::VertexHandle(static_cast<int>(v))) = s.vertices[v];
   });
+  // Each face's own halfedges: add_face links them in a loop when the face
+  // comes, and nothing relinks a halfedge once it has a face.
   detail::parallel_chunks(nf, threads, {}, [&](std::size_t b, std::size_t e, int) {
-    for (std::size_t f = b; f < e; ++f) m.set_halfedge_handle(Mesh::FaceHandle(static_cast<int>(f)), HH(H[3 * f + 2]));
+    for (std::size_t f = b; f < e; ++f) {
+      const Mesh::FaceHandle fh(static_cast<int>(f));
+      const HH h[3] = {HH(H[3 * f]), HH(H[3 * f + 1]), HH(H[3 * f + 2])};
+      m.set_halfedge_handle(fh, h[2]);
+      for (int i = 0; i < 3; ++i) {
+        m.set_vertex_handle(h[i], Mesh::VertexHandle(tri[f][(i + 1) % 3]));
+        m.set_face_handle(h[i], fh);
+        m.set_next_halfedge_handle(h[i], h[(i + 1) % 3]);  // and the prev of that one
+      }
+    }
   });
   detail::parallel_chunks(nv, threads, {}, [&](std::size_t b, std::size_t e, int) {
     Replay r;
     for (std::size_t v = b; v < e && ok.load(std::memory_order_relaxed); ++v)
       if (!replay_vertex(static_cast<int>(v), corner.data() + off[v], static_cast<std::size_t>(off[v + 1] - off[v]),
-                         tri, H, m, r))
+                         H, m, r))
         ok = false;
   });
   return ok;
