@@ -1,10 +1,14 @@
 #include "topology.h"
 
+#include "parallel.h"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <thread>
+#include <utility>
 
 namespace bmd {
 namespace {
@@ -20,31 +24,61 @@ std::uint64_t spread3(std::uint64_t x) {
   return x;
 }
 
+using Key = std::pair<std::uint64_t, int>;
+
+// Sorts `key` with both halves sorted on their own threads, then merged:
+// the keys are distinct (index as tie-break), so the order is the one
+// std::sort gives, for any thread count.
+void sort_keys(std::vector<Key>& key, int threads) {
+  if (threads < 2 || key.size() < 2 * detail::kParallelChunk) {
+    std::sort(key.begin(), key.end());
+    return;
+  }
+  const auto mid = key.begin() + static_cast<std::ptrdiff_t>(key.size() / 2);
+  std::thread t([&] { std::sort(key.begin(), mid); });
+  std::sort(mid, key.end());
+  t.join();
+  std::inplace_merge(key.begin(), mid, key.end());
+}
+
 }  // namespace
 
 std::vector<int> morton_order(const Mesh& mesh) {
+  const int threads = detail::resolve_threads(0);
   const std::size_t n = mesh.n_vertices();
-  double inf = std::numeric_limits<double>::infinity();
+  const double inf = std::numeric_limits<double>::infinity();
+  // The box: min and max are exact, so per-chunk boxes combine to the same box.
+  const std::size_t chunks = (n + detail::kParallelChunk - 1) / detail::kParallelChunk;
+  std::vector<Vec3> clo(chunks, Vec3(inf, inf, inf)), chi(chunks, Vec3(-inf, -inf, -inf));
+  detail::parallel_chunks(n, threads, {}, [&](std::size_t b, std::size_t e, int) {
+    Vec3& lo = clo[b / detail::kParallelChunk];
+    Vec3& hi = chi[b / detail::kParallelChunk];
+    for (std::size_t v = b; v < e; ++v) {
+      const Vec3& p = mesh.point(Mesh::VertexHandle(static_cast<int>(v)));
+      if (std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2])) lo.minimize(p), hi.maximize(p);
+    }
+  });
   Vec3 lo(inf, inf, inf), hi(-inf, -inf, -inf);
-  for (auto v : mesh.vertices()) {
-    const Vec3& p = mesh.point(v);
-    if (std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2])) lo.minimize(p), hi.maximize(p);
-  }
+  for (std::size_t c = 0; c < chunks; ++c) lo.minimize(clo[c]), hi.maximize(chi[c]);
   double ext = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 0.0});
   double scale = ext > 0 ? (double((1 << 21) - 1)) / ext : 0;
-  std::vector<std::pair<std::uint64_t, int>> key(n);
-  for (auto v : mesh.vertices()) {
-    const Vec3& p = mesh.point(v);
-    std::uint64_t c[3];
-    for (int k = 0; k < 3; ++k) {
-      double q = (p[k] - lo[k]) * scale;
-      c[k] = (q >= 0 && q < double(1 << 21)) ? static_cast<std::uint64_t>(q) : 0;  // non-finite: cell 0
+  std::vector<Key> key(n);
+  detail::parallel_chunks(n, threads, {}, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t v = b; v < e; ++v) {
+      const Vec3& p = mesh.point(Mesh::VertexHandle(static_cast<int>(v)));
+      std::uint64_t c[3];
+      for (int k = 0; k < 3; ++k) {
+        double q = (p[k] - lo[k]) * scale;
+        c[k] = (q >= 0 && q < double(1 << 21)) ? static_cast<std::uint64_t>(q) : 0;  // non-finite: cell 0
+      }
+      key[v] = {spread3(c[0]) | spread3(c[1]) << 1 | spread3(c[2]) << 2, static_cast<int>(v)};
     }
-    key[v.idx()] = {spread3(c[0]) | spread3(c[1]) << 1 | spread3(c[2]) << 2, v.idx()};
-  }
-  std::sort(key.begin(), key.end());  // ties broken by index: a fixed order
+  });
+  sort_keys(key, threads);  // ties broken by index: a fixed order
   std::vector<int> order(n);
-  for (std::size_t i = 0; i < n; ++i) order[i] = key[i].second;
+  detail::parallel_chunks(n, threads, {}, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t i = b; i < e; ++i) order[i] = key[i].second;
+  });
   return order;
 }
 
@@ -55,38 +89,52 @@ MeshTopology build_topology(const Mesh& mesh) {
   const std::size_t n = mesh.n_vertices();
   t.n_vertices = n;
   t.n_faces = mesh.n_faces();
+  const int threads = detail::resolve_threads(0);
   t.order = morton_order(mesh);
   std::vector<int> slot(n);
-  for (std::size_t i = 0; i < n; ++i) slot[t.order[i]] = static_cast<int>(i);
+  detail::parallel_chunks(n, threads, {}, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t i = b; i < e; ++i) slot[t.order[i]] = static_cast<int>(i);
+  });
+  // Counts per slot, then offsets, then the lists: every slot is written by
+  // the one thread that has its chunk.
   t.vv_off.assign(n + 1, 0);
   t.vf_off.assign(n + 1, 0);
   t.isolated.assign(n, 0);
-  for (std::size_t s = 0; s < n; ++s) {
-    auto v = mesh.vertex_handle(t.order[s]);
-    int nv = 0, nf = 0;
-    for (auto h : mesh.voh_range(v)) {
-      ++nv;
-      nf += !mesh.is_boundary(h);
+  detail::parallel_chunks(n, threads, {}, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t s = b; s < e; ++s) {
+      int nv = 0, nf = 0;
+      for (auto h : mesh.voh_range(mesh.vertex_handle(t.order[s]))) {
+        ++nv;
+        nf += !mesh.is_boundary(h);
+      }
+      t.vv_off[s + 1] = nv;
+      t.vf_off[s + 1] = nf;
+      t.isolated[s] = nf == 0;
     }
-    t.vv_off[s + 1] = t.vv_off[s] + nv;
-    t.vf_off[s + 1] = t.vf_off[s] + nf;
-    t.isolated[s] = nf == 0;
+  });
+  for (std::size_t s = 0; s < n; ++s) {
+    t.vv_off[s + 1] += t.vv_off[s];
+    t.vf_off[s + 1] += t.vf_off[s];
   }
   t.vv.resize(t.vv_off[n]);
   t.vf.resize(t.vf_off[n]);
-  for (std::size_t s = 0; s < n; ++s) {
-    int a = t.vv_off[s], b = t.vf_off[s];
-    for (auto h : mesh.voh_range(mesh.vertex_handle(t.order[s]))) {
-      t.vv[a++] = slot[mesh.to_vertex_handle(h).idx()];
-      if (!mesh.is_boundary(h)) t.vf[b++] = mesh.face_handle(h).idx();
+  detail::parallel_chunks(n, threads, {}, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t s = b; s < e; ++s) {
+      int a = t.vv_off[s], c = t.vf_off[s];
+      for (auto h : mesh.voh_range(mesh.vertex_handle(t.order[s]))) {
+        t.vv[a++] = slot[mesh.to_vertex_handle(h).idx()];
+        if (!mesh.is_boundary(h)) t.vf[c++] = mesh.face_handle(h).idx();
+      }
     }
-  }
+  });
   t.faces.resize(mesh.n_faces());
-  for (auto f : mesh.faces()) {
-    auto h = mesh.halfedge_handle(f);
-    for (int k = 0; k < 3; ++k, h = mesh.next_halfedge_handle(h))
-      t.faces[f.idx()][k] = slot[mesh.from_vertex_handle(h).idx()];
-  }
+  detail::parallel_chunks(mesh.n_faces(), threads, {}, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t f = b; f < e; ++f) {
+      auto h = mesh.halfedge_handle(Mesh::FaceHandle(static_cast<int>(f)));
+      for (int k = 0; k < 3; ++k, h = mesh.next_halfedge_handle(h))
+        t.faces[f][k] = slot[mesh.from_vertex_handle(h).idx()];
+    }
+  });
   return t;
 }
 
