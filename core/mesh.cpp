@@ -1,5 +1,7 @@
 #include "mesh.h"
 
+#include "parallel.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -39,15 +41,29 @@ void set_positions(Mesh& mesh, const std::vector<Vec3>& p) {
 }
 
 std::vector<std::vector<int>> boundary_loops(const Mesh& mesh) {
+  // The boundary halfedges in index order (found chunk by chunk on all
+  // threads), then each loop walked from its first unseen one.
+  const std::size_t n = mesh.n_halfedges();
+  std::vector<std::vector<int>> found((n + detail::kParallelChunk - 1) / detail::kParallelChunk);
+  detail::parallel_chunks(n, detail::resolve_threads(0), {}, [&](std::size_t b, std::size_t e, int) {
+    auto& f = found[b / detail::kParallelChunk];
+    for (std::size_t i = b; i < e; ++i)
+      if (mesh.is_boundary(Mesh::HalfedgeHandle(static_cast<int>(i)))) f.push_back(static_cast<int>(i));
+  });
+  std::vector<int> boundary;
+  for (const auto& f : found) boundary.insert(boundary.end(), f.begin(), f.end());
+  std::vector<char> seen(boundary.size(), 0);
+  auto index = [&](Mesh::HalfedgeHandle h) {
+    return static_cast<std::size_t>(std::lower_bound(boundary.begin(), boundary.end(), h.idx()) - boundary.begin());
+  };
   std::vector<std::vector<int>> loops;
-  std::vector<char> seen(mesh.n_halfedges(), 0);
-  for (auto h : mesh.halfedges()) {
-    if (!mesh.is_boundary(h) || seen[h.idx()]) continue;
+  for (std::size_t i = 0; i < boundary.size(); ++i) {
+    if (seen[i]) continue;
     std::vector<int> loop;
-    auto cur = h;
+    auto cur = Mesh::HalfedgeHandle(boundary[i]);
     // A loop can visit a non-manifold vertex twice; the halfedge marks stop it.
-    while (!seen[cur.idx()]) {
-      seen[cur.idx()] = 1;
+    for (std::size_t k = i; k < boundary.size() && boundary[k] == cur.idx() && !seen[k]; k = index(cur)) {
+      seen[k] = 1;
       loop.push_back(mesh.to_vertex_handle(cur).idx());
       cur = mesh.next_halfedge_handle(cur);
     }
@@ -56,32 +72,63 @@ std::vector<std::vector<int>> boundary_loops(const Mesh& mesh) {
   return loops;
 }
 
+namespace {
+
+// Per fixed chunk of elements (detail::kParallelChunk), so that sums are
+// combined in one order whatever the thread count.
+struct ChunkSums {
+  double edge_length = 0;
+  std::size_t unreferenced = 0, boundary_edges = 0, degenerate = 0;
+  Vec3 lo, hi;
+};
+
+}  // namespace
+
 MeshSummary summarize(const Mesh& mesh) {
   MeshSummary s;
   s.vertices = mesh.n_vertices();
   s.faces = mesh.n_faces();
   s.edges = mesh.n_edges();
-  s.mean_edge = mean_edge_length(mesh);
-  double inf = std::numeric_limits<double>::infinity();
-  Vec3 lo(inf, inf, inf), hi(-inf, -inf, -inf);
+  const int threads = detail::resolve_threads(0);
+  constexpr std::size_t C = detail::kParallelChunk;
+  const double inf = std::numeric_limits<double>::infinity();
+  const std::size_t most = std::max({s.vertices, s.edges, s.faces});
+  std::vector<ChunkSums> part((most + C - 1) / C, ChunkSums{0, 0, 0, 0, Vec3(inf, inf, inf), Vec3(-inf, -inf, -inf)});
+  // Edges: lengths (the mean, summed chunk by chunk) and the boundary.
+  detail::parallel_chunks(s.edges, threads, {}, [&](std::size_t b, std::size_t e, int) {
+    ChunkSums& c = part[b / C];
+    for (std::size_t i = b; i < e; ++i) {
+      const Mesh::EdgeHandle eh(static_cast<int>(i));
+      c.edge_length += mesh.calc_edge_length(eh);
+      c.boundary_edges += mesh.is_boundary(eh);
+    }
+  });
+  double length = 0;
+  for (const auto& c : part) length += c.edge_length, s.boundary_edges += c.boundary_edges;
+  s.mean_edge = s.edges ? length / static_cast<double>(s.edges) : 0;
   // Every vertex, referenced or not: the box of what the file holds (a file
   // of points only has one too).
-  bool any = false;
-  for (auto v : mesh.vertices()) {
-    if (mesh.is_isolated(v)) ++s.unreferenced_vertices;
-    lo.minimize(mesh.point(v));
-    hi.maximize(mesh.point(v));
-    any = true;
-  }
-  if (!any) lo = hi = Vec3(0, 0, 0);
+  detail::parallel_chunks(s.vertices, threads, {}, [&](std::size_t b, std::size_t e, int) {
+    ChunkSums& c = part[b / C];
+    for (std::size_t i = b; i < e; ++i) {
+      const Mesh::VertexHandle v(static_cast<int>(i));
+      c.unreferenced += mesh.is_isolated(v);
+      c.lo.minimize(mesh.point(v));
+      c.hi.maximize(mesh.point(v));
+    }
+  });
+  Vec3 lo(inf, inf, inf), hi(-inf, -inf, -inf);
+  for (const auto& c : part) s.unreferenced_vertices += c.unreferenced, lo.minimize(c.lo), hi.maximize(c.hi);
+  if (s.vertices == 0) lo = hi = Vec3(0, 0, 0);
   s.bbox_min = lo;
   s.bbox_max = hi;
-  for (auto e : mesh.edges())
-    if (mesh.is_boundary(e)) ++s.boundary_edges;
-  s.boundary_loops = boundary_loops(mesh).size();
   const double tiny = 1e-12 * s.mean_edge * s.mean_edge;
-  for (auto f : mesh.faces())
-    if (mesh.calc_face_area(f) <= tiny) ++s.degenerate_faces;
+  detail::parallel_chunks(s.faces, threads, {}, [&](std::size_t b, std::size_t e, int) {
+    ChunkSums& c = part[b / C];
+    for (std::size_t i = b; i < e; ++i) c.degenerate += mesh.calc_face_area(Mesh::FaceHandle(static_cast<int>(i))) <= tiny;
+  });
+  for (const auto& c : part) s.degenerate_faces += c.degenerate;
+  s.boundary_loops = s.boundary_edges ? boundary_loops(mesh).size() : 0;
   return s;
 }
 
