@@ -123,6 +123,14 @@ BilateralStats bilateral_denoise(Mesh& mesh, const BilateralParams& params = {},
 // relative to the mean edge of the mesh as the filter first needs them
 // (measured once, so rho does not drift as the mesh shrinks). One call at a
 // time per filter.
+// Whether a run of `steps` steps on one filter should keep candidate lists
+// (pass it as more_steps_follow to every step). Measured at 8.9M vertices:
+// the step that builds them took 8.4 s against 2.9 s for a search afresh
+// (they add ~120 bytes per vertex of fresh memory), and a listed step 1.6 s
+// against 2.2 s, so they pay off after about eight steps; shorter runs
+// search afresh, with the same result.
+inline bool lists_pay_off(int steps) { return steps >= 8; }
+
 class BilateralFilter {
  public:
   explicit BilateralFilter(const Mesh& mesh);  // builds the topology
@@ -141,8 +149,8 @@ class BilateralFilter {
   // One step. Throws InvalidArgument for out-of-range parameters or a mesh
   // of another connectivity than the filter's; `progress` as for
   // bilateral_denoise (cancelling leaves the mesh unchanged). Candidate lists
-  // cost about two steps to build and pay off from the second step on: pass
-  // more_steps_follow = false for a lone step, which then searches afresh.
+  // cost several steps to build at scale (lists_pay_off above): pass
+  // more_steps_follow = false for a short run, which then searches afresh.
   BilateralStats step(Mesh& mesh, const BilateralParams& params = {}, const ProgressFn& progress = {},
                       bool more_steps_follow = true);
 

@@ -266,19 +266,25 @@ int cli_path_child(const std::string& file, int iterations) {
   bmd::Mesh mesh = bmd::load_mesh(file);
   const double load = ms_since(t0);
   const double v = static_cast<double>(mesh.n_vertices());
+  const double heap_loaded = static_cast<double>(g_live.load());
   bmd::BilateralParams p;  // the defaults of `bmd denoise`: sigma_c 1 edge, sigma_s 0.35 edge
-  t0 = Clock::now();
-  bmd::BilateralFilter filter(mesh);
-  const double topo = ms_since(t0);
+  double topo = 0, steps_total = 0, filter_bytes = 0, topology_bytes = 0;
   std::string steps;
-  double steps_total = 0;
-  for (int i = 0; i < iterations; ++i) {
+  {
+    // Scoped as in `bmd denoise`: the filter is gone before the mesh is saved.
     t0 = Clock::now();
-    filter.step(mesh, p, {}, iterations > 1);
-    const double ms = ms_since(t0);
-    steps_total += ms;
-    if (i) steps.push_back(',');
-    steps.append(std::to_string(static_cast<int>(ms)));
+    bmd::BilateralFilter filter(mesh);
+    topo = ms_since(t0);
+    for (int i = 0; i < iterations; ++i) {
+      t0 = Clock::now();
+      filter.step(mesh, p, {}, bmd::lists_pay_off(iterations));
+      const double ms = ms_since(t0);
+      steps_total += ms;
+      if (i) steps.push_back(',');
+      steps.append(std::to_string(static_cast<int>(ms)));
+    }
+    filter_bytes = static_cast<double>(filter.bytes());
+    topology_bytes = static_cast<double>(bmd::topology_bytes(filter.topology()));
   }
   const fs::path out = fs::temp_directory_path() / "bmd-bench" / "cli-path-out.ply";
   fs::create_directories(out.parent_path());
@@ -288,10 +294,13 @@ int cli_path_child(const std::string& file, int iterations) {
   bmd::save_mesh(mesh, out, so);
   const double save = ms_since(t0);
   fs::remove(out);
+  // Bytes per vertex: the loaded mesh (with what loading left on the heap),
+  // the filter's topology and workspace, and the heap's peak.
   std::printf("V=%zu load_ms=%.0f topology_ms=%.0f steps_ms=%s steps_total_ms=%.0f save_ms=%.0f "
+              "mesh_bytes_per_vertex=%.0f topology_bytes_per_vertex=%.0f workspace_bytes_per_vertex=%.0f "
               "heap_peak_bytes_per_vertex=%.0f",
-              mesh.n_vertices(), load, topo, steps.c_str(), steps_total, save,
-              static_cast<double>(g_peak.load()) / v);
+              mesh.n_vertices(), load, topo, steps.c_str(), steps_total, save, heap_loaded / v, topology_bytes / v,
+              filter_bytes / v, static_cast<double>(g_peak.load()) / v);
   std::fflush(stdout);
   return 0;
 }
@@ -320,6 +329,19 @@ bool cli_path_case(const std::string& name, const std::string& file, std::size_t
               ru.ru_maxrss * 1024.0 / static_cast<double>(vertices), ok ? "" : " error=child_failed");
   std::fflush(stdout);
   return ok;
+}
+
+// "element vertex N" of a PLY header (0 if there is none).
+std::size_t ply_vertex_count(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::string line;
+  while (std::getline(in, line) && line.rfind("end_header", 0) != 0) {
+    std::istringstream words(line);
+    std::string a, b;
+    std::size_t n = 0;
+    if (words >> a >> b >> n && a == "element" && b == "vertex") return n;
+  }
+  throw bmd::IoError(file, "no 'element vertex' line in the PLY header");
 }
 
 // The ~8.9M-vertex bunny (Loop-subdivided 4 times, noisy as the others).
@@ -351,7 +373,7 @@ int huge_case(const bmd::Mesh& bunny, const std::string& write_mesh, const std::
         return 0;
       }
     } else {
-      vertices = bmd::load_mesh(file).n_vertices();
+      vertices = ply_vertex_count(file);  // from the header: loading it here would double the run
     }
   } catch (const bmd::Error& e) {
     std::fprintf(stderr, "bmd-bench: %s\n", e.what());

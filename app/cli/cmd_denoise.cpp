@@ -101,7 +101,7 @@ int run_denoise(const DenoiseArgs& a) {
     BilateralFilter filter(mesh);
     for (int i = 0; i < a.iterations; ++i) {
       prog.label = "iteration " + std::to_string(i + 1) + "/" + std::to_string(a.iterations);
-      s = filter.step(mesh, p, std::ref(prog), a.iterations > 1);
+      s = filter.step(mesh, p, std::ref(prog), lists_pay_off(a.iterations));
       prog.done();
       std::cout << "iteration " << i + 1 << ": moved " << s.vertices_moved << ", fixed " << s.vertices_fixed
                 << ", mean neighbours " << fmt(s.mean_neighbours, 4)

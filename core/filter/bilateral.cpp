@@ -49,7 +49,7 @@ BilateralStats bilateral_denoise(Mesh& mesh, const BilateralParams& params, int 
     ProgressFn sub;
     if (progress)
       sub = [&](float f) { return progress((static_cast<float>(i) + f) / static_cast<float>(iterations)); };
-    last = filter.step(mesh, params, sub, iterations > 1);
+    last = filter.step(mesh, params, sub, lists_pay_off(iterations));
   }
   return last;
 }

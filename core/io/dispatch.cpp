@@ -23,6 +23,15 @@ io::Soup read_soup(const fs::path& path, const std::string& fmt, const std::stri
   return io::read_stl(path, data, rep, progress);
 }
 
+// The soup, then the mesh, with the file's bytes released in between: the
+// build is where a load peaks, and the bytes are no longer read by then.
+Mesh build_from_soup(const fs::path& path, const std::string& fmt, std::string& data, LoadReport& rep,
+                     io::Progress& progress) {
+  const io::Soup s = read_soup(path, fmt, data, rep, progress);
+  std::string().swap(data);
+  return io::build_mesh(path, s, rep, progress);
+}
+
 Mesh load_data(const fs::path& path, const std::string& fmt, std::string data, LoadReport& rep,
                io::Progress& progress) {
   // Text encodings, alike in every format: UTF-16 is refused by name and a
@@ -35,7 +44,7 @@ Mesh load_data(const fs::path& path, const std::string& fmt, std::string data, L
   }
   // One expression, so the mesh is built in place (no Mesh copy or move).
   Mesh m = fmt == "obj" ? io::load_obj(path, data, rep, progress)
-                        : io::build_mesh(path, read_soup(path, fmt, data, rep, progress), rep, progress);
+                        : build_from_soup(path, fmt, data, rep, progress);
   // Notes quote the file (a PLY header line): printable, as messages are.
   for (auto& n : rep.notes) n = printable(n);
   progress.report(1.0);
