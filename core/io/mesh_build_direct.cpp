@@ -253,6 +253,7 @@ bool build_connectivity_direct(const Soup& s, Mesh& m) {
       }
     }
   });
+  if (!ok) return false;
   // Edges are numbered as add_face creates them: by the first slot that uses
   // them. Fixed chunks, so the numbering is the same for any thread count.
   constexpr std::size_t kSlots = std::size_t{1} << 16;
