@@ -67,7 +67,7 @@ Mesh build_mesh(const std::filesystem::path& path, const Soup& s, LoadReport& re
     throw IoError(path, "mesh too large (more than " + std::to_string(INT_MAX) + " vertices)");
   progress.report(0.8);
   Mesh m;
-  if (build_connectivity_direct(s, m))
+  if (build_connectivity_direct(s, m, progress))
     finish(m, rep);
   else
     build_face_by_face(s, m, rep, progress);

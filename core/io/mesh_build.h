@@ -37,8 +37,9 @@ Mesh build_mesh(const std::filesystem::path& path, const Soup& s, LoadReport& re
 // (same vertex, edge, halfedge and face order, same links, same outgoing
 // halfedges) and returns false, leaving `m` to be cleared, when add_face would
 // refuse some face; the face-by-face one adds them in order, refused faces on
-// copied corners. Both take the vertices in order, and no other check.
-bool build_connectivity_direct(const Soup& s, Mesh& m);
+// copied corners. Both take the vertices in order, and no other check; both
+// report progress in 0.8..1 (and throw Cancelled when told to stop).
+bool build_connectivity_direct(const Soup& s, Mesh& m, Progress& progress);
 void build_face_by_face(const Soup& s, Mesh& m, LoadReport& rep, Progress& progress);
 
 // Mesh -> Soup for writing: non-deleted vertices in index order and the

@@ -195,7 +195,7 @@ void for_parts(std::size_t parts, Fn fn) {
 
 }  // namespace
 
-bool build_connectivity_direct(const Soup& s, Mesh& m) {
+bool build_connectivity_direct(const Soup& s, Mesh& m, Progress& progress) {
   const auto& tri = s.triangles;
   const std::size_t nv = s.vertices.size(), nf = tri.size(), ns = 3 * nf;
   const int threads = 0;
@@ -218,6 +218,7 @@ bool build_connectivity_direct(const Soup& s, Mesh& m) {
   });
   if (!ok) return false;
   for (std::size_t v = 0; v < nv; ++v) off[v + 1] += off[v];
+  progress.report(0.82);
   std::vector<Corner> corner(ns);
   for_parts(parts, [&](std::size_t p) {
     const int lo = part_lo(p), hi = part_lo(p + 1);
@@ -230,6 +231,7 @@ bool build_connectivity_direct(const Soup& s, Mesh& m) {
       }
   });
 
+  progress.report(0.85);
   // The opposite of each slot (halfedge tri[f][i] -> tri[f][i+1] is slot
   // 3f+i), found at its start vertex; -1 on the boundary. An edge used twice
   // in one direction or more than twice: the slow path.
@@ -254,6 +256,7 @@ bool build_connectivity_direct(const Soup& s, Mesh& m) {
     }
   });
   if (!ok) return false;
+  progress.report(0.88);
   // Edges are numbered as add_face creates them: by the first slot that uses
   // them. Fixed chunks, so the numbering is the same for any thread count.
   constexpr std::size_t kSlots = std::size_t{1} << 16;
@@ -288,10 +291,12 @@ bool build_connectivity_direct(const Soup& s, Mesh& m) {
       if (H[sl] < 0) H[sl] = ~H[sl];
   });
 
+  progress.report(0.9);
   m.resize(nv, ne, nf);
   detail::parallel_chunks(nv, threads, {}, [&](std::size_t b, std::size_t e, int) {
     for (std::size_t v = b; v < e; ++v) m.point(Mesh::VertexHandle(static_cast<int>(v))) = s.vertices[v];
   });
+  progress.report(0.94);
   // Each face's own halfedges: add_face links them in a loop when the face
   // comes, and nothing relinks a halfedge once it has a face.
   detail::parallel_chunks(nf, threads, {}, [&](std::size_t b, std::size_t e, int) {
@@ -306,6 +311,7 @@ bool build_connectivity_direct(const Soup& s, Mesh& m) {
       }
     }
   });
+  progress.report(0.96);
   detail::parallel_chunks(nv, threads, {}, [&](std::size_t b, std::size_t e, int) {
     Replay r;
     for (std::size_t v = b; v < e && ok.load(std::memory_order_relaxed); ++v)

@@ -8,7 +8,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
+#include <vector>
 #include <string>
 
 using namespace bmd;
@@ -42,7 +44,7 @@ bool compare(const io::Soup& s, const std::string& what) {
   Mesh slow;
   io::build_face_by_face(s, slow, rep, progress);
   Mesh fast;
-  const bool accepted = io::build_connectivity_direct(s, fast);
+  const bool accepted = io::build_connectivity_direct(s, fast, progress);
   if (accepted) {
     EXPECT_EQ(rep.faces_on_split_vertices, 0u) << what << ": add_face refused a face the direct build accepted";
     expect_same(fast, slow, what);
@@ -146,4 +148,26 @@ TEST(MeshBuild, NonManifoldSoups) {
   // Isolated vertices: no halfedge either way.
   s.triangles = {{0, 1, 2}};
   EXPECT_TRUE(compare(s, "isolated vertices"));
+}
+
+TEST(MeshBuild, DirectBuildReportsProgressAndCanBeCancelled) {
+  const io::Soup s = soup_of_mesh(test::icosphere(3));
+  std::vector<float> seen;
+  LoadOptions lo;
+  lo.progress = [&](float f) {
+    seen.push_back(f);
+    return true;
+  };
+  io::Progress progress(lo);
+  Mesh m;
+  ASSERT_TRUE(io::build_connectivity_direct(s, m, progress));
+  ASSERT_GE(seen.size(), 5u);
+  EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
+  EXPECT_GT(seen.front(), 0.8f);
+  EXPECT_LT(seen.back(), 1.0f);
+  // Stopping in the middle of the build throws, as the face-by-face build does.
+  lo.progress = [](float f) { return f < 0.9f; };
+  io::Progress stopping(lo);
+  Mesh n;
+  EXPECT_THROW(io::build_connectivity_direct(s, n, stopping), Cancelled);
 }
