@@ -96,12 +96,13 @@ MeshSummary summarize(const Mesh& mesh) {
   std::vector<ChunkSums> part((most + C - 1) / C, ChunkSums{0, 0, 0, 0, Vec3(inf, inf, inf), Vec3(-inf, -inf, -inf)});
   // Edges: lengths (the mean, summed chunk by chunk) and the boundary.
   detail::parallel_chunks(s.edges, threads, {}, [&](std::size_t b, std::size_t e, int) {
-    ChunkSums& c = part[b / C];
+    ChunkSums c = part[b / C];  // a local copy: neighbouring chunks share cache lines
     for (std::size_t i = b; i < e; ++i) {
       const Mesh::EdgeHandle eh(static_cast<int>(i));
       c.edge_length += mesh.calc_edge_length(eh);
       c.boundary_edges += mesh.is_boundary(eh);
     }
+    part[b / C] = c;
   });
   double length = 0;
   for (const auto& c : part) length += c.edge_length, s.boundary_edges += c.boundary_edges;
@@ -109,13 +110,14 @@ MeshSummary summarize(const Mesh& mesh) {
   // Every vertex, referenced or not: the box of what the file holds (a file
   // of points only has one too).
   detail::parallel_chunks(s.vertices, threads, {}, [&](std::size_t b, std::size_t e, int) {
-    ChunkSums& c = part[b / C];
+    ChunkSums c = part[b / C];
     for (std::size_t i = b; i < e; ++i) {
       const Mesh::VertexHandle v(static_cast<int>(i));
       c.unreferenced += mesh.is_isolated(v);
       c.lo.minimize(mesh.point(v));
       c.hi.maximize(mesh.point(v));
     }
+    part[b / C] = c;
   });
   Vec3 lo(inf, inf, inf), hi(-inf, -inf, -inf);
   for (const auto& c : part) s.unreferenced_vertices += c.unreferenced, lo.minimize(c.lo), hi.maximize(c.hi);
@@ -124,8 +126,9 @@ MeshSummary summarize(const Mesh& mesh) {
   s.bbox_max = hi;
   const double tiny = 1e-12 * s.mean_edge * s.mean_edge;
   detail::parallel_chunks(s.faces, threads, {}, [&](std::size_t b, std::size_t e, int) {
-    ChunkSums& c = part[b / C];
+    ChunkSums c = part[b / C];
     for (std::size_t i = b; i < e; ++i) c.degenerate += mesh.calc_face_area(Mesh::FaceHandle(static_cast<int>(i))) <= tiny;
+    part[b / C] = c;
   });
   for (const auto& c : part) s.degenerate_faces += c.degenerate;
   s.boundary_loops = s.boundary_edges ? boundary_loops(mesh).size() : 0;

@@ -51,12 +51,12 @@ std::vector<int> morton_order(const Mesh& mesh) {
   const std::size_t chunks = (n + detail::kParallelChunk - 1) / detail::kParallelChunk;
   std::vector<Vec3> clo(chunks, Vec3(inf, inf, inf)), chi(chunks, Vec3(-inf, -inf, -inf));
   detail::parallel_chunks(n, threads, {}, [&](std::size_t b, std::size_t e, int) {
-    Vec3& lo = clo[b / detail::kParallelChunk];
-    Vec3& hi = chi[b / detail::kParallelChunk];
+    Vec3 lo = clo[b / detail::kParallelChunk], hi = chi[b / detail::kParallelChunk];  // locals: no shared lines
     for (std::size_t v = b; v < e; ++v) {
       const Vec3& p = mesh.point(Mesh::VertexHandle(static_cast<int>(v)));
       if (std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2])) lo.minimize(p), hi.maximize(p);
     }
+    clo[b / detail::kParallelChunk] = lo, chi[b / detail::kParallelChunk] = hi;
   });
   Vec3 lo(inf, inf, inf), hi(-inf, -inf, -inf);
   for (std::size_t c = 0; c < chunks; ++c) lo.minimize(clo[c]), hi.maximize(chi[c]);

@@ -233,13 +233,14 @@ ReferenceMetrics Evaluator::evaluate(const Mesh& current, const EvalOptions& opt
     });
     auto dist = partials(nv);
     parallel_chunks(nv, threads, {}, [&](std::size_t b, std::size_t e, int) {
-      Partial& p = dist[b / kParallelChunk];
+      Partial p;  // local, stored once: neighbouring chunks share cache lines
       for (std::size_t v = b; v < e; ++v) {
         if (m.vf_begin[v] == m.vf_begin[v + 1]) continue;
         p.sum += dvs[v];
         p.max = std::max(p.max, dvs[v]);
         ++p.count;
       }
+      dist[b / kParallelChunk] = p;
     });
     Partial dv = combine(dist);
     r.mean_vertex_distance = dv.count ? dv.sum / static_cast<double>(dv.count) : 0;
@@ -251,19 +252,22 @@ ReferenceMetrics Evaluator::evaluate(const Mesh& current, const EvalOptions& opt
     const Vec3 o = vertex_centroid(current);
     auto theta = partials(nf), ev = partials(nf), six_v = partials(nf);
     parallel_chunks(nf, threads, {}, [&](std::size_t b, std::size_t e, int) {
-      Partial& t = theta[b / kParallelChunk];
-      Partial& a = ev[b / kParallelChunk];
+      // Summed in locals and stored once per chunk: the chunks' partials sit
+      // side by side, and two threads adding into one cache line made this
+      // pass slower on two threads than on one.
+      Partial t, a, six;
       for (std::size_t f = b; f < e; ++f) {
         const auto& c = m.corners[f];
         const Vec3 n = OpenMesh::cross(pts[c[1]] - pts[c[0]], pts[c[2]] - pts[c[0]]);
         const double area = 0.5 * n.norm();
         a.sum += area * (d2[c[0]] + d2[c[1]] + d2[c[2]]);
-        six_v[b / kParallelChunk].sum += OpenMesh::dot(pts[c[0]] - o, OpenMesh::cross(pts[c[1]] - o, pts[c[2]] - o));
+        six.sum += OpenMesh::dot(pts[c[0]] - o, OpenMesh::cross(pts[c[1]] - o, pts[c[2]] - o));
         a.max += area;  // the total area, summed in the same chunk order
         if (n.sqrnorm() == 0 || m.normals[f].sqrnorm() == 0) continue;
         t.sum += angle(n, m.normals[f]);
         ++t.count;
       }
+      theta[b / kParallelChunk] = t, ev[b / kParallelChunk] = a, six_v[b / kParallelChunk] = six;
     });
     Partial th = combine(theta);
     r.theta_deg = th.count ? th.sum / static_cast<double>(th.count) * kDeg : 0;
