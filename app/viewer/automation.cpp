@@ -3,6 +3,7 @@
 // the --benchmark figures.
 #include "viewer.h"
 
+#include "memory_use.h"
 #include "state_dump.h"
 
 #include "core/errors.h"
@@ -11,6 +12,7 @@
 #include <epoxy/gl.h>
 #include <GLFW/glfw3.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -287,6 +289,27 @@ void figure(const char* key, double value) {
   std::fflush(stdout);
 }
 
+// mem_<phase>_bytes_per_vertex: what a phase left allocated, per vertex.
+void memory_figure(const std::string& phase, long long bytes, std::size_t vertices) {
+  std::printf("mem_%s_bytes_per_vertex=%.1f\n", phase.c_str(), double(bytes) / double(std::max<std::size_t>(vertices, 1)));
+}
+
+// The resident memory added since `mark` (which is then moved on), per vertex.
+void memory_since(const char* phase, std::size_t& mark, std::size_t vertices) {
+  const std::size_t now = sample_memory().rss;
+  memory_figure(phase, (long long)now - (long long)mark, vertices);
+  mark = now;
+}
+
+// The whole process: resident set and its peak, per vertex.
+void process_memory(const char* when, std::size_t vertices) {
+  const MemorySample m = sample_memory();
+  const double v = double(std::max<std::size_t>(vertices, 1));
+  std::printf("rss_%s_bytes_per_vertex=%.1f\npeak_rss_%s_bytes_per_vertex=%.1f\npeak_rss_%s_mb=%.1f\n", when,
+              double(m.rss) / v, when, double(m.peak_rss) / v, when, double(m.peak_rss) / (1 << 20));
+  std::fflush(stdout);
+}
+
 }  // namespace
 
 // --benchmark, one stage after another, each after a drawn frame (glFinish:
@@ -324,6 +347,13 @@ void Viewer::benchmark_after_frame() {
       std::printf("mesh=%s\nvertices=%zu\nfaces=%zu\nrenderer=%s\nframebuffer=%dx%d\n", s_.doc.path().c_str(),
                   s_.doc.current().n_vertices(), s_.doc.current().n_faces(), gl_renderer_.c_str(), fb_w_, fb_h_);
       figure("load_to_first_frame_ms", ms_since(b.start));
+      {
+        const std::size_t nv = s_.doc.current().n_vertices();
+        for (const PhaseMemory& m : b.load_memory) memory_figure("load_" + m.phase, m.rss_delta, nv);
+        for (const BufferBytes& buf : s_.doc.buffers()) memory_figure("buf_" + buf.name, (long long)buf.bytes, nv);
+        process_memory("first_frame", nv);
+        b.rss_mark = sample_memory().rss;
+      }
       b.stage = 1;
       b.t0 = clock::now();
       return;
@@ -332,6 +362,9 @@ void Viewer::benchmark_after_frame() {
       figure("draw_order_and_proxy_ms", b.last_indices_ms);
       figure("pick_bvh_build_ms", pickers_[int(slot)].last_update_ms());
       figure("ready_after_first_frame_ms", ms_since(b.t0));
+      // The draw order, the proxy and the BVH (and whatever the GL driver
+      // keeps for the uploads): all that came after the first frame.
+      memory_since("draw_order_proxy_bvh", b.rss_mark, s_.doc.current().n_vertices());
       run_picks("picks_per_s");
       b.stage = 2;
       b.frames = -1;
@@ -390,6 +423,13 @@ void Viewer::benchmark_after_frame() {
       std::printf("pick_update=%s %.1f ms\n", pickers_[int(slot)].last_update_positions_only() ? "positions" : "new geometry",
                   pickers_[int(slot)].last_update_ms());
       run_picks("picks_per_s_after_step");
+      // The step's own meshes, neighbour lists, history entry and the BVH's new positions.
+      memory_since("first_step", b.rss_mark, s_.doc.current().n_vertices());
+      for (const BufferBytes& buf : s_.doc.buffers())
+        memory_figure("after_step_buf_" + buf.name, (long long)buf.bytes, s_.doc.current().n_vertices());
+      std::printf("history_bytes_per_vertex=%.1f\n",
+                  double(s_.doc.history_bytes()) / double(std::max<std::size_t>(s_.doc.current().n_vertices(), 1)));
+      process_memory("end", s_.doc.current().n_vertices());
       s_.script.exit_code = 0;
       s_.quit = true;
       return;

@@ -208,6 +208,7 @@ void Viewer::start_load(const std::filesystem::path& path) {
 }
 
 void Viewer::apply_load(LoadResult&& r) {
+  benchmark_.load_memory = std::move(r.memory);
   s_.doc.adopt(std::move(r));
   // A reference belongs to the mesh it was loaded for.
   const bool had_reference = s_.judge.evaluator != nullptr;
@@ -283,7 +284,9 @@ bool Viewer::start_step(bool automatic) {
 void Viewer::apply_step_geometry(Slot pane, StepResult&& r) {
   double ms = (glfwGetTime() - s_.work.job_started) * 1000.0;
   const BilateralStats stats = r.stats;
+  const std::size_t dropped_before = s_.doc.pane(pane).history_dropped;
   s_.doc.apply_step_geometry(pane, std::move(r));
+  const Pane& p = s_.doc.pane(pane);
   sync_document();
   s_.script.step_frame_t0 = s_.script.overlay_frame_t0 = s_.work.job_started;
   s_.pick.show_marker = false;
@@ -292,10 +295,14 @@ void Viewer::apply_step_geometry(Slot pane, StepResult&& r) {
   std::snprintf(buf, sizeof buf, "%s iteration %d: %zu vertices moved, max displacement %.3g, %.0f ms",
                 pane == Slot::Before ? "A" : "B", s_.doc.iteration(pane), stats.vertices_moved, stats.max_displacement,
                 ms);
-  if (s_.doc.last_step_too_large())
-    set_status(std::string(buf) + ". Note: a vertex moved more than half of ρ (σs too large?)");
-  else
-    set_status(buf);
+  std::string msg = buf;
+  if (s_.doc.last_step_too_large()) msg += ". Note: a vertex moved more than half of ρ (σs too large?)";
+  // The history budget (document.h) says when it drops entries.
+  if (p.history_dropped > dropped_before)
+    msg += p.undo.empty() ? ". No undo: one step of this mesh is larger than the history budget ("
+                              + std::to_string(s_.doc.budget().max_bytes >> 20) + " MB)"
+                          : ". Undo history full: the oldest step was dropped";
+  set_status(msg);
 }
 
 void Viewer::apply_step_curvature(Slot pane, std::vector<float>&& curvature) {

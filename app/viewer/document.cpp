@@ -6,12 +6,13 @@
 #include "core/volume.h"
 
 #include <algorithm>
+#include <span>
 #include <string>
 
 namespace bmd::viewer {
 
 void Document::adopt(LoadResult&& r) {
-  original_ = r.mesh;
+  original_ = std::move(r.mesh);
   topology_ = std::move(r.topology);
   triangles_ = std::move(r.triangles);
   slot_of_ = slots_of_vertices(*topology_);
@@ -20,23 +21,20 @@ void Document::adopt(LoadResult&& r) {
   std::error_code ec;
   path_ = std::filesystem::absolute(r.path, ec);
   has_mesh_ = true;
-  mean_edge_ = mean_edge_length(original_);
-  volume0_ = signed_volume(original_).volume;
-  MeshSummary sum = summarize(original_);
+  mean_edge_ = mean_edge_length(*original_);
+  volume0_ = signed_volume(*original_).volume;
+  MeshSummary sum = summarize(*original_);
   bbox_min_ = sum.bbox_min;
   bbox_max_ = sum.bbox_max;
-  const std::uint64_t hash = bmd::positions_hash(original_);
+  const std::uint64_t hash = bmd::positions_hash(*original_);
+  // Both panes show the loaded mesh itself; the first step of a pane makes
+  // its copies (work_mesh), the first step's stepper its neighbour lists.
   for (Pane& p : panes_) {
     p = Pane{};
+    p.current = original_;
     p.arrays = loaded_arrays_;
     p.positions_hash = p.saved_hash = hash;
   }
-  // B gets the loader's copy, stepper and prepared lists: its first step is quick.
-  Pane& b = panes_[int(Slot::After)];
-  *b.current = std::move(r.mesh);
-  b.work = std::move(r.work);
-  b.stepper = std::make_shared<MethodStepper>(topology_, std::move(r.workspace));
-  *panes_[int(Slot::Before)].current = original_;
   panes_[int(Slot::Before)].method.kind = MethodKind::AsLoaded;
   default_parameters(Slot::Before);
   default_parameters(Slot::After);
@@ -88,38 +86,87 @@ std::shared_ptr<MethodStepper> Document::stepper() {
   return p.stepper;
 }
 
-Snapshot Document::snapshot(const Pane& p) const {
-  return {positions(*p.current), p.arrays.curvature, p.iteration, p.steps, p.last_stats};
+namespace {
+
+// The coordinates of a mesh as one array of doubles (OpenMesh keeps its
+// points contiguous: 3 doubles each).
+std::span<const double> coordinates(const Mesh& m) {  // never through the non-const property access
+  return {m.points()->data(), 3 * m.n_vertices()};
+}
+std::span<double> writable_coordinates(Mesh& m) {
+  auto& points = m.property(m.points_pph()).data_vector();
+  return {points.data()->data(), 3 * points.size()};
+}
+std::span<const double> coordinates(const std::vector<Vec3>& p) { return {p.data()->data(), 3 * p.size()}; }
+
+std::vector<float> unpack_curvature(const PackedArray& p) {
+  std::vector<float> c(p.words);
+  unpack_floats(p, c);
+  return c;
 }
 
-void Document::push_undo(Pane& p, Snapshot snap) {
-  p.undo.push_back(std::move(snap));
-  // Bounded history: drop the oldest entries beyond the count or byte budget.
+}  // namespace
+
+Mesh& Document::writable_current(Pane& p) {
+  if (p.current != original_) return *p.current;
+  // The copy starts from the original's positions, so a delta against the
+  // current state still applies to it.
+  if (p.work) {
+    const auto from = coordinates(*original_);
+    std::copy(from.begin(), from.end(), writable_coordinates(*p.work).begin());
+    p.current = std::move(p.work);
+  } else {
+    p.current = std::make_shared<Mesh>(*original_);
+  }
+  return *p.current;
+}
+
+void Document::enforce_budget(Pane& p) {
+  // The oldest undo entries go first, then the redo entries farthest away;
+  // nothing is kept over the budget, not even the newest entry.
   std::size_t bytes = 0;
   for (const auto& e : p.undo) bytes += e.bytes();
-  while (p.undo.size() > 1 && (p.undo.size() > budget_.max_entries || bytes > budget_.max_bytes)) {
-    bytes -= p.undo.front().bytes();
-    p.undo.pop_front();
+  for (const auto& e : p.redo) bytes += e.bytes();
+  while (p.undo.size() > budget_.max_entries || (bytes > budget_.max_bytes && !(p.undo.empty() && p.redo.empty()))) {
+    if (!p.undo.empty()) {
+      bytes -= p.undo.front().bytes();
+      p.undo.pop_front();
+    } else {
+      bytes -= p.redo.front().bytes();
+      p.redo.erase(p.redo.begin());
+    }
+    ++p.history_dropped;
   }
 }
 
 std::size_t Document::history_bytes() const {
   std::size_t bytes = 0;
   for (const auto& e : pane().undo) bytes += e.bytes();
+  for (const auto& e : pane().redo) bytes += e.bytes();
   return bytes;
 }
 
-void Document::set_budget(HistoryBudget b) { budget_ = b; }
+void Document::set_budget(HistoryBudget b) {
+  budget_ = b;
+  for (Pane& p : panes_) enforce_budget(p);
+}
 
 void Document::apply_step_geometry(Slot s, StepResult&& r) {
   Pane& p = panes_[int(s)];
-  push_undo(p, {std::move(r.before), p.arrays.curvature, p.iteration, p.steps, p.last_stats});
-  p.redo.clear();
+  {
+    const std::vector<Vec3> before = std::move(r.before);  // freed once packed
+    Snapshot e{pack_doubles(coordinates(before), coordinates(*r.mesh)), pack_floats(p.arrays.curvature), p.iteration,
+               p.steps, p.last_stats};
+    p.redo.clear();
+    p.undo.push_back(std::move(e));
+    enforce_budget(p);
+  }
   p.steps.push_back(r.params);
   if (p.records.size() > std::size_t(p.iteration) + 1) p.records.resize(std::size_t(p.iteration) + 1);  // the redo branch's
   // The two meshes trade places: the stepped one becomes current, the old
   // current is the next step's work mesh (which refreshes its positions).
-  p.work = std::move(p.current);
+  // (The mesh as loaded is never a work mesh: the next step copies it.)
+  p.work = p.current == original_ ? nullptr : std::move(p.current);
   p.current = std::move(r.mesh);
   p.arrays.positions = std::move(r.arrays.positions);
   p.arrays.normals = std::move(r.arrays.normals);
@@ -143,45 +190,53 @@ bool Document::last_step_too_large() const {
   return p.last_stats->max_displacement > 0.5 * b.rho;
 }
 
-// Makes a history entry a pane's current state (its curvature was kept with it).
-void Document::restore(Slot s, Snapshot&& snap) {
+Snapshot Document::restore(Slot s, Snapshot&& snap) {
   Pane& p = panes_[int(s)];
-  set_positions(*p.current, snap.positions);
-  compute_arrays(*p.current, p.arrays, false, topology_.get(), NormalSource::Mesh);
-  p.arrays.curvature = std::move(snap.curvature);
+  // The entry that leads back: the same positions delta, the pane's present curvature.
+  Snapshot back{std::move(snap.positions), pack_floats(p.arrays.curvature), p.iteration, p.steps, p.last_stats};
+  const std::span<const double> now = coordinates(*p.current);
+  Mesh& m = writable_current(p);
+  unpack_doubles(back.positions, now, writable_coordinates(m));  // in place when `now` is m's own
+  compute_arrays(m, p.arrays, false, topology_.get(), NormalSource::Mesh);
+  p.arrays.curvature = unpack_curvature(snap.curvature);
   p.iteration = snap.iteration;
   p.steps = std::move(snap.steps);
   p.last_stats = snap.stats;
-  p.positions_hash = bmd::positions_hash(*p.current);
+  p.positions_hash = bmd::positions_hash(m);
   changes_.geometry[int(s)] = changes_.curvature[int(s)] = true;
+  return back;
 }
 
 bool Document::undo() {
   Pane& p = active_pane();
   if (p.undo.empty()) return false;
-  p.redo.push_back(snapshot(p));
   Snapshot snap = std::move(p.undo.back());
   p.undo.pop_back();
-  restore(active_, std::move(snap));
+  p.redo.push_back(restore(active_, std::move(snap)));
+  enforce_budget(p);
   return true;
 }
 
 bool Document::redo() {
   Pane& p = active_pane();
   if (p.redo.empty()) return false;
-  p.undo.push_back(snapshot(p));
   Snapshot snap = std::move(p.redo.back());
   p.redo.pop_back();
-  restore(active_, std::move(snap));
+  p.undo.push_back(restore(active_, std::move(snap)));
+  enforce_budget(p);
   return true;
 }
 
 bool Document::reset() {
   Pane& p = active_pane();
-  if (!has_mesh_ || (p.iteration == 0 && p.positions_hash == bmd::positions_hash(original_))) return false;
-  push_undo(p, snapshot(p));
+  if (!has_mesh_ || (p.iteration == 0 && p.positions_hash == bmd::positions_hash(*original_))) return false;
   p.redo.clear();
-  *p.current = original_;
+  p.undo.push_back({pack_doubles(coordinates(*p.current), coordinates(*original_)), pack_floats(p.arrays.curvature),
+                    p.iteration, p.steps, p.last_stats});
+  enforce_budget(p);
+  // The pane shows the loaded mesh itself again; its own mesh is kept for the next step.
+  if (p.current != original_) p.work = std::move(p.current);
+  p.current = original_;
   p.arrays = loaded_arrays_;
   p.iteration = 0;
   p.steps.clear();
@@ -278,6 +333,32 @@ std::vector<IterationRecord> Document::records(Slot s) const {
   std::vector<IterationRecord> out;
   for (std::size_t i = 0; i < p.records.size() && i <= std::size_t(p.iteration); ++i)
     if (p.records[i].iteration == int(i)) out.push_back(p.records[i]);
+  return out;
+}
+
+std::vector<BufferBytes> Document::buffers() const {
+  auto vec = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  auto arrays = [&](const VertexArrays& a) { return vec(a.positions) + vec(a.normals) + vec(a.curvature); };
+  std::vector<BufferBytes> out;
+  out.push_back({"mesh_as_loaded", mesh_bytes(*original_)});
+  const char* names[2] = {"a", "b"};
+  for (int i = 0; i < 2; ++i) {
+    const Pane& p = panes_[i];
+    const std::string n = names[i];
+    // A pane that still shows the loaded mesh holds no mesh of its own.
+    out.push_back({"pane_" + n + "_mesh", p.current && p.current != original_ ? mesh_bytes(*p.current) : 0});
+    out.push_back({"pane_" + n + "_work_mesh", p.work ? mesh_bytes(*p.work) : 0});
+    out.push_back({"pane_" + n + "_render_arrays", arrays(p.arrays)});
+    std::size_t h = 0;
+    for (const auto& e : p.undo) h += e.bytes();
+    for (const auto& e : p.redo) h += e.bytes();
+    out.push_back({"pane_" + n + "_history", h});
+    out.push_back({"pane_" + n + "_judge_overlays", vec(p.intersecting_faces) + vec(p.face_error_deg)});
+  }
+  out.push_back({"loaded_render_arrays", arrays(loaded_arrays_)});
+  out.push_back({"topology", topology_ ? topology_bytes(*topology_) : 0});
+  out.push_back({"pick_triangles", vec(triangles_)});
+  out.push_back({"slot_of_vertex", vec(slot_of_)});
   return out;
 }
 

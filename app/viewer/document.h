@@ -7,8 +7,10 @@
 // own in tests/test_document.cpp.
 #pragma once
 
+#include "history_codec.h"
 #include "jobs.h"
 #include "judge.h"
+#include "memory_use.h"
 #include "method.h"
 #include "render_arrays.h"
 #include "slot.h"
@@ -30,22 +32,34 @@
 namespace bmd::viewer {
 
 // One history entry: enough to restore a step instantly (no recomputation of
-// the curvature, which is the slow part).
+// the curvature, which is the slow part), packed losslessly
+// (history_codec.h). The positions are the XOR of the entry's double bits
+// against its neighbour towards the present: an undo entry against the state
+// after it (the top one against the pane's current positions), a redo entry
+// against the state before it. Undo and redo therefore move an entry's
+// positions from one stack to the other unchanged, and restore the bits
+// exactly.
 struct Snapshot {
-  std::vector<Vec3> positions;   // mesh order, as the mesh stores them
-  std::vector<float> curvature;  // slot order, as the render arrays hold it
+  PackedArray positions;  // 3 doubles per vertex, mesh order, XOR the neighbour state
+  PackedArray curvature;  // signed mean curvature per slot (floats), as the render arrays hold it
   int iteration = 0;
   std::vector<MethodParams> steps;  // the method and parameters of each step that led here
   std::optional<BilateralStats> stats;  // of the last of them
   std::size_t bytes() const {
-    return positions.size() * sizeof(Vec3) + curvature.size() * sizeof(float) + steps.size() * sizeof(MethodParams);
+    return positions.size_bytes() + curvature.size_bytes() + steps.size() * sizeof(MethodParams);
   }
 };
 
-// The undo history keeps the newest entries within both limits (at least one).
+// The budget of one pane's undo and redo history together. The newest
+// entries are kept within both limits and nothing beyond them, even when a
+// single entry is larger than the byte limit (then the pane has no history
+// and says so: Document::history_dropped). Stated budget: 256 MB per pane,
+// so both panes' history stays under 512 MB at any mesh size (60 bytes per
+// vertex at 8.9M vertices); a packed entry of a filter step takes about
+// 10-16 bytes per vertex.
 struct HistoryBudget {
-  std::size_t max_entries = 64;
-  std::size_t max_bytes = std::size_t(512) << 20;
+  std::size_t max_entries = 64;                  // undo steps
+  std::size_t max_bytes = std::size_t(256) << 20;  // undo + redo entries (Snapshot::bytes)
 };
 
 // What changed since the viewer last took the changes: it uploads and
@@ -59,15 +73,20 @@ struct DocumentChanges {
 };
 
 // One side of the A | B view.
+// Meshes are shared copy-on-write: after a load, both panes' `current` is
+// the document's mesh as loaded (one OpenMesh mesh for all three); a pane
+// gets a mesh of its own when it first steps or restores a history entry,
+// and the loaded one is never written.
 struct Pane {
   MethodParams method;
-  std::shared_ptr<Mesh> current = std::make_shared<Mesh>();
-  std::shared_ptr<Mesh> work;               // the next step's mesh; only a job touches it
+  std::shared_ptr<Mesh> current = std::make_shared<Mesh>();  // may be the document's original: read only then
+  std::shared_ptr<Mesh> work;  // the next step's mesh (never the original); only a job touches it
   std::shared_ptr<MethodStepper> stepper;   // the methods' cached state, kept across steps
   VertexArrays arrays;
   int iteration = 0;
   std::deque<Snapshot> undo;
   std::vector<Snapshot> redo;
+  std::size_t history_dropped = 0;  // entries dropped to stay within the budget since the load
   std::vector<MethodParams> steps;
   std::optional<BilateralStats> last_stats;
   std::uint64_t positions_hash = 0, saved_hash = 0;
@@ -95,7 +114,9 @@ class Document {
   bool has_mesh() const { return has_mesh_; }
   const std::filesystem::path& path() const { return path_; }
   const LoadReport& report() const { return report_; }
-  const Mesh& original() const { return original_; }
+  const Mesh& original() const { return *original_; }
+  // Whether pane `s` still shows the very mesh as loaded (shared, no copy of its own).
+  bool shares_original(Slot s) const { return panes_[int(s)].current == original_; }
   const std::vector<std::uint32_t>& triangles() const { return triangles_; }
   const MeshTopology& topology() const { return *topology_; }
   int slot_of(int vertex) const { return slot_of_[std::size_t(vertex)]; }
@@ -162,7 +183,10 @@ class Document {
   bool reset();
   std::size_t undo_depth() const { return pane().undo.size(); }
   std::size_t redo_depth() const { return pane().redo.size(); }
-  std::size_t history_bytes() const;  // of the active pane
+  std::size_t history_bytes() const;  // of the active pane: undo and redo entries
+  // Entries the active pane dropped to stay within the budget (oldest first);
+  // when the newest step's entry alone is over it, undo_depth() stays 0.
+  std::size_t history_dropped() const { return pane().history_dropped; }
   const HistoryBudget& budget() const { return budget_; }  // per pane
   void set_budget(HistoryBudget b);
 
@@ -202,19 +226,27 @@ class Document {
   // The records of pane `s` from iteration 0 to its current one, judged ones only.
   std::vector<IterationRecord> records(Slot s) const;
 
+  // ---- memory (--benchmark and the README's table)
+  // Every buffer the document holds, by what holds it (a mesh shared by
+  // several holders counted once, under the first), in bytes.
+  std::vector<BufferBytes> buffers() const;
+
   // What changed since the last call; the flags are then cleared.
   DocumentChanges take_changes();
 
  private:
   Pane& active_pane() { return panes_[int(active_)]; }
-  Snapshot snapshot(const Pane& p) const;
-  void push_undo(Pane& p, Snapshot s);
-  void restore(Slot s, Snapshot&& snap);
+  void enforce_budget(Pane& p);
+  // The pane's current mesh, made its own (not the original) to be written.
+  Mesh& writable_current(Pane& p);
+  // Makes a history entry the pane's current state; returns the entry that
+  // leads back (its positions are the same delta, its curvature the pane's).
+  Snapshot restore(Slot s, Snapshot&& snap);
 
   bool has_mesh_ = false;
   std::filesystem::path path_;
   LoadReport report_;
-  Mesh original_;  // as loaded: Reset, and pane A until it runs a method
+  std::shared_ptr<Mesh> original_ = std::make_shared<Mesh>();  // as loaded, never written: Reset, and the panes until they change
   Pane panes_[2];
   Slot active_ = Slot::After;
   std::shared_ptr<const MeshTopology> topology_;  // adjacency of the loaded mesh, shared by all steps

@@ -2,6 +2,8 @@
 // the frame loop to swap in.
 #include "jobs.h"
 
+#include "memory_use.h"
+
 #include "core/errors.h"
 
 #include <GLFW/glfw3.h>  // glfwPostEmptyEvent (GLFW_INCLUDE_NONE is set by CMake)
@@ -53,37 +55,30 @@ std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
     LoadResult r;
     r.path = path;
     LoadOptions opt;
+    MemoryLedger ledger;
     // Shares of the bar measured on a 557K-vertex binary PLY.
-    opt.progress = j->phase_fn("reading", 0.f, 0.45f);
-    r.mesh = load_mesh(path, &r.report, opt);
-    if (r.mesh.n_faces() == 0) throw InvalidMesh(path.string() + ": the file has no faces to show");
+    opt.progress = j->phase_fn("reading", 0.f, 0.6f);
+    r.mesh = std::make_shared<Mesh>(load_mesh(path, &r.report, opt));
+    if (r.mesh->n_faces() == 0) throw InvalidMesh(path.string() + ": the file has no faces to show");
+    ledger.mark("mesh");
     auto check = [j] {
       if (j->cancel_) throw Cancelled();
     };
-    j->phase_fn("adjacency", 0.45f, 0.55f);
-    r.triangles = triangle_indices(r.mesh);
-    r.topology = std::make_shared<const MeshTopology>(build_topology(r.mesh));
+    j->phase_fn("adjacency", 0.6f, 0.75f);
+    r.triangles = triangle_indices(*r.mesh);
+    ledger.mark("pick_triangles");
+    r.topology = std::make_shared<const MeshTopology>(build_topology(*r.mesh));
+    ledger.mark("topology");
     check();
-    j->phase_fn("copy for the steps", 0.55f, 0.6f);
-    r.work = std::make_shared<Mesh>(r.mesh);
+    // Neither the steps' own copy of the mesh nor the filter's neighbour
+    // lists are made here: the first step makes them (document.h), so a
+    // mesh that is only looked at never holds them and shows sooner.
+    j->phase_fn("normals and curvature", 0.75f, 1.f);
+    compute_arrays(*r.mesh, r.arrays, true, r.topology.get());
+    ledger.mark("render_arrays");
     check();
-    j->phase_fn("normals and curvature", 0.6f, 0.75f);
-    compute_arrays(r.mesh, r.arrays, true, r.topology.get());
-    check();
-    r.workspace = std::make_shared<BilateralFilter>(r.topology);
-    const BilateralParams lists;  // the core's defaults: rho = 2 mean edges, as the viewer's default
-    const double edge = mean_edge_length(r.mesh);
-    // The lists are only a shortcut, so a failure here (out of memory, a
-    // radius that overflows) must not fail the load: the first step builds them.
-    if (std::isfinite(edge) && edge > 0) {
-      try {
-        r.workspace->prepare(r.mesh, lists, j->phase_fn("neighbour lists", 0.75f, 1.f));
-      } catch (const std::exception&) {
-        if (j->cancel_) throw;
-        r.workspace = std::make_shared<BilateralFilter>(r.topology);
-      }
-    }
     j->progress_ = 1.f;
+    r.memory = ledger.phases();
     j->load_result = std::move(r);
   });
   return job;

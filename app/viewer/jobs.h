@@ -6,6 +6,7 @@
 #pragma once
 
 #include "judge.h"
+#include "memory_use.h"
 #include "method.h"
 #include "render_arrays.h"
 #include "slot.h"
@@ -30,15 +31,14 @@ namespace bmd::viewer {
 
 struct LoadResult {
   std::filesystem::path path;
-  Mesh mesh;
+  // The mesh as loaded: the document shares it between the mesh as loaded
+  // and both panes until a pane changes its positions.
+  std::shared_ptr<Mesh> mesh;
   std::shared_ptr<const MeshTopology> topology;  // built once here, reused by every step
-  std::shared_ptr<Mesh> work;  // the steps' own copy of the mesh: only positions change per step
-  // Candidate lists already built for the default radius (2 mean edges), so
-  // the first step is as quick as the later ones.
-  std::shared_ptr<BilateralFilter> workspace;
   LoadReport report;
   std::vector<std::uint32_t> triangles;
   VertexArrays arrays;
+  std::vector<PhaseMemory> memory;  // resident memory each load phase added (--benchmark)
 };
 
 struct StepResult {

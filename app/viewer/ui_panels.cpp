@@ -403,12 +403,16 @@ void Viewer::ui_iterations_section() {
   ImGui::EndDisabled();
   ImGui::SameLine();
   const std::size_t bytes = s_.doc.history_bytes();
-  ImGui::TextDisabled("%zu/%zu", s_.doc.undo_depth(), s_.doc.budget().max_entries);
+  const std::size_t dropped = s_.doc.history_dropped();
+  if (dropped > 0) ImGui::TextDisabled("%zu/%zu, %zu dropped", s_.doc.undo_depth(), s_.doc.budget().max_entries, dropped);
+  else ImGui::TextDisabled("%zu/%zu", s_.doc.undo_depth(), s_.doc.budget().max_entries);
   if (ImGui::IsItemHovered())
-    ImGui::SetTooltip("Undo history: %zu steps, %.1f MB. Bounded to the last %zu steps or %zu MB, whichever "
-                      "comes first; older steps are dropped (Reset still works).",
-                      s_.doc.undo_depth(), double(bytes) / (1 << 20), s_.doc.budget().max_entries,
-                      s_.doc.budget().max_bytes >> 20);
+    ImGui::SetTooltip("Undo history: %zu steps back, %zu forward, %.1f MB (packed losslessly). Bounded to the last %zu "
+                      "steps and %zu MB per pane, undo and redo together; %zu older entries were dropped to stay "
+                      "within it%s (Reset still works).",
+                      s_.doc.undo_depth(), s_.doc.redo_depth(), double(bytes) / (1 << 20),
+                      s_.doc.budget().max_entries, s_.doc.budget().max_bytes >> 20, dropped,
+                      dropped > 0 && s_.doc.undo_depth() == 0 ? ": one step of this mesh is larger than the budget" : "");
   // The step's progress row is always there; idle, it is empty and Stop is off.
   const bool stepping = busy && s_.work.job->kind() == Job::Kind::Step;
   ImGui::ProgressBar(stepping ? s_.work.job->progress() : 0.f, ImVec2(-60 * content_scale_, 0),

@@ -335,6 +335,10 @@ class Viewer {
     std::chrono::steady_clock::time_point start, t0;
     int frames = 0;
     double last_indices_ms = 0;
+    // The resident memory each load phase added (from the load job), and the
+    // resident set when the last stage was measured.
+    std::vector<PhaseMemory> load_memory;
+    std::size_t rss_mark = 0;
   };
   Benchmark benchmark_;
   std::array<PickScene, 2> pickers_;  // per pane: its BVH, kept across frames

@@ -141,18 +141,110 @@ TEST(Document, HistoryBudgetDropsTheOldestEntries) {
   EXPECT_EQ(doc.iteration(), 2);  // iterations 0 and 1 were dropped
   EXPECT_FALSE(doc.undo());
 
-  // A byte budget smaller than one entry still keeps the newest one.
+  // A byte budget smaller than one entry keeps none: the budget holds at
+  // any size, and the pane counts what it dropped (the panel shows it).
   Document small = loaded();
   small.set_budget({64, 1});
   step(small);
   step(small);
   step(small);
-  EXPECT_EQ(small.undo_depth(), 1u);
-  // iteration 2's positions and curvature, and the parameters of its 2 steps
-  EXPECT_EQ(small.history_bytes(), 6475 * (sizeof(Vec3) + sizeof(float)) + 2 * sizeof(MethodParams));
-  EXPECT_TRUE(small.undo());
-  EXPECT_EQ(small.iteration(), 2);
+  EXPECT_EQ(small.undo_depth(), 0u);
+  EXPECT_EQ(small.history_bytes(), 0u);
+  EXPECT_EQ(small.history_dropped(), 3u);
   EXPECT_FALSE(small.undo());
+  EXPECT_EQ(small.iteration(), 3);
+}
+
+// Every state along steps, undo, redo and reset comes back bit for bit from
+// the packed history (XOR deltas against the neighbouring state).
+TEST(Document, PackedHistoryRestoresEveryStateBitForBit) {
+  Document doc = loaded();
+  std::vector<std::uint64_t> hashes{positions_hash(doc.current())};
+  std::vector<std::vector<Vec3>> states{positions(doc.current())};
+  std::vector<std::vector<float>> curvatures{doc.after().curvature};
+  for (int i = 0; i < 4; ++i) {
+    step(doc);
+    states.push_back(positions(doc.current()));
+    curvatures.push_back(doc.after().curvature);
+  }
+  for (int i = 3; i >= 0; --i) {
+    ASSERT_TRUE(doc.undo());
+    ASSERT_EQ(doc.iteration(), i);
+    EXPECT_EQ(positions(doc.current()), states[std::size_t(i)]) << "undo to " << i;
+    EXPECT_EQ(doc.after().curvature, curvatures[std::size_t(i)]) << "undo to " << i;
+  }
+  EXPECT_EQ(positions_hash(doc.current()), hashes[0]);
+  for (int i = 1; i <= 4; ++i) {
+    ASSERT_TRUE(doc.redo());
+    EXPECT_EQ(positions(doc.current()), states[std::size_t(i)]) << "redo to " << i;
+    EXPECT_EQ(doc.after().curvature, curvatures[std::size_t(i)]) << "redo to " << i;
+  }
+  // Reset and back, then undo across the reset's entry.
+  ASSERT_TRUE(doc.reset());
+  EXPECT_EQ(positions(doc.current()), states[0]);
+  ASSERT_TRUE(doc.undo());
+  EXPECT_EQ(positions(doc.current()), states[4]);
+  ASSERT_TRUE(doc.undo());
+  EXPECT_EQ(positions(doc.current()), states[3]);
+  // The history is packed: smaller than the doubles and floats it restores.
+  EXPECT_LT(doc.history_bytes(), 4 * 6475 * (sizeof(Vec3) + sizeof(float)));
+  EXPECT_GT(doc.history_bytes(), 0u);
+}
+
+// With a byte budget of about two entries, the oldest go and the newest
+// still restore exactly.
+TEST(Document, HistoryByteBudgetDropsTheOldestAndStaysWithin) {
+  Document probe = loaded();
+  step(probe);
+  const std::size_t one = probe.history_bytes();
+  ASSERT_GT(one, 0u);
+
+  Document doc = loaded();
+  doc.set_budget({64, 2 * one + one / 2});
+  std::vector<std::vector<Vec3>> states{positions(doc.current())};
+  for (int i = 0; i < 5; ++i) {
+    step(doc);
+    states.push_back(positions(doc.current()));
+    EXPECT_LE(doc.history_bytes(), doc.budget().max_bytes) << "after step " << i + 1;
+  }
+  EXPECT_GE(doc.undo_depth(), 1u);
+  EXPECT_LE(doc.undo_depth(), 2u);
+  EXPECT_EQ(doc.history_dropped(), 5u - doc.undo_depth());
+  const std::size_t depth = doc.undo_depth();
+  for (std::size_t k = 1; k <= depth; ++k) {
+    ASSERT_TRUE(doc.undo());
+    EXPECT_EQ(positions(doc.current()), states[5 - k]);
+    EXPECT_LE(doc.history_bytes(), doc.budget().max_bytes);
+  }
+  EXPECT_FALSE(doc.undo());
+  EXPECT_EQ(doc.iteration(), int(5 - depth));
+}
+
+// The mesh as loaded is one mesh shared by both panes until one changes.
+TEST(Document, PanesShareTheLoadedMeshUntilTheyChange) {
+  Document doc = loaded();
+  EXPECT_TRUE(doc.shares_original(Slot::Before));
+  EXPECT_TRUE(doc.shares_original(Slot::After));
+  EXPECT_EQ(&doc.mesh(Slot::Before), &doc.original());
+  const std::uint64_t loaded_hash = positions_hash(doc.original());
+  step(doc);  // B
+  EXPECT_FALSE(doc.shares_original(Slot::After));
+  EXPECT_TRUE(doc.shares_original(Slot::Before));
+  EXPECT_EQ(positions_hash(doc.original()), loaded_hash);  // never written
+  EXPECT_NE(positions_hash(doc.current()), loaded_hash);
+  step(doc);
+  ASSERT_TRUE(doc.undo());
+  ASSERT_TRUE(doc.undo());  // back to the loaded shape, in a mesh of B's own
+  EXPECT_EQ(positions_hash(doc.current()), loaded_hash);
+  EXPECT_EQ(positions_hash(doc.original()), loaded_hash);
+  ASSERT_TRUE(doc.redo());
+  ASSERT_TRUE(doc.reset());
+  EXPECT_TRUE(doc.shares_original(Slot::After));
+  EXPECT_EQ(positions_hash(doc.original()), loaded_hash);
+  std::size_t held = 0;
+  for (const BufferBytes& b : doc.buffers())
+    if (b.name == "pane_a_mesh") held = b.bytes;
+  EXPECT_EQ(held, 0u);  // A holds no mesh of its own
 }
 
 TEST(Document, UnsavedFollowsThePositionsNotTheIteration) {

@@ -2,6 +2,7 @@
 // render arrays, JSON dump. No window needed (label viewer).
 #include "camera.h"
 #include "colormap.h"
+#include "history_codec.h"
 #include "picking.h"
 #include "render_arrays.h"
 #include "state_dump.h"
@@ -10,6 +11,10 @@
 #include "core/topology.h"
 
 #include <gtest/gtest.h>
+
+#include <bit>
+#include <limits>
+#include <stdexcept>
 
 #include <algorithm>
 #include <cmath>
@@ -290,4 +295,41 @@ TEST(RenderArrays, AreInSlotOrder) {
     }
     EXPECT_EQ(a.curvature[s], mesh_curv[std::size_t(vi)]);
   }
+}
+
+// The history's packing is lossless for every bit pattern, and refuses
+// mismatched sizes.
+TEST(HistoryCodec, RoundTripsEveryBitPattern) {
+  std::vector<double> base{1.0, -0.0, 3.25, std::numeric_limits<double>::infinity(), 1e-310, 7.0};
+  std::vector<double> values{1.0000001, 0.0, std::numeric_limits<double>::quiet_NaN(), -2.5, 1e-300, 7.0};
+  const PackedArray p = pack_doubles(values, base);
+  EXPECT_EQ(p.words, values.size());
+  std::vector<double> out(values.size());
+  unpack_doubles(p, base, out);
+  for (std::size_t i = 0; i < values.size(); ++i)
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(out[i]), std::bit_cast<std::uint64_t>(values[i])) << i;
+  unpack_doubles(p, base, base);  // in place over the base
+  for (std::size_t i = 0; i < values.size(); ++i)
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(base[i]), std::bit_cast<std::uint64_t>(values[i])) << i;
+
+  std::vector<float> f{0.5f, -1e-40f, 3.0f};
+  const PackedArray pf = pack_floats(f);
+  std::vector<float> fo(3);
+  unpack_floats(pf, fo);
+  for (std::size_t i = 0; i < f.size(); ++i)
+    EXPECT_EQ(std::bit_cast<std::uint32_t>(fo[i]), std::bit_cast<std::uint32_t>(f[i]));
+
+  // Equal states pack to almost nothing: the delta is all zero bytes.
+  std::vector<double> big(30000, 0.123456789);
+  EXPECT_LT(pack_doubles(big, big).size_bytes(), big.size() * sizeof(double) / 100);
+
+  std::vector<double> short_base{1.0};
+  try {
+    pack_doubles(values, short_base);
+    FAIL() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "pack_words: base of another length");
+  }
+  std::vector<double> wrong(2);
+  EXPECT_THROW(unpack_doubles(p, {}, wrong), std::invalid_argument);
 }
