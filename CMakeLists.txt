@@ -53,6 +53,7 @@ if(BMD_BUILD_VIEWER)
   include(epoxy)
   include(stb)
   include(meshoptimizer)
+  include(zlib)
   add_subdirectory(app/viewer)
 endif()
 

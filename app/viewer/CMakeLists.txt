@@ -22,7 +22,6 @@ add_custom_command(
 
 # Everything but main(): a static library that bmd-studio and the viewer's
 # unit tests both link, so the tests exercise the very objects the program runs.
-find_package(ZLIB REQUIRED)  # the undo history's packing (history_codec.h)
 add_library(bmd_viewer_lib STATIC
   viewer.cpp
   window.cpp
@@ -54,7 +53,7 @@ target_compile_definitions(bmd_viewer_lib
   PRIVATE BMD_DEFAULT_MESH="${PROJECT_SOURCE_DIR}/assets/fandisk-noisy.obj" BMD_VERSION="${BMD_VERSION}")
 target_link_libraries(bmd_viewer_lib PUBLIC
   bmd_core bmd::glfw bmd::imgui bmd::glm bmd::epoxy Threads::Threads
-  PRIVATE bmd::stb bmd::embree bmd::meshoptimizer ZLIB::ZLIB)
+  PRIVATE bmd::stb bmd::embree bmd::meshoptimizer bmd::zlib)
 target_compile_features(bmd_viewer_lib PUBLIC cxx_std_20)
 
 add_executable(bmd-studio main.cpp)
