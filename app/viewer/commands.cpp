@@ -214,7 +214,9 @@ void Viewer::apply_load(LoadResult&& r) {
   const bool had_reference = s_.judge.evaluator != nullptr;
   s_.judge.evaluator.reset();
   s_.judge.notes.clear();
-  s_.judge.self_intersections = s_.doc.original().n_vertices() <= 200000;  // ~1 s per step above that
+  // On by default where a count stays near a third of a second per step
+  // (557K vertices: 0.29-0.37 s on 2 threads with the finder kept across steps).
+  s_.judge.self_intersections = s_.doc.original().n_vertices() <= 600000;
   s_.load_frame = s_.frame;
   s_.pick.centre.reset();
   s_.pick.end.reset();
