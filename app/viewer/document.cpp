@@ -155,8 +155,9 @@ void Document::apply_step_geometry(Slot s, StepResult&& r) {
   Pane& p = panes_[int(s)];
   {
     const std::vector<Vec3> before = std::move(r.before);  // freed once packed
-    Snapshot e{pack_doubles(coordinates(before), coordinates(*r.mesh)), pack_floats(p.arrays.curvature), p.iteration,
-               p.steps, p.last_stats};
+    PackedArray positions = r.before_packed.words > 0 ? std::move(r.before_packed)
+                                                      : pack_doubles(coordinates(before), coordinates(*r.mesh));
+    Snapshot e{std::move(positions), pack_floats(p.arrays.curvature), p.iteration, p.steps, p.last_stats};
     p.redo.clear();
     p.undo.push_back(std::move(e));
     enforce_budget(p);

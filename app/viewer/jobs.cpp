@@ -105,7 +105,9 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> sta
     compute_arrays(*work, r.arrays, false, topo.get());
     r.mesh = work;
     r.positions_hash = positions_hash(*work);
-    r.before = std::move(start);
+    // The undo entry's packing, here rather than on the frame loop.
+    r.before_packed = pack_doubles({start.data()->data(), 3 * start.size()}, {work->points()->data(), 3 * work->n_vertices()});
+    std::vector<Vec3>().swap(start);
     const double max_displacement = r.stats.max_displacement;
     j->step_geometry = std::move(r);
     j->geometry_ready_.store(true, std::memory_order_release);

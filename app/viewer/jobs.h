@@ -5,6 +5,7 @@
 // then only read (the worker for the curvature) until the job is done.
 #pragma once
 
+#include "history_codec.h"
 #include "judge.h"
 #include "memory_use.h"
 #include "method.h"
@@ -43,6 +44,10 @@ struct LoadResult {
 
 struct StepResult {
   std::vector<Vec3> before;     // the step's start (the undo entry, handed back rather than copied)
+  // Or the start already packed against the stepped positions, as the undo
+  // entry stores it (words > 0): the step's worker packs it, so the frame
+  // loop does not (about a second at 9M vertices).
+  PackedArray before_packed;
   // The stepped mesh (the job's `work`): the document makes it its current
   // mesh rather than copying the positions out of it and into another.
   std::shared_ptr<Mesh> mesh;
