@@ -51,6 +51,61 @@ std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
 const fs::path kNoisy = test::asset_path("fandisk-noisy.obj");
 const fs::path kClean = test::asset_path("fandisk-clean.obj");
 
+// `bmd metrics MESH --reference clean --json`, parsed (null when it failed).
+nlohmann::json metrics_json(const fs::path& mesh, const fs::path& dir) {
+  auto m = bmd_cli("metrics " + q(mesh) + " --reference " + q(kClean) + " --json", dir);
+  EXPECT_EQ(m.code, 0) << m.err;
+  return m.code == 0 ? nlohmann::json::parse(m.out) : nlohmann::json();
+}
+
+// The report's last row (a CSV of `denoise --report`) is `bmd metrics` of
+// the written mesh, to the bit.
+void expect_last_row_is_metrics_of(const std::vector<std::vector<std::string>>& rows, const fs::path& mesh,
+                                   const fs::path& dir) {
+  const auto j = metrics_json(mesh, dir);
+  ASSERT_FALSE(j.is_null());
+  EXPECT_EQ(std::stod(rows.back()[1]), j["theta_deg"].get<double>());
+  EXPECT_EQ(std::stod(rows.back()[2]), j["ev"].get<double>());
+  EXPECT_EQ(std::stoll(rows.back()[7]), j["self_intersections"].get<long long>());
+}
+
+// Runs a sweep with a report, a plot and -o, and checks that its best is the
+// minimum of its own table, that -o wrote that mesh, and that one thread
+// gives the same table.
+void expect_best_is_the_minimum(const std::string& method_options, int settings, int iterations,
+                                const fs::path& dir) {
+  auto r = bmd_cli("sweep " + q(kNoisy) + " --reference " + q(kClean) + " " + method_options + " --iterations " +
+                       std::to_string(iterations) + " --report " + q(dir / "s.csv") + " --plot " + q(dir / "s.svg") +
+                       " -o " + q(dir / "best.ply"),
+                   dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto rows = csv_rows(test::read_text(dir / "s.csv"));
+  ASSERT_EQ(rows.size(), 1u + settings * (iterations + 1)) << method_options;
+  EXPECT_EQ(rows[0][0], "setting");
+  EXPECT_TRUE(fs::exists(dir / "s.svg"));
+  double best = 1e300;
+  std::string label;
+  int it = -1;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    if (rows[i][1] == "0") continue;
+    const double t = std::stod(rows[i][2]);
+    if (t < best) best = t, label = rows[i][0], it = std::stoi(rows[i][1]);
+  }
+  EXPECT_NE(r.out.find("best: " + label + " at iteration " + std::to_string(it) + " "), std::string::npos) << r.out;
+  EXPECT_EQ(metrics_json(dir / "best.ply", dir)["theta_deg"].get<double>(), best) << method_options;
+  EXPECT_NE(r.err.find("sweep: " + std::to_string(settings) + "/" + std::to_string(settings) + " settings done"),
+            std::string::npos);
+  // Thread-invariant: the same table on one thread.
+  auto one = bmd_cli("sweep " + q(kNoisy) + " --reference " + q(kClean) + " " + method_options + " --iterations " +
+                         std::to_string(iterations) + " --threads 1 --report " + q(dir / "s1.csv"),
+                     dir);
+  ASSERT_EQ(one.code, 0) << one.err;
+  auto a = csv_rows(test::read_text(dir / "s1.csv"));
+  ASSERT_EQ(a.size(), rows.size());
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (std::size_t k = 0; k < 9; ++k) EXPECT_EQ(a[i][k], rows[i][k]) << i << "," << k;  // not ms
+}
+
 }  // namespace
 
 TEST(CliEval, DenoiseReportMatchesMetricsOfTheSavedMesh) {
@@ -66,13 +121,7 @@ TEST(CliEval, DenoiseReportMatchesMetricsOfTheSavedMesh) {
   EXPECT_EQ(rows[0][1], "theta_deg");
   EXPECT_EQ(rows[0][7], "self_intersections");
   EXPECT_EQ(rows[4][0], "3");
-  // The report's last theta is `bmd metrics` of the written mesh, to the bit.
-  auto m = bmd_cli("metrics " + q(dir / "out.ply") + " --reference " + q(kClean) + " --json", dir);
-  ASSERT_EQ(m.code, 0) << m.err;
-  auto j = nlohmann::json::parse(m.out);
-  EXPECT_EQ(std::stod(rows[4][1]), j["theta_deg"].get<double>());
-  EXPECT_EQ(std::stod(rows[4][2]), j["ev"].get<double>());
-  EXPECT_EQ(std::stoll(rows[4][7]), j["self_intersections"].get<long long>());
+  expect_last_row_is_metrics_of(rows, dir / "out.ply", dir);
   // The probe falls from the estimate's sigma_s.
   EXPECT_LT(std::stod(rows[4][6]), std::stod(rows[1][6]));
   const std::string svg = test::read_text(dir / "r.svg");
@@ -93,8 +142,7 @@ TEST(CliEval, StopWhenThetaKeepsTheBestIteration) {
   ASSERT_LT(last, 20u) << "theta never rose in 20 iterations";
   EXPECT_GT(rec[last]["theta_deg"].get<double>(), rec[last - 1]["theta_deg"].get<double>());
   EXPECT_NE(r.out.find("stopped after iteration " + std::to_string(last) + ": theta rose"), std::string::npos) << r.out;
-  auto m = bmd_cli("metrics " + q(dir / "out.ply") + " --reference " + q(kClean) + " --json", dir);
-  EXPECT_EQ(nlohmann::json::parse(m.out)["theta_deg"].get<double>(), rec[last - 1]["theta_deg"].get<double>());
+  EXPECT_EQ(metrics_json(dir / "out.ply", dir)["theta_deg"].get<double>(), rec[last - 1]["theta_deg"].get<double>());
   // The file records the iteration it holds, not the 20 asked for.
   EXPECT_NE(test::read_text(dir / "out.ply").find("\ncomment iterations: " + std::to_string(last - 1) + "\nelement "),
             std::string::npos);
@@ -102,36 +150,7 @@ TEST(CliEval, StopWhenThetaKeepsTheBestIteration) {
 
 TEST(CliEval, SweepBestIsTheMinimumOfItsTable) {
   auto dir = test::scratch_dir("clieval-sweep");
-  auto r = bmd_cli("sweep " + q(kNoisy) + " --reference " + q(kClean) +
-                       " --sigma-c-edges 1,2 --sigma-s-edges 0.2,0.5 --iterations 4 --report " + q(dir / "s.csv") +
-                       " --plot " + q(dir / "s.svg") + " -o " + q(dir / "best.ply"),
-                   dir);
-  ASSERT_EQ(r.code, 0) << r.err;
-  auto rows = csv_rows(test::read_text(dir / "s.csv"));
-  ASSERT_EQ(rows.size(), 1u + 4 * 5);
-  EXPECT_EQ(rows[0][0], "setting");
-  double best = 1e300;
-  std::string label;
-  int it = -1;
-  for (std::size_t i = 1; i < rows.size(); ++i) {
-    if (rows[i][1] == "0") continue;
-    const double t = std::stod(rows[i][2]);
-    if (t < best) best = t, label = rows[i][0], it = std::stoi(rows[i][1]);
-  }
-  EXPECT_NE(r.out.find("best: " + label + " at iteration " + std::to_string(it)), std::string::npos) << r.out;
-  auto m = bmd_cli("metrics " + q(dir / "best.ply") + " --reference " + q(kClean) + " --json", dir);
-  EXPECT_EQ(nlohmann::json::parse(m.out)["theta_deg"].get<double>(), best);
-  EXPECT_NE(r.err.find("sweep: 4/4 settings done"), std::string::npos);
-  // Thread-invariant: the same table on one thread.
-  auto one = bmd_cli("sweep " + q(kNoisy) + " --reference " + q(kClean) +
-                         " --sigma-c-edges 1,2 --sigma-s-edges 0.2,0.5 --iterations 4 --threads 1 --report " +
-                         q(dir / "s1.csv"),
-                     dir);
-  ASSERT_EQ(one.code, 0) << one.err;
-  EXPECT_EQ(csv_rows(test::read_text(dir / "s1.csv")).size(), rows.size());
-  auto a = csv_rows(test::read_text(dir / "s1.csv")), b = rows;
-  for (std::size_t i = 0; i < a.size(); ++i)
-    for (std::size_t k = 0; k < 9; ++k) EXPECT_EQ(a[i][k], b[i][k]) << i << "," << k;  // not ms
+  expect_best_is_the_minimum("--sigma-c-edges 1,2 --sigma-s-edges 0.2,0.5", 4, 4, dir);
 }
 
 TEST(CliEval, InfoAndMetricsCountSelfIntersections) {
@@ -186,12 +205,7 @@ TEST(CliEval, DenoiseMethodReportMatchesMetricsOfTheSavedMesh) {
   auto rows = csv_rows(test::read_text(dir / "r.csv"));
   ASSERT_EQ(rows.size(), 5u);  // header + iterations 0..3
   EXPECT_EQ(rows[4][0], "3");
-  auto m = bmd_cli("metrics " + q(dir / "out.ply") + " --reference " + q(kClean) + " --json", dir);
-  ASSERT_EQ(m.code, 0) << m.err;
-  auto j = nlohmann::json::parse(m.out);
-  EXPECT_EQ(std::stod(rows[4][1]), j["theta_deg"].get<double>());
-  EXPECT_EQ(std::stod(rows[4][2]), j["ev"].get<double>());
-  EXPECT_EQ(std::stoll(rows[4][7]), j["self_intersections"].get<long long>());
+  expect_last_row_is_metrics_of(rows, dir / "out.ply", dir);
   // Taubin smooths: theta and the probe's noise fall below the input's (iteration 0).
   EXPECT_LT(std::stod(rows[4][1]), std::stod(rows[1][1]));
   EXPECT_LT(std::stod(rows[4][6]), std::stod(rows[1][6]));  // rows[1]: iteration 0
@@ -206,48 +220,8 @@ TEST(CliEval, DenoiseMethodReportMatchesMetricsOfTheSavedMesh) {
   ASSERT_GE(rec.size(), 3u);
   const std::size_t last = rec.size() - 1;
   ASSERT_LT(last, 6u) << "theta never rose in 6 implicit steps";
-  auto mi = bmd_cli("metrics " + q(dir / "imp.ply") + " --reference " + q(kClean) + " --json", dir);
-  EXPECT_EQ(nlohmann::json::parse(mi.out)["theta_deg"].get<double>(), rec[last - 1]["theta_deg"].get<double>());
+  EXPECT_EQ(metrics_json(dir / "imp.ply", dir)["theta_deg"].get<double>(), rec[last - 1]["theta_deg"].get<double>());
 }
-
-namespace {
-
-// Runs a sweep with a report and -o, and checks that its best is the
-// minimum of its own table and that -o wrote that mesh.
-void expect_best_is_the_minimum(const std::string& method_options, int settings, int iterations,
-                                const fs::path& dir) {
-  auto r = bmd_cli("sweep " + q(kNoisy) + " --reference " + q(kClean) + " " + method_options + " --iterations " +
-                       std::to_string(iterations) + " --report " + q(dir / "s.csv") + " -o " + q(dir / "best.ply"),
-                   dir);
-  ASSERT_EQ(r.code, 0) << r.err;
-  auto rows = csv_rows(test::read_text(dir / "s.csv"));
-  ASSERT_EQ(rows.size(), 1u + settings * (iterations + 1)) << method_options;
-  double best = 1e300;
-  std::string label;
-  int it = -1;
-  for (std::size_t i = 1; i < rows.size(); ++i) {
-    if (rows[i][1] == "0") continue;
-    const double t = std::stod(rows[i][2]);
-    if (t < best) best = t, label = rows[i][0], it = std::stoi(rows[i][1]);
-  }
-  EXPECT_NE(r.out.find("best: " + label + " at iteration " + std::to_string(it) + " "), std::string::npos) << r.out;
-  auto m = bmd_cli("metrics " + q(dir / "best.ply") + " --reference " + q(kClean) + " --json", dir);
-  ASSERT_EQ(m.code, 0) << m.err;
-  EXPECT_EQ(nlohmann::json::parse(m.out)["theta_deg"].get<double>(), best) << method_options;
-  EXPECT_NE(r.err.find("sweep: " + std::to_string(settings) + "/" + std::to_string(settings) + " settings done"),
-            std::string::npos);
-  // Thread-invariant: the same table on one thread.
-  auto one = bmd_cli("sweep " + q(kNoisy) + " --reference " + q(kClean) + " " + method_options + " --iterations " +
-                         std::to_string(iterations) + " --threads 1 --report " + q(dir / "s1.csv"),
-                     dir);
-  ASSERT_EQ(one.code, 0) << one.err;
-  auto a = csv_rows(test::read_text(dir / "s1.csv"));
-  ASSERT_EQ(a.size(), rows.size());
-  for (std::size_t i = 0; i < a.size(); ++i)
-    for (std::size_t k = 0; k < 9; ++k) EXPECT_EQ(a[i][k], rows[i][k]) << i << "," << k;  // not ms
-}
-
-}  // namespace
 
 TEST(CliEval, SweepMethodBestIsTheMinimumOfItsTable) {
   {
