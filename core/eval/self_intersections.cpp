@@ -247,7 +247,6 @@ unsigned overlap_mask(const float* lo, const float* hi, const ClusterBoxes& c) {
 }  // namespace
 
 struct SelfIntersectionFinder::Layout {
-  std::vector<std::array<int, 3>> mesh_corners;  // what the layout was made for
   std::vector<int> face_of;                      // finder face k is mesh face face_of[k]
   std::vector<std::array<int, 3>> corners;       // in finder order
   // Per face in finder order, kept between counts so that a step does not
@@ -268,15 +267,22 @@ std::size_t SelfIntersectionFinder::count(const Mesh& mesh, std::vector<std::pai
   threads = detail::resolve_threads(threads);
   if (pairs) pairs->clear();
   if (mesh.n_faces() < 2) return 0;
-  auto mesh_corners = detail::face_corners(mesh, threads);
-  if (!layout_ || layout_->mesh_corners != mesh_corners) {
+  const auto mesh_corners = detail::face_corners(mesh, threads);
+  // The layout holds while every finder face still has its mesh face's
+  // corners (the corners in finder order are all the state there is).
+  const auto same_faces = [&](const Layout& l) {
+    if (l.corners.size() != mesh_corners.size()) return false;
+    for (std::size_t k = 0; k < l.corners.size(); ++k)
+      if (l.corners[k] != mesh_corners[l.face_of[k]]) return false;
+    return true;
+  };
+  if (!layout_ || !same_faces(*layout_)) {
     // Faces along the vertices' Morton curve (by their first corner on it),
     // so that consecutive faces make compact clusters.
     auto l = std::make_unique<Layout>();
     l->face_of = detail::faces_along_curve(mesh, mesh_corners);
     l->corners.resize(l->face_of.size());
     for (std::size_t k = 0; k < l->face_of.size(); ++k) l->corners[k] = mesh_corners[l->face_of[k]];
-    l->mesh_corners = std::move(mesh_corners);
     layout_ = std::move(l);
   }
   Layout& l = *layout_;
