@@ -1,7 +1,10 @@
 # Unit tests of bmd_core and the bmd CLI; they mirror the sources.
 add_library(bmd_test_fixtures STATIC fixtures.cpp)
 target_link_libraries(bmd_test_fixtures PUBLIC bmd_core)
-target_compile_definitions(bmd_test_fixtures PUBLIC
+# Private: only fixtures.cpp spells the paths (data_path, asset_path). As
+# public definitions these absolute paths entered every test's compile line,
+# so no test object could be reused from a compiler cache filled elsewhere.
+target_compile_definitions(bmd_test_fixtures PRIVATE
   BMD_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
   BMD_ASSETS="${PROJECT_SOURCE_DIR}/assets")
 
