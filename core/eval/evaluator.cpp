@@ -4,6 +4,7 @@
 #include "core/parallel.h"
 #include "core/topology.h"
 #include "core/volume.h"
+#include "angle.h"
 #include "closest_point.h"
 #include "triangle_bvh.h"
 
@@ -11,6 +12,7 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <sstream>
 
 namespace bmd {
@@ -44,7 +46,7 @@ std::vector<Partial> partials(std::size_t n) { return std::vector<Partial>((n + 
 Vec3 cross_normal(const Triangle& t) { return OpenMesh::cross(t.p[1] - t.p[0], t.p[2] - t.p[0]); }
 
 // The angle between two (unnormalised) normals, radians; exact 0 for equal ones.
-double angle(const Vec3& a, const Vec3& b) { return std::atan2(OpenMesh::cross(a, b).norm(), OpenMesh::dot(a, b)); }
+double angle(const Vec3& a, const Vec3& b) { return detail::angle_between(a, b); }
 
 }  // namespace
 
@@ -54,37 +56,86 @@ struct Evaluator::Impl {
   // The BVH holds the faces sorted along the vertices' Morton curve, so that
   // a vertex's ring and the leaves a query visits sit close in memory (the
   // passes are bound by fetching triangles). BVH face k is reference face
-  // bvh_face[k]; vf_faces and bvh_corners use the BVH's numbering.
+  // bvh_face[k]; ring_faces and bvh_corners use the BVH's numbering.
   std::unique_ptr<TriangleBvh> bvh;
   std::vector<int> bvh_face;
   std::vector<std::array<int, 3>> bvh_corners;
   std::vector<Vec3> normals;  // per reference face (mesh order), unnormalised
-  std::vector<int> vf_begin, vf_faces;  // faces around each reference vertex (BVH numbering)
   double diagonal = 0;
   double volume = 0;
   std::vector<std::vector<int>> loops;  // the reference's boundary loops, which signed_volume closes
 
   const std::vector<Triangle>& tris() const { return bvh->triangles(); }
 
-  // Per reference vertex: its distance to the nearest face not around it
-  // (model units; infinity when every face is around it). A current vertex
+  // The per-vertex passes run along a Morton curve of the reference's
+  // vertices (rank r is vertex order[r]; rank[v] inverts it), so consecutive
+  // queries share rings and BVH nodes in cache. What those passes read per
+  // vertex is stored by rank too: read by mesh index from a Morton walk, each
+  // of these arrays missed the cache once per vertex, and those misses were
+  // most of the pass.
+  std::vector<int> order, rank;
+  std::vector<int> ring_begin, ring_faces;  // per rank: the faces around it (BVH numbering)
+  std::vector<Vec3> ref_by_rank;            // the reference's positions, by rank
+  // Per rank: the reference vertex's distance to the nearest face not around
+  // it (model units; infinity when every face is around it). A current vertex
   // within that of its reference position has its nearest face among the ring
   // whenever the ring's best distance plus the displacement stays below it
   // (triangle inequality), which spares the BVH for nearly every vertex.
   std::vector<double> clearance;
-  // Reference vertices along a Morton curve: the per-vertex passes run in
-  // this order so that consecutive queries share rings and BVH nodes in cache
-  // (the values are stored per vertex and summed in index order).
-  std::vector<int> order;
+  // Noise moves a vertex mostly along its normal, which the bound above
+  // charges in full although it barely brings the vertex nearer the faces
+  // beyond its ring. So each vertex also keeps the clearance of two points
+  // lifted off it along its normal, v +- lift (|lift| = half its clearance;
+  // float, exact as stored): any point a bounds dist(p, not-ring) from below
+  // by clearance(a) - |p - a|, and a lifted point near p makes that tight.
+  std::vector<std::array<float, 3>> lift;
+  std::vector<std::array<double, 2>> lifted_clearance;  // at v + lift, v - lift
   double scale = 0;  // largest |coordinate| of the reference, model units
 
-  // Squared distance of p (current vertex v, at distance dv from reference
-  // vertex v) to the reference surface.
-  double d2_from_vertex(const Vec3& p, int v, double dv) const {
+  // Whether a ring distance of `ring` (slack included) is proven smaller than
+  // p's distance to every face not around the vertex of rank r.
+  bool lifted_proof(const Vec3& p, std::size_t r, double ring) const {
+    const Vec3 l(lift[r][0], lift[r][1], lift[r][2]);
+    const Vec3 d = p - ref_by_rank[r];
+    const int side = OpenMesh::dot(d, l) >= 0 ? 0 : 1;  // the nearer lifted point
+    return ring < lifted_clearance[r][side] - (side == 0 ? d - l : d + l).norm();
+  }
+
+  // Per-call scratch, kept between calls (a pool: calls may overlap).
+  struct Scratch {
+    std::vector<double> d2, dv;
+  };
+  mutable std::mutex pool_mutex;
+  mutable std::vector<std::unique_ptr<Scratch>> pool;
+  class Buffers {
+   public:
+    explicit Buffers(const Impl& m) : m_(m) {
+      std::lock_guard lock(m.pool_mutex);
+      if (!m.pool.empty()) s_ = std::move(m.pool.back()), m.pool.pop_back();
+      else s_ = std::make_unique<Scratch>();
+    }
+    ~Buffers() {
+      std::lock_guard lock(m_.pool_mutex);
+      m_.pool.push_back(std::move(s_));
+    }
+    Buffers(const Buffers&) = delete;
+    Buffers& operator=(const Buffers&) = delete;
+    Scratch* operator->() const { return s_.get(); }
+
+   private:
+    const Impl& m_;
+    std::unique_ptr<Scratch> s_;
+  };
+
+  bool referenced(std::size_t v) const { return ring_begin[rank[v]] != ring_begin[rank[v] + 1]; }
+
+  // Squared distance of p (the current position of the vertex of rank r, at
+  // distance dv from its reference position) to the reference surface.
+  double d2_from_vertex(const Vec3& p, std::size_t r, double dv) const {
     TriangleBvh::Hit start;
     const auto& t = tris();
-    for (int k = vf_begin[v]; k < vf_begin[v + 1]; ++k) {
-      const int f = vf_faces[k];
+    for (int k = ring_begin[r]; k < ring_begin[r + 1]; ++k) {
+      const int f = ring_faces[k];
       // The distance to the face's plane bounds the distance to the face
       // (it spares the full computation for about a fifth of ring faces).
       const double plane = OpenMesh::dot(bvh->unit_normal(f), p - t[f].p[0]);
@@ -95,7 +146,8 @@ struct Evaluator::Impl {
     // Slack for the rounding of the computed distances, which are exact to a
     // few ulps of the coordinates: 1e-9 of them is millions of ulps.
     const double tol = 1e-9 * (scale + std::max({std::abs(p[0]), std::abs(p[1]), std::abs(p[2])}));
-    if (std::sqrt(start.d2) + dv + tol < clearance[v]) return start.d2;
+    if (std::sqrt(start.d2) + dv + tol < clearance[r]) return start.d2;
+    if (lifted_proof(p, r, std::sqrt(start.d2) + tol)) return start.d2;
     return bvh->nearest(p, start).d2;
   }
 
@@ -115,14 +167,14 @@ struct Evaluator::Impl {
   }
 
   void compute_clearance(int threads) {
-    const std::size_t nv = vf_begin.size() - 1;
+    const std::size_t nv = order.size();
     clearance.assign(nv, std::numeric_limits<double>::infinity());
-    const Vec3* pts = reference.points();
+    lift.assign(nv, {0, 0, 0});
+    lifted_clearance.assign(nv, {0, 0});  // proves nothing
     parallel_chunks(nv, threads, {}, [&](std::size_t b, std::size_t e, int) {
-      for (std::size_t i = b; i < e; ++i) {
-        const std::size_t v = static_cast<std::size_t>(order[i]);
-        const int* ring = vf_faces.data() + vf_begin[v];
-        const int n = vf_begin[v + 1] - vf_begin[v];
+      for (std::size_t r = b; r < e; ++r) {
+        const int* ring = ring_faces.data() + ring_begin[r];
+        const int n = ring_begin[r + 1] - ring_begin[r];
         if (n == 0) continue;
         auto around = [&](int f) { return std::find(ring, ring + n, f) != ring + n; };
         // Start from the next ring out (faces at the ring's other corners) so
@@ -130,16 +182,30 @@ struct Evaluator::Impl {
         TriangleBvh::Hit start;
         for (int k = 0; k < n; ++k)
           for (int u : bvh_corners[ring[k]]) {
-            if (u == static_cast<int>(v)) continue;
-            for (int j = vf_begin[u]; j < vf_begin[u + 1]; ++j) {
-              const int g = vf_faces[j];
+            const std::size_t ru = static_cast<std::size_t>(rank[u]);
+            if (ru == r) continue;
+            for (int j = ring_begin[ru]; j < ring_begin[ru + 1]; ++j) {
+              const int g = ring_faces[j];
               if (around(g)) continue;
-              auto h = bvh->distance_to(pts[v], g);
+              auto h = bvh->distance_to(ref_by_rank[r], g);
               if (h.d2 < start.d2) start = h;
             }
           }
-        const auto hit = bvh->nearest_excluding(pts[v], start, ring, n);
-        if (hit.face >= 0) clearance[v] = std::sqrt(hit.d2);
+        const auto hit = bvh->nearest_excluding(ref_by_rank[r], start, ring, n);
+        if (hit.face < 0) continue;
+        clearance[r] = std::sqrt(hit.d2);
+        Vec3 normal(0, 0, 0);  // area-weighted, of the reference ring
+        for (int k = 0; k < n; ++k) normal += cross_normal(tris()[ring[k]]);
+        const double len = normal.norm();
+        if (!(len > 0) || !std::isfinite(len)) continue;
+        const Vec3 l = normal * (0.5 * clearance[r] / len);
+        lift[r] = {static_cast<float>(l[0]), static_cast<float>(l[1]), static_cast<float>(l[2])};
+        const Vec3 lf(lift[r][0], lift[r][1], lift[r][2]);
+        for (int side = 0; side < 2; ++side) {
+          const Vec3 a = side == 0 ? ref_by_rank[r] + lf : ref_by_rank[r] - lf;
+          const auto h = bvh->nearest_excluding(a, bvh->distance_to(a, hit.face), ring, n);
+          lifted_clearance[r][side] = std::sqrt(h.d2);
+        }
       }
     });
   }
@@ -158,14 +224,19 @@ Evaluator::Evaluator(const Mesh& reference, int threads) : impl_(std::make_uniqu
   m.bvh = std::make_unique<TriangleBvh>(detail::face_triangles(reference, m.bvh_corners), threads);
   m.normals.resize(nf);
   for (std::size_t k = 0; k < nf; ++k) m.normals[m.bvh_face[k]] = cross_normal(m.tris()[k]);
-  m.vf_begin.assign(nv + 1, 0);
+  m.rank.resize(nv);
+  for (std::size_t r = 0; r < nv; ++r) m.rank[m.order[r]] = static_cast<int>(r);
+  m.ref_by_rank.resize(nv);
+  const Vec3* ref = reference.points();
+  for (std::size_t r = 0; r < nv; ++r) m.ref_by_rank[r] = ref[m.order[r]];
+  m.ring_begin.assign(nv + 1, 0);
   for (const auto& c : m.corners)
-    for (int v : c) ++m.vf_begin[v + 1];
-  for (std::size_t v = 0; v < nv; ++v) m.vf_begin[v + 1] += m.vf_begin[v];
-  m.vf_faces.resize(m.vf_begin[nv]);
-  std::vector<int> fill(m.vf_begin.begin(), m.vf_begin.end() - 1);
+    for (int v : c) ++m.ring_begin[m.rank[v] + 1];
+  for (std::size_t r = 0; r < nv; ++r) m.ring_begin[r + 1] += m.ring_begin[r];
+  m.ring_faces.resize(m.ring_begin[nv]);
+  std::vector<int> fill(m.ring_begin.begin(), m.ring_begin.end() - 1);
   for (std::size_t k = 0; k < nf; ++k)
-    for (int v : m.bvh_corners[k]) m.vf_faces[fill[v]++] = static_cast<int>(k);
+    for (int v : m.bvh_corners[k]) m.ring_faces[fill[m.rank[v]]++] = static_cast<int>(k);
   for (auto v : reference.vertices())
     for (int k = 0; k < 3; ++k) m.scale = std::max(m.scale, std::abs(reference.point(v)[k]));
   m.compute_clearance(detail::resolve_threads(threads));
@@ -216,28 +287,33 @@ ReferenceMetrics Evaluator::evaluate(const Mesh& current, const EvalOptions& opt
   r.theta_deg = r.ev = r.mean_vertex_distance = r.max_vertex_distance = r.volume_ratio = kNaN;
   r.surface_mean = r.hausdorff = kNaN;
   const Vec3* pts = current.points();
-  const Vec3* ref_pts = m.reference.points();
   const std::size_t nv = current.n_vertices(), nf = current.n_faces();
 
-  std::vector<double> d2;  // current vertex -> reference surface, squared
+  // The per-call arrays come from a pool: fresh pages cost more to fault in
+  // on first touch than this pass takes to fill them.
+  Impl::Buffers buffers(m);
+  std::vector<double>& d2 = buffers->d2;  // by mesh vertex: current vertex -> reference surface, squared
   if (r.same_connectivity) {
     d2.assign(nv, 0);
-    std::vector<double> dvs(nv, 0);
+    std::vector<double>& dvs = buffers->dv;  // by rank: |current - reference|
+    dvs.assign(nv, 0);
     parallel_chunks(nv, threads, {}, [&](std::size_t b, std::size_t e, int) {
       for (std::size_t i = b; i < e; ++i) {
+        // The current positions are the one per-vertex array not by rank.
+        if (i + 8 < e) __builtin_prefetch(&pts[m.order[i + 8]]);
+        if (m.ring_begin[i] == m.ring_begin[i + 1]) continue;  // unreferenced: never moved, never counted
         const int v = m.order[i];
-        if (m.vf_begin[v] == m.vf_begin[v + 1]) continue;  // unreferenced: never moved, never counted
-        dvs[v] = (pts[v] - ref_pts[v]).norm();
-        d2[v] = m.d2_from_vertex(pts[v], v, dvs[v]);
+        dvs[i] = (pts[v] - m.ref_by_rank[i]).norm();
+        d2[v] = m.d2_from_vertex(pts[v], i, dvs[i]);
       }
     });
     auto dist = partials(nv);
     parallel_chunks(nv, threads, {}, [&](std::size_t b, std::size_t e, int) {
       Partial p;  // local, stored once: neighbouring chunks share cache lines
-      for (std::size_t v = b; v < e; ++v) {
-        if (m.vf_begin[v] == m.vf_begin[v + 1]) continue;
-        p.sum += dvs[v];
-        p.max = std::max(p.max, dvs[v]);
+      for (std::size_t i = b; i < e; ++i) {
+        if (m.ring_begin[i] == m.ring_begin[i + 1]) continue;
+        p.sum += dvs[i];
+        p.max = std::max(p.max, dvs[i]);
         ++p.count;
       }
       dist[b / kParallelChunk] = p;
@@ -306,8 +382,8 @@ ReferenceMetrics Evaluator::evaluate(const Mesh& current, const EvalOptions& opt
     // The other way: reference vertices against the current surface.
     TriangleBvh current_bvh(detail::face_triangles(current, corners), threads);
     std::vector<Vec3> from_reference;
-    for (std::size_t v = 0; v + 1 < m.vf_begin.size(); ++v)
-      if (m.vf_begin[v] != m.vf_begin[v + 1]) from_reference.push_back(m.reference.point(m.reference.vertex_handle(static_cast<int>(v))));
+    for (std::size_t v = 0; v < m.rank.size(); ++v)
+      if (m.referenced(v)) from_reference.push_back(m.reference.point(m.reference.vertex_handle(static_cast<int>(v))));
     std::vector<double> db(from_reference.size());
     parallel_chunks(from_reference.size(), threads, {}, [&](std::size_t b, std::size_t e, int) {
       TriangleBvh::Hit last;

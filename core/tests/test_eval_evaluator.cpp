@@ -144,8 +144,10 @@ TEST(EvalEvaluator, DistancesMatchBruteForce) {
 
 // The ring fast path (a clearance proves the ring's nearest face) gives the
 // same Ev bits as a brute-force minimum over all faces, for small moves that
-// take it and large ones that fall back to the BVH: 20 x 162 random points.
-// 320 faces are one summation chunk, so the sums below run in its order.
+// take it and large ones that fall back to the BVH: 2 x 20 x 162 random
+// points, moved in any direction or along the normal (as noise moves them,
+// where the lifted clearances give the proof). 320 faces are one summation
+// chunk, so the sums below run in its order.
 TEST(EvalEvaluator, RingFastPathMatchesBruteForce) {
   const Mesh clean = test::icosphere(2, 1.0);
   Evaluator e(clean);
@@ -158,11 +160,15 @@ TEST(EvalEvaluator, RingFastPathMatchesBruteForce) {
   }
   ASSERT_LT(corners.size(), 1024u);
   std::mt19937 rng(14);
-  for (int trial = 0; trial < 20; ++trial) {
-    const double scale = 0.002 * std::pow(1.4, trial);  // up to ~1 mean edge (0.3) and beyond
+  for (int trial = 0; trial < 40; ++trial) {
+    const bool along_normal = trial >= 20;
+    const double scale = 0.002 * std::pow(1.4, trial % 20);  // up to ~1 mean edge (0.3) and beyond
     std::normal_distribution<double> n(0, scale);
     Mesh cur = clean;
-    for (auto v : cur.vertices()) cur.set_point(v, cur.point(v) + Vec3(n(rng), n(rng), n(rng)));
+    for (auto v : cur.vertices()) {
+      const Vec3 q = cur.point(v);  // on the unit sphere: q is its normal
+      cur.set_point(v, q + (along_normal ? q * n(rng) : Vec3(n(rng), n(rng), n(rng))));
+    }
     const Vec3* p = cur.points();
     const Vec3* q = clean.points();
     std::vector<double> d2(cur.n_vertices());
