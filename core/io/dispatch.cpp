@@ -32,16 +32,20 @@ Mesh build_from_soup(const fs::path& path, const std::string& fmt, std::string& 
   return io::build_mesh(path, s, rep, progress);
 }
 
-Mesh load_data(const fs::path& path, const std::string& fmt, std::string data, LoadReport& rep,
-               io::Progress& progress) {
-  // Text encodings, alike in every format: UTF-16 is refused by name and a
-  // UTF-8 byte order mark is skipped (it would otherwise hide the first line
-  // or keyword). STL decides itself: a binary STL's 80-byte header may start
-  // with any bytes, so only read_stl knows whether the file is text.
+// Text encodings, alike in every format: UTF-16 is refused by name and a
+// UTF-8 byte order mark is skipped (it would otherwise hide the first line
+// or keyword). STL decides itself: a binary STL's 80-byte header may start
+// with any bytes, so only read_stl knows whether the file is text.
+void check_encoding(const fs::path& path, const std::string& fmt, std::string& data) {
   if (fmt != "stl") {
     if (io::utf16_bom(data)) throw IoError(path, "file is UTF-16 text (only ASCII / UTF-8 is supported)");
     data.erase(0, io::utf8_bom_size(data));
   }
+}
+
+Mesh load_data(const fs::path& path, const std::string& fmt, std::string data, LoadReport& rep,
+               io::Progress& progress) {
+  check_encoding(path, fmt, data);
   // One expression, so the mesh is built in place (no Mesh copy or move).
   Mesh m = fmt == "obj" ? io::load_obj(path, data, rep, progress)
                         : build_from_soup(path, fmt, data, rep, progress);
@@ -85,20 +89,28 @@ Mesh load_mesh_from_memory(std::string_view bytes, std::string_view format, cons
   return load_data(name_for_errors, fmt, std::string(bytes), rep, progress);
 }
 
-void save_mesh(const Mesh& mesh, const fs::path& path, const SaveOptions& options) {
+namespace io {
+
+Soup load_soup(const fs::path& path, LoadReport& rep, const LoadOptions& options) {
   const std::string fmt = mesh_format_of(path);
-  io::Soup m = io::soup_of(mesh, path);  // validates before anything touches the disk
-  const std::vector<std::string> comment = io::comment_lines(options.comment);
-  AtomicFile out(path, options.overwrite);
-  if (fmt == "obj")
-    io::write_obj(out, m, comment);
-  else if (fmt == "ply")
-    io::write_ply(out, m, options.encoding, comment);
-  else if (fmt == "off")
-    io::write_off(out, m, comment);
-  else
-    io::write_stl(out, m, options.encoding, comment);
-  out.commit();
+  rep = LoadReport{};
+  Progress progress(options);
+  progress.report(0);
+  std::string data = read_whole_file(path);
+  check_encoding(path, fmt, data);
+  Soup s = fmt == "obj" ? read_obj(path, data, rep, progress) : read_soup(path, fmt, data, rep, progress);
+  std::string().swap(data);
+  check_buildable(path, s);
+  for (auto& n : rep.notes) n = printable(n);
+  progress.report(1.0);
+  return s;
+}
+
+}  // namespace io
+
+void save_mesh(const Mesh& mesh, const fs::path& path, const SaveOptions& options) {
+  mesh_format_of(path);  // an unknown extension first, as before any other check
+  io::save_soup(io::soup_of(mesh, path), path, options);  // soup_of validates before anything touches the disk
 }
 
 }  // namespace bmd

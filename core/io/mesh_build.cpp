@@ -61,10 +61,14 @@ void finish(const Mesh& m, LoadReport& rep) {
 
 }  // namespace
 
-Mesh build_mesh(const std::filesystem::path& path, const Soup& s, LoadReport& rep, Progress& progress) {
+void check_buildable(const std::filesystem::path& path, const Soup& s) {
   if (s.vertices.empty()) throw IoError(path, "file contains no vertices");
   if (s.vertices.size() + 3 * s.triangles.size() > static_cast<std::size_t>(INT_MAX))
     throw IoError(path, "mesh too large (more than " + std::to_string(INT_MAX) + " vertices)");
+}
+
+Mesh build_mesh(const std::filesystem::path& path, const Soup& s, LoadReport& rep, Progress& progress) {
+  check_buildable(path, s);
   progress.report(0.8);
   Mesh m;
   if (build_connectivity_direct(s, m, progress))

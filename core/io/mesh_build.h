@@ -42,6 +42,21 @@ Mesh build_mesh(const std::filesystem::path& path, const Soup& s, LoadReport& re
 bool build_connectivity_direct(const Soup& s, Mesh& m, Progress& progress);
 void build_face_by_face(const Soup& s, Mesh& m, LoadReport& rep, Progress& progress);
 
+// The direct build's verdict without the mesh, for those who need only the
+// arrays (bmd tile, bmd merge): true when build_connectivity_direct would
+// succeed, so build_mesh keeps exactly s's vertices and triangles in order
+// (false may also mean "not sure": then build the mesh). It replays add_face
+// per vertex over ranges of vertices in turn, holding the corner lists of
+// at most `corners_per_part` corners (12 bytes each; the default is 96 MB)
+// at once instead of the mesh's ~300 bytes per vertex. With `first_use` (and
+// true): per slot 3f+i, whether the halfedge tri[f][i] -> tri[f][i+1]
+// creates its edge. The mesh's edges are the slots so marked, in slot
+// order, each with that halfedge as halfedge 0.
+bool builds_directly(const Soup& s, std::vector<char>* first_use = nullptr, int corners_per_part = 1 << 23);
+
+// build_mesh's refusals (no vertices, too large for int indices), alone.
+void check_buildable(const std::filesystem::path& path, const Soup& s);
+
 // Mesh -> Soup for writing: non-deleted vertices in index order and the
 // triangles over them. Throws IoError (naming `path`) for a non-finite
 // coordinate or a face that is not a triangle, before anything is written.

@@ -66,8 +66,9 @@ struct Replay {
 };
 
 // Replays add_face at vertex v over its corners (slot ids 3f+j, ascending).
-// Writes v's part of the mesh; false if some face would be refused at v.
-bool replay_vertex(int v, const Corner* corners, std::size_t n, const std::vector<int>& H, Mesh& m, Replay& r) {
+// Writes v's part of the mesh (none without `m`: only the verdict, and then
+// H is not read); false if some face would be refused at v.
+bool replay_vertex(int v, const Corner* corners, std::size_t n, const int* H, Mesh* m, Replay& r) {
   r.ids.clear();
   for (std::size_t k = 0; k < n; ++k) {
     r.ids.push_back(corners[k].next);
@@ -108,13 +109,17 @@ bool replay_vertex(int v, const Corner* corners, std::size_t n, const std::vecto
     const int in_slot = 3 * f + (j + 2) % 3, out_slot = 3 * f + j;
     if (prev_new) {
       nb[a].exists = true;
-      nb[a].h_in = H[in_slot];
-      nb[a].h_out = H[in_slot] ^ 1;
+      if (H) {
+        nb[a].h_in = H[in_slot];
+        nb[a].h_out = H[in_slot] ^ 1;
+      }
     }
     if (next_new) {
       nb[b].exists = true;
-      nb[b].h_out = H[out_slot];
-      nb[b].h_in = H[out_slot] ^ 1;
+      if (H) {
+        nb[b].h_out = H[out_slot];
+        nb[b].h_in = H[out_slot] ^ 1;
+      }
     }
     bool needs_adjust = false;
     if (prev_new || next_new) {
@@ -162,21 +167,22 @@ bool replay_vertex(int v, const Corner* corners, std::size_t n, const std::vecto
   // (build_connectivity_direct writes those, face by face); what v decides
   // is its outgoing halfedge and the links of the boundary halfedges at v:
   // next and the vertex of those into v, prev of those out of v.
-  const Mesh::VertexHandle vh(v);
-  m.set_halfedge_handle(vh, hv >= 0 ? HH(nb[hv].h_out) : HH());
   for (const auto& u : nb) {
     if (u.in_next < 0 || u.out_prev < 0) return false;
     // A boundary halfedge's next is a boundary halfedge (set_next below
     // also writes the prev of that one, which only v writes).
     if (u.in_face < 0 && nb[u.in_next].out_face >= 0) return false;
   }
+  if (!m) return true;
+  const Mesh::VertexHandle vh(v);
+  m->set_halfedge_handle(vh, hv >= 0 ? HH(nb[hv].h_out) : HH());
   for (const auto& u : nb)
     if (u.in_face < 0) {
-      m.set_vertex_handle(HH(u.h_in), vh);
-      m.set_next_halfedge_handle(HH(u.h_in), HH(nb[u.in_next].h_out));
+      m->set_vertex_handle(HH(u.h_in), vh);
+      m->set_next_halfedge_handle(HH(u.h_in), HH(nb[u.in_next].h_out));
     }
   for (const auto& u : nb)
-    if (u.out_face < 0) m.set_prev_halfedge_handle(HH(u.h_out), HH(nb[u.out_prev].h_in));
+    if (u.out_face < 0) m->set_prev_halfedge_handle(HH(u.h_out), HH(nb[u.out_prev].h_in));
   return true;
 }
 
@@ -316,9 +322,66 @@ bool build_connectivity_direct(const Soup& s, Mesh& m, Progress& progress) {
     Replay r;
     for (std::size_t v = b; v < e && ok.load(std::memory_order_relaxed); ++v)
       if (!replay_vertex(static_cast<int>(v), corner.data() + off[v], static_cast<std::size_t>(off[v + 1] - off[v]),
-                         H, m, r))
+                         H.data(), &m, r))
         ok = false;
   });
+  return ok;
+}
+
+bool builds_directly(const Soup& s, std::vector<char>* first_use, int corners_per_part) {
+  const auto& tri = s.triangles;
+  const std::size_t nv = s.vertices.size(), nf = tri.size();
+  // The direct build's own limits: repeated corners, and more halfedges
+  // than int32 (where it returns false too).
+  if (6 * nf > static_cast<std::size_t>(INT32_MAX)) return false;
+  std::atomic<bool> ok{true};
+  detail::parallel_chunks(nf, 0, {}, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t f = b; f < e; ++f)
+      if (tri[f][0] == tri[f][1] || tri[f][1] == tri[f][2] || tri[f][0] == tri[f][2]) ok = false;
+  });
+  if (!ok) return false;
+  std::vector<int> off(nv + 1, 0);
+  for (const auto& t : tri)
+    for (int v : t) ++off[static_cast<std::size_t>(v) + 1];
+  for (std::size_t v = 0; v < nv; ++v) off[v + 1] += off[v];
+  if (first_use) first_use->assign(3 * nf, 0);
+  // Vertex ranges of at most corners_per_part corners (or one vertex), each
+  // replayed on its own: the corner lists of the whole mesh (12 bytes per
+  // corner) are never held at once.
+  std::vector<Corner> corner;
+  for (std::size_t lo = 0, hi; lo < nv && ok; lo = hi) {
+    hi = lo + 1;
+    while (hi < nv && off[hi + 1] - off[lo] <= corners_per_part) ++hi;
+    corner.resize(static_cast<std::size_t>(off[hi] - off[lo]));
+    std::vector<int> cursor(off.begin() + static_cast<std::ptrdiff_t>(lo), off.begin() + static_cast<std::ptrdiff_t>(hi));
+    for (std::size_t f = 0; f < nf; ++f)
+      for (int j = 0; j < 3; ++j) {
+        const auto v = static_cast<std::size_t>(tri[f][j]);
+        if (v >= lo && v < hi)
+          corner[static_cast<std::size_t>(cursor[v - lo]++ - off[lo])] = {static_cast<int>(3 * f) + j, tri[f][(j + 1) % 3],
+                                                                          tri[f][(j + 2) % 3]};
+      }
+    detail::parallel_chunks(hi - lo, 0, {}, [&](std::size_t b, std::size_t e, int) {
+      Replay r;
+      for (std::size_t i = b; i < e && ok.load(std::memory_order_relaxed); ++i) {
+        const std::size_t v = lo + i;
+        const Corner* around = corner.data() + (off[v] - off[lo]);
+        const int n = off[v + 1] - off[v];
+        if (!replay_vertex(static_cast<int>(v), around, static_cast<std::size_t>(n), nullptr, nullptr, r)) {
+          ok = false;
+          break;
+        }
+        if (!first_use) continue;
+        // Slot v->to makes its edge unless the opposite slot to->v came first.
+        for (int c = 0; c < n; ++c) {
+          int opp = -1;
+          for (int d = 0; d < n; ++d)
+            if (around[d].prev == around[c].next) opp = around[d].slot / 3 * 3 + (around[d].slot % 3 + 2) % 3;
+          (*first_use)[static_cast<std::size_t>(around[c].slot)] = opp < 0 || opp > around[c].slot;
+        }
+      }
+    });
+  }
   return ok;
 }
 

@@ -358,4 +358,12 @@ Mesh load_obj(const fs::path& path, const std::string& data, LoadReport& rep, Pr
   return m;
 }
 
+Soup read_obj(const fs::path& path, const std::string& data, LoadReport& rep, Progress& progress) {
+  TinyObjCheck check(data);
+  ObjScan scan = scan_obj(path, data, progress);
+  Soup s = soup_of_scan(scan, rep);
+  check.verify(path, s.vertices.size(), scan.corners);
+  return s;
+}
+
 }  // namespace bmd::io

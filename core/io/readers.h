@@ -22,6 +22,14 @@ Soup read_stl(const std::filesystem::path& path, const std::string& data, LoadRe
 // OBJ builds the mesh itself: tinyobjloader's cross-check of the scan runs on
 // a second thread until the mesh is built (see read_obj.cpp).
 Mesh load_obj(const std::filesystem::path& path, const std::string& data, LoadReport& rep, Progress& progress);
+// The same reading, checked, as a soup (no mesh: the check is waited for).
+Soup read_obj(const std::filesystem::path& path, const std::string& data, LoadReport& rep, Progress& progress);
+
+// load_mesh short of the mesh build: the file's soup, exactly what
+// build_mesh would be given, after the same checks (check_buildable
+// included). For callers that need only arrays (bmd tile); they must ask
+// builds_directly before taking it for the mesh load_mesh would give.
+Soup load_soup(const std::filesystem::path& path, LoadReport& rep, const LoadOptions& options = {});
 
 // The whole file in memory; IoError for a missing, unreadable or empty file.
 std::string read_whole_file(const std::filesystem::path& path);

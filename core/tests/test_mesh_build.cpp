@@ -1,9 +1,11 @@
 // The direct mesh build against the face-by-face one (add_face in order):
 // wherever the direct build accepts a soup, every link must be the one
 // add_face leaves; wherever add_face refuses a face, the direct build must
-// decline (and build_mesh then takes the face-by-face path).
+// decline (and build_mesh then takes the face-by-face path). builds_directly
+// (the verdict without a mesh) must say the same every time.
 #include "core/io.h"
 #include "core/io/mesh_build.h"
+#include "core/io/readers.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>
@@ -45,6 +47,27 @@ bool compare(const io::Soup& s, const std::string& what) {
   io::build_face_by_face(s, slow, rep, progress);
   Mesh fast;
   const bool accepted = io::build_connectivity_direct(s, fast, progress);
+  // The verdict without the mesh, over vertex ranges of every size: the
+  // same, and (accepted) each edge at its first use, in the mesh's order.
+  // (Each range scans every face: ranges of a few corners on small soups only.)
+  std::vector<int> parts = {static_cast<int>(std::max<std::size_t>(1, 3 * s.triangles.size() / 5)), 1 << 23};
+  if (s.triangles.size() < 500) parts.insert(parts.end(), {1, 7});
+  for (int part : parts) {
+    std::vector<char> first;
+    EXPECT_EQ(io::builds_directly(s, &first, part), accepted) << what << ", parts of " << part << " corners";
+    if (!accepted) continue;
+    EXPECT_EQ(first.size(), 3 * s.triangles.size()) << what;
+    if (first.size() != 3 * s.triangles.size()) continue;
+    std::size_t e = 0, bad = 0;
+    for (std::size_t slot = 0; slot < first.size(); ++slot) {
+      if (!first[slot]) continue;
+      const auto& t = s.triangles[slot / 3];
+      const auto h = fast.halfedge_handle(Mesh::EdgeHandle(static_cast<int>(e++)), 0);
+      bad += fast.from_vertex_handle(h).idx() != t[slot % 3] || fast.to_vertex_handle(h).idx() != t[(slot % 3 + 1) % 3];
+    }
+    EXPECT_EQ(e, fast.n_edges()) << what;
+    EXPECT_EQ(bad, 0u) << what;
+  }
   if (accepted) {
     EXPECT_EQ(rep.faces_on_split_vertices, 0u) << what << ": add_face refused a face the direct build accepted";
     expect_same(fast, slow, what);
@@ -77,6 +100,12 @@ TEST(MeshBuild, DirectEqualsFaceByFaceOnFilesInTheirOrder) {
                         test::data_path("benchmark/Bunny0.2/Noisy.obj")}) {
     if (!std::filesystem::exists(p)) GTEST_SKIP() << p << " missing";
     EXPECT_TRUE(compare(soup_of_mesh(load_mesh(p)), p.filename().string()));
+    // The soup-level load is the soup the mesh is built from.
+    LoadReport rep;
+    const io::Soup s = io::load_soup(p, rep);
+    const io::Soup m = soup_of_mesh(load_mesh(p));
+    EXPECT_TRUE(s.vertices == m.vertices && s.triangles == m.triangles) << p;
+    EXPECT_EQ(rep.format, "obj");
   }
   EXPECT_TRUE(compare(soup_of_mesh(test::open_cylinder(24, 6)), "cylinder"));
   EXPECT_TRUE(compare(soup_of_mesh(test::plane(12)), "plane"));
