@@ -64,6 +64,7 @@ add_library(bmd_core STATIC
   io/write_off.cpp
   io/write_ply.cpp
   io/write_stl.cpp
+  io/write_soup.cpp
   ${BMD_FILTER_SOURCES}
   filter/reference.cpp  # the formula written out plainly: what the tests hold the filter to
   volume.cpp

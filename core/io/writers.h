@@ -23,6 +23,11 @@ void write_ply(AtomicFile& out, const Soup& m, Encoding encoding, const std::vec
 void write_off(AtomicFile& out, const Soup& m, const std::vector<std::string>& comment = {});
 void write_stl(AtomicFile& out, const Soup& m, Encoding encoding, const std::vector<std::string>& comment = {});
 
+// save_mesh for a soup (write_soup.cpp): format from the extension, every
+// check before the first byte (IoError naming `path`), written atomically.
+// save_mesh(m) writes exactly save_soup(soup_of(m)).
+void save_soup(const Soup& s, const std::filesystem::path& path, const SaveOptions& options = {});
+
 // The caller's comment lines as they may be written: printable() turns a
 // newline, CR, NUL or other control byte into "\xHH" text, so a line can
 // neither end early nor start a data line of its own.

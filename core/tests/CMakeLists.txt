@@ -16,6 +16,7 @@ set(BMD_CORE_TESTS
   test_read_ply
   test_read_stl
   test_write_comment
+  test_write_soup
   test_errors
   test_atomic_file
   test_bilateral
