@@ -445,6 +445,13 @@ Soup read_ply(const fs::path& path, const std::string& data, LoadReport& rep, Pr
 
   Soup s;
   s.vertices.reserve(vertex->count);
+  // A face is at least one triangle (check_fits bounded the count): a
+  // triangle mesh's array is then allocated once, at its size, not doubled
+  // past it (a third of a 17.8M-face array's bytes otherwise idle).
+  std::uint64_t face_count = 0;
+  for (const auto& e : elements)
+    if (e.kind == Kind::Face) face_count += e.count;
+  s.triangles.reserve(face_count);
   std::size_t degenerate = 0;
   const std::uint64_t nv = vertex->count;
   if (ascii) {
