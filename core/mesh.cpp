@@ -135,19 +135,32 @@ MeshSummary summarize(const Mesh& mesh) {
   return s;
 }
 
-std::uint64_t positions_hash(const Mesh& mesh) {
-  // FNV-1a over 64-bit words (each coordinate's bits) rather than bytes: 8x
-  // fewer multiplies, and each step is still a bijection of the running hash.
-  std::uint64_t h = 1469598103934665603ull;
-  for (auto v : mesh.vertices()) {
-    const Vec3& p = mesh.point(v);
-    for (int k = 0; k < 3; ++k) {
-      std::uint64_t w;
-      std::memcpy(&w, &p[k], sizeof w);
-      h ^= w;
-      h *= 1099511628211ull;
-    }
+namespace {
+
+// FNV-1a over 64-bit words (each coordinate's bits) rather than bytes: 8x
+// fewer multiplies, and each step is still a bijection of the running hash.
+inline void hash_point(std::uint64_t& h, const Vec3& p) {
+  for (int k = 0; k < 3; ++k) {
+    std::uint64_t w;
+    std::memcpy(&w, &p[k], sizeof w);
+    h ^= w;
+    h *= 1099511628211ull;
   }
+}
+
+constexpr std::uint64_t kHashSeed = 1469598103934665603ull;
+
+}  // namespace
+
+std::uint64_t positions_hash(const Mesh& mesh) {
+  std::uint64_t h = kHashSeed;
+  for (auto v : mesh.vertices()) hash_point(h, mesh.point(v));
+  return h;
+}
+
+std::uint64_t positions_hash(const std::vector<Vec3>& points) {
+  std::uint64_t h = kHashSeed;
+  for (const Vec3& p : points) hash_point(h, p);
   return h;
 }
 

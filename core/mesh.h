@@ -54,5 +54,8 @@ std::vector<std::vector<int>> boundary_loops(const Mesh& mesh);
 // FNV-1a hash over the bits of all coordinates (64-bit words): equal meshes
 // hash equal, and any change to any coordinate bit changes it (up to collisions).
 std::uint64_t positions_hash(const Mesh& mesh);
+// The same over positions in an array: positions_hash(positions(mesh)) ==
+// positions_hash(mesh) (bmd tile hashes its input without the Mesh).
+std::uint64_t positions_hash(const std::vector<Vec3>& points);
 
 }  // namespace bmd

@@ -59,3 +59,11 @@ TEST(Mesh, PositionsHashChangesWithOneBit) {
   m.set_point(v, p);
   EXPECT_NE(h0, positions_hash(m));
 }
+
+TEST(Mesh, PositionsHashOfTheArrayIsTheMeshs) {
+  Mesh m = test::noisy(test::icosphere(2), 0.2);
+  EXPECT_EQ(positions_hash(positions(m)), positions_hash(m));
+  auto p = positions(m);
+  p.back()[2] = std::nextafter(p.back()[2], 10.0);
+  EXPECT_NE(positions_hash(p), positions_hash(m));
+}
