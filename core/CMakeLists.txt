@@ -40,6 +40,7 @@ set(BMD_TILE_SOURCES
   tile/partition.cpp  # the spatial cut: median bisection into N cells
   tile/halo.cpp       # the halo the options need, and the proof that it sufficed
   tile/manifest.cpp   # manifest.json and the binary ids, faces and results
+  tile/source.cpp     # what the cut reads: the mesh as arrays, without the Mesh
   tile/cut.cpp        # writing the tiles
   tile/run.cpp        # one tile's job
   tile/merge.cpp      # the whole mesh from the tiles' cores

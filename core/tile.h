@@ -5,6 +5,8 @@
 // run_tile runs the filter on one tile in a process of its own (memory bounded
 // by the tile); merge_tiles keeps every tile's core vertices and rebuilds the
 // whole mesh. Any batch engine runs the tiles: nothing here schedules them.
+// The cut works on flat arrays, never on the whole half-edge mesh, so it
+// needs a fraction of the whole-mesh filter's memory.
 //
 // Exactness. One step at a vertex v reads the positions its connected
 // neighbourhood search touches (the vertices within rho reached over edges,
@@ -26,12 +28,15 @@
 #pragma once
 
 #include "bilateral.h"
+#include "io.h"
 #include "mesh.h"
 #include "progress.h"
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -56,6 +61,27 @@ double tile_reach(const BilateralParams& resolved, int iterations, double longes
 // The default halo: the reach plus 2 sigma_s of motion per step.
 double default_tile_halo(const BilateralParams& resolved, int iterations, double longest_edge);
 
+// What a cut reads: the mesh as flat arrays (about 48 bytes per vertex on a
+// closed mesh, against the loaded Mesh's ~340), with the numbers the options
+// and the halo are resolved with, each equal to the bit to what the Mesh
+// function gives on the loaded mesh.
+struct TileSource {
+  std::vector<Vec3> positions;                // the Mesh's points, in index order
+  std::vector<std::array<int, 3>> triangles;  // its faces' corners (face-vertex order), in face order
+  double mean_edge = 0;                       // mean_edge_length
+  double longest_edge = 0;                    // longest_edge_length
+  std::uint64_t positions_hash = 0;           // positions_hash
+};
+
+// The Mesh's arrays and numbers (a copy: for a mesh already in memory).
+TileSource tile_source(const Mesh& mesh);
+
+// Reads the file without building the Mesh (IoError as load_mesh). Empty
+// when the Mesh that load_mesh builds would not be the file's arrays (the
+// loader would put some face on copied corners: non-manifold, repeated
+// corners): load the Mesh then and use tile_source(mesh).
+std::optional<TileSource> read_tile_source(const std::filesystem::path& path, const ProgressFn& progress = {});
+
 struct TileCutReport {
   double halo = 0, reach = 0, longest_edge = 0;
   std::vector<std::size_t> core, vertices;  // per tile: core vertices, all vertices (core + halo)
@@ -68,6 +94,10 @@ struct TileCutReport {
 // default_tile_halo; a halo below tile_reach is InvalidArgument. The manifest
 // is written last, so a failed cut leaves no manifest. `source` names the
 // mesh's file (recorded with its size and positions hash).
+TileCutReport cut_tiles(const TileSource& mesh, const std::filesystem::path& source, int tiles,
+                        const TiledDenoise& job, double halo, const std::filesystem::path& dir, bool overwrite = false,
+                        const ProgressFn& progress = {});
+// The same from a Mesh in memory: cut_tiles(tile_source(mesh), ...).
 TileCutReport cut_tiles(const Mesh& mesh, const std::filesystem::path& source, int tiles, const TiledDenoise& job,
                         double halo, const std::filesystem::path& dir, bool overwrite = false,
                         const ProgressFn& progress = {});
@@ -96,5 +126,6 @@ struct TileMergeReport {
 // IoError naming the tile for a missing, failed or foreign result (another
 // source or other options), InvalidMesh for a halo too small for the options.
 Mesh merge_tiles(const std::filesystem::path& dir, TileMergeReport* report = nullptr);
+
 
 }  // namespace bmd

@@ -31,32 +31,37 @@ struct TileArgs {
 };
 
 // The denoise options a tiled run accepts, parsed from --for as `bmd denoise`
-// parses them, and resolved to model units on the whole mesh exactly as
-// `bmd denoise` resolves them (so both runs use the same bits).
-TiledDenoise parse_for(const std::string& text, const Mesh& mesh, const std::string& path) {
-  CLI::App d{"denoise options"};
-  d.allow_extras(false);
+// parses them (before the mesh is read, so a typo costs no load).
+struct ForOptions {
+  std::string text;
   std::optional<double> sigma_c, sigma_c_edges, sigma_s, sigma_s_edges, rho, radius, radius_edges;
   std::optional<int> estimate_at;
   bool adaptive = false, preserve_volume = false, include_self = false;
   int iterations = 3, normal_rings = 1, threads = 0;
   std::string neighbourhood = "connected", normal_weighting = "area";
-  auto* sc = d.add_option("--sigma-c", sigma_c)->check(CLI::PositiveNumber);
-  auto* sce = d.add_option("--sigma-c-edges", sigma_c_edges)->check(CLI::PositiveNumber);
-  auto* ss = d.add_option("--sigma-s", sigma_s)->check(CLI::PositiveNumber);
-  auto* sse = d.add_option("--sigma-s-edges", sigma_s_edges)->check(CLI::PositiveNumber);
-  d.add_option("--rho", rho)->check(CLI::PositiveNumber);
-  auto* est = d.add_option("--estimate-at", estimate_at)->check(CLI::NonNegativeNumber);
-  auto* rad = d.add_option("--radius", radius)->check(CLI::PositiveNumber);
-  auto* rade = d.add_option("--radius-edges", radius_edges)->check(CLI::PositiveNumber);
-  d.add_flag("--adaptive", adaptive);
-  d.add_option("--iterations", iterations)->check(CLI::PositiveNumber);
-  d.add_flag("--preserve-volume", preserve_volume);
-  d.add_option("--normal-rings", normal_rings)->check(CLI::Range(1, 16));
-  d.add_option("--normal-weighting", normal_weighting)->check(CLI::IsMember({"area", "unit-sum"}));
-  d.add_option("--neighbourhood,--neighborhood", neighbourhood)->check(CLI::IsMember({"connected", "ball"}));
-  d.add_flag("--include-self", include_self);
-  d.add_option("--threads", threads)->check(CLI::NonNegativeNumber);
+};
+
+ForOptions parse_for(const std::string& text) {
+  CLI::App d{"denoise options"};
+  d.allow_extras(false);
+  ForOptions o;
+  o.text = text;
+  auto* sc = d.add_option("--sigma-c", o.sigma_c)->check(CLI::PositiveNumber);
+  auto* sce = d.add_option("--sigma-c-edges", o.sigma_c_edges)->check(CLI::PositiveNumber);
+  auto* ss = d.add_option("--sigma-s", o.sigma_s)->check(CLI::PositiveNumber);
+  auto* sse = d.add_option("--sigma-s-edges", o.sigma_s_edges)->check(CLI::PositiveNumber);
+  d.add_option("--rho", o.rho)->check(CLI::PositiveNumber);
+  auto* est = d.add_option("--estimate-at", o.estimate_at)->check(CLI::NonNegativeNumber);
+  auto* rad = d.add_option("--radius", o.radius)->check(CLI::PositiveNumber);
+  auto* rade = d.add_option("--radius-edges", o.radius_edges)->check(CLI::PositiveNumber);
+  d.add_flag("--adaptive", o.adaptive);
+  d.add_option("--iterations", o.iterations)->check(CLI::PositiveNumber);
+  d.add_flag("--preserve-volume", o.preserve_volume);
+  d.add_option("--normal-rings", o.normal_rings)->check(CLI::Range(1, 16));
+  d.add_option("--normal-weighting", o.normal_weighting)->check(CLI::IsMember({"area", "unit-sum"}));
+  d.add_option("--neighbourhood,--neighborhood", o.neighbourhood)->check(CLI::IsMember({"connected", "ball"}));
+  d.add_flag("--include-self", o.include_self);
+  d.add_option("--threads", o.threads)->check(CLI::NonNegativeNumber);
   sc->excludes(sce);
   ss->excludes(sse);
   rad->excludes(rade);
@@ -67,47 +72,74 @@ TiledDenoise parse_for(const std::string& text, const Mesh& mesh, const std::str
   } catch (const CLI::ParseError& e) {
     throw InvalidArgument("--for \"" + text + "\": " + e.what());
   }
-  if (estimate_at && !radius && !radius_edges) throw InvalidArgument("--for: --estimate-at needs --radius or --radius-edges");
+  if (o.estimate_at && !o.radius && !o.radius_edges)
+    throw InvalidArgument("--for: --estimate-at needs --radius or --radius-edges");
+  return o;
+}
 
-  const double edge = mean_edge_length(mesh);
+// Resolved to model units on the whole mesh exactly as `bmd denoise`
+// resolves them (so both runs use the same bits): `edge` is the whole mesh's
+// mean edge; `mesh` is needed only for --estimate-at.
+TiledDenoise resolve_for(const ForOptions& o, double edge, const Mesh* mesh, const std::string& path) {
   std::string in_edges;  // the model-unit options replacing what is in mean edges
-  const bool defaults = !estimate_at && !adaptive;
-  if (sigma_c_edges || (defaults && !sigma_c)) in_edges += "--sigma-c";
-  if (sigma_s_edges || (defaults && !sigma_s)) in_edges += std::string(in_edges.empty() ? "" : ", ") + "--sigma-s";
-  if (radius_edges) in_edges += std::string(in_edges.empty() ? "" : ", ") + "--radius";
+  const bool defaults = !o.estimate_at && !o.adaptive;
+  if (o.sigma_c_edges || (defaults && !o.sigma_c)) in_edges += "--sigma-c";
+  if (o.sigma_s_edges || (defaults && !o.sigma_s)) in_edges += std::string(in_edges.empty() ? "" : ", ") + "--sigma-s";
+  if (o.radius_edges) in_edges += std::string(in_edges.empty() ? "" : ", ") + "--radius";
   check_edge_units(path, edge, in_edges);
   TiledDenoise job;
-  job.iterations = iterations;
-  job.options_text = text;
+  job.iterations = o.iterations;
+  job.options_text = o.text;
   BilateralParams& p = job.params;
-  p.adaptive = adaptive;
-  p.preserve_volume = preserve_volume;
-  p.include_self = include_self;
-  p.normal_rings = normal_rings;
-  p.threads = threads;
-  p.neighbourhood = neighbourhood == "ball" ? Neighbourhood::Ball : Neighbourhood::Connected;
-  p.normal_weighting = normal_weighting == "unit-sum" ? NormalWeighting::UnitSum : NormalWeighting::Area;
-  if (adaptive || preserve_volume || p.neighbourhood == Neighbourhood::Ball) check_tileable(p);  // the reason, first
-  if (estimate_at) {
-    const double r = radius ? *radius : *radius_edges * edge;
-    auto e = estimate_parameters(mesh, *estimate_at, r);
+  p.adaptive = o.adaptive;
+  p.preserve_volume = o.preserve_volume;
+  p.include_self = o.include_self;
+  p.normal_rings = o.normal_rings;
+  p.threads = o.threads;
+  p.neighbourhood = o.neighbourhood == "ball" ? Neighbourhood::Ball : Neighbourhood::Connected;
+  p.normal_weighting = o.normal_weighting == "unit-sum" ? NormalWeighting::UnitSum : NormalWeighting::Area;
+  if (o.adaptive || o.preserve_volume || p.neighbourhood == Neighbourhood::Ball) check_tileable(p);  // the reason, first
+  if (o.estimate_at) {
+    const double r = o.radius ? *o.radius : *o.radius_edges * edge;
+    auto e = estimate_parameters(*mesh, *o.estimate_at, r);
     if (e.neighbours == 0)
-      throw InvalidArgument("no vertex lies within radius " + fmt(r) + " of vertex " + std::to_string(*estimate_at) +
+      throw InvalidArgument("no vertex lies within radius " + fmt(r) + " of vertex " + std::to_string(*o.estimate_at) +
                             ": choose a larger radius");
-    if (!(e.sigma_s > 0) && !sigma_s && !sigma_s_edges)
+    if (!(e.sigma_s > 0) && !o.sigma_s && !o.sigma_s_edges)
       throw InvalidArgument("sigma_s must be a positive number (got " + std::to_string(e.sigma_s) + ")");
     p = e.to_params(p);
   }
-  if (sigma_c) p.sigma_c = *sigma_c;
-  if (sigma_c_edges) p.sigma_c = *sigma_c_edges * edge;
-  if (sigma_s) p.sigma_s = *sigma_s;
-  if (sigma_s_edges) p.sigma_s = *sigma_s_edges * edge;
-  if (rho) p.rho = *rho;
-  else if (!estimate_at) p.rho = 0;
-  if (estimate_at && (sigma_c || sigma_c_edges)) p.rho = 2 * p.sigma_c;
+  if (o.sigma_c) p.sigma_c = *o.sigma_c;
+  if (o.sigma_c_edges) p.sigma_c = *o.sigma_c_edges * edge;
+  if (o.sigma_s) p.sigma_s = *o.sigma_s;
+  if (o.sigma_s_edges) p.sigma_s = *o.sigma_s_edges * edge;
+  if (o.rho) p.rho = *o.rho;
+  else if (!o.estimate_at) p.rho = 0;
+  if (o.estimate_at && (o.sigma_c || o.sigma_c_edges)) p.rho = 2 * p.sigma_c;
   p = resolve_params(p, edge);
   check_tileable(p);
   return job;
+}
+
+// The input as the cut reads it. Flat arrays read without the Mesh, unless
+// the options need the Mesh itself (--estimate-at fits σs around a vertex)
+// or the loader would change the file's faces (non-manifold ones go on
+// copied corners): then the Mesh, loaded as `bmd denoise` loads it, is
+// converted (and freed before the cut).
+TileSource read_source(const std::string& path, const ForOptions& o, TiledDenoise& job) {
+  if (!o.estimate_at) {
+    Progress p("loading " + path);
+    std::optional<TileSource> s = read_tile_source(path, std::ref(p));
+    p.done();
+    if (s) {
+      job = resolve_for(o, s->mean_edge, nullptr, path);
+      return std::move(*s);
+    }
+  }
+  const Mesh mesh = load(path);
+  TileSource s = tile_source(mesh);
+  job = resolve_for(o, s.mean_edge, &mesh, path);
+  return s;
 }
 
 // Single quotes for a POSIX shell: GNU parallel, xargs sh -c and Slurm's
@@ -128,13 +160,14 @@ int run_cut(const TileArgs& a) {
   const fs::path dir = fs::absolute(a.out);
   if (!a.overwrite && fs::exists(dir / "manifest.json"))
     throw IoError(dir / "manifest.json", "file exists (use --overwrite to replace the cut)");
-  Mesh mesh = load(a.in);
-  TiledDenoise job = parse_for(a.for_options, mesh, a.in);
+  const ForOptions fo = parse_for(a.for_options);
+  TiledDenoise job;
+  const TileSource src = read_source(a.in, fo, job);
   double halo = 0;
   if (a.halo) halo = *a.halo;
-  if (a.halo_edges) halo = *a.halo_edges * mean_edge_length(mesh);
+  if (a.halo_edges) halo = *a.halo_edges * src.mean_edge;
   Progress prog("writing tiles");
-  auto rep = cut_tiles(mesh, a.in, a.tiles, job, halo, dir, a.overwrite, std::ref(prog));
+  auto rep = cut_tiles(src, a.in, a.tiles, job, halo, dir, a.overwrite, std::ref(prog));
   prog.done();
   std::string jobs;
   const std::string bmd = quoted(self_path());

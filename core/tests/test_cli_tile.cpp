@@ -92,6 +92,29 @@ TEST(CliTile, TiledRunThroughGnuParallelIsBitIdentical) {
   expect_tiled_equals_whole(test::asset_path("fandisk-noisy.obj"), 3, "--iterations 2 --sigma-c-edges 1.5", dir);
 }
 
+// The cut reads the input as arrays unless the Mesh differs from them or
+// the options need it: a face the loader puts on copied corners (a fin on
+// an edge of two faces) and --estimate-at take the Mesh path, still with
+// the whole-mesh run's bits.
+TEST(CliTile, NonManifoldInputAndEstimateAtAreBitIdenticalToo) {
+  if (!have_parallel()) GTEST_SKIP() << "GNU parallel is not installed (Debian: parallel)";
+  const fs::path dir = test::scratch_dir("cli_tile_mesh_path");
+  Mesh m = test::noisy(test::icosphere(4), 0.3);
+  save_mesh(m, dir / "sphere.obj");
+  const Vec3 tip = (m.point(Mesh::VertexHandle(0)) + m.point(Mesh::VertexHandle(1))) * 0.5 + Vec3(0, 0, 0.05);
+  test::write_text(dir / "fin.obj", test::read_text(dir / "sphere.obj") + "v " + std::to_string(tip[0]) + " " +
+                                        std::to_string(tip[1]) + " " + std::to_string(tip[2]) + "\nf 1 2 " +
+                                        std::to_string(m.n_vertices() + 1) + "\n");
+  LoadReport rep;
+  load_mesh(dir / "fin.obj", &rep);
+  ASSERT_EQ(rep.faces_on_split_vertices, 1u);
+  fs::create_directories(dir / "fin");
+  fs::create_directories(dir / "estimate");
+  expect_tiled_equals_whole(dir / "fin.obj", 3, "--iterations 2 --sigma-c-edges 1.5", dir / "fin");
+  expect_tiled_equals_whole(test::asset_path("fandisk-noisy.obj"), 3, "--iterations 2 --estimate-at 100 --radius-edges 3",
+                            dir / "estimate");
+}
+
 TEST(CliTile, JobsRunWithXargsToo) {
   const fs::path dir = test::scratch_dir("cli_tile_xargs");
   const fs::path in = test::asset_path("fandisk-noisy.obj");

@@ -1,16 +1,21 @@
 // Tiles with halos (core/tile.h): the partition, the halo, the exactness
-// proof, and cut + run + merge giving the whole-mesh run's bits.
+// proof, and cut + run + merge giving the whole-mesh run's bits; the cut's
+// input read as arrays, without the Mesh.
 #include "core/tile.h"
 #include "core/tile/tile_files.h"
 
 #include "core/errors.h"
 #include "core/io.h"
+#include "core/io/mesh_build.h"
+#include "core/io/writers.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <optional>
 
 using namespace bmd;
 namespace fs = std::filesystem;
@@ -195,4 +200,69 @@ TEST(TileRun, MergeNamesAMissingTileAndAForeignOne) {
   fs::copy_file(dir / "b" / "tile-002.ids", dir / "a" / "tile-002.ids", fs::copy_options::overwrite_existing);
   EXPECT_THROW(run_tile(dir / "a", 2), IoError);
   EXPECT_THROW(run_tile(dir / "a", 3), InvalidArgument);  // no such tile
+}
+
+namespace {
+
+// Every file of a cut directory, by name, as bytes.
+std::map<std::string, std::string> cut_files(const fs::path& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : fs::directory_iterator(dir)) out[e.path().filename().string()] = test::read_text(e.path());
+  return out;
+}
+
+// An icosphere with a fin: a third face on edge 0-1, which the loader puts
+// on copied corners, so its Mesh is not the file's arrays.
+fs::path write_fin_mesh(const fs::path& dir) {
+  Mesh m = test::noisy(test::icosphere(3), 0.2);
+  const Mesh::VertexHandle a(0), b(1);
+  const Vec3 tip = (m.point(a) + m.point(b)) * 0.5 + Vec3(0, 0, 0.3);
+  const auto c = m.add_vertex(tip);
+  io::Soup s = io::soup_of(m, "fin");
+  s.triangles.push_back({0, 1, c.idx()});
+  io::save_soup(s, dir / "fin.ply");
+  return dir / "fin.ply";
+}
+
+}  // namespace
+
+TEST(TileSource, ReadWithoutTheMeshEqualsTheLoadedMeshsToTheBit) {
+  const fs::path dir = test::scratch_dir("tile_source");
+  save_mesh(test::noisy(test::icosphere(4), 0.3), dir / "sphere.ply");
+  for (const fs::path& in : {test::asset_path("fandisk-noisy.obj"), test::data_path("spot.obj"),
+                             test::data_path("stanford-bunny.obj"), dir / "sphere.ply"}) {
+    const Mesh m = load_mesh(in);
+    const std::optional<TileSource> s = read_tile_source(in);
+    ASSERT_TRUE(s) << in;
+    const TileSource t = tile_source(m);
+    EXPECT_TRUE(s->positions == t.positions) << in;
+    EXPECT_TRUE(s->triangles == t.triangles) << in;
+    // Exact equality: the resolved options and the cut id keep every bit.
+    EXPECT_EQ(s->mean_edge, mean_edge_length(m)) << in;
+    EXPECT_EQ(s->longest_edge, longest_edge_length(m)) << in;
+    EXPECT_EQ(s->positions_hash, positions_hash(m)) << in;
+    EXPECT_EQ(t.mean_edge, mean_edge_length(m));
+    EXPECT_GT(s->mean_edge, 0);
+  }
+  // A face the loader would put on copied corners: no arrays, the Mesh path.
+  const fs::path fin = write_fin_mesh(dir);
+  LoadReport rep;
+  load_mesh(fin, &rep);
+  ASSERT_GT(rep.faces_on_split_vertices, 0u);
+  EXPECT_FALSE(read_tile_source(fin));
+  EXPECT_THROW(read_tile_source(dir / "missing.ply"), IoError);
+}
+
+TEST(TileSource, CutFromTheArraysWritesTheFilesOfTheCutFromTheMesh) {
+  const fs::path dir = test::scratch_dir("tile_source_cut");
+  const fs::path in = test::asset_path("fandisk-noisy.obj");
+  const Mesh m = load_mesh(in);
+  const TiledDenoise j = job_for(m, 2, 2);
+  const auto a = cut_tiles(m, in, 4, j, 0, dir / "mesh");
+  const auto b = cut_tiles(*read_tile_source(in), in, 4, j, 0, dir / "arrays");
+  EXPECT_EQ(a.halo, b.halo);
+  EXPECT_EQ(a.core, b.core);
+  const auto fa = cut_files(dir / "mesh"), fb = cut_files(dir / "arrays");
+  ASSERT_EQ(fa.size(), 1u + 1u + 4u * 2u);  // manifest, faces.bin, per tile .ply and .ids
+  EXPECT_TRUE(fa == fb);
 }

@@ -19,20 +19,28 @@ using namespace tile;
 
 TileCutReport cut_tiles(const Mesh& mesh, const fs::path& source, int tiles, const TiledDenoise& job, double halo,
                         const fs::path& dir, bool overwrite, const ProgressFn& progress) {
+  return cut_tiles(tile_source(mesh), source, tiles, job, halo, dir, overwrite, progress);
+}
+
+TileCutReport cut_tiles(const TileSource& src, const fs::path& source, int tiles, const TiledDenoise& job,
+                        double halo, const fs::path& dir, bool overwrite, const ProgressFn& progress) {
   check_tileable(job.params);
   if (job.iterations < 1) throw InvalidArgument("a tiled run needs --iterations >= 1");
-  if (mesh.n_vertices() >= (std::size_t{1} << 32) || mesh.n_faces() >= (std::size_t{1} << 32))
+  const std::vector<Vec3>& p = src.positions;
+  // Faces as add_face was given them (fv from the face's halfedge).
+  const std::vector<std::array<int, 3>>& faces = src.triangles;
+  if (p.size() >= (std::size_t{1} << 32) || faces.size() >= (std::size_t{1} << 32))
     throw InvalidMesh("bmd tile handles up to 2^32 - 1 vertices and faces");
   Manifest m;
   std::error_code ec;
   m.source_path = fs::absolute(source).lexically_normal().string();
   m.source_bytes = fs::exists(source, ec) ? fs::file_size(source) : 0;
-  m.source_positions_hash = positions_hash(mesh);
-  m.vertices = mesh.n_vertices();
-  m.faces = mesh.n_faces();
+  m.source_positions_hash = src.positions_hash;
+  m.vertices = p.size();
+  m.faces = faces.size();
   m.job = job;
-  m.longest_edge = longest_edge_length(mesh);
-  m.mean_edge = mean_edge_length(mesh);
+  m.longest_edge = src.longest_edge;
+  m.mean_edge = src.mean_edge;
   m.reach = tile_reach(job.params, job.iterations, m.longest_edge);
   m.halo = halo > 0 ? halo : default_tile_halo(job.params, job.iterations, m.longest_edge);
   if (m.halo < m.reach)
@@ -42,29 +50,17 @@ TileCutReport cut_tiles(const Mesh& mesh, const fs::path& source, int tiles, con
     throw IoError(dir / "manifest.json", "file exists (use --overwrite to replace the cut)");
   fs::create_directories(dir);
 
-  const std::vector<Vec3> p = positions(mesh);
   std::vector<int> tile_of;
   const auto cells = partition(p, tiles, tile_of);
   m.tiles.resize(static_cast<std::size_t>(tiles));
   for (int t = 0; t < tiles; ++t) m.tiles[static_cast<std::size_t>(t)].box = cells[static_cast<std::size_t>(t)];
   m.cut_id = cut_id_of(m);
 
-  // Faces as add_face was given them (fv from the face's halfedge), and each
-  // vertex's face count, which a tile vertex must match to count as complete.
-  const std::size_t n = mesh.n_vertices();
-  std::vector<std::array<std::uint32_t, 3>> faces;
-  faces.reserve(mesh.n_faces());
+  // Each vertex's face count, which a tile vertex must match to count as complete.
+  const std::size_t n = p.size();
   std::vector<std::uint32_t> degree(n, 0);
-  for (auto f : mesh.faces()) {
-    std::array<std::uint32_t, 3> c{};
-    int k = 0;
-    for (auto v : mesh.fv_range(f)) {
-      if (k == 3) throw InvalidMesh("bmd tile needs a triangle mesh");
-      c[static_cast<std::size_t>(k++)] = static_cast<std::uint32_t>(v.idx());
-    }
-    for (auto v : c) ++degree[v];
-    faces.push_back(c);
-  }
+  for (const auto& f : faces)
+    for (int v : f) ++degree[static_cast<std::size_t>(v)];
 
   TileCutReport rep;
   rep.halo = m.halo;
@@ -81,7 +77,7 @@ TileCutReport cut_tiles(const Mesh& mesh, const fs::path& source, int tiles, con
       used[v] = region[v];
     }
     io::Soup soup;
-    std::vector<std::array<std::uint32_t, 3>> tf;
+    std::vector<std::array<int, 3>> tf;
     for (const auto& f : faces)
       if (region[f[0]] || region[f[1]] || region[f[2]]) {
         tf.push_back(f);

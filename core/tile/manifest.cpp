@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -235,7 +236,8 @@ TileIds read_ids(const fs::path& file) {
 }
 
 void write_faces(const fs::path& file, std::uint64_t cut_id, std::size_t vertices,
-                 const std::vector<std::array<std::uint32_t, 3>>& faces, bool overwrite) {
+                 const std::vector<std::array<int, 3>>& faces, bool overwrite) {
+  static_assert(sizeof(faces[0]) == 12);
   AtomicFile f(file, overwrite);
   f.write(kFacesMagic, 8);
   put(f, cut_id);
@@ -245,19 +247,30 @@ void write_faces(const fs::path& file, std::uint64_t cut_id, std::size_t vertice
   f.commit();
 }
 
-std::vector<std::array<std::uint32_t, 3>> read_faces(const fs::path& file, std::uint64_t cut_id,
-                                                     std::size_t vertices) {
-  const std::string bytes = read_all(file);
-  Reader r = open_binary(file, bytes, kFacesMagic, cut_id);
+std::vector<std::array<int, 3>> read_faces(const fs::path& file, std::uint64_t cut_id, std::size_t vertices) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw IoError(file, "cannot open: does not exist or is not readable");
+  std::error_code ec;
+  const std::uint64_t size = fs::file_size(file, ec);
+  if (ec) throw IoError(file, "cannot open: " + ec.message());
+  // The header through the Reader (its checks and messages), the payload
+  // read in place once its size is known to match the file's.
+  std::string head(static_cast<std::size_t>(std::min<std::uint64_t>(size, 32)), '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  Reader r = open_binary(file, head, kFacesMagic, cut_id);
   if (r.get<std::uint64_t>() != vertices) throw IoError(file, "vertex count differs from the manifest's");
   const auto m = r.get<std::uint64_t>();
-  r.need(m * 12);
-  std::vector<std::array<std::uint32_t, 3>> faces(m);
-  r.array(faces.data(), m);
-  r.done();
+  const std::uint64_t payload = size - 32;
+  if (payload / 12 < m) throw IoError(file, "truncated (" + std::to_string(size) + " bytes)");
+  if (payload != m * 12) throw IoError(file, "has " + std::to_string(payload - m * 12) + " bytes past its end");
+  std::vector<std::array<int, 3>> faces(m);
+  in.read(reinterpret_cast<char*>(faces.data()), static_cast<std::streamsize>(m * 12));
+  if (!in) throw IoError(file, "read failed");
   for (const auto& f : faces)
-    for (auto v : f)
-      if (v >= vertices) throw IoError(file, "a face refers to vertex " + std::to_string(v) + " of " + std::to_string(vertices));
+    for (int v : f)
+      if (static_cast<std::uint32_t>(v) >= vertices)
+        throw IoError(file, "a face refers to vertex " + std::to_string(static_cast<std::uint32_t>(v)) + " of " +
+                                std::to_string(vertices));
   return faces;
 }
 

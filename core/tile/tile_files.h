@@ -54,10 +54,12 @@ void write_ids(const fs::path& file, const TileIds& ids, bool overwrite);
 TileIds read_ids(const fs::path& file);
 
 // faces.bin: the whole mesh's triangles in face order, corners in halfedge
-// order from the face's halfedge (as add_face was given them).
+// order from the face's halfedge (as add_face was given them), as uint32
+// (the ints of a Mesh's indices, which are never negative). read_faces
+// reads straight into the array: the file is never held twice.
 void write_faces(const fs::path& file, std::uint64_t cut_id, std::size_t vertices,
-                 const std::vector<std::array<std::uint32_t, 3>>& faces, bool overwrite);
-std::vector<std::array<std::uint32_t, 3>> read_faces(const fs::path& file, std::uint64_t cut_id, std::size_t vertices);
+                 const std::vector<std::array<int, 3>>& faces, bool overwrite);
+std::vector<std::array<int, 3>> read_faces(const fs::path& file, std::uint64_t cut_id, std::size_t vertices);
 
 // tile-NNN.result.bin: the core vertices' positions after the run.
 void write_result(const fs::path& file, std::uint64_t cut_id, int index, const std::vector<Vec3>& core,
