@@ -5,8 +5,8 @@
 // run_tile runs the filter on one tile in a process of its own (memory bounded
 // by the tile); merge_tiles keeps every tile's core vertices and rebuilds the
 // whole mesh. Any batch engine runs the tiles: nothing here schedules them.
-// The cut works on flat arrays, never on the whole half-edge mesh, so it
-// needs a fraction of the whole-mesh filter's memory.
+// The cut and merge_tiles_to_file work on flat arrays, never on the whole
+// half-edge mesh, so they need a fraction of the whole-mesh filter's memory.
 //
 // Exactness. One step at a vertex v reads the positions its connected
 // neighbourhood search touches (the vertices within rho reached over edges,
@@ -127,5 +127,11 @@ struct TileMergeReport {
 // source or other options), InvalidMesh for a halo too small for the options.
 Mesh merge_tiles(const std::filesystem::path& dir, TileMergeReport* report = nullptr);
 
+// The same merge saved to `out` (save_mesh's formats and options) without
+// building the Mesh: the positions and faces.bin go straight to the writer,
+// which gives the bytes save_mesh(merge_tiles(dir), out, options) gives.
+// Same errors, and nothing at `out` after one.
+TileMergeReport merge_tiles_to_file(const std::filesystem::path& dir, const std::filesystem::path& out,
+                                    const SaveOptions& options = {});
 
 }  // namespace bmd

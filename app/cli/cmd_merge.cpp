@@ -1,5 +1,6 @@
 // `bmd merge`: the whole mesh from the results of a tiled run (`bmd tile`):
-// each tile's core vertices, in the source's vertex and face order.
+// each tile's core vertices, in the source's vertex and face order, written
+// as `bmd denoise -o` writes the whole-mesh run.
 #include "common.h"
 
 #include "core/tile.h"
@@ -17,11 +18,11 @@ struct MergeArgs {
 int run_merge(const MergeArgs& a) {
   check_output(a.out, a.overwrite);
   TileMergeReport rep;
-  Mesh mesh = merge_tiles(a.dir, &rep);
   SaveOptions so;
   so.overwrite = a.overwrite;
   so.encoding = a.ascii ? Encoding::Ascii : Encoding::Binary;
-  save(mesh, a.out, so);
+  // Straight from the tiles' arrays to the file: the whole Mesh is never built.
+  with_overwrite_hint([&] { rep = merge_tiles_to_file(a.dir, a.out, so); });
   std::cout << "merged " << rep.tiles << " tiles of " << rep.source.string() << " (options \"" << rep.options_text
             << "\"): " << rep.vertices << " vertices, " << rep.faces << " faces\nwrote " << a.out << "\n";
   return 0;

@@ -101,13 +101,17 @@ void check_output(const std::string& out, bool overwrite) {
 }
 
 // (a file created after check_output, while the run was busy)
-void save(const Mesh& mesh, const std::string& out, const SaveOptions& so) {
+void with_overwrite_hint(const std::function<void()>& save) {
   try {
-    save_mesh(mesh, out, so);
+    save();
   } catch (const IoError& e) {
     if (e.reason() != "file exists") throw;
     throw IoError(e.path(), e.reason() + " (use --overwrite to replace it)");
   }
+}
+
+void save(const Mesh& mesh, const std::string& out, const SaveOptions& so) {
+  with_overwrite_hint([&] { save_mesh(mesh, out, so); });
 }
 
 std::string ModelScale::volume(double work) const {

@@ -57,6 +57,8 @@ void check_output(const std::string& out, bool overwrite);
 
 // Core says "file exists"; the flag that changes that is the CLI's to name.
 void save(const Mesh& mesh, const std::string& out, const SaveOptions& so);
+// The same hint for any save (bmd merge writes without a Mesh).
+void with_overwrite_hint(const std::function<void()>& save);
 
 // The first lines of a saved mesh's comment (SaveOptions::comment): "made by
 // bmd <version> (bmd <command>)" and "input: <file name>". The name without

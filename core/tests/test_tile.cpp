@@ -1,6 +1,6 @@
 // Tiles with halos (core/tile.h): the partition, the halo, the exactness
 // proof, and cut + run + merge giving the whole-mesh run's bits; the cut's
-// input read as arrays, without the Mesh.
+// input read as arrays and the merge written from them, without the Mesh.
 #include "core/tile.h"
 #include "core/tile/tile_files.h"
 
@@ -265,4 +265,53 @@ TEST(TileSource, CutFromTheArraysWritesTheFilesOfTheCutFromTheMesh) {
   const auto fa = cut_files(dir / "mesh"), fb = cut_files(dir / "arrays");
   ASSERT_EQ(fa.size(), 1u + 1u + 4u * 2u);  // manifest, faces.bin, per tile .ply and .ids
   EXPECT_TRUE(fa == fb);
+}
+
+TEST(TileMerge, ToFileWritesTheBytesOfTheMergedMeshSavedInEveryFormat) {
+  const fs::path dir = test::scratch_dir("tile_merge_file");
+  const Mesh m = load_mesh(test::asset_path("fandisk-noisy.obj"));
+  const TiledDenoise j = job_for(m, 2);
+  const Mesh merged = tiled_run(m, j, 3, dir);
+  const std::pair<const char*, Encoding> targets[] = {{"m.ply", Encoding::Binary}, {"m-ascii.ply", Encoding::Ascii},
+                                                      {"m.obj", Encoding::Binary}, {"m.off", Encoding::Binary},
+                                                      {"m.stl", Encoding::Binary}, {"m-ascii.stl", Encoding::Ascii}};
+  for (const auto& [name, enc] : targets) {
+    SaveOptions so;
+    so.encoding = enc;
+    save_mesh(merged, dir / ("mesh-" + std::string(name)), so);
+    const TileMergeReport r = merge_tiles_to_file(dir / "cut", dir / name, so);
+    EXPECT_EQ(r.tiles, 3);
+    EXPECT_EQ(r.vertices, m.n_vertices());
+    EXPECT_EQ(r.faces, m.n_faces());
+    EXPECT_TRUE(test::read_text(dir / name) == test::read_text(dir / ("mesh-" + std::string(name)))) << name;
+  }
+  // A missing result: the same error as merge_tiles, and no file.
+  fs::remove(dir / "cut" / "tile-001.result.json");
+  try {
+    merge_tiles_to_file(dir / "cut", dir / "none.ply");
+    FAIL();
+  } catch (const IoError& e) {
+    EXPECT_EQ(e.path(), dir / "cut" / "tile-001.result.json");
+    EXPECT_NE(std::string(e.what()).find("tile 1 has no result: its job has not run or failed"), std::string::npos);
+  }
+  EXPECT_FALSE(fs::exists(dir / "none.ply"));
+}
+
+TEST(TileMerge, AFaceThatCannotBeRebuiltIsRefusedAsBefore) {
+  // faces.bin edited past its checks (cut id intact): a face repeated, which
+  // add_face refuses; the replay sends the merge down the Mesh path, whose
+  // error names the file and the face.
+  const fs::path dir = test::scratch_dir("tile_merge_bad_face");
+  const Mesh m = load_mesh(test::asset_path("fandisk-noisy.obj"));
+  tiled_run(m, job_for(m, 1), 2, dir);
+  std::string faces = test::read_text(dir / "cut" / "faces.bin");
+  faces.replace(32 + 12, 12, faces.substr(32, 12));  // face 1 := face 0
+  test::write_text(dir / "cut" / "faces.bin", faces);
+  try {
+    merge_tiles_to_file(dir / "cut", dir / "out.ply");
+    FAIL();
+  } catch (const IoError& e) {
+    EXPECT_EQ(std::string(e.what()), (dir / "cut" / "faces.bin").string() + ": face 1 cannot be rebuilt");
+  }
+  EXPECT_FALSE(fs::exists(dir / "out.ply"));
 }

@@ -1,10 +1,14 @@
 // The merge: every check first (manifest, halo, each tile's result and proof),
-// then the whole mesh rebuilt in the source's vertex and face order from
-// faces.bin and the tiles' core positions, by the same add_face calls the
-// loader made, so saving it gives the bytes `bmd denoise` writes.
+// then the whole mesh in the source's vertex and face order from faces.bin
+// and the tiles' core positions. merge_tiles rebuilds it by the same add_face
+// calls the loader made, so saving it gives the bytes `bmd denoise` writes;
+// merge_tiles_to_file writes those arrays as they are, which are that Mesh's
+// once io::builds_directly says add_face takes every face as it stands.
 #include "core/tile/tile_files.h"
 
 #include "core/errors.h"
+#include "core/io/mesh_build.h"
+#include "core/io/writers.h"
 
 #include <nlohmann/json.hpp>
 
@@ -20,9 +24,8 @@ std::string describe(const std::string& source, const std::string& options) {
   return "source " + source + ", options \"" + options + "\"";
 }
 
-}  // namespace
-
-Mesh merge_tiles(const fs::path& dir, TileMergeReport* report) {
+// The checked arrays: positions of every vertex and faces.bin's faces.
+io::Soup merged_arrays(const fs::path& dir, TileMergeReport& report) {
   const Manifest m = read_manifest(dir);
   const double reach = tile_reach(m.job.params, m.job.iterations, m.longest_edge);
   if (m.halo < reach)
@@ -57,9 +60,11 @@ Mesh merge_tiles(const fs::path& dir, TileMergeReport* report) {
     }
   }
 
-  const auto faces = read_faces(dir / "faces.bin", m.cut_id, m.vertices);
-  if (faces.size() != m.faces) throw IoError(dir / "faces.bin", "face count differs from the manifest's");
-  std::vector<Vec3> p(m.vertices);
+  io::Soup s;
+  s.triangles = read_faces(dir / "faces.bin", m.cut_id, m.vertices);
+  if (s.triangles.size() != m.faces) throw IoError(dir / "faces.bin", "face count differs from the manifest's");
+  std::vector<Vec3>& p = s.vertices;
+  p.resize(m.vertices);
   std::vector<char> seen(m.vertices, 0);
   for (int t = 0; t < n_tiles; ++t) {
     const fs::path idf = dir / tile_name(t, ".ids");
@@ -75,23 +80,46 @@ Mesh merge_tiles(const fs::path& dir, TileMergeReport* report) {
   }
   for (std::size_t v = 0; v < m.vertices; ++v)
     if (!seen[v]) throw IoError(dir / "manifest.json", "vertex " + std::to_string(v) + " is in no tile's core");
+  report.tiles = n_tiles;
+  report.vertices = m.vertices;
+  report.faces = m.faces;
+  report.source = m.source_path;
+  report.options_text = m.job.options_text;
+  return s;
+}
 
+// The Mesh, by add_face in faces.bin's order (as the loader made it).
+Mesh rebuild(const fs::path& dir, const io::Soup& s) {
   Mesh mesh;
-  mesh.reserve(m.vertices, faces.size() * 3 / 2 + 3, faces.size());
-  for (const auto& q : p) mesh.add_vertex(q);
-  for (const auto& f : faces) {
-    auto h = mesh.add_face(Mesh::VertexHandle(static_cast<int>(f[0])), Mesh::VertexHandle(static_cast<int>(f[1])),
-                           Mesh::VertexHandle(static_cast<int>(f[2])));
+  mesh.reserve(s.vertices.size(), s.triangles.size() * 3 / 2 + 3, s.triangles.size());
+  for (const auto& q : s.vertices) mesh.add_vertex(q);
+  for (const auto& f : s.triangles) {
+    auto h = mesh.add_face(Mesh::VertexHandle(f[0]), Mesh::VertexHandle(f[1]), Mesh::VertexHandle(f[2]));
     if (!h.is_valid()) throw IoError(dir / "faces.bin", "face " + std::to_string(mesh.n_faces()) + " cannot be rebuilt");
   }
-  if (report) {
-    report->tiles = n_tiles;
-    report->vertices = mesh.n_vertices();
-    report->faces = mesh.n_faces();
-    report->source = m.source_path;
-    report->options_text = m.job.options_text;
-  }
   return mesh;
+}
+
+}  // namespace
+
+Mesh merge_tiles(const fs::path& dir, TileMergeReport* report) {
+  TileMergeReport local;
+  const io::Soup s = merged_arrays(dir, report ? *report : local);
+  return rebuild(dir, s);
+}
+
+TileMergeReport merge_tiles_to_file(const fs::path& dir, const fs::path& out, const SaveOptions& options) {
+  mesh_format_of(out);  // an unknown extension before any work
+  TileMergeReport report;
+  const io::Soup s = merged_arrays(dir, report);
+  // faces.bin is a loaded Mesh's faces, so add_face takes them all; should
+  // the replay not confirm it (a file damaged past its checks), the Mesh
+  // path gives today's answer, its error included.
+  if (io::builds_directly(s))
+    io::save_soup(s, out, options);
+  else
+    save_mesh(rebuild(dir, s), out, options);
+  return report;
 }
 
 }  // namespace bmd
