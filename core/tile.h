@@ -62,7 +62,7 @@ double tile_reach(const BilateralParams& resolved, int iterations, double longes
 double default_tile_halo(const BilateralParams& resolved, int iterations, double longest_edge);
 
 // What a cut reads: the mesh as flat arrays (about 48 bytes per vertex on a
-// closed mesh, against the loaded Mesh's ~340), with the numbers the options
+// closed mesh; loading the Mesh peaks near 340), with the numbers the options
 // and the halo are resolved with, each equal to the bit to what the Mesh
 // function gives on the loaded mesh.
 struct TileSource {

@@ -48,7 +48,7 @@ void build_face_by_face(const Soup& s, Mesh& m, LoadReport& rep, Progress& progr
 // (false may also mean "not sure": then build the mesh). It replays add_face
 // per vertex over ranges of vertices in turn, holding the corner lists of
 // at most `corners_per_part` corners (12 bytes each; the default is 96 MB)
-// at once instead of the mesh's ~300 bytes per vertex. With `first_use` (and
+// at once, never the whole mesh's corner lists or the mesh. With `first_use` (and
 // true): per slot 3f+i, whether the halfedge tri[f][i] -> tri[f][i+1]
 // creates its edge. The mesh's edges are the slots so marked, in slot
 // order, each with that halfedge as halfedge 0.

@@ -353,13 +353,14 @@ bool builds_directly(const Soup& s, std::vector<char>* first_use, int corners_pe
     hi = lo + 1;
     while (hi < nv && off[hi + 1] - off[lo] <= corners_per_part) ++hi;
     corner.resize(static_cast<std::size_t>(off[hi] - off[lo]));
-    std::vector<int> cursor(off.begin() + static_cast<std::ptrdiff_t>(lo), off.begin() + static_cast<std::ptrdiff_t>(hi));
+    std::vector<int> cursor(off.begin() + static_cast<std::ptrdiff_t>(lo),
+                            off.begin() + static_cast<std::ptrdiff_t>(hi));
     for (std::size_t f = 0; f < nf; ++f)
       for (int j = 0; j < 3; ++j) {
         const auto v = static_cast<std::size_t>(tri[f][j]);
         if (v >= lo && v < hi)
-          corner[static_cast<std::size_t>(cursor[v - lo]++ - off[lo])] = {static_cast<int>(3 * f) + j, tri[f][(j + 1) % 3],
-                                                                          tri[f][(j + 2) % 3]};
+          corner[static_cast<std::size_t>(cursor[v - lo]++ - off[lo])] = {
+              static_cast<int>(3 * f) + j, tri[f][(j + 1) % 3], tri[f][(j + 2) % 3]};
       }
     detail::parallel_chunks(hi - lo, 0, {}, [&](std::size_t b, std::size_t e, int) {
       Replay r;

@@ -95,7 +95,8 @@ Mesh rebuild(const fs::path& dir, const io::Soup& s) {
   for (const auto& q : s.vertices) mesh.add_vertex(q);
   for (const auto& f : s.triangles) {
     auto h = mesh.add_face(Mesh::VertexHandle(f[0]), Mesh::VertexHandle(f[1]), Mesh::VertexHandle(f[2]));
-    if (!h.is_valid()) throw IoError(dir / "faces.bin", "face " + std::to_string(mesh.n_faces()) + " cannot be rebuilt");
+    if (!h.is_valid())
+      throw IoError(dir / "faces.bin", "face " + std::to_string(mesh.n_faces()) + " cannot be rebuilt");
   }
   return mesh;
 }

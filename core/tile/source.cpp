@@ -53,7 +53,8 @@ std::optional<TileSource> read_tile_source(const std::filesystem::path& path, co
   for (std::size_t f = 0; f < s.triangles.size(); ++f)
     for (std::size_t i = 0; i < 3; ++i)
       if (first[3 * f + i]) {
-        const Vec3 d = p[static_cast<std::size_t>(s.triangles[f][(i + 1) % 3])] - p[static_cast<std::size_t>(s.triangles[f][i])];
+        const auto& t = s.triangles[f];
+        const Vec3 d = p[static_cast<std::size_t>(t[(i + 1) % 3])] - p[static_cast<std::size_t>(t[i])];
         sum += d.norm();
         l2 = std::max(l2, d.sqrnorm());
         ++edges;
