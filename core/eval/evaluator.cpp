@@ -127,8 +127,6 @@ struct Evaluator::Impl {
     std::unique_ptr<Scratch> s_;
   };
 
-  bool referenced(std::size_t v) const { return ring_begin[rank[v]] != ring_begin[rank[v] + 1]; }
-
   // Squared distance of p (the current position of the vertex of rank r, at
   // distance dv from its reference position) to the reference surface.
   double d2_from_vertex(const Vec3& p, std::size_t r, double dv) const {
@@ -381,9 +379,9 @@ ReferenceMetrics Evaluator::evaluate(const Mesh& current, const EvalOptions& opt
     }
     // The other way: reference vertices against the current surface.
     TriangleBvh current_bvh(detail::face_triangles(current, corners), threads);
-    std::vector<Vec3> from_reference;
-    for (std::size_t v = 0; v < m.rank.size(); ++v)
-      if (m.referenced(v)) from_reference.push_back(m.reference.point(m.reference.vertex_handle(static_cast<int>(v))));
+    std::vector<Vec3> from_reference;  // along the Morton curve: neighbouring queries share BVH nodes
+    for (std::size_t r = 0; r < m.ref_by_rank.size(); ++r)
+      if (m.ring_begin[r] != m.ring_begin[r + 1]) from_reference.push_back(m.ref_by_rank[r]);
     std::vector<double> db(from_reference.size());
     parallel_chunks(from_reference.size(), threads, {}, [&](std::size_t b, std::size_t e, int) {
       TriangleBvh::Hit last;
