@@ -185,12 +185,19 @@ void filter_case(const std::string& name, const bmd::Mesh& mesh, double ref_ms, 
   const double ms = later[later.size() / 2];
   const double v = static_cast<double>(mesh.n_vertices());
   const double mvups = v / (ms * 1e-3) / 1e6;
+  // The fair comparison of work: vertex-neighbour pairs per second per
+  // thread, against the Laplacian's vertices x mean valence per second.
+  const double valence = v > 0 ? 2.0 * static_cast<double>(mesh.n_edges()) / v : 0;
+  const double pairs_per_thread = v * st.mean_neighbours / (ms * 1e-3) / threads / 1e6;
+  const double ref_pairs = v * valence / (ref_ms * 1e-3) / 1e6;
   std::printf("case=%s V=%zu threads=%d sigma_c_edges=%g neighborhood=%s%s neighbours=%.1f ms_per_iter=%.1f "
-              "Mvups=%.2f ref_ms=%.1f ratio=%.2f first_step_ms=%.1f mean_of_%d_steps_ms=%.1f "
+              "Mvups=%.2f ref_ms=%.1f ratio=%.2f Mpairs_per_s_per_thread=%.1f ref_Mpairs_per_s=%.1f "
+              "first_step_ms=%.1f mean_of_%d_steps_ms=%.1f "
               "extra_bytes_per_vertex=%.0f workspace_bytes_per_vertex=%.0f topology_bytes_per_vertex=%.0f\n",
               name.c_str(), mesh.n_vertices(), threads, adaptive ? 0.0 : sc_edges,
               nb == bmd::Neighbourhood::Ball ? "ball" : "connected", adaptive ? " mode=adaptive" : "", st.mean_neighbours,
-              ms, mvups, ref_ms, ms / ref_ms, first[first.size() / 2], kSteps, run_ms / kSteps, extra / v,
+              ms, mvups, ref_ms, ms / ref_ms, pairs_per_thread, ref_pairs, first[first.size() / 2], kSteps,
+              run_ms / kSteps, extra / v,
               static_cast<double>(workspace) / v,
               static_cast<double>(bmd::topology_bytes(*topo)) / v);
   std::fflush(stdout);
