@@ -81,7 +81,8 @@ struct Evaluator::Impl {
   // within that of its reference position has its nearest face among the ring
   // whenever the ring's best distance plus the displacement stays below it
   // (triangle inequality), which spares the BVH for nearly every vertex.
-  std::vector<double> clearance;
+  // Stored as floats rounded down: a bound only has to stay a bound.
+  std::vector<float> clearance;
   // Noise moves a vertex mostly along its normal, which the bound above
   // charges in full although it barely brings the vertex nearer the faces
   // beyond its ring. So each vertex also keeps the clearance of two points
@@ -89,7 +90,7 @@ struct Evaluator::Impl {
   // float, exact as stored): any point a bounds dist(p, not-ring) from below
   // by clearance(a) - |p - a|, and a lifted point near p makes that tight.
   std::vector<std::array<float, 3>> lift;
-  std::vector<std::array<double, 2>> lifted_clearance;  // at v + lift, v - lift
+  std::vector<std::array<float, 2>> lifted_clearance;  // at v + lift, v - lift; rounded down
   double scale = 0;  // largest |coordinate| of the reference, model units
 
   // Whether a ring distance of `ring` (slack included) is proven smaller than
@@ -166,7 +167,7 @@ struct Evaluator::Impl {
 
   void compute_clearance(int threads) {
     const std::size_t nv = order.size();
-    clearance.assign(nv, std::numeric_limits<double>::infinity());
+    clearance.assign(nv, std::numeric_limits<float>::infinity());
     lift.assign(nv, {0, 0, 0});
     lifted_clearance.assign(nv, {0, 0});  // proves nothing
     parallel_chunks(nv, threads, {}, [&](std::size_t b, std::size_t e, int) {
@@ -191,18 +192,19 @@ struct Evaluator::Impl {
           }
         const auto hit = bvh->nearest_excluding(ref_by_rank[r], start, ring, n);
         if (hit.face < 0) continue;
-        clearance[r] = std::sqrt(hit.d2);
+        const double c = std::sqrt(hit.d2);
+        clearance[r] = detail::round_down(c);
         Vec3 normal(0, 0, 0);  // area-weighted, of the reference ring
         for (int k = 0; k < n; ++k) normal += cross_normal(tris()[ring[k]]);
         const double len = normal.norm();
         if (!(len > 0) || !std::isfinite(len)) continue;
-        const Vec3 l = normal * (0.5 * clearance[r] / len);
+        const Vec3 l = normal * (0.5 * c / len);
         lift[r] = {static_cast<float>(l[0]), static_cast<float>(l[1]), static_cast<float>(l[2])};
         const Vec3 lf(lift[r][0], lift[r][1], lift[r][2]);
         for (int side = 0; side < 2; ++side) {
           const Vec3 a = side == 0 ? ref_by_rank[r] + lf : ref_by_rank[r] - lf;
           const auto h = bvh->nearest_excluding(a, bvh->distance_to(a, hit.face), ring, n);
-          lifted_clearance[r][side] = std::sqrt(h.d2);
+          lifted_clearance[r][side] = detail::round_down(std::sqrt(h.d2));
         }
       }
     });
