@@ -15,12 +15,6 @@
 #    `bmd denoise` and `bmd-studio --screenshot` there; then installs
 #    libbmd-dev's with a compiler and builds .ci/consumer against it.
 #
-# With BMD_FRESH_CCACHE=DIR (CI sets it to the cache its own build of the same
-# commit filled), ccache is installed in the root as the check's own tool, like
-# the X server, and the README's commands compile through a copy of DIR. That
-# changes no command and hides no missing package: ccache looks each include up
-# again in the root, and linking always runs.
-#
 # Each step prints its wall time; the script stops at the first failure with
 # its status. Roots live under $BMD_FRESH_DIR (default /var/tmp) and are
 # removed afterwards unless BMD_FRESH_KEEP=1. Mounts (proc, sys, dev) are made
@@ -90,14 +84,11 @@ in_root() {
   local root=$1 net=()
   shift
   [[ ${IN_ROOT_OFFLINE:-0} == 1 ]] && net=(--net)
-  # IN_ROOT_ENV: extra NAME=VALUE words for the command's environment.
-  local -a extra=()
-  [[ -n ${IN_ROOT_ENV:-} ]] && read -r -a extra <<<"$IN_ROOT_ENV"
   unshare --mount --propagation private "${net[@]}" -- /bin/bash -c '
     r=$1; shift
     mount -t proc proc "$r/proc" && mount -t sysfs sysfs "$r/sys" && mount --rbind /dev "$r/dev" || exit 1
     exec chroot "$r" /usr/bin/env -i HOME=/root LANG=C.UTF-8 TERM=dumb \
-      PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin "$@"' _ "$root" "${extra[@]}" "$@"
+      PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin "$@"' _ "$root" "$@"
 }
 
 make_base() {
@@ -163,23 +154,11 @@ step "install-deps.sh as a user without sudo says what to run" expect_failure "$
   "As root, run:" runuser -u nobody -- bash -c "cd $src && third_party/install-deps.sh"
 IN_ROOT_OFFLINE=1 step "install-deps.sh without network fails and says so" expect_failure "$build" 1 \
   "apt could not reach its sources" bash -c "cd $src && third_party/install-deps.sh"
-readme_env=
-ccache_into_root() {
-  in_root "$build" bash -c "apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends ccache >/dev/null" &&
-    cp -a "$BMD_FRESH_CCACHE" "$build/var/tmp/ccache"
-}
-if [[ -n ${BMD_FRESH_CCACHE:-} && -d ${BMD_FRESH_CCACHE:-} ]]; then
-  step "compiler cache (the check's own): ccache and a copy of $BMD_FRESH_CCACHE" ccache_into_root
-  readme_env="CCACHE_DIR=/var/tmp/ccache CCACHE_BASEDIR=$src CCACHE_NOHASHDIR=1 CMAKE_C_COMPILER_LAUNCHER=ccache CMAKE_CXX_COMPILER_LAUNCHER=ccache"
-fi
-IN_ROOT_ENV=$readme_env step "README command 1 without its viewer: $cmd_view_build" in_root "$build" bash -c "cd $src && $cmd_view_build"
-if [[ -n $readme_env ]]; then
-  IN_ROOT_ENV=$readme_env step "compiler cache in the root" in_root "$build" ccache --show-stats
-fi
+step "README command 1 without its viewer: $cmd_view_build" in_root "$build" bash -c "cd $src && $cmd_view_build"
 step "X server for the viewer (the check's own)" in_root "$build" apt-get install -y -qq --no-install-recommends xvfb xauth
 step "README command 1's viewer, with --screenshot" in_root "$build" bash -c "cd $src && $xvfb build/app/viewer/bmd-studio --screenshot /tmp/fresh-viewer.png"
 step "the viewer wrote a PNG" png_ok "$build/tmp/fresh-viewer.png"
-IN_ROOT_ENV=$readme_env step "README command 2: $cmd_test" in_root "$build" bash -c "cd $src && $cmd_test"
+step "README command 2: $cmd_test" in_root "$build" bash -c "cd $src && $cmd_test"
 step "cpack -G DEB" in_root "$build" bash -c "cd $src/build && cpack -G DEB"
 step "copy the packages" bash -c "cp '$build$src'/build/*.deb '$pkg/tmp/'"
 step "apt-get install ./bmd-studio_*.deb" in_root "$pkg" bash -c \
