@@ -10,7 +10,8 @@
 # 2. Clones COMMIT into the root and runs the README's two Quick-start commands
 #    verbatim, except that the first one's viewer is started under xvfb-run with
 #    --screenshot so that it exits (the X server is the check's own install).
-# 3. Builds the .deb packages there (cpack -G DEB), installs bmd-studio's with
+# 3. Installs into a prefix there and builds .ci/consumer against it; builds
+#    the .deb packages (cpack -G DEB), installs bmd-studio's with
 #    `apt-get install ./...deb` into the untouched copy and runs `bmd --version`,
 #    `bmd denoise` and `bmd-studio --screenshot` there; then installs
 #    libbmd-dev's with a compiler and builds .ci/consumer against it.
@@ -159,6 +160,11 @@ step "X server for the viewer (the check's own)" in_root "$build" apt-get instal
 step "README command 1's viewer, with --screenshot" in_root "$build" bash -c "cd $src && $xvfb build/app/viewer/bmd-studio --screenshot /tmp/fresh-viewer.png"
 step "the viewer wrote a PNG" png_ok "$build/tmp/fresh-viewer.png"
 step "README command 2: $cmd_test" in_root "$build" bash -c "cd $src && $cmd_test"
+step "cmake --install into a prefix" in_root "$build" cmake --install "$src/build" --prefix /tmp/prefix
+step "the internal headers are not installed" in_root "$build" bash -c "! test -e /tmp/prefix/include/bmd/parallel.h"
+step "consumer project against the prefix" in_root "$build" bash -c \
+  "cmake -S $src/.ci/consumer -B /tmp/consumer-prefix -DCMAKE_PREFIX_PATH=/tmp/prefix && cmake --build /tmp/consumer-prefix && /tmp/consumer-prefix/consumer $src/assets/fandisk-noisy.obj"
+step "the prefix's bmd runs" in_root "$build" /tmp/prefix/bin/bmd --version
 step "cpack -G DEB" in_root "$build" bash -c "cd $src/build && cpack -G DEB"
 step "copy the packages" bash -c "cp '$build$src'/build/*.deb '$pkg/tmp/'"
 step "apt-get install ./bmd-studio_*.deb" in_root "$pkg" bash -c \
