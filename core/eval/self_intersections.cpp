@@ -185,24 +185,26 @@ bool certainly_apart(const std::array<int, 3>& fi, const std::array<int, 3>& gi,
   return apart(pf, g) || apart(pg, f);
 }
 
-// What the narrow phase reads, in the finder's face order.
-struct Faces {
-  const std::array<int, 3>* corners;
-  const detail::Triangle* tris;
-  const Plane* planes;
-  const char* degenerate;
+// One face as the exact tests read it: its corners' positions and its plane.
+// Made by a work item when it first needs the face, not stored for the whole
+// mesh: at 8.9M vertices the stored triangles and planes were 2.6 GB of
+// fresh pages, which cost more than making them again (README, Speed).
+struct FaceGeom {
+  Vec3 p[3];
+  Plane plane;
 };
 
-bool decide(const Faces& c, int f, int g) {
-  if (c.degenerate[f] || c.degenerate[g]) return false;
-  const auto& fi = c.corners[f];
-  const auto& gi = c.corners[g];
-  const Vec3* tf = c.tris[f].p;
-  const Vec3* tg = c.tris[g].p;
-  if (certainly_apart(fi, gi, tf, tg, c.planes[f], c.planes[g])) return false;
+void make_geom(const Vec3* pts, const std::array<int, 3>& c, FaceGeom& g) {
+  for (int k = 0; k < 3; ++k) g.p[k] = pts[c[k]];
+  g.plane = plane_of(g.p);
+}
+
+// Exact decision for a candidate pair of non-degenerate faces.
+bool decide(const std::array<int, 3>& fi, const std::array<int, 3>& gi, const FaceGeom& f, const FaceGeom& g) {
+  if (certainly_apart(fi, gi, f.p, g.p, f.plane, g.plane)) return false;
   // The ambiguous remainder (a few in a thousand candidates): CGAL decides.
-  const std::array<P, 3> pf = {cgal(tf[0]), cgal(tf[1]), cgal(tf[2])};
-  const std::array<P, 3> pg = {cgal(tg[0]), cgal(tg[1]), cgal(tg[2])};
+  const std::array<P, 3> pf = {cgal(f.p[0]), cgal(f.p[1]), cgal(f.p[2])};
+  const std::array<P, 3> pg = {cgal(g.p[0]), cgal(g.p[1]), cgal(g.p[2])};
   return crosses(fi, gi, pf, pg);
 }
 
@@ -212,6 +214,12 @@ bool decide(const Faces& c, int f, int g) {
 // memory. 16 was the fastest of 8, 16 and 32 on the bench's 1.1M faces.
 constexpr int kCluster = 16;
 static_assert(kCluster % 4 == 0 && kCluster < 32, "SSE groups of four; a face's bits fit an unsigned");
+
+// The faces of one cluster a work item has made, by slot.
+struct ClusterGeom {
+  FaceGeom face[kCluster];
+  unsigned made = 0;  // bit j: face[j] is made
+};
 
 // A cluster's face boxes as columns, so that one face is tested against the
 // whole other cluster in a loop the compiler vectorises. Slots past the last
@@ -249,10 +257,8 @@ unsigned overlap_mask(const float* lo, const float* hi, const ClusterBoxes& c) {
 struct SelfIntersectionFinder::Layout {
   std::vector<int> face_of;                      // finder face k is mesh face face_of[k]
   std::vector<std::array<int, 3>> corners;       // in finder order
-  // Per face in finder order, kept between counts so that a step does not
-  // pay for fresh pages (they were a third of the time).
-  std::vector<detail::Triangle> tris;
-  std::vector<Plane> planes;
+  // Per face in finder order and per cluster, kept between counts so that a
+  // step does not pay for fresh pages (they were a third of the time).
   std::vector<char> degenerate;
   std::vector<ClusterBoxes> face_boxes;  // per cluster
   std::vector<detail::FloatBox> cluster_boxes;
@@ -267,7 +273,7 @@ std::size_t SelfIntersectionFinder::count(const Mesh& mesh, std::vector<std::pai
   threads = detail::resolve_threads(threads);
   if (pairs) pairs->clear();
   if (mesh.n_faces() < 2) return 0;
-  const auto mesh_corners = detail::face_corners(mesh, threads);
+  auto mesh_corners = detail::face_corners(mesh, threads);
   // The layout holds while every finder face still has its mesh face's
   // corners (the corners in finder order are all the state there is).
   const auto same_faces = [&](const Layout& l) {
@@ -285,13 +291,12 @@ std::size_t SelfIntersectionFinder::count(const Mesh& mesh, std::vector<std::pai
     for (std::size_t k = 0; k < l->face_of.size(); ++k) l->corners[k] = mesh_corners[l->face_of[k]];
     layout_ = std::move(l);
   }
+  std::vector<std::array<int, 3>>().swap(mesh_corners);  // the layout has them
   Layout& l = *layout_;
   const std::size_t nf = l.corners.size(), nc = (nf + kCluster - 1) / kCluster;
 
   const Vec3* pts = mesh.points();
-  l.tris.resize(nf), l.planes.resize(nf), l.degenerate.resize(nf), l.face_boxes.resize(nc), l.cluster_boxes.resize(nc);
-  auto& tris = l.tris;
-  auto& planes = l.planes;
+  l.degenerate.resize(nf), l.face_boxes.resize(nc), l.cluster_boxes.resize(nc);
   auto& degenerate = l.degenerate;
   auto& face_boxes = l.face_boxes;
   auto& cluster_boxes = l.cluster_boxes;
@@ -307,11 +312,11 @@ std::size_t SelfIntersectionFinder::count(const Mesh& mesh, std::vector<std::pai
           for (int k = 0; k < 3; ++k) fb.lo[k][j] = inf, fb.hi[k][j] = -inf;
           continue;
         }
-        for (int k = 0; k < 3; ++k) tris[f].p[k] = pts[l.corners[f][k]];
-        const auto& t = tris[f].p;
-        planes[f] = plane_of(t);
+        detail::Triangle tri;
+        for (int k = 0; k < 3; ++k) tri.p[k] = pts[l.corners[f][k]];
+        const auto& t = tri.p;
         degenerate[f] = !certainly_not_collinear(t[0], t[1], t[2]) && CGAL::collinear(cgal(t[0]), cgal(t[1]), cgal(t[2]));
-        const detail::FloatBox box = detail::float_box(tris[f]);
+        const detail::FloatBox box = detail::float_box(tri);
         for (int k = 0; k < 3; ++k) {
           fb.lo[k][j] = box.lo[k], fb.hi[k][j] = box.hi[k];
           cb.lo[k] = std::min(cb.lo[k], box.lo[k]), cb.hi[k] = std::max(cb.hi[k], box.hi[k]);
@@ -325,7 +330,6 @@ std::size_t SelfIntersectionFinder::count(const Mesh& mesh, std::vector<std::pai
   // overlapping clusters whose boxes overlap, decided exactly. Work item w <
   // nc is cluster w with itself, then the cluster pairs (in the broad
   // phase's order, which varies: the crossings are sorted at the end).
-  const Faces faces{l.corners.data(), tris.data(), planes.data(), degenerate.data()};
   const std::size_t items = nc + cluster_pairs.size();
   std::vector<std::vector<std::pair<int, int>>> found((items + detail::kParallelChunk - 1) / detail::kParallelChunk);
   detail::parallel_chunks(items, threads, {}, [&](std::size_t b, std::size_t e, int) {
@@ -336,6 +340,12 @@ std::size_t SelfIntersectionFinder::count(const Mesh& mesh, std::vector<std::pai
       const int cb = self ? ca : cluster_pairs[w - nc].second;
       const ClusterBoxes& A = face_boxes[ca];
       const ClusterBoxes& B = face_boxes[cb];
+      ClusterGeom ga, gb_own;
+      ClusterGeom& gb = self ? ga : gb_own;
+      const auto geom = [&](ClusterGeom& cg, int cluster, int j) -> const FaceGeom& {
+        if (!(cg.made >> j & 1)) make_geom(pts, l.corners[cluster * kCluster + j], cg.face[j]), cg.made |= 1u << j;
+        return cg.face[j];
+      };
       // Faces of A that reach into B's box, each against all of B at once.
       const unsigned reach = overlap_mask(cluster_boxes[cb].lo, cluster_boxes[cb].hi, A);
       for (int i = 0; i < kCluster; ++i) {
@@ -343,9 +353,11 @@ std::size_t SelfIntersectionFinder::count(const Mesh& mesh, std::vector<std::pai
         const float lo[3] = {A.lo[0][i], A.lo[1][i], A.lo[2][i]}, hi[3] = {A.hi[0][i], A.hi[1][i], A.hi[2][i]};
         unsigned m = overlap_mask(lo, hi, B);
         if (self) m &= ~((2u << i) - 1);  // pairs i < j only
+        const int f = ca * kCluster + i;
+        if (degenerate[f]) continue;
         for (; m; m &= m - 1) {
-          const int f = ca * kCluster + i, g = cb * kCluster + std::countr_zero(m);
-          if (!decide(faces, f, g)) continue;
+          const int j = std::countr_zero(m), g = cb * kCluster + j;
+          if (degenerate[g] || !decide(l.corners[f], l.corners[g], geom(ga, ca, i), geom(gb, cb, j))) continue;
           const int mf = l.face_of[f], mg = l.face_of[g];
           out.emplace_back(std::min(mf, mg), std::max(mf, mg));
         }
