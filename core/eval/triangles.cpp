@@ -32,15 +32,24 @@ std::vector<std::array<int, 3>> face_corners(const Mesh& mesh, int threads) {
 }
 
 std::vector<int> faces_along_curve(const Mesh& mesh, const std::vector<std::array<int, 3>>& corners) {
+  const int threads = resolve_threads(0);
   const auto order = morton_order(mesh);
   std::vector<int> slot(order.size());
-  for (std::size_t i = 0; i < order.size(); ++i) slot[order[i]] = static_cast<int>(i);
-  std::vector<std::pair<int, int>> key(corners.size());
-  for (std::size_t f = 0; f < corners.size(); ++f)
-    key[f] = {std::min({slot[corners[f][0]], slot[corners[f][1]], slot[corners[f][2]]}), static_cast<int>(f)};
-  std::sort(key.begin(), key.end());
+  parallel_chunks(order.size(), threads, {}, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t i = b; i < e; ++i) slot[order[i]] = static_cast<int>(i);
+  });
+  // A counting sort on the first corner's slot, faces taken in index order:
+  // the order of sorting (slot, face) pairs, in two linear passes instead of
+  // a sort of 17.8M pairs (3 s of one core at 8.9M vertices).
+  std::vector<int> key(corners.size());
+  parallel_chunks(corners.size(), threads, {}, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t f = b; f < e; ++f) key[f] = std::min({slot[corners[f][0]], slot[corners[f][1]], slot[corners[f][2]]});
+  });
+  std::vector<int> start(order.size() + 1, 0);
+  for (const int k : key) ++start[k + 1];
+  for (std::size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
   std::vector<int> out(corners.size());
-  for (std::size_t k = 0; k < key.size(); ++k) out[k] = key[k].second;
+  for (std::size_t f = 0; f < corners.size(); ++f) out[start[key[f]]++] = static_cast<int>(f);
   return out;
 }
 
