@@ -27,9 +27,9 @@ io::Soup read_soup(const fs::path& path, const std::string& fmt, const std::stri
 // build is where a load peaks, and the bytes are no longer read by then.
 Mesh build_from_soup(const fs::path& path, const std::string& fmt, std::string& data, LoadReport& rep,
                      io::Progress& progress) {
-  const io::Soup s = read_soup(path, fmt, data, rep, progress);
+  io::Soup s = read_soup(path, fmt, data, rep, progress);
   std::string().swap(data);
-  return io::build_mesh(path, s, rep, progress);
+  return io::build_mesh(path, std::move(s), rep, progress);
 }
 
 // Text encodings, alike in every format: UTF-16 is refused by name and a

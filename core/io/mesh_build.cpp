@@ -67,7 +67,7 @@ void check_buildable(const std::filesystem::path& path, const Soup& s) {
     throw IoError(path, "mesh too large (more than " + std::to_string(INT_MAX) + " vertices)");
 }
 
-Mesh build_mesh(const std::filesystem::path& path, const Soup& s, LoadReport& rep, Progress& progress) {
+Mesh build_mesh(const std::filesystem::path& path, Soup&& s, LoadReport& rep, Progress& progress) {
   check_buildable(path, s);
   progress.report(0.8);
   Mesh m;

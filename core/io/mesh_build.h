@@ -29,8 +29,9 @@ inline void fan(Soup& s, const int* c, std::size_t n, LoadReport& rep) {
 // (non-manifold edge or vertex, repeated corner) is added on fresh copies of
 // its corners, appended after the file's vertices; `rep` counts them.
 // IoError (naming `path`) for a soup without vertices or too large for int
-// indices. Reports progress 0.8..1.
-Mesh build_mesh(const std::filesystem::path& path, const Soup& s, LoadReport& rep, Progress& progress);
+// indices. Reports progress 0.8..1. Consumes the soup: its positions become
+// the mesh's.
+Mesh build_mesh(const std::filesystem::path& path, Soup&& s, LoadReport& rep, Progress& progress);
 
 // The two ways build_mesh builds: the direct one computes, in parallel, the
 // connectivity that adding the faces one by one with add_face would leave
@@ -38,8 +39,10 @@ Mesh build_mesh(const std::filesystem::path& path, const Soup& s, LoadReport& re
 // halfedges) and returns false, leaving `m` to be cleared, when add_face would
 // refuse some face; the face-by-face one adds them in order, refused faces on
 // copied corners. Both take the vertices in order, and no other check; both
-// report progress in 0.8..1 (and throw Cancelled when told to stop).
-bool build_connectivity_direct(const Soup& s, Mesh& m, Progress& progress);
+// report progress in 0.8..1 (and throw Cancelled when told to stop). When the
+// direct build succeeds the soup's positions have moved into the mesh
+// (s.vertices is left empty); when it fails `s` is as it was.
+bool build_connectivity_direct(Soup& s, Mesh& m, Progress& progress);
 void build_face_by_face(const Soup& s, Mesh& m, LoadReport& rep, Progress& progress);
 
 // The direct build's verdict without the mesh, for those who need only the

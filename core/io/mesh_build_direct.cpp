@@ -25,9 +25,9 @@ namespace {
 
 using HH = Mesh::HalfedgeHandle;
 
-// Corner j of face f, kept in the list of its vertex v: slot 3f+j (the
-// halfedge v->next) and the face's other two corners, so that walking a
-// vertex's corners reads no face.
+// Corner j of face f, as a walk around its vertex v reads it: slot 3f+j (the
+// halfedge v->next) and the face's other two corners. builds_directly keeps
+// these lists; the direct build keeps the slots and makes them per vertex.
 struct Corner {
   int slot, next, prev;
 };
@@ -186,6 +186,17 @@ bool replay_vertex(int v, const Corner* corners, std::size_t n, const int* H, Me
   return true;
 }
 
+// The corner records of a vertex's slots, read back from the faces: the
+// direct build keeps only the slots of the whole mesh (4 bytes per corner
+// instead of 12: 427 MB less at 8.9M vertices, all of it fresh pages).
+void corners_of(const int* slots, std::size_t n, const std::vector<std::array<int, 3>>& tri, std::vector<Corner>& out) {
+  out.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const int sl = slots[k], f = sl / 3, j = sl % 3;
+    out[k] = {sl, tri[f][(j + 1) % 3], tri[f][(j + 2) % 3]};
+  }
+}
+
 // Runs fn(p) for p in [0, parts) on up to `parts` threads.
 template <class Fn>
 void for_parts(std::size_t parts, Fn fn) {
@@ -201,7 +212,7 @@ void for_parts(std::size_t parts, Fn fn) {
 
 }  // namespace
 
-bool build_connectivity_direct(const Soup& s, Mesh& m, Progress& progress) {
+bool build_connectivity_direct(Soup& s, Mesh& m, Progress& progress) {
   const auto& tri = s.triangles;
   const std::size_t nv = s.vertices.size(), nf = tri.size(), ns = 3 * nf;
   const int threads = 0;
@@ -225,15 +236,14 @@ bool build_connectivity_direct(const Soup& s, Mesh& m, Progress& progress) {
   if (!ok) return false;
   for (std::size_t v = 0; v < nv; ++v) off[v + 1] += off[v];
   progress.report(0.82);
-  std::vector<Corner> corner(ns);
+  std::vector<int> corner_slot(ns);
   for_parts(parts, [&](std::size_t p) {
     const int lo = part_lo(p), hi = part_lo(p + 1);
     std::vector<int> cursor(off.begin() + lo, off.begin() + hi);
     for (std::size_t f = 0; f < nf; ++f)
       for (int j = 0; j < 3; ++j) {
         const int v = tri[f][j];
-        if (v >= lo && v < hi)
-          corner[cursor[v - lo]++] = {static_cast<int>(3 * f) + j, tri[f][(j + 1) % 3], tri[f][(j + 2) % 3]};
+        if (v >= lo && v < hi) corner_slot[cursor[v - lo]++] = static_cast<int>(3 * f) + j;
       }
   });
 
@@ -243,9 +253,11 @@ bool build_connectivity_direct(const Soup& s, Mesh& m, Progress& progress) {
   // in one direction or more than twice: the slow path.
   std::vector<int> H(ns);
   detail::parallel_chunks(nv, threads, {}, [&](std::size_t b, std::size_t e, int) {
+    std::vector<Corner> local;
     for (std::size_t v = b; v < e && ok.load(std::memory_order_relaxed); ++v) {
-      const Corner* around = corner.data() + off[v];
       const int n = off[v + 1] - off[v];
+      corners_of(corner_slot.data() + off[v], static_cast<std::size_t>(n), tri, local);
+      const Corner* around = local.data();
       for (int c = 0; c < n; ++c) {
         const int to = around[c].next;
         int opp = -1, found = 0;
@@ -298,10 +310,7 @@ bool build_connectivity_direct(const Soup& s, Mesh& m, Progress& progress) {
   });
 
   progress.report(0.9);
-  m.resize(nv, ne, nf);
-  detail::parallel_chunks(nv, threads, {}, [&](std::size_t b, std::size_t e, int) {
-    for (std::size_t v = b; v < e; ++v) m.point(Mesh::VertexHandle(static_cast<int>(v))) = s.vertices[v];
-  });
+  m.resize(nv, ne, nf);  // its points stay untouched: the soup's take their place below
   progress.report(0.94);
   // Each face's own halfedges: add_face links them in a loop when the face
   // comes, and nothing relinks a halfedge once it has a face.
@@ -320,12 +329,19 @@ bool build_connectivity_direct(const Soup& s, Mesh& m, Progress& progress) {
   progress.report(0.96);
   detail::parallel_chunks(nv, threads, {}, [&](std::size_t b, std::size_t e, int) {
     Replay r;
-    for (std::size_t v = b; v < e && ok.load(std::memory_order_relaxed); ++v)
-      if (!replay_vertex(static_cast<int>(v), corner.data() + off[v], static_cast<std::size_t>(off[v + 1] - off[v]),
-                         H.data(), &m, r))
-        ok = false;
+    std::vector<Corner> local;
+    for (std::size_t v = b; v < e && ok.load(std::memory_order_relaxed); ++v) {
+      const auto n = static_cast<std::size_t>(off[v + 1] - off[v]);
+      corners_of(corner_slot.data() + off[v], n, tri, local);
+      if (!replay_vertex(static_cast<int>(v), local.data(), n, H.data(), &m, r)) ok = false;
+    }
   });
-  return ok;
+  if (!ok) return false;
+  // The positions move in rather than being copied: 24 bytes per vertex
+  // less at the load's peak, and one pass less.
+  m.property(m.points_pph()).data_vector().swap(s.vertices);
+  std::vector<Vec3>().swap(s.vertices);
+  return true;
 }
 
 bool builds_directly(const Soup& s, std::vector<char>* first_use, int corners_per_part) {

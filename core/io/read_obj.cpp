@@ -353,8 +353,9 @@ Mesh load_obj(const fs::path& path, const std::string& data, LoadReport& rep, Pr
   TinyObjCheck check(data);
   ObjScan scan = scan_obj(path, data, progress);
   Soup s = soup_of_scan(scan, rep);
-  Mesh m = build_mesh(path, s, rep, progress);
-  check.verify(path, s.vertices.size(), scan.corners);
+  const std::size_t vertices = s.vertices.size();
+  Mesh m = build_mesh(path, std::move(s), rep, progress);
+  check.verify(path, vertices, scan.corners);
   return m;
 }
 

@@ -46,7 +46,12 @@ bool compare(const io::Soup& s, const std::string& what) {
   Mesh slow;
   io::build_face_by_face(s, slow, rep, progress);
   Mesh fast;
-  const bool accepted = io::build_connectivity_direct(s, fast, progress);
+  io::Soup moved = s;
+  const bool accepted = io::build_connectivity_direct(moved, fast, progress);
+  // The positions move into the mesh (expect_same compares them below), or
+  // stay in the soup for the face-by-face build.
+  if (accepted) EXPECT_TRUE(moved.vertices.empty()) << what;
+  else EXPECT_EQ(moved.vertices, s.vertices) << what;
   // The verdict without the mesh, over vertex ranges of every size: the
   // same, and (accepted) each edge at its first use, in the mesh's order.
   // (Each range scans every face: ranges of a few corners on small soups only.)
@@ -180,7 +185,8 @@ TEST(MeshBuild, NonManifoldSoups) {
 }
 
 TEST(MeshBuild, DirectBuildReportsProgressAndCanBeCancelled) {
-  const io::Soup s = soup_of_mesh(test::icosphere(3));
+  io::Soup s = soup_of_mesh(test::icosphere(3));
+  const io::Soup copy = s;  // the build takes the positions
   std::vector<float> seen;
   LoadOptions lo;
   lo.progress = [&](float f) {
@@ -198,5 +204,7 @@ TEST(MeshBuild, DirectBuildReportsProgressAndCanBeCancelled) {
   lo.progress = [](float f) { return f < 0.9f; };
   io::Progress stopping(lo);
   Mesh n;
+  s = copy;
   EXPECT_THROW(io::build_connectivity_direct(s, n, stopping), Cancelled);
+  EXPECT_EQ(s.vertices, copy.vertices);  // a stopped build leaves the soup as it was
 }
