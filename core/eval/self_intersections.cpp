@@ -256,9 +256,14 @@ unsigned overlap_mask(const float* lo, const float* hi, const ClusterBoxes& c) {
 
 struct SelfIntersectionFinder::Layout {
   std::vector<int> face_of;                      // finder face k is mesh face face_of[k]
-  std::vector<std::array<int, 3>> corners;       // in finder order
-  // Per face in finder order and per cluster, kept between counts so that a
-  // step does not pay for fresh pages (they were a third of the time).
+  std::vector<int> slot;                         // mesh vertex v is finder vertex slot[v] (Morton order)
+  std::vector<std::array<int, 3>> corners;       // in finder order, as finder vertices
+  // Per finder vertex, per face in finder order and per cluster, kept
+  // between counts so that a step does not pay for fresh pages (they were a
+  // third of the time). The positions are the mesh's in Morton order, so
+  // that a cluster's corners sit together in memory (gathered from the
+  // mesh's order they were a fifth of the narrow phase in cache misses).
+  std::vector<Vec3> points;
   std::vector<char> degenerate;
   std::vector<ClusterBoxes> face_boxes;  // per cluster
   std::vector<detail::FloatBox> cluster_boxes;
@@ -276,26 +281,36 @@ std::size_t SelfIntersectionFinder::count(const Mesh& mesh, std::vector<std::pai
   auto mesh_corners = detail::face_corners(mesh, threads);
   // The layout holds while every finder face still has its mesh face's
   // corners (the corners in finder order are all the state there is).
+  const auto in_slots = [](const std::vector<int>& slot, const std::array<int, 3>& c) {
+    return std::array<int, 3>{slot[c[0]], slot[c[1]], slot[c[2]]};
+  };
   const auto same_faces = [&](const Layout& l) {
-    if (l.corners.size() != mesh_corners.size()) return false;
+    if (l.corners.size() != mesh_corners.size() || l.slot.size() != mesh.n_vertices()) return false;
     for (std::size_t k = 0; k < l.corners.size(); ++k)
-      if (l.corners[k] != mesh_corners[l.face_of[k]]) return false;
+      if (l.corners[k] != in_slots(l.slot, mesh_corners[l.face_of[k]])) return false;
     return true;
   };
   if (!layout_ || !same_faces(*layout_)) {
     // Faces along the vertices' Morton curve (by their first corner on it),
     // so that consecutive faces make compact clusters.
     auto l = std::make_unique<Layout>();
-    l->face_of = detail::faces_along_curve(mesh, mesh_corners);
+    l->face_of = detail::faces_along_curve(mesh, mesh_corners, &l->slot);
     l->corners.resize(l->face_of.size());
-    for (std::size_t k = 0; k < l->face_of.size(); ++k) l->corners[k] = mesh_corners[l->face_of[k]];
+    detail::parallel_chunks(l->face_of.size(), threads, {}, [&](std::size_t b, std::size_t e, int) {
+      for (std::size_t k = b; k < e; ++k) l->corners[k] = in_slots(l->slot, mesh_corners[l->face_of[k]]);
+    });
     layout_ = std::move(l);
   }
   std::vector<std::array<int, 3>>().swap(mesh_corners);  // the layout has them
   Layout& l = *layout_;
   const std::size_t nf = l.corners.size(), nc = (nf + kCluster - 1) / kCluster;
 
-  const Vec3* pts = mesh.points();
+  l.points.resize(mesh.n_vertices());
+  detail::parallel_chunks(l.points.size(), threads, {}, [&](std::size_t b, std::size_t e, int) {
+    const Vec3* p = mesh.points();
+    for (std::size_t v = b; v < e; ++v) l.points[l.slot[v]] = p[v];
+  });
+  const Vec3* pts = l.points.data();
   l.degenerate.resize(nf), l.face_boxes.resize(nc), l.cluster_boxes.resize(nc);
   auto& degenerate = l.degenerate;
   auto& face_boxes = l.face_boxes;

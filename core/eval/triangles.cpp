@@ -31,7 +31,8 @@ std::vector<std::array<int, 3>> face_corners(const Mesh& mesh, int threads) {
   return out;
 }
 
-std::vector<int> faces_along_curve(const Mesh& mesh, const std::vector<std::array<int, 3>>& corners) {
+std::vector<int> faces_along_curve(const Mesh& mesh, const std::vector<std::array<int, 3>>& corners,
+                                   std::vector<int>* slot_out) {
   const int threads = resolve_threads(0);
   const auto order = morton_order(mesh);
   std::vector<int> slot(order.size());
@@ -50,6 +51,7 @@ std::vector<int> faces_along_curve(const Mesh& mesh, const std::vector<std::arra
   for (std::size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
   std::vector<int> out(corners.size());
   for (std::size_t f = 0; f < corners.size(); ++f) out[start[key[f]]++] = static_cast<int>(f);
+  if (slot_out) *slot_out = std::move(slot);
   return out;
 }
 

@@ -45,8 +45,10 @@ std::vector<std::array<int, 3>> face_corners(const Mesh& mesh, int threads = 0);
 
 // The faces in the order of their first corner along the vertices' Morton
 // curve (ties by index): entry k is a face index. Spatial neighbours end up
-// close in memory, which is what the BVH passes are bound by.
-std::vector<int> faces_along_curve(const Mesh& mesh, const std::vector<std::array<int, 3>>& corners);
+// close in memory, which is what the BVH passes are bound by. With `slot`:
+// also each vertex's place on the curve.
+std::vector<int> faces_along_curve(const Mesh& mesh, const std::vector<std::array<int, 3>>& corners,
+                                   std::vector<int>* slot = nullptr);
 std::vector<Triangle> face_triangles(const Mesh& mesh, const std::vector<std::array<int, 3>>& corners);
 
 }  // namespace bmd::detail

@@ -36,5 +36,11 @@ TEST(EvalTriangles, FacesAlongCurveIsTheSortedOrder) {
     const auto order = bmd::detail::faces_along_curve(m, corners);
     ASSERT_EQ(order.size(), m.n_faces());
     EXPECT_EQ(order, sorted_order(m, corners));
+    // And each vertex's place on the curve, when asked for.
+    std::vector<int> slot;
+    EXPECT_EQ(bmd::detail::faces_along_curve(m, corners, &slot), order);
+    const auto curve = bmd::morton_order(m);
+    ASSERT_EQ(slot.size(), curve.size());
+    for (std::size_t i = 0; i < curve.size(); ++i) EXPECT_EQ(slot[curve[i]], static_cast<int>(i));
   }
 }
