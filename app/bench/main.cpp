@@ -280,6 +280,7 @@ int cli_path_child(const std::string& file, int iterations) {
   const double load = ms_since(t0);
   const double v = static_cast<double>(mesh.n_vertices());
   const double heap_loaded = static_cast<double>(g_live.load());
+  const double load_peak = static_cast<double>(g_peak.load());  // the load's own peak, before the filter's
   bmd::BilateralParams p;  // the defaults of `bmd denoise`: sigma_c 1 edge, sigma_s 0.35 edge
   double topo = 0, steps_total = 0, filter_bytes = 0, topology_bytes = 0;
   std::string steps;
@@ -311,9 +312,9 @@ int cli_path_child(const std::string& file, int iterations) {
   // the filter's topology and workspace, and the heap's peak.
   std::printf("V=%zu load_ms=%.0f topology_ms=%.0f steps_ms=%s steps_total_ms=%.0f save_ms=%.0f "
               "mesh_bytes_per_vertex=%.0f topology_bytes_per_vertex=%.0f workspace_bytes_per_vertex=%.0f "
-              "heap_peak_bytes_per_vertex=%.0f",
+              "load_heap_peak_bytes_per_vertex=%.0f heap_peak_bytes_per_vertex=%.0f",
               mesh.n_vertices(), load, topo, steps.c_str(), steps_total, save, heap_loaded / v, topology_bytes / v,
-              filter_bytes / v, static_cast<double>(g_peak.load()) / v);
+              filter_bytes / v, load_peak / v, static_cast<double>(g_peak.load()) / v);
   std::fflush(stdout);
   return 0;
 }
