@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <string>
 
 namespace bmd::detail {
@@ -32,11 +33,14 @@ void bounds(const RTCBoundsFunctionArguments* args) {
 }
 
 // Embree reports each overlapping pair of one scene twice, as (i, j) and
-// (j, i). Both orders are kept per thread and tallied (count and an xor of
-// hashed pairs); only i < j is used when the tallies agree, else the union.
+// (j, i). Both orders are tallied per thread (count and an xor of hashed
+// pairs) and i < j is kept; only when the tallies disagree is the query run
+// again keeping both orders, for their union. (Keeping both every time held
+// twice the pairs, 170 MB and more at 8.9M vertices, at the count's peak.)
 struct Found {
   std::vector<std::pair<int, int>> lo, hi;  // reported as i < j, and as i > j (stored swapped)
   std::uint64_t lo_hash = 0, hi_hash = 0;
+  std::size_t n_hi = 0;  // i > j reports, kept or not
 };
 
 std::uint64_t mix(int a, int b) {
@@ -53,15 +57,24 @@ std::uint64_t mix(int a, int b) {
 // reports at a time, and shared counters would bounce between the cores.
 using PerThread = tbb::enumerable_thread_specific<Found>;
 
+// One collision query's reports, per thread, and whether it keeps the i > j
+// ones too (the second run).
+struct Collide {
+  PerThread found;
+  bool keep_hi = false;
+};
+
 void collided(void* user, RTCCollision* c, unsigned int n) {
-  Found& f = static_cast<PerThread*>(user)->local();
+  auto* run = static_cast<Collide*>(user);
+  Found& f = run->found.local();
   for (unsigned int i = 0; i < n; ++i) {
     const int a = static_cast<int>(c[i].primID0), b = static_cast<int>(c[i].primID1);
     if (a < b) {
       f.lo.emplace_back(a, b);
       f.lo_hash ^= mix(a, b);
     } else if (b < a) {
-      f.hi.emplace_back(b, a);
+      if (run->keep_hi) f.hi.emplace_back(b, a);
+      ++f.n_hi;
       f.hi_hash ^= mix(b, a);
     }
   }
@@ -95,21 +108,33 @@ std::vector<std::pair<int, int>> overlapping_box_pairs(const std::vector<FloatBo
   rtcReleaseGeometry(g);
   // Embree builds and collides with TBB; the arena holds it to our count.
   tbb::task_arena arena(resolve_threads(threads));
-  PerThread found;
+  auto run = std::make_unique<Collide>();
   arena.execute([&] {
     rtcCommitScene(rt.scene);
-    rtcCollide(rt.scene, rt.scene, collided, &found);
+    rtcCollide(rt.scene, rt.scene, collided, run.get());
   });
   if (rtcGetDeviceError(rt.device) != RTC_ERROR_NONE) throw InvalidMesh("Embree could not search the boxes");
+  const auto tally = [](const PerThread& found) {
+    std::size_t n_lo = 0, n_hi = 0;
+    std::uint64_t lo_hash = 0, hi_hash = 0;
+    for (const Found& f : found) n_lo += f.lo.size(), n_hi += f.n_hi, lo_hash ^= f.lo_hash, hi_hash ^= f.hi_hash;
+    return n_lo == n_hi && lo_hash == hi_hash;
+  };
+  const bool symmetric = tally(run->found);
+  if (!symmetric) {
+    run = std::make_unique<Collide>();
+    run->keep_hi = true;
+    arena.execute([&] { rtcCollide(rt.scene, rt.scene, collided, run.get()); });
+    if (rtcGetDeviceError(rt.device) != RTC_ERROR_NONE) throw InvalidMesh("Embree could not search the boxes");
+  }
+  const PerThread& found = run->found;
   std::size_t n_lo = 0, n_hi = 0;
-  std::uint64_t lo_hash = 0, hi_hash = 0;
-  for (const Found& f : found) n_lo += f.lo.size(), n_hi += f.hi.size(), lo_hash ^= f.lo_hash, hi_hash ^= f.hi_hash;
-  const bool symmetric = n_lo == n_hi && lo_hash == hi_hash;
+  for (const Found& f : found) n_lo += f.lo.size(), n_hi += f.hi.size();
   std::vector<std::pair<int, int>> out;
-  out.reserve(symmetric ? n_lo : n_lo + n_hi);
+  out.reserve(n_lo + n_hi);
   for (const Found& f : found) {
     out.insert(out.end(), f.lo.begin(), f.lo.end());
-    if (!symmetric) out.insert(out.end(), f.hi.begin(), f.hi.end());
+    out.insert(out.end(), f.hi.begin(), f.hi.end());  // empty unless the second run kept them
   }
   if (!symmetric) {
     std::sort(out.begin(), out.end());

@@ -37,6 +37,7 @@ set(BMD_CORE_TESTS
   test_eval_angle
   test_eval_self_intersections
   test_eval_triangles
+  test_eval_box_pairs
   test_eval_probe
   test_eval_stop_rule
   test_eval_record
