@@ -7,8 +7,7 @@
 // How: the programs link mimalloc (Debian's libmimalloc2.0), which then serves
 // malloc and operator new for the whole process, and ask it for large OS pages
 // (under the kernel's `madvise` THP mode it advises its segments with
-// MADV_HUGEPAGE, except those of 1 GiB or more, which the executable's own
-// mmap advises: huge_pages.cpp). Nothing restarts and nothing is passed on to children.
+// MADV_HUGEPAGE). Nothing restarts and nothing is passed on to children.
 // BMD_HUGE_PAGES=0 keeps 4 KiB pages. Sanitizer builds keep the sanitizer's
 // allocator and do nothing here.
 #pragma once
@@ -27,7 +26,6 @@ struct HeapInfo {
   bool mimalloc = false;     // malloc is mimalloc's in this process
   bool large_pages = false;  // and it was asked for large OS pages
   bool advised = false;      // a fresh 32 MiB block sits in a mapping advised for huge pages
-  bool advised_big = false;  // and so does a fresh 1.25 GiB one (mimalloc alone leaves it on 4 KiB pages)
   std::string thp_mode;      // /sys/kernel/mm/transparent_hugepage/enabled, e.g. "always [madvise] never"
 };
 HeapInfo heap_info();

@@ -1,7 +1,6 @@
-// The programs' heap: mimalloc serves malloc, and its large blocks, those of
-// 1 GiB and more too, are advised for huge pages unless BMD_HUGE_PAGES=0. Run
-// through a probe program so each case starts a fresh process (the option is
-// process-wide).
+// The programs' heap: mimalloc serves malloc, and its large blocks are advised
+// for huge pages unless BMD_HUGE_PAGES=0. Run through a probe program so each
+// case starts a fresh process (the option is process-wide).
 #include "huge_pages.h"
 
 #include <gtest/gtest.h>
@@ -33,21 +32,19 @@ bool thp_advisable() {
 #ifdef BMD_HAVE_MIMALLOC
 
 TEST(HugePages, MallocIsMimallocWithLargePages) {
-  EXPECT_EQ(probe(""), thp_advisable() ? "mimalloc=1 large_pages=1 advised=1 advised_big=1\n"
-                                       : "mimalloc=1 large_pages=1 advised=0 advised_big=0\n");
+  EXPECT_EQ(probe(""), thp_advisable() ? "mimalloc=1 large_pages=1 advised=1\n"
+                                       : "mimalloc=1 large_pages=1 advised=0\n");
 }
 
 TEST(HugePages, OptOutKeepsSmallPages) {
-  EXPECT_EQ(probe("BMD_HUGE_PAGES=0"), "mimalloc=1 large_pages=0 advised=0 advised_big=0\n");
+  EXPECT_EQ(probe("BMD_HUGE_PAGES=0"), "mimalloc=1 large_pages=0 advised=0\n");
 }
 
 TEST(HugePages, AdvisedInThisProcessToo) {
   if (!thp_advisable()) GTEST_SKIP() << "the kernel's THP mode takes no advice";
   if (std::getenv("BMD_HUGE_PAGES")) GTEST_SKIP() << "BMD_HUGE_PAGES is set in the test's environment";
   ASSERT_TRUE(bmd::app::use_huge_pages());
-  const bmd::app::HeapInfo h = bmd::app::heap_info();
-  EXPECT_TRUE(h.advised);
-  EXPECT_TRUE(h.advised_big);  // mimalloc alone leaves blocks of 1 GiB and more unadvised
+  EXPECT_TRUE(bmd::app::heap_info().advised);
 }
 
 #else
