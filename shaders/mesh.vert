@@ -1,5 +1,6 @@
 #version 330 core
-// Per-vertex data arrive as plain float arrays (see renderer.cpp).
+// Per-vertex data: float positions and normals, colours as RGBA8 and the
+// highlight as a byte, both normalised to floats by GL (see renderer.cpp).
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec3 a_color;

@@ -3,7 +3,7 @@
 # sanitizer's allocator; and the termination-signal handler that removes
 # unfinished temporary files (signals.h, whose inline part names bmd_core's
 # AtomicFile; signals.cpp itself needs nothing from bmd_core).
-add_library(bmd_app_common STATIC huge_pages.cpp signals.cpp)
+add_library(bmd_app_common STATIC huge_pages.cpp heap_trim.cpp signals.cpp)
 target_include_directories(bmd_app_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                           PRIVATE ${PROJECT_SOURCE_DIR})  # "core/atomic_file.h"
 if(NOT BMD_SANITIZE)

@@ -53,7 +53,7 @@ target_compile_definitions(bmd_viewer_lib
   PRIVATE BMD_DEFAULT_MESH="${PROJECT_SOURCE_DIR}/assets/fandisk-noisy.obj" BMD_VERSION="${BMD_VERSION}")
 target_link_libraries(bmd_viewer_lib PUBLIC
   bmd_core bmd::glfw bmd::imgui bmd::glm bmd::epoxy Threads::Threads
-  PRIVATE bmd::stb bmd::embree bmd::meshoptimizer bmd::zlib)
+  PRIVATE bmd::stb bmd::embree bmd::meshoptimizer bmd::zlib bmd_app_common)
 target_compile_features(bmd_viewer_lib PUBLIC cxx_std_20)
 
 add_executable(bmd-studio main.cpp)

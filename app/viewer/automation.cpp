@@ -3,6 +3,8 @@
 // the --benchmark figures.
 #include "viewer.h"
 
+#include "heap_trim.h"
+
 #include "memory_use.h"
 #include "state_dump.h"
 
@@ -320,6 +322,38 @@ void process_memory(const char* when, std::size_t vertices) {
 //   3 frames while the camera turns (the proxy), 4 the same without the proxy,
 //   5 frames with the camera still (the full mesh)
 //   6 one filter step to the frame that shows it, then picks on the rebuilt BVH
+std::vector<BufferBytes> Viewer::buffers() const {
+  std::vector<BufferBytes> out = s_.doc.buffers();
+  for (BufferBytes& b : renderer_->buffers()) out.push_back(std::move(b));
+  // The BVHs by scene, not by pane: panes showing the same positions share one.
+  for (std::size_t i = 0; i < pickers_.size(); ++i)
+    out.push_back({"pick_bvh_" + std::to_string(i + 1), pickers_[i].bytes()});
+  auto vec = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  out.push_back({"view_colours_a", vec(s_.scene.before_rgb)});
+  out.push_back({"view_colours_b", vec(s_.scene.after_rgb)});
+  out.push_back({"view_highlight", vec(s_.scene.highlight)});
+  return out;
+}
+
+// Every buffer the viewer holds (Viewer::buffers), their sum, what the
+// process held before the load (libraries, GL context, fonts), what the
+// allocator kept of freed memory (what a collection now gives back) and the
+// rest of the resident set, unaccounted.
+void Viewer::account_memory(const std::string& prefix, std::size_t nv) {
+  long long sum = 0;
+  for (const BufferBytes& buf : buffers()) {
+    memory_figure(prefix + buf.name, (long long)buf.bytes, nv);
+    sum += (long long)buf.bytes;
+  }
+  memory_figure(prefix + "sum", sum, nv);
+  memory_figure(prefix + "process_before_load", (long long)benchmark_.rss_before_load, nv);
+  const std::size_t before = sample_memory().rss;
+  app::release_freed_memory();
+  const std::size_t after = sample_memory().rss;
+  memory_figure(prefix + "allocator_retained", (long long)before - (long long)after, nv);
+  memory_figure(prefix + "unaccounted", (long long)after - sum - (long long)benchmark_.rss_before_load, nv);
+}
+
 void Viewer::benchmark_after_frame() {
   using clock = std::chrono::steady_clock;
   constexpr int kFrames = 12, kPicks = 400;
@@ -350,7 +384,7 @@ void Viewer::benchmark_after_frame() {
       {
         const std::size_t nv = s_.doc.current().n_vertices();
         for (const PhaseMemory& m : b.load_memory) memory_figure("load_" + m.phase, m.rss_delta, nv);
-        for (const BufferBytes& buf : s_.doc.buffers()) memory_figure("buf_" + buf.name, (long long)buf.bytes, nv);
+        account_memory("buf_", nv);
         process_memory("first_frame", nv);
         b.rss_mark = sample_memory().rss;
       }
@@ -358,9 +392,9 @@ void Viewer::benchmark_after_frame() {
       b.t0 = clock::now();
       return;
     case 1: {
-      if (draw_indices_.valid() || !pickers_[int(slot)].ready(pick_key(slot))) return;
+      if (draw_indices_.valid() || !picker(slot).ready(pick_key(slot))) return;
       figure("draw_order_and_proxy_ms", b.last_indices_ms);
-      figure("pick_bvh_build_ms", pickers_[int(slot)].last_update_ms());
+      figure("pick_bvh_build_ms", picker(slot).last_update_ms());
       figure("ready_after_first_frame_ms", ms_since(b.t0));
       // The draw order, the proxy and the BVH (and whatever the GL driver
       // keeps for the uploads): all that came after the first frame.
@@ -420,13 +454,12 @@ void Viewer::benchmark_after_frame() {
       const glm::vec2 mid(rect.x + rect.w / 2, rect.y + rect.h / 2);
       pick_at(mid);  // brings the BVH to the new positions first
       figure("first_pick_after_step_ms", ms_since(t0));
-      std::printf("pick_update=%s %.1f ms\n", pickers_[int(slot)].last_update_positions_only() ? "positions" : "new geometry",
-                  pickers_[int(slot)].last_update_ms());
+      std::printf("pick_update=%s %.1f ms\n", picker(slot).last_update_positions_only() ? "positions" : "new geometry",
+                  picker(slot).last_update_ms());
       run_picks("picks_per_s_after_step");
       // The step's own meshes, neighbour lists, history entry and the BVH's new positions.
       memory_since("first_step", b.rss_mark, s_.doc.current().n_vertices());
-      for (const BufferBytes& buf : s_.doc.buffers())
-        memory_figure("after_step_buf_" + buf.name, (long long)buf.bytes, s_.doc.current().n_vertices());
+      account_memory("after_step_buf_", s_.doc.current().n_vertices());
       std::printf("history_bytes_per_vertex=%.1f\n",
                   double(s_.doc.history_bytes()) / double(std::max<std::size_t>(s_.doc.current().n_vertices(), 1)));
       process_memory("end", s_.doc.current().n_vertices());

@@ -29,6 +29,35 @@ void colorize_symmetric(std::span<const float> values, float range, std::vector<
   for (std::size_t i = 0; i < values.size(); ++i) diverging_color(values[i] * inv, &rgb_out[3 * i]);
 }
 
+namespace {
+
+void put_rgba8(const float rgb[3], std::uint8_t* out) {
+  for (int k = 0; k < 3; ++k) out[k] = std::uint8_t(std::lround(std::clamp(rgb[k], 0.f, 1.f) * 255.f));
+  out[3] = 255;
+}
+
+}  // namespace
+
+void colorize_symmetric(std::span<const float> values, float range, std::vector<std::uint8_t>& rgba_out) {
+  rgba_out.resize(values.size() * 4);
+  const float inv = range > 0 ? 1.f / range : 0.f;
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    float c[3];
+    diverging_color(values[i] * inv, c);
+    put_rgba8(c, &rgba_out[4 * i]);
+  }
+}
+
+void colorize_sequential(std::span<const float> values, float range, std::vector<std::uint8_t>& rgba_out) {
+  rgba_out.resize(values.size() * 4);
+  const float inv = range > 0 ? 1.f / range : 0.f;
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    float c[3] = {0.5f, 0.5f, 0.5f};
+    if (!std::isnan(values[i])) viridis_color(values[i] * inv, c);
+    put_rgba8(c, &rgba_out[4 * i]);
+  }
+}
+
 float abs_percentile(std::span<const float> values, float percent) {
   std::vector<float> a;
   a.reserve(values.size());

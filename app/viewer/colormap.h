@@ -1,6 +1,7 @@
 // Colour maps for per-vertex overlays.
 #pragma once
 
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -17,6 +18,11 @@ void colorize_symmetric(std::span<const float> values, float range, std::vector<
 void viridis_color(float t, float rgb[3]);
 // Maps values to RGB with [0, range] over viridis; NaN values get grey.
 void colorize_sequential(std::span<const float> values, float range, std::vector<float>& rgb_out);
+
+// The same as 8-bit RGBA (4 bytes per value, alpha 255): what the GL vertex
+// buffers hold, a third of the floats' memory for the same 8-bit image.
+void colorize_symmetric(std::span<const float> values, float range, std::vector<std::uint8_t>& rgba_out);
+void colorize_sequential(std::span<const float> values, float range, std::vector<std::uint8_t>& rgba_out);
 
 // The p-th percentile (0..100) of |values|; 0 for an empty input.
 float abs_percentile(std::span<const float> values, float percent);

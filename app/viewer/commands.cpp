@@ -7,6 +7,8 @@
 #include "command_line.h"
 #include "state_dump.h"
 
+#include "heap_trim.h"
+
 #include "core/errors.h"
 
 #include <GLFW/glfw3.h>
@@ -43,6 +45,9 @@ void Viewer::poll_job() {
     w.job_finished = true;
     std::unique_ptr<Job> job = std::move(w.job);
     job->join();
+    // What the job freed (a load's temporaries, a step's old arrays) back to
+    // the OS, from this thread's heap too, where its results were adopted.
+    if (job->kind() == Job::Kind::Load || job->kind() == Job::Kind::Step) app::release_freed_memory();
     if (!job->error.empty()) {
       w.playing = false;
       w.run_remaining = 0;
@@ -202,6 +207,7 @@ void Viewer::start_load(const std::filesystem::path& path) {
   s_.work.playing = false;
   s_.work.run_remaining = 0;
   s_.work.job.reset();  // a running step is cancelled: its result is for the old mesh
+  if (benchmark_.rss_before_load == 0) benchmark_.rss_before_load = sample_memory().rss;
   s_.work.job = Job::load(path);
   s_.work.job_started = glfwGetTime();
   set_status("Loading " + path.string() + " ...");
@@ -275,8 +281,14 @@ bool Viewer::start_step(bool automatic) {
     set_status("Cannot step: " + why, true);
     return false;
   }
+  // The filter's candidate lists (about 120 bytes per vertex) pay off over
+  // a run of steps; on a big mesh a single step searches afresh, which is
+  // also faster for that one step (bilateral.h, lists_pay_off).
+  const bool more_steps_follow = s_.doc.original().n_vertices() <= kListsAlwaysUpTo || s_.work.playing ||
+                                 lists_pay_off(s_.work.run_remaining + 1);
   s_.work.job = Job::step(s_.doc.work_mesh(), positions(s_.doc.current()), s_.doc.shared_topology(), s_.doc.stepper(),
-                          s_.doc.method(), s_.doc.iteration() + 1, s_.doc.active(), judge_context());
+                          s_.doc.method(), s_.doc.iteration() + 1, s_.doc.active(), judge_context(),
+                          more_steps_follow);
   s_.work.job_started = glfwGetTime();
   return true;
 }
@@ -379,7 +391,7 @@ void Viewer::recolor() {
 
 // After a step only its pane changed: its colours alone are redone and uploaded.
 void Viewer::recolor_slot(Slot s) {
-  std::vector<float>& rgb = s == Slot::Before ? s_.scene.before_rgb : s_.scene.after_rgb;
+  std::vector<std::uint8_t>& rgb = s == Slot::Before ? s_.scene.before_rgb : s_.scene.after_rgb;
   const Pane& p = s_.doc.pane(s);
   const Mesh& mesh = *p.current;
   // Per-vertex values in slot order, for the overlays that are not the curvature.
@@ -389,7 +401,7 @@ void Viewer::recolor_slot(Slot s) {
     return slots;
   };
   switch (s_.view.overlay) {
-    case OverlayKind::Curvature: colorize_symmetric(p.arrays.curvature, s_.view.curvature_range, rgb); break;
+    case OverlayKind::Curvature: colorize_symmetric(p.arrays->curvature, s_.view.curvature_range, rgb); break;
     case OverlayKind::NormalError: {
       // Judged per face; shown per vertex as the mean over its faces (the
       // renderer's colours are per vertex). Grey until judged.

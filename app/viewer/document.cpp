@@ -14,9 +14,9 @@ namespace bmd::viewer {
 void Document::adopt(LoadResult&& r) {
   original_ = std::move(r.mesh);
   topology_ = std::move(r.topology);
-  triangles_ = std::move(r.triangles);
+  triangles_ = std::make_shared<const std::vector<std::uint32_t>>(std::move(r.triangles));
   slot_of_ = slots_of_vertices(*topology_);
-  loaded_arrays_ = std::move(r.arrays);
+  loaded_arrays_ = std::make_shared<VertexArrays>(std::move(r.arrays));
   report_ = std::move(r.report);
   std::error_code ec;
   path_ = std::filesystem::absolute(r.path, ec);
@@ -157,7 +157,7 @@ void Document::apply_step_geometry(Slot s, StepResult&& r) {
     const std::vector<Vec3> before = std::move(r.before);  // freed once packed
     PackedArray positions = r.before_packed.words > 0 ? std::move(r.before_packed)
                                                       : pack_doubles(coordinates(before), coordinates(*r.mesh));
-    Snapshot e{std::move(positions), pack_floats(p.arrays.curvature), p.iteration, p.steps, p.last_stats};
+    Snapshot e{std::move(positions), pack_floats(p.arrays->curvature), p.iteration, p.steps, p.last_stats};
     p.redo.clear();
     p.undo.push_back(std::move(e));
     enforce_budget(p);
@@ -169,8 +169,12 @@ void Document::apply_step_geometry(Slot s, StepResult&& r) {
   // (The mesh as loaded is never a work mesh: the next step copies it.)
   p.work = p.current == original_ ? nullptr : std::move(p.current);
   p.current = std::move(r.mesh);
-  p.arrays.positions = std::move(r.arrays.positions);
-  p.arrays.normals = std::move(r.arrays.normals);
+  // Arrays of its own; the old curvature stays until the step's arrives.
+  auto arrays = std::make_shared<VertexArrays>();
+  arrays->positions = std::move(r.arrays.positions);
+  arrays->normals = std::move(r.arrays.normals);
+  arrays->curvature = p.arrays->curvature;
+  p.arrays = std::move(arrays);
   p.last_stats = r.stats;
   ++p.iteration;
   p.positions_hash = r.positions_hash;
@@ -178,7 +182,11 @@ void Document::apply_step_geometry(Slot s, StepResult&& r) {
 }
 
 void Document::apply_step_curvature(Slot s, std::vector<float>&& curvature) {
-  panes_[int(s)].arrays.curvature = std::move(curvature);
+  Pane& p = panes_[int(s)];
+  // The step's arrays are the pane's own unless it was reset or swapped
+  // meanwhile (the frame loop refuses both while a step runs).
+  if (p.arrays == loaded_arrays_ || p.arrays == panes_[1 - int(s)].arrays) p.arrays = std::make_shared<VertexArrays>(*p.arrays);
+  p.arrays->curvature = std::move(curvature);
   changes_.curvature[int(s)] = true;
 }
 
@@ -194,12 +202,14 @@ bool Document::last_step_too_large() const {
 Snapshot Document::restore(Slot s, Snapshot&& snap) {
   Pane& p = panes_[int(s)];
   // The entry that leads back: the same positions delta, the pane's present curvature.
-  Snapshot back{std::move(snap.positions), pack_floats(p.arrays.curvature), p.iteration, p.steps, p.last_stats};
+  Snapshot back{std::move(snap.positions), pack_floats(p.arrays->curvature), p.iteration, p.steps, p.last_stats};
   const std::span<const double> now = coordinates(*p.current);
   Mesh& m = writable_current(p);
   unpack_doubles(back.positions, now, writable_coordinates(m));  // in place when `now` is m's own
-  compute_arrays(m, p.arrays, false, topology_.get(), NormalSource::Mesh);
-  p.arrays.curvature = unpack_curvature(snap.curvature);
+  auto arrays = std::make_shared<VertexArrays>();
+  compute_arrays(m, *arrays, false, topology_.get(), NormalSource::Mesh);
+  arrays->curvature = unpack_curvature(snap.curvature);
+  p.arrays = std::move(arrays);
   p.iteration = snap.iteration;
   p.steps = std::move(snap.steps);
   p.last_stats = snap.stats;
@@ -232,7 +242,7 @@ bool Document::reset() {
   Pane& p = active_pane();
   if (!has_mesh_ || (p.iteration == 0 && p.positions_hash == bmd::positions_hash(*original_))) return false;
   p.redo.clear();
-  p.undo.push_back({pack_doubles(coordinates(*p.current), coordinates(*original_)), pack_floats(p.arrays.curvature),
+  p.undo.push_back({pack_doubles(coordinates(*p.current), coordinates(*original_)), pack_floats(p.arrays->curvature),
                     p.iteration, p.steps, p.last_stats});
   enforce_budget(p);
   // The pane shows the loaded mesh itself again; its own mesh is kept for the next step.
@@ -340,6 +350,11 @@ std::vector<IterationRecord> Document::records(Slot s) const {
 std::vector<BufferBytes> Document::buffers() const {
   auto vec = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   auto arrays = [&](const VertexArrays& a) { return vec(a.positions) + vec(a.normals) + vec(a.curvature); };
+  // Arrays shared with the loaded ones (or A's) are counted there.
+  auto own_arrays = [&](int i) {
+    const auto& a = panes_[i].arrays;
+    return a == loaded_arrays_ || (i == 1 && a == panes_[0].arrays) ? std::size_t(0) : arrays(*a);
+  };
   std::vector<BufferBytes> out;
   out.push_back({"mesh_as_loaded", mesh_bytes(*original_)});
   const char* names[2] = {"a", "b"};
@@ -349,16 +364,17 @@ std::vector<BufferBytes> Document::buffers() const {
     // A pane that still shows the loaded mesh holds no mesh of its own.
     out.push_back({"pane_" + n + "_mesh", p.current && p.current != original_ ? mesh_bytes(*p.current) : 0});
     out.push_back({"pane_" + n + "_work_mesh", p.work ? mesh_bytes(*p.work) : 0});
-    out.push_back({"pane_" + n + "_render_arrays", arrays(p.arrays)});
+    out.push_back({"pane_" + n + "_render_arrays", own_arrays(i)});
     std::size_t h = 0;
     for (const auto& e : p.undo) h += e.bytes();
     for (const auto& e : p.redo) h += e.bytes();
     out.push_back({"pane_" + n + "_history", h});
     out.push_back({"pane_" + n + "_judge_overlays", vec(p.intersecting_faces) + vec(p.face_error_deg)});
+    out.push_back({"pane_" + n + "_filter_workspace", p.stepper ? p.stepper->bytes() : 0});
   }
-  out.push_back({"loaded_render_arrays", arrays(loaded_arrays_)});
+  out.push_back({"loaded_render_arrays", arrays(*loaded_arrays_)});
   out.push_back({"topology", topology_ ? topology_bytes(*topology_) : 0});
-  out.push_back({"pick_triangles", vec(triangles_)});
+  out.push_back({"pick_triangles", vec(*triangles_)});
   out.push_back({"slot_of_vertex", vec(slot_of_)});
   return out;
 }

@@ -31,6 +31,11 @@
 
 namespace bmd::viewer {
 
+// Up to this many vertices the filter keeps its candidate lists after every
+// step (at most ~240 MB); above, only for Play and for Run N of 8 steps or
+// more, where they pay for themselves.
+inline constexpr std::size_t kListsAlwaysUpTo = 2'000'000;
+
 // One history entry: enough to restore a step instantly (no recomputation of
 // the curvature, which is the slow part), packed losslessly
 // (history_codec.h). The positions are the XOR of the entry's double bits
@@ -82,7 +87,9 @@ struct Pane {
   std::shared_ptr<Mesh> current = std::make_shared<Mesh>();  // may be the document's original: read only then
   std::shared_ptr<Mesh> work;  // the next step's mesh (never the original); only a job touches it
   std::shared_ptr<MethodStepper> stepper;   // the methods' cached state, kept across steps
-  VertexArrays arrays;
+  // Shared like the meshes: the loaded mesh's arrays until the pane steps or
+  // restores an entry (then its own, never written once shared).
+  std::shared_ptr<VertexArrays> arrays = std::make_shared<VertexArrays>();
   int iteration = 0;
   std::deque<Snapshot> undo;
   std::vector<Snapshot> redo;
@@ -117,7 +124,9 @@ class Document {
   const Mesh& original() const { return *original_; }
   // Whether pane `s` still shows the very mesh as loaded (shared, no copy of its own).
   bool shares_original(Slot s) const { return panes_[int(s)].current == original_; }
-  const std::vector<std::uint32_t>& triangles() const { return triangles_; }
+  const std::vector<std::uint32_t>& triangles() const { return *triangles_; }
+  // The same, for the picking BVH to read in place and keep alive.
+  std::shared_ptr<const std::vector<std::uint32_t>> shared_triangles() const { return triangles_; }
   const MeshTopology& topology() const { return *topology_; }
   int slot_of(int vertex) const { return slot_of_[std::size_t(vertex)]; }
   double mean_edge() const { return mean_edge_; }
@@ -132,7 +141,10 @@ class Document {
   const Pane& pane() const { return panes_[int(active_)]; }
   const Mesh& mesh(Slot s) const { return *panes_[int(s)].current; }
   const Mesh& current() const { return *pane().current; }
-  const VertexArrays& arrays(Slot s) const { return panes_[int(s)].arrays; }
+  const VertexArrays& arrays(Slot s) const { return *panes_[int(s)].arrays; }
+  // The same, to keep alive off the frame loop (the draw order's job); the
+  // two panes' are the same object while both show the mesh as loaded.
+  std::shared_ptr<const VertexArrays> shared_arrays(Slot s) const { return panes_[int(s)].arrays; }
   const VertexArrays& before() const { return arrays(Slot::Before); }
   const VertexArrays& after() const { return arrays(Slot::After); }
   // The panes trade places (method, parameters, result, history); the
@@ -250,9 +262,10 @@ class Document {
   Pane panes_[2];
   Slot active_ = Slot::After;
   std::shared_ptr<const MeshTopology> topology_;  // adjacency of the loaded mesh, shared by all steps
-  std::vector<std::uint32_t> triangles_;  // mesh vertex indices, for picking
+  std::shared_ptr<const std::vector<std::uint32_t>> triangles_ =
+      std::make_shared<const std::vector<std::uint32_t>>();  // mesh vertex indices, for picking
   std::vector<int> slot_of_;              // mesh vertex -> slot of the render arrays
-  VertexArrays loaded_arrays_;            // of the mesh as loaded (Reset)
+  std::shared_ptr<VertexArrays> loaded_arrays_ = std::make_shared<VertexArrays>();  // of the mesh as loaded (Reset), shared
   double mean_edge_ = 0;
   double volume0_ = 0;
   Vec3 bbox_min_{0, 0, 0}, bbox_max_{0, 0, 0};

@@ -56,19 +56,42 @@ PickKey Viewer::pick_key(Slot slot) const {
 }
 
 std::optional<Hit> Viewer::pick_ray(Slot slot, const Ray& ray) {
-  return pickers_[int(slot)].pick(s_.doc.mesh(slot), s_.doc.triangles(), pick_key(slot), ray);
+  return picker(slot).pick(s_.doc.mesh(slot), s_.doc.shared_triangles(), pick_key(slot), ray);
+}
+
+bool Viewer::pick_key_on_screen(const PickScene& scene) const {
+  const std::size_t views = view_rects(view_area_fb()).size();
+  for (std::size_t i = 0; i < views; ++i)
+    if (scene.holds(pick_key(view_slot(i)))) return true;
+  return false;
+}
+
+// Panes that show the same positions (both as loaded, after a load or a
+// Reset) share one BVH: a BVH is about 110 bytes per vertex. Otherwise a
+// scene that no view on screen needs is rebuilt for the pane.
+PickScene& Viewer::picker(Slot slot) {
+  const PickKey key = pick_key(slot);
+  for (PickScene& p : pickers_)
+    if (p.holds(key)) return p;
+  for (PickScene& p : pickers_)
+    if (!pick_key_on_screen(p)) return p;
+  return pickers_[int(slot)];
 }
 
 // Idle: bring the BVHs of the panes on screen up to date on their own thread
-// (after a load or a step), so the next pick does not
-// wait. Not while a job runs: it has the CPU.
+// (after a load or a step), so the next pick does not wait, and free a BVH
+// no view on screen shows (the split view turned off; a pane that stepped
+// away from the positions the other still shows keeps its own). Not while
+// a job runs: it has the CPU.
 void Viewer::prewarm_picking() {
   if (!s_.doc.has_mesh() || s_.work.job) return;
   auto rects = view_rects(view_area_fb());
   for (std::size_t i = 0; i < rects.size(); ++i) {
     const Slot slot = view_slot(i);
-    pickers_[int(slot)].update(s_.doc.mesh(slot), s_.doc.triangles(), pick_key(slot));
+    picker(slot).update(s_.doc.mesh(slot), s_.doc.shared_triangles(), pick_key(slot));
   }
+  for (PickScene& p : pickers_)
+    if (!pick_key_on_screen(p)) p.release_if_idle();
 }
 
 bool Viewer::camera_moving() const {
@@ -247,9 +270,9 @@ void Viewer::commit_pick() {
 }
 
 void Viewer::set_highlight(const std::vector<int>& vertices) {
-  s_.scene.highlight.assign(s_.doc.current().n_vertices(), 0.f);
+  s_.scene.highlight.assign(s_.doc.current().n_vertices(), 0);
   for (int v : vertices)
-    if (v >= 0 && std::size_t(v) < s_.scene.highlight.size()) s_.scene.highlight[std::size_t(s_.doc.slot_of(v))] = 1.f;
+    if (v >= 0 && std::size_t(v) < s_.scene.highlight.size()) s_.scene.highlight[std::size_t(s_.doc.slot_of(v))] = 255;
   s_.pick.highlight_on = !vertices.empty();
   s_.scene.dirty_highlight = true;
 }

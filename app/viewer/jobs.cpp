@@ -4,6 +4,8 @@
 
 #include "memory_use.h"
 
+#include "heap_trim.h"
+
 #include "core/errors.h"
 
 #include <GLFW/glfw3.h>  // glfwPostEmptyEvent (GLFW_INCLUDE_NONE is set by CMake)
@@ -78,6 +80,11 @@ std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
     ledger.mark("render_arrays");
     check();
     j->progress_ = 1.f;
+    // The reading's temporaries (file bytes, soup, the build's corner
+    // lists: about 200 bytes per vertex) go back to the OS; the viewer
+    // never needs that much again.
+    app::release_freed_memory();
+    ledger.mark("freed");
     r.memory = ledger.phases();
     j->load_result = std::move(r);
   });
@@ -87,7 +94,7 @@ std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
 std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> start,
                                std::shared_ptr<const MeshTopology> topology, std::shared_ptr<MethodStepper> stepper,
                                const MethodParams& params, int target_iteration, Slot pane,
-                               std::shared_ptr<const JudgeContext> judge_ctx) {
+                               std::shared_ptr<const JudgeContext> judge_ctx, bool more_steps_follow) {
   std::unique_ptr<Job> job(new Job(Kind::Step, std::string(pane == Slot::Before ? "A" : "B") + ": " +
                                                    method_cli_name(params.kind) + " step to iteration " +
                                                    std::to_string(target_iteration)));
@@ -95,11 +102,11 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> sta
   Job* j = job.get();
   j->run([j, work = std::move(work), start = std::move(start), topo = std::move(topology),
           stepper = std::move(stepper), params, judge_ctx = std::move(judge_ctx),
-          target_iteration]() mutable {
+          target_iteration, more_steps_follow]() mutable {
     StepResult r;
     set_positions(*work, start);
     const auto t0 = std::chrono::steady_clock::now();
-    r.stats = stepper->step(*work, params, j->progress_fn());
+    r.stats = stepper->step(*work, params, j->progress_fn(), more_steps_follow);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     r.params = params;
     compute_arrays(*work, r.arrays, false, topo.get());

@@ -70,7 +70,7 @@ class Job {
                                    std::shared_ptr<const MeshTopology> topology,
                                    std::shared_ptr<MethodStepper> stepper, const MethodParams& params,
                                    int target_iteration, Slot pane = Slot::After,
-                                   std::shared_ptr<const JudgeContext> judge = nullptr);
+                                   std::shared_ptr<const JudgeContext> judge = nullptr, bool more_steps_follow = true);
   // Loads a reference mesh and builds its evaluator (BVH) against `current`
   // (for the notes: other connectivity, other units).
   static std::unique_ptr<Job> reference(const std::filesystem::path& path, std::shared_ptr<const Mesh> current);

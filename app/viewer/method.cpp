@@ -205,14 +205,15 @@ BilateralStats from(const SmoothingStats& s) {
 }
 }  // namespace
 
-BilateralStats MethodStepper::step(Mesh& mesh, const MethodParams& p, const ProgressFn& progress) {
+BilateralStats MethodStepper::step(Mesh& mesh, const MethodParams& p, const ProgressFn& progress,
+                                   bool more_steps_follow) {
   // A change of parameters starts the method afresh, as a new `bmd denoise`
   // would (the methods measure the mean edge at their first step).
   const bool fresh = !last_ || !same_step(*last_, p);
   BilateralStats st;
   switch (p.kind) {
     case MethodKind::AsLoaded: throw InvalidArgument("this pane shows the mesh as loaded: choose a method to step");
-    case MethodKind::Bilateral: st = bilateral_->step(mesh, p.bilateral, progress); break;
+    case MethodKind::Bilateral: st = bilateral_->step(mesh, p.bilateral, progress, more_steps_follow); break;
     case MethodKind::Laplacian:
     case MethodKind::Taubin:
       if (fresh || !laplacian_) laplacian_ = std::make_unique<LaplacianSmoother>(mesh);

@@ -60,10 +60,15 @@ class MethodStepper {
                          std::shared_ptr<BilateralFilter> bilateral = nullptr);
   ~MethodStepper();
   BilateralFilter& bilateral() { return *bilateral_; }
+  // Heap bytes of the bilateral filter's workspace and lists (the other
+  // methods' state is not counted).
+  std::size_t bytes() const { return bilateral_ ? bilateral_->bytes() : 0; }
   // The step's stats in the bilateral filter's struct (the fields a method
   // does not have stay 0). Throws as the method does (Cancelled, InvalidMesh,
   // InvalidArgument); AsLoaded throws InvalidArgument.
-  BilateralStats step(Mesh& mesh, const MethodParams& p, const ProgressFn& progress);
+  // `more_steps_follow`: the bilateral filter keeps its candidate lists
+  // (BilateralFilter::step, lists_pay_off); the result is the same.
+  BilateralStats step(Mesh& mesh, const MethodParams& p, const ProgressFn& progress, bool more_steps_follow = true);
 
  private:
   std::shared_ptr<const MeshTopology> topology_;

@@ -3,6 +3,7 @@
 #include <embree3/rtcore.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -114,6 +115,8 @@ std::optional<Hit> pick_brute_force(const Mesh& mesh, std::span<const std::uint3
 }
 
 struct PickScene::Embree {
+  // Embree's allocations for this device, counted by its memory monitor.
+  std::atomic<long long> bytes{0};
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   RTCGeometry geometry = nullptr;  // attached to `scene`; the scene holds the reference
@@ -138,6 +141,21 @@ void PickScene::wait() {
   }
 }
 
+bool PickScene::release_if_idle() {
+  if (!built_ && !rt_->scene) return true;
+  if (work_.valid() && work_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return false;
+  wait();
+  if (rt_->scene) rtcReleaseScene(rt_->scene);
+  rt_->scene = nullptr;
+  rt_->geometry = nullptr;
+  shared_triangles_.reset();
+  built_ = false;
+  key_ = {};
+  return true;
+}
+
+std::size_t PickScene::bytes() const { return std::size_t(std::max(0LL, rt_->bytes.load())); }
+
 bool PickScene::ready(const PickKey& key) {
   if (!built_ || !(key == key_)) return false;
   if (work_.valid() && work_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return false;
@@ -147,6 +165,18 @@ bool PickScene::ready(const PickKey& key) {
 
 void PickScene::update(const Mesh& mesh, std::span<const std::uint32_t> triangles, const PickKey& key) {
   if (built_ && key == key_) return;  // there, or on its way
+  build(mesh, triangles, nullptr, key);
+}
+
+void PickScene::update(const Mesh& mesh, std::shared_ptr<const std::vector<std::uint32_t>> triangles,
+                       const PickKey& key) {
+  if (built_ && key == key_) return;
+  const std::span<const std::uint32_t> tris(*triangles);
+  build(mesh, tris, std::move(triangles), key);
+}
+
+void PickScene::build(const Mesh& mesh, std::span<const std::uint32_t> triangles,
+                      std::shared_ptr<const std::vector<std::uint32_t>> shared, const PickKey& key) {
   wait();
   Embree& e = *rt_;
   if (!e.device) {
@@ -155,6 +185,13 @@ void PickScene::update(const Mesh& mesh, std::span<const std::uint32_t> triangle
       std::fprintf(stderr, "bmd-studio: Embree could not start; picking tests every triangle\n");
       return;
     }
+    rtcSetDeviceMemoryMonitorFunction(
+        e.device,
+        [](void* user, ssize_t bytes, bool) {
+          static_cast<std::atomic<long long>*>(user)->fetch_add(bytes);
+          return true;
+        },
+        &e.bytes);
   }
   const std::size_t nv = mesh.n_vertices(), nf = triangles.size() / 3;
   const bool positions_only = built_ && key.connectivity == key_.connectivity && key.triangles == key_.triangles &&
@@ -163,7 +200,10 @@ void PickScene::update(const Mesh& mesh, std::span<const std::uint32_t> triangle
     if (e.scene) rtcReleaseScene(e.scene);
     e.scene = rtcNewScene(e.device);
     // Robust: a ray through a shared edge or vertex hits at least one of its faces.
-    rtcSetSceneFlags(e.scene, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_DYNAMIC);
+    // Compact: leaves that refer to the vertex buffer instead of copying
+    // the corners, about half the BVH's memory (248 bytes per vertex
+    // without it at 8.9M vertices) for slightly slower picks.
+    rtcSetSceneFlags(e.scene, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_DYNAMIC | RTC_SCENE_FLAG_COMPACT);
     // Low quality (Embree's Morton builder), also for new positions: on 500K
     // faces it built in 125 ms and rebuilt in 22-25 ms, where
     // RTC_BUILD_QUALITY_REFIT took 400 ms to build and 186 ms to refit. A
@@ -171,13 +211,19 @@ void PickScene::update(const Mesh& mesh, std::span<const std::uint32_t> triangle
     rtcSetSceneBuildQuality(e.scene, RTC_BUILD_QUALITY_LOW);
     e.geometry = rtcNewGeometry(e.device, RTC_GEOMETRY_TYPE_TRIANGLE);
     rtcSetGeometryBuildQuality(e.geometry, RTC_BUILD_QUALITY_LOW);
-    auto* idx = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
-        e.geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), nf));
-    if (idx) std::memcpy(idx, triangles.data(), 3 * nf * sizeof(std::uint32_t));
+    if (shared) {
+      rtcSetSharedGeometryBuffer(e.geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, shared->data(), 0,
+                                 3 * sizeof(std::uint32_t), nf);
+    } else {
+      auto* idx = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
+          e.geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), nf));
+      if (idx) std::memcpy(idx, triangles.data(), 3 * nf * sizeof(std::uint32_t));
+    }
     rtcSetNewGeometryBuffer(e.geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), nv);
     rtcSetGeometryIntersectFilterFunction(e.geometry, confirm_in_double);
     rtcAttachGeometry(e.scene, e.geometry);
     rtcReleaseGeometry(e.geometry);  // the scene keeps it
+    shared_triangles_ = std::move(shared);  // after the old scene that read the old ones is gone
   }
   auto* pos = static_cast<float*>(rtcGetGeometryBufferData(e.geometry, RTC_BUFFER_TYPE_VERTEX, 0));
   if (!pos) {
@@ -204,6 +250,17 @@ void PickScene::update(const Mesh& mesh, std::span<const std::uint32_t> triangle
 std::optional<Hit> PickScene::pick(const Mesh& mesh, std::span<const std::uint32_t> triangles, const PickKey& key,
                                    const Ray& ray) {
   update(mesh, triangles, key);
+  return query(mesh, triangles, ray);
+}
+
+std::optional<Hit> PickScene::pick(const Mesh& mesh, std::shared_ptr<const std::vector<std::uint32_t>> triangles,
+                                   const PickKey& key, const Ray& ray) {
+  const std::span<const std::uint32_t> tris(*triangles);
+  update(mesh, std::move(triangles), key);
+  return query(mesh, tris, ray);
+}
+
+std::optional<Hit> PickScene::query(const Mesh& mesh, std::span<const std::uint32_t> triangles, const Ray& ray) {
   wait();
   if (!built_) return pick_brute_force(mesh, triangles, ray);
   Query q{&mesh, triangles, ray, {}, {}};

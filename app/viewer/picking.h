@@ -13,6 +13,7 @@
 #include <memory>
 #include <optional>
 #include <span>
+#include <vector>
 
 namespace bmd::viewer {
 
@@ -59,13 +60,26 @@ class PickScene {
   // rebuilds on a worker thread, so the caller neither waits nor needs to keep
   // `mesh` alive. A later pick waits for the build if it is not done yet.
   void update(const Mesh& mesh, std::span<const std::uint32_t> triangles, const PickKey& key);
+  // The same without copying the triangles: the BVH reads them where they
+  // are and keeps them alive while it holds them (24 bytes per vertex less).
+  void update(const Mesh& mesh, std::shared_ptr<const std::vector<std::uint32_t>> triangles, const PickKey& key);
 
   // Nearest hit (as pick_brute_force) of the ray with `mesh`, whose
   // connectivity and positions `key` names; updates the BVH first if needed.
   std::optional<Hit> pick(const Mesh& mesh, std::span<const std::uint32_t> triangles, const PickKey& key,
                           const Ray& ray);
+  std::optional<Hit> pick(const Mesh& mesh, std::shared_ptr<const std::vector<std::uint32_t>> triangles,
+                          const PickKey& key, const Ray& ray);
 
   bool ready(const PickKey& key);  // built for `key` and not working (collects finished work)
+  // Built, or being built, for `key`.
+  bool holds(const PickKey& key) const { return built_ && key == key_; }
+  // Frees the BVH and its buffers unless a build is in flight (then false);
+  // the next update builds afresh.
+  bool release_if_idle();
+  // Bytes Embree holds for this scene now: the BVH and the geometry's
+  // buffers (its memory monitor's count).
+  std::size_t bytes() const;
   // Time of the last build on the worker (ms), and whether it was for new
   // positions only (the geometry kept).
   double last_update_ms() const { return last_ms_; }
@@ -74,8 +88,13 @@ class PickScene {
  private:
   struct Embree;
   void wait();
+  // `shared`: the triangles to read in place (else `triangles` is copied).
+  void build(const Mesh& mesh, std::span<const std::uint32_t> triangles,
+             std::shared_ptr<const std::vector<std::uint32_t>> shared, const PickKey& key);
+  std::optional<Hit> query(const Mesh& mesh, std::span<const std::uint32_t> triangles, const Ray& ray);
   std::unique_ptr<Embree> rt_;
   std::future<double> work_;  // the running build: its time in ms
+  std::shared_ptr<const std::vector<std::uint32_t>> shared_triangles_;  // what the geometry reads in place, if any
   PickKey key_;               // what the BVH holds (or will, once work_ is done)
   bool built_ = false;
   double last_ms_ = 0;

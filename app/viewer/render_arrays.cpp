@@ -68,35 +68,60 @@ DrawIndices draw_indices(const MeshTopology& topology, std::span<const float> po
                          std::size_t proxy_triangles) {
   const auto t0 = std::chrono::steady_clock::now();
   DrawIndices d;
-  const std::vector<std::uint32_t> plain = plain_indices(topology);
   const std::size_t nv = topology.order.size();
-  // meshopt keeps each triangle's corner order, so faces keep their facing.
-  // Its FIFO variant: about 3x faster than the full optimiser (2.9 s on 1.1M
-  // faces with other work on the machine), and llvmpipe's cache is a plain
-  // index cache anyway.
-  d.full.resize(plain.size());
-  meshopt_optimizeVertexCacheFifo(d.full.data(), plain.data(), plain.size(), nv, 16);
+  {
+    const std::vector<std::uint32_t> plain = plain_indices(topology);
+    // meshopt keeps each triangle's corner order, so faces keep their facing.
+    // Its FIFO variant: about 3x faster than the full optimiser (2.9 s on 1.1M
+    // faces with other work on the machine), and llvmpipe's cache is a plain
+    // index cache anyway.
+    d.full.resize(plain.size());
+    meshopt_optimizeVertexCacheFifo(d.full.data(), plain.data(), plain.size(), nv, 16);
+  }  // the plain order freed before the proxy's temporaries
   d.cache_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (topology.faces.size() > proxy_triangles && positions.size() == 3 * nv) {
-    const float* xyz = positions.data();
     const std::size_t stride = 3 * sizeof(float);
-    std::vector<std::uint32_t> source = d.full, simple(d.full.size());
-    // On a mesh far above the target the sloppy (clustering) simplifier
-    // first cuts it to 4x the target: meshopt_simplify alone took 7 s on
-    // 1.1M faces, and would take minutes on 17M.
+    std::vector<std::uint32_t> source;
     if (topology.faces.size() > 4 * proxy_triangles) {
-      const std::size_t n = meshopt_simplifySloppy(simple.data(), source.data(), source.size(), xyz, nv, stride,
-                                                   3 * 4 * proxy_triangles, 0.01f, nullptr);
-      source.assign(simple.begin(), simple.begin() + std::ptrdiff_t(n));
+      // On a mesh far above the target the sloppy (clustering) simplifier
+      // first cuts it to 4x the target: meshopt_simplify alone took 7 s on
+      // 1.1M faces, and would take minutes on 17M.
+      source.resize(d.full.size());  // meshopt's worst case: as many indices as given
+      const std::size_t n = meshopt_simplifySloppy(source.data(), d.full.data(), d.full.size(), positions.data(),
+                                                   nv, stride, 3 * 4 * proxy_triangles, 0.01f, nullptr);
+      source.resize(n);
+      source.shrink_to_fit();
+    } else {
+      source = d.full;
     }
+    // meshopt_simplify takes ~80 bytes per vertex of the vertex buffer it is
+    // given: it gets only the vertices the cut mesh still uses (the proxy's
+    // indices are mapped back to the full buffer's below).
+    // Numbered in slot order, so the vertices keep their order.
+    std::vector<std::uint32_t> used;  // compact index -> slot
+    {
+      std::vector<std::uint32_t> compact(nv, 0);
+      for (std::uint32_t i : source) compact[i] = 1;
+      for (std::size_t v = 0; v < nv; ++v)
+        if (compact[v]) {
+          compact[v] = std::uint32_t(used.size());
+          used.push_back(std::uint32_t(v));
+        }
+      for (std::uint32_t& i : source) i = compact[i];
+    }
+    std::vector<float> xyz(3 * used.size());
+    for (std::size_t i = 0; i < used.size(); ++i)
+      for (std::size_t k = 0; k < 3; ++k) xyz[3 * i + k] = positions[3 * std::size_t(used[i]) + k];
     float error = 0;
+    std::vector<std::uint32_t> simple(source.size());
     // Up to 2 % of the extent: loose enough to reach the target on a dense
     // scan; the proxy is only seen while the view moves.
-    const std::size_t n = meshopt_simplify(simple.data(), source.data(), source.size(), xyz, nv, stride,
-                                           3 * proxy_triangles, 0.02f, 0, &error);
+    const std::size_t n = meshopt_simplify(simple.data(), source.data(), source.size(), xyz.data(), used.size(),
+                                           stride, 3 * proxy_triangles, 0.02f, 0, &error);
     simple.resize(n);
     d.proxy.resize(n);
-    meshopt_optimizeVertexCacheFifo(d.proxy.data(), simple.data(), n, nv, 16);
+    meshopt_optimizeVertexCacheFifo(d.proxy.data(), simple.data(), n, used.size(), 16);
+    for (std::uint32_t& i : d.proxy) i = used[i];
     d.proxy_error = error;
   }
   d.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -75,10 +75,11 @@ Renderer::~Renderer() {
   // The GL context may already be gone at exit; only delete what we made.
   if (!mesh_prog_) return;
   for (auto& m : meshes_) {
-    GLuint bufs[4] = {m.pos, m.nrm, m.col, m.hl};
-    glDeleteBuffers(4, bufs);
+    GLuint bufs[3] = {m.pos, m.nrm, m.col};
+    glDeleteBuffers(3, bufs);
     glDeleteVertexArrays(1, &m.vao);
   }
+  glDeleteBuffers(1, &hl_);
   glDeleteBuffers(1, &ebo_);
   glDeleteBuffers(1, &proxy_ebo_);
   glDeleteBuffers(1, &marker_vbo_);
@@ -103,22 +104,26 @@ bool Renderer::init(std::string& error) {
   glGenVertexArrays(1, &empty_vao_);
   glGenBuffers(1, &ebo_);
   glGenBuffers(1, &proxy_ebo_);
-  for (auto& m : meshes_) {
+  // One highlight buffer for both views (they always show the same one).
+  glGenBuffers(1, &hl_);
+  for (std::size_t s = 0; s < meshes_.size(); ++s) {
+    MeshGpu& m = meshes_[s];
     glGenVertexArrays(1, &m.vao);
-    GLuint bufs[4];
-    glGenBuffers(4, bufs);
+    GLuint bufs[3];
+    glGenBuffers(3, bufs);
     m.pos = bufs[0];
     m.nrm = bufs[1];
     m.col = bufs[2];
-    m.hl = bufs[3];
+    bind_geometry(Slot(s), Slot(s));
     glBindVertexArray(m.vao);
-    const GLuint per_attr[4] = {m.pos, m.nrm, m.col, m.hl};
-    const GLint comps[4] = {3, 3, 3, 1};
-    for (GLuint a = 0; a < 4; ++a) {
-      glBindBuffer(GL_ARRAY_BUFFER, per_attr[a]);
-      glEnableVertexAttribArray(a);
-      glVertexAttribPointer(a, comps[a], GL_FLOAT, GL_FALSE, 0, nullptr);
-    }
+    // Colours as RGBA8 and the highlight as one byte, normalised: the shader
+    // still reads floats, the buffers hold 5 bytes per vertex instead of 16.
+    glBindBuffer(GL_ARRAY_BUFFER, m.col);
+    glEnableVertexAttribArray(2);
+    glVertexAttribPointer(2, 4, GL_UNSIGNED_BYTE, GL_TRUE, 0, nullptr);
+    glBindBuffer(GL_ARRAY_BUFFER, hl_);
+    glEnableVertexAttribArray(3);
+    glVertexAttribPointer(3, 1, GL_UNSIGNED_BYTE, GL_TRUE, 0, nullptr);
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo_);
   }
   glGenVertexArrays(1, &marker_vao_);
@@ -138,17 +143,17 @@ void Renderer::set_topology(const MeshTopology& topology) {
   const std::vector<std::uint32_t> indices = plain_indices(topology);
   set_draw_indices(indices, {});
   // Sensible defaults until the caller uploads real data.
-  std::vector<float> zeros(nv, 0.f), grey(nv * 3, 0.8f);
-  for (int s = 0; s < 2; ++s) {
-    upload(meshes_[s].hl, zeros, 1);
-    upload(meshes_[s].col, grey, 3);
-  }
+  std::vector<std::uint8_t> zeros(nv, 0), grey(nv * 4, 204);
+  upload(hl_, std::span<const std::uint8_t>(zeros), 1);
+  for (int s = 0; s < 2; ++s) upload(meshes_[s].col, std::span<const std::uint8_t>(grey), 4);
 }
 
 void Renderer::set_draw_indices(std::span<const std::uint32_t> full, std::span<const std::uint32_t> proxy) {
   glBindVertexArray(0);
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo_);
   glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(full.size() * sizeof(std::uint32_t)), full.data(), GL_STATIC_DRAW);
+  store_bytes_[ebo_] = full.size() * sizeof(std::uint32_t);
+  store_bytes_[proxy_ebo_] = proxy.size() * sizeof(std::uint32_t);
   index_count_ = GLsizei(full.size());
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, proxy_ebo_);
   glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(proxy.size() * sizeof(std::uint32_t)),
@@ -156,14 +161,15 @@ void Renderer::set_draw_indices(std::span<const std::uint32_t> full, std::span<c
   proxy_count_ = GLsizei(proxy.size());
 }
 
-void Renderer::upload(GLuint buffer, std::span<const float> data, int components) {
+template <class T>
+void Renderer::upload(GLuint buffer, std::span<const T> data, int components) {
   const std::size_t n = n_vertices_, c = std::size_t(components);
   if (data.size() != n * c) {  // a caller's bug, not the user's data: say so and keep the buffer
     std::fprintf(stderr, "bmd-studio: internal: %zu values for %zu vertices x %zu not uploaded\n", data.size(), n, c);
     return;
   }
   glBindBuffer(GL_ARRAY_BUFFER, buffer);
-  const auto bytes = GLsizeiptr(data.size() * sizeof(float));
+  const auto bytes = GLsizeiptr(data.size() * sizeof(T));
   GLint have = 0;
   glGetBufferParameteriv(GL_ARRAY_BUFFER, GL_BUFFER_SIZE, &have);
   // Same size: overwrite in place rather than reallocate the store.
@@ -171,16 +177,59 @@ void Renderer::upload(GLuint buffer, std::span<const float> data, int components
     glBufferSubData(GL_ARRAY_BUFFER, 0, bytes, data.data());
   else
     glBufferData(GL_ARRAY_BUFFER, bytes, data.data(), GL_DYNAMIC_DRAW);
+  store_bytes_[buffer] = std::size_t(bytes);
+}
+
+std::vector<BufferBytes> Renderer::buffers() const {
+  auto at = [&](GLuint b) {
+    auto it = store_bytes_.find(b);
+    return it == store_bytes_.end() ? std::size_t(0) : it->second;
+  };
+  std::vector<BufferBytes> out;
+  const char* names[2] = {"a", "b"};
+  for (int s = 0; s < 2; ++s) {
+    const MeshGpu& m = meshes_[std::size_t(s)];
+    const std::string n = names[s];
+    out.push_back({"gl_pane_" + n + "_geometry", at(m.pos) + at(m.nrm)});
+    out.push_back({"gl_pane_" + n + "_colours", at(m.col)});
+  }
+  out.push_back({"gl_highlight", at(hl_)});
+  out.push_back({"gl_draw_order_and_proxy", at(ebo_) + at(proxy_ebo_)});
+  return out;
+}
+
+void Renderer::bind_geometry(Slot s, Slot from) {
+  glBindVertexArray(meshes_[int(s)].vao);
+  const GLuint bufs[2] = {meshes_[int(from)].pos, meshes_[int(from)].nrm};
+  for (GLuint a = 0; a < 2; ++a) {
+    glBindBuffer(GL_ARRAY_BUFFER, bufs[a]);
+    glEnableVertexAttribArray(a);
+    glVertexAttribPointer(a, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+  }
+  glBindVertexArray(0);
+  shares_[int(s)] = s != from;
 }
 
 void Renderer::upload_geometry(Slot s, std::span<const float> positions, std::span<const float> normals) {
+  if (shares_[int(s)]) bind_geometry(s, s);
   upload(meshes_[int(s)].pos, positions, 3);
   upload(meshes_[int(s)].nrm, normals, 3);
 }
 
-void Renderer::upload_colors(Slot s, std::span<const float> rgb) { upload(meshes_[int(s)].col, rgb, 3); }
+void Renderer::share_geometry(Slot s, Slot with) {
+  if (s == with || shares_[int(s)]) return;
+  bind_geometry(s, with);
+  // The slot's own stores are freed (llvmpipe keeps them in process memory).
+  for (GLuint b : {meshes_[int(s)].pos, meshes_[int(s)].nrm}) {
+    glBindBuffer(GL_ARRAY_BUFFER, b);
+    glBufferData(GL_ARRAY_BUFFER, 0, nullptr, GL_DYNAMIC_DRAW);
+    store_bytes_[b] = 0;
+  }
+}
 
-void Renderer::upload_highlight(Slot s, std::span<const float> w) { upload(meshes_[int(s)].hl, w, 1); }
+void Renderer::upload_colors(Slot s, std::span<const std::uint8_t> rgba) { upload(meshes_[int(s)].col, rgba, 4); }
+
+void Renderer::upload_highlight(std::span<const std::uint8_t> w) { upload(hl_, w, 1); }
 
 void Renderer::clear(int w, int h) {
   glViewport(0, 0, w, h);

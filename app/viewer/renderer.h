@@ -4,6 +4,7 @@
 #pragma once
 
 #include "camera.h"
+#include "memory_use.h"
 #include "slot.h"
 #include "core/topology.h"
 
@@ -12,6 +13,7 @@
 
 #include <array>
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <span>
 #include <string>
@@ -56,9 +58,17 @@ class Renderer {
   void set_draw_indices(std::span<const std::uint32_t> full, std::span<const std::uint32_t> proxy);
   bool has_proxy() const { return proxy_count_ > 0; }
   void upload_geometry(Slot s, std::span<const float> positions, std::span<const float> normals);
-  void upload_colors(Slot s, std::span<const float> rgb);
-  void upload_highlight(Slot s, std::span<const float> weights);
+  // Slot s draws `with`'s positions and normals (the panes show the same
+  // arrays) and frees its own, until its next upload_geometry. Uploading
+  // `with` while s shares it changes what s shows too: the caller uploads s.
+  void share_geometry(Slot s, Slot with);
+  bool shares_geometry(Slot s) const { return shares_[int(s)]; }
+  void upload_colors(Slot s, std::span<const std::uint8_t> rgba);  // RGBA8 per vertex
+  void upload_highlight(std::span<const std::uint8_t> weights);    // both slots; 255 = highlighted
   bool has_mesh() const { return index_count_ > 0; }
+  // The stores of the mesh buffers as given to GL, by what they hold. On
+  // llvmpipe they are process memory (a malloc'd copy of each upload).
+  std::vector<BufferBytes> buffers() const;
 
   // Clears the whole target; each view then draws its own gradient, so the
   // two halves of a split view are pixel-identical for identical meshes.
@@ -88,19 +98,25 @@ class Renderer {
 
  private:
   struct MeshGpu {
-    GLuint vao = 0, pos = 0, nrm = 0, col = 0, hl = 0;
+    GLuint vao = 0, pos = 0, nrm = 0, col = 0;
   };
+  // Points slot s's position and normal attributes at `from`'s buffers.
+  void bind_geometry(Slot s, Slot from);
   void release_offscreen();
   void release_scene_cache();
-  void upload(GLuint buffer, std::span<const float> data, int components);
+  template <class T>
+  void upload(GLuint buffer, std::span<const T> data, int components);
 
   GLuint mesh_prog_ = 0, wire_prog_ = 0, bg_prog_ = 0, marker_prog_ = 0;
   GLuint empty_vao_ = 0, marker_vao_ = 0, marker_vbo_ = 0;
   GLuint ebo_ = 0, proxy_ebo_ = 0;
   GLsizei proxy_count_ = 0;
   std::array<MeshGpu, 2> meshes_{};
+  GLuint hl_ = 0;  // the highlight, one buffer for both slots
+  std::array<bool, 2> shares_{};  // slot draws the other's geometry (share_geometry)
   GLsizei index_count_ = 0;
   std::size_t n_vertices_ = 0;
+  std::map<GLuint, std::size_t> store_bytes_;  // each buffer's store as last given to GL
 
   GLuint ms_fbo_ = 0, ms_color_ = 0, ms_depth_ = 0, resolve_fbo_ = 0, resolve_color_ = 0;
   int off_w_ = 0, off_h_ = 0;

@@ -260,20 +260,27 @@ bool Viewer::upload_dirty() {
     // The cache order and the proxy on a thread of their own; the topology's
     // order is drawn until then. The proxy simplifies the mesh as loaded.
     draw_indices_ = std::async(std::launch::async, [topo = s_.doc.shared_topology(),
-                                                    pos = s_.doc.before().positions] {
-      return draw_indices(*topo, pos, kProxyTriangles);
+                                                    arrays = s_.doc.shared_arrays(Slot::Before)] {
+      return draw_indices(*topo, arrays->positions, kProxyTriangles);
     });
     u.dirty_before = u.dirty_after = u.dirty_colors_before = u.dirty_colors_after = u.dirty_highlight = true;
     u.dirty_topology = false;
   }
-  if (u.dirty_before) r.upload_geometry(Slot::Before, s_.doc.before().positions, s_.doc.before().normals);
-  if (u.dirty_after) r.upload_geometry(Slot::After, s_.doc.after().positions, s_.doc.after().normals);
+  // Panes showing the same arrays (after a load, or both reset) draw from
+  // one pair of GL buffers; B gets its own again when the two differ.
+  if (s_.doc.shared_arrays(Slot::Before) == s_.doc.shared_arrays(Slot::After)) {
+    if (u.dirty_before || u.dirty_after || !r.shares_geometry(Slot::After)) {
+      r.upload_geometry(Slot::Before, s_.doc.before().positions, s_.doc.before().normals);
+      r.share_geometry(Slot::After, Slot::Before);
+    }
+  } else {
+    if (r.shares_geometry(Slot::After)) u.dirty_after = true;
+    if (u.dirty_before) r.upload_geometry(Slot::Before, s_.doc.before().positions, s_.doc.before().normals);
+    if (u.dirty_after) r.upload_geometry(Slot::After, s_.doc.after().positions, s_.doc.after().normals);
+  }
   if (u.dirty_colors_before) r.upload_colors(Slot::Before, u.before_rgb);
   if (u.dirty_colors_after) r.upload_colors(Slot::After, u.after_rgb);
-  if (u.dirty_highlight) {
-    r.upload_highlight(Slot::Before, u.highlight);
-    r.upload_highlight(Slot::After, u.highlight);
-  }
+  if (u.dirty_highlight) r.upload_highlight(u.highlight);
   u.dirty_before = u.dirty_after = u.dirty_colors_before = u.dirty_colors_after = u.dirty_highlight = false;
   return any || indices;
 }

@@ -89,7 +89,8 @@ struct ViewSettings {
 // What the renderer shows beyond the document's arrays, and what it must
 // re-upload this frame. All arrays in slot order, like the document's.
 struct SceneUploads {
-  std::vector<float> before_rgb, after_rgb, highlight;
+  std::vector<std::uint8_t> before_rgb, after_rgb;  // RGBA8 per slot
+  std::vector<std::uint8_t> highlight;  // 255 where highlighted, per slot (both panes)
   bool dirty_topology = false, dirty_before = false, dirty_after = false;
   bool dirty_colors_before = false, dirty_colors_after = false;  // a step recolours only its own pane
   bool dirty_highlight = false;
@@ -241,6 +242,8 @@ class Viewer {
   std::optional<Hit> pick_at(glm::vec2 cursor_fb, Slot* slot_out = nullptr, Rect* rect_out = nullptr);
   std::optional<Hit> pick_ray(Slot slot, const Ray& ray);  // through the pane's BVH
   PickKey pick_key(Slot slot) const;
+  PickScene& picker(Slot slot);  // the BVH scene for the pane's current positions
+  bool pick_key_on_screen(const PickScene& scene) const;  // holds what a view on screen shows
   void prewarm_picking();
   bool camera_moving() const;  // a drag turns or pans the view, or it changed in the last ~150 ms
   void set_highlight(const std::vector<int>& vertices);
@@ -311,6 +314,9 @@ class Viewer {
   void bench_report_step();
   void bench_count_frame();
   void benchmark_after_frame();  // --benchmark's stages, after each frame
+  // Every buffer the viewer holds, by holder (the document's, GL's, the BVHs', the view's).
+  std::vector<BufferBytes> buffers() const;
+  void account_memory(const std::string& prefix, std::size_t vertices);  // --benchmark's figures
 
   Options opt_;
   ViewerState s_;
@@ -339,9 +345,10 @@ class Viewer {
     // resident set when the last stage was measured.
     std::vector<PhaseMemory> load_memory;
     std::size_t rss_mark = 0;
+    std::size_t rss_before_load = 0;  // the process before its first mesh
   };
   Benchmark benchmark_;
-  std::array<PickScene, 2> pickers_;  // per pane: its BVH, kept across frames
+  std::array<PickScene, 2> pickers_;  // BVHs by positions (picker()), kept across frames
   std::future<DrawIndices> draw_indices_;  // cache order and proxy of the mesh just loaded
   bool draw_proxy_ = false;   // this frame's window draw uses the proxy
   bool drew_proxy_ = false;   // the last one did: draw again until the full mesh is back

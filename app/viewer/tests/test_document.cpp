@@ -247,6 +247,33 @@ TEST(Document, PanesShareTheLoadedMeshUntilTheyChange) {
   EXPECT_EQ(held, 0u);  // A holds no mesh of its own
 }
 
+TEST(Document, PanesShareTheLoadedRenderArraysUntilTheyChange) {
+  Document doc = loaded();
+  auto buffer = [&](const std::string& name) {
+    for (const BufferBytes& b : doc.buffers())
+      if (b.name == name) return b.bytes;
+    ADD_FAILURE() << "no buffer " << name;
+    return std::size_t(0);
+  };
+  // One set of arrays for A, B and Reset, counted once.
+  EXPECT_EQ(doc.shared_arrays(Slot::Before), doc.shared_arrays(Slot::After));
+  EXPECT_GT(buffer("loaded_render_arrays"), 0u);
+  EXPECT_EQ(buffer("pane_a_render_arrays"), 0u);
+  EXPECT_EQ(buffer("pane_b_render_arrays"), 0u);
+  const std::vector<float> loaded_positions = doc.before().positions;
+  step(doc);  // B gets arrays of its own; A and the loaded ones are untouched
+  EXPECT_NE(doc.shared_arrays(Slot::Before), doc.shared_arrays(Slot::After));
+  EXPECT_GT(buffer("pane_b_render_arrays"), 0u);
+  EXPECT_EQ(buffer("pane_a_render_arrays"), 0u);
+  EXPECT_EQ(doc.before().positions, loaded_positions);
+  EXPECT_NE(doc.after().positions, loaded_positions);
+  EXPECT_GT(buffer("pane_b_filter_workspace"), 0u);
+  ASSERT_TRUE(doc.reset());  // shared again
+  EXPECT_EQ(doc.shared_arrays(Slot::Before), doc.shared_arrays(Slot::After));
+  EXPECT_EQ(buffer("pane_b_render_arrays"), 0u);
+  EXPECT_EQ(doc.after().positions, loaded_positions);
+}
+
 TEST(Document, UnsavedFollowsThePositionsNotTheIteration) {
   Document doc = loaded();
   EXPECT_FALSE(doc.unsaved());

@@ -185,6 +185,30 @@ TEST(Picking, EmbreeAgreesWithBruteForceAndFollowsSteps) {
   EXPECT_LT(bottom->face, int(tris.size() / 6));
 }
 
+TEST(Picking, SharedTrianglesAndRelease) {
+  const bmd::Mesh m = wavy_sheets(30, 0);
+  auto tris = std::make_shared<const std::vector<std::uint32_t>>(tris_of(m));
+  const auto rays = random_rays(300, 3);
+  PickScene scene;
+  const PickKey key{1, tris->data(), tris->size() / 3, 7};
+  for (const Ray& r : rays) {  // the in-place triangles give the brute force's answers
+    auto want = pick_brute_force(m, *tris, r);
+    auto got = scene.pick(m, tris, key, r);
+    ASSERT_EQ(want.has_value(), got.has_value());
+    if (want) {
+      EXPECT_EQ(got->face, want->face);
+    }
+  }
+  EXPECT_TRUE(scene.holds(key));
+  EXPECT_FALSE(scene.holds({1, tris->data(), tris->size() / 3, 8}));
+  const std::size_t held = scene.bytes();
+  EXPECT_GT(held, 0u);
+  EXPECT_TRUE(scene.release_if_idle());
+  EXPECT_FALSE(scene.holds(key));
+  EXPECT_LT(scene.bytes(), held / 4);  // the BVH and the vertex buffer are gone
+  EXPECT_TRUE(scene.pick(m, tris, key, rays[0]).has_value() == pick_brute_force(m, *tris, rays[0]).has_value());
+}
+
 TEST(Picking, NewConnectivityRebuilds) {
   bmd::Mesh a = unit_square();
   auto ta = tris_of(a);
@@ -242,6 +266,27 @@ TEST(Colormap, DivergingEndsAndCentre) {
   float e[3];
   diverging_color(1, e);
   EXPECT_FLOAT_EQ(c[0], e[0]);
+}
+
+TEST(Colormap, BytesAreTheFloatsRounded) {
+  const std::vector<float> values = {-2.f, -0.7f, -0.1f, 0.f, 0.3f, 0.9f, 4.f, NAN};
+  for (bool symmetric : {true, false}) {
+    std::vector<float> rgb;
+    std::vector<std::uint8_t> rgba;
+    if (symmetric) {
+      colorize_symmetric(values, 1.f, rgb);
+      colorize_symmetric(values, 1.f, rgba);
+    } else {
+      colorize_sequential(values, 1.f, rgb);
+      colorize_sequential(values, 1.f, rgba);
+    }
+    ASSERT_EQ(rgba.size(), 4 * values.size());
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      for (int k = 0; k < 3; ++k)
+        EXPECT_EQ(int(rgba[4 * i + std::size_t(k)]), int(std::lround(rgb[3 * i + std::size_t(k)] * 255.f))) << i;
+      EXPECT_EQ(rgba[4 * i + 3], 255);
+    }
+  }
 }
 
 TEST(Colormap, AbsPercentile) {
