@@ -383,7 +383,10 @@ void Viewer::benchmark_after_frame() {
       figure("load_to_first_frame_ms", ms_since(b.start));
       {
         const std::size_t nv = s_.doc.current().n_vertices();
-        for (const PhaseMemory& m : b.load_memory) memory_figure("load_" + m.phase, m.rss_delta, nv);
+        for (const PhaseMemory& m : b.load_memory) {
+          memory_figure("load_" + m.phase, m.rss_delta, nv);
+          figure(("load_" + m.phase + "_ms").c_str(), m.ms);
+        }
         account_memory("buf_", nv);
         process_memory("first_frame", nv);
         b.rss_mark = sample_memory().rss;

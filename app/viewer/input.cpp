@@ -84,7 +84,8 @@ PickScene& Viewer::picker(Slot slot) {
 // away from the positions the other still shows keeps its own). Not while
 // a job runs: it has the CPU.
 void Viewer::prewarm_picking() {
-  if (!s_.doc.has_mesh() || s_.work.job) return;
+  // Not before a new mesh's first frame, which has the cores to itself.
+  if (!s_.doc.has_mesh() || s_.work.job || s_.frame <= s_.load_frame) return;
   auto rects = view_rects(view_area_fb());
   for (std::size_t i = 0; i < rects.size(); ++i) {
     const Slot slot = view_slot(i);

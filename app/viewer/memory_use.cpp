@@ -21,12 +21,15 @@ MemorySample sample_memory() {
   return s;
 }
 
-MemoryLedger::MemoryLedger() : last_(sample_memory().rss) {}
+MemoryLedger::MemoryLedger() : last_(sample_memory().rss), last_time_(std::chrono::steady_clock::now()) {}
 
 void MemoryLedger::mark(std::string phase) {
   const std::size_t now = sample_memory().rss;
-  phases_.push_back({std::move(phase), (long long)now - (long long)last_});
+  const auto t = std::chrono::steady_clock::now();
+  phases_.push_back({std::move(phase), (long long)now - (long long)last_,
+                     std::chrono::duration<double, std::milli>(t - last_time_).count()});
   last_ = now;
+  last_time_ = t;
 }
 
 std::size_t mesh_bytes(const Mesh& m) {

@@ -6,6 +6,7 @@
 
 #include "core/mesh.h"
 
+#include <chrono>
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -22,6 +23,7 @@ MemorySample sample_memory();
 struct PhaseMemory {
   std::string phase;         // e.g. "mesh"; printed as mem_load_<phase>_bytes_per_vertex
   long long rss_delta = 0;   // bytes, may be negative (temporaries freed)
+  double ms = 0;             // its wall time; printed as load_<phase>_ms
 };
 
 // Records the resident set between marks: mark("x") attributes what was
@@ -35,6 +37,7 @@ class MemoryLedger {
 
  private:
   std::size_t last_;
+  std::chrono::steady_clock::time_point last_time_;
   std::vector<PhaseMemory> phases_;
 };
 

@@ -201,6 +201,15 @@ void Viewer::frame() {
   if (s_.work.job && s_.work.step_geometry_shown) s_.work.job->geometry_drawn();
   write_dump();
   ++s_.frame;
+  if (start_draw_indices_) {
+    // After the mesh's first frame, which would otherwise share the two
+    // cores with it. The proxy simplifies the mesh as loaded.
+    start_draw_indices_ = false;
+    draw_indices_ = std::async(std::launch::async, [topo = s_.doc.shared_topology(),
+                                                    arrays = s_.doc.shared_arrays(Slot::Before)] {
+      return draw_indices(*topo, arrays->positions, kProxyTriangles);
+    });
+  }
 }
 
 void Viewer::fit_view() { fit_view(view_area_fb()); }
@@ -257,12 +266,9 @@ bool Viewer::upload_dirty() {
   }
   if (u.dirty_topology) {
     r.set_topology(s_.doc.topology());
-    // The cache order and the proxy on a thread of their own; the topology's
-    // order is drawn until then. The proxy simplifies the mesh as loaded.
-    draw_indices_ = std::async(std::launch::async, [topo = s_.doc.shared_topology(),
-                                                    arrays = s_.doc.shared_arrays(Slot::Before)] {
-      return draw_indices(*topo, arrays->positions, kProxyTriangles);
-    });
+    // The cache order and the proxy on a thread of their own once the first
+    // frame is drawn (frame()); the topology's order is drawn until then.
+    start_draw_indices_ = true;
     u.dirty_before = u.dirty_after = u.dirty_colors_before = u.dirty_colors_after = u.dirty_highlight = true;
     u.dirty_topology = false;
   }

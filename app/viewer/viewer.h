@@ -350,6 +350,7 @@ class Viewer {
   Benchmark benchmark_;
   std::array<PickScene, 2> pickers_;  // BVHs by positions (picker()), kept across frames
   std::future<DrawIndices> draw_indices_;  // cache order and proxy of the mesh just loaded
+  bool start_draw_indices_ = false;        // a new mesh is uploaded: start them after this frame
   bool draw_proxy_ = false;   // this frame's window draw uses the proxy
   bool drew_proxy_ = false;   // the last one did: draw again until the full mesh is back
 };
