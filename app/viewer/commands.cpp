@@ -286,7 +286,7 @@ bool Viewer::start_step(bool automatic) {
   // also faster for that one step (bilateral.h, lists_pay_off).
   const bool more_steps_follow = s_.doc.original().n_vertices() <= kListsAlwaysUpTo || s_.work.playing ||
                                  lists_pay_off(s_.work.run_remaining + 1);
-  s_.work.job = Job::step(s_.doc.work_mesh(), positions(s_.doc.current()), s_.doc.shared_topology(), s_.doc.stepper(),
+  s_.work.job = Job::step(s_.doc.work_mesh(), s_.doc.pane().current, s_.doc.shared_topology(), s_.doc.stepper(),
                           s_.doc.method(), s_.doc.iteration() + 1, s_.doc.active(), judge_context(),
                           more_steps_follow);
   s_.work.job_started = glfwGetTime();

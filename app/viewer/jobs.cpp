@@ -10,6 +10,7 @@
 
 #include <GLFW/glfw3.h>  // glfwPostEmptyEvent (GLFW_INCLUDE_NONE is set by CMake)
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -91,7 +92,7 @@ std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
   return job;
 }
 
-std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> start,
+std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::shared_ptr<const Mesh> start,
                                std::shared_ptr<const MeshTopology> topology, std::shared_ptr<MethodStepper> stepper,
                                const MethodParams& params, int target_iteration, Slot pane,
                                std::shared_ptr<const JudgeContext> judge_ctx, bool more_steps_follow) {
@@ -104,7 +105,8 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> sta
           stepper = std::move(stepper), params, judge_ctx = std::move(judge_ctx),
           target_iteration, more_steps_follow]() mutable {
     StepResult r;
-    set_positions(*work, start);
+    const std::size_t n = start->n_vertices();
+    std::copy(start->points(), start->points() + n, work->property(work->points_pph()).data_vector().begin());
     const auto t0 = std::chrono::steady_clock::now();
     r.stats = stepper->step(*work, params, j->progress_fn(), more_steps_follow);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -113,8 +115,8 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::vector<Vec3> sta
     r.mesh = work;
     r.positions_hash = positions_hash(*work);
     // The undo entry's packing, here rather than on the frame loop.
-    r.before_packed = pack_doubles({start.data()->data(), 3 * start.size()}, {work->points()->data(), 3 * work->n_vertices()});
-    std::vector<Vec3>().swap(start);
+    r.before_packed = pack_doubles({start->points()->data(), 3 * n}, {work->points()->data(), 3 * work->n_vertices()});
+    start.reset();
     const double max_displacement = r.stats.max_displacement;
     j->step_geometry = std::move(r);
     j->geometry_ready_.store(true, std::memory_order_release);

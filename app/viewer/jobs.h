@@ -63,10 +63,13 @@ class Job {
 
   static std::unique_ptr<Job> load(const std::filesystem::path& path);
   // Runs on `work` (which the UI thread must not write until the job is done),
-  // starting from `start`; copying positions instead of a whole OpenMesh mesh
-  // keeps a step on a big mesh from paying for a mesh copy.
+  // starting from the positions of `start` (the pane's current mesh, which
+  // nobody writes while a step runs): copying positions instead of a whole
+  // OpenMesh mesh keeps a step on a big mesh from paying for a mesh copy,
+  // and reading them in place from another copy of them (24 bytes per vertex).
+  // The job lets go of `start` once the undo entry is packed.
   // `pane`: the document pane the result goes to.
-  static std::unique_ptr<Job> step(std::shared_ptr<Mesh> work, std::vector<Vec3> start,
+  static std::unique_ptr<Job> step(std::shared_ptr<Mesh> work, std::shared_ptr<const Mesh> start,
                                    std::shared_ptr<const MeshTopology> topology,
                                    std::shared_ptr<MethodStepper> stepper, const MethodParams& params,
                                    int target_iteration, Slot pane = Slot::After,

@@ -42,7 +42,7 @@ void step(Document& doc) {
   std::string why;
   ASSERT_TRUE(doc.can_step(why)) << why;
   const Slot pane = doc.active();
-  auto job = Job::step(doc.work_mesh(), positions(doc.current()), doc.shared_topology(), doc.stepper(), doc.method(),
+  auto job = Job::step(doc.work_mesh(), doc.pane().current, doc.shared_topology(), doc.stepper(), doc.method(),
                        doc.iteration() + 1, pane);
   wait_for([&] { return job->geometry_ready() || job->done(); });
   ASSERT_TRUE(job->geometry_ready()) << job->error;
