@@ -201,6 +201,15 @@ void Viewer::frame() {
   if (s_.work.job && s_.work.step_geometry_shown) s_.work.job->geometry_drawn();
   write_dump();
   ++s_.frame;
+  if (start_draw_indices_) {
+    // After the mesh's first frame, which would otherwise share the two
+    // cores with it. The proxy simplifies the mesh as loaded.
+    start_draw_indices_ = false;
+    draw_indices_ = std::async(std::launch::async, [topo = s_.doc.shared_topology(),
+                                                    arrays = s_.doc.shared_arrays(Slot::Before)] {
+      return draw_indices(*topo, arrays->positions, kProxyTriangles);
+    });
+  }
 }
 
 void Viewer::fit_view() { fit_view(view_area_fb()); }
@@ -257,23 +266,27 @@ bool Viewer::upload_dirty() {
   }
   if (u.dirty_topology) {
     r.set_topology(s_.doc.topology());
-    // The cache order and the proxy on a thread of their own; the topology's
-    // order is drawn until then. The proxy simplifies the mesh as loaded.
-    draw_indices_ = std::async(std::launch::async, [topo = s_.doc.shared_topology(),
-                                                    pos = s_.doc.before().positions] {
-      return draw_indices(*topo, pos, kProxyTriangles);
-    });
+    // The cache order and the proxy on a thread of their own once the first
+    // frame is drawn (frame()); the topology's order is drawn until then.
+    start_draw_indices_ = true;
     u.dirty_before = u.dirty_after = u.dirty_colors_before = u.dirty_colors_after = u.dirty_highlight = true;
     u.dirty_topology = false;
   }
-  if (u.dirty_before) r.upload_geometry(Slot::Before, s_.doc.before().positions, s_.doc.before().normals);
-  if (u.dirty_after) r.upload_geometry(Slot::After, s_.doc.after().positions, s_.doc.after().normals);
+  // Panes showing the same arrays (after a load, or both reset) draw from
+  // one pair of GL buffers; B gets its own again when the two differ.
+  if (s_.doc.shared_arrays(Slot::Before) == s_.doc.shared_arrays(Slot::After)) {
+    if (u.dirty_before || u.dirty_after || !r.shares_geometry(Slot::After)) {
+      r.upload_geometry(Slot::Before, s_.doc.before().positions, s_.doc.before().normals);
+      r.share_geometry(Slot::After, Slot::Before);
+    }
+  } else {
+    if (r.shares_geometry(Slot::After)) u.dirty_after = true;
+    if (u.dirty_before) r.upload_geometry(Slot::Before, s_.doc.before().positions, s_.doc.before().normals);
+    if (u.dirty_after) r.upload_geometry(Slot::After, s_.doc.after().positions, s_.doc.after().normals);
+  }
   if (u.dirty_colors_before) r.upload_colors(Slot::Before, u.before_rgb);
   if (u.dirty_colors_after) r.upload_colors(Slot::After, u.after_rgb);
-  if (u.dirty_highlight) {
-    r.upload_highlight(Slot::Before, u.highlight);
-    r.upload_highlight(Slot::After, u.highlight);
-  }
+  if (u.dirty_highlight) r.upload_highlight(u.highlight);
   u.dirty_before = u.dirty_after = u.dirty_colors_before = u.dirty_colors_after = u.dirty_highlight = false;
   return any || indices;
 }
