@@ -265,6 +265,13 @@ struct SelfIntersectionFinder::Layout {
   // mesh's order they were a fifth of the narrow phase in cache misses).
   std::vector<Vec3> points;
   std::vector<char> degenerate;
+  // Up to kStoredFaces faces, each face's geometry is also made once per
+  // count and kept: a face is in a dozen work items, and making it in each
+  // cost the per-step count about 7 % at 557K vertices. Above, the stored
+  // geometry (104 bytes per face) would be most of the peak, and each work
+  // item makes its own.
+  static constexpr std::size_t kStoredFaces = std::size_t{1} << 21;
+  std::vector<FaceGeom> geometry;
   std::vector<ClusterBoxes> face_boxes;  // per cluster
   std::vector<detail::FloatBox> cluster_boxes;
 };
@@ -312,6 +319,8 @@ std::size_t SelfIntersectionFinder::count(const Mesh& mesh, std::vector<std::pai
   });
   const Vec3* pts = l.points.data();
   l.degenerate.resize(nf), l.face_boxes.resize(nc), l.cluster_boxes.resize(nc);
+  const bool stored = nf <= Layout::kStoredFaces;
+  l.geometry.resize(stored ? nf : 0);
   auto& degenerate = l.degenerate;
   auto& face_boxes = l.face_boxes;
   auto& cluster_boxes = l.cluster_boxes;
@@ -331,6 +340,7 @@ std::size_t SelfIntersectionFinder::count(const Mesh& mesh, std::vector<std::pai
         for (int k = 0; k < 3; ++k) tri.p[k] = pts[l.corners[f][k]];
         const auto& t = tri.p;
         degenerate[f] = !certainly_not_collinear(t[0], t[1], t[2]) && CGAL::collinear(cgal(t[0]), cgal(t[1]), cgal(t[2]));
+        if (stored) make_geom(pts, l.corners[f], l.geometry[f]);
         const detail::FloatBox box = detail::float_box(tri);
         for (int k = 0; k < 3; ++k) {
           fb.lo[k][j] = box.lo[k], fb.hi[k][j] = box.hi[k];
@@ -358,6 +368,7 @@ std::size_t SelfIntersectionFinder::count(const Mesh& mesh, std::vector<std::pai
       ClusterGeom ga, gb_own;
       ClusterGeom& gb = self ? ga : gb_own;
       const auto geom = [&](ClusterGeom& cg, int cluster, int j) -> const FaceGeom& {
+        if (stored) return l.geometry[static_cast<std::size_t>(cluster) * kCluster + j];
         if (!(cg.made >> j & 1)) make_geom(pts, l.corners[cluster * kCluster + j], cg.face[j]), cg.made |= 1u << j;
         return cg.face[j];
       };
