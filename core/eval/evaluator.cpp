@@ -45,8 +45,6 @@ std::vector<Partial> partials(std::size_t n) { return std::vector<Partial>((n + 
 
 Vec3 cross_normal(const Triangle& t) { return OpenMesh::cross(t.p[1] - t.p[0], t.p[2] - t.p[0]); }
 
-// The angle between two (unnormalised) normals, radians; exact 0 for equal ones.
-double angle(const Vec3& a, const Vec3& b) { return detail::angle_between(a, b); }
 
 }  // namespace
 
@@ -68,12 +66,12 @@ struct Evaluator::Impl {
   const std::vector<Triangle>& tris() const { return bvh->triangles(); }
 
   // The per-vertex passes run along a Morton curve of the reference's
-  // vertices (rank r is vertex order[r]; rank[v] inverts it), so consecutive
+  // vertices (rank r is vertex order[r]), so consecutive
   // queries share rings and BVH nodes in cache. What those passes read per
   // vertex is stored by rank too: read by mesh index from a Morton walk, each
   // of these arrays missed the cache once per vertex, and those misses were
   // most of the pass.
-  std::vector<int> order, rank;
+  std::vector<int> order;
   std::vector<int> ring_begin, ring_faces;  // per rank: the faces around it (BVH numbering)
   std::vector<Vec3> ref_by_rank;            // the reference's positions, by rank
   // Per rank: the reference vertex's distance to the nearest face not around
@@ -165,7 +163,8 @@ struct Evaluator::Impl {
     return same;
   }
 
-  void compute_clearance(int threads) {
+  // rank[v]: the rank of reference vertex v (order inverted).
+  void compute_clearance(const std::vector<int>& rank, int threads) {
     const std::size_t nv = order.size();
     clearance.assign(nv, std::numeric_limits<float>::infinity());
     lift.assign(nv, {0, 0, 0});
@@ -224,22 +223,22 @@ Evaluator::Evaluator(const Mesh& reference, int threads) : impl_(std::make_uniqu
   m.bvh = std::make_unique<TriangleBvh>(detail::face_triangles(reference, m.bvh_corners), threads);
   m.normals.resize(nf);
   for (std::size_t k = 0; k < nf; ++k) m.normals[m.bvh_face[k]] = cross_normal(m.tris()[k]);
-  m.rank.resize(nv);
-  for (std::size_t r = 0; r < nv; ++r) m.rank[m.order[r]] = static_cast<int>(r);
+  std::vector<int> rank(nv);  // only while building: the passes walk by rank
+  for (std::size_t r = 0; r < nv; ++r) rank[m.order[r]] = static_cast<int>(r);
   m.ref_by_rank.resize(nv);
   const Vec3* ref = reference.points();
   for (std::size_t r = 0; r < nv; ++r) m.ref_by_rank[r] = ref[m.order[r]];
   m.ring_begin.assign(nv + 1, 0);
   for (const auto& c : m.corners)
-    for (int v : c) ++m.ring_begin[m.rank[v] + 1];
+    for (int v : c) ++m.ring_begin[rank[v] + 1];
   for (std::size_t r = 0; r < nv; ++r) m.ring_begin[r + 1] += m.ring_begin[r];
   m.ring_faces.resize(m.ring_begin[nv]);
   std::vector<int> fill(m.ring_begin.begin(), m.ring_begin.end() - 1);
   for (std::size_t k = 0; k < nf; ++k)
-    for (int v : m.bvh_corners[k]) m.ring_faces[fill[m.rank[v]]++] = static_cast<int>(k);
+    for (int v : m.bvh_corners[k]) m.ring_faces[fill[rank[v]]++] = static_cast<int>(k);
   for (auto v : reference.vertices())
     for (int k = 0; k < 3; ++k) m.scale = std::max(m.scale, std::abs(reference.point(v)[k]));
-  m.compute_clearance(detail::resolve_threads(threads));
+  m.compute_clearance(rank, detail::resolve_threads(threads));
   m.diagonal = bbox_diagonal(reference);
   const auto vol = signed_volume(reference);
   m.volume = vol.volume;
@@ -340,7 +339,7 @@ ReferenceMetrics Evaluator::evaluate(const Mesh& current, const EvalOptions& opt
         six.sum += OpenMesh::dot(pts[c[0]] - o, OpenMesh::cross(pts[c[1]] - o, pts[c[2]] - o));
         a.max += area;  // the total area, summed in the same chunk order
         if (n.sqrnorm() == 0 || m.normals[f].sqrnorm() == 0) continue;
-        t.sum += angle(n, m.normals[f]);
+        t.sum += detail::angle_between(n, m.normals[f]);
         ++t.count;
       }
       theta[b / kParallelChunk] = t, ev[b / kParallelChunk] = a, six_v[b / kParallelChunk] = six;
@@ -432,7 +431,7 @@ std::vector<float> Evaluator::face_normal_error_deg(const Mesh& current, int thr
       }
       const Vec3& rn = m.normals[same ? g : m.bvh_face[g]];
       out[f] = (n.sqrnorm() == 0 || rn.sqrnorm() == 0) ? std::numeric_limits<float>::quiet_NaN()
-                                                       : static_cast<float>(angle(n, rn) * kDeg);
+                                                       : static_cast<float>(detail::angle_between(n, rn) * kDeg);
     }
   });
   return out;
