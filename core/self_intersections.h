@@ -30,7 +30,12 @@ std::size_t count_self_intersections(const Mesh& mesh, std::vector<std::pair<int
 // stay the same, which spares about a third of each count.
 class SelfIntersectionFinder {
  public:
-  SelfIntersectionFinder();
+  // Up to `stored_geometry_faces` faces the finder makes each face's triangle
+  // and plane once per count and keeps them (104 bytes per face); above, each
+  // work item makes those it tests, which saves the memory on big meshes and
+  // costs about 7 % per count at 1.1M faces. The count is the same either way.
+  static constexpr std::size_t kStoredGeometryFaces = std::size_t{1} << 21;
+  explicit SelfIntersectionFinder(std::size_t stored_geometry_faces = kStoredGeometryFaces);
   ~SelfIntersectionFinder();
   SelfIntersectionFinder(SelfIntersectionFinder&&) noexcept;
   SelfIntersectionFinder& operator=(SelfIntersectionFinder&&) noexcept;
@@ -41,6 +46,7 @@ class SelfIntersectionFinder {
  private:
   struct Layout;
   std::unique_ptr<Layout> layout_;
+  std::size_t stored_geometry_faces_;
 };
 
 // 1 for every face that is in one of `pairs`, else 0 (an overlay's flags).

@@ -265,18 +265,16 @@ struct SelfIntersectionFinder::Layout {
   // mesh's order they were a fifth of the narrow phase in cache misses).
   std::vector<Vec3> points;
   std::vector<char> degenerate;
-  // Up to kStoredFaces faces, each face's geometry is also made once per
-  // count and kept: a face is in a dozen work items, and making it in each
-  // cost the per-step count about 7 % at 557K vertices. Above, the stored
-  // geometry (104 bytes per face) would be most of the peak, and each work
-  // item makes its own.
-  static constexpr std::size_t kStoredFaces = std::size_t{1} << 21;
+  // Each face's geometry, made once per count, when the mesh has at most
+  // stored_geometry_faces_ faces: a face is in a dozen work items (the
+  // header says what either way costs).
   std::vector<FaceGeom> geometry;
   std::vector<ClusterBoxes> face_boxes;  // per cluster
   std::vector<detail::FloatBox> cluster_boxes;
 };
 
-SelfIntersectionFinder::SelfIntersectionFinder() = default;
+SelfIntersectionFinder::SelfIntersectionFinder(std::size_t stored_geometry_faces)
+    : stored_geometry_faces_(stored_geometry_faces) {}
 SelfIntersectionFinder::~SelfIntersectionFinder() = default;
 SelfIntersectionFinder::SelfIntersectionFinder(SelfIntersectionFinder&&) noexcept = default;
 SelfIntersectionFinder& SelfIntersectionFinder::operator=(SelfIntersectionFinder&&) noexcept = default;
@@ -319,7 +317,7 @@ std::size_t SelfIntersectionFinder::count(const Mesh& mesh, std::vector<std::pai
   });
   const Vec3* pts = l.points.data();
   l.degenerate.resize(nf), l.face_boxes.resize(nc), l.cluster_boxes.resize(nc);
-  const bool stored = nf <= Layout::kStoredFaces;
+  const bool stored = nf <= stored_geometry_faces_;
   l.geometry.resize(stored ? nf : 0);
   auto& degenerate = l.degenerate;
   auto& face_boxes = l.face_boxes;

@@ -154,6 +154,10 @@ TEST(EvalSelfIntersections, CrumpledSphereMatchesBruteForce) {
   EXPECT_EQ(one, two);
   EXPECT_TRUE(std::is_sorted(one.begin(), one.end()));
   EXPECT_EQ(disjoint_only(m, one), expected);
+  // Big meshes make each face's geometry per work item instead of keeping it.
+  std::vector<std::pair<int, int>> per_item;
+  SelfIntersectionFinder(0).count(m, &per_item, 2);
+  EXPECT_EQ(per_item, one);
 }
 
 TEST(EvalSelfIntersections, FinderFollowsStepsAndNewConnectivity) {
