@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <utility>
 
 namespace bmd::viewer {
 
@@ -59,47 +60,121 @@ std::optional<Hit> exact_hit(const Mesh& mesh, std::span<const std::uint32_t> tr
 // The brute force's order: nearer, or as near with a smaller face index.
 bool better(const Hit& h, const Hit& best) { return h.t < best.t || (h.t == best.t && h.face < best.face); }
 
-// What a ray's filter callback works with: the exact best hit so far, and
-// Embree's own nearest hit for the rare ray that only the float test sees
-// (through a shared edge, where double and float round differently).
+// The float at or above x.
+float round_up_float(double x) {
+  const float f = float(x);
+  return double(f) < x ? std::nextafter(f, INFINITY) : f;
+}
+
+// Faces per Embree primitive. The BVH is built over clusters of faces that
+// are neighbours along a Morton curve, not over single triangles: at 8.9M
+// vertices a triangle BVH held 141 bytes per vertex (compact leaves
+// included), clusters of 8 hold about 9 plus the face order (8) and the
+// float positions for their boxes (12), and build in a third of the time.
+// A pick then tests the 8 faces of each cluster its ray enters, in double.
+constexpr std::uint32_t kClusterFaces = 8;
+
+// What the Embree callbacks read. Bounds: the float copy of the positions,
+// the triangles and the cluster order (at build). Intersection: the query.
+struct Clusters {
+  const float* positions = nullptr;     // 3 per vertex, rounded to nearest
+  const std::uint32_t* triangles = nullptr;
+  const std::uint32_t* order = nullptr;  // faces along the curve; cluster c is order[8c .. 8c+8)
+  std::uint32_t n_faces = 0;
+  float pad = 0;  // added around every box: covers float rounding of the positions and of the ray
+};
+
 struct Query {
   const Mesh* mesh;
   std::span<const std::uint32_t> triangles;
-  Ray ray;
+  const std::uint32_t* order;
+  std::uint32_t n_faces;
+  Ray ray;         // in double, as the brute force has it
+  double t_shift;  // Embree's ray starts this far along `ray` (near the model)
+  double t_slack;  // added to a hit's distance before it bounds the traversal
   Hit best;
-  Hit float_best;
 };
 
-// Embree passes the context to the filter; the query rides behind it.
+// Embree passes the context to the callbacks; the query rides behind it.
 struct QueryContext {
   RTCIntersectContext context;
   Query* query;
 };
 
-// Called for every triangle Embree's float test hits. Each is confirmed in
-// double and then rejected, so that traversal goes on along the whole ray:
-// a float t that rounds past a nearer double t can never prune the right
-// face. A ray crosses the surface a few times, so this costs little.
-void confirm_in_double(const RTCFilterFunctionNArguments* args) {
-  Query& q = *reinterpret_cast<const QueryContext*>(args->context)->query;
-  const unsigned f = RTCHitN_primID(args->hit, args->N, 0);
-  if (auto h = exact_hit(*q.mesh, q.triangles, q.ray, f)) {
-    if (better(*h, q.best)) q.best = *h;
-  } else {
-    const double t = RTCRayN_tfar(args->ray, args->N, 0);
-    if (t < q.float_best.t) {
-      // Embree's barycentrics, clamped into the triangle; the point from the
-      // double corners.
-      double u = std::clamp(double(RTCHitN_u(args->hit, args->N, 0)), 0.0, 1.0);
-      double v = std::clamp(double(RTCHitN_v(args->hit, args->N, 0)), 0.0, 1.0 - u);
-      const Corners k = corners(*q.mesh, q.triangles, f);
-      q.float_best.face = int(f);
-      q.float_best.bary = {1 - u - v, u, v};
-      q.float_best.point = k.a * (1 - u - v) + k.b * u + k.c * v;
-      q.float_best.t = t;
+void cluster_bounds(const RTCBoundsFunctionArguments* args) {
+  const Clusters& c = *static_cast<const Clusters*>(args->geometryUserPtr);
+  float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  const std::uint32_t b = args->primID * kClusterFaces, e = std::min(b + kClusterFaces, c.n_faces);
+  for (std::uint32_t i = b; i < e; ++i) {
+    const std::uint32_t* t = c.triangles + 3 * std::size_t(c.order[i]);
+    for (int k = 0; k < 3; ++k) {
+      const float* p = c.positions + 3 * std::size_t(t[k]);
+      for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p[a]), hi[a] = std::max(hi[a], p[a]);
     }
   }
-  args->valid[0] = 0;
+  RTCBounds& o = *args->bounds_o;
+  o.lower_x = lo[0] - c.pad, o.lower_y = lo[1] - c.pad, o.lower_z = lo[2] - c.pad;
+  o.upper_x = hi[0] + c.pad, o.upper_y = hi[1] + c.pad, o.upper_z = hi[2] + c.pad;
+}
+
+// Every face of the cluster is tested exactly; the best so far bounds the
+// rest of the traversal (with slack, so that a face as near but of a smaller
+// index, which the brute force prefers, is still visited).
+void cluster_intersect(const RTCIntersectFunctionNArguments* args) {
+  if (!args->valid[0]) return;
+  Query& q = *reinterpret_cast<const QueryContext*>(args->context)->query;
+  const std::uint32_t b = args->primID * kClusterFaces, e = std::min(b + kClusterFaces, q.n_faces);
+  bool improved = false;
+  for (std::uint32_t i = b; i < e; ++i)
+    if (auto h = exact_hit(*q.mesh, q.triangles, q.ray, q.order[i]); h && better(*h, q.best)) q.best = *h, improved = true;
+  if (!improved) return;
+  RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, args->N);
+  RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, args->N);
+  const float tfar = round_up_float(q.best.t - q.t_shift + q.t_slack);
+  if (tfar < RTCRayN_tfar(ray, args->N, 0)) RTCRayN_tfar(ray, args->N, 0) = tfar;
+  RTCHitN_geomID(hit, args->N, 0) = args->geomID;
+  RTCHitN_primID(hit, args->N, 0) = args->primID;
+}
+
+// The faces in the order of their centroids' Morton codes (10 bits per
+// axis in the box of the positions; ties by face index): a stable radix sort
+// in two passes of 15 bits.
+std::vector<std::uint32_t> faces_along_curve(std::span<const float> pos, std::span<const std::uint32_t> tris,
+                                             const float lo[3], const float hi[3]) {
+  const std::size_t nf = tris.size() / 3;
+  auto spread = [](std::uint32_t x) {  // 10 bits to every third of 30
+    x &= 0x3ff;
+    x = (x | (x << 16)) & 0x030000ff;
+    x = (x | (x << 8)) & 0x0300f00f;
+    x = (x | (x << 4)) & 0x030c30c3;
+    return (x | (x << 2)) & 0x09249249;
+  };
+  std::vector<std::uint32_t> code(nf);
+  float scale[3];
+  for (int a = 0; a < 3; ++a) scale[a] = hi[a] > lo[a] ? 1023.f / (hi[a] - lo[a]) : 0.f;
+  for (std::size_t f = 0; f < nf; ++f) {
+    std::uint32_t c = 0;
+    for (int a = 0; a < 3; ++a) {
+      float s = 0;
+      for (int k = 0; k < 3; ++k) s += pos[3 * std::size_t(tris[3 * f + k]) + std::size_t(a)];
+      const float q = std::clamp((s / 3 - lo[a]) * scale[a], 0.f, 1023.f);
+      c |= spread(std::uint32_t(q)) << a;
+    }
+    code[f] = c;
+  }
+  std::vector<std::uint32_t> order(nf), tmp(nf);
+  for (std::size_t f = 0; f < nf; ++f) tmp[f] = std::uint32_t(f);
+  std::vector<std::uint32_t> count(1u << 15);
+  for (int pass = 0; pass < 2; ++pass) {
+    const int shift = 15 * pass;
+    std::fill(count.begin(), count.end(), 0u);
+    for (std::size_t i = 0; i < nf; ++i) ++count[(code[tmp[i]] >> shift) & 0x7fff];
+    std::uint32_t sum = 0;
+    for (auto& c : count) sum += std::exchange(c, sum);
+    for (std::size_t i = 0; i < nf; ++i) order[count[(code[tmp[i]] >> shift) & 0x7fff]++] = tmp[i];
+    std::swap(order, tmp);
+  }
+  return tmp;
 }
 
 }  // namespace
@@ -120,9 +195,18 @@ struct PickScene::Embree {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   RTCGeometry geometry = nullptr;  // attached to `scene`; the scene holds the reference
+  // What the bounds callback reads while a build runs on the worker.
+  std::vector<float> positions;
+  std::vector<std::uint32_t> order;
+  std::shared_ptr<const std::vector<std::uint32_t>> triangles;
+  Clusters clusters;
+  float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};  // the positions' box, padded like the clusters'
   ~Embree() {
     if (scene) rtcReleaseScene(scene);
     if (device) rtcReleaseDevice(device);
+  }
+  std::size_t own_bytes() const {
+    return positions.capacity() * sizeof(float) + order.capacity() * sizeof(std::uint32_t);
   }
 };
 
@@ -148,13 +232,15 @@ bool PickScene::release_if_idle() {
   if (rt_->scene) rtcReleaseScene(rt_->scene);
   rt_->scene = nullptr;
   rt_->geometry = nullptr;
-  shared_triangles_.reset();
+  std::vector<float>().swap(rt_->positions);  // (assigning {} would keep the capacity)
+  std::vector<std::uint32_t>().swap(rt_->order);
+  rt_->triangles.reset();
   built_ = false;
   key_ = {};
   return true;
 }
 
-std::size_t PickScene::bytes() const { return std::size_t(std::max(0LL, rt_->bytes.load())); }
+std::size_t PickScene::bytes() const { return std::size_t(std::max(0LL, rt_->bytes.load())) + rt_->own_bytes(); }
 
 bool PickScene::ready(const PickKey& key) {
   if (!built_ || !(key == key_)) return false;
@@ -165,18 +251,20 @@ bool PickScene::ready(const PickKey& key) {
 
 void PickScene::update(const Mesh& mesh, std::span<const std::uint32_t> triangles, const PickKey& key) {
   if (built_ && key == key_) return;  // there, or on its way
-  build(mesh, triangles, nullptr, key);
+  const bool same = rt_->triangles && key.connectivity == key_.connectivity && key.triangles == key_.triangles &&
+                    key.n_triangles == key_.n_triangles;
+  build(mesh, same ? rt_->triangles : std::make_shared<const std::vector<std::uint32_t>>(triangles.begin(), triangles.end()),
+        key);
 }
 
 void PickScene::update(const Mesh& mesh, std::shared_ptr<const std::vector<std::uint32_t>> triangles,
                        const PickKey& key) {
   if (built_ && key == key_) return;
-  const std::span<const std::uint32_t> tris(*triangles);
-  build(mesh, tris, std::move(triangles), key);
+  build(mesh, std::move(triangles), key);
 }
 
-void PickScene::build(const Mesh& mesh, std::span<const std::uint32_t> triangles,
-                      std::shared_ptr<const std::vector<std::uint32_t>> shared, const PickKey& key) {
+void PickScene::build(const Mesh& mesh, std::shared_ptr<const std::vector<std::uint32_t>> triangles,
+                      const PickKey& key) {
   wait();
   Embree& e = *rt_;
   if (!e.device) {
@@ -193,48 +281,48 @@ void PickScene::build(const Mesh& mesh, std::span<const std::uint32_t> triangles
         },
         &e.bytes);
   }
-  const std::size_t nv = mesh.n_vertices(), nf = triangles.size() / 3;
+  const std::size_t nv = mesh.n_vertices(), nf = triangles->size() / 3;
   const bool positions_only = built_ && key.connectivity == key_.connectivity && key.triangles == key_.triangles &&
-                     key.n_triangles == key_.n_triangles && e.geometry;
+                              key.n_triangles == key_.n_triangles && e.geometry;
+  // The positions in float (the boxes' input) and their box, padded by
+  // 2^-20 of the largest coordinate plus the extent: more than the
+  // positions' rounding to float and the float ray's deviation from the
+  // double one within the box (2^-23 and 2^-21 of them), so every box holds
+  // its faces as the double test sees them.
+  e.positions.resize(3 * nv);
+  const Vec3* pts = mesh.points();
+  float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (std::size_t i = 0; i < nv; ++i)
+    for (int k = 0; k < 3; ++k) {
+      const float x = float(pts[i][k]);
+      e.positions[3 * i + std::size_t(k)] = x;
+      lo[k] = std::min(lo[k], x), hi[k] = std::max(hi[k], x);
+    }
+  float reach = 0, extent = 0;
+  for (int k = 0; k < 3; ++k)
+    if (nv) reach = std::max({reach, std::abs(lo[k]), std::abs(hi[k])}), extent += hi[k] - lo[k];
+  const float pad = std::ldexp(reach + extent, -20);
+  for (int k = 0; k < 3; ++k) e.lo[k] = lo[k] - 2 * pad, e.hi[k] = hi[k] + 2 * pad;
   if (!positions_only) {
     if (e.scene) rtcReleaseScene(e.scene);
+    e.scene = nullptr;
+    e.order = faces_along_curve(e.positions, *triangles, lo, hi);
+    e.triangles = std::move(triangles);  // after the old scene that read the old ones is gone
     e.scene = rtcNewScene(e.device);
-    // Robust: a ray through a shared edge or vertex hits at least one of its faces.
-    // Compact: leaves that refer to the vertex buffer instead of copying
-    // the corners, about half the BVH's memory (248 bytes per vertex
-    // without it at 8.9M vertices) for slightly slower picks.
-    rtcSetSceneFlags(e.scene, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_DYNAMIC | RTC_SCENE_FLAG_COMPACT);
-    // Low quality (Embree's Morton builder), also for new positions: on 500K
-    // faces it built in 125 ms and rebuilt in 22-25 ms, where
-    // RTC_BUILD_QUALITY_REFIT took 400 ms to build and 186 ms to refit. A
-    // pick is a few microseconds in either tree.
+    // Low quality (Embree's Morton builder), also for new positions: at
+    // 8.9M vertices it built in 0.7 s where the medium quality took 1.0 s;
+    // a pick visits a few dozen clusters either way.
     rtcSetSceneBuildQuality(e.scene, RTC_BUILD_QUALITY_LOW);
-    e.geometry = rtcNewGeometry(e.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    e.geometry = rtcNewGeometry(e.device, RTC_GEOMETRY_TYPE_USER);
     rtcSetGeometryBuildQuality(e.geometry, RTC_BUILD_QUALITY_LOW);
-    if (shared) {
-      rtcSetSharedGeometryBuffer(e.geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, shared->data(), 0,
-                                 3 * sizeof(std::uint32_t), nf);
-    } else {
-      auto* idx = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
-          e.geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), nf));
-      if (idx) std::memcpy(idx, triangles.data(), 3 * nf * sizeof(std::uint32_t));
-    }
-    rtcSetNewGeometryBuffer(e.geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), nv);
-    rtcSetGeometryIntersectFilterFunction(e.geometry, confirm_in_double);
+    rtcSetGeometryUserPrimitiveCount(e.geometry, unsigned((nf + kClusterFaces - 1) / kClusterFaces));
+    rtcSetGeometryUserData(e.geometry, &e.clusters);
+    rtcSetGeometryBoundsFunction(e.geometry, cluster_bounds, nullptr);
+    rtcSetGeometryIntersectFunction(e.geometry, cluster_intersect);
     rtcAttachGeometry(e.scene, e.geometry);
     rtcReleaseGeometry(e.geometry);  // the scene keeps it
-    shared_triangles_ = std::move(shared);  // after the old scene that read the old ones is gone
   }
-  auto* pos = static_cast<float*>(rtcGetGeometryBufferData(e.geometry, RTC_BUFFER_TYPE_VERTEX, 0));
-  if (!pos) {
-    built_ = false;
-    std::fprintf(stderr, "bmd-studio: Embree could not allocate the picking BVH; picking tests every triangle\n");
-    return;
-  }
-  const Vec3* pts = mesh.points();
-  for (std::size_t i = 0; i < nv; ++i)
-    for (int k = 0; k < 3; ++k) pos[3 * i + k] = float(pts[i][k]);
-  if (positions_only) rtcUpdateGeometryBuffer(e.geometry, RTC_BUFFER_TYPE_VERTEX, 0);
+  e.clusters = {e.positions.data(), e.triangles->data(), e.order.data(), std::uint32_t(nf), pad};
   rtcCommitGeometry(e.geometry);
   key_ = key;
   built_ = true;
@@ -263,15 +351,32 @@ std::optional<Hit> PickScene::pick(const Mesh& mesh, std::shared_ptr<const std::
 std::optional<Hit> PickScene::query(const Mesh& mesh, std::span<const std::uint32_t> triangles, const Ray& ray) {
   wait();
   if (!built_) return pick_brute_force(mesh, triangles, ray);
-  Query q{&mesh, triangles, ray, {}, {}};
-  q.best.t = q.float_best.t = std::numeric_limits<double>::infinity();
+  const Embree& e = *rt_;
+  // Where the ray enters and leaves the padded box of the model, in double:
+  // Embree's float ray starts at the entry, so its rounding is relative to
+  // the model's size, however far away the camera is.
+  double t0 = 0, t1 = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 3; ++k) {
+    const double o = ray.origin[k], d = ray.dir[k];
+    if (d == 0) {
+      if (o < e.lo[k] || o > e.hi[k]) return std::nullopt;
+      continue;
+    }
+    double a = (e.lo[k] - o) / d, b = (e.hi[k] - o) / d;
+    if (a > b) std::swap(a, b);
+    t0 = std::max(t0, a), t1 = std::min(t1, b);
+  }
+  if (!(t0 <= t1)) return std::nullopt;  // no face can be hit (they all lie in the box)
+  Query q{&mesh, triangles, e.order.data(), e.clusters.n_faces, ray, t0, double(e.clusters.pad), {}};
+  q.best.t = std::numeric_limits<double>::infinity();
   QueryContext qc;
   rtcInitIntersectContext(&qc.context);
   qc.query = &q;
+  const glm::dvec3 start = ray.origin + t0 * ray.dir;
   RTCRayHit rh{};
-  rh.ray.org_x = float(ray.origin.x);
-  rh.ray.org_y = float(ray.origin.y);
-  rh.ray.org_z = float(ray.origin.z);
+  rh.ray.org_x = float(start.x);
+  rh.ray.org_y = float(start.y);
+  rh.ray.org_z = float(start.z);
   rh.ray.dir_x = float(ray.dir.x);
   rh.ray.dir_y = float(ray.dir.y);
   rh.ray.dir_z = float(ray.dir.z);
@@ -279,12 +384,8 @@ std::optional<Hit> PickScene::query(const Mesh& mesh, std::span<const std::uint3
   rh.ray.tfar = std::numeric_limits<float>::infinity();
   rh.ray.mask = ~0u;
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(rt_->scene, &qc.context, &rh);
-  // The float-only hit counts where it is clearly in front of every exact
-  // one (its t is good to float precision only).
-  const bool float_in_front = q.float_best.face >= 0 && q.float_best.t < q.best.t * (1 - 1e-5);
-  if (q.best.face >= 0 && !float_in_front) return q.best;
-  if (q.float_best.face >= 0) return q.float_best;
+  rtcIntersect1(e.scene, &qc.context, &rh);
+  if (q.best.face >= 0) return q.best;
   return std::nullopt;
 }
 

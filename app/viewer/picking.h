@@ -1,7 +1,8 @@
-// Ray picking on the CPU, GL-free: an Embree BVH over the triangles in float
-// finds the candidates, and every candidate is confirmed in double against
-// the mesh, so a hit is the exact brute-force answer (same face, same t, same
-// barycentrics) wherever Embree's float test agrees that the ray crosses it.
+// Ray picking on the CPU, GL-free: an Embree BVH over clusters of faces
+// (neighbours along a Morton curve, boxes from float positions padded past
+// every rounding) finds the candidates, and each candidate face is tested in
+// double against the mesh, so a hit is exactly the brute force's answer (same
+// face, same t, same barycentrics).
 #pragma once
 
 #include "camera.h"
@@ -36,8 +37,8 @@ bool intersect_triangle(const Ray& ray, const glm::dvec3& a, const glm::dvec3& b
 
 // What a PickScene's BVH was built from: a connectivity and a version of the
 // positions. A new connectivity (id, data or size) makes a new Embree
-// geometry; new positions only go into its vertex buffer, and the BVH is
-// rebuilt from them (picking.cpp says why a rebuild, not a refit).
+// geometry and cluster order; new positions keep both, and the BVH is
+// rebuilt over the clusters' new boxes.
 struct PickKey {
   std::uint64_t connectivity = 0;  // e.g. MeshTopology::id
   const void* triangles = nullptr;
@@ -77,8 +78,8 @@ class PickScene {
   // Frees the BVH and its buffers unless a build is in flight (then false);
   // the next update builds afresh.
   bool release_if_idle();
-  // Bytes Embree holds for this scene now: the BVH and the geometry's
-  // buffers (its memory monitor's count).
+  // Bytes this scene holds now: Embree's (its memory monitor's count: the
+  // BVH), the float positions and the cluster order.
   std::size_t bytes() const;
   // Time of the last build on the worker (ms), and whether it was for new
   // positions only (the geometry kept).
@@ -88,13 +89,10 @@ class PickScene {
  private:
   struct Embree;
   void wait();
-  // `shared`: the triangles to read in place (else `triangles` is copied).
-  void build(const Mesh& mesh, std::span<const std::uint32_t> triangles,
-             std::shared_ptr<const std::vector<std::uint32_t>> shared, const PickKey& key);
+  void build(const Mesh& mesh, std::shared_ptr<const std::vector<std::uint32_t>> triangles, const PickKey& key);
   std::optional<Hit> query(const Mesh& mesh, std::span<const std::uint32_t> triangles, const Ray& ray);
   std::unique_ptr<Embree> rt_;
   std::future<double> work_;  // the running build: its time in ms
-  std::shared_ptr<const std::vector<std::uint32_t>> shared_triangles_;  // what the geometry reads in place, if any
   PickKey key_;               // what the BVH holds (or will, once work_ is done)
   bool built_ = false;
   double last_ms_ = 0;

@@ -185,8 +185,34 @@ TEST(Picking, EmbreeAgreesWithBruteForceAndFollowsSteps) {
   EXPECT_LT(bottom->face, int(tris.size() / 6));
 }
 
+// Rays aimed exactly at the sheets' vertices and edge midpoints (where two
+// or six faces tie), from far away, on a mesh far from the origin: the
+// float boxes and the float ray must still give the brute force's answer.
+TEST(Picking, ExactThroughEdgesAndVerticesFarAway) {
+  for (const double offset : {0.0, 1e4}) {
+    bmd::Mesh m = wavy_sheets(24, 0.4);
+    for (auto v : m.vertices()) m.set_point(v, m.point(v) + bmd::Vec3(offset, -0.3 * offset, 0.05 * offset));
+    const auto tris = tris_of(m);
+    std::vector<Ray> rays;
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> w(-1, 1);
+    for (std::size_t f = 0; f < tris.size() / 3; f += 3) {
+      const glm::dvec3 a = to_glm(m.point(bmd::Mesh::VertexHandle(int(tris[3 * f])))),
+                       b = to_glm(m.point(bmd::Mesh::VertexHandle(int(tris[3 * f + 1]))));
+      for (const glm::dvec3& target : {a, 0.5 * (a + b)}) {
+        const glm::dvec3 dir = glm::normalize(glm::dvec3(0.5 * w(rng), 0.5 * w(rng), w(rng) < 0 ? -1 : 1));
+        const double far = f % 2 ? 3.0 : 2000.0;  // near, and a camera zoomed far out
+        rays.push_back({target - far * dir, dir});
+      }
+    }
+    PickScene scene;
+    const PickKey key{1, tris.data(), tris.size() / 3, 5};
+    EXPECT_GT(expect_same_as_brute_force(scene, m, tris, key, rays), int(rays.size() * 9 / 10)) << offset;
+  }
+}
+
 TEST(Picking, SharedTrianglesAndRelease) {
-  const bmd::Mesh m = wavy_sheets(30, 0);
+  const bmd::Mesh m = wavy_sheets(150, 0);  // big enough for the BVH to outweigh Embree's fixed objects
   auto tris = std::make_shared<const std::vector<std::uint32_t>>(tris_of(m));
   const auto rays = random_rays(300, 3);
   PickScene scene;
@@ -205,7 +231,7 @@ TEST(Picking, SharedTrianglesAndRelease) {
   EXPECT_GT(held, 0u);
   EXPECT_TRUE(scene.release_if_idle());
   EXPECT_FALSE(scene.holds(key));
-  EXPECT_LT(scene.bytes(), held / 4);  // the BVH and the vertex buffer are gone
+  EXPECT_LT(scene.bytes(), held / 4);  // the BVH, the float positions and the cluster order are gone
   EXPECT_TRUE(scene.pick(m, tris, key, rays[0]).has_value() == pick_brute_force(m, *tris, rays[0]).has_value());
 }
 
