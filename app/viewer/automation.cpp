@@ -322,6 +322,7 @@ void process_memory(const char* when, std::size_t vertices) {
 //   3 frames while the camera turns (the proxy), 4 the same without the proxy,
 //   5 frames with the camera still (the full mesh)
 //   6 one filter step to the frame that shows it, then picks on the rebuilt BVH
+//   7 a second step, and the memory after it
 std::vector<BufferBytes> Viewer::buffers() const {
   std::vector<BufferBytes> out = s_.doc.buffers();
   for (BufferBytes& b : renderer_->buffers()) out.push_back(std::move(b));
@@ -465,6 +466,24 @@ void Viewer::benchmark_after_frame() {
       account_memory("after_step_buf_", s_.doc.current().n_vertices());
       std::printf("history_bytes_per_vertex=%.1f\n",
                   double(s_.doc.history_bytes()) / double(std::max<std::size_t>(s_.doc.current().n_vertices(), 1)));
+      process_memory("after_step", s_.doc.current().n_vertices());
+      // A second step: what a pane holds from then on (every later step is alike).
+      b.t0 = clock::now();
+      if (!start_step()) {
+        std::fprintf(stderr, "bmd-studio: benchmark: the second step could not start\n");
+        s_.script.exit_code = 1;
+        s_.quit = true;
+        return;
+      }
+      b.stage = 7;
+      return;
+    }
+    case 7: {
+      if (s_.work.job) return;
+      figure("second_step_to_idle_ms", ms_since(b.t0));
+      pick_at(glm::vec2(rect.x + rect.w / 2, rect.y + rect.h / 2));  // the BVH on the new positions
+      memory_since("second_step", b.rss_mark, s_.doc.current().n_vertices());
+      account_memory("after_second_step_buf_", s_.doc.current().n_vertices());
       process_memory("end", s_.doc.current().n_vertices());
       s_.script.exit_code = 0;
       s_.quit = true;

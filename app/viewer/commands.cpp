@@ -45,6 +45,8 @@ void Viewer::poll_job() {
     w.job_finished = true;
     std::unique_ptr<Job> job = std::move(w.job);
     job->join();
+    // A step that failed put its pane's positions back: readable again.
+    if (job->kind() == Job::Kind::Step) s_.doc.end_step(job->pane());
     // What the job freed (a load's temporaries, a step's old arrays) back to
     // the OS, from this thread's heap too, where its results were adopted.
     if (job->kind() == Job::Kind::Load || job->kind() == Job::Kind::Step) app::release_freed_memory();
@@ -286,7 +288,7 @@ bool Viewer::start_step(bool automatic) {
   // also faster for that one step (bilateral.h, lists_pay_off).
   const bool more_steps_follow = s_.doc.original().n_vertices() <= kListsAlwaysUpTo || s_.work.playing ||
                                  lists_pay_off(s_.work.run_remaining + 1);
-  s_.work.job = Job::step(s_.doc.work_mesh(), s_.doc.pane().current, s_.doc.shared_topology(), s_.doc.stepper(),
+  s_.work.job = Job::step(s_.doc.step_mesh(), s_.doc.shared_topology(), s_.doc.stepper(),
                           s_.doc.method(), s_.doc.iteration() + 1, s_.doc.active(), judge_context(),
                           more_steps_follow);
   s_.work.job_started = glfwGetTime();
@@ -393,6 +395,8 @@ void Viewer::recolor() {
 void Viewer::recolor_slot(Slot s) {
   std::vector<std::uint8_t>& rgb = s == Slot::Before ? s_.scene.before_rgb : s_.scene.after_rgb;
   const Pane& p = s_.doc.pane(s);
+  // A step is writing the pane's positions: its colours follow its geometry.
+  if (s_.doc.stepping(s)) return;
   const Mesh& mesh = *p.current;
   // Per-vertex values in slot order, for the overlays that are not the curvature.
   auto to_slots = [&](const std::vector<float>& per_vertex) {

@@ -14,7 +14,6 @@ namespace bmd::viewer {
 void Document::adopt(LoadResult&& r) {
   original_ = std::move(r.mesh);
   topology_ = std::move(r.topology);
-  triangles_ = std::make_shared<const std::vector<std::uint32_t>>(std::move(r.triangles));
   slot_of_ = slots_of_vertices(*topology_);
   loaded_arrays_ = std::make_shared<VertexArrays>(std::move(r.arrays));
   report_ = std::move(r.report);
@@ -28,7 +27,7 @@ void Document::adopt(LoadResult&& r) {
   bbox_max_ = sum.bbox_max;
   const std::uint64_t hash = bmd::positions_hash(*original_);
   // Both panes show the loaded mesh itself; the first step of a pane makes
-  // its copies (work_mesh), the first step's stepper its neighbour lists.
+  // its own copy (step_mesh), the first step's stepper its neighbour lists.
   for (Pane& p : panes_) {
     p = Pane{};
     p.current = original_;
@@ -39,6 +38,7 @@ void Document::adopt(LoadResult&& r) {
   default_parameters(Slot::Before);
   default_parameters(Slot::After);
   active_ = Slot::After;
+  stepping_[0] = stepping_[1] = false;
   changes_ = DocumentChanges{};
   changes_.mesh = true;
 }
@@ -74,10 +74,11 @@ bool Document::can_step(std::string& why) const {
   return true;
 }
 
-std::shared_ptr<Mesh> Document::work_mesh() {
+std::shared_ptr<Mesh> Document::step_mesh() {
   Pane& p = active_pane();
-  if (!p.work) p.work = std::make_shared<Mesh>(*p.current);
-  return p.work;
+  writable_current(p);
+  stepping_[int(active_)] = true;
+  return p.current;
 }
 
 std::shared_ptr<MethodStepper> Document::stepper() {
@@ -108,16 +109,9 @@ std::vector<float> unpack_curvature(const PackedArray& p) {
 }  // namespace
 
 Mesh& Document::writable_current(Pane& p) {
-  if (p.current != original_) return *p.current;
-  // The copy starts from the original's positions, so a delta against the
-  // current state still applies to it.
-  if (p.work) {
-    const auto from = coordinates(*original_);
-    std::copy(from.begin(), from.end(), writable_coordinates(*p.work).begin());
-    p.current = std::move(p.work);
-  } else {
-    p.current = std::make_shared<Mesh>(*original_);
-  }
+  // The copy has the original's positions, so a delta against the current
+  // state still applies to it.
+  if (p.current == original_) p.current = std::make_shared<Mesh>(*original_);
   return *p.current;
 }
 
@@ -164,11 +158,9 @@ void Document::apply_step_geometry(Slot s, StepResult&& r) {
   }
   p.steps.push_back(r.params);
   if (p.records.size() > std::size_t(p.iteration) + 1) p.records.resize(std::size_t(p.iteration) + 1);  // the redo branch's
-  // The two meshes trade places: the stepped one becomes current, the old
-  // current is the next step's work mesh (which refreshes its positions).
-  // (The mesh as loaded is never a work mesh: the next step copies it.)
-  p.work = p.current == original_ ? nullptr : std::move(p.current);
+  // The step wrote the pane's own mesh in place (step_mesh).
   p.current = std::move(r.mesh);
+  stepping_[int(s)] = false;
   // Arrays of its own; the old curvature stays until the step's arrives.
   auto arrays = std::make_shared<VertexArrays>();
   arrays->positions = std::move(r.arrays.positions);
@@ -245,8 +237,8 @@ bool Document::reset() {
   p.undo.push_back({pack_doubles(coordinates(*p.current), coordinates(*original_)), pack_floats(p.arrays->curvature),
                     p.iteration, p.steps, p.last_stats});
   enforce_budget(p);
-  // The pane shows the loaded mesh itself again; its own mesh is kept for the next step.
-  if (p.current != original_) p.work = std::move(p.current);
+  // The pane shows the loaded mesh itself again; its own copy goes (the
+  // next step or undo copies it again).
   p.current = original_;
   p.arrays = loaded_arrays_;
   p.iteration = 0;
@@ -363,7 +355,6 @@ std::vector<BufferBytes> Document::buffers() const {
     const std::string n = names[i];
     // A pane that still shows the loaded mesh holds no mesh of its own.
     out.push_back({"pane_" + n + "_mesh", p.current && p.current != original_ ? mesh_bytes(*p.current) : 0});
-    out.push_back({"pane_" + n + "_work_mesh", p.work ? mesh_bytes(*p.work) : 0});
     out.push_back({"pane_" + n + "_render_arrays", own_arrays(i)});
     std::size_t h = 0;
     for (const auto& e : p.undo) h += e.bytes();
@@ -374,7 +365,6 @@ std::vector<BufferBytes> Document::buffers() const {
   }
   out.push_back({"loaded_render_arrays", arrays(*loaded_arrays_)});
   out.push_back({"topology", topology_ ? topology_bytes(*topology_) : 0});
-  out.push_back({"pick_triangles", vec(*triangles_)});
   out.push_back({"slot_of_vertex", vec(slot_of_)});
   return out;
 }

@@ -81,11 +81,11 @@ struct DocumentChanges {
 // Meshes are shared copy-on-write: after a load, both panes' `current` is
 // the document's mesh as loaded (one OpenMesh mesh for all three); a pane
 // gets a mesh of its own when it first steps or restores a history entry,
-// and the loaded one is never written.
+// and the loaded one is never written. A step writes the pane's own mesh in
+// place (Job::step), so a pane never holds a second mesh.
 struct Pane {
   MethodParams method;
   std::shared_ptr<Mesh> current = std::make_shared<Mesh>();  // may be the document's original: read only then
-  std::shared_ptr<Mesh> work;  // the next step's mesh (never the original); only a job touches it
   std::shared_ptr<MethodStepper> stepper;   // the methods' cached state, kept across steps
   // Shared like the meshes: the loaded mesh's arrays until the pane steps or
   // restores an entry (then its own, never written once shared).
@@ -124,9 +124,6 @@ class Document {
   const Mesh& original() const { return *original_; }
   // Whether pane `s` still shows the very mesh as loaded (shared, no copy of its own).
   bool shares_original(Slot s) const { return panes_[int(s)].current == original_; }
-  const std::vector<std::uint32_t>& triangles() const { return *triangles_; }
-  // The same, for the picking BVH to read in place and keep alive.
-  std::shared_ptr<const std::vector<std::uint32_t>> shared_triangles() const { return triangles_; }
   const MeshTopology& topology() const { return *topology_; }
   int slot_of(int vertex) const { return slot_of_[std::size_t(vertex)]; }
   double mean_edge() const { return mean_edge_; }
@@ -170,7 +167,14 @@ class Document {
   // ---- steps of the active pane: the worker gets these, the results come back in two parts
   int iteration() const { return pane().iteration; }
   int iteration(Slot s) const { return panes_[int(s)].iteration; }
-  std::shared_ptr<Mesh> work_mesh();  // made on the first step of a pane (A starts without one)
+  // The active pane's own mesh for a step to write in place (copied from the
+  // mesh as loaded on the pane's first step); the pane is then `stepping`
+  // until the step's geometry is adopted or end_step() says it failed.
+  std::shared_ptr<Mesh> step_mesh();
+  // While true the pane's positions are being written: the frame loop must
+  // not read them (picks and overlays of that pane wait).
+  bool stepping(Slot s) const { return stepping_[int(s)]; }
+  void end_step(Slot s) { stepping_[int(s)] = false; }
   std::shared_ptr<const MeshTopology> shared_topology() const { return topology_; }
   std::shared_ptr<MethodStepper> stepper();
   // The step's new shape on pane `s` (the pane the step started on): the
@@ -260,10 +264,9 @@ class Document {
   LoadReport report_;
   std::shared_ptr<Mesh> original_ = std::make_shared<Mesh>();  // as loaded, never written: Reset, and the panes until they change
   Pane panes_[2];
+  bool stepping_[2] = {false, false};
   Slot active_ = Slot::After;
   std::shared_ptr<const MeshTopology> topology_;  // adjacency of the loaded mesh, shared by all steps
-  std::shared_ptr<const std::vector<std::uint32_t>> triangles_ =
-      std::make_shared<const std::vector<std::uint32_t>>();  // mesh vertex indices, for picking
   std::vector<int> slot_of_;              // mesh vertex -> slot of the render arrays
   std::shared_ptr<VertexArrays> loaded_arrays_ = std::make_shared<VertexArrays>();  // of the mesh as loaded (Reset), shared
   double mean_edge_ = 0;

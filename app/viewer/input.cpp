@@ -51,12 +51,12 @@ std::optional<Hit> Viewer::pick_at(glm::vec2 c, Slot* slot_out, Rect* rect_out) 
 }
 
 PickKey Viewer::pick_key(Slot slot) const {
-  const auto& tris = s_.doc.triangles();
-  return {s_.doc.topology().id, tris.data(), tris.size() / 3, s_.doc.pane(slot).positions_hash};
+  return {s_.doc.topology().id, s_.doc.pane(slot).positions_hash};
 }
 
 std::optional<Hit> Viewer::pick_ray(Slot slot, const Ray& ray) {
-  return picker(slot).pick(s_.doc.mesh(slot), s_.doc.shared_triangles(), pick_key(slot), ray);
+  if (s_.doc.stepping(slot)) return std::nullopt;  // its positions are being written
+  return picker(slot).pick(s_.doc.mesh(slot), s_.doc.shared_topology(), pick_key(slot), ray);
 }
 
 bool Viewer::pick_key_on_screen(const PickScene& scene) const {
@@ -89,7 +89,7 @@ void Viewer::prewarm_picking() {
   auto rects = view_rects(view_area_fb());
   for (std::size_t i = 0; i < rects.size(); ++i) {
     const Slot slot = view_slot(i);
-    picker(slot).update(s_.doc.mesh(slot), s_.doc.shared_triangles(), pick_key(slot));
+    picker(slot).update(s_.doc.mesh(slot), s_.doc.shared_topology(), pick_key(slot));
   }
   for (PickScene& p : pickers_)
     if (!pick_key_on_screen(p)) p.release_if_idle();
@@ -150,7 +150,7 @@ void Viewer::handle_event(const InputEvent& e) {
       s_.pick.nearest_corner = -1;
       double best = 1e300;
       for (int k = 0; k < 3; ++k) {
-        int vi = int(s_.doc.triangles()[3 * std::size_t(hit->face) + std::size_t(k)]);
+        const int vi = hit->corners[std::size_t(k)];
         const Mesh& m = s_.doc.mesh(slot);
         double d = glm::length(to_glm(m.point(Mesh::VertexHandle(vi))) - hit->point);
         if (d < best) best = d, s_.pick.nearest_corner = vi;

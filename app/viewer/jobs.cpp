@@ -68,8 +68,6 @@ std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
       if (j->cancel_) throw Cancelled();
     };
     j->phase_fn("adjacency", 0.6f, 0.75f);
-    r.triangles = triangle_indices(*r.mesh);
-    ledger.mark("pick_triangles");
     r.topology = std::make_shared<const MeshTopology>(build_topology(*r.mesh));
     ledger.mark("topology");
     check();
@@ -92,8 +90,7 @@ std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
   return job;
 }
 
-std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::shared_ptr<const Mesh> start,
-                               std::shared_ptr<const MeshTopology> topology, std::shared_ptr<MethodStepper> stepper,
+std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::shared_ptr<const MeshTopology> topology, std::shared_ptr<MethodStepper> stepper,
                                const MethodParams& params, int target_iteration, Slot pane,
                                std::shared_ptr<const JudgeContext> judge_ctx, bool more_steps_follow) {
   std::unique_ptr<Job> job(new Job(Kind::Step, std::string(pane == Slot::Before ? "A" : "B") + ": " +
@@ -101,22 +98,28 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::shared_ptr<const
                                                    std::to_string(target_iteration)));
   job->pane_ = pane;
   Job* j = job.get();
-  j->run([j, work = std::move(work), start = std::move(start), topo = std::move(topology),
-          stepper = std::move(stepper), params, judge_ctx = std::move(judge_ctx),
-          target_iteration, more_steps_follow]() mutable {
+  j->run([j, work = std::move(work), topo = std::move(topology), stepper = std::move(stepper), params,
+          judge_ctx = std::move(judge_ctx), target_iteration, more_steps_follow]() mutable {
     StepResult r;
-    const std::size_t n = start->n_vertices();
-    std::copy(start->points(), start->points() + n, work->property(work->points_pph()).data_vector().begin());
+    const std::size_t n = work->n_vertices();
+    auto& points = work->property(work->points_pph()).data_vector();
+    std::vector<Vec3> start(points.begin(), points.end());
     const auto t0 = std::chrono::steady_clock::now();
-    r.stats = stepper->step(*work, params, j->progress_fn(), more_steps_follow);
+    try {
+      r.stats = stepper->step(*work, params, j->progress_fn(), more_steps_follow);
+    } catch (...) {
+      std::copy(start.begin(), start.end(), points.begin());  // the pane keeps its shape
+      throw;
+    }
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     r.params = params;
+    // The undo entry's packing, here rather than on the frame loop, and
+    // first: the start positions go before the render arrays are made.
+    r.before_packed = pack_doubles({start.data()->data(), 3 * n}, {work->points()->data(), 3 * n});
+    std::vector<Vec3>().swap(start);
     compute_arrays(*work, r.arrays, false, topo.get());
     r.mesh = work;
     r.positions_hash = positions_hash(*work);
-    // The undo entry's packing, here rather than on the frame loop.
-    r.before_packed = pack_doubles({start->points()->data(), 3 * n}, {work->points()->data(), 3 * work->n_vertices()});
-    start.reset();
     const double max_displacement = r.stats.max_displacement;
     j->step_geometry = std::move(r);
     j->geometry_ready_.store(true, std::memory_order_release);

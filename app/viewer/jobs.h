@@ -37,7 +37,6 @@ struct LoadResult {
   std::shared_ptr<Mesh> mesh;
   std::shared_ptr<const MeshTopology> topology;  // built once here, reused by every step
   LoadReport report;
-  std::vector<std::uint32_t> triangles;
   VertexArrays arrays;
   std::vector<PhaseMemory> memory;  // resident memory each load phase added (--benchmark)
 };
@@ -62,15 +61,14 @@ class Job {
   enum class Kind { Load, Step, Reference, Evaluate };
 
   static std::unique_ptr<Job> load(const std::filesystem::path& path);
-  // Runs on `work` (which the UI thread must not write until the job is done),
-  // starting from the positions of `start` (the pane's current mesh, which
-  // nobody writes while a step runs): copying positions instead of a whole
-  // OpenMesh mesh keeps a step on a big mesh from paying for a mesh copy,
-  // and reading them in place from another copy of them (24 bytes per vertex).
-  // The job lets go of `start` once the undo entry is packed.
+  // Steps `mesh` (the pane's own current mesh, Document::step_mesh) in
+  // place: no second OpenMesh mesh (144 bytes per vertex), only a copy of
+  // the start positions (24) for the undo entry, freed once it is packed.
+  // The frame loop reads no positions of that pane until the step's
+  // geometry is adopted (Document::stepping); a failed or cancelled step
+  // puts the start positions back before it reports.
   // `pane`: the document pane the result goes to.
-  static std::unique_ptr<Job> step(std::shared_ptr<Mesh> work, std::shared_ptr<const Mesh> start,
-                                   std::shared_ptr<const MeshTopology> topology,
+  static std::unique_ptr<Job> step(std::shared_ptr<Mesh> mesh, std::shared_ptr<const MeshTopology> topology,
                                    std::shared_ptr<MethodStepper> stepper, const MethodParams& params,
                                    int target_iteration, Slot pane = Slot::After,
                                    std::shared_ptr<const JudgeContext> judge = nullptr, bool more_steps_follow = true);

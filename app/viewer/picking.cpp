@@ -7,7 +7,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <limits>
 #include <utility>
 
@@ -34,26 +33,25 @@ bool intersect_triangle(const Ray& ray, const glm::dvec3& a, const glm::dvec3& b
 
 namespace {
 
-struct Corners {
-  glm::dvec3 a, b, c;
-};
-
-Corners corners(const Mesh& mesh, std::span<const std::uint32_t> triangles, std::size_t f) {
-  auto at = [&](std::size_t k) { return to_glm(mesh.point(Mesh::VertexHandle(int(triangles[3 * f + k])))); };
-  return {at(0), at(1), at(2)};
-}
+// Corner k of face f as OpenMesh's face-vertex circulator lists it (from the
+// face's halfedge's head), which is what the barycentric weights refer to:
+// the topology stores the corners from the halfedge's tail.
+int corner(const MeshTopology& topo, std::size_t f, int k) { return topo.order[std::size_t(topo.faces[f][(k + 1) % 3])]; }
 
 // The exact test of face f: its hit, if the ray crosses it in front of the origin.
-std::optional<Hit> exact_hit(const Mesh& mesh, std::span<const std::uint32_t> triangles, const Ray& ray,
-                             std::size_t f) {
-  const Corners k = corners(mesh, triangles, f);
-  double t, u, v;
-  if (!intersect_triangle(ray, k.a, k.b, k.c, t, u, v)) return std::nullopt;
+std::optional<Hit> exact_hit(const Mesh& mesh, const MeshTopology& topo, const Ray& ray, std::size_t f) {
   Hit h;
+  glm::dvec3 p[3];
+  for (int k = 0; k < 3; ++k) {
+    h.corners[std::size_t(k)] = corner(topo, f, k);
+    p[k] = to_glm(mesh.point(Mesh::VertexHandle(h.corners[std::size_t(k)])));
+  }
+  double t, u, v;
+  if (!intersect_triangle(ray, p[0], p[1], p[2], t, u, v)) return std::nullopt;
   h.t = t;
   h.face = int(f);
   h.bary = {1 - u - v, u, v};
-  h.point = k.a * h.bary.x + k.b * h.bary.y + k.c * h.bary.z;
+  h.point = p[0] * h.bary.x + p[1] * h.bary.y + p[2] * h.bary.z;
   return h;
 }
 
@@ -67,18 +65,18 @@ float round_up_float(double x) {
 }
 
 // Faces per Embree primitive. The BVH is built over clusters of faces that
-// are neighbours along a Morton curve, not over single triangles: at 8.9M
-// vertices a triangle BVH held 141 bytes per vertex (compact leaves
-// included), clusters of 8 hold about 9 plus the face order (8) and the
+// are neighbours along the topology's Morton curve, not over single
+// triangles: at 8.9M vertices a triangle BVH held 141 bytes per vertex
+// (compact leaves included) besides a triangle list of 24; clusters of 8
+// hold about 9 to 25 (after a rebuild) plus the cluster order (8) and the
 // float positions for their boxes (12), and build in a third of the time.
 // A pick then tests the 8 faces of each cluster its ray enters, in double.
 constexpr std::uint32_t kClusterFaces = 8;
 
-// What the Embree callbacks read. Bounds: the float copy of the positions,
-// the triangles and the cluster order (at build). Intersection: the query.
+// What the bounds callback reads while a build runs.
 struct Clusters {
-  const float* positions = nullptr;     // 3 per vertex, rounded to nearest
-  const std::uint32_t* triangles = nullptr;
+  const float* positions = nullptr;      // 3 per slot of the topology, rounded to nearest
+  const MeshTopology* topology = nullptr;
   const std::uint32_t* order = nullptr;  // faces along the curve; cluster c is order[8c .. 8c+8)
   std::uint32_t n_faces = 0;
   float pad = 0;  // added around every box: covers float rounding of the positions and of the ray
@@ -86,7 +84,7 @@ struct Clusters {
 
 struct Query {
   const Mesh* mesh;
-  std::span<const std::uint32_t> triangles;
+  const MeshTopology* topology;
   const std::uint32_t* order;
   std::uint32_t n_faces;
   Ray ray;         // in double, as the brute force has it
@@ -105,13 +103,11 @@ void cluster_bounds(const RTCBoundsFunctionArguments* args) {
   const Clusters& c = *static_cast<const Clusters*>(args->geometryUserPtr);
   float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
   const std::uint32_t b = args->primID * kClusterFaces, e = std::min(b + kClusterFaces, c.n_faces);
-  for (std::uint32_t i = b; i < e; ++i) {
-    const std::uint32_t* t = c.triangles + 3 * std::size_t(c.order[i]);
-    for (int k = 0; k < 3; ++k) {
-      const float* p = c.positions + 3 * std::size_t(t[k]);
+  for (std::uint32_t i = b; i < e; ++i)
+    for (const int s : c.topology->faces[c.order[i]]) {
+      const float* p = c.positions + 3 * std::size_t(s);
       for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p[a]), hi[a] = std::max(hi[a], p[a]);
     }
-  }
   RTCBounds& o = *args->bounds_o;
   o.lower_x = lo[0] - c.pad, o.lower_y = lo[1] - c.pad, o.lower_z = lo[2] - c.pad;
   o.upper_x = hi[0] + c.pad, o.upper_y = hi[1] + c.pad, o.upper_z = hi[2] + c.pad;
@@ -126,7 +122,7 @@ void cluster_intersect(const RTCIntersectFunctionNArguments* args) {
   const std::uint32_t b = args->primID * kClusterFaces, e = std::min(b + kClusterFaces, q.n_faces);
   bool improved = false;
   for (std::uint32_t i = b; i < e; ++i)
-    if (auto h = exact_hit(*q.mesh, q.triangles, q.ray, q.order[i]); h && better(*h, q.best)) q.best = *h, improved = true;
+    if (auto h = exact_hit(*q.mesh, *q.topology, q.ray, q.order[i]); h && better(*h, q.best)) q.best = *h, improved = true;
   if (!improved) return;
   RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, args->N);
   RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, args->N);
@@ -136,55 +132,26 @@ void cluster_intersect(const RTCIntersectFunctionNArguments* args) {
   RTCHitN_primID(hit, args->N, 0) = args->primID;
 }
 
-// The faces in the order of their centroids' Morton codes (10 bits per
-// axis in the box of the positions; ties by face index): a stable radix sort
-// in two passes of 15 bits.
-std::vector<std::uint32_t> faces_along_curve(std::span<const float> pos, std::span<const std::uint32_t> tris,
-                                             const float lo[3], const float hi[3]) {
-  const std::size_t nf = tris.size() / 3;
-  auto spread = [](std::uint32_t x) {  // 10 bits to every third of 30
-    x &= 0x3ff;
-    x = (x | (x << 16)) & 0x030000ff;
-    x = (x | (x << 8)) & 0x0300f00f;
-    x = (x | (x << 4)) & 0x030c30c3;
-    return (x | (x << 2)) & 0x09249249;
-  };
-  std::vector<std::uint32_t> code(nf);
-  float scale[3];
-  for (int a = 0; a < 3; ++a) scale[a] = hi[a] > lo[a] ? 1023.f / (hi[a] - lo[a]) : 0.f;
-  for (std::size_t f = 0; f < nf; ++f) {
-    std::uint32_t c = 0;
-    for (int a = 0; a < 3; ++a) {
-      float s = 0;
-      for (int k = 0; k < 3; ++k) s += pos[3 * std::size_t(tris[3 * f + k]) + std::size_t(a)];
-      const float q = std::clamp((s / 3 - lo[a]) * scale[a], 0.f, 1023.f);
-      c |= spread(std::uint32_t(q)) << a;
-    }
-    code[f] = c;
-  }
-  std::vector<std::uint32_t> order(nf), tmp(nf);
-  for (std::size_t f = 0; f < nf; ++f) tmp[f] = std::uint32_t(f);
-  std::vector<std::uint32_t> count(1u << 15);
-  for (int pass = 0; pass < 2; ++pass) {
-    const int shift = 15 * pass;
-    std::fill(count.begin(), count.end(), 0u);
-    for (std::size_t i = 0; i < nf; ++i) ++count[(code[tmp[i]] >> shift) & 0x7fff];
-    std::uint32_t sum = 0;
-    for (auto& c : count) sum += std::exchange(c, sum);
-    for (std::size_t i = 0; i < nf; ++i) order[count[(code[tmp[i]] >> shift) & 0x7fff]++] = tmp[i];
-    std::swap(order, tmp);
-  }
-  return tmp;
+// The faces in the order of their first corner along the topology's Morton
+// curve (ties by face index): a counting sort on the smallest corner slot.
+std::vector<std::uint32_t> faces_along_curve(const MeshTopology& topo) {
+  const std::size_t nf = topo.faces.size();
+  std::vector<std::uint32_t> start(topo.order.size() + 1, 0);
+  auto key = [&](std::size_t f) { return std::size_t(std::min({topo.faces[f][0], topo.faces[f][1], topo.faces[f][2]})); };
+  for (std::size_t f = 0; f < nf; ++f) ++start[key(f) + 1];
+  for (std::size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
+  std::vector<std::uint32_t> order(nf);
+  for (std::size_t f = 0; f < nf; ++f) order[start[key(f)]++] = std::uint32_t(f);
+  return order;
 }
 
 }  // namespace
 
-std::optional<Hit> pick_brute_force(const Mesh& mesh, std::span<const std::uint32_t> triangles, const Ray& ray) {
+std::optional<Hit> pick_brute_force(const Mesh& mesh, const MeshTopology& topology, const Ray& ray) {
   Hit best;
   best.t = std::numeric_limits<double>::infinity();
-  const std::size_t n = triangles.size() / 3;
-  for (std::size_t f = 0; f < n; ++f)
-    if (auto h = exact_hit(mesh, triangles, ray, f); h && better(*h, best)) best = *h;
+  for (std::size_t f = 0; f < topology.faces.size(); ++f)
+    if (auto h = exact_hit(mesh, topology, ray, f); h && better(*h, best)) best = *h;
   if (best.face < 0) return std::nullopt;
   return best;
 }
@@ -195,12 +162,12 @@ struct PickScene::Embree {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   RTCGeometry geometry = nullptr;  // attached to `scene`; the scene holds the reference
-  // What the bounds callback reads while a build runs on the worker.
+  // What the callbacks read while a build runs on the worker.
   std::vector<float> positions;
   std::vector<std::uint32_t> order;
-  std::shared_ptr<const std::vector<std::uint32_t>> triangles;
+  std::shared_ptr<const MeshTopology> topology;
   Clusters clusters;
-  float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};  // the positions' box, padded like the clusters'
+  float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};  // the positions' box, padded twice the clusters' pad
   ~Embree() {
     if (scene) rtcReleaseScene(scene);
     if (device) rtcReleaseDevice(device);
@@ -234,7 +201,7 @@ bool PickScene::release_if_idle() {
   rt_->geometry = nullptr;
   std::vector<float>().swap(rt_->positions);  // (assigning {} would keep the capacity)
   std::vector<std::uint32_t>().swap(rt_->order);
-  rt_->triangles.reset();
+  rt_->topology.reset();
   built_ = false;
   key_ = {};
   return true;
@@ -249,22 +216,8 @@ bool PickScene::ready(const PickKey& key) {
   return built_;
 }
 
-void PickScene::update(const Mesh& mesh, std::span<const std::uint32_t> triangles, const PickKey& key) {
+void PickScene::update(const Mesh& mesh, std::shared_ptr<const MeshTopology> topology, const PickKey& key) {
   if (built_ && key == key_) return;  // there, or on its way
-  const bool same = rt_->triangles && key.connectivity == key_.connectivity && key.triangles == key_.triangles &&
-                    key.n_triangles == key_.n_triangles;
-  build(mesh, same ? rt_->triangles : std::make_shared<const std::vector<std::uint32_t>>(triangles.begin(), triangles.end()),
-        key);
-}
-
-void PickScene::update(const Mesh& mesh, std::shared_ptr<const std::vector<std::uint32_t>> triangles,
-                       const PickKey& key) {
-  if (built_ && key == key_) return;
-  build(mesh, std::move(triangles), key);
-}
-
-void PickScene::build(const Mesh& mesh, std::shared_ptr<const std::vector<std::uint32_t>> triangles,
-                      const PickKey& key) {
   wait();
   Embree& e = *rt_;
   if (!e.device) {
@@ -281,23 +234,24 @@ void PickScene::build(const Mesh& mesh, std::shared_ptr<const std::vector<std::u
         },
         &e.bytes);
   }
-  const std::size_t nv = mesh.n_vertices(), nf = triangles->size() / 3;
-  const bool positions_only = built_ && key.connectivity == key_.connectivity && key.triangles == key_.triangles &&
-                              key.n_triangles == key_.n_triangles && e.geometry;
-  // The positions in float (the boxes' input) and their box, padded by
-  // 2^-20 of the largest coordinate plus the extent: more than the
+  const MeshTopology& topo = *topology;
+  const std::size_t nv = topo.order.size(), nf = topo.faces.size();
+  const bool positions_only = built_ && key.connectivity == key_.connectivity && e.geometry && e.topology == topology;
+  // The positions in float by slot (the boxes' input) and their box,
+  // padded by 2^-20 of the largest coordinate plus the extent: more than the
   // positions' rounding to float and the float ray's deviation from the
   // double one within the box (2^-23 and 2^-21 of them), so every box holds
   // its faces as the double test sees them.
   e.positions.resize(3 * nv);
-  const Vec3* pts = mesh.points();
   float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-  for (std::size_t i = 0; i < nv; ++i)
+  for (std::size_t s = 0; s < nv; ++s) {
+    const Vec3& p = mesh.point(Mesh::VertexHandle(topo.order[s]));
     for (int k = 0; k < 3; ++k) {
-      const float x = float(pts[i][k]);
-      e.positions[3 * i + std::size_t(k)] = x;
+      const float x = float(p[k]);
+      e.positions[3 * s + std::size_t(k)] = x;
       lo[k] = std::min(lo[k], x), hi[k] = std::max(hi[k], x);
     }
+  }
   float reach = 0, extent = 0;
   for (int k = 0; k < 3; ++k)
     if (nv) reach = std::max({reach, std::abs(lo[k]), std::abs(hi[k])}), extent += hi[k] - lo[k];
@@ -305,9 +259,8 @@ void PickScene::build(const Mesh& mesh, std::shared_ptr<const std::vector<std::u
   for (int k = 0; k < 3; ++k) e.lo[k] = lo[k] - 2 * pad, e.hi[k] = hi[k] + 2 * pad;
   if (!positions_only) {
     if (e.scene) rtcReleaseScene(e.scene);
-    e.scene = nullptr;
-    e.order = faces_along_curve(e.positions, *triangles, lo, hi);
-    e.triangles = std::move(triangles);  // after the old scene that read the old ones is gone
+    e.order = faces_along_curve(topo);
+    e.topology = std::move(topology);  // after the old scene that read the old one is gone
     e.scene = rtcNewScene(e.device);
     // Low quality (Embree's Morton builder), also for new positions: at
     // 8.9M vertices it built in 0.7 s where the medium quality took 1.0 s;
@@ -322,7 +275,7 @@ void PickScene::build(const Mesh& mesh, std::shared_ptr<const std::vector<std::u
     rtcAttachGeometry(e.scene, e.geometry);
     rtcReleaseGeometry(e.geometry);  // the scene keeps it
   }
-  e.clusters = {e.positions.data(), e.triangles->data(), e.order.data(), std::uint32_t(nf), pad};
+  e.clusters = {e.positions.data(), e.topology.get(), e.order.data(), std::uint32_t(nf), pad};
   rtcCommitGeometry(e.geometry);
   key_ = key;
   built_ = true;
@@ -335,22 +288,12 @@ void PickScene::build(const Mesh& mesh, std::shared_ptr<const std::vector<std::u
   });
 }
 
-std::optional<Hit> PickScene::pick(const Mesh& mesh, std::span<const std::uint32_t> triangles, const PickKey& key,
+std::optional<Hit> PickScene::pick(const Mesh& mesh, std::shared_ptr<const MeshTopology> topology, const PickKey& key,
                                    const Ray& ray) {
-  update(mesh, triangles, key);
-  return query(mesh, triangles, ray);
-}
-
-std::optional<Hit> PickScene::pick(const Mesh& mesh, std::shared_ptr<const std::vector<std::uint32_t>> triangles,
-                                   const PickKey& key, const Ray& ray) {
-  const std::span<const std::uint32_t> tris(*triangles);
-  update(mesh, std::move(triangles), key);
-  return query(mesh, tris, ray);
-}
-
-std::optional<Hit> PickScene::query(const Mesh& mesh, std::span<const std::uint32_t> triangles, const Ray& ray) {
+  const MeshTopology& topo = *topology;
+  update(mesh, topology, key);
   wait();
-  if (!built_) return pick_brute_force(mesh, triangles, ray);
+  if (!built_) return pick_brute_force(mesh, topo, ray);
   const Embree& e = *rt_;
   // Where the ray enters and leaves the padded box of the model, in double:
   // Embree's float ray starts at the entry, so its rounding is relative to
@@ -367,7 +310,7 @@ std::optional<Hit> PickScene::query(const Mesh& mesh, std::span<const std::uint3
     t0 = std::max(t0, a), t1 = std::min(t1, b);
   }
   if (!(t0 <= t1)) return std::nullopt;  // no face can be hit (they all lie in the box)
-  Query q{&mesh, triangles, e.order.data(), e.clusters.n_faces, ray, t0, double(e.clusters.pad), {}};
+  Query q{&mesh, e.topology.get(), e.order.data(), e.clusters.n_faces, ray, t0, double(e.clusters.pad), {}};
   q.best.t = std::numeric_limits<double>::infinity();
   QueryContext qc;
   rtcInitIntersectContext(&qc.context);

@@ -1,14 +1,17 @@
 // Ray picking on the CPU, GL-free: an Embree BVH over clusters of faces
-// (neighbours along a Morton curve, boxes from float positions padded past
-// every rounding) finds the candidates, and each candidate face is tested in
-// double against the mesh, so a hit is exactly the brute force's answer (same
-// face, same t, same barycentrics).
+// (neighbours along the topology's Morton curve, boxes from float positions
+// padded past every rounding) finds the candidates, and each candidate face
+// is tested in double against the mesh, so a hit is exactly the brute
+// force's answer (same face, same t, same barycentrics). The faces' corners
+// come from the shared MeshTopology: no triangle list of its own.
 #pragma once
 
 #include "camera.h"
 
 #include "core/mesh.h"
+#include "core/topology.h"
 
+#include <array>
 #include <cstdint>
 #include <future>
 #include <memory>
@@ -22,27 +25,27 @@ inline glm::dvec3 to_glm(const Vec3& v) { return {v[0], v[1], v[2]}; }
 
 struct Hit {
   int face = -1;
-  glm::dvec3 bary{0};   // weights of the face's corners in halfedge order
+  std::array<int, 3> corners{-1, -1, -1};  // the face's mesh vertices, in the order of `bary`
+  glm::dvec3 bary{0};   // weights of the face's corners as OpenMesh's face-vertex circulator gives them
   glm::dvec3 point{0};  // model space
   double t = 0;         // distance along the ray (model units; the ray's direction is unit length)
 };
 
-// Nearest hit of the ray with the triangles (3 mesh vertex indices each, face
-// order) by testing every triangle: the reference the BVH is tested against.
-std::optional<Hit> pick_brute_force(const Mesh& mesh, std::span<const std::uint32_t> triangles, const Ray& ray);
+// Nearest hit of the ray with the mesh's faces (corners from `topology`) by
+// testing every face: the reference the BVH is tested against, and the
+// fallback when Embree cannot build.
+std::optional<Hit> pick_brute_force(const Mesh& mesh, const MeshTopology& topology, const Ray& ray);
 
 // Möller-Trumbore; returns t and barycentrics (of b, c) on a hit in front of the origin.
 bool intersect_triangle(const Ray& ray, const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c,
                         double& t, double& u, double& v);
 
 // What a PickScene's BVH was built from: a connectivity and a version of the
-// positions. A new connectivity (id, data or size) makes a new Embree
-// geometry and cluster order; new positions keep both, and the BVH is
-// rebuilt over the clusters' new boxes.
+// positions. A new topology makes a new Embree geometry and cluster order;
+// new positions keep both, and the BVH is rebuilt over the clusters' new
+// boxes.
 struct PickKey {
-  std::uint64_t connectivity = 0;  // e.g. MeshTopology::id
-  const void* triangles = nullptr;
-  std::size_t n_triangles = 0;
+  std::uint64_t connectivity = 0;  // MeshTopology::id
   std::uint64_t positions = 0;     // e.g. the pane's positions hash
   bool operator==(const PickKey&) const = default;
 };
@@ -57,20 +60,16 @@ class PickScene {
   PickScene& operator=(const PickScene&) = delete;
 
   // Starts bringing the BVH up to `key` unless it is there or on its way:
-  // copies the positions (and, for a build, the triangles) now, and builds or
-  // rebuilds on a worker thread, so the caller neither waits nor needs to keep
-  // `mesh` alive. A later pick waits for the build if it is not done yet.
-  void update(const Mesh& mesh, std::span<const std::uint32_t> triangles, const PickKey& key);
-  // The same without copying the triangles: the BVH reads them where they
-  // are and keeps them alive while it holds them (24 bytes per vertex less).
-  void update(const Mesh& mesh, std::shared_ptr<const std::vector<std::uint32_t>> triangles, const PickKey& key);
+  // copies the positions now (in float, for the boxes) and builds or
+  // rebuilds on a worker thread, so the caller neither waits nor needs to
+  // keep `mesh` alive. The scene keeps `topology` alive while it holds it.
+  // A later pick waits for the build if it is not done yet.
+  void update(const Mesh& mesh, std::shared_ptr<const MeshTopology> topology, const PickKey& key);
 
   // Nearest hit (as pick_brute_force) of the ray with `mesh`, whose
   // connectivity and positions `key` names; updates the BVH first if needed.
-  std::optional<Hit> pick(const Mesh& mesh, std::span<const std::uint32_t> triangles, const PickKey& key,
+  std::optional<Hit> pick(const Mesh& mesh, std::shared_ptr<const MeshTopology> topology, const PickKey& key,
                           const Ray& ray);
-  std::optional<Hit> pick(const Mesh& mesh, std::shared_ptr<const std::vector<std::uint32_t>> triangles,
-                          const PickKey& key, const Ray& ray);
 
   bool ready(const PickKey& key);  // built for `key` and not working (collects finished work)
   // Built, or being built, for `key`.
@@ -89,8 +88,6 @@ class PickScene {
  private:
   struct Embree;
   void wait();
-  void build(const Mesh& mesh, std::shared_ptr<const std::vector<std::uint32_t>> triangles, const PickKey& key);
-  std::optional<Hit> query(const Mesh& mesh, std::span<const std::uint32_t> triangles, const Ray& ray);
   std::unique_ptr<Embree> rt_;
   std::future<double> work_;  // the running build: its time in ms
   PickKey key_;               // what the BVH holds (or will, once work_ is done)

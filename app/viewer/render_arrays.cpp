@@ -128,14 +128,5 @@ DrawIndices draw_indices(const MeshTopology& topology, std::span<const float> po
   return d;
 }
 
-std::vector<std::uint32_t> triangle_indices(const Mesh& mesh) {
-  std::vector<std::uint32_t> tris;
-  tris.reserve(mesh.n_faces() * 3);
-  for (auto f : mesh.faces()) {
-    // Halfedge order, the order core's barycentric weights refer to.
-    for (auto v : mesh.fv_range(f)) tris.push_back(std::uint32_t(v.idx()));
-  }
-  return tris;
-}
 
 }  // namespace bmd::viewer

@@ -66,8 +66,5 @@ std::vector<std::uint32_t> plain_indices(const MeshTopology& topology);
 DrawIndices draw_indices(const MeshTopology& topology, std::span<const float> positions,
                          std::size_t proxy_triangles);
 
-// Corners of every face in halfedge order (the order picking's barycentric
-// weights refer to), index = mesh vertex.
-std::vector<std::uint32_t> triangle_indices(const Mesh& mesh);
 
 }  // namespace bmd::viewer

@@ -42,8 +42,8 @@ void step(Document& doc) {
   std::string why;
   ASSERT_TRUE(doc.can_step(why)) << why;
   const Slot pane = doc.active();
-  auto job = Job::step(doc.work_mesh(), doc.pane().current, doc.shared_topology(), doc.stepper(), doc.method(),
-                       doc.iteration() + 1, pane);
+  auto job = Job::step(doc.step_mesh(), doc.shared_topology(), doc.stepper(), doc.method(), doc.iteration() + 1,
+                       pane);
   wait_for([&] { return job->geometry_ready() || job->done(); });
   ASSERT_TRUE(job->geometry_ready()) << job->error;
   doc.apply_step_geometry(pane, std::move(*job->step_geometry));
@@ -245,6 +245,44 @@ TEST(Document, PanesShareTheLoadedMeshUntilTheyChange) {
   for (const BufferBytes& b : doc.buffers())
     if (b.name == "pane_a_mesh") held = b.bytes;
   EXPECT_EQ(held, 0u);  // A holds no mesh of its own
+}
+
+// A step writes the pane's own mesh in place: after any number of steps the
+// document holds two meshes (as loaded, and B's), and a step that is
+// cancelled halfway leaves B's shape as it was.
+TEST(Document, StepsWriteOneMeshInPlaceAndACancelPutsItBack) {
+  Document doc = loaded();
+  auto mesh_bytes_held = [&] {
+    std::size_t sum = 0;
+    for (const BufferBytes& b : doc.buffers())
+      if (b.name.find("mesh") != std::string::npos) sum += b.bytes;
+    return sum;
+  };
+  step(doc);
+  const Mesh* own = &doc.current();
+  const std::size_t two_meshes = mesh_bytes_held();
+  EXPECT_EQ(two_meshes, 2 * mesh_bytes(doc.original()));
+  step(doc);
+  step(doc);
+  EXPECT_EQ(&doc.current(), own);  // the same mesh, stepped in place
+  EXPECT_EQ(mesh_bytes_held(), two_meshes);
+  EXPECT_FALSE(doc.stepping(Slot::After));
+
+  const std::uint64_t before = positions_hash(doc.current());
+  auto job = Job::step(doc.step_mesh(), doc.shared_topology(), doc.stepper(), doc.method(), doc.iteration() + 1,
+                       Slot::After);
+  EXPECT_TRUE(doc.stepping(Slot::After));
+  EXPECT_FALSE(doc.stepping(Slot::Before));
+  job->cancel();
+  wait_for([&] { return job->done(); });
+  job->join();
+  doc.end_step(Slot::After);
+  EXPECT_FALSE(doc.stepping(Slot::After));
+  if (!job->cancelled) GTEST_SKIP() << "the step finished before it saw the cancel";
+  EXPECT_FALSE(job->geometry_ready());
+  EXPECT_EQ(positions_hash(doc.current()), before);
+  EXPECT_EQ(doc.pane().positions_hash, before);
+  EXPECT_EQ(doc.iteration(), 3);
 }
 
 TEST(Document, PanesShareTheLoadedRenderArraysUntilTheyChange) {

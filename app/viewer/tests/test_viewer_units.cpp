@@ -37,11 +37,30 @@ bmd::Mesh unit_square() {
   return m;
 }
 
-std::vector<std::uint32_t> tris_of(const bmd::Mesh& m) {
-  std::vector<std::uint32_t> t;
-  for (auto f : m.faces())
-    for (auto v : m.fv_range(f)) t.push_back(std::uint32_t(v.idx()));
-  return t;
+std::shared_ptr<const bmd::MeshTopology> topology_of(const bmd::Mesh& m) {
+  return std::make_shared<const bmd::MeshTopology>(bmd::build_topology(m));
+}
+
+// The reference written independently of picking.cpp: every face's corners
+// from OpenMesh's face-vertex circulator, Möller-Trumbore in double, the
+// nearest hit (ties: the smaller face index).
+std::optional<Hit> brute_force(const bmd::Mesh& m, const Ray& ray) {
+  std::optional<Hit> best;
+  for (auto f : m.faces()) {
+    Hit h;
+    glm::dvec3 p[3];
+    int k = 0;
+    for (auto v : m.fv_range(f)) h.corners[std::size_t(k)] = v.idx(), p[k++] = to_glm(m.point(v));
+    double t, u, w;
+    if (!intersect_triangle(ray, p[0], p[1], p[2], t, u, w)) continue;
+    if (best && !(t < best->t)) continue;
+    h.face = f.idx();
+    h.t = t;
+    h.bary = {1 - u - w, u, w};
+    h.point = p[0] * h.bary.x + p[1] * h.bary.y + p[2] * h.bary.z;
+    best = h;
+  }
+  return best;
 }
 
 // Two wavy sheets over [0,1]^2, n x n quads each, the upper one 0.05 above:
@@ -78,20 +97,27 @@ std::vector<Ray> random_rays(int count, unsigned seed) {
   return rays;
 }
 
-// The BVH's answer must be the brute force's: same face, t, barycentrics.
-int expect_same_as_brute_force(PickScene& scene, const bmd::Mesh& m, const std::vector<std::uint32_t>& tris,
-                               const PickKey& key, const std::vector<Ray>& rays) {
+// The BVH's answer must be the brute force's: same face, corners, t,
+// barycentrics and point (and pick_brute_force's too).
+int expect_same_as_brute_force(PickScene& scene, const bmd::Mesh& m,
+                               const std::shared_ptr<const bmd::MeshTopology>& topo, const PickKey& key,
+                               const std::vector<Ray>& rays) {
   int hits = 0;
   for (const Ray& r : rays) {
-    auto want = pick_brute_force(m, tris, r);
-    auto got = scene.pick(m, tris, key, r);
+    auto want = brute_force(m, r);
+    auto plain = pick_brute_force(m, *topo, r);
+    auto got = scene.pick(m, topo, key, r);
     EXPECT_EQ(want.has_value(), got.has_value());
-    if (!want || !got) continue;
+    EXPECT_EQ(want.has_value(), plain.has_value());
+    if (!want || !got || !plain) continue;
     ++hits;
-    EXPECT_EQ(got->face, want->face);
-    EXPECT_EQ(got->t, want->t);
-    EXPECT_EQ(got->bary, want->bary);
-    EXPECT_EQ(got->point, want->point);
+    for (const Hit* h : {&*got, &*plain}) {
+      EXPECT_EQ(h->face, want->face);
+      EXPECT_EQ(h->corners, want->corners);
+      EXPECT_EQ(h->t, want->t);
+      EXPECT_EQ(h->bary, want->bary);
+      EXPECT_EQ(h->point, want->point);
+    }
   }
   return hits;
 }
@@ -140,9 +166,9 @@ TEST(Camera, FitBoxShowsAllCorners) {
 
 TEST(Picking, HitsTheRightFaceWithBarycentrics) {
   bmd::Mesh m = unit_square();
-  auto tris = tris_of(m);
+  const auto topo = topology_of(m);
   Ray r{{0.8, 0.3, 5}, {0, 0, -1}};
-  auto hit = pick_brute_force(m, tris, r);
+  auto hit = pick_brute_force(m, *topo, r);
   ASSERT_TRUE(hit);
   EXPECT_EQ(hit->face, 0);
   EXPECT_NEAR(hit->t, 5.0, 1e-12);
@@ -150,18 +176,18 @@ TEST(Picking, HitsTheRightFaceWithBarycentrics) {
   EXPECT_NEAR(hit->point.y, 0.3, 1e-12);
   EXPECT_NEAR(hit->bary.x + hit->bary.y + hit->bary.z, 1.0, 1e-12);
   Ray miss{{1.5, 0.5, 5}, {0, 0, -1}};
-  EXPECT_FALSE(pick_brute_force(m, tris, miss));
+  EXPECT_FALSE(pick_brute_force(m, *topo, miss));
   Ray behind{{0.5, 0.5, -1}, {0, 0, -1}};
-  EXPECT_FALSE(pick_brute_force(m, tris, behind));
+  EXPECT_FALSE(pick_brute_force(m, *topo, behind));
 }
 
 TEST(Picking, EmbreeAgreesWithBruteForceAndFollowsSteps) {
   bmd::Mesh m = wavy_sheets(40, 0);
-  const auto tris = tris_of(m);
+  const auto topo = topology_of(m);
   const auto rays = random_rays(2000, 7);
   PickScene scene;
-  PickKey key{1, tris.data(), tris.size() / 3, 100};
-  const int hits = expect_same_as_brute_force(scene, m, tris, key, rays);
+  PickKey key{topo->id, 100};
+  const int hits = expect_same_as_brute_force(scene, m, topo, key, rays);
   EXPECT_GT(hits, 1000);  // most rays cross the sheets; the rest miss beside them
   EXPECT_LT(hits, 2000);
   EXPECT_FALSE(scene.last_update_positions_only());
@@ -171,18 +197,18 @@ TEST(Picking, EmbreeAgreesWithBruteForceAndFollowsSteps) {
   for (auto v : m.vertices()) m.set_point(v, moved.point(v));
   key.positions = 101;
   EXPECT_FALSE(scene.ready(key));
-  EXPECT_GT(expect_same_as_brute_force(scene, m, tris, key, rays), 1000);
+  EXPECT_GT(expect_same_as_brute_force(scene, m, topo, key, rays), 1000);
   EXPECT_TRUE(scene.last_update_positions_only());
   EXPECT_TRUE(scene.ready(key));
 
   // Rays from above stop at the upper sheet (z >= 0.02), from below at the lower.
   Ray down{{0.5, 0.5, 2}, {0, 0, -1}}, up{{0.5, 0.5, -2}, {0, 0, 1}};
-  auto top = scene.pick(m, tris, key, down), bottom = scene.pick(m, tris, key, up);
+  auto top = scene.pick(m, topo, key, down), bottom = scene.pick(m, topo, key, up);
   ASSERT_TRUE(top && bottom);
   EXPECT_GT(top->point.z, 0.02);
   EXPECT_LT(bottom->point.z, 0.03);
-  EXPECT_GE(top->face, int(tris.size() / 6));  // the upper sheet's faces come second
-  EXPECT_LT(bottom->face, int(tris.size() / 6));
+  EXPECT_GE(top->face, int(m.n_faces() / 2));  // the upper sheet's faces come second
+  EXPECT_LT(bottom->face, int(m.n_faces() / 2));
 }
 
 // Rays aimed exactly at the sheets' vertices and edge midpoints (where two
@@ -192,13 +218,13 @@ TEST(Picking, ExactThroughEdgesAndVerticesFarAway) {
   for (const double offset : {0.0, 1e4}) {
     bmd::Mesh m = wavy_sheets(24, 0.4);
     for (auto v : m.vertices()) m.set_point(v, m.point(v) + bmd::Vec3(offset, -0.3 * offset, 0.05 * offset));
-    const auto tris = tris_of(m);
+    const auto topo = topology_of(m);
     std::vector<Ray> rays;
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> w(-1, 1);
-    for (std::size_t f = 0; f < tris.size() / 3; f += 3) {
-      const glm::dvec3 a = to_glm(m.point(bmd::Mesh::VertexHandle(int(tris[3 * f])))),
-                       b = to_glm(m.point(bmd::Mesh::VertexHandle(int(tris[3 * f + 1]))));
+    for (std::size_t f = 0; f < m.n_faces(); f += 3) {
+      const auto h = m.halfedge_handle(bmd::Mesh::FaceHandle(int(f)));
+      const glm::dvec3 a = to_glm(m.point(m.from_vertex_handle(h))), b = to_glm(m.point(m.to_vertex_handle(h)));
       for (const glm::dvec3& target : {a, 0.5 * (a + b)}) {
         const glm::dvec3 dir = glm::normalize(glm::dvec3(0.5 * w(rng), 0.5 * w(rng), w(rng) < 0 ? -1 : 1));
         const double far = f % 2 ? 3.0 : 2000.0;  // near, and a camera zoomed far out
@@ -206,48 +232,48 @@ TEST(Picking, ExactThroughEdgesAndVerticesFarAway) {
       }
     }
     PickScene scene;
-    const PickKey key{1, tris.data(), tris.size() / 3, 5};
-    EXPECT_GT(expect_same_as_brute_force(scene, m, tris, key, rays), int(rays.size() * 9 / 10)) << offset;
+    const PickKey key{topo->id, 5};
+    EXPECT_GT(expect_same_as_brute_force(scene, m, topo, key, rays), int(rays.size() * 9 / 10)) << offset;
   }
 }
 
-TEST(Picking, SharedTrianglesAndRelease) {
+TEST(Picking, ReleaseFreesTheScene) {
   const bmd::Mesh m = wavy_sheets(150, 0);  // big enough for the BVH to outweigh Embree's fixed objects
-  auto tris = std::make_shared<const std::vector<std::uint32_t>>(tris_of(m));
+  const auto topo = topology_of(m);
   const auto rays = random_rays(300, 3);
   PickScene scene;
-  const PickKey key{1, tris->data(), tris->size() / 3, 7};
-  for (const Ray& r : rays) {  // the in-place triangles give the brute force's answers
-    auto want = pick_brute_force(m, *tris, r);
-    auto got = scene.pick(m, tris, key, r);
+  const PickKey key{topo->id, 7};
+  for (const Ray& r : rays) {
+    auto want = pick_brute_force(m, *topo, r);
+    auto got = scene.pick(m, topo, key, r);
     ASSERT_EQ(want.has_value(), got.has_value());
     if (want) {
       EXPECT_EQ(got->face, want->face);
     }
   }
   EXPECT_TRUE(scene.holds(key));
-  EXPECT_FALSE(scene.holds({1, tris->data(), tris->size() / 3, 8}));
+  EXPECT_FALSE(scene.holds({topo->id, 8}));
   const std::size_t held = scene.bytes();
   EXPECT_GT(held, 0u);
   EXPECT_TRUE(scene.release_if_idle());
   EXPECT_FALSE(scene.holds(key));
   EXPECT_LT(scene.bytes(), held / 4);  // the BVH, the float positions and the cluster order are gone
-  EXPECT_TRUE(scene.pick(m, tris, key, rays[0]).has_value() == pick_brute_force(m, *tris, rays[0]).has_value());
+  EXPECT_TRUE(scene.pick(m, topo, key, rays[0]).has_value() == pick_brute_force(m, *topo, rays[0]).has_value());
 }
 
 TEST(Picking, NewConnectivityRebuilds) {
   bmd::Mesh a = unit_square();
-  auto ta = tris_of(a);
+  const auto ta = topology_of(a);
   PickScene scene;
   Ray r{{0.2, 0.7, 5}, {0, 0, -1}};
-  auto h = scene.pick(a, ta, {1, ta.data(), 2, 0}, r);
+  auto h = scene.pick(a, ta, {ta->id, 0}, r);
   ASSERT_TRUE(h);
   EXPECT_EQ(h->face, 1);
   bmd::Mesh b = wavy_sheets(3, 0);
-  auto tb = tris_of(b);
-  auto g = scene.pick(b, tb, {2, tb.data(), tb.size() / 3, 0}, r);
+  const auto tb = topology_of(b);
+  auto g = scene.pick(b, tb, {tb->id, 0}, r);
   EXPECT_FALSE(scene.last_update_positions_only());
-  auto want = pick_brute_force(b, tb, r);
+  auto want = brute_force(b, r);
   ASSERT_TRUE(g && want);
   EXPECT_EQ(g->face, want->face);
   EXPECT_EQ(g->t, want->t);
