@@ -154,6 +154,11 @@ class BilateralFilter {
   BilateralStats step(Mesh& mesh, const BilateralParams& params = {}, const ProgressFn& progress = {},
                       bool more_steps_follow = true);
 
+  // Frees the lists and buffers (bytes() drops to 0); the next step makes
+  // them again, with the same result. For a caller that steps a big mesh
+  // once in a while and needs the memory between steps (the viewer).
+  void release_workspace();
+
   const MeshTopology& topology() const;
   std::size_t bytes() const;  // heap bytes of the lists and buffers (not the topology)
 

@@ -107,6 +107,10 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::shared_ptr<const
     const auto t0 = std::chrono::steady_clock::now();
     try {
       r.stats = stepper->step(*work, params, j->progress_fn(), more_steps_follow);
+      // A lone step on a big mesh (no lists kept) gives its workspace back
+      // before the undo entry and the arrays are made: about 56 bytes per
+      // vertex at the step's peak, for one allocation more per step.
+      if (!more_steps_follow) stepper->release_workspace();
     } catch (...) {
       std::copy(start.begin(), start.end(), points.begin());  // the pane keeps its shape
       throw;

@@ -63,6 +63,10 @@ class MethodStepper {
   // Heap bytes of the bilateral filter's workspace and lists (the other
   // methods' state is not counted).
   std::size_t bytes() const { return bilateral_ ? bilateral_->bytes() : 0; }
+  // Frees the bilateral filter's workspace (BilateralFilter::release_workspace).
+  void release_workspace() {
+    if (bilateral_) bilateral_->release_workspace();
+  }
   // The step's stats in the bilateral filter's struct (the fields a method
   // does not have stay 0). Throws as the method does (Cancelled, InvalidMesh,
   // InvalidArgument); AsLoaded throws InvalidArgument.

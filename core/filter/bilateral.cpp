@@ -86,6 +86,8 @@ BilateralStats BilateralFilter::step(Mesh& mesh, const BilateralParams& params, 
   return detail::step(mesh, impl_->resolve(params, mesh), *impl_->topology, impl_->ws, more_steps_follow, progress);
 }
 
+void BilateralFilter::release_workspace() { impl_->ws = detail::Workspace{}; }  // the mean edge stays
+
 const MeshTopology& BilateralFilter::topology() const { return *impl_->topology; }
 std::size_t BilateralFilter::bytes() const { return impl_ ? impl_->ws.bytes() : 0; }
 

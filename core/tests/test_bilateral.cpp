@@ -341,6 +341,14 @@ TEST(Bilateral, FilterGivesTheSameBitsAsAFreshSearch) {
   // about 250 bytes per vertex here; the benchmark states it for each case.
   EXPECT_GT(filter.bytes(), base.n_vertices() * 100);
   EXPECT_LT(filter.bytes(), base.n_vertices() * 500);
+  // Released between steps, it gives the same bits again.
+  filter.release_workspace();
+  EXPECT_EQ(filter.bytes(), 0u);
+  p.threads = 2;
+  bilateral_denoise(fresh, p, 1);
+  filter.step(listed, p);
+  EXPECT_EQ(positions_hash(listed), positions_hash(fresh));
+  EXPECT_GT(filter.bytes(), 0u);
   // A filter belongs to one connectivity.
   Mesh other = noisy(test::icosphere(3), 0.2);
   EXPECT_THROW(filter.step(other, p), InvalidArgument);
