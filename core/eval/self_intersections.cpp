@@ -219,7 +219,15 @@ static_assert(kCluster % 4 == 0 && kCluster < 32, "SSE groups of four; a face's 
 struct ClusterGeom {
   FaceGeom face[kCluster];
   unsigned made = 0;  // bit j: face[j] is made
+  int cluster = -1;   // whose faces these are
 };
+
+// Clusters a thread keeps made, by cluster index modulo this: the broad
+// phase reports pairs in the order it walks its tree, so a cluster comes
+// back within a few work items, and each of them made its faces again (the
+// gathers of their corners from memory). At 8.9M vertices a face is now
+// made 2.4 times per count.
+constexpr int kCachedClusters = 64;
 
 // A cluster's face boxes as columns, so that one face is tested against the
 // whole other cluster in a loop the compiler vectorises. Slots past the last
@@ -355,20 +363,31 @@ std::size_t SelfIntersectionFinder::count(const Mesh& mesh, std::vector<std::pai
   // phase's order, which varies: the crossings are sorted at the end).
   const std::size_t items = nc + cluster_pairs.size();
   std::vector<std::vector<std::pair<int, int>>> found((items + detail::kParallelChunk - 1) / detail::kParallelChunk);
-  detail::parallel_chunks(items, threads, {}, [&](std::size_t b, std::size_t e, int) {
+  // Per thread: the cached clusters, and one more for a pair whose two
+  // clusters fall on the same entry.
+  std::vector<std::unique_ptr<ClusterGeom[]>> caches(static_cast<std::size_t>(threads));
+  detail::parallel_chunks(items, threads, {}, [&](std::size_t b, std::size_t e, int worker) {
     auto& out = found[b / detail::kParallelChunk];
+    auto& cache = caches[static_cast<std::size_t>(worker)];
+    if (!cache && !stored) cache = std::make_unique<ClusterGeom[]>(kCachedClusters + 1);
+    const auto cached = [&](int cluster, ClusterGeom* other) -> ClusterGeom& {
+      ClusterGeom* cg = &cache[static_cast<std::size_t>(cluster % kCachedClusters)];
+      if (cg == other) cg = &cache[kCachedClusters];
+      if (cg->cluster != cluster) cg->cluster = cluster, cg->made = 0;
+      return *cg;
+    };
     for (std::size_t w = b; w < e; ++w) {
       const bool self = w < nc;
       const int ca = self ? static_cast<int>(w) : cluster_pairs[w - nc].first;
       const int cb = self ? ca : cluster_pairs[w - nc].second;
       const ClusterBoxes& A = face_boxes[ca];
       const ClusterBoxes& B = face_boxes[cb];
-      ClusterGeom ga, gb_own;
-      ClusterGeom& gb = self ? ga : gb_own;
-      const auto geom = [&](ClusterGeom& cg, int cluster, int j) -> const FaceGeom& {
+      ClusterGeom* ga = stored ? nullptr : &cached(ca, nullptr);
+      ClusterGeom* gb = stored || self ? ga : &cached(cb, ga);
+      const auto geom = [&](ClusterGeom* cg, int cluster, int j) -> const FaceGeom& {
         if (stored) return l.geometry[static_cast<std::size_t>(cluster) * kCluster + j];
-        if (!(cg.made >> j & 1)) make_geom(pts, l.corners[cluster * kCluster + j], cg.face[j]), cg.made |= 1u << j;
-        return cg.face[j];
+        if (!(cg->made >> j & 1)) make_geom(pts, l.corners[cluster * kCluster + j], cg->face[j]), cg->made |= 1u << j;
+        return cg->face[j];
       };
       // Faces of A that reach into B's box, each against all of B at once.
       const unsigned reach = overlap_mask(cluster_boxes[cb].lo, cluster_boxes[cb].hi, A);
@@ -378,10 +397,13 @@ std::size_t SelfIntersectionFinder::count(const Mesh& mesh, std::vector<std::pai
         unsigned m = overlap_mask(lo, hi, B);
         if (self) m &= ~((2u << i) - 1);  // pairs i < j only
         const int f = ca * kCluster + i;
-        if (degenerate[f]) continue;
+        if (!m || degenerate[f]) continue;
+        const FaceGeom& fg = geom(ga, ca, i);
         for (; m; m &= m - 1) {
           const int j = std::countr_zero(m), g = cb * kCluster + j;
-          if (degenerate[g] || !decide(l.corners[f], l.corners[g], geom(ga, ca, i), geom(gb, cb, j))) continue;
+          if (degenerate[g]) continue;
+          const FaceGeom& gg = geom(gb, cb, j);
+          if (!decide(l.corners[f], l.corners[g], fg, gg)) continue;
           const int mf = l.face_of[f], mg = l.face_of[g];
           out.emplace_back(std::min(mf, mg), std::max(mf, mg));
         }
