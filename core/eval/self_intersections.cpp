@@ -2,6 +2,7 @@
 
 #include "core/parallel.h"
 #include "box_pairs.h"
+#include "face_pairs.h"
 #include "triangles.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -185,6 +186,35 @@ bool certainly_apart(const std::array<int, 3>& fi, const std::array<int, 3>& gi,
   return apart(pf, g) || apart(pg, f);
 }
 
+// The first test of every candidate pair, made without either face's
+// geometry but f's plane and without branches but one: g's corners against
+// f's plane, the count of zeros against the count of shared corners. A
+// shared corner lies on the plane, so its side is always 0 (the filter never
+// certifies a sign that is exactly zero); when those are the only zeros and
+// the other corners agree, g touches f's plane only in what they share:
+// apart for a shared vertex, not folded for a shared edge, wholly on one side
+// for no shared corner. With the test the other way round it settles 93 % of
+// the 109M candidates at 8.9M vertices (neighbours on a surface) without the
+// case-by-case branches of certainly_apart, which were a third of the narrow
+// phase. Anything else (a zero of an unshared corner: coplanar, a fold, a
+// crossing, a corner too close to call) goes on to decide as before.
+bool beside_plane(const Plane& pf, const std::array<int, 3>& fi, const std::array<int, 3>& gi, const Vec3* g) {
+  int shared = 0, zeros = 0, pos = 0, neg = 0;
+  for (int k = 0; k < 3; ++k)
+    for (int j = 0; j < 3; ++j) shared += gi[k] == fi[j];
+  for (int k = 0; k < 3; ++k) {
+    const Vec3& s = g[k];
+    const double wx = s[0] - pf.o[0], wy = s[1] - pf.o[1], wz = s[2] - pf.o[2];
+    const double det = wx * pf.n[0] + wy * pf.n[1] + wz * pf.n[2];
+    const double perm = std::abs(wx) * pf.m[0] + std::abs(wy) * pf.m[1] + std::abs(wz) * pf.m[2];
+    constexpr double eps = 0x1p-53;
+    const double bound = (7.0 + 56.0 * eps) * eps * perm;  // as side(): the same filter, without its branches
+    const int up = det > bound, down = -det > bound;
+    pos += up, neg += down, zeros += 1 - up - down;
+  }
+  return shared < 3 && zeros == shared && (pos == 0 || neg == 0);
+}
+
 // One face as the exact tests read it: its corners' positions and its plane.
 // Made by a work item when it first needs the face, not stored for the whole
 // mesh: at 8.9M vertices the stored triangles and planes were 2.6 GB of
@@ -206,6 +236,12 @@ bool decide(const std::array<int, 3>& fi, const std::array<int, 3>& gi, const Fa
   const std::array<P, 3> pf = {cgal(f.p[0]), cgal(f.p[1]), cgal(f.p[2])};
   const std::array<P, 3> pg = {cgal(g.p[0]), cgal(g.p[1]), cgal(g.p[2])};
   return crosses(fi, gi, pf, pg);
+}
+
+// The whole decision for a candidate pair: each face's corners against the
+// other's plane first (beside_plane), the rest as decide.
+bool crossing(const std::array<int, 3>& fi, const std::array<int, 3>& gi, const FaceGeom& f, const FaceGeom& g) {
+  return !beside_plane(f.plane, fi, gi, g.p) && !beside_plane(g.plane, gi, fi, f.p) && decide(fi, gi, f, g);
 }
 
 // Faces per cluster: the broad phase sees clusters, so Embree reports a few
@@ -403,7 +439,8 @@ std::size_t SelfIntersectionFinder::count(const Mesh& mesh, std::vector<std::pai
           const int j = std::countr_zero(m), g = cb * kCluster + j;
           if (degenerate[g]) continue;
           const FaceGeom& gg = geom(gb, cb, j);
-          if (!decide(l.corners[f], l.corners[g], fg, gg)) continue;
+          const auto &fc = l.corners[f], &gc = l.corners[g];
+          if (!crossing(fc, gc, fg, gg)) continue;
           const int mf = l.face_of[f], mg = l.face_of[g];
           out.emplace_back(std::min(mf, mg), std::max(mf, mg));
         }
@@ -417,6 +454,21 @@ std::size_t SelfIntersectionFinder::count(const Mesh& mesh, std::vector<std::pai
   if (pairs) *pairs = std::move(all);
   return count;
 }
+
+namespace detail {
+
+bool face_pair_beside(const std::array<int, 3>& fi, const std::array<int, 3>& gi, const Vec3* f, const Vec3* g) {
+  return beside_plane(plane_of(f), fi, gi, g);
+}
+
+bool face_pair_crosses(const std::array<int, 3>& fi, const std::array<int, 3>& gi, const Vec3* f, const Vec3* g) {
+  FaceGeom a, b;
+  for (int k = 0; k < 3; ++k) a.p[k] = f[k], b.p[k] = g[k];
+  a.plane = plane_of(a.p), b.plane = plane_of(b.p);
+  return crossing(fi, gi, a, b);
+}
+
+}  // namespace detail
 
 std::size_t count_self_intersections(const Mesh& mesh, std::vector<std::pair<int, int>>* pairs, int threads) {
   return SelfIntersectionFinder().count(mesh, pairs, threads);

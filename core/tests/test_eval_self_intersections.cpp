@@ -1,6 +1,7 @@
 // Self-intersection counts on constructed meshes with known pairs
 // (core/eval/self_intersections.cpp).
 #include "core/self_intersections.h"
+#include "core/eval/face_pairs.h"
 #include "fixtures.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -182,4 +183,88 @@ TEST(EvalSelfIntersections, FinderFollowsStepsAndNewConnectivity) {
   EXPECT_EQ(n, count_self_intersections(other, &fresh));
   EXPECT_EQ(kept, fresh);
   EXPECT_EQ(disjoint_only(other, kept), disjoint_crossings_brute_force(other));
+}
+
+namespace {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+
+K::Point_3 kp(const Vec3& v) { return {v[0], v[1], v[2]}; }
+
+// The header's definition, straight from CGAL's exact tests: the same face
+// twice crosses; a shared edge only folded onto itself (coplanar, the other
+// corners on the same side); a shared vertex only where an edge opposite it
+// meets the other face; otherwise whether the triangles meet at all.
+bool crosses_by_definition(const std::array<int, 3>& fi, const std::array<int, 3>& gi, const Vec3* f, const Vec3* g) {
+  std::vector<int> gk_shared, fk_of;  // g's shared corners, and where they are in f
+  for (int k = 0; k < 3; ++k)
+    for (int j = 0; j < 3; ++j)
+      if (gi[k] == fi[j]) gk_shared.push_back(k), fk_of.push_back(j);
+  const K::Triangle_3 tf(kp(f[0]), kp(f[1]), kp(f[2])), tg(kp(g[0]), kp(g[1]), kp(g[2]));
+  if (gk_shared.size() == 3) return true;
+  if (gk_shared.size() == 2) {
+    const int fo = 3 - fk_of[0] - fk_of[1], go = 3 - gk_shared[0] - gk_shared[1];
+    const auto a = kp(f[fk_of[0]]), b = kp(f[fk_of[1]]);
+    return CGAL::orientation(a, b, kp(f[fo]), kp(g[go])) == CGAL::COPLANAR &&
+           CGAL::coplanar_orientation(a, b, kp(f[fo]), kp(g[go])) == CGAL::POSITIVE;
+  }
+  if (gk_shared.size() == 1) {
+    const int gk = gk_shared[0], fk = fk_of[0];
+    const K::Segment_3 fe(kp(f[(fk + 1) % 3]), kp(f[(fk + 2) % 3])), ge(kp(g[(gk + 1) % 3]), kp(g[(gk + 2) % 3]));
+    return CGAL::do_intersect(fe, tg) || CGAL::do_intersect(ge, tf);
+  }
+  return CGAL::do_intersect(tf, tg);
+}
+
+}  // namespace
+
+TEST(EvalSelfIntersections, PairTestsMatchTheDefinitionOnGeneratedPairs) {
+  // Pairs sharing three, two, one or no corners, on a coarse integer grid
+  // (so that coplanar pairs, folds, overlaps and touching corners are
+  // common) and at random double positions near each other. The count's
+  // cheap first test may only say "beside" for pairs that do not cross, and
+  // its whole decision must agree with CGAL's.
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> grid(-2, 2);
+  std::uniform_real_distribution<double> near(-1.0, 1.0);
+  std::size_t tried[4] = {}, crossing[4] = {}, beside[4] = {};
+  for (int n = 0; n < 120000; ++n) {
+    const bool on_grid = n % 2 == 0;
+    auto point = [&] {
+      return on_grid ? Vec3(grid(rng), grid(rng), grid(rng)) : Vec3(near(rng), near(rng), near(rng));
+    };
+    const int shared = n / 2 % 4;
+    Vec3 pos[6];
+    for (auto& p : pos) p = point();
+    // f is vertices 0, 1, 2; g takes `shared` of them (in a shuffled order
+    // and orientation) and the rest from 3, 4, 5.
+    std::array<int, 3> fi = {0, 1, 2}, gi = {3, 4, 5};
+    std::array<int, 3> pick = {0, 1, 2};
+    std::shuffle(pick.begin(), pick.end(), rng);
+    for (int k = 0; k < shared; ++k) gi[k] = pick[k];
+    std::shuffle(gi.begin(), gi.end(), rng);
+    const Vec3 f[3] = {pos[fi[0]], pos[fi[1]], pos[fi[2]]}, g[3] = {pos[gi[0]], pos[gi[1]], pos[gi[2]]};
+    if (CGAL::collinear(kp(f[0]), kp(f[1]), kp(f[2])) || CGAL::collinear(kp(g[0]), kp(g[1]), kp(g[2]))) continue;
+    const bool expected = crosses_by_definition(fi, gi, f, g);
+    ++tried[shared], crossing[shared] += expected;
+    const bool fast_fg = detail::face_pair_beside(fi, gi, f, g), fast_gf = detail::face_pair_beside(gi, fi, g, f);
+    beside[shared] += fast_fg || fast_gf;
+    if (expected) {
+      ASSERT_FALSE(fast_fg) << "pair " << n << " shares " << shared;
+      ASSERT_FALSE(fast_gf) << "pair " << n << " shares " << shared;
+    }
+    ASSERT_EQ(detail::face_pair_crosses(fi, gi, f, g), expected) << "pair " << n << " shares " << shared;
+    ASSERT_EQ(detail::face_pair_crosses(gi, fi, g, f), expected) << "pair " << n << " shares " << shared;
+  }
+  // Every kind of pair came often, crossing and not, and the cheap test
+  // settled many of those that do not cross.
+  for (int s = 0; s < 3; ++s) {
+    SCOPED_TRACE(s);
+    EXPECT_GT(tried[s], 10000u);
+    EXPECT_GT(crossing[s], 500u);
+    EXPECT_LT(crossing[s], tried[s] - 500);
+    EXPECT_GT(beside[s], (tried[s] - crossing[s]) / 4);
+  }
+  EXPECT_EQ(crossing[3], tried[3]);
+  EXPECT_EQ(beside[3], 0u);
 }
