@@ -2,6 +2,7 @@
 
 #include "core/parallel.h"
 #include "box_pairs.h"
+#include "face_pairs.h"
 #include "triangles.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -185,6 +186,35 @@ bool certainly_apart(const std::array<int, 3>& fi, const std::array<int, 3>& gi,
   return apart(pf, g) || apart(pg, f);
 }
 
+// The first test of every candidate pair, made without either face's
+// geometry but f's plane and without branches but one: g's corners against
+// f's plane, the count of zeros against the count of shared corners. A
+// shared corner lies on the plane, so its side is always 0 (the filter never
+// certifies a sign that is exactly zero); when those are the only zeros and
+// the other corners agree, g touches f's plane only in what they share:
+// apart for a shared vertex, not folded for a shared edge, wholly on one side
+// for no shared corner. With the test the other way round it settles 93 % of
+// the 109M candidates at 8.9M vertices (neighbours on a surface) without the
+// case-by-case branches of certainly_apart, which were a third of the narrow
+// phase. Anything else (a zero of an unshared corner: coplanar, a fold, a
+// crossing, a corner too close to call) goes on to decide as before.
+bool beside_plane(const Plane& pf, const std::array<int, 3>& fi, const std::array<int, 3>& gi, const Vec3* g) {
+  int shared = 0, zeros = 0, pos = 0, neg = 0;
+  for (int k = 0; k < 3; ++k)
+    for (int j = 0; j < 3; ++j) shared += gi[k] == fi[j];
+  for (int k = 0; k < 3; ++k) {
+    const Vec3& s = g[k];
+    const double wx = s[0] - pf.o[0], wy = s[1] - pf.o[1], wz = s[2] - pf.o[2];
+    const double det = wx * pf.n[0] + wy * pf.n[1] + wz * pf.n[2];
+    const double perm = std::abs(wx) * pf.m[0] + std::abs(wy) * pf.m[1] + std::abs(wz) * pf.m[2];
+    constexpr double eps = 0x1p-53;
+    const double bound = (7.0 + 56.0 * eps) * eps * perm;  // as side(): the same filter, without its branches
+    const int up = det > bound, down = -det > bound;
+    pos += up, neg += down, zeros += 1 - up - down;
+  }
+  return shared < 3 && zeros == shared && (pos == 0 || neg == 0);
+}
+
 // One face as the exact tests read it: its corners' positions and its plane.
 // Made by a work item when it first needs the face, not stored for the whole
 // mesh: at 8.9M vertices the stored triangles and planes were 2.6 GB of
@@ -208,6 +238,12 @@ bool decide(const std::array<int, 3>& fi, const std::array<int, 3>& gi, const Fa
   return crosses(fi, gi, pf, pg);
 }
 
+// The whole decision for a candidate pair: each face's corners against the
+// other's plane first (beside_plane), the rest as decide.
+bool crossing(const std::array<int, 3>& fi, const std::array<int, 3>& gi, const FaceGeom& f, const FaceGeom& g) {
+  return !beside_plane(f.plane, fi, gi, g.p) && !beside_plane(g.plane, gi, fi, f.p) && decide(fi, gi, f, g);
+}
+
 // Faces per cluster: the broad phase sees clusters, so Embree reports a few
 // pairs per cluster instead of a dozen per face (every face's neighbours
 // overlap it), and the narrow phase runs over faces that sit together in
@@ -219,7 +255,15 @@ static_assert(kCluster % 4 == 0 && kCluster < 32, "SSE groups of four; a face's 
 struct ClusterGeom {
   FaceGeom face[kCluster];
   unsigned made = 0;  // bit j: face[j] is made
+  int cluster = -1;   // whose faces these are
 };
+
+// Clusters a thread keeps made, by cluster index modulo this: the broad
+// phase reports pairs in the order it walks its tree, so a cluster comes
+// back within a few work items, and each of them made its faces again (the
+// gathers of their corners from memory). At 8.9M vertices a face is now
+// made 2.4 times per count.
+constexpr int kCachedClusters = 64;
 
 // A cluster's face boxes as columns, so that one face is tested against the
 // whole other cluster in a loop the compiler vectorises. Slots past the last
@@ -355,20 +399,31 @@ std::size_t SelfIntersectionFinder::count(const Mesh& mesh, std::vector<std::pai
   // phase's order, which varies: the crossings are sorted at the end).
   const std::size_t items = nc + cluster_pairs.size();
   std::vector<std::vector<std::pair<int, int>>> found((items + detail::kParallelChunk - 1) / detail::kParallelChunk);
-  detail::parallel_chunks(items, threads, {}, [&](std::size_t b, std::size_t e, int) {
+  // Per thread: the cached clusters, and one more for a pair whose two
+  // clusters fall on the same entry.
+  std::vector<std::unique_ptr<ClusterGeom[]>> caches(static_cast<std::size_t>(threads));
+  detail::parallel_chunks(items, threads, {}, [&](std::size_t b, std::size_t e, int worker) {
     auto& out = found[b / detail::kParallelChunk];
+    auto& cache = caches[static_cast<std::size_t>(worker)];
+    if (!cache && !stored) cache = std::make_unique<ClusterGeom[]>(kCachedClusters + 1);
+    const auto cached = [&](int cluster, ClusterGeom* other) -> ClusterGeom& {
+      ClusterGeom* cg = &cache[static_cast<std::size_t>(cluster % kCachedClusters)];
+      if (cg == other) cg = &cache[kCachedClusters];
+      if (cg->cluster != cluster) cg->cluster = cluster, cg->made = 0;
+      return *cg;
+    };
     for (std::size_t w = b; w < e; ++w) {
       const bool self = w < nc;
       const int ca = self ? static_cast<int>(w) : cluster_pairs[w - nc].first;
       const int cb = self ? ca : cluster_pairs[w - nc].second;
       const ClusterBoxes& A = face_boxes[ca];
       const ClusterBoxes& B = face_boxes[cb];
-      ClusterGeom ga, gb_own;
-      ClusterGeom& gb = self ? ga : gb_own;
-      const auto geom = [&](ClusterGeom& cg, int cluster, int j) -> const FaceGeom& {
+      ClusterGeom* ga = stored ? nullptr : &cached(ca, nullptr);
+      ClusterGeom* gb = stored || self ? ga : &cached(cb, ga);
+      const auto geom = [&](ClusterGeom* cg, int cluster, int j) -> const FaceGeom& {
         if (stored) return l.geometry[static_cast<std::size_t>(cluster) * kCluster + j];
-        if (!(cg.made >> j & 1)) make_geom(pts, l.corners[cluster * kCluster + j], cg.face[j]), cg.made |= 1u << j;
-        return cg.face[j];
+        if (!(cg->made >> j & 1)) make_geom(pts, l.corners[cluster * kCluster + j], cg->face[j]), cg->made |= 1u << j;
+        return cg->face[j];
       };
       // Faces of A that reach into B's box, each against all of B at once.
       const unsigned reach = overlap_mask(cluster_boxes[cb].lo, cluster_boxes[cb].hi, A);
@@ -378,10 +433,14 @@ std::size_t SelfIntersectionFinder::count(const Mesh& mesh, std::vector<std::pai
         unsigned m = overlap_mask(lo, hi, B);
         if (self) m &= ~((2u << i) - 1);  // pairs i < j only
         const int f = ca * kCluster + i;
-        if (degenerate[f]) continue;
+        if (!m || degenerate[f]) continue;
+        const FaceGeom& fg = geom(ga, ca, i);
         for (; m; m &= m - 1) {
           const int j = std::countr_zero(m), g = cb * kCluster + j;
-          if (degenerate[g] || !decide(l.corners[f], l.corners[g], geom(ga, ca, i), geom(gb, cb, j))) continue;
+          if (degenerate[g]) continue;
+          const FaceGeom& gg = geom(gb, cb, j);
+          const auto &fc = l.corners[f], &gc = l.corners[g];
+          if (!crossing(fc, gc, fg, gg)) continue;
           const int mf = l.face_of[f], mg = l.face_of[g];
           out.emplace_back(std::min(mf, mg), std::max(mf, mg));
         }
@@ -395,6 +454,21 @@ std::size_t SelfIntersectionFinder::count(const Mesh& mesh, std::vector<std::pai
   if (pairs) *pairs = std::move(all);
   return count;
 }
+
+namespace detail {
+
+bool face_pair_beside(const std::array<int, 3>& fi, const std::array<int, 3>& gi, const Vec3* f, const Vec3* g) {
+  return beside_plane(plane_of(f), fi, gi, g);
+}
+
+bool face_pair_crosses(const std::array<int, 3>& fi, const std::array<int, 3>& gi, const Vec3* f, const Vec3* g) {
+  FaceGeom a, b;
+  for (int k = 0; k < 3; ++k) a.p[k] = f[k], b.p[k] = g[k];
+  a.plane = plane_of(a.p), b.plane = plane_of(b.p);
+  return crossing(fi, gi, a, b);
+}
+
+}  // namespace detail
 
 std::size_t count_self_intersections(const Mesh& mesh, std::vector<std::pair<int, int>>* pairs, int threads) {
   return SelfIntersectionFinder().count(mesh, pairs, threads);
