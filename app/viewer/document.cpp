@@ -262,6 +262,9 @@ void Document::copy_parameters_to_other() {
 
 void Document::save(const std::filesystem::path& path, bool overwrite, std::vector<std::string> comment) {
   Pane& p = active_pane();
+  // A step writes the pane's mesh in place: half a step must not be saved.
+  if (stepping_[int(active_)])
+    throw InvalidArgument(path.string() + ": not saved: a step is moving this pane's vertices; save once it is done");
   SaveOptions so;
   so.overwrite = overwrite;
   so.comment = std::move(comment);
@@ -273,6 +276,7 @@ void Document::save(const std::filesystem::path& path, bool overwrite, std::vect
 }
 
 EstimatedParams Document::estimate_on_face(Slot s, int face, const Vec3& barycentric, double radius) const {
+  if (stepping_[int(s)]) throw InvalidArgument("a step is moving this pane's vertices: pick once it is done");
   return estimate_parameters(mesh(s), face, barycentric, radius);
 }
 

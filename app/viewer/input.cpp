@@ -213,7 +213,9 @@ void Viewer::update_drag() {
 
 void Viewer::update_pick(glm::vec2 c) {
   PickState& p = s_.pick;
-  if (!p.centre) return;
+  // No pick (and no estimate) on a pane whose positions a step is writing:
+  // the drag resumes once the step's shape is in.
+  if (!p.centre || s_.doc.stepping(p.slot)) return;
   const Camera& cam = view_camera(s_.input.drag_view);
   auto hit = pick_ray(p.slot, cam.ray(c, s_.input.drag_rect));
   // On the surface where there is one; where the cursor leaves the mesh, on

@@ -273,6 +273,20 @@ TEST(Document, StepsWriteOneMeshInPlaceAndACancelPutsItBack) {
                        Slot::After);
   EXPECT_TRUE(doc.stepping(Slot::After));
   EXPECT_FALSE(doc.stepping(Slot::Before));
+  // Nothing reads the positions the step writes: no save, no estimate there.
+  const auto out = std::filesystem::temp_directory_path() / "bmd_test_document_stepping.ply";
+  std::filesystem::remove(out);
+  try {
+    doc.save(out, true);
+    ADD_FAILURE() << "saved a pane while a step writes it";
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(std::string(e.what()),
+              out.string() + ": not saved: a step is moving this pane's vertices; save once it is done");
+  }
+  EXPECT_FALSE(std::filesystem::exists(out));
+  EXPECT_THROW(doc.estimate_on_face(Slot::After, 0, Vec3(1.0 / 3, 1.0 / 3, 1.0 / 3), doc.mean_edge()),
+               InvalidArgument);
+  EXPECT_NO_THROW(doc.estimate_on_face(Slot::Before, 0, Vec3(1.0 / 3, 1.0 / 3, 1.0 / 3), 3 * doc.mean_edge()));
   job->cancel();
   wait_for([&] { return job->done(); });
   job->join();
