@@ -363,6 +363,15 @@ void Viewer::benchmark_after_frame() {
   glFinish();
   const Slot slot = view_slot(0);
   const Rect rect = view_rects(view_area_fb())[0];
+  // Starts a step with the clock; a step that cannot start ends the run.
+  auto timed_step = [&](const char* which) {
+    b.t0 = clock::now();
+    if (start_step()) return true;
+    std::fprintf(stderr, "bmd-studio: benchmark: %s could not start\n", which);
+    s_.script.exit_code = 1;
+    s_.quit = true;
+    return false;
+  };
   auto run_picks = [&](const char* rate_key) {
     const auto t0 = clock::now();
     int hits = 0;
@@ -423,12 +432,7 @@ void Viewer::benchmark_after_frame() {
         b.frames = -1;
         if (b.stage == 5) {
           s_.view.camera_moved_at = -1;
-          b.t0 = clock::now();
-          if (!start_step()) {
-            std::fprintf(stderr, "bmd-studio: benchmark: the step could not start\n");
-            s_.script.exit_code = 1;
-            s_.quit = true;
-          }
+          timed_step("the step");
           return;
         }
       }
@@ -468,13 +472,7 @@ void Viewer::benchmark_after_frame() {
                   double(s_.doc.history_bytes()) / double(std::max<std::size_t>(s_.doc.current().n_vertices(), 1)));
       process_memory("after_step", s_.doc.current().n_vertices());
       // A second step: what a pane holds from then on (every later step is alike).
-      b.t0 = clock::now();
-      if (!start_step()) {
-        std::fprintf(stderr, "bmd-studio: benchmark: the second step could not start\n");
-        s_.script.exit_code = 1;
-        s_.quit = true;
-        return;
-      }
+      if (!timed_step("the second step")) return;
       b.stage = 7;
       return;
     }

@@ -172,7 +172,8 @@ class Document {
   // until the step's geometry is adopted or end_step() says it failed.
   std::shared_ptr<Mesh> step_mesh();
   // While true the pane's positions are being written: the frame loop must
-  // not read them (picks and overlays of that pane wait).
+  // not read them (picks and overlays of that pane wait; save() and
+  // estimate_on_face() on it throw InvalidArgument).
   bool stepping(Slot s) const { return stepping_[int(s)]; }
   void end_step(Slot s) { stepping_[int(s)] = false; }
   std::shared_ptr<const MeshTopology> shared_topology() const { return topology_; }
