@@ -61,7 +61,10 @@ std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
     MemoryLedger ledger;
     // Shares of the bar measured on a 557K-vertex binary PLY.
     opt.progress = j->phase_fn("reading", 0.f, 0.6f);
-    r.mesh = std::make_shared<Mesh>(load_mesh(path, &r.report, opt));
+    // Not make_shared: OpenMesh's meshes have no move constructor, so it would
+    // copy the loaded mesh (1.3 GB at 8.9M vertices, a third of the load);
+    // `new` initialises the mesh from the returned value in place.
+    r.mesh = std::shared_ptr<Mesh>(new Mesh(load_mesh(path, &r.report, opt)));
     if (r.mesh->n_faces() == 0) throw InvalidMesh(path.string() + ": the file has no faces to show");
     ledger.mark("mesh");
     auto check = [j] {
