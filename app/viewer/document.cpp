@@ -76,9 +76,8 @@ bool Document::can_step(std::string& why) const {
 
 std::shared_ptr<Mesh> Document::step_mesh() {
   Pane& p = active_pane();
-  writable_current(p);
   stepping_[int(active_)] = true;
-  return p.current;
+  return p.current == original_ ? nullptr : p.current;
 }
 
 std::shared_ptr<MethodStepper> Document::stepper() {
@@ -158,7 +157,7 @@ void Document::apply_step_geometry(Slot s, StepResult&& r) {
   }
   p.steps.push_back(r.params);
   if (p.records.size() > std::size_t(p.iteration) + 1) p.records.resize(std::size_t(p.iteration) + 1);  // the redo branch's
-  // The step wrote the pane's own mesh in place (step_mesh).
+  // The step wrote the pane's own mesh in place, or made it (step_mesh).
   p.current = std::move(r.mesh);
   stepping_[int(s)] = false;
   // Arrays of its own; the old curvature stays until the step's arrives.

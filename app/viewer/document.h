@@ -167,10 +167,13 @@ class Document {
   // ---- steps of the active pane: the worker gets these, the results come back in two parts
   int iteration() const { return pane().iteration; }
   int iteration(Slot s) const { return panes_[int(s)].iteration; }
-  // The active pane's own mesh for a step to write in place (copied from the
-  // mesh as loaded on the pane's first step); the pane is then `stepping`
-  // until the step's geometry is adopted or end_step() says it failed.
+  // The active pane's own mesh for a step to write in place, or null while
+  // the pane still shows the mesh as loaded (its first step: the job then
+  // copies original() off the frame loop, 1.3 GB at 8.9M vertices). The pane
+  // is `stepping` until the step's geometry is adopted or end_step() says
+  // it failed.
   std::shared_ptr<Mesh> step_mesh();
+  std::shared_ptr<const Mesh> shared_original() const { return original_; }
   // While true the pane's positions are being written: the frame loop must
   // not read them (picks and overlays of that pane wait; save() and
   // estimate_on_face() on it throw InvalidArgument).

@@ -93,7 +93,8 @@ std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
   return job;
 }
 
-std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::shared_ptr<const MeshTopology> topology, std::shared_ptr<MethodStepper> stepper,
+std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::shared_ptr<const Mesh> original,
+                               std::shared_ptr<const MeshTopology> topology, std::shared_ptr<MethodStepper> stepper,
                                const MethodParams& params, int target_iteration, Slot pane,
                                std::shared_ptr<const JudgeContext> judge_ctx, bool more_steps_follow) {
   std::unique_ptr<Job> job(new Job(Kind::Step, std::string(pane == Slot::Before ? "A" : "B") + ": " +
@@ -101,9 +102,12 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::shared_ptr<const
                                                    std::to_string(target_iteration)));
   job->pane_ = pane;
   Job* j = job.get();
-  j->run([j, work = std::move(work), topo = std::move(topology), stepper = std::move(stepper), params,
-          judge_ctx = std::move(judge_ctx), target_iteration, more_steps_follow]() mutable {
+  j->run([j, work = std::move(work), original = std::move(original), topo = std::move(topology),
+          stepper = std::move(stepper), params, judge_ctx = std::move(judge_ctx), target_iteration,
+          more_steps_follow]() mutable {
     StepResult r;
+    if (!work) work = std::make_shared<Mesh>(*original);  // the pane's own copy, made here
+    original.reset();
     const std::size_t n = work->n_vertices();
     auto& points = work->property(work->points_pph()).data_vector();
     std::vector<Vec3> start(points.begin(), points.end());

@@ -64,11 +64,14 @@ class Job {
   // Steps `mesh` (the pane's own current mesh, Document::step_mesh) in
   // place: no second OpenMesh mesh (144 bytes per vertex), only a copy of
   // the start positions (24) for the undo entry, freed once it is packed.
+  // A null `mesh` (the pane's first step) is first made as a copy of
+  // `original` on the job's thread, so the window keeps drawing meanwhile.
   // The frame loop reads no positions of that pane until the step's
   // geometry is adopted (Document::stepping); a failed or cancelled step
   // puts the start positions back before it reports.
   // `pane`: the document pane the result goes to.
-  static std::unique_ptr<Job> step(std::shared_ptr<Mesh> mesh, std::shared_ptr<const MeshTopology> topology,
+  static std::unique_ptr<Job> step(std::shared_ptr<Mesh> mesh, std::shared_ptr<const Mesh> original,
+                                   std::shared_ptr<const MeshTopology> topology,
                                    std::shared_ptr<MethodStepper> stepper, const MethodParams& params,
                                    int target_iteration, Slot pane = Slot::After,
                                    std::shared_ptr<const JudgeContext> judge = nullptr, bool more_steps_follow = true);

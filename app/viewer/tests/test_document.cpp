@@ -42,8 +42,8 @@ void step(Document& doc) {
   std::string why;
   ASSERT_TRUE(doc.can_step(why)) << why;
   const Slot pane = doc.active();
-  auto job = Job::step(doc.step_mesh(), doc.shared_topology(), doc.stepper(), doc.method(), doc.iteration() + 1,
-                       pane);
+  auto job = Job::step(doc.step_mesh(), doc.shared_original(), doc.shared_topology(), doc.stepper(), doc.method(),
+                       doc.iteration() + 1, pane);
   wait_for([&] { return job->geometry_ready() || job->done(); });
   ASSERT_TRUE(job->geometry_ready()) << job->error;
   doc.apply_step_geometry(pane, std::move(*job->step_geometry));
@@ -258,7 +258,13 @@ TEST(Document, StepsWriteOneMeshInPlaceAndACancelPutsItBack) {
       if (b.name.find("mesh") != std::string::npos) sum += b.bytes;
     return sum;
   };
+  // The first step gets no mesh to write: its job copies the mesh as loaded
+  // (off the frame loop), and the pane shows the shared one meanwhile.
+  EXPECT_EQ(doc.step_mesh(), nullptr);
+  EXPECT_TRUE(doc.shares_original(Slot::After));
+  doc.end_step(Slot::After);
   step(doc);
+  EXPECT_FALSE(doc.shares_original(Slot::After));
   const Mesh* own = &doc.current();
   const std::size_t two_meshes = mesh_bytes_held();
   EXPECT_EQ(two_meshes, 2 * mesh_bytes(doc.original()));
@@ -269,8 +275,8 @@ TEST(Document, StepsWriteOneMeshInPlaceAndACancelPutsItBack) {
   EXPECT_FALSE(doc.stepping(Slot::After));
 
   const std::uint64_t before = positions_hash(doc.current());
-  auto job = Job::step(doc.step_mesh(), doc.shared_topology(), doc.stepper(), doc.method(), doc.iteration() + 1,
-                       Slot::After);
+  auto job = Job::step(doc.step_mesh(), doc.shared_original(), doc.shared_topology(), doc.stepper(), doc.method(),
+                       doc.iteration() + 1, Slot::After);
   EXPECT_TRUE(doc.stepping(Slot::After));
   EXPECT_FALSE(doc.stepping(Slot::Before));
   // Nothing reads the positions the step writes: no save, no estimate there.
