@@ -9,6 +9,9 @@
 //                        load, 2 steps, save and peak memory per vertex of a process doing just that
 //   bmd-bench --huge --write-mesh OUT.ply   save that ~8.9M mesh and exit
 //   bmd-bench --huge --mesh FILE            the same CLI-path case on FILE (no subdividing)
+//   bmd-bench --huge --viewer               also the viewer's frame benchmark on that mesh
+//                        (`bmd-studio MESH --benchmark` in a child; needs a display, e.g. xvfb-run;
+//                        the viewer is found beside this build, or at $BMD_STUDIO)
 //
 // The reference is OpenMesh's JacobiLaplaceSmootherT (one iteration, one
 // thread) on the same mesh in the same run, so ratios hold on a busy machine.
@@ -24,6 +27,7 @@
 #include <spawn.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <OpenMesh/Tools/Smoother/JacobiLaplaceSmootherT.hh>
 #include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
@@ -38,6 +42,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <new>
 #include <sstream>
 #include <string>
@@ -352,6 +357,56 @@ bool cli_path_case(const std::string& name, const std::string& file, std::size_t
   return ok;
 }
 
+// Runs `bmd-studio FILE --benchmark` and prints one line of its figures
+// (the viewer's own key=value lines, the headline ones in this order).
+bool viewer_case(const std::string& name, const std::string& file) {
+  std::printf("case=viewer-%s", name.c_str());
+  const char* display = std::getenv("DISPLAY");
+  if (!display || !*display) {
+    std::printf(" skipped=no_display (run it under xvfb-run -a -s \"-screen 0 1600x900x24\")\n");
+    return true;
+  }
+  const char* env = std::getenv("BMD_STUDIO");
+  const fs::path self = fs::read_symlink("/proc/self/exe");
+  std::string studio = env && *env ? env : (self.parent_path().parent_path() / "viewer" / "bmd-studio").string();
+  if (!(env && *env) && !fs::exists(studio)) studio = (self.parent_path() / "bmd-studio").string();  // side by side
+  int out[2];
+  if (pipe(out) != 0) return std::printf(" error=pipe\n"), false;
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, out[1], STDOUT_FILENO);
+  posix_spawn_file_actions_addclose(&actions, out[0]);
+  std::vector<char*> argv = {studio.data(), const_cast<char*>(file.c_str()), const_cast<char*>("--benchmark"), nullptr};
+  pid_t pid;
+  const int spawned = posix_spawn(&pid, studio.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  close(out[1]);
+  if (spawned != 0) {
+    close(out[0]);
+    std::printf(" error=spawn (%s)\n", studio.c_str());
+    return false;
+  }
+  std::map<std::string, std::string> got;
+  std::string text;
+  char buf[4096];
+  for (ssize_t n; (n = read(out[0], buf, sizeof buf)) > 0;) text.append(buf, std::size_t(n));
+  close(out[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);)
+    if (const auto eq = line.find('='); eq != std::string::npos) got[line.substr(0, eq)] = line.substr(eq + 1);
+  for (const char* key : {"vertices", "load_to_first_frame_ms", "ready_after_first_frame_ms", "picks_per_s",
+                          "frame_ms_rotating_proxy", "frame_ms_rotating_full", "frame_ms_still", "step_to_frame_ms",
+                          "second_step_to_idle_ms", "peak_rss_first_frame_bytes_per_vertex",
+                          "peak_rss_after_step_bytes_per_vertex", "peak_rss_end_bytes_per_vertex"})
+    if (auto it = got.find(key); it != got.end()) std::printf(" %s=%s", key, it->second.c_str());
+  const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  std::printf("%s\n", ok ? "" : " error=viewer_failed");
+  std::fflush(stdout);
+  return ok;
+}
+
 // "element vertex N" of a PLY header (0 if there is none).
 std::size_t ply_vertex_count(const std::string& file) {
   std::ifstream in(file, std::ios::binary);
@@ -375,7 +430,7 @@ bmd::Mesh huge_bunny(const bmd::Mesh& bunny) {
   return m;
 }
 
-int huge_case(const bmd::Mesh& bunny, const std::string& write_mesh, const std::string& mesh_file) {
+int huge_case(const bmd::Mesh& bunny, const std::string& write_mesh, const std::string& mesh_file, bool viewer) {
   std::string file = mesh_file;
   std::size_t vertices = 0;
   try {
@@ -400,9 +455,12 @@ int huge_case(const bmd::Mesh& bunny, const std::string& write_mesh, const std::
     std::fprintf(stderr, "bmd-bench: %s\n", e.what());
     return 1;
   }
-  const bool ok = cli_path_case(mesh_file.empty() ? "bunny-sub4" : fs::path(file).stem().string(), file, vertices, 2);
+  const std::string name = mesh_file.empty() ? "bunny-sub4" : fs::path(file).stem().string();
+  bool ok = cli_path_case(name, file, vertices, 2);
+  if (viewer) ok = viewer_case(name, file) && ok;
   if (mesh_file.empty()) fs::remove(file);
-  std::printf("summary cases=1 V=%zu malloc_huge_pages=%d\n", vertices, bmd::app::heap_info().advised ? 1 : 0);
+  std::printf("summary cases=%d V=%zu malloc_huge_pages=%d\n", viewer ? 2 : 1, vertices,
+              bmd::app::heap_info().advised ? 1 : 0);
   return ok ? 0 : 1;
 }
 
@@ -413,7 +471,7 @@ int main(int argc, char** argv) {
   bool quick = false, eval_only = false;
   int runs = 3;
   std::string write_mesh, mesh_file, cli_path;
-  bool huge = false;
+  bool huge = false, viewer = false;
   int iterations = 2;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--quick")) quick = true;
@@ -422,19 +480,25 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--eval")) eval_only = quick = true;
 
     else if (!std::strcmp(argv[i], "--huge")) huge = true;
+    else if (!std::strcmp(argv[i], "--viewer")) viewer = true;
     else if (!std::strcmp(argv[i], "--mesh") && i + 1 < argc) mesh_file = argv[++i];
     else if (!std::strcmp(argv[i], "--cli-path") && i + 1 < argc) cli_path = argv[++i];
     else if (!std::strcmp(argv[i], "--iterations") && i + 1 < argc) iterations = std::max(1, std::atoi(argv[++i]));
     else {
-      std::fprintf(stderr, "usage: bmd-bench [--quick] [--runs N] [--write-mesh OUT] [--eval] [--huge [--mesh FILE]]\n");
+      std::fprintf(stderr,
+                   "usage: bmd-bench [--quick] [--runs N] [--write-mesh OUT] [--eval] [--huge [--mesh FILE] [--viewer]]\n");
       return 2;
     }
   }
   if (!cli_path.empty()) return cli_path_child(cli_path, iterations);  // the child of cli_path_case
   const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  if (huge && !mesh_file.empty()) return huge_case({}, write_mesh, mesh_file);
+  if (viewer && !huge) {
+    std::fprintf(stderr, "bmd-bench: --viewer goes with --huge (the viewer's benchmark of the 8.9M case)\n");
+    return 2;
+  }
+  if (huge && !mesh_file.empty()) return huge_case({}, write_mesh, mesh_file, viewer);
   bmd::Mesh bunny = bmd::load_mesh(fs::path(BMD_BENCH_DATA) / "stanford-bunny.obj");
-  if (huge) return huge_case(bunny, write_mesh, mesh_file);
+  if (huge) return huge_case(bunny, write_mesh, mesh_file, viewer);
   struct Named {
     std::string name;
     bmd::Mesh mesh;
