@@ -21,7 +21,7 @@
 # removed afterwards unless BMD_FRESH_KEEP=1. Mounts (proc, sys, dev) are made
 # in a private mount namespace per command, so nothing stays mounted.
 set -uo pipefail
-here=$(cd "$(dirname "$0")/.." && pwd)
+here=$(cd "$(dirname "$0")/.." && pwd) || exit 1
 # shellcheck source=steps.sh
 source "$here/.ci/steps.sh"
 
@@ -84,7 +84,7 @@ echo "fresh-machine.sh: commit $commit, mirror $mirror, work $work" >&2
 in_root() {
   local root=$1 net=()
   shift
-  [[ ${IN_ROOT_OFFLINE:-0} == 1 ]] && net=(--net)
+  if [[ ${IN_ROOT_OFFLINE:-0} == 1 ]]; then net=(--net); fi
   unshare --mount --propagation private "${net[@]}" -- /bin/bash -c '
     r=$1; shift
     mount -t proc proc "$r/proc" && mount -t sysfs sysfs "$r/sys" && mount --rbind /dev "$r/dev" || exit 1
@@ -97,17 +97,19 @@ make_base() {
     tail -n 20 "$work/debootstrap.log" >&2
     return 1
   }
+  # Every command's status is checked: a failed copy must fail the step, not
+  # only the last command of the function.
   {
     echo "deb $mirror bookworm main"
     echo "deb $mirror bookworm-updates main"
-    [[ -n $security ]] && echo "deb $security bookworm-security main"
-  } >"$base/etc/apt/sources.list"
+    if [[ -n $security ]]; then echo "deb $security bookworm-security main"; fi
+  } >"$base/etc/apt/sources.list" || return 1
   # The host's Acquire settings (e.g. a frozen mirror's Check-Valid-Until).
   local f
   for f in /etc/apt/apt.conf.d/*; do
-    grep -q '^Acquire::' "$f" 2>/dev/null && cp "$f" "$base/etc/apt/apt.conf.d/"
+    if grep -q '^Acquire::' "$f" 2>/dev/null; then cp "$f" "$base/etc/apt/apt.conf.d/" || return 1; fi
   done
-  cp -L /etc/resolv.conf "$base/etc/resolv.conf"
+  cp -L /etc/resolv.conf "$base/etc/resolv.conf" || return 1
 }
 
 # The two Quick-start commands; the first one ends by starting the viewer.
