@@ -82,6 +82,15 @@ std::vector<int> morton_order(const Mesh& mesh) {
   return order;
 }
 
+std::vector<int> counting_order(std::span<const int> key, std::size_t n_keys) {
+  std::vector<int> start(n_keys + 1, 0);
+  for (const int k : key) ++start[std::size_t(k) + 1];
+  for (std::size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
+  std::vector<int> out(key.size());
+  for (std::size_t i = 0; i < key.size(); ++i) out[std::size_t(start[std::size_t(key[i])]++)] = static_cast<int>(i);
+  return out;
+}
+
 MeshTopology build_topology(const Mesh& mesh) {
   static std::atomic<std::uint64_t> next_id{1};
   MeshTopology t;

@@ -14,6 +14,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace bmd {
@@ -34,6 +35,12 @@ MeshTopology build_topology(const Mesh& mesh);
 // (ties by index, so the order is fixed): neighbours in space sit near each
 // other, which is what a pass over vertices wants from the caches.
 std::vector<int> morton_order(const Mesh& mesh);
+
+// Indices 0..key.size()-1 ordered by key (each in [0, n_keys)), ties by
+// index: a counting sort, two linear passes. With each face's smallest
+// corner slot as its key it puts faces along the Morton curve, which is
+// what the BVH passes (picking, self-intersections, distances) want.
+std::vector<int> counting_order(std::span<const int> key, std::size_t n_keys);
 
 // Heap bytes held by the arrays.
 std::size_t topology_bytes(const MeshTopology& t);

@@ -77,7 +77,7 @@ constexpr std::uint32_t kClusterFaces = 8;
 struct Clusters {
   const float* positions = nullptr;      // 3 per slot of the topology, rounded to nearest
   const MeshTopology* topology = nullptr;
-  const std::uint32_t* order = nullptr;  // faces along the curve; cluster c is order[8c .. 8c+8)
+  const int* order = nullptr;  // faces along the curve; cluster c is order[8c .. 8c+8)
   std::uint32_t n_faces = 0;
   float pad = 0;  // added around every box: covers float rounding of the positions and of the ray
 };
@@ -85,7 +85,7 @@ struct Clusters {
 struct Query {
   const Mesh* mesh;
   const MeshTopology* topology;
-  const std::uint32_t* order;
+  const int* order;
   std::uint32_t n_faces;
   Ray ray;         // in double, as the brute force has it
   double t_shift;  // Embree's ray starts this far along `ray` (near the model)
@@ -104,7 +104,7 @@ void cluster_bounds(const RTCBoundsFunctionArguments* args) {
   float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
   const std::uint32_t b = args->primID * kClusterFaces, e = std::min(b + kClusterFaces, c.n_faces);
   for (std::uint32_t i = b; i < e; ++i)
-    for (const int s : c.topology->faces[c.order[i]]) {
+    for (const int s : c.topology->faces[std::size_t(c.order[i])]) {
       const float* p = c.positions + 3 * std::size_t(s);
       for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p[a]), hi[a] = std::max(hi[a], p[a]);
     }
@@ -122,7 +122,7 @@ void cluster_intersect(const RTCIntersectFunctionNArguments* args) {
   const std::uint32_t b = args->primID * kClusterFaces, e = std::min(b + kClusterFaces, q.n_faces);
   bool improved = false;
   for (std::uint32_t i = b; i < e; ++i)
-    if (auto h = exact_hit(*q.mesh, *q.topology, q.ray, q.order[i]); h && better(*h, q.best)) q.best = *h, improved = true;
+    if (auto h = exact_hit(*q.mesh, *q.topology, q.ray, std::size_t(q.order[i])); h && better(*h, q.best)) q.best = *h, improved = true;
   if (!improved) return;
   RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, args->N);
   RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, args->N);
@@ -132,17 +132,11 @@ void cluster_intersect(const RTCIntersectFunctionNArguments* args) {
   RTCHitN_primID(hit, args->N, 0) = args->primID;
 }
 
-// The faces in the order of their first corner along the topology's Morton
-// curve (ties by face index): a counting sort on the smallest corner slot.
-std::vector<std::uint32_t> faces_along_curve(const MeshTopology& topo) {
-  const std::size_t nf = topo.faces.size();
-  std::vector<std::uint32_t> start(topo.order.size() + 1, 0);
-  auto key = [&](std::size_t f) { return std::size_t(std::min({topo.faces[f][0], topo.faces[f][1], topo.faces[f][2]})); };
-  for (std::size_t f = 0; f < nf; ++f) ++start[key(f) + 1];
-  for (std::size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
-  std::vector<std::uint32_t> order(nf);
-  for (std::size_t f = 0; f < nf; ++f) order[start[key(f)]++] = std::uint32_t(f);
-  return order;
+// The faces along the topology's Morton curve: by their smallest corner slot.
+std::vector<int> faces_along_curve(const MeshTopology& topo) {
+  std::vector<int> key(topo.faces.size());
+  for (std::size_t f = 0; f < key.size(); ++f) key[f] = std::min({topo.faces[f][0], topo.faces[f][1], topo.faces[f][2]});
+  return counting_order(key, topo.order.size());
 }
 
 }  // namespace
@@ -164,7 +158,7 @@ struct PickScene::Embree {
   RTCGeometry geometry = nullptr;  // attached to `scene`; the scene holds the reference
   // What the callbacks read while a build runs on the worker.
   std::vector<float> positions;
-  std::vector<std::uint32_t> order;
+  std::vector<int> order;
   std::shared_ptr<const MeshTopology> topology;
   Clusters clusters;
   float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};  // the positions' box, padded twice the clusters' pad
@@ -173,7 +167,7 @@ struct PickScene::Embree {
     if (device) rtcReleaseDevice(device);
   }
   std::size_t own_bytes() const {
-    return positions.capacity() * sizeof(float) + order.capacity() * sizeof(std::uint32_t);
+    return positions.capacity() * sizeof(float) + order.capacity() * sizeof(int);
   }
 };
 
@@ -200,7 +194,7 @@ bool PickScene::release_if_idle() {
   rt_->scene = nullptr;
   rt_->geometry = nullptr;
   std::vector<float>().swap(rt_->positions);  // (assigning {} would keep the capacity)
-  std::vector<std::uint32_t>().swap(rt_->order);
+  std::vector<int>().swap(rt_->order);
   rt_->topology.reset();
   built_ = false;
   key_ = {};

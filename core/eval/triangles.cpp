@@ -46,11 +46,7 @@ std::vector<int> faces_along_curve(const Mesh& mesh, const std::vector<std::arra
   parallel_chunks(corners.size(), threads, {}, [&](std::size_t b, std::size_t e, int) {
     for (std::size_t f = b; f < e; ++f) key[f] = std::min({slot[corners[f][0]], slot[corners[f][1]], slot[corners[f][2]]});
   });
-  std::vector<int> start(order.size() + 1, 0);
-  for (const int k : key) ++start[k + 1];
-  for (std::size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
-  std::vector<int> out(corners.size());
-  for (std::size_t f = 0; f < corners.size(); ++f) out[start[key[f]]++] = static_cast<int>(f);
+  std::vector<int> out = counting_order(key, order.size());
   if (slot_out) *slot_out = std::move(slot);
   return out;
 }

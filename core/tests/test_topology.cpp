@@ -72,3 +72,9 @@ TEST(Topology, MortonOrderRestoresLocalityOfAShuffledMesh) {
   EXPECT_GT(mean_gap(t, false), 0.25 * n);  // the file order is scattered
   EXPECT_LT(mean_gap(t, true), 0.02 * n);   // the slot order is local
 }
+
+TEST(Topology, CountingOrderSortsByKeyThenIndex) {
+  const std::vector<int> key = {3, 0, 2, 0, 3, 1};
+  EXPECT_EQ(bmd::counting_order(key, 4), (std::vector<int>{1, 3, 5, 2, 0, 4}));
+  EXPECT_TRUE(bmd::counting_order({}, 0).empty());
+}
