@@ -17,6 +17,15 @@ set(BMD_SMOOTHING_SOURCES
   smoothing/jones.cpp             # Jones, Durand, Desbrun 2003
   smoothing/normal_bilateral.cpp  # Zheng, Fu, Au, Tai 2011
 )
+# The method registry (public header methods.h): one entry file per method.
+set(BMD_METHOD_SOURCES
+  methods/registry.cpp          # the list, settings, option strings
+  methods/bilateral.cpp         # the paper's filter
+  methods/laplacian.cpp         # uniform Laplacian and Taubin
+  methods/implicit.cpp          # implicit fairing
+  methods/jones.cpp             # Jones, Durand, Desbrun
+  methods/normal_bilateral.cpp  # bilateral normal filtering
+)
 # Judging a result (issue 14; public headers evaluate.h, self_intersections.h,
 # probe.h, iteration_record.h, stop_rule.h; internal headers in eval/).
 set(BMD_EVAL_SOURCES
@@ -75,6 +84,7 @@ add_library(bmd_core STATIC
   noise.cpp
   metrics.cpp
   ${BMD_SMOOTHING_SOURCES}
+  ${BMD_METHOD_SOURCES}
   ${BMD_EVAL_SOURCES}
   ${BMD_TILE_SOURCES}
 )
@@ -122,7 +132,7 @@ endif()
 # internal), and a CMake package: find_package(bmd CONFIG) -> bmd::core.
 set(BMD_PUBLIC_HEADERS
   errors.h progress.h mesh.h topology.h io.h atomic_file.h bilateral.h smoothing.h volume.h curvature.h estimate.h closest_point.h
-  noise.h metrics.h evaluate.h self_intersections.h probe.h iteration_record.h stop_rule.h tile.h)
+  noise.h metrics.h evaluate.h self_intersections.h probe.h iteration_record.h stop_rule.h tile.h methods.h)
 install(TARGETS bmd_core bmd_core_exact bmd_openmesh bmd_tinyobjloader bmd_embree bmd_cgal bmd_tbb EXPORT bmdTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
 install(FILES ${BMD_PUBLIC_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/bmd COMPONENT dev)

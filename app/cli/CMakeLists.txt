@@ -4,7 +4,8 @@ add_executable(bmd
   main.cpp
   common.cpp
   cmd_denoise.cpp
-  methods.cpp      # --method: the comparison methods' options and runs
+  methods.cpp      # --method and every method's options, from the registry
+  denoise_method.cpp  # denoise with a registry method other than the bilateral filter
   cmd_noise.cpp
   cmd_metrics.cpp
   cmd_info.cpp

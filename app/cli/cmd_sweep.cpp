@@ -27,61 +27,28 @@ struct SweepArgs {
   std::optional<int> estimate_at;
   int iterations = 20, threads = 0;
   bool overwrite = false, ascii = false, no_self_intersections = false;
-  // --method and the lists of the other methods (methods.h has their meaning).
-  std::string method = "bilateral";
-  std::vector<double> lambda, mu, dt, sigma_f_edges, sigma_g_edges, sigma_normal;
-  std::vector<std::string> op;
-  std::vector<int> normal_iterations, vertex_iterations;
+  std::string method = "bilateral";  // --method (set after parsing)
+  // The other methods' settings, one per combination of their lists.
+  std::vector<std::pair<std::string, MethodSettings>> combinations;
 };
 
 struct Setting {
   std::string label;
   BilateralParams params;              // --method bilateral
-  MethodArgs method;                   // the others: one value per option
-  std::optional<double> sigma_c_edges;  // normal-bilateral's spatial sigma (unset: its default)
+  MethodSettings method;               // the others
   std::optional<ProbePoint> probe;
 };
 
 // A fresh stepper of the setting's method over `mesh`.
 StepFn stepper_for(const Setting& s, const Mesh& mesh) {
-  if (s.method.method == "bilateral") return bilateral_stepper(mesh, s.params);
-  return method_stepper(s.method, mesh, s.sigma_c_edges);
-}
-
-std::string text(double v) { return fmt(v, 4); }
-std::string text(int v) { return std::to_string(v); }
-std::string text(const std::string& v) { return v; }
-
-// One swept option of a method: its values as label parts and setters.
-struct Axis {
-  std::vector<std::pair<std::string, std::function<void(Setting&)>>> values;
-};
-
-template <class T, class Set>
-void add_axis(std::vector<Axis>& axes, const std::vector<T>& values, const std::string& name, Set set) {
-  if (values.empty()) return;  // the method's default
-  Axis axis;
-  for (const T& v : values) axis.values.push_back({name + "=" + text(v), [v, set](Setting& s) { set(s, v); }});
-  axes.push_back(std::move(axis));
+  if (!s.method.method()) return bilateral_stepper(mesh, s.params);
+  return registry_stepper(s.method, mesh);
 }
 
 // Every combination of the method's lists (first list slowest), or the
 // method's defaults as one setting when none is given.
 std::vector<Setting> method_settings(const SweepArgs& a, const Mesh& mesh, double edge) {
-  std::vector<Axis> axes;
-  using S = Setting&;
-  add_axis(axes, a.lambda, "lambda", [](S s, double v) { s.method.lambda = v; });
-  add_axis(axes, a.mu, "mu", [](S s, double v) { s.method.mu = v; });
-  add_axis(axes, a.dt, "dt", [](S s, double v) { s.method.dt = v; });
-  add_axis(axes, a.op, "operator", [](S s, const std::string& v) { s.method.op = v; });
-  add_axis(axes, a.sigma_f_edges, "sf", [](S s, double v) { s.method.sigma_f_edges = v; });
-  add_axis(axes, a.sigma_g_edges, "sg", [](S s, double v) { s.method.sigma_g_edges = v; });
-  add_axis(axes, a.sigma_c_edges, "sc", [](S s, double v) { s.sigma_c_edges = v; });
-  add_axis(axes, a.sigma_normal, "sn", [](S s, double v) { s.method.sigma_normal = v; });
-  add_axis(axes, a.normal_iterations, "ni", [](S s, int v) { s.method.normal_iterations = v; });
-  add_axis(axes, a.vertex_iterations, "vi", [](S s, int v) { s.method.vertex_iterations = v; });
   Setting base;
-  base.method.method = a.method;
   if (a.estimate_at) {
     // Here --estimate-at sets no parameter: it places the probe.
     if (a.radius_edges.size() != 1)
@@ -93,24 +60,20 @@ std::vector<Setting> method_settings(const SweepArgs& a, const Mesh& mesh, doubl
                             std::to_string(mesh.n_vertices()) + " vertices");
     base.probe = ProbePoint{-1, {}, *a.estimate_at, a.radius_edges[0] * edge};
   }
-  std::vector<Setting> out{base};
-  std::vector<std::string> parts{""};
-  for (const Axis& axis : axes) {
-    std::vector<Setting> next;
-    std::vector<std::string> next_parts;
-    for (std::size_t i = 0; i < out.size(); ++i)
-      for (const auto& [part, set] : axis.values) {
-        Setting s = out[i];
-        set(s);
-        next.push_back(s);
-        next_parts.push_back(parts[i] + (parts[i].empty() ? "" : " ") + part);
+  std::vector<Setting> out;
+  for (const auto& [label, settings] : a.combinations) {
+    // --sigma-c-edges is the bilateral filter's list too, so declared here.
+    const bool sc = settings.has("sigma-c-edges") && !a.sigma_c_edges.empty();
+    for (std::size_t k = 0; k < (sc ? a.sigma_c_edges.size() : 1); ++k) {
+      Setting s = base;
+      s.method = settings;
+      s.label = label;
+      if (sc) {
+        s.method.set("sigma-c-edges", a.sigma_c_edges[k]);
+        s.label = (label == a.method ? "" : label + " ") + "sigma-c-edges=" + fmt(a.sigma_c_edges[k], 4);
       }
-    out = std::move(next);
-    parts = std::move(next_parts);
-  }
-  for (std::size_t i = 0; i < out.size(); ++i) {
-    out[i].label = parts[i].empty() ? a.method : parts[i];
-    check_method_values(out[i].method);  // e.g. each mu against each lambda, before any work
+      out.push_back(s);
+    }
   }
   return out;
 }
@@ -168,7 +131,7 @@ int run_sweep(const SweepArgs& a) {
   const double edge = mean_edge_length(mesh);
   const auto list = settings(a, mesh, edge);
   bool in_edges = a.method == "bilateral";
-  for (const auto& s : list) in_edges = in_edges || method_uses_edges(s.method, s.sigma_c_edges.has_value());
+  for (const auto& s : list) in_edges = in_edges || (s.method.method() && s.method.method()->uses_mean_edges(s.method));
   check_method_edge_units(a.in, edge, in_edges, a.method + " (bmd sweep)");
   auto evaluator = load_reference(a.reference, mesh, a.threads);
 
@@ -292,58 +255,24 @@ Subcommand add_sweep(CLI::App& app) {
 
   // --method and the other methods' lists; each option belongs to the
   // methods listed with it (--estimate-at: the probe for the others).
-  sw->add_option("--method", d.method, "bilateral (default) or one of denoise's --method; the options below are "
-                                       "comma-separated lists of that method's denoise options")
-      ->check(CLI::IsMember(method_names()));
-  auto lambda_range = CLI::Validator(
-      [](std::string& s) -> std::string {
-        double v = std::stod(s);
-        return v > 0 && v <= 1 ? "" : "must be in (0, 1] (got " + s + ")";
-      },
-      "in (0, 1]");
-  auto owned = std::make_shared<std::vector<std::pair<CLI::Option*, std::vector<std::string>>>>();
-  auto own = [&](CLI::Option* o, std::vector<std::string> methods) {
-    o->delimiter(',');
-    o->group("--method " + [&] {
-      std::string g;
-      for (const auto& m : methods) g += (g.empty() ? "" : ", ") + m;
-      return g;
-    }());
-    owned->push_back({o, std::move(methods)});
-  };
-  own(sw->add_option("--lambda", d.lambda, "Umbrella steps, in (0, 1]")->check(CLI::Number & lambda_range),
-      {"laplacian", "taubin"});
-  own(sw->add_option("--mu", d.mu, "Taubin's negative steps, in [-1, -lambda)")->check(CLI::Number), {"taubin"});
-  own(sw->add_option("--dt", d.dt, "lambda dt of the backward Euler step, no unit")->check(CLI::PositiveNumber),
-      {"implicit"});
-  own(sw->add_option("--operator", d.op, "umbrella, cotan")->check(CLI::IsMember({"umbrella", "cotan"})),
-      {"implicit"});
-  own(sw->add_option("--sigma-f-edges", d.sigma_f_edges, "Spatial sigmas, mean edges")->check(CLI::PositiveNumber),
-      {"jones"});
-  own(sw->add_option("--sigma-g-edges", d.sigma_g_edges, "Influence sigmas, mean edges")->check(CLI::PositiveNumber),
-      {"jones"});
-  own(sw->add_option("--sigma-normal", d.sigma_normal, "sigma_s on normal differences, no unit")
-          ->check(CLI::PositiveNumber),
-      {"normal-bilateral"});
-  own(sw->add_option("--normal-iterations", d.normal_iterations, "Face normal filtering iterations")
-          ->check(CLI::PositiveNumber),
-      {"normal-bilateral"});
-  own(sw->add_option("--vertex-iterations", d.vertex_iterations, "Vertex update iterations")
-          ->check(CLI::PositiveNumber),
-      {"normal-bilateral"});
-  owned->push_back({sce, {"bilateral", "normal-bilateral"}});
-  owned->push_back({sse, {"bilateral"}});
-  owned->push_back({pvo, {"bilateral"}});
-
-  sw->callback([&d] {
-    if (d.method == "bilateral" && !d.estimate_at && (d.sigma_c_edges.empty() || d.sigma_s_edges.empty()))
+  // --method and the other methods' lists, from the registry; the bilateral
+  // filter's lists are the ones above.
+  std::vector<std::string> own_keys;
+  for (const auto& o : method("bilateral").options) own_keys.push_back(o.key);
+  auto methods = std::make_shared<MethodOptions>(sw, MethodOptions::Values::Lists, own_keys);
+  methods->belongs_to(sce, {"bilateral", "normal-bilateral"});
+  methods->belongs_to(sse, {"bilateral"});
+  methods->belongs_to(pvo, {"bilateral"});
+  sw->callback([&d, m = methods.get()] {
+    if (m->name() == "bilateral" && !d.estimate_at && (d.sigma_c_edges.empty() || d.sigma_s_edges.empty()))
       throw CLI::ValidationError("sweep", "give --sigma-c-edges and --sigma-s-edges, or --estimate-at with --radius-edges");
   });
-  return {sw, [args, owned] {
+
+  return {sw, [args, methods] {
             // An option of another method would be silently unused: refused.
-            for (const auto& [option, methods] : *owned)
-              if (option->count() > 0 && std::find(methods.begin(), methods.end(), args->method) == methods.end())
-                throw InvalidArgument(not_an_option_of(option->get_name(), methods, args->method));
+            methods->check();
+            args->method = methods->name();
+            if (args->method != "bilateral") args->combinations = methods->combinations();
             return run_sweep(*args);
           }};
 }

@@ -1,11 +1,15 @@
-// `bmd denoise --method ...`: the comparison methods of core/smoothing.h on
-// the command line. Registers each method's options (one help group per
-// method), refuses an option of another method than the chosen one, and runs
-// the chosen method when it is not the bilateral filter (cmd_denoise.cpp runs
-// that one, as before).
+// The registry's methods (core/methods.h) on a subcommand's command line:
+// `--method NAME` and every method's options, declared from the registry
+// (one help group per set of methods that take an option). An option of
+// another method than the chosen one is refused, naming its methods.
+//
+// `denoise` takes one value per option; `sweep` takes comma-separated lists
+// (one setting per combination).
 #pragma once
 
 #include "evaluate_loop.h"
+
+#include "core/methods.h"
 
 #include <CLI/CLI.hpp>
 
@@ -16,81 +20,51 @@
 
 namespace bmd::cli {
 
-// Values of the method options as parsed; unset = the method's default.
-struct MethodArgs {
-  std::string method = "bilateral";
-  std::optional<double> lambda, mu, dt, cg_tolerance, sigma_f_edges, sigma_g_edges, sigma_normal;
-  std::optional<int> cg_max_iterations, normal_iterations, vertex_iterations;
-  std::string op = "cotan", solver = "ldlt";
-  bool no_rescale = false;
-};
-
-// What the methods share with the bilateral filter's command line.
-struct DenoiseCommon {
-  std::string in, out;
-  std::optional<int> iterations;         // unset: the method's default
-  std::optional<double> sigma_c_edges;   // --sigma-c-edges, also normal-bilateral's spatial sigma
-  int threads = 0;
-  bool overwrite = false, ascii = false;
-  EvalArgs eval;  // --reference --report --plot --stop-when
-  // The probe of the evaluation (for these methods it sets no parameter):
-  // --estimate-at or --estimate-at-point, radius in model units or mean edges.
-  std::optional<int> estimate_at;
-  std::optional<std::string> estimate_at_point;
-  std::optional<double> radius, radius_edges;
-};
-
 // The message refusing `option` (owned by `methods`) under --method `method`.
 std::string not_an_option_of(const std::string& option, const std::vector<std::string>& methods,
                              const std::string& method);
 
-// Throws InvalidArgument for values out of range that depend on each other
-// (--mu against --lambda) and for --cg-tolerance outside (0, 1).
-void check_method_values(const MethodArgs& args);
+// A CLI11 check of one registry option's values: "must be > 0 (got -1)".
+CLI::Validator option_check(const MethodOption& option);
 
-// A fresh stepper of the (non-bilateral) method in `args` over `mesh`, one
-// step per call; sigma_c_edges is normal-bilateral's spatial sigma (unset:
-// its default).
-StepFn method_stepper(const MethodArgs& args, const Mesh& mesh, std::optional<double> sigma_c_edges);
-
-// Whether the method measures lengths in mean edges (for the units check).
-bool method_uses_edges(const MethodArgs& args, bool sigma_c_edges_given);
-
-// The method's parameters as one line, e.g. "taubin lambda=0.5 mu=-0.53".
-std::string describe_method(const MethodArgs& args, std::optional<double> sigma_c_edges);
+// A stepper of the registry's method over `mesh`, in the loop's form.
+StepFn registry_stepper(const MethodSettings& settings, const Mesh& mesh);
 
 class MethodOptions {
  public:
-  // Adds --method and every method's own options to `denoise`.
-  explicit MethodOptions(CLI::App* denoise);
+  enum class Values { One, Lists };
+  // Adds --method and the options of every registry method to `cmd`;
+  // `skip`: keys the subcommand declares itself (they are then only owned).
+  MethodOptions(CLI::App* cmd, Values values, std::vector<std::string> skip = {});
 
-  // Marks an option of the denoise command as belonging to `methods` only
-  // (the bilateral filter's own options, registered by cmd_denoise.cpp), and
-  // files it under that method's help group.
+  // Marks an option of the subcommand as belonging to `methods` only.
   void belongs_to(CLI::Option* option, const std::vector<std::string>& methods);
 
   // Throws InvalidArgument (exit 2) naming the first option given that the
-  // chosen method does not take, and for values out of range that depend on
-  // each other (--mu against --lambda).
+  // chosen method does not take. Call after parsing.
   void check() const;
 
-  const MethodArgs& args() const { return *args_; }
-  bool bilateral() const { return args_->method == "bilateral"; }
+  const MethodInfo& method() const { return bmd::method(*name_); }
+  const std::string& name() const { return *name_; }
+  CLI::Option* option(const std::string& key) const;  // null if not declared here
 
-  // Loads, runs the chosen (non-bilateral) method, prints its parameters,
-  // one line per step and the volume, and saves. Returns the exit code.
-  int run(const DenoiseCommon& common) const;
+  // Values::One: the chosen method's settings from what was given, checked
+  // (ranges, and the method's own check).
+  MethodSettings settings() const;
+  // Values::Lists: every combination (first option slowest), each with a
+  // label "key=value ..." (the method's name when nothing was given).
+  std::vector<std::pair<std::string, MethodSettings>> combinations() const;
 
  private:
-  struct Owned {
-    CLI::Option* option;
+  struct Declared {
+    std::string key;
+    CLI::Option* option = nullptr;
     std::vector<std::string> methods;
+    std::shared_ptr<std::vector<std::string>> values;  // as given
+    bool flag = false;
   };
-  std::shared_ptr<MethodArgs> args_;
-  std::vector<Owned> owned_;
+  std::shared_ptr<std::string> name_;
+  std::vector<Declared> declared_;
 };
-
-// The names --method takes, in help order.
-const std::vector<std::string>& method_names();
 
 }  // namespace bmd::cli

@@ -122,10 +122,10 @@ void Viewer::build_annotations(ImDrawList& dl, const Rect& r, int view_index, fl
   if (s_.view.split) {
     // "A · as loaded" | "B · bilateral · iteration 3": the pane's method as its last step ran.
     const Pane& pn = s_.doc.pane(slot);
-    const MethodKind k = pn.steps.empty() ? pn.method.kind : pn.steps.back().kind;
+    const MethodParams& k = pn.steps.empty() ? pn.method : pn.steps.back();
     if (pn.iteration == 0) std::snprintf(buf, sizeof buf, "%s  ·  as loaded%s", before ? "A" : "B",
-                                         k == MethodKind::AsLoaded ? "" : (std::string(" (") + method_cli_name(k) + ")").c_str());
-    else std::snprintf(buf, sizeof buf, "%s  ·  %s  ·  iteration %d", before ? "A" : "B", method_cli_name(k), pn.iteration);
+                                         k.as_loaded() ? "" : (std::string(" (") + method_cli_name(k) + ")").c_str());
+    else std::snprintf(buf, sizeof buf, "%s  ·  %s  ·  iteration %d", before ? "A" : "B", method_cli_name(k).c_str(), pn.iteration);
     // With a reference, each pane says how good it is: "which is better here" on screen.
     const std::size_t it = std::size_t(pn.iteration);
     if (it < pn.records.size() && pn.records[it].iteration == pn.iteration && !std::isnan(pn.records[it].theta_deg)) {

@@ -40,7 +40,7 @@ void Viewer::write_dump() {
   for (Slot sl : {Slot::Before, Slot::After}) {
     const Pane& pn = s_.doc.pane(sl);
     j.key(sl == Slot::Before ? "pane_a" : "pane_b").begin_object();
-    j.key("method").value(pn.method.kind == MethodKind::AsLoaded ? "none" : method_cli_name(pn.method.kind));
+    j.key("method").value(method_cli_name(pn.method));
     j.key("iteration").value(pn.iteration);
     j.key("positions_hash").value(std::to_string(pn.positions_hash));
     j.key("summary").value(method_summary(pn.method, s_.doc.mean_edge()));
@@ -161,7 +161,7 @@ void Viewer::run_script() {
     // The panes' methods and options (checked by main.cpp; mean edges now known).
     for (Slot sl : {Slot::Before, Slot::After}) {
       MethodParams& m = s_.doc.method(sl);
-      m.kind = *method_from_name(sl == Slot::Before ? opt_.a_method : opt_.b_method);
+      m.choose(sl == Slot::Before ? opt_.a_method : opt_.b_method);
       apply_method_options(m, sl == Slot::Before ? opt_.a_options : opt_.b_options, s_.doc.mean_edge());
     }
     if (opt_.pick_vertex >= 0) {

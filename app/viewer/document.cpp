@@ -34,7 +34,7 @@ void Document::adopt(LoadResult&& r) {
     p.arrays = loaded_arrays_;
     p.positions_hash = p.saved_hash = hash;
   }
-  panes_[int(Slot::Before)].method.kind = MethodKind::AsLoaded;
+  panes_[int(Slot::Before)].method.method = nullptr;
   default_parameters(Slot::Before);
   default_parameters(Slot::After);
   active_ = Slot::After;
@@ -50,9 +50,9 @@ void Document::default_parameters(Slot s) {
   // model units so the panel shows numbers; a mesh without edge lengths gets
   // the rule for a unit edge. The other methods' defaults are their structs'.
   MethodParams& m = method(s);
-  const MethodKind kind = m.kind;
+  const MethodInfo* kind = m.method;
   m = MethodParams{};
-  m.kind = kind;
+  m.method = kind;
   m.bilateral = resolve_params(BilateralParams{}, mean_edge_ > 0 ? mean_edge_ : 1.0);
 }
 
@@ -62,11 +62,11 @@ bool Document::can_step(std::string& why) const {
     return false;
   }
   const MethodParams& m = method();
-  if (m.kind == MethodKind::AsLoaded) {
+  if (m.as_loaded()) {
     why = "this pane shows the mesh as loaded: choose a method for it";
     return false;
   }
-  if (m.kind == MethodKind::Bilateral && !m.bilateral.adaptive &&
+  if (m.is("bilateral") && !m.bilateral.adaptive &&
       (!(m.bilateral.sigma_c > 0) || !(m.bilateral.sigma_s > 0))) {
     why = "σc and σs must be > 0";
     return false;
@@ -183,7 +183,7 @@ void Document::apply_step_curvature(Slot s, std::vector<float>&& curvature) {
 
 bool Document::last_step_too_large() const {
   const Pane& p = pane();
-  if (!p.last_stats || p.steps.empty() || p.steps.back().kind != MethodKind::Bilateral ||
+  if (!p.last_stats || p.steps.empty() || !p.steps.back().is("bilateral") ||
       p.steps.back().bilateral.adaptive)
     return false;
   const BilateralParams b = resolve_params(p.steps.back().bilateral, mean_edge_ > 0 ? mean_edge_ : 1.0);
@@ -284,8 +284,7 @@ PickOutcome Document::apply_pick(double radius, const EstimatedParams* estimate)
   MethodParams& m = method();
   const double e = mean_edge_ > 0 ? mean_edge_ : 1.0;
   // The radius is a spatial scale for the methods that have one.
-  if (m.kind == MethodKind::Jones) m.jones.sigma_f_edges = radius / e;
-  if (m.kind == MethodKind::NormalBilateral) m.normal.sigma_c_edges = radius / e;
+  if (m.method && !m.method->pick_radius_option.empty()) m.own().set(m.method->pick_radius_option, radius / e);
   if (!(estimate->sigma_s > 0)) return PickOutcome::NoSigmaS;
   m.bilateral = estimate->to_params(m.bilateral);  // sigma_c = the radius, rho = 2 sigma_c
   return PickOutcome::Applied;

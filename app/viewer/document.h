@@ -49,7 +49,7 @@ struct Snapshot {
   PackedArray curvature;  // signed mean curvature per slot (floats), as the render arrays hold it
   int iteration = 0;
   std::vector<MethodParams> steps;  // the method and parameters of each step that led here
-  std::optional<BilateralStats> stats;  // of the last of them
+  std::optional<MethodStepStats> stats;  // of the last of them
   std::size_t bytes() const {
     return positions.size_bytes() + curvature.size_bytes() + steps.size() * sizeof(MethodParams);
   }
@@ -95,7 +95,7 @@ struct Pane {
   std::vector<Snapshot> redo;
   std::size_t history_dropped = 0;  // entries dropped to stay within the budget since the load
   std::vector<MethodParams> steps;
-  std::optional<BilateralStats> last_stats;
+  std::optional<MethodStepStats> last_stats;
   std::uint64_t positions_hash = 0, saved_hash = 0;
   int saved_iteration = -1;
   std::filesystem::path saved_path;
@@ -186,7 +186,7 @@ class Document {
   // The curvature of the new shape follows later.
   void apply_step_geometry(Slot s, StepResult&& r);
   void apply_step_curvature(Slot s, std::vector<float>&& curvature);
-  const std::optional<BilateralStats>& last_stats() const { return pane().last_stats; }
+  const std::optional<MethodStepStats>& last_stats() const { return pane().last_stats; }
   // The method and parameters of every step from the mesh as loaded to the
   // active pane's current mesh (follows undo, redo and reset): what "Copy as
   // command" reproduces.

@@ -159,7 +159,7 @@ void Viewer::handle_event(const InputEvent& e) {
       // A pane that runs a method takes the pick's parameters (and becomes
       // active); a press on A as loaded measures the noise there for the
       // active pane, as the paper's before/after picking does.
-      if (s_.doc.pane(slot).method.kind != MethodKind::AsLoaded) s_.doc.set_active(slot);
+      if (!s_.doc.pane(slot).method.as_loaded()) s_.doc.set_active(slot);
       s_.pick.end = hit->point;
       s_.pick.end_on_surface = true;
       s_.pick.radius = 0;
@@ -257,14 +257,14 @@ void Viewer::commit_pick() {
     case PickOutcome::Applied: break;
   }
   char buf[240];
-  const MethodKind kind = s_.doc.method().kind;
+  const MethodParams& m = s_.doc.method();
   const double e = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
-  if (kind == MethodKind::Jones || kind == MethodKind::NormalBilateral)
+  if (m.method && !m.method->pick_radius_option.empty())
     std::snprintf(buf, sizeof buf, "Picked for %s: spatial σ = %.3g mean edges (the radius); σs of the pick %.5g",
-                  method_cli_name(kind), p.radius / e, p.estimate->sigma_s);
-  else if (kind != MethodKind::Bilateral)
+                  m.name().c_str(), p.radius / e, p.estimate->sigma_s);
+  else if (!m.is("bilateral"))
     std::snprintf(buf, sizeof buf, "Picked: σs = %.5g (%zu vertices); %s has no spatial scale to set",
-                  p.estimate->sigma_s, p.estimate->neighbours, method_cli_name(kind));
+                  p.estimate->sigma_s, p.estimate->neighbours, method_cli_name(m).c_str());
   else
     std::snprintf(buf, sizeof buf, "Picked: σc = %.5g, σs = %.5g, ρ = 2σc = %.5g (%zu vertices)%s",
                   s_.doc.params().sigma_c, s_.doc.params().sigma_s, s_.doc.params().rho, p.estimate->neighbours,

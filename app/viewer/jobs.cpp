@@ -98,7 +98,7 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::shared_ptr<const
                                const MethodParams& params, int target_iteration, Slot pane,
                                std::shared_ptr<const JudgeContext> judge_ctx, bool more_steps_follow) {
   std::unique_ptr<Job> job(new Job(Kind::Step, std::string(pane == Slot::Before ? "A" : "B") + ": " +
-                                                   method_cli_name(params.kind) + " step to iteration " +
+                                                   method_cli_name(params) + " step to iteration " +
                                                    std::to_string(target_iteration)));
   job->pane_ = pane;
   Job* j = job.get();

@@ -52,7 +52,7 @@ struct StepResult {
   std::shared_ptr<Mesh> mesh;
   std::uint64_t positions_hash = 0;  // of `mesh`, computed off the frame loop
   VertexArrays arrays;  // positions and normals (slot order); the curvature follows
-  BilateralStats stats;
+  MethodStepStats stats;
   MethodParams params;  // as the step ran them (the panel may have changed since)
 };
 

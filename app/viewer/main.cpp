@@ -71,8 +71,7 @@ int main(int argc, char** argv) {
   app.add_option("--iterations", o.iterations, "Run N steps of pane B (the right one) after loading")
       ->check(bmd::app::non_negative_number());
   app.add_option("--a-method", o.a_method,
-                 "Pane A's method: none (the mesh as loaded, default), bilateral, laplacian, taubin, implicit, jones, "
-                 "normal-bilateral");
+                 "Pane A's method: none (the mesh as loaded, default), " + bmd::method_names_text());
   app.add_option("--b-method", o.b_method, "Pane B's method (default bilateral)");
   app.add_option("--a-options", o.a_options,
                  "Pane A's parameters, key=value,... e.g. lambda=0.5,mu=-0.53 or sigma-f-edges=1.5 (keys as bmd "
@@ -120,14 +119,12 @@ int main(int argc, char** argv) {
   }
   // The panes' methods and options, checked before any loading.
   for (auto [name, opts, flag] : {std::tuple{o.a_method, o.a_options, "--a"}, std::tuple{o.b_method, o.b_options, "--b"}}) {
-    auto kind = bmd::viewer::method_from_name(name);
-    if (!kind) {
-      std::fprintf(stderr, "bmd-studio: %s-method %s: unknown method (none, bilateral, laplacian, taubin, implicit, "
-                   "jones, normal-bilateral)\n", flag, name.c_str());
+    bmd::viewer::MethodParams m;
+    if (!m.choose(name)) {
+      std::fprintf(stderr, "bmd-studio: %s-method %s: unknown method (none, %s)\n", flag, name.c_str(),
+                   bmd::method_names_text().c_str());
       return 2;
     }
-    bmd::viewer::MethodParams m;
-    m.kind = *kind;
     try {
       bmd::viewer::apply_method_options(m, opts, 1.0);
     } catch (const std::exception& e) {

@@ -1,87 +1,87 @@
-// The methods a pane of the A | B view can run: the bilateral filter and the
-// comparison methods of core/smoothing.h, behind one parameter struct and
-// one stepper, so the document, the jobs and the panel treat them alike.
-// GL-free. Lengths in the methods' own units (the bilateral filter's in model
-// units, the others' in mean edges, as on the command line).
+// What a pane of the A | B view runs: a method of the registry
+// (core/methods.h) with its settings, or none (the mesh as loaded). The
+// names, labels, options, defaults and steppers all come from the registry;
+// this file only keeps the bilateral filter's parameters in model units (the
+// paper's pick writes them) and each method's settings while another one is
+// chosen. GL-free.
 #pragma once
 
 #include "core/bilateral.h"
-#include "core/smoothing.h"
+#include "core/methods.h"
 
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <vector>
 
 namespace bmd::viewer {
 
-enum class MethodKind { AsLoaded, Bilateral, Laplacian, Taubin, Implicit, Jones, NormalBilateral };
-inline constexpr int kMethodCount = 7;
-
-const char* method_label(MethodKind k);     // for the panel: "bilateral (Fleishman 2003)"
-const char* method_cli_name(MethodKind k);  // `bmd denoise --method`: "bilateral", "taubin", ...; "" for AsLoaded
-std::optional<MethodKind> method_from_name(const std::string& name);  // the CLI names and "none"
-
 struct MethodParams {
-  MethodKind kind = MethodKind::Bilateral;
+  MethodParams();  // the bilateral filter, every method at its defaults
+  // The registry's method, or null: the pane shows the mesh as loaded.
+  const MethodInfo* method = nullptr;
+  // The bilateral filter's parameters, model units (sigmas 0: not yet set).
   BilateralParams bilateral;
-  LaplacianParams laplacian;
-  TaubinParams taubin;
-  ImplicitFairingParams implicit;
-  JonesParams jones;
-  NormalBilateralParams normal;
+  // Every other method's settings, in registry order, kept across a change
+  // of method in the chooser.
+  std::vector<MethodSettings> others;
+
+  bool as_loaded() const { return method == nullptr; }
+  bool is(std::string_view name) const { return method && method->name == name; }
+  std::string name() const { return method ? method->name : std::string(); }  // "" as loaded
+  // Chooses a method by its registry name, "none" or "as-loaded"; false for
+  // an unknown name (nothing changes).
+  bool choose(std::string_view name);
+  // The chosen method's settings for editing (not the bilateral filter's,
+  // whose are `bilateral`). Throws InvalidArgument when as loaded.
+  MethodSettings& own();
+  // The settings a step runs with: the bilateral filter's from `bilateral`.
+  MethodSettings settings() const;
 };
 
-// One line for labels and captions: the method's short name and its
-// parameters, lengths also in mean edges (`mean_edge` of the mesh as loaded).
+// The name a command line takes for the pane: "none" when as loaded.
+std::string method_cli_name(const MethodParams& m);
+const char* method_label(const MethodParams& m);  // for the chooser
+
+// One line for labels and captions: the method and its parameters, lengths
+// also in mean edges (`mean_edge` of the mesh as loaded).
 std::string method_summary(const MethodParams& m, double mean_edge);
 
-// Sets one parameter of `m`'s method from "key=value" pairs separated by
-// commas, the keys named as `bmd denoise`'s options without dashes:
-// bilateral sigma-c-edges, sigma-s-edges, rho-edges, normal-rings,
-// preserve-volume; laplacian/taubin lambda, mu; implicit dt, operator
-// (umbrella|cotan), rescale (0|1); jones sigma-f-edges, sigma-g-edges;
-// normal-bilateral sigma-c-edges, sigma-normal, normal-iterations,
-// vertex-iterations. Throws InvalidArgument naming the key for an unknown
-// key, a key of another method or a bad value.
+// "key=value,..." through the registry (apply_options): the keys are the
+// method's `bmd denoise` options without dashes. For the bilateral filter
+// the *-edges keys are taken in mean edges of `mean_edge` and stored in
+// model units. Throws InvalidArgument naming the key.
 void apply_method_options(MethodParams& m, const std::string& options, double mean_edge);
 
-// Equal kind and equal parameters of that kind (thread counts aside).
+// Equal method and equal settings (thread counts aside).
 bool same_step(const MethodParams& a, const MethodParams& b);
 
-// Runs steps of any method on one connectivity. Each method's cached state
-// (the bilateral filter's lists, the Laplacian adjacency, the implicit
-// factorisation, ...) is kept between steps and started afresh when that
-// method's parameters change, so a run of equal steps is what `bmd denoise
-// --method M --iterations N` computes from the same start, bit for bit.
-// One step at a time (the viewer's job thread).
+// Runs steps of any method on one connectivity, through the registry's
+// steppers. A stepper is kept between steps and made afresh when the
+// method's settings change, so a run of equal steps is what `bmd denoise
+// --method M --iterations N` computes from the same start, bit for bit. The
+// bilateral filter (its candidate lists) is kept across changes. One step at
+// a time (the viewer's job thread).
 class MethodStepper {
  public:
   explicit MethodStepper(std::shared_ptr<const MeshTopology> topology,
                          std::shared_ptr<BilateralFilter> bilateral = nullptr);
   ~MethodStepper();
   BilateralFilter& bilateral() { return *bilateral_; }
-  // Heap bytes of the bilateral filter's workspace and lists (the other
-  // methods' state is not counted).
-  std::size_t bytes() const { return bilateral_ ? bilateral_->bytes() : 0; }
-  // Frees the bilateral filter's workspace (BilateralFilter::release_workspace).
-  void release_workspace() {
-    if (bilateral_) bilateral_->release_workspace();
-  }
-  // The step's stats in the bilateral filter's struct (the fields a method
-  // does not have stay 0). Throws as the method does (Cancelled, InvalidMesh,
-  // InvalidArgument); AsLoaded throws InvalidArgument.
-  // `more_steps_follow`: the bilateral filter keeps its candidate lists
-  // (BilateralFilter::step, lists_pay_off); the result is the same.
-  BilateralStats step(Mesh& mesh, const MethodParams& p, const ProgressFn& progress, bool more_steps_follow = true);
+  // Heap bytes of the bilateral filter's workspace and lists.
+  std::size_t bytes() const;
+  void release_workspace();  // BilateralFilter::release_workspace
+  // Throws as the method does (Cancelled, InvalidMesh, InvalidArgument);
+  // as loaded throws InvalidArgument. `more_steps_follow`: the bilateral
+  // filter keeps its candidate lists; the result is the same.
+  MethodStepStats step(Mesh& mesh, const MethodParams& p, const ProgressFn& progress, bool more_steps_follow = true);
 
  private:
   std::shared_ptr<const MeshTopology> topology_;
   std::shared_ptr<BilateralFilter> bilateral_;
-  std::unique_ptr<LaplacianSmoother> laplacian_;
-  std::unique_ptr<ImplicitFairing> implicit_;
-  std::unique_ptr<JonesFilter> jones_;
-  std::unique_ptr<NormalBilateralFilter> normal_;
-  std::optional<MethodParams> last_;  // the previous step's, to start a method afresh on a change
+  std::unique_ptr<bmd::MethodStepper> current_;
+  std::optional<MethodSettings> last_;  // what current_ was made for
 };
 
 }  // namespace bmd::viewer

@@ -238,11 +238,14 @@ void Viewer::ui_pane_section() {
   tooltip("The split view is A | B: each pane has its own method, parameters and undo history. The panel, Space, "
           "Undo and the pick act on the pane chosen here.");
   MethodParams& m = s_.doc.method();
-  int k = int(m.kind);
   ImGui::SetNextItemWidth(-60 * content_scale_);
-  if (ImGui::BeginCombo("method", method_label(m.kind))) {
-    for (int i = 0; i < kMethodCount; ++i)
-      if (ImGui::Selectable(method_label(MethodKind(i)), i == k)) m.kind = MethodKind(i);
+  // The chooser lists the registry (core/methods.h), after "as loaded".
+  if (ImGui::BeginCombo("method", method_label(m))) {
+    if (ImGui::Selectable("as loaded (no method)", m.as_loaded())) m.method = nullptr;
+    for (const MethodInfo& info : methods()) {
+      if (ImGui::Selectable(info.label.c_str(), m.method == &info)) m.method = &info;
+      if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", info.citation.c_str());
+    }
     ImGui::EndCombo();
   }
   ImGui::BeginDisabled(s_.work.job != nullptr);
@@ -251,7 +254,7 @@ void Viewer::ui_pane_section() {
   ImGui::SameLine();
   if (ImGui::SmallButton("Copy parameters to the other")) {
     s_.doc.copy_parameters_to_other();
-    set_status(std::string("Copied ") + method_cli_name(m.kind) + " parameters to pane " +
+    set_status(std::string("Copied ") + method_cli_name(m) + " parameters to pane " +
                (active == Slot::Before ? "B" : "A"));
   }
   ImGui::EndDisabled();
@@ -263,58 +266,63 @@ void Viewer::ui_parameters_section() {
   if (!ImGui::CollapsingHeader("Parameters")) return;
   MethodParams& m = s_.doc.method();
   ImGui::PushItemWidth(-110 * content_scale_);
-  switch (m.kind) {
-    case MethodKind::AsLoaded:
-      ImGui::TextWrapped("This pane shows the mesh as loaded. Choose a method above to run one here.");
-      break;
-    case MethodKind::Bilateral: ui_bilateral_parameters(); break;
-    case MethodKind::Laplacian:
-      input_double("λ", &m.laplacian.lambda, 0.01, 0.01, 1.0, "%.3f");
-      help_marker("Step of the umbrella Laplacian, 0 < λ <= 1: x += λ (mean of the 1-ring - x). Shrinks the "
-                  "mesh; boundary vertices stay fixed.");
-      break;
-    case MethodKind::Taubin:
-      input_double("λ", &m.taubin.lambda, 0.01, 0.01, 1.0, "%.3f");
-      help_marker("Shrinking step, 0 < λ <= 1 (Taubin 1995). One iteration is a λ step and a μ step.");
-      input_double("μ", &m.taubin.mu, 0.01, -1.0, -0.01, "%.3f");
-      help_marker("Inflating step, μ < -λ: undoes the low-frequency shrinking of λ. Pass band 1/λ + 1/μ.");
-      if (!(m.taubin.mu < -m.taubin.lambda)) ImGui::TextColored(ImVec4(1, 0.7f, 0.3f, 1), "μ must be < -λ");
-      break;
-    case MethodKind::Implicit: {
-      input_double("λ dt", &m.implicit.dt, 0.05, 0.01, 1000.0, "%.3g");
-      help_marker("Time step of one backward Euler step (I - λ dt L) x' = x (Desbrun et al. 1999), no unit: the "
-                  "cotangent operator is scaled so dt means the same for both operators.");
-      int op = m.implicit.op == FairingOperator::Umbrella ? 0 : 1;
-      if (ImGui::Combo("operator", &op, "umbrella\0cotangent (curvature flow)\0"))
-        m.implicit.op = op == 0 ? FairingOperator::Umbrella : FairingOperator::Cotangent;
-      help_marker("Umbrella: the uniform Laplacian; cotangent: mean curvature flow, which keeps a sphere round.");
-      ImGui::Checkbox("restore volume", &m.implicit.preserve_volume);
-      help_marker("Rescale about the centroid after the solve (closed meshes; their section 3.3).");
-      break;
-    }
-    case MethodKind::Jones:
-      input_double("σf spatial", &m.jones.sigma_f_edges, 0.01, 0.05, 100.0, "%.3g e");
-      help_marker("Spatial Gaussian of the triangles' predictions, in mean edges (Jones, Durand, Desbrun 2003). A "
-                  "pick's radius sets it.");
-      input_double("σg influence", &m.jones.sigma_g_edges, 0.01, 0.05, 100.0, "%.3g e");
-      help_marker("Gaussian on the distance between a vertex and a prediction, in mean edges: small keeps features.");
-      break;
-    case MethodKind::NormalBilateral:
-      input_double("σc spatial", &m.normal.sigma_c_edges, 0.01, 0.0, 100.0, "%.3g e");
-      help_marker("Spatial Gaussian between face centroids, in mean edges; 0 = the mean distance of adjacent "
-                  "centroids (Zheng et al. 2011). A pick's radius sets it.");
-      input_double("σs normals", &m.normal.sigma_s, 0.01, 0.01, 2.0, "%.3g");
-      help_marker("Gaussian on |n_i - n_j| between unit face normals: small keeps sharp edges.");
-      ImGui::SliderInt("normal its", &m.normal.normal_iterations, 1, 100);
-      help_marker("Iterations of the face normal filter per step.");
-      ImGui::SliderInt("vertex its", &m.normal.vertex_iterations, 1, 100);
-      help_marker("Iterations fitting the vertices to the filtered normals per step.");
-      break;
-  }
+  if (m.as_loaded()) ImGui::TextWrapped("This pane shows the mesh as loaded. Choose a method above to run one here.");
+  else if (m.is("bilateral")) ui_bilateral_parameters();
+  else ui_method_options(m.own());
   ImGui::PopItemWidth();
-  if (m.kind != MethodKind::Bilateral && m.kind != MethodKind::AsLoaded) {
+  if (!m.is("bilateral") && !m.as_loaded()) {
     if (ImGui::SmallButton("Defaults")) s_.doc.default_parameters();
     tooltip("This method's defaults, as bmd denoise --method uses them");
+  }
+}
+
+// One widget per registry option: numbers with their unit ("e" for mean
+// edges), counts, checkboxes, choices; the help text as the tooltip. A value
+// out of range is not taken (the field shows the last valid one).
+void Viewer::ui_method_options(MethodSettings& s) {
+  for (const MethodOption& o : s.method()->options) {
+    ImGui::PushID(o.key.c_str());
+    const double v = s.get(o.key);
+    switch (o.type) {
+      case OptionType::Real: {
+        double x = std::isnan(v) ? 0.0 : v;
+        const char* fmt = o.unit == OptionUnit::MeanEdges ? "%.4g e" : "%.4g";
+        ImGui::InputDouble(o.key.c_str(), &x, 0, 0, std::isnan(v) ? "default" : fmt);
+        if (ImGui::IsItemDeactivatedAfterEdit() && o.valid(x)) s.set(o.key, x);
+        if (ImGui::IsItemDeactivatedAfterEdit() && std::isnan(o.default_value) && x == 0) s.unset(o.key);
+        break;
+      }
+      case OptionType::Count: {
+        int x = int(v);
+        if (ImGui::InputInt(o.key.c_str(), &x) && o.valid(x)) s.set(o.key, x);
+        break;
+      }
+      case OptionType::Flag: {
+        bool x = v != 0;
+        if (ImGui::Checkbox(o.key.c_str(), &x)) s.set(o.key, x ? 1 : 0);
+        break;
+      }
+      case OptionType::Choice: {
+        int x = int(v);
+        if (ImGui::BeginCombo(o.key.c_str(), o.choices[std::size_t(x)].c_str())) {
+          for (std::size_t c = 0; c < o.choices.size(); ++c)
+            if (ImGui::Selectable(o.choices[c].c_str(), int(c) == x)) s.set(o.key, double(c));
+          ImGui::EndCombo();
+        }
+        break;
+      }
+    }
+    help_marker((o.help + (o.type == OptionType::Real || o.type == OptionType::Count ? "; " + o.range_text() : "") +
+                 (std::isnan(o.default_value) ? "; 0 = the default" : ""))
+                    .c_str());
+    ImGui::PopID();
+  }
+  if (s.method()->check) {
+    try {
+      s.method()->check(s);
+    } catch (const std::exception& e) {
+      ImGui::TextColored(ImVec4(1, 0.7f, 0.3f, 1), "%s", e.what());
+    }
   }
 }
 
@@ -425,13 +433,13 @@ void Viewer::ui_iterations_section() {
 
   const double e = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
   if (s_.doc.last_stats()) {
-    const BilateralStats& st = *s_.doc.last_stats();
-    if (!s_.doc.steps().empty() && s_.doc.steps().back().kind == MethodKind::Bilateral)
+    const MethodStepStats& st = *s_.doc.last_stats();
+    if (!s_.doc.steps().empty() && s_.doc.steps().back().is("bilateral"))
       ImGui::TextDisabled("last: %zu moved, %zu fixed, %.1f neighbours", st.vertices_moved, st.vertices_fixed,
                           st.mean_neighbours);
     else
       ImGui::TextDisabled("last: %zu moved, %zu fixed (%s)", st.vertices_moved, st.vertices_fixed,
-                          s_.doc.steps().empty() ? "" : method_cli_name(s_.doc.steps().back().kind));
+                          s_.doc.steps().empty() ? "" : method_cli_name(s_.doc.steps().back()).c_str());
     ImGui::TextDisabled("moved mean %.3g e, max %.3g e", st.mean_displacement / e, st.max_displacement / e);
     if (s_.doc.last_step_too_large()) {
       ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.f, 0.7f, 0.3f, 1.f));

@@ -256,6 +256,7 @@ class Viewer {
   void ui_pane_section();
   void ui_parameters_section();
   void ui_bilateral_parameters();
+  void ui_method_options(MethodSettings& settings);  // a registry method's options
   void swap_panes();
   void ui_iterations_section();
   void ui_view_section();

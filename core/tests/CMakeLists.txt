@@ -42,6 +42,7 @@ set(BMD_CORE_TESTS
   test_eval_stop_rule
   test_eval_record
   test_tile
+  test_methods
 )
 foreach(t IN LISTS BMD_CORE_TESTS)
   add_executable(${t} ${t}.cpp)

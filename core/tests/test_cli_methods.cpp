@@ -1,12 +1,15 @@
 // `bmd denoise --method ...`: the comparison methods through the real binary.
 #include "core/io.h"
+#include "core/methods.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdlib>
+#include <set>
 #include <filesystem>
 #include <string>
 
@@ -117,5 +120,61 @@ TEST(CliMethods, HelpListsEachMethodsOptions) {
     auto pos = r.out.find(s, at);
     ASSERT_NE(pos, std::string::npos) << s << " after offset " << at << "\n" << r.out;
     at = pos;
+  }
+}
+
+// The help lists exactly the registry's options, each in the group of the
+// methods that take it.
+TEST(CliMethods, HelpListsExactlyTheRegistrysOptions) {
+  auto dir = test::scratch_dir("cli-methods-help-registry");
+  auto r = bmd_cli("denoise --help", dir);
+  ASSERT_EQ(r.code, 0);
+  std::set<std::string> registry, listed;
+  for (const auto& m : methods())
+    for (const auto& o : m.options) registry.insert("--" + o.key);
+  // Every "--name" that starts an option line inside a "--method ..." group.
+  bool in_group = false;
+  std::size_t pos = 0;
+  while (pos < r.out.size()) {
+    std::size_t end = r.out.find('\n', pos);
+    if (end == std::string::npos) end = r.out.size();
+    const std::string line = r.out.substr(pos, end - pos);
+    pos = end + 1;
+    if (line.rfind("--method ", 0) == 0 && line.back() == ':') in_group = true;
+    else if (!line.empty() && line[0] != ' ') in_group = false;
+    if (!in_group || line.rfind("  --", 0) != 0) continue;
+    const std::string name = line.substr(2, line.find_first_of(" ,", 2) - 2);
+    listed.insert(name);
+  }
+  EXPECT_EQ(listed, registry);
+}
+
+// Every option of every method given on the command line reaches the
+// method: the "parameters:" line is the registry's description of exactly
+// those settings.
+TEST(CliMethods, EveryOptionRoundTripsThroughTheCommandLine) {
+  auto dir = test::scratch_dir("cli-methods-roundtrip");
+  const auto in = test::asset_path("fandisk-noisy.obj");
+  const double edge = mean_edge_length(load_mesh(in));
+  for (const auto& m : methods()) {
+    if (m.name == "bilateral") continue;  // its own line: test_cli.cpp
+    for (const auto& o : m.options) {
+      MethodSettings s(m);
+      const double v = o.type == OptionType::Real ? (std::isnan(o.default_value) ? 0.75 : o.default_value * 0.8)
+                       : o.type == OptionType::Count ? o.default_value + 1
+                                                      : 1;
+      s.set(o.key, v);
+      try {
+        m.check(s);
+      } catch (const std::exception&) {
+        continue;  // a value the method refuses with its defaults (none today)
+      }
+      auto r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "o.ply") + " --overwrite --iterations 1" +
+                           command_options(s),
+                       dir);
+      ASSERT_EQ(r.code, 0) << m.name << " --" << o.key << ": " << r.err;
+      EXPECT_NE(r.out.find("parameters: " + m.describe(s, edge) + "\n"), std::string::npos)
+          << m.name << " --" << o.key << "\n" << r.out;
+    }
   }
 }

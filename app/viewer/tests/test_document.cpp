@@ -489,13 +489,13 @@ TEST(CommandLine, QuotesWhatTheShellWouldSplit) {
 TEST(Document, PanesStepAndUndoOnTheirOwn) {
   Document doc = loaded();
   EXPECT_EQ(doc.active(), Slot::After);
-  EXPECT_EQ(doc.pane(Slot::Before).method.kind, MethodKind::AsLoaded);
+  EXPECT_TRUE(doc.pane(Slot::Before).method.as_loaded());
   step(doc);  // B: bilateral
   doc.set_active(Slot::Before);
   std::string why;
   EXPECT_FALSE(doc.can_step(why));
   EXPECT_EQ(why, "this pane shows the mesh as loaded: choose a method for it");
-  doc.method().kind = MethodKind::Taubin;
+  doc.method().choose("taubin");
   step(doc);
   step(doc);
   EXPECT_EQ(doc.iteration(Slot::Before), 2);
@@ -508,10 +508,10 @@ TEST(Document, PanesStepAndUndoOnTheirOwn) {
   // Swap: contents trade places, the active pane follows its content.
   doc.swap_panes();
   EXPECT_EQ(doc.active(), Slot::After);
-  EXPECT_EQ(doc.method().kind, MethodKind::Taubin);
+  EXPECT_TRUE(doc.method().is("taubin"));
   EXPECT_EQ(doc.pane(Slot::Before).positions_hash, b_hash);
   doc.copy_parameters_to_other();
-  EXPECT_EQ(doc.pane(Slot::Before).method.kind, MethodKind::Taubin);
+  EXPECT_TRUE(doc.pane(Slot::Before).method.is("taubin"));
   EXPECT_EQ(doc.iteration(Slot::Before), 1);  // its result stays
 }
 
@@ -520,19 +520,19 @@ TEST(Document, CommandReproducesOtherMethods) {
   const std::string bmd = BMD_CLI;
   if (bmd.empty()) GTEST_SKIP() << "the bmd CLI is not built";
   Document doc = loaded();
-  doc.method().kind = MethodKind::Taubin;
+  doc.method().choose("taubin");
   step(doc);
   step(doc);
-  doc.method().kind = MethodKind::Jones;
-  doc.method().jones.sigma_f_edges = 1.5;
+  doc.method().choose("jones");
+  doc.method().own().set("sigma-f-edges", 1.5);
   step(doc);
-  doc.method().kind = MethodKind::Implicit;
+  doc.method().choose("implicit");
   step(doc);
-  doc.method().kind = MethodKind::NormalBilateral;
-  doc.method().normal.normal_iterations = 5;
-  doc.method().normal.vertex_iterations = 3;
+  doc.method().choose("normal-bilateral");
+  doc.method().own().set("normal-iterations", 5);
+  doc.method().own().set("vertex-iterations", 3);
   step(doc);
-  doc.method().kind = MethodKind::Laplacian;
+  doc.method().choose("laplacian");
   step(doc);
   auto dir = std::filesystem::temp_directory_path() / "bmd-document-methods";
   std::filesystem::remove_all(dir);

@@ -1,0 +1,32 @@
+// `bmd denoise --method M` for every registry method but the bilateral
+// filter (cmd_denoise.cpp runs that one, with its estimate and work frame).
+#pragma once
+
+#include "evaluate_loop.h"
+
+#include "core/methods.h"
+
+#include <optional>
+#include <string>
+
+namespace bmd::cli {
+
+// What the methods share with the bilateral filter's command line.
+struct DenoiseCommon {
+  std::string in, out;
+  std::optional<int> iterations;  // unset: the method's default
+  int threads = 0;
+  bool overwrite = false, ascii = false;
+  EvalArgs eval;  // --reference --report --plot --stop-when
+  // The probe of the evaluation (for these methods it sets no parameter):
+  // --estimate-at or --estimate-at-point, radius in model units or mean edges.
+  std::optional<int> estimate_at;
+  std::optional<std::string> estimate_at_point;
+  std::optional<double> radius, radius_edges;
+};
+
+// Loads, runs the method, prints its parameters, one line per step and the
+// volume, and saves. Returns the exit code.
+int run_method(const DenoiseCommon& common, const MethodSettings& settings);
+
+}  // namespace bmd::cli

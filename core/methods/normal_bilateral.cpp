@@ -1,0 +1,68 @@
+// The registry's entry for bilateral normal filtering (Y. Zheng, H. Fu,
+// O. K.-C. Au, C.-L. Tai, "Bilateral normal filtering for mesh denoising",
+// IEEE TVCG 17(10), 2011). The filter is core/smoothing/normal_bilateral.cpp.
+#include "core/methods/entries.h"
+
+#include "core/smoothing.h"
+
+namespace bmd::methods_detail {
+namespace {
+
+NormalBilateralParams params_of(const MethodSettings& s) {
+  NormalBilateralParams p;
+  p.sigma_c_edges = s.is_set("sigma-c-edges") ? s.get("sigma-c-edges") : 0.0;
+  p.sigma_s = s.get("sigma-normal");
+  p.normal_iterations = int(s.get("normal-iterations"));
+  p.vertex_iterations = int(s.get("vertex-iterations"));
+  return p;
+}
+
+class NormalStepper final : public MethodStepper {
+ public:
+  NormalStepper(const Mesh& mesh, NormalBilateralParams p) : filter_(mesh), params_(p) {}
+  MethodStepStats step(Mesh& mesh, const ProgressFn& progress, bool, int threads) override {
+    NormalBilateralParams p = params_;
+    p.threads = threads;
+    const NormalBilateralStats s = filter_.step(mesh, p, progress);
+    MethodStepStats out = common_stats(s);
+    out.detail = ", sigma_c " + g(s.sigma_c) + ", mean normal change " + g(s.mean_normal_change_deg, 4) + " deg";
+    return out;
+  }
+
+ private:
+  NormalBilateralFilter filter_;
+  NormalBilateralParams params_;
+};
+
+}  // namespace
+
+MethodInfo normal_bilateral_method() {
+  MethodInfo m;
+  m.name = "normal-bilateral";
+  m.label = "bilateral normal (Zheng 2011)";
+  m.citation = "Y. Zheng, H. Fu, O. K.-C. Au, C.-L. Tai, Bilateral normal filtering for mesh denoising, IEEE TVCG "
+               "17(10), 2011";
+  m.default_iterations = 1;
+  m.options = {
+      real("sigma-c-edges", OptionUnit::MeanEdges, kUnset,
+           "Spatial sigma in mean edges (default: the mean distance of adjacent face centroids)"),
+      real("sigma-normal", OptionUnit::None, 0.35, "sigma_s on normal differences |n_i - n_j|, no unit (default 0.35)"),
+      count("normal-iterations", 20, 1e6, "Face normal filtering iterations (default 20)"),
+      count("vertex-iterations", 10, 1e6, "Vertex update iterations (default 10)"),
+  };
+  m.pick_radius_option = "sigma-c-edges";
+  m.check = [](const MethodSettings&) {};
+  m.describe = [](const MethodSettings& s, double) {
+    const NormalBilateralParams p = params_of(s);
+    return "normal-bilateral sigma_c=" + (p.sigma_c_edges > 0 ? g(p.sigma_c_edges) + "e" : std::string("centroids")) +
+           " sigma_normal=" + g(p.sigma_s) + " normal_iterations=" + std::to_string(p.normal_iterations) +
+           " vertex_iterations=" + std::to_string(p.vertex_iterations) + " (boundary fixed)";
+  };
+  m.make = [](const Mesh& mesh, const MethodSettings& s, const StepperShared&) -> std::unique_ptr<MethodStepper> {
+    return std::make_unique<NormalStepper>(mesh, params_of(s));
+  };
+  m.uses_mean_edges = [](const MethodSettings& s) { return s.is_set("sigma-c-edges"); };
+  return m;
+}
+
+}  // namespace bmd::methods_detail
