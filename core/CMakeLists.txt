@@ -37,6 +37,7 @@ set(BMD_EVAL_SOURCES
   eval/iteration_record.cpp   # per-iteration records as CSV and JSON
   eval/plot_svg.cpp           # ... and as an SVG chart
   eval/stop_rule.cpp          # when to stop stepping
+  eval/reference_free.cpp     # the error estimate without a reference
 )
 # The exact triangle-pair tests (CGAL) on the BVH's candidates, compiled apart:
 # CGAL asks for -frounding-math, which the filter's code must not get.
@@ -82,6 +83,7 @@ add_library(bmd_core STATIC
   estimate.cpp
   closest_point.cpp  # nearest surface point by a linear scan (one pick)
   noise.cpp
+  noise_level.cpp  # the noise level without a reference
   metrics.cpp
   ${BMD_SMOOTHING_SOURCES}
   ${BMD_METHOD_SOURCES}
@@ -132,7 +134,7 @@ endif()
 # internal), and a CMake package: find_package(bmd CONFIG) -> bmd::core.
 set(BMD_PUBLIC_HEADERS
   errors.h progress.h mesh.h topology.h io.h atomic_file.h bilateral.h smoothing.h volume.h curvature.h estimate.h closest_point.h
-  noise.h metrics.h evaluate.h self_intersections.h probe.h iteration_record.h stop_rule.h tile.h methods.h)
+  noise.h noise_level.h metrics.h evaluate.h self_intersections.h probe.h iteration_record.h stop_rule.h tile.h methods.h reference_free.h)
 install(TARGETS bmd_core bmd_core_exact bmd_openmesh bmd_tinyobjloader bmd_embree bmd_cgal bmd_tbb EXPORT bmdTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
 install(FILES ${BMD_PUBLIC_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/bmd COMPONENT dev)

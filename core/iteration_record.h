@@ -27,10 +27,13 @@ struct IterationRecord {
   std::int64_t self_intersections = -1;
   double max_displacement = kNotComputed;
   double ms = kNotComputed;  // wall time of the step, milliseconds
+  // The reference-free error estimate (reference_free.h), model units.
+  double estimate = kNotComputed;
 };
 
 // The column names in order: iteration, theta_deg, ev, mean_vertex_distance,
-// hausdorff, volume_ratio, probe_sigma, self_intersections, max_displacement, ms.
+// hausdorff, volume_ratio, probe_sigma, self_intersections, max_displacement, ms,
+// estimate.
 std::span<const std::string_view> record_columns();
 // A record's value by column name (self_intersections as a double, NaN for
 // -1). Throws InvalidArgument naming the unknown metric and the known ones.

@@ -20,7 +20,12 @@ struct StopRule {
   // Stop when theta (against a reference) rose in the last step.
   bool theta_past_minimum = false;
 
-  bool any() const { return on_self_intersections || probe_relative_change > 0 || theta_past_minimum; }
+  // > 0: stop when the reference-free estimate (reference_free.h) has stayed
+  // above its minimum for this many steps; keep the iteration of the minimum.
+  int estimate_patience = 0;
+  bool any() const {
+    return on_self_intersections || probe_relative_change > 0 || theta_past_minimum || estimate_patience > 0;
+  }
 };
 
 struct StopReason {
@@ -31,11 +36,14 @@ struct StopReason {
 
 // Looks at the last record against the earlier ones (records in iteration
 // order, records[0] = iteration 0). nullopt: go on. The first rule that fires,
-// in the order self-intersections, theta, probe.
+// in the order self-intersections, theta, estimate, probe. The probe and the
+// estimate keep the iteration of their minimum, which may lie several steps
+// back.
 std::optional<StopReason> should_stop(const StopRule& rule, std::span<const IterationRecord> records);
 
 // Parses the CLI's --stop-when list: "self-intersections", "theta",
-// "probe:FRACTION" (e.g. probe:0.05), comma-separated. Throws InvalidArgument
+// "probe:FRACTION" (e.g. probe:0.05), "estimate" (patience 2) or
+// "estimate:STEPS", comma-separated. Throws InvalidArgument
 // naming the bad item.
 StopRule parse_stop_rule(const std::string& text);
 

@@ -7,6 +7,7 @@
 
 #include "core/errors.h"
 #include "core/estimate.h"
+#include "core/noise_level.h"
 
 #include <algorithm>
 #include <atomic>
@@ -22,7 +23,7 @@ namespace bmd::cli {
 namespace {
 
 struct SweepArgs {
-  std::string in, reference, out, report, plot, by = "theta_deg", preserve_volume = "off";
+  std::string in, reference, out, report, plot, by, preserve_volume = "off";
   std::vector<double> sigma_c_edges, sigma_s_edges, radius_edges;
   std::optional<int> estimate_at;
   int iterations = 20, threads = 0;
@@ -122,7 +123,9 @@ std::vector<Setting> settings(const SweepArgs& a, const Mesh& mesh, double edge)
   return out;
 }
 
-int run_sweep(const SweepArgs& a) {
+int run_sweep(SweepArgs a) {
+  // Without a clean reference the settings are ranked by the estimate.
+  if (a.by.empty()) a.by = a.reference.empty() ? "estimate" : "theta_deg";
   if (!a.out.empty()) check_output(a.out, a.overwrite);
   if (!a.plot.empty() && a.report.empty()) throw InvalidArgument("--plot needs --report");
   check_report_outputs(a.report, a.plot, a.overwrite);
@@ -134,6 +137,13 @@ int run_sweep(const SweepArgs& a) {
   for (const auto& s : list) in_edges = in_edges || (s.method.method() && s.method.method()->uses_mean_edges(s.method));
   check_method_edge_units(a.in, edge, in_edges, a.method + " (bmd sweep)");
   auto evaluator = load_reference(a.reference, mesh, a.threads);
+  double noise_sigma = 0;  // the estimate's noise level, from the mesh alone
+  try {
+    noise_sigma = estimate_noise_level(mesh).sigma;
+  } catch (const InvalidMesh&) {
+  }
+  if (noise_sigma > 0)
+    std::cout << "noise level: " << fmt(noise_sigma) << " (" << fmt(noise_sigma / edge, 4) << " mean edges)\n";
 
   // Settings in parallel, each on one thread: every setting's numbers are its
   // own, so the table is the same for any --threads.
@@ -153,6 +163,7 @@ int run_sweep(const SweepArgs& a) {
         o.probe = list[i].probe;
         o.self_intersections = !a.no_self_intersections;
         o.threads = 1;
+        o.noise_sigma = noise_sigma;
         series[i] = {list[i].label, run_evaluated(m, stepper_for(list[i], m), o).records};
       } catch (...) {
         std::lock_guard<std::mutex> lock(err_mutex);
@@ -240,7 +251,7 @@ Subcommand add_sweep(CLI::App& app) {
   sw->add_option("--iterations", d.iterations, "Iterations per setting (default 20)")->check(CLI::Range(1, 100000));
   auto* pvo = sw->add_option("--preserve-volume", d.preserve_volume, "off (default), on or both")
       ->check(CLI::IsMember({"off", "on", "both"}));
-  sw->add_option("--by", d.by, "The metric that picks the best (default theta_deg)");
+  sw->add_option("--by", d.by, "The metric that picks the best (default theta_deg with --reference, else estimate: the reference-free error estimate)");
   sw->add_option("--report", d.report, "Every setting's per-iteration metrics to FILE.csv or FILE.json");
   sw->add_option("--plot", d.plot, "The curves as an SVG chart (needs --report)");
   sw->add_option("-o,--output", d.out, "Write the best setting's mesh at its best iteration");

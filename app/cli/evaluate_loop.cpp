@@ -4,6 +4,8 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
+#include "core/noise_level.h"
+#include "core/reference_free.h"
 #include "core/self_intersections.h"
 #include "core/volume.h"
 
@@ -42,6 +44,8 @@ LoopOutcome run_evaluated(Mesh& mesh, const StepFn& step, const LoopOptions& o,
   LoopOutcome out;
   const double v0 = signed_volume(mesh).volume;
   SelfIntersectionFinder finder;  // its face layout, made once for the run
+  std::optional<ReferenceFreeEstimator> estimator;
+  if (o.noise_sigma > 0) estimator.emplace(mesh, o.noise_sigma);
   auto measure = [&](int iteration, const StepStats* st, double ms) {
     IterationRecord r;
     r.iteration = iteration;
@@ -63,20 +67,41 @@ LoopOutcome run_evaluated(Mesh& mesh, const StepFn& step, const LoopOptions& o,
       r.volume_ratio = v0 != 0 ? v / v0 : kNotComputed;
     }
     if (o.probe) r.probe_sigma = probe_sigma(mesh, *o.probe);
+    if (estimator) r.estimate = estimator->evaluate(mesh).estimate;
     if (o.self_intersections) r.self_intersections = static_cast<std::int64_t>(finder.count(mesh, nullptr, o.threads));
     out.records.push_back(r);
     if (each) each(r, st);
   };
   measure(0, nullptr, kNotComputed);  // no step, no time
+  // A stop rule goes back to an earlier iteration: the one before, or the
+  // lowest estimate or probe so far, which may lie several steps back.
   std::vector<Vec3> previous;
+  std::vector<std::pair<int, std::vector<Vec3>>> kept;  // (iteration, positions)
+  auto keep_if_lowest = [&](auto value) {
+    const auto& rs = out.records;
+    bool lowest = std::isfinite(value(rs.back()));
+    for (std::size_t k = 0; k + 1 < rs.size() && lowest; ++k) lowest = !(value(rs[k]) <= value(rs.back()));
+    if (lowest) kept.push_back({rs.back().iteration, positions(mesh)});
+  };
+  auto keep_lowest = [&] {
+    if (o.stop.estimate_patience > 0) keep_if_lowest([](const IterationRecord& r) { return r.estimate; });
+    if (o.stop.probe_relative_change > 0) keep_if_lowest([](const IterationRecord& r) { return r.probe_sigma; });
+    // Only the newest of each kind matters; at most a few stay.
+    if (kept.size() > 4) kept.erase(kept.begin(), kept.end() - 4);
+  };
+  keep_lowest();
   for (int i = 1; i <= o.iterations; ++i) {
     if (o.stop.any()) previous = positions(mesh);
     auto t0 = std::chrono::steady_clock::now();
     out.stats.push_back(step(mesh, i < o.iterations, o.threads));
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     measure(i, &out.stats.back(), ms);
+    keep_lowest();
     if (auto why = should_stop(o.stop, out.records)) {
-      if (why->keep_iteration != i) set_positions(mesh, previous);
+      if (why->keep_iteration == i - 1) set_positions(mesh, previous);
+      else if (why->keep_iteration != i)
+        for (const auto& [it, p] : kept)
+          if (it == why->keep_iteration) set_positions(mesh, p);
       out.stopped = why;
       break;
     }
@@ -96,6 +121,19 @@ int run_denoise_evaluated(Mesh& mesh, const StepFn& step, int iterations, const 
   if (o.stop.theta_past_minimum && !(evaluator && evaluator->same_connectivity(mesh)))
     throw InvalidArgument("--stop-when theta needs --reference with the same connectivity");
   o.probe = probe;
+  // The noise level for the estimate, from the mesh alone (noise_level.h).
+  try {
+    NoiseLevelParams np;
+    np.threads = threads;
+    const NoiseLevel nl = estimate_noise_level(mesh, np);
+    o.noise_sigma = nl.sigma;
+    std::cout << "noise level: " << fmt(nl.sigma) << " (" << fmt(nl.sigma_edges, 4) << " mean edges, from "
+              << nl.patches_used << " of " << nl.patches << " patches)\n";
+  } catch (const InvalidMesh&) {
+    o.noise_sigma = 0;  // no estimate on a mesh without faces
+  }
+  if (o.stop.estimate_patience > 0 && !(o.noise_sigma > 0))
+    throw InvalidArgument("--stop-when estimate: the mesh shows no noise to estimate against");
   if (!probe && o.stop.probe_relative_change > 0) {
     throw InvalidArgument("--stop-when probe needs --estimate-at (the probe is the pick re-measured)");
   }
@@ -107,6 +145,7 @@ int run_denoise_evaluated(Mesh& mesh, const StepFn& step, int iterations, const 
     if (std::isfinite(r.theta_deg)) std::cout << " theta_deg " << fmt(r.theta_deg) << ", ev " << fmt(r.ev) << ",";
     if (std::isfinite(r.hausdorff)) std::cout << " hausdorff " << fmt(r.hausdorff) << ",";
     if (std::isfinite(r.probe_sigma)) std::cout << " probe_sigma " << fmt(r.probe_sigma) << ",";
+    if (std::isfinite(r.estimate)) std::cout << " estimate " << fmt(r.estimate) << ",";
     std::cout << " volume_ratio " << fmt(r.volume_ratio) << ", self_intersections " << r.self_intersections << "\n";
   };
   auto outcome = run_evaluated(mesh, step, o, line);

@@ -23,6 +23,9 @@ struct LoopOptions {
   std::optional<ProbePoint> probe;       // the pick, re-measured after every step
   bool self_intersections = true;        // count them at every iteration
   StopRule stop;
+  // > 0: the noise level (model units) of the mesh as given; each record then
+  // carries the reference-free estimate (core/reference_free.h).
+  double noise_sigma = 0;
   int threads = 0;  // for the filter and the measurements (results do not depend on it)
 };
 

@@ -11,9 +11,9 @@
 namespace bmd {
 namespace {
 
-constexpr std::array<std::string_view, 10> kColumns = {
+constexpr std::array<std::string_view, 11> kColumns = {
     "iteration", "theta_deg", "ev", "mean_vertex_distance", "hausdorff", "volume_ratio",
-    "probe_sigma", "self_intersections", "max_displacement", "ms"};
+    "probe_sigma", "self_intersections", "max_displacement", "ms", "estimate"};
 
 // Shortest decimal that reads back to the same double.
 std::string number(double x) {
@@ -54,6 +54,7 @@ double record_value(const IterationRecord& r, std::string_view column) {
     return r.self_intersections < 0 ? std::nan("") : static_cast<double>(r.self_intersections);
   if (column == "max_displacement") return r.max_displacement;
   if (column == "ms") return r.ms;
+  if (column == "estimate") return r.estimate;
   std::string known;
   for (auto c : kColumns) {
     if (!known.empty()) known += ", ";

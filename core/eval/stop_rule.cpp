@@ -46,11 +46,25 @@ std::optional<StopReason> should_stop(const StopRule& rule, std::span<const Iter
                       after + "theta rose from " + num(prev.theta_deg) + " to " + num(last.theta_deg) +
                           " degrees (best: iteration " + std::to_string(prev.iteration) + ")"};
   }
+  if (rule.estimate_patience > 0 && std::isfinite(last.estimate)) {
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < records.size(); ++i)
+      if (std::isfinite(records[i].estimate) && !(records[i].estimate >= records[best].estimate)) best = i;
+    if (int(records.size() - 1 - best) >= rule.estimate_patience)
+      return StopReason{last.iteration, records[best].iteration,
+                        after + "the error estimate rose from " + num(records[best].estimate, 4) + " to " +
+                            num(last.estimate, 4) + " over " + std::to_string(records.size() - 1 - best) +
+                            " steps (best: iteration " + std::to_string(records[best].iteration) + ")"};
+  }
   if (rule.probe_relative_change > 0 && std::isfinite(last.probe_sigma) && std::isfinite(prev.probe_sigma) &&
       prev.probe_sigma > 0) {
     const double fall = (prev.probe_sigma - last.probe_sigma) / prev.probe_sigma;
+    // The iteration where the probe is lowest, not the one where it fired.
+    std::size_t lowest = records.size() - 1;
+    for (std::size_t i = 0; i < records.size(); ++i)
+      if (std::isfinite(records[i].probe_sigma) && records[i].probe_sigma < records[lowest].probe_sigma) lowest = i;
     if (fall < rule.probe_relative_change)
-      return StopReason{last.iteration, last.iteration,
+      return StopReason{last.iteration, records[lowest].iteration,
                         after + "the noise probe fell by " + num(100 * fall, 2) + " % (from " + num(prev.probe_sigma) +
                             " to " + num(last.probe_sigma) + "), less than " + num(100 * rule.probe_relative_change, 3) +
                             " %"};
@@ -68,6 +82,15 @@ StopRule parse_stop_rule(const std::string& text) {
       rule.on_self_intersections = true;
     } else if (item == "theta") {
       rule.theta_past_minimum = true;
+    } else if (item == "estimate") {
+      rule.estimate_patience = 2;
+    } else if (item.rfind("estimate:", 0) == 0) {
+      const std::string v = item.substr(9);
+      int x = 0;
+      auto r = std::from_chars(v.data(), v.data() + v.size(), x);
+      if (v.empty() || r.ec != std::errc() || r.ptr != v.data() + v.size() || x < 1 || x > 1000)
+        throw InvalidArgument("--stop-when: '" + item + "': the patience must be a whole number of steps in [1, 1000], e.g. estimate:2");
+      rule.estimate_patience = x;
     } else if (item.rfind("probe:", 0) == 0) {
       const std::string v = item.substr(6);
       double x = 0;
@@ -77,7 +100,7 @@ StopRule parse_stop_rule(const std::string& text) {
       rule.probe_relative_change = x;
     } else {
       throw InvalidArgument("--stop-when: unknown rule '" + item +
-                            "' (known: self-intersections, theta, probe:FRACTION)");
+                            "' (known: self-intersections, theta, estimate[:STEPS], probe:FRACTION)");
     }
     if (comma == std::string::npos) break;
     pos = comma + 1;

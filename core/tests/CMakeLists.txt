@@ -30,6 +30,7 @@ set(BMD_CORE_TESTS
   test_estimate
   test_closest_point
   test_noise
+  test_noise_level
   test_metrics
   test_regressions
   test_hardening
@@ -43,6 +44,7 @@ set(BMD_CORE_TESTS
   test_eval_record
   test_tile
   test_methods
+  test_reference_free
 )
 foreach(t IN LISTS BMD_CORE_TESTS)
   add_executable(${t} ${t}.cpp)

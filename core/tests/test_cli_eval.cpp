@@ -170,7 +170,7 @@ TEST(CliEval, BadInput) {
   EXPECT_EQ(r.err, "bmd: error: --report " + (dir / "r.txt").string() + ": the name must end in .csv or .json\n");
   r = bmd_cli(base + " --stop-when sometimes", dir);
   EXPECT_EQ(r.code, 2);
-  EXPECT_EQ(r.err, "bmd: error: --stop-when: unknown rule 'sometimes' (known: self-intersections, theta, probe:FRACTION)\n");
+  EXPECT_EQ(r.err, "bmd: error: --stop-when: unknown rule 'sometimes' (known: self-intersections, theta, estimate[:STEPS], probe:FRACTION)\n");
   r = bmd_cli(base + " --stop-when theta", dir);
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.err, "bmd: error: --stop-when theta needs --reference with the same connectivity\n");

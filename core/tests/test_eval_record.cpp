@@ -32,10 +32,10 @@ std::vector<RecordSeries> sample(const std::string& label = "") {
 TEST(EvalRecord, Csv) {
   EXPECT_EQ(records_csv(sample()),
             "iteration,theta_deg,ev,mean_vertex_distance,hausdorff,volume_ratio,probe_sigma,self_intersections,"
-            "max_displacement,ms\n"
-            "0,10,,,,1,,,,\n"
-            "1,,,,,0.75,,1,,\n"
-            "2,8,,,,0.5,,2,,\n");
+            "max_displacement,ms,estimate\n"
+            "0,10,,,,1,,,,,\n"
+            "1,,,,,0.75,,1,,,\n"
+            "2,8,,,,0.5,,2,,,\n");
   EXPECT_EQ(records_csv(sample("sc=1e, ss=0.35e")).substr(0, 18), "setting,iteration,");
   EXPECT_NE(records_csv(sample("sc=1e, ss=0.35e")).find("\n\"sc=1e, ss=0.35e\",0,10,"), std::string::npos);
 }
@@ -62,7 +62,7 @@ TEST(EvalRecord, ValueByName) {
   } catch (const InvalidArgument& e) {
     EXPECT_STREQ(e.what(),
                  "unknown metric 'beauty' (known: iteration, theta_deg, ev, mean_vertex_distance, hausdorff, "
-                 "volume_ratio, probe_sigma, self_intersections, max_displacement, ms)");
+                 "volume_ratio, probe_sigma, self_intersections, max_displacement, ms, estimate)");
   }
 }
 

@@ -79,7 +79,7 @@ TEST(EvalStopRule, Parse) {
     parse_stop_rule("theta,sometimes");
     FAIL();
   } catch (const InvalidArgument& e) {
-    EXPECT_STREQ(e.what(), "--stop-when: unknown rule 'sometimes' (known: self-intersections, theta, probe:FRACTION)");
+    EXPECT_STREQ(e.what(), "--stop-when: unknown rule 'sometimes' (known: self-intersections, theta, estimate[:STEPS], probe:FRACTION)");
   }
   try {
     parse_stop_rule("probe:2");

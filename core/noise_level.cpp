@@ -1,0 +1,297 @@
+#include "noise_level.h"
+
+#include "errors.h"
+#include "parallel.h"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace bmd {
+namespace {
+
+// Fewest vertices for a patch of the whole-mesh estimate: 6 terms and at least
+// 4 degrees of freedom, where the Wilson-Hilferty median is still within 1 %.
+constexpr std::size_t kMinPatchVertices = 10;
+// Patches whose RSS lies beyond this many standard normal deviates of the
+// chi-square (99.87 %) are taken as across a feature.
+constexpr double kRejectZ = 3.0;
+// A pick's residuals further than this many robust sigmas from their median
+// are outliers: beyond 4 sigma a Gaussian leaves 6e-5 of its mass, and the
+// MAD's own scatter (about 20 % on a pick) seldom brings the bar below 3.
+constexpr double kClip = 4.0;
+
+// Wilson & Hilferty (1931): the p-quantile of chi-square with nu degrees of
+// freedom, z = the standard normal's p-quantile. z = 0 gives the median.
+double chi2_quantile(double nu, double z) {
+  const double a = 2.0 / (9.0 * nu);
+  const double c = 1.0 - a + z * std::sqrt(a);
+  return nu * c * c * c;
+}
+
+// Median of v (reordered); v not empty.
+double median(std::vector<double>& v) {
+  const std::size_t n = v.size(), h = n / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h), v.end());
+  const double hi = v[h];
+  if (n % 2) return hi;
+  const double lo = *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h));
+  return 0.5 * (lo + hi);
+}
+
+// Least-squares height field over the PCA plane of `pts`: terms = 6 (quadric)
+// or 3 (plane). Residuals along the plane's normal go to `res`. False when the
+// points do not determine the fit (too few, collinear, rank-deficient).
+// Unit normal of the least-squares plane through `pts` (the least spread
+// direction of their covariance); false when they span no plane.
+bool pca_normal(std::span<const Vec3> pts, Vec3& normal) {
+  if (pts.size() < 3) return false;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const Vec3& p : pts) c += Eigen::Vector3d(p[0], p[1], p[2]);
+  c /= static_cast<double>(pts.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const Vec3& p : pts) {
+    const Eigen::Vector3d d = Eigen::Vector3d(p[0], p[1], p[2]) - c;
+    cov += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  if (eig.info() != Eigen::Success || !(eig.eigenvalues()(1) > 0)) return false;
+  const Eigen::Vector3d n = eig.eigenvectors().col(0);
+  normal = Vec3(n(0), n(1), n(2));
+  return true;
+}
+
+bool fit_height_field(std::span<const Vec3> pts, int terms, std::vector<double>& res) {
+  const std::size_t k = pts.size();
+  if (k < static_cast<std::size_t>(terms) + 1) return false;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const Vec3& p : pts) c += Eigen::Vector3d(p[0], p[1], p[2]);
+  c /= static_cast<double>(k);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const Vec3& p : pts) {
+    const Eigen::Vector3d d = Eigen::Vector3d(p[0], p[1], p[2]) - c;
+    cov += d * d.transpose();
+  }
+  // Eigenvalues ascending: the least spread direction is the plane's normal.
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  if (eig.info() != Eigen::Success || !(eig.eigenvalues()(1) > 0)) return false;
+  const Eigen::Vector3d n = eig.eigenvectors().col(0), u = eig.eigenvectors().col(2), w = eig.eigenvectors().col(1);
+  // Tangent coordinates scaled to about 1 keep the columns comparable (the
+  // quadric's columns would otherwise be radius^2 against 1).
+  const double s = 1.0 / std::sqrt(eig.eigenvalues()(2));
+  Eigen::MatrixXd a(static_cast<Eigen::Index>(k), terms);
+  Eigen::VectorXd z(static_cast<Eigen::Index>(k));
+  for (std::size_t i = 0; i < k; ++i) {
+    const Eigen::Vector3d d = Eigen::Vector3d(pts[i][0], pts[i][1], pts[i][2]) - c;
+    const double x = s * u.dot(d), y = s * w.dot(d);
+    const auto r = static_cast<Eigen::Index>(i);
+    if (terms == 6) a.row(r) << x * x, x * y, y * y, x, y, 1.0;
+    else a.row(r) << x, y, 1.0;
+    z(r) = n.dot(d);
+  }
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
+  if (qr.rank() < terms) return false;
+  const Eigen::VectorXd r = z - a * qr.solve(z);
+  res.assign(r.data(), r.data() + k);
+  return true;
+}
+
+// One patch of the whole-mesh estimate.
+struct Patch {
+  double rss = 0;
+  int dof = 0;  // 0: no fit
+};
+
+// Compressed vertex adjacency by mesh index, read by every thread.
+struct Adjacency {
+  std::vector<int> off, nbr;
+};
+
+Adjacency adjacency(const Mesh& mesh) {
+  Adjacency g;
+  g.off.assign(mesh.n_vertices() + 1, 0);
+  for (auto v : mesh.vertices()) {
+    int d = 0;
+    for (auto w : mesh.vv_range(v)) d += w.is_valid();
+    g.off[v.idx() + 1] = g.off[v.idx()] + d;
+  }
+  g.nbr.reserve(static_cast<std::size_t>(g.off.back()));
+  for (auto v : mesh.vertices())
+    for (auto w : mesh.vv_range(v))
+      if (w.is_valid()) g.nbr.push_back(w.idx());
+  return g;
+}
+
+// Per-thread scratch: marks by search id, so no clearing between patches.
+struct alignas(64) Scratch {
+  std::vector<std::uint32_t> mark;
+  std::uint32_t id = 0;
+  std::vector<int> queue;
+  std::vector<Vec3> pts;
+  std::vector<double> res;
+};
+
+// The patch around vertex `centre`: the vertices within `radius` of it in
+// the tangent plane (a cylinder, not a ball: a ball would cut off the
+// vertices that the noise moved furthest along the normal and so read the
+// noise low, by 1.5 % at 0.3 mean edges), found among those reached over edges
+// inside a ball of kBallFactor * radius.
+constexpr double kBallFactor = 1.5;
+
+Patch fit_patch(const Mesh& mesh, const Adjacency& g, int centre, double radius, Scratch& s) {
+  const Vec3 c = mesh.point(Mesh::VertexHandle(centre));
+  const double b2 = kBallFactor * kBallFactor * radius * radius;
+  const std::uint32_t id = ++s.id;  // 2^32 patches per thread: no wrap in practice
+  s.queue.assign(1, centre);
+  s.mark[static_cast<std::size_t>(centre)] = id;
+  s.pts.clear();
+  for (std::size_t qi = 0; qi < s.queue.size(); ++qi) {
+    const int v = s.queue[qi];
+    s.pts.push_back(mesh.point(Mesh::VertexHandle(v)) - c);
+    for (int k = g.off[static_cast<std::size_t>(v)]; k < g.off[static_cast<std::size_t>(v) + 1]; ++k) {
+      const int q = g.nbr[static_cast<std::size_t>(k)];
+      if (s.mark[static_cast<std::size_t>(q)] == id) continue;
+      s.mark[static_cast<std::size_t>(q)] = id;
+      if ((mesh.point(Mesh::VertexHandle(q)) - c).sqrnorm() < b2) s.queue.push_back(q);
+    }
+  }
+  Patch p;
+  Vec3 n;
+  if (!pca_normal(s.pts, n)) return p;
+  const double r2 = radius * radius;
+  std::erase_if(s.pts, [&](const Vec3& d) {
+    const double h = OpenMesh::dot(n, d);
+    return d.sqrnorm() - h * h >= r2;
+  });
+  if (s.pts.size() < kMinPatchVertices || !fit_height_field(s.pts, 6, s.res)) return p;
+  for (double r : s.res) p.rss += r * r;
+  p.dof = static_cast<int>(s.pts.size()) - 6;
+  return p;
+}
+
+// The median combination with rejection of patches across features (header):
+// sigma^2 and the number of patches in the final median; NaN, 0 for none.
+std::pair<double, std::size_t> combine(const std::vector<Patch>& patches) {
+  std::vector<double> t;
+  std::vector<char> kept(patches.size(), 0);
+  for (std::size_t i = 0; i < patches.size(); ++i)
+    if (patches[i].dof > 0) kept[i] = 1;
+  double s2 = std::numeric_limits<double>::quiet_NaN();
+  for (;;) {
+    t.clear();
+    for (std::size_t i = 0; i < patches.size(); ++i)
+      if (kept[i]) t.push_back(patches[i].rss / chi2_quantile(patches[i].dof, 0.0));
+    if (t.empty()) return {std::numeric_limits<double>::quiet_NaN(), 0};
+    const std::size_t used = t.size();
+    s2 = median(t);
+    // Each drop lowers the median and so the bar: the kept set only shrinks,
+    // and the loop ends when a pass drops nothing.
+    std::size_t dropped = 0;
+    for (std::size_t i = 0; i < patches.size(); ++i)
+      if (kept[i] && patches[i].rss > s2 * chi2_quantile(patches[i].dof, kRejectZ)) kept[i] = 0, ++dropped;
+    if (dropped == 0) return {s2, used};
+  }
+}
+
+}  // namespace
+
+NoiseLevel estimate_noise_level(const Mesh& mesh, const NoiseLevelParams& params) {
+  if (!(params.patch_radius_edges > 0) || !std::isfinite(params.patch_radius_edges))
+    throw InvalidArgument("noise level: patch radius must be a positive number of mean edges (got " +
+                          std::to_string(params.patch_radius_edges) + ")");
+  if (params.max_patches < 1)
+    throw InvalidArgument("noise level: max patches must be at least 1 (got " + std::to_string(params.max_patches) + ")");
+  if (params.threads < 0)
+    throw InvalidArgument("noise level: threads must be >= 0 (got " + std::to_string(params.threads) + ")");
+  if (mesh.n_faces() == 0) throw InvalidMesh("noise level: the mesh has no face");
+  NoiseLevel out;
+  out.mean_edge = mean_edge_length(mesh);
+  if (!(out.mean_edge > 0) || !std::isfinite(out.mean_edge))
+    throw InvalidMesh("noise level: the mesh has no edge of non-zero length");
+
+  std::vector<int> candidates;
+  for (auto v : mesh.vertices())
+    if (!mesh.is_isolated(v)) candidates.push_back(v.idx());
+  // Evenly spaced: the middle of each of `count` equal runs of candidates.
+  const std::size_t n = candidates.size(), count = std::min(n, static_cast<std::size_t>(params.max_patches));
+  std::vector<int> centres(count);
+  for (std::size_t j = 0; j < count; ++j) centres[j] = candidates[(2 * j + 1) * n / (2 * count)];
+  out.patches = count;
+
+  const Adjacency g = adjacency(mesh);
+  const double radius = params.patch_radius_edges * out.mean_edge;
+  const int threads = detail::resolve_threads(params.threads);
+  std::vector<Scratch> scratch(static_cast<std::size_t>(threads));
+  for (auto& s : scratch) s.mark.assign(mesh.n_vertices(), 0);
+  // Each patch's result lands in its own slot and is combined serially below:
+  // the same for any thread count.
+  std::vector<Patch> patches(count);
+  detail::parallel_chunks(count, threads, nullptr, [&](std::size_t b, std::size_t e, int worker) {
+    Scratch& s = scratch[static_cast<std::size_t>(worker)];
+    for (std::size_t j = b; j < e; ++j) patches[j] = fit_patch(mesh, g, centres[j], radius, s);
+  });
+
+  const auto [s2, used] = combine(patches);
+  out.patches_used = used;
+  out.sigma = std::sqrt(s2);
+  out.sigma_edges = out.sigma / out.mean_edge;
+  return out;
+}
+
+PickNoiseLevel pick_noise_level(const Mesh& mesh, const EstimatedParams& pick) {
+  PickNoiseLevel out;
+  out.vertices = pick.vertices.size();
+  out.few_vertices = out.vertices < 8;
+  std::vector<Vec3> pts;
+  pts.reserve(out.vertices);
+  for (int v : pick.vertices) {
+    if (v < 0 || static_cast<std::size_t>(v) >= mesh.n_vertices())
+      throw InvalidArgument("noise level: pick vertex " + std::to_string(v) + " out of range (mesh has " +
+                            std::to_string(mesh.n_vertices()) + " vertices)");
+    pts.push_back(mesh.point(Mesh::VertexHandle(v)));
+  }
+  const int terms = out.vertices >= 8 ? 6 : 3;
+  std::vector<double> res;
+  if (out.vertices < 4 || !fit_height_field(pts, terms, res)) return out;
+  auto rss_of = [](const std::vector<double>& r) {
+    double sum = 0;
+    for (double x : r) sum += x * x;
+    return sum;
+  };
+  out.std_dev = std::sqrt(rss_of(res) / static_cast<double>(res.size() - static_cast<std::size_t>(terms)));
+  // Clip and refit: the residuals further than kClip robust sigmas (the MAD's,
+  // see the header) from their median are outliers; the fit is redone without
+  // them, since they pulled it and so every residual, until none is dropped.
+  // The last fit's residuals then give the spread as a standard deviation,
+  // which on ~40 vertices scatters much less than the MAD (measured: 12 %
+  // against 20 %) yet ignores a few wild vertices.
+  std::vector<Vec3> kept;
+  for (int pass = 0; pass < 10; ++pass) {
+    const double k = static_cast<double>(res.size()), dof = k - terms;
+    std::vector<double> dev = res;
+    const double mid = median(dev);
+    for (double& d : dev) d = std::abs(d - mid);
+    const double bar = kClip * 1.4826 * median(dev) * std::sqrt(k / dof) * (k / (k - 0.8));
+    kept.clear();
+    for (std::size_t i = 0; i < res.size(); ++i)
+      if (std::abs(res[i] - mid) <= bar) kept.push_back(pts[i]);
+    // Nothing dropped, or too much (a MAD of 0: most vertices exactly on the
+    // fit): keep the fit as it is.
+    if (kept.size() == pts.size() || kept.size() < static_cast<std::size_t>(terms) + 2) break;
+    std::vector<double> refit;
+    if (!fit_height_field(kept, terms, refit)) break;
+    pts.swap(kept);
+    res.swap(refit);
+  }
+  out.sigma = std::sqrt(rss_of(res) / static_cast<double>(res.size() - static_cast<std::size_t>(terms)));
+  return out;
+}
+
+}  // namespace bmd

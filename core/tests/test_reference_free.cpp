@@ -1,0 +1,110 @@
+// The reference-free error estimate (reference_free.h): its minimum over a
+// run of steps falls within one iteration of the true error's minimum, on
+// generated shapes with known noise.
+#include "core/bilateral.h"
+#include "core/errors.h"
+#include "core/noise.h"
+#include "core/noise_level.h"
+#include "core/reference_free.h"
+#include "fixtures.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace bmd;
+
+namespace {
+
+// RMS distance along the clean normals between `m` and the clean mesh.
+double true_error(const Mesh& m, const Mesh& clean, const std::vector<Vec3>& n) {
+  double s = 0;
+  for (std::size_t i = 0; i < clean.n_vertices(); ++i) {
+    const auto a = m.point(Mesh::VertexHandle(int(i))), b = clean.point(Mesh::VertexHandle(int(i)));
+    const double d = (a[0] - b[0]) * n[i][0] + (a[1] - b[1]) * n[i][1] + (a[2] - b[2]) * n[i][2];
+    s += d * d;
+  }
+  return std::sqrt(s / double(clean.n_vertices()));
+}
+
+struct Minima {
+  int truth = -1, estimate = -1;
+};
+
+// Steps of the bilateral filter (sigma_s a bit over the noise, so it
+// over-smooths in the end), the minimum of each curve.
+Minima minima(const Mesh& clean, double sigma_edges, std::uint64_t seed, double sigma_s_edges) {
+  Mesh m = clean;
+  NoiseParams np;
+  np.sigma = sigma_edges;
+  np.seed = seed;
+  add_noise(m, np);
+  const auto n = filter_normals(clean, 1, NormalWeighting::Area, 1);
+  ReferenceFreeEstimator est(m, estimate_noise_level(m).sigma);
+  BilateralParams p;
+  const double e = mean_edge_length(clean);
+  p.sigma_c = 1.5 * e;
+  p.sigma_s = sigma_s_edges * e;
+  BilateralFilter f(m);
+  double best_t = true_error(m, clean, n), best_e = est.evaluate(m).estimate;
+  Minima out{0, 0};
+  for (int i = 1; i <= 12; ++i) {
+    f.step(m, p);
+    const double t = true_error(m, clean, n), x = est.evaluate(m).estimate;
+    if (t < best_t) best_t = t, out.truth = i;
+    if (x < best_e) best_e = x, out.estimate = i;
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(ReferenceFree, MinimumWithinOneIterationOfTheTrueErrorsOnASphere) {
+  const Mesh sphere = test::icosphere(4);
+  for (std::uint64_t seed : {1, 2, 3})
+    for (double sigma : {0.15, 0.3}) {
+      const Minima m = minima(sphere, sigma, seed, 1.5 * sigma);
+      EXPECT_GT(m.truth, 0) << seed << " " << sigma;
+      EXPECT_LE(std::abs(m.truth - m.estimate), 1) << "seed " << seed << " sigma " << sigma << ": truth " << m.truth
+                                                   << ", estimate " << m.estimate;
+    }
+}
+
+TEST(ReferenceFree, MinimumWithinOneIterationOfTheTrueErrorsOnACube) {
+  const Mesh cube = test::cube(24);
+  for (std::uint64_t seed : {1, 2, 3})
+    for (double sigma : {0.15, 0.3}) {
+      const Minima m = minima(cube, sigma, seed, 1.5 * sigma);
+      EXPECT_GT(m.truth, 0) << seed << " " << sigma;
+      EXPECT_LE(std::abs(m.truth - m.estimate), 1) << "seed " << seed << " sigma " << sigma << ": truth " << m.truth
+                                                   << ", estimate " << m.estimate;
+    }
+}
+
+TEST(ReferenceFree, TheInputScoresItsNoiseLevelAndAPerfectResultNearZero) {
+  const Mesh clean = test::icosphere(4);
+  Mesh noisy = clean;
+  NoiseParams np;
+  np.sigma = 0.2;
+  const double sigma = add_noise(noisy, np).sigma_model;
+  ReferenceFreeEstimator est(noisy, sigma);
+  const ReferenceFreeEstimate at_input = est.evaluate(noisy);
+  EXPECT_DOUBLE_EQ(at_input.estimate, sigma);  // nothing removed: all the noise is left
+  EXPECT_EQ(at_input.removed_rms, 0);
+  // The clean mesh removes exactly the noise: white, of RMS sigma.
+  const ReferenceFreeEstimate at_clean = est.evaluate(clean);
+  EXPECT_LT(at_clean.estimate, 0.35 * sigma);  // not 0: n0 are the noisy normals
+  EXPECT_NEAR(at_clean.removed_rms, sigma, 0.05 * sigma);
+  // A uniform shrink removes no noise and takes surface: it scores worse.
+  Mesh shrunk = noisy;
+  for (auto v : shrunk.vertices()) shrunk.set_point(v, shrunk.point(v) * 0.99);
+  EXPECT_GT(est.evaluate(shrunk).estimate, sigma);
+}
+
+TEST(ReferenceFree, BadInputIsRefused) {
+  const Mesh m = test::icosphere(2);
+  EXPECT_THROW(ReferenceFreeEstimator(m, 0), InvalidArgument);
+  EXPECT_THROW(ReferenceFreeEstimator(m, std::nan("")), InvalidArgument);
+  ReferenceFreeEstimator est(m, 0.01);
+  EXPECT_THROW(est.evaluate(test::icosphere(1)), InvalidArgument);
+}
