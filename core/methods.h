@@ -130,6 +130,11 @@ struct MethodInfo {
   // scale), "" if none; the bilateral filter takes sigma_c and sigma_s from
   // the pick itself.
   std::string pick_radius_option;
+  // The settings a search without a reference tries (auto_choose.h), given
+  // the noise level in mean edges; empty: the method is not searched. Kept
+  // small: every setting costs a run of up to search_iterations steps.
+  std::function<std::vector<MethodSettings>(const MethodInfo&, double noise_edges)> search_grid;
+  int search_iterations = 12;
   // Values out of range that depend on each other (mu against lambda, an
   // option given with one that excludes it). Throws InvalidArgument.
   std::function<void(const MethodSettings&)> check;

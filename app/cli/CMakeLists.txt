@@ -6,6 +6,7 @@ add_executable(bmd
   cmd_denoise.cpp
   methods.cpp      # --method and every method's options, from the registry
   denoise_method.cpp  # denoise with a registry method other than the bilateral filter
+  denoise_auto.cpp    # denoise --auto: the choice without a reference
   cmd_noise.cpp
   cmd_metrics.cpp
   cmd_info.cpp

@@ -2,6 +2,7 @@
 // of the comparison methods (methods.cpp).
 #include "common.h"
 #include "evaluate_loop.h"
+#include "denoise_auto.h"
 #include "denoise_method.h"
 #include "methods.h"
 
@@ -22,7 +23,7 @@ struct DenoiseArgs {
   std::optional<double> radius, radius_edges;
   std::optional<int> estimate_at;
   std::optional<std::string> estimate_at_point;
-  bool overwrite = false, ascii = false;
+  bool overwrite = false, ascii = false, automatic = false;
   int iterations = 3, threads = 0;
   EvalArgs eval;  // --reference --report --plot --stop-when (evaluate_loop.h)
   MethodSettings method;  // --method and its options, from the registry (filled after parsing)
@@ -157,6 +158,9 @@ Subcommand add_denoise(CLI::App& app) {
       ->check(non_negative_number());
   den->add_flag("--ascii", d.ascii, "Write PLY or STL as text (default binary)");
   den->add_flag("--overwrite", d.overwrite, "Replace the output file if it exists");
+  den->add_flag("--auto", d.automatic,
+                "Choose the method, its parameters and the iterations without a reference: every method over a "
+                "small grid, ranked by the reference-free error estimate; prints the ranking and the plain command");
   rad->excludes(rade);
   est->excludes(estp);
   add_eval_options(den, d.eval);
@@ -184,6 +188,17 @@ Subcommand add_denoise(CLI::App& app) {
             methods->check();
             DenoiseArgs& a = *args;
             a.method = methods->settings();
+            bool iterations_given = its->count() > 0;
+            if (a.automatic) {
+              if (iterations_given || a.estimate_at || a.estimate_at_point || a.method.name() != "bilateral" ||
+                  !(a.method == MethodSettings(method("bilateral"))))
+                throw InvalidArgument("--auto chooses the method, its options and --iterations: give none of them");
+              check_output(a.out, a.overwrite);
+              AutoChoice c = choose_automatically(a.in, a.out, cap_threads(a.threads));
+              a.method = c.settings;
+              a.iterations = c.iterations;
+              iterations_given = true;
+            }
             if (a.method.name() == "bilateral") return run_denoise(a);
             if ((a.estimate_at || a.estimate_at_point) && !a.eval.active())
               throw InvalidArgument(std::string(a.estimate_at ? "--estimate-at" : "--estimate-at-point") +
@@ -191,7 +206,7 @@ Subcommand add_denoise(CLI::App& app) {
                                     " places the probe of --reference, --report or --stop-when: give one of them");
             return run_method({.in = a.in,
                                .out = a.out,
-                               .iterations = its->count() ? std::optional<int>(a.iterations) : std::nullopt,
+                               .iterations = iterations_given ? std::optional<int>(a.iterations) : std::nullopt,
                                .threads = cap_threads(a.threads),
                                .overwrite = a.overwrite,
                                .ascii = a.ascii,

@@ -10,8 +10,9 @@ if(NOT BMD_SANITIZE)
   target_link_libraries(bmd_app_common PUBLIC bmd::mimalloc)
 endif()
 
-# The number checks of both programs' command lines (CLI11 validators), apart
+# The number checks of both programs' command lines (CLI11 validators) and
+# their shell quoting of printed commands, apart
 # from the start-up code so that the bench does not link CLI11 for nothing.
-add_library(bmd_number_checks STATIC number_checks.cpp)
+add_library(bmd_number_checks STATIC number_checks.cpp shell_quote.cpp)
 target_include_directories(bmd_number_checks PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bmd_number_checks PUBLIC bmd::cli11)

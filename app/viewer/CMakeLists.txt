@@ -52,7 +52,7 @@ target_compile_definitions(bmd_viewer_lib
   PUBLIC GLFW_INCLUDE_NONE
   PRIVATE BMD_DEFAULT_MESH="${PROJECT_SOURCE_DIR}/assets/fandisk-noisy.obj" BMD_VERSION="${BMD_VERSION}")
 target_link_libraries(bmd_viewer_lib PUBLIC
-  bmd_core bmd::glfw bmd::imgui bmd::glm bmd::epoxy Threads::Threads
+  bmd_core bmd_number_checks bmd::glfw bmd::imgui bmd::glm bmd::epoxy Threads::Threads
   PRIVATE bmd::stb bmd::embree bmd::meshoptimizer bmd::zlib bmd_app_common)
 target_compile_features(bmd_viewer_lib PUBLIC cxx_std_20)
 

@@ -24,18 +24,6 @@ std::string options(const MethodParams& m, double mean_edge) {
 
 }  // namespace
 
-std::string shell_quote(const std::string& w) {
-  bool safe = !w.empty();
-  for (char c : w)
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '/' || c == '.' || c == '_' || c == '-' || c == '+' ||
-          c == ',' || c == ':' || c == '='))
-      safe = false;
-  if (safe) return w;
-  std::string q = "'";
-  for (char c : w) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
 std::string denoise_command(const std::filesystem::path& input, std::span<const MethodParams> steps,
                             double mean_edge, const std::filesystem::path& output) {
   std::string cmd;

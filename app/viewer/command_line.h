@@ -4,6 +4,8 @@
 // chained commands stores doubles). GL-free; tested in tests/test_document.cpp.
 #pragma once
 
+#include "shell_quote.h"
+
 #include "method.h"
 
 #include <filesystem>
@@ -24,7 +26,6 @@ namespace bmd::viewer {
 std::string denoise_command(const std::filesystem::path& input, std::span<const MethodParams> steps,
                             double mean_edge, const std::filesystem::path& output);
 
-// POSIX shell quoting: the word as is when it is safe, else in single quotes.
-std::string shell_quote(const std::string& word);
+using app::shell_quote;  // app/common/shell_quote.h
 
 }  // namespace bmd::viewer

@@ -81,6 +81,16 @@ MethodInfo implicit_method() {
     return std::make_unique<ImplicitStepper>(mesh, params_of(s));
   };
   m.uses_mean_edges = [](const MethodSettings& s) { return s.get("operator") == 0; };
+  m.search_grid = [](const MethodInfo& info, double) {
+    std::vector<MethodSettings> grid;
+    for (double dt : {1.0, 5.0}) {
+      MethodSettings s(info);
+      s.set("dt", dt);
+      grid.push_back(s);
+    }
+    return grid;
+  };
+  m.search_iterations = 4;
   return m;
 }
 

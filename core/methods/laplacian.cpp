@@ -54,6 +54,7 @@ MethodInfo laplacian_method() {
     return std::make_unique<UmbrellaStepper<LaplacianParams>>(mesh, p);
   };
   m.uses_mean_edges = [](const MethodSettings&) { return false; };
+  m.search_grid = [](const MethodInfo& info, double) { return std::vector<MethodSettings>{MethodSettings(info)}; };
   return m;
 }
 
@@ -84,6 +85,8 @@ MethodInfo taubin_method() {
     return std::make_unique<UmbrellaStepper<TaubinParams>>(mesh, taubin_params(s));
   };
   m.uses_mean_edges = [](const MethodSettings&) { return false; };
+  m.search_grid = [](const MethodInfo& info, double) { return std::vector<MethodSettings>{MethodSettings(info)}; };
+  m.search_iterations = 20;
   return m;
 }
 

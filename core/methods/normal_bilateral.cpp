@@ -52,6 +52,20 @@ MethodInfo normal_bilateral_method() {
   };
   m.pick_radius_option = "sigma-c-edges";
   m.check = [](const MethodSettings&) {};
+  // Zheng et al.'s range of sigma_s, with few and many normal iterations
+  // (scans want few, CAD parts many); one step is a whole scheme.
+  m.search_grid = [](const MethodInfo& info, double) {
+    std::vector<MethodSettings> grid;
+    for (double sn : {0.35, 0.5})
+      for (double ni : {5.0, 20.0}) {
+        MethodSettings s(info);
+        s.set("sigma-normal", sn);
+        s.set("normal-iterations", ni);
+        grid.push_back(s);
+      }
+    return grid;
+  };
+  m.search_iterations = 8;
   m.describe = [](const MethodSettings& s, double) {
     const NormalBilateralParams p = params_of(s);
     return "normal-bilateral sigma_c=" + (p.sigma_c_edges > 0 ? g(p.sigma_c_edges) + "e" : std::string("centroids")) +

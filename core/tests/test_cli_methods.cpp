@@ -178,3 +178,30 @@ TEST(CliMethods, EveryOptionRoundTripsThroughTheCommandLine) {
     }
   }
 }
+
+// --auto prints a plain command; running it gives the same file, bit for bit.
+TEST(CliMethods, AutoIsReproducedByTheCommandItPrints) {
+  auto dir = test::scratch_dir("cli-methods-auto");
+  const auto in = test::asset_path("fandisk-noisy.obj");
+  auto r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "auto.ply") + " --auto", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string tag = "auto: the same mesh as: ";
+  const auto at = r.out.find(tag);
+  ASSERT_NE(at, std::string::npos) << r.out;
+  std::string cmd = r.out.substr(at + tag.size(), r.out.find('\n', at) - at - tag.size());
+  ASSERT_EQ(cmd.rfind("bmd denoise ", 0), 0u) << cmd;
+  const std::string out_arg = " -o " + (dir / "auto.ply").string();
+  const auto o = cmd.find(out_arg);
+  ASSERT_NE(o, std::string::npos) << cmd;
+  cmd.replace(o, out_arg.size(), " -o " + (dir / "again.ply").string());
+  auto again = bmd_cli(cmd.substr(4), dir);
+  ASSERT_EQ(again.code, 0) << cmd << ": " << again.err;
+  EXPECT_EQ(positions_hash(load_mesh(dir / "auto.ply")), positions_hash(load_mesh(dir / "again.ply"))) << cmd;
+  // And the choice is not the input: it denoised.
+  EXPECT_NE(positions_hash(load_mesh(dir / "auto.ply")), positions_hash(load_mesh(in)));
+  // --auto chooses the method itself.
+  auto refused = bmd_cli("denoise " + q(in) + " -o " + q(dir / "x.ply") + " --auto --method taubin", dir);
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_EQ(refused.err, "bmd: error: --auto chooses the method, its options and --iterations: give none of them\n");
+  EXPECT_FALSE(fs::exists(dir / "x.ply"));
+}

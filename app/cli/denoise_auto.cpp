@@ -1,0 +1,36 @@
+// `bmd denoise --auto` (denoise_auto.h).
+#include "denoise_auto.h"
+
+#include "common.h"
+
+#include "core/auto_choose.h"
+
+#include "shell_quote.h"
+
+#include <iostream>
+
+namespace bmd::cli {
+
+AutoChoice choose_automatically(const std::string& in, const std::string& out, int threads) {
+  const Mesh mesh = load(in);
+  Progress prog("auto: settings");
+  AutoParams p;
+  p.threads = threads;
+  const AutoResult r = auto_choose(mesh, p, std::ref(prog));
+  prog.done();
+  std::cout << "noise level: " << fmt(r.noise_sigma) << " (" << fmt(r.noise_sigma / r.mean_edge, 4)
+            << " mean edges)\n"
+            << "auto: " << r.ranked.size() << " settings ranked by the reference-free estimate (model units):\n";
+  for (std::size_t i = 0; i < r.ranked.size(); ++i) {
+    const AutoCandidate& c = r.ranked[i];
+    std::cout << "  " << (i + 1) << ". " << c.label << ", " << c.iterations << " iterations: estimate "
+              << fmt(c.estimate) << " (" << fmt(c.estimate / r.mean_edge, 4) << " mean edges)\n";
+  }
+  const AutoCandidate& best = r.ranked.front();
+  std::cout << "auto: the same mesh as: bmd denoise " << app::shell_quote(in) << " -o " << app::shell_quote(out)
+            << command_options(best.settings, best.settings.name() != "bilateral") << " --iterations "
+            << best.iterations << "\n";
+  return {best.settings, best.iterations};
+}
+
+}  // namespace bmd::cli

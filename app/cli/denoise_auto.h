@@ -1,0 +1,21 @@
+// `bmd denoise --auto`: the method, its parameters and the iterations
+// chosen without a reference (core/auto_choose.h), printed with the
+// runners-up and the plain command that gives the same mesh.
+#pragma once
+
+#include "core/methods.h"
+
+#include <string>
+
+namespace bmd::cli {
+
+struct AutoChoice {
+  MethodSettings settings;
+  int iterations = 0;
+};
+
+// Loads `in`, searches, prints the ranking and the command (`out` as its
+// output), and returns the winner for denoise to run.
+AutoChoice choose_automatically(const std::string& in, const std::string& out, int threads);
+
+}  // namespace bmd::cli

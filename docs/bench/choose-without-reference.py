@@ -1,0 +1,69 @@
+#!/usr/bin/env python3
+"""Choosing without a reference, measured: for each noisy/clean pair, theta of
+`bmd denoise --auto`'s choice against the oracle (the best theta over the same
+settings and iterations, chosen with the clean mesh).
+
+Usage: docs/bench/choose-without-reference.py BMD MESH_DIR OUT_DIR
+  BMD       the bmd binary (build/app/cli/bmd)
+  MESH_DIR  a folder with clean meshes *.obj and benchmark/*/{Noisy,Original}.obj
+  OUT_DIR   scratch folder for the noisy meshes and reports (made if missing)
+Prints a Markdown table, then the median and worst ratio auto / oracle.
+"""
+import csv, glob, os, re, statistics, subprocess, sys
+
+bmd, mesh_dir, out = sys.argv[1], sys.argv[2], sys.argv[3]
+os.makedirs(out, exist_ok=True)
+
+def run(args):
+    r = subprocess.run([bmd] + args, capture_output=True, text=True)
+    if r.returncode != 0:
+        sys.exit(f"bmd {' '.join(args)} failed:\n{r.stderr}")
+    return r.stdout
+
+pairs = []
+for d in sorted(glob.glob(os.path.join(mesh_dir, "benchmark", "*"))):
+    pairs.append((os.path.basename(d), os.path.join(d, "Noisy.obj"), os.path.join(d, "Original.obj")))
+for clean in sorted(glob.glob(os.path.join(mesh_dir, "*.obj"))):
+    name = os.path.splitext(os.path.basename(clean))[0]
+    for level in (0.1, 0.2, 0.3):
+        for kind, extra in (("gauss", []), ("impulse", ["--impulsive", "0.1"])):
+            sigma = level if kind == "gauss" else 3 * level  # impulses: 10 % of the vertices, 3x as far
+            noisy = os.path.join(out, f"{name}-{kind}-{level}.obj")
+            if not os.path.exists(noisy):
+                run(["noise", clean, "-o", noisy, "--sigma-edges", str(sigma), "--seed", "1"] + extra)
+            pairs.append((f"{name} {kind} {level}", noisy, clean))
+
+def options_of(label):
+    words = label.split()
+    args = ["--method", words[0]]
+    for kv in words[1:]:
+        k, v = kv.split("=", 1)
+        args += [f"--{k}", v]
+    return args
+
+rows, ratios = [], []
+for name, noisy, clean in pairs:
+    text = run(["denoise", noisy, "-o", os.path.join(out, "auto.ply"), "--overwrite", "--auto"])
+    cands = re.findall(r"^\s+\d+\. (.+), (\d+) iterations: estimate", text, re.M)
+    best_theta, best_label = float("inf"), ""
+    auto_theta = None
+    for rank, (label, its) in enumerate(cands):
+        report = os.path.join(out, "report.csv")
+        run(["denoise", noisy, "-o", os.path.join(out, "c.ply"), "--overwrite", "--reference", clean,
+             "--report", report, "--iterations", "12"] + options_of(label))
+        thetas = [float(r["theta_deg"]) for r in csv.DictReader(open(report))]
+        os.remove(report)
+        m = min(thetas)
+        if m < best_theta:
+            best_theta, best_label = m, f"{label}, {thetas.index(m)} it"
+        if rank == 0:
+            auto_theta = thetas[min(int(its), len(thetas) - 1)]
+    ratio = auto_theta / best_theta
+    ratios.append(ratio)
+    rows.append(f"| {name} | {cands[0][0]}, {cands[0][1]} it | {auto_theta:.2f} | {best_label} | {best_theta:.2f} | {ratio:.2f} |")
+    print(rows[-1], flush=True)
+
+print("\n| pair | auto's choice | θ auto | oracle | θ oracle | ratio |\n|---|---|---|---|---|---|")
+print("\n".join(rows))
+print(f"\nmedian ratio {statistics.median(ratios):.3f}, worst {max(ratios):.3f}, "
+      f"within 1.10: {sum(r <= 1.10 for r in ratios)} of {len(ratios)}")
