@@ -1,10 +1,12 @@
 // `bmd info`: what a mesh file holds.
 #include "common.h"
 
+#include "core/noise_level.h"
 #include "core/self_intersections.h"
 #include "core/topology.h"
 #include "core/volume.h"
 
+#include <cmath>
 #include <iostream>
 
 namespace bmd::cli {
@@ -31,6 +33,15 @@ int run_info(const std::string& in) {
             << "volume: " << fmt(v.volume);
   if (v.loops_closed) std::cout << " (" << v.loops_closed << " boundary loops closed virtually)";
   std::cout << "\n";
+  // The noise level from the mesh alone (noise_level.h): a scan's sigma_s.
+  if (s.faces > 0 && s.mean_edge > 0) {
+    const NoiseLevel nl = estimate_noise_level(m);
+    if (std::isfinite(nl.sigma))
+      std::cout << "noise level: " << fmt(nl.sigma) << " (" << fmt(nl.sigma_edges, 4) << " mean edges, from "
+                << nl.patches_used << " of " << nl.patches << " patches)\n";
+    else
+      std::cout << "noise level: not measured (no patch of 10 vertices or more)\n";
+  }
   for (const auto& n : rep.notes) std::cout << "note: " << n << "\n";
   return 0;
 }

@@ -81,6 +81,15 @@ TEST(Cli, InfoOnRealMeshes) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("boundary loops: 0 (0 boundary edges)\n"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("non-manifold: 0 faces kept on 0 split vertices\n"), std::string::npos) << r.out;
+  // The clean Fandisk shows no noise; the benchmark's noisy one about 0.29
+  // mean edges (its noise: 0.3 mean edges of the clean mesh).
+  EXPECT_NE(r.out.find("noise level: 0 (0 mean edges"), std::string::npos) << r.out;
+  r = bmd_cli("info " + q(test::data_path("benchmark/Fandisk0.3/Noisy.obj")), dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto at = r.out.find("noise level: ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  const double edges = std::stod(r.out.substr(r.out.find('(', at) + 1));
+  EXPECT_NEAR(edges, 0.29, 0.02) << r.out;
 }
 
 TEST(Cli, EstimateMatchesLibrary) {
