@@ -36,6 +36,7 @@ struct AutoCandidate {
 struct AutoResult {
   double noise_sigma = 0, mean_edge = 0;  // model units
   std::vector<AutoCandidate> ranked;      // best first
+  std::vector<std::string> failed;        // settings whose method could not run here, with the reason
 };
 
 // Throws InvalidMesh when the mesh shows no noise level (no faces, or no

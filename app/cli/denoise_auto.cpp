@@ -26,6 +26,7 @@ AutoChoice choose_automatically(const std::string& in, const std::string& out, i
     std::cout << "  " << (i + 1) << ". " << c.label << ", " << c.iterations << " iterations: estimate "
               << fmt(c.estimate) << " (" << fmt(c.estimate / r.mean_edge, 4) << " mean edges)\n";
   }
+  for (const auto& f : r.failed) std::cout << "  left out: " << f << "\n";
   const AutoCandidate& best = r.ranked.front();
   std::cout << "auto: the same mesh as: bmd denoise " << app::shell_quote(in) << " -o " << app::shell_quote(out)
             << command_options(best.settings, best.settings.name() != "bilateral") << " --iterations "

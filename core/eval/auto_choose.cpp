@@ -10,6 +10,7 @@
 #include <atomic>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <mutex>
 #include <thread>
 
@@ -78,6 +79,13 @@ AutoResult auto_choose(const Mesh& mesh, const AutoParams& params, const Progres
         c.iterations = best_it;
         c.estimate = best;
         c.label = label_of(c.settings);
+      } catch (const Cancelled&) {
+        cancel = true;
+      } catch (const Error& e) {
+        // A method that cannot run on this mesh (a solver that cannot
+        // factorise degenerate geometry) is left out, not the whole search.
+        cands[i].estimate = std::numeric_limits<double>::infinity();
+        cands[i].label = label_of(cands[i].settings) + " (failed: " + e.what() + ")";
       } catch (...) {
         std::lock_guard<std::mutex> lock(error_mutex);
         if (!error) error = std::current_exception();
@@ -96,6 +104,11 @@ AutoResult auto_choose(const Mesh& mesh, const AutoParams& params, const Progres
   if (cancel) throw Cancelled();
   std::stable_sort(cands.begin(), cands.end(),
                    [](const AutoCandidate& a, const AutoCandidate& b) { return a.estimate < b.estimate; });
+  while (!cands.empty() && !std::isfinite(cands.back().estimate)) {
+    out.failed.push_back(cands.back().label);
+    cands.pop_back();
+  }
+  if (cands.empty()) throw InvalidMesh("no method could run on this mesh: " + out.failed.front());
   out.ranked = std::move(cands);
   return out;
 }

@@ -14,16 +14,21 @@ import csv, glob, os, re, statistics, subprocess, sys
 bmd, mesh_dir, out = sys.argv[1], sys.argv[2], sys.argv[3]
 os.makedirs(out, exist_ok=True)
 
-def run(args):
+def run(args, must=True):
     r = subprocess.run([bmd] + args, capture_output=True, text=True)
     if r.returncode != 0:
-        sys.exit(f"bmd {' '.join(args)} failed:\n{r.stderr}")
+        if must:
+            sys.exit(f"bmd {' '.join(args)} failed:\n{r.stderr}")
+        return None
     return r.stdout
 
 pairs = []
 for d in sorted(glob.glob(os.path.join(mesh_dir, "benchmark", "*"))):
     pairs.append((os.path.basename(d), os.path.join(d, "Noisy.obj"), os.path.join(d, "Original.obj")))
+skip = os.environ.get("SKIP", "").split(",")
 for clean in sorted(glob.glob(os.path.join(mesh_dir, "*.obj"))):
+    if os.path.splitext(os.path.basename(clean))[0] in skip:
+        continue
     name = os.path.splitext(os.path.basename(clean))[0]
     for level in (0.1, 0.2, 0.3):
         for kind, extra in (("gauss", []), ("impulse", ["--impulsive", "0.1"])):
@@ -49,8 +54,9 @@ for name, noisy, clean in pairs:
     auto_theta = None
     for rank, (label, its) in enumerate(cands):
         report = os.path.join(out, "report.csv")
-        run(["denoise", noisy, "-o", os.path.join(out, "c.ply"), "--overwrite", "--reference", clean,
-             "--report", report, "--iterations", "12"] + options_of(label))
+        if run(["denoise", noisy, "-o", os.path.join(out, "c.ply"), "--overwrite", "--reference", clean,
+                "--report", report, "--iterations", "12"] + options_of(label), must=False) is None:
+            continue
         thetas = [float(r["theta_deg"]) for r in csv.DictReader(open(report))]
         os.remove(report)
         m = min(thetas)
