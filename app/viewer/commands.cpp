@@ -10,6 +10,7 @@
 #include "heap_trim.h"
 
 #include "core/errors.h"
+#include "core/noise_level.h"
 
 #include <GLFW/glfw3.h>
 #include <imgui.h>
@@ -134,6 +135,8 @@ std::shared_ptr<const JudgeContext> Viewer::judge_context() const {
   ctx->self_intersections = s_.judge.self_intersections;
   ctx->finder = s_.judge.finder;
   ctx->volume0 = s_.doc.volume0();
+  ctx->estimator = s_.judge.estimator;
+  ctx->estimator_vertices = s_.doc.original().n_vertices();
   if (s_.pick.centre && s_.pick.radius > 0 && !s_.pick.dragging) {
     ProbePoint pp;
     pp.face = s_.pick.centre->face;  // -1 for --pick VERTEX: then the vertex
@@ -143,7 +146,7 @@ std::shared_ptr<const JudgeContext> Viewer::judge_context() const {
     pp.radius = s_.pick.radius;
     ctx->probe = pp;
   }
-  if (!ctx->evaluator && !ctx->probe && !ctx->self_intersections) return nullptr;
+  if (!ctx->evaluator && !ctx->probe && !ctx->self_intersections && !ctx->estimator) return nullptr;
   return ctx;
 }
 
@@ -185,6 +188,8 @@ void Viewer::apply_stop_rule(Slot pane) {
   rule.on_self_intersections = s_.judge.stop_on_self_intersections && s_.judge.self_intersections;
   rule.probe_relative_change = s_.judge.stop_on_probe ? double(s_.judge.probe_change) : 0.0;
   rule.theta_past_minimum = s_.judge.stop_on_theta && s_.judge.evaluator != nullptr;
+  if (s_.judge.stop_on_estimate && !s_.judge.evaluator && s_.judge.estimator)
+    rule.estimate_patience = s_.judge.estimate_patience;
   if (!rule.any()) return;
   const auto recs = s_.doc.records(pane);
   auto why = should_stop(rule, recs);
@@ -225,6 +230,19 @@ void Viewer::apply_load(LoadResult&& r) {
   // On by default where a count stays near a third of a second per step
   // (557K vertices: 0.29-0.37 s on 2 threads with the finder kept across steps).
   s_.judge.self_intersections = s_.doc.original().n_vertices() <= 600000;
+  // The reference-free estimate keeps the input's positions, normals and
+  // 1-ring (~80 bytes per vertex): on by default up to 2M vertices.
+  s_.judge.estimator.reset();
+  s_.judge.noise_sigma = 0;
+  if (s_.doc.original().n_vertices() <= 2000000 && s_.doc.original().n_faces() > 0) {
+    try {
+      s_.judge.noise_sigma = estimate_noise_level(s_.doc.original()).sigma;
+      if (s_.judge.noise_sigma > 0)
+        s_.judge.estimator = std::make_shared<const ReferenceFreeEstimator>(s_.doc.original(), s_.judge.noise_sigma);
+    } catch (const Error&) {
+      s_.judge.estimator.reset();  // no noise level on this mesh: no estimate
+    }
+  }
   s_.load_frame = s_.frame;
   s_.pick.centre.reset();
   s_.pick.end.reset();

@@ -9,6 +9,7 @@
 #include "core/iteration_record.h"
 #include "core/mesh.h"
 #include "core/probe.h"
+#include "core/reference_free.h"
 #include "core/self_intersections.h"
 #include "core/stop_rule.h"
 
@@ -33,6 +34,9 @@ struct JudgeContext {
   bool self_intersections = true;
   std::shared_ptr<SharedSelfIntersectionFinder> finder;  // null: a finder of its own
   double volume0 = 0;  // of the mesh as loaded: the volume ratio without a reference
+  // The reference-free estimate against the mesh as loaded (null: off).
+  std::shared_ptr<const ReferenceFreeEstimator> estimator;
+  std::size_t estimator_vertices = 0;  // the connectivity it was made for
 };
 
 struct Judgement {

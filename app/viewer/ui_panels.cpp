@@ -521,6 +521,8 @@ void Viewer::ui_judge_tab() {
   row("probe σs", cur ? cur->probe_sigma : nan, "%.4g");
   row("probe σs / edge", cur ? cur->probe_sigma / e : nan, "%.3f e");
   row("self-intersections", cur && cur->self_intersections >= 0 ? double(cur->self_intersections) : nan, "%.0f");
+  row("noise level", s_.judge.noise_sigma > 0 ? s_.judge.noise_sigma / e : nan, "%.3f e");
+  row("estimate (no reference)", cur ? cur->estimate / e : nan, "%.4f e");
 
   // Curves over the iterations judged so far, the best θ marked.
   auto plot = [&](const char* label, auto value) {
@@ -546,6 +548,9 @@ void Viewer::ui_judge_tab() {
   ImGui::PushID("probe");
   if (s_.pick.centre) plot("probe σs", [](const IterationRecord& r) { return r.probe_sigma; });
   ImGui::PopID();
+  ImGui::PushID("estimate");
+  if (s_.judge.estimator) plot("estimate", [](const IterationRecord& r) { return r.estimate; });
+  ImGui::PopID();
   ImGui::PushID("si");
   if (s_.judge.self_intersections)
     plot("self-intersections", [](const IterationRecord& r) { return double(r.self_intersections < 0 ? -1 : r.self_intersections); });
@@ -570,6 +575,11 @@ void Viewer::ui_judge_tab() {
   ImGui::BeginDisabled(!s_.judge.evaluator);
   ImGui::Checkbox("θ passed its minimum", &s_.judge.stop_on_theta);
   ImGui::EndDisabled();
+  ImGui::BeginDisabled(s_.judge.evaluator != nullptr || !s_.judge.estimator);
+  ImGui::Checkbox("the estimate passed its minimum", &s_.judge.stop_on_estimate);
+  ImGui::EndDisabled();
+  tooltip("Without a reference: the reference-free error estimate rose for two steps; goes back to its lowest "
+          "iteration (undoable)");
   ImGui::BeginDisabled(!s_.judge.self_intersections);
   ImGui::Checkbox("self-intersections grow", &s_.judge.stop_on_self_intersections);
   ImGui::EndDisabled();

@@ -178,6 +178,12 @@ struct JudgeState {
   bool stop_on_probe = false;
   float probe_change = 0.05f;  // relative fall below which the probe "stopped falling"
   bool stop_on_theta = true;   // with a reference
+  // Without a reference: the estimate (core/reference_free.h) has risen for
+  // `estimate_patience` steps; on by default, so Play stops by itself.
+  bool stop_on_estimate = true;
+  int estimate_patience = 2;
+  std::shared_ptr<const ReferenceFreeEstimator> estimator;  // of the mesh as loaded; null above kEstimatorVertices
+  double noise_sigma = 0;                                    // its noise level, model units
   std::uint64_t evaluating_hash = 0;  // positions an Evaluate job judges
   bool reference_dialog = false;  // the Open dialog is choosing a reference
 };
