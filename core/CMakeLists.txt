@@ -8,7 +8,8 @@ set(BMD_FILTER_SOURCES
   filter/neighbourhood.cpp  # the ball neighbourhood's grid
   filter/normals.cpp        # the area-weighted vertex normal and its variants
 )
-# The comparison methods of issue 15 (public header smoothing.h; internal
+# The methods the paper compares itself with, and its successor (public header
+# smoothing.h; internal
 # helpers in smoothing/common.h).
 set(BMD_SMOOTHING_SOURCES
   smoothing/common.cpp            # mesh-order adjacency, progress slices, shared checks
@@ -26,7 +27,7 @@ set(BMD_METHOD_SOURCES
   methods/jones.cpp             # Jones, Durand, Desbrun
   methods/normal_bilateral.cpp  # bilateral normal filtering
 )
-# Judging a result (issue 14; public headers evaluate.h, self_intersections.h,
+# Judging a result (public headers evaluate.h, self_intersections.h,
 # probe.h, iteration_record.h, stop_rule.h; internal headers in eval/).
 set(BMD_EVAL_SOURCES
   eval/triangles.cpp          # faces as plain arrays

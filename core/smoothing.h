@@ -1,4 +1,4 @@
-// The comparison methods beside the bilateral filter (issue 15): the
+// The comparison methods beside the bilateral filter: the
 // smoothing schemes the paper compares itself with and its successor. Each
 // has the filter's API shape (bilateral.h): a parameter struct whose
 // default-constructed value is valid, a stats struct, a one-call function and

@@ -243,7 +243,8 @@ void io_case(const std::string& name, const bmd::Mesh& mesh, int runs) {
   }
 }
 
-// Issue 14's budgets at ~557K vertices on 2 threads: the metrics against the
+// The judging budgets at ~557K vertices on 2 threads (judging after every
+// step must not slow stepping down noticeably): the metrics against the
 // clean mesh in <= 100 ms, the self-intersection count in <= 300 ms. On the
 // noisy mesh and after 3 filter steps (where the filter makes intersections).
 void eval_case(const std::string& name, const bmd::Mesh& clean, const bmd::Mesh& noisy, int runs,

@@ -234,7 +234,7 @@ class Document {
   // naming the flags when v or the radius give no parameters.
   EstimatedParams pick_vertex(int v, double radius);
 
-  // ---- judging (issue 14): records per iteration, see Pane
+  // ---- judging: records per iteration, see Pane
   // Whether the pane's current state lacks its record (or, with `overlays`,
   // the per-face arrays of its current positions).
   bool needs_judgement(Slot s, bool overlays) const;

@@ -93,7 +93,7 @@ void Viewer::frame() {
 
   // Input that arrived during the wait counts now: with the value from before
   // the wait, a click could be left queued until some later event woke the
-  // loop again (issue 13, item 14: a lost wake-up).
+  // loop again (a lost wake-up).
   interacting = interacting || input_pending();
   poll_job();
   if (s_.wake) s_.quiet_frames = 0;

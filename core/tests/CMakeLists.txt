@@ -84,7 +84,7 @@ add_executable(test_long test_long.cpp)
 target_link_libraries(test_long PRIVATE bmd_test_fixtures GTest::gtest_main)
 gtest_discover_tests(test_long DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)
 
-# The comparison methods of issue 15 (core/smoothing.h).
+# The comparison methods (core/smoothing.h).
 foreach(t IN ITEMS test_laplacian test_implicit_fairing test_jones test_normal_bilateral)
   add_executable(${t} ${t}.cpp)
   target_link_libraries(${t} PRIVATE bmd_test_fixtures GTest::gtest_main)
@@ -98,8 +98,8 @@ target_compile_definitions(test_cli_methods PRIVATE BMD_CLI="$<TARGET_FILE:bmd>"
 add_dependencies(test_cli_methods bmd)
 gtest_discover_tests(test_cli_methods DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
 
-# `bmd tile` / `bmd merge` through the real binary; the long variant is the
-# issue's check: the ~557K-vertex bunny in 8 tiles through GNU parallel,
+# `bmd tile` / `bmd merge` through the real binary; the long variant runs them
+# at the size tiling is for: the ~557K-vertex bunny in 8 tiles through GNU parallel,
 # bit-identical to the whole-mesh run (`ctest -L long`).
 add_executable(test_cli_tile test_cli_tile.cpp)
 target_link_libraries(test_cli_tile PRIVATE bmd_test_fixtures GTest::gtest_main)

@@ -160,7 +160,7 @@ TEST(Cli, BadInputNamesTheFileAndWritesNothing) {
   r = bmd_cli("metrics " + q(test::asset_path("fandisk-noisy.obj")) + " --reference " +
                   q(test::data_path("spot.obj")), dir);
   EXPECT_EQ(r.code, 1);
-  // Issue 13 item 24: both files and both sizes.
+  // A user must see which two files disagree, and by how much.
   EXPECT_EQ(r.err, "bmd: error: " + test::asset_path("fandisk-noisy.obj").string() + " against the reference " +
                        test::data_path("spot.obj").string() +
                        ": meshes differ in size: result has 6475 vertices / 12946 faces, reference has 2930 / 5856\n");
@@ -261,7 +261,7 @@ TEST(Cli, MeshWithoutEdgeLengthRefusesEdgeUnits) {
   auto dir = test::scratch_dir("cli-no-edge");
   auto in = dir / "points.obj";
   test::write_text(in, "v 1 2 3\nv 1 2 3\nv 1 2 3\nf 1 2 3\n");  // a face collapsed to a point
-  // Issue 13 item 30: the file, and only options that apply.
+  // The file, and only options that apply: a fix the user can act on.
   const std::string msg = "bmd: error: " + in.string() +
                           ": the mesh has no edge of non-zero length, so parameters in mean edge lengths are "
                           "undefined: give them in model units (";
@@ -316,7 +316,7 @@ TEST(Cli, MtllibIsNotFollowed) {
   EXPECT_NE(r.out.find("note: mtllib ignored: materials are not needed for geometry\n"), std::string::npos) << r.out;
 }
 
-// Issue 13 item 20: a range error names the bound, not the largest double.
+// A range error names the bound, not the largest double.
 TEST(Cli, RangeErrorsSayTheBound) {
   auto dir = test::scratch_dir("cli-range");
   const std::string in = q(test::asset_path("fandisk-noisy.obj")), out = " -o " + q(dir / "o.ply");
@@ -340,7 +340,7 @@ TEST(Cli, RangeErrorsSayTheBound) {
   EXPECT_FALSE(fs::exists(dir / "o.ply"));
 }
 
-// Issue 13 item 17: more threads than the machine has are capped, and said so.
+// More threads than the machine has are capped, and said so.
 TEST(Cli, ThreadsAboveTheHardwareAreCapped) {
   const unsigned hw = std::thread::hardware_concurrency();
   if (hw == 0 || hw >= 100000) GTEST_SKIP() << "hardware thread count unknown or huge: " << hw;
@@ -367,7 +367,7 @@ TEST(Cli, MetricsOnOtherConnectivityNamesBothFiles) {
                        ": meshes differ in connectivity: face 0 has other vertices in the reference\n");
 }
 
-// Issue 13 item 25: a radius that reaches no neighbour says which would.
+// A radius that reaches no neighbour says which would.
 TEST(Cli, EstimateRadiusTooSmallSaysWhatReaches) {
   auto dir = test::scratch_dir("cli-estimate-radius");
   auto in = test::asset_path("fandisk-noisy.obj");
@@ -402,7 +402,7 @@ TEST(Cli, EstimateRadiusTooSmallSaysWhatReaches) {
   EXPECT_EQ(r.code, 0) << r.err;
 }
 
-// Issue 13 item 19: any finite scale. Fandisk scaled by 2^k (exact) must give
+// Any finite scale. Fandisk scaled by 2^k (exact) must give
 // the same result scaled by 2^k as at its own scale: at 1e160 the defaults were
 // "sigma_c ... (got inf)", at 1e80 and 1e-100 every vertex stayed "fixed", at
 // 1e-200 "no edge of non-zero length". Powers of two keep the comparison exact.
@@ -464,7 +464,7 @@ TEST(Cli, AnyFiniteScaleGivesTheScaledResult) {
   EXPECT_EQ(value_of(r.out, "neighbours"), static_cast<double>(e.neighbours));
 }
 
-// Issue 13 item 4 (the command-line half): a pick by position, as the viewer
+// The command-line half of the viewer's pick: a pick by position, as the viewer
 // copies it, is the surface point nearest it: a face and weights.
 TEST(Cli, EstimateAtAPointUsesTheNearestSurfacePoint) {
   auto dir = test::scratch_dir("cli-point");
@@ -533,7 +533,7 @@ TEST(Cli, EstimateAtAPointUsesTheNearestSurfacePoint) {
   EXPECT_FALSE(fs::exists(dir / "o.ply"));
 }
 
-// Issue 13 item 32: the GNF code's adaptive sigma_s from the command line.
+// The GNF code's adaptive sigma_s from the command line.
 TEST(Cli, AdaptiveSigmaSAsTheGnfCode) {
   auto dir = test::scratch_dir("cli-gnf");
   auto in = test::data_path("benchmark/Fandisk0.3/Noisy.obj");

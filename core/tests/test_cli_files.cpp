@@ -158,7 +158,7 @@ TEST(CliFiles, OverwriteKeepsTheModeAndWritesThroughASymlink) {
 
 TEST(CliFiles, DenoisePrintsTheNotesOfTheLoad) {
   auto dir = test::scratch_dir("cli-files-notes");
-  // One face more than the header declares (issue 13, item 29).
+  // One face more than the header declares: kept, with a note, never dropped.
   test::write_text(dir / "m.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n3 0 1 2\n3 1 3 2\n3 0 1 3\n");
   auto r = bmd_cli("denoise " + q(dir / "m.off") + " -o " + q(dir / "o.ply"), dir);
   ASSERT_EQ(r.code, 0) << r.err;

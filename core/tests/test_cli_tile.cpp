@@ -199,7 +199,7 @@ TEST(CliTile, MergeRefusesMissingFailedAndForeignTilesWithNoOutput) {
 
 #else
 
-// The check: ~557K vertices (the bunny Loop-subdivided twice, noisy
+// Tiling at the size it is for: ~557K vertices (the bunny Loop-subdivided twice, noisy
 // as bmd-bench makes it), 8 tiles through GNU parallel, 3 iterations.
 TEST(CliTileLong, BunnyIn8TilesThroughGnuParallelIsBitIdentical) {
   if (!have_parallel()) GTEST_SKIP() << "GNU parallel is not installed (Debian: parallel)";

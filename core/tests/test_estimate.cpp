@@ -122,7 +122,8 @@ TEST(Estimate, ConvertsToFilterParameters) {
   EXPECT_EQ(p.normal_rings, 2);
 }
 
-// Issue 13 item 25: the radius that reaches a second vertex, exactly.
+// The radius that reaches a second vertex, exactly: the message for a too
+// small radius names it, so it must be the threshold and not near it.
 TEST(Estimate, RadiusForTwoIsTheThreshold) {
   Mesh m = test::plane(10, 10.0);  // unit grid
   const int centre = 5 * 11 + 5;

@@ -24,7 +24,7 @@ std::vector<IterationRecord> thetas(std::initializer_list<double> t) {
 TEST(EvalStopRule, ThetaPastMinimum) {
   StopRule rule;
   rule.theta_past_minimum = true;
-  // The Fandisk: 19.6 (1) -> 12.5 (2) -> 9.6 (3) -> 11.5 (4).
+  // Fandisk0.3's theta with the paper's pick: 19.6 (1) -> 12.5 (2) -> 9.6 (3) -> 11.5 (4).
   auto r = thetas({28.4, 19.6, 12.5, 9.6});
   EXPECT_FALSE(should_stop(rule, r));
   r = thetas({28.4, 19.6, 12.5, 9.6, 11.5});

@@ -69,7 +69,7 @@ std::string sphere_obj(bool split, const char* eol = "\n") {
 }  // namespace
 
 TEST(ReadObj, ContinuedLinesJoinAtTheTrailingBackslash) {
-  // The case: "f 1 2 \" then "4 3" is one quad.
+  // An exporter's wrapped face line: "f 1 2 \" then "4 3" is one quad.
   Mesh q = load_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 \\\n4 3\n");
   EXPECT_EQ(faces_of(q), (std::vector<Tri>{{0, 1, 3}, {0, 3, 2}}));
   // A whole sphere with every vertex and face line continued (LF and CRLF)

@@ -74,7 +74,7 @@ std::vector<Option> options() {
          p.normal_rings = 3;
          p.normal_weighting = NormalWeighting::UnitSum;
        }},
-      {"adaptive_gnf",  // issue 13 item 32: the GNF code's sigma_s
+      {"adaptive_gnf",  // the GNF code's sigma_s, which users compare against
        [](BilateralParams& p, double) {
          p.adaptive = true;
          p.include_self = true;
@@ -163,7 +163,7 @@ TEST(Reference, IsTheFormulaOnATinyCase) {
   EXPECT_GT(out[0][2], 0.0);
 }
 
-// Issue 13 item 32. One iteration of the adaptive filter as the GNF code
+// One iteration of the adaptive filter as the GNF code
 // (Zhang et al. 2015, BilateralMeshDenoising.cpp) runs it, written out here
 // from its description, independently of core: OpenMesh's vertex normals (the
 // normalised sum of unit face normals); sigma_c = the shortest incident edge;

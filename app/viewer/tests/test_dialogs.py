@@ -1,5 +1,5 @@
-"""The open and save dialogs as a person uses them (issue 13, items 2, 3, 9
-and 4): keys and clicks through xdotool, state read from --dump-state.
+"""The open and save dialogs as a person uses them: keys and clicks through
+xdotool, state read from --dump-state.
 - Open: the path field has the keyboard at once; a typed folder + Enter
   enters it (no "no file extension"); the browser follows the typed path;
   a typed file + Enter opens it.

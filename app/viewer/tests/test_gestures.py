@@ -243,7 +243,7 @@ def run(a, proc, work, dump):
     g.check(path in s["status"], "the status line shows the saved path")
     w, h, bpp, rows = g.read_png(path)
     # Without the UI, "window" size is the 3D area as on screen, so the
-    # image is framed exactly as the user sees it (issue 13, item 11).
+    # image is framed exactly as the user sees it.
     views = [v for v in (s["view0"], s["view1"]) if v]
     area_w = sum(v["w"] for v in views) * s["window"]["fb_width"] / s["window"]["width"]
     area_h = views[0]["h"] * s["window"]["fb_height"] / s["window"]["height"]

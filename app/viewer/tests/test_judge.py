@@ -1,4 +1,4 @@
-"""Judging in the viewer (issue 14): a reference loaded with --reference, steps
+"""Judging in the viewer: a reference loaded with --reference, steps
 judged off the frame loop, the dumped metrics equal to `bmd metrics` of the
 saved mesh, and Run stopping by itself when theta has passed its minimum (the
 Fandisk0.3 benchmark pair, a pick at a flat vertex with radius 1.5 mean edges:
