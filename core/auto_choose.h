@@ -12,6 +12,7 @@
 #pragma once
 
 #include "methods.h"
+#include "noise_level.h"
 #include "progress.h"
 
 #include <string>
@@ -34,7 +35,7 @@ struct AutoCandidate {
 };
 
 struct AutoResult {
-  double noise_sigma = 0, mean_edge = 0;  // model units
+  NoiseLevel noise;  // what the estimate compared against (only sigma and mean_edge when given)
   std::vector<AutoCandidate> ranked;      // best first
   std::vector<std::string> failed;        // settings whose method could not run here, with the reason
 };

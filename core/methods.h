@@ -55,6 +55,10 @@ struct MethodOption {
   std::vector<std::string> choices;  // Choice: the names, default_value is the index
   std::string help;                  // one line, says the unit and the default
   std::string alias;                 // a second spelling on the command line ("neighborhood")
+  // The same quantity in the other unit ("sigma-c" and "sigma-c-edges"):
+  // setting this option unsets that one, so a length given one way replaces
+  // the same length given the other way.
+  std::string replaces;
 
   bool valid(double v) const;
   std::string range_text() const;  // "> 0", "in [1, 16]", "one of area, unit-sum", "0 or 1"
@@ -73,6 +77,7 @@ class MethodSettings {
   double get(std::string_view key) const;
   bool is_set(std::string_view key) const;  // not NaN
   // Throws InvalidArgument naming the key for a value out of its range.
+  // Unsets the option it replaces (MethodOption::replaces).
   void set(std::string_view key, double value);
   void unset(std::string_view key);
   // The value as written on a command line: %.17g, a choice's name, 0/1.

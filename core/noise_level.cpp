@@ -2,6 +2,7 @@
 
 #include "errors.h"
 #include "parallel.h"
+#include "smoothing/common.h"
 
 #include <Eigen/Dense>
 
@@ -46,46 +47,51 @@ double median(std::vector<double>& v) {
   return 0.5 * (lo + hi);
 }
 
-// Least-squares height field over the PCA plane of `pts`: terms = 6 (quadric)
-// or 3 (plane). Residuals along the plane's normal go to `res`. False when the
-// points do not determine the fit (too few, collinear, rank-deficient).
-// Unit normal of the least-squares plane through `pts` (the least spread
-// direction of their covariance); false when they span no plane.
-bool pca_normal(std::span<const Vec3> pts, Vec3& normal) {
+// The PCA frame of `pts`: centroid, and axes by ascending spread (col 0 is the
+// least-squares plane's normal). False when they span no plane.
+struct PcaFrame {
+  Eigen::Vector3d centre;
+  Eigen::Matrix3d axes;
+  Eigen::Vector3d spread;  // eigenvalues of the covariance, ascending
+};
+bool pca_frame(std::span<const Vec3> pts, PcaFrame& f) {
   if (pts.size() < 3) return false;
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  for (const Vec3& p : pts) c += Eigen::Vector3d(p[0], p[1], p[2]);
-  c /= static_cast<double>(pts.size());
+  f.centre = Eigen::Vector3d::Zero();
+  for (const Vec3& p : pts) f.centre += Eigen::Vector3d(p[0], p[1], p[2]);
+  f.centre /= static_cast<double>(pts.size());
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
   for (const Vec3& p : pts) {
-    const Eigen::Vector3d d = Eigen::Vector3d(p[0], p[1], p[2]) - c;
+    const Eigen::Vector3d d = Eigen::Vector3d(p[0], p[1], p[2]) - f.centre;
     cov += d * d.transpose();
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
   if (eig.info() != Eigen::Success || !(eig.eigenvalues()(1) > 0)) return false;
-  const Eigen::Vector3d n = eig.eigenvectors().col(0);
-  normal = Vec3(n(0), n(1), n(2));
+  f.axes = eig.eigenvectors();
+  f.spread = eig.eigenvalues();
   return true;
 }
 
+// Unit normal of the least-squares plane through `pts`; false when they span
+// no plane.
+bool pca_normal(std::span<const Vec3> pts, Vec3& normal) {
+  PcaFrame f;
+  if (!pca_frame(pts, f)) return false;
+  normal = Vec3(f.axes(0, 0), f.axes(1, 0), f.axes(2, 0));
+  return true;
+}
+
+// Least-squares height field over the PCA plane of `pts`: terms = 6 (quadric)
+// or 3 (plane). Residuals along the plane's normal go to `res`. False when the
+// points do not determine the fit (too few, collinear, rank-deficient).
 bool fit_height_field(std::span<const Vec3> pts, int terms, std::vector<double>& res) {
   const std::size_t k = pts.size();
   if (k < static_cast<std::size_t>(terms) + 1) return false;
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  for (const Vec3& p : pts) c += Eigen::Vector3d(p[0], p[1], p[2]);
-  c /= static_cast<double>(k);
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const Vec3& p : pts) {
-    const Eigen::Vector3d d = Eigen::Vector3d(p[0], p[1], p[2]) - c;
-    cov += d * d.transpose();
-  }
-  // Eigenvalues ascending: the least spread direction is the plane's normal.
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-  if (eig.info() != Eigen::Success || !(eig.eigenvalues()(1) > 0)) return false;
-  const Eigen::Vector3d n = eig.eigenvectors().col(0), u = eig.eigenvectors().col(2), w = eig.eigenvectors().col(1);
+  PcaFrame f;
+  if (!pca_frame(pts, f)) return false;
+  const Eigen::Vector3d c = f.centre, n = f.axes.col(0), u = f.axes.col(2), w = f.axes.col(1);
   // Tangent coordinates scaled to about 1 keep the columns comparable (the
   // quadric's columns would otherwise be radius^2 against 1).
-  const double s = 1.0 / std::sqrt(eig.eigenvalues()(2));
+  const double s = 1.0 / std::sqrt(f.spread(2));
   Eigen::MatrixXd a(static_cast<Eigen::Index>(k), terms);
   Eigen::VectorXd z(static_cast<Eigen::Index>(k));
   for (std::size_t i = 0; i < k; ++i) {
@@ -109,26 +115,6 @@ struct Patch {
   int dof = 0;  // 0: no fit
 };
 
-// Compressed vertex adjacency by mesh index, read by every thread.
-struct Adjacency {
-  std::vector<int> off, nbr;
-};
-
-Adjacency adjacency(const Mesh& mesh) {
-  Adjacency g;
-  g.off.assign(mesh.n_vertices() + 1, 0);
-  for (auto v : mesh.vertices()) {
-    int d = 0;
-    for (auto w : mesh.vv_range(v)) d += w.is_valid();
-    g.off[v.idx() + 1] = g.off[v.idx()] + d;
-  }
-  g.nbr.reserve(static_cast<std::size_t>(g.off.back()));
-  for (auto v : mesh.vertices())
-    for (auto w : mesh.vv_range(v))
-      if (w.is_valid()) g.nbr.push_back(w.idx());
-  return g;
-}
-
 // Per-thread scratch: marks by search id, so no clearing between patches.
 struct alignas(64) Scratch {
   std::vector<std::uint32_t> mark;
@@ -145,7 +131,7 @@ struct alignas(64) Scratch {
 // inside a ball of kBallFactor * radius.
 constexpr double kBallFactor = 1.5;
 
-Patch fit_patch(const Mesh& mesh, const Adjacency& g, int centre, double radius, Scratch& s) {
+Patch fit_patch(const Mesh& mesh, const detail::Adjacency& g, int centre, double radius, Scratch& s) {
   const Vec3 c = mesh.point(Mesh::VertexHandle(centre));
   const double b2 = kBallFactor * kBallFactor * radius * radius;
   const std::uint32_t id = ++s.id;  // 2^32 patches per thread: no wrap in practice
@@ -155,8 +141,8 @@ Patch fit_patch(const Mesh& mesh, const Adjacency& g, int centre, double radius,
   for (std::size_t qi = 0; qi < s.queue.size(); ++qi) {
     const int v = s.queue[qi];
     s.pts.push_back(mesh.point(Mesh::VertexHandle(v)) - c);
-    for (int k = g.off[static_cast<std::size_t>(v)]; k < g.off[static_cast<std::size_t>(v) + 1]; ++k) {
-      const int q = g.nbr[static_cast<std::size_t>(k)];
+    for (int k = g.vv_off[static_cast<std::size_t>(v)]; k < g.vv_off[static_cast<std::size_t>(v) + 1]; ++k) {
+      const int q = g.vv[static_cast<std::size_t>(k)];
       if (s.mark[static_cast<std::size_t>(q)] == id) continue;
       s.mark[static_cast<std::size_t>(q)] = id;
       if ((mesh.point(Mesh::VertexHandle(q)) - c).sqrnorm() < b2) s.queue.push_back(q);
@@ -225,7 +211,7 @@ NoiseLevel estimate_noise_level(const Mesh& mesh, const NoiseLevelParams& params
   for (std::size_t j = 0; j < count; ++j) centres[j] = candidates[(2 * j + 1) * n / (2 * count)];
   out.patches = count;
 
-  const Adjacency g = adjacency(mesh);
+  const detail::Adjacency g = detail::build_adjacency(mesh);
   const double radius = params.patch_radius_edges * out.mean_edge;
   const int threads = detail::resolve_threads(params.threads);
   std::vector<Scratch> scratch(static_cast<std::size_t>(threads));
@@ -243,6 +229,15 @@ NoiseLevel estimate_noise_level(const Mesh& mesh, const NoiseLevelParams& params
   out.sigma = std::sqrt(s2);
   out.sigma_edges = out.sigma / out.mean_edge;
   return out;
+}
+
+std::optional<NoiseLevel> measured_noise_level(const Mesh& mesh, const NoiseLevelParams& params) {
+  try {
+    NoiseLevel nl = estimate_noise_level(mesh, params);
+    if (nl.sigma >= 0) return nl;  // not NaN: some patch could be fitted
+  } catch (const InvalidMesh&) {
+  }
+  return std::nullopt;
 }
 
 PickNoiseLevel pick_noise_level(const Mesh& mesh, const EstimatedParams& pick) {

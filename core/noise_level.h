@@ -1,5 +1,6 @@
 // How much noise a mesh carries, measured on the mesh alone (no reference
-// mesh): issue 24, item 2.
+// mesh): what a user with one scan needs to set sigma_s, and what the
+// reference-free estimate (reference_free.h) compares against.
 //
 // Model. Each vertex is a point of a smooth surface moved along the surface
 // normal by independent zero-mean noise of one standard deviation sigma over
@@ -54,6 +55,7 @@
 #include "mesh.h"
 
 #include <cstddef>
+#include <optional>
 
 namespace bmd {
 
@@ -89,6 +91,10 @@ struct NoiseLevel {
 // mesh without faces or without an edge of non-zero length, InvalidArgument
 // for parameters out of range.
 NoiseLevel estimate_noise_level(const Mesh& mesh, const NoiseLevelParams& params = {});
+// The same where no level is an answer, not an error (what the reports, the
+// sweep and the viewer show): nullopt for a mesh without faces or edge
+// lengths, and when no patch could be fitted.
+std::optional<NoiseLevel> measured_noise_level(const Mesh& mesh, const NoiseLevelParams& params = {});
 
 struct PickNoiseLevel {
   double sigma = 0;    // model units: robust standard deviation of the residuals (see pick_noise_level)

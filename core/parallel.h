@@ -25,10 +25,11 @@ inline constexpr std::size_t kParallelChunk = 1024;
 // Runs body(begin, end, worker) over [0, n) in chunks on `threads` threads. The
 // calling thread works too and is the only one that calls `progress`. Which
 // thread computes a vertex never changes its value, so results are identical
-// for any thread count.
+// for any thread count. `chunk` 1 hands out whole work items (settings of a
+// search, each a run of steps) one at a time.
 template <class Body>
-bool parallel_chunks(std::size_t n, int threads, const ProgressFn& progress, Body body) {
-  constexpr std::size_t chunk = kParallelChunk;
+bool parallel_chunks(std::size_t n, int threads, const ProgressFn& progress, Body body,
+                     std::size_t chunk = kParallelChunk) {
   std::atomic<std::size_t> next{0}, done{0};
   std::atomic<bool> cancel{false};
   auto work = [&](int worker, bool report) {

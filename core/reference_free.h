@@ -35,6 +35,7 @@
 
 #include "mesh.h"
 
+#include <cstddef>
 #include <memory>
 #include <vector>
 
@@ -57,6 +58,7 @@ class ReferenceFreeEstimator {
   ReferenceFreeEstimator(ReferenceFreeEstimator&&) noexcept;
   ReferenceFreeEstimator& operator=(ReferenceFreeEstimator&&) noexcept;
   double sigma() const;
+  std::size_t vertices() const;  // of the input: evaluate() takes meshes of this count
   ReferenceFreeEstimate evaluate(const Mesh& current) const;
 
  private:

@@ -190,7 +190,7 @@ Subcommand add_denoise(CLI::App& app) {
             a.method = methods->settings();
             bool iterations_given = its->count() > 0;
             if (a.automatic) {
-              if (iterations_given || a.estimate_at || a.estimate_at_point || a.method.name() != "bilateral" ||
+              if (iterations_given || a.estimate_at || a.estimate_at_point ||
                   !(a.method == MethodSettings(method("bilateral"))))
                 throw InvalidArgument("--auto chooses the method, its options and --iterations: give none of them");
               check_output(a.out, a.overwrite);

@@ -6,7 +6,6 @@
 #include "core/topology.h"
 #include "core/volume.h"
 
-#include <cmath>
 #include <iostream>
 
 namespace bmd::cli {
@@ -35,12 +34,8 @@ int run_info(const std::string& in) {
   std::cout << "\n";
   // The noise level from the mesh alone (noise_level.h): a scan's sigma_s.
   if (s.faces > 0 && s.mean_edge > 0) {
-    const NoiseLevel nl = estimate_noise_level(m);
-    if (std::isfinite(nl.sigma))
-      std::cout << "noise level: " << fmt(nl.sigma) << " (" << fmt(nl.sigma_edges, 4) << " mean edges, from "
-                << nl.patches_used << " of " << nl.patches << " patches)\n";
-    else
-      std::cout << "noise level: not measured (no patch of 10 vertices or more)\n";
+    const auto nl = measured_noise_level(m);
+    std::cout << (nl ? noise_level_line(*nl) : "noise level: not measured (no patch of 10 vertices or more)") << "\n";
   }
   for (const auto& n : rep.notes) std::cout << "note: " << n << "\n";
   return 0;

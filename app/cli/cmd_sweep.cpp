@@ -138,12 +138,10 @@ int run_sweep(SweepArgs a) {
   check_method_edge_units(a.in, edge, in_edges, a.method + " (bmd sweep)");
   auto evaluator = load_reference(a.reference, mesh, a.threads);
   double noise_sigma = 0;  // the estimate's noise level, from the mesh alone
-  try {
-    noise_sigma = estimate_noise_level(mesh).sigma;
-  } catch (const InvalidMesh&) {
+  if (const auto nl = measured_noise_level(mesh)) {
+    noise_sigma = nl->sigma;
+    std::cout << noise_level_line(*nl) << "\n";
   }
-  if (noise_sigma > 0)
-    std::cout << "noise level: " << fmt(noise_sigma) << " (" << fmt(noise_sigma / edge, 4) << " mean edges)\n";
 
   // Settings in parallel, each on one thread: every setting's numbers are its
   // own, so the table is the same for any --threads.

@@ -227,4 +227,9 @@ void check_method_edge_units(const std::string& path, double edge, bool used, co
                       " measures its lengths in mean edges");
 }
 
+std::string noise_level_line(const NoiseLevel& l) {
+  return "noise level: " + fmt(l.sigma) + " (" + fmt(l.sigma_edges, 4) + " mean edges, from " +
+         std::to_string(l.patches_used) + " of " + std::to_string(l.patches) + " patches)";
+}
+
 }  // namespace bmd::cli

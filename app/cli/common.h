@@ -5,6 +5,7 @@
 #include "core/closest_point.h"
 #include "core/estimate.h"
 #include "core/io.h"
+#include "core/noise_level.h"
 
 #include "number_checks.h"
 
@@ -120,6 +121,10 @@ PointPick estimate_at_point(const std::string& path, const Mesh& mesh, const Vec
 // The point in model units with 17 digits (so it can be given again exactly),
 // its face, weights, nearest vertex and distance from the query.
 std::string describe(const PointPick& pick, const ModelScale& scale);
+
+// "noise level: S (E mean edges, from U of N patches)": what info, denoise
+// --report, sweep and --auto print.
+std::string noise_level_line(const NoiseLevel& level);
 
 // --threads as the filter should take it: above the machine's hardware
 // threads it is capped, with a note on stderr.

@@ -76,18 +76,20 @@ LoopOutcome run_evaluated(Mesh& mesh, const StepFn& step, const LoopOptions& o,
   // A stop rule goes back to an earlier iteration: the one before, or the
   // lowest estimate or probe so far, which may lie several steps back.
   std::vector<Vec3> previous;
-  std::vector<std::pair<int, std::vector<Vec3>>> kept;  // (iteration, positions)
-  auto keep_if_lowest = [&](auto value) {
-    const auto& rs = out.records;
-    bool lowest = std::isfinite(value(rs.back()));
-    for (std::size_t k = 0; k + 1 < rs.size() && lowest; ++k) lowest = !(value(rs[k]) <= value(rs.back()));
-    if (lowest) kept.push_back({rs.back().iteration, positions(mesh)});
+  // The positions at the lowest value so far of a watched metric.
+  struct Lowest {
+    double value = std::numeric_limits<double>::infinity();
+    int iteration = -1;
+    std::vector<Vec3> positions;
+    void see(double v, int it, const Mesh& m) {
+      if (v < value) value = v, iteration = it, positions = bmd::positions(m);
+    }
   };
+  Lowest lowest_estimate, lowest_probe;
   auto keep_lowest = [&] {
-    if (o.stop.estimate_patience > 0) keep_if_lowest([](const IterationRecord& r) { return r.estimate; });
-    if (o.stop.probe_relative_change > 0) keep_if_lowest([](const IterationRecord& r) { return r.probe_sigma; });
-    // Only the newest of each kind matters; at most a few stay.
-    if (kept.size() > 4) kept.erase(kept.begin(), kept.end() - 4);
+    const IterationRecord& r = out.records.back();
+    if (o.stop.estimate_patience > 0) lowest_estimate.see(r.estimate, r.iteration, mesh);
+    if (o.stop.probe_relative_change > 0) lowest_probe.see(r.probe_sigma, r.iteration, mesh);
   };
   keep_lowest();
   for (int i = 1; i <= o.iterations; ++i) {
@@ -100,8 +102,8 @@ LoopOutcome run_evaluated(Mesh& mesh, const StepFn& step, const LoopOptions& o,
     if (auto why = should_stop(o.stop, out.records)) {
       if (why->keep_iteration == i - 1) set_positions(mesh, previous);
       else if (why->keep_iteration != i)
-        for (const auto& [it, p] : kept)
-          if (it == why->keep_iteration) set_positions(mesh, p);
+        for (const Lowest* l : {&lowest_estimate, &lowest_probe})
+          if (l->iteration == why->keep_iteration) set_positions(mesh, l->positions);
       out.stopped = why;
       break;
     }
@@ -122,15 +124,11 @@ int run_denoise_evaluated(Mesh& mesh, const StepFn& step, int iterations, const 
     throw InvalidArgument("--stop-when theta needs --reference with the same connectivity");
   o.probe = probe;
   // The noise level for the estimate, from the mesh alone (noise_level.h).
-  try {
-    NoiseLevelParams np;
-    np.threads = threads;
-    const NoiseLevel nl = estimate_noise_level(mesh, np);
-    o.noise_sigma = nl.sigma;
-    std::cout << "noise level: " << fmt(nl.sigma) << " (" << fmt(nl.sigma_edges, 4) << " mean edges, from "
-              << nl.patches_used << " of " << nl.patches << " patches)\n";
-  } catch (const InvalidMesh&) {
-    o.noise_sigma = 0;  // no estimate on a mesh without faces
+  NoiseLevelParams np;
+  np.threads = threads;
+  if (const auto nl = measured_noise_level(mesh, np)) {
+    o.noise_sigma = nl->sigma;
+    std::cout << noise_level_line(*nl) << "\n";
   }
   if (o.stop.estimate_patience > 0 && !(o.noise_sigma > 0))
     throw InvalidArgument("--stop-when estimate: the mesh shows no noise to estimate against");

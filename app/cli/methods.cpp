@@ -80,8 +80,7 @@ MethodOptions::MethodOptions(CLI::App* cmd, Values values, std::vector<std::stri
       d.values = std::make_shared<std::vector<std::string>>();
       if (std::find(skip.begin(), skip.end(), o.key) == skip.end()) {
         const std::string flags = "--" + o.key + (o.alias.empty() ? "" : ",--" + o.alias);
-        d.flag = o.type == OptionType::Flag && values == Values::One;
-        if (d.flag) {
+        if (o.type == OptionType::Flag && values == Values::One) {
           d.option = cmd->add_flag_callback(flags, [v = d.values] { v->assign(1, "1"); }, o.help);
         } else if (values == Values::One) {
           auto v = d.values;

@@ -61,7 +61,6 @@ class MethodOptions {
     CLI::Option* option = nullptr;
     std::vector<std::string> methods;
     std::shared_ptr<std::vector<std::string>> values;  // as given
-    bool flag = false;
   };
   std::shared_ptr<std::string> name_;
   std::vector<Declared> declared_;

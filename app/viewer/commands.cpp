@@ -136,7 +136,6 @@ std::shared_ptr<const JudgeContext> Viewer::judge_context() const {
   ctx->finder = s_.judge.finder;
   ctx->volume0 = s_.doc.volume0();
   ctx->estimator = s_.judge.estimator;
-  ctx->estimator_vertices = s_.doc.original().n_vertices();
   if (s_.pick.centre && s_.pick.radius > 0 && !s_.pick.dragging) {
     ProbePoint pp;
     pp.face = s_.pick.centre->face;  // -1 for --pick VERTEX: then the vertex
@@ -233,14 +232,10 @@ void Viewer::apply_load(LoadResult&& r) {
   // The reference-free estimate keeps the input's positions, normals and
   // 1-ring (~80 bytes per vertex): on by default up to 2M vertices.
   s_.judge.estimator.reset();
-  s_.judge.noise_sigma = 0;
   if (s_.doc.original().n_vertices() <= 2000000 && s_.doc.original().n_faces() > 0) {
-    try {
-      s_.judge.noise_sigma = estimate_noise_level(s_.doc.original()).sigma;
-      if (s_.judge.noise_sigma > 0)
-        s_.judge.estimator = std::make_shared<const ReferenceFreeEstimator>(s_.doc.original(), s_.judge.noise_sigma);
-    } catch (const Error&) {
-      s_.judge.estimator.reset();  // no noise level on this mesh: no estimate
+    // No noise level on this mesh (none measurable): no estimate.
+    if (const auto nl = measured_noise_level(s_.doc.original()); nl && nl->sigma > 0) {
+      s_.judge.estimator = std::make_shared<const ReferenceFreeEstimator>(s_.doc.original(), nl->sigma);
     }
   }
   s_.load_frame = s_.frame;
@@ -481,7 +476,7 @@ void Viewer::request_quit() {
 bool Viewer::save_mesh_to(const std::string& path, bool overwrite) {
   try {
     // The file says how it was made: the iteration and the command that
-    // reproduces it (issue 13, item 15).
+    // reproduces it, so a saved result can be made again.
     std::vector<std::string> comment = {"made by bmd-studio " BMD_VERSION,
                                         "input: " + s_.doc.path().filename().string(),
                                         std::string("pane ") + (s_.doc.active() == Slot::Before ? "A" : "B") +

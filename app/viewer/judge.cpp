@@ -28,7 +28,7 @@ Judgement judge(const Mesh& mesh, const JudgeContext& ctx, int iteration, double
   }
   if (std::isnan(r.volume_ratio) && ctx.volume0 != 0) r.volume_ratio = signed_volume(mesh).volume / ctx.volume0;
   if (ctx.probe) r.probe_sigma = probe_sigma(mesh, *ctx.probe);
-  if (ctx.estimator && mesh.n_vertices() == ctx.estimator_vertices) r.estimate = ctx.estimator->evaluate(mesh).estimate;
+  if (ctx.estimator && mesh.n_vertices() == ctx.estimator->vertices()) r.estimate = ctx.estimator->evaluate(mesh).estimate;
   if (ctx.self_intersections) {
     std::vector<std::pair<int, int>> pairs;
     if (ctx.finder) {

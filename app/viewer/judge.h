@@ -1,4 +1,4 @@
-// Judging a pane's result while it is chosen (issue 14): against a reference
+// Judging a pane's result while it is chosen: against a reference
 // mesh when one is loaded (core/evaluate.h), and without one by the noise
 // probe (the pick's sigma_s measured again, core/probe.h), the
 // self-intersection count (core/self_intersections.h) and the volume. GL-free;
@@ -36,7 +36,6 @@ struct JudgeContext {
   double volume0 = 0;  // of the mesh as loaded: the volume ratio without a reference
   // The reference-free estimate against the mesh as loaded (null: off).
   std::shared_ptr<const ReferenceFreeEstimator> estimator;
-  std::size_t estimator_vertices = 0;  // the connectivity it was made for
 };
 
 struct Judgement {

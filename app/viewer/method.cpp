@@ -65,18 +65,7 @@ void apply_method_options(MethodParams& m, const std::string& options, double me
   // Lengths in mean edges become model units of the mesh as loaded, which
   // the pick and the panel work in.
   MethodSettings s = m.settings();
-  std::size_t pos = 0;
-  while (pos <= options.size()) {
-    std::size_t end = options.find(',', pos);
-    if (end == std::string::npos) end = options.size();
-    const std::string item = options.substr(pos, end - pos);
-    pos = end + 1;
-    // A length given one way replaces the same length given the other way.
-    const std::string k = item.substr(0, item.find('='));
-    const std::string twin = k.ends_with("-edges") ? k.substr(0, k.size() - 6) : k + "-edges";
-    if (s.has(k) && s.has(twin)) s.unset(twin);
-    apply_options(s, item);
-  }
+  apply_options(s, options);
   m.bilateral = bilateral_params(s, mean_edge > 0 ? mean_edge : 1.0);
 }
 

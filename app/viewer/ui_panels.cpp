@@ -460,7 +460,7 @@ void Viewer::ui_iterations_section() {
   }
 }
 
-// Issue 14: the numbers and curves that say whether a choice is good.
+// The numbers and curves that say whether a choice is good.
 void Viewer::ui_judge_tab() {
   const bool busy = s_.work.job != nullptr;
   ImGui::TextUnformatted("reference:");
@@ -521,7 +521,7 @@ void Viewer::ui_judge_tab() {
   row("probe σs", cur ? cur->probe_sigma : nan, "%.4g");
   row("probe σs / edge", cur ? cur->probe_sigma / e : nan, "%.3f e");
   row("self-intersections", cur && cur->self_intersections >= 0 ? double(cur->self_intersections) : nan, "%.0f");
-  row("noise level", s_.judge.noise_sigma > 0 ? s_.judge.noise_sigma / e : nan, "%.3f e");
+  row("noise level", s_.judge.estimator ? s_.judge.estimator->sigma() / e : nan, "%.3f e");
   row("estimate (no reference)", cur ? cur->estimate / e : nan, "%.4f e");
 
   // Curves over the iterations judged so far, the best θ marked.

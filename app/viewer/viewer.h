@@ -164,7 +164,7 @@ struct ScriptState {
   bool overlay_pending = false;  // bench: the curvature colours arrived; report their frame
 };
 
-// Judging results (issue 14): the reference, what is measured after each
+// Judging results: the reference, what is measured after each
 // step, and when Play / Run stop by themselves.
 struct JudgeState {
   std::shared_ptr<const Evaluator> evaluator;  // null: no reference loaded
@@ -182,8 +182,9 @@ struct JudgeState {
   // `estimate_patience` steps; on by default, so Play stops by itself.
   bool stop_on_estimate = true;
   int estimate_patience = 2;
-  std::shared_ptr<const ReferenceFreeEstimator> estimator;  // of the mesh as loaded; null above kEstimatorVertices
-  double noise_sigma = 0;                                    // its noise level, model units
+  // Of the mesh as loaded, against its noise level (estimator->sigma()); null
+  // above 2M vertices or when the mesh shows no noise level.
+  std::shared_ptr<const ReferenceFreeEstimator> estimator;
   std::uint64_t evaluating_hash = 0;  // positions an Evaluate job judges
   bool reference_dialog = false;  // the Open dialog is choosing a reference
 };

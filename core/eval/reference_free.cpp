@@ -4,6 +4,7 @@
 
 #include "core/bilateral.h"
 #include "core/errors.h"
+#include "core/smoothing/common.h"
 
 #include <algorithm>
 #include <cmath>
@@ -13,8 +14,8 @@ namespace bmd {
 struct ReferenceFreeEstimator::Impl {
   double sigma = 0;
   std::vector<Vec3> x0, n0;
-  std::vector<int> ring_off, ring;  // 1-ring in mesh order
-  std::vector<char> used;           // on a face, with a normal and neighbours
+  detail::Adjacency adj;  // the 1-ring in mesh order
+  std::vector<char> used;  // on a face, with a normal and neighbours
 };
 
 ReferenceFreeEstimator::ReferenceFreeEstimator(const Mesh& input, double sigma) : impl_(std::make_unique<Impl>()) {
@@ -24,15 +25,12 @@ ReferenceFreeEstimator::ReferenceFreeEstimator(const Mesh& input, double sigma) 
   m.sigma = sigma;
   m.x0 = positions(input);
   m.n0 = filter_normals(input, 1, NormalWeighting::Area, 1);
+  m.adj = detail::build_adjacency(input);
   const std::size_t n = input.n_vertices();
-  m.ring_off.assign(1, 0);
   m.used.assign(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
-    const auto vh = Mesh::VertexHandle(int(i));
-    for (auto vv : input.vv_range(vh)) m.ring.push_back(vv.idx());
-    m.ring_off.push_back(int(m.ring.size()));
     const Vec3& nn = m.n0[i];
-    m.used[i] = m.ring_off[i + 1] > m.ring_off[i] && (nn[0] != 0 || nn[1] != 0 || nn[2] != 0);
+    m.used[i] = m.adj.vv_off[i + 1] > m.adj.vv_off[i] && (nn[0] != 0 || nn[1] != 0 || nn[2] != 0);
   }
 }
 
@@ -41,6 +39,8 @@ ReferenceFreeEstimator::ReferenceFreeEstimator(ReferenceFreeEstimator&&) noexcep
 ReferenceFreeEstimator& ReferenceFreeEstimator::operator=(ReferenceFreeEstimator&&) noexcept = default;
 
 double ReferenceFreeEstimator::sigma() const { return impl_->sigma; }
+
+std::size_t ReferenceFreeEstimator::vertices() const { return impl_->x0.size(); }
 
 ReferenceFreeEstimate ReferenceFreeEstimator::evaluate(const Mesh& current) const {
   const Impl& m = *impl_;
@@ -63,11 +63,13 @@ ReferenceFreeEstimate ReferenceFreeEstimator::evaluate(const Mesh& current) cons
     if (!m.used[i]) continue;
     double s = 0;
     int deg = 0;
-    for (int k = m.ring_off[i]; k < m.ring_off[i + 1]; ++k)
-      if (m.used[std::size_t(m.ring[std::size_t(k)])]) {
-        s += d[std::size_t(m.ring[std::size_t(k)])];
+    for (int k = m.adj.vv_off[i]; k < m.adj.vv_off[i + 1]; ++k) {
+      const auto j = std::size_t(m.adj.vv[std::size_t(k)]);
+      if (m.used[j]) {
+        s += d[j];
         ++deg;
       }
+    }
     if (deg == 0) continue;
     const double avg = s / deg;
     dd += d[i] * d[i];

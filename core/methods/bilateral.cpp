@@ -60,7 +60,11 @@ class BilateralStepper final : public MethodStepper {
     BilateralParams p = params_;
     p.threads = threads;
     const BilateralStats s = filter_->step(mesh, p, progress, more);
-    MethodStepStats out = common_stats(s);
+    MethodStepStats out;
+    out.vertices_moved = s.vertices_moved;
+    out.vertices_fixed = s.vertices_fixed;
+    out.max_displacement = s.max_displacement;
+    out.mean_displacement = s.mean_displacement;
     out.mean_neighbours = s.mean_neighbours;
     out.volume_before = s.volume_before;
     out.volume_after = s.volume_after;
@@ -76,18 +80,21 @@ class BilateralStepper final : public MethodStepper {
   BilateralParams params_;
 };
 
+// A length in model units and the same in mean edges never both hold a
+// value (MethodOption::replaces); what is left to check is adaptive mode.
 void check(const MethodSettings& s) {
-  auto both = [&](const char* a, const char* b) {
-    if (s.is_set(a) && s.is_set(b)) throw InvalidArgument(std::string("--") + a + " excludes --" + b);
-  };
-  both("sigma-c", "sigma-c-edges");
-  both("sigma-s", "sigma-s-edges");
-  both("rho", "rho-edges");
   if (s.get("adaptive") != 0)
     for (const char* k : {"sigma-c", "sigma-c-edges", "sigma-s", "sigma-s-edges", "rho", "rho-edges"})
       if (s.is_set(k)) throw InvalidArgument(std::string("--adaptive excludes --") + k);
   if (s.get("adaptive") == 0 && s.get("adaptive-sigma-s") != 0)
     throw InvalidArgument("--adaptive-sigma-s needs --adaptive");
+}
+
+// Whether the settings need the mesh's mean edge: a default sigma, or a
+// length given in mean edges (adaptive mode measures its own).
+bool needs_mean_edge(const MethodSettings& s) {
+  return s.get("adaptive") == 0 &&
+         (!s.is_set("sigma-c") || !s.is_set("sigma-s") || s.is_set("rho-edges"));
 }
 
 }  // namespace
@@ -117,6 +124,10 @@ MethodInfo bilateral_method() {
              "computes it"),
   };
   m.options[8].alias = "neighborhood";
+  for (auto [a, b] : {std::pair{0, 1}, std::pair{2, 3}, std::pair{4, 5}}) {
+    m.options[std::size_t(a)].replaces = m.options[std::size_t(b)].key;
+    m.options[std::size_t(b)].replaces = m.options[std::size_t(a)].key;
+  }
   m.check = check;
   // The paper's scales: a closeness of 1 to 1.5 edges, a similarity at the
   // noise level and somewhat above it.
@@ -142,13 +153,12 @@ MethodInfo bilateral_method() {
     auto filter = shared.bilateral        ? shared.bilateral
                   : shared.topology       ? std::make_shared<BilateralFilter>(shared.topology)
                                           : std::make_shared<BilateralFilter>(mesh);
-    const bool edges = !(s.is_set("sigma-c") && s.is_set("sigma-s")) || s.get("adaptive") != 0;
+    // The mean edge is measured only when needed: it is a pass over every
+    // edge, and the viewer makes a stepper whenever the settings change.
     return std::make_unique<BilateralStepper>(std::move(filter),
-                                              bilateral_params(s, edges ? mean_edge_length(mesh) : 1.0));
+                                              bilateral_params(s, needs_mean_edge(s) ? mean_edge_length(mesh) : 1.0));
   };
-  m.uses_mean_edges = [](const MethodSettings& s) {
-    return !(s.is_set("sigma-c") && s.is_set("sigma-s")) && s.get("adaptive") == 0;
-  };
+  m.uses_mean_edges = needs_mean_edge;
   return m;
 }
 

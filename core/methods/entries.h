@@ -5,6 +5,8 @@
 
 #include <cstdio>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace bmd::methods_detail {
 
@@ -22,52 +24,64 @@ inline std::string g(double v, int digits = 6) {
   return buf;
 }
 
-// The common stats of the comparison methods (smoothing.h's SmoothingStats).
-template <class Stats>
-MethodStepStats common_stats(const Stats& s) {
-  MethodStepStats out;
-  out.vertices_moved = s.vertices_moved;
-  out.vertices_fixed = s.vertices_fixed;
-  out.max_displacement = s.max_displacement;
-  out.mean_displacement = s.mean_displacement;
-  return out;
-}
+// A stepper over one of smoothing.h's classes: the class keeps what repeated
+// steps reuse, the parameters are fixed, and `finish` (may be null) adds the
+// method's own figures to the common stats.
+template <class Filter, class Params>
+class SmoothingStepper final : public MethodStepper {
+ public:
+  using Stats = decltype(std::declval<Filter&>().step(std::declval<Mesh&>(), std::declval<const Params&>(),
+                                                      std::declval<const ProgressFn&>()));
+  using Finish = void (*)(const Stats&, MethodStepStats&);
+  SmoothingStepper(const Mesh& mesh, Params params, Finish finish = nullptr)
+      : filter_(mesh), params_(params), finish_(finish) {}
+  MethodStepStats step(Mesh& mesh, const ProgressFn& progress, bool, int threads) override {
+    Params p = params_;
+    p.threads = threads;
+    const Stats s = filter_.step(mesh, p, progress);
+    MethodStepStats out;
+    out.vertices_moved = s.vertices_moved;
+    out.vertices_fixed = s.vertices_fixed;
+    out.max_displacement = s.max_displacement;
+    out.mean_displacement = s.mean_displacement;
+    if (finish_) finish_(s, out);
+    return out;
+  }
 
-// An option of type Real, > 0 unless told otherwise.
-inline MethodOption real(std::string key, OptionUnit unit, double def, std::string help) {
+ private:
+  Filter filter_;
+  Params params_;
+  Finish finish_;
+};
+
+// Options by kind: a Real is > 0 unless its bounds are changed; a Count is
+// in [1, max]; flags and choices default to 0 (off, the first choice).
+inline MethodOption option(std::string key, OptionType type, double def, std::string help) {
   MethodOption o;
   o.key = std::move(key);
-  o.unit = unit;
+  o.type = type;
   o.default_value = def;
   o.help = std::move(help);
+  return o;
+}
+inline MethodOption real(std::string key, OptionUnit unit, double def, std::string help) {
+  MethodOption o = option(std::move(key), OptionType::Real, def, std::move(help));
+  o.unit = unit;
   return o;
 }
 inline MethodOption count(std::string key, double def, double max, std::string help) {
-  MethodOption o;
-  o.key = std::move(key);
-  o.type = OptionType::Count;
-  o.default_value = def;
+  MethodOption o = option(std::move(key), OptionType::Count, def, std::move(help));
   o.min = 1;
   o.min_closed = true;
   o.max = max;
-  o.help = std::move(help);
   return o;
 }
 inline MethodOption flag(std::string key, std::string help) {
-  MethodOption o;
-  o.key = std::move(key);
-  o.type = OptionType::Flag;
-  o.default_value = 0;
-  o.help = std::move(help);
-  return o;
+  return option(std::move(key), OptionType::Flag, 0, std::move(help));
 }
 inline MethodOption choice(std::string key, std::vector<std::string> choices, std::string help) {
-  MethodOption o;
-  o.key = std::move(key);
-  o.type = OptionType::Choice;
-  o.default_value = 0;
+  MethodOption o = option(std::move(key), OptionType::Choice, 0, std::move(help));
   o.choices = std::move(choices);
-  o.help = std::move(help);
   return o;
 }
 

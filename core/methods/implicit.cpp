@@ -21,27 +21,14 @@ ImplicitFairingParams params_of(const MethodSettings& s) {
   return p;
 }
 
-class ImplicitStepper final : public MethodStepper {
- public:
-  ImplicitStepper(const Mesh& mesh, ImplicitFairingParams p) : fairing_(mesh), params_(p) {}
-  MethodStepStats step(Mesh& mesh, const ProgressFn& progress, bool, int threads) override {
-    ImplicitFairingParams p = params_;
-    p.threads = threads;
-    const ImplicitFairingStats s = fairing_.step(mesh, p, progress);
-    MethodStepStats out = common_stats(s);
-    out.volume_before = s.volume_before;
-    out.volume_after = s.volume_after;
-    out.volume_scale = s.volume_scale;
-    out.detail = ", residual " + g(s.residual, 3) +
-                 (s.solver_iterations ? ", cg iterations " + std::to_string(s.solver_iterations) : "") +
-                 ", volume scale " + g(s.volume_scale);
-    return out;
-  }
-
- private:
-  ImplicitFairing fairing_;
-  ImplicitFairingParams params_;
-};
+void finish(const ImplicitFairingStats& s, MethodStepStats& out) {
+  out.volume_before = s.volume_before;
+  out.volume_after = s.volume_after;
+  out.volume_scale = s.volume_scale;
+  out.detail = ", residual " + g(s.residual, 3) +
+               (s.solver_iterations ? ", cg iterations " + std::to_string(s.solver_iterations) : "") +
+               ", volume scale " + g(s.volume_scale);
+}
 
 }  // namespace
 
@@ -78,7 +65,7 @@ MethodInfo implicit_method() {
   m.make = [check = m.check](const Mesh& mesh, const MethodSettings& s,
                              const StepperShared&) -> std::unique_ptr<MethodStepper> {
     check(s);
-    return std::make_unique<ImplicitStepper>(mesh, params_of(s));
+    return std::make_unique<SmoothingStepper<ImplicitFairing, ImplicitFairingParams>>(mesh, params_of(s), finish);
   };
   m.uses_mean_edges = [](const MethodSettings& s) { return s.get("operator") == 0; };
   m.search_grid = [](const MethodInfo& info, double) {

@@ -15,22 +15,7 @@ JonesParams params_of(const MethodSettings& s) {
   return p;
 }
 
-class JonesStepper final : public MethodStepper {
- public:
-  JonesStepper(const Mesh& mesh, JonesParams p) : filter_(mesh), params_(p) {}
-  MethodStepStats step(Mesh& mesh, const ProgressFn& progress, bool, int threads) override {
-    JonesParams p = params_;
-    p.threads = threads;
-    const JonesStats s = filter_.step(mesh, p, progress);
-    MethodStepStats out = common_stats(s);
-    out.detail = ", mean triangles " + g(s.mean_triangles, 4);
-    return out;
-  }
-
- private:
-  JonesFilter filter_;
-  JonesParams params_;
-};
+void finish(const JonesStats& s, MethodStepStats& out) { out.detail = ", mean triangles " + g(s.mean_triangles, 4); }
 
 }  // namespace
 
@@ -62,7 +47,7 @@ MethodInfo jones_method() {
            g(p.sigma_f_edges) + " and " + g(p.sigma_g_edges) + " mean edges; mean edge " + g(edge) + ")";
   };
   m.make = [](const Mesh& mesh, const MethodSettings& s, const StepperShared&) -> std::unique_ptr<MethodStepper> {
-    return std::make_unique<JonesStepper>(mesh, params_of(s));
+    return std::make_unique<SmoothingStepper<JonesFilter, JonesParams>>(mesh, params_of(s), finish);
   };
   m.uses_mean_edges = [](const MethodSettings&) { return true; };
   return m;

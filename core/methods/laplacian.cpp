@@ -9,21 +9,6 @@
 namespace bmd::methods_detail {
 namespace {
 
-template <class Params>
-class UmbrellaStepper final : public MethodStepper {
- public:
-  UmbrellaStepper(const Mesh& mesh, Params p) : smoother_(mesh), params_(p) {}
-  MethodStepStats step(Mesh& mesh, const ProgressFn& progress, bool, int threads) override {
-    Params p = params_;
-    p.threads = threads;
-    return common_stats(smoother_.step(mesh, p, progress));
-  }
-
- private:
-  LaplacianSmoother smoother_;
-  Params params_;
-};
-
 MethodOption lambda_option() {
   MethodOption o = real("lambda", OptionUnit::None, 0.5, "Step of the umbrella operator, in (0, 1] (default 0.5)");
   o.max = 1;
@@ -51,7 +36,7 @@ MethodInfo laplacian_method() {
   m.make = [](const Mesh& mesh, const MethodSettings& s, const StepperShared&) -> std::unique_ptr<MethodStepper> {
     LaplacianParams p;
     p.lambda = s.get("lambda");
-    return std::make_unique<UmbrellaStepper<LaplacianParams>>(mesh, p);
+    return std::make_unique<SmoothingStepper<LaplacianSmoother, LaplacianParams>>(mesh, p);
   };
   m.uses_mean_edges = [](const MethodSettings&) { return false; };
   m.search_grid = [](const MethodInfo& info, double) { return std::vector<MethodSettings>{MethodSettings(info)}; };
@@ -82,7 +67,7 @@ MethodInfo taubin_method() {
   m.make = [check = m.check](const Mesh& mesh, const MethodSettings& s,
                              const StepperShared&) -> std::unique_ptr<MethodStepper> {
     check(s);
-    return std::make_unique<UmbrellaStepper<TaubinParams>>(mesh, taubin_params(s));
+    return std::make_unique<SmoothingStepper<LaplacianSmoother, TaubinParams>>(mesh, taubin_params(s));
   };
   m.uses_mean_edges = [](const MethodSettings&) { return false; };
   m.search_grid = [](const MethodInfo& info, double) { return std::vector<MethodSettings>{MethodSettings(info)}; };

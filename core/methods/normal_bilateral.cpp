@@ -17,22 +17,9 @@ NormalBilateralParams params_of(const MethodSettings& s) {
   return p;
 }
 
-class NormalStepper final : public MethodStepper {
- public:
-  NormalStepper(const Mesh& mesh, NormalBilateralParams p) : filter_(mesh), params_(p) {}
-  MethodStepStats step(Mesh& mesh, const ProgressFn& progress, bool, int threads) override {
-    NormalBilateralParams p = params_;
-    p.threads = threads;
-    const NormalBilateralStats s = filter_.step(mesh, p, progress);
-    MethodStepStats out = common_stats(s);
-    out.detail = ", sigma_c " + g(s.sigma_c) + ", mean normal change " + g(s.mean_normal_change_deg, 4) + " deg";
-    return out;
-  }
-
- private:
-  NormalBilateralFilter filter_;
-  NormalBilateralParams params_;
-};
+void finish(const NormalBilateralStats& s, MethodStepStats& out) {
+  out.detail = ", sigma_c " + g(s.sigma_c) + ", mean normal change " + g(s.mean_normal_change_deg, 4) + " deg";
+}
 
 }  // namespace
 
@@ -73,7 +60,7 @@ MethodInfo normal_bilateral_method() {
            " vertex_iterations=" + std::to_string(p.vertex_iterations) + " (boundary fixed)";
   };
   m.make = [](const Mesh& mesh, const MethodSettings& s, const StepperShared&) -> std::unique_ptr<MethodStepper> {
-    return std::make_unique<NormalStepper>(mesh, params_of(s));
+    return std::make_unique<SmoothingStepper<NormalBilateralFilter, NormalBilateralParams>>(mesh, params_of(s), finish);
   };
   m.uses_mean_edges = [](const MethodSettings& s) { return s.is_set("sigma-c-edges"); };
   return m;

@@ -5,25 +5,10 @@
 #include "core/methods/entries.h"
 
 #include <cmath>
-#include <cstdio>
 
 namespace bmd {
 
-namespace {
-
-std::string num(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
-std::string short_num(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-
-}  // namespace
+using methods_detail::g;
 
 bool MethodOption::valid(double v) const {
   if (std::isnan(v)) return false;
@@ -48,8 +33,8 @@ std::string MethodOption::range_text() const {
     }
     case OptionType::Count:
     case OptionType::Real:
-      if (std::isinf(max)) return (min_closed ? ">= " : "> ") + short_num(min);
-      return std::string("in ") + (min_closed ? "[" : "(") + short_num(min) + ", " + short_num(max) + "]";
+      if (std::isinf(max)) return (min_closed ? ">= " : "> ") + g(min);
+      return std::string("in ") + (min_closed ? "[" : "(") + g(min) + ", " + g(max) + "]";
   }
   return "";
 }
@@ -93,8 +78,9 @@ void MethodSettings::set(std::string_view key, double value) {
   const MethodOption& o = option(key, &i);
   if (!o.valid(value))
     throw InvalidArgument("'" + o.key + "' must be " + o.range_text() + " (got " +
-                          (o.type == OptionType::Choice || std::isnan(value) ? num(value) : short_num(value)) + ")");
+                          (o.type == OptionType::Choice || std::isnan(value) ? g(value, 17) : g(value)) + ")");
   values_[i] = value;
+  if (!o.replaces.empty()) unset(o.replaces);
 }
 
 void MethodSettings::unset(std::string_view key) {
@@ -110,7 +96,7 @@ std::string MethodSettings::text(std::string_view key) const {
   if (std::isnan(v)) return "";
   if (o.type == OptionType::Choice) return o.choices[std::size_t(v)];
   if (o.type == OptionType::Count || o.type == OptionType::Flag) return std::to_string(static_cast<long long>(v));
-  return num(v);
+  return g(v, 17);
 }
 
 void MethodSettings::set_text(std::string_view key, std::string_view text) {

@@ -1,6 +1,7 @@
 // The method registry (core/methods.h): every method's defaults are valid,
 // every option round-trips through the option string, and every stepper
 // steps on 1 and 2 threads alike.
+#include "core/bilateral.h"
 #include "core/errors.h"
 #include "core/methods.h"
 #include "core/mesh.h"
@@ -143,4 +144,26 @@ TEST(Methods, TheMethodsStepperEqualsItsOneCallFunction) {
   taubin_denoise(b, {}, 10);
   EXPECT_EQ(positions_hash(a), positions_hash(b));
   EXPECT_NE(positions_hash(a), positions_hash(noisy));
+}
+
+// A radius in mean edges beside sigmas in model units is still measured
+// against the mesh's mean edge; and a length set one way unsets the other.
+TEST(Methods, BilateralRhoInMeanEdgesBesideModelUnitSigmas) {
+  const Mesh noisy = test::noisy(test::icosphere(3), 0.2);
+  const double e = mean_edge_length(noisy);
+  const auto& m = method("bilateral");
+  MethodSettings s(m);
+  apply_options(s, "sigma-c=" + std::to_string(e) + ",sigma-s=" + std::to_string(0.3 * e) + ",rho-edges=1.5");
+  EXPECT_TRUE(m.uses_mean_edges(s));
+  Mesh a = noisy, b = noisy;
+  m.make(a, s, {})->step(a, {}, false, 1);
+  BilateralParams p;
+  p.sigma_c = s.get("sigma-c");
+  p.sigma_s = s.get("sigma-s");
+  p.rho = 1.5 * e;
+  BilateralFilter(b).step(b, p);
+  EXPECT_EQ(positions_hash(a), positions_hash(b));
+  apply_options(s, "rho=0.5");
+  EXPECT_FALSE(s.is_set("rho-edges"));
+  EXPECT_FALSE(m.uses_mean_edges(s));
 }

@@ -57,29 +57,23 @@ Minima minima(const Mesh& clean, double sigma_edges, std::uint64_t seed, double 
   return out;
 }
 
+// Over seeds and two noise levels, the estimate's minimum is within one
+// iteration of the true error's (and the true error has one past the input).
+void expect_minimum_near_truth(const Mesh& clean) {
+  for (std::uint64_t seed : {1, 2, 3})
+    for (double sigma : {0.15, 0.3}) {
+      const Minima m = minima(clean, sigma, seed, 1.5 * sigma);
+      EXPECT_GT(m.truth, 0) << seed << " " << sigma;
+      EXPECT_LE(std::abs(m.truth - m.estimate), 1) << "seed " << seed << " sigma " << sigma << ": truth " << m.truth
+                                                   << ", estimate " << m.estimate;
+    }
+}
+
 }  // namespace
 
-TEST(ReferenceFree, MinimumWithinOneIterationOfTheTrueErrorsOnASphere) {
-  const Mesh sphere = test::icosphere(4);
-  for (std::uint64_t seed : {1, 2, 3})
-    for (double sigma : {0.15, 0.3}) {
-      const Minima m = minima(sphere, sigma, seed, 1.5 * sigma);
-      EXPECT_GT(m.truth, 0) << seed << " " << sigma;
-      EXPECT_LE(std::abs(m.truth - m.estimate), 1) << "seed " << seed << " sigma " << sigma << ": truth " << m.truth
-                                                   << ", estimate " << m.estimate;
-    }
-}
+TEST(ReferenceFree, MinimumWithinOneIterationOfTheTrueErrorsOnASphere) { expect_minimum_near_truth(test::icosphere(4)); }
 
-TEST(ReferenceFree, MinimumWithinOneIterationOfTheTrueErrorsOnACube) {
-  const Mesh cube = test::cube(24);
-  for (std::uint64_t seed : {1, 2, 3})
-    for (double sigma : {0.15, 0.3}) {
-      const Minima m = minima(cube, sigma, seed, 1.5 * sigma);
-      EXPECT_GT(m.truth, 0) << seed << " " << sigma;
-      EXPECT_LE(std::abs(m.truth - m.estimate), 1) << "seed " << seed << " sigma " << sigma << ": truth " << m.truth
-                                                   << ", estimate " << m.estimate;
-    }
-}
+TEST(ReferenceFree, MinimumWithinOneIterationOfTheTrueErrorsOnACube) { expect_minimum_near_truth(test::cube(24)); }
 
 TEST(ReferenceFree, TheInputScoresItsNoiseLevelAndAPerfectResultNearZero) {
   const Mesh clean = test::icosphere(4);
