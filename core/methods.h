@@ -31,6 +31,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace bmd {
@@ -170,6 +171,11 @@ void apply_options(MethodSettings& settings, std::string_view options);
 // The options that differ from their defaults, as such a string (the
 // inverse of apply_options: applying it to the defaults gives `settings`).
 std::string options_string(const MethodSettings& settings);
+// Every combination of these options' values, the first option slowest,
+// the other options at their defaults (none: the defaults alone): what a
+// method's search_grid returns.
+std::vector<MethodSettings> settings_grid(const MethodInfo& method,
+                                          const std::vector<std::pair<std::string, std::vector<double>>>& axes);
 // The same as command-line words: " --method taubin --lambda 0.6" (flags
 // bare, values as text()); `with_method` adds --method.
 std::string command_options(const MethodSettings& settings, bool with_method = true);

@@ -132,15 +132,7 @@ MethodInfo bilateral_method() {
   // The paper's scales: a closeness of 1 to 1.5 edges, a similarity at the
   // noise level and somewhat above it.
   m.search_grid = [](const MethodInfo& info, double noise) {
-    std::vector<MethodSettings> grid;
-    for (double c : {1.0, 1.5})
-      for (double k : {1.0, 1.5}) {
-        MethodSettings s(info);
-        s.set("sigma-c-edges", c);
-        s.set("sigma-s-edges", k * noise);
-        grid.push_back(s);
-      }
-    return grid;
+    return settings_grid(info, {{"sigma-c-edges", {1.0, 1.5}}, {"sigma-s-edges", {noise, 1.5 * noise}}});
   };
   m.describe = [](const MethodSettings& s, double edge) {
     const BilateralParams p = bilateral_params(s, edge);

@@ -68,15 +68,7 @@ MethodInfo implicit_method() {
     return std::make_unique<SmoothingStepper<ImplicitFairing, ImplicitFairingParams>>(mesh, params_of(s), finish);
   };
   m.uses_mean_edges = [](const MethodSettings& s) { return s.get("operator") == 0; };
-  m.search_grid = [](const MethodInfo& info, double) {
-    std::vector<MethodSettings> grid;
-    for (double dt : {1.0, 5.0}) {
-      MethodSettings s(info);
-      s.set("dt", dt);
-      grid.push_back(s);
-    }
-    return grid;
-  };
+  m.search_grid = [](const MethodInfo& info, double) { return settings_grid(info, {{"dt", {1.0, 5.0}}}); };
   m.search_iterations = 4;
   return m;
 }

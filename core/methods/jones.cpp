@@ -31,15 +31,7 @@ MethodInfo jones_method() {
   };
   m.pick_radius_option = "sigma-f-edges";
   m.check = [](const MethodSettings&) {};
-  m.search_grid = [](const MethodInfo& info, double) {
-    std::vector<MethodSettings> grid;
-    for (double f : {1.0, 2.0}) {
-      MethodSettings s(info);
-      s.set("sigma-f-edges", f);
-      grid.push_back(s);
-    }
-    return grid;
-  };
+  m.search_grid = [](const MethodInfo& info, double) { return settings_grid(info, {{"sigma-f-edges", {1.0, 2.0}}}); };
   m.search_iterations = 3;
   m.describe = [](const MethodSettings& s, double edge) {
     const JonesParams p = params_of(s);

@@ -39,7 +39,7 @@ MethodInfo laplacian_method() {
     return std::make_unique<SmoothingStepper<LaplacianSmoother, LaplacianParams>>(mesh, p);
   };
   m.uses_mean_edges = [](const MethodSettings&) { return false; };
-  m.search_grid = [](const MethodInfo& info, double) { return std::vector<MethodSettings>{MethodSettings(info)}; };
+  m.search_grid = [](const MethodInfo& info, double) { return settings_grid(info, {}); };
   return m;
 }
 
@@ -70,7 +70,7 @@ MethodInfo taubin_method() {
     return std::make_unique<SmoothingStepper<LaplacianSmoother, TaubinParams>>(mesh, taubin_params(s));
   };
   m.uses_mean_edges = [](const MethodSettings&) { return false; };
-  m.search_grid = [](const MethodInfo& info, double) { return std::vector<MethodSettings>{MethodSettings(info)}; };
+  m.search_grid = [](const MethodInfo& info, double) { return settings_grid(info, {}); };
   m.search_iterations = 20;
   return m;
 }

@@ -42,15 +42,7 @@ MethodInfo normal_bilateral_method() {
   // Zheng et al.'s range of sigma_s, with few and many normal iterations
   // (scans want few, CAD parts many); one step is a whole scheme.
   m.search_grid = [](const MethodInfo& info, double) {
-    std::vector<MethodSettings> grid;
-    for (double sn : {0.35, 0.5})
-      for (double ni : {5.0, 20.0}) {
-        MethodSettings s(info);
-        s.set("sigma-normal", sn);
-        s.set("normal-iterations", ni);
-        grid.push_back(s);
-      }
-    return grid;
+    return settings_grid(info, {{"sigma-normal", {0.35, 0.5}}, {"normal-iterations", {5, 20}}});
   };
   m.search_iterations = 8;
   m.describe = [](const MethodSettings& s, double) {

@@ -203,6 +203,21 @@ std::string options_string(const MethodSettings& s) {
   return out;
 }
 
+std::vector<MethodSettings> settings_grid(const MethodInfo& method,
+                                          const std::vector<std::pair<std::string, std::vector<double>>>& axes) {
+  std::vector<MethodSettings> out{MethodSettings(method)};
+  for (const auto& [key, values] : axes) {
+    std::vector<MethodSettings> next;
+    for (const MethodSettings& s : out)
+      for (double v : values) {
+        next.push_back(s);
+        next.back().set(key, v);
+      }
+    out = std::move(next);
+  }
+  return out;
+}
+
 std::string command_options(const MethodSettings& s, bool with_method) {
   std::string out;
   if (!s.method()) return out;

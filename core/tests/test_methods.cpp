@@ -167,3 +167,18 @@ TEST(Methods, BilateralRhoInMeanEdgesBesideModelUnitSigmas) {
   EXPECT_FALSE(s.is_set("rho-edges"));
   EXPECT_FALSE(m.uses_mean_edges(s));
 }
+
+// A search grid is every combination, the first option slowest, the rest at
+// their defaults.
+TEST(Methods, SettingsGridIsTheProductInOrder) {
+  const auto& m = method("normal-bilateral");
+  const auto grid = settings_grid(m, {{"sigma-normal", {0.3, 0.5}}, {"normal-iterations", {5, 20, 40}}});
+  ASSERT_EQ(grid.size(), 6u);
+  EXPECT_EQ(options_string(grid[0]), "sigma-normal=0.29999999999999999,normal-iterations=5");
+  EXPECT_EQ(grid[2].get("normal-iterations"), 40);
+  EXPECT_EQ(grid[3].get("sigma-normal"), 0.5);
+  EXPECT_EQ(grid[5].get("vertex-iterations"), 10);  // untouched: its default
+  ASSERT_EQ(settings_grid(m, {}).size(), 1u);
+  EXPECT_TRUE(settings_grid(m, {})[0] == MethodSettings(m));
+  for (const auto& info : methods()) EXPECT_FALSE(info.search_grid(info, 0.2).empty()) << info.name;
+}
