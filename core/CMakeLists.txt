@@ -71,6 +71,7 @@ add_library(bmd_core STATIC
   topology.cpp
   atomic_file.cpp
   io/dispatch.cpp
+  io/keep_obj.cpp
   io/mesh_build.cpp
   io/mesh_build_direct.cpp
   io/read_file.cpp
@@ -78,6 +79,8 @@ add_library(bmd_core STATIC
   io/read_off.cpp
   io/read_ply.cpp
   io/read_stl.cpp
+  io/weld.cpp
+  io/write_carried.cpp
   io/write_obj.cpp
   io/write_off.cpp
   io/write_ply.cpp
@@ -140,7 +143,7 @@ endif()
 # Installed: the static library, the public headers (not parallel.h, which is
 # internal), and a CMake package: find_package(bmd CONFIG) -> bmd::core.
 set(BMD_PUBLIC_HEADERS
-  errors.h progress.h mesh.h topology.h io.h atomic_file.h bilateral.h smoothing.h volume.h curvature.h estimate.h closest_point.h
+  errors.h progress.h mesh.h topology.h io.h attributes.h atomic_file.h bilateral.h smoothing.h volume.h curvature.h estimate.h closest_point.h
   noise.h noise_level.h metrics.h evaluate.h self_intersections.h probe.h iteration_record.h stop_rule.h tile.h methods.h reference_free.h auto_choose.h sure.h)
 install(TARGETS bmd_core bmd_core_exact bmd_openmesh bmd_tinyobjloader bmd_embree bmd_cgal bmd_tbb EXPORT bmdTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)

@@ -1,6 +1,7 @@
 // Reading and writing meshes: OBJ, PLY (ASCII / binary, with `tristrips`), OFF, STL.
 #pragma once
 
+#include "attributes.h"
 #include "mesh.h"
 #include "progress.h"
 
@@ -15,6 +16,10 @@ namespace bmd {
 
 struct LoadOptions {
   ProgressFn progress;  // called now and then with 0..1
+  // Receives what the file carries besides positions and faces (see
+  // attributes.h), for passing to SaveOptions::attributes. The mesh is the
+  // same with or without it.
+  FileAttributes* attributes = nullptr;
 };
 
 // What loading had to do to the data to make a half-edge mesh of it. Nothing is
@@ -56,12 +61,30 @@ struct SaveOptions {
   // nothing in it can start a line of data. Readers skip these as they skip
   // every comment. Empty: the files are as without this field.
   std::vector<std::string> comment;
+  // The loaded file's attributes (LoadOptions::attributes), for a mesh with
+  // the vertices they describe (the loaded mesh after any number of steps).
+  // The file is then written as it came, with the mesh's positions:
+  //  - vertex i of the file is vertex i of the output; a vertex welded or
+  //    split for the filter gets the mean position of its mesh vertices;
+  //  - in the same format, every other line, property, face list, group,
+  //    material and comment is kept (bmd's comment lines added); vertex
+  //    normals (OBJ `vn`, PLY nx ny nz, NOFF) are recomputed from the new
+  //    positions, area-weighted, per `vn` index as the faces share them;
+  //  - in another format, the faces (polygons kept) and vertex colours are
+  //    written where the format holds them, and SaveReport::notes says
+  //    what was not (conversion_loss).
+  // Null: the mesh alone, as triangles.
+  const FileAttributes* attributes = nullptr;
+};
+
+struct SaveReport {
+  std::vector<std::string> notes;  // what the target format could not hold, one line
 };
 
 // Writes through an AtomicFile (atomic_file.h), so a failed save leaves no
 // partial file and the old file intact. Format from the extension.
 // OBJ/PLY/OFF keep every double exactly; STL stores float32 by definition.
-void save_mesh(const Mesh& mesh, const std::filesystem::path& path, const SaveOptions& options = {});
+SaveReport save_mesh(const Mesh& mesh, const std::filesystem::path& path, const SaveOptions& options = {});
 
 // Lower-case extension without dot ("obj"), or throws IoError for unknown ones.
 std::string mesh_format_of(const std::filesystem::path& path);

@@ -26,10 +26,11 @@ io::Soup read_soup(const fs::path& path, const std::string& fmt, const std::stri
 // The soup, then the mesh, with the file's bytes released in between: the
 // build is where a load peaks, and the bytes are no longer read by then.
 Mesh build_from_soup(const fs::path& path, const std::string& fmt, std::string& data, LoadReport& rep,
-                     io::Progress& progress) {
+                     io::Progress& progress, FileAttributes* attrs) {
   io::Soup s = read_soup(path, fmt, data, rep, progress);
   std::string().swap(data);
-  return io::build_mesh(path, std::move(s), rep, progress);
+  if (fmt != "stl") io::weld_exact(s, rep);  // the STL reader welds on its own
+  return io::build_mesh(path, std::move(s), rep, progress, attrs);
 }
 
 // Text encodings, alike in every format: UTF-16 is refused by name and a
@@ -59,11 +60,11 @@ void check_encoding(const fs::path& path, const std::string& fmt, std::string& d
 }
 
 Mesh load_data(const fs::path& path, const std::string& fmt, std::string data, LoadReport& rep,
-               io::Progress& progress) {
+               io::Progress& progress, FileAttributes* attrs) {
   check_encoding(path, fmt, data);
   // One expression, so the mesh is built in place (no Mesh copy or move).
-  Mesh m = fmt == "obj" ? io::load_obj(path, data, rep, progress)
-                        : build_from_soup(path, fmt, data, rep, progress);
+  Mesh m = fmt == "obj" ? io::load_obj(path, data, rep, progress, attrs)
+                        : build_from_soup(path, fmt, data, rep, progress, attrs);
   // Notes quote the file (a PLY header line): printable, as messages are.
   for (auto& n : rep.notes) n = printable(n);
   progress.report(1.0);
@@ -87,7 +88,7 @@ Mesh load_mesh(const fs::path& path, LoadReport* report, const LoadOptions& opti
   rep = LoadReport{};
   io::Progress progress(options);
   progress.report(0);
-  return load_data(path, fmt, io::read_whole_file(path), rep, progress);
+  return load_data(path, fmt, io::read_whole_file(path), rep, progress, options.attributes);
 }
 
 Mesh load_mesh_from_memory(std::string_view bytes, std::string_view format, const fs::path& name_for_errors,
@@ -101,7 +102,7 @@ Mesh load_mesh_from_memory(std::string_view bytes, std::string_view format, cons
   io::Progress progress(options);
   progress.report(0);
   if (bytes.empty()) throw IoError(name_for_errors, "file is empty");
-  return load_data(name_for_errors, fmt, std::string(bytes), rep, progress);
+  return load_data(name_for_errors, fmt, std::string(bytes), rep, progress, options.attributes);
 }
 
 namespace io {
@@ -115,6 +116,7 @@ Soup load_soup(const fs::path& path, LoadReport& rep, const LoadOptions& options
   check_encoding(path, fmt, data);
   Soup s = fmt == "obj" ? read_obj(path, data, rep, progress) : read_soup(path, fmt, data, rep, progress);
   std::string().swap(data);
+  if (fmt != "stl") weld_exact(s, rep);
   check_buildable(path, s);
   for (auto& n : rep.notes) n = printable(n);
   progress.report(1.0);
@@ -123,9 +125,12 @@ Soup load_soup(const fs::path& path, LoadReport& rep, const LoadOptions& options
 
 }  // namespace io
 
-void save_mesh(const Mesh& mesh, const fs::path& path, const SaveOptions& options) {
+SaveReport save_mesh(const Mesh& mesh, const fs::path& path, const SaveOptions& options) {
   mesh_format_of(path);  // an unknown extension first, as before any other check
+  if (options.attributes && !options.attributes->empty())
+    return io::save_with_attributes(mesh, *options.attributes, path, options);
   io::save_soup(io::soup_of(mesh, path), path, options);  // soup_of validates before anything touches the disk
+  return {};
 }
 
 }  // namespace bmd

@@ -67,18 +67,25 @@ void check_buildable(const std::filesystem::path& path, const Soup& s) {
     throw IoError(path, "mesh too large (more than " + std::to_string(INT_MAX) + " vertices)");
 }
 
-Mesh build_mesh(const std::filesystem::path& path, Soup&& s, LoadReport& rep, Progress& progress) {
+Mesh build_mesh(const std::filesystem::path& path, Soup&& s, LoadReport& rep, Progress& progress,
+                FileAttributes* attrs) {
   check_buildable(path, s);
   progress.report(0.8);
+  s.attrs.file_vertices = s.vertices.size();
   Mesh m;
+  std::vector<int> copy_of;
   if (build_connectivity_direct(s, m, progress))
     finish(m, rep);
   else
-    build_face_by_face(s, m, rep, progress);
+    build_face_by_face(s, m, rep, progress, &copy_of);
+  if (attrs) {
+    *attrs = std::move(s.attrs);
+    attrs->copy_of = std::move(copy_of);
+  }
   return m;
 }
 
-void build_face_by_face(const Soup& s, Mesh& m, LoadReport& rep, Progress& progress) {
+void build_face_by_face(const Soup& s, Mesh& m, LoadReport& rep, Progress& progress, std::vector<int>* copy_of) {
   m.clear();
   m.reserve(s.vertices.size(), s.triangles.size() * 3 / 2 + 3, s.triangles.size());
   for (const auto& p : s.vertices) m.add_vertex(p);
@@ -94,6 +101,7 @@ void build_face_by_face(const Soup& s, Mesh& m, LoadReport& rep, Progress& progr
     for (int i = 0; i < 3; ++i) {
       const Vec3 p = m.point(v[i]);  // a copy: add_vertex may reallocate the points
       c[i] = m.add_vertex(p);
+      if (copy_of) copy_of->push_back(v[i].idx());
     }
     m.add_face(c[0], c[1], c[2]);
     ++rep.faces_on_split_vertices;

@@ -2,6 +2,7 @@
 // writer consumes, and its conversion to and from a half-edge Mesh.
 #pragma once
 
+#include "core/attributes.h"
 #include "core/io.h"
 #include "core/io/load_progress.h"
 #include "core/mesh.h"
@@ -13,25 +14,54 @@
 
 namespace bmd::io {
 
-// Positions in file order and triangles as indices into them.
+// Positions in file order and triangles as indices into them, plus what
+// else the file carries (the readers fill `attrs`; soup_of leaves it empty).
 struct Soup {
   std::vector<Vec3> vertices;
   std::vector<std::array<int, 3>> triangles;
+  FileAttributes attrs;
 };
 
-// Appends polygon c[0..n) as a fan of triangles around c[0].
+// Appends polygon c[0..n) as a fan of triangles around c[0]. The file's
+// faces are recorded in attrs.arity / corners from the first polygon on
+// (the triangles before it are copied in then): a triangle mesh pays nothing.
 inline void fan(Soup& s, const int* c, std::size_t n, LoadReport& rep) {
-  if (n > 3) ++rep.polygons_triangulated;
+  auto& a = s.attrs;
+  if (n > 3) {
+    ++rep.polygons_triangulated;
+    if (a.arity.empty() && !s.triangles.empty()) {
+      a.arity.assign(s.triangles.size(), 3);
+      a.corners.reserve(3 * s.triangles.size() + n);
+      for (const auto& t : s.triangles) a.corners.insert(a.corners.end(), t.begin(), t.end());
+    }
+  }
+  if (n > 3 || !a.arity.empty()) {
+    a.arity.push_back(static_cast<std::uint32_t>(n));
+    a.corners.insert(a.corners.end(), c, c + n);
+  }
   for (std::size_t i = 1; i + 1 < n; ++i) s.triangles.push_back({c[0], c[i], c[i + 1]});
 }
 
+// Welds vertices at exactly the same position (+0 and -0 alike) for the
+// filter: every triangle corner is moved to the first vertex at its
+// position, the others stay as unreferenced vertices so that indices keep
+// their meaning, and s.attrs records the weld (weld_to, and the faces as
+// stored in arity / corners). Nothing changes when no position repeats, or
+// when the welded mesh would not be manifold (builds_directly false: a
+// connected mesh whose vertices coincide is left as it is, with a note).
+// bmd's STL reader welds on its own; this is for the indexed formats.
+// Returns the number of vertices welded to an earlier one, and notes it in `rep`.
+std::size_t weld_exact(Soup& s, LoadReport& rep);
+
 // Soup -> Mesh, dropping nothing: a face OpenMesh cannot add as it stands
 // (non-manifold edge or vertex, repeated corner) is added on fresh copies of
-// its corners, appended after the file's vertices; `rep` counts them.
+// its corners, appended after the file's vertices; `rep` counts them, and
+// `attrs` (when given) receives the soup's attrs with copy_of filled in.
 // IoError (naming `path`) for a soup without vertices or too large for int
 // indices. Reports progress 0.8..1. Consumes the soup: its positions become
 // the mesh's.
-Mesh build_mesh(const std::filesystem::path& path, Soup&& s, LoadReport& rep, Progress& progress);
+Mesh build_mesh(const std::filesystem::path& path, Soup&& s, LoadReport& rep, Progress& progress,
+                FileAttributes* attrs = nullptr);
 
 // The two ways build_mesh builds: the direct one computes, in parallel, the
 // connectivity that adding the faces one by one with add_face would leave
@@ -43,7 +73,8 @@ Mesh build_mesh(const std::filesystem::path& path, Soup&& s, LoadReport& rep, Pr
 // direct build succeeds the soup's positions have moved into the mesh
 // (s.vertices is left empty); when it fails `s` is as it was.
 bool build_connectivity_direct(Soup& s, Mesh& m, Progress& progress);
-void build_face_by_face(const Soup& s, Mesh& m, LoadReport& rep, Progress& progress);
+void build_face_by_face(const Soup& s, Mesh& m, LoadReport& rep, Progress& progress,
+                        std::vector<int>* copy_of = nullptr);
 
 // The direct build's verdict without the mesh, for those who need only the
 // arrays (bmd tile, bmd merge): true when build_connectivity_direct would

@@ -1,7 +1,8 @@
 // OBJ reader: `v` and `f` (any arity, v, v/vt, v//vn or v/vt/vn corners,
 // also with an empty trailing field as in "1//", negative indices), lines
-// continued with a trailing backslash; lines, points and materials are noted
-// and ignored.
+// continued with a trailing backslash; everything else the file carries
+// (texture coordinates, normals, groups, materials, lines, points) is kept
+// by keep_obj.cpp for writing back.
 //
 // The scan below is the parse of record: every byte of the mesh comes from
 // it. tinyobjloader parses the same bytes again on a second thread only to
@@ -21,6 +22,7 @@
 // is a decision about a dependency the user chose, left open here.
 #include "core/io/readers.h"
 #include "core/io/text_scan.h"
+#include "core/io/verbatim.h"
 
 #include <tiny_obj_loader.h>
 
@@ -339,22 +341,26 @@ Soup soup_of_scan(ObjScan& scan, LoadReport& rep) {
     off += n;
   }
   rep.format = "obj";
+  s.attrs.format = "obj";
   rep.file_vertices = s.vertices.size();
   rep.file_faces = scan.arity.size();
-  if (scan.mtllib) rep.notes.push_back("mtllib ignored: materials are not needed for geometry");
-  if (scan.lines) rep.notes.push_back(std::to_string(scan.lines) + " line elements ignored");
-  if (scan.points) rep.notes.push_back(std::to_string(scan.points) + " point elements ignored");
+  if (scan.mtllib) rep.notes.push_back("materials kept as named (the material library is not opened)");
+  if (scan.lines) rep.notes.push_back(std::to_string(scan.lines) + " line elements kept, not filtered");
+  if (scan.points) rep.notes.push_back(std::to_string(scan.points) + " point elements kept, not filtered");
   return s;
 }
 
 }  // namespace
 
-Mesh load_obj(const fs::path& path, const std::string& data, LoadReport& rep, Progress& progress) {
+Mesh load_obj(const fs::path& path, const std::string& data, LoadReport& rep, Progress& progress,
+              FileAttributes* attrs) {
   TinyObjCheck check(data);
   ObjScan scan = scan_obj(path, data, progress);
   Soup s = soup_of_scan(scan, rep);
+  keep_obj(data, s.attrs);
+  weld_exact(s, rep);
   const std::size_t vertices = s.vertices.size();
-  Mesh m = build_mesh(path, std::move(s), rep, progress);
+  Mesh m = build_mesh(path, std::move(s), rep, progress, attrs);
   check.verify(path, vertices, scan.corners);
   return m;
 }
@@ -363,6 +369,7 @@ Soup read_obj(const fs::path& path, const std::string& data, LoadReport& rep, Pr
   TinyObjCheck check(data);
   ObjScan scan = scan_obj(path, data, progress);
   Soup s = soup_of_scan(scan, rep);
+  keep_obj(data, s.attrs);
   check.verify(path, s.vertices.size(), scan.corners);
   return s;
 }

@@ -1,11 +1,15 @@
 // OFF reader: [ST][C][N]OFF header, counts (also glued to the keyword, as in
 // "OFF8 6 12"), vertices, then faces of any arity (fanned into triangles).
 // Per-vertex normals, colours and texture coordinates and face colours are
-// skipped; lines after the declared faces are ignored with a note.
+// kept as text for writing back (OffVerbatim); lines after the declared faces
+// are ignored with a note.
 #include "core/io/readers.h"
 #include "core/io/text_scan.h"
+#include "core/io/verbatim.h"
 
+#include <algorithm>
 #include <cctype>
+#include <memory>
 #include <cmath>
 #include <vector>
 
@@ -50,6 +54,12 @@ Soup read_off(const fs::path& path, const std::string& data, LoadReport& rep, Pr
   }
   if (t.more_on_line()) t.next();  // the edge count, unused
   t.skip_line();
+  auto kept = std::make_shared<Verbatim>();
+  OffVerbatim& keep = kept->off;
+  keep.head.assign(data.data(), t.p);
+  keep.normals = prefix.find('N') != std::string::npos;
+  bool plain = prefix.empty();
+  const bool colours = prefix.find('C') != std::string::npos;
   const std::uint64_t nv = counts[0], nf = counts[1];
   // ASCII: every value takes at least 2 bytes (digit + separator), a
   // vertex 3 values, a face at least 4; the last value may lack its separator.
@@ -74,10 +84,29 @@ Soup read_off(const fs::path& path, const std::string& data, LoadReport& rep, Pr
         throw IoError(path, pre() + "coordinate is not finite (" + std::string(tok) + ")");
     }
     s.vertices.emplace_back(xyz[0], xyz[1], xyz[2]);
-    t.skip_line();  // normals, colours, texture coordinates
+    // Normals, colours, texture coordinates: kept as they stand.
+    const char* b = t.p;
+    t.skip_comment();
+    std::string_view rest(b, static_cast<std::size_t>(t.p - b));
+    if (rest.find_first_not_of(" \t\f\v") != std::string_view::npos) plain = false;
+    keep.extras.append(rest);
+    keep.extra_end.push_back(static_cast<std::uint32_t>(keep.extras.size()));
+    if (colours) {
+      // The colour follows the normal, if any: 3 or 4 values, 0..255 or 0..1.
+      float c[7] = {0, 0, 0, 0, 0, 0, 0};
+      int n = 0;
+      for_each_word(rest, [&](std::string_view w) {
+        if (n < 7) parse_float(w, c[n]);
+        ++n;
+      });
+      const int at = keep.normals ? 3 : 0;
+      for (int k = 0; k < 3; ++k) s.attrs.colors.push_back(c[at + k]);
+    }
+    if (t.p < t.end) t.newline();
     progress.parsed(data.size() - t.remaining(), data.size());
   }
   s.triangles.reserve(nf);
+  keep.tail_at = static_cast<std::size_t>(t.p - data.data());
   std::vector<int> c;
   for (std::uint64_t f = 0; f < nf; ++f) {
     std::string_view tok = t.next(&ln);
@@ -102,7 +131,12 @@ Soup read_off(const fs::path& path, const std::string& data, LoadReport& rep, Pr
       c.push_back(static_cast<int>(v));
     }
     fan(s, c.data(), c.size(), rep);
-    t.skip_line();  // optional face colour
+    if (t.more_on_line()) {
+      plain = false;  // a face colour
+      if (std::find(s.attrs.carried.begin(), s.attrs.carried.end(), "face colours") == s.attrs.carried.end())
+        s.attrs.carried.push_back("face colours");
+    }
+    t.skip_line();
     progress.parsed(data.size() - t.remaining(), data.size());
   }
   // Data past the declared counts: kept out, but not silently.
@@ -117,6 +151,18 @@ Soup read_off(const fs::path& path, const std::string& data, LoadReport& rep, Pr
                         std::to_string(nf) + (nf == 1 ? " face" : " faces") + " the header declares ignored (from line " +
                         std::to_string(first) + ")");
   rep.format = "off";
+  s.attrs.format = "off";
+  if (prefix.rfind("ST", 0) == 0) s.attrs.carried.insert(s.attrs.carried.begin(), "texture coordinates");
+  if (keep.normals) s.attrs.carried.insert(s.attrs.carried.begin(), "vertex normals");
+  if (colours) {
+    s.attrs.carried.insert(s.attrs.carried.begin(), "vertex colours");
+    if (std::any_of(s.attrs.colors.begin(), s.attrs.colors.end(), [](float x) { return x > 1; }))
+      for (float& x : s.attrs.colors) x /= 255;
+  }
+  if (!plain) {
+    keep.tail.assign(data, keep.tail_at);
+    s.attrs.verbatim = std::move(kept);
+  }
   rep.file_vertices = nv;
   rep.file_faces = nf;
   return s;

@@ -5,7 +5,9 @@
 // read one element per line, so a line with more or fewer values than the
 // header declares is named as such; data past the declared elements is
 // ignored with a note.
+#include "core/io/ply_layout.h"
 #include "core/io/readers.h"
+#include "core/io/verbatim.h"
 #include "core/io/text_scan.h"
 
 #include <algorithm>
@@ -14,6 +16,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <vector>
 
 namespace bmd::io {
@@ -21,50 +24,6 @@ namespace bmd::io {
 namespace fs = std::filesystem;
 
 namespace {
-
-enum class Scalar { I8, U8, I16, U16, I32, U32, F32, F64 };
-
-bool scalar_of(std::string_view n, Scalar& s) {
-  static const std::pair<std::string_view, Scalar> table[] = {
-      {"char", Scalar::I8},     {"int8", Scalar::I8},     {"uchar", Scalar::U8},   {"uint8", Scalar::U8},
-      {"short", Scalar::I16},   {"int16", Scalar::I16},   {"ushort", Scalar::U16}, {"uint16", Scalar::U16},
-      {"int", Scalar::I32},     {"int32", Scalar::I32},   {"uint", Scalar::U32},   {"uint32", Scalar::U32},
-      {"float", Scalar::F32},   {"float32", Scalar::F32}, {"double", Scalar::F64}, {"float64", Scalar::F64}};
-  for (auto& [name, t] : table)
-    if (n == name) {
-      s = t;
-      return true;
-    }
-  return false;
-}
-
-std::size_t scalar_size(Scalar s) {
-  switch (s) {
-    case Scalar::I8: case Scalar::U8: return 1;
-    case Scalar::I16: case Scalar::U16: return 2;
-    case Scalar::I32: case Scalar::U32: case Scalar::F32: return 4;
-    case Scalar::F64: return 8;
-  }
-  return 1;
-}
-
-struct PlyProp {
-  std::string name;
-  bool list = false;
-  Scalar count_type = Scalar::U8, type = Scalar::F32;
-};
-
-enum class Kind { Vertex, Face, Strips, Other };
-
-struct PlyElement {
-  std::string name;
-  std::uint64_t count = 0;
-  std::vector<PlyProp> props;
-  std::size_t line = 0;
-  Kind kind = Kind::Other;
-  int xyz[3] = {-1, -1, -1};  // property positions (vertex)
-  int indices = -1;           // property position of the index list (face, tristrips)
-};
 
 // EndOfLine: an ASCII element's line has no more values (but the file goes on).
 enum class ReadStatus { Ok, Eof, Bad, EndOfLine };
@@ -207,14 +166,15 @@ std::string line_count_text(std::uint64_t n, std::uint64_t declared, bool at_lea
 }
 
 std::string element_label(const PlyElement& e, std::uint64_t i) {
-  const char* n = e.kind == Kind::Vertex ? "vertex" : e.kind == Kind::Face ? "face"
-                  : e.kind == Kind::Strips ? "tristrip" : nullptr;
+  const char* n = e.kind == PlyKind::Vertex ? "vertex" : e.kind == PlyKind::Face ? "face"
+                  : e.kind == PlyKind::Strips ? "tristrip" : nullptr;
   return (n ? std::string(n) : e.name) + " " + std::to_string(i);
 }
 
 template <class R>
 void read_ply_body(const fs::path& path, const std::string& data, R& r, std::vector<PlyElement>& elements,
-                   std::uint64_t nv, Soup& s, LoadReport& rep, std::size_t& degenerate, Progress& progress) {
+                   std::uint64_t nv, Soup& s, LoadReport& rep, std::size_t& degenerate, Progress& progress,
+                   std::string* keep) {
   std::vector<std::int64_t> list;
   std::vector<int> corners;
   for (auto& e : elements) {
@@ -223,6 +183,7 @@ void read_ply_body(const fs::path& path, const std::string& data, R& r, std::vec
       progress.parsed(r.offset(data.data()), data.size());
       r.begin_element();
       double xyz[3] = {0, 0, 0};
+      float rgb[3] = {0, 0, 0};
       std::string coord_text[3];
       std::string coord_where;
       std::size_t k = 0;                  // the property being read
@@ -253,6 +214,9 @@ void read_ply_body(const fs::path& path, const std::string& data, R& r, std::vec
         length_known = true;
         if (!pr.list) {
           if ((st = r.read(pr.type, v)) != ReadStatus::Ok) fail(st, "number");
+          if (keep) put_scalar(*keep, pr.type, v);
+          for (int a = 0; a < 3; ++a)
+            if (e.rgb[a] == static_cast<int>(k)) rgb[a] = static_cast<float>(v);
           for (int a = 0; a < 3; ++a)
             if (e.xyz[a] == static_cast<int>(k)) {
               xyz[a] = v;
@@ -266,6 +230,7 @@ void read_ply_body(const fs::path& path, const std::string& data, R& r, std::vec
         double cnt = 0;
         length_known = false;
         if ((st = r.read(pr.count_type, cnt)) != ReadStatus::Ok) fail(st, "list length");
+        if (keep) put_scalar(*keep, pr.count_type, cnt);
         if (!(cnt >= 0) || cnt != std::floor(cnt) || cnt > 4294967295.0)
           throw IoError(path, r.where() + element_label(e, i) + ": bad list length '" +
                                   r.value_text(cnt) + "'");
@@ -273,7 +238,14 @@ void read_ply_body(const fs::path& path, const std::string& data, R& r, std::vec
         length_known = true;
         if (e.indices != static_cast<int>(k)) {
           const std::size_t before = r.values_on_line();
-          if ((st = r.skip(pr.type, n)) != ReadStatus::Ok) {
+          if (keep) {
+            if (!r.may_hold(pr.type, n)) fail(ReadStatus::Eof, "");
+            for (std::uint64_t j = 0; j < n; ++j) {
+              list_left = n - j;
+              if ((st = r.read(pr.type, v)) != ReadStatus::Ok) fail(st, "number");
+              put_scalar(*keep, pr.type, v);
+            }
+          } else if ((st = r.skip(pr.type, n)) != ReadStatus::Ok) {
             list_left = n - (r.values_on_line() - before);
             fail(st, "number");
           }
@@ -284,6 +256,7 @@ void read_ply_body(const fs::path& path, const std::string& data, R& r, std::vec
         for (std::uint64_t j = 0; j < n; ++j) {
           list_left = n - j;
           if ((st = r.read(pr.type, v)) != ReadStatus::Ok) fail(st, "vertex index");
+          if (keep) put_scalar(*keep, pr.type, v);
           if (v != std::floor(v) || std::fabs(v) > 9.0e15)
             throw IoError(path, r.where() + element_label(e, i) + ": bad vertex index '" + r.value_text(v) + "'");
           list.push_back(static_cast<std::int64_t>(v));
@@ -295,12 +268,18 @@ void read_ply_body(const fs::path& path, const std::string& data, R& r, std::vec
         throw IoError(path, pre() + "vertex index " + std::to_string(v) + " is out of range (the file has " +
                                 std::to_string(nv) + " vertices)");
       };
-      if (e.kind == Kind::Vertex) {
+      if (e.kind == PlyKind::Vertex) {
         for (int a = 0; a < 3; ++a)
           if (!std::isfinite(xyz[a]))
             throw IoError(path, coord_where + element_label(e, i) + ": coordinate is not finite (" + coord_text[a] + ")");
         s.vertices.emplace_back(xyz[0], xyz[1], xyz[2]);
-      } else if (e.kind == Kind::Face) {
+        if (e.rgb[0] >= 0) {
+          // Integer colours span their type's range; float ones are 0..1.
+          const Scalar t = e.props[static_cast<std::size_t>(e.rgb[0])].type;
+          const float scale = t == Scalar::U8 ? 255.f : t == Scalar::U16 ? 65535.f : 1.f;
+          for (float c : rgb) s.attrs.colors.push_back(c / scale);
+        }
+      } else if (e.kind == PlyKind::Face) {
         if (list.size() < 3)
           throw IoError(path, pre() + "has " + std::to_string(list.size()) + " corners (at least 3 needed)");
         corners.clear();
@@ -309,7 +288,7 @@ void read_ply_body(const fs::path& path, const std::string& data, R& r, std::vec
           corners.push_back(static_cast<int>(v));
         }
         fan(s, corners.data(), corners.size(), rep);
-      } else if (e.kind == Kind::Strips) {
+      } else if (e.kind == PlyKind::Strips) {
         // -1 restarts; triangle t of a strip is (a, b, c) for even t and
         // (b, a, c) for odd t; triangles with a repeated corner are the joints.
         std::size_t in_strip = 0;
@@ -346,6 +325,8 @@ Soup read_ply(const fs::path& path, const std::string& data, LoadReport& rep, Pr
     throw IoError(path, "the PLY header's lines end in CR alone (classic Mac): convert them to LF or CR LF");
   // Header: text lines up to and including "end_header".
   std::vector<PlyElement> elements;
+  std::vector<std::string> header_lines;  // kept for writing the header back
+  std::vector<std::string> comments;
   std::string format;
   std::size_t pos = 0, line = 0;
   bool ended = false;
@@ -362,6 +343,12 @@ Soup read_ply(const fs::path& path, const std::string& data, LoadReport& rep, Pr
     if (line == 1) {
       if (w.size() != 1 || w[0] != "ply") throw IoError(path, lp + "not a PLY file (first line is not 'ply')");
       continue;
+    }
+    if (!w.empty() && w[0] != "format" && w[0] != "end_header") header_lines.emplace_back(l);
+    if (!w.empty() && w[0] == "comment") {
+      std::string_view c = l.substr(l.find("comment") + 7);
+      if (!c.empty() && is_space_or_tab(c[0])) c.remove_prefix(1);
+      comments.emplace_back(c);
     }
     if (w.empty() || w[0] == "comment" || w[0] == "obj_info") continue;
     if (w[0] == "format") {
@@ -415,7 +402,7 @@ Soup read_ply(const fs::path& path, const std::string& data, LoadReport& rep, Pr
     if (e.name == "vertex") {
       if (vertex) throw IoError(path, lp + "second 'vertex' element");
       vertex = &e;
-      e.kind = Kind::Vertex;
+      e.kind = PlyKind::Vertex;
       const char* axes[3] = {"x", "y", "z"};
       for (int a = 0; a < 3; ++a) {
         for (std::size_t k = 0; k < e.props.size(); ++k)
@@ -424,7 +411,7 @@ Soup read_ply(const fs::path& path, const std::string& data, LoadReport& rep, Pr
         if (e.props[e.xyz[a]].list) throw IoError(path, lp + "vertex property '" + axes[a] + "' is a list");
       }
     } else if (e.name == "face" || e.name == "tristrips") {
-      e.kind = e.name == "face" ? Kind::Face : Kind::Strips;
+      e.kind = e.name == "face" ? PlyKind::Face : PlyKind::Strips;
       for (std::size_t k = 0; k < e.props.size(); ++k)
         if (e.props[k].list && (e.props[k].name == "vertex_indices" || e.props[k].name == "vertex_index"))
           e.indices = static_cast<int>(k);
@@ -433,6 +420,58 @@ Soup read_ply(const fs::path& path, const std::string& data, LoadReport& rep, Pr
   }
   if (!vertex) throw IoError(path, "no 'vertex' element in the PLY header");
 
+  // What the file carries beyond positions and faces, named for the notes a
+  // save into another format makes; all of it is kept for a PLY save.
+  FileAttributes attrs;
+  attrs.format = "ply";
+  attrs.comments = std::move(comments);
+  bool plain = true;  // nothing but x, y, z and one face list: no body kept
+  auto carry = [&](const std::string& what) {
+    plain = false;
+    if (std::find(attrs.carried.begin(), attrs.carried.end(), what) == attrs.carried.end())
+      attrs.carried.push_back(what);
+  };
+  auto index_of = [](const PlyElement& e, const char* name) {
+    for (std::size_t k = 0; k < e.props.size(); ++k)
+      if (!e.props[k].list && e.props[k].name == name) return static_cast<int>(k);
+    return -1;
+  };
+  for (auto& e : elements) {
+    if (e.kind == PlyKind::Vertex) {
+      const char* rgb[2][3] = {{"red", "green", "blue"}, {"diffuse_red", "diffuse_green", "diffuse_blue"}};
+      for (auto& names : rgb)
+        if (e.rgb[0] < 0 && index_of(e, names[0]) >= 0 && index_of(e, names[1]) >= 0 && index_of(e, names[2]) >= 0)
+          for (int a = 0; a < 3; ++a) e.rgb[a] = index_of(e, names[a]);
+      const char* nxyz[3] = {"nx", "ny", "nz"};
+      if (index_of(e, "nx") >= 0 && index_of(e, "ny") >= 0 && index_of(e, "nz") >= 0)
+        for (int a = 0; a < 3; ++a) e.normal[a] = index_of(e, nxyz[a]);
+      for (std::size_t k = 0; k < e.props.size(); ++k) {
+        const int ik = static_cast<int>(k);
+        const std::string& n = e.props[k].name;
+        if (ik == e.xyz[0] || ik == e.xyz[1] || ik == e.xyz[2]) continue;
+        if (ik == e.rgb[0] || ik == e.rgb[1] || ik == e.rgb[2] || n == "alpha" || n == "diffuse_alpha")
+          carry("vertex colours");
+        else if (ik == e.normal[0] || ik == e.normal[1] || ik == e.normal[2])
+          carry("vertex normals");
+        else if (n == "s" || n == "t" || n == "u" || n == "v" || n == "texture_u" || n == "texture_v")
+          carry("texture coordinates");
+        else
+          carry("PLY vertex property '" + n + "'");
+      }
+    } else if (e.kind == PlyKind::Face) {
+      for (std::size_t k = 0; k < e.props.size(); ++k)
+        if (static_cast<int>(k) != e.indices)
+          carry(e.props[k].name == "texcoord" ? "texture coordinates" : "PLY face property '" + e.props[k].name + "'");
+    } else if (e.kind == PlyKind::Strips) {
+      plain = false;  // written back as strips; as triangles elsewhere
+    } else {
+      carry("PLY element '" + e.name + "'");
+    }
+  }
+  if (vertex->rgb[0] >= 0) attrs.colors.reserve(3 * vertex->count);
+  auto kept = std::make_shared<Verbatim>();
+  std::string* keep = plain ? nullptr : &kept->ply.body;
+
   // Sizes first: binary elements have exact minimum sizes, ASCII values need
   // at least 2 bytes each (the last one may lack its separator).
   const std::size_t data_bytes = data.size() - pos;
@@ -440,40 +479,41 @@ Soup read_ply(const fs::path& path, const std::string& data, LoadReport& rep, Pr
   for (auto& e : elements) {
     std::uint64_t min = 0;
     for (auto& p : e.props) min += ascii ? 2 : scalar_size(p.list ? p.count_type : p.type);
-    std::string what = e.kind == Kind::Vertex ? "vertices" : e.kind == Kind::Face ? "faces"
+    std::string what = e.kind == PlyKind::Vertex ? "vertices" : e.kind == PlyKind::Face ? "faces"
                        : "'" + e.name + "' elements";
     check_fits(path, e.count, min, what, budget, data_bytes);
   }
   check_int_range(path, vertex->count, "vertices");
 
   Soup s;
+  s.attrs = std::move(attrs);
   s.vertices.reserve(vertex->count);
   // A face is at least one triangle (check_fits bounded the count): a
   // triangle mesh's array is then allocated once, at its size, not doubled
   // past it (a third of a 17.8M-face array's bytes otherwise idle).
   std::uint64_t face_count = 0;
   for (const auto& e : elements)
-    if (e.kind == Kind::Face) face_count += e.count;
+    if (e.kind == PlyKind::Face) face_count += e.count;
   s.triangles.reserve(face_count);
   std::size_t degenerate = 0;
   const std::uint64_t nv = vertex->count;
   if (ascii) {
     AsciiReader r{Text{data.data() + pos, data.data() + data.size()}};
     r.t.line = line + 1;
-    read_ply_body(path, data, r, elements, nv, s, rep, degenerate, progress);
+    read_ply_body(path, data, r, elements, nv, s, rep, degenerate, progress, keep);
     if (std::string b = r.beyond(); !b.empty()) rep.notes.push_back(b);
     rep.format = "ply-ascii";
   } else {
     auto* b = reinterpret_cast<const unsigned char*>(data.data());
     BinReader r{b + pos, b + data.size(), format == "binary_big_endian"};
-    read_ply_body(path, data, r, elements, nv, s, rep, degenerate, progress);
+    read_ply_body(path, data, r, elements, nv, s, rep, degenerate, progress, keep);
     if (std::string b = r.beyond(); !b.empty()) rep.notes.push_back(b);
     rep.format = r.big ? "ply-binary-be" : "ply-binary-le";
   }
   rep.file_vertices = nv;
   bool has_faces = false;
   for (auto& e : elements)
-    if (e.kind == Kind::Face || e.kind == Kind::Strips) {
+    if (e.kind == PlyKind::Face || e.kind == PlyKind::Strips) {
       rep.file_faces += e.count;
       has_faces = true;
     }
@@ -481,6 +521,10 @@ Soup read_ply(const fs::path& path, const std::string& data, LoadReport& rep, Pr
     rep.notes.push_back("tristrips: " + std::to_string(degenerate) +
                         " degenerate joint triangles skipped (strip convention)");
   if (!has_faces) rep.notes.push_back("no face element: the file holds points only");
+  kept->ply.body.shrink_to_fit();
+  kept->ply.header.elements = std::move(elements);
+  kept->ply.header.lines = std::move(header_lines);
+  s.attrs.verbatim = std::move(kept);
   return s;
 }
 

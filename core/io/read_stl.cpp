@@ -73,6 +73,7 @@ Soup read_stl_binary(const fs::path& path, const std::string& data, std::uint32_
     s.triangles.push_back(tri);
   }
   rep.format = "stl-binary";
+  s.attrs.format = "stl";
   rep.file_vertices = s.vertices.size();
   rep.file_faces = n;
   stl_note(rep, std::size_t{n} * 3, s.vertices.size());
@@ -152,6 +153,7 @@ Soup read_stl_ascii(const fs::path& path, const std::string& data, std::size_t s
     progress.parsed(data.size() - t.remaining(), data.size());
   }
   rep.format = "stl-ascii";
+  s.attrs.format = "stl";
   rep.file_vertices = s.vertices.size();
   rep.file_faces = facets;
   stl_note(rep, corners, s.vertices.size());

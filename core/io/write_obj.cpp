@@ -1,5 +1,9 @@
-// OBJ writer: `v` lines in the shortest digits that read back exactly, then
-// 1-based `f` triangles, after the `#` lines of the comment.
+// OBJ writers: the plain one (`v` lines in the shortest digits that read
+// back exactly, then 1-based `f` faces, after the `#` lines of the
+// comment), and the one that puts a kept file back with new coordinates and
+// recomputed `vn` normals.
+#include "core/io/text_scan.h"
+#include "core/io/verbatim.h"
 #include "core/io/writers.h"
 
 namespace bmd::io {
@@ -7,14 +11,146 @@ namespace bmd::io {
 void write_obj(AtomicFile& out, const Soup& m, const std::vector<std::string>& comment) {
   out.write("# BMD Studio\n");
   for (const auto& l : comment) out.write("# " + l + "\n");
-  for (const auto& p : m.vertices) {
+  for (const auto& l : m.attrs.comments) out.write("# " + printable(l) + "\n");
+  const auto& colors = m.attrs.colors;
+  const bool rgb = colors.size() == 3 * m.vertices.size();
+  for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+    const Vec3& p = m.vertices[i];
     out.write("v ");
-    put_point_line(out, p);
+    if (!rgb) {
+      put_point_line(out, p);
+      continue;
+    }
+    for (int a = 0; a < 3; ++a) {
+      put_number(out, p[a]);
+      out.write(" ");
+    }
+    for (int c = 0; c < 3; ++c) {
+      put_float(out, colors[3 * i + c]);
+      out.write(c < 2 ? " " : "\n");
+    }
   }
-  for (const auto& t : m.triangles) {
-    out.write("f ");
-    put_triangle_line(out, t, 1);
+  if (m.attrs.arity.empty()) {
+    for (const auto& t : m.triangles) {
+      out.write("f ");
+      put_triangle_line(out, t, 1);
+    }
+    return;
   }
+  std::size_t k = 0;
+  for (std::uint32_t n : m.attrs.arity) {
+    out.write("f");
+    for (std::uint32_t c = 0; c < n; ++c) {
+      out.write(" ");
+      put_integer(out, m.attrs.corners[k++] + 1);
+    }
+    out.write("\n");
+  }
+}
+
+namespace {
+
+// Lines of the kept text with their ends.
+template <class F>
+void each_kept_line(const std::string& t, F&& f) {
+  std::size_t pos = 0;
+  while (pos < t.size()) {
+    std::size_t e = t.find_first_of("\r\n", pos);
+    if (e == std::string::npos) e = t.size();
+    std::size_t next = e;
+    if (next < t.size()) next += t[next] == '\r' && next + 1 < t.size() && t[next + 1] == '\n' ? 2 : 1;
+    f(std::string_view(t).substr(pos, e - pos), std::string_view(t).substr(e, next - e));
+    pos = next;
+  }
+}
+
+bool starts(std::string_view s, std::string_view kw) {
+  return s.substr(0, kw.size()) == kw && (s.size() == kw.size() || is_space_or_tab(s[kw.size()]));
+}
+
+bool is_keyword(std::string_view s, std::string_view kw) {
+  std::size_t i = 0;
+  while (i < s.size() && is_space_or_tab(s[i])) ++i;
+  return starts(s.substr(i), kw);
+}
+
+// Index `w` (1-based, or negative: relative to the `so_far` defined) as 0-based.
+std::int64_t resolve(std::string_view w, std::int64_t so_far) {
+  std::int64_t i = 0;
+  if (w.empty() || !parse_int(w, i) || i == 0) return -1;
+  return i < 0 ? so_far + i : i - 1;
+}
+
+}  // namespace
+
+void write_obj_verbatim(AtomicFile& out, const ObjVerbatim& v, const Soup& s_new,
+                        const std::vector<std::string>& comment) {
+  const std::vector<Vec3>& p = s_new.vertices;
+  // Each `vn` becomes the area-weighted sum of the normals of the faces
+  // whose corners name it: one shared per vertex gives the smooth vertex
+  // normal, one per face the flat one, one per smoothing group the group's.
+  std::vector<Vec3> sum;
+  std::int64_t nv = 0;
+  std::vector<std::int64_t> pos, nrm;
+  each_kept_line(v.text, [&](std::string_view s, std::string_view) {
+    if (starts(s, "v")) {
+      ++nv;
+    } else if (starts(s, "vn")) {
+      sum.emplace_back(0, 0, 0);
+    } else if (is_keyword(s, "f")) {
+      pos.clear();
+      nrm.clear();
+      bool first = true;
+      for_each_word(s, [&](std::string_view w) {
+        if (first) {
+          first = false;
+          return;
+        }
+        std::size_t a = w.find('/');
+        pos.push_back(resolve(w.substr(0, a), nv));
+        std::size_t b = a == std::string_view::npos ? a : w.find('/', a + 1);
+        nrm.push_back(b == std::string_view::npos ? -1 : resolve(w.substr(b + 1), static_cast<std::int64_t>(sum.size())));
+      });
+      // Twice the polygon's area vector, about its first corner (Newell).
+      const auto n = static_cast<std::int64_t>(p.size());
+      for (std::int64_t c : pos)
+        if (c < 0 || c >= n) return;
+      Vec3 area(0, 0, 0);
+      const Vec3& o = p[static_cast<std::size_t>(pos[0])];
+      for (std::size_t i = 1; i + 1 < pos.size(); ++i)
+        area += OpenMesh::cross(p[static_cast<std::size_t>(pos[i])] - o, p[static_cast<std::size_t>(pos[i + 1])] - o);
+      for (std::int64_t k : nrm)
+        if (k >= 0 && k < static_cast<std::int64_t>(sum.size())) sum[static_cast<std::size_t>(k)] += area;
+    }
+  });
+  out.write("# BMD Studio\n");
+  for (const auto& l : comment) out.write("# " + l + "\n");
+  std::size_t iv = 0, in = 0;
+  each_kept_line(v.text, [&](std::string_view s, std::string_view eol) {
+    if (starts(s, "v")) {
+      out.write("v ");
+      const Vec3& q = p[iv++];
+      put_number(out, q[0]);
+      out.write(" ");
+      put_number(out, q[1]);
+      out.write(" ");
+      put_number(out, q[2]);
+      out.write(s.substr(1));
+    } else if (starts(s, "vn") && sum[in].norm() > 0) {
+      // A normal no face names, or whose faces have no area, stays as it was.
+      const Vec3 n = sum[in++].normalized();
+      out.write("vn ");
+      put_number(out, n[0]);
+      out.write(" ");
+      put_number(out, n[1]);
+      out.write(" ");
+      put_number(out, n[2]);
+    } else {
+      if (starts(s, "vn")) ++in;
+      out.write(s);
+    }
+    out.write(eol);
+  });
 }
 
 }  // namespace bmd::io

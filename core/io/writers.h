@@ -28,6 +28,16 @@ void write_stl(AtomicFile& out, const Soup& m, Encoding encoding, const std::vec
 // save_mesh(m) writes exactly save_soup(soup_of(m)).
 void save_soup(const Soup& s, const std::filesystem::path& path, const SaveOptions& options = {});
 
+// save_mesh with options.attributes (write_carried.cpp): the file as it
+// came, with the mesh's positions; every check before the first byte.
+SaveReport save_with_attributes(const Mesh& m, const FileAttributes& a, const std::filesystem::path& path,
+                                const SaveOptions& options);
+// The same for a mesh held as arrays (bmd merge): its vertices' positions
+// and its faces, in the order the loaded Mesh had them.
+SaveReport save_with_attributes(const std::vector<Vec3>& points, const std::vector<std::array<int, 3>>& triangles,
+                                const FileAttributes& a, const std::filesystem::path& path,
+                                const SaveOptions& options);
+
 // The caller's comment lines as they may be written: printable() turns a
 // newline, CR, NUL or other control byte into "\xHH" text, so a line can
 // neither end early nor start a data line of its own.
@@ -47,6 +57,12 @@ inline std::string comment_summary(const std::vector<std::string>& lines) {
 
 // The shortest form that reads back exactly (std::to_chars).
 inline void put_number(AtomicFile& out, double v) {
+  char b[32];
+  auto r = std::to_chars(b, b + sizeof b, v);
+  out.write(std::string_view(b, static_cast<std::size_t>(r.ptr - b)));
+}
+
+inline void put_float(AtomicFile& out, float v) {
   char b[32];
   auto r = std::to_chars(b, b + sizeof b, v);
   out.write(std::string_view(b, static_cast<std::size_t>(r.ptr - b)));

@@ -13,6 +13,7 @@ set(BMD_CORE_TESTS
   test_topology
   test_mesh_build
   test_io
+  test_attributes
   test_read_file
   test_read_obj
   test_read_off

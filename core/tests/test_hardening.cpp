@@ -648,5 +648,5 @@ TEST(UntrustedPaths, MtllibIsNeverOpened) {
   }
   auto [faces, notes] = done.get();
   EXPECT_EQ(faces, 1u);
-  EXPECT_EQ(notes, std::vector<std::string>{"mtllib ignored: materials are not needed for geometry"});
+  EXPECT_EQ(notes, std::vector<std::string>{"materials kept as named (the material library is not opened)"});
 }

@@ -350,9 +350,9 @@ TEST(Obj, CornerFormsNegativeIndicesPolygonsAndNotes) {
   std::set<Tri> expect = {{0, 1, 2}, {0, 2, 3}, {2, 5, 3}, {1, 4, 5}};
   EXPECT_EQ(face_set(m), expect);
   EXPECT_EQ(rep.faces_on_split_vertices, 0u);
-  EXPECT_TRUE(has_note(rep, "mtllib ignored: materials are not needed for geometry"));
-  EXPECT_TRUE(has_note(rep, "2 line elements ignored"));
-  EXPECT_TRUE(has_note(rep, "1 point elements ignored"));
+  EXPECT_TRUE(has_note(rep, "materials kept as named (the material library is not opened)"));
+  EXPECT_TRUE(has_note(rep, "2 line elements kept, not filtered"));
+  EXPECT_TRUE(has_note(rep, "1 point elements kept, not filtered"));
 }
 
 TEST(Obj, PolygonsAreFanTriangulatedInFileOrder) {

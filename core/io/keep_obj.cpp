@@ -1,0 +1,153 @@
+// What an OBJ carries beyond positions and faces of position indices: named
+// in FileAttributes::carried, colours parsed for display, and the text kept
+// (minus the coordinates) so write_obj_verbatim can put it back as it was.
+// Runs after scan_obj has validated the file, so it need not check numbers.
+#include "core/io/text_scan.h"
+#include "core/io/verbatim.h"
+
+#include <algorithm>
+#include <memory>
+
+namespace bmd::io {
+
+namespace {
+
+// Calls f(logical line, its line end) for every line, blank and comment
+// lines included; continued lines (a trailing backslash, not on a comment)
+// are joined with one space, as the reader joins them.
+template <class F>
+void each_line(const std::string& data, F&& f) {
+  const char* p = data.data();
+  const char* end = p + data.size();
+  std::string joined;
+  auto physical = [&](std::string_view& line, std::string_view& eol) {
+    const char* b = p;
+    while (p < end && *p != '\n' && *p != '\r') ++p;
+    line = std::string_view(b, static_cast<std::size_t>(p - b));
+    const char* e = p;
+    if (p < end) {
+      if (*p == '\r' && p + 1 < end && p[1] == '\n') ++p;
+      ++p;
+    }
+    eol = std::string_view(e, static_cast<std::size_t>(p - e));
+  };
+  auto continues = [](std::string_view s) {
+    std::size_t i = s.find_last_not_of(" \t");
+    return i != std::string_view::npos && s[i] == '\\' && s[s.find_first_not_of(" \t")] != '#';
+  };
+  while (p < end) {
+    std::string_view s, eol;
+    physical(s, eol);
+    if (continues(s)) {
+      joined.clear();
+      while (continues(s) && p < end) {
+        joined.append(s.substr(0, s.find_last_not_of(" \t")));
+        joined += ' ';
+        physical(s, eol);
+      }
+      joined.append(s);
+      s = joined;
+    }
+    f(s, eol);
+  }
+}
+
+std::string_view keyword(std::string_view s) {
+  std::size_t b = 0;
+  while (b < s.size() && is_space_or_tab(s[b])) ++b;
+  std::size_t e = b;
+  while (e < s.size() && !is_space_or_tab(s[e])) ++e;
+  return s.substr(b, e - b);
+}
+
+// What `kw` adds to the file, for FileAttributes::carried; empty for v
+// and f (whose extras are judged apart) and comments.
+std::string content_of(std::string_view kw) {
+  if (kw == "vt") return "texture coordinates";
+  if (kw == "vn") return "vertex normals";
+  if (kw == "g") return "groups";
+  if (kw == "o") return "object names";
+  if (kw == "s") return "smoothing groups";
+  if (kw == "mtllib" || kw == "usemtl") return "materials";
+  if (kw == "l") return "line elements";
+  if (kw == "p") return "point elements";
+  return "OBJ '" + std::string(kw) + "' statements";
+}
+
+void add_carried(FileAttributes& a, const std::string& what) {
+  if (std::find(a.carried.begin(), a.carried.end(), what) == a.carried.end()) a.carried.push_back(what);
+}
+
+}  // namespace
+
+void keep_obj(const std::string& data, FileAttributes& a) {
+  // First pass: what is there. Only a file with more than the plain
+  // statements keeps its text.
+  bool plain = true;
+  std::size_t with_colour = 0, vertices = 0;
+  each_line(data, [&](std::string_view s, std::string_view) {
+    std::string_view kw = keyword(s);
+    if (kw.empty()) return;
+    if (kw[0] == '#') {
+      std::string_view c = s.substr(s.find('#') + 1);
+      if (!c.empty() && c[0] == ' ') c.remove_prefix(1);
+      a.comments.emplace_back(c);
+      return;
+    }
+    if (kw == "v") {
+      ++vertices;
+      int n = 0;
+      for_each_word(s, [&](std::string_view) { ++n; });
+      if (n == 7) ++with_colour;
+      if (n != 4) plain = false;  // w, or colours
+      return;
+    }
+    if (kw == "f") {
+      if (s.find('/') != std::string_view::npos) plain = false;  // texture or normal indices
+      return;
+    }
+    plain = false;
+    add_carried(a, content_of(kw));
+  });
+  if (with_colour) add_carried(a, "vertex colours");
+  if (plain) return;
+
+  auto v = std::make_shared<Verbatim>();
+  std::string& t = v->obj.text;
+  t.reserve(data.size() / 2);
+  if (with_colour == vertices) a.colors.reserve(3 * vertices);
+  each_line(data, [&](std::string_view s, std::string_view eol) {
+    std::string_view kw = keyword(s);
+    if (kw == "v" || kw == "vn") {
+      // Drop the leading blanks; for v, also the three coordinates.
+      std::size_t at = s.find(kw) + kw.size();
+      if (kw == "v") {
+        int n = 0;
+        std::size_t i = at;
+        float rgb[3];
+        int k = 0;
+        while (i < s.size()) {
+          while (i < s.size() && is_space_or_tab(s[i])) ++i;
+          std::size_t b = i;
+          while (i < s.size() && !is_space_or_tab(s[i])) ++i;
+          if (i == b) break;
+          if (++n == 3) at = i;
+          if (n > 3 && k < 3) parse_float(s.substr(b, i - b), rgb[k++]);
+        }
+        if (with_colour == vertices) a.colors.insert(a.colors.end(), rgb, rgb + 3);
+      }
+      t += kw;
+      t.append(s.substr(at));
+    } else {
+      t.append(s);
+    }
+    t.append(eol);
+  });
+  t.shrink_to_fit();
+  // Colours written as 0..255 (some exporters do) are shown as 0..1.
+  if (std::any_of(a.colors.begin(), a.colors.end(), [](float c) { return c > 1; }))
+    for (float& c : a.colors) c /= 255;
+  a.verbatim = std::move(v);
+}
+
+}  // namespace bmd::io

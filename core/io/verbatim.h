@@ -1,0 +1,63 @@
+// Internal to core/io: what each format keeps of a file beyond the neutral
+// fields of FileAttributes, so the same format is written back as it came,
+// with new positions (and recomputed normals). See attributes.h.
+#pragma once
+
+#include "core/atomic_file.h"
+#include "core/attributes.h"
+#include "core/io/mesh_build.h"
+#include "core/io/ply_layout.h"
+#include "core/mesh.h"
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace bmd::io {
+
+struct ObjVerbatim {
+  // The file's logical lines (continued lines joined) with each `v` line's
+  // three coordinates taken out: such a line reads "v" and then whatever
+  // followed them (w, colours), and starts in column 1; `vn` lines too start
+  // there. Line ends as in the file.
+  std::string text;
+};
+
+struct OffVerbatim {
+  std::string head;                   // the keyword line through the counts line
+  std::string extras;                 // what followed each vertex's coordinates on its line
+  std::vector<std::uint32_t> extra_end;  // end of vertex i's part of `extras`
+  std::string tail;                   // the faces and whatever follows them
+  std::size_t tail_at = 0;            // (where the tail starts in the file, while reading)
+  bool normals = false;               // NOFF: a vertex's first three extras are its normal
+};
+
+struct PlyVerbatim {
+  PlyHeader header;   // elements and properties as declared, with the header's other lines
+  std::string body;   // every value of every element in its declared type, little endian
+};
+
+struct Verbatim {
+  ObjVerbatim obj;
+  OffVerbatim off;
+  PlyVerbatim ply;
+};
+
+// OBJ: scans `data` once for what it carries beyond `v x y z` and `f`
+// lines of position indices (comments, colours and names land in `a`),
+// and keeps the verbatim text when there is any.
+void keep_obj(const std::string& data, FileAttributes& a);
+
+// The writers of the verbatim parts. `s`: the file's vertices at their new
+// positions and its faces (s.attrs.arity / corners, or s.triangles when
+// those are empty); `normals`: per file vertex, the new geometry's
+// area-weighted normals (PLY and OFF store per-vertex normals; OBJ
+// recomputes its own per `vn` from the faces that name it).
+void write_obj_verbatim(AtomicFile& out, const ObjVerbatim& v, const Soup& s, const std::vector<std::string>& comment);
+void write_off_verbatim(AtomicFile& out, const OffVerbatim& v, const Soup& s, const std::vector<Vec3>& normals,
+                        const std::vector<std::string>& comment);
+void write_ply_verbatim(AtomicFile& out, const PlyVerbatim& v, const Soup& s, const std::vector<Vec3>& normals,
+                        bool ascii, const std::vector<std::string>& comment);
+
+}  // namespace bmd::io

@@ -1,0 +1,428 @@
+// What a file carries besides positions and faces comes back on saving:
+// every line, property and face list as it was, the positions new, vertex
+// normals recomputed, vertex i still vertex i (attributes.h, write_carried.cpp).
+#include "core/errors.h"
+#include "core/io.h"
+#include "core/mesh.h"
+#include "core/smoothing.h"
+#include "fixtures.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace bmd;
+namespace fs = std::filesystem;
+using test::read_text;
+using test::scratch_dir;
+using test::write_text;
+
+namespace {
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+// The lines of a written OBJ/OFF after bmd's own comment lines at the top.
+std::vector<std::string> after_preamble(const std::string& text, const std::string& skip_first = {}) {
+  auto l = lines_of(text);
+  std::size_t i = 0;
+  if (!skip_first.empty() && !l.empty() && l[0] == skip_first) ++i;
+  while (i < l.size() && l[i].rfind("# BMD Studio", 0) == 0) ++i;
+  while (i < l.size() && (l[i].rfind("# made by", 0) == 0 || l[i].rfind("# test", 0) == 0)) ++i;
+  return {l.begin() + static_cast<long>(i), l.end()};
+}
+
+bool starts(const std::string& s, const std::string& p) { return s.rfind(p, 0) == 0; }
+
+Mesh load_with(const fs::path& p, FileAttributes& a) {
+  LoadOptions o;
+  o.attributes = &a;
+  return load_mesh(p, nullptr, o);
+}
+
+void shift(Mesh& m, const Vec3& d) {
+  for (auto v : m.vertices()) m.set_point(v, m.point(v) + d);
+}
+
+// A cube of six quads with UVs per corner, flat normals per face, groups,
+// smoothing groups, materials, a line and comments.
+const char* kCubeObj =
+    "# a hand-made cube\n"
+    "mtllib cube.mtl\n"
+    "o cube\n"
+    "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n"
+    "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+    "vn 0 0 -1\nvn 0 0 1\nvn 0 -1 0\nvn 1 0 0\nvn 0 1 0\nvn -1 0 0\n"
+    "g bottom\nusemtl red\ns off\n"
+    "f 1/1/1 4/4/1 3/3/1 2/2/1\n"
+    "g top\nusemtl blue\n"
+    "f 5/1/2 6/2/2 7/3/2 8/4/2\n"
+    "g sides\ns 1\n"
+    "f 1/1/3 2/2/3 6/3/3 5/4/3\n"
+    "f 2/1/4 3/2/4 7/3/4 6/4/4\n"
+    "f 3/1/5 4/2/5 8/3/5 7/4/5\n"
+    "f 4/1/6 1/2/6 5/3/6 8/4/6\n"
+    "l 1 7\n"
+    "# end\n";
+
+}  // namespace
+
+TEST(Attributes, ObjComesBackLineForLineWithNewCoordinates) {
+  auto dir = scratch_dir("attr_obj");
+  write_text(dir / "cube.obj", kCubeObj);
+  FileAttributes a;
+  Mesh m = load_with(dir / "cube.obj", a);
+  EXPECT_EQ(a.format, "obj");
+  EXPECT_EQ(a.file_vertices, 8u);
+  ASSERT_EQ(a.arity.size(), 6u);
+  EXPECT_EQ(a.arity[0], 4u);
+  EXPECT_EQ(a.carried, (std::vector<std::string>{"materials", "object names", "texture coordinates",
+                                                 "vertex normals", "groups", "smoothing groups", "line elements"}));
+  shift(m, Vec3(0.5, 0.25, -2));
+  SaveOptions so;
+  so.attributes = &a;
+  SaveReport r = save_mesh(m, dir / "out.obj", so);
+  EXPECT_TRUE(r.notes.empty());
+  const auto in = lines_of(kCubeObj);
+  const auto out = after_preamble(read_text(dir / "out.obj"));
+  ASSERT_EQ(out.size(), in.size());
+  std::size_t v = 0;
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    if (starts(in[i], "v ")) {
+      std::istringstream a0(in[i].substr(2)), b0(out[i].substr(2));
+      double x, y, z, X, Y, Z;
+      a0 >> x >> y >> z;
+      ASSERT_TRUE(starts(out[i], "v ")) << out[i];
+      b0 >> X >> Y >> Z;
+      EXPECT_EQ(X, x + 0.5);
+      EXPECT_EQ(Y, y + 0.25);
+      EXPECT_EQ(Z, z - 2);
+      ++v;
+    } else if (!starts(in[i], "vn ")) {
+      EXPECT_EQ(out[i], in[i]);  // vt, f with its corners, g, s, usemtl, l, comments
+    }
+  }
+  EXPECT_EQ(v, 8u);
+}
+
+TEST(Attributes, ObjNormalsAreRecomputedPerIndexAsTheFacesShareThem) {
+  auto dir = scratch_dir("attr_obj_vn");
+  // Flat: one normal per face of the cube, given wrong on purpose (all +x).
+  std::string flat = kCubeObj;
+  for (auto p = flat.find("vn "); p != std::string::npos; p = flat.find("vn ", p + 1))
+    flat.replace(p, flat.find('\n', p) - p, "vn 1 0 0");
+  write_text(dir / "flat.obj", flat);
+  FileAttributes a;
+  Mesh m = load_with(dir / "flat.obj", a);
+  SaveOptions so;
+  so.attributes = &a;
+  save_mesh(m, dir / "out.obj", so);
+  std::vector<std::string> vn;
+  for (const auto& l : lines_of(read_text(dir / "out.obj")))
+    if (starts(l, "vn ")) vn.push_back(l);
+  EXPECT_EQ(vn, (std::vector<std::string>{"vn 0 0 -1", "vn 0 0 1", "vn 0 -1 0", "vn 1 0 0", "vn 0 1 0",
+                                          "vn -1 0 0"}));
+  // Smooth: one normal per vertex, shared by its three faces: the corner's
+  // area-weighted normal, (±1, ±1, ±1)/√3.
+  std::string smooth =
+      "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n"
+      "vn 0 0 1\nvn 0 0 1\nvn 0 0 1\nvn 0 0 1\nvn 0 0 1\nvn 0 0 1\nvn 0 0 1\nvn 0 0 1\n"
+      "f 1//1 4//4 3//3 2//2\nf 5//5 6//6 7//7 8//8\nf 1//1 2//2 6//6 5//5\n"
+      "f 2//2 3//3 7//7 6//6\nf 3//3 4//4 8//8 7//7\nf 4//4 1//1 5//5 8//8\n";
+  write_text(dir / "smooth.obj", smooth);
+  FileAttributes b;
+  Mesh s = load_with(dir / "smooth.obj", b);
+  so.attributes = &b;
+  save_mesh(s, dir / "smooth-out.obj", so);
+  int k = 0;
+  for (const auto& l : lines_of(read_text(dir / "smooth-out.obj")))
+    if (starts(l, "vn ")) {
+      std::istringstream in(l.substr(3));
+      double x, y, z;
+      in >> x >> y >> z;
+      const Vec3 p = s.point(Mesh::VertexHandle(k++)) - Vec3(0.5, 0.5, 0.5);
+      EXPECT_NEAR(x, p[0] * 2 / std::sqrt(3.0), 1e-12) << l;
+      EXPECT_NEAR(y, p[1] * 2 / std::sqrt(3.0), 1e-12) << l;
+      EXPECT_NEAR(z, p[2] * 2 / std::sqrt(3.0), 1e-12) << l;
+    }
+  EXPECT_EQ(k, 8);
+}
+
+TEST(Attributes, ObjColoursAreReadAndKept) {
+  auto dir = scratch_dir("attr_obj_rgb");
+  write_text(dir / "c.obj", "v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 0.5\nf 1 2 3\n");
+  FileAttributes a;
+  Mesh m = load_with(dir / "c.obj", a);
+  EXPECT_EQ(a.colors, (std::vector<float>{1, 0, 0, 0, 1, 0, 0, 0, 0.5f}));
+  EXPECT_EQ(a.carried, std::vector<std::string>{"vertex colours"});
+  SaveOptions so;
+  so.attributes = &a;
+  save_mesh(m, dir / "out.obj", so);
+  EXPECT_EQ(after_preamble(read_text(dir / "out.obj")),
+            (std::vector<std::string>{"v 0 0 0 1 0 0", "v 1 0 0 0 1 0", "v 0 1 0 0 0 0.5", "f 1 2 3"}));
+  // Into PLY and OFF the colours go as 0..255.
+  save_mesh(m, dir / "out.ply", so);
+  FileAttributes p;
+  load_with(dir / "out.ply", p);
+  EXPECT_EQ(p.colors, (std::vector<float>{1, 0, 0, 0, 1, 0, 0, 0, 128.f / 255}));
+  save_mesh(m, dir / "out.off", so);
+  EXPECT_EQ(lines_of(read_text(dir / "out.off"))[0], "COFF");
+}
+
+namespace {
+
+// A PLY of a cube as quads with normals, colours, a quality value, a face
+// property and an element of its own, in the types of a scanner's export.
+std::string cube_ply_ascii() {
+  return "ply\nformat ascii 1.0\ncomment scanner 7\nobj_info unit mm\n"
+         "element vertex 8\nproperty float x\nproperty float y\nproperty float z\n"
+         "property float nx\nproperty float ny\nproperty float nz\n"
+         "property uchar red\nproperty uchar green\nproperty uchar blue\nproperty float quality\n"
+         "element face 6\nproperty list uchar int vertex_indices\nproperty uchar flags\n"
+         "element camera 1\nproperty double fx\nproperty list uchar short ids\n"
+         "end_header\n"
+         "0 0 0 1 0 0 255 0 0 0.5\n1 0 0 1 0 0 0 255 0 0.25\n1 1 0 1 0 0 0 0 255 1\n0 1 0 1 0 0 10 20 30 2\n"
+         "0 0 1 1 0 0 1 2 3 3\n1 0 1 1 0 0 4 5 6 4\n1 1 1 1 0 0 7 8 9 5\n0 1 1 1 0 0 100 110 120 6.125\n"
+         "4 0 3 2 1 7\n4 4 5 6 7 1\n4 0 1 5 4 2\n4 1 2 6 5 3\n4 2 3 7 6 4\n4 3 0 4 7 5\n"
+         "1234.5 3 -1 2 300\n";
+}
+
+// The lines of a PLY's body, and its header without bmd's comment lines and
+// the format line.
+struct PlyText {
+  std::vector<std::string> header, body;
+};
+PlyText split_ply(const std::string& t) {
+  PlyText r;
+  bool body = false;
+  for (const auto& l : lines_of(t)) {
+    if (body) {
+      r.body.push_back(l);
+    } else if (l == "end_header") {
+      body = true;
+    } else if (!starts(l, "format ") && l != "comment BMD Studio" && !starts(l, "comment made by")) {
+      r.header.push_back(l);
+    }
+  }
+  return r;
+}
+
+}  // namespace
+
+TEST(Attributes, PlyKeepsEveryPropertyElementAndComment) {
+  auto dir = scratch_dir("attr_ply");
+  write_text(dir / "c.ply", cube_ply_ascii());
+  FileAttributes a;
+  Mesh m = load_with(dir / "c.ply", a);
+  EXPECT_EQ(a.carried, (std::vector<std::string>{"vertex normals", "vertex colours", "PLY vertex property 'quality'",
+                                                 "PLY face property 'flags'", "PLY element 'camera'"}));
+  ASSERT_EQ(a.colors.size(), 24u);
+  EXPECT_EQ(a.colors[3 * 3 + 1], 20.f / 255);
+  EXPECT_EQ(a.comments, std::vector<std::string>{"scanner 7"});
+  SaveOptions so;
+  so.attributes = &a;
+  so.encoding = Encoding::Ascii;
+  so.comment = {"made by test"};
+  save_mesh(m, dir / "same.ply", so);
+  const PlyText in = split_ply(cube_ply_ascii()), out = split_ply(read_text(dir / "same.ply"));
+  EXPECT_EQ(out.header, in.header);
+  ASSERT_EQ(out.body.size(), in.body.size());
+  // Positions unchanged: everything but the normals is as it was; the normals
+  // are the cube's corner normals now.
+  for (std::size_t i = 8; i < in.body.size(); ++i) EXPECT_EQ(out.body[i], in.body[i]);
+  EXPECT_EQ(out.body[0], "0 0 0 -0.57735026 -0.57735026 -0.57735026 255 0 0 0.5");
+  EXPECT_EQ(out.body[7], "0 1 1 -0.57735026 0.57735026 0.57735026 100 110 120 6.125");
+
+  // Binary and back: the same values, so the same ASCII.
+  so.encoding = Encoding::Binary;
+  save_mesh(m, dir / "bin.ply", so);
+  FileAttributes b;
+  Mesh mb = load_with(dir / "bin.ply", b);
+  so.attributes = &b;
+  so.encoding = Encoding::Ascii;
+  save_mesh(mb, dir / "again.ply", so);
+  EXPECT_EQ(split_ply(read_text(dir / "again.ply")).body, out.body);
+}
+
+TEST(Attributes, PlyCoordinatesKeepTheirDeclaredType) {
+  auto dir = scratch_dir("attr_ply_float");
+  write_text(dir / "t.ply",
+             "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+             "element face 1\nproperty list uchar uint vertex_index\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  FileAttributes a;
+  Mesh m = load_with(dir / "t.ply", a);
+  m.set_point(Mesh::VertexHandle(1), Vec3(0.1, 0, 0));  // not a float: stored as the nearest one
+  SaveOptions so;
+  so.attributes = &a;
+  so.encoding = Encoding::Ascii;
+  save_mesh(m, dir / "o.ply", so);
+  const PlyText out = split_ply(read_text(dir / "o.ply"));
+  EXPECT_EQ(out.header, (std::vector<std::string>{"ply", "element vertex 3", "property float x", "property float y",
+                                                  "property float z", "element face 1",
+                                                  "property list uchar uint vertex_index"}));
+  EXPECT_EQ(out.body, (std::vector<std::string>{"0 0 0", "0.1 0 0", "0 1 0", "3 0 1 2"}));
+}
+
+TEST(Attributes, OffKeepsColoursAndPolygons) {
+  auto dir = scratch_dir("attr_off");
+  const std::string text =
+      "COFF\n4 2 0\n0 0 0 255 0 0 255\n1 0 0 0 255 0 255\n1 1 0 0 0 255 255\n0 1 0 9 9 9 255\n"
+      "3 0 1 2 10 20 30\n3 0 2 3\n";
+  write_text(dir / "c.off", text);
+  FileAttributes a;
+  Mesh m = load_with(dir / "c.off", a);
+  EXPECT_EQ(a.carried, (std::vector<std::string>{"vertex colours", "face colours"}));
+  shift(m, Vec3(0, 0, 1));
+  SaveOptions so;
+  so.attributes = &a;
+  save_mesh(m, dir / "o.off", so);
+  EXPECT_EQ(after_preamble(read_text(dir / "o.off"), "COFF"),
+            (std::vector<std::string>{"4 2 0", "0 0 1 255 0 0 255", "1 0 1 0 255 0 255", "1 1 1 0 0 255 255",
+                                      "0 1 1 9 9 9 255", "3 0 1 2 10 20 30", "3 0 2 3"}));
+}
+
+TEST(Attributes, NoffNormalsAreRecomputed) {
+  auto dir = scratch_dir("attr_noff");
+  write_text(dir / "n.off", "NOFF\n3 1 0\n0 0 0 1 0 0\n1 0 0 1 0 0\n0 1 0 1 0 0 # kept\n3 0 1 2\n");
+  FileAttributes a;
+  Mesh m = load_with(dir / "n.off", a);
+  SaveOptions so;
+  so.attributes = &a;
+  save_mesh(m, dir / "o.off", so);
+  EXPECT_EQ(after_preamble(read_text(dir / "o.off"), "NOFF"),
+            (std::vector<std::string>{"3 1 0", "0 0 0 0 0 1", "1 0 0 0 0 1", "0 1 0 0 0 1 # kept", "3 0 1 2"}));
+}
+
+TEST(Attributes, ASoupIsWeldedAndItsCopiesMoveTogether) {
+  auto dir = scratch_dir("attr_soup");
+  // An octahedron with every face on vertices of its own (24 vertices).
+  const Vec3 c[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  const int f[8][3] = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+  std::string t = "ply\nformat ascii 1.0\nelement vertex 24\nproperty double x\nproperty double y\nproperty double z\n"
+                  "element face 8\nproperty list uchar int vertex_indices\nend_header\n";
+  for (auto& tri : f)
+    for (int k : tri)
+      t += std::to_string(c[k][0]) + " " + std::to_string(c[k][1]) + " " + std::to_string(c[k][2]) + "\n";
+  for (int i = 0; i < 8; ++i)
+    t += "3 " + std::to_string(3 * i) + " " + std::to_string(3 * i + 1) + " " + std::to_string(3 * i + 2) + "\n";
+  write_text(dir / "soup.ply", t);
+  FileAttributes a;
+  LoadReport rep;
+  LoadOptions o;
+  o.attributes = &a;
+  Mesh m = load_mesh(dir / "soup.ply", &rep, o);
+  EXPECT_EQ(m.n_vertices(), 24u);  // indices keep their meaning
+  EXPECT_EQ(summarize(m).boundary_edges, 0u);  // one closed surface, not 8 triangles
+  EXPECT_NE(std::find(rep.notes.begin(), rep.notes.end(),
+                      "18 vertices at a repeated position welded to the first there (written back moved with it)"),
+            rep.notes.end());
+  laplacian_denoise(m, LaplacianParams{}, 1);
+  SaveOptions so;
+  so.attributes = &a;
+  save_mesh(m, dir / "out.ply", so);
+  FileAttributes b;
+  Mesh back = load_with(dir / "out.ply", b);
+  ASSERT_EQ(back.n_vertices(), 24u);
+  for (int i = 0; i < 8; ++i)
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 p = back.point(Mesh::VertexHandle(3 * i + k));
+      EXPECT_LT(p.norm(), 0.99);  // moved
+      for (int j = 0; j < 8; ++j)
+        for (int l = 0; l < 3; ++l)
+          if (f[j][l] == f[i][k]) {
+            EXPECT_EQ(back.point(Mesh::VertexHandle(3 * j + l)), p);
+          }
+    }
+  // The faces as stored: face i still on vertices 3i, 3i+1, 3i+2.
+  std::vector<int> expect(24);
+  for (int i = 0; i < 24; ++i) expect[i] = i;
+  EXPECT_EQ(b.corners, expect);
+}
+
+TEST(Attributes, SplitNonManifoldVerticesAreMergedBackOnWriting) {
+  auto dir = scratch_dir("attr_fan");
+  // Three triangles on one edge (0, 1): the third goes on copied corners.
+  const std::string t = "v 0 0 0\nv 1 0 0\nv 0.5 1 0\nv 0.5 -1 0\nv 0.5 0 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n";
+  write_text(dir / "fan.obj", t);
+  FileAttributes a;
+  Mesh m = load_with(dir / "fan.obj", a);
+  ASSERT_EQ(m.n_vertices(), 8u);
+  EXPECT_EQ(a.copy_of, (std::vector<int>{0, 1, 4}));
+  // The copies move apart from their originals; the file gets their mean.
+  m.set_point(Mesh::VertexHandle(5), Vec3(0, 0, 0.5));
+  SaveOptions so;
+  so.attributes = &a;
+  save_mesh(m, dir / "o.obj", so);
+  EXPECT_EQ(after_preamble(read_text(dir / "o.obj")),
+            (std::vector<std::string>{"v 0 0 0.25", "v 1 0 0", "v 0.5 1 0", "v 0.5 -1 0", "v 0.5 0 1", "f 1 2 3",
+                                      "f 2 1 4", "f 1 2 5"}));
+  save_mesh(m, dir / "o.ply", so);
+  FileAttributes b;
+  Mesh p = load_with(dir / "o.ply", b);
+  EXPECT_EQ(b.file_vertices, 5u);  // (and split again on loading)
+  EXPECT_EQ(p.point(Mesh::VertexHandle(0)), Vec3(0, 0, 0.25));
+}
+
+TEST(Attributes, AUvSeamedMeshKeepsItsIndices) {
+  FileAttributes a;
+  Mesh m = load_with(test::data_path("spot.obj"), a);
+  auto dir = scratch_dir("attr_spot");
+  taubin_denoise(m, TaubinParams{}, 3);
+  SaveOptions so;
+  so.attributes = &a;
+  save_mesh(m, dir / "spot.obj", so);
+  auto strip = [](const std::string& text) {
+    std::vector<std::string> r;
+    for (const auto& l : lines_of(text))
+      if (!starts(l, "v ") && !starts(l, "vn ") && !starts(l, "#")) r.push_back(l);
+    return r;
+  };
+  EXPECT_EQ(strip(read_text(dir / "spot.obj")), strip(read_text(test::data_path("spot.obj"))));
+  Mesh back = load_mesh(dir / "spot.obj");
+  ASSERT_EQ(back.n_vertices(), m.n_vertices());
+  for (auto v : m.vertices()) EXPECT_EQ(back.point(v), m.point(v));
+}
+
+TEST(Attributes, AnotherFormatSaysWhatItCannotHold) {
+  auto dir = scratch_dir("attr_loss");
+  write_text(dir / "cube.obj", kCubeObj);
+  FileAttributes a;
+  Mesh m = load_with(dir / "cube.obj", a);
+  EXPECT_EQ(conversion_loss(a, "obj"), "");
+  EXPECT_EQ(conversion_loss(a, "off"),
+            "OFF output does not carry materials, object names, texture coordinates, vertex normals, groups, "
+            "smoothing groups, line elements over from the OBJ file: 7 attributes not written");
+  SaveOptions so;
+  so.attributes = &a;
+  SaveReport r = save_mesh(m, dir / "cube.stl", so);
+  ASSERT_EQ(r.notes.size(), 1u);
+  EXPECT_EQ(r.notes[0],
+            "STL output does not carry materials, object names, texture coordinates, vertex normals, groups, "
+            "smoothing groups, line elements, polygons over from the OBJ file: 8 attributes not written");
+  // Polygons stay polygons where the format has them.
+  save_mesh(m, dir / "cube.off", so);
+  EXPECT_EQ(lines_of(read_text(dir / "cube.off")).back(), "4 3 0 4 7");
+}
+
+TEST(Attributes, AMeshOfOtherVerticesIsRefused) {
+  auto dir = scratch_dir("attr_mismatch");
+  write_text(dir / "cube.obj", kCubeObj);
+  FileAttributes a;
+  load_with(dir / "cube.obj", a);
+  SaveOptions so;
+  so.attributes = &a;
+  try {
+    save_mesh(test::icosphere(1), dir / "o.obj", so);
+    FAIL() << "saved";
+  } catch (const IoError& e) {
+    EXPECT_EQ(e.reason(), "the mesh has 42 vertices, the file it was loaded from describes 8");
+  }
+  EXPECT_FALSE(fs::exists(dir / "o.obj"));
+}
