@@ -33,7 +33,9 @@ int run_denoise(const DenoiseArgs& a) {
   check_output(a.out, a.overwrite);
   check_report_outputs(a.eval.report, a.eval.plot, a.overwrite);
   LoadReport rep;
-  Mesh mesh = load(a.in, &rep);
+  FileAttributes attrs;
+  Mesh mesh = load(a.in, &rep, &attrs);
+  require_surface(mesh, a.in);
   for (const auto& n : rep.notes) std::cout << "note: " << n << "\n";  // as `bmd info` prints them
   const ModelScale scale = to_work_frame(mesh);  // lengths below are in its work frame
   std::cout << frame_note(scale);
@@ -119,6 +121,7 @@ int run_denoise(const DenoiseArgs& a) {
   std::cout << "volume: " << scale.volume(v0) << " -> " << scale.volume(vi.volume) << " (ratio " << fmt(v0 != 0 ? vi.volume / v0 : 0)
             << (vi.loops_closed ? ", " + std::to_string(vi.loops_closed) + " boundary loops closed virtually" : "")
             << (p.preserve_volume ? ", preserved" : "") << ")\n";
+  if (!p.preserve_volume && v0 != 0) warn_if_shrunk(vi.volume / v0);
   to_model_frame(mesh, scale);
   SaveOptions so;
   so.overwrite = a.overwrite;
@@ -133,6 +136,7 @@ int run_denoise(const DenoiseArgs& a) {
                        (p.preserve_volume ? ", preserve volume" : "") +
                        (scale.exp2 ? ", computed scaled by 2^" + std::to_string(-scale.exp2) : ""));
   so.comment.push_back("iterations: " + std::to_string(iterations_done));
+  so.attributes = &attrs;
   save(mesh, a.out, so);
   std::cout << "wrote " << a.out << "\n";
   return 0;

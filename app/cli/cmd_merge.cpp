@@ -23,6 +23,8 @@ int run_merge(const MergeArgs& a) {
   so.encoding = a.ascii ? Encoding::Ascii : Encoding::Binary;
   // Straight from the tiles' arrays to the file: the whole Mesh is never built.
   with_overwrite_hint([&] { rep = merge_tiles_to_file(a.dir, a.out, so); });
+  if (!rep.attributes_note.empty()) std::cerr << "note: " << rep.attributes_note << "\n";
+  for (const auto& n : rep.notes) std::cerr << "note: " << a.out << ": " << n << "\n";
   std::cout << "merged " << rep.tiles << " tiles of " << rep.source.string() << " (options \"" << rep.options_text
             << "\"): " << rep.vertices << " vertices, " << rep.faces << " faces\nwrote " << a.out << "\n";
   return 0;

@@ -20,7 +20,8 @@ struct NoiseArgs {
 
 int run_noise(const NoiseArgs& a) {
   check_output(a.out, a.overwrite);
-  Mesh mesh = load(a.in);
+  FileAttributes attrs;
+  Mesh mesh = load(a.in, nullptr, &attrs);
   NoiseParams p;
   if (a.sigma_diagonal) {
     p.sigma = *a.sigma_diagonal;
@@ -43,6 +44,7 @@ int run_noise(const NoiseArgs& a) {
                                          : fmt(*a.sigma_edges) + " mean edges") +
                        "), direction " + a.direction + ", seed " + std::to_string(a.seed) +
                        (a.impulsive > 0 ? ", impulsive fraction " + fmt(a.impulsive) : ""));
+  so.attributes = &attrs;
   save(mesh, a.out, so);
   std::cout << "wrote " << a.out << "\n";
   return 0;

@@ -130,7 +130,9 @@ int run_sweep(SweepArgs a) {
   if (!a.plot.empty() && a.report.empty()) throw InvalidArgument("--plot needs --report");
   check_report_outputs(a.report, a.plot, a.overwrite);
   (void)record_value(IterationRecord{}, a.by);  // an unknown --by fails before any work
-  Mesh mesh = load(a.in);
+  FileAttributes attrs;
+  Mesh mesh = load(a.in, nullptr, &attrs);
+  require_surface(mesh, a.in);
   const double edge = mean_edge_length(mesh);
   const auto list = settings(a, mesh, edge);
   bool in_edges = a.method == "bilateral";
@@ -247,6 +249,7 @@ int run_sweep(SweepArgs a) {
     SaveOptions so;
     so.overwrite = a.overwrite;
     so.encoding = a.ascii ? Encoding::Ascii : Encoding::Binary;
+    so.attributes = &attrs;
     save(m, a.out, so);
     std::cout << "wrote " << a.out << "\n";
   }

@@ -81,10 +81,11 @@ void Progress::done() {
   last = -1;
 }
 
-Mesh load(const std::string& path, LoadReport* report) {
+Mesh load(const std::string& path, LoadReport* report, FileAttributes* attrs) {
   Progress p("loading " + path);
   LoadOptions opt;
   opt.progress = std::ref(p);
+  opt.attributes = attrs;
   LoadReport local;
   Mesh m = load_mesh(path, report ? report : &local, opt);
   p.done();
@@ -93,6 +94,17 @@ Mesh load(const std::string& path, LoadReport* report) {
     std::cerr << path << ": " << r.faces_on_split_vertices << " non-manifold faces kept on "
               << r.vertices_added_by_split << " split vertices\n";
   return m;
+}
+
+void require_surface(const Mesh& mesh, const std::string& path) {
+  if (mesh.n_faces() == 0)
+    throw IoError(path, "the file has no faces (a point cloud?): the filter needs a surface");
+}
+
+void warn_if_shrunk(double ratio) {
+  if (std::isfinite(ratio) && ratio < kVolumeWarning)
+    std::cerr << "warning: the volume fell to " << fmt(ratio) << " of the input's (below " << fmt(kVolumeWarning)
+              << "): the mesh has shrunk; fewer iterations or volume preservation keep it\n";
 }
 
 void check_output(const std::string& out, bool overwrite) {
@@ -111,7 +123,9 @@ void with_overwrite_hint(const std::function<void()>& save) {
 }
 
 void save(const Mesh& mesh, const std::string& out, const SaveOptions& so) {
-  with_overwrite_hint([&] { save_mesh(mesh, out, so); });
+  SaveReport r;
+  with_overwrite_hint([&] { r = save_mesh(mesh, out, so); });
+  for (const auto& n : r.notes) std::cerr << "note: " << out << ": " << n << "\n";
 }
 
 std::string ModelScale::volume(double work) const {

@@ -51,12 +51,24 @@ struct Progress {
 };
 
 // Loads with a progress line; reports non-manifold repairs on stderr.
-Mesh load(const std::string& path, LoadReport* report = nullptr);
+// `attrs`: what the file carries besides the mesh, for save() to write back.
+Mesh load(const std::string& path, LoadReport* report = nullptr, FileAttributes* attrs = nullptr);
+
+// The filters need faces: a file of points only is refused (IoError naming
+// `path`, exit 1) before any work.
+void require_surface(const Mesh& mesh, const std::string& path);
+
+// On stderr, when a run without volume preservation kept less than
+// kVolumeWarning of the input's volume: a coarse mesh can collapse to
+// nearly nothing and still exit 0.
+inline constexpr double kVolumeWarning = 0.9;
+void warn_if_shrunk(double ratio);
 
 // Refuses before any work is done, so a long run does not end in "file exists".
 void check_output(const std::string& out, bool overwrite);
 
 // Core says "file exists"; the flag that changes that is the CLI's to name.
+// What the target format could not hold (SaveReport::notes) goes to stderr.
 void save(const Mesh& mesh, const std::string& out, const SaveOptions& so);
 // The same hint for any save (bmd merge writes without a Mesh).
 void with_overwrite_hint(const std::function<void()>& save);

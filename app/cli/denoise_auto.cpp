@@ -13,6 +13,7 @@ namespace bmd::cli {
 
 AutoChoice choose_automatically(const std::string& in, const std::string& out, int threads) {
   const Mesh mesh = load(in);
+  require_surface(mesh, in);
   Progress prog("auto: settings");
   AutoParams p;
   p.threads = threads;

@@ -16,7 +16,9 @@ int run_method(const DenoiseCommon& c, const MethodSettings& settings) {
   const MethodInfo& m = *settings.method();
   check_output(c.out, c.overwrite);
   check_report_outputs(c.eval.report, c.eval.plot, c.overwrite);
-  Mesh mesh = load(c.in);
+  FileAttributes attrs;
+  Mesh mesh = load(c.in, nullptr, &attrs);
+  require_surface(mesh, c.in);
   const double edge = mean_edge_length(mesh);
   check_method_edge_units(c.in, edge, m.uses_mean_edges(settings), m.name);
   int iterations = c.iterations.value_or(m.default_iterations);
@@ -59,6 +61,7 @@ int run_method(const DenoiseCommon& c, const MethodSettings& settings) {
   std::cout << "volume: " << fmt(v0) << " -> " << fmt(vi.volume) << " (ratio " << fmt(v0 != 0 ? vi.volume / v0 : 0)
             << (vi.loops_closed ? ", " + std::to_string(vi.loops_closed) + " boundary loops closed virtually" : "")
             << ")\n";
+  if (v0 != 0) warn_if_shrunk(vi.volume / v0);
   SaveOptions so;
   so.overwrite = c.overwrite;
   so.encoding = c.ascii ? Encoding::Ascii : Encoding::Binary;
@@ -66,6 +69,7 @@ int run_method(const DenoiseCommon& c, const MethodSettings& settings) {
   so.comment.push_back("method: " + m.name);
   so.comment.push_back(parameters);
   so.comment.push_back("iterations: " + std::to_string(iterations));
+  so.attributes = &attrs;
   save(mesh, c.out, so);
   std::cout << "wrote " << c.out << "\n";
   return 0;

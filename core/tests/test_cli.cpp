@@ -294,8 +294,7 @@ TEST(Cli, MeshWithoutEdgeLengthRefusesEdgeUnits) {
   auto c = bmd_cli("denoise " + q(cloud) + " -o " + q(dir / "o.obj"), dir);
   EXPECT_EQ(c.code, 1);
   EXPECT_EQ(c.err, "bmd: error: " + cloud.string() +
-                       ": the mesh has no edge of non-zero length, so parameters in mean edge lengths are "
-                       "undefined: give them in model units (--sigma-c, --sigma-s)\n");
+                       ": the file has no faces (a point cloud?): the filter needs a surface\n");
   EXPECT_FALSE(fs::exists(dir / "o.obj"));
   // In model units it runs (nothing can move) and writes a finite mesh.
   auto r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "o.obj") + " --sigma-c 1 --sigma-s 0.5", dir);
@@ -320,7 +319,7 @@ TEST(Cli, MtllibIsNotFollowed) {
   ASSERT_EQ(WEXITSTATUS(status), 0);
   auto r = bmd_cli("info " + q(in), dir);
   EXPECT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.out.find("note: mtllib ignored: materials are not needed for geometry\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("note: materials kept as named (the material library is not opened)\n"), std::string::npos) << r.out;
 }
 
 // A range error names the bound, not the largest double.
@@ -591,7 +590,9 @@ TEST(Cli, SavedMeshesRecordHowTheyWereMade) {
                       "comment input: fandisk-noisy.obj\ncomment method: bilateral\n"
                       "comment " + params + "\n"
                       "comment options: neighbourhood connected, normal rings 1, normal weighting area, include self\n"
-                      "comment iterations: 2\nelement vertex 6475\n",
+                      "comment iterations: 2\n"
+                      "comment 6475 vertices, 12946 faces\n"  // the input's own comment, kept
+                      "element vertex 6475\n",
                       0),
             0u)
       << ply.substr(0, 600);
@@ -610,7 +611,7 @@ TEST(Cli, SavedMeshesRecordHowTheyWereMade) {
   EXPECT_EQ(test::read_text(dir / "t.obj")
                 .rfind("# BMD Studio\n# made by bmd " BMD_PROJECT_VERSION " (bmd denoise)\n# input: fandisk-noisy.obj\n"
                        "# method: taubin\n# parameters: taubin lambda=0.5 mu=-0.53 (pass band 0.1132; boundary fixed)\n"
-                       "# iterations: 4\nv ",
+                       "# iterations: 4\n# 6475 vertices, 12946 faces\nv ",
                        0),
             0u);
 

@@ -144,7 +144,7 @@ TEST(CliEval, StopWhenThetaKeepsTheBestIteration) {
   EXPECT_NE(r.out.find("stopped after iteration " + std::to_string(last) + ": theta rose"), std::string::npos) << r.out;
   EXPECT_EQ(metrics_json(dir / "out.ply", dir)["theta_deg"].get<double>(), rec[last - 1]["theta_deg"].get<double>());
   // The file records the iteration it holds, not the 20 asked for.
-  EXPECT_NE(test::read_text(dir / "out.ply").find("\ncomment iterations: " + std::to_string(last - 1) + "\nelement "),
+  EXPECT_NE(test::read_text(dir / "out.ply").find("\ncomment iterations: " + std::to_string(last - 1) + "\ncomment "),
             std::string::npos);
 }
 

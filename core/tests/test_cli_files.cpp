@@ -2,7 +2,8 @@
 // temporary file and ends the process by that signal; `--overwrite` keeps
 // the mode and writes through a symbolic link; notes of a load are printed by
 // `denoise`; FIFOs are refused; messages never carry raw control bytes; the
-// bounding box of a file of points.
+// bounding box of a file of points, which `denoise` refuses; a warning for a
+// run that shrinks the mesh; one note for what a converted file cannot hold.
 #include "core/io.h"
 #include "fixtures.h"
 
@@ -194,4 +195,54 @@ TEST(CliFiles, BoundingBoxOfAFileOfPoints) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("vertices: 3 (3 unreferenced)\n"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("bounding box: [0.5, -2, -6] - [4, 5, 3]\n"), std::string::npos) << r.out;
+}
+
+TEST(CliFiles, DenoiseRefusesAPointCloud) {
+  auto dir = test::scratch_dir("cli-files-cloud");
+  test::write_text(dir / "p.ply",
+                   "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                   "end_header\n0 0 0\n1 0 0\n0 1 0\n");
+  for (const char* method : {"", " --method taubin"}) {
+    auto r = bmd_cli("denoise " + q(dir / "p.ply") + " -o " + q(dir / "o.ply") + method, dir);
+    EXPECT_EQ(r.code, 1) << method;
+    EXPECT_EQ(r.err, "bmd: error: " + (dir / "p.ply").string() +
+                         ": the file has no faces (a point cloud?): the filter needs a surface\n")
+        << method;
+  }
+  EXPECT_EQ(entries(dir), std::vector<std::string>{"p.ply"});
+}
+
+TEST(CliFiles, AShrinkingRunIsWarnedOf) {
+  auto dir = test::scratch_dir("cli-files-shrink");
+  save_mesh(test::cube(1), dir / "cube.off");  // 8 vertices: Laplacian steps collapse it
+  auto r = bmd_cli("denoise " + q(dir / "cube.off") + " -o " + q(dir / "o.off") + " --method laplacian --iterations 5", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: the volume fell to "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(" of the input's (below 0.9): the mesh has shrunk"), std::string::npos) << r.err;
+  // A gentle run says nothing.
+  save_mesh(test::icosphere(3), dir / "sphere.off");
+  r = bmd_cli("denoise " + q(dir / "sphere.off") + " -o " + q(dir / "s.off") + " --method taubin", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
+}
+
+TEST(CliFiles, ConvertingSaysOnceWhatTheTargetCannotHold) {
+  auto dir = test::scratch_dir("cli-files-convert");
+  test::write_text(dir / "t.obj",
+                   "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvt 0 0\nvt 1 0\nvt 0 1\n"
+                   "f 1/1 2/2 3/3\nf 1/1 4/2 2/3\nf 2/1 4/2 3/3\nf 3/1 4/2 1/3\n");
+  // (A tetrahedron: Taubin shrinks it, and says so first.)
+  auto r = bmd_cli("denoise " + q(dir / "t.obj") + " -o " + q(dir / "t.off") + " --method taubin --iterations 1", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string note = "note: " + (dir / "t.off").string() +
+                           ": OFF output does not carry texture coordinates over from the OBJ file: 1 attribute not "
+                           "written\n";
+  ASSERT_GE(r.err.size(), note.size());
+  EXPECT_EQ(r.err.substr(r.err.size() - note.size()), note);
+  EXPECT_EQ(r.err.find("note:"), r.err.rfind("note:"));  // once
+  // Into its own format nothing is lost, and the corners keep their vt.
+  r = bmd_cli("denoise " + q(dir / "t.obj") + " -o " + q(dir / "o.obj") + " --method taubin --iterations 1", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err.find("note:"), std::string::npos) << r.err;
+  EXPECT_NE(test::read_text(dir / "o.obj").find("\nf 1/1 2/2 3/3\nf 1/1 4/2 2/3\n"), std::string::npos);
 }
