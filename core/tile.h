@@ -120,6 +120,10 @@ struct TileMergeReport {
   std::size_t vertices = 0, faces = 0;
   std::filesystem::path source;
   std::string options_text;
+  // merge_tiles_to_file writes the source file's attributes (attributes.h)
+  // when the source is still there, unchanged; else this says why not.
+  std::string attributes_note;
+  std::vector<std::string> notes;  // what the output format could not hold (SaveReport::notes)
 };
 
 // The whole mesh from the tiles' results. Throws (before building anything)

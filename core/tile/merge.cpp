@@ -8,6 +8,7 @@
 
 #include "core/errors.h"
 #include "core/io/mesh_build.h"
+#include "core/io/readers.h"
 #include "core/io/writers.h"
 
 #include <nlohmann/json.hpp>
@@ -96,6 +97,42 @@ io::Soup merged_arrays(const fs::path& dir, TileMergeReport& report) {
   return s;
 }
 
+// The source file's attributes (attributes.h) when it is where the manifest
+// says and still the file that was cut (its size and positions hash): the
+// merge then writes the file as `bmd denoise` would. Empty, with the reason
+// in `why`, otherwise.
+FileAttributes source_attributes(const Manifest& m, std::string& why) {
+  const fs::path src = m.source_path;
+  std::error_code ec;
+  if (!fs::is_regular_file(src, ec) || fs::file_size(src, ec) != m.source_bytes) {
+    why = "the source " + src.string() + " is not there or has changed since the cut";
+    return {};
+  }
+  try {
+    LoadReport rep;
+    io::Soup soup = io::load_soup(src, rep);
+    FileAttributes a;
+    std::uint64_t hash = 0;
+    if (io::builds_directly(soup)) {
+      hash = positions_hash(soup.vertices);
+      a = std::move(soup.attrs);
+      a.file_vertices = soup.vertices.size();
+    } else {
+      const LoadOptions none;
+      io::Progress quiet(none);
+      hash = positions_hash(io::build_mesh(src, std::move(soup), rep, quiet, &a));
+    }
+    if (hash != m.source_positions_hash || a.mesh_vertices() != m.vertices) {
+      why = "the source " + src.string() + " has changed since the cut";
+      return {};
+    }
+    return a;
+  } catch (const Error& e) {
+    why = e.what();
+    return {};
+  }
+}
+
 // The Mesh, by add_face in faces.bin's order (as the loader made it).
 Mesh rebuild(const fs::path& dir, const io::Soup& s) {
   Mesh mesh;
@@ -121,6 +158,14 @@ TileMergeReport merge_tiles_to_file(const fs::path& dir, const fs::path& out, co
   mesh_format_of(out);  // an unknown extension before any work
   TileMergeReport report;
   const io::Soup s = merged_arrays(dir, report);
+  // With the source's attributes, the file `bmd denoise` writes.
+  const FileAttributes a = source_attributes(read_manifest(dir), report.attributes_note);
+  if (!a.empty()) {
+    report.notes = io::save_with_attributes(s.vertices, s.triangles, a, out, options).notes;
+    return report;
+  }
+  report.attributes_note = "written without the source's attributes (colours, texture coordinates, polygons, "
+                           "groups, vertex order of split vertices): " + report.attributes_note;
   // faces.bin is a loaded Mesh's faces, so add_face takes them all; should
   // the replay not confirm it (a file damaged past its checks), the Mesh
   // path gives today's answer, its error included.
