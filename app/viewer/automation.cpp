@@ -176,6 +176,7 @@ void Viewer::run_script() {
     s_.view.overlay = overlay == "error"                ? OverlayKind::NormalError
                       : overlay == "displacement"       ? OverlayKind::Displacement
                       : overlay == "self-intersections" ? OverlayKind::SelfIntersections
+                      : overlay == "colours"            ? OverlayKind::FileColours
                                                         : OverlayKind::Curvature;
     recolor();
     // The panes' methods and options (checked by main.cpp; mean edges now known).

@@ -496,6 +496,20 @@ void Viewer::recolor_slot(Slot s) {
       colorize_sequential(to_slots(v), 1.f, rgb);  // crossing faces yellow, the rest dark
       break;
     }
+    case OverlayKind::FileColours: {
+      // Per file vertex; a copy made for the filter shows its original's.
+      const FileAttributes& a = s_.doc.attributes();
+      const std::size_t n = mesh.n_vertices();
+      rgb.assign(4 * n, 128);
+      for (std::size_t v = 0; v < n; ++v) {
+        std::size_t f = v < a.file_vertices ? v : std::size_t(a.copy_of[v - a.file_vertices]);
+        if (3 * f + 2 >= a.colors.size()) continue;  // no colours: grey
+        std::uint8_t* c = &rgb[4 * std::size_t(s_.doc.slot_of(int(v)))];
+        for (int k = 0; k < 3; ++k) c[k] = std::uint8_t(std::clamp(a.colors[3 * f + k], 0.f, 1.f) * 255.f + 0.5f);
+        c[3] = 255;
+      }
+      break;
+    }
   }
   if (s == Slot::Before) s_.scene.dirty_colors_before = true;
   else s_.scene.dirty_colors_after = true;
@@ -537,9 +551,11 @@ bool Viewer::save_mesh_to(const std::string& path, bool overwrite) {
       i = j;
     }
     if (const std::string cmd = reproduce_command(); !cmd.empty()) comment.push_back("reproduce: " + cmd);
-    s_.doc.save(path, overwrite, std::move(comment));
+    const std::vector<std::string> notes = s_.doc.save(path, overwrite, std::move(comment));
     s_.dialog.save_dir = s_.doc.saved_path().parent_path();
-    set_status("Saved " + path + " (iteration " + std::to_string(s_.doc.iteration()) + ")");
+    std::string status = "Saved " + path + " (iteration " + std::to_string(s_.doc.iteration()) + ")";
+    for (const auto& n : notes) status += "; " + n;
+    set_status(status);
     return true;
   } catch (const Error& e) {
     set_status(std::string("Save failed: ") + e.what(), true);

@@ -19,6 +19,7 @@ void Document::adopt(LoadResult&& r) {
   slot_of_ = slots_of_vertices(*topology_);
   loaded_arrays_ = std::make_shared<VertexArrays>(std::move(r.arrays));
   report_ = std::move(r.report);
+  attributes_ = std::move(r.attributes);
   std::error_code ec;
   path_ = std::filesystem::absolute(r.path, ec);
   has_mesh_ = true;
@@ -287,7 +288,16 @@ void Document::copy_parameters_to_other() {
   panes_[int(other)].method = panes_[int(active_)].method;
 }
 
-void Document::save(const std::filesystem::path& path, bool overwrite, std::vector<std::string> comment) {
+std::string Document::save_loss(const std::filesystem::path& path) const {
+  try {
+    return conversion_loss(attributes_, mesh_format_of(path));
+  } catch (const IoError&) {
+    return {};  // an unknown extension: the save itself says so
+  }
+}
+
+std::vector<std::string> Document::save(const std::filesystem::path& path, bool overwrite,
+                                        std::vector<std::string> comment) {
   Pane& p = active_pane();
   // A step writes the pane's mesh in place: half a step must not be saved.
   if (stepping_[int(active_)])
@@ -295,11 +305,13 @@ void Document::save(const std::filesystem::path& path, bool overwrite, std::vect
   SaveOptions so;
   so.overwrite = overwrite;
   so.comment = std::move(comment);
-  save_mesh(*p.current, path, so);
+  so.attributes = &attributes_;
+  SaveReport r = save_mesh(*p.current, path, so);
   p.saved_hash = p.positions_hash;
   p.saved_iteration = p.iteration;
   std::error_code ec;
   p.saved_path = std::filesystem::absolute(path, ec);
+  return r.notes;
 }
 
 EstimatedParams Document::estimate_on_face(Slot s, int face, const Vec3& barycentric, double radius) const {

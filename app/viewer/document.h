@@ -235,9 +235,16 @@ class Document {
   // saved since the mesh was opened).
   int saved_iteration() const { return pane().saved_iteration; }
   const std::filesystem::path& saved_path() const { return pane().saved_path; }
-  // Writes the active pane's mesh (throws bmd::Error); that pane is then
-  // saved. `comment`: header lines of the file (how it was made).
-  void save(const std::filesystem::path& path, bool overwrite, std::vector<std::string> comment = {});
+  // Writes the active pane's mesh (throws bmd::Error) with everything the
+  // loaded file carries (attributes.h); that pane is then saved. `comment`:
+  // header lines of the file (how it was made). Returns what the target
+  // format could not hold (save_loss's line), if anything.
+  std::vector<std::string> save(const std::filesystem::path& path, bool overwrite,
+                                std::vector<std::string> comment = {});
+  // What a save to `path` would not write of the loaded file (for the save
+  // dialog, before saving); empty when it writes everything.
+  std::string save_loss(const std::filesystem::path& path) const;
+  const FileAttributes& attributes() const { return attributes_; }
 
   // ---- picking (the paper's user-assisted selection)
   // The estimate around a point of a face of one pane's mesh (throws bmd::Error).
@@ -282,6 +289,7 @@ class Document {
   bool has_mesh_ = false;
   std::filesystem::path path_;
   LoadReport report_;
+  FileAttributes attributes_;
   std::shared_ptr<Mesh> original_ = std::make_shared<Mesh>();  // as loaded, never written: Reset, and the panes until they change
   Pane panes_[2];
   bool stepping_[2] = {false, false};

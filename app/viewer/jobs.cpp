@@ -58,6 +58,7 @@ std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
     LoadResult r;
     r.path = path;
     LoadOptions opt;
+    opt.attributes = &r.attributes;
     MemoryLedger ledger;
     // Shares of the bar measured on a 557K-vertex binary PLY.
     opt.progress = j->phase_fn("reading", 0.f, 0.6f);

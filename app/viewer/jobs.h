@@ -38,6 +38,7 @@ struct LoadResult {
   std::shared_ptr<Mesh> mesh;
   std::shared_ptr<const MeshTopology> topology;  // built once here, reused by every step
   LoadReport report;
+  FileAttributes attributes;  // what the file carries besides the mesh, for saving it back
   VertexArrays arrays;
   std::vector<PhaseMemory> memory;  // resident memory each load phase added (--benchmark)
 };

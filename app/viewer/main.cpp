@@ -64,9 +64,10 @@ int main(int argc, char** argv) {
   app.add_flag("--flat", o.flat, "Flat shading");
   app.add_flag("--wireframe", o.wireframe, "Wireframe overlay");
   app.add_option("--overlay", o.overlay,
-                 "Overlay on both panes: curvature | error | displacement | self-intersections | none (default: "
+                 "Overlay on both panes: curvature | error | displacement | self-intersections | colours (the file's "
+                 "vertex colours) | none (default: "
                  "curvature on pane B in a window, none in a screenshot)")
-      ->check(CLI::IsMember({"curvature", "error", "displacement", "self-intersections", "none"}));
+      ->check(CLI::IsMember({"curvature", "error", "displacement", "self-intersections", "colours", "none"}));
   app.add_option("--tab", o.tab, "Panel tab shown first: denoise | judge | view")
       ->check(CLI::IsMember({"denoise", "judge", "view"}));
   app.add_option("--pick", o.pick_vertex, "Pick parameters at this vertex (0-based) ...")

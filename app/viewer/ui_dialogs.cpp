@@ -202,6 +202,9 @@ void Viewer::ui_dialogs() {
         s_.dialog.save_browse_dir = t.parent_path().lexically_normal();
     }
     if (ui_file_browser(s_.dialog.save_browse_dir, s_.dialog.save_path, true)) s_.dialog.confirm_overwrite_save = true;
+    // What the chosen format cannot hold of the file, said before saving.
+    if (const std::string loss = s_.doc.save_loss(s_.dialog.save_path); !loss.empty())
+      ImGui::TextColored(ImVec4(1, 0.7f, 0.3f, 1), "%s", loss.c_str());
     bool exists = std::filesystem::exists(s_.dialog.save_path, ec);
     if (exists && !s_.dialog.confirm_overwrite_save) {
       ImGui::TextColored(ImVec4(1, 0.7f, 0.3f, 1), "This file exists.");

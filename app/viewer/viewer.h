@@ -65,7 +65,8 @@ enum class PendingAction { None, Open, Quit };
 // What the colour overlay shows: mean curvature, the normal error against
 // the reference (degrees), the displacement from the mesh as loaded (mean
 // edges), or the faces in self-intersecting pairs.
-enum class OverlayKind { Curvature, NormalError, Displacement, SelfIntersections };
+// FileColours: the colours the file carries per vertex (attributes.h), shown as they are.
+enum class OverlayKind { Curvature, NormalError, Displacement, SelfIntersections, FileColours };
 
 // How the document is shown: camera, view toggles, overlay range, layout.
 struct ViewSettings {
