@@ -12,6 +12,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <fstream>
 #include <functional>
 #include <filesystem>
 #include <thread>
@@ -25,9 +26,9 @@ void wait_for(const std::function<bool()>& ready) {
   while (!ready()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
 }
 
-// A document holding the bundled noisy fandisk (6,475 vertices).
-Document loaded() {
-  auto job = Job::load(BMD_TEST_MESH);
+// A document holding the bundled noisy fandisk (6,475 vertices), or `path`.
+Document loaded(const std::filesystem::path& path = BMD_TEST_MESH) {
+  auto job = Job::load(path);
   wait_for([&] { return job->done(); });
   job->join();
   EXPECT_TRUE(job->error.empty()) << job->error;
@@ -390,6 +391,35 @@ TEST(Document, UnsavedFollowsThePositionsNotTheIteration) {
   ASSERT_TRUE(doc.redo());
   EXPECT_FALSE(doc.unsaved());  // exactly what was saved
   std::filesystem::remove(path);
+}
+
+TEST(Document, SaveWritesBackWhatTheFileCarries) {
+  const auto dir = std::filesystem::temp_directory_path() / "bmd-document-attributes";
+  std::filesystem::create_directories(dir);
+  // Two quads with UVs, a group and a material: a step moves the vertices,
+  // the save keeps every other line.
+  const std::string body = "mtllib m.mtl\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\ng part\nusemtl red\n"
+                           "f 1/1 2/2 5/3 4/4\nf 2/1 3/2 6/3 5/4\n";
+  {
+    std::ofstream f(dir / "in.obj");
+    f << "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nv 1 1 0.3\nv 2 1 0\n" << body;
+  }
+  Document doc = loaded(dir / "in.obj");
+  EXPECT_EQ(doc.attributes().arity, (std::vector<std::uint32_t>{4, 4}));
+  EXPECT_EQ(doc.save_loss(dir / "out.off"),
+            "OFF output does not carry materials, texture coordinates, groups over from the OBJ file: 3 attributes not "
+            "written");
+  EXPECT_EQ(doc.save_loss(dir / "out.obj"), "");
+  step(doc);
+  std::filesystem::remove(dir / "out.obj");
+  EXPECT_TRUE(doc.save(dir / "out.obj", false).empty());
+  std::ifstream in(dir / "out.obj");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\n" + body), std::string::npos) << text;
+  EXPECT_EQ(doc.save(dir / "out.off", true),
+            std::vector<std::string>{"OFF output does not carry materials, texture coordinates, groups over from the "
+                                     "OBJ file: 3 attributes not written"});
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Document, PickSetsTheParameters) {
