@@ -149,7 +149,11 @@ Subcommand add_denoise(CLI::App& app) {
   DenoiseArgs& d = *args;
   auto* den = app.add_subcommand("denoise", "Denoise a mesh with the bilateral filter or another --method");
   den->add_option("IN", d.in, "Input mesh (.obj .ply .off .stl)")->required();
-  den->add_option("-o,--output", d.out, "Output mesh; format from the extension")->required();
+  den->add_option("-o,--output", d.out,
+                  "Output mesh; format from the extension. Everything else the input carries is written back "
+                  "(texture coordinates, colours, polygons, groups, materials, PLY properties; vertex i stays "
+                  "vertex i); vertex normals are recomputed from the new positions")
+      ->required();
   auto* est = den->add_option("--estimate-at", d.estimate_at, "The paper's scheme: sigma_c = radius, rho = 2 radius, "
                               "sigma_s = std of offsets around this vertex")->check(non_negative_number());
   auto* estp = den->add_option("--estimate-at-point", d.estimate_at_point, "The same at the surface point nearest X,Y,Z "

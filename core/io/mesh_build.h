@@ -46,9 +46,10 @@ inline void fan(Soup& s, const int* c, std::size_t n, LoadReport& rep) {
 // filter: every triangle corner is moved to the first vertex at its
 // position, the others stay as unreferenced vertices so that indices keep
 // their meaning, and s.attrs records the weld (weld_to, and the faces as
-// stored in arity / corners). Nothing changes when no position repeats, or
-// when the welded mesh would not be manifold (builds_directly false: a
-// connected mesh whose vertices coincide is left as it is, with a note).
+// stored in arity / corners). Only vertices on the boundary of the mesh as
+// stored are welded (a soup's, a split seam's): vertices that coincide
+// inside a connected surface stay apart. Nothing changes when no such
+// position repeats.
 // bmd's STL reader welds on its own; this is for the indexed formats.
 // Returns the number of vertices welded to an earlier one, and notes it in `rep`.
 std::size_t weld_exact(Soup& s, LoadReport& rep);

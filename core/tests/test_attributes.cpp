@@ -426,3 +426,72 @@ TEST(Attributes, AMeshOfOtherVerticesIsRefused) {
   }
   EXPECT_FALSE(fs::exists(dir / "o.obj"));
 }
+
+// Debian's assimp-testmodels, where installed: every OBJ and PLY that loads
+// comes back with the same vertices, faces and, for OBJ, the same lines.
+TEST(Attributes, PeersTestModelsComeBackAsTheyWere) {
+  const fs::path root = "/usr/share/assimp/models";
+  if (!fs::is_directory(root)) GTEST_SKIP() << "assimp-testmodels is not installed";
+  auto dir = scratch_dir("attr_assimp");
+  int checked = 0;
+  for (const char* sub : {"OBJ", "PLY"})
+    for (const auto& e : fs::directory_iterator(root / sub)) {
+      const std::string ext = e.path().extension().string();
+      if (ext != ".obj" && ext != ".ply") continue;
+      FileAttributes a;
+      Mesh m;
+      LoadReport rep;
+      try {
+        LoadOptions o;
+        o.attributes = &a;
+        m = load_mesh(e.path(), &rep, o);
+      } catch (const Error&) {
+        continue;  // refused with a message: the readers' tests hold those
+      }
+      if (m.n_faces() == 0) continue;
+      const fs::path out = dir / ("out" + ext);
+      fs::remove(out);
+      SaveOptions so;
+      so.attributes = &a;
+      so.encoding = rep.format == "ply-ascii" ? Encoding::Ascii : Encoding::Binary;
+      SaveReport r = save_mesh(m, out, so);
+      EXPECT_TRUE(r.notes.empty()) << e.path();
+      FileAttributes b;
+      Mesh back = load_with(out, b);
+      ASSERT_EQ(b.file_vertices, a.file_vertices) << e.path();
+      EXPECT_EQ(back.n_faces(), m.n_faces()) << e.path();
+      EXPECT_EQ(b.arity, a.arity) << e.path();
+      EXPECT_EQ(b.corners, a.corners) << e.path();
+      EXPECT_EQ(b.colors, a.colors) << e.path();
+      EXPECT_EQ(b.carried, a.carried) << e.path();
+      if (ext == ".obj") {
+        auto rest = [](const std::string& text) {
+          std::vector<std::string> r;
+          for (auto l : lines_of(text)) {
+            if (!l.empty() && l.back() == '\r') l.pop_back();
+            const auto b = l.find_first_not_of(" \t");
+            if (b == std::string::npos || l[b] == '#' || l.compare(b, 2, "v ") == 0 || l.compare(b, 3, "vn ") == 0 ||
+                l.compare(b, 2, "v\t") == 0)
+              continue;
+            r.push_back(l);
+          }
+          return r;
+        };
+        if (!a.verbatim) continue;  // a plain file comes back as bmd writes it
+        EXPECT_EQ(rest(read_text(out)), rest(read_text(e.path()))) << e.path();
+      }
+      ++checked;
+    }
+  EXPECT_GT(checked, 10);
+}
+
+// assimp's Wuson.ply is a soup (every face on vertices of its own): welded,
+// it is one surface with few holes, not 3,724 loose triangles.
+TEST(Attributes, PeersSoupIsWelded) {
+  const fs::path wuson = "/usr/share/assimp/models/PLY/Wuson.ply";
+  if (!fs::exists(wuson)) GTEST_SKIP() << "assimp-testmodels is not installed";
+  FileAttributes a;
+  Mesh m = load_with(wuson, a);
+  EXPECT_EQ(a.file_vertices, 11184u);
+  EXPECT_LT(summarize(m).boundary_loops, 100u);
+}

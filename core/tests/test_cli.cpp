@@ -242,17 +242,24 @@ TEST(Cli, DegenerateAndNonManifoldMeshDenoisesToFiniteOutput) {
                    "f 1 2 3\nf 2 4 3\nf 2 3 2\nf 2 3 6\nf 7 2 5\n");
   auto r = bmd_cli("info " + q(in), dir);
   ASSERT_EQ(r.code, 0) << r.err;
-  // Vertex 8 is isolated; vertex 6 only in the fin, which went onto copies.
-  EXPECT_NE(r.out.find("vertices: 14 (2 unreferenced)\n"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("non-manifold: 2 faces kept on 6 split vertices\n"), std::string::npos) << r.out;
+  // Vertex 8 is isolated; vertex 6 only in the fin, which went onto copies;
+  // vertex 7 is welded to vertex 1 (the same point), so its face goes onto
+  // copies too.
+  EXPECT_NE(r.out.find("vertices: 17 (4 unreferenced)\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("non-manifold: 3 faces kept on 9 split vertices\n"), std::string::npos) << r.out;
   auto out = dir / "out.obj";
   r = bmd_cli("denoise " + q(in) + " -o " + q(out) + " --iterations 10", dir);
   ASSERT_EQ(r.code, 0) << r.err;
-  Mesh m = load_mesh(out);  // throws on a NaN / Inf coordinate
-  EXPECT_EQ(m.n_vertices(), 14u);
+  // The file's 8 vertices come back, copies merged (load throws on a NaN / Inf coordinate).
+  FileAttributes a;
+  LoadOptions o;
+  o.attributes = &a;
+  Mesh m = load_mesh(out, nullptr, o);
+  EXPECT_EQ(a.file_vertices, 8u);
+  EXPECT_EQ(m.n_vertices(), 17u);
   r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "ad.ply") + " --adaptive --iterations 10", dir);
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_EQ(load_mesh(dir / "ad.ply").n_vertices(), 14u);
+  EXPECT_EQ(load_mesh(dir / "ad.ply").n_vertices(), 17u);
   r = bmd_cli("metrics " + q(out) + " --reference " + q(dir / "ad.ply") + " --json", dir);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.out.find("nan"), std::string::npos) << r.out;
@@ -260,7 +267,7 @@ TEST(Cli, DegenerateAndNonManifoldMeshDenoisesToFiniteOutput) {
   // The isolated vertex has no tangent plane.
   r = bmd_cli("estimate " + q(in) + " --vertex 7 --radius 1", dir);
   EXPECT_EQ(r.code, 1);
-  EXPECT_EQ(r.err, in.string() + ": 2 non-manifold faces kept on 6 split vertices\n"
+  EXPECT_EQ(r.err, in.string() + ": 3 non-manifold faces kept on 9 split vertices\n"
                    "bmd: error: vertex 7 belongs to no face: it has no tangent plane\n");
 }
 
