@@ -94,6 +94,8 @@ add_library(bmd_core STATIC
   closest_point.cpp  # nearest surface point by a linear scan (one pick)
   noise.cpp
   noise_level.cpp  # the noise level without a reference
+  region/region_file.cpp  # the region sidecar file
+  region/weights.cpp      # selection, soft border, applying a step to a region
   metrics.cpp
   ${BMD_SMOOTHING_SOURCES}
   ${BMD_METHOD_SOURCES}
@@ -143,7 +145,7 @@ endif()
 # Installed: the static library, the public headers (not parallel.h, which is
 # internal), and a CMake package: find_package(bmd CONFIG) -> bmd::core.
 set(BMD_PUBLIC_HEADERS
-  errors.h progress.h mesh.h topology.h io.h attributes.h atomic_file.h bilateral.h smoothing.h volume.h curvature.h estimate.h closest_point.h
+  errors.h progress.h mesh.h topology.h io.h attributes.h region.h atomic_file.h bilateral.h smoothing.h volume.h curvature.h estimate.h closest_point.h
   noise.h noise_level.h metrics.h evaluate.h self_intersections.h probe.h iteration_record.h stop_rule.h tile.h methods.h reference_free.h auto_choose.h sure.h)
 install(TARGETS bmd_core bmd_core_exact bmd_openmesh bmd_tinyobjloader bmd_embree bmd_cgal bmd_tbb EXPORT bmdTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)

@@ -13,6 +13,7 @@ add_executable(bmd
   cmd_estimate.cpp
   cmd_sweep.cpp
   evaluate_loop.cpp  # the per-iteration evaluation shared by denoise and sweep
+  region_args.cpp    # --region: which vertices denoise may move
   cmd_tile.cpp     # tiles with halos for a tiled denoise, and one tile's job
   cmd_merge.cpp    # the whole mesh from the tiles' results
 )

@@ -1,10 +1,11 @@
 // `bmd denoise`: the bilateral filter over a mesh file, or with --method one
 // of the comparison methods (methods.cpp).
 #include "common.h"
-#include "evaluate_loop.h"
 #include "denoise_auto.h"
 #include "denoise_method.h"
+#include "evaluate_loop.h"
 #include "methods.h"
+#include "region_args.h"
 
 #include "core/bilateral.h"
 #include "core/errors.h"
@@ -26,6 +27,7 @@ struct DenoiseArgs {
   bool overwrite = false, ascii = false, automatic = false;
   int iterations = 3, threads = 0;
   EvalArgs eval;  // --reference --report --plot --stop-when (evaluate_loop.h)
+  RegionArgs region;  // --region --region-sphere --region-border --protect
   MethodSettings method;  // --method and its options, from the registry (filled after parsing)
 };
 
@@ -37,6 +39,7 @@ int run_denoise(const DenoiseArgs& a) {
   Mesh mesh = load(a.in, &rep, &attrs);
   require_surface(mesh, a.in);
   for (const auto& n : rep.notes) std::cout << "note: " << n << "\n";  // as `bmd info` prints them
+  const std::vector<float> weights = region_weights_for(a.region, mesh);  // in model units, before scaling
   const ModelScale scale = to_work_frame(mesh);  // lengths below are in its work frame
   std::cout << frame_note(scale);
   const bool estimating = a.estimate_at || a.estimate_at_point;
@@ -104,12 +107,16 @@ int run_denoise(const DenoiseArgs& a) {
                             "in magnitude (this mesh is computed in a scaled frame)");
     std::optional<ProbePoint> probe = probe_at_point;
     if (a.estimate_at) probe = ProbePoint{-1, {}, *a.estimate_at, r};
-    iterations_done = run_denoise_evaluated(mesh, bilateral_stepper(mesh, p), a.iterations, a.eval, probe, a.threads, a.overwrite);
+    StepFn step = bilateral_stepper(mesh, p);
+    if (!weights.empty()) step = in_region(std::move(step), weights);
+    iterations_done = run_denoise_evaluated(mesh, step, a.iterations, a.eval, probe, a.threads, a.overwrite);
   } else {
     BilateralFilter filter(mesh);
     for (int i = 0; i < a.iterations; ++i) {
       prog.label = "iteration " + std::to_string(i + 1) + "/" + std::to_string(a.iterations);
+      const std::vector<Vec3> before = weights.empty() ? std::vector<Vec3>{} : positions(mesh);
       s = filter.step(mesh, p, std::ref(prog), lists_pay_off(a.iterations));
+      if (!weights.empty()) apply_region(mesh, before, weights);
       prog.done();
       std::cout << "iteration " << i + 1 << ": moved " << s.vertices_moved << ", fixed " << s.vertices_fixed
                 << ", mean neighbours " << fmt(s.mean_neighbours, 4)
@@ -136,6 +143,7 @@ int run_denoise(const DenoiseArgs& a) {
                        (p.preserve_volume ? ", preserve volume" : "") +
                        (scale.exp2 ? ", computed scaled by 2^" + std::to_string(-scale.exp2) : ""));
   so.comment.push_back("iterations: " + std::to_string(iterations_done));
+  if (a.region.active()) so.comment.push_back(region_comment(a.region));
   so.attributes = &attrs;
   save(mesh, a.out, so);
   std::cout << "wrote " << a.out << "\n";
@@ -172,6 +180,7 @@ Subcommand add_denoise(CLI::App& app) {
   rad->excludes(rade);
   est->excludes(estp);
   add_eval_options(den, d.eval);
+  add_region_options(den, d.region);
 
   // --method and every method's options, declared from the registry.
   auto methods = std::make_shared<MethodOptions>(den, MethodOptions::Values::One);
@@ -222,7 +231,8 @@ Subcommand add_denoise(CLI::App& app) {
                                .estimate_at = a.estimate_at,
                                .estimate_at_point = a.estimate_at_point,
                                .radius = a.radius,
-                               .radius_edges = a.radius_edges},
+                               .radius_edges = a.radius_edges,
+                               .region = a.region},
                               a.method);
           }};
 }

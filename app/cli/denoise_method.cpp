@@ -19,6 +19,7 @@ int run_method(const DenoiseCommon& c, const MethodSettings& settings) {
   FileAttributes attrs;
   Mesh mesh = load(c.in, nullptr, &attrs);
   require_surface(mesh, c.in);
+  const std::vector<float> weights = region_weights_for(c.region, mesh);
   const double edge = mean_edge_length(mesh);
   check_method_edge_units(c.in, edge, m.uses_mean_edges(settings), m.name);
   int iterations = c.iterations.value_or(m.default_iterations);
@@ -42,14 +43,18 @@ int run_method(const DenoiseCommon& c, const MethodSettings& settings) {
       probe = ProbePoint{sp.face, sp.barycentric, -1, r};
     }
     // The saved file records the iteration it holds (a stop rule may keep an earlier one).
-    iterations = run_denoise_evaluated(mesh, registry_stepper(settings, mesh), iterations, c.eval, probe, c.threads,
-                                       c.overwrite, "bmd denoise --method " + m.name);
+    StepFn step = registry_stepper(settings, mesh);
+    if (!weights.empty()) step = in_region(std::move(step), weights);
+    iterations = run_denoise_evaluated(mesh, step, iterations, c.eval, probe, c.threads, c.overwrite,
+                                       "bmd denoise --method " + m.name);
   } else {
     auto stepper = m.make(mesh, settings, {});
     Progress prog;
     for (int i = 0; i < iterations; ++i) {
       prog.label = m.name + " " + std::to_string(i + 1) + "/" + std::to_string(iterations);
+      const std::vector<Vec3> before = weights.empty() ? std::vector<Vec3>{} : positions(mesh);
       const MethodStepStats s = stepper->step(mesh, std::ref(prog), i + 1 < iterations, c.threads);
+      if (!weights.empty()) apply_region(mesh, before, weights);
       prog.done();
       std::cout << "iteration " << i + 1 << ": moved " << s.vertices_moved << ", fixed " << s.vertices_fixed
                 << ", max displacement " << fmt(s.max_displacement) << ", mean displacement "
@@ -69,6 +74,7 @@ int run_method(const DenoiseCommon& c, const MethodSettings& settings) {
   so.comment.push_back("method: " + m.name);
   so.comment.push_back(parameters);
   so.comment.push_back("iterations: " + std::to_string(iterations));
+  if (c.region.active()) so.comment.push_back(region_comment(c.region));
   so.attributes = &attrs;
   save(mesh, c.out, so);
   std::cout << "wrote " << c.out << "\n";

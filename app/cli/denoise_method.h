@@ -3,6 +3,7 @@
 #pragma once
 
 #include "evaluate_loop.h"
+#include "region_args.h"
 
 #include "core/methods.h"
 
@@ -23,6 +24,7 @@ struct DenoiseCommon {
   std::optional<int> estimate_at;
   std::optional<std::string> estimate_at_point;
   std::optional<double> radius, radius_edges;
+  RegionArgs region;  // --region and its options (region_args.h)
 };
 
 // Loads, runs the method, prints its parameters, one line per step and the

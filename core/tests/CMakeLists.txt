@@ -14,6 +14,7 @@ set(BMD_CORE_TESTS
   test_mesh_build
   test_io
   test_attributes
+  test_region
   test_read_file
   test_read_obj
   test_read_off
@@ -77,6 +78,11 @@ target_link_libraries(test_cli_files PRIVATE bmd_test_fixtures GTest::gtest_main
 target_compile_definitions(test_cli_files PRIVATE BMD_CLI="$<TARGET_FILE:bmd>")
 add_dependencies(test_cli_files bmd)
 gtest_discover_tests(test_cli_files DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
+add_executable(test_cli_region test_cli_region.cpp)
+target_link_libraries(test_cli_region PRIVATE bmd_test_fixtures GTest::gtest_main)
+target_compile_definitions(test_cli_region PRIVATE BMD_CLI="$<TARGET_FILE:bmd>")
+add_dependencies(test_cli_region bmd)
+gtest_discover_tests(test_cli_region DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)
 
 add_executable(test_cli_eval test_cli_eval.cpp)
 target_link_libraries(test_cli_eval PRIVATE bmd_test_fixtures GTest::gtest_main bmd::nlohmann_json)

@@ -1,0 +1,67 @@
+// Filtering a region: which vertices a step may move, with a soft border.
+//
+// A region is named by vertex indices (for the mesh they were picked on:
+// its vertex count and positions hash are recorded with them), spheres and
+// boxes (model units); its vertices are those listed or inside any shape.
+// region_weights turns the selection into per-vertex weights: 1 inside, 0
+// beyond a border band of `border_edges` mean edges (geodesic, along edges),
+// a smooth ramp in between; `protect` inverts them. apply_region then keeps
+// the step's move in proportion: a weight of 0 leaves a vertex bit-identical
+// to where it was before the step, whatever the method.
+#pragma once
+
+#include "mesh.h"
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace bmd {
+
+struct RegionSpec {
+  std::vector<int> vertices;                   // 0-based indices
+  std::vector<std::array<double, 4>> spheres;  // x y z radius
+  std::vector<std::array<double, 6>> boxes;    // min xyz, max xyz
+  // The mesh the vertices are of (its vertex count and positions_hash);
+  // set when vertices are listed, checked by select_region.
+  std::optional<std::size_t> mesh_vertices;
+  std::optional<std::uint64_t> mesh_hash;
+  bool empty() const { return vertices.empty() && spheres.empty() && boxes.empty(); }
+};
+
+// The sidecar file: "bmd-region 1", then lines "mesh N HASH", "vertices I J ...",
+// "sphere X Y Z R", "box X0 Y0 Z0 X1 Y1 Z1"; `#` starts a comment. Throws
+// IoError naming the file and line.
+RegionSpec read_region(const std::filesystem::path& path);
+void write_region(const std::filesystem::path& path, const RegionSpec& region, bool overwrite = false);
+
+// The selected vertices (1 = in the region). Throws InvalidArgument naming
+// `name` for a vertex beyond the mesh, a region of another mesh, or a region
+// that selects nothing.
+std::vector<char> select_region(const Mesh& mesh, const RegionSpec& region, const std::string& name);
+
+struct RegionParams {
+  double border_edges = 2.0;  // width of the soft border, mean edges (0: a hard edge)
+  bool protect = false;       // filter everything but the region
+};
+
+// Per vertex in 0..1 (see the header comment). The ramp is the smoothstep
+// 1 - 3t^2 + 2t^3 of t = d / border, d the shortest edge-path distance to
+// the selection, so weights and their slope are continuous at both ends.
+std::vector<float> region_weights(const Mesh& mesh, const std::vector<char>& selected, const RegionParams& params = {});
+
+// After a step: each vertex at before + w (now - before); w = 0 puts back
+// `before` exactly, w = 1 keeps the step's position exactly.
+void apply_region(Mesh& mesh, const std::vector<Vec3>& before, const std::vector<float>& weights);
+
+// Vertices with weight 0 (untouched), 1 (fully filtered) and in between.
+struct RegionCounts {
+  std::size_t outside = 0, inside = 0, border = 0;
+};
+RegionCounts count_region(const std::vector<float>& weights);
+
+}  // namespace bmd
