@@ -55,8 +55,21 @@ struct RegionParams {
 std::vector<float> region_weights(const Mesh& mesh, const std::vector<char>& selected, const RegionParams& params = {});
 
 // After a step: each vertex at before + w (now - before); w = 0 puts back
-// `before` exactly, w = 1 keeps the step's position exactly.
-void apply_region(Mesh& mesh, const std::vector<Vec3>& before, const std::vector<float>& weights);
+// `before` exactly, w = 1 keeps the step's position exactly. Returns the
+// step as it stands then (the step's own stats count the whole mesh):
+// vertices with a weight above 0, and how far they moved (model units).
+struct RegionMoves {
+  std::size_t moved = 0;
+  double max_displacement = 0, mean_displacement = 0;
+  // The same fields of a step's stats struct, restated for the region.
+  template <class Stats>
+  void restate(Stats& s) const {
+    s.vertices_moved = moved;
+    s.max_displacement = max_displacement;
+    s.mean_displacement = mean_displacement;
+  }
+};
+RegionMoves apply_region(Mesh& mesh, const std::vector<Vec3>& before, const std::vector<float>& weights);
 
 // Vertices with weight 0 (untouched), 1 (fully filtered) and in between.
 struct RegionCounts {

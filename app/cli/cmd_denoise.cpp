@@ -116,7 +116,7 @@ int run_denoise(const DenoiseArgs& a) {
       prog.label = "iteration " + std::to_string(i + 1) + "/" + std::to_string(a.iterations);
       const std::vector<Vec3> before = weights.empty() ? std::vector<Vec3>{} : positions(mesh);
       s = filter.step(mesh, p, std::ref(prog), lists_pay_off(a.iterations));
-      if (!weights.empty()) apply_region(mesh, before, weights);
+      if (!weights.empty()) apply_region(mesh, before, weights).restate(s);
       prog.done();
       std::cout << "iteration " << i + 1 << ": moved " << s.vertices_moved << ", fixed " << s.vertices_fixed
                 << ", mean neighbours " << fmt(s.mean_neighbours, 4)

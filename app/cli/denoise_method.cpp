@@ -53,8 +53,8 @@ int run_method(const DenoiseCommon& c, const MethodSettings& settings) {
     for (int i = 0; i < iterations; ++i) {
       prog.label = m.name + " " + std::to_string(i + 1) + "/" + std::to_string(iterations);
       const std::vector<Vec3> before = weights.empty() ? std::vector<Vec3>{} : positions(mesh);
-      const MethodStepStats s = stepper->step(mesh, std::ref(prog), i + 1 < iterations, c.threads);
-      if (!weights.empty()) apply_region(mesh, before, weights);
+      MethodStepStats s = stepper->step(mesh, std::ref(prog), i + 1 < iterations, c.threads);
+      if (!weights.empty()) apply_region(mesh, before, weights).restate(s);
       prog.done();
       std::cout << "iteration " << i + 1 << ": moved " << s.vertices_moved << ", fixed " << s.vertices_fixed
                 << ", max displacement " << fmt(s.max_displacement) << ", mean displacement "

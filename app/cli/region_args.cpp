@@ -88,7 +88,7 @@ StepFn in_region(StepFn step, const std::vector<float>& weights) {
   return [step = std::move(step), &weights](Mesh& mesh, bool more, int threads) {
     const std::vector<Vec3> before = positions(mesh);
     StepStats s = step(mesh, more, threads);
-    apply_region(mesh, before, weights);
+    apply_region(mesh, before, weights).restate(s);
     return s;
   };
 }

@@ -32,6 +32,7 @@ add_library(bmd_viewer_lib STATIC
   annotations.cpp
   automation.cpp
   document.cpp
+  document_region.cpp
   command_line.cpp
   method.cpp
   judge.cpp

@@ -70,6 +70,10 @@ void Viewer::write_dump() {
   j.key("unsaved").value(s_.doc.unsaved());
   j.key("busy").value(s_.work.job != nullptr || s_.work.run_remaining > 0);
   j.key("playing").value(s_.work.playing);
+  j.key("brush").value(s_.brush.on);
+  j.key("selected").value(static_cast<long long>(s_.doc.selected_count()));
+  j.key("region_enabled").value(s_.doc.region_settings().enabled);
+  j.key("region_file").value(s_.doc.region_file().string());
   const PickState& p = s_.pick;
   j.key("pick_mode").value(p.mode);
   j.key("picking").value(p.dragging);
@@ -184,6 +188,24 @@ void Viewer::run_script() {
       MethodParams& m = s_.doc.method(sl);
       m.choose(sl == Slot::Before ? opt_.a_method : opt_.b_method);
       apply_method_options(m, sl == Slot::Before ? opt_.a_options : opt_.b_options, s_.doc.mean_edge());
+    }
+    if (!opt_.region.empty()) {
+      try {
+        s_.doc.load_region(opt_.region);
+        Document::RegionSettings& r = s_.doc.region_settings();
+        r.enabled = true;
+        r.border_edges = opt_.region_border;
+        r.protect = opt_.protect;
+        s_.brush.path = opt_.region;
+        refresh_highlight();
+      } catch (const Error& e) {
+        set_status(std::string("Region not loaded: ") + e.what(), true);
+        if (scripted_) {
+          s_.script.exit_code = 2;
+          s_.quit = true;
+          return;
+        }
+      }
     }
     if (opt_.pick_vertex >= 0) {
       try {

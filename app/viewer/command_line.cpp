@@ -39,6 +39,7 @@ std::string denoise_command(const std::filesystem::path& input, std::span<const 
     if (part++ > 0) cmd += " && ";
     cmd += "bmd denoise " + shell_quote(in.string()) + " -o " + shell_quote(out.string()) + options(steps[i], mean_edge) +
            " --iterations " + std::to_string(j - i);
+    if (steps[i].region) cmd += steps[i].region->options.empty() ? " --region UNSAVED-REGION" : steps[i].region->options;
     in = out;
     i = j;
   }

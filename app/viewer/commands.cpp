@@ -319,8 +319,17 @@ bool Viewer::start_step(bool automatic) {
   // also faster for that one step (bilateral.h, lists_pay_off).
   const bool more_steps_follow = s_.doc.original().n_vertices() <= kListsAlwaysUpTo || s_.work.playing ||
                                  lists_pay_off(s_.work.run_remaining + 1);
+  MethodParams params;
+  try {
+    params = s_.doc.step_params();  // the method, and the region when one is enabled
+  } catch (const Error& e) {
+    set_status(std::string("Cannot step: ") + e.what(), true);
+    s_.work.playing = false;
+    s_.work.run_remaining = 0;
+    return false;
+  }
   s_.work.job = Job::step(s_.doc.step_mesh(), s_.doc.shared_original(), s_.doc.shared_topology(),
-                          s_.doc.stepper(), s_.doc.method(), s_.doc.iteration() + 1, s_.doc.active(), judge_context(),
+                          s_.doc.stepper(), params, s_.doc.iteration() + 1, s_.doc.active(), judge_context(),
                           more_steps_follow);
   s_.work.job_started = glfwGetTime();
   return true;

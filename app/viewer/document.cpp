@@ -20,6 +20,11 @@ void Document::adopt(LoadResult&& r) {
   loaded_arrays_ = std::make_shared<VertexArrays>(std::move(r.arrays));
   report_ = std::move(r.report);
   attributes_ = std::move(r.attributes);
+  // A new mesh: no selection, no region file.
+  selection_.assign(original_->n_vertices(), 0);
+  ++selection_version_;
+  region_file_.clear();
+  region_.enabled = false;
   std::error_code ec;
   path_ = std::filesystem::absolute(r.path, ec);
   has_mesh_ = true;

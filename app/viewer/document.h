@@ -269,6 +269,38 @@ class Document {
   // The records of pane `s` from iteration 0 to its current one, judged ones only.
   std::vector<IterationRecord> records(Slot s) const;
 
+  // ---- the region a step is kept to (core/region.h; document_region.cpp)
+  // One selection for both panes, per vertex of the mesh as loaded. Painting
+  // measures on pane `s`'s positions; `add` false removes.
+  const std::vector<char>& selection() const { return selection_; }
+  std::size_t selected_count() const;
+  void paint_selection(Slot s, const Vec3& centre, double radius, bool add);
+  void clear_selection();
+  void invert_selection();
+  void grow_selection();    // by one ring of neighbours
+  void shrink_selection();  // by one ring: vertices with an unselected neighbour leave
+  void select_connected();  // every vertex connected to a selected one
+  struct RegionSettings {
+    bool enabled = false;       // steps are kept to the selection
+    double border_edges = 2.0;  // soft border, mean edges
+    bool protect = false;       // everything but the selection is filtered
+  };
+  RegionSettings& region_settings() { return region_; }
+  const RegionSettings& region_settings() const { return region_; }
+  // The selection as a region file (vertex indices and the vertex count),
+  // which `bmd denoise --region` reads; from then on "Copy as command"
+  // names it, until the selection changes. Throws bmd::Error.
+  void save_region(const std::filesystem::path& path, bool overwrite);
+  void load_region(const std::filesystem::path& path);
+  const std::filesystem::path& region_file() const { return region_file_; }
+  // What the active pane's next step runs with: method() and, when the
+  // region is enabled, its RegionChoice. A step that continues the last
+  // one (same method, settings and selection) shares its weights, as the
+  // steps of one `bmd denoise` command do; a new one measures the border
+  // on the pane's current positions, as the next command of the chain does.
+  // Throws InvalidArgument for an enabled region with nothing selected.
+  MethodParams step_params() const;
+
   // ---- memory (--benchmark and the README's table)
   // Every buffer the document holds, by what holds it (a mesh shared by
   // several holders counted once, under the first), in bytes.
@@ -302,6 +334,10 @@ class Document {
   Vec3 bbox_min_{0, 0, 0}, bbox_max_{0, 0, 0};
   HistoryBudget budget_;
   DocumentChanges changes_;
+  std::vector<char> selection_;  // per vertex of the mesh as loaded
+  std::uint64_t selection_version_ = 0, region_file_version_ = ~std::uint64_t{0};
+  RegionSettings region_;
+  std::filesystem::path region_file_;
 };
 
 }  // namespace bmd::viewer

@@ -113,6 +113,8 @@ void Viewer::handle_event(const InputEvent& e) {
         update_pick(c);
         commit_pick();
       }
+      if (s_.input.drag == DragMode::Paint)
+        set_status(std::to_string(s_.doc.selected_count()) + " vertices selected");
       s_.input.drag = DragMode::None;
       s_.input.drag_button = -1;
     }
@@ -133,6 +135,13 @@ void Viewer::handle_event(const InputEvent& e) {
   s_.input.drag_button = e.code;
   if (e.code == GLFW_MOUSE_BUTTON_LEFT) {
     bool ctrl = (e.mods & GLFW_MOD_CONTROL) != 0;
+    if (s_.brush.on) {
+      // Shift adds (as does a plain drag), Ctrl removes: MeshLab's and Blender's habit.
+      s_.brush.subtract = ctrl;
+      s_.input.drag = DragMode::Paint;
+      paint_at(c);
+      return;
+    }
     if (s_.pick.mode || ctrl) {
       if (s_.work.job) {
         set_status("Busy: wait for the current step before picking", true);
@@ -206,9 +215,19 @@ void Viewer::update_drag() {
       s_.view.camera_moved_at = glfwGetTime();
       break;
     case DragMode::Pick: update_pick(c); break;
+    case DragMode::Paint: paint_at(c); break;
     case DragMode::None: break;
   }
   s_.input.drag_last = c;
+}
+
+void Viewer::paint_at(glm::vec2 c) {
+  Slot slot = Slot::After;
+  auto hit = pick_at(c, &slot, nullptr);
+  if (!hit) return;
+  const double r = double(s_.brush.radius_edges) * (s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0);
+  s_.doc.paint_selection(slot, Vec3(hit->point.x, hit->point.y, hit->point.z), r, !s_.brush.subtract);
+  refresh_highlight();
 }
 
 void Viewer::update_pick(glm::vec2 c) {
@@ -273,10 +292,20 @@ void Viewer::commit_pick() {
 }
 
 void Viewer::set_highlight(const std::vector<int>& vertices) {
-  s_.scene.highlight.assign(s_.doc.current().n_vertices(), 0);
-  for (int v : vertices)
-    if (v >= 0 && std::size_t(v) < s_.scene.highlight.size()) s_.scene.highlight[std::size_t(s_.doc.slot_of(v))] = 255;
+  s_.pick.highlighted = vertices;
   s_.pick.highlight_on = !vertices.empty();
+  refresh_highlight();
+}
+
+// The selection as a lighter tint (readable over every overlay), the pick's
+// vertices at full strength.
+void Viewer::refresh_highlight() {
+  s_.scene.highlight.assign(s_.doc.current().n_vertices(), 0);
+  const std::vector<char>& sel = s_.doc.selection();
+  for (std::size_t v = 0; v < sel.size() && v < s_.scene.highlight.size(); ++v)
+    if (sel[v]) s_.scene.highlight[std::size_t(s_.doc.slot_of(int(v)))] = 120;
+  for (int v : s_.pick.highlighted)
+    if (v >= 0 && std::size_t(v) < s_.scene.highlight.size()) s_.scene.highlight[std::size_t(s_.doc.slot_of(v))] = 255;
   s_.scene.dirty_highlight = true;
 }
 
@@ -314,6 +343,10 @@ void Viewer::handle_key(int key, int mods) {
       break;
     case GLFW_KEY_F: fit_view(); break;
     case GLFW_KEY_P: s_.pick.mode = !s_.pick.mode; break;
+    case GLFW_KEY_B:
+      s_.brush.on = !s_.brush.on;
+      set_status(s_.brush.on ? "Brush: drag on the surface to select, Ctrl+drag to deselect (B: off)" : "Brush off");
+      break;
     case GLFW_KEY_TAB: s_.view.show_ui = !s_.view.show_ui; break;
     case GLFW_KEY_ESCAPE: stop_work(); break;
     default: break;

@@ -70,6 +70,11 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"curvature", "error", "displacement", "self-intersections", "colours", "none"}));
   app.add_option("--tab", o.tab, "Panel tab shown first: denoise | judge | view")
       ->check(CLI::IsMember({"denoise", "judge", "view"}));
+  app.add_option("--region", o.region, "Load this region file (bmd denoise --region's format) and keep steps to it")
+      ->check(CLI::ExistingFile);
+  app.add_option("--region-border", o.region_border, "The region's soft border, mean edges (default 2)")
+      ->check(bmd::app::non_negative_number());
+  app.add_flag("--protect", o.protect, "With --region: filter everything but the region");
   app.add_option("--pick", o.pick_vertex, "Pick parameters at this vertex (0-based) ...")
       ->check(bmd::app::non_negative_number());
   app.add_option("--radius", o.radius, "... over this radius (model units)")

@@ -39,6 +39,11 @@ std::string method_cli_name(const MethodParams& m) { return m.method ? m.method-
 const char* method_label(const MethodParams& m) { return m.method ? m.method->label.c_str() : "as loaded (no method)"; }
 
 std::string method_summary(const MethodParams& m, double mean_edge) {
+  if (m.method && m.region) {
+    MethodParams whole = m;
+    whole.region = nullptr;
+    return method_summary(whole, mean_edge) + "; " + m.region->summary;
+  }
   const double e = mean_edge > 0 ? mean_edge : 1.0;
   if (!m.method) return "as loaded";
   if (m.is("bilateral")) {
@@ -70,7 +75,7 @@ void apply_method_options(MethodParams& m, const std::string& options, double me
 }
 
 bool same_step(const MethodParams& a, const MethodParams& b) {
-  return a.method == b.method && a.settings() == b.settings();
+  return a.method == b.method && a.settings() == b.settings() && a.region == b.region;
 }
 
 MethodStepper::MethodStepper(std::shared_ptr<const MeshTopology> topology, std::shared_ptr<BilateralFilter> bilateral)
@@ -96,7 +101,12 @@ MethodStepStats MethodStepper::step(Mesh& mesh, const MethodParams& p, const Pro
     current_ = p.method->make(mesh, s, {topology_, bilateral_});
     last_ = s;
   }
-  return current_->step(mesh, progress, more_steps_follow, p.is("bilateral") ? p.bilateral.threads : 0);
+  if (!p.region) return current_->step(mesh, progress, more_steps_follow, p.is("bilateral") ? p.bilateral.threads : 0);
+  // Kept to the region as `bmd denoise --region` keeps it.
+  const std::vector<Vec3> before = positions(mesh);
+  MethodStepStats stats = current_->step(mesh, progress, more_steps_follow, p.is("bilateral") ? p.bilateral.threads : 0);
+  apply_region(mesh, before, p.region->weights).restate(stats);
+  return stats;
 }
 
 }  // namespace bmd::viewer

@@ -8,6 +8,7 @@
 
 #include "core/bilateral.h"
 #include "core/methods.h"
+#include "core/region.h"
 
 #include <memory>
 #include <optional>
@@ -16,6 +17,16 @@
 #include <vector>
 
 namespace bmd::viewer {
+
+// The region a step is kept to (core/region.h): per-vertex weights, and
+// how `bmd denoise` names the same region ("--region FILE ...", empty while
+// the selection is not saved to a file).
+struct RegionChoice {
+  std::vector<float> weights;
+  std::string options;
+  std::string summary;  // "region of 312 vertices, border 2 e"
+  std::uint64_t version = 0;  // of the selection it was made from (Document)
+};
 
 struct MethodParams {
   MethodParams();  // the bilateral filter, every method at its defaults
@@ -26,6 +37,8 @@ struct MethodParams {
   // Every other method's settings, in registry order, kept across a change
   // of method in the chooser.
   std::vector<MethodSettings> others;
+  // Set for a step kept to a region (the Region panel); null: the whole mesh.
+  std::shared_ptr<const RegionChoice> region;
 
   bool as_loaded() const { return method == nullptr; }
   bool is(std::string_view name) const { return method && method->name == name; }
@@ -54,7 +67,7 @@ std::string method_summary(const MethodParams& m, double mean_edge);
 // model units. Throws InvalidArgument naming the key.
 void apply_method_options(MethodParams& m, const std::string& options, double mean_edge);
 
-// Equal method and equal settings (thread counts aside).
+// Equal method and equal settings (thread counts aside), and the same region.
 bool same_step(const MethodParams& a, const MethodParams& b);
 
 // Runs steps of any method on one connectivity, through the registry's

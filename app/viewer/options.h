@@ -18,6 +18,9 @@ struct Options {
   std::string tab = "denoise";   // the panel's first tab
   int pick_vertex = -1;          // --pick
   double radius = 0;             // --radius
+  std::string region;            // --region: a region file to load; steps are then kept to it
+  double region_border = 2.0;    // --region-border (mean edges)
+  bool protect = false;          // --protect
   int iterations = 0;             // steps of pane B (the right one)
   std::string stop_when;         // --stop-when: the only rule a scripted run stops by (stop_rule.h's syntax)
   // The A | B panes in scripted runs: method names as `bmd denoise --method`

@@ -5,7 +5,10 @@
 
 #include "colormap.h"
 
+#include "core/errors.h"
+
 #include <imgui.h>
+#include <imgui_stdlib.h>
 
 #include <algorithm>
 #include <cmath>
@@ -178,6 +181,7 @@ void Viewer::ui_panel() {
       ui_pane_section();
       ui_pick_section();
       ui_parameters_section();
+      ui_region_section();
       ui_iterations_section();
       ImGui::EndDisabled();
       ImGui::EndTabItem();
@@ -224,6 +228,76 @@ void Viewer::ui_pick_section() {
     ImGui::TextUnformatted(" ");
   }
   ImGui::PopStyleColor();
+}
+
+// The brush, the selection's edits, the region's border and its file.
+void Viewer::ui_region_section() {
+  const bool open = ImGui::CollapsingHeader("Region");
+  remember_widget("region_header");
+  if (!open) return;
+  bool on = s_.brush.on;
+  if (on) ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.25f, 0.55f, 0.85f, 1.f));
+  if (ImGui::Button(on ? "Brush (on)" : "Brush", ImVec2(110 * content_scale_, 0))) s_.brush.on = !on;
+  if (on) ImGui::PopStyleColor();
+  remember_widget("region_brush");
+  tooltip("Drag on the surface to select (Shift or nothing: add), Ctrl+drag to deselect. (B toggles.)");
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(-1);
+  ImGui::SliderFloat("##brush_r", &s_.brush.radius_edges, 0.5f, 30.f, "radius %.1f e", ImGuiSliderFlags_Logarithmic);
+  tooltip("The brush's radius in mean edges, measured in space around the point under the cursor");
+  const float bw = (ImGui::GetContentRegionAvail().x - 4 * ImGui::GetStyle().ItemSpacing.x) / 5;
+  bool changed = false;
+  if (ImGui::Button("Clear", ImVec2(bw, 0))) s_.doc.clear_selection(), changed = true;
+  ImGui::SameLine();
+  if (ImGui::Button("Invert", ImVec2(bw, 0))) s_.doc.invert_selection(), changed = true;
+  ImGui::SameLine();
+  if (ImGui::Button("Grow", ImVec2(bw, 0))) s_.doc.grow_selection(), changed = true;
+  tooltip("One ring of neighbours more");
+  ImGui::SameLine();
+  if (ImGui::Button("Shrink", ImVec2(bw, 0))) s_.doc.shrink_selection(), changed = true;
+  tooltip("One ring of neighbours less");
+  ImGui::SameLine();
+  if (ImGui::Button("Part", ImVec2(bw, 0))) s_.doc.select_connected(), changed = true;
+  tooltip("Every vertex connected to the selection (its connected components)");
+  if (changed) refresh_highlight();
+  Document::RegionSettings& r = s_.doc.region_settings();
+  ImGui::Checkbox("steps only here", &r.enabled);
+  remember_widget("region_enabled");
+  tooltip("Steps move only the selected vertices (with the soft border); the rest stay bit-identical");
+  ImGui::SameLine();
+  ImGui::Checkbox("protect", &r.protect);
+  tooltip("The inverse: everything but the selection is filtered");
+  float border = float(r.border_edges);
+  ImGui::SetNextItemWidth(-1);
+  if (ImGui::SliderFloat("##border", &border, 0.f, 10.f, "border %.1f e")) r.border_edges = border;
+  tooltip("Width of the soft border in mean edges, along the edges: weights fall smoothly from 1 to 0");
+  ImGui::TextDisabled("%zu vertices selected%s", s_.doc.selected_count(),
+                      s_.doc.region_file().empty() ? "" : ("; file " + s_.doc.region_file().filename().string()).c_str());
+  if (s_.brush.path.empty() && s_.doc.has_mesh())
+    s_.brush.path = (s_.doc.path().parent_path() / (s_.doc.path().stem().string() + ".region")).string();
+  ImGui::SetNextItemWidth(-110 * content_scale_);
+  ImGui::InputText("##region_path", &s_.brush.path);
+  ImGui::SameLine();
+  const bool save = ImGui::Button("Save");
+  remember_widget("region_save");
+  if (save) {
+    try {
+      s_.doc.save_region(s_.brush.path, true);
+      set_status("Region saved: " + s_.brush.path + " (bmd denoise --region reads it)");
+    } catch (const Error& e) {
+      set_status(std::string("Region not saved: ") + e.what(), true);
+    }
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("Load")) {
+    try {
+      s_.doc.load_region(s_.brush.path);
+      refresh_highlight();
+      set_status("Region loaded: " + std::to_string(s_.doc.selected_count()) + " vertices");
+    } catch (const Error& e) {
+      set_status(std::string("Region not loaded: ") + e.what(), true);
+    }
+  }
 }
 
 void Viewer::remember_widget(const char* name) {

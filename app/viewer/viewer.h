@@ -43,7 +43,7 @@ struct InputEvent {
   double time = 0;
 };
 
-enum class DragMode { None, Rotate, Pan, Pick };
+enum class DragMode { None, Rotate, Pan, Pick, Paint };
 
 struct PickState {
   bool mode = false;      // toolbar toggle (Ctrl+left does the same once)
@@ -58,6 +58,15 @@ struct PickState {
   std::string error;
   bool show_marker = false;  // hidden once a step runs, so results read clean
   bool highlight_on = false;
+  std::vector<int> highlighted;  // the pick's vertices, drawn over the selection's tint
+};
+
+// The Region panel's brush (the selection itself is the document's).
+struct BrushState {
+  bool on = false;            // left drag paints (B toggles)
+  float radius_edges = 3.f;   // mean edges
+  bool subtract = false;      // this drag removes (Ctrl held at the press)
+  std::string path;           // the region file's name in the panel
 };
 
 enum class PendingAction { None, Open, Quit };
@@ -205,6 +214,7 @@ struct ViewerState {
   Document doc;  // meshes, history, parameters (GL-free)
   WorkState work;
   PickState pick;
+  BrushState brush;
   ViewSettings view;
   SceneUploads scene;
   InputState input;
@@ -267,6 +277,9 @@ class Viewer {
   void prewarm_picking();
   bool camera_moving() const;  // a drag turns or pans the view, or it changed in the last ~150 ms
   void set_highlight(const std::vector<int>& vertices);
+  void refresh_highlight();  // the pick's vertices over the selection's tint
+  void paint_at(glm::vec2 c);  // one dab of the brush at the cursor
+  void ui_region_section();
 
   // ui_panels.cpp: menu, panel, status bar; ui_dialogs.cpp: the modal dialogs
   void build_ui();

@@ -4,6 +4,7 @@
 #include "core/errors.h"
 #include "core/region.h"
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -78,16 +79,24 @@ std::vector<float> region_weights(const Mesh& mesh, const std::vector<char>& sel
   return w;
 }
 
-void apply_region(Mesh& mesh, const std::vector<Vec3>& before, const std::vector<float>& weights) {
+RegionMoves apply_region(Mesh& mesh, const std::vector<Vec3>& before, const std::vector<float>& weights) {
+  RegionMoves m;
+  double sum = 0;
   for (auto vh : mesh.vertices()) {
     const auto v = static_cast<std::size_t>(vh.idx());
     const float w = weights[v];
-    if (w == 1.f) continue;
-    if (w == 0.f)
+    if (w == 0.f) {
       mesh.set_point(vh, before[v]);
-    else
-      mesh.set_point(vh, before[v] + static_cast<double>(w) * (mesh.point(vh) - before[v]));
+      continue;
+    }
+    if (w != 1.f) mesh.set_point(vh, before[v] + static_cast<double>(w) * (mesh.point(vh) - before[v]));
+    const double d = (mesh.point(vh) - before[v]).norm();
+    ++m.moved;
+    sum += d;
+    m.max_displacement = std::max(m.max_displacement, d);
   }
+  m.mean_displacement = m.moved ? sum / static_cast<double>(m.moved) : 0;
+  return m;
 }
 
 RegionCounts count_region(const std::vector<float>& weights) {

@@ -43,7 +43,7 @@ void step(Document& doc) {
   std::string why;
   ASSERT_TRUE(doc.can_step(why)) << why;
   const Slot pane = doc.active();
-  auto job = Job::step(doc.step_mesh(), doc.shared_original(), doc.shared_topology(), doc.stepper(), doc.method(),
+  auto job = Job::step(doc.step_mesh(), doc.shared_original(), doc.shared_topology(), doc.stepper(), doc.step_params(),
                        doc.iteration() + 1, pane);
   wait_for([&] { return job->geometry_ready() || job->done(); });
   ASSERT_TRUE(job->geometry_ready()) << job->error;
@@ -419,6 +419,55 @@ TEST(Document, SaveWritesBackWhatTheFileCarries) {
   EXPECT_EQ(doc.save(dir / "out.off", true),
             std::vector<std::string>{"OFF output does not carry materials, texture coordinates, groups over from the "
                                      "OBJ file: 3 attributes not written"});
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Document, StepsKeptToTheRegionLeaveTheRestBitIdentical) {
+  Document doc = loaded();
+  const Mesh& o = doc.original();
+  const Vec3 c = o.point(Mesh::VertexHandle(2220));
+  doc.paint_selection(Slot::After, c, 4 * doc.mean_edge(), true);
+  const std::size_t n = doc.selected_count();
+  ASSERT_GT(n, 20u);
+  doc.grow_selection();
+  const std::size_t grown = doc.selected_count();
+  EXPECT_GT(grown, n);
+  doc.shrink_selection();
+  EXPECT_LT(doc.selected_count(), grown);
+  doc.paint_selection(Slot::After, c, 4 * doc.mean_edge(), false);  // Ctrl: removed again
+  EXPECT_LT(doc.selected_count(), n);
+  doc.clear_selection();
+  doc.paint_selection(Slot::After, c, 4 * doc.mean_edge(), true);
+  EXPECT_EQ(doc.selected_count(), n);
+  doc.region_settings().enabled = true;
+  const MethodParams first = doc.step_params();
+  ASSERT_TRUE(first.region);
+  EXPECT_TRUE(first.region->options.empty());  // not saved yet: Copy as command cannot name it
+  step(doc);
+  // A continuing step shares the weights (one command of the chain).
+  EXPECT_EQ(doc.step_params().region, doc.steps().back().region);
+  step(doc);
+  std::size_t moved = 0;
+  for (auto v : o.vertices()) {
+    const float w = doc.steps().back().region->weights[std::size_t(v.idx())];
+    if (w == 0.f) {
+      EXPECT_EQ(doc.current().point(v), o.point(v)) << v.idx();
+    }
+    moved += w == 1.f && doc.current().point(v) != o.point(v);
+  }
+  EXPECT_GT(moved, n / 2);
+  // Saved, the command names the file; a new choice of border, new weights.
+  const auto dir = std::filesystem::temp_directory_path() / "bmd-document-region";
+  std::filesystem::create_directories(dir);
+  doc.save_region(dir / "r.region", true);
+  const MethodParams named = doc.step_params();
+  EXPECT_NE(named.region->options.find("--region "), std::string::npos) << named.region->options;
+  doc.region_settings().border_edges = 0;
+  EXPECT_NE(doc.step_params().region->weights, named.region->weights);
+  doc.clear_selection();
+  EXPECT_THROW(doc.step_params(), InvalidArgument);  // enabled with nothing selected
+  doc.load_region(dir / "r.region");
+  EXPECT_EQ(doc.selected_count(), n);
   std::filesystem::remove_all(dir);
 }
 
