@@ -162,14 +162,8 @@ SaveReport save_with_attributes(const std::vector<Vec3>& points, const std::vect
     write_ply_verbatim(out, a.verbatim->ply, s, normals, ascii, comment);
   else if (same && fmt == "off")
     write_off_verbatim(out, a.verbatim->off, s, normals, comment);
-  else if (fmt == "obj")
-    write_obj(out, s, comment);
-  else if (fmt == "ply")
-    write_ply(out, s, options.encoding, comment);
-  else if (fmt == "off")
-    write_off(out, s, comment);
   else
-    write_stl(out, s, options.encoding, comment);
+    write_format(out, fmt, s, options.encoding, comment);
   out.commit();
   return report;
 }

@@ -22,17 +22,21 @@ void save_soup(const Soup& s, const std::filesystem::path& path, const SaveOptio
       if (c < 0 || c >= n)
         throw IoError(path, "face " + std::to_string(f) + " refers to vertex " + std::to_string(c) + " of " +
                                 std::to_string(n));
-  const std::vector<std::string> comment = comment_lines(options.comment);
   AtomicFile out(path, options.overwrite);
+  write_format(out, fmt, s, options.encoding, comment_lines(options.comment));
+  out.commit();
+}
+
+void write_format(AtomicFile& out, const std::string& fmt, const Soup& s, Encoding encoding,
+                  const std::vector<std::string>& comment) {
   if (fmt == "obj")
     write_obj(out, s, comment);
   else if (fmt == "ply")
-    write_ply(out, s, options.encoding, comment);
+    write_ply(out, s, encoding, comment);
   else if (fmt == "off")
     write_off(out, s, comment);
   else
-    write_stl(out, s, options.encoding, comment);
-  out.commit();
+    write_stl(out, s, encoding, comment);
 }
 
 }  // namespace bmd::io

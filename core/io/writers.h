@@ -23,6 +23,10 @@ void write_ply(AtomicFile& out, const Soup& m, Encoding encoding, const std::vec
 void write_off(AtomicFile& out, const Soup& m, const std::vector<std::string>& comment = {});
 void write_stl(AtomicFile& out, const Soup& m, Encoding encoding, const std::vector<std::string>& comment = {});
 
+// The plain writer of `fmt` ("obj", "ply", "off", "stl"); write_soup.cpp.
+void write_format(AtomicFile& out, const std::string& fmt, const Soup& s, Encoding encoding,
+                  const std::vector<std::string>& comment);
+
 // save_mesh for a soup (write_soup.cpp): format from the extension, every
 // check before the first byte (IoError naming `path`), written atomically.
 // save_mesh(m) writes exactly save_soup(soup_of(m)).
