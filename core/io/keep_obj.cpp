@@ -74,6 +74,21 @@ std::string content_of(std::string_view kw) {
   return "OBJ '" + std::string(kw) + "' statements";
 }
 
+// Where a `v` line's three coordinates end (what follows is kept), and its
+// number of words (the keyword included).
+std::size_t after_coordinates(std::string_view s, int& words) {
+  std::size_t i = s.find('v') + 1, at = s.size();
+  words = 1;
+  while (i < s.size()) {
+    while (i < s.size() && is_space_or_tab(s[i])) ++i;
+    const std::size_t b = i;
+    while (i < s.size() && !is_space_or_tab(s[i])) ++i;
+    if (i == b) break;
+    if (++words == 4) at = i;
+  }
+  return words >= 4 ? at : s.size();
+}
+
 void add_carried(FileAttributes& a, const std::string& what) {
   if (std::find(a.carried.begin(), a.carried.end(), what) == a.carried.end()) a.carried.push_back(what);
 }
@@ -84,8 +99,9 @@ void keep_obj(const std::string& data, FileAttributes& a) {
   // First pass: what is there. Only a file with more than the plain
   // statements keeps its text.
   bool plain = true;
-  std::size_t with_colour = 0, vertices = 0;
-  each_line(data, [&](std::string_view s, std::string_view) {
+  std::size_t with_colour = 0, vertices = 0, kept_bytes = 0;
+  each_line(data, [&](std::string_view s, std::string_view eol) {
+    kept_bytes += s.size() + eol.size();
     std::string_view kw = keyword(s);
     if (kw.empty()) return;
     if (kw[0] == '#') {
@@ -97,7 +113,7 @@ void keep_obj(const std::string& data, FileAttributes& a) {
     if (kw == "v") {
       ++vertices;
       int n = 0;
-      for_each_word(s, [&](std::string_view) { ++n; });
+      kept_bytes -= after_coordinates(s, n) - 1;  // the line keeps "v" and what follows the coordinates
       if (n == 7) ++with_colour;
       if (n != 4) plain = false;  // w, or colours
       return;
@@ -114,7 +130,7 @@ void keep_obj(const std::string& data, FileAttributes& a) {
 
   auto v = std::make_shared<Verbatim>();
   std::string& t = v->obj.text;
-  t.reserve(data.size() / 2);
+  t.reserve(kept_bytes);  // exactly: no growth, no copy to shrink
   if (with_colour == vertices) a.colors.reserve(3 * vertices);
   each_line(data, [&](std::string_view s, std::string_view eol) {
     std::string_view kw = keyword(s);
@@ -123,18 +139,15 @@ void keep_obj(const std::string& data, FileAttributes& a) {
       std::size_t at = s.find(kw) + kw.size();
       if (kw == "v") {
         int n = 0;
-        std::size_t i = at;
-        float rgb[3];
-        int k = 0;
-        while (i < s.size()) {
-          while (i < s.size() && is_space_or_tab(s[i])) ++i;
-          std::size_t b = i;
-          while (i < s.size() && !is_space_or_tab(s[i])) ++i;
-          if (i == b) break;
-          if (++n == 3) at = i;
-          if (n > 3 && k < 3) parse_float(s.substr(b, i - b), rgb[k++]);
+        at = after_coordinates(s, n);
+        if (with_colour == vertices) {
+          float rgb[3] = {0, 0, 0};
+          int k = 0;
+          for_each_word(s.substr(at), [&](std::string_view w) {
+            if (k < 3) parse_float(w, rgb[k++]);
+          });
+          a.colors.insert(a.colors.end(), rgb, rgb + 3);
         }
-        if (with_colour == vertices) a.colors.insert(a.colors.end(), rgb, rgb + 3);
       }
       t += kw;
       t.append(s.substr(at));
@@ -143,7 +156,6 @@ void keep_obj(const std::string& data, FileAttributes& a) {
     }
     t.append(eol);
   });
-  t.shrink_to_fit();
   // Colours written as 0..255 (some exporters do) are shown as 0..1.
   if (std::any_of(a.colors.begin(), a.colors.end(), [](float c) { return c > 1; }))
     for (float& c : a.colors) c /= 255;

@@ -275,6 +275,14 @@ class TinyObjCheck {
   TinyObjCheck(const TinyObjCheck&) = delete;
   TinyObjCheck& operator=(const TinyObjCheck&) = delete;
 
+  // Frees tinyobjloader's reading (after verify).
+  void release() {
+    attrib_ = {};
+    std::vector<tinyobj::shape_t>().swap(shapes_);
+    std::vector<tinyobj::material_t>().swap(materials_);
+    std::string().swap(rewritten_);
+  }
+
   // Waits for the parse; throws unless it read what the scan read.
   void verify(const fs::path& path, std::size_t vertices, const std::vector<int>& corners) {
     thread_.join();
@@ -357,11 +365,16 @@ Mesh load_obj(const fs::path& path, const std::string& data, LoadReport& rep, Pr
   TinyObjCheck check(data);
   ObjScan scan = scan_obj(path, data, progress);
   Soup s = soup_of_scan(scan, rep);
-  keep_obj(data, s.attrs);
   weld_exact(s, rep);
   const std::size_t vertices = s.vertices.size();
   Mesh m = build_mesh(path, std::move(s), rep, progress, attrs);
   check.verify(path, vertices, scan.corners);
+  // What else the file carries, once tinyobjloader's reading and the scan
+  // are gone (the kept text is the file's size less the coordinates), and
+  // only for a caller who asked.
+  check.release();
+  std::vector<int>().swap(scan.corners);
+  if (attrs) keep_obj(data, *attrs);
   return m;
 }
 
