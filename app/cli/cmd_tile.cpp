@@ -43,7 +43,7 @@ struct ForOptions {
 
 ForOptions parse_for(const std::string& text) {
   CLI::App d{"denoise options"};
-  d.allow_extras(false);
+  d.allow_extras(true);  // said below, by name
   ForOptions o;
   o.text = text;
   auto* sc = d.add_option("--sigma-c", o.sigma_c)->check(bmd::app::positive_number());
@@ -71,6 +71,17 @@ ForOptions parse_for(const std::string& text) {
     d.parse(text, false);
   } catch (const CLI::ParseError& e) {
     throw InvalidArgument("--for \"" + text + "\": " + e.what());
+  }
+  if (!d.remaining().empty()) {
+    // An option of `bmd denoise` that tiles do not take, or a typo.
+    const std::string first = d.remaining().front();
+    for (const char* o : {"--region", "--protect", "--method", "--reference", "--report", "--plot", "--stop-when",
+                          "--estimate-at-point", "--auto", "--adaptive-sigma-s"})
+      if (first.rfind(o, 0) == 0)
+        throw InvalidArgument("--for \"" + text + "\": " + first.substr(0, first.find('=')) +
+                              " is an option of bmd denoise that a tiled run does not take (it runs the bilateral "
+                              "filter on the whole mesh); run bmd denoise for it");
+    throw InvalidArgument("--for \"" + text + "\": " + leftover_message(d));
   }
   if (o.estimate_at && !o.radius && !o.radius_edges)
     throw InvalidArgument("--for: --estimate-at needs --radius or --radius-edges");

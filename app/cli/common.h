@@ -50,6 +50,10 @@ struct Progress {
   void done();
 };
 
+// "unknown option '--itrations' (did you mean --iterations?)" for the first
+// argument `cmd` left over (allow_extras), or "" when none is.
+std::string leftover_message(const CLI::App& cmd);
+
 // Loads with a progress line; reports non-manifold repairs on stderr.
 // `attrs`: what the file carries besides the mesh, for save() to write back.
 Mesh load(const std::string& path, LoadReport* report = nullptr, FileAttributes* attrs = nullptr);

@@ -15,48 +15,6 @@
 #include <string>
 #include <vector>
 
-namespace {
-
-// Edit distance (insertions, deletions, substitutions): how far a mistyped
-// option is from a real one.
-std::size_t distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
-// "unknown option '--itrations' (did you mean --iterations?)" for the first
-// argument left over, instead of CLI11's list of every leftover in reverse.
-std::string leftover_message(const CLI::App& cmd) {
-  const std::vector<std::string> rest = cmd.remaining();
-  for (const std::string& r : rest) {
-    if (r.size() < 2 || r[0] != '-') continue;
-    const std::string name = r.substr(0, r.find('='));
-    std::string best;
-    std::size_t best_d = std::max<std::size_t>(2, name.size() / 4) + 1;
-    for (const CLI::Option* o : cmd.get_options()) {
-      for (const std::string& l : o->get_lnames()) {
-        const std::string cand = "--" + l;
-        const std::size_t d = distance(name, cand);
-        if (d < best_d) best_d = d, best = cand;
-      }
-    }
-    return "unknown option '" + name + "'" + (best.empty() ? "" : " (did you mean " + best + "?)");
-  }
-  return rest.empty() ? std::string() : "unexpected argument '" + rest.front() + "'";
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
   using namespace bmd::cli;
   bmd::app::remove_temporaries_on_signals();  // Ctrl+C during a save leaves no temporary file

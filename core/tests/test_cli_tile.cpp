@@ -142,6 +142,15 @@ TEST(CliTile, RefusesOptionsThatCannotRunTiled) {
   r = bmd_cli("tile " + q(in) + " --tiles 2 --for '--method jones' -o " + q(dir / "cut"), dir);
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("bmd: error: --for \"--method jones\": "), std::string::npos) << r.err;
+  // A denoise option tiles do not take, and a typo, each said by name.
+  r = bmd_cli("tile " + q(in) + " --tiles 2 --for '--region-sphere 0,15,0,1' -o " + q(dir / "cut"), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "bmd: error: --for \"--region-sphere 0,15,0,1\": --region-sphere is an option of bmd denoise that "
+                   "a tiled run does not take (it runs the bilateral filter on the whole mesh); run bmd denoise for "
+                   "it\n");
+  r = bmd_cli("tile " + q(in) + " --tiles 2 --for '--itrations 2' -o " + q(dir / "cut"), dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "bmd: error: --for \"--itrations 2\": unknown option '--itrations' (did you mean --iterations?)\n");
   r = bmd_cli("tile " + q(in) + " --tiles 2 --for '--iterations 2' --halo 0.01 -o " + q(dir / "cut"), dir);
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("bmd: error: halo 0.010000 is smaller than the "), std::string::npos) << r.err;
