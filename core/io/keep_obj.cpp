@@ -151,6 +151,7 @@ void keep_obj(const std::string& data, FileAttributes& a) {
       }
       t += kw;
       t.append(s.substr(at));
+      v->obj.normals += kw == "vn";
     } else {
       t.append(s);
     }

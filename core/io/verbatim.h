@@ -22,6 +22,7 @@ struct ObjVerbatim {
   // followed them (w, colours), and starts in column 1; `vn` lines too start
   // there. Line ends as in the file.
   std::string text;
+  std::size_t normals = 0;  // `vn` lines: without any, writing needs no pass over the faces
 };
 
 struct OffVerbatim {

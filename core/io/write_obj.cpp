@@ -92,7 +92,7 @@ void write_obj_verbatim(AtomicFile& out, const ObjVerbatim& v, const Soup& s_new
   std::vector<Vec3> sum;
   std::int64_t nv = 0;
   std::vector<std::int64_t> pos, nrm;
-  each_kept_line(v.text, [&](std::string_view s, std::string_view) {
+  if (v.normals) each_kept_line(v.text, [&](std::string_view s, std::string_view) {
     if (starts(s, "v")) {
       ++nv;
     } else if (starts(s, "vn")) {
