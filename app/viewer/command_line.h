@@ -19,12 +19,21 @@ namespace bmd::viewer {
 // the other methods' in their CLI units (mean edges), all printed with 17
 // digits so they round-trip. Consecutive equal steps become one command with
 // --iterations N; a change of method or parameters starts a new command,
-// chained with && through `out`'s name plus ".stepK.ply". The other methods
-// measure the mean edge at a command's first step, as the viewer's stepper
-// does at the first step after a change (method.h), so the chain is exact
-// unless undo went back across a change and stepping resumed. No steps: "".
+// chained with && through intermediate files in a temporary directory that
+// the chain (one subshell) removes when it ends. The other methods measure
+// the mean edge at a command's first step, as the viewer's stepper does at
+// the first step after a change (method.h), so the chain is exact unless
+// undo went back across a change and stepping resumed. The final write has
+// --overwrite: running the command again replaces `output` with the same
+// bytes. `program`: how to call bmd (bmd_program()). No steps: "".
 std::string denoise_command(const std::filesystem::path& input, std::span<const MethodParams> steps,
-                            double mean_edge, const std::filesystem::path& output);
+                            double mean_edge, const std::filesystem::path& output,
+                            const std::string& program = "bmd");
+
+// "bmd" when it is on the PATH, else the bmd beside this program (an
+// installed pair, or a build tree's app/cli/bmd), shell-quoted; "bmd" when
+// neither is found.
+std::string bmd_program();
 
 using app::shell_quote;  // app/common/shell_quote.h
 

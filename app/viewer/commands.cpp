@@ -431,7 +431,7 @@ std::string Viewer::reproduce_command() const {
   if (!s_.doc.has_mesh() || s_.doc.steps().empty()) return {};
   const std::filesystem::path& in = s_.doc.path();
   std::filesystem::path out = in.stem().string() + "-it" + std::to_string(s_.doc.iteration()) + ".ply";
-  return denoise_command(in, s_.doc.steps(), s_.doc.mean_edge(), out);
+  return denoise_command(in, s_.doc.steps(), s_.doc.mean_edge(), out, bmd_program());
 }
 
 void Viewer::swap_panes() {

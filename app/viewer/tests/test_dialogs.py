@@ -74,7 +74,7 @@ def main():
         s = wait(lambda s: s["dialog"] == "" and not s["unsaved"], "saved")
         g.check(os.path.exists(target), "the file was written")
         command = s["command"]
-        g.check(command.startswith("bmd denoise ") and "--iterations 1" in command, f"command: {command}")
+        g.check(" denoise " in command and "--iterations 1" in command, f"command: {command}")
         g.xdo("key", "space")
         s = wait(lambda s: s["iteration"] == 2 and not s["busy"], "second step")
         g.xdo("key", "ctrl+s")
@@ -99,7 +99,10 @@ def main():
         print("note: bmd not built; command check skipped")
         return
     cli_out = os.path.join(work, "cli.ply")
-    cmd = command.replace("bmd denoise", a.bmd + " denoise", 1).replace(" -o second-it1.ply", " -o " + cli_out)
+    # bmd is not on this test's PATH: the command calls the one beside the viewer.
+    prog = command.split(" denoise ")[0].strip("'")
+    g.check(prog == "bmd" or os.path.samefile(prog, a.bmd), f"the command calls a bmd that is there: {prog}")
+    cmd = command.replace(" -o second-it1.ply", " -o " + cli_out)
     r = subprocess.run(cmd, shell=True, cwd=work, capture_output=True, text=True, timeout=120)
     g.check(r.returncode == 0, f"the command runs: {cmd}\n{r.stderr}")
     r = subprocess.run([a.bmd, "metrics", cli_out, "--reference", target, "--json"], capture_output=True, text=True,

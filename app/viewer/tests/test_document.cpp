@@ -583,14 +583,15 @@ TEST(Document, CommandReproducesTheSteps) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const auto out = dir / "out.ply";
-  std::string cmd = denoise_command(doc.path(), doc.steps(), doc.mean_edge(), out);
+  const std::string cmd = denoise_command(doc.path(), doc.steps(), doc.mean_edge(), out, bmd);
   EXPECT_NE(cmd.find("--iterations 2"), std::string::npos) << cmd;
   EXPECT_NE(cmd.find(" && "), std::string::npos) << cmd;
-  EXPECT_NE(cmd.find("--preserve-volume --iterations 1"), std::string::npos) << cmd;
-  cmd.replace(0, 3, bmd);  // "bmd" -> the built binary
-  const std::string second = " && bmd ";
-  cmd.replace(cmd.find(second), second.size(), " && " + bmd + " ");
-  ASSERT_EQ(std::system((cmd + " > /dev/null").c_str()), 0) << cmd;
+  EXPECT_NE(cmd.find("--preserve-volume --iterations 1 --overwrite)"), std::string::npos) << cmd;
+  // Twice: the second run replaces the file, and no intermediate stays behind.
+  for (int run = 0; run < 2; ++run) ASSERT_EQ(std::system((cmd + " > /dev/null").c_str()), 0) << cmd;
+  std::vector<std::string> left;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) left.push_back(e.path().filename().string());
+  EXPECT_EQ(left, std::vector<std::string>{"out.ply"});
   Mesh m = load_mesh(out);
   ASSERT_EQ(m.n_vertices(), doc.current().n_vertices());
   std::size_t differ = 0;
@@ -659,19 +660,11 @@ TEST(Document, CommandReproducesOtherMethods) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const auto out = dir / "out.ply";
-  std::string cmd = denoise_command(doc.path(), doc.steps(), doc.mean_edge(), out);
+  const std::string cmd = denoise_command(doc.path(), doc.steps(), doc.mean_edge(), out, bmd);
   for (const char* m : {"--method taubin", "--method jones", "--method implicit", "--method normal-bilateral",
                         "--method laplacian"})
     EXPECT_NE(cmd.find(m), std::string::npos) << m << " in " << cmd;
-  std::string full;
-  for (std::size_t pos = 0;;) {  // each "bmd denoise" -> the built binary
-    std::size_t at = cmd.find("bmd denoise", pos);
-    full += cmd.substr(pos, at == std::string::npos ? std::string::npos : at - pos);
-    if (at == std::string::npos) break;
-    full += bmd + " denoise";
-    pos = at + 11;
-  }
-  ASSERT_EQ(std::system((full + " > /dev/null").c_str()), 0) << full;
+  ASSERT_EQ(std::system((cmd + " > /dev/null").c_str()), 0) << cmd;
   Mesh m = load_mesh(out);
   std::size_t differ = 0;
   for (auto v : m.vertices())
