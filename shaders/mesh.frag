@@ -42,7 +42,11 @@ void main() {
   // By winding, not by the interpolated normal: a triangle folded over by the
   // filter faces away although its vertex normals face the eye, and drawn
   // dark it read as a hole. A colour of its own (as MeshLab does) shows it.
-  vec3 albedo = gl_FrontFacing ? (u_use_vertex_color ? fs_in.color : u_base_color) : u_back_color;
+  // With an overlay, a back face keeps its colour under an olive tint: a
+  // reconstruction wound the other way round is seen entirely from behind,
+  // and replacing the colour hid the overlay the user asked for.
+  vec3 front = u_use_vertex_color ? fs_in.color : u_base_color;
+  vec3 albedo = gl_FrontFacing ? front : (u_use_vertex_color ? mix(front, u_back_color, 0.35) : u_back_color);
   albedo = mix(albedo, u_highlight_color, 0.55 * clamp(fs_in.highlight, 0.0, 1.0));
 
   // Key light above-left of the camera, a weaker fill from the right, and a

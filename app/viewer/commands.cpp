@@ -274,9 +274,14 @@ void Viewer::apply_load(LoadResult&& r) {
   const LoadReport& rep = s_.doc.report();
   std::string msg = "Opened " + s_.doc.path().string() + ": " + std::to_string(s_.doc.current().n_vertices()) +
                     " vertices, " + std::to_string(s_.doc.current().n_faces()) + " faces";
-  if (rep.polygons_triangulated) msg += ", " + std::to_string(rep.polygons_triangulated) + " polygons triangulated";
+  if (rep.polygons_triangulated)
+    msg += ", " + std::to_string(rep.polygons_triangulated) + " polygons (filtered as triangles, saved as polygons)";
   if (rep.vertices_added_by_split) msg += ", " + std::to_string(rep.vertices_added_by_split) + " vertices split";
   if (had_reference) msg += " (the reference was for the previous mesh: cleared)";
+  // Reconstructions are often wound the other way round: say why the mesh
+  // shows its back-face tint from outside.
+  if (s_.doc.volume0() < 0)
+    msg += "; its faces are wound inward (volume < 0), so from outside they are back faces, tinted olive";
   set_status(msg);
   if (!opt_.reference.empty() && !s_.script.reference_started) {
     s_.script.reference_started = true;
