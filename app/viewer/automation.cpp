@@ -119,6 +119,7 @@ void Viewer::write_dump() {
   j.key("curvature_range").value(double(s_.view.curvature_range));
   j.key("last_screenshot").value(s_.shot.last);
   j.key("dialog").value(s_.dialog.open_dialog);
+  j.key("menu_open").value(s_.view.menu_open);
   j.key("save_confirm_overwrite").value(s_.dialog.confirm_overwrite_save);
   j.key("save_path").value(s_.dialog.save_path);
   j.key("open_path").value(s_.dialog.open_path);

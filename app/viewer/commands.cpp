@@ -572,6 +572,7 @@ bool Viewer::save_mesh_to(const std::string& path, bool overwrite) {
     set_status(status);
     return true;
   } catch (const Error& e) {
+    s_.dialog.failed_save_path = path;
     set_status(std::string("Save failed: ") + e.what(), true);
     s_.dialog.error_message = std::string("Could not save the mesh.\n\n") + e.what();
     s_.dialog.popup_to_open = "Error";

@@ -6,6 +6,8 @@
 #include <imgui.h>
 #include <imgui_stdlib.h>
 
+#include <utility>
+
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
@@ -79,7 +81,7 @@ bool Viewer::ui_file_browser(std::filesystem::path& dir, std::string& path, bool
 
 void Viewer::ui_open_dialog() {
   std::error_code ec;
-  ImGui::SetNextItemWidth(-1);
+  ImGui::TextUnformatted("Mesh file (.obj .ply .off .stl), or a folder to browse:");
   // Type a path at once. The cursor goes to the end: ImGui would keep it
   // where the last edit left it.
   const bool focus = ImGui::IsWindowAppearing();
@@ -93,6 +95,7 @@ void Viewer::ui_open_dialog() {
     return 0;
   };
   if (focus) s_.dialog.cursor_to_end = true;
+  ImGui::SetNextItemWidth(-1);
   const bool typed_enter =
       ImGui::InputText("##path", &s_.dialog.open_path, ImGuiInputTextFlags_EnterReturnsTrue | ImGuiInputTextFlags_CallbackAlways,
                        to_end, &s_.dialog.cursor_to_end);
@@ -164,6 +167,8 @@ void Viewer::ui_dialogs() {
       s_.dialog.save_path = (s_.dialog.save_browse_dir / (p.stem().string() + "-it" +
                                                           std::to_string(s_.doc.iteration()) + p.extension().string()))
                                 .string();
+      // After a failed save, the path typed then, to correct rather than retype.
+      if (!s_.dialog.failed_save_path.empty()) s_.dialog.save_path = std::exchange(s_.dialog.failed_save_path, {});
       s_.dialog.confirm_overwrite_save = false;
     }
     if (s_.dialog.popup_to_open == "Open mesh" && s_.dialog.open_path.empty() && s_.doc.has_mesh())

@@ -49,8 +49,18 @@ void Viewer::build_ui() {
 }
 
 void Viewer::ui_menu() {
+  // Esc closes an open menu (ImGui's own menus ignore it without keyboard
+  // navigation, and an open menu blocks the hovers under it).
+  auto esc_closes = [&] {
+    if (s_.input.key_escape) ImGui::CloseCurrentPopup();
+  };
+  s_.view.menu_open = false;
   if (ImGui::BeginMainMenuBar()) {
-    if (ImGui::BeginMenu("File")) {
+    const bool file = ImGui::BeginMenu("File");
+    if (!file) remember_widget("menu_file");  // the header, while closed
+    if (file) {
+      s_.view.menu_open = true;
+      esc_closes();
       if (ImGui::MenuItem("Open...", "Ctrl+O")) s_.dialog.popup_to_open = "Open mesh";
       if (ImGui::BeginMenu("Open recent", !s_.dialog.recent.empty())) {
         for (const auto& r : s_.dialog.recent)
@@ -69,6 +79,8 @@ void Viewer::ui_menu() {
       ImGui::EndMenu();
     }
     if (ImGui::BeginMenu("View")) {
+      s_.view.menu_open = true;
+      esc_closes();
       ImGui::MenuItem("Split A | B", nullptr, &s_.view.split);
       ImGui::MenuItem("Flat shading", nullptr, &s_.view.flat_shading);
       ImGui::MenuItem("Wireframe", nullptr, &s_.view.wireframe);
@@ -79,11 +91,16 @@ void Viewer::ui_menu() {
       ImGui::MenuItem("Show panels", "Tab", &s_.view.show_ui);
       ImGui::EndMenu();
     }
-    if (ImGui::BeginMenu("Help")) {
+    const bool help = ImGui::BeginMenu("Help");
+    if (!help) remember_widget("menu_help");
+    if (help) {
+      s_.view.menu_open = true;
+      esc_closes();
       ImGui::TextUnformatted(
           "Left drag: rotate     Right/middle drag: pan     Wheel: zoom at cursor\n"
           "Double-click: set rotation centre     F: fit view     Tab: hide panels\n"
           "Ctrl+left drag (or Pick mode): pick centre and radius for σc, σs\n"
+          "B: brush for a region (Denoise > Region); Ctrl+drag unpaints\n"
           "Space: one step     Ctrl+Z / Ctrl+Y: undo / redo     Esc: stop\n"
           "F12: screenshot     Ctrl+S: save mesh     Ctrl+O: open     Ctrl+Q: quit");
       ImGui::EndMenu();

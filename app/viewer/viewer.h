@@ -94,6 +94,7 @@ struct ViewSettings {
   float curvature_percentile = 95.f;
   float curvature_range = 1.f;  // |H| mapped to full red/blue; held across steps
   bool show_ui = true;
+  bool menu_open = false;  // a menu of the menu bar is open (this frame)
   double camera_moved_at = -1;  // glfw time of the last rotate, pan or zoom: the proxy is drawn ~150 ms after
   float panel_w = 0, menu_h = 0, status_h = 0;  // layout in logical px, measured by the UI each frame
 };
@@ -137,6 +138,7 @@ struct ShotSettings {
 // The open / save / unsaved-changes / error dialogs.
 struct DialogState {
   std::string open_path;
+  std::string failed_save_path;  // the Save dialog's path when its save failed: offered again
   bool cursor_to_end = false;  // ... with the cursor at the end of the path
   std::filesystem::path browse_dir;
   std::vector<std::string> recent;

@@ -3,8 +3,10 @@ xdotool, state read from --dump-state.
 - Open: the path field has the keyboard at once; a typed folder + Enter
   enters it (no "no file extension"); the browser follows the typed path;
   a typed file + Enter opens it.
-- Save: proposes "<stem>-itN.ext"; after saving into another folder, the
-  next Save proposes that folder; the unsaved question names the last save.
+- Help: Esc closes the open menu.
+- Save: proposes "<stem>-itN.ext"; a failed save offers its path again;
+  after saving into another folder, the next Save proposes that folder; the
+  unsaved question names the last save.
 - Copy as command: the dumped command, run with the real bmd, gives the
   file the viewer saved, byte for byte."""
 import json
@@ -41,6 +43,16 @@ def main():
     try:
         s = wait(lambda s: s["vertices"] > 0 and not s["busy"] and s["frame_ready"], "mesh loaded")
         wid = g.find_window(proc.pid)
+        # --- Help: Esc closes the menu (it stayed open and blocked the hovers under it).
+        s = wait(lambda s: "menu_help" in s["widgets"], "the menu bar is drawn")
+        r = s["widgets"]["menu_help"]
+        g.xdo("mousemove", "--window", wid, int(r["x"] + r["w"] / 2), int(r["y"] + r["h"] / 2))
+        time.sleep(0.15)
+        g.xdo("click", "1")
+        wait(lambda s: s["menu_open"], "the Help menu opens")
+        g.xdo("mousemove", "--window", wid, 800, 400)
+        g.xdo("key", "Escape")
+        wait(lambda s: not s["menu_open"], "Esc closes the Help menu")
         g.xdo("mousemove", "--window", wid, 800, 400)
         # --- Open: typing goes to the path field at once; a folder + Enter enters it.
         g.xdo("key", "ctrl+o")
@@ -64,8 +76,21 @@ def main():
         s = wait(lambda s: s["dialog"] == "Save mesh", "save dialog")
         g.check(os.path.basename(s["save_path"]) == "second-it1.obj", f"proposes second-it1.obj: {s['save_path']}")
         g.check(os.path.dirname(s["save_path"]) == sub, "in the input's folder (writable)")
+        # A failed save keeps the typed path for the next try.
         time.sleep(0.3)
         g.xdo("key", "ctrl+a")
+        bad = os.path.join(work, "no-such-folder", "x.ply")
+        typ(bad)
+        wait(lambda s: s["save_path"] == bad, "typed a path in a missing folder")
+        g.xdo("key", "Return")
+        wait(lambda s: s["dialog"] == "Error", "the save fails with an error")
+        g.xdo("key", "Escape")
+        wait(lambda s: s["dialog"] == "", "error closed")
+        g.xdo("key", "ctrl+s")
+        s = wait(lambda s: s["dialog"] == "Save mesh", "save dialog again")
+        g.check(s["save_path"] == bad, f"the failed path is offered again: {s['save_path']}")
+        time.sleep(0.3)
+        g.xdo("key", "--repeat", len(bad) + 2, "--delay", "60", "BackSpace")  # one a frame: ImGui drops faster ones
         target = os.path.join(outdir, "first.ply")
         typ(target)
         s = wait(lambda s: s["save_path"] == target, "typed save path")
