@@ -12,9 +12,11 @@ namespace bmd::io {
 
 namespace {
 
-// Calls f(logical line, its line end) for every line, blank and comment
-// lines included; continued lines (a trailing backslash, not on a comment)
-// are joined with one space, as the reader joins them.
+// Calls f(logical line, its line end, where it starts in `data`, whether it
+// was joined) for every line, blank and comment lines included; continued
+// lines (a trailing backslash, not on a comment) are joined with one space,
+// as the reader joins them: such a line is a copy, the others point into
+// `data`.
 template <class F>
 void each_line(const std::string& data, F&& f) {
   const char* p = data.data();
@@ -37,8 +39,10 @@ void each_line(const std::string& data, F&& f) {
   };
   while (p < end) {
     std::string_view s, eol;
+    const char* begin = p;
     physical(s, eol);
-    if (continues(s)) {
+    const bool joined_line = continues(s);
+    if (joined_line) {
       joined.clear();
       while (continues(s) && p < end) {
         joined.append(s.substr(0, s.find_last_not_of(" \t")));
@@ -48,7 +52,7 @@ void each_line(const std::string& data, F&& f) {
       joined.append(s);
       s = joined;
     }
-    f(s, eol);
+    f(s, eol, static_cast<std::size_t>(begin - data.data()), joined_line);
   }
 }
 
@@ -74,17 +78,19 @@ std::string content_of(std::string_view kw) {
   return "OBJ '" + std::string(kw) + "' statements";
 }
 
-// Where a `v` line's three coordinates end (what follows is kept), and its
-// number of words (the keyword included).
-std::size_t after_coordinates(std::string_view s, int& words) {
+// Where the three numbers after a `v` or `vn` keyword start and end in the
+// line (what follows is kept), and its number of words (the keyword included).
+std::size_t after_coordinates(std::string_view s, int& words, std::size_t* first = nullptr) {
   std::size_t i = s.find('v') + 1, at = s.size();
+  while (i < s.size() && !is_space_or_tab(s[i])) ++i;  // the rest of the keyword
   words = 1;
   while (i < s.size()) {
     while (i < s.size() && is_space_or_tab(s[i])) ++i;
     const std::size_t b = i;
     while (i < s.size() && !is_space_or_tab(s[i])) ++i;
     if (i == b) break;
-    if (++words == 4) at = i;
+    if (++words == 2 && first) *first = b;
+    if (words == 4) at = i;
   }
   return words >= 4 ? at : s.size();
 }
@@ -95,13 +101,12 @@ void add_carried(FileAttributes& a, const std::string& what) {
 
 }  // namespace
 
-void keep_obj(const std::string& data, FileAttributes& a) {
+void keep_obj(std::string data, FileAttributes& a) {
   // First pass: what is there. Only a file with more than the plain
   // statements keeps its text.
   bool plain = true;
-  std::size_t with_colour = 0, vertices = 0, kept_bytes = 0;
-  each_line(data, [&](std::string_view s, std::string_view eol) {
-    kept_bytes += s.size() + eol.size();
+  std::size_t with_colour = 0, vertices = 0, normals = 0;
+  each_line(data, [&](std::string_view s, std::string_view, std::size_t, bool) {
     std::string_view kw = keyword(s);
     if (kw.empty()) return;
     if (kw[0] == '#') {
@@ -113,7 +118,7 @@ void keep_obj(const std::string& data, FileAttributes& a) {
     if (kw == "v") {
       ++vertices;
       int n = 0;
-      kept_bytes -= after_coordinates(s, n) - 1;  // the line keeps "v" and what follows the coordinates
+      after_coordinates(s, n);
       if (n == 7) ++with_colour;
       if (n != 4) plain = false;  // w, or colours
       return;
@@ -122,41 +127,49 @@ void keep_obj(const std::string& data, FileAttributes& a) {
       if (s.find('/') != std::string_view::npos) plain = false;  // texture or normal indices
       return;
     }
+    normals += kw == "vn";
     plain = false;
     add_carried(a, content_of(kw));
   });
   if (with_colour) add_carried(a, "vertex colours");
   if (plain) return;
 
+  // Second pass: where the coordinates and normals stand. The file's own
+  // bytes are kept (moved, not copied) and only those spans are written anew.
   auto v = std::make_shared<Verbatim>();
-  std::string& t = v->obj.text;
-  t.reserve(kept_bytes);  // exactly: no growth, no copy to shrink
+  ObjVerbatim& o = v->obj;
+  o.v_spans.reserve(2 * vertices);
+  o.vn_spans.reserve(2 * normals);
   if (with_colour == vertices) a.colors.reserve(3 * vertices);
-  each_line(data, [&](std::string_view s, std::string_view eol) {
+  each_line(data, [&](std::string_view s, std::string_view eol, std::size_t begin, bool joined) {
     std::string_view kw = keyword(s);
-    if (kw == "v" || kw == "vn") {
-      // Drop the leading blanks; for v, also the three coordinates.
-      std::size_t at = s.find(kw) + kw.size();
-      if (kw == "v") {
-        int n = 0;
-        at = after_coordinates(s, n);
-        if (with_colour == vertices) {
-          float rgb[3] = {0, 0, 0};
-          int k = 0;
-          for_each_word(s.substr(at), [&](std::string_view w) {
-            if (k < 3) parse_float(w, rgb[k++]);
-          });
-          a.colors.insert(a.colors.end(), rgb, rgb + 3);
-        }
-      }
-      t += kw;
-      t.append(s.substr(at));
-      v->obj.normals += kw == "vn";
-    } else {
-      t.append(s);
+    if (kw != "v" && kw != "vn") return;
+    int n = 0;
+    std::size_t first = s.size();
+    const std::size_t at = after_coordinates(s, n, &first);
+    if (kw == "v" && with_colour == vertices) {
+      float rgb[3] = {0, 0, 0};
+      int k = 0;
+      for_each_word(s.substr(at), [&](std::string_view w) {
+        if (k < 3) parse_float(w, rgb[k++]);
+      });
+      a.colors.insert(a.colors.end(), rgb, rgb + 3);
     }
-    t.append(eol);
+    auto& spans = kw == "v" ? o.v_spans : o.vn_spans;
+    if (!joined) {
+      spans.push_back(begin + first);
+      spans.push_back(begin + at);
+      return;
+    }
+    // A continued line: all of it is written anew, on one line, with what
+    // followed its numbers.
+    const std::size_t end = static_cast<std::size_t>(eol.data() - data.data());
+    o.rewritten.emplace_back(begin, std::string(s.substr(at)));
+    spans.push_back(begin);
+    spans.push_back(end);
   });
+  o.normals = normals;
+  o.text = std::move(data);
   // Colours written as 0..255 (some exporters do) are shown as 0..1.
   if (std::any_of(a.colors.begin(), a.colors.end(), [](float c) { return c > 1; }))
     for (float& c : a.colors) c /= 255;

@@ -360,7 +360,7 @@ Soup soup_of_scan(ObjScan& scan, LoadReport& rep) {
 
 }  // namespace
 
-Mesh load_obj(const fs::path& path, const std::string& data, LoadReport& rep, Progress& progress,
+Mesh load_obj(const fs::path& path, std::string& data, LoadReport& rep, Progress& progress,
               FileAttributes* attrs) {
   TinyObjCheck check(data);
   ObjScan scan = scan_obj(path, data, progress);
@@ -374,7 +374,7 @@ Mesh load_obj(const fs::path& path, const std::string& data, LoadReport& rep, Pr
   // only for a caller who asked.
   check.release();
   std::vector<int>().swap(scan.corners);
-  if (attrs) keep_obj(data, *attrs);
+  if (attrs) keep_obj(std::move(data), *attrs);  // the file's bytes are kept, not copied
   return m;
 }
 

@@ -21,7 +21,8 @@ Soup read_stl(const std::filesystem::path& path, const std::string& data, LoadRe
 
 // OBJ builds the mesh itself: tinyobjloader's cross-check of the scan runs on
 // a second thread until the mesh is built (see read_obj.cpp).
-Mesh load_obj(const std::filesystem::path& path, const std::string& data, LoadReport& rep, Progress& progress,
+// `data` may be moved from (into the attributes).
+Mesh load_obj(const std::filesystem::path& path, std::string& data, LoadReport& rep, Progress& progress,
               FileAttributes* attrs);
 // The same reading, checked, as a soup (no mesh: the check is waited for).
 Soup read_obj(const std::filesystem::path& path, const std::string& data, LoadReport& rep, Progress& progress);

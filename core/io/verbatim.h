@@ -12,16 +12,21 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace bmd::io {
 
 struct ObjVerbatim {
-  // The file's logical lines (continued lines joined) with each `v` line's
-  // three coordinates taken out: such a line reads "v" and then whatever
-  // followed them (w, colours), and starts in column 1; `vn` lines too start
-  // there. Line ends as in the file.
-  std::string text;
+  std::string text;  // the file as read
+  // Where each `v` line's three coordinates and each `vn` line's three
+  // numbers stand in `text`, as begin, end offsets in file order: written
+  // anew, everything between them as it was.
+  std::vector<std::uint64_t> v_spans, vn_spans;
+  // A continued `v` or `vn` line (a trailing backslash) is written anew
+  // whole, on one line: its span is the whole line, and this keeps what
+  // followed its numbers, by the span's begin (in file order).
+  std::vector<std::pair<std::uint64_t, std::string>> rewritten;
   std::size_t normals = 0;  // `vn` lines: without any, writing needs no pass over the faces
 };
 
@@ -45,10 +50,10 @@ struct Verbatim {
   PlyVerbatim ply;
 };
 
-// OBJ: scans `data` once for what it carries beyond `v x y z` and `f`
-// lines of position indices (comments, colours and names land in `a`),
-// and keeps the verbatim text when there is any.
-void keep_obj(const std::string& data, FileAttributes& a);
+// OBJ: scans `data` for what it carries beyond `v x y z` and `f` lines of
+// position indices (comments, colours and names land in `a`) and, when
+// there is any, keeps the file (moved in) with the spans to rewrite.
+void keep_obj(std::string data, FileAttributes& a);
 
 // The writers of the verbatim parts. `s`: the file's vertices at their new
 // positions and its faces (s.attrs.arity / corners, or s.triangles when

@@ -93,9 +93,9 @@ void write_obj_verbatim(AtomicFile& out, const ObjVerbatim& v, const Soup& s_new
   std::int64_t nv = 0;
   std::vector<std::int64_t> pos, nrm;
   if (v.normals) each_kept_line(v.text, [&](std::string_view s, std::string_view) {
-    if (starts(s, "v")) {
+    if (is_keyword(s, "v")) {
       ++nv;
-    } else if (starts(s, "vn")) {
+    } else if (is_keyword(s, "vn")) {
       sum.emplace_back(0, 0, 0);
     } else if (is_keyword(s, "f")) {
       pos.clear();
@@ -125,32 +125,36 @@ void write_obj_verbatim(AtomicFile& out, const ObjVerbatim& v, const Soup& s_new
   });
   out.write("# BMD Studio\n");
   for (const auto& l : comment) out.write("# " + l + "\n");
-  std::size_t iv = 0, in = 0;
-  each_kept_line(v.text, [&](std::string_view s, std::string_view eol) {
-    if (starts(s, "v")) {
-      out.write("v ");
-      const Vec3& q = p[iv++];
-      put_number(out, q[0]);
-      out.write(" ");
-      put_number(out, q[1]);
-      out.write(" ");
-      put_number(out, q[2]);
-      out.write(s.substr(1));
-    } else if (starts(s, "vn") && sum[in].norm() > 0) {
-      // A normal no face names, or whose faces have no area, stays as it was.
-      const Vec3 n = sum[in++].normalized();
-      out.write("vn ");
-      put_number(out, n[0]);
-      out.write(" ");
-      put_number(out, n[1]);
-      out.write(" ");
-      put_number(out, n[2]);
-    } else {
-      if (starts(s, "vn")) ++in;
-      out.write(s);
+  // The file as it was, with the spans of the two lists (both in file
+  // order) written anew: a v's coordinates, a vn's normal (a normal no face
+  // names, or whose faces have no area, stays as it was).
+  const std::string_view t = v.text;
+  std::size_t at = 0, iv = 0, in = 0, ir = 0;
+  auto three = [&](const Vec3& q) {
+    put_number(out, q[0]);
+    out.write(" ");
+    put_number(out, q[1]);
+    out.write(" ");
+    put_number(out, q[2]);
+  };
+  while (iv < v.v_spans.size() / 2 || in < v.vn_spans.size() / 2) {
+    const bool is_v = in >= v.vn_spans.size() / 2 ||
+                      (iv < v.v_spans.size() / 2 && v.v_spans[2 * iv] < v.vn_spans[2 * in]);
+    const std::uint64_t b = is_v ? v.v_spans[2 * iv] : v.vn_spans[2 * in];
+    const std::uint64_t e = is_v ? v.v_spans[2 * iv + 1] : v.vn_spans[2 * in + 1];
+    const bool whole = ir < v.rewritten.size() && v.rewritten[ir].first == b;
+    const Vec3 n = is_v || in >= sum.size() ? Vec3(0, 0, 0) : sum[in];
+    if (is_v || n.norm() > 0) {
+      out.write(t.substr(at, b - at));
+      if (whole) out.write(is_v ? "v " : "vn ");
+      three(is_v ? p[iv] : n.normalized());
+      if (whole) out.write(v.rewritten[ir].second);
+      at = e;
     }
-    out.write(eol);
-  });
+    ir += whole;
+    (is_v ? iv : in) += 1;
+  }
+  out.write(t.substr(at));
 }
 
 }  // namespace bmd::io

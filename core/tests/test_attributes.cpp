@@ -495,3 +495,25 @@ TEST(Attributes, PeersSoupIsWelded) {
   EXPECT_EQ(a.file_vertices, 11184u);
   EXPECT_LT(summarize(m).boundary_loops, 100u);
 }
+
+// The file's own bytes are kept: indented and continued `v` and `vn` lines
+// come back with the new numbers (a continued one on one line), the rest as
+// it was, CR LF line ends included (a continued line is written whole, from
+// its first column).
+TEST(Attributes, ObjOddLinesKeepTheirPlace) {
+  auto dir = scratch_dir("attr_obj_odd");
+  const std::string text =
+      "# odd\r\n  v 0 0 0\r\nv 1 0 \\\r\n 0 0.5\r\nv 0 1 0\r\nvt 0 0\r\n   vn 0 0 \\\r\n -1\r\n"
+      "f 1/1/1 2/1/1 3/1/1\r\n";
+  write_text(dir / "odd.obj", text);
+  FileAttributes a;
+  Mesh m = load_with(dir / "odd.obj", a);
+  ASSERT_EQ(m.n_vertices(), 3u);
+  shift(m, Vec3(0, 0, 2));
+  SaveOptions so;
+  so.attributes = &a;
+  save_mesh(m, dir / "out.obj", so);
+  const std::string out = read_text(dir / "out.obj");
+  EXPECT_EQ(out.substr(out.find("# odd")),
+            "# odd\r\n  v 0 0 2\r\nv 1 0 2 0.5\r\nv 0 1 2\r\nvt 0 0\r\nvn 0 0 1\r\nf 1/1/1 2/1/1 3/1/1\r\n");
+}

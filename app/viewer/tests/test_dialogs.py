@@ -90,7 +90,15 @@ def main():
         s = wait(lambda s: s["dialog"] == "Save mesh", "save dialog again")
         g.check(s["save_path"] == bad, f"the failed path is offered again: {s['save_path']}")
         time.sleep(0.3)
-        g.xdo("key", "--repeat", len(bad) + 2, "--delay", "60", "BackSpace")  # one a frame: ImGui drops faster ones
+        # One BackSpace at a time until the field is empty: ImGui drops keys
+        # that come faster than its frames (a loaded machine draws slower).
+        for _ in range(4 * len(bad)):
+            cur = g.read_dump(dump)
+            if cur and cur["save_path"] == "":
+                break
+            g.xdo("key", "BackSpace")
+            time.sleep(0.05)
+        wait(lambda s: s["save_path"] == "", "the field emptied")
         target = os.path.join(outdir, "first.ply")
         typ(target)
         s = wait(lambda s: s["save_path"] == target, "typed save path")
