@@ -78,3 +78,31 @@ TEST(CliRegion, BadRegionsAreRefusedAndNothingIsWritten) {
       << run.err;
   EXPECT_FALSE(fs::exists(dir / "o.ply"));
 }
+
+TEST(CliRegion, MetricsJudgeTheRegionAndTheRestApart) {
+  auto dir = test::scratch_dir("cli-region-metrics");
+  const fs::path noisy = test::data_path("benchmark/Fandisk0.3/Noisy.obj"),
+                 clean = test::data_path("benchmark/Fandisk0.3/Original.obj");
+  auto run = bmd_cli("denoise " + q(noisy) + " -o " + q(dir / "r.ply") + " --region-sphere 0,15,0,1 --method guided",
+                     dir);
+  ASSERT_EQ(run.code, 0) << run.err;
+  run = bmd_cli("metrics " + q(dir / "r.ply") + " --reference " + q(clean) + " --region-sphere 0,15,0,1", dir);
+  ASSERT_EQ(run.code, 0) << run.err;
+  auto value = [&](const std::string& key) {
+    const auto at = run.out.find("\n" + key + "=");
+    EXPECT_NE(at, std::string::npos) << key << " in " << run.out;
+    return at == std::string::npos ? 0.0 : std::stod(run.out.substr(at + key.size() + 2));
+  };
+  EXPECT_GT(value("region_faces"), 100);
+  EXPECT_GT(value("rest_faces"), 10000);
+  // Filtered inside, noisy outside: the region is judged far better.
+  EXPECT_LT(value("region_theta_deg") * 3, value("rest_theta_deg"));
+  EXPECT_LT(value("region_mean_vertex_distance"), value("rest_mean_vertex_distance"));
+  run = bmd_cli("metrics " + q(dir / "r.ply") + " --reference " + q(clean) + " --region-sphere 0,15,0,1 --json", dir);
+  ASSERT_EQ(run.code, 0) << run.err;
+  // One object: the whole mesh's keys, then "region" and "rest".
+  EXPECT_EQ(run.out.rfind("{\"theta_deg\": ", 0), 0u) << run.out;
+  EXPECT_NE(run.out.find(", \"region\": {\"faces\": "), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("}, \"rest\": {\"faces\": "), std::string::npos) << run.out;
+  EXPECT_EQ(run.out.substr(run.out.size() - 3), "}}\n") << run.out;
+}
