@@ -27,6 +27,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <utility>
 #include <vector>
 
 namespace bmd::viewer {
@@ -300,6 +301,11 @@ class Document {
   // on the pane's current positions, as the next command of the chain does.
   // Throws InvalidArgument for an enabled region with nothing selected.
   MethodParams step_params() const;
+  // θ (degrees) over the faces with every corner selected and over those
+  // with none, from pane `s`'s judged per-face errors (a collapsed face
+  // counts 90 degrees); NaN while the pane's current state is not judged or
+  // nothing is selected.
+  std::pair<double, double> region_theta(Slot s) const;
 
   // ---- memory (--benchmark and the README's table)
   // Every buffer the document holds, by what holds it (a mesh shared by

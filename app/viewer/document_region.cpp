@@ -6,6 +6,7 @@
 
 #include "core/errors.h"
 
+#include <cmath>
 #include <cstdio>
 
 namespace bmd::viewer {
@@ -102,6 +103,27 @@ void Document::load_region(const std::filesystem::path& path) {
   std::error_code ec;
   region_file_ = std::filesystem::absolute(path, ec);
   region_file_version_ = selection_version_;
+}
+
+std::pair<double, double> Document::region_theta(Slot s) const {
+  const double nan = std::nan("");
+  const Pane& p = panes_[int(s)];
+  const Mesh& m = *p.current;
+  if (!p.judged_overlays || p.judged_hash != p.positions_hash || p.face_error_deg.size() != m.n_faces() ||
+      selection_.size() != m.n_vertices() || selected_count() == 0)
+    return {nan, nan};
+  double sum[2] = {0, 0};
+  std::size_t n[2] = {0, 0};
+  for (auto f : m.faces()) {
+    int in = 0, k = 0;
+    for (auto v : m.fv_range(f)) in += selection_[std::size_t(v.idx())] != 0, ++k;
+    if (in != 0 && in != k) continue;  // on the region's edge
+    const float e = p.face_error_deg[std::size_t(f.idx())];
+    const int part = in ? 0 : 1;
+    sum[part] += std::isnan(e) ? 90.0 : e;
+    ++n[part];
+  }
+  return {n[0] ? sum[0] / double(n[0]) : nan, n[1] ? sum[1] / double(n[1]) : nan};
 }
 
 MethodParams Document::step_params() const {

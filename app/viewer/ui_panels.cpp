@@ -627,6 +627,10 @@ void Viewer::ui_judge_tab() {
   const double nan = std::nan("");
   const double e = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
   row("θ normal error", cur ? cur->theta_deg : nan, "%.3f°");
+  // The painted region and the rest apart (Denoise ▸ Region).
+  const auto [theta_in, theta_out] = s_.doc.region_theta(sl);
+  row("θ in the region", theta_in, "%.3f°");
+  row("θ outside it", theta_out, "%.3f°");
   row("Ev", cur ? cur->ev : nan, "%.4g");
   row(s_.judge.evaluator && !s_.judge.notes.empty() ? "surface mean" : "mean vertex dist.", cur ? cur->mean_vertex_distance : nan, "%.4g");
   row("Hausdorff", cur ? cur->hausdorff : nan, "%.4g");
@@ -635,7 +639,7 @@ void Viewer::ui_judge_tab() {
   row("probe σs / edge", cur ? cur->probe_sigma / e : nan, "%.3f e");
   row("self-intersections", cur && cur->self_intersections >= 0 ? double(cur->self_intersections) : nan, "%.0f");
   row("noise level", s_.judge.estimator ? s_.judge.estimator->sigma() / e : nan, "%.3f e");
-  row("estimate (no reference)", cur ? cur->estimate / e : nan, "%.4f e");
+  row("estimate (no ref.)", cur ? cur->estimate / e : nan, "%.4f e");
 
   // Curves over the iterations judged so far, the best θ marked.
   auto plot = [&](const char* label, auto value) {

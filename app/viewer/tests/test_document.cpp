@@ -471,6 +471,28 @@ TEST(Document, StepsKeptToTheRegionLeaveTheRestBitIdentical) {
   std::filesystem::remove_all(dir);
 }
 
+// The Judge tab's θ in the region and outside it, from the per-face errors.
+TEST(Document, RegionThetaSplitsTheJudgedFaces) {
+  Document doc = loaded();
+  const auto nan2 = doc.region_theta(Slot::After);
+  EXPECT_TRUE(std::isnan(nan2.first) && std::isnan(nan2.second));  // not judged
+  doc.paint_selection(Slot::After, doc.original().point(Mesh::VertexHandle(2220)), 4 * doc.mean_edge(), true);
+  Judgement j;
+  j.record.iteration = 0;
+  j.face_error_deg.assign(doc.original().n_faces(), 10.f);
+  for (auto f : doc.original().faces()) {
+    bool all = true;
+    for (auto v : doc.original().fv_range(f)) all = all && doc.selection()[std::size_t(v.idx())];
+    if (all) j.face_error_deg[std::size_t(f.idx())] = 2.f;
+  }
+  j.face_error_deg[0] = NAN;  // a collapsed face (outside): 90 degrees
+  doc.set_judgement(Slot::After, 0, doc.positions_hash(), std::move(j));
+  const auto [in, out] = doc.region_theta(Slot::After);
+  EXPECT_DOUBLE_EQ(in, 2.0);
+  EXPECT_GT(out, 10.0);
+  EXPECT_LT(out, 10.1);
+}
+
 TEST(Document, PickSetsTheParameters) {
   Document doc = loaded();
   const double r = 0.1758;
