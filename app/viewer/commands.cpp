@@ -446,6 +446,16 @@ void Viewer::swap_panes() {
   set_status("Swapped A and B");
 }
 
+void Viewer::choose_method(const MethodInfo* info) {
+  if (s_.doc.iteration() == 0 || s_.work.job) {
+    if (s_.work.job) return set_status("Busy: change the method once the step is done", true);
+    s_.doc.method().method = info;
+    return;
+  }
+  s_.dialog.pending_method = info;
+  s_.dialog.popup_to_open = "Change method";
+}
+
 void Viewer::copy_command() {
   const std::string cmd = reproduce_command();
   if (cmd.empty()) return set_status("Iteration 0 is the mesh as loaded: no command to copy");

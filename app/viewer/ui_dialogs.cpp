@@ -241,6 +241,31 @@ void Viewer::ui_dialogs() {
   }
 
   ImGui::SetNextWindowPos(centre, ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
+  if (ImGui::BeginPopupModal("Change method", nullptr, f)) {
+    s_.dialog.open_dialog = "Change method";
+    const Pane& pn = s_.doc.pane(s_.doc.active());
+    const MethodInfo* next = s_.dialog.pending_method;
+    ImGui::Text("Pane %s's mesh comes from %d steps (the last: %s).", s_.doc.active() == Slot::Before ? "A" : "B",
+                pn.iteration, pn.steps.empty() ? "none" : method_summary(pn.steps.back(), s_.doc.mean_edge()).c_str());
+    ImGui::Text("Run %s from that result, or from the mesh as loaded?", next ? next->label.c_str() : "nothing");
+    auto choose = [&](bool restart) {
+      ImGui::CloseCurrentPopup();
+      if (restart && s_.doc.reset()) sync_document();
+      s_.doc.method().method = next;
+      set_status(std::string(restart ? "Restarted from the mesh as loaded (Undo goes back); " : "Continuing from the result; ") +
+                 "next steps: " + method_cli_name(s_.doc.method()));
+    };
+    if (ImGui::Button("Continue from the result") || s_.input.key_enter) choose(false);
+    remember_widget("method_continue");
+    ImGui::SameLine();
+    if (ImGui::Button("Restart from the loaded mesh")) choose(true);
+    remember_widget("method_restart");
+    ImGui::SameLine();
+    if (ImGui::Button("Cancel", ImVec2(120 * content_scale_, 0)) || s_.input.key_escape) ImGui::CloseCurrentPopup();
+    ImGui::EndPopup();
+  }
+
+  ImGui::SetNextWindowPos(centre, ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
   if (ImGui::BeginPopupModal("Unsaved changes", nullptr, f)) {
     s_.dialog.open_dialog = "Unsaved changes";
     // Since the last save, not since the load: after saving iteration 3 and

@@ -335,11 +335,16 @@ void Viewer::ui_pane_section() {
           "Undo and the pick act on the pane chosen here.");
   MethodParams& m = s_.doc.method();
   ImGui::SetNextItemWidth(-60 * content_scale_);
-  // The chooser lists the registry (core/methods.h), after "as loaded".
-  if (ImGui::BeginCombo("method", method_label(m))) {
-    if (ImGui::Selectable("as loaded (no method)", m.as_loaded())) m.method = nullptr;
+  // The chooser lists the registry (core/methods.h), after "as loaded". On
+  // a pane with steps a change asks first: continue from its result, or
+  // restart from the mesh as loaded (choose_method).
+  const bool open = ImGui::BeginCombo("method", method_label(m));
+  remember_widget("method_combo");
+  if (open) {
+    if (ImGui::Selectable("as loaded (no method)", m.as_loaded()) && !m.as_loaded()) choose_method(nullptr);
     for (const MethodInfo& info : methods()) {
-      if (ImGui::Selectable(info.label.c_str(), m.method == &info)) m.method = &info;
+      if (ImGui::Selectable(info.label.c_str(), m.method == &info) && m.method != &info) choose_method(&info);
+      remember_widget(("method_item_" + info.name).c_str());
       if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", info.citation.c_str());
     }
     ImGui::EndCombo();

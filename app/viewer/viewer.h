@@ -139,6 +139,7 @@ struct ShotSettings {
 struct DialogState {
   std::string open_path;
   std::string failed_save_path;  // the Save dialog's path when its save failed: offered again
+  const MethodInfo* pending_method = nullptr;  // the chooser's pick awaiting "Change method" (null: as loaded)
   bool cursor_to_end = false;  // ... with the cursor at the end of the path
   std::filesystem::path browse_dir;
   std::vector<std::string> recent;
@@ -282,6 +283,9 @@ class Viewer {
   void refresh_highlight();  // the pick's vertices over the selection's tint
   void paint_at(glm::vec2 c);  // one dab of the brush at the cursor
   void ui_region_section();
+  // The chooser's pick: at once on a pane as loaded, else after the
+  // "Change method" question (continue from the result or restart).
+  void choose_method(const MethodInfo* info);
 
   // ui_panels.cpp: menu, panel, status bar; ui_dialogs.cpp: the modal dialogs
   void build_ui();
