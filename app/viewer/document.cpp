@@ -335,6 +335,18 @@ PickOutcome Document::apply_pick(double radius, const EstimatedParams* estimate)
   return PickOutcome::Applied;
 }
 
+double Document::smallest_pick_radius(Slot s, const Vec3& centre, std::size_t k) const {
+  const Mesh& m = mesh(s);
+  std::vector<double> d;
+  d.reserve(m.n_vertices());
+  for (auto v : m.vertices())
+    if (!m.is_isolated(v)) d.push_back((m.point(v) - centre).norm());
+  if (k == 0 || d.size() < k) return 0;
+  std::nth_element(d.begin(), d.begin() + long(k - 1), d.end());
+  // Just past the k-th distance: the estimate counts vertices strictly within.
+  return std::nextafter(d[k - 1] * (1 + 1e-12), HUGE_VAL);
+}
+
 EstimatedParams Document::pick_vertex(int v, double radius) {
   const Mesh& m = current();
   if (v < 0 || std::size_t(v) >= m.n_vertices())

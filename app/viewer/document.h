@@ -254,6 +254,10 @@ class Document {
   // bilateral filter; the spatial sigma (radius in mean edges) of Jones and
   // the normal filter; unchanged unless Applied.
   PickOutcome apply_pick(double radius, const EstimatedParams* estimate);
+  // The smallest radius around `centre` (model units) that holds `k`
+  // vertices of pane `s`'s surface: what a pick too small to reach any
+  // vertex is offered instead. 0 when the mesh has fewer.
+  double smallest_pick_radius(Slot s, const Vec3& centre, std::size_t k = 8) const;
   // The same centred on vertex v (the --pick flag); throws InvalidArgument
   // naming the flags when v or the radius give no parameters.
   EstimatedParams pick_vertex(int v, double radius);

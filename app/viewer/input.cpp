@@ -265,11 +265,36 @@ void Viewer::commit_pick() {
   PickState& p = s_.pick;
   p.dragging = false;
   if (!p.centre) return;
-  switch (s_.doc.apply_pick(p.radius, p.estimate ? &*p.estimate : nullptr)) {
-    case PickOutcome::NoRadius:
-      set_status(p.error.empty() ? "Pick: drag outward from the centre to set a radius; parameters unchanged"
+  const glm::dvec3& c = p.centre->point;
+  const double e0 = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
+  const double r8 = s_.doc.smallest_pick_radius(p.slot, Vec3(c.x, c.y, c.z));
+  PickOutcome outcome = s_.doc.apply_pick(p.radius, p.estimate ? &*p.estimate : nullptr);
+  std::string taken;
+  if (outcome == PickOutcome::NoSigmaS && r8 > 0) {
+    // Dragged, but not far enough to reach a vertex: the smallest radius
+    // that reaches 8 instead of nothing.
+    try {
+      const glm::dvec3& b = p.centre->bary;
+      p.radius = r8;
+      p.estimate = s_.doc.estimate_on_face(p.slot, p.centre->face, Vec3(b.x, b.y, b.z), r8);
+      set_highlight(p.estimate->vertices);
+      outcome = s_.doc.apply_pick(p.radius, &*p.estimate);
+      char buf[120];
+      std::snprintf(buf, sizeof buf, " (the drag reached no vertex: took r = %.4g, %.2f e, the smallest reaching 8)",
+                    r8, r8 / e0);
+      taken = buf;
+    } catch (const Error&) {
+    }
+  }
+  switch (outcome) {
+    case PickOutcome::NoRadius: {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "; the smallest radius reaching 8 vertices here is %.4g (%.2f e)", r8, r8 / e0);
+      set_status(p.error.empty() ? "Pick: drag outward from the centre to set a radius; parameters unchanged" +
+                                       std::string(r8 > 0 ? buf : "")
                                  : "Pick: " + p.error, true);
       return;
+    }
     case PickOutcome::NoSigmaS:
       set_status("Pick: no vertices within the radius, so no σs; drag further. Parameters unchanged", true);
       return;
@@ -277,7 +302,7 @@ void Viewer::commit_pick() {
   }
   char buf[240];
   const MethodParams& m = s_.doc.method();
-  const double e = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
+  const double e = e0;
   if (m.method && !m.method->pick_radius_option.empty())
     std::snprintf(buf, sizeof buf, "Picked for %s: spatial σ = %.3g mean edges (the radius); σs of the pick %.5g",
                   m.name().c_str(), p.radius / e, p.estimate->sigma_s);
@@ -288,7 +313,7 @@ void Viewer::commit_pick() {
     std::snprintf(buf, sizeof buf, "Picked: σc = %.5g, σs = %.5g, ρ = 2σc = %.5g (%zu vertices)%s",
                   s_.doc.params().sigma_c, s_.doc.params().sigma_s, s_.doc.params().rho, p.estimate->neighbours,
                   s_.doc.params().adaptive ? " (adaptive mode is on and ignores them)" : "");
-  set_status(buf);
+  set_status(buf + taken);
 }
 
 void Viewer::set_highlight(const std::vector<int>& vertices) {

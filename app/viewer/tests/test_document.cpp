@@ -493,6 +493,29 @@ TEST(Document, RegionThetaSplitsTheJudgedFaces) {
   EXPECT_LT(out, 10.1);
 }
 
+// A pick too small to reach a vertex is offered the smallest radius that
+// reaches 8, and that radius gives an estimate.
+TEST(Document, SmallestPickRadiusReachesEightVertices) {
+  Document doc = loaded();
+  const Mesh& m = doc.original();
+  const auto f = Mesh::FaceHandle(100);
+  Vec3 c(0, 0, 0);
+  for (auto v : m.fv_range(f)) c += m.point(v) / 3.0;  // a face's centroid: no vertex there
+  const double r8 = doc.smallest_pick_radius(Slot::After, c);
+  ASSERT_GT(r8, 0);
+  std::size_t inside = 0, just_inside = 0;
+  for (auto v : m.vertices()) {
+    const double d = (m.point(v) - c).norm();
+    inside += d < r8;
+    just_inside += d < r8 * (1 - 1e-9);
+  }
+  EXPECT_EQ(inside, 8u);
+  EXPECT_EQ(just_inside, 7u);  // the smallest such radius
+  const EstimatedParams est = doc.estimate_on_face(Slot::After, f.idx(), Vec3(1, 1, 1) / 3.0, r8);
+  EXPECT_GT(est.sigma_s, 0);
+  EXPECT_EQ(doc.smallest_pick_radius(Slot::After, c, m.n_vertices() + 1), 0);
+}
+
 TEST(Document, PickSetsTheParameters) {
   Document doc = loaded();
   const double r = 0.1758;
