@@ -81,6 +81,28 @@ def read_png(path):
     return w, h, bpp, rows
 
 
+def open_studio(studio, mesh, work, *extra):
+    """A fresh work folder and bmd-studio on `mesh` in it, writing its state
+    to work/state.json (settings kept in the folder too); returns (proc, dump)."""
+    import shutil
+    shutil.rmtree(work, ignore_errors=True)
+    os.makedirs(work)
+    dump = os.path.join(work, "state.json")
+    proc = subprocess.Popen([studio, mesh, "--dump-state", dump, "--no-confirm", *extra], cwd=work,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            env={**os.environ, "XDG_CONFIG_HOME": work})
+    return proc, dump
+
+
+def click_widget(wid, state, name):
+    """Moves to the centre of a dumped widget and clicks (a frame in between:
+    ImGui sees the hover in one frame, the press in the next)."""
+    r = state["widgets"][name]
+    xdo("mousemove", "--window", wid, int(r["x"] + r["w"] / 2), int(r["y"] + r["h"] / 2))
+    time.sleep(0.15)
+    xdo("click", "1")
+
+
 def run_studio(args, cwd, timeout=120):
     p = subprocess.run(args, cwd=cwd, capture_output=True, text=True, timeout=timeout)
     return p.returncode, p.stdout, p.stderr

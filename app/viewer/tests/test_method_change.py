@@ -2,8 +2,6 @@
 sees it: Restart goes back to the mesh as loaded (undoable), Continue (or
 Enter) keeps the result, Esc keeps everything as it was."""
 import os
-import shutil
-import subprocess
 import sys
 import time
 
@@ -13,22 +11,13 @@ import guitest as g  # noqa: E402
 
 def main():
     a = g.parse_args()
-    work = os.path.join(a.workdir, "method_change")
-    shutil.rmtree(work, ignore_errors=True)
-    os.makedirs(work)
-    dump = os.path.join(work, "state.json")
-    proc = subprocess.Popen([a.studio, a.mesh, "--dump-state", dump, "--no-confirm"], cwd=work,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            env={**os.environ, "XDG_CONFIG_HOME": work})
+    proc, dump = g.open_studio(a.studio, a.mesh, os.path.join(a.workdir, "method_change"))
 
     def wait(pred, what, timeout=120):
         return g.wait_dump(dump, pred, timeout, what, proc)
 
     def click(name, s):
-        r = s["widgets"][name]
-        g.xdo("mousemove", "--window", wid, int(r["x"] + r["w"] / 2), int(r["y"] + r["h"] / 2))
-        time.sleep(0.15)
-        g.xdo("click", "1")
+        g.click_widget(wid, s, name)
 
     def pick(method):
         s = wait(lambda s: "method_combo" in s["widgets"] and s["widgets"]["method_combo"]["h"] > 0,

@@ -16,11 +16,7 @@ def centre(r):
     return int(r["x"] + r["w"] / 2), int(r["y"] + r["h"] / 2)
 
 
-def click(wid, s, name):
-    x, y = centre(s["widgets"][name])
-    g.xdo("mousemove", "--window", wid, x, y)
-    time.sleep(0.15)  # ImGui sees the hover in one frame, the press in the next
-    g.xdo("click", "1")
+click = g.click_widget
 
 
 def main():
@@ -29,14 +25,11 @@ def main():
         print("SKIP: the bmd CLI is not built")
         sys.exit(0)
     work = os.path.join(a.workdir, "region")
-    shutil.rmtree(work, ignore_errors=True)
-    os.makedirs(work)
-    dump = os.path.join(work, "state.json")
-    # A copy here: the Region panel saves beside the mesh.
-    mesh = shutil.copy(a.mesh, work)
-    proc = subprocess.Popen([a.studio, mesh, "--dump-state", dump, "--no-confirm"], cwd=work,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            env={**os.environ, "XDG_CONFIG_HOME": work})
+    # A copy beside the work folder: the Region panel saves beside the mesh.
+    shutil.rmtree(work + "-mesh", ignore_errors=True)
+    os.makedirs(work + "-mesh")
+    mesh = shutil.copy(a.mesh, work + "-mesh")
+    proc, dump = g.open_studio(a.studio, mesh, work)
 
     def wait(pred, what, timeout=120):
         return g.wait_dump(dump, pred, timeout, what, proc)
@@ -63,7 +56,7 @@ def main():
         click(wid, s, "region_save")
         s = wait(lambda s: s["region_file"] != "", "Save writes the region file")
         region = s["region_file"]
-        g.check(os.path.exists(region) and os.path.dirname(region) == os.path.realpath(work),
+        g.check(os.path.exists(region) and os.path.dirname(region) == os.path.realpath(work + "-mesh"),
                 f"the file is beside the mesh: {region}")
         g.xdo("mousemove", "--window", wid, x, y)
         for _ in range(2):
