@@ -26,7 +26,8 @@ std::string self_intersections_text(const Mesh& m) {
 
 int run_info(const std::string& in) {
   LoadReport rep;
-  Mesh m = load(in, &rep);
+  FileAttributes attrs;
+  Mesh m = load(in, &rep, &attrs);
   auto s = summarize(m);
   auto v = signed_volume(m);
   std::cout << "file: " << in << " (" << rep.format << ")\n"
@@ -45,6 +46,12 @@ int run_info(const std::string& in) {
             << "volume: " << fmt(v.volume);
   if (v.loops_closed) std::cout << " (" << v.loops_closed << " boundary loops closed virtually)";
   std::cout << "\n";
+  // What a save writes back besides positions and faces (attributes.h).
+  if (!attrs.carried.empty()) {
+    std::string names;
+    for (const auto& c : attrs.carried) names += (names.empty() ? "" : ", ") + c;
+    std::cout << "carries: " << names << " (written back on saving; vertex normals recomputed)\n";
+  }
   // The noise level from the mesh alone (noise_level.h): a scan's sigma_s.
   if (s.faces > 0 && s.mean_edge > 0) {
     const auto nl = measured_noise_level(m);

@@ -3,7 +3,8 @@
 // the mode and writes through a symbolic link; notes of a load are printed by
 // `denoise`; FIFOs are refused; messages never carry raw control bytes; the
 // bounding box of a file of points, which `denoise` refuses; a warning for a
-// run that shrinks the mesh; one note for what a converted file cannot hold.
+// run that shrinks the mesh; one note for what a converted file cannot hold;
+// what `info` says a file carries.
 #include "core/io.h"
 #include "fixtures.h"
 
@@ -245,4 +246,19 @@ TEST(CliFiles, ConvertingSaysOnceWhatTheTargetCannotHold) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err.find("note:"), std::string::npos) << r.err;
   EXPECT_NE(test::read_text(dir / "o.obj").find("\nf 1/1 2/2 3/3\nf 1/1 4/2 2/3\n"), std::string::npos);
+}
+
+TEST(CliFiles, InfoSaysWhatTheFileCarries) {
+  auto dir = test::scratch_dir("cli-files-carries");
+  test::write_text(dir / "t.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\nusemtl a\nf 1/1/1 2/1/1 3/1/1\n");
+  auto r = bmd_cli("info " + q(dir / "t.obj"), dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("\ncarries: materials, texture coordinates, vertex normals (written back on saving; vertex "
+                       "normals recomputed)\n"),
+            std::string::npos)
+      << r.out;
+  test::write_text(dir / "plain.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  r = bmd_cli("info " + q(dir / "plain.obj"), dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out.find("carries:"), std::string::npos) << r.out;
 }
