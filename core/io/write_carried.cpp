@@ -144,6 +144,7 @@ SaveReport save_with_attributes(const std::vector<Vec3>& points, const std::vect
     }
     s.triangles.push_back(t);
   }
+  if (fmt == "stl") check_stl_range(s.vertices, path);
   const std::vector<std::string> comment = comment_lines(options.comment);
   SaveReport report;
   if (std::string loss = conversion_loss(a, fmt); !loss.empty()) report.notes.push_back(loss);

@@ -22,6 +22,7 @@ void save_soup(const Soup& s, const std::filesystem::path& path, const SaveOptio
       if (c < 0 || c >= n)
         throw IoError(path, "face " + std::to_string(f) + " refers to vertex " + std::to_string(c) + " of " +
                                 std::to_string(n));
+  if (fmt == "stl") check_stl_range(s.vertices, path);
   AtomicFile out(path, options.overwrite);
   write_format(out, fmt, s, options.encoding, comment_lines(options.comment));
   out.commit();

@@ -6,9 +6,26 @@
 #include "core/errors.h"
 
 #include <cctype>
+#include <charconv>
+#include <cmath>
 #include <cstring>
 
 namespace bmd::io {
+
+void check_stl_range(const std::vector<Vec3>& vertices, const std::filesystem::path& path) {
+  for (std::size_t v = 0; v < vertices.size(); ++v)
+    for (int a = 0; a < 3; ++a) {
+      const double x = vertices[v][a];
+      const float f = static_cast<float>(x);
+      const char* why = std::isinf(f) ? "is beyond" : (x != 0 && f == 0) ? "is too small for" : nullptr;
+      if (!why) continue;
+      char b[32];
+      const auto r = std::to_chars(b, b + sizeof b, x);  // the shortest digits that give x back
+      throw IoError(path, "vertex " + std::to_string(v) + ": coordinate " + std::string(b, r.ptr) + " " + why +
+                              " STL's float32 (about 1.2e-38 to 3.4e38): save as .ply, .obj or .off, which keep "
+                              "every double");
+    }
+}
 
 namespace {
 

@@ -23,6 +23,12 @@ void write_ply(AtomicFile& out, const Soup& m, Encoding encoding, const std::vec
 void write_off(AtomicFile& out, const Soup& m, const std::vector<std::string>& comment = {});
 void write_stl(AtomicFile& out, const Soup& m, Encoding encoding, const std::vector<std::string>& comment = {});
 
+// STL stores float32: a coordinate beyond its range (it would be written as
+// inf) or one that is not 0 but rounds to 0 (a mesh at 1e-300 would become a
+// point) is an IoError naming the vertex and the formats that keep doubles.
+// Before any byte is written (write_stl.cpp).
+void check_stl_range(const std::vector<Vec3>& vertices, const std::filesystem::path& path);
+
 // The plain writer of `fmt` ("obj", "ply", "off", "stl"); write_soup.cpp.
 void write_format(AtomicFile& out, const std::string& fmt, const Soup& s, Encoding encoding,
                   const std::vector<std::string>& comment);

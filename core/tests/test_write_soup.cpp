@@ -122,3 +122,31 @@ TEST(WriteSoup, RefusesBadArraysNamingTheFileAndWritesNothing) {
   EXPECT_THROW(io::save_soup(s, dir / "a.off"), IoError);  // exists, no overwrite
   EXPECT_EQ(read_text(dir / "a.off"), "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
 }
+
+// STL keeps float32: what it cannot hold is refused, not written as inf or 0.
+TEST(WriteSoup, StlRefusesCoordinatesFloat32CannotHold) {
+  const fs::path dir = scratch_dir("write_soup_stl_range");
+  io::Soup s;
+  s.vertices = {{0, 0, 0}, {1e300, 0, 0}, {0, 1, 0}};
+  s.triangles = {{0, 1, 2}};
+  try {
+    io::save_soup(s, dir / "big.stl");
+    FAIL();
+  } catch (const IoError& e) {
+    EXPECT_EQ(e.reason(), "vertex 1: coordinate 1e+300 is beyond STL's float32 (about 1.2e-38 to "
+                          "3.4e38): save as .ply, .obj or .off, which keep every double");
+  }
+  s.vertices = {{0, 0, 0}, {1e-300, 0, 0}, {0, 1e-300, 0}};
+  try {
+    io::save_soup(s, dir / "tiny.stl");
+    FAIL();
+  } catch (const IoError& e) {
+    EXPECT_EQ(e.reason(), "vertex 1: coordinate 1e-300 is too small for STL's float32 (about "
+                          "1.2e-38 to 3.4e38): save as .ply, .obj or .off, which keep every double");
+  }
+  EXPECT_TRUE(fs::is_empty(dir));  // nothing written
+  io::save_soup(s, dir / "tiny.ply");  // a format that keeps doubles takes it
+  s.vertices = {{0, 0, 0}, {1e30, 0, 0}, {0, 1e-30, 0}};  // within float32's range: written
+  io::save_soup(s, dir / "fine.stl");
+  EXPECT_TRUE(fs::exists(dir / "fine.stl"));
+}
