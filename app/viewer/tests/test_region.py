@@ -56,6 +56,7 @@ def main():
         click(wid, s, "region_save")
         s = wait(lambda s: s["region_file"] != "", "Save writes the region file")
         region = s["region_file"]
+        n = s["selected"]  # as saved (the count above may predate the drag's last dabs)
         g.check(os.path.exists(region) and os.path.dirname(region) == os.path.realpath(work + "-mesh"),
                 f"the file is beside the mesh: {region}")
         g.xdo("mousemove", "--window", wid, x, y)
