@@ -17,6 +17,17 @@
 
 namespace bmd::io {
 
+// Twice a polygon's area vector (a fan about its first corner; the normal of
+// a planar polygon, area-weighted): what every recomputed normal sums.
+// `corner(i)` gives the i-th of its `n` corners' positions.
+template <class Corner>
+Vec3 polygon_area_vector(std::size_t n, Corner&& corner) {
+  Vec3 area(0, 0, 0);
+  const Vec3 o = corner(0);
+  for (std::size_t i = 1; i + 1 < n; ++i) area += OpenMesh::cross(corner(i) - o, corner(i + 1) - o);
+  return area;
+}
+
 struct ObjVerbatim {
   std::string text;  // the file as read
   // Where each `v` line's three coordinates and each `vn` line's three

@@ -69,11 +69,8 @@ std::vector<Vec3> file_normals(const Soup& s, const FileAttributes& a) {
   std::vector<Vec3> n(s.vertices.size(), Vec3(0, 0, 0));
   auto rep = [&](int c) { return a.weld_to.empty() ? c : a.weld_to[static_cast<std::size_t>(c)]; };
   auto add = [&](std::uint32_t k, const int* c) {
-    Vec3 area(0, 0, 0);
-    const Vec3& o = s.vertices[static_cast<std::size_t>(c[0])];
-    for (std::uint32_t i = 1; i + 1 < k; ++i)
-      area += OpenMesh::cross(s.vertices[static_cast<std::size_t>(c[i])] - o,
-                              s.vertices[static_cast<std::size_t>(c[i + 1])] - o);
+    const Vec3 area =
+        polygon_area_vector(k, [&](std::size_t i) { return s.vertices[static_cast<std::size_t>(c[i])]; });
     for (std::uint32_t i = 0; i < k; ++i) n[static_cast<std::size_t>(rep(c[i]))] += area;
   };
   if (s.attrs.arity.empty()) {

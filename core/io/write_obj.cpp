@@ -111,14 +111,11 @@ void write_obj_verbatim(AtomicFile& out, const ObjVerbatim& v, const Soup& s_new
         std::size_t b = a == std::string_view::npos ? a : w.find('/', a + 1);
         nrm.push_back(b == std::string_view::npos ? -1 : resolve(w.substr(b + 1), static_cast<std::int64_t>(sum.size())));
       });
-      // Twice the polygon's area vector, about its first corner (Newell).
       const auto n = static_cast<std::int64_t>(p.size());
       for (std::int64_t c : pos)
         if (c < 0 || c >= n) return;
-      Vec3 area(0, 0, 0);
-      const Vec3& o = p[static_cast<std::size_t>(pos[0])];
-      for (std::size_t i = 1; i + 1 < pos.size(); ++i)
-        area += OpenMesh::cross(p[static_cast<std::size_t>(pos[i])] - o, p[static_cast<std::size_t>(pos[i + 1])] - o);
+      const Vec3 area =
+          polygon_area_vector(pos.size(), [&](std::size_t i) { return p[static_cast<std::size_t>(pos[i])]; });
       for (std::int64_t k : nrm)
         if (k >= 0 && k < static_cast<std::int64_t>(sum.size())) sum[static_cast<std::size_t>(k)] += area;
     }
