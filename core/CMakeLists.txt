@@ -71,6 +71,7 @@ add_library(bmd_core STATIC
   topology.cpp
   atomic_file.cpp
   io/dispatch.cpp
+  parallel_items.cpp  # whole work items on TBB's pool, for the CLI
   io/keep_obj.cpp
   io/mesh_build.cpp
   io/mesh_build_direct.cpp
@@ -146,7 +147,7 @@ endif()
 # internal), and a CMake package: find_package(bmd CONFIG) -> bmd::core.
 set(BMD_PUBLIC_HEADERS
   errors.h progress.h mesh.h topology.h io.h attributes.h region.h atomic_file.h bilateral.h smoothing.h volume.h curvature.h estimate.h closest_point.h
-  noise.h noise_level.h metrics.h evaluate.h self_intersections.h probe.h iteration_record.h stop_rule.h tile.h methods.h reference_free.h auto_choose.h sure.h)
+  noise.h noise_level.h evaluate.h self_intersections.h probe.h iteration_record.h stop_rule.h tile.h methods.h reference_free.h auto_choose.h sure.h parallel_items.h)
 install(TARGETS bmd_core bmd_core_exact bmd_openmesh bmd_tinyobjloader bmd_embree bmd_cgal bmd_tbb EXPORT bmdTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
 install(FILES ${BMD_PUBLIC_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/bmd COMPONENT dev)

@@ -35,9 +35,10 @@ void sort_keys(std::vector<Key>& key, int threads) {
     return;
   }
   const auto mid = key.begin() + static_cast<std::ptrdiff_t>(key.size() / 2);
-  std::thread t([&] { std::sort(key.begin(), mid); });
-  std::sort(mid, key.end());
-  t.join();
+  detail::parallel_chunks(2, 2, nullptr, [&](std::size_t half, std::size_t, int) {
+    if (half == 0) std::sort(key.begin(), mid);
+    else std::sort(mid, key.end());
+  }, 1);
   std::inplace_merge(key.begin(), mid, key.end());
 }
 

@@ -8,6 +8,7 @@
 #include "core/errors.h"
 #include "core/estimate.h"
 #include "core/noise_level.h"
+#include "core/parallel_items.h"
 
 #include <algorithm>
 #include <atomic>
@@ -17,7 +18,6 @@
 #include <limits>
 #include <mutex>
 #include <sstream>
-#include <thread>
 
 namespace bmd::cli {
 namespace {
@@ -148,38 +148,28 @@ int run_sweep(SweepArgs a) {
   // Settings in parallel, each on one thread: every setting's numbers are its
   // own, so the table is the same for any --threads.
   std::vector<RecordSeries> series(list.size());
-  std::atomic<std::size_t> next{0}, done{0};
+  std::atomic<std::size_t> done{0};
   std::mutex err_mutex;
   std::exception_ptr error;
-  auto work = [&] {
-    for (;;) {
-      const std::size_t i = next.fetch_add(1);
-      if (i >= list.size()) return;
-      try {
-        Mesh m = mesh;
-        LoopOptions o;
-        o.iterations = a.iterations;
-        o.evaluator = evaluator ? &*evaluator : nullptr;
-        o.probe = list[i].probe;
-        o.self_intersections = !a.no_self_intersections;
-        o.threads = 1;
-        o.noise_sigma = noise_sigma;
-        series[i] = {list[i].label, run_evaluated(m, stepper_for(list[i], m), o).records};
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(err_mutex);
-        if (!error) error = std::current_exception();
-      }
-      const std::size_t d = done.fetch_add(1) + 1;
+  for_each_item(list.size(), a.threads, [&](std::size_t i) {
+    try {
+      Mesh m = mesh;
+      LoopOptions o;
+      o.iterations = a.iterations;
+      o.evaluator = evaluator ? &*evaluator : nullptr;
+      o.probe = list[i].probe;
+      o.self_intersections = !a.no_self_intersections;
+      o.threads = 1;
+      o.noise_sigma = noise_sigma;
+      series[i] = {list[i].label, run_evaluated(m, stepper_for(list[i], m), o).records};
+    } catch (...) {
       std::lock_guard<std::mutex> lock(err_mutex);
-      std::cerr << "sweep: " << d << "/" << list.size() << " settings done\n";
+      if (!error) error = std::current_exception();
     }
-  };
-  const int threads = std::max(1, std::min<int>(a.threads > 0 ? a.threads : static_cast<int>(std::thread::hardware_concurrency()),
-                                                static_cast<int>(list.size())));
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
+    const std::size_t d = done.fetch_add(1) + 1;
+    std::lock_guard<std::mutex> lock(err_mutex);
+    std::cerr << "sweep: " << d << "/" << list.size() << " settings done\n";
+  });
   if (error) std::rethrow_exception(error);
 
   // The best: the smallest --by over iterations 1..N (ties: first setting, first iteration).

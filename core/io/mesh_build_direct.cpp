@@ -197,17 +197,14 @@ void corners_of(const int* slots, std::size_t n, const std::vector<std::array<in
   }
 }
 
-// Runs fn(p) for p in [0, parts) on up to `parts` threads.
+// Runs fn(p) for p in [0, parts), one part per work item, on up to `parts` threads.
 template <class Fn>
 void for_parts(std::size_t parts, Fn fn) {
-  std::atomic<std::size_t> next{0};
-  auto work = [&] {
-    for (std::size_t p; (p = next.fetch_add(1)) < parts;) fn(p);
-  };
-  std::vector<std::thread> pool;
-  for (std::size_t i = 1; i < parts; ++i) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
+  detail::parallel_chunks(parts, static_cast<int>(parts), nullptr,
+                          [&](std::size_t b, std::size_t e, int) {
+                            for (std::size_t p = b; p < e; ++p) fn(p);
+                          },
+                          1);
 }
 
 }  // namespace
