@@ -97,7 +97,6 @@ add_library(bmd_core STATIC
   noise_level.cpp  # the noise level without a reference
   region/region_file.cpp  # the region sidecar file
   region/weights.cpp      # selection, soft border, applying a step to a region
-  metrics.cpp
   ${BMD_SMOOTHING_SOURCES}
   ${BMD_METHOD_SOURCES}
   ${BMD_EVAL_SOURCES}

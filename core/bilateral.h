@@ -182,8 +182,4 @@ std::vector<Vec3> filter_normals(const Mesh& mesh, const MeshTopology& topology,
 // Zero where no normal is defined. Throws InvalidArgument on a size mismatch.
 void area_normals_float(const Mesh& mesh, const MeshTopology& topology, std::span<float> xyz, int threads = 0);
 
-// Uniform ("umbrella") Laplacian smoothing, lambda in (0, 1]: the comparison
-// baseline that the tests show rounds sharp edges.
-void laplacian_smooth(Mesh& mesh, double lambda, int iterations);
-
 }  // namespace bmd

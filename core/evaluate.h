@@ -32,7 +32,7 @@ struct EvalOptions {
 // Every value is NaN when it was not computed (see the comments for when).
 struct ReferenceMetrics {
   bool same_connectivity = false;  // same vertex and face counts and the same faces
-  // Same connectivity only (as `bmd metrics` / compare_meshes define them):
+  // Same connectivity only (as `bmd metrics` defines them):
   double theta_deg = 0;             // mean angle between corresponding face normals, degrees
   double ev = 0;                    // area-weighted RMS distance of current vertices to the reference surface, model units
   double mean_vertex_distance = 0;  // mean |p_i - c_i| over referenced vertices, model units
@@ -50,6 +50,11 @@ struct ReferenceMetrics {
   double surface_mean = 0;
   double hausdorff = 0;
 };
+
+// Throws InvalidMesh naming the first difference (vertex or face counts, or a
+// face with other vertices) when `result` and `reference` do not have the same
+// connectivity: the strict check `bmd metrics` makes before comparing.
+void require_same_connectivity(const Mesh& result, const Mesh& reference);
 
 class Evaluator {
  public:

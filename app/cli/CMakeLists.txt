@@ -17,6 +17,6 @@ add_executable(bmd
   cmd_tile.cpp     # tiles with halos for a tiled denoise, and one tile's job
   cmd_merge.cpp    # the whole mesh from the tiles' results
 )
-target_link_libraries(bmd PRIVATE bmd_core bmd_app_common bmd_number_checks bmd::cli11)
+target_link_libraries(bmd PRIVATE bmd_core bmd_app_common bmd_number_checks bmd::cli11 bmd::nlohmann_json)
 target_compile_definitions(bmd PRIVATE BMD_VERSION="${BMD_VERSION}")
 install(TARGETS bmd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)

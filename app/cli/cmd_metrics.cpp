@@ -5,8 +5,9 @@
 
 #include "core/errors.h"
 #include "core/evaluate.h"
-#include "core/metrics.h"
 #include "core/self_intersections.h"
+
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <iostream>
@@ -45,19 +46,23 @@ PartMetrics part(const Mesh& r, const Mesh& c, const std::vector<float>& face_er
 
 int run_metrics(const std::string& result, const std::string& reference, bool json, const RegionArgs& region) {
   Mesh r = load(result), c = load(reference);
-  ErrorMetrics m;
   try {
-    m = compare_meshes(r, c);
+    require_same_connectivity(r, c);
   } catch (const InvalidMesh& e) {  // core's message has the counts; the files are the CLI's to name
     throw InvalidMesh(result + " against the reference " + reference + ": " + e.what());
   }
+  const Evaluator eval(c);
+  const ReferenceMetrics m = eval.evaluate(r, {SurfaceDistance::Never, 0});
   const std::size_t si = count_self_intersections(r);
-  if (json) {
-    std::cout << "{\"theta_deg\": " << exact(m.theta_deg) << ", \"ev\": " << exact(m.ev)
-              << ", \"mean_vertex_distance\": " << exact(m.mean_vertex_distance)
-              << ", \"volume_ratio\": " << exact(m.volume_ratio) << ", \"self_intersections\": " << si
-              << ", \"degenerate_faces\": " << m.degenerate_faces << (region.active() ? "" : "}\n");
-  } else {
+  // NaN (nothing to measure) is written as null.
+  auto number = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(); };
+  nlohmann::ordered_json out{{"theta_deg", number(m.theta_deg)},
+                             {"ev", number(m.ev)},
+                             {"mean_vertex_distance", number(m.mean_vertex_distance)},
+                             {"volume_ratio", number(m.volume_ratio)},
+                             {"self_intersections", si},
+                             {"degenerate_faces", m.degenerate_faces}};
+  if (!json) {
     std::cout << "theta_deg=" << fmt(m.theta_deg) << "\nev=" << fmt(m.ev)
               << "\nmean_vertex_distance=" << fmt(m.mean_vertex_distance) << "\nvolume_ratio=" << fmt(m.volume_ratio)
               << "\nself_intersections=" << si << "\ndegenerate_faces=" << m.degenerate_faces << "\n";
@@ -80,20 +85,20 @@ int run_metrics(const std::string& result, const std::string& reference, bool js
       }
       std::cout.rdbuf(out);
     }
-    const std::vector<float> fe = Evaluator(c).face_normal_error_deg(r);
+    const std::vector<float> fe = eval.face_normal_error_deg(r);
     const PartMetrics in = part(r, c, fe, w, 1.f), rest = part(r, c, fe, w, 0.f);
-    if (json) {
-      std::cout << ", \"region\": {\"faces\": " << in.faces << ", \"theta_deg\": " << exact(in.theta_deg)
-                << ", \"mean_vertex_distance\": " << exact(in.mean_vertex_distance) << "}, \"rest\": {\"faces\": "
-                << rest.faces << ", \"theta_deg\": " << exact(rest.theta_deg)
-                << ", \"mean_vertex_distance\": " << exact(rest.mean_vertex_distance) << "}}\n";
-    } else {
+    for (const auto& [name, p] : {std::pair{"region", in}, std::pair{"rest", rest}})
+      out[name] = {{"faces", p.faces},
+                   {"theta_deg", number(p.theta_deg)},
+                   {"mean_vertex_distance", number(p.mean_vertex_distance)}};
+    if (!json) {
       std::cout << "region_faces=" << in.faces << "\nregion_theta_deg=" << fmt(in.theta_deg)
                 << "\nregion_mean_vertex_distance=" << fmt(in.mean_vertex_distance) << "\nrest_faces=" << rest.faces
                 << "\nrest_theta_deg=" << fmt(rest.theta_deg)
                 << "\nrest_mean_vertex_distance=" << fmt(rest.mean_vertex_distance) << "\n";
     }
   }
+  if (json) std::cout << out.dump() << "\n";
   return 0;
 }
 

@@ -443,4 +443,19 @@ std::vector<float> Evaluator::face_normal_error_deg(const Mesh& current, int thr
   return out;
 }
 
+void require_same_connectivity(const Mesh& result, const Mesh& reference) {
+  if (result.n_vertices() != reference.n_vertices() || result.n_faces() != reference.n_faces())
+    throw InvalidMesh("meshes differ in size: result has " + std::to_string(result.n_vertices()) + " vertices / " +
+                      std::to_string(result.n_faces()) + " faces, reference has " +
+                      std::to_string(reference.n_vertices()) + " / " + std::to_string(reference.n_faces()));
+  for (auto f : result.faces()) {
+    auto rv = result.cfv_begin(f);
+    auto cv = reference.cfv_begin(reference.face_handle(f.idx()));
+    for (; rv.is_valid() && cv.is_valid(); ++rv, ++cv)
+      if (rv->idx() != cv->idx())
+        throw InvalidMesh("meshes differ in connectivity: face " + std::to_string(f.idx()) +
+                          " has other vertices in the reference");
+  }
+}
+
 }  // namespace bmd

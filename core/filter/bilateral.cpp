@@ -91,19 +91,4 @@ void BilateralFilter::release_workspace() { impl_->ws = detail::Workspace{}; }  
 const MeshTopology& BilateralFilter::topology() const { return *impl_->topology; }
 std::size_t BilateralFilter::bytes() const { return impl_ ? impl_->ws.bytes() : 0; }
 
-void laplacian_smooth(Mesh& mesh, double lambda, int iterations) {
-  std::vector<Vec3> p = positions(mesh);
-  for (int it = 0; it < iterations; ++it) {
-    std::vector<Vec3> next = p;
-    for (auto v : mesh.vertices()) {
-      Vec3 c(0, 0, 0);
-      int k = 0;
-      for (auto w : mesh.vv_range(v)) c += p[w.idx()], ++k;
-      if (k) next[v.idx()] = p[v.idx()] + lambda * (c / k - p[v.idx()]);
-    }
-    p.swap(next);
-  }
-  set_positions(mesh, p);
-}
-
 }  // namespace bmd

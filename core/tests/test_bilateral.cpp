@@ -3,8 +3,9 @@
 #include "core/errors.h"
 #include "core/estimate.h"
 #include "core/io.h"
-#include "core/metrics.h"
+#include "core/evaluate.h"
 #include "core/noise.h"
+#include "core/smoothing.h"
 #include "core/volume.h"
 #include "core/filter/reference.h"
 #include "fixtures.h"
@@ -113,7 +114,7 @@ TEST(Bilateral, SharpCubeEdgesStaySharperThanLaplacian) {
   p.sigma_c = edge;
   p.sigma_s = e.sigma_s;
   bilateral_denoise(a, p, 3);
-  laplacian_smooth(b, 0.5, 3);
+  laplacian_denoise(b, {0.5}, 3);  // the umbrella baseline
   // Error of the vertices on the cube's 12 edges (two coordinates at +-1).
   auto edge_error = [&](const Mesh& m) {
     double s = 0;
@@ -129,7 +130,7 @@ TEST(Bilateral, SharpCubeEdgesStaySharperThanLaplacian) {
     return s / n;
   };
   EXPECT_LT(edge_error(a), 0.5 * edge_error(b));
-  EXPECT_LT(compare_meshes(a, clean).theta_deg, compare_meshes(b, clean).theta_deg);
+  EXPECT_LT(Evaluator(clean).evaluate(a).theta_deg, Evaluator(clean).evaluate(b).theta_deg);
 }
 
 TEST(Bilateral, OpenMeshIsSafeAndBoundaryStays) {
@@ -277,14 +278,14 @@ TEST(Bilateral, FandiskBenchmarkWithThePapersParameters) {
   // Vertex 2220 lies inside a flat face of the fandisk; radius 1.5 mean edges.
   Mesh noisy_mesh = load_mesh(test::data_path("benchmark/Fandisk0.3/Noisy.obj"));
   Mesh clean = load_mesh(test::data_path("benchmark/Fandisk0.3/Original.obj"));
-  const double before = compare_meshes(noisy_mesh, clean).theta_deg;
+  const double before = Evaluator(clean).evaluate(noisy_mesh).theta_deg;
   EXPECT_NEAR(before, 28.4, 0.5);
   auto e = estimate_parameters(noisy_mesh, 2220, 1.5 * mean_edge_length(noisy_mesh));
   BilateralParams p = e.to_params();
   p.preserve_volume = true;
-  const double ev_before = compare_meshes(noisy_mesh, clean).ev;
+  const double ev_before = Evaluator(clean).evaluate(noisy_mesh).ev;
   bilateral_denoise(noisy_mesh, p, 3);
-  auto after = compare_meshes(noisy_mesh, clean);
+  auto after = Evaluator(clean).evaluate(noisy_mesh);
   EXPECT_LT(after.theta_deg, 12.0);
   EXPECT_LT(after.ev, 0.6 * ev_before);
   EXPECT_NEAR(after.volume_ratio, 1.0, 0.01);

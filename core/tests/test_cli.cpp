@@ -125,8 +125,8 @@ TEST(Cli, DenoiseThenMetricsOnFandisk) {
   r = bmd_cli("metrics " + q(out) + " --reference " + q(clean) + " --json", dir);
   ASSERT_EQ(r.code, 0) << r.err;
   ASSERT_EQ(r.out.front(), '{');
-  auto theta = std::stod(r.out.substr(r.out.find("\"theta_deg\": ") + 13));
-  auto ratio = std::stod(r.out.substr(r.out.find("\"volume_ratio\": ") + 16));
+  auto theta = std::stod(r.out.substr(r.out.find("\"theta_deg\":") + 12));
+  auto ratio = std::stod(r.out.substr(r.out.find("\"volume_ratio\":") + 15));
   EXPECT_LT(theta, 12.0);
   EXPECT_NEAR(ratio, 1.0, 0.01);
   r = bmd_cli("metrics " + q(in) + " --reference " + q(clean), dir);

@@ -101,8 +101,8 @@ TEST(CliRegion, MetricsJudgeTheRegionAndTheRestApart) {
   run = bmd_cli("metrics " + q(dir / "r.ply") + " --reference " + q(clean) + " --region-sphere 0,15,0,1 --json", dir);
   ASSERT_EQ(run.code, 0) << run.err;
   // One object: the whole mesh's keys, then "region" and "rest".
-  EXPECT_EQ(run.out.rfind("{\"theta_deg\": ", 0), 0u) << run.out;
-  EXPECT_NE(run.out.find(", \"region\": {\"faces\": "), std::string::npos) << run.out;
-  EXPECT_NE(run.out.find("}, \"rest\": {\"faces\": "), std::string::npos) << run.out;
+  EXPECT_EQ(run.out.rfind("{\"theta_deg\":", 0), 0u) << run.out;
+  EXPECT_NE(run.out.find(",\"region\":{\"faces\":"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("},\"rest\":{\"faces\":"), std::string::npos) << run.out;
   EXPECT_EQ(run.out.substr(run.out.size() - 3), "}}\n") << run.out;
 }

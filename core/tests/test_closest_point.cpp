@@ -2,7 +2,7 @@
 
 #include "core/errors.h"
 #include "core/io.h"
-#include "core/metrics.h"
+#include "core/eval/closest_point.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>
@@ -62,7 +62,7 @@ TEST(ClosestPoint, AgreesWithEveryTriangleDistance) {
       Vec3 c[3];
       int k = 0;
       for (auto v : m.fv_range(f)) c[k++] = m.point(v);
-      best = std::min(best, point_triangle_distance(q, c[0], c[1], c[2]));
+      best = std::min(best, std::sqrt(detail::point_triangle_distance2(q, c[0], c[1], c[2])));
     }
     auto s = closest_surface_point(m, q);
     ASSERT_GE(s.face, 0);

@@ -1,7 +1,6 @@
 // The Evaluator against hand-computed values (core/eval/evaluator.cpp).
 #include "core/errors.h"
 #include "core/evaluate.h"
-#include "core/metrics.h"
 #include "core/noise.h"
 #include "fixtures.h"
 
@@ -108,7 +107,7 @@ TEST(EvalEvaluator, MatchesCompareMeshesAndThreads) {
   const Mesh clean = test::icosphere(3, 1.0);
   const Mesh noisy = test::noisy(clean, 0.3);
   Evaluator e(clean);
-  auto c = compare_meshes(noisy, clean);
+  auto c = Evaluator(clean).evaluate(noisy);
   EvalOptions one, two;
   one.threads = 1;
   two.threads = 2;
@@ -136,7 +135,7 @@ TEST(EvalEvaluator, DistancesMatchBruteForce) {
     for (auto f : clean.faces()) {
       std::vector<Vec3> c;
       for (auto v : clean.fv_range(f)) c.push_back(clean.point(v));
-      best = std::min(best, point_triangle_distance(pts[i], c[0], c[1], c[2]));
+      best = std::min(best, std::sqrt(detail::point_triangle_distance2(pts[i], c[0], c[1], c[2])));
     }
     EXPECT_EQ(d[i], best) << i;
   }

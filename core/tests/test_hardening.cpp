@@ -6,7 +6,7 @@
 #include "core/errors.h"
 #include "core/estimate.h"
 #include "core/io.h"
-#include "core/metrics.h"
+#include "core/evaluate.h"
 #include "core/noise.h"
 #include "core/volume.h"
 #include "fixtures.h"
@@ -131,7 +131,7 @@ Failures run_everything(const fs::path& file, const fs::path& dir) {
     expect_finite_positions(m, "adaptive");
   });
   stage("metrics", [&] {
-    auto m = compare_meshes(fixed, clean);
+    auto m = Evaluator(clean).evaluate(fixed);
     // Ev is NaN, by definition, when the result has no area to weigh by.
     double area = 0;
     for (auto f : fixed.faces()) area += fixed.calc_face_area(f);

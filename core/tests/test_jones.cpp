@@ -1,6 +1,6 @@
 // Jones, Durand, Desbrun 2003 (core/smoothing.h).
 #include "core/errors.h"
-#include "core/metrics.h"
+#include "core/evaluate.h"
 #include "core/smoothing.h"
 #include "fixtures.h"
 #include "smoothing_checks.h"
@@ -34,7 +34,7 @@ TEST(Jones, ACubesEdgesKeepTheirDihedralAngle) {
   ASSERT_EQ(after.count, 12u * 16u);
   EXPECT_LT(after.mean_error_deg, 12.0);
   EXPECT_GT(test::band_dihedral(lap, clean, band).mean_error_deg, 40.0);
-  EXPECT_LT(compare_meshes(m, clean).theta_deg, 0.5 * compare_meshes(input, clean).theta_deg);
+  EXPECT_LT(Evaluator(clean).evaluate(m).theta_deg, 0.5 * Evaluator(clean).evaluate(input).theta_deg);
 }
 
 TEST(Jones, IsolatedVerticesStayAndNothingIsNaN) {

@@ -1,6 +1,7 @@
-#include "core/metrics.h"
+#include "core/evaluate.h"
 
 #include "core/errors.h"
+#include "core/eval/closest_point.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>
@@ -8,6 +9,12 @@
 #include <cmath>
 
 using namespace bmd;
+
+namespace {
+double point_triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  return std::sqrt(detail::point_triangle_distance2(p, a, b, c));
+}
+}  // namespace
 
 TEST(Metrics, PointTriangleDistanceRegions) {
   Vec3 a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
@@ -21,7 +28,7 @@ TEST(Metrics, PointTriangleDistanceRegions) {
 
 TEST(Metrics, IdenticalMeshesHaveZeroError) {
   Mesh m = test::icosphere(2);
-  auto e = compare_meshes(m, m);
+  auto e = Evaluator(m).evaluate(m);
   EXPECT_EQ(e.theta_deg, 0.0);
   EXPECT_EQ(e.ev, 0.0);
   EXPECT_EQ(e.mean_vertex_distance, 0.0);
@@ -34,7 +41,7 @@ TEST(Metrics, LiftedPlaneVertex) {
   Mesh clean = test::plane(4, 4.0), res = clean;
   auto v = res.vertex_handle(12);  // centre of the 5x5 grid
   res.set_point(v, res.point(v) + Vec3(0, 0, 0.5));
-  auto e = compare_meshes(res, clean);
+  auto e = Evaluator(clean).evaluate(res);
   double area_around = 0, total = 0;
   for (auto f : res.faces()) total += res.calc_face_area(f);
   for (auto f : res.vf_range(v)) area_around += res.calc_face_area(f);
@@ -47,19 +54,19 @@ TEST(Metrics, TangentialMoveHasNoEvButVertexDistance) {
   Mesh clean = test::plane(4, 4.0), res = clean;
   auto v = res.vertex_handle(12);
   res.set_point(v, res.point(v) + Vec3(0.1, 0, 0));
-  auto e = compare_meshes(res, clean);
+  auto e = Evaluator(clean).evaluate(res);
   EXPECT_NEAR(e.ev, 0.0, 1e-15);
   EXPECT_NEAR(e.mean_vertex_distance, 0.1 / 25, 1e-12);
 }
 
 TEST(Metrics, ScaledSphereVolumeRatio) {
   Mesh clean = test::icosphere(2, 1.0), res = test::icosphere(2, 0.5);
-  EXPECT_NEAR(compare_meshes(res, clean).volume_ratio, 0.125, 1e-12);
+  EXPECT_NEAR(Evaluator(clean).evaluate(res).volume_ratio, 0.125, 1e-12);
 }
 
 TEST(Metrics, DifferentSizesRejected) {
   try {
-    compare_meshes(test::icosphere(1), test::icosphere(2));
+    require_same_connectivity(test::icosphere(1), test::icosphere(2));
     FAIL();
   } catch (const InvalidMesh& e) {
     EXPECT_STREQ(e.what(), "meshes differ in size: result has 42 vertices / 80 faces, reference has 162 / 320");
