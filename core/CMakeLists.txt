@@ -79,6 +79,7 @@ add_library(bmd_core STATIC
   io/read_obj.cpp
   io/read_off.cpp
   io/read_ply.cpp
+  io/obj_agreement.cpp  # tinyobjloader's reading against the scan (tests, fuzzer)
   io/read_stl.cpp
   io/weld.cpp
   io/write_carried.cpp

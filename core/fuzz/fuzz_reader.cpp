@@ -4,6 +4,7 @@
 // non-finite coordinate in a mesh that loaded) is a finding.
 #include "core/errors.h"
 #include "core/io.h"
+#include "core/io/readers.h"
 #include "core/mesh.h"
 #include "core/volume.h"
 
@@ -37,6 +38,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                    rep.vertices_added_by_split);
       std::abort();
     }
+    // The scan read it: tinyobjloader must read the same structure.
+    if (std::string_view(BMD_FUZZ_FORMAT) == "obj") bmd::io::check_obj_agreement(name, std::string(bytes));
     // What `bmd info` does right after loading.
     (void)bmd::summarize(m);
     (void)bmd::signed_volume(m);
@@ -45,8 +48,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       std::fprintf(stderr, "IoError without a reason or the file name: '%s'\n", e.what());
       std::abort();
     }
-    // The OBJ reader cross-checks tinyobjloader against its own scan; an
-    // "internal:" disagreement is a reader bug, not a bad file.
+    // An "internal:" disagreement of tinyobjloader with the scan is a reader
+    // bug, not a bad file.
     if (e.reason().rfind("internal: tinyobjloader", 0) == 0) {
       std::fprintf(stderr, "%s\n", e.what());
       std::abort();

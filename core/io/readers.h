@@ -19,13 +19,18 @@ Soup read_off(const std::filesystem::path& path, const std::string& data, LoadRe
 Soup read_ply(const std::filesystem::path& path, const std::string& data, LoadReport& rep, Progress& progress);
 Soup read_stl(const std::filesystem::path& path, const std::string& data, LoadReport& rep, Progress& progress);
 
-// OBJ builds the mesh itself: tinyobjloader's cross-check of the scan runs on
-// a second thread until the mesh is built (see read_obj.cpp).
+// OBJ builds the mesh itself (one parse: the scan of obj_scan.h).
 // `data` may be moved from (into the attributes).
 Mesh load_obj(const std::filesystem::path& path, std::string& data, LoadReport& rep, Progress& progress,
               FileAttributes* attrs);
-// The same reading, checked, as a soup (no mesh: the check is waited for).
+// The same reading as a soup (no mesh).
 Soup read_obj(const std::filesystem::path& path, const std::string& data, LoadReport& rep, Progress& progress);
+
+// Throws IoError("internal: tinyobjloader ...") unless tinyobjloader reads
+// the same vertex count and face corners from `data` as the scan does; the
+// scan's own IoError for a file it refuses. For the tests and the fuzzer: not
+// part of a load (obj_agreement.cpp says why).
+void check_obj_agreement(const std::filesystem::path& path, const std::string& data);
 
 // load_mesh short of the mesh build: the file's soup, exactly what
 // build_mesh would be given, after the same checks (check_buildable

@@ -1,7 +1,8 @@
 // core/io/read_obj.cpp: continued lines, corners with empty trailing fields,
-// and file bytes in messages made printable.
+// file bytes in messages made printable; and obj_agreement.cpp.
 #include "core/errors.h"
 #include "core/io.h"
+#include "core/io/readers.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>
@@ -9,6 +10,8 @@
 #include <algorithm>
 #include <array>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -112,4 +115,40 @@ TEST(ReadObj, FileBytesInMessagesArePrintable) {
   EXPECT_EQ(error_of("v 0 0 \x9b" "31m\n"), "m.obj: line 1: vertex 0: bad coordinate '\\x9b31m'");
   // Valid UTF-8 stays readable.
   EXPECT_EQ(error_of("v 0 0 z\xc3\xa9\n"), "m.obj: line 1: vertex 0: bad coordinate 'z\xc3\xa9'");
+}
+
+// tinyobjloader (not on the load path) must read every file the scan reads
+// with the same vertex count and the same face corners, continued lines and
+// empty trailing fields included.
+TEST(ReadObj, TinyobjloaderAgreesWithTheScan) {
+  const std::string v = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvt 1 1\nvn 0 0 1\n";
+  const std::vector<std::string> texts = {
+      sphere_obj(false), sphere_obj(true, "\n"), sphere_obj(true, "\r\n"),
+      v + "f 1// 2// 3//\n", v + "f 2/2/ 4/4/ 1/1/\n", v + "f -1// -2// -3//\r\n",
+      v + "g part\nusemtl red\ns 1\nf 1/1/1 2/2/1 4/4/1 3/3/1\nl 1 2\np 3\n",
+      "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 \\\n4 3\n"};
+  for (std::size_t i = 0; i < texts.size(); ++i) {
+    SCOPED_TRACE("text " + std::to_string(i));
+    EXPECT_NO_THROW(io::check_obj_agreement("m.obj", texts[i]));
+  }
+  for (const char* name : {"stanford-bunny.obj", "spot.obj", "fandisk.obj", "benchmark/Fandisk0.3/Noisy.obj",
+                           "regressions/obj-corner-forms-and-nul.obj"}) {
+    SCOPED_TRACE(name);
+    std::ifstream f(test::data_path(name), std::ios::binary);
+    ASSERT_TRUE(f) << name;
+    const std::string data((std::istreambuf_iterator<char>(f)), {});
+    try {
+      io::check_obj_agreement(name, data);
+    } catch (const IoError& e) {
+      // A file the scan refuses is not a disagreement; only "internal:" is.
+      EXPECT_NE(std::string(e.reason()).rfind("internal:", 0), 0u) << e.what();
+    }
+  }
+  // The scan's own message for a file it refuses.
+  try {
+    io::check_obj_agreement("m.obj", "v 0 0 0\nv 1 0 0\nf 1 2 9\n");
+    FAIL();
+  } catch (const IoError& e) {
+    EXPECT_STREQ(e.what(), "m.obj: line 3: face 0: vertex index 9 is out of range (the file has 2 vertices)");
+  }
 }
