@@ -20,8 +20,39 @@ add_custom_command(
   COMMENT "Embedding shaders"
   VERBATIM)
 
-# Everything but main(): a static library that bmd-studio and the viewer's
-# unit tests both link, so the tests exercise the very objects the program runs.
+# The viewer's model: the document (meshes, panes, history, region), its jobs,
+# judging, the method chooser's data, render arrays and the colour map. No
+# window, no GL: the window layer below calls it, and test_document runs it
+# without an X server.
+add_library(bmd_viewer_model STATIC
+  document.cpp
+  document_region.cpp
+  jobs.cpp
+  judge.cpp
+  method.cpp
+  command_line.cpp
+  history_codec.cpp
+  memory_use.cpp
+  render_arrays.cpp
+  colormap.cpp
+  state_dump.cpp
+)
+target_include_directories(bmd_viewer_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(bmd_viewer_model PUBLIC bmd_core bmd_app_common Threads::Threads
+  PRIVATE bmd::meshoptimizer bmd::zlib)
+target_compile_features(bmd_viewer_model PUBLIC cxx_std_20)
+# The same layering check as bmd_core's: the model must stay GL-free.
+get_target_property(_model_libs bmd_viewer_model LINK_LIBRARIES)
+foreach(_lib IN LISTS _model_libs)
+  if(_lib MATCHES "glfw|imgui|glm|epoxy|GL")
+    message(FATAL_ERROR "bmd_viewer_model must not link ${_lib}: the viewer's model knows nothing of windows")
+  endif()
+endforeach()
+
+# The window and UI layer: GLFW, ImGui, the renderer, picking, input, and the
+# automation that drives the same commands from outside the frame loop. A
+# static library that bmd-studio and the viewer's unit tests both link, so the
+# tests exercise the very objects the program runs.
 add_library(bmd_viewer_lib STATIC
   viewer.cpp
   window.cpp
@@ -31,30 +62,18 @@ add_library(bmd_viewer_lib STATIC
   commands.cpp
   annotations.cpp
   automation.cpp
-  document.cpp
-  document_region.cpp
-  command_line.cpp
-  method.cpp
-  judge.cpp
-  jobs.cpp
-  memory_use.cpp
-  history_codec.cpp
-  render_arrays.cpp
   renderer.cpp
   camera.cpp
   picking.cpp
-  colormap.cpp
-  state_dump.cpp
   screenshot.cpp
   ${_embedded}
 )
-target_include_directories(bmd_viewer_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(bmd_viewer_lib
   PUBLIC GLFW_INCLUDE_NONE
   PRIVATE BMD_DEFAULT_MESH="${PROJECT_SOURCE_DIR}/assets/fandisk-noisy.obj" BMD_VERSION="${BMD_VERSION}")
 target_link_libraries(bmd_viewer_lib PUBLIC
-  bmd_core bmd_number_checks bmd::glfw bmd::imgui bmd::glm bmd::epoxy Threads::Threads
-  PRIVATE bmd::stb bmd::embree bmd::meshoptimizer bmd::zlib bmd_app_common)
+  bmd_viewer_model bmd_core bmd_number_checks bmd::glfw bmd::imgui bmd::glm bmd::epoxy Threads::Threads
+  PRIVATE bmd::stb bmd::embree bmd::nlohmann_json bmd_app_common)
 target_compile_features(bmd_viewer_lib PUBLIC cxx_std_20)
 
 add_executable(bmd-studio main.cpp)

@@ -8,7 +8,6 @@
 
 #include "core/errors.h"
 
-#include <GLFW/glfw3.h>  // glfwPostEmptyEvent (GLFW_INCLUDE_NONE is set by CMake)
 
 #include <algorithm>
 #include <chrono>
@@ -16,6 +15,18 @@
 #include <exception>
 
 namespace bmd::viewer {
+namespace {
+
+// Set once by the window layer before any job starts; read by job threads.
+std::atomic<JobWakeFn> job_wake{nullptr};
+
+void wake_frame_loop() {
+  if (JobWakeFn w = job_wake.load()) w();
+}
+
+}  // namespace
+
+void set_job_wake(JobWakeFn wake) { job_wake = wake; }
 
 // Every job's thread: the body, then its outcome for the frame loop (an
 // error text, and whether it was a cancel), then a wake-up of the loop now
@@ -31,7 +42,7 @@ void Job::run(std::function<void()> body) {
       error = e.what();
     }
     done_ = true;
-    glfwPostEmptyEvent();
+    wake_frame_loop();
   });
 }
 
@@ -135,7 +146,7 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::shared_ptr<const
     const double max_displacement = r.stats.max_displacement;
     j->step_geometry = std::move(r);
     j->geometry_ready_.store(true, std::memory_order_release);
-    glfwPostEmptyEvent();  // show the new shape, then compute the curvature
+    wake_frame_loop();  // show the new shape, then compute the curvature
     {
       std::unique_lock lock(j->drawn_mutex_);
       j->drawn_cv_.wait_for(lock, std::chrono::milliseconds(500), [j] { return j->drawn_; });

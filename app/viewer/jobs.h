@@ -31,6 +31,12 @@
 
 namespace bmd::viewer {
 
+// Called on a job's thread when it has something for the frame loop, so the
+// loop wakes now rather than at its next timeout. The window layer installs
+// glfwPostEmptyEvent; without one (tests, which poll) nothing is called.
+using JobWakeFn = void (*)();
+void set_job_wake(JobWakeFn wake);
+
 struct LoadResult {
   std::filesystem::path path;
   // The mesh as loaded: the document shares it between the mesh as loaded

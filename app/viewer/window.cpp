@@ -70,6 +70,7 @@ Viewer::~Viewer() {
     ImGui_ImplGlfw_Shutdown();
     ImGui::DestroyContext();
     glfwDestroyWindow(window_);
+    set_job_wake(nullptr);
     glfwTerminate();
   }
 }
@@ -80,6 +81,7 @@ bool Viewer::init_window() {
     std::fprintf(stderr, "bmd-studio: cannot initialise GLFW (is DISPLAY set?)\n");
     return false;
   }
+  set_job_wake(glfwPostEmptyEvent);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);

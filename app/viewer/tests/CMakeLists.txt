@@ -19,7 +19,7 @@ target_compile_definitions(test_document PRIVATE BMD_TEST_MESH="${PROJECT_SOURCE
 if(TARGET bmd)
   add_dependencies(test_document bmd)
 endif()
-target_link_libraries(test_document PRIVATE bmd_viewer_lib GTest::gtest_main)
+target_link_libraries(test_document PRIVATE bmd_viewer_model GTest::gtest_main)  # no GL, no window
 gtest_discover_tests(test_document DISCOVERY_TIMEOUT 60 PROPERTIES LABELS viewer)
 
 set(_dir ${CMAKE_CURRENT_SOURCE_DIR})
