@@ -12,6 +12,7 @@
 #include "core/estimate.h"
 
 #include <epoxy/gl.h>
+#include <nlohmann/json.hpp>
 #include <GLFW/glfw3.h>
 
 #include <algorithm>
@@ -21,133 +22,127 @@
 #include <utility>
 
 namespace bmd::viewer {
+namespace {
+
+nlohmann::ordered_json vec3_json(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
+
+// Compact, one line; bytes of a path that are not UTF-8 become U+FFFD rather
+// than throwing (a dump must never stop the viewer).
+std::string dump_json(const nlohmann::ordered_json& j) {
+  return j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n";
+}
+
+}  // namespace
 
 void Viewer::write_dump() {
   if (opt_.dump_state.empty()) return;
-  JsonWriter j;
-  j.key("mesh_path").value(s_.doc.path().string());
-  j.key("vertices").value(static_cast<long long>(s_.doc.has_mesh() ? s_.doc.current().n_vertices() : 0));
-  j.key("faces").value(static_cast<long long>(s_.doc.has_mesh() ? s_.doc.current().n_faces() : 0));
-  j.key("mean_edge").value(s_.doc.mean_edge());
-  j.key("sigma_c").value(s_.doc.params().sigma_c);
-  j.key("sigma_s").value(s_.doc.params().sigma_s);
-  j.key("rho").value(s_.doc.params().rho);
-  j.key("normal_rings").value(s_.doc.params().normal_rings);
-  j.key("preserve_volume").value(s_.doc.params().preserve_volume);
-  j.key("adaptive").value(s_.doc.params().adaptive);
-  j.key("iteration").value(s_.doc.iteration());
-  j.key("active_pane").value(s_.doc.active() == Slot::Before ? "A" : "B");
+  nlohmann::ordered_json j;
+  j["mesh_path"] = s_.doc.path().string();
+  j["vertices"] = static_cast<long long>(s_.doc.has_mesh() ? s_.doc.current().n_vertices() : 0);
+  j["faces"] = static_cast<long long>(s_.doc.has_mesh() ? s_.doc.current().n_faces() : 0);
+  j["mean_edge"] = s_.doc.mean_edge();
+  j["sigma_c"] = s_.doc.params().sigma_c;
+  j["sigma_s"] = s_.doc.params().sigma_s;
+  j["rho"] = s_.doc.params().rho;
+  j["normal_rings"] = s_.doc.params().normal_rings;
+  j["preserve_volume"] = s_.doc.params().preserve_volume;
+  j["adaptive"] = s_.doc.params().adaptive;
+  j["iteration"] = s_.doc.iteration();
+  j["active_pane"] = s_.doc.active() == Slot::Before ? "A" : "B";
   for (Slot sl : {Slot::Before, Slot::After}) {
     const Pane& pn = s_.doc.pane(sl);
-    j.key(sl == Slot::Before ? "pane_a" : "pane_b").begin_object();
-    j.key("method").value(method_cli_name(pn.method));
-    j.key("iteration").value(pn.iteration);
-    j.key("positions_hash").value(std::to_string(pn.positions_hash));
-    j.key("summary").value(method_summary(pn.method, s_.doc.mean_edge()));
-    j.end_object();
+    nlohmann::ordered_json& pj = j[sl == Slot::Before ? "pane_a" : "pane_b"];
+    pj["method"] = method_cli_name(pn.method);
+    pj["iteration"] = pn.iteration;
+    pj["positions_hash"] = std::to_string(pn.positions_hash);
+    pj["summary"] = method_summary(pn.method, s_.doc.mean_edge());
   }
-  j.key("link_cameras").value(s_.view.link_cameras);
-  j.key("reference").value(s_.judge.reference_path.string());
-  j.key("reference_loaded").value(s_.judge.evaluator != nullptr);
-  j.key("reference_notes").value(s_.judge.notes.empty() ? std::string() : s_.judge.notes.front());
+  j["link_cameras"] = s_.view.link_cameras;
+  j["reference"] = s_.judge.reference_path.string();
+  j["reference_loaded"] = s_.judge.evaluator != nullptr;
+  j["reference_notes"] = s_.judge.notes.empty() ? std::string() : s_.judge.notes.front();
   {
     // The active pane's record of its current iteration (null fields when not judged).
     const auto recs = s_.doc.records(s_.doc.active());
     const IterationRecord* r =
         (!recs.empty() && recs.back().iteration == s_.doc.iteration()) ? &recs.back() : nullptr;
-    j.key("judged").value(r != nullptr);
-    j.key("theta_deg").value(r ? r->theta_deg : kNotComputed);
-    j.key("ev").value(r ? r->ev : kNotComputed);
-    j.key("mean_vertex_distance").value(r ? r->mean_vertex_distance : kNotComputed);
-    j.key("volume_ratio").value(r ? r->volume_ratio : kNotComputed);
-    j.key("probe_sigma").value(r ? r->probe_sigma : kNotComputed);
-    j.key("self_intersections").value(static_cast<long long>(r ? r->self_intersections : -1));
-    j.key("judged_iterations").value(static_cast<long long>(recs.size()));
+    j["judged"] = r != nullptr;
+    j["theta_deg"] = r ? r->theta_deg : kNotComputed;
+    j["ev"] = r ? r->ev : kNotComputed;
+    j["mean_vertex_distance"] = r ? r->mean_vertex_distance : kNotComputed;
+    j["volume_ratio"] = r ? r->volume_ratio : kNotComputed;
+    j["probe_sigma"] = r ? r->probe_sigma : kNotComputed;
+    j["self_intersections"] = static_cast<long long>(r ? r->self_intersections : -1);
+    j["judged_iterations"] = static_cast<long long>(recs.size());
   }
-  j.key("undo_depth").value(static_cast<long long>(s_.doc.undo_depth()));
-  j.key("redo_depth").value(static_cast<long long>(s_.doc.redo_depth()));
-  j.key("positions_hash").value(std::to_string(s_.doc.positions_hash()));
-  j.key("unsaved").value(s_.doc.unsaved());
-  j.key("busy").value(s_.work.job != nullptr || s_.work.run_remaining > 0);
-  j.key("playing").value(s_.work.playing);
-  j.key("brush").value(s_.brush.on);
-  j.key("selected").value(static_cast<long long>(s_.doc.selected_count()));
-  j.key("region_enabled").value(s_.doc.region_settings().enabled);
-  j.key("region_file").value(s_.doc.region_file().string());
+  j["undo_depth"] = static_cast<long long>(s_.doc.undo_depth());
+  j["redo_depth"] = static_cast<long long>(s_.doc.redo_depth());
+  j["positions_hash"] = std::to_string(s_.doc.positions_hash());
+  j["unsaved"] = s_.doc.unsaved();
+  j["busy"] = s_.work.job != nullptr || s_.work.run_remaining > 0;
+  j["playing"] = s_.work.playing;
+  j["brush"] = s_.brush.on;
+  j["selected"] = static_cast<long long>(s_.doc.selected_count());
+  j["region_enabled"] = s_.doc.region_settings().enabled;
+  j["region_file"] = s_.doc.region_file().string();
   const PickState& p = s_.pick;
-  j.key("pick_mode").value(p.mode);
-  j.key("picking").value(p.dragging);
-  j.key("pick_point");
-  if (p.centre) j.value(p.centre->point); else j.null();
-  j.key("pick_face").value(p.centre ? p.centre->face : -1);
-  j.key("pick_barycentric");
-  if (p.centre) j.value(p.centre->bary); else j.null();
-  j.key("pick_vertex").value(p.estimate ? p.estimate->nearest_vertex : p.nearest_corner);
-  j.key("pick_end").value(p.end);
-  j.key("pick_end_on_surface").value(p.end_on_surface);
-  j.key("pick_radius").value(p.radius);
-  j.key("pick_sigma_s").value(p.estimate ? p.estimate->sigma_s : 0.0);
-  j.key("pick_neighbours").value(static_cast<long long>(p.estimate ? p.estimate->neighbours : 0));
-  j.key("pick_view").value(p.slot == Slot::Before ? "before" : "after");
-  j.key("camera").begin_object();
-  j.key("eye").value(s_.view.camera.eye());
-  j.key("target").value(s_.view.camera.target);
-  j.key("up").value(s_.view.camera.up());
-  j.key("fov").value(s_.view.camera.fov_y_deg);
-  j.end_object();
-  j.key("window").begin_object();
-  j.key("width").value(win_w_).key("height").value(win_h_);
-  j.key("fb_width").value(fb_w_).key("fb_height").value(fb_h_);
-  j.end_object();
+  j["pick_mode"] = p.mode;
+  j["picking"] = p.dragging;
+  j["pick_point"] = p.centre ? vec3_json(p.centre->point) : nlohmann::ordered_json();
+  j["pick_face"] = p.centre ? p.centre->face : -1;
+  j["pick_barycentric"] = p.centre ? vec3_json(p.centre->bary) : nlohmann::ordered_json();
+  j["pick_vertex"] = p.estimate ? p.estimate->nearest_vertex : p.nearest_corner;
+  j["pick_end"] = p.end ? vec3_json(*p.end) : nlohmann::ordered_json();
+  j["pick_end_on_surface"] = p.end_on_surface;
+  j["pick_radius"] = p.radius;
+  j["pick_sigma_s"] = p.estimate ? p.estimate->sigma_s : 0.0;
+  j["pick_neighbours"] = static_cast<long long>(p.estimate ? p.estimate->neighbours : 0);
+  j["pick_view"] = p.slot == Slot::Before ? "before" : "after";
+  j["camera"] = {{"eye", vec3_json(s_.view.camera.eye())},
+                 {"target", vec3_json(s_.view.camera.target)},
+                 {"up", vec3_json(s_.view.camera.up())},
+                 {"fov", s_.view.camera.fov_y_deg}};
+  j["window"] = {{"width", win_w_}, {"height", win_h_}, {"fb_width", fb_w_}, {"fb_height", fb_h_}};
   // View rectangles in window coordinates (what xdotool uses).
   auto rects = view_rects(view_area_fb());
   float k = float(win_w_) / float(std::max(fb_w_, 1));
   for (std::size_t i = 0; i < 2; ++i) {
-    j.key(i == 0 ? "view0" : "view1");
-    if (i < rects.size()) {
-      j.begin_object();
-      j.key("x").value(double(rects[i].x * k)).key("y").value(double(rects[i].y * k));
-      j.key("w").value(double(rects[i].w * k)).key("h").value(double(rects[i].h * k));
-      j.end_object();
-    } else {
-      j.null();
-    }
+    nlohmann::ordered_json& vj = j[i == 0 ? "view0" : "view1"];  // null when there is no such view
+    if (i < rects.size())
+      vj = {{"x", double(rects[i].x * k)}, {"y", double(rects[i].y * k)},
+            {"w", double(rects[i].w * k)}, {"h", double(rects[i].h * k)}};
   }
-  j.key("split").value(s_.view.split);
-  j.key("overlay_before").value(s_.view.overlay_before);
-  j.key("overlay_after").value(s_.view.overlay_after);
-  j.key("curvature_range").value(double(s_.view.curvature_range));
-  j.key("last_screenshot").value(s_.shot.last);
-  j.key("dialog").value(s_.dialog.open_dialog);
-  j.key("menu_open").value(s_.view.menu_open);
-  j.key("save_confirm_overwrite").value(s_.dialog.confirm_overwrite_save);
-  j.key("save_path").value(s_.dialog.save_path);
-  j.key("open_path").value(s_.dialog.open_path);
-  j.key("browse_dir").value(s_.dialog.browse_dir.string());
-  j.key("save_browse_dir").value(s_.dialog.save_browse_dir.string());
-  j.key("status").value(s_.status);
-  j.key("status_is_error").value(s_.status_is_error);
-  j.key("frame_ready").value(s_.doc.has_mesh() && s_.frame > 0);
-  j.key("command").value(reproduce_command());
-  j.key("saved_iteration").value(s_.doc.saved_iteration());
-  j.key("last_step_too_large").value(s_.doc.last_step_too_large());
-  j.key("load_phase").value(s_.work.job ? s_.work.job->phase() : "");
-  j.key("job").value(!s_.work.job ? "" : s_.work.job->kind() == Job::Kind::Suggest ? "suggest" : s_.work.job->label());
-  j.key("run_n").value(s_.work.run_n);
-  j.key("play_steps").value(s_.work.play_steps);
+  j["split"] = s_.view.split;
+  j["overlay_before"] = s_.view.overlay_before;
+  j["overlay_after"] = s_.view.overlay_after;
+  j["curvature_range"] = double(s_.view.curvature_range);
+  j["last_screenshot"] = s_.shot.last;
+  j["dialog"] = s_.dialog.open_dialog;
+  j["menu_open"] = s_.view.menu_open;
+  j["save_confirm_overwrite"] = s_.dialog.confirm_overwrite_save;
+  j["save_path"] = s_.dialog.save_path;
+  j["open_path"] = s_.dialog.open_path;
+  j["browse_dir"] = s_.dialog.browse_dir.string();
+  j["save_browse_dir"] = s_.dialog.save_browse_dir.string();
+  j["status"] = s_.status;
+  j["status_is_error"] = s_.status_is_error;
+  j["frame_ready"] = s_.doc.has_mesh() && s_.frame > 0;
+  j["command"] = reproduce_command();
+  j["saved_iteration"] = s_.doc.saved_iteration();
+  j["last_step_too_large"] = s_.doc.last_step_too_large();
+  j["load_phase"] = s_.work.job ? s_.work.job->phase() : "";
+  j["job"] = !s_.work.job ? "" : s_.work.job->kind() == Job::Kind::Suggest ? "suggest" : s_.work.job->label();
+  j["run_n"] = s_.work.run_n;
+  j["play_steps"] = s_.work.play_steps;
   const auto& pin = s_.doc.pinned(s_.doc.active());
-  j.key("pinned_iteration").value(pin ? pin->state.iteration : -1);
-  j.key("suggested").value(s_.judge.suggestion ? s_.judge.suggestion->ranked.front().label : std::string());
+  j["pinned_iteration"] = pin ? pin->state.iteration : -1;
+  j["suggested"] = s_.judge.suggestion ? s_.judge.suggestion->ranked.front().label : std::string();
   // Where the panel last drew its main buttons, window coordinates (for
   // GUI tests that click them as a person does).
-  j.key("widgets").begin_object();
-  for (const auto& [name, r] : s_.widgets) {
-    j.key(name).begin_object();
-    j.key("x").value(double(r[0])).key("y").value(double(r[1])).key("w").value(double(r[2])).key("h").value(double(r[3]));
-    j.end_object();
-  }
-  j.end_object();
-  std::string text = j.str();
+  nlohmann::ordered_json& wj = j["widgets"] = nlohmann::ordered_json::object();
+  for (const auto& [name, r] : s_.widgets)
+    wj[name] = {{"x", double(r[0])}, {"y", double(r[1])}, {"w", double(r[2])}, {"h", double(r[3])}};
+  std::string text = dump_json(j);
   if (text == s_.script.dump_last) return;
   // When the state last changed (UTC, ms): a test or a person reading the
   // file can tell a stale dump from a quiet viewer.
@@ -159,10 +154,9 @@ void Viewer::write_dump() {
   char stamp[96];
   std::snprintf(stamp, sizeof stamp, "%04d-%02d-%02dT%02d:%02d:%02d.%03ldZ", utc.tm_year + 1900, utc.tm_mon + 1,
                 utc.tm_mday, utc.tm_hour, utc.tm_min, utc.tm_sec, ms);
-  JsonWriter stamped = j;
-  stamped.key("changed_at").value(std::string(stamp));
+  j["changed_at"] = std::string(stamp);
   std::string err;
-  if (write_file_atomically(opt_.dump_state, stamped.str(), err)) s_.script.dump_last = std::move(text);
+  if (write_file_atomically(opt_.dump_state, dump_json(j), err)) s_.script.dump_last = std::move(text);
   else if (s_.frame % 100 == 0) std::fprintf(stderr, "bmd-studio: dump: %s\n", err.c_str());
 }
 

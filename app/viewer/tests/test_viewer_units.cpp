@@ -349,18 +349,17 @@ TEST(Colormap, AbsPercentile) {
   EXPECT_EQ(abs_percentile({}, 95), 0);
 }
 
-TEST(StateDump, JsonAndAtomicWrite) {
-  JsonWriter j;
-  j.key("a").value(1).key("s").value("q\"x").key("p").value(std::optional<glm::dvec3>{});
-  j.key("o").begin_object().key("x").value(0.5).end_object();
-  EXPECT_EQ(j.str(), "{\"a\": 1, \"s\": \"q\\\"x\", \"p\": null, \"o\": {\"x\": 0.5}}\n");
+TEST(StateDump, AtomicWrite) {
+  const std::string text = "{\"a\":1}\n";
   auto path = std::filesystem::temp_directory_path() / "bmd-viewer-dump-test.json";
   std::string err;
-  ASSERT_TRUE(write_file_atomically(path, j.str(), err)) << err;
+  ASSERT_TRUE(write_file_atomically(path, text, err)) << err;
   std::ifstream f(path);
-  std::string text((std::istreambuf_iterator<char>(f)), {});
-  EXPECT_EQ(text, j.str());
+  std::string back((std::istreambuf_iterator<char>(f)), {});
+  EXPECT_EQ(back, text);
   std::filesystem::remove(path);
+  EXPECT_FALSE(write_file_atomically("/nonexistent-dir/x.json", text, err));
+  EXPECT_NE(err.find("/nonexistent-dir/x.json"), std::string::npos) << err;
 }
 
 TEST(RenderArrays, AreInSlotOrder) {
