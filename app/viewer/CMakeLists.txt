@@ -59,7 +59,12 @@ add_library(bmd_viewer_lib STATIC
   input.cpp
   ui_panels.cpp
   ui_dialogs.cpp
-  commands.cpp
+  commands.cpp         # undo, redo, reset, swap, choose a method, copy the command
+  job_flow.cpp         # starting jobs and taking their outcomes in
+  stop_rules.cpp       # Play and Run N stopping by themselves
+  overlay_colours.cpp  # the overlays' per-vertex colours
+  save_quit.cpp        # open / save / quit with unsaved changes
+  recent_files.cpp
   annotations.cpp
   automation.cpp
   renderer.cpp

@@ -1,0 +1,334 @@
+// The jobs behind the commands: starting a load, a step, a reference, a
+// judgement or a suggestion on a worker, and taking each outcome in when the
+// frame loop polls it.
+#include "viewer.h"
+
+#include "heap_trim.h"
+
+#include "core/errors.h"
+#include "core/noise_level.h"
+
+#include <GLFW/glfw3.h>
+
+#include <algorithm>
+#include <cstdio>
+
+namespace bmd::viewer {
+
+void Viewer::poll_job() {
+  WorkState& w = s_.work;
+  if (w.job && w.job->kind() == Job::Kind::Step && !w.step_geometry_shown && w.job->geometry_ready()) {
+    w.step_geometry_shown = true;
+    w.job_finished = true;  // draw it now
+    apply_step_geometry(w.job->pane(), std::move(*w.job->step_geometry));
+  }
+  if (w.job && w.job->done()) {
+    w.job_finished = true;
+    std::unique_ptr<Job> job = std::move(w.job);
+    job->join();
+    // A step that failed put its pane's positions back: readable again.
+    if (job->kind() == Job::Kind::Step) s_.doc.end_step(job->pane());
+    // What the job freed (a load's temporaries, a step's old arrays) back to
+    // the OS, from this thread's heap too, where its results were adopted.
+    if (job->kind() == Job::Kind::Load || job->kind() == Job::Kind::Step) app::release_freed_memory();
+    if (!job->error.empty()) {
+      w.playing = false;
+      w.run_remaining = 0;
+      if (job->kind() == Job::Kind::Reference) {
+        // A reference that fails to load changes nothing else.
+        set_status("Reference not loaded: " + job->error, true);
+        if (!job->cancelled) {
+          s_.dialog.error_message = "Could not load the reference.\n\n" + job->error;
+          s_.dialog.popup_to_open = "Error";
+        }
+        if (scripted_) {
+          s_.script.exit_code = 1;
+          s_.quit = true;
+        }
+      } else if (job->kind() == Job::Kind::Evaluate) {
+        set_status("Judging failed: " + job->error, true);
+      } else if (job->kind() == Job::Kind::Suggest) {
+        set_status(job->cancelled ? "Suggest cancelled; nothing changed" : "Suggest failed: " + job->error,
+                   !job->cancelled);
+      } else if (job->kind() == Job::Kind::Load && job->cancelled) {
+        set_status(s_.doc.has_mesh() ? "Open cancelled; kept the current mesh" : "Open cancelled");
+      } else if (job->kind() == Job::Kind::Load) {
+        set_status("Open failed: " + job->error + (s_.doc.has_mesh() ? " (kept the current mesh)" : ""), true);
+        s_.dialog.error_message = "Could not open the mesh.\n\n" + job->error;
+        s_.dialog.popup_to_open = "Error";
+        if (scripted_) {
+          s_.script.exit_code = 1;
+          s_.quit = true;
+        }
+      } else if (job->cancelled) {
+        set_status("Step cancelled; the mesh is unchanged");
+      } else {
+        set_status("Step failed: " + job->error, true);
+        if (scripted_) {
+          s_.script.exit_code = 1;
+          s_.quit = true;
+        }
+      }
+    } else if (job->load_result) {
+      apply_load(std::move(*job->load_result));
+    } else if (job->suggestion) {
+      apply_suggestion(std::move(*job->suggestion));
+    } else if (job->reference_result) {
+      s_.judge.evaluator = std::move(job->reference_result);
+      s_.judge.reference_path = job->reference_path;
+      s_.judge.notes = std::move(job->reference_notes);
+      s_.doc.clear_judgements();  // measured against another reference (or none) until now
+      std::string msg = "Reference " + s_.judge.reference_path.filename().string();
+      for (const auto& n : s_.judge.notes) msg += "; " + n;
+      set_status(msg);
+    } else if (job->kind() == Job::Kind::Evaluate && job->judgement) {
+      s_.doc.set_judgement(job->pane(), job->judged_iteration, s_.judge.evaluating_hash, std::move(*job->judgement));
+      sync_document();
+    } else if (job->step_curvature) {
+      apply_step_curvature(job->pane(), std::move(*job->step_curvature));  // its geometry came first
+      if (job->judgement) {
+        s_.doc.set_judgement(job->pane(), job->judged_iteration, s_.doc.pane(job->pane()).positions_hash,
+                             std::move(*job->judgement));
+        sync_document();
+        apply_stop_rule(job->pane());
+      }
+    }
+    w.step_geometry_shown = false;
+  }
+  // The frame benchmark times each step alone: the next one waits until the
+  // frame showing this one is drawn (otherwise they overlap, as Run N does).
+  // The first one waits until the view is drawn and cached, as it is by the
+  // time a person presses Space.
+  const bool first_unsettled =
+      s_.doc.iteration() == 0 && !renderer_->scene_cache_valid() && s_.frame < s_.load_frame + 30;
+  const bool bench_hold =
+      opt_.bench_frames > 0 && (s_.script.step_frame_t0 >= 0 || s_.script.overlay_frame_t0 >= 0 || first_unsettled);
+  if (!w.job && s_.doc.has_mesh() && w.playing && w.play_steps >= s_.judge.play_cap) {
+    w.playing = false;
+    set_status("Play stopped after " + std::to_string(w.play_steps) + " steps, its cap (Judge tab)");
+  }
+  if (!w.job && s_.doc.has_mesh() && (w.playing || w.run_remaining > 0) && !bench_hold) {
+    if (w.run_remaining > 0) --w.run_remaining;
+    else ++w.play_steps;
+    if (!start_step(true)) {
+      w.playing = false;
+      w.run_remaining = 0;
+    }
+  }
+  maybe_start_judging();
+}
+
+std::shared_ptr<const JudgeContext> Viewer::judge_context() const {
+  if (!s_.doc.has_mesh()) return nullptr;
+  auto ctx = std::make_shared<JudgeContext>();
+  ctx->evaluator = s_.judge.evaluator;
+  ctx->self_intersections = s_.judge.self_intersections;
+  ctx->finder = s_.judge.finder;
+  ctx->volume0 = s_.doc.volume0();
+  ctx->estimator = s_.judge.estimator;
+  if (s_.pick.centre && s_.pick.radius > 0 && !s_.pick.dragging) {
+    ProbePoint pp;
+    pp.face = s_.pick.centre->face;  // -1 for --pick VERTEX: then the vertex
+    pp.vertex = s_.pick.nearest_corner;
+    const glm::dvec3& b = s_.pick.centre->bary;
+    pp.barycentric = Vec3(b.x, b.y, b.z);
+    pp.radius = s_.pick.radius;
+    ctx->probe = pp;
+  }
+  if (!ctx->evaluator && !ctx->probe && !ctx->self_intersections && !ctx->estimator) return nullptr;
+  return ctx;
+}
+
+// An idle viewer judges what has no record yet (the mesh just loaded, a new
+// reference, a state reached by undo across a dropped branch), one pane at a
+// time, off the frame loop.
+void Viewer::maybe_start_judging() {
+  WorkState& w = s_.work;
+  if (w.job || w.playing || w.run_remaining > 0 || !s_.doc.has_mesh() || opt_.bench_frames > 0) return;
+  auto ctx = judge_context();
+  if (!ctx) return;
+  const bool overlays = s_.view.overlay == OverlayKind::NormalError || s_.view.overlay == OverlayKind::SelfIntersections;
+  for (Slot sl : {s_.doc.active(), s_.doc.active() == Slot::Before ? Slot::After : Slot::Before}) {
+    if (!s_.doc.needs_judgement(sl, overlays)) continue;
+    const Pane& p = s_.doc.pane(sl);
+    s_.judge.evaluating_hash = p.positions_hash;
+    w.job = Job::evaluate(p.current, ctx, p.iteration, sl);
+    w.job_started = glfwGetTime();
+    return;
+  }
+}
+
+void Viewer::start_reference(const std::filesystem::path& path) {
+  if (!s_.doc.has_mesh()) return set_status("Open a mesh first, then its reference");
+  if (s_.work.job) return set_status("Busy: wait for the current job");
+  s_.work.playing = false;
+  s_.work.run_remaining = 0;
+  s_.work.job = Job::reference(path, s_.doc.pane(s_.doc.active()).current);
+  s_.work.job_started = glfwGetTime();
+  set_status("Loading reference " + path.string() + " ...");
+}
+
+void Viewer::start_load(const std::filesystem::path& path) {
+  s_.work.playing = false;
+  s_.work.run_remaining = 0;
+  s_.work.job.reset();  // a running step is cancelled: its result is for the old mesh
+  if (benchmark_.rss_before_load == 0) benchmark_.rss_before_load = sample_memory().rss;
+  s_.work.job = Job::load(path);
+  s_.work.job_started = glfwGetTime();
+  set_status("Loading " + path.string() + " ...");
+}
+
+void Viewer::apply_load(LoadResult&& r) {
+  benchmark_.load_memory = std::move(r.memory);
+  s_.doc.adopt(std::move(r));
+  // A reference belongs to the mesh it was loaded for.
+  const bool had_reference = s_.judge.evaluator != nullptr;
+  s_.judge.evaluator.reset();
+  s_.judge.notes.clear();
+  // On by default where a count stays near a third of a second per step
+  // (557K vertices: 0.29-0.37 s on 2 threads with the finder kept across steps).
+  s_.judge.self_intersections = s_.doc.original().n_vertices() <= 600000;
+  // The reference-free estimate keeps the input's positions, normals and
+  // 1-ring (~80 bytes per vertex): on by default up to 2M vertices.
+  s_.judge.estimator.reset();
+  s_.judge.suggestion.reset();
+  if (s_.doc.original().n_vertices() <= 2000000 && s_.doc.original().n_faces() > 0) {
+    // No noise level on this mesh (none measurable): no estimate.
+    if (const auto nl = measured_noise_level(s_.doc.original()); nl && nl->rms > 0) {
+      s_.judge.estimator = std::make_shared<const ReferenceFreeEstimator>(s_.doc.original(), nl->rms);
+    }
+  }
+  s_.load_frame = s_.frame;
+  s_.pick.centre.reset();
+  s_.pick.end.reset();
+  s_.pick.estimate.reset();
+  s_.pick.dragging = false;
+  s_.pick.radius = 0;
+  s_.input.drag = DragMode::None;
+  sync_document();
+  // A three-quarter view from above reads shape better than looking down an axis.
+  s_.view.camera.rotation = glm::angleAxis(glm::radians(-30.0), glm::dvec3(0, 1, 0)) *
+                       glm::angleAxis(glm::radians(-20.0), glm::dvec3(1, 0, 0));
+  fit_view();
+  add_recent(s_.doc.path().string());
+  std::string title = "bmd-studio — " + s_.doc.path().filename().string();
+  glfwSetWindowTitle(window_, title.c_str());
+  const LoadReport& rep = s_.doc.report();
+  std::string msg = "Opened " + s_.doc.path().string() + ": " + std::to_string(s_.doc.current().n_vertices()) +
+                    " vertices, " + std::to_string(s_.doc.current().n_faces()) + " faces";
+  if (rep.polygons_triangulated)
+    msg += ", " + std::to_string(rep.polygons_triangulated) + " polygons (filtered as triangles, saved as polygons)";
+  if (rep.vertices_added_by_split) msg += ", " + std::to_string(rep.vertices_added_by_split) + " vertices split";
+  if (had_reference) msg += " (the reference was for the previous mesh: cleared)";
+  // Reconstructions are often wound the other way round: say why the mesh
+  // shows its back-face tint from outside.
+  if (s_.doc.volume0() < 0)
+    msg += "; its faces are wound inward (volume < 0), so from outside they are back faces, tinted olive";
+  set_status(msg);
+  if (!opt_.reference.empty() && !s_.script.reference_started) {
+    s_.script.reference_started = true;
+    start_reference(opt_.reference);
+  }
+}
+
+bool Viewer::start_step(bool automatic) {
+  s_.work.auto_step = automatic;
+  if (s_.work.job && s_.work.job->kind() == Job::Kind::Evaluate) {
+    ++s_.work.run_remaining;  // after the judgement in progress
+    return true;
+  }
+  if (!s_.doc.has_mesh() || s_.work.job) return false;
+  std::string why;
+  if (!s_.doc.can_step(why)) {
+    set_status("Cannot step: " + why, true);
+    return false;
+  }
+  // The filter's candidate lists (about 120 bytes per vertex) pay off over
+  // a run of steps; on a big mesh a single step searches afresh, which is
+  // also faster for that one step (bilateral.h, lists_pay_off).
+  const bool more_steps_follow = s_.doc.original().n_vertices() <= kListsAlwaysUpTo || s_.work.playing ||
+                                 lists_pay_off(s_.work.run_remaining + 1);
+  MethodParams params;
+  try {
+    params = s_.doc.step_params();  // the method, and the region when one is enabled
+  } catch (const Error& e) {
+    set_status(std::string("Cannot step: ") + e.what(), true);
+    s_.work.playing = false;
+    s_.work.run_remaining = 0;
+    return false;
+  }
+  s_.work.job = Job::step(s_.doc.step_mesh(), s_.doc.shared_original(), s_.doc.shared_topology(),
+                          s_.doc.stepper(), params, s_.doc.iteration() + 1, s_.doc.active(), judge_context(),
+                          more_steps_follow);
+  s_.work.job_started = glfwGetTime();
+  return true;
+}
+
+// The step's new shape: positions and normals. Its curvature (and colours)
+// follow when the worker has them; until then the previous ones stay.
+void Viewer::apply_step_geometry(Slot pane, StepResult&& r) {
+  double ms = (glfwGetTime() - s_.work.job_started) * 1000.0;
+  const MethodStepStats stats = r.stats;
+  const std::size_t dropped_before = s_.doc.pane(pane).history_dropped;
+  s_.doc.apply_step_geometry(pane, std::move(r));
+  const Pane& p = s_.doc.pane(pane);
+  sync_document();
+  s_.script.step_frame_t0 = s_.script.overlay_frame_t0 = s_.work.job_started;
+  s_.pick.show_marker = false;
+  if (s_.pick.highlight_on) set_highlight({});
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "%s iteration %d: %zu vertices moved, max displacement %.3g, %.0f ms",
+                pane == Slot::Before ? "A" : "B", s_.doc.iteration(pane), stats.vertices_moved, stats.max_displacement,
+                ms);
+  std::string msg = buf;
+  if (s_.doc.last_step_too_large()) msg += ". Note: a vertex moved more than half of ρ (σs too large?)";
+  // The history budget (document.h) says when it drops entries.
+  if (p.history_dropped > dropped_before)
+    msg += p.undo.empty() ? ". No undo: one step of this mesh is larger than the history budget ("
+                              + std::to_string(s_.doc.budget().max_bytes >> 20) + " MB)"
+                          : ". Undo history full: the oldest step was dropped";
+  set_status(msg);
+}
+
+void Viewer::apply_step_curvature(Slot pane, std::vector<float>&& curvature) {
+  s_.doc.apply_step_curvature(pane, std::move(curvature));
+  sync_document();
+  if (s_.script.overlay_frame_t0 >= 0) s_.script.overlay_pending = true;
+}
+
+void Viewer::start_suggest() {
+  if (!s_.doc.has_mesh()) return set_status("Open a mesh first");
+  if (s_.work.job) return set_status("Busy: wait for the current job");
+  s_.work.playing = false;
+  s_.work.run_remaining = 0;
+  s_.work.job = Job::suggest(s_.doc.shared_original());
+  s_.work.job_started = glfwGetTime();
+  set_status("Suggesting: every method over its grid, ranked by SURE (Esc cancels) ...");
+}
+
+// The choice becomes pane B's method and parameters, pane B goes back to the
+// mesh as loaded (undoable), and Run is set to the chosen iterations.
+void Viewer::apply_suggestion(AutoResult&& r) {
+  const AutoCandidate& best = r.ranked.front();
+  s_.doc.set_active(Slot::After);
+  s_.doc.reset();
+  MethodParams& m = s_.doc.method(Slot::After);
+  m.choose(best.settings.name());
+  s_.doc.default_parameters(Slot::After);
+  apply_method_options(m, options_string(best.settings), s_.doc.mean_edge());
+  s_.work.run_n = std::max(1, best.iterations);
+  sync_document();
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "Suggested for pane B: %s, %d iterations (SURE %.4f mean edges); press Run",
+                best.label.c_str(), best.iterations, best.sure / s_.doc.mean_edge());
+  set_status(buf);
+  s_.judge.suggestion = std::move(r);
+}
+
+void Viewer::stop_work() {
+  if (s_.work.job) s_.work.job->cancel();
+  s_.work.playing = false;
+  s_.work.run_remaining = 0;
+}
+
+}  // namespace bmd::viewer
