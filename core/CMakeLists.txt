@@ -20,6 +20,7 @@ set(BMD_SMOOTHING_SOURCES
   smoothing/normal_bilateral.cpp  # Zheng, Fu, Au, Tai 2011
   smoothing/guided_normal.cpp     # Zhang, Deng, Zhang, Bouaziz, Liu 2015
   smoothing/sun_normal.cpp        # Sun, Rosin, Martin, Langbein 2007
+  smoothing/l0.cpp                # He and Schaefer 2013: L0 minimisation, Eigen's conjugate gradient
 )
 # The method registry (public header methods.h): one entry file per method.
 set(BMD_METHOD_SOURCES
@@ -31,6 +32,7 @@ set(BMD_METHOD_SOURCES
   methods/normal_bilateral.cpp  # bilateral normal filtering
   methods/guided.cpp            # guided normal filtering
   methods/sun.cpp               # Sun et al.'s thresholded normal filtering
+  methods/l0.cpp                # He and Schaefer's L0 minimisation
 )
 # Judging a result (public headers evaluate.h, self_intersections.h,
 # probe.h, iteration_record.h, stop_rule.h; internal headers in eval/).
@@ -69,17 +71,17 @@ set(BMD_TILE_SOURCES
 add_library(bmd_core STATIC
   mesh.cpp
   topology.cpp
+  parallel_items.cpp  # whole work items on TBB's pool, for the CLI
   atomic_file.cpp
   io/dispatch.cpp
-  parallel_items.cpp  # whole work items on TBB's pool, for the CLI
   io/keep_obj.cpp
   io/mesh_build.cpp
   io/mesh_build_direct.cpp
   io/read_file.cpp
   io/read_obj.cpp
+  io/obj_agreement.cpp  # tinyobjloader's reading against the scan (tests, fuzzer)
   io/read_off.cpp
   io/read_ply.cpp
-  io/obj_agreement.cpp  # tinyobjloader's reading against the scan (tests, fuzzer)
   io/read_stl.cpp
   io/weld.cpp
   io/write_carried.cpp

@@ -30,6 +30,7 @@
 
 #include <cstddef>
 #include <memory>
+#include <vector>
 
 namespace bmd {
 
@@ -323,6 +324,76 @@ class SunNormalFilter {
   SunNormalFilter& operator=(SunNormalFilter&&) noexcept;
   // Progress: normal iterations 0..0.6, vertex iterations 0.6..1.
   SunNormalStats step(Mesh& mesh, const SunNormalParams& params = {}, const ProgressFn& progress = {});
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+// Mesh denoising via L0 minimisation, L. He and S. Schaefer, "Mesh denoising
+// via L0 minimization", ACM TOG 32(4) (SIGGRAPH 2013). Written from our
+// reading of the paper; no copy of it is at hand here, so its equation
+// numbers are not cited. Over the vertex positions p (p* the input's) and one
+// auxiliary vector delta_e per interior edge, it minimises
+//   |p - p*|^2 + alpha |R p|^2 + beta |D p - delta|^2 + lambda |delta|_0
+// alternately: delta_e = D_e p where beta |D_e p|^2 >= lambda, else 0 (the
+// exact minimiser per edge), then p from the sparse system
+//   (I + alpha R'R + beta D'D) p = p* + beta D' delta
+// (Eigen's conjugate gradient to a relative residual of 1e-10, from the
+// previous positions, x, y and z in turn). beta grows from beta0 by kappa up to beta_max and alpha halves at
+// every outer iteration. D_e is the edge-based operator on the edge (p1, p3)
+// with opposite vertices p2, p4 and triangle areas S_123, S_134:
+//   D_e = (1 - t) p1 + t p3 - q,   q = (S_134 p2 + S_123 p4) / (S_123 + S_134),
+//   t = (q - p1) . (p3 - p1) / |p3 - p1|^2,
+// the offset of q (where the segment p2-p4 crosses the edge when the two
+// triangles are unfolded flat) from the edge's line: zero when the two
+// triangles are coplanar. Its coefficients come from the positions at the
+// start of each outer iteration. R_e = p1 - p2 + p3 - p4, the regularisation
+// the paper adds for noisy inputs, keeps the triangles' shapes while beta is
+// small. The parameter rule: lambda = 0.02 lbar^2 gammabar and alpha0 =
+// 0.1 gammabar, lbar the mean edge and gammabar the mean dihedral angle
+// (radians, between adjacent face normals) of the mesh at the first step,
+// kept for later ones. One step is the whole minimisation; boundary edges and
+// edges of a zero-area triangle carry no term; every vertex may move.
+struct L0Params {
+  // lambda in units of the paper's rule 0.02 lbar^2 gammabar, > 0. 8, not 1:
+  // at 1 our D keeps far too many edges (13,430 of 19,419 on the shared
+  // Fandisk0.3 pair, theta 25.3 degrees against 28.4 for the input), so our D
+  // is probably scaled unlike the paper's. theta at 1 / 4 / 8 / 16: Fandisk0.3
+  // 25.3 / 6.7 / 2.36 / 2.42; fandisk at 0.2 mean edges of bmd noise 14.8 /
+  // 2.16 / 1.71 / 1.98; Bunny0.2 17.3 / 7.5 / 7.6 / 8.3 (docs/performance.md).
+  double lambda_scale = 8;
+  double alpha_scale = 1;   // alpha0 in units of 0.1 gammabar, >= 0 (0: no regularisation)
+  double beta0 = 1e-3;      // > 0, no unit
+  double beta_max = 1e3;    // > beta0
+  double kappa = 1.41421356237309505;  // sqrt(2): beta's growth per outer iteration, > 1
+  int threads = 0;          // the delta update only; the solve runs on the calling thread
+};
+
+struct L0Stats : SmoothingStats {
+  int outer_iterations = 0;
+  std::size_t edges = 0;           // interior edges with a D term
+  std::size_t feature_edges = 0;   // with delta != 0 at the end: what the minimisation kept sharp
+  double lambda = 0;               // model units squared, as used
+  double mean_dihedral_deg = 0;    // gammabar, as used
+  long solver_iterations = 0;      // conjugate gradient iterations, all solves
+  // The energy at each outer iteration's alpha, beta and D, after its delta
+  // update and after its position solve: the solve never raises it.
+  std::vector<double> energy_before_solve, energy_after_solve;
+};
+
+L0Stats l0_denoise(Mesh& mesh, const L0Params& params = {}, int iterations = 1, const ProgressFn& progress = {});
+
+class L0Minimizer {
+ public:
+  explicit L0Minimizer(const Mesh& mesh);
+  ~L0Minimizer();
+  L0Minimizer(L0Minimizer&&) noexcept;
+  L0Minimizer& operator=(L0Minimizer&&) noexcept;
+  // Progress: one share per outer iteration. Throws InvalidMesh, leaving the
+  // mesh unchanged, when a solve does not converge or the result is not finite.
+  L0Stats step(Mesh& mesh, const L0Params& params = {}, const ProgressFn& progress = {});
 
   struct Impl;
 

@@ -18,6 +18,7 @@ MethodInfo jones_method();             // jones.cpp
 MethodInfo normal_bilateral_method();  // normal_bilateral.cpp
 MethodInfo guided_method();            // guided.cpp
 MethodInfo sun_method();               // sun.cpp
+MethodInfo l0_method();                // l0.cpp
 
 // A number for a "parameters:" line: %g, as the CLI has always printed them.
 inline std::string g(double v, int digits = 6) {

@@ -140,6 +140,7 @@ std::span<const MethodInfo> methods() {
     v.push_back(methods_detail::normal_bilateral_method());
     v.push_back(methods_detail::guided_method());
     v.push_back(methods_detail::sun_method());
+    v.push_back(methods_detail::l0_method());
     return v;
   }();
   return all;

@@ -50,6 +50,7 @@ set(BMD_CORE_TESTS
   test_sure
   test_guided_normal
   test_sun_normal
+  test_l0
   test_auto_choose
 )
 foreach(t IN LISTS BMD_CORE_TESTS)
