@@ -35,6 +35,7 @@ add_library(bmd_viewer_model STATIC
   memory_use.cpp
   render_arrays.cpp
   colormap.cpp
+  overlay.cpp  # an overlay's values, scale and legend
   state_dump.cpp
 )
 target_include_directories(bmd_viewer_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -75,13 +75,13 @@ void Viewer::draw_annotations(int w, int h, const Rect& area_fb, float scale) {
 std::string Viewer::caption_text() const {
   // What a pane's mesh came from: its last step's method (the panel may have
   // changed since), or "as loaded".
-  auto side = [&](Slot sl) {
+  auto side = [&](PaneId sl) {
     const Pane& p = s_.doc.pane(sl);
     if (p.steps.empty()) return std::string("as loaded");
     return method_summary(p.steps.back(), s_.doc.mean_edge()) + " · iteration " + std::to_string(p.iteration);
   };
   std::string text = s_.doc.path().filename().string() + "  ·  ";
-  if (s_.view.split) text += "A: " + side(Slot::Before) + "  |  B: " + side(Slot::After);
+  if (s_.view.split) text += "A: " + side(PaneId::A) + "  |  B: " + side(PaneId::B);
   else text += side(s_.doc.active());
   return text;
 }
@@ -117,8 +117,8 @@ void Viewer::build_annotations(ImDrawList& dl, const Rect& r, int view_index, fl
   const float fs = 17.f;  // logical px
   const float pad = 8.f;
   char buf[128];
-  const Slot slot = view_slot(std::size_t(view_index));
-  const bool before = slot == Slot::Before;
+  const PaneId slot = view_pane(std::size_t(view_index));
+  const bool before = slot == PaneId::A;
   if (s_.view.split) {
     // "A · as loaded" | "B · bilateral · iteration 3": the pane's method as its last step ran.
     const Pane& pn = s_.doc.pane(slot);
@@ -150,32 +150,14 @@ void Viewer::build_annotations(ImDrawList& dl, const Rect& r, int view_index, fl
   float x1 = r.x + r.w - 18 * g, x0 = x1 - bar_w;
   const float caption_h = caption_ ? 30.f : 0.f;  // the caption's band at the bottom (draw_caption)
   float y0 = r.y + r.h - bar_h - 24 * g - caption_h, y1 = y0 + bar_h;
-  char ticks_text[3][32];
-  const float R = s_.view.curvature_range;
-  // No "+" on the top label: at small sizes its vertical stroke vanished and
-  // the scale read "-13.4 ... -13.4".
-  const OverlayKind kind = s_.view.overlay;
-  const bool sequential = kind != OverlayKind::Curvature;
-  // Sequential maps run 0 .. range (top: range); the curvature -R .. R.
-  const float top = kind == OverlayKind::NormalError    ? s_.view.error_range_deg
-                    : kind == OverlayKind::Displacement ? s_.view.displacement_range_edges
-                    : kind == OverlayKind::SelfIntersections ? 1.f
-                                                              : R;
-  std::snprintf(ticks_text[0], sizeof ticks_text[0], kind == OverlayKind::SelfIntersections ? "crossing" : "%.3g",
-                double(top));
-  std::snprintf(ticks_text[1], sizeof ticks_text[1], sequential ? "%.3g" : "0", double(top / 2));
-  if (kind == OverlayKind::SelfIntersections) std::snprintf(ticks_text[1], sizeof ticks_text[1], " ");
-  std::snprintf(ticks_text[2], sizeof ticks_text[2], kind == OverlayKind::SelfIntersections ? "none" : "%.3g",
-                sequential ? 0.0 : double(-R));
+  const Overlay legend = overlay_legend(s_.view.overlay, s_.view.ranges());
+  const bool sequential = legend.scale != OverlayScale::Diverging;
   float label_w = 0;
-  for (auto& t : ticks_text) label_w = std::max(label_w, small->CalcTextSizeA(fs_small, 1e9f, 0, t).x);
-  const char* title = kind == OverlayKind::NormalError    ? "normal error (degrees)"
-                      : kind == OverlayKind::Displacement ? "displacement (mean edges)"
-                      : kind == OverlayKind::SelfIntersections ? "self-intersections"
-                                                                : "mean curvature H";
+  for (const auto& t : legend.ticks) label_w = std::max(label_w, small->CalcTextSizeA(fs_small, 1e9f, 0, t.c_str()).x);
+  const char* title = legend.title.c_str();
   ImVec2 tts = small->CalcTextSizeA(fs_small, 1e9f, 0, title);
   if (tts.x + 12 * g > 0.25f * r.w) {  // narrow view: the short title
-    title = kind == OverlayKind::NormalError ? "°" : kind == OverlayKind::Displacement ? "e" : kind == OverlayKind::SelfIntersections ? "SI" : "H";
+    title = legend.short_title.c_str();
     tts = small->CalcTextSizeA(fs_small, 1e9f, 0, title);
   }
   float box_x0 = std::min(x0 - label_w - 11 * g, x1 - tts.x - 4 * g);
@@ -199,10 +181,10 @@ void Viewer::build_annotations(ImDrawList& dl, const Rect& r, int view_index, fl
   dl.AddRect(ImVec2(x0, y0), ImVec2(x1, y1), IM_COL32(0, 0, 0, 200));
   for (int k = 0; k < 3; ++k) {
     float y = std::floor(y0 + bar_h * float(k) / 2.f);
-    ImVec2 ts = small->CalcTextSizeA(fs_small, 1e9f, 0, ticks_text[k]);
+    const char* tick = legend.ticks[std::size_t(k)].c_str();
+    ImVec2 ts = small->CalcTextSizeA(fs_small, 1e9f, 0, tick);
     dl.AddLine(ImVec2(x0 - 4 * g, y), ImVec2(x0, y), IM_COL32(230, 230, 230, 255));
-    dl.AddText(small, fs_small, ImVec2(x0 - 7 * g - ts.x, y - ts.y / 2), IM_COL32(230, 230, 230, 255),
-               ticks_text[k]);
+    dl.AddText(small, fs_small, ImVec2(x0 - 7 * g - ts.x, y - ts.y / 2), IM_COL32(230, 230, 230, 255), tick);
   }
 }
 

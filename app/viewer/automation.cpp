@@ -48,10 +48,10 @@ void Viewer::write_dump() {
   j["preserve_volume"] = s_.doc.params().preserve_volume;
   j["adaptive"] = s_.doc.params().adaptive;
   j["iteration"] = s_.doc.iteration();
-  j["active_pane"] = s_.doc.active() == Slot::Before ? "A" : "B";
-  for (Slot sl : {Slot::Before, Slot::After}) {
+  j["active_pane"] = s_.doc.active() == PaneId::A ? "A" : "B";
+  for (PaneId sl : {PaneId::A, PaneId::B}) {
     const Pane& pn = s_.doc.pane(sl);
-    nlohmann::ordered_json& pj = j[sl == Slot::Before ? "pane_a" : "pane_b"];
+    nlohmann::ordered_json& pj = j[sl == PaneId::A ? "pane_a" : "pane_b"];
     pj["method"] = method_cli_name(pn.method);
     pj["iteration"] = pn.iteration;
     pj["positions_hash"] = std::to_string(pn.positions_hash);
@@ -97,7 +97,7 @@ void Viewer::write_dump() {
   j["pick_radius"] = p.radius;
   j["pick_sigma_s"] = p.estimate ? p.estimate->sigma_s : 0.0;
   j["pick_neighbours"] = static_cast<long long>(p.estimate ? p.estimate->neighbours : 0);
-  j["pick_view"] = p.slot == Slot::Before ? "before" : "after";
+  j["pick_view"] = p.pane == PaneId::A ? "before" : "after";
   j["camera"] = {{"eye", vec3_json(s_.view.camera.eye())},
                  {"target", vec3_json(s_.view.camera.target)},
                  {"up", vec3_json(s_.view.camera.up())},
@@ -179,10 +179,10 @@ void Viewer::run_script() {
                                                         : OverlayKind::Curvature;
     recolor();
     // The panes' methods and options (checked by main.cpp; mean edges now known).
-    for (Slot sl : {Slot::Before, Slot::After}) {
+    for (PaneId sl : {PaneId::A, PaneId::B}) {
       MethodParams& m = s_.doc.method(sl);
-      m.choose(sl == Slot::Before ? opt_.a_method : opt_.b_method);
-      apply_method_options(m, sl == Slot::Before ? opt_.a_options : opt_.b_options, s_.doc.mean_edge());
+      m.choose(sl == PaneId::A ? opt_.a_method : opt_.b_method);
+      apply_method_options(m, sl == PaneId::A ? opt_.a_options : opt_.b_options, s_.doc.mean_edge());
     }
     if (!opt_.region.empty()) {
       try {
@@ -237,7 +237,7 @@ void Viewer::run_script() {
     s_.work.scripted_rule = opt_.stop_when.empty() ? StopRule{} : parse_stop_rule(opt_.stop_when);
     s_.script.b_steps_pending = opt_.iterations;
     if (opt_.a_iterations > 0) {
-      s_.doc.set_active(Slot::Before);
+      s_.doc.set_active(PaneId::A);
       s_.work.run_remaining = opt_.a_iterations;
     } else {
       s_.work.run_remaining = std::exchange(s_.script.b_steps_pending, 0);
@@ -248,7 +248,7 @@ void Viewer::run_script() {
   if (s_.script.script_stage == 1) {
     if (s_.work.job || s_.work.run_remaining > 0) return;
     if (s_.script.b_steps_pending > 0) {
-      s_.doc.set_active(Slot::After);
+      s_.doc.set_active(PaneId::B);
       s_.work.run_remaining = std::exchange(s_.script.b_steps_pending, 0);
       return;
     }
@@ -402,7 +402,7 @@ void Viewer::benchmark_after_frame() {
   Benchmark& b = benchmark_;
   if (s_.quit) return;
   glFinish();
-  const Slot slot = view_slot(0);
+  const PaneId slot = view_pane(0);
   const Rect rect = view_rects(view_area_fb())[0];
   // Starts a step with the clock; a step that cannot start ends the run.
   auto timed_step = [&](const char* which) {

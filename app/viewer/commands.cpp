@@ -25,7 +25,7 @@ void Viewer::sync_document() {
                               s_.view.overlay == OverlayKind::SelfIntersections;
   const bool moved_overlay = s_.view.overlay == OverlayKind::Displacement;
   for (int i = 0; i < 2; ++i)
-    if (c.curvature[i] || (judged_overlay && c.judged[i]) || (moved_overlay && c.geometry[i])) recolor_slot(Slot(i));
+    if (c.curvature[i] || (judged_overlay && c.judged[i]) || (moved_overlay && c.geometry[i])) recolor_pane(PaneId(i));
 }
 
 void Viewer::undo() {

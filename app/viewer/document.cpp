@@ -42,10 +42,10 @@ void Document::adopt(LoadResult&& r) {
     p.arrays = loaded_arrays_;
     p.positions_hash = p.saved_hash = hash;
   }
-  panes_[int(Slot::Before)].method.method = nullptr;
-  default_parameters(Slot::Before);
-  default_parameters(Slot::After);
-  active_ = Slot::After;
+  panes_[int(PaneId::A)].method.method = nullptr;
+  default_parameters(PaneId::A);
+  default_parameters(PaneId::B);
+  active_ = PaneId::B;
   stepping_[0] = stepping_[1] = false;
   changes_ = DocumentChanges{};
   changes_.mesh = true;
@@ -53,7 +53,7 @@ void Document::adopt(LoadResult&& r) {
 
 void Document::default_parameters() { default_parameters(active_); }
 
-void Document::default_parameters(Slot s) {
+void Document::default_parameters(PaneId s) {
   // The core's one default rule (bilateral.h), as `bmd denoise` uses it, in
   // model units so the panel shows numbers; a mesh without edge lengths gets
   // the rule for a unit edge. The other methods' defaults are their structs'.
@@ -152,7 +152,7 @@ void Document::set_budget(HistoryBudget b) {
   for (Pane& p : panes_) enforce_budget(p);
 }
 
-void Document::apply_step_geometry(Slot s, StepResult&& r) {
+void Document::apply_step_geometry(PaneId s, StepResult&& r) {
   Pane& p = panes_[int(s)];
   {
     const std::vector<Vec3> before = std::move(r.before);  // freed once packed
@@ -180,7 +180,7 @@ void Document::apply_step_geometry(Slot s, StepResult&& r) {
   changes_.geometry[int(s)] = true;
 }
 
-void Document::apply_step_curvature(Slot s, std::vector<float>&& curvature) {
+void Document::apply_step_curvature(PaneId s, std::vector<float>&& curvature) {
   Pane& p = panes_[int(s)];
   // The step's arrays are the pane's own unless it was reset or swapped
   // meanwhile (the frame loop refuses both while a step runs).
@@ -198,7 +198,7 @@ bool Document::last_step_too_large() const {
   return p.last_stats->max_displacement > 0.5 * b.rho;
 }
 
-Snapshot Document::restore(Slot s, Snapshot&& snap) {
+Snapshot Document::restore(PaneId s, Snapshot&& snap) {
   Pane& p = panes_[int(s)];
   // The entry that leads back: the same positions delta, the pane's present curvature.
   Snapshot back{std::move(snap.positions), pack_floats(p.arrays->curvature), p.iteration, p.steps, p.last_stats};
@@ -284,12 +284,12 @@ bool Document::restore_pinned() {
 
 void Document::swap_panes() {
   std::swap(panes_[0], panes_[1]);
-  active_ = active_ == Slot::Before ? Slot::After : Slot::Before;
+  active_ = active_ == PaneId::A ? PaneId::B : PaneId::A;
   for (int i = 0; i < 2; ++i) changes_.geometry[i] = changes_.curvature[i] = true;
 }
 
 void Document::copy_parameters_to_other() {
-  const Slot other = active_ == Slot::Before ? Slot::After : Slot::Before;
+  const PaneId other = active_ == PaneId::A ? PaneId::B : PaneId::A;
   panes_[int(other)].method = panes_[int(active_)].method;
 }
 
@@ -319,7 +319,7 @@ std::vector<std::string> Document::save(const std::filesystem::path& path, bool 
   return r.notes;
 }
 
-EstimatedParams Document::estimate_on_face(Slot s, int face, const Vec3& barycentric, double radius) const {
+EstimatedParams Document::estimate_on_face(PaneId s, int face, const Vec3& barycentric, double radius) const {
   if (stepping_[int(s)]) throw InvalidArgument("a step is moving this pane's vertices: pick once it is done");
   return estimate_parameters(mesh(s), face, barycentric, radius);
 }
@@ -335,7 +335,7 @@ PickOutcome Document::apply_pick(double radius, const EstimatedParams* estimate)
   return PickOutcome::Applied;
 }
 
-double Document::smallest_pick_radius(Slot s, const Vec3& centre, std::size_t k) const {
+double Document::smallest_pick_radius(PaneId s, const Vec3& centre, std::size_t k) const {
   const Mesh& m = mesh(s);
   std::vector<double> d;
   d.reserve(m.n_vertices());
@@ -363,14 +363,14 @@ EstimatedParams Document::pick_vertex(int v, double radius) {
   return est;
 }
 
-bool Document::needs_judgement(Slot s, bool overlays) const {
+bool Document::needs_judgement(PaneId s, bool overlays) const {
   const Pane& p = panes_[int(s)];
   const std::size_t i = std::size_t(p.iteration);
   if (i >= p.records.size() || p.records[i].iteration != p.iteration) return true;
   return overlays && (!p.judged_overlays || p.judged_hash != p.positions_hash);
 }
 
-void Document::set_judgement(Slot s, int iteration, std::uint64_t positions_hash, Judgement&& j) {
+void Document::set_judgement(PaneId s, int iteration, std::uint64_t positions_hash, Judgement&& j) {
   Pane& p = panes_[int(s)];
   if (iteration != p.iteration || positions_hash != p.positions_hash) return;  // stale
   if (p.records.size() <= std::size_t(iteration)) {
@@ -404,7 +404,7 @@ void Document::clear_judgements() {
   }
 }
 
-std::vector<IterationRecord> Document::records(Slot s) const {
+std::vector<IterationRecord> Document::records(PaneId s) const {
   const Pane& p = panes_[int(s)];
   std::vector<IterationRecord> out;
   for (std::size_t i = 0; i < p.records.size() && i <= std::size_t(p.iteration); ++i)

@@ -13,7 +13,7 @@
 #include "memory_use.h"
 #include "method.h"
 #include "render_arrays.h"
-#include "slot.h"
+#include "pane_id.h"
 
 #include "core/bilateral.h"
 #include "core/estimate.h"
@@ -72,7 +72,7 @@ struct HistoryBudget {
 // recolours only that.
 struct DocumentChanges {
   bool mesh = false;                 // a new mesh: topology, both sides, everything
-  bool geometry[2] = {false, false};   // a pane's positions and normals (index: Slot)
+  bool geometry[2] = {false, false};   // a pane's positions and normals (index: PaneId)
   bool curvature[2] = {false, false};  // a pane's curvature (colours follow)
   bool judged[2] = {false, false};     // a pane's judgement came in (its overlays may follow)
   bool any() const { return mesh || geometry[0] || geometry[1] || curvature[0] || curvature[1]; }
@@ -136,7 +136,7 @@ class Document {
   const LoadReport& report() const { return report_; }
   const Mesh& original() const { return *original_; }
   // Whether pane `s` still shows the very mesh as loaded (shared, no copy of its own).
-  bool shares_original(Slot s) const { return panes_[int(s)].current == original_; }
+  bool shares_original(PaneId s) const { return panes_[int(s)].current == original_; }
   const MeshTopology& topology() const { return *topology_; }
   int slot_of(int vertex) const { return slot_of_[std::size_t(vertex)]; }
   double mean_edge() const { return mean_edge_; }
@@ -144,19 +144,19 @@ class Document {
   const Vec3& bbox_min() const { return bbox_min_; }
   const Vec3& bbox_max() const { return bbox_max_; }
 
-  // ---- panes: A is Slot::Before (left), B is Slot::After (right)
-  Slot active() const { return active_; }
-  void set_active(Slot s) { active_ = s; }
-  const Pane& pane(Slot s) const { return panes_[int(s)]; }
+  // ---- panes: A is PaneId::A (left), B is PaneId::B (right)
+  PaneId active() const { return active_; }
+  void set_active(PaneId s) { active_ = s; }
+  const Pane& pane(PaneId s) const { return panes_[int(s)]; }
   const Pane& pane() const { return panes_[int(active_)]; }
-  const Mesh& mesh(Slot s) const { return *panes_[int(s)].current; }
+  const Mesh& mesh(PaneId s) const { return *panes_[int(s)].current; }
   const Mesh& current() const { return *pane().current; }
-  const VertexArrays& arrays(Slot s) const { return *panes_[int(s)].arrays; }
+  const VertexArrays& arrays(PaneId s) const { return *panes_[int(s)].arrays; }
   // The same, to keep alive off the frame loop (the draw order's job); the
   // two panes' are the same object while both show the mesh as loaded.
-  std::shared_ptr<const VertexArrays> shared_arrays(Slot s) const { return panes_[int(s)].arrays; }
-  const VertexArrays& before() const { return arrays(Slot::Before); }
-  const VertexArrays& after() const { return arrays(Slot::After); }
+  std::shared_ptr<const VertexArrays> shared_arrays(PaneId s) const { return panes_[int(s)].arrays; }
+  const VertexArrays& before() const { return arrays(PaneId::A); }
+  const VertexArrays& after() const { return arrays(PaneId::B); }
   // The panes trade places (method, parameters, result, history); the
   // active pane follows its content.
   void swap_panes();
@@ -165,7 +165,7 @@ class Document {
   void copy_parameters_to_other();
 
   // ---- parameters of the active pane (or of `s`): edited in place by the panel
-  MethodParams& method(Slot s) { return panes_[int(s)].method; }
+  MethodParams& method(PaneId s) { return panes_[int(s)].method; }
   MethodParams& method() { return method(active_); }
   const MethodParams& method() const { return pane().method; }
   BilateralParams& params() { return method().bilateral; }
@@ -173,13 +173,13 @@ class Document {
   // the core's default rule (resolve_params): σc = 1 mean edge, ρ = 2σc, σs = 0.35 mean edge,
   // for the active pane's bilateral parameters; every other method's own defaults.
   void default_parameters();
-  void default_parameters(Slot s);
+  void default_parameters(PaneId s);
   // False with the reason when the active pane's method cannot run a step.
   bool can_step(std::string& why) const;
 
   // ---- steps of the active pane: the worker gets these, the results come back in two parts
   int iteration() const { return pane().iteration; }
-  int iteration(Slot s) const { return panes_[int(s)].iteration; }
+  int iteration(PaneId s) const { return panes_[int(s)].iteration; }
   // The active pane's own mesh for a step to write in place, or null while
   // the pane still shows the mesh as loaded (its first step: the job then
   // copies original() off the frame loop, 1.3 GB at 8.9M vertices). The pane
@@ -190,15 +190,15 @@ class Document {
   // While true the pane's positions are being written: the frame loop must
   // not read them (picks and overlays of that pane wait; save() and
   // estimate_on_face() on it throw InvalidArgument).
-  bool stepping(Slot s) const { return stepping_[int(s)]; }
-  void end_step(Slot s) { stepping_[int(s)] = false; }
+  bool stepping(PaneId s) const { return stepping_[int(s)]; }
+  void end_step(PaneId s) { stepping_[int(s)] = false; }
   std::shared_ptr<const MeshTopology> shared_topology() const { return topology_; }
   std::shared_ptr<MethodStepper> stepper();
   // The step's new shape on pane `s` (the pane the step started on): the
   // previous state goes onto its undo history, its redo history is dropped.
   // The curvature of the new shape follows later.
-  void apply_step_geometry(Slot s, StepResult&& r);
-  void apply_step_curvature(Slot s, std::vector<float>&& curvature);
+  void apply_step_geometry(PaneId s, StepResult&& r);
+  void apply_step_curvature(PaneId s, std::vector<float>&& curvature);
   const std::optional<MethodStepStats>& last_stats() const { return pane().last_stats; }
   // The method and parameters of every step from the mesh as loaded to the
   // active pane's current mesh (follows undo, redo and reset): what "Copy as
@@ -217,7 +217,7 @@ class Document {
   // The active pane's pinned best state (PinnedBest) made current, as an
   // undoable entry; false when none is pinned or it is the current state.
   bool restore_pinned();
-  const std::optional<PinnedBest>& pinned(Slot s) const { return panes_[int(s)].pinned; }
+  const std::optional<PinnedBest>& pinned(PaneId s) const { return panes_[int(s)].pinned; }
   std::size_t undo_depth() const { return pane().undo.size(); }
   std::size_t redo_depth() const { return pane().redo.size(); }
   std::size_t history_bytes() const;  // of the active pane: undo and redo entries
@@ -230,8 +230,8 @@ class Document {
   // ---- saving the active pane's mesh
   std::uint64_t positions_hash() const { return pane().positions_hash; }
   // Either pane holds a result that is not saved.
-  bool unsaved() const { return has_mesh_ && (unsaved(Slot::Before) || unsaved(Slot::After)); }
-  bool unsaved(Slot s) const { return has_mesh_ && panes_[int(s)].positions_hash != panes_[int(s)].saved_hash; }
+  bool unsaved() const { return has_mesh_ && (unsaved(PaneId::A) || unsaved(PaneId::B)); }
+  bool unsaved(PaneId s) const { return has_mesh_ && panes_[int(s)].positions_hash != panes_[int(s)].saved_hash; }
   // The active pane's last save: its iteration and file (-1 and empty: never
   // saved since the mesh was opened).
   int saved_iteration() const { return pane().saved_iteration; }
@@ -249,7 +249,7 @@ class Document {
 
   // ---- picking (the paper's user-assisted selection)
   // The estimate around a point of a face of one pane's mesh (throws bmd::Error).
-  EstimatedParams estimate_on_face(Slot s, int face, const Vec3& barycentric, double radius) const;
+  EstimatedParams estimate_on_face(PaneId s, int face, const Vec3& barycentric, double radius) const;
   // On the active pane: σc = radius, σs = the estimate's, ρ = 2σc for the
   // bilateral filter; the spatial sigma (radius in mean edges) of Jones and
   // the normal filter; unchanged unless Applied.
@@ -257,7 +257,7 @@ class Document {
   // The smallest radius around `centre` (model units) that holds `k`
   // vertices of pane `s`'s surface: what a pick too small to reach any
   // vertex is offered instead. 0 when the mesh has fewer.
-  double smallest_pick_radius(Slot s, const Vec3& centre, std::size_t k = 8) const;
+  double smallest_pick_radius(PaneId s, const Vec3& centre, std::size_t k = 8) const;
   // The same centred on vertex v (the --pick flag); throws InvalidArgument
   // naming the flags when v or the radius give no parameters.
   EstimatedParams pick_vertex(int v, double radius);
@@ -265,21 +265,21 @@ class Document {
   // ---- judging: records per iteration, see Pane
   // Whether the pane's current state lacks its record (or, with `overlays`,
   // the per-face arrays of its current positions).
-  bool needs_judgement(Slot s, bool overlays) const;
+  bool needs_judgement(PaneId s, bool overlays) const;
   // Adopts a worker's judgement of pane `s` at `iteration` (ignored when the
   // pane has moved on meanwhile); pins the state when it scores best so far.
-  void set_judgement(Slot s, int iteration, std::uint64_t positions_hash, Judgement&& j);
+  void set_judgement(PaneId s, int iteration, std::uint64_t positions_hash, Judgement&& j);
   // Forget every judgement and pinned state (a new reference or probe makes them stale).
   void clear_judgements();
   // The records of pane `s` from iteration 0 to its current one, judged ones only.
-  std::vector<IterationRecord> records(Slot s) const;
+  std::vector<IterationRecord> records(PaneId s) const;
 
   // ---- the region a step is kept to (core/region.h; document_region.cpp)
   // One selection for both panes, per vertex of the mesh as loaded. Painting
   // measures on pane `s`'s positions; `add` false removes.
   const std::vector<char>& selection() const { return selection_; }
   std::size_t selected_count() const;
-  void paint_selection(Slot s, const Vec3& centre, double radius, bool add);
+  void paint_selection(PaneId s, const Vec3& centre, double radius, bool add);
   void clear_selection();
   void invert_selection();
   void grow_selection();    // by one ring of neighbours
@@ -309,7 +309,7 @@ class Document {
   // with none, from pane `s`'s judged per-face errors (a collapsed face
   // counts 90 degrees); NaN while the pane's current state is not judged or
   // nothing is selected.
-  std::pair<double, double> region_theta(Slot s) const;
+  std::pair<double, double> region_theta(PaneId s) const;
 
   // ---- memory (--benchmark and the README's table)
   // Every buffer the document holds, by what holds it (a mesh shared by
@@ -326,7 +326,7 @@ class Document {
   Mesh& writable_current(Pane& p);
   // Makes a history entry the pane's current state; returns the entry that
   // leads back (its positions are the same delta, its curvature the pane's).
-  Snapshot restore(Slot s, Snapshot&& snap);
+  Snapshot restore(PaneId s, Snapshot&& snap);
 
   bool has_mesh_ = false;
   std::filesystem::path path_;
@@ -335,7 +335,7 @@ class Document {
   std::shared_ptr<Mesh> original_ = std::make_shared<Mesh>();  // as loaded, never written: Reset, and the panes until they change
   Pane panes_[2];
   bool stepping_[2] = {false, false};
-  Slot active_ = Slot::After;
+  PaneId active_ = PaneId::B;
   std::shared_ptr<const MeshTopology> topology_;  // adjacency of the loaded mesh, shared by all steps
   std::vector<int> slot_of_;              // mesh vertex -> slot of the render arrays
   std::shared_ptr<VertexArrays> loaded_arrays_ = std::make_shared<VertexArrays>();  // of the mesh as loaded (Reset), shared

@@ -17,7 +17,7 @@ std::size_t Document::selected_count() const {
   return n;
 }
 
-void Document::paint_selection(Slot s, const Vec3& centre, double radius, bool add) {
+void Document::paint_selection(PaneId s, const Vec3& centre, double radius, bool add) {
   const Mesh& m = mesh(s);
   selection_.resize(m.n_vertices(), 0);
   const double r2 = radius * radius;
@@ -105,7 +105,7 @@ void Document::load_region(const std::filesystem::path& path) {
   region_file_version_ = selection_version_;
 }
 
-std::pair<double, double> Document::region_theta(Slot s) const {
+std::pair<double, double> Document::region_theta(PaneId s) const {
   const double nan = std::nan("");
   const Pane& p = panes_[int(s)];
   const Mesh& m = *p.current;

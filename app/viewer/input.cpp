@@ -25,7 +25,7 @@ void Viewer::process_input() {
       const Rect& r = rects[i];
       if (!r.contains(c)) continue;
       Camera& cam = view_camera(i);
-      auto hit = pick_ray(view_slot(i), cam.ray(c, r));
+      auto hit = pick_ray(view_pane(i), cam.ray(c, r));
       glm::dvec3 anchor = hit ? hit->point : cam.on_view_plane(c, r, cam.target);
       cam.zoom_toward(anchor, std::pow(0.87, double(io.MouseWheel)));
       s_.view.camera_moved_at = glfwGetTime();
@@ -38,11 +38,11 @@ void Viewer::process_input() {
   }
 }
 
-std::optional<Hit> Viewer::pick_at(glm::vec2 c, Slot* slot_out, Rect* rect_out) {
+std::optional<Hit> Viewer::pick_at(glm::vec2 c, PaneId* slot_out, Rect* rect_out) {
   auto rects = view_rects(view_area_fb());
   for (std::size_t i = 0; i < rects.size(); ++i) {
     if (!rects[i].contains(c)) continue;
-    Slot slot = view_slot(i);
+    PaneId slot = view_pane(i);
     if (slot_out) *slot_out = slot;
     if (rect_out) *rect_out = rects[i];
     return pick_ray(slot, view_camera(i).ray(c, rects[i]));
@@ -50,11 +50,11 @@ std::optional<Hit> Viewer::pick_at(glm::vec2 c, Slot* slot_out, Rect* rect_out) 
   return std::nullopt;
 }
 
-PickKey Viewer::pick_key(Slot slot) const {
+PickKey Viewer::pick_key(PaneId slot) const {
   return {s_.doc.topology().id, s_.doc.pane(slot).positions_hash};
 }
 
-std::optional<Hit> Viewer::pick_ray(Slot slot, const Ray& ray) {
+std::optional<Hit> Viewer::pick_ray(PaneId slot, const Ray& ray) {
   if (s_.doc.stepping(slot)) return std::nullopt;  // its positions are being written
   return picker(slot).pick(s_.doc.mesh(slot), s_.doc.shared_topology(), pick_key(slot), ray);
 }
@@ -62,14 +62,14 @@ std::optional<Hit> Viewer::pick_ray(Slot slot, const Ray& ray) {
 bool Viewer::pick_key_on_screen(const PickScene& scene) const {
   const std::size_t views = view_rects(view_area_fb()).size();
   for (std::size_t i = 0; i < views; ++i)
-    if (scene.holds(pick_key(view_slot(i)))) return true;
+    if (scene.holds(pick_key(view_pane(i)))) return true;
   return false;
 }
 
 // Panes that show the same positions (both as loaded, after a load or a
 // Reset) share one BVH: a BVH is about 110 bytes per vertex. Otherwise a
 // scene that no view on screen needs is rebuilt for the pane.
-PickScene& Viewer::picker(Slot slot) {
+PickScene& Viewer::picker(PaneId slot) {
   const PickKey key = pick_key(slot);
   for (PickScene& p : pickers_)
     if (p.holds(key)) return p;
@@ -88,7 +88,7 @@ void Viewer::prewarm_picking() {
   if (!s_.doc.has_mesh() || s_.work.job || s_.frame <= s_.load_frame) return;
   auto rects = view_rects(view_area_fb());
   for (std::size_t i = 0; i < rects.size(); ++i) {
-    const Slot slot = view_slot(i);
+    const PaneId slot = view_pane(i);
     picker(slot).update(s_.doc.mesh(slot), s_.doc.shared_topology(), pick_key(slot));
   }
   for (PickScene& p : pickers_)
@@ -148,7 +148,7 @@ void Viewer::handle_event(const InputEvent& e) {
         s_.input.drag_button = -1;
         return;
       }
-      Slot slot = Slot::After;
+      PaneId slot = PaneId::B;
       auto hit = pick_at(c, &slot, nullptr);
       if (!hit) {
         set_status("Pick: press on the surface, on a region that should be smooth", true);
@@ -164,7 +164,7 @@ void Viewer::handle_event(const InputEvent& e) {
         double d = glm::length(to_glm(m.point(Mesh::VertexHandle(vi))) - hit->point);
         if (d < best) best = d, s_.pick.nearest_corner = vi;
       }
-      s_.pick.slot = slot;
+      s_.pick.pane = slot;
       // A pane that runs a method takes the pick's parameters (and becomes
       // active); a press on A as loaded measures the noise there for the
       // active pane, as the paper's before/after picking does.
@@ -222,7 +222,7 @@ void Viewer::update_drag() {
 }
 
 void Viewer::paint_at(glm::vec2 c) {
-  Slot slot = Slot::After;
+  PaneId slot = PaneId::B;
   auto hit = pick_at(c, &slot, nullptr);
   if (!hit) return;
   const double r = double(s_.brush.radius_edges) * (s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0);
@@ -234,9 +234,9 @@ void Viewer::update_pick(glm::vec2 c) {
   PickState& p = s_.pick;
   // No pick (and no estimate) on a pane whose positions a step is writing:
   // the drag resumes once the step's shape is in.
-  if (!p.centre || s_.doc.stepping(p.slot)) return;
+  if (!p.centre || s_.doc.stepping(p.pane)) return;
   const Camera& cam = view_camera(s_.input.drag_view);
-  auto hit = pick_ray(p.slot, cam.ray(c, s_.input.drag_rect));
+  auto hit = pick_ray(p.pane, cam.ray(c, s_.input.drag_rect));
   // On the surface where there is one; where the cursor leaves the mesh, on
   // the view-aligned plane through the centre.
   glm::dvec3 end = hit ? hit->point : cam.on_view_plane(c, s_.input.drag_rect, p.centre->point);
@@ -252,7 +252,7 @@ void Viewer::update_pick(glm::vec2 c) {
   }
   try {
     const glm::dvec3& b = p.centre->bary;
-    p.estimate = s_.doc.estimate_on_face(p.slot, p.centre->face, Vec3(b.x, b.y, b.z), radius);
+    p.estimate = s_.doc.estimate_on_face(p.pane, p.centre->face, Vec3(b.x, b.y, b.z), radius);
     p.error.clear();
     set_highlight(p.estimate->vertices);
   } catch (const Error& e) {
@@ -267,7 +267,7 @@ void Viewer::commit_pick() {
   if (!p.centre) return;
   const glm::dvec3& c = p.centre->point;
   const double e0 = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
-  const double r8 = s_.doc.smallest_pick_radius(p.slot, Vec3(c.x, c.y, c.z));
+  const double r8 = s_.doc.smallest_pick_radius(p.pane, Vec3(c.x, c.y, c.z));
   PickOutcome outcome = s_.doc.apply_pick(p.radius, p.estimate ? &*p.estimate : nullptr);
   std::string taken;
   if (outcome == PickOutcome::NoSigmaS && r8 > 0) {
@@ -276,7 +276,7 @@ void Viewer::commit_pick() {
     try {
       const glm::dvec3& b = p.centre->bary;
       p.radius = r8;
-      p.estimate = s_.doc.estimate_on_face(p.slot, p.centre->face, Vec3(b.x, b.y, b.z), r8);
+      p.estimate = s_.doc.estimate_on_face(p.pane, p.centre->face, Vec3(b.x, b.y, b.z), r8);
       set_highlight(p.estimate->vertices);
       outcome = s_.doc.apply_pick(p.radius, &*p.estimate);
       char buf[120];

@@ -148,7 +148,7 @@ void Viewer::maybe_start_judging() {
   auto ctx = judge_context();
   if (!ctx) return;
   const bool overlays = s_.view.overlay == OverlayKind::NormalError || s_.view.overlay == OverlayKind::SelfIntersections;
-  for (Slot sl : {s_.doc.active(), s_.doc.active() == Slot::Before ? Slot::After : Slot::Before}) {
+  for (PaneId sl : {s_.doc.active(), s_.doc.active() == PaneId::A ? PaneId::B : PaneId::A}) {
     if (!s_.doc.needs_judgement(sl, overlays)) continue;
     const Pane& p = s_.doc.pane(sl);
     s_.judge.evaluating_hash = p.positions_hash;
@@ -266,7 +266,7 @@ bool Viewer::start_step(bool automatic) {
 
 // The step's new shape: positions and normals. Its curvature (and colours)
 // follow when the worker has them; until then the previous ones stay.
-void Viewer::apply_step_geometry(Slot pane, StepResult&& r) {
+void Viewer::apply_step_geometry(PaneId pane, StepResult&& r) {
   double ms = (glfwGetTime() - s_.work.job_started) * 1000.0;
   const MethodStepStats stats = r.stats;
   const std::size_t dropped_before = s_.doc.pane(pane).history_dropped;
@@ -278,7 +278,7 @@ void Viewer::apply_step_geometry(Slot pane, StepResult&& r) {
   if (s_.pick.highlight_on) set_highlight({});
   char buf[200];
   std::snprintf(buf, sizeof buf, "%s iteration %d: %zu vertices moved, max displacement %.3g, %.0f ms",
-                pane == Slot::Before ? "A" : "B", s_.doc.iteration(pane), stats.vertices_moved, stats.max_displacement,
+                pane == PaneId::A ? "A" : "B", s_.doc.iteration(pane), stats.vertices_moved, stats.max_displacement,
                 ms);
   std::string msg = buf;
   if (s_.doc.last_step_too_large()) msg += ". Note: a vertex moved more than half of ρ (σs too large?)";
@@ -290,7 +290,7 @@ void Viewer::apply_step_geometry(Slot pane, StepResult&& r) {
   set_status(msg);
 }
 
-void Viewer::apply_step_curvature(Slot pane, std::vector<float>&& curvature) {
+void Viewer::apply_step_curvature(PaneId pane, std::vector<float>&& curvature) {
   s_.doc.apply_step_curvature(pane, std::move(curvature));
   sync_document();
   if (s_.script.overlay_frame_t0 >= 0) s_.script.overlay_pending = true;
@@ -310,11 +310,11 @@ void Viewer::start_suggest() {
 // mesh as loaded (undoable), and Run is set to the chosen iterations.
 void Viewer::apply_suggestion(AutoResult&& r) {
   const AutoCandidate& best = r.ranked.front();
-  s_.doc.set_active(Slot::After);
+  s_.doc.set_active(PaneId::B);
   s_.doc.reset();
-  MethodParams& m = s_.doc.method(Slot::After);
+  MethodParams& m = s_.doc.method(PaneId::B);
   m.choose(best.settings.name());
-  s_.doc.default_parameters(Slot::After);
+  s_.doc.default_parameters(PaneId::B);
   apply_method_options(m, options_string(best.settings), s_.doc.mean_edge());
   s_.work.run_n = std::max(1, best.iterations);
   sync_document();

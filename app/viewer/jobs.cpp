@@ -107,9 +107,9 @@ std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
 
 std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::shared_ptr<const Mesh> original,
                                std::shared_ptr<const MeshTopology> topology, std::shared_ptr<MethodStepper> stepper,
-                               const MethodParams& params, int target_iteration, Slot pane,
+                               const MethodParams& params, int target_iteration, PaneId pane,
                                std::shared_ptr<const JudgeContext> judge_ctx, bool more_steps_follow) {
-  std::unique_ptr<Job> job(new Job(Kind::Step, std::string(pane == Slot::Before ? "A" : "B") + ": " +
+  std::unique_ptr<Job> job(new Job(Kind::Step, std::string(pane == PaneId::A ? "A" : "B") + ": " +
                                                    method_cli_name(params) + " step to iteration " +
                                                    std::to_string(target_iteration)));
   job->pane_ = pane;
@@ -191,8 +191,8 @@ std::unique_ptr<Job> Job::suggest(std::shared_ptr<const Mesh> mesh) {
 }
 
 std::unique_ptr<Job> Job::evaluate(std::shared_ptr<const Mesh> mesh, std::shared_ptr<const JudgeContext> ctx,
-                                   int iteration, Slot pane) {
-  std::unique_ptr<Job> job(new Job(Kind::Evaluate, std::string("Judging ") + (pane == Slot::Before ? "A" : "B") +
+                                   int iteration, PaneId pane) {
+  std::unique_ptr<Job> job(new Job(Kind::Evaluate, std::string("Judging ") + (pane == PaneId::A ? "A" : "B") +
                                                        " at iteration " + std::to_string(iteration)));
   job->pane_ = pane;
   Job* j = job.get();

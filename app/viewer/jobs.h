@@ -10,7 +10,7 @@
 #include "memory_use.h"
 #include "method.h"
 #include "render_arrays.h"
-#include "slot.h"
+#include "pane_id.h"
 
 #include "core/auto_choose.h"
 #include "core/bilateral.h"
@@ -81,7 +81,7 @@ class Job {
   static std::unique_ptr<Job> step(std::shared_ptr<Mesh> mesh, std::shared_ptr<const Mesh> original,
                                    std::shared_ptr<const MeshTopology> topology,
                                    std::shared_ptr<MethodStepper> stepper, const MethodParams& params,
-                                   int target_iteration, Slot pane = Slot::After,
+                                   int target_iteration, PaneId pane = PaneId::B,
                                    std::shared_ptr<const JudgeContext> judge = nullptr, bool more_steps_follow = true);
   // Loads a reference mesh and builds its evaluator (BVH) against `current`
   // (for the notes: other connectivity, other units).
@@ -89,7 +89,7 @@ class Job {
   // Judges `mesh` (a pane's current mesh, which the frame loop leaves alone
   // while a job runs) at `iteration`.
   static std::unique_ptr<Job> evaluate(std::shared_ptr<const Mesh> mesh, std::shared_ptr<const JudgeContext> ctx,
-                                       int iteration, Slot pane);
+                                       int iteration, PaneId pane);
 
   // Chooses a method, its parameters and iterations for `mesh` without a
   // reference (core/auto_choose.h), on the job's thread; cancellable.
@@ -100,7 +100,7 @@ class Job {
   ~Job();  // cancels and joins
 
   Kind kind() const { return kind_; }
-  Slot pane() const { return pane_; }
+  PaneId pane() const { return pane_; }
   const std::string& label() const { return label_; }
   float progress() const { return progress_.load(); }
   // What a load is doing now ("reading", "adjacency", ...): after the file is
@@ -141,7 +141,7 @@ class Job {
 
   Kind kind_;
   std::string label_;
-  Slot pane_ = Slot::After;
+  PaneId pane_ = PaneId::B;
   std::atomic<float> progress_{0};
   std::atomic<const char*> phase_{""};  // string literals only
   std::atomic<bool> cancel_{false};

@@ -40,7 +40,7 @@ std::vector<float> slot_curvature(const Mesh& mesh, const MeshTopology& topology
 void to_slot_order(const MeshTopology& topology, std::span<const float> mesh_order, std::size_t components,
                    std::vector<float>& out);
 
-// Slot of each mesh vertex (the inverse of MeshTopology::order).
+// PaneId of each mesh vertex (the inverse of MeshTopology::order).
 std::vector<int> slots_of_vertices(const MeshTopology& topology);
 
 // The renderer's index buffers, in slot indices, built with meshoptimizer off

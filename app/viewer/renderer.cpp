@@ -114,7 +114,7 @@ bool Renderer::init(std::string& error) {
     m.pos = bufs[0];
     m.nrm = bufs[1];
     m.col = bufs[2];
-    bind_geometry(Slot(s), Slot(s));
+    bind_geometry(PaneId(s), PaneId(s));
     glBindVertexArray(m.vao);
     // Colours as RGBA8 and the highlight as one byte, normalised: the shader
     // still reads floats, the buffers hold 5 bytes per vertex instead of 16.
@@ -198,7 +198,7 @@ std::vector<BufferBytes> Renderer::buffers() const {
   return out;
 }
 
-void Renderer::bind_geometry(Slot s, Slot from) {
+void Renderer::bind_geometry(PaneId s, PaneId from) {
   glBindVertexArray(meshes_[int(s)].vao);
   const GLuint bufs[2] = {meshes_[int(from)].pos, meshes_[int(from)].nrm};
   for (GLuint a = 0; a < 2; ++a) {
@@ -210,13 +210,13 @@ void Renderer::bind_geometry(Slot s, Slot from) {
   shares_[int(s)] = s != from;
 }
 
-void Renderer::upload_geometry(Slot s, std::span<const float> positions, std::span<const float> normals) {
+void Renderer::upload_geometry(PaneId s, std::span<const float> positions, std::span<const float> normals) {
   if (shares_[int(s)]) bind_geometry(s, s);
   upload(meshes_[int(s)].pos, positions, 3);
   upload(meshes_[int(s)].nrm, normals, 3);
 }
 
-void Renderer::share_geometry(Slot s, Slot with) {
+void Renderer::share_geometry(PaneId s, PaneId with) {
   if (s == with || shares_[int(s)]) return;
   bind_geometry(s, with);
   // The slot's own stores are freed (llvmpipe keeps them in process memory).
@@ -227,7 +227,7 @@ void Renderer::share_geometry(Slot s, Slot with) {
   }
 }
 
-void Renderer::upload_colors(Slot s, std::span<const std::uint8_t> rgba) { upload(meshes_[int(s)].col, rgba, 4); }
+void Renderer::upload_colors(PaneId s, std::span<const std::uint8_t> rgba) { upload(meshes_[int(s)].col, rgba, 4); }
 
 void Renderer::upload_highlight(std::span<const std::uint8_t> w) { upload(hl_, w, 1); }
 
@@ -279,7 +279,7 @@ void Renderer::draw_view(const ViewDraw& v, const DrawSettings& s, int target_h)
   glUniform3f(loc(prog, "u_highlight_color"), 1.0f, 0.62f, 0.10f);
   glUniform3f(loc(prog, "u_back_color"), 0.42f, 0.62f, 0.30f);  // olive: apart from the grey and the red/blue overlay
   glUniform1f(loc(prog, "u_wire_width"), 0.6f * s.pixel_scale);
-  glBindVertexArray(meshes_[int(v.slot)].vao);
+  glBindVertexArray(meshes_[int(v.pane)].vao);
   // The element buffer is part of the VAO's state: choose it per draw.
   const bool proxy = s.proxy && proxy_count_ > 0;
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, proxy ? proxy_ebo_ : ebo_);

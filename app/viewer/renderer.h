@@ -5,7 +5,7 @@
 
 #include "camera.h"
 #include "memory_use.h"
-#include "slot.h"
+#include "pane_id.h"
 #include "core/topology.h"
 
 #include <epoxy/gl.h>
@@ -24,7 +24,7 @@ namespace bmd::viewer {
 struct ViewDraw {
   Rect rect;  // in pixels of the render target, origin top-left
   glm::mat4 view{1}, proj{1};
-  Slot slot = Slot::After;
+  PaneId pane = PaneId::B;
   bool vertex_colors = false;  // curvature overlay
 };
 
@@ -57,13 +57,13 @@ class Renderer {
   void set_topology(const MeshTopology& topology);
   void set_draw_indices(std::span<const std::uint32_t> full, std::span<const std::uint32_t> proxy);
   bool has_proxy() const { return proxy_count_ > 0; }
-  void upload_geometry(Slot s, std::span<const float> positions, std::span<const float> normals);
-  // Slot s draws `with`'s positions and normals (the panes show the same
+  void upload_geometry(PaneId s, std::span<const float> positions, std::span<const float> normals);
+  // PaneId s draws `with`'s positions and normals (the panes show the same
   // arrays) and frees its own, until its next upload_geometry. Uploading
   // `with` while s shares it changes what s shows too: the caller uploads s.
-  void share_geometry(Slot s, Slot with);
-  bool shares_geometry(Slot s) const { return shares_[int(s)]; }
-  void upload_colors(Slot s, std::span<const std::uint8_t> rgba);  // RGBA8 per vertex
+  void share_geometry(PaneId s, PaneId with);
+  bool shares_geometry(PaneId s) const { return shares_[int(s)]; }
+  void upload_colors(PaneId s, std::span<const std::uint8_t> rgba);  // RGBA8 per vertex
   void upload_highlight(std::span<const std::uint8_t> weights);    // both slots; 255 = highlighted
   bool has_mesh() const { return index_count_ > 0; }
   // The stores of the mesh buffers as given to GL, by what they hold. On
@@ -101,7 +101,7 @@ class Renderer {
     GLuint vao = 0, pos = 0, nrm = 0, col = 0;
   };
   // Points slot s's position and normal attributes at `from`'s buffers.
-  void bind_geometry(Slot s, Slot from);
+  void bind_geometry(PaneId s, PaneId from);
   void release_offscreen();
   void release_scene_cache();
   template <class T>

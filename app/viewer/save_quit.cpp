@@ -31,7 +31,7 @@ bool Viewer::save_mesh_to(const std::string& path, bool overwrite) {
     // reproduces it, so a saved result can be made again.
     std::vector<std::string> comment = {"made by bmd-studio " BMD_VERSION,
                                         "input: " + s_.doc.path().filename().string(),
-                                        std::string("pane ") + (s_.doc.active() == Slot::Before ? "A" : "B") +
+                                        std::string("pane ") + (s_.doc.active() == PaneId::A ? "A" : "B") +
                                             ", iteration " + std::to_string(s_.doc.iteration())};
     const auto& steps = s_.doc.steps();
     for (std::size_t i = 0; i < steps.size();) {  // a run of equal steps is one line

@@ -6,7 +6,7 @@ namespace bmd::viewer {
 
 // Play and Run N stop by themselves when the chosen rule fires on the pane's
 // records, and go back to the iteration the rule keeps (undoable).
-void Viewer::apply_stop_rule(Slot pane) {
+void Viewer::apply_stop_rule(PaneId pane) {
   // Steps of Play or Run N, the last one of a Run included.
   if (!s_.work.auto_step || pane != s_.doc.active()) return;
   StopRule rule;

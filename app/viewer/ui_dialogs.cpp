@@ -245,7 +245,7 @@ void Viewer::ui_dialogs() {
     s_.dialog.open_dialog = "Change method";
     const Pane& pn = s_.doc.pane(s_.doc.active());
     const MethodInfo* next = s_.dialog.pending_method;
-    ImGui::Text("Pane %s's mesh comes from %d steps (the last: %s).", s_.doc.active() == Slot::Before ? "A" : "B",
+    ImGui::Text("Pane %s's mesh comes from %d steps (the last: %s).", s_.doc.active() == PaneId::A ? "A" : "B",
                 pn.iteration, pn.steps.empty() ? "none" : method_summary(pn.steps.back(), s_.doc.mean_edge()).c_str());
     ImGui::Text("Run %s from that result, or from the mesh as loaded?", next ? next->label.c_str() : "nothing");
     auto choose = [&](bool restart) {

@@ -324,13 +324,13 @@ void Viewer::remember_widget(const char* name) {
 
 // Which pane the panel edits, and what it runs.
 void Viewer::ui_pane_section() {
-  const Slot active = s_.doc.active();
-  int a = active == Slot::Before ? 0 : 1;
+  const PaneId active = s_.doc.active();
+  int a = active == PaneId::A ? 0 : 1;
   ImGui::TextUnformatted("edit pane");
   ImGui::SameLine();
-  if (ImGui::RadioButton("A (left)", &a, 0)) s_.doc.set_active(Slot::Before);
+  if (ImGui::RadioButton("A (left)", &a, 0)) s_.doc.set_active(PaneId::A);
   ImGui::SameLine();
-  if (ImGui::RadioButton("B (right)", &a, 1)) s_.doc.set_active(Slot::After);
+  if (ImGui::RadioButton("B (right)", &a, 1)) s_.doc.set_active(PaneId::B);
   tooltip("The split view is A | B: each pane has its own method, parameters and undo history. The panel, Space, "
           "Undo and the pick act on the pane chosen here.");
   MethodParams& m = s_.doc.method();
@@ -356,7 +356,7 @@ void Viewer::ui_pane_section() {
   if (ImGui::SmallButton("Copy parameters to the other")) {
     s_.doc.copy_parameters_to_other();
     set_status(std::string("Copied ") + method_cli_name(m) + " parameters to pane " +
-               (active == Slot::Before ? "B" : "A"));
+               (active == PaneId::A ? "B" : "A"));
   }
   ImGui::EndDisabled();
   tooltip("The other pane gets this pane's method and parameters (its result stays until it steps)");
@@ -610,18 +610,18 @@ void Viewer::ui_judge_tab() {
 
   // Both panes at a glance ("which is better here"), then the active one in full.
   if (s_.judge.evaluator) {
-    auto theta_of = [&](Slot p) {
+    auto theta_of = [&](PaneId p) {
       const auto r = s_.doc.records(p);
       return (!r.empty() && r.back().iteration == s_.doc.iteration(p)) ? r.back().theta_deg : std::nan("");
     };
-    const double ta = theta_of(Slot::Before), tb = theta_of(Slot::After);
+    const double ta = theta_of(PaneId::A), tb = theta_of(PaneId::B);
     ImGui::Text("θ  A: %s   B: %s", std::isnan(ta) ? "—" : (std::to_string(ta).substr(0, 6) + "°").c_str(),
                 std::isnan(tb) ? "—" : (std::to_string(tb).substr(0, 6) + "°").c_str());
   }
-  const Slot sl = s_.doc.active();
+  const PaneId sl = s_.doc.active();
   const auto recs = s_.doc.records(sl);
   const IterationRecord* cur = (!recs.empty() && recs.back().iteration == s_.doc.iteration()) ? &recs.back() : nullptr;
-  ImGui::Text("pane %s, iteration %d%s", sl == Slot::Before ? "A" : "B", s_.doc.iteration(),
+  ImGui::Text("pane %s, iteration %d%s", sl == PaneId::A ? "A" : "B", s_.doc.iteration(),
               cur ? "" : (busy ? "  (judging...)" : "  (not judged)"));
   auto row = [&](const char* name, double v, const char* fmt_unit) {
     ImGui::TextUnformatted(name);

@@ -206,7 +206,7 @@ void Viewer::frame() {
     // cores with it. The proxy simplifies the mesh as loaded.
     start_draw_indices_ = false;
     draw_indices_ = std::async(std::launch::async, [topo = s_.doc.shared_topology(),
-                                                    arrays = s_.doc.shared_arrays(Slot::Before)] {
+                                                    arrays = s_.doc.shared_arrays(PaneId::A)] {
       return draw_indices(*topo, arrays->positions, kProxyTriangles);
     });
   }
@@ -234,8 +234,8 @@ const Camera& Viewer::view_camera(std::size_t i) const {
   return (s_.view.split && !s_.view.link_cameras && i == 1) ? s_.view.camera_b : s_.view.camera;
 }
 
-Slot Viewer::view_slot(std::size_t i) const {
-  if (s_.view.split) return i == 0 ? Slot::Before : Slot::After;
+PaneId Viewer::view_pane(std::size_t i) const {
+  if (s_.view.split) return i == 0 ? PaneId::A : PaneId::B;
   return s_.doc.active();
 }
 
@@ -275,18 +275,18 @@ bool Viewer::upload_dirty() {
   }
   // Panes showing the same arrays (after a load, or both reset) draw from
   // one pair of GL buffers; B gets its own again when the two differ.
-  if (s_.doc.shared_arrays(Slot::Before) == s_.doc.shared_arrays(Slot::After)) {
-    if (u.dirty_before || u.dirty_after || !r.shares_geometry(Slot::After)) {
-      r.upload_geometry(Slot::Before, s_.doc.before().positions, s_.doc.before().normals);
-      r.share_geometry(Slot::After, Slot::Before);
+  if (s_.doc.shared_arrays(PaneId::A) == s_.doc.shared_arrays(PaneId::B)) {
+    if (u.dirty_before || u.dirty_after || !r.shares_geometry(PaneId::B)) {
+      r.upload_geometry(PaneId::A, s_.doc.before().positions, s_.doc.before().normals);
+      r.share_geometry(PaneId::B, PaneId::A);
     }
   } else {
-    if (r.shares_geometry(Slot::After)) u.dirty_after = true;
-    if (u.dirty_before) r.upload_geometry(Slot::Before, s_.doc.before().positions, s_.doc.before().normals);
-    if (u.dirty_after) r.upload_geometry(Slot::After, s_.doc.after().positions, s_.doc.after().normals);
+    if (r.shares_geometry(PaneId::B)) u.dirty_after = true;
+    if (u.dirty_before) r.upload_geometry(PaneId::A, s_.doc.before().positions, s_.doc.before().normals);
+    if (u.dirty_after) r.upload_geometry(PaneId::B, s_.doc.after().positions, s_.doc.after().normals);
   }
-  if (u.dirty_colors_before) r.upload_colors(Slot::Before, u.before_rgb);
-  if (u.dirty_colors_after) r.upload_colors(Slot::After, u.after_rgb);
+  if (u.dirty_colors_before) r.upload_colors(PaneId::A, u.before_rgb);
+  if (u.dirty_colors_after) r.upload_colors(PaneId::B, u.after_rgb);
   if (u.dirty_highlight) r.upload_highlight(u.highlight);
   u.dirty_before = u.dirty_after = u.dirty_colors_before = u.dirty_colors_after = u.dirty_highlight = false;
   return any || indices;
@@ -312,8 +312,8 @@ void Viewer::render_scene(int w, int h, const Rect& area, float pixel_scale, boo
     const Camera& cam = view_camera(i);
     v.view = cam.view();
     v.proj = shown ? cam.projection_containing(rects[i].aspect(), shown_aspect) : cam.projection(rects[i].aspect());
-    v.slot = view_slot(i);
-    v.vertex_colors = v.slot == Slot::Before ? s_.view.overlay_before : s_.view.overlay_after;
+    v.pane = view_pane(i);
+    v.vertex_colors = v.pane == PaneId::A ? s_.view.overlay_before : s_.view.overlay_after;
     renderer_->draw_view(v, ds, h);
   }
 }

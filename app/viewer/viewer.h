@@ -9,6 +9,7 @@
 #include "document.h"
 #include "jobs.h"
 #include "options.h"
+#include "overlay.h"
 #include "picking.h"
 #include "render_arrays.h"
 #include "renderer.h"
@@ -48,7 +49,7 @@ enum class DragMode { None, Rotate, Pan, Pick, Paint };
 struct PickState {
   bool mode = false;      // toolbar toggle (Ctrl+left does the same once)
   bool dragging = false;  // the button is down now
-  Slot slot = Slot::After;
+  PaneId pane = PaneId::B;
   std::optional<Hit> centre;
   int nearest_corner = -1;  // of the hit face, for pick_vertex before an estimate exists
   std::optional<glm::dvec3> end;  // point under the cursor (surface or view plane)
@@ -71,12 +72,6 @@ struct BrushState {
 
 enum class PendingAction { None, Open, Quit };
 
-// What the colour overlay shows: mean curvature, the normal error against
-// the reference (degrees), the displacement from the mesh as loaded (mean
-// edges), or the faces in self-intersecting pairs.
-// FileColours: the colours the file carries per vertex (attributes.h), shown as they are.
-enum class OverlayKind { Curvature, NormalError, Displacement, SelfIntersections, FileColours };
-
 // How the document is shown: camera, view toggles, overlay range, layout.
 struct ViewSettings {
   Camera camera;    // every view's, or view A's when the cameras are unlinked
@@ -93,6 +88,7 @@ struct ViewSettings {
   float displacement_range_edges = 1.f;  // displacement overlay: 0 .. this many mean edges
   float curvature_percentile = 95.f;
   float curvature_range = 1.f;  // |H| mapped to full red/blue; held across steps
+  OverlayRanges ranges() const { return {curvature_range, error_range_deg, displacement_range_edges}; }
   bool show_ui = true;
   bool menu_open = false;  // a menu of the menu bar is open (this frame)
   double camera_moved_at = -1;  // glfw time of the last rotate, pan or zoom: the proxy is drawn ~150 ms after
@@ -272,10 +268,10 @@ class Viewer {
   void update_drag();
   void update_pick(glm::vec2 cursor_fb);
   void commit_pick();
-  std::optional<Hit> pick_at(glm::vec2 cursor_fb, Slot* slot_out = nullptr, Rect* rect_out = nullptr);
-  std::optional<Hit> pick_ray(Slot slot, const Ray& ray);  // through the pane's BVH
-  PickKey pick_key(Slot slot) const;
-  PickScene& picker(Slot slot);  // the BVH scene for the pane's current positions
+  std::optional<Hit> pick_at(glm::vec2 cursor_fb, PaneId* slot_out = nullptr, Rect* rect_out = nullptr);
+  std::optional<Hit> pick_ray(PaneId slot, const Ray& ray);  // through the pane's BVH
+  PickKey pick_key(PaneId slot) const;
+  PickScene& picker(PaneId slot);  // the BVH scene for the pane's current positions
   bool pick_key_on_screen(const PickScene& scene) const;  // holds what a view on screen shows
   void prewarm_picking();
   bool camera_moving() const;  // a drag turns or pans the view, or it changed in the last ~150 ms
@@ -316,8 +312,8 @@ class Viewer {
   void start_suggest();
   void remember_widget(const char* name);  // the last ImGui item's rectangle, under `name`
   void apply_suggestion(AutoResult&& r);
-  void apply_step_geometry(Slot pane, StepResult&& r);
-  void apply_step_curvature(Slot pane, std::vector<float>&& curvature);
+  void apply_step_geometry(PaneId pane, StepResult&& r);
+  void apply_step_curvature(PaneId pane, std::vector<float>&& curvature);
   void undo();
   void redo();
   void reset_to_loaded();
@@ -327,15 +323,15 @@ class Viewer {
   void sync_document();
   void refit_curvature_range();
   void recolor();
-  void recolor_slot(Slot s);
+  void recolor_pane(PaneId s);
   std::shared_ptr<const JudgeContext> judge_context() const;  // null when nothing is judged
   void maybe_start_judging();  // an idle pane without its record gets an Evaluate job
   void start_reference(const std::filesystem::path& path);
-  void apply_stop_rule(Slot pane);  // after a judged step of Play / Run
+  void apply_stop_rule(PaneId pane);  // after a judged step of Play / Run
   bool go_to_iteration(int iteration);  // through undo / redo on the active pane
   void ui_judge_tab();
   // What view i of the current layout shows: A | B when split, else the active pane.
-  Slot view_slot(std::size_t i) const;
+  PaneId view_pane(std::size_t i) const;
   // The camera of view i: the shared one unless split with unlinked cameras.
   Camera& view_camera(std::size_t i);
   const Camera& view_camera(std::size_t i) const;

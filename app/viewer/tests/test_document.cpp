@@ -4,13 +4,17 @@
 #include "command_line.h"
 #include "document.h"
 #include "jobs.h"
+#include "overlay.h"
 
 #include "core/errors.h"
 #include "core/estimate.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <functional>
@@ -42,7 +46,7 @@ Document loaded(const std::filesystem::path& path = BMD_TEST_MESH) {
 void step(Document& doc) {
   std::string why;
   ASSERT_TRUE(doc.can_step(why)) << why;
-  const Slot pane = doc.active();
+  const PaneId pane = doc.active();
   auto job = Job::step(doc.step_mesh(), doc.shared_original(), doc.shared_topology(), doc.stepper(), doc.step_params(),
                        doc.iteration() + 1, pane);
   wait_for([&] { return job->geometry_ready() || job->done(); });
@@ -168,13 +172,13 @@ TEST(Document, PinnedBestOutlivesTheUndoBudget) {
     Judgement j;
     j.record.iteration = it;
     j.record.estimate = scores[it];
-    doc.set_judgement(Slot::After, it, doc.positions_hash(), std::move(j));
+    doc.set_judgement(PaneId::B, it, doc.positions_hash(), std::move(j));
     if (it == 2) best = positions(doc.current());
   }
-  ASSERT_TRUE(doc.pinned(Slot::After));
-  EXPECT_EQ(doc.pinned(Slot::After)->state.iteration, 2);
-  EXPECT_DOUBLE_EQ(doc.pinned(Slot::After)->score, 1.0);
-  EXPECT_FALSE(doc.pinned(Slot::After)->by_theta);
+  ASSERT_TRUE(doc.pinned(PaneId::B));
+  EXPECT_EQ(doc.pinned(PaneId::B)->state.iteration, 2);
+  EXPECT_DOUBLE_EQ(doc.pinned(PaneId::B)->score, 1.0);
+  EXPECT_FALSE(doc.pinned(PaneId::B)->by_theta);
   EXPECT_EQ(doc.undo_depth(), 2u);  // iterations 3 and 4: 2 is out of the undo history
   const std::vector<Vec3> last = positions(doc.current());
   ASSERT_TRUE(doc.restore_pinned());
@@ -191,11 +195,11 @@ TEST(Document, PinnedBestOutlivesTheUndoBudget) {
   t.record.iteration = 5;
   t.record.theta_deg = 9.0;
   t.record.estimate = 100.0;
-  doc.set_judgement(Slot::After, 5, doc.positions_hash(), std::move(t));
-  EXPECT_TRUE(doc.pinned(Slot::After)->by_theta);
-  EXPECT_EQ(doc.pinned(Slot::After)->state.iteration, 5);
+  doc.set_judgement(PaneId::B, 5, doc.positions_hash(), std::move(t));
+  EXPECT_TRUE(doc.pinned(PaneId::B)->by_theta);
+  EXPECT_EQ(doc.pinned(PaneId::B)->state.iteration, 5);
   doc.clear_judgements();
-  EXPECT_FALSE(doc.pinned(Slot::After));
+  EXPECT_FALSE(doc.pinned(PaneId::B));
 }
 
 // Every state along steps, undo, redo and reset comes back bit for bit from
@@ -266,13 +270,13 @@ TEST(Document, HistoryByteBudgetDropsTheOldestAndStaysWithin) {
 // The mesh as loaded is one mesh shared by both panes until one changes.
 TEST(Document, PanesShareTheLoadedMeshUntilTheyChange) {
   Document doc = loaded();
-  EXPECT_TRUE(doc.shares_original(Slot::Before));
-  EXPECT_TRUE(doc.shares_original(Slot::After));
-  EXPECT_EQ(&doc.mesh(Slot::Before), &doc.original());
+  EXPECT_TRUE(doc.shares_original(PaneId::A));
+  EXPECT_TRUE(doc.shares_original(PaneId::B));
+  EXPECT_EQ(&doc.mesh(PaneId::A), &doc.original());
   const std::uint64_t loaded_hash = positions_hash(doc.original());
   step(doc);  // B
-  EXPECT_FALSE(doc.shares_original(Slot::After));
-  EXPECT_TRUE(doc.shares_original(Slot::Before));
+  EXPECT_FALSE(doc.shares_original(PaneId::B));
+  EXPECT_TRUE(doc.shares_original(PaneId::A));
   EXPECT_EQ(positions_hash(doc.original()), loaded_hash);  // never written
   EXPECT_NE(positions_hash(doc.current()), loaded_hash);
   step(doc);
@@ -282,7 +286,7 @@ TEST(Document, PanesShareTheLoadedMeshUntilTheyChange) {
   EXPECT_EQ(positions_hash(doc.original()), loaded_hash);
   ASSERT_TRUE(doc.redo());
   ASSERT_TRUE(doc.reset());
-  EXPECT_TRUE(doc.shares_original(Slot::After));
+  EXPECT_TRUE(doc.shares_original(PaneId::B));
   EXPECT_EQ(positions_hash(doc.original()), loaded_hash);
   std::size_t held = 0;
   for (const BufferBytes& b : doc.buffers())
@@ -304,10 +308,10 @@ TEST(Document, StepsWriteOneMeshInPlaceAndACancelPutsItBack) {
   // The first step gets no mesh to write: its job copies the mesh as loaded
   // (off the frame loop), and the pane shows the shared one meanwhile.
   EXPECT_EQ(doc.step_mesh(), nullptr);
-  EXPECT_TRUE(doc.shares_original(Slot::After));
-  doc.end_step(Slot::After);
+  EXPECT_TRUE(doc.shares_original(PaneId::B));
+  doc.end_step(PaneId::B);
   step(doc);
-  EXPECT_FALSE(doc.shares_original(Slot::After));
+  EXPECT_FALSE(doc.shares_original(PaneId::B));
   const Mesh* own = &doc.current();
   const std::size_t two_meshes = mesh_bytes_held();
   EXPECT_EQ(two_meshes, 2 * mesh_bytes(doc.original()));
@@ -315,13 +319,13 @@ TEST(Document, StepsWriteOneMeshInPlaceAndACancelPutsItBack) {
   step(doc);
   EXPECT_EQ(&doc.current(), own);  // the same mesh, stepped in place
   EXPECT_EQ(mesh_bytes_held(), two_meshes);
-  EXPECT_FALSE(doc.stepping(Slot::After));
+  EXPECT_FALSE(doc.stepping(PaneId::B));
 
   const std::uint64_t before = positions_hash(doc.current());
   auto job = Job::step(doc.step_mesh(), doc.shared_original(), doc.shared_topology(), doc.stepper(), doc.method(),
-                       doc.iteration() + 1, Slot::After);
-  EXPECT_TRUE(doc.stepping(Slot::After));
-  EXPECT_FALSE(doc.stepping(Slot::Before));
+                       doc.iteration() + 1, PaneId::B);
+  EXPECT_TRUE(doc.stepping(PaneId::B));
+  EXPECT_FALSE(doc.stepping(PaneId::A));
   // Nothing reads the positions the step writes: no save, no estimate there.
   const auto out = std::filesystem::temp_directory_path() / "bmd_test_document_stepping.ply";
   std::filesystem::remove(out);
@@ -333,14 +337,14 @@ TEST(Document, StepsWriteOneMeshInPlaceAndACancelPutsItBack) {
               out.string() + ": not saved: a step is moving this pane's vertices; save once it is done");
   }
   EXPECT_FALSE(std::filesystem::exists(out));
-  EXPECT_THROW(doc.estimate_on_face(Slot::After, 0, Vec3(1.0 / 3, 1.0 / 3, 1.0 / 3), doc.mean_edge()),
+  EXPECT_THROW(doc.estimate_on_face(PaneId::B, 0, Vec3(1.0 / 3, 1.0 / 3, 1.0 / 3), doc.mean_edge()),
                InvalidArgument);
-  EXPECT_NO_THROW(doc.estimate_on_face(Slot::Before, 0, Vec3(1.0 / 3, 1.0 / 3, 1.0 / 3), 3 * doc.mean_edge()));
+  EXPECT_NO_THROW(doc.estimate_on_face(PaneId::A, 0, Vec3(1.0 / 3, 1.0 / 3, 1.0 / 3), 3 * doc.mean_edge()));
   job->cancel();
   wait_for([&] { return job->done(); });
   job->join();
-  doc.end_step(Slot::After);
-  EXPECT_FALSE(doc.stepping(Slot::After));
+  doc.end_step(PaneId::B);
+  EXPECT_FALSE(doc.stepping(PaneId::B));
   if (!job->cancelled) GTEST_SKIP() << "the step finished before it saw the cancel";
   EXPECT_FALSE(job->geometry_ready());
   EXPECT_EQ(positions_hash(doc.current()), before);
@@ -357,20 +361,20 @@ TEST(Document, PanesShareTheLoadedRenderArraysUntilTheyChange) {
     return std::size_t(0);
   };
   // One set of arrays for A, B and Reset, counted once.
-  EXPECT_EQ(doc.shared_arrays(Slot::Before), doc.shared_arrays(Slot::After));
+  EXPECT_EQ(doc.shared_arrays(PaneId::A), doc.shared_arrays(PaneId::B));
   EXPECT_GT(buffer("loaded_render_arrays"), 0u);
   EXPECT_EQ(buffer("pane_a_render_arrays"), 0u);
   EXPECT_EQ(buffer("pane_b_render_arrays"), 0u);
   const std::vector<float> loaded_positions = doc.before().positions;
   step(doc);  // B gets arrays of its own; A and the loaded ones are untouched
-  EXPECT_NE(doc.shared_arrays(Slot::Before), doc.shared_arrays(Slot::After));
+  EXPECT_NE(doc.shared_arrays(PaneId::A), doc.shared_arrays(PaneId::B));
   EXPECT_GT(buffer("pane_b_render_arrays"), 0u);
   EXPECT_EQ(buffer("pane_a_render_arrays"), 0u);
   EXPECT_EQ(doc.before().positions, loaded_positions);
   EXPECT_NE(doc.after().positions, loaded_positions);
   EXPECT_GT(buffer("pane_b_filter_workspace"), 0u);
   ASSERT_TRUE(doc.reset());  // shared again
-  EXPECT_EQ(doc.shared_arrays(Slot::Before), doc.shared_arrays(Slot::After));
+  EXPECT_EQ(doc.shared_arrays(PaneId::A), doc.shared_arrays(PaneId::B));
   EXPECT_EQ(buffer("pane_b_render_arrays"), 0u);
   EXPECT_EQ(doc.after().positions, loaded_positions);
 }
@@ -426,7 +430,7 @@ TEST(Document, StepsKeptToTheRegionLeaveTheRestBitIdentical) {
   Document doc = loaded();
   const Mesh& o = doc.original();
   const Vec3 c = o.point(Mesh::VertexHandle(2220));
-  doc.paint_selection(Slot::After, c, 4 * doc.mean_edge(), true);
+  doc.paint_selection(PaneId::B, c, 4 * doc.mean_edge(), true);
   const std::size_t n = doc.selected_count();
   ASSERT_GT(n, 20u);
   doc.grow_selection();
@@ -434,10 +438,10 @@ TEST(Document, StepsKeptToTheRegionLeaveTheRestBitIdentical) {
   EXPECT_GT(grown, n);
   doc.shrink_selection();
   EXPECT_LT(doc.selected_count(), grown);
-  doc.paint_selection(Slot::After, c, 4 * doc.mean_edge(), false);  // Ctrl: removed again
+  doc.paint_selection(PaneId::B, c, 4 * doc.mean_edge(), false);  // Ctrl: removed again
   EXPECT_LT(doc.selected_count(), n);
   doc.clear_selection();
-  doc.paint_selection(Slot::After, c, 4 * doc.mean_edge(), true);
+  doc.paint_selection(PaneId::B, c, 4 * doc.mean_edge(), true);
   EXPECT_EQ(doc.selected_count(), n);
   doc.region_settings().enabled = true;
   const MethodParams first = doc.step_params();
@@ -474,9 +478,9 @@ TEST(Document, StepsKeptToTheRegionLeaveTheRestBitIdentical) {
 // The Judge tab's θ in the region and outside it, from the per-face errors.
 TEST(Document, RegionThetaSplitsTheJudgedFaces) {
   Document doc = loaded();
-  const auto nan2 = doc.region_theta(Slot::After);
+  const auto nan2 = doc.region_theta(PaneId::B);
   EXPECT_TRUE(std::isnan(nan2.first) && std::isnan(nan2.second));  // not judged
-  doc.paint_selection(Slot::After, doc.original().point(Mesh::VertexHandle(2220)), 4 * doc.mean_edge(), true);
+  doc.paint_selection(PaneId::B, doc.original().point(Mesh::VertexHandle(2220)), 4 * doc.mean_edge(), true);
   Judgement j;
   j.record.iteration = 0;
   j.face_error_deg.assign(doc.original().n_faces(), 10.f);
@@ -486,8 +490,8 @@ TEST(Document, RegionThetaSplitsTheJudgedFaces) {
     if (all) j.face_error_deg[std::size_t(f.idx())] = 2.f;
   }
   j.face_error_deg[0] = NAN;  // a collapsed face (outside): 90 degrees
-  doc.set_judgement(Slot::After, 0, doc.positions_hash(), std::move(j));
-  const auto [in, out] = doc.region_theta(Slot::After);
+  doc.set_judgement(PaneId::B, 0, doc.positions_hash(), std::move(j));
+  const auto [in, out] = doc.region_theta(PaneId::B);
   EXPECT_DOUBLE_EQ(in, 2.0);
   EXPECT_GT(out, 10.0);
   EXPECT_LT(out, 10.1);
@@ -501,7 +505,7 @@ TEST(Document, SmallestPickRadiusReachesEightVertices) {
   const auto f = Mesh::FaceHandle(100);
   Vec3 c(0, 0, 0);
   for (auto v : m.fv_range(f)) c += m.point(v) / 3.0;  // a face's centroid: no vertex there
-  const double r8 = doc.smallest_pick_radius(Slot::After, c);
+  const double r8 = doc.smallest_pick_radius(PaneId::B, c);
   ASSERT_GT(r8, 0);
   std::size_t inside = 0, just_inside = 0;
   for (auto v : m.vertices()) {
@@ -511,9 +515,9 @@ TEST(Document, SmallestPickRadiusReachesEightVertices) {
   }
   EXPECT_EQ(inside, 8u);
   EXPECT_EQ(just_inside, 7u);  // the smallest such radius
-  const EstimatedParams est = doc.estimate_on_face(Slot::After, f.idx(), Vec3(1, 1, 1) / 3.0, r8);
+  const EstimatedParams est = doc.estimate_on_face(PaneId::B, f.idx(), Vec3(1, 1, 1) / 3.0, r8);
   EXPECT_GT(est.sigma_s, 0);
-  EXPECT_EQ(doc.smallest_pick_radius(Slot::After, c, m.n_vertices() + 1), 0);
+  EXPECT_EQ(doc.smallest_pick_radius(PaneId::B, c, m.n_vertices() + 1), 0);
 }
 
 TEST(Document, PickSetsTheParameters) {
@@ -541,9 +545,9 @@ TEST(Document, PickSetsTheParameters) {
   // A pick on the "before" side reads the mesh as loaded, whatever the steps did.
   step(doc);
   const Vec3 b(1.0 / 3, 1.0 / 3, 1.0 / 3);
-  EstimatedParams on_before = doc.estimate_on_face(Slot::Before, 100, b, r);
+  EstimatedParams on_before = doc.estimate_on_face(PaneId::A, 100, b, r);
   EXPECT_DOUBLE_EQ(on_before.sigma_s, estimate_parameters(doc.original(), 100, b, r).sigma_s);
-  EstimatedParams on_after = doc.estimate_on_face(Slot::After, 100, b, r);
+  EstimatedParams on_after = doc.estimate_on_face(PaneId::B, 100, b, r);
   EXPECT_DOUBLE_EQ(on_after.sigma_s, estimate_parameters(doc.current(), 100, b, r).sigma_s);
   EXPECT_NE(on_before.sigma_s, on_after.sigma_s);
 
@@ -655,31 +659,31 @@ TEST(CommandLine, QuotesWhatTheShellWouldSplit) {
 // A | B: each pane its own method, result and history.
 TEST(Document, PanesStepAndUndoOnTheirOwn) {
   Document doc = loaded();
-  EXPECT_EQ(doc.active(), Slot::After);
-  EXPECT_TRUE(doc.pane(Slot::Before).method.as_loaded());
+  EXPECT_EQ(doc.active(), PaneId::B);
+  EXPECT_TRUE(doc.pane(PaneId::A).method.as_loaded());
   step(doc);  // B: bilateral
-  doc.set_active(Slot::Before);
+  doc.set_active(PaneId::A);
   std::string why;
   EXPECT_FALSE(doc.can_step(why));
   EXPECT_EQ(why, "this pane shows the mesh as loaded: choose a method for it");
   doc.method().choose("taubin");
   step(doc);
   step(doc);
-  EXPECT_EQ(doc.iteration(Slot::Before), 2);
-  EXPECT_EQ(doc.iteration(Slot::After), 1);
-  EXPECT_NE(doc.pane(Slot::Before).positions_hash, doc.pane(Slot::After).positions_hash);
-  const auto b_hash = doc.pane(Slot::After).positions_hash;
+  EXPECT_EQ(doc.iteration(PaneId::A), 2);
+  EXPECT_EQ(doc.iteration(PaneId::B), 1);
+  EXPECT_NE(doc.pane(PaneId::A).positions_hash, doc.pane(PaneId::B).positions_hash);
+  const auto b_hash = doc.pane(PaneId::B).positions_hash;
   ASSERT_TRUE(doc.undo());  // A only
-  EXPECT_EQ(doc.iteration(Slot::Before), 1);
-  EXPECT_EQ(doc.pane(Slot::After).positions_hash, b_hash);
+  EXPECT_EQ(doc.iteration(PaneId::A), 1);
+  EXPECT_EQ(doc.pane(PaneId::B).positions_hash, b_hash);
   // Swap: contents trade places, the active pane follows its content.
   doc.swap_panes();
-  EXPECT_EQ(doc.active(), Slot::After);
+  EXPECT_EQ(doc.active(), PaneId::B);
   EXPECT_TRUE(doc.method().is("taubin"));
-  EXPECT_EQ(doc.pane(Slot::Before).positions_hash, b_hash);
+  EXPECT_EQ(doc.pane(PaneId::A).positions_hash, b_hash);
   doc.copy_parameters_to_other();
-  EXPECT_TRUE(doc.pane(Slot::Before).method.is("taubin"));
-  EXPECT_EQ(doc.iteration(Slot::Before), 1);  // its result stays
+  EXPECT_TRUE(doc.pane(PaneId::A).method.is("taubin"));
+  EXPECT_EQ(doc.iteration(PaneId::A), 1);  // its result stays
 }
 
 // Every method of the panel runs in a pane, and its command reproduces it.
@@ -716,4 +720,39 @@ TEST(Document, CommandReproducesOtherMethods) {
     if (m.point(v) != doc.current().point(v)) ++differ;
   EXPECT_EQ(differ, 0u);
   std::filesystem::remove_all(dir);
+}
+
+TEST(Overlay, ValuesScalesAndLegends) {
+  Document doc = loaded();
+  const OverlayRanges ranges{2.f, 30.f, 0.5f};
+  // Pane A as loaded: no displacement anywhere; the curvature is the render arrays'.
+  const Overlay d0 = make_overlay(OverlayKind::Displacement, doc, PaneId::A, ranges);
+  ASSERT_EQ(d0.values.size(), 6475u);
+  EXPECT_EQ(*std::max_element(d0.values.begin(), d0.values.end()), 0.f);
+  EXPECT_EQ(d0.scale, OverlayScale::Sequential);
+  EXPECT_EQ(d0.ticks, (std::array<std::string, 3>{"0.5", "0.25", "0"}));
+  const Overlay h = make_overlay(OverlayKind::Curvature, doc, PaneId::A, ranges);
+  EXPECT_EQ(h.values, doc.before().curvature);
+  EXPECT_EQ(h.ticks, (std::array<std::string, 3>{"2", "0", "-2"}));
+  // Not judged: the normal error and the crossings are "not yet" (NaN, grey).
+  for (OverlayKind k : {OverlayKind::NormalError, OverlayKind::SelfIntersections}) {
+    const Overlay o = make_overlay(k, doc, PaneId::A, ranges);
+    ASSERT_EQ(o.values.size(), 6475u);
+    EXPECT_TRUE(std::all_of(o.values.begin(), o.values.end(), [](float v) { return std::isnan(v); }));
+  }
+  EXPECT_EQ(overlay_legend(OverlayKind::SelfIntersections, ranges).ticks[0], "crossing");
+  // After a step on pane B its displacement is |p - p0| in mean edges, in slot order.
+  doc.set_active(PaneId::B);
+  step(doc);
+  const Overlay d1 = make_overlay(OverlayKind::Displacement, doc, PaneId::B, ranges);
+  const Mesh& now = doc.pane(PaneId::B).current ? *doc.pane(PaneId::B).current : doc.current();
+  for (int v : {0, 100, 6474}) {
+    const float want = float((now.point(Mesh::VertexHandle(v)) - doc.original().point(Mesh::VertexHandle(v))).norm() /
+                             doc.mean_edge());
+    EXPECT_EQ(d1.values[std::size_t(doc.slot_of(v))], want) << v;
+  }
+  EXPECT_GT(*std::max_element(d1.values.begin(), d1.values.end()), 0.f);
+  std::vector<std::uint8_t> rgba;
+  overlay_rgba(d1, rgba);
+  EXPECT_EQ(rgba.size(), 4u * 6475u);
 }
