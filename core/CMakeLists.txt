@@ -1,4 +1,4 @@
-# The bilateral filter (public header bilateral.h; internal headers in filter/).
+# The bilateral filter (public header filter/bilateral.h; internal headers beside it).
 set(BMD_FILTER_SOURCES
   filter/bilateral.cpp      # the public filter API: defaults, bilateral_denoise, BilateralFilter
   filter/step.cpp           # the fast step: batches of centres, lists or searches, kernels
@@ -34,8 +34,8 @@ set(BMD_METHOD_SOURCES
   methods/sun.cpp               # Sun et al.'s thresholded normal filtering
   methods/l0.cpp                # He and Schaefer's L0 minimisation
 )
-# Judging a result (public headers evaluate.h, self_intersections.h,
-# probe.h, iteration_record.h, stop_rule.h; internal headers in eval/).
+# Judging a result (public headers eval/evaluate.h, self_intersections.h,
+# probe.h, iteration_record.h, stop_rule.h, ...; internal headers beside them).
 set(BMD_EVAL_SOURCES
   eval/triangles.cpp          # faces as plain arrays
   eval/triangle_bvh.cpp       # Embree's BVH: closest points
@@ -105,7 +105,7 @@ add_library(bmd_core STATIC
   ${BMD_EVAL_SOURCES}
   ${BMD_TILE_SOURCES}
 )
-# In the tree: #include "core/bilateral.h"; installed: #include <bmd/bilateral.h>.
+# In the tree: #include "core/filter/bilateral.h"; installed: #include <bmd/filter/bilateral.h>.
 target_include_directories(bmd_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/..>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
@@ -147,12 +147,28 @@ endif()
 
 # Installed: the static library, the public headers (not parallel.h, which is
 # internal), and a CMake package: find_package(bmd CONFIG) -> bmd::core.
+# The public headers by module, installed as include/bmd/<module>/<name>.h
+# beside the foundations (include/bmd/mesh.h, ...); they include each other by
+# relative paths, which hold in the tree and installed alike.
 set(BMD_PUBLIC_HEADERS
-  errors.h progress.h mesh.h topology.h io.h attributes.h region.h atomic_file.h bilateral.h smoothing.h volume.h curvature.h estimate.h closest_point.h
-  noise.h noise_level.h evaluate.h self_intersections.h probe.h iteration_record.h stop_rule.h tile.h methods.h reference_free.h auto_choose.h sure.h parallel_items.h)
+  errors.h progress.h mesh.h topology.h atomic_file.h volume.h curvature.h closest_point.h noise.h noise_level.h
+  parallel_items.h)
+set(BMD_PUBLIC_MODULE_HEADERS
+  io/io.h io/attributes.h
+  filter/bilateral.h filter/estimate.h
+  smoothing/smoothing.h
+  methods/methods.h
+  region/region.h
+  tile/tile.h
+  eval/evaluate.h eval/self_intersections.h eval/probe.h eval/iteration_record.h eval/stop_rule.h
+  eval/reference_free.h eval/auto_choose.h eval/sure.h)
 install(TARGETS bmd_core bmd_core_exact bmd_openmesh bmd_tinyobjloader bmd_embree bmd_cgal bmd_tbb EXPORT bmdTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
 install(FILES ${BMD_PUBLIC_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/bmd COMPONENT dev)
+foreach(_h IN LISTS BMD_PUBLIC_MODULE_HEADERS)
+  get_filename_component(_dir ${_h} DIRECTORY)
+  install(FILES ${_h} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/bmd/${_dir} COMPONENT dev)
+endforeach()
 set(_cmakedir ${CMAKE_INSTALL_LIBDIR}/cmake/bmd)
 install(EXPORT bmdTargets NAMESPACE bmd:: DESTINATION ${_cmakedir} COMPONENT dev)
 configure_package_config_file(bmdConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/bmdConfig.cmake

@@ -1,4 +1,4 @@
-#include "estimate.h"
+#include "filter/estimate.h"
 
 #include "errors.h"
 #include "filter/neighbourhood.h"

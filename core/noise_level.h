@@ -51,7 +51,7 @@
 // the patches kept); tangential jitter of the vertices is not measured.
 #pragma once
 
-#include "estimate.h"
+#include "filter/estimate.h"
 #include "mesh.h"
 
 #include <cstddef>

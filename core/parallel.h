@@ -1,7 +1,7 @@
 // Deterministic parallel loops for bmd_core (internal header).
 #pragma once
 
-#include "io.h"
+#include "io/io.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>

@@ -1,9 +1,18 @@
 // Loads a mesh, runs three filter steps through the installed public API and
-// checks that the vertices moved and stayed finite. Exit 0 on success.
-#include <bmd/bilateral.h>
+// checks that the vertices moved and stayed finite. Exit 0 on success. The
+// other includes check that every module's installed headers find each other.
 #include <bmd/errors.h>
-#include <bmd/io.h>
+#include <bmd/eval/auto_choose.h>
+#include <bmd/eval/evaluate.h>
+#include <bmd/eval/stop_rule.h>
+#include <bmd/filter/bilateral.h>
+#include <bmd/filter/estimate.h>
+#include <bmd/io/io.h>
 #include <bmd/mesh.h>
+#include <bmd/methods/methods.h>
+#include <bmd/region/region.h>
+#include <bmd/smoothing/smoothing.h>
+#include <bmd/tile/tile.h>
 
 #include <cmath>
 #include <cstdio>

@@ -15,13 +15,13 @@
 //
 // The reference is OpenMesh's JacobiLaplaceSmootherT (one iteration, one
 // thread) on the same mesh in the same run, so ratios hold on a busy machine.
-#include "core/bilateral.h"
+#include "core/filter/bilateral.h"
 #include "core/curvature.h"
 #include "core/errors.h"
-#include "core/evaluate.h"
-#include "core/io.h"
+#include "core/eval/evaluate.h"
+#include "core/io/io.h"
 #include "core/noise.h"
-#include "core/self_intersections.h"
+#include "core/eval/self_intersections.h"
 #include "huge_pages.h"
 
 #include <spawn.h>

@@ -7,9 +7,9 @@
 #include "methods.h"
 #include "region_args.h"
 
-#include "core/bilateral.h"
+#include "core/filter/bilateral.h"
 #include "core/errors.h"
-#include "core/estimate.h"
+#include "core/filter/estimate.h"
 #include "core/methods/bilateral_settings.h"
 #include "core/volume.h"
 

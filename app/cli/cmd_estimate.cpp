@@ -2,7 +2,7 @@
 // surface point nearest a given position.
 #include "common.h"
 
-#include "core/estimate.h"
+#include "core/filter/estimate.h"
 #include "core/volume.h"
 
 #include <iostream>

@@ -2,7 +2,7 @@
 #include "common.h"
 
 #include "core/noise_level.h"
-#include "core/self_intersections.h"
+#include "core/eval/self_intersections.h"
 #include "core/topology.h"
 #include "core/volume.h"
 

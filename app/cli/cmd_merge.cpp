@@ -3,7 +3,7 @@
 // as `bmd denoise -o` writes the whole-mesh run.
 #include "common.h"
 
-#include "core/tile.h"
+#include "core/tile/tile.h"
 
 #include <iostream>
 

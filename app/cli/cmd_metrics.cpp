@@ -4,8 +4,8 @@
 #include "region_args.h"
 
 #include "core/errors.h"
-#include "core/evaluate.h"
-#include "core/self_intersections.h"
+#include "core/eval/evaluate.h"
+#include "core/eval/self_intersections.h"
 
 #include <nlohmann/json.hpp>
 

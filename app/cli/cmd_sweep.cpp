@@ -6,7 +6,7 @@
 #include "methods.h"
 
 #include "core/errors.h"
-#include "core/estimate.h"
+#include "core/filter/estimate.h"
 #include "core/noise_level.h"
 #include "core/parallel_items.h"
 

@@ -5,10 +5,10 @@
 #include "common.h"
 
 #include "core/atomic_file.h"
-#include "core/bilateral.h"
+#include "core/filter/bilateral.h"
 #include "core/errors.h"
-#include "core/estimate.h"
-#include "core/tile.h"
+#include "core/filter/estimate.h"
+#include "core/tile/tile.h"
 
 #include <unistd.h>
 

@@ -3,8 +3,8 @@
 #pragma once
 
 #include "core/closest_point.h"
-#include "core/estimate.h"
-#include "core/io.h"
+#include "core/filter/estimate.h"
+#include "core/io/io.h"
 #include "core/noise_level.h"
 
 #include "number_checks.h"

@@ -3,7 +3,7 @@
 
 #include "common.h"
 
-#include "core/auto_choose.h"
+#include "core/eval/auto_choose.h"
 
 #include "shell_quote.h"
 

@@ -3,7 +3,7 @@
 // runners-up and the plain command that gives the same mesh.
 #pragma once
 
-#include "core/methods.h"
+#include "core/methods/methods.h"
 
 #include <string>
 

@@ -5,7 +5,7 @@
 #include "evaluate_loop.h"
 #include "region_args.h"
 
-#include "core/methods.h"
+#include "core/methods/methods.h"
 
 #include <optional>
 #include <string>

@@ -5,8 +5,8 @@
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/noise_level.h"
-#include "core/reference_free.h"
-#include "core/self_intersections.h"
+#include "core/eval/reference_free.h"
+#include "core/eval/self_intersections.h"
 #include "core/volume.h"
 
 #include <chrono>

@@ -2,11 +2,11 @@
 // --stop-when/--plot` and `bmd sweep`: step, measure, record, maybe stop.
 #pragma once
 
-#include "core/bilateral.h"
-#include "core/evaluate.h"
-#include "core/iteration_record.h"
-#include "core/probe.h"
-#include "core/stop_rule.h"
+#include "core/filter/bilateral.h"
+#include "core/eval/evaluate.h"
+#include "core/eval/iteration_record.h"
+#include "core/eval/probe.h"
+#include "core/eval/stop_rule.h"
 
 #include <CLI/CLI.hpp>
 

@@ -9,7 +9,7 @@
 
 #include "evaluate_loop.h"
 
-#include "core/methods.h"
+#include "core/methods/methods.h"
 
 #include <CLI/CLI.hpp>
 

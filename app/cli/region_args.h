@@ -5,7 +5,7 @@
 
 #include "evaluate_loop.h"
 
-#include "core/region.h"
+#include "core/region/region.h"
 
 #include <CLI/CLI.hpp>
 

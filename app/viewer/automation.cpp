@@ -9,7 +9,7 @@
 #include "state_dump.h"
 
 #include "core/errors.h"
-#include "core/estimate.h"
+#include "core/filter/estimate.h"
 
 #include <epoxy/gl.h>
 #include <nlohmann/json.hpp>

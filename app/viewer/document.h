@@ -15,9 +15,9 @@
 #include "render_arrays.h"
 #include "pane_id.h"
 
-#include "core/bilateral.h"
-#include "core/estimate.h"
-#include "core/io.h"
+#include "core/filter/bilateral.h"
+#include "core/filter/estimate.h"
+#include "core/io/io.h"
 #include "core/mesh.h"
 #include "core/topology.h"
 

@@ -12,9 +12,9 @@
 #include "render_arrays.h"
 #include "pane_id.h"
 
-#include "core/auto_choose.h"
-#include "core/bilateral.h"
-#include "core/io.h"
+#include "core/eval/auto_choose.h"
+#include "core/filter/bilateral.h"
+#include "core/io/io.h"
 #include "core/mesh.h"
 
 #include <atomic>

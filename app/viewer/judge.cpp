@@ -1,6 +1,6 @@
 #include "judge.h"
 
-#include "core/self_intersections.h"
+#include "core/eval/self_intersections.h"
 #include "core/volume.h"
 
 #include <cmath>

@@ -5,13 +5,13 @@
 // runs on the workers.
 #pragma once
 
-#include "core/evaluate.h"
-#include "core/iteration_record.h"
+#include "core/eval/evaluate.h"
+#include "core/eval/iteration_record.h"
 #include "core/mesh.h"
-#include "core/probe.h"
-#include "core/reference_free.h"
-#include "core/self_intersections.h"
-#include "core/stop_rule.h"
+#include "core/eval/probe.h"
+#include "core/eval/reference_free.h"
+#include "core/eval/self_intersections.h"
+#include "core/eval/stop_rule.h"
 
 #include <cstdint>
 #include <memory>

@@ -6,9 +6,9 @@
 // chosen. GL-free.
 #pragma once
 
-#include "core/bilateral.h"
-#include "core/methods.h"
-#include "core/region.h"
+#include "core/filter/bilateral.h"
+#include "core/methods/methods.h"
+#include "core/region/region.h"
 
 #include <memory>
 #include <optional>

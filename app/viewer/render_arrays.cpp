@@ -2,7 +2,7 @@
 // the mean curvature the overlay colours.
 #include "render_arrays.h"
 
-#include "core/bilateral.h"
+#include "core/filter/bilateral.h"
 #include "core/curvature.h"
 
 #include <meshoptimizer.h>

@@ -14,10 +14,10 @@
 #include "render_arrays.h"
 #include "renderer.h"
 
-#include "core/bilateral.h"
-#include "core/estimate.h"
+#include "core/filter/bilateral.h"
+#include "core/filter/estimate.h"
 #include "core/mesh.h"
-#include "core/stop_rule.h"
+#include "core/eval/stop_rule.h"
 
 #include <array>
 #include <chrono>

@@ -1,11 +1,11 @@
 // Choosing without a reference (auto_choose.h).
-#include "core/auto_choose.h"
+#include "core/eval/auto_choose.h"
 
 #include "core/errors.h"
 #include "core/parallel.h"
-#include "core/reference_free.h"
+#include "core/eval/reference_free.h"
 #include "core/smoothing/common.h"
-#include "core/sure.h"
+#include "core/eval/sure.h"
 
 #include <algorithm>
 #include <cmath>

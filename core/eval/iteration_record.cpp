@@ -1,4 +1,4 @@
-#include "core/iteration_record.h"
+#include "core/eval/iteration_record.h"
 
 #include "core/errors.h"
 

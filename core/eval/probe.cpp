@@ -1,7 +1,7 @@
-#include "core/probe.h"
+#include "core/eval/probe.h"
 
 #include "core/errors.h"
-#include "core/estimate.h"
+#include "core/filter/estimate.h"
 
 #include <limits>
 

@@ -1,8 +1,8 @@
 // The reference-free error estimate (reference_free.h): the formula of the
 // header, over the input's normals and 1-ring.
-#include "core/reference_free.h"
+#include "core/eval/reference_free.h"
 
-#include "core/bilateral.h"
+#include "core/filter/bilateral.h"
 #include "core/errors.h"
 #include "core/smoothing/common.h"
 

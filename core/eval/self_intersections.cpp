@@ -1,4 +1,4 @@
-#include "core/self_intersections.h"
+#include "core/eval/self_intersections.h"
 
 #include "core/parallel.h"
 #include "box_pairs.h"

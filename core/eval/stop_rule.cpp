@@ -1,4 +1,4 @@
-#include "core/stop_rule.h"
+#include "core/eval/stop_rule.h"
 
 #include "core/errors.h"
 

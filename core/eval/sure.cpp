@@ -1,7 +1,7 @@
 // Monte-Carlo SURE (sure.h): the formula of the header, in vertex order.
-#include "core/sure.h"
+#include "core/eval/sure.h"
 
-#include "core/bilateral.h"
+#include "core/filter/bilateral.h"
 #include "core/errors.h"
 #include "core/random.h"
 

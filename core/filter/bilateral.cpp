@@ -1,7 +1,7 @@
 // The public filter API of core/bilateral.h: parameter defaults, the
 // one-call bilateral_denoise, BilateralFilter, and the Laplacian baseline.
 // Model units; defaults in mean edge lengths. The step itself is step.cpp.
-#include "core/bilateral.h"
+#include "core/filter/bilateral.h"
 
 #include "core/errors.h"
 #include "core/filter/step.h"

@@ -7,7 +7,7 @@
 // cross products (|cross| = twice the face's area), normalised.
 #pragma once
 
-#include "core/bilateral.h"
+#include "core/filter/bilateral.h"
 #include "core/mesh.h"
 #include "core/topology.h"
 

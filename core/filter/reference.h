@@ -4,7 +4,7 @@
 // bilateral_denoise or BilateralFilter for real work.
 #pragma once
 
-#include "core/bilateral.h"
+#include "core/filter/bilateral.h"
 #include "core/mesh.h"
 
 #include <vector>

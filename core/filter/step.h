@@ -3,7 +3,7 @@
 // already resolved (resolve_params: no zero sigmas).
 #pragma once
 
-#include "core/bilateral.h"
+#include "core/filter/bilateral.h"
 #include "core/filter/lists.h"
 
 #include <cstddef>

@@ -3,7 +3,7 @@
 // bytes; anything else (a crash, a sanitizer report, another exception, a
 // non-finite coordinate in a mesh that loaded) is a finding.
 #include "core/errors.h"
-#include "core/io.h"
+#include "core/io/io.h"
 #include "core/io/readers.h"
 #include "core/mesh.h"
 #include "core/volume.h"

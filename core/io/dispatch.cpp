@@ -3,7 +3,7 @@
 // the text encoding checks, the mesh build, validation before saving.
 #include "core/atomic_file.h"
 #include "core/errors.h"
-#include "core/io.h"
+#include "core/io/io.h"
 #include "core/io/readers.h"
 #include "core/io/text_scan.h"
 #include "core/io/writers.h"

@@ -2,7 +2,7 @@
 #pragma once
 
 #include "core/errors.h"
-#include "core/io.h"
+#include "core/io/io.h"
 
 #include <algorithm>
 #include <cstddef>

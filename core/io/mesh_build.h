@@ -2,8 +2,8 @@
 // writer consumes, and its conversion to and from a half-edge Mesh.
 #pragma once
 
-#include "core/attributes.h"
-#include "core/io.h"
+#include "core/io/attributes.h"
+#include "core/io/io.h"
 #include "core/io/load_progress.h"
 #include "core/mesh.h"
 

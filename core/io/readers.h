@@ -4,7 +4,7 @@
 #pragma once
 
 #include "core/errors.h"
-#include "core/io.h"
+#include "core/io/io.h"
 #include "core/io/load_progress.h"
 #include "core/io/mesh_build.h"
 

@@ -4,7 +4,7 @@
 #pragma once
 
 #include "core/atomic_file.h"
-#include "core/attributes.h"
+#include "core/io/attributes.h"
 #include "core/io/mesh_build.h"
 #include "core/io/ply_layout.h"
 #include "core/mesh.h"

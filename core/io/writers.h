@@ -4,7 +4,7 @@
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
-#include "core/io.h"
+#include "core/io/io.h"
 #include "core/io/mesh_build.h"
 
 #include <algorithm>

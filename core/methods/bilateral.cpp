@@ -3,7 +3,7 @@
 // The filter itself is core/filter/ (public header bilateral.h).
 #include "core/methods/entries.h"
 
-#include "core/bilateral.h"
+#include "core/filter/bilateral.h"
 #include "core/errors.h"
 #include "core/methods/bilateral_settings.h"
 

@@ -3,8 +3,8 @@
 // methods.h's users that need model-unit sigmas, the viewer's pick).
 #pragma once
 
-#include "core/bilateral.h"
-#include "core/methods.h"
+#include "core/filter/bilateral.h"
+#include "core/methods/methods.h"
 
 namespace bmd {
 

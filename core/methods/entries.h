@@ -1,7 +1,7 @@
 // The registry's entries, one file each beside this (internal header).
 #pragma once
 
-#include "core/methods.h"
+#include "core/methods/methods.h"
 
 #include <cstdio>
 #include <string>

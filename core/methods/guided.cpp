@@ -5,7 +5,7 @@
 // bilateral normal filtering (normal_filter_entry.h), whose scheme it has.
 #include "core/methods/normal_filter_entry.h"
 
-#include "core/smoothing.h"
+#include "core/smoothing/smoothing.h"
 
 namespace bmd::methods_detail {
 

@@ -5,7 +5,7 @@
 #include "core/methods/entries.h"
 
 #include "core/errors.h"
-#include "core/smoothing.h"
+#include "core/smoothing/smoothing.h"
 
 namespace bmd::methods_detail {
 namespace {

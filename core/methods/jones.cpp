@@ -3,7 +3,7 @@
 // core/smoothing/jones.cpp.
 #include "core/methods/entries.h"
 
-#include "core/smoothing.h"
+#include "core/smoothing/smoothing.h"
 
 namespace bmd::methods_detail {
 namespace {

@@ -3,7 +3,7 @@
 // solver is core/smoothing/l0.cpp.
 #include "core/methods/entries.h"
 
-#include "core/smoothing.h"
+#include "core/smoothing/smoothing.h"
 
 namespace bmd::methods_detail {
 namespace {

@@ -4,7 +4,7 @@
 #include "core/methods/entries.h"
 
 #include "core/errors.h"
-#include "core/smoothing.h"
+#include "core/smoothing/smoothing.h"
 
 namespace bmd::methods_detail {
 namespace {

@@ -4,7 +4,7 @@
 // the entry's shape is shared with guided filtering (normal_filter_entry.h).
 #include "core/methods/normal_filter_entry.h"
 
-#include "core/smoothing.h"
+#include "core/smoothing/smoothing.h"
 
 namespace bmd::methods_detail {
 

@@ -1,5 +1,5 @@
 // The method registry (methods.h): the list, settings, option strings.
-#include "core/methods.h"
+#include "core/methods/methods.h"
 
 #include "core/errors.h"
 #include "core/methods/entries.h"

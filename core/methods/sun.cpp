@@ -4,7 +4,7 @@
 // core/smoothing/sun_normal.cpp.
 #include "core/methods/entries.h"
 
-#include "core/smoothing.h"
+#include "core/smoothing/smoothing.h"
 
 namespace bmd::methods_detail {
 namespace {

@@ -4,7 +4,7 @@
 #include "core/errors.h"
 #include "core/io/readers.h"
 #include "core/io/text_scan.h"
-#include "core/region.h"
+#include "core/region/region.h"
 
 #include <charconv>
 #include <cmath>

@@ -2,7 +2,7 @@
 // (region.h): a Dijkstra along the edges from the selection, out to the
 // border's width, gives the smooth ramp.
 #include "core/errors.h"
-#include "core/region.h"
+#include "core/region/region.h"
 
 #include <algorithm>
 #include <cmath>

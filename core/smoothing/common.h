@@ -6,7 +6,7 @@
 #include "core/errors.h"
 #include "core/mesh.h"
 #include "core/progress.h"
-#include "core/smoothing.h"
+#include "core/smoothing/smoothing.h"
 
 #include <array>
 #include <cstddef>

@@ -25,7 +25,7 @@
 // repeated here, the formulas are.
 #include "core/errors.h"
 #include "core/parallel.h"
-#include "core/smoothing.h"
+#include "core/smoothing/smoothing.h"
 #include "core/smoothing/common.h"
 #include "core/smoothing/normal_scheme.h"
 

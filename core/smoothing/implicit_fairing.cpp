@@ -3,7 +3,7 @@
 // with Eigen's SimplicialLDLT or ConjugateGradient.
 #include "core/errors.h"
 #include "core/parallel.h"
-#include "core/smoothing.h"
+#include "core/smoothing/smoothing.h"
 #include "core/smoothing/common.h"
 #include "core/volume.h"
 

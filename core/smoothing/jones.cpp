@@ -4,7 +4,7 @@
 // then the robust pass of predictions.
 #include "core/errors.h"
 #include "core/parallel.h"
-#include "core/smoothing.h"
+#include "core/smoothing/smoothing.h"
 #include "core/smoothing/common.h"
 
 #include <cmath>

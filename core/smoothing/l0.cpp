@@ -5,7 +5,7 @@
 // iteration).
 #include "core/errors.h"
 #include "core/parallel.h"
-#include "core/smoothing.h"
+#include "core/smoothing/smoothing.h"
 #include "core/smoothing/common.h"
 
 #include <Eigen/IterativeLinearSolvers>

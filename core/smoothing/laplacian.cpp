@@ -1,7 +1,7 @@
 // Uniform Laplacian and Taubin lambda|mu smoothing (smoothing.h).
 #include "core/errors.h"
 #include "core/parallel.h"
-#include "core/smoothing.h"
+#include "core/smoothing/smoothing.h"
 #include "core/smoothing/common.h"
 
 namespace bmd {

@@ -3,7 +3,7 @@
 // the vertices fitted to the filtered normals.
 #include "core/errors.h"
 #include "core/parallel.h"
-#include "core/smoothing.h"
+#include "core/smoothing/smoothing.h"
 #include "core/smoothing/common.h"
 #include "core/smoothing/normal_scheme.h"
 

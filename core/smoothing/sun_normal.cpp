@@ -2,7 +2,7 @@
 // filtering, then their vertex update (normal_scheme.h).
 #include "core/errors.h"
 #include "core/parallel.h"
-#include "core/smoothing.h"
+#include "core/smoothing/smoothing.h"
 #include "core/smoothing/common.h"
 #include "core/smoothing/normal_scheme.h"
 

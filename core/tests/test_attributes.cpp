@@ -2,9 +2,9 @@
 // every line, property and face list as it was, the positions new, vertex
 // normals recomputed, vertex i still vertex i (attributes.h, write_carried.cpp).
 #include "core/errors.h"
-#include "core/io.h"
+#include "core/io/io.h"
 #include "core/mesh.h"
-#include "core/smoothing.h"
+#include "core/smoothing/smoothing.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>

@@ -1,7 +1,7 @@
 // Choosing without a reference (auto_choose.h): the ranking is the same for
 // any thread count, and above search_vertices the grid runs on a sample whose
 // best candidates are confirmed on the whole mesh.
-#include "core/auto_choose.h"
+#include "core/eval/auto_choose.h"
 #include "core/errors.h"
 #include "fixtures.h"
 

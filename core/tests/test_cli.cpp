@@ -1,8 +1,8 @@
 // Runs the real `bmd` binary as a user would and checks its output, exit codes
 // and files.
-#include "core/bilateral.h"
-#include "core/estimate.h"
-#include "core/io.h"
+#include "core/filter/bilateral.h"
+#include "core/filter/estimate.h"
+#include "core/io/io.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>

@@ -5,7 +5,7 @@
 // bounding box of a file of points, which `denoise` refuses; a warning for a
 // run that shrinks the mesh; one note for what a converted file cannot hold;
 // what `info` says a file carries.
-#include "core/io.h"
+#include "core/io/io.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>

@@ -1,6 +1,6 @@
 // `bmd denoise --method ...`: the comparison methods through the real binary.
-#include "core/io.h"
-#include "core/methods.h"
+#include "core/io/io.h"
+#include "core/methods/methods.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>

@@ -1,8 +1,8 @@
 // `bmd denoise --region / --region-sphere / --protect` (app/cli/region_args.cpp):
 // the vertices outside stay bit-identical in the file written, for the
 // bilateral filter and a --method; bad regions exit 2 with the reason.
-#include "core/io.h"
-#include "core/region.h"
+#include "core/io/io.h"
+#include "core/region/region.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>

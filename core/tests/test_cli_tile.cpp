@@ -3,7 +3,7 @@
 // bad input is refused with the file and the reason, and no output.
 // Built twice: test_cli_tile (Fandisk, seconds) and, with BMD_TILE_LONG,
 // test_cli_tile_long (the ~557K-vertex bunny in 8 tiles, label long).
-#include "core/io.h"
+#include "core/io/io.h"
 #include "core/noise.h"
 #include "fixtures.h"
 

@@ -1,7 +1,7 @@
 #include "core/closest_point.h"
 
 #include "core/errors.h"
-#include "core/io.h"
+#include "core/io/io.h"
 #include "core/eval/closest_point.h"
 #include "fixtures.h"
 

@@ -1,4 +1,4 @@
-#include "core/estimate.h"
+#include "core/filter/estimate.h"
 
 #include "core/errors.h"
 #include "core/noise.h"

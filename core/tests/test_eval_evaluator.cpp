@@ -1,6 +1,6 @@
 // The Evaluator against hand-computed values (core/eval/evaluator.cpp).
 #include "core/errors.h"
-#include "core/evaluate.h"
+#include "core/eval/evaluate.h"
 #include "core/noise.h"
 #include "fixtures.h"
 

@@ -1,8 +1,8 @@
 // The noise probe (core/eval/probe.cpp): the sigma_s estimate re-run.
-#include "core/bilateral.h"
+#include "core/filter/bilateral.h"
 #include "core/errors.h"
-#include "core/estimate.h"
-#include "core/probe.h"
+#include "core/filter/estimate.h"
+#include "core/eval/probe.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>

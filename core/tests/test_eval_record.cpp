@@ -1,7 +1,7 @@
 // Per-iteration records as CSV, JSON and SVG (core/eval/iteration_record.cpp,
 // core/eval/plot_svg.cpp).
 #include "core/errors.h"
-#include "core/iteration_record.h"
+#include "core/eval/iteration_record.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

@@ -1,6 +1,6 @@
 // Self-intersection counts on constructed meshes with known pairs
 // (core/eval/self_intersections.cpp).
-#include "core/self_intersections.h"
+#include "core/eval/self_intersections.h"
 #include "core/eval/face_pairs.h"
 #include "fixtures.h"
 

@@ -1,6 +1,6 @@
 // The stop rule over per-iteration records (core/eval/stop_rule.cpp).
 #include "core/errors.h"
-#include "core/stop_rule.h"
+#include "core/eval/stop_rule.h"
 
 #include <gtest/gtest.h>
 

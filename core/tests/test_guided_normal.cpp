@@ -1,6 +1,6 @@
 // Guided mesh normal filtering, Zhang et al. 2015 (core/smoothing.h).
 #include "core/errors.h"
-#include "core/smoothing.h"
+#include "core/smoothing/smoothing.h"
 #include "fixtures.h"
 #include "smoothing_checks.h"
 

@@ -1,12 +1,12 @@
 // Hardening: bad geometry through every core operation the CLI runs, saves
 // that cannot succeed (read-only folder, full disk, over the input), files that
 // vanish while being read, and OBJ material paths that must never be opened.
-#include "core/bilateral.h"
+#include "core/filter/bilateral.h"
 #include "core/curvature.h"
 #include "core/errors.h"
-#include "core/estimate.h"
-#include "core/io.h"
-#include "core/evaluate.h"
+#include "core/filter/estimate.h"
+#include "core/io/io.h"
+#include "core/eval/evaluate.h"
 #include "core/noise.h"
 #include "core/volume.h"
 #include "fixtures.h"

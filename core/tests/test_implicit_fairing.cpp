@@ -1,6 +1,6 @@
 // Implicit fairing, Desbrun et al. 1999 (core/smoothing.h).
 #include "core/errors.h"
-#include "core/smoothing.h"
+#include "core/smoothing/smoothing.h"
 #include "core/volume.h"
 #include "fixtures.h"
 #include "smoothing_checks.h"

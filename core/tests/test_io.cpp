@@ -1,7 +1,7 @@
 // Tests of core/io: round trips per format, real meshes, hostile files with
 // their exact messages, non-manifold input, and the safety of save_mesh.
 #include "core/errors.h"
-#include "core/io.h"
+#include "core/io/io.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>

@@ -1,7 +1,7 @@
 // Jones, Durand, Desbrun 2003 (core/smoothing.h).
 #include "core/errors.h"
-#include "core/evaluate.h"
-#include "core/smoothing.h"
+#include "core/eval/evaluate.h"
+#include "core/smoothing/smoothing.h"
 #include "fixtures.h"
 #include "smoothing_checks.h"
 

@@ -3,8 +3,8 @@
 // forced in turn; one this CPU cannot run is skipped, not passed.
 #include "core/filter/kernels.h"
 
-#include "core/bilateral.h"
-#include "core/io.h"
+#include "core/filter/bilateral.h"
+#include "core/io/io.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>

@@ -1,6 +1,6 @@
 // He & Schaefer 2013's L0 minimisation (core/smoothing.h, smoothing/l0.cpp).
 #include "core/errors.h"
-#include "core/smoothing.h"
+#include "core/smoothing/smoothing.h"
 #include "fixtures.h"
 #include "smoothing_checks.h"
 

@@ -1,6 +1,6 @@
 // Uniform Laplacian and Taubin lambda|mu smoothing (core/smoothing.h).
 #include "core/errors.h"
-#include "core/smoothing.h"
+#include "core/smoothing/smoothing.h"
 #include "fixtures.h"
 #include "smoothing_checks.h"
 

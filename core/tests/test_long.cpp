@@ -8,7 +8,7 @@
 // quarter of its size (volume ~0) where it stops; with volume preservation it
 // keeps the volume exactly but turns lumpy (extent ~1.5x) and settles by about
 // 300 iterations. Neither grows without bound.
-#include "core/bilateral.h"
+#include "core/filter/bilateral.h"
 #include "core/noise.h"
 #include "core/volume.h"
 #include "fixtures.h"

@@ -3,7 +3,7 @@
 // add_face leaves; wherever add_face refuses a face, the direct build must
 // decline (and build_mesh then takes the face-by-face path). builds_directly
 // (the verdict without a mesh) must say the same every time.
-#include "core/io.h"
+#include "core/io/io.h"
 #include "core/io/mesh_build.h"
 #include "core/io/readers.h"
 #include "fixtures.h"

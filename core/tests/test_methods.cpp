@@ -1,11 +1,11 @@
 // The method registry (core/methods.h): every method's defaults are valid,
 // every option round-trips through the option string, and every stepper
 // steps on 1 and 2 threads alike.
-#include "core/bilateral.h"
+#include "core/filter/bilateral.h"
 #include "core/errors.h"
-#include "core/methods.h"
+#include "core/methods/methods.h"
 #include "core/mesh.h"
-#include "core/smoothing.h"
+#include "core/smoothing/smoothing.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-#include "core/evaluate.h"
+#include "core/eval/evaluate.h"
 
 #include "core/errors.h"
 #include "core/eval/closest_point.h"

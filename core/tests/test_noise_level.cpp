@@ -1,8 +1,8 @@
 #include "core/noise_level.h"
 
 #include "core/errors.h"
-#include "core/estimate.h"
-#include "core/io.h"
+#include "core/filter/estimate.h"
+#include "core/io/io.h"
 #include "core/noise.h"
 #include "fixtures.h"
 

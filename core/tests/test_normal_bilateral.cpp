@@ -1,6 +1,6 @@
 // Bilateral normal filtering, Zheng et al. 2011 (core/smoothing.h).
 #include "core/errors.h"
-#include "core/smoothing.h"
+#include "core/smoothing/smoothing.h"
 #include "fixtures.h"
 #include "smoothing_checks.h"
 

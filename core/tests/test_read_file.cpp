@@ -1,7 +1,7 @@
 // core/io/read_file.cpp: only regular files are read (a FIFO, a device or a
 // socket is refused at once, never waited on); symbolic links are followed.
 #include "core/errors.h"
-#include "core/io.h"
+#include "core/io/io.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>

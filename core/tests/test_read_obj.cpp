@@ -1,7 +1,7 @@
 // core/io/read_obj.cpp: continued lines, corners with empty trailing fields,
 // file bytes in messages made printable; and obj_agreement.cpp.
 #include "core/errors.h"
-#include "core/io.h"
+#include "core/io/io.h"
 #include "core/io/readers.h"
 #include "fixtures.h"
 

@@ -1,7 +1,7 @@
 // core/io/read_off.cpp: a count glued to the keyword, data past the declared
 // faces noted, a byte order mark skipped.
 #include "core/errors.h"
-#include "core/io.h"
+#include "core/io/io.h"
 
 #include <gtest/gtest.h>
 

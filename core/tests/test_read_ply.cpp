@@ -2,7 +2,7 @@
 // that does not match the header), data past the declared elements noted,
 // a byte order mark skipped, header bytes in messages made printable.
 #include "core/errors.h"
-#include "core/io.h"
+#include "core/io/io.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>

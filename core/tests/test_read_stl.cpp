@@ -1,7 +1,7 @@
 // core/io/read_stl.cpp: a byte order mark before an ASCII STL, and bytes past
 // the triangles a binary STL declares.
 #include "core/errors.h"
-#include "core/io.h"
+#include "core/io/io.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>

@@ -12,8 +12,8 @@
 // while any mistake in the formula moves vertices by 1e-3 edges or more.
 #include "core/filter/reference.h"
 
-#include "core/bilateral.h"
-#include "core/io.h"
+#include "core/filter/bilateral.h"
+#include "core/io/io.h"
 #include "core/noise.h"
 #include "fixtures.h"
 

@@ -1,11 +1,11 @@
 // The reference-free error estimate (reference_free.h): its minimum over a
 // run of steps falls within one iteration of the true error's minimum, on
 // generated shapes with known noise.
-#include "core/bilateral.h"
+#include "core/filter/bilateral.h"
 #include "core/errors.h"
 #include "core/noise.h"
 #include "core/noise_level.h"
-#include "core/reference_free.h"
+#include "core/eval/reference_free.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>

@@ -3,8 +3,8 @@
 // whole-mesh run's; the border's weights are continuous; the sidecar file
 // round-trips and names its problems.
 #include "core/errors.h"
-#include "core/methods.h"
-#include "core/region.h"
+#include "core/methods/methods.h"
+#include "core/region/region.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>

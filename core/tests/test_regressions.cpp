@@ -2,7 +2,7 @@
 // findings (core/fuzz) and hand-made probes of the readers' limits (see the
 // README there). Each must load or fail with an IoError naming the file.
 #include "core/errors.h"
-#include "core/io.h"
+#include "core/io/io.h"
 #include "core/mesh.h"
 #include "fixtures.h"
 

@@ -1,6 +1,6 @@
 // Sun, Rosin, Martin & Langbein 2007's thresholded normal filtering (core/smoothing.h).
 #include "core/errors.h"
-#include "core/smoothing.h"
+#include "core/smoothing/smoothing.h"
 #include "fixtures.h"
 #include "smoothing_checks.h"
 

@@ -1,11 +1,11 @@
 // SURE (sure.h): on generated shapes with known Gaussian noise along the
 // normals, its estimate of the mean squared error matches the true one, and
 // it ranks results the way the true error does.
-#include "core/bilateral.h"
+#include "core/filter/bilateral.h"
 #include "core/errors.h"
-#include "core/methods.h"
+#include "core/methods/methods.h"
 #include "core/noise.h"
-#include "core/sure.h"
+#include "core/eval/sure.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>

@@ -1,11 +1,11 @@
 // Tiles with halos (core/tile.h): the partition, the halo, the exactness
 // proof, and cut + run + merge giving the whole-mesh run's bits; the cut's
 // input read as arrays and the merge written from them, without the Mesh.
-#include "core/tile.h"
+#include "core/tile/tile.h"
 #include "core/tile/tile_files.h"
 
 #include "core/errors.h"
-#include "core/io.h"
+#include "core/io/io.h"
 #include "core/io/mesh_build.h"
 #include "core/io/writers.h"
 #include "fixtures.h"

@@ -3,7 +3,7 @@
 // without), and a line can neither break out of its comment nor carry
 // control bytes.
 #include "core/errors.h"
-#include "core/io.h"
+#include "core/io/io.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>

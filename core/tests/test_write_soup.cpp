@@ -3,7 +3,7 @@
 // arrays build, in every format and encoding, on the repository's real
 // meshes; bad arrays are refused naming the file, and nothing is written.
 #include "core/errors.h"
-#include "core/io.h"
+#include "core/io/io.h"
 #include "core/io/mesh_build.h"
 #include "core/io/readers.h"
 #include "core/io/writers.h"

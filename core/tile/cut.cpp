@@ -6,7 +6,7 @@
 #include "core/tile/tile_files.h"
 
 #include "core/errors.h"
-#include "core/io.h"
+#include "core/io/io.h"
 #include "core/io/writers.h"
 
 #include <algorithm>

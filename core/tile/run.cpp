@@ -5,7 +5,7 @@
 #include "core/atomic_file.h"
 #include "core/errors.h"
 #include "core/filter/normals.h"
-#include "core/io.h"
+#include "core/io/io.h"
 #include "core/parallel.h"
 
 #include <nlohmann/json.hpp>

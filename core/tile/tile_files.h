@@ -4,7 +4,7 @@
 // file of another cut or kind is refused, never misread.
 #pragma once
 
-#include "core/tile.h"
+#include "core/tile/tile.h"
 #include "core/topology.h"
 
 #include <array>

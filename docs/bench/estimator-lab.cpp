@@ -17,12 +17,12 @@
 //   g++ -std=c++20 -O2 -I. -D_USE_MATH_DEFINES docs/bench/estimator-lab.cpp -o /tmp/estimator-lab
 //       build/core/libbmd_core.a -lOpenMeshCore -lOpenMeshTools -lgmpxx -lmpfr -lgmp
 //       -ltinyobjloader_double -lembree3 -ltbb -lpthread
-#include "core/evaluate.h"
-#include "core/io.h"
-#include "core/methods.h"
+#include "core/eval/evaluate.h"
+#include "core/io/io.h"
+#include "core/methods/methods.h"
 #include "core/noise_level.h"
-#include "core/reference_free.h"
-#include "core/bilateral.h"
+#include "core/eval/reference_free.h"
+#include "core/filter/bilateral.h"
 #include "core/smoothing/common.h"
 #include <cmath>
 #include <cstdio>

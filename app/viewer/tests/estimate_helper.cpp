@@ -4,8 +4,8 @@
 //   bmd-viewer-estimate MESH --vertex V RADIUS      (vertex centre)
 // prints sigma_c=, sigma_s=, rho=, neighbours=, nearest_vertex= lines.
 #include "core/errors.h"
-#include "core/estimate.h"
-#include "core/io.h"
+#include "core/filter/estimate.h"
+#include "core/io/io.h"
 
 #include <cstdio>
 #include <cstdlib>

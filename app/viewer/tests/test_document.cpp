@@ -7,7 +7,7 @@
 #include "overlay.h"
 
 #include "core/errors.h"
-#include "core/estimate.h"
+#include "core/filter/estimate.h"
 
 #include <gtest/gtest.h>
 

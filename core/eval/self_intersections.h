@@ -5,7 +5,7 @@
 // pair is decided exactly (double-precision filters, CGAL's predicates).
 #pragma once
 
-#include "mesh.h"
+#include "../mesh.h"
 
 #include <cstddef>
 #include <cstdint>

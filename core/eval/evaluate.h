@@ -10,7 +10,7 @@
 // for any thread count.
 #pragma once
 
-#include "mesh.h"
+#include "../mesh.h"
 
 #include <memory>
 #include <string>

@@ -33,7 +33,7 @@
 // wrong sigma shifts the minimum (too high: later, too low: earlier).
 #pragma once
 
-#include "mesh.h"
+#include "../mesh.h"
 
 #include <cstddef>
 #include <memory>

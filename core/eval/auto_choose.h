@@ -15,9 +15,9 @@
 // any thread count; ties keep the registry's order.
 #pragma once
 
-#include "methods.h"
-#include "noise_level.h"
-#include "progress.h"
+#include "../methods/methods.h"
+#include "../noise_level.h"
+#include "../progress.h"
 
 #include <string>
 #include <vector>

@@ -25,8 +25,8 @@
 //   fairing.step(mesh, params, progress);
 #pragma once
 
-#include "mesh.h"
-#include "progress.h"
+#include "../mesh.h"
+#include "../progress.h"
 
 #include <cstddef>
 #include <memory>

@@ -27,10 +27,10 @@
 // proof does not follow) are refused.
 #pragma once
 
-#include "bilateral.h"
-#include "io.h"
-#include "mesh.h"
-#include "progress.h"
+#include "../filter/bilateral.h"
+#include "../io/io.h"
+#include "../mesh.h"
+#include "../progress.h"
 
 #include <array>
 #include <cstddef>

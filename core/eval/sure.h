@@ -30,7 +30,7 @@
 // the clean surface score the same even when one has rounder creases.
 #pragma once
 
-#include "mesh.h"
+#include "../mesh.h"
 
 #include <cstddef>
 #include <cstdint>

@@ -10,7 +10,7 @@
 // to where it was before the step, whatever the method.
 #pragma once
 
-#include "mesh.h"
+#include "../mesh.h"
 
 #include <array>
 #include <cstddef>

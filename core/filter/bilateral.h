@@ -14,9 +14,9 @@
 //   for (int i = 0; i < 10; ++i) filter.step(mesh, params);
 #pragma once
 
-#include "mesh.h"
-#include "progress.h"
-#include "topology.h"
+#include "../mesh.h"
+#include "../progress.h"
+#include "../topology.h"
 
 #include <cstddef>
 #include <memory>

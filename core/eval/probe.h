@@ -3,7 +3,7 @@
 // being removed it falls; when it stops falling the filter has done its work.
 #pragma once
 
-#include "mesh.h"
+#include "../mesh.h"
 
 namespace bmd {
 

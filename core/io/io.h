@@ -2,8 +2,8 @@
 #pragma once
 
 #include "attributes.h"
-#include "mesh.h"
-#include "progress.h"
+#include "../mesh.h"
+#include "../progress.h"
 
 #include <cstddef>
 #include <filesystem>

@@ -21,8 +21,8 @@
 //   for (int i = 0; i < m.default_iterations; ++i) stepper->step(mesh, {}, true, 0);
 #pragma once
 
-#include "mesh.h"
-#include "progress.h"
+#include "../mesh.h"
+#include "../progress.h"
 
 #include <cstddef>
 #include <functional>

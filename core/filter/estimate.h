@@ -5,7 +5,7 @@
 #pragma once
 
 #include "bilateral.h"
-#include "mesh.h"
+#include "../mesh.h"
 
 #include <cstddef>
 #include <vector>
