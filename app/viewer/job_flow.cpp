@@ -15,85 +15,124 @@
 
 namespace bmd::viewer {
 
+namespace {
+
+// std::visit over a JobMessage with one lambda per type.
+template <class... F>
+struct Handlers : F... {
+  using F::operator()...;
+};
+template <class... F>
+Handlers(F...) -> Handlers<F...>;
+
+}  // namespace
+
+// Every job outcome is handled here, one case per message type.
+void Viewer::handle_job_message(const Job& job, JobMessage&& message) {
+  WorkState& w = s_.work;
+  std::visit(
+      Handlers{
+          [&](JobLoaded& m) { apply_load(std::move(m.result)); },
+          [&](JobStepGeometry& m) {
+            w.step_geometry_shown = true;
+            w.job_finished = true;  // draw it now
+            apply_step_geometry(m.pane, std::move(m.result));
+          },
+          [&](JobStepDone& m) {
+            apply_step_curvature(m.pane, std::move(m.curvature));  // its geometry came first
+            if (m.judgement) {
+              s_.doc.set_judgement(m.pane, m.judged_iteration, s_.doc.pane(m.pane).positions_hash,
+                                   std::move(*m.judgement));
+              sync_document();
+              apply_stop_rule(m.pane);
+            }
+          },
+          [&](JobReferenceLoaded& m) {
+            s_.judge.evaluator = std::move(m.evaluator);
+            s_.judge.reference_path = m.path;
+            s_.judge.notes = std::move(m.notes);
+            s_.doc.clear_judgements();  // measured against another reference (or none) until now
+            std::string msg = "Reference " + s_.judge.reference_path.filename().string();
+            for (const auto& n : s_.judge.notes) msg += "; " + n;
+            set_status(msg);
+          },
+          [&](JobJudged& m) {
+            s_.doc.set_judgement(m.pane, m.iteration, s_.judge.evaluating_hash, std::move(m.judgement));
+            sync_document();
+          },
+          [&](JobSuggested& m) { apply_suggestion(std::move(m.result)); },
+          [&](JobFailed& m) { report_job_failure(job.kind(), m); },
+      },
+      message);
+}
+
+void Viewer::report_job_failure(Job::Kind kind, const JobFailed& f) {
+  WorkState& w = s_.work;
+  w.playing = false;
+  w.run_remaining = 0;
+  auto fail_script = [&] {
+    if (scripted_) {
+      s_.script.exit_code = 1;
+      s_.quit = true;
+    }
+  };
+  switch (kind) {
+    case Job::Kind::Reference:
+      // A reference that fails to load changes nothing else.
+      set_status("Reference not loaded: " + f.error, true);
+      if (!f.cancelled) {
+        s_.dialog.error_message = "Could not load the reference.\n\n" + f.error;
+        s_.dialog.popup_to_open = "Error";
+      }
+      fail_script();
+      break;
+    case Job::Kind::Evaluate: set_status("Judging failed: " + f.error, true); break;
+    case Job::Kind::Suggest:
+      set_status(f.cancelled ? "Suggest cancelled; nothing changed" : "Suggest failed: " + f.error, !f.cancelled);
+      break;
+    case Job::Kind::Load:
+      if (f.cancelled) {
+        set_status(s_.doc.has_mesh() ? "Open cancelled; kept the current mesh" : "Open cancelled");
+        break;
+      }
+      set_status("Open failed: " + f.error + (s_.doc.has_mesh() ? " (kept the current mesh)" : ""), true);
+      s_.dialog.error_message = "Could not open the mesh.\n\n" + f.error;
+      s_.dialog.popup_to_open = "Error";
+      fail_script();
+      break;
+    case Job::Kind::Step:
+      if (f.cancelled) {
+        set_status("Step cancelled; the mesh is unchanged");
+        break;
+      }
+      set_status("Step failed: " + f.error, true);
+      fail_script();
+      break;
+  }
+}
+
 void Viewer::poll_job() {
   WorkState& w = s_.work;
-  if (w.job && w.job->kind() == Job::Kind::Step && !w.step_geometry_shown && w.job->geometry_ready()) {
-    w.step_geometry_shown = true;
-    w.job_finished = true;  // draw it now
-    apply_step_geometry(w.job->pane(), std::move(*w.job->step_geometry));
-  }
-  if (w.job && w.job->done()) {
-    w.job_finished = true;
-    std::unique_ptr<Job> job = std::move(w.job);
-    job->join();
-    // A step that failed put its pane's positions back: readable again.
-    if (job->kind() == Job::Kind::Step) s_.doc.end_step(job->pane());
-    // What the job freed (a load's temporaries, a step's old arrays) back to
-    // the OS, from this thread's heap too, where its results were adopted.
-    if (job->kind() == Job::Kind::Load || job->kind() == Job::Kind::Step) app::release_freed_memory();
-    if (!job->error.empty()) {
-      w.playing = false;
-      w.run_remaining = 0;
-      if (job->kind() == Job::Kind::Reference) {
-        // A reference that fails to load changes nothing else.
-        set_status("Reference not loaded: " + job->error, true);
-        if (!job->cancelled) {
-          s_.dialog.error_message = "Could not load the reference.\n\n" + job->error;
-          s_.dialog.popup_to_open = "Error";
-        }
-        if (scripted_) {
-          s_.script.exit_code = 1;
-          s_.quit = true;
-        }
-      } else if (job->kind() == Job::Kind::Evaluate) {
-        set_status("Judging failed: " + job->error, true);
-      } else if (job->kind() == Job::Kind::Suggest) {
-        set_status(job->cancelled ? "Suggest cancelled; nothing changed" : "Suggest failed: " + job->error,
-                   !job->cancelled);
-      } else if (job->kind() == Job::Kind::Load && job->cancelled) {
-        set_status(s_.doc.has_mesh() ? "Open cancelled; kept the current mesh" : "Open cancelled");
-      } else if (job->kind() == Job::Kind::Load) {
-        set_status("Open failed: " + job->error + (s_.doc.has_mesh() ? " (kept the current mesh)" : ""), true);
-        s_.dialog.error_message = "Could not open the mesh.\n\n" + job->error;
-        s_.dialog.popup_to_open = "Error";
-        if (scripted_) {
-          s_.script.exit_code = 1;
-          s_.quit = true;
-        }
-      } else if (job->cancelled) {
-        set_status("Step cancelled; the mesh is unchanged");
-      } else {
-        set_status("Step failed: " + job->error, true);
-        if (scripted_) {
-          s_.script.exit_code = 1;
-          s_.quit = true;
-        }
-      }
-    } else if (job->load_result) {
-      apply_load(std::move(*job->load_result));
-    } else if (job->suggestion) {
-      apply_suggestion(std::move(*job->suggestion));
-    } else if (job->reference_result) {
-      s_.judge.evaluator = std::move(job->reference_result);
-      s_.judge.reference_path = job->reference_path;
-      s_.judge.notes = std::move(job->reference_notes);
-      s_.doc.clear_judgements();  // measured against another reference (or none) until now
-      std::string msg = "Reference " + s_.judge.reference_path.filename().string();
-      for (const auto& n : s_.judge.notes) msg += "; " + n;
-      set_status(msg);
-    } else if (job->kind() == Job::Kind::Evaluate && job->judgement) {
-      s_.doc.set_judgement(job->pane(), job->judged_iteration, s_.judge.evaluating_hash, std::move(*job->judgement));
-      sync_document();
-    } else if (job->step_curvature) {
-      apply_step_curvature(job->pane(), std::move(*job->step_curvature));  // its geometry came first
-      if (job->judgement) {
-        s_.doc.set_judgement(job->pane(), job->judged_iteration, s_.doc.pane(job->pane()).positions_hash,
-                             std::move(*job->judgement));
-        sync_document();
-        apply_stop_rule(job->pane());
-      }
+  if (w.job) {
+    // done() turns true after the last message is posted: the messages taken
+    // once it is seen are all there will be. A finished job leaves first, so
+    // its outcome is handled as by an idle viewer (a stop rule may go back).
+    const bool done = w.job->done();
+    std::vector<JobMessage> messages = w.job->take_messages();
+    std::unique_ptr<Job> finished;
+    if (done) {
+      w.job_finished = true;
+      finished = std::move(w.job);
+      finished->join();
+      // A step that failed put its pane's positions back: readable again.
+      if (finished->kind() == Job::Kind::Step) s_.doc.end_step(finished->pane());
+      // What the job freed (a load's temporaries, a step's old arrays) back to
+      // the OS, from this thread's heap too, where its results were adopted.
+      if (finished->kind() == Job::Kind::Load || finished->kind() == Job::Kind::Step) app::release_freed_memory();
     }
-    w.step_geometry_shown = false;
+    const Job& job = finished ? *finished : *w.job;
+    for (JobMessage& m : messages) handle_job_message(job, std::move(m));
+    if (finished) w.step_geometry_shown = false;
   }
   // The frame benchmark times each step alone: the next one waits until the
   // frame showing this one is drawn (otherwise they overlap, as Run N does).

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <utility>
 
 namespace bmd::viewer {
 namespace {
@@ -28,22 +29,31 @@ void wake_frame_loop() {
 
 void set_job_wake(JobWakeFn wake) { job_wake = wake; }
 
-// Every job's thread: the body, then its outcome for the frame loop (an
-// error text, and whether it was a cancel), then a wake-up of the loop now
-// rather than at its next timeout.
+// Every job's thread: the body (which posts its results), or a JobFailed
+// (the error text, and whether it was a cancel), then a wake-up of the loop
+// now rather than at its next timeout.
 void Job::run(std::function<void()> body) {
   thread_ = std::thread([this, body = std::move(body)]() mutable {
     try {
       body();
     } catch (const Cancelled& e) {
-      error = e.what();
-      cancelled = true;
+      post(JobFailed{e.what(), true});
     } catch (const std::exception& e) {
-      error = e.what();
+      post(JobFailed{e.what(), false});
     }
     done_ = true;
     wake_frame_loop();
   });
+}
+
+void Job::post(JobMessage m) {
+  std::lock_guard lock(messages_mutex_);
+  messages_.push_back(std::move(m));
+}
+
+std::vector<JobMessage> Job::take_messages() {
+  std::lock_guard lock(messages_mutex_);
+  return std::exchange(messages_, {});
 }
 
 ProgressFn Job::progress_fn() {
@@ -100,7 +110,7 @@ std::unique_ptr<Job> Job::load(const std::filesystem::path& path) {
     app::release_freed_memory();
     ledger.mark("freed");
     r.memory = ledger.phases();
-    j->load_result = std::move(r);
+    j->post(JobLoaded{std::move(r)});
   });
   return job;
 }
@@ -144,19 +154,20 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::shared_ptr<const
     r.mesh = work;
     r.positions_hash = positions_hash(*work);
     const double max_displacement = r.stats.max_displacement;
-    j->step_geometry = std::move(r);
+    j->post(JobStepGeometry{j->pane_, std::move(r)});
     j->geometry_ready_.store(true, std::memory_order_release);
     wake_frame_loop();  // show the new shape, then compute the curvature
     {
       std::unique_lock lock(j->drawn_mutex_);
       j->drawn_cv_.wait_for(lock, std::chrono::milliseconds(500), [j] { return j->drawn_; });
     }
-    j->step_curvature = slot_curvature(*work, *topo);
+    JobStepDone done{j->pane_, slot_curvature(*work, *topo), std::nullopt, 0};
     // The judgement after the curvature: the shape is on screen already.
     if (judge_ctx && !j->cancel_) {
-      j->judgement = judge(*work, *judge_ctx, target_iteration, max_displacement, ms);
-      j->judged_iteration = target_iteration;
+      done.judgement = judge(*work, *judge_ctx, target_iteration, max_displacement, ms);
+      done.judged_iteration = target_iteration;
     }
+    j->post(std::move(done));
   });
   return job;
 }
@@ -165,20 +176,22 @@ std::unique_ptr<Job> Job::reference(const std::filesystem::path& path, std::shar
   std::unique_ptr<Job> job(new Job(Kind::Reference, "Loading reference " + path.filename().string()));
   Job* j = job.get();
   j->run([j, path, current = std::move(current)]() {
+    JobReferenceLoaded out;
     LoadOptions opt;
     opt.progress = j->phase_fn("reading", 0.f, 0.7f);
     Mesh ref = load_mesh(path, nullptr, opt);
     j->phase_fn("BVH", 0.7f, 1.f);
     auto ev = std::make_shared<const Evaluator>(ref);
     if (!ev->same_connectivity(*current))
-      j->reference_notes.push_back("other connectivity (" + std::to_string(ref.n_vertices()) + " vertices, " +
+      out.notes.push_back("other connectivity (" + std::to_string(ref.n_vertices()) + " vertices, " +
                                    std::to_string(ref.n_faces()) + " faces against " +
                                    std::to_string(current->n_vertices()) + " and " +
                                    std::to_string(current->n_faces()) +
                                    "): surface distances only, as fractions of its bounding-box diagonal");
-    if (std::string w = ev->units_warning(*current); !w.empty()) j->reference_notes.push_back(w);
-    j->reference_path = path;
-    j->reference_result = std::move(ev);
+    if (std::string w = ev->units_warning(*current); !w.empty()) out.notes.push_back(w);
+    out.path = path;
+    out.evaluator = std::move(ev);
+    j->post(std::move(out));
   });
   return job;
 }
@@ -186,7 +199,7 @@ std::unique_ptr<Job> Job::reference(const std::filesystem::path& path, std::shar
 std::unique_ptr<Job> Job::suggest(std::shared_ptr<const Mesh> mesh) {
   std::unique_ptr<Job> job(new Job(Kind::Suggest, "Suggesting a method"));
   Job* j = job.get();
-  j->run([j, mesh = std::move(mesh)]() { j->suggestion = auto_choose(*mesh, {}, j->progress_fn()); });
+  j->run([j, mesh = std::move(mesh)]() { j->post(JobSuggested{auto_choose(*mesh, {}, j->progress_fn())}); });
   return job;
 }
 
@@ -196,9 +209,8 @@ std::unique_ptr<Job> Job::evaluate(std::shared_ptr<const Mesh> mesh, std::shared
                                                        " at iteration " + std::to_string(iteration)));
   job->pane_ = pane;
   Job* j = job.get();
-  j->run([j, mesh = std::move(mesh), ctx = std::move(ctx), iteration]() {
-    j->judgement = judge(*mesh, *ctx, iteration, kNotComputed, kNotComputed);
-    j->judged_iteration = iteration;
+  j->run([j, pane, mesh = std::move(mesh), ctx = std::move(ctx), iteration]() {
+    j->post(JobJudged{pane, iteration, judge(*mesh, *ctx, iteration, kNotComputed, kNotComputed)});
   });
   return job;
 }

@@ -1,8 +1,10 @@
-// Long work (loading, filter steps) on a worker thread. The worker owns its
-// inputs (a mesh of its own), reports a progress fraction, and leaves a result
-// that the main thread swaps in. The one thing shared: once a step hands over
-// its geometry, its mesh is the document's current mesh, which both threads
-// then only read (the worker for the curvature) until the job is done.
+// Long work (loading, filter steps, judging) on a worker thread. The worker
+// owns its inputs (a mesh of its own), reports a progress fraction, and tells
+// the frame loop what came of it through typed messages (JobMessage), which
+// the frame loop takes and handles in one place (Viewer::poll_job). The one
+// thing shared: once a step hands over its geometry, its mesh is the
+// document's current mesh, which both threads then only read (the worker for
+// the curvature) until the job is done.
 #pragma once
 
 #include "history_codec.h"
@@ -27,6 +29,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <variant>
 #include <vector>
 
 namespace bmd::viewer {
@@ -63,6 +66,40 @@ struct StepResult {
   MethodStepStats stats;
   MethodParams params;  // as the step ran them (the panel may have changed since)
 };
+
+// What a job tells the frame loop: one type per outcome.
+struct JobLoaded {  // Job::load
+  LoadResult result;
+};
+struct JobStepGeometry {  // Job::step, first: the new shape, to show at once
+  PaneId pane = PaneId::B;
+  StepResult result;
+};
+struct JobStepDone {  // Job::step, last: the curvature, and the judgement when asked
+  PaneId pane = PaneId::B;
+  std::vector<float> curvature;  // per slot
+  std::optional<Judgement> judgement;
+  int judged_iteration = 0;
+};
+struct JobReferenceLoaded {  // Job::reference
+  std::filesystem::path path;
+  std::shared_ptr<const Evaluator> evaluator;
+  std::vector<std::string> notes;
+};
+struct JobJudged {  // Job::evaluate
+  PaneId pane = PaneId::B;
+  int iteration = 0;
+  Judgement judgement;
+};
+struct JobSuggested {  // Job::suggest
+  AutoResult result;
+};
+struct JobFailed {  // any job: the error text, and whether the user cancelled
+  std::string error;
+  bool cancelled = false;
+};
+using JobMessage =
+    std::variant<JobLoaded, JobStepGeometry, JobStepDone, JobReferenceLoaded, JobJudged, JobSuggested, JobFailed>;
 
 class Job {
  public:
@@ -111,31 +148,23 @@ class Job {
   void cancel() { cancel_ = true; }
   void join();
 
+  // The messages posted since the last call, in order. A finished job's
+  // last message is posted before done() turns true.
+  std::vector<JobMessage> take_messages();
+
   // A step hands over its geometry first (positions, normals, stats: the
   // frame can show the new shape at once) and its curvature when done.
   bool geometry_ready() const { return geometry_ready_.load(std::memory_order_acquire); }
-  std::optional<StepResult> step_geometry;  // valid once geometry_ready(); arrays.curvature empty
   // The frame loop says the new shape is on screen. Until then (or 0.5 s) the
   // curvature waits: on a software rasteriser it would take the cores from
   // the frame that shows the shape.
   void geometry_drawn();
 
-  // Valid once done(): exactly one of error / result is set.
-  std::string error;
-  bool cancelled = false;  // the error is a bmd::Cancelled (the user asked)
-  std::optional<LoadResult> load_result;
-  std::optional<std::vector<float>> step_curvature;  // the step's mean curvature per slot
-  std::optional<Judgement> judgement;  // a step's (when judged) or an Evaluate job's
-  int judged_iteration = 0;
-  std::shared_ptr<const Evaluator> reference_result;  // a Reference job's
-  std::optional<AutoResult> suggestion;                // a Suggest job's
-  std::filesystem::path reference_path;
-  std::vector<std::string> reference_notes;
-
  private:
   Job(Kind k, std::string label) : kind_(k), label_(std::move(label)) {}
   ProgressFn progress_fn();
-  void run(std::function<void()> body);  // starts the worker thread
+  void run(std::function<void()> body);  // starts the worker thread; an exception becomes a JobFailed
+  void post(JobMessage m);
   // Progress of one phase mapped into [from, to] of the bar.
   ProgressFn phase_fn(const char* name, float from, float to);
 
@@ -147,6 +176,8 @@ class Job {
   std::atomic<bool> cancel_{false};
   std::atomic<bool> done_{false};
   std::atomic<bool> geometry_ready_{false};
+  std::mutex messages_mutex_;
+  std::vector<JobMessage> messages_;
   std::mutex drawn_mutex_;
   std::condition_variable drawn_cv_;
   bool drawn_ = false;

@@ -304,6 +304,8 @@ class Viewer {
 
   // commands.cpp: what the UI and keys ask of the document, and its jobs
   void poll_job();
+  void handle_job_message(const Job& job, JobMessage&& message);
+  void report_job_failure(Job::Kind kind, const JobFailed& failure);
   void start_load(const std::filesystem::path& path);
   void apply_load(LoadResult&& r);
   bool start_step(bool automatic = false);  // automatic: Play or Run N asked

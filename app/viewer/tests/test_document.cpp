@@ -30,14 +30,24 @@ void wait_for(const std::function<bool()>& ready) {
   while (!ready()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
 }
 
+// The one message of type T among `messages` (a failure is reported).
+template <class T>
+T take(std::vector<JobMessage>&& messages) {
+  for (JobMessage& m : messages) {
+    if (auto* t = std::get_if<T>(&m)) return std::move(*t);
+    if (auto* f = std::get_if<JobFailed>(&m)) ADD_FAILURE() << "job failed: " << f->error;
+  }
+  ADD_FAILURE() << "no such message";
+  return T{};
+}
+
 // A document holding the bundled noisy fandisk (6,475 vertices), or `path`.
 Document loaded(const std::filesystem::path& path = BMD_TEST_MESH) {
   auto job = Job::load(path);
   wait_for([&] { return job->done(); });
   job->join();
-  EXPECT_TRUE(job->error.empty()) << job->error;
   Document doc;
-  doc.adopt(std::move(*job->load_result));
+  doc.adopt(take<JobLoaded>(job->take_messages()).result);
   return doc;
 }
 
@@ -50,13 +60,12 @@ void step(Document& doc) {
   auto job = Job::step(doc.step_mesh(), doc.shared_original(), doc.shared_topology(), doc.stepper(), doc.step_params(),
                        doc.iteration() + 1, pane);
   wait_for([&] { return job->geometry_ready() || job->done(); });
-  ASSERT_TRUE(job->geometry_ready()) << job->error;
-  doc.apply_step_geometry(pane, std::move(*job->step_geometry));
+  ASSERT_TRUE(job->geometry_ready());
+  doc.apply_step_geometry(pane, take<JobStepGeometry>(job->take_messages()).result);
   job->geometry_drawn();
   wait_for([&] { return job->done(); });
   job->join();
-  ASSERT_TRUE(job->error.empty()) << job->error;
-  doc.apply_step_curvature(pane, std::move(*job->step_curvature));
+  doc.apply_step_curvature(pane, take<JobStepDone>(job->take_messages()).curvature);
 }
 
 }  // namespace
@@ -345,7 +354,10 @@ TEST(Document, StepsWriteOneMeshInPlaceAndACancelPutsItBack) {
   job->join();
   doc.end_step(PaneId::B);
   EXPECT_FALSE(doc.stepping(PaneId::B));
-  if (!job->cancelled) GTEST_SKIP() << "the step finished before it saw the cancel";
+  const std::vector<JobMessage> messages = job->take_messages();
+  const bool cancelled = !messages.empty() && std::holds_alternative<JobFailed>(messages.back()) &&
+                         std::get<JobFailed>(messages.back()).cancelled;
+  if (!cancelled) GTEST_SKIP() << "the step finished before it saw the cancel";
   EXPECT_FALSE(job->geometry_ready());
   EXPECT_EQ(positions_hash(doc.current()), before);
   EXPECT_EQ(doc.pane().positions_hash, before);
