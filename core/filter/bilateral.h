@@ -41,7 +41,9 @@ enum class AdaptiveSigmaS {
   // As the GNF code (Zhang et al. 2015, BilateralMeshDenoising.cpp, the other
   // public implementation of this filter) computes it: the population standard
   // deviation of |h| over the neighbours and the centre (h = 0), raised by
-  // 1e-12 (model units) when below 1e-12. With include_self and
+  // 1e-12 (model units) when below 1e-12; and, as that code, a neighbour at
+  // exactly rho = 2 sigma_c counts (|q - v| <= rho, where bmd's own test is
+  // strict). With include_self and
   // NormalWeighting::UnitSum this is that code's filter (`bmd denoise
   // --adaptive --include-self --normal-weighting unit-sum --adaptive-sigma-s gnf`).
   WithCentreGnf,

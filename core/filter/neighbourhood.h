@@ -9,6 +9,7 @@
 // Candidate lists (see record_list) let repeated steps skip the search.
 #pragma once
 
+#include "core/filter/bilateral.h"
 #include "core/mesh.h"
 #include "core/parallel.h"
 #include "core/topology.h"
@@ -86,6 +87,19 @@ std::vector<int> grow_connected(const Mesh& mesh, std::span<const int> seeds, In
 struct Centre {
   double x, y, z, nx, ny, nz, rho2;
 };
+
+// The squared radius every neighbour test compares t^2 < rho2 against.
+// Strict (a neighbour at exactly rho is out), except under the GNF options
+// (adaptive, AdaptiveSigmaS::WithCentreGnf): the GNF code includes
+// |q - v| <= 2 sigma_c, so the bound is the next double above rho^2, which
+// makes t^2 < rho2 the same test as t^2 <= rho^2 in every loop and kernel.
+inline double ball_radius2(double rho, bool inclusive) {
+  const double r2 = rho * rho;
+  return inclusive ? std::nextafter(r2, std::numeric_limits<double>::infinity()) : r2;
+}
+inline bool gnf_inclusive(const BilateralParams& p) {
+  return p.adaptive && p.adaptive_sigma_s == AdaptiveSigmaS::WithCentreGnf;
+}
 
 // Per-thread scratch, on its own cache lines so threads do not share them.
 struct alignas(64) Scratch {

@@ -58,8 +58,9 @@ std::vector<int> k_ring(const Mesh& m, Mesh::VertexHandle v, int k) {
 // leaving the ball) or every other surface vertex in the ball. t^2 is
 // computed as the fast step does, so that a vertex at the very edge of the
 // ball is in or out in both.
-std::vector<int> neighbours(const Mesh& m, Mesh::VertexHandle v, double rho, Neighbourhood kind) {
-  auto within = [&](int q) { return (at(m, q) - m.point(v)).sqrnorm() < rho * rho; };
+std::vector<int> neighbours(const Mesh& m, Mesh::VertexHandle v, double rho, Neighbourhood kind, bool inclusive) {
+  const double rho2 = ball_radius2(rho, inclusive);  // <= rho under the GNF options (neighbourhood.h)
+  auto within = [&](int q) { return (at(m, q) - m.point(v)).sqrnorm() < rho2; };
   std::vector<int> out;
   if (kind == Neighbourhood::Connected) {
     const int seed[] = {v.idx()};
@@ -115,7 +116,7 @@ std::vector<Vec3> reference_step(const Mesh& m, const BilateralParams& p) {
       rho = 2 * sigma_c;
       if (!(sigma_c > 0)) continue;
     }
-    const std::vector<int> q = neighbours(m, v, rho, p.neighbourhood);
+    const std::vector<int> q = neighbours(m, v, rho, p.neighbourhood, gnf_inclusive(p));
     std::vector<double> t(q.size()), h(q.size());
     for (std::size_t i = 0; i < q.size(); ++i) {
       t[i] = (at(m, q[i]) - x).norm();

@@ -127,7 +127,7 @@ struct Frame {
       if (!(sigma_c_v[vi] > 0)) return false;
       rho = 2 * sigma_c_v[vi];
     }
-    c = {v[0], v[1], v[2], nv[0], nv[1], nv[2], rho * rho};
+    c = {v[0], v[1], v[2], nv[0], nv[1], nv[2], ball_radius2(rho, gnf_inclusive(params))};
     return true;
   }
 };

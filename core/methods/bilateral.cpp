@@ -120,8 +120,8 @@ MethodInfo bilateral_method() {
       flag("preserve-volume", "Rescale about the centroid to keep the volume after each step"),
       flag("adaptive", "Per vertex: sigma_c = shortest incident edge, sigma_s = std of |h|"),
       choice("adaptive-sigma-s", {"neighbours", "gnf"},
-             "neighbours (default) or gnf: also count the centre's h = 0, as the GNF code (Zhang et al. 2015) "
-             "computes it"),
+             "neighbours (default) or gnf: also count the centre's h = 0 and neighbours at exactly 2 sigma_c, as "
+             "the GNF code (Zhang et al. 2015) does"),
   };
   m.options[8].alias = "neighborhood";
   for (auto [a, b] : {std::pair{0, 1}, std::pair{2, 3}, std::pair{4, 5}}) {

@@ -222,13 +222,32 @@ double diagonal(const Mesh& m) {
 
 }  // namespace
 
+namespace {
+
+// A unit grid with every other row raised by 0.25: along x, neighbours lie at
+// exactly 1 and 2 = 2 sigma_c, where the GNF code's inclusive test decides.
+Mesh ridge_grid() {
+  Mesh m = test::plane(20, 20.0);
+  for (auto v : m.vertices()) {
+    Vec3 p = m.point(v);
+    p[2] = std::fmod(p[1], 2.0) == 1.0 ? 0.25 : 0.0;
+    m.set_point(v, p);
+  }
+  return m;
+}
+
+}  // namespace
+
 // bmd with the GNF options follows that code to 1e-12 of the bounding-box
 // diagonal over 5 iterations; with bmd's own sigma_s it does not (so the test
 // can tell). Float32-exact input, as OpenMesh's OBJ reader would give that code.
+// The ridge grid holds neighbours at exactly 2 sigma_c, which the GNF options
+// count in as that code does.
 TEST(Reference, GnfOptionsReproduceTheGnfCode) {
-  for (const std::string name : {"sphere", "fandisk"}) {
-    Mesh m = name == "sphere" ? noisy(test::icosphere(3), 0.2)
-                              : load_mesh(test::data_path("benchmark/Fandisk0.3/Noisy.obj"));
+  for (const std::string name : {"sphere", "fandisk", "ridge"}) {
+    Mesh m = name == "sphere"  ? noisy(test::icosphere(3), 0.2)
+             : name == "ridge" ? ridge_grid()
+                               : load_mesh(test::data_path("benchmark/Fandisk0.3/Noisy.obj"));
     std::vector<Vec3> p = positions(m);
     for (Vec3& x : p)
       for (int k = 0; k < 3; ++k) x[k] = static_cast<float>(x[k]);
