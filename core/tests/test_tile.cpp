@@ -169,6 +169,40 @@ TEST(TileRun, AHaloBelowTheReachIsRefusedAtTheCut) {
   EXPECT_FALSE(fs::exists(dir / "cut" / "manifest.json"));
 }
 
+// A cut that stops part-way (here a cancel after two of four tiles; a full
+// disk does the same) leaves nothing in its directory, and the retry works.
+TEST(TileRun, AnUnfinishedCutLeavesNothingBehind) {
+  const Mesh m = load_mesh(test::asset_path("fandisk-noisy.obj"));
+  const fs::path dir = test::scratch_dir("tile_unfinished");
+  const TiledDenoise j = job_for(m, 1);
+  int calls = 0;
+  EXPECT_THROW(cut_tiles(m, dir / "s.ply", 4, j, 0, dir / "cut", false, [&](float) { return ++calls < 2; }),
+               Cancelled);
+  EXPECT_FALSE(fs::exists(dir / "cut"));
+  EXPECT_TRUE(fs::is_empty(dir)) << "a staging directory was left behind";
+  const auto rep = cut_tiles(m, dir / "s.ply", 4, j, 0, dir / "cut");
+  EXPECT_EQ(rep.core.size(), 4u);
+  EXPECT_TRUE(fs::exists(dir / "cut" / "manifest.json"));
+  EXPECT_TRUE(fs::exists(dir / "cut" / "tile-003.ply"));
+  // Tile files without a manifest (an older bmd's unfinished cut) are named, with the way out.
+  fs::remove(dir / "cut" / "manifest.json");
+  try {
+    cut_tiles(m, dir / "s.ply", 4, j, 0, dir / "cut");
+    ADD_FAILURE() << "cut over an unfinished one";
+  } catch (const IoError& e) {
+    EXPECT_EQ(std::string(e.what()), (dir / "cut" / "tile-000.ply").string() +
+                                         ": file exists, without a manifest.json beside it (an unfinished cut?): "
+                                         "remove the tile files or use --overwrite");
+  }
+  // --overwrite replaces the files in place, keeping what else the directory holds.
+  test::write_text(dir / "cut" / "joblog", "kept\n");
+  cut_tiles(m, dir / "s.ply", 4, j, 0, dir / "cut", true);
+  EXPECT_TRUE(fs::exists(dir / "cut" / "manifest.json"));
+  EXPECT_EQ(test::read_text(dir / "cut" / "joblog"), "kept\n");
+  for (int t = 0; t < 4; ++t) run_tile(dir / "cut", t);
+  EXPECT_EQ(positions_hash(merge_tiles(dir / "cut")), positions_hash(whole_run(m, j)));
+}
+
 TEST(TileRun, MergeNamesAMissingTileAndAForeignOne) {
   const Mesh m = load_mesh(test::asset_path("fandisk-noisy.obj"));
   const fs::path dir = test::scratch_dir("tile_missing");

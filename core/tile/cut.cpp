@@ -12,10 +12,22 @@
 #include <algorithm>
 #include <cmath>
 #include <system_error>
+#include <vector>
+
+#include <unistd.h>
 
 namespace bmd {
 
 using namespace tile;
+
+namespace {
+
+fs::path staging_dir(const fs::path& dir);
+void publish(const fs::path& staging, const fs::path& dir, int tiles);
+TileCutReport write_cut(const TileSource& src, Manifest& m, int tiles, const fs::path& dir,
+                        const ProgressFn& progress);
+
+}  // namespace
 
 TileCutReport cut_tiles(const Mesh& mesh, const fs::path& source, int tiles, const TiledDenoise& job, double halo,
                         const fs::path& dir, bool overwrite, const ProgressFn& progress) {
@@ -48,7 +60,74 @@ TileCutReport cut_tiles(const TileSource& src, const fs::path& source, int tiles
                           " these options reach (iterations * (rho + normal_rings * longest edge))");
   if (!overwrite && fs::exists(dir / "manifest.json"))
     throw IoError(dir / "manifest.json", "file exists (use --overwrite to replace the cut)");
-  fs::create_directories(dir);
+  if (!overwrite && fs::exists(dir / tile_name(0, ".ply")))
+    throw IoError(dir / tile_name(0, ".ply"),
+                  "file exists, without a manifest.json beside it (an unfinished cut?): remove the tile files or "
+                  "use --overwrite");
+  // The cut is written into a fresh directory beside `dir` and moved into
+  // place only once complete, so a cut that fails part-way (a full disk, a
+  // cancel) leaves nothing behind in `dir` and a retry starts clean.
+  const fs::path staging = staging_dir(dir);
+  try {
+    TileCutReport rep = write_cut(src, m, tiles, staging, progress);
+    publish(staging, dir, tiles);
+    return rep;
+  } catch (...) {
+    fs::remove_all(staging, ec);
+    throw;
+  }
+}
+
+namespace {
+
+fs::path staging_dir(const fs::path& dir) {
+  const fs::path abs = fs::absolute(dir).lexically_normal();
+  const fs::path parent = abs.has_filename() ? abs.parent_path() : abs.parent_path().parent_path();
+  const std::string name = (abs.has_filename() ? abs.filename() : abs.parent_path().filename()).string();
+  fs::create_directories(parent);
+  for (unsigned k = 0;; ++k) {
+    const fs::path p = parent / ("." + name + ".partial-" + std::to_string(::getpid()) + "-" + std::to_string(k));
+    std::error_code ec;
+    if (fs::create_directory(p, ec)) return p;
+    if (ec) throw IoError(p, "cannot create the directory for the cut: " + ec.message());
+  }
+}
+
+// Moves the finished cut from `staging` into `dir`: the directory itself when
+// `dir` does not exist or is empty, else file by file (each rename replaces
+// one file at once), dropping the results of an earlier cut.
+void publish(const fs::path& staging, const fs::path& dir, int tiles) {
+  std::error_code ec;
+  if (fs::exists(dir, ec) && fs::is_directory(dir, ec) && fs::is_empty(dir, ec)) fs::remove(dir, ec);
+  if (!fs::exists(dir, ec)) {
+    fs::rename(staging, dir, ec);
+    if (ec) throw IoError(dir, "cannot move the finished cut into place: " + ec.message());
+    return;
+  }
+  for (int t = 0; t < tiles; ++t) {
+    fs::remove(dir / tile_name(t, ".result.json"), ec);
+    fs::remove(dir / tile_name(t, ".result.bin"), ec);
+  }
+  // The manifest last: until it is there, the directory holds no cut to merge.
+  fs::remove(dir / "manifest.json", ec);
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(staging)) files.push_back(e.path().filename());
+  std::sort(files.begin(), files.end(), [](const fs::path& a, const fs::path& b) {
+    return (a == "manifest.json") < (b == "manifest.json") || ((a == "manifest.json") == (b == "manifest.json") && a < b);
+  });
+  for (const fs::path& f : files) {
+    fs::rename(staging / f, dir / f, ec);
+    if (ec) throw IoError(dir / f, "cannot move the finished cut into place: " + ec.message());
+  }
+  fs::remove(staging, ec);
+}
+
+TileCutReport write_cut(const TileSource& src, Manifest& m, int tiles, const fs::path& dir,
+                        const ProgressFn& progress) {
+  const std::vector<Vec3>& p = src.positions;
+  const std::vector<std::array<int, 3>>& faces = src.triangles;
+  const bool overwrite = false;  // a fresh directory
+  std::error_code ec;
 
   std::vector<int> tile_of;
   const auto cells = partition(p, tiles, tile_of);
@@ -109,14 +188,13 @@ TileCutReport cut_tiles(const TileSource& src, const fs::path& source, int tiles
     mt.faces = tf.size();
     rep.core.push_back(mt.core);
     rep.vertices.push_back(mt.vertices);
-    // A result of an earlier cut in this directory must not be merged with this one.
-    fs::remove(dir / tile_name(t, ".result.json"), ec);
-    fs::remove(dir / tile_name(t, ".result.bin"), ec);
     if (progress && !progress(static_cast<float>(t + 1) / static_cast<float>(tiles))) throw Cancelled();
   }
   write_faces(dir / "faces.bin", m.cut_id, n, faces, overwrite);
   write_manifest(dir, m, overwrite);
   return rep;
 }
+
+}  // namespace
 
 }  // namespace bmd
