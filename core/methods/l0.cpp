@@ -58,10 +58,10 @@ MethodInfo l0_method() {
   // Lambda follows the mean edge, measured by the method itself: the options
   // have no length unit.
   m.uses_mean_edges = [](const MethodSettings&) { return false; };
-  // The search tries the defaults only: one step is the whole minimisation
-  // (40 solves), and a second step rarely helps.
-  m.search_grid = [](const MethodInfo& info, double) { return settings_grid(info, {}); };
-  m.search_iterations = 2;
+  // Not searched by --auto (no search_grid). Measured with it in the search
+  // (docs/choosing-without-reference.md): SURE ranks L0 first on impulsive
+  // noise, where its facets give theta 2.1 to 2.5 times the best (fandisk,
+  // homer, rocker arm), while on Gaussian noise it is never chosen.
   return m;
 }
 
