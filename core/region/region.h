@@ -8,6 +8,15 @@
 // a smooth ramp in between; `protect` inverts them. apply_region then keeps
 // the step's move in proportion: a weight of 0 leaves a vertex bit-identical
 // to where it was before the step, whatever the method.
+//
+// Far inside, a region's steps are the whole mesh's: a vertex whose every
+// vertex within a method's reach has weight 1 gets the whole-mesh run's
+// position, bit for bit. The reach of one step, in vertex rings (held by
+// test_region.cpp): Laplacian 1, Taubin 2, the bilateral filter the rings
+// within rho (3 at rho = 2 mean edges), Jones et al. 6 at sigma_f = 1 mean
+// edge, the normal filters one ring per normal and per vertex iteration
+// (guided filtering 3 per normal iteration); implicit fairing and L0 solve
+// over the whole mesh, so their reach is the mesh.
 #pragma once
 
 #include "../mesh.h"

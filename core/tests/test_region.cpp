@@ -9,7 +9,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <iostream>
 
 using namespace bmd;
 namespace fs = std::filesystem;
@@ -58,25 +60,68 @@ TEST(Region, EveryMethodLeavesTheOutsideBitIdentical) {
   }
 }
 
-TEST(Region, FarInsideIsTheWholeMeshRun) {
-  // One uniform Laplacian step reads the 1-ring: a vertex whose ring is all
-  // inside gets exactly the whole-mesh step's position.
-  const Case c;
-  const std::vector<float> w = region_weights(c.mesh, select_region(c.mesh, c.region, "test"));
-  Mesh whole = c.mesh, part = c.mesh;
-  const MethodInfo& lap = method("laplacian");
-  step_in_region(lap, part, w, 1);
-  MethodSettings s(lap);
-  lap.make(whole, s, {})->step(whole, {}, false, 1);
-  std::size_t checked = 0;
-  for (auto v : part.vertices()) {
-    bool ring_inside = w[static_cast<std::size_t>(v.idx())] == 1.f;
-    for (auto u : part.vv_range(v)) ring_inside = ring_inside && w[static_cast<std::size_t>(u.idx())] == 1.f;
-    if (!ring_inside) continue;
-    EXPECT_EQ(part.point(v), whole.point(v)) << v.idx();
-    ++checked;
+// Each method's reach per step, in vertex rings at the settings below: how far
+// from a vertex one step reads. A vertex whose whole R-ring is inside the
+// region gets, over two steps, exactly the whole-mesh run's position. The test
+// measures the largest ring distance from the region's edge at which a vertex
+// still differs from the whole-mesh run, and holds it to the stated reach.
+// Implicit fairing and L0 solve one system over the whole mesh: their reach is
+// the mesh, so far inside is never the whole-mesh run.
+TEST(Region, FarInsideIsTheWholeMeshRunWithinEachMethodsReach) {
+  struct Reach {
+    const char* method;
+    const char* options;
+    int rings;
+  };
+  const Reach stated[] = {
+      {"laplacian", "", 1},  // the 1-ring
+      {"taubin", "", 2},     // a lambda and a mu step, each the 1-ring
+      {"bilateral", "", 3},  // neighbours within rho = 2 mean edges (2 to 3 rings here)
+      {"jones", "", 6},      // faces within 2 sigma_f = 2 mean edges, normals from positions mollified as far
+      // A face ring per normal iteration, a vertex ring per vertex iteration: 2 + 2.
+      {"normal-bilateral", "normal-iterations=2,vertex-iterations=2", 4},
+      {"sun", "normal-iterations=2,vertex-iterations=2", 4},
+      // Each normal iteration reads its ring's guidance, from patches a ring further: 2 x 3 + 2.
+      {"guided", "normal-iterations=2,vertex-iterations=2", 8},
+  };
+  Mesh input = test::noisy(test::icosphere(4), 0.3);
+  RegionSpec spec;
+  spec.spheres.push_back({0, 0, 1, 0.9});
+  const std::vector<float> w = region_weights(input, select_region(input, spec, "test"));
+  // Ring distance of every vertex from the nearest vertex not fully inside.
+  std::vector<int> hops(input.n_vertices(), -1);
+  std::vector<int> queue;
+  for (auto v : input.vertices())
+    if (w[std::size_t(v.idx())] < 1.f) hops[std::size_t(v.idx())] = 0, queue.push_back(v.idx());
+  for (std::size_t k = 0; k < queue.size(); ++k)
+    for (auto u : input.vv_range(Mesh::VertexHandle(queue[k])))
+      if (hops[std::size_t(u.idx())] < 0) hops[std::size_t(u.idx())] = hops[std::size_t(queue[k])] + 1, queue.push_back(u.idx());
+  const int deepest = *std::max_element(hops.begin(), hops.end());
+  ASSERT_GE(deepest, 9);
+  for (const Reach& r : stated) {
+    const MethodInfo& m = method(r.method);
+    MethodSettings s(m);
+    apply_options(s, r.options);
+    Mesh part = input, whole = input;
+    auto ps = m.make(part, s, {}), ws = m.make(whole, s, {});
+    for (int i = 0; i < 2; ++i) {
+      const std::vector<Vec3> before = positions(part);
+      ps->step(part, {}, i == 0, 1);
+      apply_region(part, before, w);
+      ws->step(whole, {}, i == 0, 1);
+    }
+    int measured = 0;
+    std::size_t equal = 0;
+    for (auto v : part.vertices()) {
+      const int h = hops[std::size_t(v.idx())];
+      if (h <= 0) continue;
+      if (part.point(v) == whole.point(v)) ++equal;
+      else measured = std::max(measured, h);
+    }
+    std::cout << r.method << ": differs up to ring " << measured << " inside the region (stated " << r.rings << ")\n";
+    EXPECT_LE(measured, r.rings) << r.method;
+    EXPECT_GT(equal, 100u) << r.method;
   }
-  EXPECT_GT(checked, 10u);
 }
 
 TEST(Region, TheBorderHasNoStep) {
