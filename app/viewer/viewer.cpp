@@ -52,6 +52,9 @@ int Viewer::run() {
   start_load(opt_.mesh.empty() ? default_mesh_path() : std::filesystem::path(opt_.mesh));
   while (!s_.quit) {
     frame();
+    // Automation (the --screenshot script, --iterations, --benchmark) drives
+    // the same commands from outside the frame, between two of them.
+    run_script();
     if (opt_.bench_frames > 0) bench_report_step();
     if (glfwWindowShouldClose(window_)) {
       glfwSetWindowShouldClose(window_, GLFW_FALSE);
@@ -177,8 +180,6 @@ void Viewer::frame() {
     bench_.ui_ms += (glfwGetTime() - t1) * 1000;
   }
 
-  // After Render(): scripted screenshots may include this frame's UI draw data.
-  run_script();
   if (s_.shot.requested) {
     s_.shot.requested = false;
     // "window" without the UI: the 3D area as on screen, so the framing matches.
