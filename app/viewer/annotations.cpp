@@ -160,12 +160,34 @@ void Viewer::build_annotations(ImDrawList& dl, const Rect& r, int view_index, fl
     title = legend.short_title.c_str();
     tts = small->CalcTextSizeA(fs_small, 1e9f, 0, title);
   }
+  auto col = [](const float* c) { return IM_COL32(int(c[0] * 255), int(c[1] * 255), int(c[2] * 255), 255); };
+  if (legend.scale == OverlayScale::Categorical) {
+    // A yes/no value: two swatches, not a continuous bar.
+    const float sw = 12 * g, row = std::max(sw, fs_small) + 6 * g;
+    const float lx1 = x1, ly1 = r.y + r.h - 24 * g - caption_h;
+    const float ly0 = ly1 - 2 * row;
+    const float lx0 = std::min(lx1 - sw - 8 * g - label_w, lx1 - tts.x);
+    dl.AddRectFilled(ImVec2(lx0 - 6 * g, ly0 - tts.y - 16 * g), ImVec2(lx1 + 8 * g, ly1 + 6 * g),
+                     IM_COL32(15, 16, 18, 170), 6.f * g);
+    dl.AddText(small, fs_small, ImVec2(lx1 - tts.x, ly0 - tts.y - 10 * g), IM_COL32(230, 230, 230, 255), title);
+    for (int k = 0; k < 2; ++k) {
+      float c[3];
+      viridis_color(k == 0 ? 1.f : 0.f, c);  // the overlay's colours: crossing 1, none 0
+      const float y = ly0 + float(k) * row;
+      dl.AddRectFilled(ImVec2(lx1 - sw, y), ImVec2(lx1, y + sw), col(c));
+      dl.AddRect(ImVec2(lx1 - sw, y), ImVec2(lx1, y + sw), IM_COL32(230, 230, 230, 255));
+      const char* label = legend.ticks[k == 0 ? 0 : 2].c_str();
+      const ImVec2 ts = small->CalcTextSizeA(fs_small, 1e9f, 0, label);
+      dl.AddText(small, fs_small, ImVec2(lx1 - sw - 6 * g - ts.x, y + (sw - ts.y) / 2), IM_COL32(230, 230, 230, 255),
+                 label);
+    }
+    return;
+  }
   float box_x0 = std::min(x0 - label_w - 11 * g, x1 - tts.x - 4 * g);
   dl.AddRectFilled(ImVec2(box_x0 - 6 * g, y0 - tts.y - 16 * g), ImVec2(x1 + 8 * g, y1 + 10 * g),
                    IM_COL32(15, 16, 18, 170), 6.f * g);
   dl.AddText(small, fs_small, ImVec2(x1 - tts.x, y0 - tts.y - 10 * g), IM_COL32(230, 230, 230, 255), title);
   const int segs = 24;
-  auto col = [](const float* c) { return IM_COL32(int(c[0] * 255), int(c[1] * 255), int(c[2] * 255), 255); };
   for (int k = 0; k < segs; ++k) {
     float c0[3], c1[3];
     if (sequential) {

@@ -84,4 +84,38 @@ void Viewer::copy_command() {
   set_status("Copied: " + cmd);
 }
 
+// Frames the next face of a crossing pair on the pane the overlay shows (B
+// when it shows both), a few mean edges wide, keeping the view's direction.
+void Viewer::show_next_crossing() {
+  const PaneId pane = s_.view.overlay_after || !s_.view.overlay_before ? PaneId::B : PaneId::A;
+  const Pane& p = s_.doc.pane(pane);
+  const char* name = pane == PaneId::A ? "A" : "B";
+  if (s_.doc.stepping(pane) || !p.judged_overlays || p.judged_hash != p.positions_hash ||
+      p.intersecting_faces.size() != p.current->n_faces()) {
+    set_status(std::string("Pane ") + name + " is not judged yet: tick \"count self-intersections\" (Judge tab)");
+    return;
+  }
+  const std::size_t nf = p.intersecting_faces.size();
+  std::size_t count = 0;
+  for (std::uint8_t f : p.intersecting_faces) count += f != 0;
+  if (count == 0) {
+    set_status(std::string("Pane ") + name + " has no crossing faces");
+    return;
+  }
+  std::size_t f = s_.view.next_crossing % nf;
+  while (!p.intersecting_faces[f]) f = (f + 1) % nf;
+  s_.view.next_crossing = f + 1;
+  std::size_t rank = 0;
+  for (std::size_t g = 0; g <= f; ++g) rank += p.intersecting_faces[g] != 0;
+  const Mesh& mesh = *p.current;
+  glm::dvec3 c(0);
+  for (auto v : mesh.fv_range(Mesh::FaceHandle(int(f)))) c += glm::dvec3(mesh.point(v)[0], mesh.point(v)[1], mesh.point(v)[2]);
+  c /= 3.0;
+  const double r = 4 * (s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0);
+  const float aspect = view_rects(view_area_fb())[0].aspect();
+  for (Camera* cam : {&s_.view.camera, &s_.view.camera_b}) cam->fit(c, r, aspect);
+  set_status(std::string("Crossing face ") + std::to_string(rank) + " of " + std::to_string(count) + " on pane " +
+             name + " (face " + std::to_string(f) + ")");
+}
+
 }  // namespace bmd::viewer

@@ -750,6 +750,11 @@ void Viewer::ui_view_section() {
     ImGui::SetNextItemWidth(-110 * content_scale_);
     if (ImGui::SliderFloat("range °", &s_.view.error_range_deg, 1.f, 90.f, "0 .. %.0f°")) recolor();
   }
+  if (s_.view.overlay == OverlayKind::SelfIntersections) {
+    if (ImGui::Button("Show next crossing")) show_next_crossing();
+    remember_widget("next_crossing");
+    tooltip("Frames the next face of a crossing pair, a few mean edges wide, on the pane the overlay shows");
+  }
   if (s_.view.overlay == OverlayKind::Displacement) {
     ImGui::SetNextItemWidth(-110 * content_scale_);
     if (ImGui::SliderFloat("range e", &s_.view.displacement_range_edges, 0.05f, 10.f, "0 .. %.2f e")) recolor();

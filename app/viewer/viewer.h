@@ -88,6 +88,7 @@ struct ViewSettings {
   float displacement_range_edges = 1.f;  // displacement overlay: 0 .. this many mean edges
   float curvature_percentile = 95.f;
   float curvature_range = 1.f;  // |H| mapped to full red/blue; held across steps
+  std::size_t next_crossing = 0;  // the face "Show next crossing" looks from
   OverlayRanges ranges() const { return {curvature_range, error_range_deg, displacement_range_edges}; }
   bool show_ui = true;
   bool menu_open = false;  // a menu of the menu bar is open (this frame)
@@ -321,6 +322,7 @@ class Viewer {
   void reset_to_loaded();
   void stop_work();      // cancels the running step, Play and Run N
   void copy_command();   // "Copy as command": the clipboard and the status line
+  void show_next_crossing();  // frames the next face of a crossing pair
   std::string reproduce_command() const;
   void sync_document();
   void refit_curvature_range();
