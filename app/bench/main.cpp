@@ -243,6 +243,77 @@ void io_case(const std::string& name, const bmd::Mesh& mesh, int runs) {
   }
 }
 
+// The price of keeping a file's attributes (docs/attributes.md): the same
+// geometry as a binary PLY with float s t and uchar red green blue per
+// vertex, and as an OBJ with vertex colours, a vt per vertex named by every
+// corner and a material, loaded and saved back with and without the
+// attributes. attr_ratio: load + save with them over without.
+void attributes_case(const std::string& name, const bmd::Mesh& mesh, int runs) {
+  fs::path dir = fs::temp_directory_path() / "bmd-bench";
+  fs::create_directories(dir);
+  const std::size_t nv = mesh.n_vertices(), nf = mesh.n_faces();
+  auto colour = [](std::size_t i, int k) { return static_cast<unsigned>((i * (37 + 11 * k)) % 256); };
+  for (std::string ext : {"ply", "obj"}) {
+    const fs::path f = dir / (name + "-attr." + ext), out = dir / (name + "-attr-out." + ext);
+    {
+      std::ofstream o(f, std::ios::binary);
+      if (ext == "ply") {
+        o << "ply\nformat binary_little_endian 1.0\nelement vertex " << nv
+          << "\nproperty float x\nproperty float y\nproperty float z\nproperty float s\nproperty float t\n"
+             "property uchar red\nproperty uchar green\nproperty uchar blue\nelement face "
+          << nf << "\nproperty list uchar int vertex_indices\nend_header\n";
+        for (auto v : mesh.vertices()) {
+          const auto i = static_cast<std::size_t>(v.idx());
+          const bmd::Vec3& p = mesh.point(v);
+          const float xyzst[5] = {float(p[0]), float(p[1]), float(p[2]), float(i % 1000) / 1000.f, float(i % 997) / 997.f};
+          o.write(reinterpret_cast<const char*>(xyzst), sizeof xyzst);
+          for (int k = 0; k < 3; ++k) o.put(static_cast<char>(colour(i, k)));
+        }
+        for (auto fh : mesh.faces()) {
+          o.put(3);
+          for (auto v : mesh.fv_range(fh)) {
+            const int idx = v.idx();
+            o.write(reinterpret_cast<const char*>(&idx), sizeof idx);
+          }
+        }
+      } else {
+        o << "mtllib bench.mtl\n";
+        for (auto v : mesh.vertices()) {
+          const auto i = static_cast<std::size_t>(v.idx());
+          const bmd::Vec3& p = mesh.point(v);
+          o << "v " << p[0] << ' ' << p[1] << ' ' << p[2] << ' ' << colour(i, 0) / 255.0 << ' ' << colour(i, 1) / 255.0
+            << ' ' << colour(i, 2) / 255.0 << '\n';
+        }
+        for (std::size_t i = 0; i < nv; ++i) o << "vt " << (i % 1000) / 1000.0 << ' ' << (i % 997) / 997.0 << '\n';
+        o << "usemtl skin\n";
+        for (auto fh : mesh.faces()) {
+          o << 'f';
+          for (auto v : mesh.fv_range(fh)) o << ' ' << v.idx() + 1 << '/' << v.idx() + 1;
+          o << '\n';
+        }
+      }
+    }
+    auto run = [&](bool keep) {
+      return median_ms(runs, [] {}, [&] {
+        bmd::FileAttributes a;
+        bmd::LoadOptions lo;
+        if (keep) lo.attributes = &a;
+        const bmd::Mesh m = bmd::load_mesh(f, nullptr, lo);
+        bmd::SaveOptions so;
+        so.overwrite = true;
+        if (keep) so.attributes = &a;
+        bmd::save_mesh(m, out, so);
+      });
+    };
+    const double plain = run(false), kept = run(true);
+    std::printf("case=io-attr-%s-%s V=%zu file_mb=%.1f load_save_ms=%.0f plain_load_save_ms=%.0f attr_ratio=%.2f\n",
+                name.c_str(), ext.c_str(), nv, fs::file_size(f) / 1e6, kept, plain, kept / plain);
+    std::fflush(stdout);
+    fs::remove(f);
+    fs::remove(out);
+  }
+}
+
 // The judging budgets at ~557K vertices on 2 threads (judging after every
 // step must not slow stepping down noticeably): the metrics against the
 // clean mesh in <= 100 ms, the self-intersection count in <= 300 ms. On the
@@ -561,6 +632,7 @@ int main(int argc, char** argv) {
                 mesh.n_vertices(), hw, curv, curv1, topo_ms);
   }
   io_case(quick ? "bunny-sub2" : "bunny-sub3", meshes.back().mesh, std::min(runs, 2));
+  attributes_case(quick ? "bunny-sub2" : "bunny-sub3", meshes.back().mesh, std::min(runs, 2));
   std::printf("summary cases=%d best_Mvups_connected_sigma1=%.2f hardware_threads=%d runs=%d malloc_huge_pages=%d\n",
               sum.cases, sum.best_mvups, hw, runs, bmd::app::heap_info().advised ? 1 : 0);
   return 0;
