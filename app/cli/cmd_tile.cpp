@@ -3,6 +3,7 @@
 // DIR/jobs.txt, one ready command line per tile, for whatever batch engine
 // the user has (GNU parallel, xargs -P, a Slurm array, ...).
 #include "common.h"
+#include "region_args.h"
 
 #include "core/atomic_file.h"
 #include "core/filter/bilateral.h"
@@ -39,6 +40,7 @@ struct ForOptions {
   bool adaptive = false, preserve_volume = false, include_self = false;
   int iterations = 3, normal_rings = 1, threads = 0;
   std::string neighbourhood = "connected", normal_weighting = "area";
+  RegionArgs region;  // cut with the tiles: weights computed on the whole mesh
 };
 
 ForOptions parse_for(const std::string& text) {
@@ -62,6 +64,7 @@ ForOptions parse_for(const std::string& text) {
   d.add_option("--neighbourhood,--neighborhood", o.neighbourhood)->check(CLI::IsMember({"connected", "ball"}));
   d.add_flag("--include-self", o.include_self);
   d.add_option("--threads", o.threads)->check(bmd::app::non_negative_number());
+  add_region_options(&d, o.region);
   sc->excludes(sce);
   ss->excludes(sse);
   rad->excludes(rade);
@@ -75,8 +78,8 @@ ForOptions parse_for(const std::string& text) {
   if (!d.remaining().empty()) {
     // An option of `bmd denoise` that tiles do not take, or a typo.
     const std::string first = d.remaining().front();
-    for (const char* o : {"--region", "--protect", "--method", "--reference", "--report", "--plot", "--stop-when",
-                          "--estimate-at-point", "--auto", "--adaptive-sigma-s"})
+    for (const char* o : {"--method", "--reference", "--report", "--plot", "--stop-when", "--estimate-at-point",
+                          "--auto", "--adaptive-sigma-s"})
       if (first.rfind(o, 0) == 0)
         throw InvalidArgument("--for \"" + text + "\": " + first.substr(0, first.find('=')) +
                               " is an option of bmd denoise that a tiled run does not take (it runs the bilateral "
@@ -138,7 +141,9 @@ TiledDenoise resolve_for(const ForOptions& o, double edge, const Mesh* mesh, con
 // copied corners): then the Mesh, loaded as `bmd denoise` loads it, is
 // converted (and freed before the cut).
 TileSource read_source(const std::string& path, const ForOptions& o, TiledDenoise& job) {
-  if (!o.estimate_at) {
+  // A region's border is geodesic over the whole mesh: its weights need the
+  // Mesh, as bmd denoise --region computes them.
+  if (!o.estimate_at && !o.region.active()) {
     Progress p("loading " + path);
     std::optional<TileSource> s = read_tile_source(path, std::ref(p));
     p.done();
@@ -150,6 +155,7 @@ TileSource read_source(const std::string& path, const ForOptions& o, TiledDenois
   const Mesh mesh = load(path);
   TileSource s = tile_source(mesh);
   job = resolve_for(o, s.mean_edge, &mesh, path);
+  job.weights = region_weights_for(o.region, mesh);
   return s;
 }
 
@@ -215,7 +221,8 @@ Subcommand add_tile(CLI::App& app) {
   t->add_option("IN", a.in, "Input mesh to cut, or the cut's directory with --run")->required();
   auto* tiles = t->add_option("--tiles", a.tiles, "Number of spatial tiles")->check(bmd::app::positive_number());
   auto* fo = t->add_option("--for", a.for_options,
-                           "The `bmd denoise` options of the run, as one string (e.g. \"--iterations 5 --sigma-c-edges 1\")");
+                           "The `bmd denoise` options of the run, as one string (e.g. \"--iterations 5 --sigma-c-edges 1\"; "
+                           "a region, --region-sphere X,Y,Z,R or --region FILE, is cut with the tiles)");
   auto* out = t->add_option("-o,--output", a.out, "Directory for the tiles, manifest.json and jobs.txt");
   auto* halo = t->add_option("--halo", a.halo, "Halo width in model units (default: the options' reach + 2 sigma_s per iteration)")
                    ->check(bmd::app::positive_number());

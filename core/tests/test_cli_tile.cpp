@@ -117,6 +117,31 @@ TEST(CliTile, NonManifoldInputAndEstimateAtAreBitIdenticalToo) {
                             dir / "estimate");
 }
 
+// A region is cut with the tiles: its weights come from the whole mesh (the
+// border is geodesic over it), so the tiled run is bmd denoise --region's.
+TEST(CliTile, ARegionIsCutWithTheTilesBitIdentically) {
+  if (!have_parallel()) GTEST_SKIP() << "GNU parallel is not installed (Debian: parallel)";
+  const fs::path dir = test::scratch_dir("cli_tile_region");
+  fs::create_directories(dir / "sphere");
+  fs::create_directories(dir / "protect");
+  expect_tiled_equals_whole(test::asset_path("fandisk-noisy.obj"), 3,
+                            "--iterations 2 --region-sphere 2.5,15,-1.3,1.5 --region-border 2", dir / "sphere");
+  expect_tiled_equals_whole(test::asset_path("fandisk-noisy.obj"), 3,
+                            "--iterations 2 --region-sphere 2.5,15,-1.3,1.5 --protect", dir / "protect");
+  // And it is a region: beyond the sphere and its border (2 mean edges,
+  // under 0.3 here), every vertex has the input's position.
+  const Mesh in = load_mesh(test::asset_path("fandisk-noisy.obj")), out = load_mesh(dir / "sphere" / "merged.ply");
+  std::size_t far = 0, kept = 0, moved = 0;
+  for (auto v : in.vertices()) {
+    const double d = (in.point(v) - Vec3(2.5, 15, -1.3)).norm();
+    if (d > 1.8) ++far, kept += in.point(v) == out.point(v);
+    if (d < 1.2) moved += in.point(v) != out.point(v);
+  }
+  EXPECT_GT(far, 1000u);
+  EXPECT_EQ(kept, far);
+  EXPECT_GT(moved, 100u);
+}
+
 TEST(CliTile, JobsRunWithXargsToo) {
   const fs::path dir = test::scratch_dir("cli_tile_xargs");
   const fs::path in = test::asset_path("fandisk-noisy.obj");
@@ -143,9 +168,9 @@ TEST(CliTile, RefusesOptionsThatCannotRunTiled) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("bmd: error: --for \"--method jones\": "), std::string::npos) << r.err;
   // A denoise option tiles do not take, and a typo, each said by name.
-  r = bmd_cli("tile " + q(in) + " --tiles 2 --for '--region-sphere 0,15,0,1' -o " + q(dir / "cut"), dir);
+  r = bmd_cli("tile " + q(in) + " --tiles 2 --for '--report r.csv' -o " + q(dir / "cut"), dir);
   EXPECT_EQ(r.code, 2);
-  EXPECT_EQ(r.err, "bmd: error: --for \"--region-sphere 0,15,0,1\": --region-sphere is an option of bmd denoise that "
+  EXPECT_EQ(r.err, "bmd: error: --for \"--report r.csv\": --report is an option of bmd denoise that "
                    "a tiled run does not take (it runs the bilateral filter on the whole mesh); run bmd denoise for "
                    "it\n");
   r = bmd_cli("tile " + q(in) + " --tiles 2 --for '--itrations 2' -o " + q(dir / "cut"), dir);

@@ -10,6 +10,7 @@
 #include "core/io/writers.h"
 
 #include <algorithm>
+#include <cstring>
 #include <cmath>
 #include <system_error>
 #include <vector>
@@ -24,8 +25,8 @@ namespace {
 
 fs::path staging_dir(const fs::path& dir);
 void publish(const fs::path& staging, const fs::path& dir, int tiles);
-TileCutReport write_cut(const TileSource& src, Manifest& m, int tiles, const fs::path& dir,
-                        const ProgressFn& progress);
+TileCutReport write_cut(const TileSource& src, Manifest& m, const std::vector<float>& weights, int tiles,
+                        const fs::path& dir, const ProgressFn& progress);
 
 }  // namespace
 
@@ -38,6 +39,9 @@ TileCutReport cut_tiles(const TileSource& src, const fs::path& source, int tiles
                         double halo, const fs::path& dir, bool overwrite, const ProgressFn& progress) {
   check_tileable(job.params);
   if (job.iterations < 1) throw InvalidArgument("a tiled run needs --iterations >= 1");
+  if (!job.weights.empty() && job.weights.size() != src.positions.size())
+    throw InvalidArgument("the region's weights are for " + std::to_string(job.weights.size()) +
+                          " vertices, the mesh has " + std::to_string(src.positions.size()));
   const std::vector<Vec3>& p = src.positions;
   // Faces as add_face was given them (fv from the face's halfedge).
   const std::vector<std::array<int, 3>>& faces = src.triangles;
@@ -51,6 +55,17 @@ TileCutReport cut_tiles(const TileSource& src, const fs::path& source, int tiles
   m.vertices = p.size();
   m.faces = faces.size();
   m.job = job;
+  m.job.weights.clear();  // in the tiles' ids files, not the manifest
+  m.job.region_hash = 0;
+  if (!job.weights.empty()) {
+    std::uint64_t h = 1469598103934665603ull;  // FNV-1a over the weights' bytes
+    for (float w : job.weights) {
+      unsigned char b[4];
+      std::memcpy(b, &w, 4);
+      for (unsigned char c : b) h = (h ^ c) * 1099511628211ull;
+    }
+    m.job.region_hash = h ? h : 1;
+  }
   m.longest_edge = src.longest_edge;
   m.mean_edge = src.mean_edge;
   m.reach = tile_reach(job.params, job.iterations, m.longest_edge);
@@ -69,7 +84,7 @@ TileCutReport cut_tiles(const TileSource& src, const fs::path& source, int tiles
   // cancel) leaves nothing behind in `dir` and a retry starts clean.
   const fs::path staging = staging_dir(dir);
   try {
-    TileCutReport rep = write_cut(src, m, tiles, staging, progress);
+    TileCutReport rep = write_cut(src, m, job.weights, tiles, staging, progress);
     publish(staging, dir, tiles);
     return rep;
   } catch (...) {
@@ -122,8 +137,8 @@ void publish(const fs::path& staging, const fs::path& dir, int tiles) {
   fs::remove(staging, ec);
 }
 
-TileCutReport write_cut(const TileSource& src, Manifest& m, int tiles, const fs::path& dir,
-                        const ProgressFn& progress) {
+TileCutReport write_cut(const TileSource& src, Manifest& m, const std::vector<float>& weights, int tiles,
+                        const fs::path& dir, const ProgressFn& progress) {
   const std::vector<Vec3>& p = src.positions;
   const std::vector<std::array<int, 3>>& faces = src.triangles;
   const bool overwrite = false;  // a fresh directory
@@ -171,6 +186,7 @@ TileCutReport write_cut(const TileSource& src, Manifest& m, int tiles, const fs:
           local[v] = static_cast<int>(ids.global.size());
           ids.global.push_back(static_cast<std::uint32_t>(v));
           ids.degree.push_back(degree[v]);
+          if (!weights.empty()) ids.weight.push_back(weights[v]);
           soup.vertices.push_back(p[v]);
           if (pass == 0) ++ids.core;
         }

@@ -48,8 +48,17 @@ json job_json(const TiledDenoise& j) {
           {"threads", p.threads}};
 }
 
+// With a region, its hash joins the job (and so the cut id); without one
+// the job is as before regions could be cut, so older cuts keep their ids.
+json job_json_with_region(const TiledDenoise& j) {
+  json o = job_json(j);
+  if (j.region_hash) o["region"] = hex(j.region_hash);
+  return o;
+}
+
 TiledDenoise job_of(const json& o) {
   TiledDenoise j;
+  if (o.contains("region")) j.region_hash = parse_hex(o.at("region").get<std::string>());
   j.options_text = o.at("text").get<std::string>();
   j.iterations = o.at("iterations").get<int>();
   j.params.sigma_c = o.at("sigma_c").get<double>();
@@ -180,7 +189,7 @@ std::uint64_t cut_id_of(const Manifest& m) {
   // The source's identity and the options that change bits (not threads, not
   // the user's wording): two cuts agree on these or their tiles never mix.
   json key = {{"source", m.source_path},    {"bytes", m.source_bytes}, {"hash", m.source_positions_hash},
-              {"vertices", m.vertices},     {"faces", m.faces},        {"job", job_json(m.job)},
+              {"vertices", m.vertices},     {"faces", m.faces},        {"job", job_json_with_region(m.job)},
               {"halo", m.halo},             {"tiles", m.tiles.size()}};
   key["job"].erase("threads");
   key["job"].erase("text");
@@ -202,7 +211,7 @@ void write_manifest(const fs::path& dir, const Manifest& m, bool overwrite) {
               {"positions_hash", hex(m.source_positions_hash)},
               {"vertices", m.vertices},
               {"faces", m.faces}}},
-            {"options", job_json(m.job)},
+            {"options", job_json_with_region(m.job)},
             {"halo", m.halo},
             {"reach", m.reach},
             {"longest_edge", m.longest_edge},
@@ -254,6 +263,12 @@ void write_ids(const fs::path& file, const TileIds& ids, bool overwrite) {
   f.put<std::uint64_t>(ids.core);
   f.write(ids.global.data(), ids.global.size() * 4);
   f.write(ids.degree.data(), ids.degree.size() * 4);
+  // The region's weights, only with a region: ids files without them are
+  // byte for byte those of a cut without one.
+  if (!ids.weight.empty()) {
+    f.put<std::uint64_t>(ids.weight.size());
+    f.write(ids.weight.data(), ids.weight.size() * 4);
+  }
   f.commit();
 }
 
@@ -275,6 +290,12 @@ TileIds read_ids(const fs::path& file) {
   ids.degree.resize(n);
   r.array(ids.global.data(), n);
   r.array(ids.degree.data(), n);
+  if (r.at < r.bytes.size()) {
+    if (r.get<std::uint64_t>() != n) throw IoError(file, "holds region weights for another vertex count");
+    r.need(n * 4);
+    ids.weight.resize(n);
+    r.array(ids.weight.data(), n);
+  }
   r.done();
   return ids;
 }

@@ -7,6 +7,7 @@
 #include "core/filter/normals.h"
 #include "core/io/io.h"
 #include "core/parallel.h"
+#include "core/region/region.h"
 
 #include <nlohmann/json.hpp>
 
@@ -30,9 +31,16 @@ TileRunReport run_tile(const fs::path& dir, int index, int threads, const Progre
   if (ids.core != mt.core || ids.global.size() != mt.vertices)
     throw IoError(ids_file, "vertex counts differ from the manifest's");
 
+  if ((m.job.region_hash != 0) != !ids.weight.empty())
+    throw IoError(ids_file, m.job.region_hash ? "holds no region weights, but the cut has a region"
+                                              : "holds region weights, but the cut has no region");
+
   const fs::path mesh_file = dir / tile_name(index, ".ply");
   LoadReport lr;
-  Mesh mesh = load_mesh(mesh_file, &lr);
+  FileAttributes attrs;  // for the copies the loader makes (copy_of), with a region
+  LoadOptions lo;
+  if (!ids.weight.empty()) lo.attributes = &attrs;
+  Mesh mesh = load_mesh(mesh_file, &lr, lo);
   const std::size_t n_file = ids.global.size();
   if (lr.file_vertices != n_file || mesh.n_faces() != mt.faces)
     throw IoError(mesh_file, "vertex or face count differs from the tile's ids (" + std::to_string(lr.file_vertices) +
@@ -55,6 +63,15 @@ TileRunReport run_tile(const fs::path& dir, int index, int threads, const Progre
   }
   ExactnessProof proof(topo, std::move(complete), params, params.threads);
 
+  // The region's weight of every tile vertex; a copy the loader made takes
+  // its original's.
+  std::vector<float> weight;
+  if (!ids.weight.empty()) {
+    weight.resize(mesh.n_vertices());
+    for (std::size_t v = 0; v < weight.size(); ++v)
+      weight[v] = ids.weight[v < n_file ? v : std::size_t(attrs.copy_of[v - n_file])];
+  }
+
   TileRunReport rep;
   rep.index = index;
   rep.core = ids.core;
@@ -67,7 +84,11 @@ TileRunReport run_tile(const fs::path& dir, int index, int threads, const Progre
     ProgressFn step_progress;
     if (progress)
       step_progress = [&](float f) { return progress((static_cast<float>(i) + f) / static_cast<float>(k)); };
-    const BilateralStats st = filter.step(mesh, params, step_progress, k > 1);
+    std::vector<Vec3> before;
+    if (!weight.empty()) before = positions(mesh);
+    BilateralStats st = filter.step(mesh, params, step_progress, k > 1);
+    // Kept to the region exactly as bmd denoise --region keeps each step.
+    if (!weight.empty()) apply_region(mesh, before, weight).restate(st);
     rep.max_displacement = std::max(rep.max_displacement, st.max_displacement);
   }
   std::vector<char> exact_vertex(mesh.n_vertices(), 0);

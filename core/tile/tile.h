@@ -47,6 +47,13 @@ struct TiledDenoise {
   BilateralParams params;    // resolved (resolve_params): model units, no zeros
   int iterations = 3;        // >= 1
   std::string options_text;  // the user's options, recorded in the manifest
+  // A region (region.h): every step kept to these weights, one per vertex of
+  // the whole mesh, computed there once (the border is geodesic over the
+  // whole mesh) and cut with the tiles, so a tiled run equals bmd denoise
+  // --region bit for bit. Empty: the whole mesh. Given to cut_tiles only;
+  // the manifest keeps region_hash, the tiles' ids files the weights.
+  std::vector<float> weights;
+  std::uint64_t region_hash = 0;  // of the weights' bytes; 0 without a region
 };
 
 // Throws InvalidArgument with the reason when `params` cannot run tiled.

@@ -50,6 +50,7 @@ struct TileIds {
   int index = -1;  // the tile these ids are of
   std::size_t core = 0;
   std::vector<std::uint32_t> global, degree;
+  std::vector<float> weight;  // per vertex, the region's weight (empty: no region)
 };
 void write_ids(const fs::path& file, const TileIds& ids, bool overwrite);
 TileIds read_ids(const fs::path& file);
