@@ -310,6 +310,11 @@ class Document {
   // counts 90 degrees); NaN while the pane's current state is not judged or
   // nothing is selected.
   std::pair<double, double> region_theta(PaneId s) const;
+  // The reference-free estimate (reference_free.h) of pane s's current mesh
+  // over the selection and over the rest, model units; NaN without a
+  // selection or an estimator, and while a step writes the pane. Kept until
+  // the pane's positions or the selection change.
+  std::pair<double, double> region_estimate(PaneId s, const ReferenceFreeEstimator* estimator) const;
 
   // ---- memory (--benchmark and the README's table)
   // Every buffer the document holds, by what holds it (a mesh shared by
@@ -346,6 +351,12 @@ class Document {
   DocumentChanges changes_;
   std::vector<char> selection_;  // per vertex of the mesh as loaded
   std::uint64_t selection_version_ = 0, region_file_version_ = ~std::uint64_t{0};
+  struct RegionEstimate {
+    std::uint64_t positions_hash = 0, selection_version = ~std::uint64_t{0};
+    const ReferenceFreeEstimator* estimator = nullptr;
+    std::pair<double, double> value;
+  };
+  mutable RegionEstimate region_estimate_[2];  // per pane
   RegionSettings region_;
   std::filesystem::path region_file_;
 };

@@ -126,6 +126,22 @@ std::pair<double, double> Document::region_theta(PaneId s) const {
   return {n[0] ? sum[0] / double(n[0]) : nan, n[1] ? sum[1] / double(n[1]) : nan};
 }
 
+std::pair<double, double> Document::region_estimate(PaneId s, const ReferenceFreeEstimator* est) const {
+  const double nan = std::nan("");
+  const Pane& p = panes_[int(s)];
+  if (!est || stepping_[int(s)] || selection_.size() != p.current->n_vertices() || selected_count() == 0 ||
+      est->vertices() != p.current->n_vertices())
+    return {nan, nan};
+  RegionEstimate& c = region_estimate_[int(s)];
+  if (c.positions_hash == p.positions_hash && c.selection_version == selection_version_ && c.estimator == est)
+    return c.value;
+  std::vector<char> rest(selection_.size());
+  for (std::size_t i = 0; i < rest.size(); ++i) rest[i] = !selection_[i];
+  c = {p.positions_hash, selection_version_, est,
+       {est->evaluate(*p.current, selection_).estimate, est->evaluate(*p.current, rest).estimate}};
+  return c.value;
+}
+
 MethodParams Document::step_params() const {
   MethodParams p = pane().method;
   p.region = nullptr;

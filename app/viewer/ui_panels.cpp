@@ -645,6 +645,11 @@ void Viewer::ui_judge_tab() {
   row("self-intersections", cur && cur->self_intersections >= 0 ? double(cur->self_intersections) : nan, "%.0f");
   row("noise level", s_.judge.estimator ? s_.judge.estimator->sigma() / e : nan, "%.3f e");
   row("estimate (no ref.)", cur ? cur->estimate / e : nan, "%.4f e");
+  if (s_.doc.selected_count() > 0) {
+    const auto [est_in, est_out] = s_.doc.region_estimate(sl, s_.judge.estimator.get());
+    row("  in the region", est_in / e, "%.4f e");
+    row("  outside it", est_out / e, "%.4f e");
+  }
 
   // Curves over the iterations judged so far, the best θ marked.
   auto plot = [&](const char* label, auto value) {

@@ -42,9 +42,14 @@ double ReferenceFreeEstimator::sigma() const { return impl_->sigma; }
 
 std::size_t ReferenceFreeEstimator::vertices() const { return impl_->x0.size(); }
 
-ReferenceFreeEstimate ReferenceFreeEstimator::evaluate(const Mesh& current) const {
+ReferenceFreeEstimate ReferenceFreeEstimator::evaluate(const Mesh& current) const { return evaluate(current, {}); }
+
+ReferenceFreeEstimate ReferenceFreeEstimator::evaluate(const Mesh& current, std::span<const char> only) const {
   const Impl& m = *impl_;
   const std::size_t n = m.x0.size();
+  if (!only.empty() && only.size() != n)
+    throw InvalidArgument("the reference-free estimate's region has " + std::to_string(only.size()) +
+                          " vertices, the mesh " + std::to_string(n));
   if (current.n_vertices() != n)
     throw InvalidArgument("the reference-free estimate needs the input's connectivity (" + std::to_string(n) +
                           " vertices, got " + std::to_string(current.n_vertices()) + ")");
@@ -60,7 +65,7 @@ ReferenceFreeEstimate ReferenceFreeEstimator::evaluate(const Mesh& current) cons
   double dd = 0, aa = 0, dd_deg = 0, inv_deg = 0;
   std::size_t count = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    if (!m.used[i]) continue;
+    if (!m.used[i] || (!only.empty() && !only[i])) continue;
     double s = 0;
     int deg = 0;
     for (int k = m.adj.vv_off[i]; k < m.adj.vv_off[i + 1]; ++k) {

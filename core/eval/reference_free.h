@@ -37,6 +37,7 @@
 
 #include <cstddef>
 #include <memory>
+#include <span>
 #include <vector>
 
 namespace bmd {
@@ -60,6 +61,10 @@ class ReferenceFreeEstimator {
   double sigma() const;
   std::size_t vertices() const;  // of the input: evaluate() takes meshes of this count
   ReferenceFreeEstimate evaluate(const Mesh& current) const;
+  // The same over the vertices with only[i] != 0 (a region): what was
+  // removed is still compared with every neighbour's, inside or not. An
+  // empty `only` is every vertex; a mask of another size is InvalidArgument.
+  ReferenceFreeEstimate evaluate(const Mesh& current, std::span<const char> only) const;
 
  private:
   struct Impl;

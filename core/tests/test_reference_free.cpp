@@ -95,6 +95,32 @@ TEST(ReferenceFree, TheInputScoresItsNoiseLevelAndAPerfectResultNearZero) {
   EXPECT_GT(est.evaluate(shrunk).estimate, sigma);
 }
 
+// Restricted to a region: the clean mesh inside a cap, the noisy input
+// elsewhere. Inside, the estimate is the clean mesh's (low); outside, nothing
+// was removed and it is the noise level exactly; all vertices, as without a mask.
+TEST(ReferenceFree, RestrictedToARegion) {
+  const Mesh clean = test::icosphere(4);
+  Mesh noisy = clean;
+  NoiseParams np;
+  np.sigma = 0.2;
+  const double sigma = add_noise(noisy, np).sigma_model;
+  ReferenceFreeEstimator est(noisy, sigma);
+  Mesh half = noisy;
+  std::vector<char> cap(clean.n_vertices(), 0), rest(clean.n_vertices(), 0), all(clean.n_vertices(), 1);
+  for (auto v : clean.vertices()) {
+    const auto i = std::size_t(v.idx());
+    if (clean.point(v)[2] > 0.3) cap[i] = 1, half.set_point(v, clean.point(v));
+    rest[i] = clean.point(v)[2] < 0.1;  // not next to a vertex of the cap
+  }
+  const ReferenceFreeEstimate in = est.evaluate(half, cap), out = est.evaluate(half, rest);
+  EXPECT_LT(in.estimate, 0.4 * sigma);
+  EXPECT_DOUBLE_EQ(out.estimate, sigma);
+  EXPECT_EQ(out.removed_rms, 0);
+  const ReferenceFreeEstimate a = est.evaluate(half, all), b = est.evaluate(half);
+  EXPECT_EQ(a.estimate, b.estimate);
+  EXPECT_THROW(est.evaluate(half, std::vector<char>(3, 1)), InvalidArgument);
+}
+
 TEST(ReferenceFree, BadInputIsRefused) {
   const Mesh m = test::icosphere(2);
   EXPECT_THROW(ReferenceFreeEstimator(m, 0), InvalidArgument);

@@ -472,6 +472,14 @@ TEST(Document, StepsKeptToTheRegionLeaveTheRestBitIdentical) {
     moved += w == 1.f && doc.current().point(v) != o.point(v);
   }
   EXPECT_GT(moved, n / 2);
+  // Without a reference: the estimate in the region (filtered) is below the
+  // rest's (barely touched, near the noise level); kept until something changes.
+  const ReferenceFreeEstimator est(o, 0.3 * doc.mean_edge());
+  const auto [in, out] = doc.region_estimate(PaneId::B, &est);
+  EXPECT_LT(in, out);
+  EXPECT_GT(out, 0.9 * est.sigma());
+  EXPECT_EQ(doc.region_estimate(PaneId::B, &est).first, in);
+  EXPECT_TRUE(std::isnan(doc.region_estimate(PaneId::B, nullptr).first));
   // Saved, the command names the file; a new choice of border, new weights.
   const auto dir = std::filesystem::temp_directory_path() / "bmd-document-region";
   std::filesystem::create_directories(dir);
