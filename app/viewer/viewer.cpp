@@ -53,8 +53,11 @@ int Viewer::run() {
   while (!s_.quit) {
     frame();
     // Automation (the --screenshot script, --iterations, --benchmark) drives
-    // the same commands from outside the frame, between two of them.
+    // the same commands from outside the frame, between two of them; the
+    // state dump follows both, so it never shows a frame's state without
+    // what the script set up for it.
     run_script();
+    write_dump();
     if (opt_.bench_frames > 0) bench_report_step();
     if (glfwWindowShouldClose(window_)) {
       glfwSetWindowShouldClose(window_, GLFW_FALSE);
@@ -103,10 +106,7 @@ void Viewer::frame() {
   s_.wake = false;
   // A software rasteriser makes every frame expensive: draw only when input
   // came in, something runs, or ImGui may still be settling after input.
-  if (!scripted_ && !interacting && !animating && s_.quiet_frames >= 4 && !s_.work.job_finished) {
-    write_dump();
-    return;
-  }
+  if (!scripted_ && !interacting && !animating && s_.quiet_frames >= 4 && !s_.work.job_finished) return;
   s_.work.job_finished = false;
   ++s_.quiet_frames;
 
@@ -116,7 +116,6 @@ void Viewer::frame() {
     if (s_.work.job && s_.work.step_geometry_shown) s_.work.job->geometry_drawn();
     s_.input.events.clear();
     s_.input.drag = DragMode::None;
-    write_dump();
     return;
   }
 
@@ -200,7 +199,6 @@ void Viewer::frame() {
 
   glfwSwapBuffers(window_);
   if (s_.work.job && s_.work.step_geometry_shown) s_.work.job->geometry_drawn();
-  write_dump();
   ++s_.frame;
   if (start_draw_indices_) {
     // After the mesh's first frame, which would otherwise share the two
