@@ -82,6 +82,8 @@ void Viewer::write_dump() {
   j["busy"] = s_.work.job != nullptr || s_.work.run_remaining > 0;
   j["playing"] = s_.work.playing;
   j["brush"] = s_.brush.on;
+  j["lasso"] = s_.brush.lasso;
+  j["lasso_through"] = s_.brush.through;
   j["selected"] = static_cast<long long>(s_.doc.selected_count());
   j["region_enabled"] = s_.doc.region_settings().enabled;
   j["region_file"] = s_.doc.region_file().string();

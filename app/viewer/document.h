@@ -280,6 +280,8 @@ class Document {
   const std::vector<char>& selection() const { return selection_; }
   std::size_t selected_count() const;
   void paint_selection(PaneId s, const Vec3& centre, double radius, bool add);
+  // Adds (or removes) these vertices of the mesh as loaded; returns how many changed.
+  std::size_t select_vertices(const std::vector<int>& vertices, bool add);
   void clear_selection();
   void invert_selection();
   void grow_selection();    // by one ring of neighbours

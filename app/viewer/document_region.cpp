@@ -31,6 +31,19 @@ void Document::paint_selection(PaneId s, const Vec3& centre, double radius, bool
   if (changed) ++selection_version_;
 }
 
+std::size_t Document::select_vertices(const std::vector<int>& vertices, bool add) {
+  selection_.resize(original_->n_vertices(), 0);
+  std::size_t changed = 0;
+  for (int v : vertices) {
+    if (v < 0 || std::size_t(v) >= selection_.size()) continue;
+    char& c = selection_[std::size_t(v)];
+    changed += c != char(add);
+    c = char(add);
+  }
+  if (changed) ++selection_version_;
+  return changed;
+}
+
 void Document::clear_selection() {
   selection_.assign(original_->n_vertices(), 0);
   ++selection_version_;

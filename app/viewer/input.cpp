@@ -7,6 +7,7 @@
 #include <GLFW/glfw3.h>
 #include <imgui.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace bmd::viewer {
@@ -115,6 +116,10 @@ void Viewer::handle_event(const InputEvent& e) {
       }
       if (s_.input.drag == DragMode::Paint)
         set_status(std::to_string(s_.doc.selected_count()) + " vertices selected");
+      if (s_.input.drag == DragMode::Lasso) {
+        s_.brush.lasso_points.push_back(c);
+        commit_lasso();
+      }
       s_.input.drag = DragMode::None;
       s_.input.drag_button = -1;
     }
@@ -135,6 +140,13 @@ void Viewer::handle_event(const InputEvent& e) {
   s_.input.drag_button = e.code;
   if (e.code == GLFW_MOUSE_BUTTON_LEFT) {
     bool ctrl = (e.mods & GLFW_MOD_CONTROL) != 0;
+    if (s_.brush.lasso) {
+      // As the brush: Shift adds (as does a plain drag), Ctrl removes.
+      s_.brush.subtract = ctrl;
+      s_.brush.lasso_points.assign(1, c);
+      s_.input.drag = DragMode::Lasso;
+      return;
+    }
     if (s_.brush.on) {
       // Shift adds (as does a plain drag), Ctrl removes: MeshLab's and Blender's habit.
       s_.brush.subtract = ctrl;
@@ -216,6 +228,9 @@ void Viewer::update_drag() {
       break;
     case DragMode::Pick: update_pick(c); break;
     case DragMode::Paint: paint_at(c); break;
+    case DragMode::Lasso:
+      if (glm::length(c - s_.brush.lasso_points.back()) >= 2.f) s_.brush.lasso_points.push_back(c);
+      break;
     case DragMode::None: break;
   }
   s_.input.drag_last = c;
@@ -228,6 +243,62 @@ void Viewer::paint_at(glm::vec2 c) {
   const double r = double(s_.brush.radius_edges) * (s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0);
   s_.doc.paint_selection(slot, Vec3(hit->point.x, hit->point.y, hit->point.z), r, !s_.brush.subtract);
   refresh_highlight();
+}
+
+// The vertices whose screen position falls inside the lasso (even-odd rule),
+// on the pane of the view it was drawn in: front-facing and unoccluded ones
+// only, unless "through" is ticked (then every vertex inside, back or front).
+void Viewer::commit_lasso() {
+  std::vector<glm::vec2> poly = std::move(s_.brush.lasso_points);
+  s_.brush.lasso_points.clear();
+  if (poly.size() < 3) {
+    set_status("Lasso: drag around the part to select", true);
+    return;
+  }
+  const PaneId pane = view_pane(s_.input.drag_view);
+  if (s_.doc.stepping(pane)) {
+    set_status("Lasso: a step is moving this pane's vertices; try again once it is done", true);
+    return;
+  }
+  const Camera& cam = view_camera(s_.input.drag_view);
+  const Rect& rect = s_.input.drag_rect;
+  const Mesh& m = s_.doc.mesh(pane);
+  glm::vec2 lo = poly[0], hi = poly[0];
+  for (const glm::vec2& q : poly) lo = glm::min(lo, q), hi = glm::max(hi, q);
+  auto inside = [&](glm::vec2 p) {
+    if (p.x < lo.x || p.y < lo.y || p.x > hi.x || p.y > hi.y) return false;
+    bool in = false;
+    for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++)
+      if ((poly[i].y > p.y) != (poly[j].y > p.y) &&
+          p.x < (poly[j].x - poly[i].x) * (p.y - poly[i].y) / (poly[j].y - poly[i].y) + poly[i].x)
+        in = !in;
+    return in;
+  };
+  const double tol = 0.25 * (s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0);
+  const glm::dvec3 eye = cam.eye();
+  std::vector<int> chosen;
+  for (auto v : m.vertices()) {
+    if (m.is_isolated(v)) continue;
+    const glm::dvec3 p = to_glm(m.point(v));
+    if (glm::dot(p - eye, cam.forward()) <= 0) continue;  // behind the camera
+    const glm::vec2 sp = cam.project(p, rect);
+    if (!inside(sp)) continue;
+    if (!s_.brush.through) {
+      // Seen: the first surface along the ray from the eye is at the vertex.
+      Ray ray;
+      ray.origin = eye;
+      ray.dir = glm::normalize(p - eye);
+      const auto hit = pick_ray(pane, ray);
+      if (!hit) continue;
+      const bool own = std::find(hit->corners.begin(), hit->corners.end(), v.idx()) != hit->corners.end();
+      if (!own && glm::length(hit->point - p) > tol) continue;
+    }
+    chosen.push_back(v.idx());
+  }
+  const std::size_t changed = s_.doc.select_vertices(chosen, !s_.brush.subtract);
+  refresh_highlight();
+  set_status("Lasso: " + std::to_string(changed) + " vertices " + (s_.brush.subtract ? "deselected" : "selected") +
+             (s_.brush.through ? " (through)" : "") + "; " + std::to_string(s_.doc.selected_count()) + " in all");
 }
 
 void Viewer::update_pick(glm::vec2 c) {
@@ -370,7 +441,13 @@ void Viewer::handle_key(int key, int mods) {
     case GLFW_KEY_P: s_.pick.mode = !s_.pick.mode; break;
     case GLFW_KEY_B:
       s_.brush.on = !s_.brush.on;
+      if (s_.brush.on) s_.brush.lasso = false;
       set_status(s_.brush.on ? "Brush: drag on the surface to select, Ctrl+drag to deselect (B: off)" : "Brush off");
+      break;
+    case GLFW_KEY_L:
+      s_.brush.lasso = !s_.brush.lasso;
+      if (s_.brush.lasso) s_.brush.on = false;
+      set_status(s_.brush.lasso ? "Lasso: drag around what to select, Ctrl+drag to deselect (L: off)" : "Lasso off");
       break;
     case GLFW_KEY_TAB: s_.view.show_ui = !s_.view.show_ui; break;
     case GLFW_KEY_ESCAPE: stop_work(); break;

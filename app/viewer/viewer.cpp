@@ -130,6 +130,15 @@ void Viewer::frame() {
     s_.view.panel_w = s_.view.menu_h = s_.view.status_h = 0;
     ui_dialogs();  // confirmations must still appear
   }
+  if (s_.input.drag == DragMode::Lasso && s_.brush.lasso_points.size() > 1) {
+    // The lasso as it is drawn, closed back to its start (window coordinates).
+    const float k = float(win_w_) / float(std::max(fb_w_, 1));
+    std::vector<ImVec2> pts;
+    for (const glm::vec2& q : s_.brush.lasso_points) pts.emplace_back(q.x * k, q.y * k);
+    ImDrawList* dl = ImGui::GetForegroundDrawList();
+    const ImU32 colour = s_.brush.subtract ? IM_COL32(255, 120, 90, 255) : IM_COL32(120, 200, 255, 255);
+    dl->AddPolyline(pts.data(), int(pts.size()), colour, ImDrawFlags_Closed, 2.f);
+  }
   ImGui::Render();
   // Turning split view on halves each view's width: refit so neither half
   // cuts the mesh off (and off again, so the single view is not too small).

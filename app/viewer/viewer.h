@@ -44,7 +44,7 @@ struct InputEvent {
   double time = 0;
 };
 
-enum class DragMode { None, Rotate, Pan, Pick, Paint };
+enum class DragMode { None, Rotate, Pan, Pick, Paint, Lasso };
 
 struct PickState {
   bool mode = false;      // toolbar toggle (Ctrl+left does the same once)
@@ -65,6 +65,9 @@ struct PickState {
 // The Region panel's brush (the selection itself is the document's).
 struct BrushState {
   bool on = false;            // left drag paints (B toggles)
+  bool lasso = false;         // left drag draws a lasso instead (L toggles)
+  bool through = false;       // the lasso also takes vertices hidden behind the surface
+  std::vector<glm::vec2> lasso_points;  // while drawing, framebuffer pixels
   float radius_edges = 3.f;   // mean edges
   bool subtract = false;      // this drag removes (Ctrl held at the press)
   std::string path;           // the region file's name in the panel
@@ -279,6 +282,7 @@ class Viewer {
   void set_highlight(const std::vector<int>& vertices);
   void refresh_highlight();  // the pick's vertices over the selection's tint
   void paint_at(glm::vec2 c);  // one dab of the brush at the cursor
+  void commit_lasso();         // selects (or deselects) what the lasso encloses
   void ui_region_section();
   // The chooser's pick: at once on a pane as loaded, else after the
   // "Change method" question (continue from the result or restart).
