@@ -56,12 +56,13 @@ void Viewer::draw_annotations(int w, int h, const Rect& area_fb, float scale) {
     dl.PushTextureID(ImGui::GetIO().Fonts->TexID);
     ImFont* font = label_font_ ? label_font_ : ImGui::GetFont();
     char buf[128];
+    const double edge = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
     glm::vec2 c = view_camera(s_.input.drag_view).project(*s_.pick.end, s_.input.drag_rect) / scale;
     if (s_.pick.estimate)
-      std::snprintf(buf, sizeof buf, "σc = %.4g   σs = %.4g   (%zu vertices)", s_.pick.radius,
-                    s_.pick.estimate->sigma_s, s_.pick.estimate->neighbours);
+      std::snprintf(buf, sizeof buf, "σc = %.4g (%.2f e)   σs = %.4g   (%zu vertices)", s_.pick.radius,
+                    s_.pick.radius / edge, s_.pick.estimate->sigma_s, s_.pick.estimate->neighbours);
     else
-      std::snprintf(buf, sizeof buf, "σc = %.4g", s_.pick.radius);
+      std::snprintf(buf, sizeof buf, "σc = %.4g (%.2f e)", s_.pick.radius, s_.pick.radius / edge);
     ImVec2 p(c.x + 14, c.y + 10);
     ImVec2 ts = font->CalcTextSizeA(15.f, 1e9f, 0, buf);
     dl.AddRectFilled(ImVec2(p.x - 5, p.y - 3), ImVec2(p.x + ts.x + 5, p.y + ts.y + 3), IM_COL32(15, 16, 18, 210), 4);

@@ -19,6 +19,18 @@ void Viewer::process_input() {
   for (const auto& e : events) handle_event(e);
   update_drag();
 
+  // The wheel while picking: the radius in 5 % steps, finer than a drag at
+  // any zoom (the drag's end no longer sets it until the release).
+  if (s_.input.drag == DragMode::Pick && io.MouseWheel != 0 && s_.pick.centre && !s_.doc.stepping(s_.pick.pane)) {
+    const double e = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
+    const double from = s_.pick.radius > 0 ? s_.pick.radius : e;
+    s_.pick.wheel_radius = true;
+    set_pick_radius(from * std::pow(1.05, double(io.MouseWheel)));
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "Picking: r = %.4g (%.2f e) by the wheel; release to commit", s_.pick.radius,
+                  s_.pick.radius / e);
+    set_status(buf);
+  }
   if (s_.doc.has_mesh() && !io.WantCaptureMouse && io.MouseWheel != 0 && s_.input.drag == DragMode::None) {
     glm::vec2 c = cursor_fb();
     auto rects = view_rects(view_area_fb());
@@ -184,6 +196,7 @@ void Viewer::handle_event(const InputEvent& e) {
       s_.pick.end = hit->point;
       s_.pick.end_on_surface = true;
       s_.pick.radius = 0;
+      s_.pick.wheel_radius = false;
       s_.pick.estimate.reset();
       s_.pick.error.clear();
       s_.pick.dragging = true;
@@ -313,7 +326,13 @@ void Viewer::update_pick(glm::vec2 c) {
   glm::dvec3 end = hit ? hit->point : cam.on_view_plane(c, s_.input.drag_rect, p.centre->point);
   p.end = end;
   p.end_on_surface = hit.has_value();
-  double radius = glm::length(end - p.centre->point);
+  // Once the wheel has set the radius in this drag, it keeps it.
+  if (p.wheel_radius) return;
+  set_pick_radius(glm::length(end - p.centre->point));
+}
+
+void Viewer::set_pick_radius(double radius) {
+  PickState& p = s_.pick;
   if (radius == p.radius) return;
   p.radius = radius;
   if (radius <= 0) {

@@ -55,6 +55,7 @@ struct PickState {
   std::optional<glm::dvec3> end;  // point under the cursor (surface or view plane)
   bool end_on_surface = false;
   double radius = 0;
+  bool wheel_radius = false;  // the wheel set the radius in this drag (fine adjustment)
   std::optional<EstimatedParams> estimate;  // live while dragging, kept after release
   std::string error;
   bool show_marker = false;  // hidden once a step runs, so results read clean
@@ -272,6 +273,7 @@ class Viewer {
   void update_drag();
   void update_pick(glm::vec2 cursor_fb);
   void commit_pick();
+  void set_pick_radius(double radius);  // and the live estimate at it
   std::optional<Hit> pick_at(glm::vec2 cursor_fb, PaneId* slot_out = nullptr, Rect* rect_out = nullptr);
   std::optional<Hit> pick_ray(PaneId slot, const Ray& ray);  // through the pane's BVH
   PickKey pick_key(PaneId slot) const;
