@@ -252,27 +252,23 @@ void Viewer::ui_region_section() {
   const bool open = ImGui::CollapsingHeader("Region");
   remember_widget("region_header");
   if (!open) return;
-  // One row: Brush, Lasso, through, the brush's radius.
-  bool on = s_.brush.on;
-  if (on) ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.25f, 0.55f, 0.85f, 1.f));
-  if (ImGui::Button("Brush", ImVec2(56 * content_scale_, 0))) {
-    s_.brush.on = !on;
-    if (s_.brush.on) s_.brush.lasso = false;
-  }
-  if (on) ImGui::PopStyleColor();
-  remember_widget("region_brush");
-  tooltip("Drag on the surface to select (Shift or nothing: add), Ctrl+drag to deselect. (B toggles.)");
-  ImGui::SameLine();
-  const bool lasso = s_.brush.lasso;
-  if (lasso) ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.25f, 0.55f, 0.85f, 1.f));
-  if (ImGui::Button("Lasso", ImVec2(56 * content_scale_, 0))) {
-    s_.brush.lasso = !lasso;
-    if (s_.brush.lasso) s_.brush.on = false;
-  }
-  if (lasso) ImGui::PopStyleColor();
-  remember_widget("region_lasso");
-  tooltip("Drag around a part of the view to select what it encloses (Ctrl+drag: deselect). (L toggles.)");
-  ImGui::SameLine();
+  // One row: Brush, Lasso (one of them, or neither, is on), thru, the radius.
+  auto tool = [&](const char* label, bool& on, bool& other, const char* widget, const char* tip) {
+    const bool was = on;
+    if (was) ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.25f, 0.55f, 0.85f, 1.f));
+    if (ImGui::Button(label, ImVec2(56 * content_scale_, 0))) {
+      on = !was;
+      if (on) other = false;
+    }
+    if (was) ImGui::PopStyleColor();
+    remember_widget(widget);
+    tooltip(tip);
+    ImGui::SameLine();
+  };
+  tool("Brush", s_.brush.on, s_.brush.lasso, "region_brush",
+       "Drag on the surface to select (Shift or nothing: add), Ctrl+drag to deselect. (B toggles.)");
+  tool("Lasso", s_.brush.lasso, s_.brush.on, "region_lasso",
+       "Drag around a part of the view to select what it encloses (Ctrl+drag: deselect). (L toggles.)");
   ImGui::Checkbox("thru", &s_.brush.through);
   remember_widget("region_through");
   tooltip("The lasso takes every vertex inside it, the hidden ones behind the surface too (off: only those you see)");
@@ -280,7 +276,6 @@ void Viewer::ui_region_section() {
   ImGui::SetNextItemWidth(-1);
   ImGui::SliderFloat("##brush_r", &s_.brush.radius_edges, 0.5f, 30.f, "r %.1f e", ImGuiSliderFlags_Logarithmic);
   tooltip("The brush's radius in mean edges, measured in space around the point under the cursor");
-  if (s_.brush.on && s_.brush.lasso) s_.brush.lasso = false;
   const float bw = (ImGui::GetContentRegionAvail().x - 4 * ImGui::GetStyle().ItemSpacing.x) / 5;
   bool changed = false;
   if (ImGui::Button("Clear", ImVec2(bw, 0))) s_.doc.clear_selection(), changed = true;

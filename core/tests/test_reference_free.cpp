@@ -75,12 +75,25 @@ TEST(ReferenceFree, MinimumWithinOneIterationOfTheTrueErrorsOnASphere) { expect_
 
 TEST(ReferenceFree, MinimumWithinOneIterationOfTheTrueErrorsOnACube) { expect_minimum_near_truth(test::cube(24)); }
 
+namespace {
+
+// A unit sphere with Gaussian noise of 0.2 mean edges along its normals.
+struct NoisySphere {
+  Mesh clean = test::icosphere(4), noisy = clean;
+  double sigma = 0;
+  NoisySphere() {
+    NoiseParams np;
+    np.sigma = 0.2;
+    sigma = add_noise(noisy, np).sigma_model;
+  }
+};
+
+}  // namespace
+
 TEST(ReferenceFree, TheInputScoresItsNoiseLevelAndAPerfectResultNearZero) {
-  const Mesh clean = test::icosphere(4);
-  Mesh noisy = clean;
-  NoiseParams np;
-  np.sigma = 0.2;
-  const double sigma = add_noise(noisy, np).sigma_model;
+  const NoisySphere n;
+  const Mesh &clean = n.clean, &noisy = n.noisy;
+  const double sigma = n.sigma;
   ReferenceFreeEstimator est(noisy, sigma);
   const ReferenceFreeEstimate at_input = est.evaluate(noisy);
   EXPECT_DOUBLE_EQ(at_input.estimate, sigma);  // nothing removed: all the noise is left
@@ -99,11 +112,9 @@ TEST(ReferenceFree, TheInputScoresItsNoiseLevelAndAPerfectResultNearZero) {
 // elsewhere. Inside, the estimate is the clean mesh's (low); outside, nothing
 // was removed and it is the noise level exactly; all vertices, as without a mask.
 TEST(ReferenceFree, RestrictedToARegion) {
-  const Mesh clean = test::icosphere(4);
-  Mesh noisy = clean;
-  NoiseParams np;
-  np.sigma = 0.2;
-  const double sigma = add_noise(noisy, np).sigma_model;
+  const NoisySphere n;
+  const Mesh &clean = n.clean, &noisy = n.noisy;
+  const double sigma = n.sigma;
   ReferenceFreeEstimator est(noisy, sigma);
   Mesh half = noisy;
   std::vector<char> cap(clean.n_vertices(), 0), rest(clean.n_vertices(), 0), all(clean.n_vertices(), 1);
