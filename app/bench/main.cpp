@@ -22,6 +22,7 @@
 #include "core/io/io.h"
 #include "core/noise.h"
 #include "core/eval/self_intersections.h"
+#include "core/methods/methods.h"
 #include "huge_pages.h"
 
 #include <spawn.h>
@@ -479,6 +480,24 @@ bool viewer_case(const std::string& name, const std::string& file) {
   return ok;
 }
 
+// Every registry method's default run (its default iterations, default
+// settings) on `mesh`, one run each on `threads` threads: the speed the issue
+// of the feature-preserving methods asks for, beside the paper's filter.
+void methods_case(const std::string& name, const bmd::Mesh& mesh, int threads) {
+  for (const bmd::MethodInfo& info : bmd::methods()) {
+    bmd::Mesh m = mesh;
+    const bmd::MethodSettings settings(info);
+    const auto t0 = Clock::now();
+    auto stepper = info.make(m, settings, {});
+    for (int i = 0; i < info.default_iterations; ++i) stepper->step(m, {}, i + 1 < info.default_iterations, threads);
+    const double ms = ms_since(t0);
+    std::printf("case=method-%s-%s V=%zu threads=%d iterations=%d ms=%.0f ms_per_iteration=%.0f\n", info.name.c_str(),
+                name.c_str(), mesh.n_vertices(), threads, info.default_iterations, ms,
+                ms / info.default_iterations);
+    std::fflush(stdout);
+  }
+}
+
 // "element vertex N" of a PLY header (0 if there is none).
 std::size_t ply_vertex_count(const std::string& file) {
   std::ifstream in(file, std::ios::binary);
@@ -540,7 +559,7 @@ int huge_case(const bmd::Mesh& bunny, const std::string& write_mesh, const std::
 
 int main(int argc, char** argv) {
   bmd::app::use_huge_pages();  // as the other programs do, so the figures are theirs
-  bool quick = false, eval_only = false;
+  bool quick = false, eval_only = false, methods_only = false;
   int runs = 3;
   std::string write_mesh, mesh_file, cli_path;
   bool huge = false, viewer = false;
@@ -553,22 +572,24 @@ int main(int argc, char** argv) {
 
     else if (!std::strcmp(argv[i], "--huge")) huge = true;
     else if (!std::strcmp(argv[i], "--viewer")) viewer = true;
+    else if (!std::strcmp(argv[i], "--methods")) methods_only = quick = true;
     else if (!std::strcmp(argv[i], "--mesh") && i + 1 < argc) mesh_file = argv[++i];
     else if (!std::strcmp(argv[i], "--cli-path") && i + 1 < argc) cli_path = argv[++i];
     else if (!std::strcmp(argv[i], "--iterations") && i + 1 < argc) iterations = std::max(1, std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) {
       std::printf(
-          "usage: bmd-bench [--quick] [--runs N] [--write-mesh OUT] [--eval] [--huge [--mesh FILE] [--viewer]]\n"
+          "usage: bmd-bench [--quick] [--runs N] [--write-mesh OUT] [--eval] [--methods] [--huge [--mesh FILE] [--viewer]]\n"
           "Times the filter, the evaluation and the CLI on generated and given meshes; prints key=value figures.\n"
           "  --quick        the small cases only\n"
           "  --runs N       repeats per case (median reported, default 3)\n"
           "  --write-mesh   write the generated benchmark mesh to OUT and time the quick cases\n"
           "  --eval         the evaluation cases only\n"
+          "  --methods      every registry method's default run on the ~557K mesh, all threads\n"
           "  --huge         the 8.9M-vertex case (--mesh FILE: that mesh instead; --viewer: the viewer's too)\n");
       return 0;
     } else {
       std::fprintf(stderr,
-                   "usage: bmd-bench [--quick] [--runs N] [--write-mesh OUT] [--eval] [--huge [--mesh FILE] [--viewer]]\n");
+                   "usage: bmd-bench [--quick] [--runs N] [--write-mesh OUT] [--eval] [--methods] [--huge [--mesh FILE] [--viewer]]\n");
       return 2;
     }
   }
@@ -616,6 +637,11 @@ int main(int argc, char** argv) {
   for (std::size_t i = 0; i < meshes.size(); ++i)
     if (meshes[i].name == "bunny-sub2") eval_case(meshes[i].name, clean[i], meshes[i].mesh, runs, thread_counts);
   if (eval_only) return 0;
+  if (methods_only) {
+    for (auto& [name, mesh] : meshes)
+      if (name == "bunny-sub2") methods_case(name, mesh, hw);
+    return 0;
+  }
   for (auto& [name, mesh] : meshes) {
     const double ref = reference_ms(mesh, runs);
     for (double sc : {1.0, 2.0}) {
