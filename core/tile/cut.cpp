@@ -10,7 +10,6 @@
 #include "core/io/writers.h"
 
 #include <algorithm>
-#include <cstring>
 #include <cmath>
 #include <system_error>
 #include <vector>
@@ -54,18 +53,11 @@ TileCutReport cut_tiles(const TileSource& src, const fs::path& source, int tiles
   m.source_positions_hash = src.positions_hash;
   m.vertices = p.size();
   m.faces = faces.size();
-  m.job = job;
-  m.job.weights.clear();  // in the tiles' ids files, not the manifest
-  m.job.region_hash = 0;
-  if (!job.weights.empty()) {
-    std::uint64_t h = 1469598103934665603ull;  // FNV-1a over the weights' bytes
-    for (float w : job.weights) {
-      unsigned char b[4];
-      std::memcpy(b, &w, 4);
-      for (unsigned char c : b) h = (h ^ c) * 1099511628211ull;
-    }
-    m.job.region_hash = h ? h : 1;
-  }
+  // The job without its weights: they go to the tiles' ids files.
+  m.job.params = job.params;
+  m.job.iterations = job.iterations;
+  m.job.options_text = job.options_text;
+  m.job.region_hash = region_hash_of(job.weights);
   m.longest_edge = src.longest_edge;
   m.mean_edge = src.mean_edge;
   m.reach = tile_reach(job.params, job.iterations, m.longest_edge);

@@ -185,6 +185,12 @@ void refuse_old_version(const fs::path& file, const std::string& bytes, const ch
 
 }  // namespace
 
+std::uint64_t region_hash_of(const std::vector<float>& weights) {
+  if (weights.empty()) return 0;
+  const std::uint64_t h = fnv(kFnvBasis, weights.data(), weights.size() * sizeof(float));
+  return h ? h : 1;  // 0 means no region
+}
+
 std::uint64_t cut_id_of(const Manifest& m) {
   // The source's identity and the options that change bits (not threads, not
   // the user's wording): two cuts agree on these or their tiles never mix.

@@ -53,6 +53,9 @@ struct TileIds {
   std::vector<float> weight;  // per vertex, the region's weight (empty: no region)
 };
 void write_ids(const fs::path& file, const TileIds& ids, bool overwrite);
+// TiledDenoise::region_hash of these weights (the checksum's FNV-1a over
+// their bytes): 0 for none, never 0 for a region.
+std::uint64_t region_hash_of(const std::vector<float>& weights);
 TileIds read_ids(const fs::path& file);
 
 // faces.bin: the whole mesh's triangles in face order, corners in halfedge
