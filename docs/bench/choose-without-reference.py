@@ -8,8 +8,10 @@ Usage: docs/bench/choose-without-reference.py BMD MESH_DIR OUT_DIR
   MESH_DIR  a folder with clean meshes *.obj and benchmark/*/{Noisy,Original}.obj
   OUT_DIR   scratch folder for the noisy meshes and reports (made if missing)
 Prints a Markdown table, then the median and worst ratio auto / oracle.
+Theta curves are kept in OUT_DIR/theta-cache.json (keyed by the noisy file,
+its size and the settings): delete it after changing a method.
 """
-import csv, glob, os, re, statistics, subprocess, sys
+import csv, glob, json, os, re, statistics, subprocess, sys
 
 bmd, mesh_dir, out = sys.argv[1], sys.argv[2], sys.argv[3]
 os.makedirs(out, exist_ok=True)
@@ -46,6 +48,22 @@ def options_of(label):
         args += [f"--{k}", v]
     return args
 
+cache_path = os.path.join(out, "theta-cache.json")
+cache = json.load(open(cache_path)) if os.path.exists(cache_path) else {}
+
+def thetas_of(noisy, clean, label):
+    key = f"{noisy}:{os.path.getsize(noisy)}:{label}"
+    if key not in cache:
+        report = os.path.join(out, "report.csv")
+        if run(["denoise", noisy, "-o", os.path.join(out, "c.ply"), "--overwrite", "--reference", clean,
+                "--report", report, "--iterations", "12"] + options_of(label), must=False) is None:
+            cache[key] = None
+        else:
+            cache[key] = [float(r["theta_deg"]) for r in csv.DictReader(open(report))]
+            os.remove(report)
+        json.dump(cache, open(cache_path, "w"))
+    return cache[key]
+
 rows, ratios = [], []
 for name, noisy, clean in pairs:
     text = run(["denoise", noisy, "-o", os.path.join(out, "auto.ply"), "--overwrite", "--auto"])
@@ -53,12 +71,9 @@ for name, noisy, clean in pairs:
     best_theta, best_label = float("inf"), ""
     auto_theta = None
     for rank, (label, its) in enumerate(cands):
-        report = os.path.join(out, "report.csv")
-        if run(["denoise", noisy, "-o", os.path.join(out, "c.ply"), "--overwrite", "--reference", clean,
-                "--report", report, "--iterations", "12"] + options_of(label), must=False) is None:
+        thetas = thetas_of(noisy, clean, label)
+        if thetas is None:
             continue
-        thetas = [float(r["theta_deg"]) for r in csv.DictReader(open(report))]
-        os.remove(report)
         m = min(thetas)
         if m < best_theta:
             best_theta, best_label = m, f"{label}, {thetas.index(m)} it"
