@@ -8,8 +8,8 @@ Usage: docs/bench/choose-without-reference.py BMD MESH_DIR OUT_DIR
   MESH_DIR  a folder with clean meshes *.obj and benchmark/*/{Noisy,Original}.obj
   OUT_DIR   scratch folder for the noisy meshes and reports (made if missing)
 Prints a Markdown table, then the median and worst ratio auto / oracle.
-Theta curves are kept in OUT_DIR/theta-cache.json (keyed by the noisy file,
-its size and the settings): delete it after changing a method.
+Theta curves are kept in OUT_DIR/theta-cache.json (keyed by the pair's name,
+the noisy file's size and the settings): delete it after changing a method.
 """
 import csv, glob, json, os, re, statistics, subprocess, sys
 
@@ -51,8 +51,8 @@ def options_of(label):
 cache_path = os.path.join(out, "theta-cache.json")
 cache = json.load(open(cache_path)) if os.path.exists(cache_path) else {}
 
-def thetas_of(noisy, clean, label):
-    key = f"{noisy}:{os.path.getsize(noisy)}:{label}"
+def thetas_of(name, noisy, clean, label):
+    key = f"{name}:{os.path.getsize(noisy)}:{label}"
     if key not in cache:
         report = os.path.join(out, "report.csv")
         if run(["denoise", noisy, "-o", os.path.join(out, "c.ply"), "--overwrite", "--reference", clean,
@@ -71,7 +71,7 @@ for name, noisy, clean in pairs:
     best_theta, best_label = float("inf"), ""
     auto_theta = None
     for rank, (label, its) in enumerate(cands):
-        thetas = thetas_of(noisy, clean, label)
+        thetas = thetas_of(name, noisy, clean, label)
         if thetas is None:
             continue
         m = min(thetas)
