@@ -12,6 +12,9 @@ option(BMD_BUILD_VIEWER "Build the bmd-studio viewer (needs GL, GLFW, ImGui, GLM
 option(BMD_BUILD_TESTS "Build the test suite" ON)
 option(BMD_SANITIZE "Build everything with AddressSanitizer + UBSan" OFF)
 option(BMD_FUZZ "Build the libFuzzer targets in core/fuzz (Clang only)" OFF)
+# Off: the system allocator, so that heaptrack sees every allocation (it
+# cannot follow mimalloc's) when the memory figures need attributing.
+option(BMD_MIMALLOC "Link the programs with mimalloc" ON)
 
 if(BMD_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
@@ -35,7 +38,7 @@ include(embree)
 include(cgal)
 include(tbb)
 include(nlohmann_json)
-if(NOT BMD_SANITIZE)
+if(BMD_MIMALLOC AND NOT BMD_SANITIZE)
   include(mimalloc)
 endif()
 find_package(Threads REQUIRED)

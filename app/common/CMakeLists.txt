@@ -7,7 +7,7 @@
 add_library(bmd_app_common STATIC huge_pages.cpp heap_trim.cpp signals.cpp shell_quote.cpp)
 target_include_directories(bmd_app_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
                                           PRIVATE ${PROJECT_SOURCE_DIR})  # "core/atomic_file.h"
-if(NOT BMD_SANITIZE)
+if(TARGET bmd::mimalloc)
   target_link_libraries(bmd_app_common PUBLIC bmd::mimalloc)
 endif()
 
