@@ -372,6 +372,11 @@ std::vector<BufferBytes> Viewer::buffers() const {
   // The BVHs by scene, not by pane: panes showing the same positions share one.
   for (std::size_t i = 0; i < pickers_.size(); ++i)
     out.push_back({"pick_bvh_" + std::to_string(i + 1), pickers_[i].bytes()});
+  {
+    std::lock_guard<std::mutex> lock(s_.judge.finder->mutex);  // a judging job may be counting
+    out.push_back({"self_intersection_finder", s_.judge.finder->finder.bytes()});
+  }
+  out.push_back({"reference_free_estimator", s_.judge.estimator ? s_.judge.estimator->bytes() : 0});
   auto vec = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   out.push_back({"view_colours_a", vec(s_.scene.before_rgb)});
   out.push_back({"view_colours_b", vec(s_.scene.after_rgb)});

@@ -34,6 +34,7 @@ Judgement judge(const Mesh& mesh, const JudgeContext& ctx, int iteration, double
     if (ctx.finder) {
       std::lock_guard<std::mutex> lock(ctx.finder->mutex);
       r.self_intersections = std::int64_t(ctx.finder->finder.count(mesh, &pairs));
+      ctx.finder->finder.release_scratch();  // steps are seconds apart: the memory counts more
     } else {
       r.self_intersections = std::int64_t(count_self_intersections(mesh, &pairs));
     }

@@ -26,6 +26,12 @@ ReferenceFreeEstimator::ReferenceFreeEstimator(const Mesh& input, double sigma) 
   m.x0 = positions(input);
   m.n0 = filter_normals(input, 1, NormalWeighting::Area, 1);
   m.adj = detail::build_adjacency(input);
+  // Only the 1-ring is read from here on.
+  std::vector<std::array<int, 3>>().swap(m.adj.faces);
+  std::vector<int>().swap(m.adj.vf_off);
+  std::vector<int>().swap(m.adj.vf);
+  std::vector<char>().swap(m.adj.boundary);
+  std::vector<char>().swap(m.adj.isolated);
   const std::size_t n = input.n_vertices();
   m.used.assign(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
@@ -98,6 +104,12 @@ ReferenceFreeEstimate ReferenceFreeEstimator::evaluate(const Mesh& current, std:
   out.white_rms = std::sqrt(white);
   out.estimate = std::sqrt(std::max(m.sigma * m.sigma - white, 0.0) + smooth);
   return out;
+}
+
+std::size_t ReferenceFreeEstimator::bytes() const {
+  const Impl& m = *impl_;
+  auto vec = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  return vec(m.x0) + vec(m.n0) + vec(m.adj.vv_off) + vec(m.adj.vv) + vec(m.used);
 }
 
 }  // namespace bmd

@@ -65,6 +65,9 @@ class ReferenceFreeEstimator {
   // removed is still compared with every neighbour's, inside or not. An
   // empty `only` is every vertex; a mask of another size is InvalidArgument.
   ReferenceFreeEstimate evaluate(const Mesh& current, std::span<const char> only) const;
+  // What it keeps, bytes (about 80 per vertex: the input's positions and
+  // normals, its 1-ring).
+  std::size_t bytes() const;
 
  private:
   struct Impl;

@@ -322,6 +322,24 @@ SelfIntersectionFinder::SelfIntersectionFinder(std::size_t stored_geometry_faces
     : stored_geometry_faces_(stored_geometry_faces) {}
 SelfIntersectionFinder::~SelfIntersectionFinder() = default;
 SelfIntersectionFinder::SelfIntersectionFinder(SelfIntersectionFinder&&) noexcept = default;
+
+void SelfIntersectionFinder::release_scratch() {
+  if (!layout_) return;
+  Layout& l = *layout_;
+  std::vector<Vec3>().swap(l.points);
+  std::vector<char>().swap(l.degenerate);
+  std::vector<FaceGeom>().swap(l.geometry);
+  std::vector<ClusterBoxes>().swap(l.face_boxes);
+  std::vector<detail::FloatBox>().swap(l.cluster_boxes);
+}
+
+std::size_t SelfIntersectionFinder::bytes() const {
+  if (!layout_) return 0;
+  const Layout& l = *layout_;
+  auto vec = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  return vec(l.face_of) + vec(l.slot) + vec(l.corners) + vec(l.points) + vec(l.degenerate) + vec(l.geometry) +
+         vec(l.face_boxes) + vec(l.cluster_boxes);
+}
 SelfIntersectionFinder& SelfIntersectionFinder::operator=(SelfIntersectionFinder&&) noexcept = default;
 
 std::size_t SelfIntersectionFinder::count(const Mesh& mesh, std::vector<std::pair<int, int>>* pairs, int threads,

@@ -66,6 +66,14 @@ class SelfIntersectionFinder {
   // As count_self_intersections.
   std::size_t count(const Mesh& mesh, std::vector<std::pair<int, int>>* pairs = nullptr, int threads = 0,
                     SelfIntersectionCount* detail = nullptr);
+  // Frees what a count makes afresh from the positions (the Morton-ordered
+  // points, boxes and stored geometry: about 290 bytes per vertex at two
+  // faces per vertex) and keeps the face layout (about 36). The next count
+  // makes them again, which costs it the fresh pages (up to a third of its
+  // time): for a finder that waits between counts, as the viewer's does.
+  void release_scratch();
+  // What the finder holds now, bytes.
+  std::size_t bytes() const;
 
  private:
   struct Layout;

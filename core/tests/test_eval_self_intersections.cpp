@@ -177,6 +177,14 @@ TEST(EvalSelfIntersections, FinderFollowsStepsAndNewConnectivity) {
       EXPECT_GT(n, 10u);  // crumpled enough to cross
     }
   }
+  // Releasing the scratch between counts keeps the layout and the answers.
+  const Mesh crumpled = jittered(m, 0.25, 5);
+  const std::size_t with_scratch = finder.bytes();
+  finder.release_scratch();
+  EXPECT_LT(finder.bytes(), with_scratch / 3);
+  EXPECT_GT(finder.bytes(), 0u);  // the layout stays
+  EXPECT_EQ(finder.count(crumpled, &kept, 2), count_self_intersections(crumpled, &fresh, 1));
+  EXPECT_EQ(kept, fresh);
   const Mesh other = jittered(test::cube(6), 0.3, 9);
   const std::size_t n = finder.count(other, &kept);
   EXPECT_GT(n, 10u);

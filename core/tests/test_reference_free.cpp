@@ -106,6 +106,9 @@ TEST(ReferenceFree, TheInputScoresItsNoiseLevelAndAPerfectResultNearZero) {
   Mesh shrunk = noisy;
   for (auto v : shrunk.vertices()) shrunk.set_point(v, shrunk.point(v) * 0.99);
   EXPECT_GT(est.evaluate(shrunk).estimate, sigma);
+  // It keeps positions, normals and the 1-ring: under 100 bytes per vertex.
+  EXPECT_GT(est.bytes(), 48 * noisy.n_vertices());
+  EXPECT_LT(est.bytes(), 100 * noisy.n_vertices());
 }
 
 // Restricted to a region: the clean mesh inside a cap, the noisy input
