@@ -120,6 +120,9 @@ void Viewer::frame() {
   }
 
   ImGui_ImplOpenGL3_NewFrame();
+  // The font texture is on the GPU now: its CPU copy (16 MB at the two
+  // sizes the viewer uses) is rebuilt only if the backend asks again.
+  if (ImGui::GetIO().Fonts->TexPixelsAlpha8 || ImGui::GetIO().Fonts->TexPixelsRGBA32) ImGui::GetIO().Fonts->ClearTexData();
   ImGui_ImplGlfw_NewFrame();
   ImGui::NewFrame();
 
