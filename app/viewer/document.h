@@ -33,9 +33,11 @@
 namespace bmd::viewer {
 
 // Up to this many vertices the filter keeps its candidate lists after every
-// step (at most ~240 MB); above, only for Play and for Run N of 8 steps or
-// more, where they pay for themselves.
-inline constexpr std::size_t kListsAlwaysUpTo = 2'000'000;
+// step (at most ~18 MB); above, only for Play and for Run N of 8 steps or
+// more, where they pay for themselves. At 557K vertices a single step that
+// builds them took 1.8 s in the viewer where one searching afresh takes
+// about 0.1 s in `bmd denoise`, and they held 178 bytes per vertex after it.
+inline constexpr std::size_t kListsAlwaysUpTo = 100'000;
 
 // One history entry: enough to restore a step instantly (no recomputation of
 // the curvature, which is the slow part), packed losslessly
