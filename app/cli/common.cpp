@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <iostream>
 #include <thread>
 
@@ -162,18 +163,42 @@ ModelScale to_work_frame(Mesh& mesh) {
   const int e = std::ilogb(s.largest);  // largest in [2^e, 2^(e+1))
   if (e >= -64 && e < 64) return s;
   s.exp2 = e + 1;
+  bool exact = true;
+  for (auto v : mesh.vertices())
+    for (int k = 0; k < 3 && exact && !mesh.is_isolated(v); ++k) {
+      const double x = mesh.point(v)[k];
+      exact = std::ldexp(std::ldexp(x, -s.exp2), s.exp2) == x;
+    }
+  if (!exact) s.original = positions(mesh);
   scale_surface(mesh, -s.exp2);
   return s;
 }
 
 void to_model_frame(Mesh& mesh, const ModelScale& scale) {
-  if (scale.exp2 != 0) scale_surface(mesh, scale.exp2);
+  if (scale.exp2 == 0) return;
+  scale_surface(mesh, scale.exp2);
+  if (scale.original.empty()) return;
+  // A vertex whose work-frame position is its input's, scaled, did not
+  // move: it gets its input's bits back (the round trip lost some).
+  for (auto v : mesh.vertices()) {
+    if (mesh.is_isolated(v)) continue;
+    const Vec3& o = scale.original[std::size_t(v.idx())];
+    const Vec3& x = mesh.point(v);
+    bool unmoved = true;
+    for (int k = 0; k < 3; ++k) unmoved = unmoved && std::ldexp(std::ldexp(o[k], -scale.exp2), scale.exp2) == x[k];
+    if (unmoved) mesh.set_point(v, o);
+  }
 }
 
 std::string frame_note(const ModelScale& scale) {
   if (scale.exp2 == 0) return {};
+  const std::string how =
+      scale.original.empty()
+          ? " (exact)"
+          : " (coordinates below " + fmt(std::ldexp(std::numeric_limits<double>::min(), scale.exp2)) +
+                " lose bits in that frame where their vertices move; unmoved vertices keep theirs)";
   return "frame: coordinates up to " + fmt(scale.largest) + ", computed scaled by 2^" + std::to_string(-scale.exp2) +
-         " (exact); all figures in model units\n";
+         how + "; all figures in model units\n";
 }
 
 void check_estimate(const EstimatedParams& e, const std::string& centre, bool is_vertex, bool sigma_s_used,

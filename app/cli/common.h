@@ -102,6 +102,11 @@ void check_method_edge_units(const std::string& path, double edge, bool used, co
 struct ModelScale {
   int exp2 = 0;    // model = work * 2^exp2
   double largest = 0;  // largest |coordinate| of a vertex on a face, model units
+  // When some coordinate does not survive the scaling (it falls below
+  // double's normal range in the work frame: 3e-30 beside 1e300), the
+  // positions as read, so that vertices the work leaves in place come back
+  // with their bits; empty when the scaling is exact.
+  std::vector<Vec3> original;
   double to_work(double model) const { return std::ldexp(model, -exp2); }
   double to_model(double work) const { return std::ldexp(work, exp2); }
   // A volume (length^3) of the work frame in model units, which may lie

@@ -477,6 +477,29 @@ TEST(Cli, AnyFiniteScaleGivesTheScaledResult) {
   EXPECT_EQ(value_of(r.out, "neighbours"), static_cast<double>(e.neighbours));
 }
 
+// A frame that cannot hold every coordinate: a triangle at 1e300 beside one
+// at 1.2345678901234567e-20 and one at 3e-30 (which underflow once scaled by
+// 2^-997). The line says what the frame loses, and vertices that do not move
+// come back with their bits (they came back as 1.2348152184191597e-20 and 0).
+TEST(Cli, AScaledFrameSaysWhatItLosesAndKeepsUnmovedVertices) {
+  auto dir = test::scratch_dir("cli-scale-lossy");
+  const auto in = dir / "wide.obj";
+  test::write_text(in, "v 1e300 0 0\nv 0 1e300 0\nv 0 0 1e300\n"
+                       "v 1.2345678901234567e-20 0 0\nv 0 1.2345678901234567e-20 0\nv 0 0 3e-30\n"
+                       "f 1 2 3\nf 4 5 6\n");
+  auto r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "o.obj") + " --iterations 0", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("computed scaled by 2^-997 (coordinates below 2.98023e-08 lose bits in that frame where their "
+                       "vertices move; unmoved vertices keep theirs)"),
+            std::string::npos)
+      << r.out;
+  const Mesh got = load_mesh(dir / "o.obj");
+  const Mesh want = load_mesh(in);
+  ASSERT_EQ(got.n_vertices(), 6u);
+  for (auto v : want.vertices())
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(got.point(v)[k], want.point(v)[k]) << "vertex " << v.idx() << " axis " << k;
+}
+
 // The command-line half of the viewer's pick: a pick by position, as the viewer
 // copies it, is the surface point nearest it: a face and weights.
 TEST(Cli, EstimateAtAPointUsesTheNearestSurfacePoint) {
