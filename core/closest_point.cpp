@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 namespace bmd {
@@ -91,7 +92,16 @@ SurfacePoint closest_surface_point(const Mesh& mesh, const Vec3& query) {
       best.point = x;
     }
   }
-  if (best.face >= 0) best.distance = (best.point - query).norm();
+  if (best.face >= 0) {
+    best.distance = (best.point - query).norm();
+  } else if (mesh.n_faces() > 0) {
+    // Every distance overflowed (a query at 1e155 beside a unit mesh): say
+    // so, rather than let "no face" stand for it.
+    char q[96];
+    std::snprintf(q, sizeof q, "(%g, %g, %g)", query[0], query[1], query[2]);
+    throw InvalidArgument(std::string("the query point ") + q +
+                          " lies too far from the mesh: its squared distance to every face overflows a double");
+  }
   return best;
 }
 

@@ -27,7 +27,8 @@ struct SurfacePoint {
 Vec3 closest_barycentric(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
 
 // Over every face; on a tie the face of lowest index. Throws InvalidArgument
-// for a query that is not finite.
+// for a query that is not finite, or so far that its squared distance to
+// every face overflows.
 SurfacePoint closest_surface_point(const Mesh& mesh, const Vec3& query);
 
 }  // namespace bmd

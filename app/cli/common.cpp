@@ -110,6 +110,10 @@ void warn_if_shrunk(double ratio) {
 
 void check_output(const std::string& out, bool overwrite) {
   mesh_format_of(out);  // throws for an unknown extension
+  // Refused here, before the work, as the save would refuse it after.
+  std::error_code ec;
+  if (fs::is_symlink(fs::symlink_status(out, ec)) && !fs::exists(out, ec))
+    throw IoError(out, "is a symbolic link to a missing file (not written through)");
   if (!overwrite && fs::exists(out)) throw IoError(out, "file exists (use --overwrite to replace it)");
 }
 

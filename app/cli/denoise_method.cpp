@@ -19,15 +19,23 @@ int run_method(const DenoiseCommon& c, const MethodSettings& settings) {
   FileAttributes attrs;
   Mesh mesh = load(c.in, nullptr, &attrs);
   require_surface(mesh, c.in);
-  const std::vector<float> weights = region_weights_for(c.region, mesh);
+  const std::vector<float> weights = region_weights_for(c.region, mesh);  // in model units, before scaling
+  // As the bilateral filter's: every method's lengths are in mean edges, so
+  // a power-of-two frame changes nothing but the range lengths stay in (an
+  // edge of 1e200 squares to inf, 1e-170 to a subnormal).
+  const ModelScale scale = to_work_frame(mesh);
+  std::cout << frame_note(scale);
   const double edge = mean_edge_length(mesh);
   check_method_edge_units(c.in, edge, m.uses_mean_edges(settings), m.name);
   int iterations = c.iterations.value_or(m.default_iterations);
   const double v0 = signed_volume(mesh).volume;
-  const std::string parameters = "parameters: " + m.describe(settings, edge);
+  const std::string parameters = "parameters: " + m.describe(settings, scale.to_model(edge));
   std::cout << parameters << "\n";
 
   if (c.eval.active()) {
+    if (scale.exp2 != 0)
+      throw InvalidArgument(c.in + ": --reference, --report and --stop-when need coordinates within 2^-64..2^64 "
+                            "in magnitude (this mesh is computed in a scaled frame)");
     // The same steps as below, each measured (evaluate_loop.h); the probe
     // only watches the noise, it sets no parameter of these methods.
     std::optional<ProbePoint> probe;
@@ -57,22 +65,24 @@ int run_method(const DenoiseCommon& c, const MethodSettings& settings) {
       if (!weights.empty()) apply_region(mesh, before, weights).restate(s);
       prog.done();
       std::cout << "iteration " << i + 1 << ": moved " << s.vertices_moved << ", fixed " << s.vertices_fixed
-                << ", max displacement " << fmt(s.max_displacement) << ", mean displacement "
-                << fmt(s.mean_displacement) << s.detail << "\n";
+                << ", max displacement " << fmt(scale.to_model(s.max_displacement)) << ", mean displacement "
+                << fmt(scale.to_model(s.mean_displacement)) << s.detail << "\n";
     }
   }
 
   auto vi = signed_volume(mesh);
-  std::cout << "volume: " << fmt(v0) << " -> " << fmt(vi.volume) << " (ratio " << fmt(v0 != 0 ? vi.volume / v0 : 0)
+  std::cout << "volume: " << scale.volume(v0) << " -> " << scale.volume(vi.volume) << " (ratio " << fmt(v0 != 0 ? vi.volume / v0 : 0)
             << (vi.loops_closed ? ", " + std::to_string(vi.loops_closed) + " boundary loops closed virtually" : "")
             << ")\n";
   if (v0 != 0) warn_if_shrunk(vi.volume / v0);
+  to_model_frame(mesh, scale);
   SaveOptions so;
   so.overwrite = c.overwrite;
   so.encoding = c.ascii ? Encoding::Ascii : Encoding::Binary;
   so.comment = made_by("denoise", c.in);
   so.comment.push_back("method: " + m.name);
   so.comment.push_back(parameters);
+  if (scale.exp2) so.comment.push_back("options: computed scaled by 2^" + std::to_string(-scale.exp2));
   so.comment.push_back("iterations: " + std::to_string(iterations));
   if (c.region.active()) so.comment.push_back(region_comment(c.region));
   so.attributes = &attrs;

@@ -197,6 +197,7 @@ std::optional<Evaluator> load_reference(const std::string& path, const Mesh& cur
 }
 
 void check_report_outputs(const std::string& report, const std::string& plot, bool overwrite) {
+  if (!plot.empty() && report.empty()) throw InvalidArgument("--plot needs --report");  // before any work
   if (!report.empty()) {
     if (!ends_with(report, ".csv") && !ends_with(report, ".json"))
       throw InvalidArgument("--report " + report + ": the name must end in .csv or .json");

@@ -659,3 +659,36 @@ TEST(Cli, SavedMeshesRecordHowTheyWereMade) {
   // And the file reads back as a mesh (the comment is skipped).
   EXPECT_EQ(load_mesh(dir / "n.off").n_vertices(), 6475u);
 }
+
+// Refusals for the right reason, before any work: a dangling symlink as the
+// output (the whole job ran before "file exists"), --plot without --report
+// (found after the mesh loaded), a query point whose distances overflow
+// ("the mesh has no face"), the registry methods on coordinates at 1e200
+// ("no edge of non-zero length": they now get the scaled frame too).
+TEST(Cli, RefusalsNameTheRealProblemBeforeTheWork) {
+  auto dir = test::scratch_dir("cli-right-reason");
+  const auto in = test::asset_path("fandisk-noisy.obj");
+  fs::create_symlink(dir / "missing" / "x.ply", dir / "dangling.ply");
+  auto r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "dangling.ply") + " --iterations 1", dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.out, "");  // nothing ran
+  EXPECT_EQ(r.err, "bmd: error: " + (dir / "dangling.ply").string() +
+                       ": is a symbolic link to a missing file (not written through)\n");
+  for (const char* method : {"", " --method laplacian"}) {
+    r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "o.ply") + " --plot " + q(dir / "p.svg") + method, dir);
+    EXPECT_EQ(r.code, 2) << method;
+    EXPECT_EQ(r.out, "") << method;
+    EXPECT_EQ(r.err, "bmd: error: --plot needs --report\n") << method;
+  }
+  r = bmd_cli("estimate " + q(in) + " --point 1e155,15,0 --radius-edges 1.5", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "bmd: error: the query point (1e+155, 15, 0) lies too far from the mesh: its squared distance "
+                   "to every face overflows a double\n");
+  const auto big = dir / "big.obj";
+  test::write_text(big, "v 1e200 0 0\nv 0 1e200 0\nv 0 0 1e200\nv 1e200 1e200 1e200\nf 1 2 3\nf 2 4 3\n");
+  for (const char* method : {"implicit", "jones", "normal-bilateral", "taubin"}) {
+    r = bmd_cli("denoise " + q(big) + " -o " + q(dir / (std::string(method) + ".ply")) + " --method " + method, dir);
+    EXPECT_EQ(r.code, 0) << method << ": " << r.err;
+    EXPECT_EQ(r.out.rfind("frame: coordinates up to 1e+200, computed scaled by 2^-665 (exact)", 0), 0u) << r.out;
+  }
+}

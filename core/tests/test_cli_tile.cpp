@@ -5,6 +5,7 @@
 // test_cli_tile_long (the ~557K-vertex bunny in 8 tiles, label long).
 #include "core/io/io.h"
 #include "core/noise.h"
+#include "core/tile/tile_files.h"
 #include "fixtures.h"
 
 #include <OpenMesh/Tools/Subdivider/Uniform/LoopT.hh>
@@ -225,6 +226,17 @@ TEST(CliTile, MergeRefusesSwappedOrDamagedTileFiles) {
   EXPECT_EQ(r.code, 1);
   EXPECT_EQ(r.err, "bmd: error: " + res.string() +
                        ": is damaged: its checksum does not match its contents (run that tile's job again)\n");
+  EXPECT_FALSE(fs::exists(out));
+  // A NaN in a well-formed result is the tile job's failure, not the output's.
+  ASSERT_EQ(bmd_cli("tile " + q(cut) + " --run 1", dir).code, 0);  // the job again replaces its result
+  const tile::Manifest m = tile::read_manifest(cut);
+  std::vector<Vec3> core = tile::read_result(res, m.cut_id, 1, m.tiles[1].core);
+  core[3][1] = std::nan("");
+  tile::write_result(res, m.cut_id, 1, core, true);
+  r = bmd_cli("merge " + q(cut) + " -o " + q(out), dir);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.err, "bmd: error: " + res.string() + ": core vertex 3 of tile 1 is not finite: that tile's job went "
+                       "wrong (run `bmd tile " + cut.string() + " --run 1` again)\n");
   EXPECT_FALSE(fs::exists(out));
 }
 
