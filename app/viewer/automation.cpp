@@ -75,6 +75,7 @@ void Viewer::write_dump() {
     j["self_intersections"] = static_cast<long long>(r ? r->self_intersections : -1);
     j["judged_iterations"] = static_cast<long long>(recs.size());
   }
+  j["crossing_marks_b"] = static_cast<long long>(s_.scene.marks[int(PaneId::B)].size() / 3);  // drawn last frame
   j["undo_depth"] = static_cast<long long>(s_.doc.undo_depth());
   j["redo_depth"] = static_cast<long long>(s_.doc.redo_depth());
   j["positions_hash"] = std::to_string(s_.doc.positions_hash());

@@ -120,4 +120,22 @@ void overlay_rgba(const Overlay& o, std::vector<std::uint8_t>& rgba) {
   }
 }
 
+std::vector<float> crossing_marks(const Document& doc, PaneId pane, std::size_t cap) {
+  std::vector<float> xyz;
+  const Pane& p = doc.pane(pane);
+  if (doc.stepping(pane) || !p.judged_overlays || p.judged_hash != p.positions_hash) return xyz;
+  const Mesh& mesh = *p.current;
+  if (p.intersecting_faces.size() != mesh.n_faces()) return xyz;
+  for (auto f : mesh.faces()) {
+    if (!p.intersecting_faces[std::size_t(f.idx())]) continue;
+    if (xyz.size() / 3 >= cap) break;
+    Vec3 c(0, 0, 0);
+    int k = 0;
+    for (auto v : mesh.fv_range(f)) c += Vec3(mesh.point(v)), ++k;
+    c /= double(k);
+    for (int a = 0; a < 3; ++a) xyz.push_back(float(c[a]));
+  }
+  return xyz;
+}
+
 }  // namespace bmd::viewer

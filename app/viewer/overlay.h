@@ -55,4 +55,11 @@ Overlay make_overlay(OverlayKind kind, const Document& doc, PaneId pane, const O
 // Vertex colours (4 bytes each, slot order) for the renderer.
 void overlay_rgba(const Overlay& overlay, std::vector<std::uint8_t>& rgba);
 
+// The centroids of pane `pane`'s crossing faces (x, y, z per face, model
+// units, face order, at most `cap` of them), where the self-intersection
+// overlay draws a mark of fixed size on screen: a face colour alone is a
+// pixel or two at the default zoom. Empty while the pane is not judged at
+// its current positions or a step writes them.
+std::vector<float> crossing_marks(const Document& doc, PaneId pane, std::size_t cap = 65536);
+
 }  // namespace bmd::viewer

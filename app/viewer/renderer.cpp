@@ -84,6 +84,8 @@ Renderer::~Renderer() {
   glDeleteBuffers(1, &proxy_ebo_);
   glDeleteBuffers(1, &marker_vbo_);
   glDeleteVertexArrays(1, &marker_vao_);
+  glDeleteBuffers(1, &marks_vbo_);
+  glDeleteVertexArrays(1, &marks_vao_);
   glDeleteVertexArrays(1, &empty_vao_);
   glDeleteProgram(mesh_prog_);
   glDeleteProgram(wire_prog_);
@@ -131,6 +133,12 @@ bool Renderer::init(std::string& error) {
   glBindVertexArray(marker_vao_);
   glBindBuffer(GL_ARRAY_BUFFER, marker_vbo_);
   glBufferData(GL_ARRAY_BUFFER, 6 * sizeof(float), nullptr, GL_DYNAMIC_DRAW);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+  glGenVertexArrays(1, &marks_vao_);
+  glGenBuffers(1, &marks_vbo_);
+  glBindVertexArray(marks_vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, marks_vbo_);
   glEnableVertexAttribArray(0);
   glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
   glBindVertexArray(0);
@@ -284,6 +292,24 @@ void Renderer::draw_view(const ViewDraw& v, const DrawSettings& s, int target_h)
   const bool proxy = s.proxy && proxy_count_ > 0;
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, proxy ? proxy_ebo_ : ebo_);
   glDrawElements(GL_TRIANGLES, proxy ? proxy_count_ : index_count_, GL_UNSIGNED_INT, nullptr);
+
+  if (!v.marks.empty()) {
+    // Crossing faces: a dot of fixed size in pixels with the marker's dark
+    // rim, on top, so one crossing shows at any zoom (its faces' colour is a
+    // pixel or two from afar, and often inside a fold).
+    glBindBuffer(GL_ARRAY_BUFFER, marks_vbo_);
+    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(v.marks.size() * sizeof(float)), v.marks.data(), GL_STREAM_DRAW);
+    glDisable(GL_DEPTH_TEST);
+    glEnable(GL_PROGRAM_POINT_SIZE);
+    glUseProgram(marker_prog_);
+    glUniformMatrix4fv(loc(marker_prog_, "u_view"), 1, GL_FALSE, glm::value_ptr(v.view));
+    glUniformMatrix4fv(loc(marker_prog_, "u_proj"), 1, GL_FALSE, glm::value_ptr(v.proj));
+    glBindVertexArray(marks_vao_);
+    glUniform1f(loc(marker_prog_, "u_point_size"), 8.f * s.pixel_scale);
+    glUniform3f(loc(marker_prog_, "u_color"), v.mark_rgb[0], v.mark_rgb[1], v.mark_rgb[2]);
+    glDrawArrays(GL_POINTS, 0, GLsizei(v.marks.size() / 3));
+    glEnable(GL_DEPTH_TEST);
+  }
 
   if (s.marker) {
     float pts[6] = {s.marker->x, s.marker->y, s.marker->z, 0, 0, 0};

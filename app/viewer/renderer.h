@@ -26,6 +26,10 @@ struct ViewDraw {
   glm::mat4 view{1}, proj{1};
   PaneId pane = PaneId::B;
   bool vertex_colors = false;  // curvature overlay
+  // Points drawn on top at a fixed size in pixels (x, y, z each): the
+  // self-intersection overlay's crossing faces. Empty: none.
+  std::span<const float> marks;
+  float mark_rgb[3] = {1, 1, 0};
 };
 
 struct DrawSettings {
@@ -108,7 +112,7 @@ class Renderer {
   void upload(GLuint buffer, std::span<const T> data, int components);
 
   GLuint mesh_prog_ = 0, wire_prog_ = 0, bg_prog_ = 0, marker_prog_ = 0;
-  GLuint empty_vao_ = 0, marker_vao_ = 0, marker_vbo_ = 0;
+  GLuint empty_vao_ = 0, marker_vao_ = 0, marker_vbo_ = 0, marks_vao_ = 0, marks_vbo_ = 0;
   GLuint ebo_ = 0, proxy_ebo_ = 0;
   GLsizei proxy_count_ = 0;
   std::array<MeshGpu, 2> meshes_{};

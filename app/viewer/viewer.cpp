@@ -4,6 +4,7 @@
 // ui_dialogs.cpp, commands.cpp, annotations.cpp, automation.cpp.
 #include "viewer.h"
 
+#include "colormap.h"
 #include "screenshot.h"
 
 #include <epoxy/gl.h>
@@ -325,6 +326,19 @@ void Viewer::render_scene(int w, int h, const Rect& area, float pixel_scale, boo
     v.proj = shown ? cam.projection_containing(rects[i].aspect(), shown_aspect) : cam.projection(rects[i].aspect());
     v.pane = view_pane(i);
     v.vertex_colors = v.pane == PaneId::A ? s_.view.overlay_before : s_.view.overlay_after;
+    if (v.vertex_colors && s_.view.overlay == OverlayKind::SelfIntersections) {
+      const int k = int(v.pane);
+      const Pane& p = s_.doc.pane(v.pane);
+      const std::uint64_t of = p.judged_overlays && !s_.doc.stepping(v.pane) ? p.judged_hash ^ 0x5bd1e995u : 0;
+      if (s_.scene.marks_of[k] != of || of == 0) {
+        s_.scene.marks[k] = crossing_marks(s_.doc, v.pane);
+        s_.scene.marks_of[k] = of;
+      }
+      v.marks = s_.scene.marks[k];
+      float rgb[3];
+      viridis_color(1.f, rgb);  // the legend's "crossing"
+      for (int c = 0; c < 3; ++c) v.mark_rgb[c] = rgb[c];
+    }
     renderer_->draw_view(v, ds, h);
   }
 }

@@ -1,6 +1,7 @@
 """The self-intersection overlay as a person uses it: after steps that make
-the Fandisk's sides cross, View's "Show next crossing" frames one crossing
-face after another (the status says which), on the pane the overlay shows."""
+the Fandisk's sides cross, the crossing faces get marks of fixed size on
+screen, and View's "Show next crossing" frames one crossing face after
+another (the status says which), on the pane the overlay shows."""
 import os
 import sys
 import time
@@ -23,6 +24,8 @@ def main():
     try:
         s = wait(lambda s: s["frame_ready"] and s["pane_b"]["iteration"] == 20 and not s["busy"] and s["judged"]
                  and s["self_intersections"] > 0, "20 steps, judged, with crossings")
+        faces = wait(lambda s: s["crossing_marks_b"] > 0, "crossing faces marked")["crossing_marks_b"]
+        g.check(faces >= s["self_intersections"] ** 0.5, f"{faces} faces marked for {s['self_intersections']} pairs")
         wid = g.find_window(proc.pid)
         s = wait(lambda s: "next_crossing" in s["widgets"], "the View tab shows the button")
         target0 = s["camera"]["target"]
