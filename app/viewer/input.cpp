@@ -12,6 +12,11 @@
 
 namespace bmd::viewer {
 
+namespace {
+// The drag's scale when zoomed out (update_pick): pixels per mean edge.
+constexpr double kPickPixelsPerEdge = 12;
+}  // namespace
+
 void Viewer::process_input() {
   ImGuiIO& io = ImGui::GetIO();
   std::vector<InputEvent> events;
@@ -328,7 +333,20 @@ void Viewer::update_pick(glm::vec2 c) {
   p.end_on_surface = hit.has_value();
   // Once the wheel has set the radius in this drag, it keeps it.
   if (p.wheel_radius) return;
-  set_pick_radius(glm::length(end - p.centre->point));
+  // Zoomed out, a mean edge is a pixel or two and a short drag reached ten
+  // of them (15 px gave 11 mean edges on the 557K bunny): below 12 px per
+  // mean edge on screen the drag counts 12 px per mean edge instead, so the
+  // first few mean edges, where the paper's picks lie, take a real drag.
+  const double e = s_.doc.mean_edge();
+  const glm::vec2 at = cam.project(p.centre->point, s_.input.drag_rect);
+  const double px_per_edge =
+      e > 0 ? double(glm::length(cam.project(p.centre->point + cam.right() * e, s_.input.drag_rect) - at)) : 0;
+  const double world = glm::length(end - p.centre->point);
+  if (px_per_edge > 0 && px_per_edge < kPickPixelsPerEdge) {
+    set_pick_radius(std::min(world, double(glm::length(c - at)) / kPickPixelsPerEdge * e));
+  } else {
+    set_pick_radius(world);
+  }
 }
 
 void Viewer::set_pick_radius(double radius) {
