@@ -247,6 +247,17 @@ void Renderer::clear(int w, int h) {
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
 }
 
+// Round point sprites on top of the mesh (always visible, even behind a
+// fold), from `vao`'s positions: the marker program with the view's matrices.
+void Renderer::begin_points(const ViewDraw& v, GLuint vao) {
+  glDisable(GL_DEPTH_TEST);
+  glEnable(GL_PROGRAM_POINT_SIZE);
+  glUseProgram(marker_prog_);
+  glUniformMatrix4fv(loc(marker_prog_, "u_view"), 1, GL_FALSE, glm::value_ptr(v.view));
+  glUniformMatrix4fv(loc(marker_prog_, "u_proj"), 1, GL_FALSE, glm::value_ptr(v.proj));
+  glBindVertexArray(vao);
+}
+
 void Renderer::draw_view(const ViewDraw& v, const DrawSettings& s, int target_h) {
   GLint vx = GLint(v.rect.x), vy = GLint(float(target_h) - v.rect.y - v.rect.h);
   GLsizei vw = GLsizei(v.rect.w), vh = GLsizei(v.rect.h);
@@ -299,12 +310,7 @@ void Renderer::draw_view(const ViewDraw& v, const DrawSettings& s, int target_h)
     // pixel or two from afar, and often inside a fold).
     glBindBuffer(GL_ARRAY_BUFFER, marks_vbo_);
     glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(v.marks.size() * sizeof(float)), v.marks.data(), GL_STREAM_DRAW);
-    glDisable(GL_DEPTH_TEST);
-    glEnable(GL_PROGRAM_POINT_SIZE);
-    glUseProgram(marker_prog_);
-    glUniformMatrix4fv(loc(marker_prog_, "u_view"), 1, GL_FALSE, glm::value_ptr(v.view));
-    glUniformMatrix4fv(loc(marker_prog_, "u_proj"), 1, GL_FALSE, glm::value_ptr(v.proj));
-    glBindVertexArray(marks_vao_);
+    begin_points(v, marks_vao_);
     glUniform1f(loc(marker_prog_, "u_point_size"), 8.f * s.pixel_scale);
     glUniform3f(loc(marker_prog_, "u_color"), v.mark_rgb[0], v.mark_rgb[1], v.mark_rgb[2]);
     glDrawArrays(GL_POINTS, 0, GLsizei(v.marks.size() / 3));
@@ -322,12 +328,7 @@ void Renderer::draw_view(const ViewDraw& v, const DrawSettings& s, int target_h)
     }
     glBindBuffer(GL_ARRAY_BUFFER, marker_vbo_);
     glBufferSubData(GL_ARRAY_BUFFER, 0, sizeof pts, pts);
-    glDisable(GL_DEPTH_TEST);  // always visible, even behind a fold
-    glEnable(GL_PROGRAM_POINT_SIZE);
-    glUseProgram(marker_prog_);
-    glUniformMatrix4fv(loc(marker_prog_, "u_view"), 1, GL_FALSE, glm::value_ptr(v.view));
-    glUniformMatrix4fv(loc(marker_prog_, "u_proj"), 1, GL_FALSE, glm::value_ptr(v.proj));
-    glBindVertexArray(marker_vao_);
+    begin_points(v, marker_vao_);
     glUniform1f(loc(marker_prog_, "u_point_size"), 11.f * s.pixel_scale);
     glUniform3f(loc(marker_prog_, "u_color"), 1.0f, 0.85f, 0.2f);
     glDrawArrays(GL_POINTS, 0, 1);

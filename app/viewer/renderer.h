@@ -101,6 +101,7 @@ class Renderer {
   static void read_default_framebuffer(int w, int h, std::vector<std::uint8_t>& rgba);
 
  private:
+  void begin_points(const ViewDraw& v, GLuint vao);
   struct MeshGpu {
     GLuint vao = 0, pos = 0, nrm = 0, col = 0;
   };

@@ -103,6 +103,22 @@ def click_widget(wid, state, name):
     xdo("click", "1")
 
 
+def start_ctrl_drag(wid, state, steps, dx=4):
+    """Presses Ctrl and the left button at the centre of the first view, then
+    moves `steps` times by dx px to the right, button still down (a pick's
+    drag); returns the centre (x, y). The caller releases."""
+    r = state["view0"]
+    x, y = int(r["x"] + r["w"] / 2), int(r["y"] + r["h"] / 2)
+    xdo("mousemove", "--window", wid, x, y)
+    time.sleep(0.1)
+    xdo("keydown", "ctrl")
+    xdo("mousedown", "1")
+    for k in range(1, steps + 1):
+        xdo("mousemove", "--window", wid, x + dx * k, y)
+        time.sleep(0.03)
+    return x, y
+
+
 def run_studio(args, cwd, timeout=120):
     p = subprocess.run(args, cwd=cwd, capture_output=True, text=True, timeout=timeout)
     return p.returncode, p.stdout, p.stderr

@@ -5,7 +5,6 @@ px per mean edge, so the same drag gives 2 (within a tenth: the centre is
 where the ray hit, not the pixel itself); the release commits it."""
 import os
 import sys
-import time
 
 sys.dont_write_bytecode = True
 import guitest as g  # noqa: E402
@@ -22,15 +21,7 @@ def main():
         s = wait(lambda s: s["frame_ready"] and "play" in s["widgets"], "the window shows the mesh")
         e = s["mean_edge"]
         wid = g.find_window(proc.pid)
-        r = s["view0"]
-        x, y = int(r["x"] + r["w"] / 2), int(r["y"] + r["h"] / 2)
-        g.xdo("mousemove", "--window", wid, x, y)
-        time.sleep(0.1)
-        g.xdo("keydown", "ctrl")
-        g.xdo("mousedown", "1")
-        for k in range(1, 7):
-            g.xdo("mousemove", "--window", wid, x + 4 * k, y)
-            time.sleep(0.03)
+        g.start_ctrl_drag(wid, s, 6)
         s = wait(lambda s: s["picking"] and abs(s["pick_radius"] / e - 2.0) < 0.2,
                  "24 px of drag give 2 mean edges")
         g.xdo("mouseup", "1")

@@ -20,15 +20,7 @@ def main():
     try:
         s = wait(lambda s: s["frame_ready"] and "play" in s["widgets"], "the window shows the mesh")
         wid = g.find_window(proc.pid)
-        r = s["view0"]
-        x, y = int(r["x"] + r["w"] / 2), int(r["y"] + r["h"] / 2)
-        g.xdo("mousemove", "--window", wid, x, y)
-        time.sleep(0.1)
-        g.xdo("keydown", "ctrl")
-        g.xdo("mousedown", "1")
-        for k in range(1, 6):
-            g.xdo("mousemove", "--window", wid, x + 4 * k, y)
-            time.sleep(0.03)
+        x, y = g.start_ctrl_drag(wid, s, 5)
         s = wait(lambda s: s["picking"] and s["pick_radius"] > 0, "the drag sets a radius")
         # Every queued move taken in: the radius stays put for a while.
         r0, still = s["pick_radius"], 0
