@@ -406,18 +406,41 @@ int cli_path_child(const std::string& file, int iterations) {
 
 // Runs cli_path_child in a fresh process and adds its peak RSS (whole
 // process: heap, adjacency, lists, page tables' worth of what it touched).
-bool cli_path_case(const std::string& name, const std::string& file, std::size_t vertices, int iterations) {
+// `last_step_ms`, when given, gets its last step's time (the viewer case's
+// yardstick).
+bool cli_path_case(const std::string& name, const std::string& file, std::size_t vertices, int iterations,
+                   double* last_step_ms = nullptr) {
   std::printf("case=cli-%s iterations=%d ", name.c_str(), iterations);
   std::fflush(stdout);
   const std::string its = std::to_string(iterations);
   std::string self = fs::read_symlink("/proc/self/exe").string();
   std::vector<char*> argv = {self.data(), const_cast<char*>("--cli-path"), const_cast<char*>(file.c_str()),
                              const_cast<char*>("--iterations"), const_cast<char*>(its.c_str()), nullptr};
+  int out[2];
+  if (pipe(out) != 0) return std::printf("error=pipe\n"), false;
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, out[1], STDOUT_FILENO);
+  posix_spawn_file_actions_addclose(&actions, out[0]);
   pid_t pid;
   const auto t0 = Clock::now();
-  if (posix_spawn(&pid, self.c_str(), nullptr, nullptr, argv.data(), environ) != 0) {
+  const int spawned = posix_spawn(&pid, self.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  close(out[1]);
+  if (spawned != 0) {
+    close(out[0]);
     std::printf("error=spawn\n");
     return false;
+  }
+  std::string text;
+  char buf[4096];
+  for (ssize_t n; (n = read(out[0], buf, sizeof buf)) > 0;) text.append(buf, std::size_t(n));
+  close(out[0]);
+  while (!text.empty() && text.back() == '\n') text.pop_back();
+  std::printf("%s", text.c_str());
+  if (const auto at = text.find("steps_ms="); last_step_ms && at != std::string::npos) {
+    const std::string list = text.substr(at + 9, text.find(' ', at) - at - 9);
+    *last_step_ms = std::atof(list.substr(list.rfind(',') == std::string::npos ? 0 : list.rfind(',') + 1).c_str());
   }
   int status = 0;
   rusage ru{};
@@ -431,8 +454,10 @@ bool cli_path_case(const std::string& name, const std::string& file, std::size_t
 }
 
 // Runs `bmd-studio FILE --benchmark` and prints one line of its figures
-// (the viewer's own key=value lines, the headline ones in this order).
-bool viewer_case(const std::string& name, const std::string& file) {
+// (the viewer's own key=value lines, the headline ones in this order), then
+// the unaccounted memory's share of the accounted buffers and, given the
+// CLI's step time on the same mesh, the viewer's second step against it.
+bool viewer_case(const std::string& name, const std::string& file, double cli_step_ms = 0) {
   std::printf("case=viewer-%s", name.c_str());
   const char* display = std::getenv("DISPLAY");
   if (!display || !*display) {
@@ -471,9 +496,19 @@ bool viewer_case(const std::string& name, const std::string& file) {
     if (const auto eq = line.find('='); eq != std::string::npos) got[line.substr(0, eq)] = line.substr(eq + 1);
   for (const char* key : {"vertices", "load_to_first_frame_ms", "ready_after_first_frame_ms", "picks_per_s",
                           "frame_ms_rotating_proxy", "frame_ms_rotating_full", "frame_ms_still", "step_to_frame_ms",
-                          "second_step_to_idle_ms", "peak_rss_first_frame_bytes_per_vertex",
-                          "peak_rss_after_step_bytes_per_vertex", "peak_rss_end_bytes_per_vertex"})
+                          "first_step_ms", "second_step_ms", "second_step_to_idle_ms",
+                          "peak_rss_first_frame_bytes_per_vertex", "peak_rss_after_step_bytes_per_vertex",
+                          "peak_rss_end_bytes_per_vertex", "rss_end_bytes_per_vertex",
+                          "mem_after_second_step_buf_sum_bytes_per_vertex",
+                          "mem_after_second_step_buf_unaccounted_bytes_per_vertex"})
     if (auto it = got.find(key); it != got.end()) std::printf(" %s=%s", key, it->second.c_str());
+  const auto sum = got.find("mem_after_second_step_buf_sum_bytes_per_vertex"),
+             rest = got.find("mem_after_second_step_buf_unaccounted_bytes_per_vertex"),
+             step = got.find("second_step_ms");
+  if (sum != got.end() && rest != got.end() && std::atof(sum->second.c_str()) > 0)
+    std::printf(" unaccounted_share=%.3f", std::atof(rest->second.c_str()) / std::atof(sum->second.c_str()));
+  if (step != got.end() && cli_step_ms > 0)
+    std::printf(" step_ratio_to_cli=%.2f", std::atof(step->second.c_str()) / cli_step_ms);
   const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
   std::printf("%s\n", ok ? "" : " error=viewer_failed");
   std::fflush(stdout);
@@ -547,8 +582,9 @@ int huge_case(const bmd::Mesh& bunny, const std::string& write_mesh, const std::
     return 1;
   }
   const std::string name = mesh_file.empty() ? "bunny-sub4" : fs::path(file).stem().string();
-  bool ok = cli_path_case(name, file, vertices, 2);
-  if (viewer) ok = viewer_case(name, file) && ok;
+  double cli_step_ms = 0;
+  bool ok = cli_path_case(name, file, vertices, 2, &cli_step_ms);
+  if (viewer) ok = viewer_case(name, file, cli_step_ms) && ok;
   if (mesh_file.empty()) fs::remove(file);
   std::printf("summary cases=%d V=%zu malloc_huge_pages=%d\n", viewer ? 2 : 1, vertices,
               bmd::app::heap_info().advised ? 1 : 0);
@@ -578,27 +614,29 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--iterations") && i + 1 < argc) iterations = std::max(1, std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) {
       std::printf(
-          "usage: bmd-bench [--quick] [--runs N] [--write-mesh OUT] [--eval] [--methods] [--huge [--mesh FILE] [--viewer]]\n"
+          "usage: bmd-bench [--quick] [--runs N] [--write-mesh OUT] [--eval] [--methods] [--viewer] [--huge [--mesh FILE] [--viewer]]\n"
           "Times the filter, the evaluation and the CLI on generated and given meshes; prints key=value figures.\n"
           "  --quick        the small cases only\n"
           "  --runs N       repeats per case (median reported, default 3)\n"
           "  --write-mesh   write the generated benchmark mesh to OUT and time the quick cases\n"
           "  --eval         the evaluation cases only\n"
           "  --methods      every registry method's default run on the ~557K mesh, all threads\n"
+          "  --viewer       the viewer's benchmark on the ~557K mesh beside the CLI's (needs a display)\n"
           "  --huge         the 8.9M-vertex case (--mesh FILE: that mesh instead; --viewer: the viewer's too)\n");
       return 0;
     } else {
       std::fprintf(stderr,
-                   "usage: bmd-bench [--quick] [--runs N] [--write-mesh OUT] [--eval] [--methods] [--huge [--mesh FILE] [--viewer]]\n");
+                   "usage: bmd-bench [--quick] [--runs N] [--write-mesh OUT] [--eval] [--methods] [--viewer] [--huge [--mesh FILE] [--viewer]]\n");
       return 2;
     }
   }
   if (!cli_path.empty()) return cli_path_child(cli_path, iterations);  // the child of cli_path_case
   const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  if (viewer && !huge) {
-    std::fprintf(stderr, "bmd-bench: --viewer goes with --huge (the viewer's benchmark of the 8.9M case)\n");
+  if (viewer && !huge && !mesh_file.empty()) {
+    std::fprintf(stderr, "bmd-bench: --mesh goes with --huge\n");
     return 2;
   }
+  if (viewer && !huge) quick = true;  // the ~557K mesh is the quick set's
   if (huge && !mesh_file.empty()) return huge_case({}, write_mesh, mesh_file, viewer);
   bmd::Mesh bunny = bmd::load_mesh(fs::path(BMD_BENCH_DATA) / "stanford-bunny.obj");
   if (huge) return huge_case(bunny, write_mesh, mesh_file, viewer);
@@ -620,6 +658,28 @@ int main(int argc, char** argv) {
     bmd::add_noise(m.mesh, np);
   }
   std::fprintf(stderr, "meshes prepared in %.1f s\n", ms_since(t0) / 1000);
+  if (viewer && !huge) {
+    // The viewer at ~557K vertices (bunny-sub2), against the CLI's step on
+    // the same file: each figure of the viewer's memory and step targets.
+    const fs::path file = fs::temp_directory_path() / "bmd-bench" / "bunny-sub2.ply";
+    double cli_step_ms = 0;
+    bool ok = false;
+    try {
+      fs::create_directories(file.parent_path());
+      bmd::SaveOptions so;
+      so.overwrite = true;
+      bmd::save_mesh(meshes.back().mesh, file, so);
+      const std::size_t nv = meshes.back().mesh.n_vertices();
+      meshes.clear();
+      clean.clear();  // the viewer's memory is measured: this process should not hold a copy meanwhile
+      ok = cli_path_case("bunny-sub2", file.string(), nv, 2, &cli_step_ms);
+      ok = viewer_case("bunny-sub2", file.string(), cli_step_ms) && ok;
+    } catch (const bmd::Error& e) {
+      std::fprintf(stderr, "bmd-bench: %s\n", e.what());
+    }
+    fs::remove(file);
+    return ok ? 0 : 1;
+  }
   if (!write_mesh.empty()) {
     try {
       bmd::save_mesh(meshes.back().mesh, write_mesh);

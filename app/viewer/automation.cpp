@@ -502,6 +502,7 @@ void Viewer::benchmark_after_frame() {
     case 5:
       // The frame that drew the step's geometry (the curvature follows).
       if (!s_.work.step_geometry_shown && s_.work.job) return;
+      figure("first_step_ms", b.last_step_ms);
       figure("step_to_frame_ms", ms_since(b.t0));
       b.stage = 6;
       return;
@@ -527,6 +528,7 @@ void Viewer::benchmark_after_frame() {
     }
     case 7: {
       if (s_.work.job) return;
+      figure("second_step_ms", b.last_step_ms);
       figure("second_step_to_idle_ms", ms_since(b.t0));
       pick_at(glm::vec2(rect.x + rect.w / 2, rect.y + rect.h / 2));  // the BVH on the new positions
       memory_since("second_step", b.rss_mark, s_.doc.current().n_vertices());

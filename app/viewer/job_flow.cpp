@@ -307,6 +307,7 @@ bool Viewer::start_step(bool automatic) {
 // follow when the worker has them; until then the previous ones stay.
 void Viewer::apply_step_geometry(PaneId pane, StepResult&& r) {
   double ms = (glfwGetTime() - s_.work.job_started) * 1000.0;
+  benchmark_.last_step_ms = ms;
   const MethodStepStats stats = r.stats;
   const std::size_t dropped_before = s_.doc.pane(pane).history_dropped;
   s_.doc.apply_step_geometry(pane, std::move(r));
