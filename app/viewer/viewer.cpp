@@ -123,7 +123,7 @@ void Viewer::frame() {
   ImGui_ImplOpenGL3_NewFrame();
   // The font texture is on the GPU now: its CPU copy (16 MB at the two
   // sizes the viewer uses) is rebuilt only if the backend asks again.
-  if (ImGui::GetIO().Fonts->TexPixelsAlpha8 || ImGui::GetIO().Fonts->TexPixelsRGBA32) ImGui::GetIO().Fonts->ClearTexData();
+  if (ImFontAtlas* fonts = ImGui::GetIO().Fonts; fonts->TexPixelsAlpha8 || fonts->TexPixelsRGBA32) fonts->ClearTexData();
   ImGui_ImplGlfw_NewFrame();
   ImGui::NewFrame();
 
@@ -329,7 +329,10 @@ void Viewer::render_scene(int w, int h, const Rect& area, float pixel_scale, boo
     if (v.vertex_colors && s_.view.overlay == OverlayKind::SelfIntersections) {
       const int k = int(v.pane);
       const Pane& p = s_.doc.pane(v.pane);
-      const std::uint64_t of = p.judged_overlays && !s_.doc.stepping(v.pane) ? p.judged_hash ^ 0x5bd1e995u : 0;
+      // Of the judged positions as the pane now shows them: an undo away
+      // from them and a redo back must both remake the marks.
+      const std::uint64_t of =
+          p.judged_overlays && !s_.doc.stepping(v.pane) ? p.judged_hash ^ (p.positions_hash * 0x9e3779b97f4a7c15u) : 0;
       if (s_.scene.marks_of[k] != of || of == 0) {
         s_.scene.marks[k] = crossing_marks(s_.doc, v.pane);
         s_.scene.marks_of[k] = of;
