@@ -404,6 +404,29 @@ int cli_path_child(const std::string& file, int iterations) {
   return 0;
 }
 
+// Starts `exe` with `argv` (null-terminated) and its stdout on a pipe, and
+// reads that to the end into `text`; the caller reaps `pid`. False when it
+// could not start.
+bool spawn_and_read(const std::string& exe, std::vector<char*>& argv, std::string& text, pid_t& pid) {
+  int out[2];
+  if (pipe(out) != 0) return false;
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, out[1], STDOUT_FILENO);
+  posix_spawn_file_actions_addclose(&actions, out[0]);
+  const int spawned = posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  close(out[1]);
+  if (spawned != 0) {
+    close(out[0]);
+    return false;
+  }
+  char buf[4096];
+  for (ssize_t n; (n = read(out[0], buf, sizeof buf)) > 0;) text.append(buf, std::size_t(n));
+  close(out[0]);
+  return true;
+}
+
 // Runs cli_path_child in a fresh process and adds its peak RSS (whole
 // process: heap, adjacency, lists, page tables' worth of what it touched).
 // `last_step_ms`, when given, gets its last step's time (the viewer case's
@@ -416,26 +439,13 @@ bool cli_path_case(const std::string& name, const std::string& file, std::size_t
   std::string self = fs::read_symlink("/proc/self/exe").string();
   std::vector<char*> argv = {self.data(), const_cast<char*>("--cli-path"), const_cast<char*>(file.c_str()),
                              const_cast<char*>("--iterations"), const_cast<char*>(its.c_str()), nullptr};
-  int out[2];
-  if (pipe(out) != 0) return std::printf("error=pipe\n"), false;
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_adddup2(&actions, out[1], STDOUT_FILENO);
-  posix_spawn_file_actions_addclose(&actions, out[0]);
   pid_t pid;
   const auto t0 = Clock::now();
-  const int spawned = posix_spawn(&pid, self.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  close(out[1]);
-  if (spawned != 0) {
-    close(out[0]);
+  std::string text;
+  if (!spawn_and_read(self, argv, text, pid)) {
     std::printf("error=spawn\n");
     return false;
   }
-  std::string text;
-  char buf[4096];
-  for (ssize_t n; (n = read(out[0], buf, sizeof buf)) > 0;) text.append(buf, std::size_t(n));
-  close(out[0]);
   while (!text.empty() && text.back() == '\n') text.pop_back();
   std::printf("%s", text.c_str());
   if (const auto at = text.find("steps_ms="); last_step_ms && at != std::string::npos) {
@@ -468,27 +478,14 @@ bool viewer_case(const std::string& name, const std::string& file, double cli_st
   const fs::path self = fs::read_symlink("/proc/self/exe");
   std::string studio = env && *env ? env : (self.parent_path().parent_path() / "viewer" / "bmd-studio").string();
   if (!(env && *env) && !fs::exists(studio)) studio = (self.parent_path() / "bmd-studio").string();  // side by side
-  int out[2];
-  if (pipe(out) != 0) return std::printf(" error=pipe\n"), false;
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_adddup2(&actions, out[1], STDOUT_FILENO);
-  posix_spawn_file_actions_addclose(&actions, out[0]);
   std::vector<char*> argv = {studio.data(), const_cast<char*>(file.c_str()), const_cast<char*>("--benchmark"), nullptr};
   pid_t pid;
-  const int spawned = posix_spawn(&pid, studio.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  close(out[1]);
-  if (spawned != 0) {
-    close(out[0]);
+  std::string text;
+  if (!spawn_and_read(studio, argv, text, pid)) {
     std::printf(" error=spawn (%s)\n", studio.c_str());
     return false;
   }
   std::map<std::string, std::string> got;
-  std::string text;
-  char buf[4096];
-  for (ssize_t n; (n = read(out[0], buf, sizeof buf)) > 0;) text.append(buf, std::size_t(n));
-  close(out[0]);
   int status = 0;
   waitpid(pid, &status, 0);
   std::istringstream lines(text);
