@@ -3,7 +3,9 @@
 // history: a filter step moves a vertex by a small fraction of its
 // coordinate, so sign, exponent and the top of the mantissa cancel to zero
 // bytes. The words are split into byte planes (all first bytes, then all
-// second bytes, ...) so those zeros sit together, and zlib packs the planes.
+// second bytes, ...) so those zeros sit together, and zlib packs each plane
+// on its own, the planes in parallel (one stream per plane: at 557K vertices
+// one stream for all took 215 ms a step, more than the filter's step).
 // Unpacking with the same base gives the original bits exactly.
 #pragma once
 
@@ -15,10 +17,11 @@
 namespace bmd::viewer {
 
 struct PackedArray {
-  std::vector<std::uint8_t> bytes;  // zlib stream of the byte planes
+  std::vector<std::uint8_t> bytes;  // the byte planes' zlib streams, one after the other
+  std::vector<std::uint32_t> plane_bytes;  // each stream's length, plane by plane
   std::size_t words = 0;            // number of values packed
   std::size_t word_size = 0;        // bytes per value (8 for doubles, 4 for floats)
-  std::size_t size_bytes() const { return bytes.capacity(); }
+  std::size_t size_bytes() const { return bytes.capacity() + plane_bytes.capacity() * sizeof(std::uint32_t); }
 };
 
 // The bits of `values` XOR those of `base` (base empty: packed as they

@@ -428,4 +428,14 @@ TEST(HistoryCodec, RoundTripsEveryBitPattern) {
   }
   std::vector<double> wrong(2);
   EXPECT_THROW(unpack_doubles(p, {}, wrong), std::invalid_argument);
+  // One stream per byte plane; their lengths must add up to the bytes.
+  ASSERT_EQ(p.plane_bytes.size(), 8u);
+  PackedArray cut = p;
+  cut.plane_bytes[3] += 1;
+  try {
+    unpack_doubles(cut, base, out);
+    FAIL() << "no throw";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "unpack_words: corrupt history entry");
+  }
 }
