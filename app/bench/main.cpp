@@ -493,7 +493,8 @@ bool viewer_case(const std::string& name, const std::string& file, double cli_st
     if (const auto eq = line.find('='); eq != std::string::npos) got[line.substr(0, eq)] = line.substr(eq + 1);
   for (const char* key : {"vertices", "load_to_first_frame_ms", "ready_after_first_frame_ms", "picks_per_s",
                           "frame_ms_rotating_proxy", "frame_ms_rotating_full", "frame_ms_still", "step_to_frame_ms",
-                          "first_step_ms", "second_step_ms", "second_step_to_idle_ms",
+                          "first_step_ms", "second_step_ms", "second_step_method_ms", "second_step_undo_pack_ms",
+                          "second_step_render_arrays_ms", "second_step_to_idle_ms",
                           "peak_rss_first_frame_bytes_per_vertex", "peak_rss_after_step_bytes_per_vertex",
                           "peak_rss_end_bytes_per_vertex", "rss_end_bytes_per_vertex",
                           "mem_after_second_step_buf_sum_bytes_per_vertex",

@@ -529,6 +529,9 @@ void Viewer::benchmark_after_frame() {
     case 7: {
       if (s_.work.job) return;
       figure("second_step_ms", b.last_step_ms);
+      figure("second_step_method_ms", b.job_step_ms);
+      figure("second_step_undo_pack_ms", b.job_pack_ms);
+      figure("second_step_render_arrays_ms", b.job_arrays_ms);
       figure("second_step_to_idle_ms", ms_since(b.t0));
       pick_at(glm::vec2(rect.x + rect.w / 2, rect.y + rect.h / 2));  // the BVH on the new positions
       memory_since("second_step", b.rss_mark, s_.doc.current().n_vertices());

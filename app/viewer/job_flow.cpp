@@ -308,6 +308,7 @@ bool Viewer::start_step(bool automatic) {
 void Viewer::apply_step_geometry(PaneId pane, StepResult&& r) {
   double ms = (glfwGetTime() - s_.work.job_started) * 1000.0;
   benchmark_.last_step_ms = ms;
+  benchmark_.job_step_ms = r.step_ms, benchmark_.job_pack_ms = r.pack_ms, benchmark_.job_arrays_ms = r.arrays_ms;
   const MethodStepStats stats = r.stats;
   const std::size_t dropped_before = s_.doc.pane(pane).history_dropped;
   s_.doc.apply_step_geometry(pane, std::move(r));

@@ -148,9 +148,14 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::shared_ptr<const
     r.params = params;
     // The undo entry's packing, here rather than on the frame loop, and
     // first: the start positions go before the render arrays are made.
+    const auto t1 = std::chrono::steady_clock::now();
     r.before_packed = pack_doubles({start.data()->data(), 3 * n}, {work->points()->data(), 3 * n});
+    const auto t2 = std::chrono::steady_clock::now();
     std::vector<Vec3>().swap(start);
     compute_arrays(*work, r.arrays, false, topo.get());
+    r.step_ms = ms;
+    r.pack_ms = std::chrono::duration<double, std::milli>(t2 - t1).count();
+    r.arrays_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t2).count();
     r.mesh = work;
     r.positions_hash = positions_hash(*work);
     const double max_displacement = r.stats.max_displacement;

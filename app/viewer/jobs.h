@@ -65,6 +65,9 @@ struct StepResult {
   VertexArrays arrays;  // positions and normals (slot order); the curvature follows
   MethodStepStats stats;
   MethodParams params;  // as the step ran them (the panel may have changed since)
+  // Where the job's time went, ms: the method's step, packing the undo
+  // entry, making the render arrays (--benchmark prints them).
+  double step_ms = 0, pack_ms = 0, arrays_ms = 0;
 };
 
 // What a job tells the frame loop: one type per outcome.

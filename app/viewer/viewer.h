@@ -402,6 +402,7 @@ class Viewer {
     std::size_t rss_mark = 0;
     std::size_t rss_before_load = 0;  // the process before its first mesh
     double last_step_ms = 0;          // the last step, start to its geometry adopted
+    double job_step_ms = 0, job_pack_ms = 0, job_arrays_ms = 0;  // its parts in the job (StepResult)
   };
   Benchmark benchmark_;
   std::array<PickScene, 2> pickers_;  // BVHs by positions (picker()), kept across frames
