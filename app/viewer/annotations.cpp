@@ -56,7 +56,7 @@ void Viewer::draw_annotations(int w, int h, const Rect& area_fb, float scale) {
     dl.PushTextureID(ImGui::GetIO().Fonts->TexID);
     ImFont* font = label_font_ ? label_font_ : ImGui::GetFont();
     char buf[128];
-    const double edge = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
+    const double edge = s_.doc.edge_unit();
     glm::vec2 c = view_camera(s_.input.drag_view).project(*s_.pick.end, s_.input.drag_rect) / scale;
     if (s_.pick.estimate)
       std::snprintf(buf, sizeof buf, "σc = %.4g (%.2f e)   σs = %.4g   (%zu vertices)", s_.pick.radius,

@@ -142,6 +142,9 @@ class Document {
   const MeshTopology& topology() const { return *topology_; }
   int slot_of(int vertex) const { return slot_of_[std::size_t(vertex)]; }
   double mean_edge() const { return mean_edge_; }
+  // What lengths "in mean edges" are multiples of: the mean edge, or 1 (model
+  // units) for a mesh without one.
+  double edge_unit() const { return mean_edge_ > 0 ? mean_edge_ : 1.0; }
   double volume0() const { return volume0_; }  // of the mesh as loaded
   const Vec3& bbox_min() const { return bbox_min_; }
   const Vec3& bbox_max() const { return bbox_max_; }

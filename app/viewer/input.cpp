@@ -27,7 +27,7 @@ void Viewer::process_input() {
   // The wheel while picking: the radius in 5 % steps, finer than a drag at
   // any zoom (the drag's end no longer sets it until the release).
   if (s_.input.drag == DragMode::Pick && io.MouseWheel != 0 && s_.pick.centre && !s_.doc.stepping(s_.pick.pane)) {
-    const double e = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
+    const double e = s_.doc.edge_unit();
     const double from = s_.pick.radius > 0 ? s_.pick.radius : e;
     s_.pick.wheel_radius = true;
     set_pick_radius(from * std::pow(1.05, double(io.MouseWheel)));
@@ -258,7 +258,7 @@ void Viewer::paint_at(glm::vec2 c) {
   PaneId slot = PaneId::B;
   auto hit = pick_at(c, &slot, nullptr);
   if (!hit) return;
-  const double r = double(s_.brush.radius_edges) * (s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0);
+  const double r = double(s_.brush.radius_edges) * s_.doc.edge_unit();
   s_.doc.paint_selection(slot, Vec3(hit->point.x, hit->point.y, hit->point.z), r, !s_.brush.subtract);
   refresh_highlight();
 }
@@ -292,7 +292,7 @@ void Viewer::commit_lasso() {
         in = !in;
     return in;
   };
-  const double tol = 0.25 * (s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0);
+  const double tol = 0.25 * s_.doc.edge_unit();
   const glm::dvec3 eye = cam.eye();
   std::vector<int> chosen;
   for (auto v : m.vertices()) {
@@ -374,7 +374,7 @@ void Viewer::commit_pick() {
   p.dragging = false;
   if (!p.centre) return;
   const glm::dvec3& c = p.centre->point;
-  const double e0 = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
+  const double e0 = s_.doc.edge_unit();
   const double r8 = s_.doc.smallest_pick_radius(p.pane, Vec3(c.x, c.y, c.z));
   PickOutcome outcome = s_.doc.apply_pick(p.radius, p.estimate ? &*p.estimate : nullptr);
   std::string taken;

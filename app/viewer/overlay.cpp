@@ -78,7 +78,7 @@ Overlay make_overlay(OverlayKind kind, const Document& doc, PaneId pane, const O
       break;
     case OverlayKind::Displacement: {
       const Mesh& orig = doc.original();
-      const double e = doc.mean_edge() > 0 ? doc.mean_edge() : 1.0;
+      const double e = doc.edge_unit();
       std::vector<float> v(n);
       for (auto vh : mesh.vertices()) v[std::size_t(vh.idx())] = float((mesh.point(vh) - orig.point(vh)).norm() / e);
       o.values = to_slots(v);

@@ -228,7 +228,7 @@ void Viewer::ui_pick_section() {
   // Two rows, always: what the pick gave, and where it is (so `bmd denoise
   // --estimate-at-point` or "Copy as command" can reproduce it).
   ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
-  const double e = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
+  const double e = s_.doc.edge_unit();
   if (s_.pick.centre && s_.pick.estimate) {
     const EstimatedParams& est = *s_.pick.estimate;
     ImGui::Text("%s r = %.4g (%.2f e), σs = %.4g", s_.pick.dragging ? "live:" : "picked:", s_.pick.radius,
@@ -381,7 +381,7 @@ void Viewer::ui_pane_section() {
   tooltip("Without a reference: tries every method over a small grid of its parameters and iterations, ranks them "
           "by SURE, an estimate of the mean squared error, and puts the best in pane B (bmd denoise --auto)");
   if (const auto& sug = s_.judge.suggestion) {
-    const double e = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
+    const double e = s_.doc.edge_unit();
     for (std::size_t i = 0; i < sug->ranked.size() && i < 4; ++i) {
       const AutoCandidate& c = sug->ranked[i];
       ImGui::TextDisabled("%zu. %s, %d it: SURE %.4f e", i + 1, c.label.c_str(), c.iterations, c.sure / e);
@@ -457,7 +457,7 @@ void Viewer::ui_method_options(MethodSettings& s) {
 
 void Viewer::ui_bilateral_parameters() {
   BilateralParams& p = s_.doc.params();
-  const double e = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
+  const double e = s_.doc.edge_unit();
   // The value in model units, and beside it in mean edges: the unit the
   // defaults and the CLI's --*-edges options use.
   auto length_field = [&](const char* label, double* v, double speed) {
@@ -563,7 +563,7 @@ void Viewer::ui_iterations_section() {
   ImGui::EndDisabled();
   tooltip("Stop the running step, Play or Run (Esc)");
 
-  const double e = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
+  const double e = s_.doc.edge_unit();
   if (s_.doc.last_stats()) {
     const MethodStepStats& st = *s_.doc.last_stats();
     if (!s_.doc.steps().empty() && s_.doc.steps().back().is("bilateral"))
@@ -644,7 +644,7 @@ void Viewer::ui_judge_tab() {
     else ImGui::Text(fmt_unit, v);
   };
   const double nan = std::nan("");
-  const double e = s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0;
+  const double e = s_.doc.edge_unit();
   row("θ normal error", cur ? cur->theta_deg : nan, "%.3f°");
   // The painted region and the rest apart (Denoise ▸ Region).
   const auto [theta_in, theta_out] = s_.doc.region_theta(sl);
