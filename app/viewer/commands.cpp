@@ -88,30 +88,27 @@ void Viewer::copy_command() {
 // when it shows both), a few mean edges wide, keeping the view's direction.
 void Viewer::show_next_crossing() {
   const PaneId pane = s_.view.overlay_after || !s_.view.overlay_before ? PaneId::B : PaneId::A;
-  const Pane& p = s_.doc.pane(pane);
   const char* name = pane == PaneId::A ? "A" : "B";
-  if (s_.doc.stepping(pane) || !p.judged_overlays || p.judged_hash != p.positions_hash ||
-      p.intersecting_faces.size() != p.current->n_faces()) {
+  const std::vector<std::uint8_t>* crossing = s_.doc.crossing_faces(pane);
+  if (!crossing) {
     set_status(std::string("Pane ") + name + " is not judged yet: tick \"count self-intersections\" (Judge tab)");
     return;
   }
-  const std::size_t nf = p.intersecting_faces.size();
+  const std::vector<std::uint8_t>& flags = *crossing;
+  const std::size_t nf = flags.size();
   std::size_t count = 0;
-  for (std::uint8_t f : p.intersecting_faces) count += f != 0;
+  for (std::uint8_t f : flags) count += f != 0;
   if (count == 0) {
     set_status(std::string("Pane ") + name + " has no crossing faces");
     return;
   }
   std::size_t f = s_.view.next_crossing % nf;
-  while (!p.intersecting_faces[f]) f = (f + 1) % nf;
+  while (!flags[f]) f = (f + 1) % nf;
   s_.view.next_crossing = f + 1;
   std::size_t rank = 0;
-  for (std::size_t g = 0; g <= f; ++g) rank += p.intersecting_faces[g] != 0;
-  const Mesh& mesh = *p.current;
-  glm::dvec3 c(0);
-  for (auto v : mesh.fv_range(Mesh::FaceHandle(int(f)))) c += glm::dvec3(mesh.point(v)[0], mesh.point(v)[1], mesh.point(v)[2]);
-  c /= 3.0;
-  const double r = 4 * (s_.doc.mean_edge() > 0 ? s_.doc.mean_edge() : 1.0);
+  for (std::size_t g = 0; g <= f; ++g) rank += flags[g] != 0;
+  const glm::dvec3 c = to_glm(s_.doc.mesh(pane).calc_face_centroid(Mesh::FaceHandle(int(f))));
+  const double r = 4 * s_.doc.edge_unit();
   const float aspect = view_rects(view_area_fb())[0].aspect();
   for (Camera* cam : {&s_.view.camera, &s_.view.camera_b}) cam->fit(c, r, aspect);
   set_status(std::string("Crossing face ") + std::to_string(rank) + " of " + std::to_string(count) + " on pane " +

@@ -412,6 +412,14 @@ std::vector<IterationRecord> Document::records(PaneId s) const {
   return out;
 }
 
+const std::vector<std::uint8_t>* Document::crossing_faces(PaneId s) const {
+  const Pane& p = panes_[int(s)];
+  if (stepping_[int(s)] || !p.judged_overlays || p.judged_hash != p.positions_hash ||
+      p.intersecting_faces.size() != p.current->n_faces())
+    return nullptr;
+  return &p.intersecting_faces;
+}
+
 std::vector<BufferBytes> Document::buffers() const {
   auto vec = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   auto arrays = [&](const VertexArrays& a) { return vec(a.positions) + vec(a.normals) + vec(a.curvature); };

@@ -196,6 +196,9 @@ class Document {
   // not read them (picks and overlays of that pane wait; save() and
   // estimate_on_face() on it throw InvalidArgument).
   bool stepping(PaneId s) const { return stepping_[int(s)]; }
+  // Pane s's per-face crossing flags when they are of the positions it shows
+  // (judged there, no step writing them); null otherwise.
+  const std::vector<std::uint8_t>* crossing_faces(PaneId s) const;
   void end_step(PaneId s) { stepping_[int(s)] = false; }
   std::shared_ptr<const MeshTopology> shared_topology() const { return topology_; }
   std::shared_ptr<MethodStepper> stepper();

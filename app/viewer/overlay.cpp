@@ -85,11 +85,11 @@ Overlay make_overlay(OverlayKind kind, const Document& doc, PaneId pane, const O
       break;
     }
     case OverlayKind::SelfIntersections: {
-      const bool have = judged && p.intersecting_faces.size() == mesh.n_faces();
-      std::vector<float> v(n, have ? 0.f : NAN);
-      if (have)
+      const std::vector<std::uint8_t>* crossing = doc.crossing_faces(pane);
+      std::vector<float> v(n, crossing ? 0.f : NAN);
+      if (crossing)
         for (auto f : mesh.faces())
-          if (p.intersecting_faces[std::size_t(f.idx())])
+          if ((*crossing)[std::size_t(f.idx())])
             for (auto vh : mesh.fv_range(f)) v[std::size_t(vh.idx())] = 1.f;
       o.values = to_slots(v);
       break;
@@ -122,17 +122,13 @@ void overlay_rgba(const Overlay& o, std::vector<std::uint8_t>& rgba) {
 
 std::vector<float> crossing_marks(const Document& doc, PaneId pane, std::size_t cap) {
   std::vector<float> xyz;
-  const Pane& p = doc.pane(pane);
-  if (doc.stepping(pane) || !p.judged_overlays || p.judged_hash != p.positions_hash) return xyz;
-  const Mesh& mesh = *p.current;
-  if (p.intersecting_faces.size() != mesh.n_faces()) return xyz;
+  const std::vector<std::uint8_t>* crossing = doc.crossing_faces(pane);
+  if (!crossing) return xyz;
+  const Mesh& mesh = doc.mesh(pane);
   for (auto f : mesh.faces()) {
-    if (!p.intersecting_faces[std::size_t(f.idx())]) continue;
+    if (!(*crossing)[std::size_t(f.idx())]) continue;
     if (xyz.size() / 3 >= cap) break;
-    Vec3 c(0, 0, 0);
-    int k = 0;
-    for (auto v : mesh.fv_range(f)) c += Vec3(mesh.point(v)), ++k;
-    c /= double(k);
+    const Vec3 c = mesh.calc_face_centroid(f);
     for (int a = 0; a < 3; ++a) xyz.push_back(float(c[a]));
   }
   return xyz;

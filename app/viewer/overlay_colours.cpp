@@ -26,6 +26,9 @@ void Viewer::recolor_pane(PaneId s) {
   if (s_.doc.stepping(s)) return;
   overlay_rgba(make_overlay(s_.view.overlay, s_.doc, s, s_.view.ranges()),
                s == PaneId::A ? s_.scene.before_rgb : s_.scene.after_rgb);
+  // The crossing faces' marks go with the self-intersection colours.
+  s_.scene.marks[int(s)] =
+      s_.view.overlay == OverlayKind::SelfIntersections ? crossing_marks(s_.doc, s) : std::vector<float>{};
   if (s == PaneId::A) s_.scene.dirty_colors_before = true;
   else s_.scene.dirty_colors_after = true;
 }

@@ -327,17 +327,7 @@ void Viewer::render_scene(int w, int h, const Rect& area, float pixel_scale, boo
     v.pane = view_pane(i);
     v.vertex_colors = v.pane == PaneId::A ? s_.view.overlay_before : s_.view.overlay_after;
     if (v.vertex_colors && s_.view.overlay == OverlayKind::SelfIntersections) {
-      const int k = int(v.pane);
-      const Pane& p = s_.doc.pane(v.pane);
-      // Of the judged positions as the pane now shows them: an undo away
-      // from them and a redo back must both remake the marks.
-      const std::uint64_t of =
-          p.judged_overlays && !s_.doc.stepping(v.pane) ? p.judged_hash ^ (p.positions_hash * 0x9e3779b97f4a7c15u) : 0;
-      if (s_.scene.marks_of[k] != of || of == 0) {
-        s_.scene.marks[k] = crossing_marks(s_.doc, v.pane);
-        s_.scene.marks_of[k] = of;
-      }
-      v.marks = s_.scene.marks[k];
+      v.marks = s_.scene.marks[int(v.pane)];  // made with the overlay's colours (recolor_pane)
       float rgb[3];
       viridis_color(1.f, rgb);  // the legend's "crossing"
       for (int c = 0; c < 3; ++c) v.mark_rgb[c] = rgb[c];

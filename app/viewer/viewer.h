@@ -108,10 +108,9 @@ struct SceneUploads {
   bool dirty_topology = false, dirty_before = false, dirty_after = false;
   bool dirty_colors_before = false, dirty_colors_after = false;  // a step recolours only its own pane
   bool dirty_highlight = false;
-  // The self-intersection overlay's marks per pane (crossing_marks), and
-  // the judged positions they are of.
+  // The self-intersection overlay's marks per pane (crossing_marks), made
+  // with the pane's colours.
   std::vector<float> marks[2];
-  std::uint64_t marks_of[2] = {0, 0};
 };
 
 // Mouse and keys between GLFW's callbacks and the frame (input.cpp).
