@@ -101,10 +101,7 @@ int run_denoise(const DenoiseArgs& a) {
   Progress prog;
   BilateralStats s;
   if (a.eval.active()) {
-    // The reference and the report are in model units: no scaled frame here.
-    if (scale.exp2 != 0)
-      throw InvalidArgument(a.in + ": --reference, --report and --stop-when need coordinates within 2^-64..2^64 "
-                            "in magnitude (this mesh is computed in a scaled frame)");
+    refuse_scaled_evaluation(a.in, scale);
     std::optional<ProbePoint> probe = probe_at_point;
     if (a.estimate_at) probe = ProbePoint{-1, {}, *a.estimate_at, r};
     StepFn step = bilateral_stepper(mesh, p);

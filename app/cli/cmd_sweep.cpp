@@ -127,7 +127,6 @@ int run_sweep(SweepArgs a) {
   // Without a clean reference the settings are ranked by the estimate.
   if (a.by.empty()) a.by = a.reference.empty() ? "estimate" : "theta_deg";
   if (!a.out.empty()) check_output(a.out, a.overwrite);
-  if (!a.plot.empty() && a.report.empty()) throw InvalidArgument("--plot needs --report");
   check_report_outputs(a.report, a.plot, a.overwrite);
   (void)record_value(IterationRecord{}, a.by);  // an unknown --by fails before any work
   FileAttributes attrs;

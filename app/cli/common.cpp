@@ -147,6 +147,9 @@ std::string ModelScale::volume(double work) const {
 
 namespace {
 
+// x scaled by 2^-e and back: x itself unless the work frame loses its bits.
+double round_trip(double x, int e) { return std::ldexp(std::ldexp(x, -e), e); }
+
 // Applies 2^e to every vertex on a face.
 void scale_surface(Mesh& mesh, int e) {
   for (auto v : mesh.vertices()) {
@@ -171,7 +174,7 @@ ModelScale to_work_frame(Mesh& mesh) {
   for (auto v : mesh.vertices())
     for (int k = 0; k < 3 && exact && !mesh.is_isolated(v); ++k) {
       const double x = mesh.point(v)[k];
-      exact = std::ldexp(std::ldexp(x, -s.exp2), s.exp2) == x;
+      exact = round_trip(x, s.exp2) == x;
     }
   if (!exact) s.original = positions(mesh);
   scale_surface(mesh, -s.exp2);
@@ -189,7 +192,7 @@ void to_model_frame(Mesh& mesh, const ModelScale& scale) {
     const Vec3& o = scale.original[std::size_t(v.idx())];
     const Vec3& x = mesh.point(v);
     bool unmoved = true;
-    for (int k = 0; k < 3; ++k) unmoved = unmoved && std::ldexp(std::ldexp(o[k], -scale.exp2), scale.exp2) == x[k];
+    for (int k = 0; k < 3; ++k) unmoved = unmoved && round_trip(o[k], scale.exp2) == x[k];
     if (unmoved) mesh.set_point(v, o);
   }
 }
@@ -203,6 +206,12 @@ std::string frame_note(const ModelScale& scale) {
                 " lose bits in that frame where their vertices move; unmoved vertices keep theirs)";
   return "frame: coordinates up to " + fmt(scale.largest) + ", computed scaled by 2^" + std::to_string(-scale.exp2) +
          how + "; all figures in model units\n";
+}
+
+void refuse_scaled_evaluation(const std::string& path, const ModelScale& scale) {
+  if (scale.exp2 != 0)
+    throw InvalidArgument(path + ": --reference, --report and --stop-when need coordinates within 2^-64..2^64 "
+                                 "in magnitude (this mesh is computed in a scaled frame)");
 }
 
 void check_estimate(const EstimatedParams& e, const std::string& centre, bool is_vertex, bool sigma_s_used,

@@ -117,6 +117,9 @@ ModelScale to_work_frame(Mesh& mesh);
 void to_model_frame(Mesh& mesh, const ModelScale& scale);
 // The line `denoise` and `estimate` print when the mesh was scaled; "" if not.
 std::string frame_note(const ModelScale& scale);
+// The reference and the report are in model units: evaluating a mesh that is
+// computed in a scaled frame is refused (InvalidArgument naming `path`).
+void refuse_scaled_evaluation(const std::string& path, const ModelScale& scale);
 
 // What `denoise --estimate-at` and `estimate` check of the paper's estimate.
 // Fewer than two vertices have no spread of offsets: refused, with the radius

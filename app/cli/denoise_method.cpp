@@ -33,9 +33,7 @@ int run_method(const DenoiseCommon& c, const MethodSettings& settings) {
   std::cout << parameters << "\n";
 
   if (c.eval.active()) {
-    if (scale.exp2 != 0)
-      throw InvalidArgument(c.in + ": --reference, --report and --stop-when need coordinates within 2^-64..2^64 "
-                            "in magnitude (this mesh is computed in a scaled frame)");
+    refuse_scaled_evaluation(c.in, scale);
     // The same steps as below, each measured (evaluate_loop.h); the probe
     // only watches the noise, it sets no parameter of these methods.
     std::optional<ProbePoint> probe;

@@ -114,7 +114,6 @@ LoopOutcome run_evaluated(Mesh& mesh, const StepFn& step, const LoopOptions& o,
 
 int run_denoise_evaluated(Mesh& mesh, const StepFn& step, int iterations, const EvalArgs& args,
                            std::optional<ProbePoint> probe, int threads, bool overwrite, const std::string& title) {
-  if (!args.plot.empty() && args.report.empty()) throw InvalidArgument("--plot needs --report");
   LoopOptions o;
   o.iterations = iterations;
   o.threads = threads;

@@ -75,7 +75,9 @@ int run_denoise_evaluated(Mesh& mesh, const StepFn& step, int iterations, const 
 std::optional<Evaluator> load_reference(const std::string& path, const Mesh& current, int threads);
 
 // The report (CSV or JSON by extension) and the plot, each written atomically.
-// Refuses before any work when a target exists (check_report_outputs).
+// Refuses before any work when a target exists, a name has the wrong
+// extension or --plot comes without --report (check_report_outputs, which
+// every command with these options calls first).
 void check_report_outputs(const std::string& report, const std::string& plot, bool overwrite);
 void write_report(const std::string& path, std::span<const RecordSeries> series, bool overwrite);
 void write_plot(const std::string& path, std::span<const RecordSeries> series, const PlotOptions& options,
