@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -373,6 +374,13 @@ std::vector<Vec3> read_result(const fs::path& file, std::uint64_t cut_id, int in
   std::vector<Vec3> p(core);
   r.array(p.data(), core);
   r.done();
+  // A checksummed result holding a NaN or an infinity is the tile job's
+  // failure, not that of whatever reads it.
+  for (std::size_t i = 0; i < core; ++i)
+    if (!std::isfinite(p[i][0]) || !std::isfinite(p[i][1]) || !std::isfinite(p[i][2]))
+      throw IoError(file, "core vertex " + std::to_string(i) + " of tile " + std::to_string(index) +
+                              " is not finite: that tile's job went wrong (run `bmd tile " +
+                              file.parent_path().string() + " --run " + std::to_string(index) + "` again)");
   return p;
 }
 

@@ -13,7 +13,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include <cmath>
 #include <fstream>
 
 namespace bmd {
@@ -82,13 +81,6 @@ io::Soup merged_arrays(const fs::path& dir, TileMergeReport& report) {
                              " of " + std::to_string(mt.vertices) + ")");
     const auto core = read_result(dir / tile_name(t, ".result.bin"), m.cut_id, t, ids.core);
     for (std::size_t i = 0; i < ids.core; ++i) {
-      // A checksummed result holding a NaN or an infinity is the tile job's
-      // failure, not the merge's nor its output's.
-      if (!std::isfinite(core[i][0]) || !std::isfinite(core[i][1]) || !std::isfinite(core[i][2]))
-        throw IoError(dir / tile_name(t, ".result.bin"),
-                      "core vertex " + std::to_string(i) + " of tile " + std::to_string(t) +
-                          " is not finite: that tile's job went wrong (run `bmd tile " + dir.string() + " --run " +
-                          std::to_string(t) + "` again)");
       const std::uint32_t g = ids.global[i];
       if (g >= m.vertices || seen[g]) throw IoError(idf, "core vertex " + std::to_string(g) + " is out of range or in two tiles");
       seen[g] = 1;

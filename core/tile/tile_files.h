@@ -66,7 +66,9 @@ void write_faces(const fs::path& file, std::uint64_t cut_id, std::size_t vertice
                  const std::vector<std::array<int, 3>>& faces, bool overwrite);
 std::vector<std::array<int, 3>> read_faces(const fs::path& file, std::uint64_t cut_id, std::size_t vertices);
 
-// tile-NNN.result.bin: the core vertices' positions after the run.
+// tile-NNN.result.bin: the core vertices' positions after the run. Reading
+// refuses a result with a coordinate that is not finite (IoError naming the
+// tile and the command that runs it again).
 void write_result(const fs::path& file, std::uint64_t cut_id, int index, const std::vector<Vec3>& core,
                   bool overwrite);
 std::vector<Vec3> read_result(const fs::path& file, std::uint64_t cut_id, int index, std::size_t core);
