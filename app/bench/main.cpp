@@ -449,8 +449,9 @@ bool cli_path_case(const std::string& name, const std::string& file, std::size_t
   while (!text.empty() && text.back() == '\n') text.pop_back();
   std::printf("%s", text.c_str());
   if (const auto at = text.find("steps_ms="); last_step_ms && at != std::string::npos) {
-    const std::string list = text.substr(at + 9, text.find(' ', at) - at - 9);
-    *last_step_ms = std::atof(list.substr(list.rfind(',') == std::string::npos ? 0 : list.rfind(',') + 1).c_str());
+    const std::string list = text.substr(at + 9, text.find(' ', at) - at - 9);  // "145,116"
+    const std::size_t comma = list.rfind(',');
+    *last_step_ms = std::atof(list.c_str() + (comma == std::string::npos ? 0 : comma + 1));
   }
   int status = 0;
   rusage ru{};

@@ -1,5 +1,5 @@
-// Byte planes + zlib (level 1: the history is packed as each step ends, and
-// the planes of XOR deltas are mostly zeros, which level 1 already takes).
+// Byte planes + zlib, one run-length stream per plane (deflate_plane says
+// why), the planes in parallel.
 #include "history_codec.h"
 
 #include "core/parallel.h"
