@@ -49,6 +49,7 @@ set(BMD_EVAL_SOURCES
   eval/reference_free.cpp     # the error estimate without a reference
   eval/sure.cpp               # ... and Stein's unbiased risk estimate
   eval/recorrupted.cpp        # ... and the recorrupted-to-recorrupted normals score
+  eval/despike.cpp            # impulses set back onto the surface (the score's heavy-tailed copy)
   eval/auto_choose.cpp        # methods x grid x iterations ranked by the estimate
 )
 # The exact triangle-pair tests (CGAL) on the BVH's candidates, compiled apart:
@@ -164,7 +165,7 @@ set(BMD_PUBLIC_MODULE_HEADERS
   region/region.h
   tile/tile.h
   eval/evaluate.h eval/self_intersections.h eval/probe.h eval/iteration_record.h eval/stop_rule.h
-  eval/reference_free.h eval/auto_choose.h eval/sure.h eval/recorrupted.h)
+  eval/reference_free.h eval/auto_choose.h eval/sure.h eval/recorrupted.h eval/despike.h)
 install(TARGETS bmd_core bmd_core_exact bmd_openmesh bmd_tinyobjloader bmd_embree bmd_cgal bmd_tbb EXPORT bmdTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
 install(FILES ${BMD_PUBLIC_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/bmd COMPONENT dev)

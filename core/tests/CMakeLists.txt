@@ -51,6 +51,7 @@ set(BMD_CORE_TESTS
   test_reference_free
   test_sure
   test_recorrupted
+  test_despike
   test_guided_normal
   test_sun_normal
   test_l0
