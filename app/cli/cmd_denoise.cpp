@@ -178,7 +178,7 @@ Subcommand add_denoise(CLI::App& app) {
                 "the filter's result does not depend on the orientation)");
   den->add_flag("--auto", d.automatic,
                 "Choose the method, its parameters and the iterations without a reference: every method over a "
-                "small grid, each stopped at the reference-free estimate's minimum and ranked by SURE; prints the ranking and the plain command");
+                "small grid, each stopped at the reference-free estimate's minimum and ranked by the recorrupted score of the face normals; prints the ranking and the plain command");
   rad->excludes(rade);
   est->excludes(estp);
   add_eval_options(den, d.eval);

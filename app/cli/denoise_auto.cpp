@@ -25,16 +25,17 @@ AutoChoice choose_automatically(const std::string& in, const std::string& out, i
     if (p.confirm > 0) std::cout << "; the best " << p.confirm << " again on the whole mesh, which ranks them";
     std::cout << "\n";
   }
-  const bool by_sure = r.ranking == AutoRanking::Sure;
   std::cout << "auto: " << r.ranked.size() << " settings, each at the reference-free estimate's minimum, ranked by "
-            << (by_sure ? "SURE of the positions (the noise is heavy-tailed: its RMS is above 1.1 times the robust level)"
-                        : "the recorrupted score of the face normals (the noise looks Gaussian)")
+            << "the recorrupted score of the face normals "
+            << (r.ranking == AutoRanking::WithImpulses
+                    ? "with the impulses repaired in its comparison copy (the noise is heavy-tailed: its RMS is above "
+                      "1.1 times the robust level)"
+                    : "(the noise looks Gaussian)")
             << ":\n";
   for (std::size_t i = 0; i < r.ranked.size(); ++i) {
     const AutoCandidate& c = r.ranked[i];
     std::cout << "  " << (i + 1) << ". " << c.label << ", " << c.iterations << " iterations: ";
-    if (by_sure) std::cout << "SURE " << fmt(c.score) << " (" << fmt(c.score / r.noise.mean_edge, 4) << " mean edges)";
-    else std::cout << "score " << fmt(c.score, 4);
+    std::cout << "score " << fmt(c.score, 4);
     std::cout << ", estimate " << fmt(c.estimate) << (c.on_sample ? " (on the sample)" : "") << "\n";
   }
   for (const auto& f : r.failed) std::cout << "  left out: " << f << "\n";

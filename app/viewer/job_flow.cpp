@@ -379,12 +379,9 @@ void Viewer::apply_suggestion(AutoResult&& r) {
   s_.work.run_n = std::max(1, best.iterations);
   sync_document();
   char buf[200];
-  if (r.ranking == AutoRanking::Sure)
-    std::snprintf(buf, sizeof buf, "Suggested for pane B: %s, %d iterations (SURE %.4f mean edges); press Run",
-                  best.label.c_str(), best.iterations, best.score / s_.doc.mean_edge());
-  else
-    std::snprintf(buf, sizeof buf, "Suggested for pane B: %s, %d iterations (normals score %.4f); press Run",
-                  best.label.c_str(), best.iterations, best.score);
+  std::snprintf(buf, sizeof buf, "Suggested for pane B: %s, %d iterations (normals score %.4f%s); press Run",
+                best.label.c_str(), best.iterations, best.score,
+                r.ranking == AutoRanking::WithImpulses ? ", impulses repaired in the copy" : "");
   set_status(buf);
   s_.judge.suggestion = std::move(r);
 }

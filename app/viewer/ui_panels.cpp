@@ -393,16 +393,12 @@ void Viewer::ui_pane_section() {
   remember_widget("suggest");
   ImGui::EndDisabled();
   tooltip("Without a reference: tries every method over a small grid of its parameters and iterations, ranks them "
-          "by how well their face normals match a second noisy copy of the mesh (by SURE, an estimate of the mean "
-          "squared error, when the noise has impulses), and puts the best in pane B (bmd denoise --auto)");
+          "by how well their face normals match a second noisy copy of the mesh (with the impulses repaired in that copy "
+          "when the noise has impulses), and puts the best in pane B (bmd denoise --auto)");
   if (const auto& sug = s_.judge.suggestion) {
-    const double e = s_.doc.edge_unit();
     for (std::size_t i = 0; i < sug->ranked.size() && i < 4; ++i) {
       const AutoCandidate& c = sug->ranked[i];
-      if (sug->ranking == AutoRanking::Sure)
-        ImGui::TextDisabled("%zu. %s, %d it: SURE %.4f e", i + 1, c.label.c_str(), c.iterations, c.score / e);
-      else
-        ImGui::TextDisabled("%zu. %s, %d it: score %.4f", i + 1, c.label.c_str(), c.iterations, c.score);
+      ImGui::TextDisabled("%zu. %s, %d it: score %.4f", i + 1, c.label.c_str(), c.iterations, c.score);
     }
     for (const std::string& f : sug->failed) ImGui::TextDisabled("left out: %s", f.c_str());
   }

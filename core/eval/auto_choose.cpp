@@ -6,14 +6,12 @@
 #include "core/eval/reference_free.h"
 #include "core/smoothing/common.h"
 #include "core/eval/recorrupted.h"
-#include "core/eval/sure.h"
 
 #include <algorithm>
 #include <cmath>
 #include <exception>
 #include <limits>
 #include <mutex>
-#include <optional>
 
 namespace bmd {
 
@@ -35,42 +33,30 @@ std::string label_of(const MethodSettings& s) {
 struct Candidate {
   AutoCandidate c;
   int budget = 0;
-  double rank = 0;  // the score, or SURE's mse, at the chosen iteration: negative values order too
 };
 
 // Every candidate on `mesh`, in parallel, one thread each: steps until the
-// estimate has risen for `patience` steps, the ranking's value at the
-// estimate's minimum (the extra runs step in lockstep with the input's). A
-// method that cannot run here (a solver that cannot factorise degenerate
-// geometry) is marked failed (rank infinite), not the whole search.
-void evaluate_all(const Mesh& mesh, double rms, AutoRanking ranking, const AutoParams& params,
+// estimate has risen for `patience` steps, the score at the estimate's
+// minimum (the run from the recorrupted y1 steps in lockstep with the
+// input's). A method that cannot run here (a solver that cannot factorise
+// degenerate geometry) is marked failed (rank infinite), not the whole search.
+void evaluate_all(const Mesh& mesh, const NoiseLevel& noise, AutoRanking ranking, const AutoParams& params,
                   std::vector<Candidate>& cands, const ProgressFn& progress) {
-  const ReferenceFreeEstimator estimator(mesh, rms);
-  const bool by_sure = ranking == AutoRanking::Sure;
-  // Only the ranking's own: each copies the input's positions and normals.
-  std::optional<SureEstimator> sure;
-  std::optional<RecorruptedPair> pair;
-  if (by_sure) sure.emplace(mesh, rms, params.probes);
-  else pair.emplace(mesh, rms, params.alpha);
+  const ReferenceFreeEstimator estimator(mesh, noise.rms);
+  // Heavy tails: the bulk's level for the added noise, the impulses repaired in y2.
+  const bool impulses = ranking == AutoRanking::WithImpulses;
+  const RecorruptedPair pair(mesh, impulses ? noise.sigma : noise.rms, params.alpha, 1,
+                             impulses ? NoiseModel::WithImpulses : NoiseModel::Gaussian);
   std::mutex error_mutex;
   std::exception_ptr error;
   auto run = [&](Candidate& cand) {
     AutoCandidate& c = cand.c;
     c.iterations = 0;
     try {
-      // The run from the input, then one from each probe's perturbed input
-      // (SURE) or one from the recorrupted y1.
-      std::vector<Mesh> runs(std::size_t(1 + (by_sure ? sure->probes() : 1)), mesh);
-      std::vector<const Mesh*> perturbed;
-      if (by_sure) {
-        for (int k = 0; k < sure->probes(); ++k) {
-          sure->perturb(runs[std::size_t(k + 1)], k);
-          perturbed.push_back(&runs[std::size_t(k + 1)]);
-        }
-      } else {
-        pair->corrupt(runs[1]);
-      }
-      auto value = [&] { return by_sure ? sure->evaluate(runs[0], perturbed).mse : pair->score(runs[1]); };
+      // The run from the input, and the one from the recorrupted y1.
+      std::vector<Mesh> runs(2, mesh);
+      pair.corrupt(runs[1]);
+      auto value = [&] { return pair.score(runs[1]); };
       std::vector<std::unique_ptr<MethodStepper>> steppers;
       for (Mesh& r : runs) steppers.push_back(c.settings.method()->make(r, c.settings, {}));
       c.estimate = estimator.evaluate(runs[0]).estimate;
@@ -84,10 +70,9 @@ void evaluate_all(const Mesh& mesh, double rms, AutoRanking ranking, const AutoP
         }
         if (it - c.iterations >= params.patience) break;
       }
-      cand.rank = best;
-      c.score = by_sure ? SureEstimate{best}.rms() : best;
+      c.score = best;
     } catch (const Error& e) {
-      c.estimate = c.score = cand.rank = std::numeric_limits<double>::infinity();
+      c.estimate = c.score = std::numeric_limits<double>::infinity();
       c.label += std::string(" (failed: ") + e.what() + ")";
     } catch (...) {
       std::lock_guard<std::mutex> lock(error_mutex);
@@ -102,7 +87,7 @@ void evaluate_all(const Mesh& mesh, double rms, AutoRanking ranking, const AutoP
       1);
   if (error) std::rethrow_exception(error);
   if (!finished) throw Cancelled();
-  std::stable_sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) { return a.rank < b.rank; });
+  std::stable_sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) { return a.c.score < b.c.score; });
 }
 
 }  // namespace
@@ -148,13 +133,12 @@ Mesh search_sample(const Mesh& mesh, std::size_t vertices, int patches) {
 }
 
 AutoRanking ranking_for(const NoiseLevel& noise) {
-  return noise.rms > 1.1 * noise.sigma ? AutoRanking::Sure : AutoRanking::Recorrupted;
+  return noise.rms > 1.1 * noise.sigma ? AutoRanking::WithImpulses : AutoRanking::Gaussian;
 }
 
 AutoResult auto_choose(const Mesh& mesh, const AutoParams& params, const ProgressFn& progress) {
   if (params.max_iterations < 1) throw InvalidArgument("max_iterations must be >= 1");
   if (params.patience < 1) throw InvalidArgument("patience must be >= 1");
-  if (params.probes < 1) throw InvalidArgument("probes must be >= 1");
   if (params.confirm < 0) throw InvalidArgument("confirm must be >= 0");
   if (!(params.alpha > 0) || !std::isfinite(params.alpha)) throw InvalidArgument("alpha must be > 0");
   AutoResult out;
@@ -182,19 +166,19 @@ AutoResult auto_choose(const Mesh& mesh, const AutoParams& params, const Progres
   }
   const bool sampled = mesh.n_vertices() > params.search_vertices;
   if (!sampled) {
-    evaluate_all(mesh, out.noise.rms, out.ranking, params, cands, progress);
+    evaluate_all(mesh, out.noise, out.ranking, params, cands, progress);
   } else {
     // The grid on a sample of patches, then the best `confirm` again on the
     // whole mesh, which ranks them.
     const Mesh sample = search_sample(mesh, params.search_vertices);
     const float split = params.confirm > 0 ? 0.8f : 1.f;
-    evaluate_all(sample, out.noise.rms, out.ranking, params, cands, detail::progress_slice(progress, 0.f, split));
+    evaluate_all(sample, out.noise, out.ranking, params, cands, detail::progress_slice(progress, 0.f, split));
     for (Candidate& c : cands) c.c.on_sample = true;
     std::vector<Candidate> best;
     for (std::size_t i = 0; i < cands.size() && best.size() < std::size_t(params.confirm); ++i)
-      if (std::isfinite(cands[i].rank)) best.push_back(cands[i]);
+      if (std::isfinite(cands[i].c.score)) best.push_back(cands[i]);
     if (!best.empty())
-      evaluate_all(mesh, out.noise.rms, out.ranking, params, best, detail::progress_slice(progress, split, 1.f));
+      evaluate_all(mesh, out.noise, out.ranking, params, best, detail::progress_slice(progress, split, 1.f));
     for (Candidate& c : best) c.c.on_sample = false;
     std::vector<Candidate> rest;
     for (Candidate& c : cands) {
@@ -206,7 +190,7 @@ AutoResult auto_choose(const Mesh& mesh, const AutoParams& params, const Progres
     for (Candidate& c : rest) cands.push_back(std::move(c));
     out.sample_vertices = sample.n_vertices();
   }
-  while (!cands.empty() && !std::isfinite(cands.back().rank)) {
+  while (!cands.empty() && !std::isfinite(cands.back().c.score)) {
     out.failed.push_back(cands.back().c.label);
     cands.pop_back();
   }

@@ -9,11 +9,10 @@
 // measured to sit within a step of theta's. The candidates are then ranked at
 // that iteration, on one scale across methods, where the white/smooth split
 // cannot rank (docs/choosing-without-reference.md has the measurements): by
-// the recorrupted-to-recorrupted score of their face normals (recorrupted.h)
-// when the noise looks Gaussian, by SURE of the positions (sure.h) when it is
-// heavy-tailed (the noise RMS above 1.1 times the robust level: impulses),
-// where the recorrupted copies are no longer independent. The score runs each
-// candidate once more, SURE once per probe. Candidates run in parallel, each
+// the recorrupted-to-recorrupted score of their face normals (recorrupted.h),
+// with the impulses repaired in its comparison copy when the noise is
+// heavy-tailed (the noise RMS above 1.1 times the robust level). The score
+// runs each candidate once more. Candidates run in parallel, each
 // on its own copies of the mesh and one thread, so the ranking is the same for
 // any thread count; ties keep the registry's order.
 #pragma once
@@ -31,9 +30,8 @@ struct AutoParams {
   int max_iterations = 12;  // per candidate, >= 1 (methods whose steps are whole schemes stop sooner: search_iterations)
   int patience = 2;         // steps above the minimum before a candidate stops, >= 1
   // Model units; 0 = the mesh's noise RMS (noise_level.h). A level given here
-  // has no robust part to tell heavy tails by: the recorrupted ranking runs.
+  // has no robust part to tell heavy tails by: the Gaussian model ranks.
   double noise_sigma = 0;
-  int probes = 2;           // SURE's Monte-Carlo probes, >= 1 (each one more run per candidate)
   double alpha = 0.5;       // the recorrupted pair's alpha (recorrupted.h), > 0
   // Above this many vertices the grid runs on a sample (search_sample) of
   // this size, and the best `confirm` candidates (0: none) run again on the
@@ -52,22 +50,22 @@ struct AutoCandidate {
   int iterations = 0;     // the estimate's minimum (0 = the input itself)
   double estimate = 0;    // model units: the reference-free estimate there
   // What the ranking sorts by, there: the recorrupted score (mean squared
-  // difference of unit face normals, dimensionless) or SURE's RMS error
-  // (model units), as AutoResult::ranking says.
+  // difference of unit face normals, dimensionless, in [0, 4]).
   double score = 0;
   bool on_sample = false; // measured on the search sample only (not confirmed on the whole mesh)
   std::string label;      // "normal-bilateral sigma-normal=0.35 normal-iterations=20"
 };
 
-enum class AutoRanking { Recorrupted, Sure };
+// The score's noise model: Gaussian, or with impulses (NoiseModel).
+enum class AutoRanking { Gaussian, WithImpulses };
 
-// The ranking for this noise: SURE when the RMS is above 1.1 times the
-// robust level (heavy tails), the recorrupted score otherwise.
+// The ranking for this noise: with impulses when the RMS is above 1.1 times
+// the robust level (heavy tails), Gaussian otherwise.
 AutoRanking ranking_for(const NoiseLevel& noise);
 
 struct AutoResult {
   NoiseLevel noise;  // what the estimates compared against: noise.rms (only sigma, rms and mean_edge when given)
-  AutoRanking ranking = AutoRanking::Recorrupted;
+  AutoRanking ranking = AutoRanking::Gaussian;
   std::vector<AutoCandidate> ranked;      // best first
   std::vector<std::string> failed;        // settings whose method could not run here, with the reason
   std::size_t sample_vertices = 0;        // the search sample's size, 0 when the whole mesh was searched

@@ -2,6 +2,7 @@
 #include "core/eval/recorrupted.h"
 
 #include "core/errors.h"
+#include "core/eval/despike.h"
 #include "core/filter/bilateral.h"
 #include "core/random.h"
 
@@ -20,23 +21,33 @@ Vec3 unit_normal(const Mesh& m, Mesh::FaceHandle f) {
 
 }  // namespace
 
-RecorruptedPair::RecorruptedPair(const Mesh& input, double sigma, double alpha, std::uint64_t seed) {
-  if (!(sigma > 0) || !std::isfinite(sigma))
-    throw InvalidArgument("recorrupted pair: the noise level must be a finite number > 0 (got " +
-                          std::to_string(sigma) + ")");
+RecorruptedPair::RecorruptedPair(const Mesh& input, double sigma, double alpha, std::uint64_t seed,
+                                 NoiseModel model) {
+  const bool impulses = model == NoiseModel::WithImpulses;
+  if (!(impulses ? sigma >= 0 : sigma > 0) || !std::isfinite(sigma))
+    throw InvalidArgument(std::string("recorrupted pair: the noise level must be a finite number ") +
+                          (impulses ? ">= 0" : "> 0") + " (got " + std::to_string(sigma) + ")");
   if (!(alpha > 0) || !std::isfinite(alpha))
     throw InvalidArgument("recorrupted pair: alpha must be a finite number > 0 (got " + std::to_string(alpha) + ")");
   sigma_ = sigma;
   alpha_ = alpha;
   const std::vector<Vec3> x0 = positions(input);
   const std::vector<Vec3> n0 = filter_normals(input, 1, NormalWeighting::Area, 1);  // those SURE perturbs along too
+  // y2's base: the input, or the input with its impulses repaired.
+  std::vector<Vec3> base;
+  if (impulses) {
+    DespikeResult d = despike(input, {.sigma = sigma});
+    impulses_ = d.moved;
+    base = std::move(d.positions);
+  }
+  const std::vector<Vec3>& b2 = impulses ? base : x0;
   detail::Rng rng{seed};
   y1_.resize(x0.size());
   Mesh y2 = input;
   for (std::size_t i = 0; i < x0.size(); ++i) {
     const double z = rng.gaussian();
     y1_[i] = x0[i] + n0[i] * (alpha_ * sigma_ * z);
-    y2.set_point(Mesh::VertexHandle(int(i)), x0[i] - n0[i] * (sigma_ / alpha_ * z));
+    y2.set_point(Mesh::VertexHandle(int(i)), b2[i] - n0[i] * (sigma_ / alpha_ * z));
   }
   target_.resize(input.n_faces());
   for (auto f : y2.faces()) target_[std::size_t(f.idx())] = unit_normal(y2, f);

@@ -1,6 +1,6 @@
 // The recorrupted-to-recorrupted score of a method's face normals, without a
 // clean reference: what `bmd denoise --auto` and the viewer's Suggest rank
-// their candidates by when the noise looks Gaussian (auto_choose.h).
+// their candidates by (auto_choose.h).
 //
 // Model: the input is x0 = x* + e n0, the clean surface moved along the
 // input's normals n0 by white Gaussian noise e of standard deviation sigma.
@@ -23,26 +23,41 @@
 // score alike instead of through a term that differs between them (as
 // SURE's -2 sigma^2 div does).
 //
-// Assumptions and limits: Gaussian noise along the normals; heavy-tailed
-// (impulsive) noise breaks the independence (an impulse is in both copies),
-// which is why the search ranks by SURE there. The method is measured at a
+// Heavy-tailed noise (NoiseModel::WithImpulses): a Gaussian bulk of level
+// sigma plus sparse impulses. An impulse would sit in both copies, which are
+// then no longer independent, and a candidate that kept it would match y2
+// there. So y2 is built from the input with its impulses set back onto the
+// surface (despike.h): y2 = despike(x0) - (sigma / alpha) z n0, while y1 =
+// x0 + alpha sigma z n0 keeps them, so a candidate is scored on removing
+// them. sigma is then the bulk's level (noise_level.h's sigma, not the RMS),
+// and may be 0 (a CAD part with outliers only: y2 is the repaired input).
+//
+// Assumptions and limits: noise along the normals; the repair's own error at
+// the impulses is in y2 for every candidate alike. The method is measured at a
 // noise level sqrt(1 + alpha^2) times the input's (1.12 times at alpha = 0.5),
 // and on one draw of z (a mesh of thousands of faces averages it well).
 #pragma once
 
 #include "../mesh.h"
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
 namespace bmd {
 
+enum class NoiseModel { Gaussian, WithImpulses };
+
 class RecorruptedPair {
  public:
-  // sigma: model units, finite and > 0; alpha: finite and > 0. Throws InvalidArgument.
-  RecorruptedPair(const Mesh& input, double sigma, double alpha = 0.5, std::uint64_t seed = 1);
+  // sigma: model units, finite and > 0 (>= 0 WithImpulses: the bulk's level);
+  // alpha: finite and > 0. Throws InvalidArgument.
+  RecorruptedPair(const Mesh& input, double sigma, double alpha = 0.5, std::uint64_t seed = 1,
+                  NoiseModel model = NoiseModel::Gaussian);
   double sigma() const { return sigma_; }
   double alpha() const { return alpha_; }
+  // The vertices taken as impulses and repaired in y2 (0 for Gaussian noise).
+  std::size_t impulses() const { return impulses_; }
   // Moves `input_copy` (a copy of the input) to y1: run the steps on it.
   void corrupt(Mesh& input_copy) const;
   // The mean squared difference of unit face normals between `result` (the
@@ -53,6 +68,7 @@ class RecorruptedPair {
 
  private:
   double sigma_ = 0, alpha_ = 0;
+  std::size_t impulses_ = 0;
   std::vector<Vec3> y1_;      // the positions corrupt() sets
   std::vector<Vec3> target_;  // the unit face normals of y2 (zero: no area)
 };

@@ -6,6 +6,7 @@
 #include "core/eval/recorrupted.h"
 #include "core/methods/methods.h"
 #include "core/noise.h"
+#include "core/noise_level.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>
@@ -110,11 +111,66 @@ TEST(Recorrupted, RanksAFeatureFilterAboveSmoothingOnACube) {
   EXPECT_LT(a.score.back(), b.score.back());
 }
 
+TEST(Recorrupted, WithImpulsesOrdersResultsAsTheTruthWhereTheGaussianModelCannot) {
+  // Impulses only (one vertex in ten, 0.9 mean edges) on a sphere, three
+  // seeds: 0-6 steps of the Laplacian and of bilateral normal filtering
+  // from the same input, ranked by each model's score against their true
+  // normal error. With the impulses repaired in y2 the score's best is the
+  // truth's; the Gaussian model (at the RMS) prefers a normal filter's first
+  // step, 2.6-34 times the best error (measured; held to more than 2), and
+  // orders fewer pairs of results as the truth does (measured: 0.88-0.93 of
+  // the pairs whose errors differ by a fifth, against 0.89-0.99).
+  const Mesh clean = test::icosphere(4);
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    Mesh in = clean;
+    NoiseParams np;
+    np.sigma = 0.9;
+    np.impulsive_fraction = 0.1;
+    np.seed = seed;
+    add_noise(in, np);
+    const NoiseLevel nl = estimate_noise_level(in);
+    const RecorruptedPair gauss(in, nl.rms, 0.5, 7), impulses(in, nl.sigma, 0.5, 7, NoiseModel::WithImpulses);
+    EXPECT_GT(impulses.impulses(), 0u);
+    std::vector<double> truth, by_gauss, by_impulses;
+    for (const char* name : {"laplacian", "normal-bilateral"}) {
+      const MethodSettings s(bmd::method(name));
+      Mesh x = in, y1g = in, y1i = in;
+      gauss.corrupt(y1g);
+      impulses.corrupt(y1i);
+      auto a = s.method()->make(x, s, {}), b = s.method()->make(y1g, s, {}), c = s.method()->make(y1i, s, {});
+      for (int it = 0; it <= 6; ++it) {
+        if (it > 0) a->step(x, {}, true, 1), b->step(y1g, {}, true, 1), c->step(y1i, {}, true, 1);
+        truth.push_back(normal_error(x, clean));
+        by_gauss.push_back(gauss.score(y1g));
+        by_impulses.push_back(impulses.score(y1i));
+      }
+    }
+    auto in_order = [&](const std::vector<double>& score) {
+      std::size_t agree = 0, pairs = 0;
+      for (std::size_t i = 0; i < truth.size(); ++i)
+        for (std::size_t j = i + 1; j < truth.size(); ++j) {
+          // Pairs whose errors differ by a fifth or more (the last steps of
+          // a normal filter differ by less than the one draw's scatter).
+          if (std::max(truth[i], truth[j]) < 1.2 * std::min(truth[i], truth[j])) continue;
+          ++pairs;
+          agree += (truth[i] < truth[j]) == (score[i] < score[j]);
+        }
+      return double(agree) / double(pairs);
+    };
+    EXPECT_EQ(argmin(by_impulses), argmin(truth)) << "seed " << seed;
+    EXPECT_GT(truth[argmin(by_gauss)], 2 * truth[argmin(truth)]) << "seed " << seed;
+    EXPECT_LT(in_order(by_gauss), in_order(by_impulses)) << "seed " << seed;
+  }
+}
+
 TEST(Recorrupted, BadArgumentsAreRefused) {
   const Mesh m = test::icosphere(2);
   EXPECT_THROW(RecorruptedPair(m, 0.0), InvalidArgument);
   EXPECT_THROW(RecorruptedPair(m, std::nan("")), InvalidArgument);
   EXPECT_THROW(RecorruptedPair(m, 0.1, 0.0), InvalidArgument);
+  // A bulk of none is a level the impulse model takes, the Gaussian one not.
+  EXPECT_NO_THROW(RecorruptedPair(m, 0.0, 0.5, 1, NoiseModel::WithImpulses));
+  EXPECT_THROW(RecorruptedPair(m, -0.1, 0.5, 1, NoiseModel::WithImpulses), InvalidArgument);
   const RecorruptedPair p(m, 0.1);
   Mesh other = test::icosphere(1);
   EXPECT_THROW(p.corrupt(other), InvalidArgument);

@@ -16,7 +16,10 @@
 // and estimator-lab.py ranks the candidates by each. Environment: USE_RMS=1
 // takes the noise RMS (noise_level.h) instead of the robust level,
 // TRUE_SIGMA=1 the true level given as the fourth argument, UNIFORM=1 an
-// equilateral stiffness, NOISE_ONLY=1 prints the noise levels and stops.
+// equilateral stiffness, NOISE_ONLY=1 prints the noise levels and stops,
+// DESPIKE=1 builds r2r's y2 from the input with its impulses repaired
+// (despike.h) and draws z at the robust level (the product's heavy-tailed
+// ranking; with USE_RMS=1 as the product), NO_PERT=1 skips SURE's runs.
 // Build (from the repository, after the project's build), one line:
 //   g++ -std=c++20 -O2 -I. -D_USE_MATH_DEFINES docs/bench/estimator-lab.cpp -o /tmp/estimator-lab
 //       build/core/libbmd_core.a -lOpenMeshCore -lOpenMeshTools -lgmpxx -lmpfr -lgmp
@@ -26,6 +29,7 @@
 #include "core/methods/methods.h"
 #include "core/noise_level.h"
 #include "core/eval/reference_free.h"
+#include "core/eval/despike.h"
 #include "core/filter/bilateral.h"
 #include "core/smoothing/common.h"
 #include <cmath>
@@ -77,12 +81,21 @@ int main(int argc, char** argv) {
   // not depend on the method (to first order in the normals).
   const double alpha = getenv("R2R_ALPHA") ? atof(getenv("R2R_ALPHA")) : 0.5;
   Mesh y1 = noisy, y2 = noisy;
+  const bool despiked = getenv("DESPIKE") != nullptr;
+  double zsigma = sigma;
+  if (despiked) {
+    // the bulk's level for the added noise; the impulses leave y2
+    zsigma = nl ? nl->sigma : sigma;
+    const DespikeResult d = despike(noisy, {.sigma = zsigma});
+    set_positions(y2, d.positions);
+    printf("#%s despiked %zu of %zu zsigma_edges %.4f\n", name.c_str(), d.moved, d.positions.size(), zsigma / mean_edge_length(noisy));
+  }
   {
     std::mt19937_64 rz(getenv("R2R_SEED") ? std::strtoull(getenv("R2R_SEED"), nullptr, 10) : 11);
     for (size_t i = 0; i < n; ++i) {
       const double z = g(rz);
-      auto p1 = y1.point(Mesh::VertexHandle(int(i))), p2 = p1;
-      for (int k = 0; k < 3; ++k) p1[k] += alpha * sigma * z * n0[i][k], p2[k] -= sigma / alpha * z * n0[i][k];
+      auto p1 = y1.point(Mesh::VertexHandle(int(i))), p2 = y2.point(Mesh::VertexHandle(int(i)));
+      for (int k = 0; k < 3; ++k) p1[k] += alpha * zsigma * z * n0[i][k], p2[k] -= zsigma / alpha * z * n0[i][k];
       y1.set_point(Mesh::VertexHandle(int(i)), p1);
       y2.set_point(Mesh::VertexHandle(int(i)), p2);
     }
@@ -167,7 +180,7 @@ int main(int argc, char** argv) {
         std::vector<std::unique_ptr<MethodStepper>> stp; for (auto& x : mp) stp.push_back(mi->make(x, s, {}));
         int its = std::min(12, mi->search_iterations);
         for (int it = 0; it <= its; ++it) {
-          if (it > 0) { st->step(m, {}, true, 1); sty->step(my, {}, true, 1); for (int q=0;q<P;++q) stp[q]->step(mp[q], {}, true, 1); }
+          if (it > 0) { st->step(m, {}, true, 1); sty->step(my, {}, true, 1); if (!getenv("NO_PERT")) for (int q=0;q<P;++q) stp[q]->step(mp[q], {}, true, 1); }
           double r2r_ms = 0; const double r2r_theta = r2r(my, &r2r_ms);
           double theta = ev.evaluate(m).theta_deg;
           auto e0 = est.evaluate(m);
