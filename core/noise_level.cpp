@@ -3,7 +3,6 @@
 #include "errors.h"
 #include "height_field.h"
 #include "parallel.h"
-#include "smoothing/common.h"
 
 #include <algorithm>
 #include <cmath>
@@ -73,7 +72,10 @@ struct alignas(64) Scratch {
 // inside a ball of kBallFactor * radius.
 constexpr double kBallFactor = 1.5;
 
-Patch fit_patch(const Mesh& mesh, const detail::Adjacency& g, int centre, double radius, Scratch& s) {
+// Grown over OpenMesh's own halfedges (outgoing, in circulation order): a few
+// thousand patches do not pay for a whole-mesh adjacency (1.5 s at 8.9M
+// vertices).
+Patch fit_patch(const Mesh& mesh, int centre, double radius, Scratch& s) {
   const Vec3 c = mesh.point(Mesh::VertexHandle(centre));
   const double b2 = kBallFactor * kBallFactor * radius * radius;
   const std::uint32_t id = ++s.id;  // 2^32 patches per thread: no wrap in practice
@@ -83,8 +85,8 @@ Patch fit_patch(const Mesh& mesh, const detail::Adjacency& g, int centre, double
   for (std::size_t qi = 0; qi < s.queue.size(); ++qi) {
     const int v = s.queue[qi];
     s.pts.push_back(mesh.point(Mesh::VertexHandle(v)) - c);
-    for (int k = g.vv_off[static_cast<std::size_t>(v)]; k < g.vv_off[static_cast<std::size_t>(v) + 1]; ++k) {
-      const int q = g.vv[static_cast<std::size_t>(k)];
+    for (auto h : mesh.voh_range(Mesh::VertexHandle(v))) {
+      const int q = mesh.to_vertex_handle(h).idx();
       if (s.mark[static_cast<std::size_t>(q)] == id) continue;
       s.mark[static_cast<std::size_t>(q)] = id;
       if ((mesh.point(Mesh::VertexHandle(q)) - c).sqrnorm() < b2) s.queue.push_back(q);
@@ -197,7 +199,6 @@ NoiseLevel estimate_noise_level(const Mesh& mesh, const NoiseLevelParams& params
   for (std::size_t j = 0; j < count; ++j) centres[j] = candidates[(2 * j + 1) * n / (2 * count)];
   out.patches = count;
 
-  const detail::Adjacency g = detail::build_adjacency(mesh);
   const double radius = params.patch_radius_edges * out.mean_edge;
   const int threads = detail::resolve_threads(params.threads);
   std::vector<Scratch> scratch(static_cast<std::size_t>(threads));
@@ -207,7 +208,7 @@ NoiseLevel estimate_noise_level(const Mesh& mesh, const NoiseLevelParams& params
   std::vector<Patch> patches(count);
   detail::parallel_chunks(count, threads, nullptr, [&](std::size_t b, std::size_t e, int worker) {
     Scratch& s = scratch[static_cast<std::size_t>(worker)];
-    for (std::size_t j = b; j < e; ++j) patches[j] = fit_patch(mesh, g, centres[j], radius, s);
+    for (std::size_t j = b; j < e; ++j) patches[j] = fit_patch(mesh, centres[j], radius, s);
   });
 
   const auto [s2, used] = combine(patches);
