@@ -106,6 +106,10 @@ void Document::end_step(PaneId s) {
   if (lent_[int(s)]) panes_[int(s)].current = std::move(lent_[int(s)]);  // lent_ is null after the move
 }
 
+void Document::drop_pending_undo(PaneId s) {
+  std::erase_if(panes_[int(s)].undo, [](const Snapshot& e) { return e.pending; });
+}
+
 std::shared_ptr<MethodStepper> Document::stepper() {
   Pane& p = active_pane();
   if (!p.stepper) p.stepper = std::make_shared<MethodStepper>(topology_);
@@ -123,7 +127,6 @@ std::span<double> writable_coordinates(Mesh& m) {
   auto& points = m.property(m.points_pph()).data_vector();
   return {points.data()->data(), 3 * points.size()};
 }
-std::span<const double> coordinates(const std::vector<Vec3>& p) { return {p.data()->data(), 3 * p.size()}; }
 
 std::vector<float> unpack_curvature(const PackedArray& p) {
   std::vector<float> c(p.words);
@@ -173,10 +176,9 @@ void Document::set_budget(HistoryBudget b) {
 void Document::apply_step_geometry(PaneId s, StepResult&& r) {
   Pane& p = panes_[int(s)];
   {
-    const std::vector<Vec3> before = std::move(r.before);  // freed once packed
-    PackedArray positions = r.before_packed.words > 0 ? std::move(r.before_packed)
-                                                      : pack_doubles(coordinates(before), coordinates(*r.mesh));
-    Snapshot e{std::move(positions), pack_floats(p.arrays->curvature), p.iteration, p.steps, p.last_stats};
+    // The positions follow from the job (apply_step_undo).
+    Snapshot e{{}, pack_floats(p.arrays->curvature), p.iteration, p.steps, p.last_stats};
+    e.pending = true;
     p.redo.clear();
     p.undo.push_back(std::move(e));
     enforce_budget(p);
@@ -196,6 +198,18 @@ void Document::apply_step_geometry(PaneId s, StepResult&& r) {
   ++p.iteration;
   p.positions_hash = r.positions_hash;
   changes_.geometry[int(s)] = true;
+}
+
+void Document::apply_step_undo(PaneId s, PackedArray&& before_packed) {
+  Pane& p = panes_[int(s)];
+  // The step's entry: the newest pending one, unless the budget dropped it.
+  for (auto e = p.undo.rbegin(); e != p.undo.rend(); ++e)
+    if (e->pending) {
+      e->positions = std::move(before_packed);
+      e->pending = false;
+      enforce_budget(p);
+      return;
+    }
 }
 
 void Document::apply_step_curvature(PaneId s, std::vector<float>&& curvature) {
@@ -256,7 +270,7 @@ void Document::turn_orientation() {
 
 bool Document::undo() {
   Pane& p = active_pane();
-  if (p.undo.empty() || stepping(active_)) return false;
+  if (p.undo.empty() || stepping(active_) || p.undo.back().pending) return false;
   Snapshot snap = std::move(p.undo.back());
   p.undo.pop_back();
   if (snap.flip) {

@@ -56,6 +56,9 @@ struct Snapshot {
   // An entry of Flip orientation instead (no positions): undo and redo turn
   // the document's orientation round again.
   bool flip = false;
+  // A step's entry whose positions are still being packed by its job
+  // (Document::apply_step_undo fills them): undo waits for it.
+  bool pending = false;
   std::size_t bytes() const {
     return positions.size_bytes() + curvature.size_bytes() + steps.size() * sizeof(MethodParams);
   }
@@ -235,12 +238,19 @@ class Document {
   // The lent mesh back to pane s after a failed or cancelled step (the job
   // put its positions back); nothing when the geometry was adopted.
   void end_step(PaneId s);
+  // After every message of a step's job is in: an undo entry whose
+  // positions never came (the job failed after sending the geometry) is
+  // dropped, since it could not restore anything.
+  void drop_pending_undo(PaneId s);
   std::shared_ptr<const MeshTopology> shared_topology() const { return topology_; }
   std::shared_ptr<MethodStepper> stepper();
   // The step's new shape on pane `s` (the pane the step started on): the
   // previous state goes onto its undo history, its redo history is dropped.
   // The curvature of the new shape follows later.
   void apply_step_geometry(PaneId s, StepResult&& r);
+  // The undo entry's positions, which the job packs after the geometry
+  // (JobStepDone): until then undo on pane s does nothing.
+  void apply_step_undo(PaneId s, PackedArray&& before_packed);
   void apply_step_curvature(PaneId s, std::vector<float>&& curvature);
   const std::optional<MethodStepStats>& last_stats() const { return pane().last_stats; }
   // The method and parameters of every step from the mesh as loaded to the

@@ -39,7 +39,9 @@ void Viewer::handle_job_message(const Job& job, JobMessage&& message) {
             apply_step_geometry(m.pane, std::move(m.result));
           },
           [&](JobStepDone& m) {
-            apply_step_curvature(m.pane, std::move(m.curvature));  // its geometry came first
+            s_.doc.apply_step_undo(m.pane, std::move(m.before_packed));  // its geometry came first
+            benchmark_.job_pack_ms = m.pack_ms;
+            apply_step_curvature(m.pane, std::move(m.curvature));
             if (m.judgement) {
               s_.doc.set_judgement(m.pane, m.judged_iteration, s_.doc.pane(m.pane).positions_hash,
                                    std::move(*m.judgement));
@@ -206,6 +208,7 @@ void Viewer::retire_job(std::unique_ptr<Job> job) {
   // the OS, from this thread's heap too, where its results were adopted.
   if (job->kind() == Job::Kind::Load || job->kind() == Job::Kind::Step) app::release_freed_memory();
   for (JobMessage& m : job->take_messages()) handle_job_message(*job, std::move(m));
+  if (job->kind() == Job::Kind::Step) s_.doc.drop_pending_undo(job->pane());
   w.step_geometry_shown = false;
 }
 
@@ -327,7 +330,7 @@ bool Viewer::start_step(bool automatic) {
 void Viewer::apply_step_geometry(PaneId pane, StepResult&& r) {
   double ms = (glfwGetTime() - s_.work.job_started) * 1000.0;
   benchmark_.last_step_ms = ms;
-  benchmark_.job_step_ms = r.step_ms, benchmark_.job_pack_ms = r.pack_ms, benchmark_.job_arrays_ms = r.arrays_ms;
+  benchmark_.job_step_ms = r.step_ms, benchmark_.job_arrays_ms = r.arrays_ms;
   const MethodStepStats stats = r.stats;
   const std::size_t dropped_before = s_.doc.pane(pane).history_dropped;
   s_.doc.apply_step_geometry(pane, std::move(r));

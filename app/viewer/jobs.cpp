@@ -149,26 +149,27 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::shared_ptr<const
     }
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     r.params = params;
-    // The undo entry's packing, here rather than on the frame loop, and
-    // first: the start positions go before the render arrays are made.
+    // The new shape goes to the frame loop first; the undo entry is packed
+    // while it is drawn (the start positions stay until then).
     const auto t1 = std::chrono::steady_clock::now();
-    r.before_packed = pack_doubles({start.data()->data(), 3 * n}, {work->points()->data(), 3 * n});
-    const auto t2 = std::chrono::steady_clock::now();
-    std::vector<Vec3>().swap(start);
     compute_arrays(*work, r.arrays, false, topo.get());
     r.step_ms = ms;
-    r.pack_ms = std::chrono::duration<double, std::milli>(t2 - t1).count();
-    r.arrays_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t2).count();
+    r.arrays_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
     r.mesh = work;
     r.positions_hash = positions_hash(*work);
     const double max_displacement = r.stats.max_displacement;
     j->post(JobStepGeometry{j->pane_, std::move(r)});
     j->geometry_ready_.store(true, std::memory_order_release);
-    wake_frame_loop();  // show the new shape; the curvature follows
+    wake_frame_loop();  // show the new shape; the undo entry and the curvature follow
+    JobStepDone done{j->pane_, {}, 0, {}, std::nullopt, 0};
+    const auto t2 = std::chrono::steady_clock::now();
+    done.before_packed = pack_doubles({start.data()->data(), 3 * n}, {work->points()->data(), 3 * n});
+    done.pack_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t2).count();
+    std::vector<Vec3>().swap(start);
     // On every thread, although the frame that shows the new shape is drawn
     // meanwhile: the next step of Play waits for this, and the step's work
     // comes before the frame's.
-    JobStepDone done{j->pane_, slot_curvature(*work, *topo), std::nullopt, 0};
+    done.curvature = slot_curvature(*work, *topo);
     // The judgement after the curvature: the shape is on screen already.
     if (judge_ctx && !j->cancel_) {
       done.judgement = judge(*work, *judge_ctx, target_iteration, max_displacement, ms);

@@ -54,11 +54,6 @@ struct LoadResult {
 };
 
 struct StepResult {
-  std::vector<Vec3> before;     // the step's start (the undo entry, handed back rather than copied)
-  // Or the start already packed against the stepped positions, as the undo
-  // entry stores it (words > 0): the step's worker packs it, so the frame
-  // loop does not (about a second at 9M vertices).
-  PackedArray before_packed;
   // The stepped mesh (the job's `work`): the document makes it its current
   // mesh rather than copying the positions out of it and into another.
   std::shared_ptr<Mesh> mesh;
@@ -66,9 +61,9 @@ struct StepResult {
   VertexArrays arrays;  // positions and normals (slot order); the curvature follows
   MethodStepStats stats;
   MethodParams params;  // as the step ran them (the panel may have changed since)
-  // Where the job's time went, ms: the method's step, packing the undo
-  // entry, making the render arrays (--benchmark prints them).
-  double step_ms = 0, pack_ms = 0, arrays_ms = 0;
+  // Where the job's time went, ms: the method's step, making the render
+  // arrays (--benchmark prints them; the undo entry's packing follows).
+  double step_ms = 0, arrays_ms = 0;
 };
 
 // What a job tells the frame loop: one type per outcome.
@@ -79,8 +74,14 @@ struct JobStepGeometry {  // Job::step, first: the new shape, to show at once
   PaneId pane = PaneId::B;
   StepResult result;
 };
-struct JobStepDone {  // Job::step, last: the curvature, and the judgement when asked
+struct JobStepDone {  // Job::step, last: the undo entry, the curvature, and the judgement when asked
   PaneId pane = PaneId::B;
+  // The step's start packed against the stepped positions, as the undo entry
+  // stores it (Document::apply_step_undo): packed after the new shape went
+  // to the frame loop, which then shows it that much sooner (150 ms at 557K
+  // vertices), and by the worker, so the frame loop does not pack either.
+  PackedArray before_packed;
+  double pack_ms = 0;
   std::vector<float> curvature;  // per slot
   std::optional<Judgement> judgement;
   int judged_iteration = 0;

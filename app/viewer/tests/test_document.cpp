@@ -74,6 +74,7 @@ void step(Document& doc) {
   ASSERT_TRUE(std::holds_alternative<JobStepGeometry>(messages[0]));
   doc.apply_step_geometry(pane, std::move(std::get<JobStepGeometry>(messages[0]).result));
   ASSERT_TRUE(std::holds_alternative<JobStepDone>(messages[1]));
+  doc.apply_step_undo(pane, std::move(std::get<JobStepDone>(messages[1]).before_packed));
   doc.apply_step_curvature(pane, std::move(std::get<JobStepDone>(messages[1]).curvature));
 }
 
@@ -315,6 +316,49 @@ TEST(Document, PanesShareTheLoadedMeshUntilTheyChange) {
 // A step writes the pane's own mesh in place: after any number of steps the
 // document holds two meshes (as loaded, and B's), and a step that is
 // cancelled halfway leaves B's shape as it was.
+TEST(Document, AStepsUndoEntryArrivesAfterItsGeometry) {
+  // The job packs the undo entry after it has sent the new shape: until
+  // that entry is in, undo does nothing; then it restores the start exactly,
+  // and a job that fails between the two leaves no half entry behind.
+  Document doc = loaded();
+  step(doc);
+  const std::uint64_t start = positions_hash(current(doc));
+  const int start_iteration = doc.iteration();
+  auto job = Job::step(doc.step_mesh(), doc.shared_original(), doc.shared_topology(), doc.stepper(), doc.method(),
+                       doc.iteration() + 1, PaneId::B);
+  wait_for([&] { return job->done(); });
+  job->join();
+  std::vector<JobMessage> messages = job->take_messages();
+  ASSERT_EQ(messages.size(), 2u);
+  doc.apply_step_geometry(PaneId::B, std::move(std::get<JobStepGeometry>(messages[0]).result));
+  EXPECT_EQ(doc.iteration(), start_iteration + 1);
+  EXPECT_FALSE(doc.undo());
+  JobStepDone& done = std::get<JobStepDone>(messages[1]);
+  EXPECT_GT(done.before_packed.words, 0u);
+  doc.apply_step_undo(PaneId::B, std::move(done.before_packed));
+  doc.apply_step_curvature(PaneId::B, std::move(done.curvature));
+  ASSERT_TRUE(doc.undo());
+  EXPECT_EQ(doc.iteration(), start_iteration);
+  EXPECT_EQ(positions_hash(current(doc)), start);
+
+  // Geometry adopted and the rest never in (as when the job fails after
+  // sending it): end_step leaves the entry to the messages still to come,
+  // drop_pending_undo then drops it, and undo goes on to the state before.
+  const std::size_t depth = doc.undo_depth();
+  auto failing = Job::step(doc.step_mesh(), doc.shared_original(), doc.shared_topology(), doc.stepper(),
+                           doc.method(), doc.iteration() + 1, PaneId::B);
+  wait_for([&] { return failing->done(); });
+  failing->join();
+  messages = failing->take_messages();
+  doc.apply_step_geometry(PaneId::B, std::move(std::get<JobStepGeometry>(messages[0]).result));
+  EXPECT_EQ(doc.undo_depth(), depth + 1);
+  doc.end_step(PaneId::B);
+  EXPECT_EQ(doc.undo_depth(), depth + 1);
+  doc.drop_pending_undo(PaneId::B);
+  EXPECT_EQ(doc.undo_depth(), depth);
+  EXPECT_TRUE(doc.undo());
+}
+
 TEST(Document, StepsWriteOneMeshInPlaceAndACancelPutsItBack) {
   Document doc = loaded();
   auto mesh_bytes_held = [&] {
