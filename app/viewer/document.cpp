@@ -106,8 +106,18 @@ void Document::end_step(PaneId s) {
   if (lent_[int(s)]) panes_[int(s)].current = std::move(lent_[int(s)]);  // lent_ is null after the move
 }
 
-void Document::drop_pending_undo(PaneId s) {
-  std::erase_if(panes_[int(s)].undo, [](const Snapshot& e) { return e.pending; });
+bool Document::drop_pending_undo(PaneId s) {
+  Pane& p = panes_[int(s)];
+  if (!pending_undo(s)) return false;
+  // Every entry is stored against the state after it: without the newest,
+  // none of the older ones can be restored.
+  p.undo.clear();
+  return true;
+}
+
+bool Document::pending_undo(PaneId s) const {
+  const auto& u = panes_[int(s)].undo;
+  return std::any_of(u.begin(), u.end(), [](const Snapshot& e) { return e.pending; });
 }
 
 std::shared_ptr<MethodStepper> Document::stepper() {
@@ -270,7 +280,7 @@ void Document::turn_orientation() {
 
 bool Document::undo() {
   Pane& p = active_pane();
-  if (p.undo.empty() || stepping(active_) || p.undo.back().pending) return false;
+  if (p.undo.empty() || stepping(active_) || pending_undo(active_)) return false;
   Snapshot snap = std::move(p.undo.back());
   p.undo.pop_back();
   if (snap.flip) {
@@ -285,7 +295,7 @@ bool Document::undo() {
 
 bool Document::redo() {
   Pane& p = active_pane();
-  if (p.redo.empty() || stepping(active_)) return false;
+  if (p.redo.empty() || stepping(active_) || pending_undo(active_)) return false;
   Snapshot snap = std::move(p.redo.back());
   p.redo.pop_back();
   if (snap.flip) {
@@ -300,7 +310,7 @@ bool Document::redo() {
 
 bool Document::reset() {
   Pane& p = active_pane();
-  if (!has_mesh_ || stepping(active_) || (p.iteration == 0 && p.positions_hash == bmd::positions_hash(*original_)))
+  if (!has_mesh_ || stepping(active_) || pending_undo(active_) || (p.iteration == 0 && p.positions_hash == bmd::positions_hash(*original_)))
     return false;
   p.redo.clear();
   p.undo.push_back({pack_doubles(coordinates(*p.current), coordinates(*original_)), pack_floats(p.arrays->curvature),
@@ -320,7 +330,7 @@ bool Document::reset() {
 
 bool Document::restore_pinned() {
   Pane& p = active_pane();
-  if (!has_mesh_ || !p.pinned || stepping(active_)) return false;
+  if (!has_mesh_ || !p.pinned || stepping(active_) || pending_undo(active_)) return false;
   const Snapshot& pin = p.pinned->state;
   const std::span<const double> base = coordinates(*original_);
   std::vector<double> target(base.size());

@@ -238,10 +238,14 @@ class Document {
   // The lent mesh back to pane s after a failed or cancelled step (the job
   // put its positions back); nothing when the geometry was adopted.
   void end_step(PaneId s);
-  // After every message of a step's job is in: an undo entry whose
-  // positions never came (the job failed after sending the geometry) is
-  // dropped, since it could not restore anything.
-  void drop_pending_undo(PaneId s);
+  // After every message of a step's job is in: when an undo entry's
+  // positions never came (the job failed after sending the geometry), pane
+  // s's undo history is cleared, since each entry is stored against the
+  // state after it; true when it was.
+  bool drop_pending_undo(PaneId s);
+  // Whether pane s waits for a step's undo entry (apply_step_undo): undo,
+  // redo, reset and restore_pinned do nothing meanwhile.
+  bool pending_undo(PaneId s) const;
   std::shared_ptr<const MeshTopology> shared_topology() const { return topology_; }
   std::shared_ptr<MethodStepper> stepper();
   // The step's new shape on pane `s` (the pane the step started on): the
@@ -249,7 +253,7 @@ class Document {
   // The curvature of the new shape follows later.
   void apply_step_geometry(PaneId s, StepResult&& r);
   // The undo entry's positions, which the job packs after the geometry
-  // (JobStepDone): until then undo on pane s does nothing.
+  // (JobStepUndo): until then undo on pane s does nothing.
   void apply_step_undo(PaneId s, PackedArray&& before_packed);
   void apply_step_curvature(PaneId s, std::vector<float>&& curvature);
   const std::optional<MethodStepStats>& last_stats() const { return pane().last_stats; }

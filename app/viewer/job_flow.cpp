@@ -38,10 +38,9 @@ void Viewer::handle_job_message(const Job& job, JobMessage&& message) {
             w.job_finished = true;  // draw it now
             apply_step_geometry(m.pane, std::move(m.result));
           },
+          [&](JobStepUndo& m) { apply_step_undo(m.pane, std::move(m.before_packed), m.pack_ms); },
           [&](JobStepDone& m) {
-            s_.doc.apply_step_undo(m.pane, std::move(m.before_packed));  // its geometry came first
-            benchmark_.job_pack_ms = m.pack_ms;
-            apply_step_curvature(m.pane, std::move(m.curvature));
+            apply_step_curvature(m.pane, std::move(m.curvature));  // its geometry came first
             if (m.judgement) {
               s_.doc.set_judgement(m.pane, m.judged_iteration, s_.doc.pane(m.pane).positions_hash,
                                    std::move(*m.judgement));
@@ -208,7 +207,8 @@ void Viewer::retire_job(std::unique_ptr<Job> job) {
   // the OS, from this thread's heap too, where its results were adopted.
   if (job->kind() == Job::Kind::Load || job->kind() == Job::Kind::Step) app::release_freed_memory();
   for (JobMessage& m : job->take_messages()) handle_job_message(*job, std::move(m));
-  if (job->kind() == Job::Kind::Step) s_.doc.drop_pending_undo(job->pane());
+  if (job->kind() == Job::Kind::Step && s_.doc.drop_pending_undo(job->pane()))
+    set_status("The step's undo entry was not made: its pane's undo history is cleared", true);
   w.step_geometry_shown = false;
 }
 
@@ -332,9 +332,7 @@ void Viewer::apply_step_geometry(PaneId pane, StepResult&& r) {
   benchmark_.last_step_ms = ms;
   benchmark_.job_step_ms = r.step_ms, benchmark_.job_arrays_ms = r.arrays_ms;
   const MethodStepStats stats = r.stats;
-  const std::size_t dropped_before = s_.doc.pane(pane).history_dropped;
   s_.doc.apply_step_geometry(pane, std::move(r));
-  const Pane& p = s_.doc.pane(pane);
   sync_document();
   s_.script.step_frame_t0 = s_.script.overlay_frame_t0 = s_.work.job_started;
   s_.pick.show_marker = false;
@@ -345,12 +343,19 @@ void Viewer::apply_step_geometry(PaneId pane, StepResult&& r) {
                 ms);
   std::string msg = buf;
   if (s_.doc.last_step_too_large()) msg += ". Note: a vertex moved more than half of ρ (σs too large?)";
-  // The history budget (document.h) says when it drops entries.
-  if (p.history_dropped > dropped_before)
-    msg += p.undo.empty() ? ". No undo: one step of this mesh is larger than the history budget ("
-                              + std::to_string(s_.doc.budget().max_bytes >> 20) + " MB)"
-                          : ". Undo history full: the oldest step was dropped";
   set_status(msg);
+}
+
+void Viewer::apply_step_undo(PaneId pane, PackedArray&& before_packed, double pack_ms) {
+  benchmark_.job_pack_ms = pack_ms;
+  const std::size_t dropped_before = s_.doc.pane(pane).history_dropped;
+  s_.doc.apply_step_undo(pane, std::move(before_packed));
+  // The history budget (document.h) says when it drops entries.
+  const Pane& p = s_.doc.pane(pane);
+  if (p.history_dropped > dropped_before)
+    set_status(s_.status + (p.undo.empty() ? ". No undo: one step of this mesh is larger than the history budget (" +
+                                                 std::to_string(s_.doc.budget().max_bytes >> 20) + " MB)"
+                                           : ". Undo history full: the oldest step was dropped"));
 }
 
 void Viewer::apply_step_curvature(PaneId pane, std::vector<float>&& curvature) {

@@ -161,11 +161,14 @@ std::unique_ptr<Job> Job::step(std::shared_ptr<Mesh> work, std::shared_ptr<const
     j->post(JobStepGeometry{j->pane_, std::move(r)});
     j->geometry_ready_.store(true, std::memory_order_release);
     wake_frame_loop();  // show the new shape; the undo entry and the curvature follow
-    JobStepDone done{j->pane_, {}, 0, {}, std::nullopt, 0};
-    const auto t2 = std::chrono::steady_clock::now();
-    done.before_packed = pack_doubles({start.data()->data(), 3 * n}, {work->points()->data(), 3 * n});
-    done.pack_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t2).count();
-    std::vector<Vec3>().swap(start);
+    {
+      const auto t2 = std::chrono::steady_clock::now();
+      JobStepUndo undo{j->pane_, pack_doubles({start.data()->data(), 3 * n}, {work->points()->data(), 3 * n}), 0};
+      undo.pack_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t2).count();
+      std::vector<Vec3>().swap(start);
+      j->post(std::move(undo));
+    }
+    JobStepDone done{j->pane_, {}, std::nullopt, 0};
     // On every thread, although the frame that shows the new shape is drawn
     // meanwhile: the next step of Play waits for this, and the step's work
     // comes before the frame's.

@@ -74,14 +74,19 @@ struct JobStepGeometry {  // Job::step, first: the new shape, to show at once
   PaneId pane = PaneId::B;
   StepResult result;
 };
-struct JobStepDone {  // Job::step, last: the undo entry, the curvature, and the judgement when asked
+struct JobStepUndo {  // Job::step, second: the undo entry of the shape just sent
   PaneId pane = PaneId::B;
   // The step's start packed against the stepped positions, as the undo entry
   // stores it (Document::apply_step_undo): packed after the new shape went
   // to the frame loop, which then shows it that much sooner (150 ms at 557K
   // vertices), and by the worker, so the frame loop does not pack either.
+  // Its own message, so that a failure after it (the curvature, the
+  // judgement) cannot lose it.
   PackedArray before_packed;
   double pack_ms = 0;
+};
+struct JobStepDone {  // Job::step, last: the curvature, and the judgement when asked
+  PaneId pane = PaneId::B;
   std::vector<float> curvature;  // per slot
   std::optional<Judgement> judgement;
   int judged_iteration = 0;
@@ -104,7 +109,7 @@ struct JobFailed {  // any job: the error text, and whether the user cancelled
   bool cancelled = false;
 };
 using JobMessage =
-    std::variant<JobLoaded, JobStepGeometry, JobStepDone, JobReferenceLoaded, JobJudged, JobSuggested, JobFailed>;
+    std::variant<JobLoaded, JobStepGeometry, JobStepUndo, JobStepDone, JobReferenceLoaded, JobJudged, JobSuggested, JobFailed>;
 
 class Job {
  public:

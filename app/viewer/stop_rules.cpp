@@ -35,8 +35,10 @@ bool Viewer::go_to_iteration(int target) {
   if (s_.work.job) return false;
   // Not across a Flip orientation entry: going to an iteration must not turn
   // the faces round (the pinned state below still reaches it).
-  while (s_.doc.iteration() > target && s_.doc.undo_depth() > 0 && !s_.doc.undo_is_flip()) s_.doc.undo();
-  while (s_.doc.iteration() < target && s_.doc.redo_depth() > 0 && !s_.doc.redo_is_flip()) s_.doc.redo();
+  while (s_.doc.iteration() > target && s_.doc.undo_depth() > 0 && !s_.doc.undo_is_flip())
+    if (!s_.doc.undo()) break;
+  while (s_.doc.iteration() < target && s_.doc.redo_depth() > 0 && !s_.doc.redo_is_flip())
+    if (!s_.doc.redo()) break;
   // Beyond the undo budget the best state is still pinned.
   const auto& pin = s_.doc.pinned(s_.doc.active());
   if (s_.doc.iteration() != target && pin && pin->state.iteration == target) s_.doc.restore_pinned();

@@ -331,6 +331,7 @@ class Viewer {
   void remember_widget(const char* name);  // the last ImGui item's rectangle, under `name`
   void apply_suggestion(AutoResult&& r);
   void apply_step_geometry(PaneId pane, StepResult&& r);
+  void apply_step_undo(PaneId pane, PackedArray&& before_packed, double pack_ms);
   void apply_step_curvature(PaneId pane, std::vector<float>&& curvature);
   void undo();
   void redo();

@@ -70,12 +70,13 @@ void step(Document& doc) {
   job->join();
   ASSERT_TRUE(job->geometry_ready());
   std::vector<JobMessage> messages = job->take_messages();
-  ASSERT_EQ(messages.size(), 2u);
+  ASSERT_EQ(messages.size(), 3u);
   ASSERT_TRUE(std::holds_alternative<JobStepGeometry>(messages[0]));
   doc.apply_step_geometry(pane, std::move(std::get<JobStepGeometry>(messages[0]).result));
-  ASSERT_TRUE(std::holds_alternative<JobStepDone>(messages[1]));
-  doc.apply_step_undo(pane, std::move(std::get<JobStepDone>(messages[1]).before_packed));
-  doc.apply_step_curvature(pane, std::move(std::get<JobStepDone>(messages[1]).curvature));
+  ASSERT_TRUE(std::holds_alternative<JobStepUndo>(messages[1]));
+  doc.apply_step_undo(pane, std::move(std::get<JobStepUndo>(messages[1]).before_packed));
+  ASSERT_TRUE(std::holds_alternative<JobStepDone>(messages[2]));
+  doc.apply_step_curvature(pane, std::move(std::get<JobStepDone>(messages[2]).curvature));
 }
 
 }  // namespace
@@ -318,45 +319,50 @@ TEST(Document, PanesShareTheLoadedMeshUntilTheyChange) {
 // cancelled halfway leaves B's shape as it was.
 TEST(Document, AStepsUndoEntryArrivesAfterItsGeometry) {
   // The job packs the undo entry after it has sent the new shape: until
-  // that entry is in, undo does nothing; then it restores the start exactly,
-  // and a job that fails between the two leaves no half entry behind.
+  // that entry is in, undo, redo and reset do nothing; then undo restores
+  // the start exactly. A job that fails between the two leaves no entry that
+  // cannot be restored: the pane's undo history is cleared.
   Document doc = loaded();
+  step(doc);
   step(doc);
   const std::uint64_t start = positions_hash(current(doc));
   const int start_iteration = doc.iteration();
-  auto job = Job::step(doc.step_mesh(), doc.shared_original(), doc.shared_topology(), doc.stepper(), doc.method(),
-                       doc.iteration() + 1, PaneId::B);
-  wait_for([&] { return job->done(); });
-  job->join();
-  std::vector<JobMessage> messages = job->take_messages();
-  ASSERT_EQ(messages.size(), 2u);
-  doc.apply_step_geometry(PaneId::B, std::move(std::get<JobStepGeometry>(messages[0]).result));
+  auto run = [&] {
+    auto job = Job::step(doc.step_mesh(), doc.shared_original(), doc.shared_topology(), doc.stepper(),
+                         doc.method(), doc.iteration() + 1, PaneId::B);
+    wait_for([&] { return job->done(); });
+    job->join();
+    std::vector<JobMessage> m = job->take_messages();
+    EXPECT_EQ(m.size(), 3u);
+    doc.apply_step_geometry(PaneId::B, std::move(std::get<JobStepGeometry>(m[0]).result));
+    return m;
+  };
+  std::vector<JobMessage> messages = run();
   EXPECT_EQ(doc.iteration(), start_iteration + 1);
+  EXPECT_TRUE(doc.pending_undo(PaneId::B));
   EXPECT_FALSE(doc.undo());
-  JobStepDone& done = std::get<JobStepDone>(messages[1]);
-  EXPECT_GT(done.before_packed.words, 0u);
-  doc.apply_step_undo(PaneId::B, std::move(done.before_packed));
-  doc.apply_step_curvature(PaneId::B, std::move(done.curvature));
+  EXPECT_FALSE(doc.reset());
+  JobStepUndo& undo = std::get<JobStepUndo>(messages[1]);
+  EXPECT_GT(undo.before_packed.words, 0u);
+  doc.apply_step_undo(PaneId::B, std::move(undo.before_packed));
+  doc.apply_step_curvature(PaneId::B, std::move(std::get<JobStepDone>(messages[2]).curvature));
+  EXPECT_FALSE(doc.pending_undo(PaneId::B));
+  EXPECT_FALSE(doc.drop_pending_undo(PaneId::B));
   ASSERT_TRUE(doc.undo());
   EXPECT_EQ(doc.iteration(), start_iteration);
   EXPECT_EQ(positions_hash(current(doc)), start);
+  ASSERT_TRUE(doc.redo());
 
-  // Geometry adopted and the rest never in (as when the job fails after
-  // sending it): end_step leaves the entry to the messages still to come,
-  // drop_pending_undo then drops it, and undo goes on to the state before.
-  const std::size_t depth = doc.undo_depth();
-  auto failing = Job::step(doc.step_mesh(), doc.shared_original(), doc.shared_topology(), doc.stepper(),
-                           doc.method(), doc.iteration() + 1, PaneId::B);
-  wait_for([&] { return failing->done(); });
-  failing->join();
-  messages = failing->take_messages();
-  doc.apply_step_geometry(PaneId::B, std::move(std::get<JobStepGeometry>(messages[0]).result));
-  EXPECT_EQ(doc.undo_depth(), depth + 1);
+  // The entry never in: end_step leaves it to the messages still to come,
+  // then drop_pending_undo clears the history, which could restore nothing.
+  ASSERT_GT(doc.undo_depth(), 1u);
+  messages = run();
   doc.end_step(PaneId::B);
-  EXPECT_EQ(doc.undo_depth(), depth + 1);
-  doc.drop_pending_undo(PaneId::B);
-  EXPECT_EQ(doc.undo_depth(), depth);
-  EXPECT_TRUE(doc.undo());
+  EXPECT_TRUE(doc.pending_undo(PaneId::B));
+  EXPECT_TRUE(doc.drop_pending_undo(PaneId::B));
+  EXPECT_EQ(doc.undo_depth(), 0u);
+  EXPECT_FALSE(doc.undo());
+  EXPECT_EQ(doc.iteration(), start_iteration + 2);
 }
 
 TEST(Document, StepsWriteOneMeshInPlaceAndACancelPutsItBack) {
