@@ -32,7 +32,7 @@ RecorruptedPair::RecorruptedPair(const Mesh& input, double sigma, double alpha, 
   sigma_ = sigma;
   alpha_ = alpha;
   const std::vector<Vec3> x0 = positions(input);
-  const std::vector<Vec3> n0 = filter_normals(input, 1, NormalWeighting::Area, 1);  // those SURE perturbs along too
+  const std::vector<Vec3> n0 = filter_normals(input, 1, NormalWeighting::Area, 1);  // the 1-ring's area-weighted normals
   // y2's base: the input, or the input with its impulses repaired.
   std::vector<Vec3> base;
   if (impulses) {

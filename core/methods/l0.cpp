@@ -59,9 +59,10 @@ MethodInfo l0_method() {
   // have no length unit.
   m.uses_mean_edges = [](const MethodSettings&) { return false; };
   // Not searched by --auto (no search_grid). Measured with it in the search
-  // (docs/choosing-without-reference.md): SURE ranks L0 first on impulsive
-  // noise, where its facets give theta 2.1 to 2.5 times the best (fandisk,
-  // homer, rocker arm), while on Gaussian noise it is never chosen.
+  // when SURE ranked impulsive noise (docs/choosing-without-reference.md):
+  // SURE ranked L0 first there, where its facets give theta 2.1 to 2.5 times
+  // the best (fandisk, homer, rocker arm), and on Gaussian noise the score
+  // never chose it. Not measured again under the repaired score.
   return m;
 }
 

@@ -185,7 +185,7 @@ TEST(Methods, SettingsGridIsTheProductInOrder) {
   EXPECT_EQ(grid[5].get("vertex-iterations"), 10);  // untouched: its default
   ASSERT_EQ(settings_grid(m, {}).size(), 1u);
   EXPECT_TRUE(settings_grid(m, {})[0] == MethodSettings(m));
-  // Every method is searched by --auto but L0, which SURE misranks (l0.cpp).
+  // Every method is searched by --auto but L0, which SURE misranked (l0.cpp).
   for (const auto& info : methods()) {
     if (info.name == "l0") continue;
     EXPECT_TRUE(info.search_grid && !info.search_grid(info, 0.2).empty()) << info.name;
