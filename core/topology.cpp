@@ -112,25 +112,43 @@ MeshTopology build_topology(const Mesh& mesh, VertexOrder order) {
   detail::parallel_chunks(n, threads, {}, [&](std::size_t b, std::size_t e, int) {
     for (std::size_t i = b; i < e; ++i) slot[t.order[i]] = static_cast<int>(i);
   });
-  // Counts per slot, then offsets, then the lists: every slot is written by
-  // the one thread that has its chunk.
+  // Counts per vertex from a pass over the faces (a face has one outgoing
+  // halfedge at each corner) and one over the halfedges for the boundary's
+  // (no face): the neighbours are the outgoing halfedges, so nv = nf + nb at
+  // any vertex, two boundary fans included. Sequential passes over the
+  // arrays instead of a circulation around every vertex (a third of the
+  // build at 8.9M vertices). Then offsets, then the lists: every slot is
+  // written by the one thread that has its chunk.
+  std::vector<int> nf(n, 0), nb(n, 0);
+  detail::parallel_chunks(mesh.n_faces(), threads, {}, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t f = b; f < e; ++f) {
+      auto h = mesh.halfedge_handle(Mesh::FaceHandle(static_cast<int>(f)));
+      for (int k = 0; k < 3; ++k, h = mesh.next_halfedge_handle(h))
+        std::atomic_ref<int>(nf[std::size_t(mesh.from_vertex_handle(h).idx())]).fetch_add(1, std::memory_order_relaxed);
+    }
+  });
+  detail::parallel_chunks(mesh.n_halfedges(), threads, {}, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t i = b; i < e; ++i) {
+      const Mesh::HalfedgeHandle h(static_cast<int>(i));
+      if (mesh.is_boundary(h))
+        std::atomic_ref<int>(nb[std::size_t(mesh.from_vertex_handle(h).idx())]).fetch_add(1, std::memory_order_relaxed);
+    }
+  });
   t.vv_off.assign(n + 1, 0);
   t.vf_off.assign(n + 1, 0);
   t.isolated.assign(n, 0);
   t.boundary.assign(n, 0);
   detail::parallel_chunks(n, threads, {}, [&](std::size_t b, std::size_t e, int) {
     for (std::size_t s = b; s < e; ++s) {
-      int nv = 0, nf = 0;
-      for (auto h : mesh.voh_range(mesh.vertex_handle(t.order[s]))) {
-        ++nv;
-        nf += !mesh.is_boundary(h);
-      }
-      t.vv_off[s + 1] = nv;
-      t.vf_off[s + 1] = nf;
-      t.isolated[s] = nf == 0;
-      t.boundary[s] = mesh.is_boundary(mesh.vertex_handle(t.order[s]));
+      const auto v = std::size_t(t.order[s]);
+      t.vv_off[s + 1] = nf[v] + nb[v];
+      t.vf_off[s + 1] = nf[v];
+      t.isolated[s] = nf[v] == 0;
+      t.boundary[s] = mesh.is_boundary(mesh.vertex_handle(int(v)));
     }
   });
+  std::vector<int>().swap(nf);
+  std::vector<int>().swap(nb);
   for (std::size_t s = 0; s < n; ++s) {
     t.vv_off[s + 1] += t.vv_off[s];
     t.vf_off[s + 1] += t.vf_off[s];

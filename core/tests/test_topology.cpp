@@ -44,6 +44,28 @@ TEST(Topology, SlotsArePermutationAndAdjacencyMatchesTheMesh) {
   EXPECT_GT(topology_bytes(t), 0u);
 }
 
+TEST(Topology, ABowtieVertexListsBothFansInCirculationOrder) {
+  // Two triangles that share one vertex only: that vertex has two boundary
+  // fans (counts come from the faces and the boundary halfedges, not from a
+  // circulation), and every list follows OpenMesh's circulation.
+  Mesh m;
+  std::vector<Mesh::VertexHandle> v;
+  for (const Vec3& p : {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(-1, 0, 0), Vec3(0, -1, 0)})
+    v.push_back(m.add_vertex(p));
+  m.add_face(v[0], v[1], v[2]);
+  m.add_face(v[0], v[3], v[4]);
+  const MeshTopology t = build_topology(m, VertexOrder::Mesh);
+  EXPECT_EQ(t.vv_off[1] - t.vv_off[0], 4);
+  EXPECT_EQ(t.vf_off[1] - t.vf_off[0], 2);
+  for (auto w : m.vertices()) {
+    std::vector<int> expect;
+    for (auto h : m.voh_range(w)) expect.push_back(m.to_vertex_handle(h).idx());
+    const std::vector<int> got(t.vv.begin() + t.vv_off[std::size_t(w.idx())], t.vv.begin() + t.vv_off[std::size_t(w.idx()) + 1]);
+    EXPECT_EQ(got, expect) << "vertex " << w.idx();
+    EXPECT_TRUE(t.boundary[std::size_t(w.idx())]);
+  }
+}
+
 TEST(Topology, MeshOrderKeepsIndicesAndFlagsTheBoundary) {
   // The smoothing methods' adjacency: slot = mesh vertex, neighbour and face
   // lists in OpenMesh's circulation order, OpenMesh's boundary flag.
