@@ -116,9 +116,8 @@ MeshTopology build_topology(const Mesh& mesh, VertexOrder order) {
   // halfedge at each corner) and one over the halfedges for the boundary's
   // (no face): the neighbours are the outgoing halfedges, so nv = nf + nb at
   // any vertex, two boundary fans included. Sequential passes over the
-  // arrays instead of a circulation around every vertex (a third of the
-  // build at 8.9M vertices). Then offsets, then the lists: every slot is
-  // written by the one thread that has its chunk.
+  // arrays instead of a circulation around every vertex. Then offsets, then
+  // the lists: every slot is written by the one thread that has its chunk.
   std::vector<int> nf(n, 0), nb(n, 0);
   detail::parallel_chunks(mesh.n_faces(), threads, {}, [&](std::size_t b, std::size_t e, int) {
     for (std::size_t f = b; f < e; ++f) {

@@ -27,7 +27,7 @@ AutoChoice choose_automatically(const std::string& in, const std::string& out, i
   }
   std::cout << "auto: " << r.ranked.size() << " settings, each at the reference-free estimate's minimum, ranked by "
             << "the recorrupted score of the face normals "
-            << (r.ranking == AutoRanking::WithImpulses
+            << (r.ranking == NoiseModel::WithImpulses
                     ? "with the impulses repaired in its comparison copy (the noise is heavy-tailed: its RMS is above "
                       "1.1 times the robust level)"
                     : "(the noise looks Gaussian)")

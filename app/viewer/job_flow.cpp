@@ -389,7 +389,7 @@ void Viewer::apply_suggestion(AutoResult&& r) {
   char buf[200];
   std::snprintf(buf, sizeof buf, "Suggested for pane B: %s, %d iterations (normals score %.4f%s); press Run",
                 best.label.c_str(), best.iterations, best.score,
-                r.ranking == AutoRanking::WithImpulses ? ", impulses repaired in the copy" : "");
+                r.ranking == NoiseModel::WithImpulses ? ", impulses repaired in the copy" : "");
   set_status(buf);
   s_.judge.suggestion = std::move(r);
 }

@@ -40,13 +40,12 @@ struct Candidate {
 // minimum (the run from the recorrupted y1 steps in lockstep with the
 // input's). A method that cannot run here (a solver that cannot factorise
 // degenerate geometry) is marked failed (rank infinite), not the whole search.
-void evaluate_all(const Mesh& mesh, const NoiseLevel& noise, AutoRanking ranking, const AutoParams& params,
+void evaluate_all(const Mesh& mesh, const NoiseLevel& noise, NoiseModel model, const AutoParams& params,
                   std::vector<Candidate>& cands, const ProgressFn& progress) {
   const ReferenceFreeEstimator estimator(mesh, noise.rms);
   // Heavy tails: the bulk's level for the added noise, the impulses repaired in y2.
-  const bool impulses = ranking == AutoRanking::WithImpulses;
-  const RecorruptedPair pair(mesh, impulses ? noise.sigma : noise.rms, params.alpha, 1,
-                             impulses ? NoiseModel::WithImpulses : NoiseModel::Gaussian);
+  const RecorruptedPair pair(mesh, model == NoiseModel::WithImpulses ? noise.sigma : noise.rms, params.alpha, 1,
+                             model);
   std::mutex error_mutex;
   std::exception_ptr error;
   auto run = [&](Candidate& cand) {
@@ -132,8 +131,8 @@ Mesh search_sample(const Mesh& mesh, std::size_t vertices, int patches) {
   return out;
 }
 
-AutoRanking ranking_for(const NoiseLevel& noise) {
-  return noise.rms > 1.1 * noise.sigma ? AutoRanking::WithImpulses : AutoRanking::Gaussian;
+NoiseModel ranking_for(const NoiseLevel& noise) {
+  return noise.rms > 1.1 * noise.sigma ? NoiseModel::WithImpulses : NoiseModel::Gaussian;
 }
 
 AutoResult auto_choose(const Mesh& mesh, const AutoParams& params, const ProgressFn& progress) {

@@ -19,6 +19,7 @@
 
 #include "../methods/methods.h"
 #include "../noise_level.h"
+#include "recorrupted.h"
 #include "../progress.h"
 
 #include <string>
@@ -56,16 +57,13 @@ struct AutoCandidate {
   std::string label;      // "normal-bilateral sigma-normal=0.35 normal-iterations=20"
 };
 
-// The score's noise model: Gaussian, or with impulses (NoiseModel).
-enum class AutoRanking { Gaussian, WithImpulses };
-
-// The ranking for this noise: with impulses when the RMS is above 1.1 times
-// the robust level (heavy tails), Gaussian otherwise.
-AutoRanking ranking_for(const NoiseLevel& noise);
+// The score's noise model for this noise: with impulses when the RMS is
+// above 1.1 times the robust level (heavy tails), Gaussian otherwise.
+NoiseModel ranking_for(const NoiseLevel& noise);
 
 struct AutoResult {
   NoiseLevel noise;  // what the estimates compared against: noise.rms (only sigma, rms and mean_edge when given)
-  AutoRanking ranking = AutoRanking::Gaussian;
+  NoiseModel ranking = NoiseModel::Gaussian;  // the score's noise model
   std::vector<AutoCandidate> ranked;      // best first
   std::vector<std::string> failed;        // settings whose method could not run here, with the reason
   std::size_t sample_vertices = 0;        // the search sample's size, 0 when the whole mesh was searched
