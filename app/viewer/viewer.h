@@ -122,6 +122,7 @@ struct InputState {
   std::size_t drag_view = 0;  // its index in view_rects
   double last_left_press = -1;
   glm::vec2 last_left_pos{0};
+  std::optional<glm::vec2> cursor;  // window coordinates, from the last motion event
   std::vector<InputEvent> events;
   std::vector<std::string> dropped;
   bool key_enter = false, key_escape = false;  // seen by our key queue, for dialogs

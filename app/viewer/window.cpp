@@ -23,8 +23,12 @@ namespace {
 
 Viewer* viewer_of(GLFWwindow* w) { return static_cast<Viewer*>(glfwGetWindowUserPointer(w)); }
 
-// Window coordinates (logical pixels) of the cursor, for queued events.
+// Window coordinates (logical pixels) of the cursor, for queued events: where
+// the last motion event put it, not glfwGetCursorPos, which on X11 asks the
+// server for the pointer now. A press queued behind a drag's first moves
+// (a loaded machine, xdotool) would otherwise start where the drag already is.
 glm::vec2 cursor_of(GLFWwindow* w) {
+  if (auto c = UiAccess::state(*viewer_of(w)).input.cursor) return *c;
   double x = 0, y = 0;
   glfwGetCursorPos(w, &x, &y);
   return {float(x), float(y)};
@@ -48,7 +52,10 @@ void on_mouse_button(GLFWwindow* w, int button, int action, int mods) {
 }
 
 void on_wake(GLFWwindow* w) { UiAccess::state(*viewer_of(w)).wake = true; }
-void on_cursor(GLFWwindow* w, double, double) { on_wake(w); }
+void on_cursor(GLFWwindow* w, double x, double y) {
+  UiAccess::state(*viewer_of(w)).input.cursor = glm::vec2(float(x), float(y));
+  on_wake(w);
+}
 void on_scroll(GLFWwindow* w, double, double) { on_wake(w); }
 void on_size(GLFWwindow* w, int, int) { on_wake(w); }
 void on_focus(GLFWwindow* w, int) { on_wake(w); }
