@@ -19,6 +19,19 @@ Vec3 unit_normal(const Mesh& m, Mesh::FaceHandle f) {
   return std::isfinite(n.sqrnorm()) ? n : Vec3(0, 0, 0);
 }
 
+// The unit normal of the triangle (p0 + d0, p1 + d1, p2 + d2) to first order
+// in the displacements d: n + (I - n n^T) dN / |N|, with N the cross product
+// of p's edges and dN its linear part. Zero where p has no area.
+Vec3 linearised_normal(const Vec3 (&p)[3], const Vec3 (&d)[3]) {
+  const Vec3 e1 = p[1] - p[0], e2 = p[2] - p[0];
+  const Vec3 N = e1 % e2;
+  const double len = N.norm();
+  if (!(len > 0) || !std::isfinite(len)) return Vec3(0, 0, 0);
+  const Vec3 n = N / len;
+  const Vec3 dN = (d[1] - d[0]) % e2 + e1 % (d[2] - d[0]);
+  return n + (dN - n * (n | dN)) / len;
+}
+
 }  // namespace
 
 RecorruptedPair::RecorruptedPair(const Mesh& input, double sigma, double alpha, std::uint64_t seed,
@@ -43,14 +56,24 @@ RecorruptedPair::RecorruptedPair(const Mesh& input, double sigma, double alpha, 
   const std::vector<Vec3>& b2 = impulses ? base : x0;
   detail::Rng rng{seed};
   y1_.resize(x0.size());
-  Mesh y2 = input;
+  std::vector<Vec3> d2(x0.size());  // y2 - its base
   for (std::size_t i = 0; i < x0.size(); ++i) {
     const double z = rng.gaussian();
     y1_[i] = x0[i] + n0[i] * (alpha_ * sigma_ * z);
-    y2.set_point(Mesh::VertexHandle(int(i)), b2[i] - n0[i] * (sigma_ / alpha_ * z));
+    d2[i] = n0[i] * (-sigma_ / alpha_ * z);
   }
+  // y2's normals to first order in the added noise (the header says why).
   target_.resize(input.n_faces());
-  for (auto f : y2.faces()) target_[std::size_t(f.idx())] = unit_normal(y2, f);
+  for (auto f : input.faces()) {
+    Vec3 p[3], d[3];
+    int k = 0;
+    for (auto v : input.fv_range(f)) {
+      p[k] = b2[std::size_t(v.idx())];
+      d[k] = d2[std::size_t(v.idx())];
+      if (++k == 3) break;
+    }
+    target_[std::size_t(f.idx())] = k == 3 ? linearised_normal(p, d) : Vec3(0, 0, 0);
+  }
 }
 
 void RecorruptedPair::corrupt(Mesh& m) const {
@@ -73,8 +96,9 @@ double RecorruptedPair::score(const Mesh& result) const {
     if (t.sqrnorm() == 0) continue;  // no normal to compare with, for any candidate
     const Vec3 n = unit_normal(result, f);
     // A face the method collapsed counts as a right angle (as theta counts
-    // it), so that collapsing faces cannot lower the score.
-    sum += n.sqrnorm() == 0 ? 2.0 : (n - t).sqrnorm();
+    // it), so that collapsing faces cannot lower the score. The target is a
+    // unit normal plus a perpendicular part, so |t|^2 >= 1.
+    sum += n.sqrnorm() == 0 ? 1.0 + t.sqrnorm() : (n - t).sqrnorm();
     ++count;
   }
   return count ? sum / double(count) : 0.0;

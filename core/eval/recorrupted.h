@@ -11,17 +11,26 @@
 // (Pang, Zheng, Quan and Ji, "Recorrupted-to-Recorrupted: Unsupervised Deep
 // Learning for Image Denoising", CVPR 2021, who apply it to pixels). A method
 // run on y1 and compared with y2 is then compared with a noisy copy whose
-// noise it never saw. Per face, with n1 = n(f(y1)) and n2 = n(y2) independent
-// and E n2 = kappa n* (the noisy normal is the clean one shrunk by averaging,
-// kappa = E n2.n* < 1, not tilted), the mean squared difference of unit
-// face normals is
-//   E |n1 - n2|^2 = kappa E |n1 - n*|^2 + 2 (1 - kappa),
-// an increasing affine function of the method's face-normal error at the
-// noise level sigma sqrt(1 + alpha^2), with a slope and an offset that are
-// the same for every method. So the score ranks methods by the error theta
-// measures (face normals), and an error in sigma moves every candidate's
-// score alike instead of through a term that differs between them (as
-// SURE's -2 sigma^2 div does).
+// noise it never saw. y2's noise is large (sqrt(1 + 1/alpha^2) = 2.2 times the
+// input's at alpha = 0.5), and a unit normal is not linear in it: n(y2) is the
+// clean normal shrunk by averaging and, where the vertex normals splay, tilted
+// by a bias of second order in that noise, which the systematic error of a
+// smoothing method follows (on the spot model at 0.3 mean edges it ranked a
+// guided filter, theta 10.27 degrees, above three Laplacian steps, 7.70;
+// docs/choosing-without-reference.md). So the target is y2's face normal to
+// first order in its added noise:
+//   t = n(b) + (I - n n^T) dN / |N(b)|,
+// b = y2's base (x0) and dN the linear part of the change in its edges' cross
+// product N. E_z t = n(b), with no shrinking and no tilt from the added noise;
+// what remains is the input's own noise in n(b), first order e - sigma z /
+// alpha as in y2. Per face, with n1 = n(f(y1)) independent of it,
+//   E |n1 - t|^2 = kappa0 E |n1 - n*|^2 + (the same for every method),
+// kappa0 = E n(x0).n* near 1: an increasing affine function of the method's
+// face-normal error at the noise level sigma sqrt(1 + alpha^2), with a slope
+// and an offset that are the same for every method. So the score ranks
+// methods by the error theta measures (face normals), and an error in sigma
+// moves every candidate's score alike instead of through a term that differs
+// between them (as SURE's -2 sigma^2 div does).
 //
 // Heavy-tailed noise (NoiseModel::WithImpulses): a Gaussian bulk of level
 // sigma plus sparse impulses. An impulse would sit in both copies, which are
@@ -60,9 +69,10 @@ class RecorruptedPair {
   std::size_t impulses() const { return impulses_; }
   // Moves `input_copy` (a copy of the input) to y1: run the steps on it.
   void corrupt(Mesh& input_copy) const;
-  // The mean squared difference of unit face normals between `result` (the
-  // steps run on y1) and y2, in [0, 4] (dimensionless; faces of no area in y2
-  // are left out, a face of no area in the result counts 2, a right angle).
+  // The mean squared difference between the unit face normals of `result`
+  // (the steps run on y1) and the targets t, >= 0 (dimensionless; faces of no
+  // area in y2's base are left out, a face of no area in the result counts as
+  // a right angle to t, 1 + |t|^2).
   // Throws InvalidArgument for another connectivity.
   double score(const Mesh& result) const;
 
@@ -70,7 +80,7 @@ class RecorruptedPair {
   double sigma_ = 0, alpha_ = 0;
   std::size_t impulses_ = 0;
   std::vector<Vec3> y1_;      // the positions corrupt() sets
-  std::vector<Vec3> target_;  // the unit face normals of y2 (zero: no area)
+  std::vector<Vec3> target_;  // y2's face normals to first order (zero: no area)
 };
 
 }  // namespace bmd
