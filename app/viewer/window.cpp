@@ -57,8 +57,15 @@ void on_cursor(GLFWwindow* w, double x, double y) {
   on_wake(w);
 }
 void on_scroll(GLFWwindow* w, double, double) { on_wake(w); }
-void on_size(GLFWwindow* w, int, int) { on_wake(w); }
-void on_focus(GLFWwindow* w, int) { on_wake(w); }
+// A window that moved, resized or changed focus under a still pointer gets
+// no motion event: the last one's position is stale until the next.
+void forget_cursor(GLFWwindow* w) {
+  UiAccess::state(*viewer_of(w)).input.cursor.reset();
+  on_wake(w);
+}
+void on_size(GLFWwindow* w, int, int) { forget_cursor(w); }
+void on_focus(GLFWwindow* w, int) { forget_cursor(w); }
+void on_moved(GLFWwindow* w, int, int) { forget_cursor(w); }
 
 void on_drop(GLFWwindow* w, int count, const char** paths) {
   auto& s = UiAccess::state(*viewer_of(w));
@@ -129,6 +136,7 @@ bool Viewer::init_window() {
   glfwSetScrollCallback(window_, on_scroll);
   glfwSetFramebufferSizeCallback(window_, on_size);
   glfwSetWindowFocusCallback(window_, on_focus);
+  glfwSetWindowPosCallback(window_, on_moved);
   glfwSetWindowRefreshCallback(window_, on_wake);
 
   float sx = 1, sy = 1;
@@ -176,10 +184,18 @@ bool Viewer::init_window() {
   return true;
 }
 
+// As the queued events see it (cursor_of): drags and the wheel's anchor in
+// the order the events came, not where the pointer is by the time a frame runs.
 glm::vec2 Viewer::cursor_fb() const {
-  double x = 0, y = 0;
-  glfwGetCursorPos(window_, &x, &y);
-  return glm::vec2(float(x), float(y)) * (float(fb_w_) / float(win_w_));
+  glm::vec2 c;
+  if (s_.input.cursor) {
+    c = *s_.input.cursor;
+  } else {
+    double x = 0, y = 0;
+    glfwGetCursorPos(window_, &x, &y);
+    c = glm::vec2(float(x), float(y));
+  }
+  return c * (float(fb_w_) / float(win_w_));
 }
 
 }  // namespace bmd::viewer
