@@ -51,7 +51,8 @@ struct AutoCandidate {
   int iterations = 0;     // the estimate's minimum (0 = the input itself)
   double estimate = 0;    // model units: the reference-free estimate there
   // What the ranking sorts by, there: the recorrupted score (mean squared
-  // difference of unit face normals, dimensionless, in [0, 4]).
+  // difference of unit face normals from their targets, dimensionless, >= 0;
+  // recorrupted.h).
   double score = 0;
   bool on_sample = false; // measured on the search sample only (not confirmed on the whole mesh)
   std::string label;      // "normal-bilateral sigma-normal=0.35 normal-iterations=20"

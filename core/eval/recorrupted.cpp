@@ -19,9 +19,17 @@ Vec3 unit_normal(const Mesh& m, Mesh::FaceHandle f) {
   return std::isfinite(n.sqrnorm()) ? n : Vec3(0, 0, 0);
 }
 
+// The largest tilt of a target, |dn| (tan 84 degrees): on a sliver, where
+// |N| is tiny, the linear part grows without bound and one face would
+// outweigh the mesh (an exact unit normal never does). The cap is odd in
+// dn, so E_z t = n(b) still holds. Measured on the choice table: the same
+// choices but one (a better one); a cap of 1 cost two pairs.
+constexpr double kMaxTilt = 10;
+
 // The unit normal of the triangle (p0 + d0, p1 + d1, p2 + d2) to first order
 // in the displacements d: n + (I - n n^T) dN / |N|, with N the cross product
-// of p's edges and dN its linear part. Zero where p has no area.
+// of p's edges and dN its linear part, the tilt capped. Zero where p has no
+// area or the result is not finite.
 Vec3 linearised_normal(const Vec3 (&p)[3], const Vec3 (&d)[3]) {
   const Vec3 e1 = p[1] - p[0], e2 = p[2] - p[0];
   const Vec3 N = e1 % e2;
@@ -29,7 +37,11 @@ Vec3 linearised_normal(const Vec3 (&p)[3], const Vec3 (&d)[3]) {
   if (!(len > 0) || !std::isfinite(len)) return Vec3(0, 0, 0);
   const Vec3 n = N / len;
   const Vec3 dN = (d[1] - d[0]) % e2 + e1 % (d[2] - d[0]);
-  return n + (dN - n * (n | dN)) / len;
+  Vec3 dn = (dN - n * (n | dN)) / len;
+  const double tilt = dn.norm();
+  if (!std::isfinite(tilt)) return Vec3(0, 0, 0);
+  if (tilt > kMaxTilt) dn *= kMaxTilt / tilt;
+  return n + dn;
 }
 
 }  // namespace

@@ -16,14 +16,17 @@
 // clean normal shrunk by averaging and, where the vertex normals splay, tilted
 // by a bias of second order in that noise, which the systematic error of a
 // smoothing method follows (on the spot model at 0.3 mean edges it ranked a
-// guided filter, theta 10.27 degrees, above three Laplacian steps, 7.70;
-// docs/choosing-without-reference.md). So the target is y2's face normal to
-// first order in its added noise:
+// guided filter, theta 10.27 degrees, above the three Laplacian steps it now
+// chooses, 7.70; docs/choosing-without-reference.md). So the target is y2's
+// face normal to first order in its added noise:
 //   t = n(b) + (I - n n^T) dN / |N(b)|,
-// b = y2's base (x0) and dN the linear part of the change in its edges' cross
-// product N. E_z t = n(b), with no shrinking and no tilt from the added noise;
-// what remains is the input's own noise in n(b), first order e - sigma z /
-// alpha as in y2. Per face, with n1 = n(f(y1)) independent of it,
+// b = y2's base (x0, or the repaired x0 with impulses, below) and dN the
+// linear part of the change in its edges' cross product N (on a sliver that
+// part is unbounded: its length is capped at 10, which keeps its mean 0).
+// E_z t = n(b), with no shrinking and no tilt from the added noise; what
+// remains is the input's own noise in n(b), first order e - sigma z / alpha
+// as in y2. Per face, with n1 = n(f(y1)) independent of it (to first order:
+// t's coefficients depend on b, which carries e),
 //   E |n1 - t|^2 = kappa0 E |n1 - n*|^2 + (the same for every method),
 // kappa0 = E n(x0).n* near 1: an increasing affine function of the method's
 // face-normal error at the noise level sigma sqrt(1 + alpha^2), with a slope

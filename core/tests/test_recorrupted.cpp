@@ -73,9 +73,10 @@ TEST(Recorrupted, IsAnAffineFunctionOfTheNormalErrorOnASphere) {
   // header's model: score = kappa0 truth + a constant, kappa0 = E n(x0).n*,
   // 1 - half the input's own normal error (0.93 here). Measured: the
   // least-squares line through (truth, score) over the steps leaves
-  // residuals within 4 % of the score's range, its slope is 0.94-1.11
-  // (1.01-1.19 times kappa0; held to 1.25; y2's exact normals gave 0.60-0.70,
-  // shrunk by their added noise), and the score's minimum is at the truth's.
+  // residuals of 0.1-1.4 % of the score's range (held to 4 %), its slope
+  // is 0.94-1.11 (1.01-1.19 times kappa0; held to 1.25; y2's exact normals
+  // gave 0.60-0.70, shrunk by their added noise), and the score's minimum is
+  // at the truth's.
   const Mesh clean = test::icosphere(4);
   for (std::uint64_t seed = 1; seed <= 4; ++seed) {
     const Curves c = run(clean, "laplacian", "", 0.2, seed, 8);
@@ -132,6 +133,28 @@ TEST(Recorrupted, TheAddedNoiseAveragesOutOfTheScoresDifferences) {
   EXPECT_NEAR(mean / truth, 1.0, 0.05) << mean << " against " << truth;
 }
 
+TEST(Recorrupted, TheTargetIsY2sNormalToFirstOrder) {
+  // At a small level the target is y2's face normal up to second order:
+  // y2 = x0 - (y1 - x0) / alpha^2 itself scores about sigma^4 against the
+  // input's sigma^2 (a wrong sign, term or projection in the linear part
+  // would leave the input's order). A noisy sphere, the pair at 0.01 mean
+  // edges: the ratio measured 0.08 %, held below 1 %.
+  const Mesh clean = test::icosphere(3);
+  Mesh in = clean;
+  NoiseParams np;
+  np.sigma = 0.1;
+  np.seed = 2;
+  add_noise(in, np);
+  const double alpha = 0.5;
+  const RecorruptedPair pair(in, 0.01 * mean_edge_length(in), alpha, 3);
+  Mesh y1 = in, y2 = in;
+  pair.corrupt(y1);
+  for (auto v : in.vertices())
+    y2.set_point(v, in.point(v) - (y1.point(v) - in.point(v)) / (alpha * alpha));
+  EXPECT_GT(pair.score(in), 0.0);
+  EXPECT_LT(pair.score(y2), 0.01 * pair.score(in)) << pair.score(y2) << " against " << pair.score(in);
+}
+
 TEST(Recorrupted, RanksAFeatureFilterAboveSmoothingOnACube) {
   // A noisy cube: one step of bilateral normal filtering keeps the edges,
   // three Laplacian steps round them; the score orders them as the truth.
@@ -142,7 +165,7 @@ TEST(Recorrupted, RanksAFeatureFilterAboveSmoothingOnACube) {
   EXPECT_LT(a.score.back(), b.score.back());
 }
 
-TEST(Recorrupted, WithImpulsesOrdersResultsAsTheTruthWhereTheGaussianModelCannot) {
+TEST(Recorrupted, WithImpulsesOrdersResultsAsTheTruthBetterThanTheGaussianModel) {
   // Impulses only (one vertex in ten, 0.9 mean edges) on a sphere, three
   // seeds: 0-6 steps of the Laplacian and of bilateral normal filtering
   // from the same input, ranked by each model's score against their true
