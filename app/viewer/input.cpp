@@ -126,6 +126,10 @@ void Viewer::handle_event(const InputEvent& e) {
     return;
   }
   glm::vec2 c = e.pos * (float(fb_w_) / float(win_w_));
+  if (e.type == InputEvent::Type::Move) {
+    drag_to(c);
+    return;
+  }
   if (e.type == InputEvent::Type::Release) {
     if (s_.input.drag != DragMode::None && e.code == s_.input.drag_button) {
       if (s_.input.drag == DragMode::Pick) {
@@ -234,10 +238,10 @@ void Viewer::handle_event(const InputEvent& e) {
   }
 }
 
-void Viewer::update_drag() {
-  if (s_.input.drag == DragMode::None) return;
-  glm::vec2 c = cursor_fb();
-  if (c == s_.input.drag_last) return;
+void Viewer::update_drag() { drag_to(cursor_fb()); }
+
+void Viewer::drag_to(glm::vec2 c) {
+  if (s_.input.drag == DragMode::None || c == s_.input.drag_last) return;
   switch (s_.input.drag) {
     case DragMode::Rotate:
       view_camera(s_.input.drag_view).rotate(s_.input.drag_last, c, s_.input.drag_rect);

@@ -37,7 +37,7 @@ struct ImFont;
 namespace bmd::viewer {
 
 struct InputEvent {
-  enum class Type { Press, Release, Key } type;
+  enum class Type { Press, Release, Key, Move } type;  // Move: the cursor, a button held
   int code = 0;  // mouse button or GLFW key
   int mods = 0;
   glm::vec2 pos{0};  // cursor, window coordinates
@@ -275,6 +275,7 @@ class Viewer {
   void handle_event(const InputEvent& e);
   void handle_key(int key, int mods);
   void update_drag();
+  void drag_to(glm::vec2 c);  // framebuffer pixels
   void update_pick(glm::vec2 cursor_fb);
   void commit_pick();
   void set_pick_radius(double radius);  // and the live estimate at it

@@ -52,8 +52,16 @@ void on_mouse_button(GLFWwindow* w, int button, int action, int mods) {
 }
 
 void on_wake(GLFWwindow* w) { UiAccess::state(*viewer_of(w)).wake = true; }
+// While a button is held, every move is queued too: a frame on a big mesh
+// takes 100 ms and more on a software rasteriser, and a lasso or a brush
+// stroke drawn meanwhile keeps its path, not one point per frame.
 void on_cursor(GLFWwindow* w, double x, double y) {
-  UiAccess::state(*viewer_of(w)).input.cursor = glm::vec2(float(x), float(y));
+  auto& s = UiAccess::state(*viewer_of(w));
+  s.input.cursor = glm::vec2(float(x), float(y));
+  if (glfwGetMouseButton(w, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS ||
+      glfwGetMouseButton(w, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS ||
+      glfwGetMouseButton(w, GLFW_MOUSE_BUTTON_MIDDLE) == GLFW_PRESS)
+    s.input.events.push_back({InputEvent::Type::Move, 0, 0, *s.input.cursor, glfwGetTime()});
   on_wake(w);
 }
 void on_scroll(GLFWwindow* w, double, double) { on_wake(w); }

@@ -1,6 +1,8 @@
 """The lasso, as a person uses it: L, then a drag around a part of the view
 selects the vertices seen inside it; Ctrl and the same drag deselects them;
-with "through" ticked the same drag also takes the vertices behind."""
+the same square flicked through its corners without a pause (moves that
+arrive between two frames) selects the same vertices; with "through" ticked
+the same drag also takes the vertices behind."""
 import os
 import sys
 import time
@@ -48,6 +50,15 @@ def main():
         g.check(front < s["vertices"] // 4, f"a part of the mesh: {front} of {s['vertices']} vertices")
         lasso(wid, x, y, 60, ctrl=True)
         s = wait(lambda s: s["selected"] == 0 and "deselected" in s["status"], "Ctrl and the same lasso deselects")
+        g.xdo("mousemove", "--window", wid, x - 60, y - 60)
+        time.sleep(0.1)
+        corners = [(x + 60, y - 60), (x + 60, y + 60), (x - 60, y + 60), (x - 60, y - 56)]
+        g.xdo("mousedown", "1", *[a for cx, cy in corners for a in ("mousemove", "--window", wid, cx, cy)],
+              "mouseup", "1")
+        s = wait(lambda s: s["selected"] > 0 and "Lasso:" in s["status"], "the quick lasso selects")
+        g.check(s["selected"] == front, f"the quick stroke keeps its corners: {s['selected']} == {front}")
+        lasso(wid, x, y, 60, ctrl=True)
+        s = wait(lambda s: s["selected"] == 0 and "deselected" in s["status"], "and Ctrl deselects it again")
         g.click_widget(wid, s, "region_through")
         s = wait(lambda s: s["lasso_through"], "through is ticked")
         lasso(wid, x, y, 60)
