@@ -194,16 +194,6 @@ bool Viewer::init_window() {
 
 // As the queued events see it (cursor_of): drags and the wheel's anchor in
 // the order the events came, not where the pointer is by the time a frame runs.
-glm::vec2 Viewer::cursor_fb() const {
-  glm::vec2 c;
-  if (s_.input.cursor) {
-    c = *s_.input.cursor;
-  } else {
-    double x = 0, y = 0;
-    glfwGetCursorPos(window_, &x, &y);
-    c = glm::vec2(float(x), float(y));
-  }
-  return c * (float(fb_w_) / float(win_w_));
-}
+glm::vec2 Viewer::cursor_fb() const { return cursor_of(window_) * (float(fb_w_) / float(win_w_)); }
 
 }  // namespace bmd::viewer
