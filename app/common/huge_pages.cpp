@@ -14,13 +14,15 @@
 
 namespace bmd::app {
 
-bool use_huge_pages() {
+bool use_huge_pages(bool by_default) {
 #ifdef BMD_HAVE_MIMALLOC
   const char* opt = std::getenv("BMD_HUGE_PAGES");
-  if (opt && std::strcmp(opt, "0") == 0) return false;
+  const bool on = opt && *opt ? std::strcmp(opt, "0") != 0 : by_default;
+  if (!on) return false;
   mi_option_set_enabled(mi_option_large_os_pages, true);
   return true;
 #else
+  (void)by_default;
   return false;
 #endif
 }

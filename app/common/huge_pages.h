@@ -10,6 +10,11 @@
 // MADV_HUGEPAGE). Nothing restarts and nothing is passed on to children.
 // BMD_HUGE_PAGES=0 keeps 4 KiB pages. Sanitizer builds keep the sanitizer's
 // allocator and do nothing here.
+// Not in the viewer by default: mimalloc 2.0 never decommits memory it got
+// as large OS pages, so a long-lived process keeps every phase's peak. At
+// 557K vertices that was 250-460 bytes per vertex more after two steps
+// (docs/performance.md, Huge pages), and on this session's VM the viewer's
+// load and steps were no faster with them. BMD_HUGE_PAGES=1 turns them on.
 #pragma once
 
 #include <string>
@@ -17,9 +22,10 @@
 namespace bmd::app {
 
 // Call first in main(), before threads start and before big allocations:
-// unless BMD_HUGE_PAGES=0, asks the allocator for large OS pages. Returns
-// whether it did (false without mimalloc or with the opt-out).
-bool use_huge_pages();
+// asks the allocator for large OS pages when `by_default` and BMD_HUGE_PAGES
+// is not 0, or when BMD_HUGE_PAGES=1. Returns whether it did (false without
+// mimalloc).
+bool use_huge_pages(bool by_default = true);
 
 // Facts for reports (bmd-bench's summary line, the tests).
 struct HeapInfo {

@@ -36,14 +36,16 @@ bool parse_size(const std::string& s, int& w, int& h) {
 
 int main(int argc, char** argv) {
   bmd::app::remove_temporaries_on_signals();  // Ctrl+C during a save leaves no temporary file
-  bmd::app::use_huge_pages();  // the heap on 2 MiB pages (huge_pages.h says why)
+  // 4 KiB pages unless BMD_HUGE_PAGES=1: a long-lived process would keep
+  // every peak on large pages (huge_pages.h says why).
+  bmd::app::use_huge_pages(false);
   // Every step and every llvmpipe frame allocates and frees tens of MB (step
   // results, the rasteriser's vertex and bin buffers). glibc would hand each
   // block back to the kernel and fault it in again next time; measured on the
   // 557K-vertex mesh that was 40-150 ms of a 250 ms step-to-frame. Where
-  // glibc's malloc is the allocator (sanitizer builds; mimalloc keeps its
-  // large-page segments), keep blocks below 32 MiB in the heap, and up to
-  // 256 MiB free at its top before it is trimmed.
+  // glibc's malloc is the allocator (sanitizer builds), keep blocks below
+  // 32 MiB in the heap, and up to 256 MiB free at its top before it is
+  // trimmed.
 #if defined(__GLIBC__) && !defined(BMD_HAVE_MIMALLOC)
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 256 << 20);

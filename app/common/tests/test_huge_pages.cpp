@@ -11,8 +11,8 @@
 
 namespace {
 
-std::string probe(const std::string& env_args) {
-  std::string cmd = "env -u LD_PRELOAD " + env_args + " " + BMD_HUGE_PAGES_PROBE;
+std::string probe(const std::string& env_args, const std::string& args = "") {
+  std::string cmd = "env -u LD_PRELOAD -u BMD_HUGE_PAGES " + env_args + " " + BMD_HUGE_PAGES_PROBE + " " + args;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return "popen failed";
   std::string out;
@@ -38,6 +38,12 @@ TEST(HugePages, MallocIsMimallocWithLargePages) {
 
 TEST(HugePages, OptOutKeepsSmallPages) {
   EXPECT_EQ(probe("BMD_HUGE_PAGES=0"), "mimalloc=1 large_pages=0 advised=0\n");
+}
+
+TEST(HugePages, TheViewerKeepsSmallPagesUnlessAsked) {
+  EXPECT_EQ(probe("", "--viewer"), "mimalloc=1 large_pages=0 advised=0\n");
+  EXPECT_EQ(probe("BMD_HUGE_PAGES=1", "--viewer"), thp_advisable() ? "mimalloc=1 large_pages=1 advised=1\n"
+                                                                  : "mimalloc=1 large_pages=1 advised=0\n");
 }
 
 TEST(HugePages, AdvisedInThisProcessToo) {
