@@ -238,14 +238,16 @@ void Viewer::apply_load(LoadResult&& r) {
   // On by default where a count stays near a third of a second per step
   // (557K vertices: 0.29-0.37 s on 2 threads with the finder kept across steps).
   s_.judge.self_intersections = s_.doc.original().n_vertices() <= 600000;
-  // The reference-free estimate keeps the input's positions, normals and
-  // 1-ring (~80 bytes per vertex): on by default up to 2M vertices.
+  // The reference-free estimate reads the document's mesh as loaded and its
+  // topology, and keeps the input's normals (29 bytes per vertex): on by
+  // default up to 2M vertices.
   s_.judge.estimator.reset();
   s_.judge.suggestion.reset();
   if (s_.doc.original().n_vertices() <= 2000000 && s_.doc.original().n_faces() > 0) {
     // No noise level on this mesh (none measurable): no estimate.
     if (const auto nl = measured_noise_level(s_.doc.original()); nl && nl->rms > 0) {
-      s_.judge.estimator = std::make_shared<const ReferenceFreeEstimator>(s_.doc.original(), nl->rms);
+      s_.judge.estimator =
+          std::make_shared<const ReferenceFreeEstimator>(s_.doc.shared_original(), s_.doc.shared_topology(), nl->rms);
     }
   }
   s_.load_frame = s_.frame;

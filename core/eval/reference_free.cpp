@@ -13,32 +13,61 @@ namespace bmd {
 
 struct ReferenceFreeEstimator::Impl {
   double sigma = 0;
-  std::vector<Vec3> x0, n0;
-  detail::Adjacency adj;  // the 1-ring in mesh order
-  std::vector<char> used;  // on a face, with a normal and neighbours
+  std::vector<Vec3> x0_own;               // the input's positions, unless `input` holds them
+  std::shared_ptr<const Mesh> input;
+  std::vector<Vec3> n0;                   // by mesh vertex
+  std::shared_ptr<const MeshTopology> topo;  // only the 1-ring (vv_off, vv) is read
+  std::vector<int> slot_of;               // mesh vertex -> slot of `topo`; empty: the identity
+  std::vector<char> used;                 // by mesh vertex: on a face, with a normal and neighbours
+
+  const Vec3* x0() const { return input ? input->points() : x0_own.data(); }
+  int slot(std::size_t i) const { return slot_of.empty() ? int(i) : slot_of[i]; }
+  int vertex(int s) const { return topo->order.empty() ? s : topo->order[std::size_t(s)]; }
+
+  void init(const Mesh& mesh, double sig) {
+    if (!(sig > 0) || !std::isfinite(sig))
+      throw InvalidArgument("the noise level must be a finite number > 0 (got " + std::to_string(sig) + ")");
+    sigma = sig;
+    n0 = filter_normals(mesh, 1, NormalWeighting::Area, 1);
+    const std::size_t n = mesh.n_vertices();
+    used.assign(n, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      const int s = slot(i);
+      const Vec3& nn = n0[i];
+      used[i] = topo->vv_off[std::size_t(s) + 1] > topo->vv_off[std::size_t(s)] && (nn[0] != 0 || nn[1] != 0 || nn[2] != 0);
+    }
+  }
 };
 
 ReferenceFreeEstimator::ReferenceFreeEstimator(const Mesh& input, double sigma) : impl_(std::make_unique<Impl>()) {
-  if (!(sigma > 0) || !std::isfinite(sigma))
-    throw InvalidArgument("the noise level must be a finite number > 0 (got " + std::to_string(sigma) + ")");
   Impl& m = *impl_;
-  m.sigma = sigma;
-  m.x0 = positions(input);
-  m.n0 = filter_normals(input, 1, NormalWeighting::Area, 1);
-  m.adj = detail::build_adjacency(input);
-  // Only the 1-ring is read from here on.
-  std::vector<std::array<int, 3>>().swap(m.adj.faces);
-  std::vector<int>().swap(m.adj.order);  // the identity in mesh order
-  std::vector<int>().swap(m.adj.vf_off);
-  std::vector<int>().swap(m.adj.vf);
-  std::vector<char>().swap(m.adj.boundary);
-  std::vector<char>().swap(m.adj.isolated);
-  const std::size_t n = input.n_vertices();
-  m.used.assign(n, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3& nn = m.n0[i];
-    m.used[i] = m.adj.vv_off[i + 1] > m.adj.vv_off[i] && (nn[0] != 0 || nn[1] != 0 || nn[2] != 0);
+  m.x0_own = positions(input);
+  // Only the 1-ring is read: the rest of the topology goes now.
+  MeshTopology t = detail::build_adjacency(input);
+  std::vector<std::array<int, 3>>().swap(t.faces);
+  std::vector<int>().swap(t.order);  // the identity in mesh order
+  std::vector<int>().swap(t.vf_off);
+  std::vector<int>().swap(t.vf);
+  std::vector<char>().swap(t.boundary);
+  std::vector<char>().swap(t.isolated);
+  m.topo = std::make_shared<const MeshTopology>(std::move(t));
+  m.init(input, sigma);
+}
+
+ReferenceFreeEstimator::ReferenceFreeEstimator(std::shared_ptr<const Mesh> input,
+                                               std::shared_ptr<const MeshTopology> topology, double sigma)
+    : impl_(std::make_unique<Impl>()) {
+  if (!input || !topology) throw InvalidArgument("the reference-free estimate needs the input mesh and its topology");
+  check_connectivity(*input, *topology, "the reference-free estimate's topology");
+  Impl& m = *impl_;
+  m.input = std::move(input);
+  m.topo = std::move(topology);
+  const std::vector<int>& order = m.topo->order;
+  if (!order.empty()) {
+    m.slot_of.assign(order.size(), 0);
+    for (std::size_t s = 0; s < order.size(); ++s) m.slot_of[std::size_t(order[s])] = int(s);
   }
+  m.init(*m.input, sigma);
 }
 
 ReferenceFreeEstimator::~ReferenceFreeEstimator() = default;
@@ -47,36 +76,41 @@ ReferenceFreeEstimator& ReferenceFreeEstimator::operator=(ReferenceFreeEstimator
 
 double ReferenceFreeEstimator::sigma() const { return impl_->sigma; }
 
-std::size_t ReferenceFreeEstimator::vertices() const { return impl_->x0.size(); }
+std::size_t ReferenceFreeEstimator::vertices() const { return impl_->used.size(); }
 
 ReferenceFreeEstimate ReferenceFreeEstimator::evaluate(const Mesh& current) const { return evaluate(current, {}); }
 
 ReferenceFreeEstimate ReferenceFreeEstimator::evaluate(const Mesh& current, std::span<const char> only) const {
   const Impl& m = *impl_;
-  const std::size_t n = m.x0.size();
+  const std::size_t n = m.used.size();
   if (!only.empty() && only.size() != n)
     throw InvalidArgument("the reference-free estimate's region has " + std::to_string(only.size()) +
                           " vertices, the mesh " + std::to_string(n));
   if (current.n_vertices() != n)
     throw InvalidArgument("the reference-free estimate needs the input's connectivity (" + std::to_string(n) +
                           " vertices, got " + std::to_string(current.n_vertices()) + ")");
+  const Vec3* x0 = m.x0();
   std::vector<double> d(n, 0.0);
   for (std::size_t i = 0; i < n; ++i) {
     if (!m.used[i]) continue;
     const auto p = current.point(Mesh::VertexHandle(int(i)));
-    const Vec3& a = m.x0[i];
+    const Vec3& a = x0[i];
     const Vec3& nn = m.n0[i];
     d[i] = (a[0] - p[0]) * nn[0] + (a[1] - p[1]) * nn[1] + (a[2] - p[2]) * nn[2];
   }
-  // Serial sums in vertex order: the same bits for any thread count.
+  // Serial sums in mesh vertex order, each ring in circulation order (any
+  // topology's slot order keeps it): the same bits for any thread count.
+  const std::vector<int>& vv_off = m.topo->vv_off;
+  const std::vector<int>& vv = m.topo->vv;
   double dd = 0, aa = 0, dd_deg = 0, inv_deg = 0;
   std::size_t count = 0;
   for (std::size_t i = 0; i < n; ++i) {
     if (!m.used[i] || (!only.empty() && !only[i])) continue;
     double s = 0;
     int deg = 0;
-    for (int k = m.adj.vv_off[i]; k < m.adj.vv_off[i + 1]; ++k) {
-      const auto j = std::size_t(m.adj.vv[std::size_t(k)]);
+    const auto si = std::size_t(m.slot(i));
+    for (int k = vv_off[si]; k < vv_off[si + 1]; ++k) {
+      const auto j = std::size_t(m.vertex(vv[std::size_t(k)]));
       if (m.used[j]) {
         s += d[j];
         ++deg;
@@ -110,7 +144,9 @@ ReferenceFreeEstimate ReferenceFreeEstimator::evaluate(const Mesh& current, std:
 std::size_t ReferenceFreeEstimator::bytes() const {
   const Impl& m = *impl_;
   auto vec = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  return vec(m.x0) + vec(m.n0) + vec(m.adj.vv_off) + vec(m.adj.vv) + vec(m.used);
+  std::size_t b = vec(m.x0_own) + vec(m.n0) + vec(m.slot_of) + vec(m.used);
+  if (!m.input) b += vec(m.topo->vv_off) + vec(m.topo->vv);  // its own; a shared one is its owner's
+  return b;
 }
 
 }  // namespace bmd

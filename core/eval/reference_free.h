@@ -34,6 +34,7 @@
 #pragma once
 
 #include "../mesh.h"
+#include "../topology.h"
 
 #include <cstddef>
 #include <memory>
@@ -55,6 +56,14 @@ struct ReferenceFreeEstimate {
 class ReferenceFreeEstimator {
  public:
   ReferenceFreeEstimator(const Mesh& input, double sigma);
+  // The same estimate, bit for bit, reading the input's positions from
+  // `input` and its 1-ring from `topology` (built for `input`, in any vertex
+  // order; both kept, never written): what a caller that holds both anyway
+  // (the viewer) saves, 48 of the 77 bytes per vertex. Throws
+  // InvalidArgument, as check_connectivity does, when `topology` was built
+  // for another mesh.
+  ReferenceFreeEstimator(std::shared_ptr<const Mesh> input, std::shared_ptr<const MeshTopology> topology,
+                         double sigma);
   ~ReferenceFreeEstimator();
   ReferenceFreeEstimator(ReferenceFreeEstimator&&) noexcept;
   ReferenceFreeEstimator& operator=(ReferenceFreeEstimator&&) noexcept;
@@ -65,8 +74,9 @@ class ReferenceFreeEstimator {
   // removed is still compared with every neighbour's, inside or not. An
   // empty `only` is every vertex; a mask of another size is InvalidArgument.
   ReferenceFreeEstimate evaluate(const Mesh& current, std::span<const char> only) const;
-  // What it keeps, bytes (about 80 per vertex: the input's positions and
-  // normals, its 1-ring).
+  // What it keeps, bytes: about 77 per vertex (the input's positions and
+  // normals, its 1-ring), 29 with a shared mesh and topology (the normals,
+  // a slot per vertex, a flag).
   std::size_t bytes() const;
 
  private:

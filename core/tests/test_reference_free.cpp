@@ -142,3 +142,39 @@ TEST(ReferenceFree, BadInputIsRefused) {
   ReferenceFreeEstimator est(m, 0.01);
   EXPECT_THROW(est.evaluate(test::icosphere(1)), InvalidArgument);
 }
+
+// Reading the input's positions and 1-ring from a shared mesh and a topology
+// in Morton order changes no bit of any estimate, whole or in a region, and
+// keeps about 48 bytes per vertex fewer (positions 24, the 1-ring 28, less
+// a slot per vertex).
+TEST(ReferenceFree, ASharedMeshAndTopologyGiveTheSameBits) {
+  const NoisySphere n;
+  const auto input = std::make_shared<const Mesh>(n.noisy);
+  const auto topology = std::make_shared<const MeshTopology>(build_topology(*input, VertexOrder::Morton));
+  ASSERT_NE(topology->order[0], 0);  // a real permutation, or this checks nothing
+  const ReferenceFreeEstimator own(*input, n.sigma), shared(input, topology, n.sigma);
+  Mesh half = n.noisy;
+  std::vector<char> cap(half.n_vertices(), 0);
+  for (auto v : half.vertices()) {
+    if (n.clean.point(v)[2] > 0.3) cap[std::size_t(v.idx())] = 1, half.set_point(v, n.clean.point(v));
+  }
+  for (const Mesh* m : {static_cast<const Mesh*>(&n.clean), static_cast<const Mesh*>(&half)}) {
+    const ReferenceFreeEstimate a = own.evaluate(*m), b = shared.evaluate(*m);
+    EXPECT_EQ(a.estimate, b.estimate);
+    EXPECT_EQ(a.smooth_rms, b.smooth_rms);
+    EXPECT_EQ(a.white_rms, b.white_rms);
+    EXPECT_EQ(own.evaluate(*m, cap).estimate, shared.evaluate(*m, cap).estimate);
+  }
+  EXPECT_GT(own.evaluate(half).estimate, 0);
+  EXPECT_GT(own.bytes() - shared.bytes(), 47 * n.noisy.n_vertices());  // x0, the ring, less the slots
+  // With a boundary: an open cylinder, smoothed a little.
+  const auto tube = std::make_shared<const Mesh>(test::noisy(test::open_cylinder(40, 16), 0.2));
+  const ReferenceFreeEstimator tube_own(*tube, 0.01),
+      tube_shared(tube, std::make_shared<const MeshTopology>(build_topology(*tube)), 0.01);
+  Mesh smoothed = *tube;
+  BilateralParams bp;
+  bilateral_denoise(smoothed, bp);
+  EXPECT_EQ(tube_own.evaluate(smoothed).estimate, tube_shared.evaluate(smoothed).estimate);
+  const auto other = std::make_shared<const MeshTopology>(build_topology(test::icosphere(2)));
+  EXPECT_THROW(ReferenceFreeEstimator(input, other, n.sigma), InvalidArgument);
+}
