@@ -9,12 +9,13 @@
 
 namespace bmd {
 
+// No status attributes: nothing deletes elements (a reader builds the mesh
+// it keeps), and at 4 bytes per vertex, edge and face they were 24 bytes
+// per vertex of every mesh. Prev halfedges stay: without them OpenMesh
+// walks a face's or a hole's loop to find one.
 struct MeshTraits : public OpenMesh::DefaultTraits {
   using Point = OpenMesh::Vec3d;
   using Normal = OpenMesh::Vec3d;
-  VertexAttributes(OpenMesh::Attributes::Status);
-  FaceAttributes(OpenMesh::Attributes::Status);
-  EdgeAttributes(OpenMesh::Attributes::Status);
   HalfedgeAttributes(OpenMesh::Attributes::PrevHalfedge);
 };
 

@@ -116,7 +116,11 @@ double median_ms(int runs, const std::function<void()>& setup, const std::functi
 
 bmd::Mesh loop_subdivide(const bmd::Mesh& in, int times) {
   bmd::Mesh m = in;
-  // Unreferenced vertices carry no faces to subdivide; drop them for this synthetic mesh.
+  // Unreferenced vertices carry no faces to subdivide; drop them for this
+  // synthetic mesh (deleting needs the flags, which bmd::Mesh does not carry).
+  m.request_vertex_status();
+  m.request_edge_status();
+  m.request_face_status();
   for (auto v : m.vertices())
     if (m.is_isolated(v)) m.delete_vertex(v, false);
   m.garbage_collection();

@@ -296,6 +296,9 @@ TEST(CliTileLong, BunnyIn8TilesThroughGnuParallelIsBitIdentical) {
   if (!have_parallel()) GTEST_SKIP() << "GNU parallel is not installed (Debian: parallel)";
   const fs::path dir = test::scratch_dir("cli_tile_long");
   Mesh m = load_mesh(test::data_path("stanford-bunny.obj"));
+  m.request_vertex_status();  // deleting needs the flags, which bmd::Mesh does not carry
+  m.request_edge_status();
+  m.request_face_status();
   for (auto v : m.vertices())
     if (m.is_isolated(v)) m.delete_vertex(v, false);
   m.garbage_collection();
