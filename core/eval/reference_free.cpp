@@ -32,9 +32,9 @@ struct ReferenceFreeEstimator::Impl {
     const std::size_t n = mesh.n_vertices();
     used.assign(n, 0);
     for (std::size_t i = 0; i < n; ++i) {
-      const int s = slot(i);
+      const auto s = std::size_t(slot(i));
       const Vec3& nn = n0[i];
-      used[i] = topo->vv_off[std::size_t(s) + 1] > topo->vv_off[std::size_t(s)] && (nn[0] != 0 || nn[1] != 0 || nn[2] != 0);
+      used[i] = topo->vv_off[s + 1] > topo->vv_off[s] && (nn[0] != 0 || nn[1] != 0 || nn[2] != 0);
     }
   }
 };
