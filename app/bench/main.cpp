@@ -124,6 +124,9 @@ bmd::Mesh loop_subdivide(const bmd::Mesh& in, int times) {
   for (auto v : m.vertices())
     if (m.is_isolated(v)) m.delete_vertex(v, false);
   m.garbage_collection();
+  m.release_vertex_status();
+  m.release_edge_status();
+  m.release_face_status();
   OpenMesh::Subdivider::Uniform::LoopT<bmd::Mesh, double> loop;
   loop.attach(m);
   loop(static_cast<std::size_t>(times));

@@ -317,6 +317,8 @@ TEST_F(BadGeometry, ManyBoundaryLoops) {
 
   Mesh holes = test::plane(20, 20.0);
   int removed = 0;
+  holes.request_vertex_status();  // deleting needs the flags, which bmd::Mesh does not carry
+  holes.request_edge_status();
   holes.request_face_status();
   for (auto fh : holes.faces()) {
     int i = fh.idx() / 2 % 20, j = fh.idx() / 40;
@@ -326,6 +328,9 @@ TEST_F(BadGeometry, ManyBoundaryLoops) {
     }
   }
   holes.garbage_collection();
+  holes.release_vertex_status();
+  holes.release_edge_status();
+  holes.release_face_status();
   ASSERT_GT(removed, 0);
   fs::path p = dir_ / "holes.ply";
   save_mesh(holes, p);
