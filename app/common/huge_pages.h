@@ -1,4 +1,5 @@
-// The programs' heap on 2 MiB pages, in process (bmd, bmd-studio, bmd-bench).
+// The programs' heap on 2 MiB pages, in process (bmd and bmd-bench; bmd-studio
+// when asked).
 //
 // Why: on the 2-core AMD EPYC VM this product is measured on, the first touch
 // of a 4 KiB page costs about 15 us, and a 557K-vertex `bmd denoise
@@ -8,13 +9,13 @@
 // malloc and operator new for the whole process, and ask it for large OS pages
 // (under the kernel's `madvise` THP mode it advises its segments with
 // MADV_HUGEPAGE). Nothing restarts and nothing is passed on to children.
-// BMD_HUGE_PAGES=0 keeps 4 KiB pages. Sanitizer builds keep the sanitizer's
-// allocator and do nothing here.
+// BMD_HUGE_PAGES=0 keeps 4 KiB pages, any other non-empty value asks for 2 MiB
+// pages. Sanitizer builds keep the sanitizer's allocator and do nothing here.
 // Not in the viewer by default: mimalloc 2.0 never decommits memory it got
-// as large OS pages, so a long-lived process keeps every phase's peak. At
-// 557K vertices that was 250-460 bytes per vertex more after two steps
-// (docs/performance.md, Huge pages), and on this session's VM the viewer's
-// load and steps were no faster with them. BMD_HUGE_PAGES=1 turns them on.
+// as large OS pages, so a long-lived process keeps every phase's peak: at
+// 557K vertices about 420 bytes per vertex more after two steps
+// (docs/performance.md, Huge pages). What they buy is cheap first touches,
+// which matters where a page fault is slow (15 us on one VM, 3 on another).
 #pragma once
 
 #include <string>
@@ -22,9 +23,9 @@
 namespace bmd::app {
 
 // Call first in main(), before threads start and before big allocations:
-// asks the allocator for large OS pages when `by_default` and BMD_HUGE_PAGES
-// is not 0, or when BMD_HUGE_PAGES=1. Returns whether it did (false without
-// mimalloc).
+// asks the allocator for large OS pages when BMD_HUGE_PAGES is set and not 0,
+// or, when it is unset or empty, when `by_default`. Returns whether it did
+// (false without mimalloc).
 bool use_huge_pages(bool by_default = true);
 
 // Facts for reports (bmd-bench's summary line, the tests).

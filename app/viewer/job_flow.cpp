@@ -239,8 +239,8 @@ void Viewer::apply_load(LoadResult&& r) {
   // (557K vertices: 0.29-0.37 s on 2 threads with the finder kept across steps).
   s_.judge.self_intersections = s_.doc.original().n_vertices() <= 600000;
   // The reference-free estimate reads the document's mesh as loaded and its
-  // topology, and keeps the input's normals (29 bytes per vertex): on by
-  // default up to 2M vertices.
+  // topology, and keeps the input's normals, a slot and a flag per vertex
+  // (29 bytes): on by default up to 2M vertices.
   s_.judge.estimator.reset();
   s_.judge.suggestion.reset();
   if (s_.doc.original().n_vertices() <= 2000000 && s_.doc.original().n_faces() > 0) {

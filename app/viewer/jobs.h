@@ -117,7 +117,7 @@ class Job {
 
   static std::unique_ptr<Job> load(const std::filesystem::path& path);
   // Steps `mesh` (the pane's own current mesh, Document::step_mesh) in
-  // place: no second OpenMesh mesh (144 bytes per vertex), only a copy of
+  // place: no second OpenMesh mesh (120 bytes per vertex), only a copy of
   // the start positions (24) for the undo entry, freed once it is packed.
   // A null `mesh` (the pane's first step) is first made as a copy of
   // `original` on the job's thread, so the window keeps drawing meanwhile.

@@ -44,6 +44,9 @@ TEST(HugePages, TheViewerKeepsSmallPagesUnlessAsked) {
   EXPECT_EQ(probe("", "--viewer"), "mimalloc=1 large_pages=0 advised=0\n");
   EXPECT_EQ(probe("BMD_HUGE_PAGES=1", "--viewer"), thp_advisable() ? "mimalloc=1 large_pages=1 advised=1\n"
                                                                   : "mimalloc=1 large_pages=1 advised=0\n");
+  // Empty is unset: each program's default.
+  EXPECT_EQ(probe("BMD_HUGE_PAGES=", "--viewer"), "mimalloc=1 large_pages=0 advised=0\n");
+  EXPECT_EQ(probe("BMD_HUGE_PAGES=").substr(0, 24), "mimalloc=1 large_pages=1");
 }
 
 TEST(HugePages, AdvisedInThisProcessToo) {
