@@ -168,11 +168,12 @@ std::string read_text(const std::filesystem::path& p) {
   return ss.str();
 }
 
-Mesh noisy(Mesh m, double sigma_edges, std::uint64_t seed) {
+Mesh noisy(Mesh m, double sigma_edges, std::uint64_t seed, NoiseStats* stats) {
   NoiseParams p;
   p.sigma = sigma_edges;
   p.seed = seed;
-  add_noise(m, p);
+  const NoiseStats s = add_noise(m, p);
+  if (stats) *stats = s;
   return m;
 }
 

@@ -3,6 +3,7 @@
 
 #include "core/io/attributes.h"
 #include "core/mesh.h"
+#include "core/noise.h"
 
 #include <cstdint>
 #include <filesystem>
@@ -24,8 +25,9 @@ Mesh open_cylinder(int segments, int rows, double radius = 1.0, double height = 
 // Regular grid in the z = 0 plane, n x n quads over [0, size]^2.
 Mesh plane(int n, double size = 1.0);
 
-// `m` with Gaussian noise of `sigma_edges` mean edges along the normals (add_noise).
-Mesh noisy(Mesh m, double sigma_edges, std::uint64_t seed = 7);
+// `m` with Gaussian noise of `sigma_edges` mean edges along the normals
+// (add_noise; its stats into `stats` when given).
+Mesh noisy(Mesh m, double sigma_edges, std::uint64_t seed = 7, NoiseStats* stats = nullptr);
 
 // Two noisy parallel 24 x 24 sheets 0.6 mean edges apart: within rho of each
 // other in space, but not connected over edges (connected and ball differ).

@@ -34,17 +34,6 @@ double normal_error(const Mesh& m, const Mesh& clean) {
   return s / double(n);
 }
 
-// `clean` with Gaussian noise of `sigma_edges` mean edges along its normals.
-Mesh noisy(const Mesh& clean, double sigma_edges, std::uint64_t seed, NoiseStats* stats = nullptr) {
-  Mesh in = clean;
-  NoiseParams np;
-  np.sigma = sigma_edges;
-  np.seed = seed;
-  const NoiseStats ns = add_noise(in, np);
-  if (stats) *stats = ns;
-  return in;
-}
-
 struct Curves {
   std::vector<double> truth, score;
 };
@@ -54,7 +43,7 @@ struct Curves {
 Curves run(const Mesh& clean, const std::string& method, const std::string& options, double sigma_edges,
            std::uint64_t seed, int steps) {
   NoiseStats ns;
-  const Mesh in = noisy(clean, sigma_edges, seed, &ns);
+  const Mesh in = test::noisy(clean, sigma_edges, seed, &ns);
   const RecorruptedPair pair(in, ns.sigma_model, 0.5, seed + 100);
   MethodSettings s(bmd::method(method));
   apply_options(s, options);
@@ -99,7 +88,7 @@ TEST(Recorrupted, IsAnAffineFunctionOfTheNormalErrorOnASphere) {
                          *std::min_element(c.score.begin(), c.score.end());
     for (std::size_t i = 0; i < c.truth.size(); ++i)
       EXPECT_LT(std::abs(offset + slope * c.truth[i] - c.score[i]), 0.04 * range) << "seed " << seed << ", step " << i;
-    const Mesh in = noisy(clean, 0.2, seed);
+    const Mesh in = test::noisy(clean, 0.2, seed);
     const double kappa0 = 1 - normal_error(in, clean) / 2;
     EXPECT_GT(slope / kappa0, 1.0 / 1.25) << "seed " << seed;
     EXPECT_LT(slope / kappa0, 1.25) << "seed " << seed;
@@ -116,7 +105,7 @@ TEST(Recorrupted, TheAddedNoiseAveragesOutOfTheScoresDifferences) {
   // 0.63 of it). A sphere at 0.3 mean edges, 2 and 6 Laplacian steps, 256
   // draws: measured 0.99 of it (0.96 with 64 draws), held to 5 %.
   NoiseStats ns;
-  const Mesh in = noisy(test::icosphere(3), 0.3, 5, &ns);
+  const Mesh in = test::noisy(test::icosphere(3), 0.3, 5, &ns);
   const MethodSettings s(bmd::method("laplacian"));
   Mesh r1 = in, r2 = in;
   auto a = s.method()->make(r1, s, {}), b = s.method()->make(r2, s, {});
@@ -139,7 +128,7 @@ TEST(Recorrupted, TheTargetIsY2sNormalToFirstOrder) {
   // input's sigma^2 (a wrong sign, term or projection in the linear part
   // would leave the input's order). A noisy sphere, the pair at 0.01 mean
   // edges: the ratio measured 0.08 %, held below 1 %.
-  const Mesh in = noisy(test::icosphere(3), 0.1, 2);
+  const Mesh in = test::noisy(test::icosphere(3), 0.1, 2);
   const double alpha = 0.5;
   const RecorruptedPair pair(in, 0.01 * mean_edge_length(in), alpha, 3);
   Mesh y1 = in, y2 = in;
