@@ -11,6 +11,17 @@
 
 namespace bmd {
 
+namespace {
+
+// Before any work: a bad noise level wastes none.
+double checked_sigma(double sigma) {
+  if (!(sigma > 0) || !std::isfinite(sigma))
+    throw InvalidArgument("the noise level must be a finite number > 0 (got " + std::to_string(sigma) + ")");
+  return sigma;
+}
+
+}  // namespace
+
 struct ReferenceFreeEstimator::Impl {
   double sigma = 0;
   std::vector<Vec3> x0_own;               // the input's positions, unless `input` holds them
@@ -24,10 +35,8 @@ struct ReferenceFreeEstimator::Impl {
   int slot(std::size_t i) const { return slot_of.empty() ? int(i) : slot_of[i]; }
   int vertex(int s) const { return topo->order.empty() ? s : topo->order[std::size_t(s)]; }
 
-  void init(const Mesh& mesh, double sig) {
-    if (!(sig > 0) || !std::isfinite(sig))
-      throw InvalidArgument("the noise level must be a finite number > 0 (got " + std::to_string(sig) + ")");
-    sigma = sig;
+  // The normals and flags, once positions and the 1-ring are in place.
+  void init(const Mesh& mesh) {
     n0 = filter_normals(mesh, 1, NormalWeighting::Area, 1);
     const std::size_t n = mesh.n_vertices();
     used.assign(n, 0);
@@ -41,6 +50,7 @@ struct ReferenceFreeEstimator::Impl {
 
 ReferenceFreeEstimator::ReferenceFreeEstimator(const Mesh& input, double sigma) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
+  m.sigma = checked_sigma(sigma);
   m.x0_own = positions(input);
   // Only the 1-ring is read: the rest of the topology goes now.
   MeshTopology t = detail::build_adjacency(input);
@@ -51,15 +61,16 @@ ReferenceFreeEstimator::ReferenceFreeEstimator(const Mesh& input, double sigma) 
   std::vector<char>().swap(t.boundary);
   std::vector<char>().swap(t.isolated);
   m.topo = std::make_shared<const MeshTopology>(std::move(t));
-  m.init(input, sigma);
+  m.init(input);
 }
 
 ReferenceFreeEstimator::ReferenceFreeEstimator(std::shared_ptr<const Mesh> input,
                                                std::shared_ptr<const MeshTopology> topology, double sigma)
     : impl_(std::make_unique<Impl>()) {
   if (!input || !topology) throw InvalidArgument("the reference-free estimate needs the input mesh and its topology");
-  check_connectivity(*input, *topology, "the reference-free estimate's topology");
   Impl& m = *impl_;
+  m.sigma = checked_sigma(sigma);
+  check_connectivity(*input, *topology, "the reference-free estimate's topology");
   m.input = std::move(input);
   m.topo = std::move(topology);
   const std::vector<int>& order = m.topo->order;
@@ -67,7 +78,7 @@ ReferenceFreeEstimator::ReferenceFreeEstimator(std::shared_ptr<const Mesh> input
     m.slot_of.assign(order.size(), 0);
     for (std::size_t s = 0; s < order.size(); ++s) m.slot_of[std::size_t(order[s])] = int(s);
   }
-  m.init(*m.input, sigma);
+  m.init(*m.input);
 }
 
 ReferenceFreeEstimator::~ReferenceFreeEstimator() = default;

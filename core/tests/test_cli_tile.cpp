@@ -302,9 +302,6 @@ TEST(CliTileLong, BunnyIn8TilesThroughGnuParallelIsBitIdentical) {
   for (auto v : m.vertices())
     if (m.is_isolated(v)) m.delete_vertex(v, false);
   m.garbage_collection();
-  m.release_vertex_status();
-  m.release_edge_status();
-  m.release_face_status();
   OpenMesh::Subdivider::Uniform::LoopT<Mesh, double> loop;
   loop.attach(m);
   loop(2);

@@ -328,9 +328,6 @@ TEST_F(BadGeometry, ManyBoundaryLoops) {
     }
   }
   holes.garbage_collection();
-  holes.release_vertex_status();
-  holes.release_edge_status();
-  holes.release_face_status();
   ASSERT_GT(removed, 0);
   fs::path p = dir_ / "holes.ply";
   save_mesh(holes, p);
