@@ -6,12 +6,13 @@
 layout(location = 0) in uint a_slot;
 layout(location = 1) in vec2 a_uv;
 uniform samplerBuffer u_positions;  // 3 floats per slot (R32F)
-uniform samplerBuffer u_normals;    // 3 floats per slot (R32F)
+uniform isamplerBuffer u_normals;   // packed per slot (R32I): x, y, z in 10 bits each
 uniform samplerBuffer u_colors;     // RGBA8 per slot
 uniform samplerBuffer u_highlights; // R8 per slot
 #else
-// Per-vertex data: float positions and normals, colours as RGBA8 and the
-// highlight as a byte, both normalised to floats by GL (see renderer.cpp).
+// Per-vertex data: float positions, normals packed 10 bits a component,
+// colours as RGBA8 and the highlight as a byte, all normalised to floats by
+// GL (see renderer.cpp).
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec3 a_color;
@@ -36,7 +37,9 @@ void main() {
   int s = 3 * int(a_slot);
   vec3 a_position = vec3(texelFetch(u_positions, s).r, texelFetch(u_positions, s + 1).r,
                          texelFetch(u_positions, s + 2).r);
-  vec3 a_normal = vec3(texelFetch(u_normals, s).r, texelFetch(u_normals, s + 1).r, texelFetch(u_normals, s + 2).r);
+  // As GL unpacks GL_INT_2_10_10_10_REV for the untextured draw (signed, / 511).
+  int p = texelFetch(u_normals, int(a_slot)).r;
+  vec3 a_normal = max(vec3((p << 22) >> 22, (p << 12) >> 22, (p << 2) >> 22) / 511.0, -1.0);
   vec3 a_color = texelFetch(u_colors, int(a_slot)).rgb;
   float a_highlight = texelFetch(u_highlights, int(a_slot)).r;
   vs_out.uv = a_uv;

@@ -7,7 +7,9 @@
 
 #include <meshoptimizer.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 
 namespace bmd::viewer {
 
@@ -19,6 +21,25 @@ void to_slot_order(const MeshTopology& topology, std::span<const float> mesh_ord
     const float* src = &mesh_order[std::size_t(topology.order[s]) * c];
     for (std::size_t k = 0; k < c; ++k) out[s * c + k] = src[k];
   }
+}
+
+std::uint32_t pack_normal(float x, float y, float z) {
+  auto field = [](float c) {
+    // NaN and out-of-range components clamp (a zero normal stays zero).
+    const float q = std::round(std::clamp(std::isfinite(c) ? c : 0.f, -1.f, 1.f) * 511.f);
+    return std::uint32_t(std::int32_t(q)) & 0x3ffu;
+  };
+  return field(x) | field(y) << 10 | field(z) << 20;
+}
+
+std::array<float, 3> unpack_normal(std::uint32_t p) {
+  std::array<float, 3> n{};
+  for (int k = 0; k < 3; ++k) {
+    std::int32_t c = std::int32_t((p >> (10 * k)) & 0x3ffu);
+    if (c >= 512) c -= 1024;
+    n[std::size_t(k)] = std::max(float(c) / 511.f, -1.f);
+  }
+  return n;
 }
 
 void compute_arrays(const Mesh& mesh, VertexArrays& out, bool with_curvature, const MeshTopology* topo,
@@ -41,7 +62,11 @@ void compute_arrays(const Mesh& mesh, VertexArrays& out, bool with_curvature, co
     for (std::size_t i = 0; i < n && i < nrm.size(); ++i)
       for (int k = 0; k < 3; ++k) mesh_order[3 * i + k] = float(nrm[i][k]);
   }
-  to_slot_order(topology, mesh_order, 3, out.normals);
+  out.normals.resize(n);
+  for (std::size_t s = 0; s < n; ++s) {
+    const float* v = &mesh_order[3 * std::size_t(topology.order[s])];
+    out.normals[s] = pack_normal(v[0], v[1], v[2]);
+  }
   if (with_curvature) out.curvature = slot_curvature(mesh, topology);
 }
 

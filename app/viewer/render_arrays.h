@@ -1,5 +1,5 @@
 // The per-vertex arrays the renderer draws and the overlay colours: built from
-// a mesh in plain floats, off the frame loop (on the load and step workers).
+// a mesh in floats (the normals packed), off the frame loop (on the load and step workers).
 //
 // They are in the topology's slot order (MeshTopology::order: slot s holds
 // mesh vertex order[s]), which is the order of the renderer's vertex buffers,
@@ -11,6 +11,7 @@
 #include "core/mesh.h"
 #include "core/topology.h"
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -18,10 +19,18 @@
 namespace bmd::viewer {
 
 struct VertexArrays {
-  std::vector<float> positions;  // xyz per slot
-  std::vector<float> normals;    // xyz per slot (area-weighted)
-  std::vector<float> curvature;  // signed mean curvature per slot
+  std::vector<float> positions;         // xyz per slot
+  std::vector<std::uint32_t> normals;   // per slot (area-weighted), packed: pack_normal
+  std::vector<float> curvature;         // signed mean curvature per slot
 };
+
+// A normal as GL_INT_2_10_10_10_REV with x, y, z as 10-bit signed
+// normalised integers (value / 511; w = 0): what the renderer's attribute
+// reads, 4 bytes per vertex in the render arrays and in GL instead of 12.
+// Shading cannot tell: a unit vector comes back within 0.2 degrees.
+std::uint32_t pack_normal(float x, float y, float z);
+// The normal as the GL reads it back (not renormalised).
+std::array<float, 3> unpack_normal(std::uint32_t packed);
 
 enum class NormalSource {
   Filter,  // core's area_normals_float on the adjacency: parallel, what steps use

@@ -228,20 +228,21 @@ std::vector<BufferBytes> Renderer::buffers() const {
 
 void Renderer::bind_geometry(PaneId s, PaneId from) {
   glBindVertexArray(meshes_[int(s)].vao);
-  const GLuint bufs[2] = {meshes_[int(from)].pos, meshes_[int(from)].nrm};
-  for (GLuint a = 0; a < 2; ++a) {
-    glBindBuffer(GL_ARRAY_BUFFER, bufs[a]);
-    glEnableVertexAttribArray(a);
-    glVertexAttribPointer(a, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
-  }
+  glBindBuffer(GL_ARRAY_BUFFER, meshes_[int(from)].pos);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+  // Normals packed 10 bits a component (pack_normal), normalised by GL.
+  glBindBuffer(GL_ARRAY_BUFFER, meshes_[int(from)].nrm);
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 4, GL_INT_2_10_10_10_REV, GL_TRUE, 0, nullptr);
   glBindVertexArray(0);
   shares_[int(s)] = s != from;
 }
 
-void Renderer::upload_geometry(PaneId s, std::span<const float> positions, std::span<const float> normals) {
+void Renderer::upload_geometry(PaneId s, std::span<const float> positions, std::span<const std::uint32_t> normals) {
   if (shares_[int(s)]) bind_geometry(s, s);
   upload(meshes_[int(s)].pos, positions, 3);
-  upload(meshes_[int(s)].nrm, normals, 3);
+  upload(meshes_[int(s)].nrm, normals, 1);
 }
 
 void Renderer::share_geometry(PaneId s, PaneId with) {
@@ -323,7 +324,7 @@ void Renderer::draw_textured(const ViewDraw& v) {
   const int pane = int(v.pane);
   const MeshGpu& geo = meshes_[shares_[pane] ? 1 - pane : pane];
   const std::pair<GLuint, GLenum> reads[4] = {
-      {geo.pos, GL_R32F}, {geo.nrm, GL_R32F}, {meshes_[pane].col, GL_RGBA8}, {hl_, GL_R8}};
+      {geo.pos, GL_R32F}, {geo.nrm, GL_R32I}, {meshes_[pane].col, GL_RGBA8}, {hl_, GL_R8}};
   const char* names[4] = {"u_positions", "u_normals", "u_colors", "u_highlights"};
   for (int i = 0; i < 4; ++i) {
     glActiveTexture(GLenum(GL_TEXTURE1 + i));

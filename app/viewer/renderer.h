@@ -64,7 +64,7 @@ class Renderer {
   void set_topology(const MeshTopology& topology);
   void set_draw_indices(std::span<const std::uint32_t> full, std::span<const std::uint32_t> proxy);
   bool has_proxy() const { return proxy_count_ > 0; }
-  void upload_geometry(PaneId s, std::span<const float> positions, std::span<const float> normals);
+  void upload_geometry(PaneId s, std::span<const float> positions, std::span<const std::uint32_t> normals);
   // PaneId s draws `with`'s positions and normals (the panes show the same
   // arrays) and frees its own, until its next upload_geometry. Uploading
   // `with` while s shares it changes what s shows too: the caller uploads s.

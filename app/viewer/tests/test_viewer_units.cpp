@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include <bit>
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 
@@ -362,6 +363,30 @@ TEST(StateDump, AtomicWrite) {
   EXPECT_NE(err.find("/nonexistent-dir/x.json"), std::string::npos) << err;
 }
 
+TEST(RenderArrays, PackedNormalsComeBackWithinAFifthOfADegree) {
+  // Unit vectors over the sphere, the axes and their negatives included.
+  double worst = 0;
+  for (int i = 0; i <= 200; ++i)
+    for (int j = 0; j <= 100; ++j) {
+      const double phi = 2 * M_PI * i / 200, th = M_PI * j / 100;
+      const double n[3] = {std::sin(th) * std::cos(phi), std::sin(th) * std::sin(phi), std::cos(th)};
+      const auto b = unpack_normal(pack_normal(float(n[0]), float(n[1]), float(n[2])));
+      const double len = std::sqrt(double(b[0]) * b[0] + double(b[1]) * b[1] + double(b[2]) * b[2]);
+      const double c = (n[0] * b[0] + n[1] * b[1] + n[2] * b[2]) / len;
+      worst = std::max(worst, std::acos(std::min(c, 1.0)) * 180 / M_PI);
+    }
+  EXPECT_LT(worst, 0.2);
+  EXPECT_GT(worst, 0.01);  // 10 bits: not exact, else the packing did nothing
+  const auto z = unpack_normal(pack_normal(0.f, 0.f, 0.f));
+  EXPECT_EQ(z[0], 0.f);
+  EXPECT_EQ(z[1], 0.f);
+  EXPECT_EQ(z[2], 0.f);
+  const auto m = unpack_normal(pack_normal(-1.f, 1.f, -1.f));
+  EXPECT_EQ(m[0], -1.f);
+  EXPECT_EQ(m[1], 1.f);
+  EXPECT_EQ(m[2], -1.f);
+}
+
 TEST(RenderArrays, AreInSlotOrder) {
   // A 6x6 grid, bent so that curvature and normals vary per vertex.
   bmd::Mesh m;
@@ -387,7 +412,7 @@ TEST(RenderArrays, AreInSlotOrder) {
     EXPECT_EQ(topo.order[s], vi);
     for (int k = 0; k < 3; ++k) {
       EXPECT_EQ(a.positions[3 * s + k], float(m.point(bmd::Mesh::VertexHandle(vi))[k]));
-      EXPECT_NEAR(a.normals[3 * s + k], nrm[std::size_t(vi)][k], 1e-6);
+      EXPECT_NEAR(unpack_normal(a.normals[s])[std::size_t(k)], nrm[std::size_t(vi)][k], 1.0 / 1022);
     }
     EXPECT_EQ(a.curvature[s], mesh_curv[std::size_t(vi)]);
   }
