@@ -296,8 +296,15 @@ bool Viewer::upload_dirty() {
     if (u.dirty_before) r.upload_geometry(PaneId::A, s_.doc.before().positions, s_.doc.before().normals);
     if (u.dirty_after) r.upload_geometry(PaneId::B, s_.doc.after().positions, s_.doc.after().normals);
   }
-  if (u.dirty_colors_before) r.upload_colors(PaneId::A, u.before_rgb);
-  if (u.dirty_colors_after) r.upload_colors(PaneId::B, u.after_rgb);
+  // Colours are not kept once uploaded (4 bytes per vertex a pane): every
+  // change recolours the pane (recolor_pane) before it marks it dirty.
+  auto colours = [&](PaneId s, std::vector<std::uint8_t>& rgba) {
+    if (rgba.empty()) return;
+    r.upload_colors(s, rgba);
+    std::vector<std::uint8_t>().swap(rgba);
+  };
+  if (u.dirty_colors_before) colours(PaneId::A, u.before_rgb);
+  if (u.dirty_colors_after) colours(PaneId::B, u.after_rgb);
   if (u.dirty_highlight) r.upload_highlight(u.highlight);
   u.dirty_before = u.dirty_after = u.dirty_colors_before = u.dirty_colors_after = u.dirty_highlight = false;
   return any || indices;

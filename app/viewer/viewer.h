@@ -103,7 +103,7 @@ struct ViewSettings {
 // What the renderer shows beyond the document's arrays, and what it must
 // re-upload this frame. All arrays in slot order, like the document's.
 struct SceneUploads {
-  std::vector<std::uint8_t> before_rgb, after_rgb;  // RGBA8 per slot
+  std::vector<std::uint8_t> before_rgb, after_rgb;  // RGBA8 per slot, until uploaded (then empty)
   std::vector<std::uint8_t> highlight;  // 255 where highlighted, per slot (both panes)
   bool dirty_topology = false, dirty_before = false, dirty_after = false;
   bool dirty_colors_before = false, dirty_colors_after = false;  // a step recolours only its own pane
