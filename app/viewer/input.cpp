@@ -75,7 +75,14 @@ PickKey Viewer::pick_key(PaneId pane) const {
 std::optional<Hit> Viewer::pick_ray(PaneId pane, const Ray& ray) {
   const Mesh* mesh = s_.doc.mesh(pane);
   if (!mesh) return std::nullopt;  // a step job holds it: its positions are being written
-  return picker(pane).pick(*mesh, s_.doc.shared_topology(), pick_key(pane), ray);
+  return picker(pane).pick(*mesh, s_.doc.shared_topology(), pick_key(pane), ray, pick_positions(pane));
+}
+
+// The pane's render positions (floats by slot), which the BVH shares.
+std::shared_ptr<const std::vector<float>> Viewer::pick_positions(PaneId pane) const {
+  std::shared_ptr<const VertexArrays> a = s_.doc.shared_arrays(pane);
+  const std::vector<float>* p = &a->positions;
+  return {std::move(a), p};
 }
 
 bool Viewer::pick_key_on_screen(const PickScene& scene) const {
@@ -108,7 +115,7 @@ void Viewer::prewarm_picking() {
   auto rects = view_rects(view_area_fb());
   for (std::size_t i = 0; i < rects.size(); ++i) {
     const PaneId pane = view_pane(i);
-    if (const Mesh* mesh = s_.doc.mesh(pane)) picker(pane).update(*mesh, s_.doc.shared_topology(), pick_key(pane));
+    if (const Mesh* mesh = s_.doc.mesh(pane)) picker(pane).update(*mesh, s_.doc.shared_topology(), pick_key(pane), pick_positions(pane));
   }
   for (PickScene& p : pickers_)
     if (!pick_key_on_screen(p)) p.release_if_idle();

@@ -157,7 +157,8 @@ struct PickScene::Embree {
   RTCScene scene = nullptr;
   RTCGeometry geometry = nullptr;  // attached to `scene`; the scene holds the reference
   // What the callbacks read while a build runs on the worker.
-  std::vector<float> positions;
+  std::vector<float> positions;  // own copy, empty while `shared` holds them
+  std::shared_ptr<const std::vector<float>> shared;
   std::vector<int> order;
   std::shared_ptr<const MeshTopology> topology;
   Clusters clusters;
@@ -194,6 +195,7 @@ bool PickScene::release_if_idle() {
   rt_->scene = nullptr;
   rt_->geometry = nullptr;
   std::vector<float>().swap(rt_->positions);  // (assigning {} would keep the capacity)
+  rt_->shared.reset();
   std::vector<int>().swap(rt_->order);
   rt_->topology.reset();
   built_ = false;
@@ -210,7 +212,8 @@ bool PickScene::ready(const PickKey& key) {
   return built_;
 }
 
-void PickScene::update(const Mesh& mesh, std::shared_ptr<const MeshTopology> topology, const PickKey& key) {
+void PickScene::update(const Mesh& mesh, std::shared_ptr<const MeshTopology> topology, const PickKey& key,
+                       std::shared_ptr<const std::vector<float>> positions) {
   if (built_ && key == key_) return;  // there, or on its way
   wait();
   Embree& e = *rt_;
@@ -236,15 +239,29 @@ void PickScene::update(const Mesh& mesh, std::shared_ptr<const MeshTopology> top
   // positions' rounding to float and the float ray's deviation from the
   // double one within the box (2^-23 and 2^-21 of them), so every box holds
   // its faces as the double test sees them.
-  e.positions.resize(3 * nv);
-  float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-  for (std::size_t s = 0; s < nv; ++s) {
-    const Vec3& p = mesh.point(Mesh::VertexHandle(topo.order[s]));
-    for (int k = 0; k < 3; ++k) {
-      const float x = float(p[k]);
-      e.positions[3 * s + std::size_t(k)] = x;
-      lo[k] = std::min(lo[k], x), hi[k] = std::max(hi[k], x);
+  // The caller's array is shared when it holds exactly these floats (checked
+  // here: a pick must see the mesh's own positions), else they are copied.
+  float lo[3], hi[3];
+  auto scan = [&](const float* in, float* out) {
+    for (int k = 0; k < 3; ++k) lo[k] = INFINITY, hi[k] = -INFINITY;
+    for (std::size_t s = 0; s < nv; ++s) {
+      const Vec3& p = mesh.point(Mesh::VertexHandle(topo.order[s]));
+      for (int k = 0; k < 3; ++k) {
+        const float x = float(p[k]);
+        if (in && !(in[3 * s + std::size_t(k)] == x)) return false;
+        if (out) out[3 * s + std::size_t(k)] = x;
+        lo[k] = std::min(lo[k], x), hi[k] = std::max(hi[k], x);
+      }
     }
+    return true;
+  };
+  e.shared.reset();
+  if (positions && positions->size() == 3 * nv && scan(positions->data(), nullptr)) {
+    std::vector<float>().swap(e.positions);
+    e.shared = std::move(positions);
+  } else {
+    e.positions.resize(3 * nv);
+    scan(nullptr, e.positions.data());
   }
   float reach = 0, extent = 0;
   for (int k = 0; k < 3; ++k)
@@ -269,7 +286,7 @@ void PickScene::update(const Mesh& mesh, std::shared_ptr<const MeshTopology> top
     rtcAttachGeometry(e.scene, e.geometry);
     rtcReleaseGeometry(e.geometry);  // the scene keeps it
   }
-  e.clusters = {e.positions.data(), e.topology.get(), e.order.data(), std::uint32_t(nf), pad};
+  e.clusters = {e.shared ? e.shared->data() : e.positions.data(), e.topology.get(), e.order.data(), std::uint32_t(nf), pad};
   rtcCommitGeometry(e.geometry);
   key_ = key;
   built_ = true;
@@ -283,9 +300,9 @@ void PickScene::update(const Mesh& mesh, std::shared_ptr<const MeshTopology> top
 }
 
 std::optional<Hit> PickScene::pick(const Mesh& mesh, std::shared_ptr<const MeshTopology> topology, const PickKey& key,
-                                   const Ray& ray) {
+                                   const Ray& ray, std::shared_ptr<const std::vector<float>> positions) {
   const MeshTopology& topo = *topology;
-  update(mesh, topology, key);
+  update(mesh, topology, key, std::move(positions));
   wait();
   if (!built_) return pick_brute_force(mesh, topo, ray);
   const Embree& e = *rt_;

@@ -60,16 +60,20 @@ class PickScene {
   PickScene& operator=(const PickScene&) = delete;
 
   // Starts bringing the BVH up to `key` unless it is there or on its way:
-  // copies the positions now (in float, for the boxes) and builds or
+  // takes the positions in float by slot now (for the boxes) and builds or
   // rebuilds on a worker thread, so the caller neither waits nor needs to
-  // keep `mesh` alive. The scene keeps `topology` alive while it holds it.
+  // keep `mesh` alive. The scene keeps `topology` alive while it holds it,
+  // and `positions` (xyz per slot, never written: the render arrays') when
+  // they are the mesh's own in float, 12 bytes per vertex it then does not
+  // copy; without them, or when they differ, it copies the mesh's.
   // A later pick waits for the build if it is not done yet.
-  void update(const Mesh& mesh, std::shared_ptr<const MeshTopology> topology, const PickKey& key);
+  void update(const Mesh& mesh, std::shared_ptr<const MeshTopology> topology, const PickKey& key,
+              std::shared_ptr<const std::vector<float>> positions = nullptr);
 
   // Nearest hit (as pick_brute_force) of the ray with `mesh`, whose
   // connectivity and positions `key` names; updates the BVH first if needed.
   std::optional<Hit> pick(const Mesh& mesh, std::shared_ptr<const MeshTopology> topology, const PickKey& key,
-                          const Ray& ray);
+                          const Ray& ray, std::shared_ptr<const std::vector<float>> positions = nullptr);
 
   bool ready(const PickKey& key);  // built for `key` and not working (collects finished work)
   // Built, or being built, for `key`.
@@ -78,7 +82,7 @@ class PickScene {
   // the next update builds afresh.
   bool release_if_idle();
   // Bytes this scene holds now: Embree's (its memory monitor's count: the
-  // BVH), the float positions and the cluster order.
+  // BVH), its own float positions (none when shared) and the cluster order.
   std::size_t bytes() const;
   // Time of the last build on the worker (ms), and whether it was for new
   // positions only (the geometry kept).

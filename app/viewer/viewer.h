@@ -282,6 +282,7 @@ class Viewer {
   std::optional<Hit> pick_at(glm::vec2 cursor_fb, PaneId* pane_out = nullptr, Rect* rect_out = nullptr);
   std::optional<Hit> pick_ray(PaneId pane, const Ray& ray);  // through the pane's BVH
   PickKey pick_key(PaneId pane) const;
+  std::shared_ptr<const std::vector<float>> pick_positions(PaneId pane) const;
   PickScene& picker(PaneId pane);  // the BVH scene for the pane's current positions
   bool pick_key_on_screen(const PickScene& scene) const;  // holds what a view on screen shows
   void prewarm_picking();

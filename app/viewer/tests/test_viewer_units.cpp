@@ -262,6 +262,44 @@ TEST(Picking, ReleaseFreesTheScene) {
   EXPECT_TRUE(scene.pick(m, topo, key, rays[0]).has_value() == pick_brute_force(m, *topo, rays[0]).has_value());
 }
 
+TEST(Picking, SharesTheRenderPositionsWhenTheyAreTheMeshs) {
+  const bmd::Mesh m = wavy_sheets(150, 0);
+  const auto topo = topology_of(m);
+  const auto rays = random_rays(200, 4);
+  VertexArrays arrays;
+  compute_arrays(m, arrays, false, topo.get());
+  auto positions = std::make_shared<const std::vector<float>>(arrays.positions);
+  PickScene copied, shared, wrong;
+  const PickKey key{topo->id, 9};
+  EXPECT_GT(expect_same_as_brute_force(copied, m, topo, key, rays), 50);  // rays that hit, else this proves little
+  for (const Ray& r : rays) {
+    auto want = copied.pick(m, topo, key, r);
+    auto got = shared.pick(m, topo, key, r, positions);
+    ASSERT_EQ(want.has_value(), got.has_value());
+    if (want) {
+      EXPECT_EQ(got->face, want->face);
+      EXPECT_EQ(got->t, want->t);
+    }
+  }
+  // 12 bytes per vertex fewer, and the scene keeps the array alive.
+  const double nv = double(m.n_vertices());
+  EXPECT_NEAR(double(copied.bytes()) - double(shared.bytes()), 12 * nv, 0.5 * nv);
+  EXPECT_GE(positions.use_count(), 2);
+  // Positions that are not the mesh's (one float off) are not used: copied.
+  auto off = std::make_shared<std::vector<float>>(arrays.positions);
+  (*off)[3 * 7 + 2] += 0.5f;
+  for (const Ray& r : rays) {
+    auto want = copied.pick(m, topo, key, r);
+    auto got = wrong.pick(m, topo, key, r, off);
+    ASSERT_EQ(want.has_value(), got.has_value());
+    if (want) {
+      EXPECT_EQ(got->face, want->face);
+    }
+  }
+  EXPECT_NEAR(double(wrong.bytes()), double(copied.bytes()), 0.5 * nv);
+  EXPECT_EQ(off.use_count(), 1);
+}
+
 TEST(Picking, NewConnectivityRebuilds) {
   bmd::Mesh a = unit_square();
   const auto ta = topology_of(a);
