@@ -9,6 +9,7 @@
 
 #include "core/filter/bilateral.h"
 #include "core/errors.h"
+#include "core/eval/auto_choose.h"
 #include "core/filter/estimate.h"
 #include "core/methods/bilateral_settings.h"
 #include "core/volume.h"
@@ -25,6 +26,7 @@ struct DenoiseArgs {
   std::optional<int> estimate_at;
   std::optional<std::string> estimate_at_point;
   bool overwrite = false, ascii = false, automatic = false, flip_orientation = false;
+  std::size_t auto_sample = AutoParams{}.search_vertices;
   int iterations = 3, threads = 0;
   EvalArgs eval;  // --reference --report --plot --stop-when (evaluate_loop.h)
   RegionArgs region;  // --region --region-sphere --region-border --protect
@@ -179,6 +181,9 @@ Subcommand add_denoise(CLI::App& app) {
   den->add_flag("--auto", d.automatic,
                 "Choose the method, its parameters and the iterations without a reference: every method over a "
                 "small grid, each stopped at the reference-free estimate's minimum and ranked by the recorrupted score of the face normals; prints the ranking and the plain command");
+  auto* sample = den->add_option("--auto-sample", d.auto_sample,
+                                 "With --auto: above this many vertices the search runs on a sample of this many in 8 "
+                                 "patches (default 40000); 0 searches the whole mesh (minutes at 500K vertices)");
   rad->excludes(rade);
   est->excludes(estp);
   add_eval_options(den, d.eval);
@@ -194,7 +199,8 @@ Subcommand add_denoise(CLI::App& app) {
   o("adaptive")->excludes(est)->excludes(estp);
   for (const char* k : {"sigma-c", "sigma-c-edges", "sigma-s", "sigma-s-edges", "rho", "rho-edges"})
     o("adaptive")->excludes(o(k));
-  den->callback([&d] {
+  den->callback([&d, sample] {
+    if (sample->count() && !d.automatic) throw CLI::ValidationError("--auto-sample", "needs --auto");
     if (d.estimate_at && !d.radius && !d.radius_edges)
       throw CLI::ValidationError("--estimate-at", "needs --radius or --radius-edges");
     if (d.estimate_at_point && !d.radius && !d.radius_edges)
@@ -213,7 +219,7 @@ Subcommand add_denoise(CLI::App& app) {
                   !(a.method == MethodSettings(method("bilateral"))))
                 throw InvalidArgument("--auto chooses the method, its options and --iterations: give none of them");
               check_output(a.out, a.overwrite);
-              AutoChoice c = choose_automatically(a.in, a.out, cap_threads(a.threads));
+              AutoChoice c = choose_automatically(a.in, a.out, cap_threads(a.threads), a.auto_sample);
               a.method = c.settings;
               a.iterations = c.iterations;
               iterations_given = true;

@@ -5,6 +5,7 @@
 
 #include "core/methods/methods.h"
 
+#include <cstddef>
 #include <string>
 
 namespace bmd::cli {
@@ -15,7 +16,9 @@ struct AutoChoice {
 };
 
 // Loads `in`, searches, prints the ranking and the command (`out` as its
-// output), and returns the winner for denoise to run.
-AutoChoice choose_automatically(const std::string& in, const std::string& out, int threads);
+// output), and returns the winner for denoise to run. `sample`: above this
+// many vertices the search runs on a sample of that size
+// (AutoParams::search_vertices); 0 searches the whole mesh.
+AutoChoice choose_automatically(const std::string& in, const std::string& out, int threads, std::size_t sample);
 
 }  // namespace bmd::cli

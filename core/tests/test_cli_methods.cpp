@@ -206,3 +206,28 @@ TEST(CliMethods, AutoIsReproducedByTheCommandItPrints) {
   EXPECT_EQ(refused.err, "bmd: error: --auto chooses the method, its options and --iterations: give none of them\n");
   EXPECT_FALSE(fs::exists(dir / "x.ply"));
 }
+
+// --auto-sample: the search on a sample above that many vertices, on the
+// whole mesh at 0; only with --auto.
+TEST(CliMethods, AutoSampleSetsWhereTheSearchRunsOnASample) {
+  auto dir = test::scratch_dir("cli-methods-auto-sample");
+  const auto in = test::asset_path("fandisk-noisy.obj");  // 6,475 vertices
+  const std::string sampled = "auto: the grid ran on a sample of ";
+  auto small = bmd_cli("denoise " + q(in) + " -o " + q(dir / "s.ply") + " --auto --auto-sample 2000", dir);
+  ASSERT_EQ(small.code, 0) << small.err;
+  const auto at = small.out.find(sampled);
+  ASSERT_NE(at, std::string::npos) << small.out;
+  const int n = std::stoi(small.out.substr(at + sampled.size()));
+  EXPECT_GT(n, 1500);
+  EXPECT_LE(n, 2000);
+  EXPECT_NE(small.out.find("(on the sample)"), std::string::npos) << small.out;
+  for (const char* whole : {" --auto --auto-sample 0", " --auto"}) {
+    auto r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "w.ply") + " --overwrite" + whole, dir);
+    ASSERT_EQ(r.code, 0) << whole << ": " << r.err;
+    EXPECT_EQ(r.out.find(sampled), std::string::npos) << whole << ": " << r.out;
+  }
+  auto refused = bmd_cli("denoise " + q(in) + " -o " + q(dir / "x.ply") + " --auto-sample 100", dir);
+  EXPECT_NE(refused.code, 0);
+  EXPECT_NE(refused.err.find("--auto-sample: needs --auto"), std::string::npos) << refused.err;
+  EXPECT_FALSE(fs::exists(dir / "x.ply"));
+}

@@ -7,7 +7,9 @@ Usage: docs/bench/choose-without-reference.py BMD MESH_DIR OUT_DIR
   BMD       the bmd binary (build/app/cli/bmd)
   MESH_DIR  a folder with clean meshes *.obj and benchmark/*/{Noisy,Original}.obj
   OUT_DIR   scratch folder for the noisy meshes and reports (made if missing)
-Prints a Markdown table, then the median and worst ratio auto / oracle.
+Prints a Markdown table, then the median and worst ratio auto / oracle, and
+the same for a perfect ranking of the candidates at the iterations their
+estimates chose (what the stops alone cost).
 Theta curves are kept in OUT_DIR/theta-cache.json (keyed by the pair's name,
 the noisy file's size and the settings): delete it after changing a method.
 """
@@ -65,12 +67,13 @@ def thetas_of(name, noisy, clean, label):
         json.dump(cache, open(cache_path, "w"))
     return cache[key]
 
-rows, ratios = [], []
+rows, ratios, stop_ratios = [], [], []
 for name, noisy, clean in pairs:
     text = run(["denoise", noisy, "-o", os.path.join(out, "auto.ply"), "--overwrite", "--auto"])
     cands = re.findall(r"^\s+\d+\. (.+), (\d+) iterations: (?:SURE|score)", text, re.M)
     best_theta, best_label = float("inf"), ""
     auto_theta = None
+    ranked_best = float("inf")  # the best candidate at the iteration its estimate chose
     for rank, (label, its) in enumerate(cands):
         thetas = thetas_of(name, noisy, clean, label)
         if thetas is None:
@@ -78,14 +81,22 @@ for name, noisy, clean in pairs:
         m = min(thetas)
         if m < best_theta:
             best_theta, best_label = m, f"{label}, {thetas.index(m)} it"
+        at = thetas[min(int(its), len(thetas) - 1)]
+        ranked_best = min(ranked_best, at)
         if rank == 0:
-            auto_theta = thetas[min(int(its), len(thetas) - 1)]
+            auto_theta = at
     ratio = auto_theta / best_theta
     ratios.append(ratio)
-    rows.append(f"| {name} | {cands[0][0]}, {cands[0][1]} it | {auto_theta:.2f} | {best_label} | {best_theta:.2f} | {ratio:.2f} |")
+    stop_ratios.append(ranked_best / best_theta)
+    rows.append(f"| {name} | {cands[0][0]}, {cands[0][1]} it | {auto_theta:.2f} | {best_label} | {best_theta:.2f} | "
+                f"{ratio:.2f} | {ranked_best / best_theta:.2f} |")
     print(rows[-1], flush=True)
 
-print("\n| pair | auto's choice | θ auto | oracle | θ oracle | ratio |\n|---|---|---|---|---|---|")
+print("\n| pair | auto's choice | θ auto | oracle | θ oracle | ratio | ranked perfectly |\n|---|---|---|---|---|---|---|")
 print("\n".join(rows))
 print(f"\nmedian ratio {statistics.median(ratios):.3f}, worst {max(ratios):.3f}, "
       f"within 1.10: {sum(r <= 1.10 for r in ratios)} of {len(ratios)}")
+# What the stops alone cost: every candidate at the iteration its estimate
+# chose, the best of them picked with the clean mesh (a perfect ranking).
+print(f"ranked perfectly at the estimate's iterations: median {statistics.median(stop_ratios):.3f}, "
+      f"worst {max(stop_ratios):.3f}, within 1.10: {sum(r <= 1.10 for r in stop_ratios)} of {len(stop_ratios)}")
