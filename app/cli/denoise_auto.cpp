@@ -23,7 +23,8 @@ AutoChoice choose_automatically(const std::string& in, const std::string& out, i
   prog.done();
   std::cout << noise_level_line(r.noise) << "\n";
   if (r.sample_vertices) {
-    std::cout << "auto: the grid ran on a sample of " << r.sample_vertices << " vertices in patches";
+    std::cout << "auto: the grid ran on a sample of " << r.sample_vertices << " vertices in patches (scored; "
+              << r.sample_margin << " more around them, not scored)";
     if (p.confirm > 0) std::cout << "; the best " << p.confirm << " again on the whole mesh, which ranks them";
     std::cout << "\n";
   }

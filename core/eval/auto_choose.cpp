@@ -12,6 +12,7 @@
 #include <exception>
 #include <limits>
 #include <mutex>
+#include <span>
 
 namespace bmd {
 
@@ -40,9 +41,17 @@ struct Candidate {
 // minimum (the run from the recorrupted y1 steps in lockstep with the
 // input's). A method that cannot run here (a solver that cannot factorise
 // degenerate geometry) is marked failed (rank infinite), not the whole search.
-void evaluate_all(const Mesh& mesh, const NoiseLevel& noise, NoiseModel model, const AutoParams& params,
-                  std::vector<Candidate>& cands, const ProgressFn& progress) {
+// `scored`: the vertices that count (empty: all), faces when all three corners do.
+void evaluate_all(const Mesh& mesh, std::span<const char> scored, const NoiseLevel& noise, NoiseModel model,
+                  const AutoParams& params, std::vector<Candidate>& cands, const ProgressFn& progress) {
   const ReferenceFreeEstimator estimator(mesh, noise.rms);
+  std::vector<char> scored_faces;
+  if (!scored.empty()) {
+    scored_faces.assign(mesh.n_faces(), 1);
+    for (auto f : mesh.faces())
+      for (auto v : mesh.fv_range(f))
+        if (!scored[std::size_t(v.idx())]) scored_faces[std::size_t(f.idx())] = 0;
+  }
   // Heavy tails: the bulk's level for the added noise, the impulses repaired in y2.
   const RecorruptedPair pair(mesh, model == NoiseModel::WithImpulses ? noise.sigma : noise.rms, params.alpha, 1,
                              model);
@@ -55,14 +64,14 @@ void evaluate_all(const Mesh& mesh, const NoiseLevel& noise, NoiseModel model, c
       // The run from the input, and the one from the recorrupted y1.
       std::vector<Mesh> runs(2, mesh);
       pair.corrupt(runs[1]);
-      auto value = [&] { return pair.score(runs[1]); };
+      auto value = [&] { return pair.score(runs[1], scored_faces); };
       std::vector<std::unique_ptr<MethodStepper>> steppers;
       for (Mesh& r : runs) steppers.push_back(c.settings.method()->make(r, c.settings, {}));
-      c.estimate = estimator.evaluate(runs[0]).estimate;
+      c.estimate = estimator.evaluate(runs[0], scored).estimate;
       double best = value();
       for (int it = 1; it <= cand.budget; ++it) {
         for (std::size_t k = 0; k < runs.size(); ++k) steppers[k]->step(runs[k], {}, it < cand.budget, 1);
-        const double e = estimator.evaluate(runs[0]).estimate;
+        const double e = estimator.evaluate(runs[0], scored).estimate;
         if (e < c.estimate) {
           c.estimate = e, c.iterations = it;
           best = value();
@@ -91,13 +100,19 @@ void evaluate_all(const Mesh& mesh, const NoiseLevel& noise, NoiseModel model, c
 
 }  // namespace
 
-Mesh search_sample(const Mesh& mesh, std::size_t vertices, int patches) {
+SearchSample search_sample(const Mesh& mesh, std::size_t vertices, int patches, int margin) {
   if (patches < 1) throw InvalidArgument("search sample: patches must be >= 1");
+  if (margin < 0) throw InvalidArgument("search sample: margin must be >= 0");
   const detail::Adjacency a = detail::build_adjacency(mesh);
   std::vector<int> seeds;
   for (std::size_t v = 0; v < a.n_vertices; ++v)
     if (!a.isolated[v]) seeds.push_back(int(v));
-  if (seeds.empty() || vertices >= seeds.size()) return mesh;
+  SearchSample out;
+  if (seeds.empty() || vertices >= seeds.size()) {
+    out.mesh = mesh;
+    out.scored_vertices = mesh.n_vertices();
+    return out;
+  }
   // Patches grown over the 1-ring from evenly spaced centres, each to its
   // share; a vertex taken by one patch is not taken again.
   std::vector<int> index(a.n_vertices, -1);
@@ -120,13 +135,27 @@ Mesh search_sample(const Mesh& mesh, std::size_t vertices, int patches) {
         ++grown;
       }
   }
-  Mesh out;
+  // The margins: ring by ring around everything taken so far.
+  out.scored_vertices = taken.size();
+  for (int ring = 0; ring < margin; ++ring) {
+    const std::size_t end = taken.size();
+    for (std::size_t q = 0; q < end; ++q)
+      for (int j = a.vv_off[std::size_t(taken[q])]; j < a.vv_off[std::size_t(taken[q]) + 1]; ++j) {
+        const int w = a.vv[std::size_t(j)];
+        if (index[std::size_t(w)] >= 0) continue;
+        index[std::size_t(w)] = int(taken.size());
+        taken.push_back(w);
+      }
+  }
+  out.scored.assign(taken.size(), 0);
+  std::fill(out.scored.begin(), out.scored.begin() + std::ptrdiff_t(out.scored_vertices), 1);
   std::vector<Mesh::VertexHandle> vh;
-  for (int v : taken) vh.push_back(out.add_vertex(mesh.point(Mesh::VertexHandle(v))));
+  for (int v : taken) vh.push_back(out.mesh.add_vertex(mesh.point(Mesh::VertexHandle(v))));
   for (std::size_t g = 0; g < a.n_faces; ++g) {
     const auto f = detail::fv_corners(a, g);
     const int i0 = index[std::size_t(f[0])], i1 = index[std::size_t(f[1])], i2 = index[std::size_t(f[2])];
-    if (i0 >= 0 && i1 >= 0 && i2 >= 0) out.add_face(vh[std::size_t(i0)], vh[std::size_t(i1)], vh[std::size_t(i2)]);
+    if (i0 >= 0 && i1 >= 0 && i2 >= 0)
+      out.mesh.add_face(vh[std::size_t(i0)], vh[std::size_t(i1)], vh[std::size_t(i2)]);
   }
   return out;
 }
@@ -165,19 +194,20 @@ AutoResult auto_choose(const Mesh& mesh, const AutoParams& params, const Progres
   }
   const bool sampled = mesh.n_vertices() > params.search_vertices;
   if (!sampled) {
-    evaluate_all(mesh, out.noise, out.ranking, params, cands, progress);
+    evaluate_all(mesh, {}, out.noise, out.ranking, params, cands, progress);
   } else {
     // The grid on a sample of patches, then the best `confirm` again on the
     // whole mesh, which ranks them.
-    const Mesh sample = search_sample(mesh, params.search_vertices);
+    const SearchSample sample = search_sample(mesh, params.search_vertices);
     const float split = params.confirm > 0 ? 0.8f : 1.f;
-    evaluate_all(sample, out.noise, out.ranking, params, cands, detail::progress_slice(progress, 0.f, split));
+    evaluate_all(sample.mesh, sample.scored, out.noise, out.ranking, params, cands,
+                 detail::progress_slice(progress, 0.f, split));
     for (Candidate& c : cands) c.c.on_sample = true;
     std::vector<Candidate> best;
     for (std::size_t i = 0; i < cands.size() && best.size() < std::size_t(params.confirm); ++i)
       if (std::isfinite(cands[i].c.score)) best.push_back(cands[i]);
     if (!best.empty())
-      evaluate_all(mesh, out.noise, out.ranking, params, best, detail::progress_slice(progress, split, 1.f));
+      evaluate_all(mesh, {}, out.noise, out.ranking, params, best, detail::progress_slice(progress, split, 1.f));
     for (Candidate& c : best) c.c.on_sample = false;
     std::vector<Candidate> rest;
     for (Candidate& c : cands) {
@@ -187,7 +217,8 @@ AutoResult auto_choose(const Mesh& mesh, const AutoParams& params, const Progres
     }
     cands = std::move(best);
     for (Candidate& c : rest) cands.push_back(std::move(c));
-    out.sample_vertices = sample.n_vertices();
+    out.sample_vertices = sample.scored_vertices;
+    out.sample_margin = sample.mesh.n_vertices() - sample.scored_vertices;
   }
   while (!cands.empty() && !std::isfinite(cands.back().c.score)) {
     out.failed.push_back(cands.back().c.label);

@@ -67,14 +67,28 @@ struct AutoResult {
   NoiseModel ranking = NoiseModel::Gaussian;  // the score's noise model
   std::vector<AutoCandidate> ranked;      // best first
   std::vector<std::string> failed;        // settings whose method could not run here, with the reason
-  std::size_t sample_vertices = 0;        // the search sample's size, 0 when the whole mesh was searched
+  std::size_t sample_vertices = 0;        // the search sample's scored vertices, 0 when the whole mesh was searched
+  std::size_t sample_margin = 0;          // the sample's vertices around them, not scored
+};
+
+// A search sample: patches of a mesh, as a mesh of their own, and which of
+// its vertices count.
+struct SearchSample {
+  Mesh mesh;
+  // Per vertex of `mesh`: 1 in a patch's core, 0 in the margin of `margin`
+  // rings grown around the cores. The cut is the sample's boundary, which
+  // the methods keep fixed, so near it no candidate can remove noise; the
+  // margin keeps that out of the estimate and the score, which count the
+  // cores only (the mesh's own boundary stays in them). Empty: all count.
+  std::vector<char> scored;
+  std::size_t scored_vertices = 0;
 };
 
 // About `vertices` vertices of `mesh` in `patches` patches grown over the
-// 1-ring from evenly spaced centres, with the faces among them (a mesh of its
-// own; the patches' borders are its boundary, which the methods keep fixed).
-// The mesh itself when it has no more vertices than that.
-Mesh search_sample(const Mesh& mesh, std::size_t vertices, int patches = 8);
+// 1-ring from evenly spaced centres, each then grown by `margin` rings that
+// are not scored, with the faces among them. The mesh itself (scored empty)
+// when it has no more vertices than that.
+SearchSample search_sample(const Mesh& mesh, std::size_t vertices, int patches = 8, int margin = 2);
 
 // The ranking: the confirmed candidates first (all of them when the whole
 // mesh was searched), then the others by their rank on the sample. Throws

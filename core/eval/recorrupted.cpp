@@ -95,7 +95,10 @@ void RecorruptedPair::corrupt(Mesh& m) const {
   set_positions(m, y1_);
 }
 
-double RecorruptedPair::score(const Mesh& result) const {
+double RecorruptedPair::score(const Mesh& result, std::span<const char> faces) const {
+  if (!faces.empty() && faces.size() != target_.size())
+    throw InvalidArgument("recorrupted pair: a face mask of " + std::to_string(faces.size()) + " for " +
+                          std::to_string(target_.size()) + " faces");
   if (result.n_vertices() != y1_.size() || result.n_faces() != target_.size())
     throw InvalidArgument("recorrupted pair: the result needs the input's connectivity (" +
                           std::to_string(y1_.size()) + " vertices, " + std::to_string(target_.size()) +
@@ -106,6 +109,7 @@ double RecorruptedPair::score(const Mesh& result) const {
   for (auto f : result.faces()) {
     const Vec3& t = target_[std::size_t(f.idx())];
     if (t.sqrnorm() == 0) continue;  // no normal to compare with, for any candidate
+    if (!faces.empty() && !faces[std::size_t(f.idx())]) continue;
     const Vec3 n = unit_normal(result, f);
     // A face the method collapsed counts as a right angle (as theta counts
     // it), so that collapsing faces cannot lower the score. The target is a

@@ -54,6 +54,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace bmd {
@@ -76,8 +77,9 @@ class RecorruptedPair {
   // (the steps run on y1) and the targets t, >= 0 (dimensionless; faces of no
   // area in y2's base are left out, a face of no area in the result counts as
   // a right angle to t, 1 + |t|^2).
-  // Throws InvalidArgument for another connectivity.
-  double score(const Mesh& result) const;
+  // `faces`: per face, which to count (empty: all; a search sample's cores).
+  // Throws InvalidArgument for another connectivity or a mask of another size.
+  double score(const Mesh& result, std::span<const char> faces = {}) const;
 
  private:
   double sigma_ = 0, alpha_ = 0;

@@ -46,7 +46,7 @@ TEST(AutoChoose, ABigMeshIsSearchedOnASampleAndTheBestConfirmed) {
 
 TEST(AutoChoose, TheSampleIsPatchesOfTheMesh) {
   const Mesh m = test::icosphere(5);
-  const Mesh s = search_sample(m, 2000, 4);
+  const Mesh s = search_sample(m, 2000, 4, 0).mesh;
   EXPECT_LE(s.n_vertices(), 2000u);
   EXPECT_GT(s.n_vertices(), 1900u);
   EXPECT_GT(s.n_faces(), s.n_vertices());  // patches, not scattered vertices
@@ -54,6 +54,35 @@ TEST(AutoChoose, TheSampleIsPatchesOfTheMesh) {
   for (auto v : s.vertices()) boundary += s.is_boundary(v);
   EXPECT_GT(boundary, 0u);
   EXPECT_LT(boundary, s.n_vertices() / 4);
-  EXPECT_EQ(search_sample(m, m.n_vertices(), 4).n_vertices(), m.n_vertices());
+  const SearchSample whole = search_sample(m, m.n_vertices(), 4);
+  EXPECT_EQ(whole.mesh.n_vertices(), m.n_vertices());
+  EXPECT_TRUE(whole.scored.empty());
   EXPECT_THROW(search_sample(m, 100, 0), InvalidArgument);
+  EXPECT_THROW(search_sample(m, 100, 4, -1), InvalidArgument);
+}
+
+// The cores are the size asked, and the margin keeps every scored vertex
+// two rings from the cut (the sphere has no boundary of its own).
+TEST(AutoChoose, TheSamplesCoresAreTwoRingsFromTheCut) {
+  const Mesh m = test::icosphere(5);
+  const SearchSample s = search_sample(m, 2000, 4, 2);
+  ASSERT_EQ(s.scored.size(), s.mesh.n_vertices());
+  std::size_t scored = 0;
+  for (char c : s.scored) scored += c != 0;
+  EXPECT_EQ(scored, s.scored_vertices);
+  EXPECT_LE(scored, 2000u);
+  EXPECT_GT(scored, 1900u);
+  EXPECT_GT(s.mesh.n_vertices(), scored + 200);  // two rings around four patches
+  std::size_t cut = 0;
+  for (auto v : s.mesh.vertices()) {
+    if (!s.mesh.is_boundary(v)) continue;
+    ++cut;
+    EXPECT_FALSE(s.scored[std::size_t(v.idx())]) << v.idx();
+    for (auto w : s.mesh.vv_range(v)) EXPECT_FALSE(s.scored[std::size_t(w.idx())]) << v.idx() << " " << w.idx();
+  }
+  EXPECT_GT(cut, 0u);
+  // The same positions: patches cut out, nothing moved.
+  const Mesh plain = search_sample(m, 2000, 4, 0).mesh;
+  for (std::size_t i = 0; i < plain.n_vertices(); ++i)
+    EXPECT_EQ(plain.point(Mesh::VertexHandle(int(i))), s.mesh.point(Mesh::VertexHandle(int(i))));
 }

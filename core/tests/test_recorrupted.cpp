@@ -216,4 +216,29 @@ TEST(Recorrupted, BadArgumentsAreRefused) {
   Mesh other = test::icosphere(1);
   EXPECT_THROW(p.corrupt(other), InvalidArgument);
   EXPECT_THROW(p.score(other), InvalidArgument);
+  EXPECT_THROW(p.score(m, std::vector<char>(m.n_faces() - 1, 1)), InvalidArgument);
+}
+
+// A face mask counts those faces only: all of them is the plain score, and
+// the two halves' scores average to it by their face counts.
+TEST(Recorrupted, AFaceMaskScoresThoseFacesOnly) {
+  const Mesh clean = test::icosphere(3);
+  const Mesh m = test::noisy(clean, 0.2);
+  const RecorruptedPair p(m, 0.2 * mean_edge_length(m));
+  Mesh y1 = m;
+  p.corrupt(y1);
+  const std::size_t nf = m.n_faces();
+  std::vector<char> all(nf, 1), upper(nf, 0), lower(nf, 0);
+  std::size_t n_upper = 0;
+  for (auto f : m.faces()) {
+    const bool up = m.calc_face_centroid(f)[2] > 0;
+    (up ? upper : lower)[std::size_t(f.idx())] = 1;
+    n_upper += up;
+  }
+  ASSERT_GT(n_upper, nf / 4);
+  ASSERT_LT(n_upper, 3 * nf / 4);
+  EXPECT_EQ(p.score(y1, all), p.score(y1));
+  const double mixed = (p.score(y1, upper) * double(n_upper) + p.score(y1, lower) * double(nf - n_upper)) / double(nf);
+  EXPECT_NEAR(mixed, p.score(y1), 1e-12 * p.score(y1));
+  EXPECT_NE(p.score(y1, upper), p.score(y1, lower));
 }
