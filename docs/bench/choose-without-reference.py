@@ -42,6 +42,9 @@ for clean in sorted(glob.glob(os.path.join(mesh_dir, "*.obj"))):
                 run(["noise", clean, "-o", noisy, "--sigma-edges", str(sigma), "--seed", "1"] + extra)
             pairs.append((f"{name} {kind} {level}", noisy, clean))
 
+def short(label):  # the table's labels: two decimals of the noise-derived parameters
+    return re.sub(r"(\d+\.\d\d)\d+", r"\1", label)
+
 def options_of(label):
     words = label.split()
     args = ["--method", words[0]]
@@ -67,10 +70,20 @@ def thetas_of(name, noisy, clean, label):
         json.dump(cache, open(cache_path, "w"))
     return cache[key]
 
+# AUTO_ARGS: more options for --auto (e.g. "--auto-sample 4000": the search
+# on a sample, as on meshes above 40,000 vertices; the oracle stays the whole
+# mesh's). Each pair then also runs the plain --auto, and the last line counts
+# the pairs where both choose the same.
+auto_args = os.environ.get("AUTO_ARGS", "").split()
 rows, ratios, stop_ratios = [], [], []
+agree = 0
 for name, noisy, clean in pairs:
-    text = run(["denoise", noisy, "-o", os.path.join(out, "auto.ply"), "--overwrite", "--auto"])
+    text = run(["denoise", noisy, "-o", os.path.join(out, "auto.ply"), "--overwrite", "--auto"] + auto_args)
     cands = re.findall(r"^\s+\d+\. (.+), (\d+) iterations: (?:SURE|score)", text, re.M)
+    if auto_args:  # does the choice agree with the plain --auto's?
+        plain = run(["denoise", noisy, "-o", os.path.join(out, "auto.ply"), "--overwrite", "--auto"])
+        first = re.search(r"^\s+1\. (.+), (\d+) iterations: ", plain, re.M)
+        agree += (first.group(1), first.group(2)) == cands[0]
     best_theta, best_label = float("inf"), ""
     auto_theta = None
     ranked_best = float("inf")  # the best candidate at the iteration its estimate chose
@@ -88,7 +101,7 @@ for name, noisy, clean in pairs:
     ratio = auto_theta / best_theta
     ratios.append(ratio)
     stop_ratios.append(ranked_best / best_theta)
-    rows.append(f"| {name} | {cands[0][0]}, {cands[0][1]} it | {auto_theta:.2f} | {best_label} | {best_theta:.2f} | "
+    rows.append(f"| {name} | {short(cands[0][0])}, {cands[0][1]} it | {auto_theta:.2f} | {short(best_label)} | {best_theta:.2f} | "
                 f"{ratio:.2f} | {ranked_best / best_theta:.2f} |")
     print(rows[-1], flush=True)
 
@@ -100,3 +113,5 @@ print(f"\nmedian ratio {statistics.median(ratios):.3f}, worst {max(ratios):.3f},
 # chose, the best of them picked with the clean mesh (a perfect ranking).
 print(f"ranked perfectly at the estimate's iterations: median {statistics.median(stop_ratios):.3f}, "
       f"worst {max(stop_ratios):.3f}, within 1.10: {sum(r <= 1.10 for r in stop_ratios)} of {len(stop_ratios)}")
+if auto_args:
+    print(f"the same choice as --auto without {' '.join(auto_args)}: {agree} of {len(ratios)}")
