@@ -68,8 +68,9 @@ float round_up_float(double x) {
 // are neighbours along the topology's Morton curve, not over single
 // triangles: at 8.9M vertices a triangle BVH held 141 bytes per vertex
 // (compact leaves included) besides a triangle list of 24; clusters of 8
-// hold about 9 to 25 (after a rebuild) plus the cluster order (8) and the
-// float positions for their boxes (12), and build in a third of the time.
+// hold about 9 to 25 (after a rebuild) plus the cluster order (8), and
+// build in a third of the time. The float positions their boxes come from
+// (12) are read during the build only.
 // A pick then tests the 8 faces of each cluster its ray enters, in double.
 constexpr std::uint32_t kClusterFaces = 8;
 
@@ -157,7 +158,7 @@ struct PickScene::Embree {
   RTCScene scene = nullptr;
   RTCGeometry geometry = nullptr;  // attached to `scene`; the scene holds the reference
   // What the callbacks read while a build runs on the worker.
-  std::vector<float> positions;  // own copy, empty while `shared` holds them
+  std::vector<float> positions;  // own copy, empty while `shared` holds them; both empty once built
   std::shared_ptr<const std::vector<float>> shared;
   std::vector<int> order;
   std::shared_ptr<const MeshTopology> topology;
@@ -180,6 +181,11 @@ void PickScene::wait() {
   if (!work_.valid()) return;
   last_ms_ = work_.get();
   last_positions_only_ = pending_positions_only_;
+  // Only the bounds callback reads the float positions, during the build:
+  // they go once it is done (12 bytes per vertex, or the shared arrays).
+  std::vector<float>().swap(rt_->positions);
+  rt_->shared.reset();
+  rt_->clusters.positions = nullptr;
   if (rt_->device && rtcGetDeviceError(rt_->device) != RTC_ERROR_NONE) {
     // Out of memory, most likely: picking falls back to the brute force.
     std::fprintf(stderr, "bmd-studio: Embree could not build the picking BVH; picking tests every triangle\n");

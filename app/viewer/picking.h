@@ -63,9 +63,10 @@ class PickScene {
   // takes the positions in float by slot now (for the boxes) and builds or
   // rebuilds on a worker thread, so the caller neither waits nor needs to
   // keep `mesh` alive. The scene keeps `topology` alive while it holds it,
-  // and `positions` (xyz per slot, never written: the render arrays') when
-  // they are the mesh's own in float, 12 bytes per vertex it then does not
-  // copy; without them, or when they differ, it copies the mesh's.
+  // and `positions` (xyz per slot, never written: the render arrays') until
+  // the build is done, when they are the mesh's own in float, 12 bytes per
+  // vertex it then does not copy; without them, or when they differ, it
+  // copies the mesh's for the build.
   // A later pick waits for the build if it is not done yet.
   void update(const Mesh& mesh, std::shared_ptr<const MeshTopology> topology, const PickKey& key,
               std::shared_ptr<const std::vector<float>> positions = nullptr);
@@ -82,7 +83,8 @@ class PickScene {
   // the next update builds afresh.
   bool release_if_idle();
   // Bytes this scene holds now: Embree's (its memory monitor's count: the
-  // BVH), its own float positions (none when shared) and the cluster order.
+  // BVH), the cluster order, and while a build runs its own float positions
+  // (none when shared).
   std::size_t bytes() const;
   // Time of the last build on the worker (ms), and whether it was for new
   // positions only (the geometry kept).

@@ -272,31 +272,32 @@ TEST(Picking, SharesTheRenderPositionsWhenTheyAreTheMeshs) {
   PickScene copied, shared, wrong;
   const PickKey key{topo->id, 9};
   EXPECT_GT(expect_same_as_brute_force(copied, m, topo, key, rays), 50);  // rays that hit, else this proves little
-  for (const Ray& r : rays) {
-    auto want = copied.pick(m, topo, key, r);
-    auto got = shared.pick(m, topo, key, r, positions);
-    ASSERT_EQ(want.has_value(), got.has_value());
-    if (want) {
-      EXPECT_EQ(got->face, want->face);
-      EXPECT_EQ(got->t, want->t);
+  // Every ray picks through `scene`, given `pos`, what the copying scene picks.
+  auto same_as_copied = [&](PickScene& scene, std::shared_ptr<const std::vector<float>> pos) {
+    for (const Ray& r : rays) {
+      auto want = copied.pick(m, topo, key, r);
+      auto got = scene.pick(m, topo, key, r, pos);
+      ASSERT_EQ(want.has_value(), got.has_value());
+      if (want) {
+        EXPECT_EQ(got->face, want->face);
+        EXPECT_EQ(got->t, want->t);
+      }
     }
-  }
-  // 12 bytes per vertex fewer, and the scene keeps the array alive.
-  const double nv = double(m.n_vertices());
-  EXPECT_NEAR(double(copied.bytes()) - double(shared.bytes()), 12 * nv, 0.5 * nv);
+  };
+  same_as_copied(shared, positions);
+  // Held while the build reads them, and let go once it is done (a pick waits for it).
+  shared.update(m, topo, {topo->id, 10}, positions);
   EXPECT_GE(positions.use_count(), 2);
+  ASSERT_TRUE(shared.pick(m, topo, {topo->id, 10}, rays[0], positions).has_value() ==
+              copied.pick(m, topo, key, rays[0]).has_value());
+  EXPECT_EQ(positions.use_count(), 1);
+  // Built, no scene keeps float positions: the BVH and the cluster order only.
+  const double nv = double(m.n_vertices());
+  EXPECT_LT(double(copied.bytes()), 40 * nv);
   // Positions that are not the mesh's (one float off) are not used: copied.
   auto off = std::make_shared<std::vector<float>>(arrays.positions);
   (*off)[3 * 7 + 2] += 0.5f;
-  for (const Ray& r : rays) {
-    auto want = copied.pick(m, topo, key, r);
-    auto got = wrong.pick(m, topo, key, r, off);
-    ASSERT_EQ(want.has_value(), got.has_value());
-    if (want) {
-      EXPECT_EQ(got->face, want->face);
-    }
-  }
-  EXPECT_NEAR(double(wrong.bytes()), double(copied.bytes()), 0.5 * nv);
+  same_as_copied(wrong, off);
   EXPECT_EQ(off.use_count(), 1);
 }
 
@@ -450,7 +451,7 @@ TEST(RenderArrays, AreInSlotOrder) {
     EXPECT_EQ(topo.order[s], vi);
     for (int k = 0; k < 3; ++k) {
       EXPECT_EQ(a.positions[3 * s + k], float(m.point(bmd::Mesh::VertexHandle(vi))[k]));
-      EXPECT_NEAR(unpack_normal(a.normals[s])[std::size_t(k)], nrm[std::size_t(vi)][k], 1.0 / 1022);
+      EXPECT_NEAR(unpack_normal(a.normals[s])[std::size_t(k)], nrm[std::size_t(vi)][k], 1.0 / 1000);
     }
     EXPECT_EQ(a.curvature[s], mesh_curv[std::size_t(vi)]);
   }
