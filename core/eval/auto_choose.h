@@ -34,11 +34,12 @@ struct AutoParams {
   // has no robust part to tell heavy tails by: the Gaussian model ranks.
   double noise_sigma = 0;
   double alpha = 0.5;       // the recorrupted pair's alpha (recorrupted.h), > 0
-  // Above this many vertices the grid runs on a sample (search_sample) of
-  // this size, and the best `confirm` candidates (0: none) run again on the
+  // Above this many vertices (>= 1000) the grid runs on a sample
+  // (search_sample) of this many scored vertices, with a margin around them
+  // (4,369 more at 557K), and the best `confirm` candidates (0: none) run again on the
   // whole mesh, which ranks them. `bmd denoise --auto` on the 557K-vertex
   // benchmark bunny (bmd-bench --write-mesh), 2 threads, takes 22 s in all
-  // with these defaults; confirming three on the whole mesh would add about
+  // with these defaults (before the margin, on an earlier VM); confirming three on the whole mesh would add about
   // 70 s (two runs of each, from one step of each method there), past the
   // minute a choice should take, so it is off.
   std::size_t search_vertices = 40000;

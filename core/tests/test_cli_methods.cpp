@@ -221,13 +221,19 @@ TEST(CliMethods, AutoSampleSetsWhereTheSearchRunsOnASample) {
   EXPECT_GT(n, 1500);
   EXPECT_LE(n, 2000);
   EXPECT_NE(small.out.find("(on the sample)"), std::string::npos) << small.out;
-  for (const char* whole : {" --auto --auto-sample 0", " --auto"}) {
-    auto r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "w.ply") + " --overwrite" + whole, dir);
-    ASSERT_EQ(r.code, 0) << whole << ": " << r.err;
-    EXPECT_EQ(r.out.find(sampled), std::string::npos) << whole << ": " << r.out;
-  }
-  auto refused = bmd_cli("denoise " + q(in) + " -o " + q(dir / "x.ply") + " --auto-sample 100", dir);
+  // 0 is the whole mesh: what --auto does below 40,000 vertices, word for word.
+  auto whole = bmd_cli("denoise " + q(in) + " -o " + q(dir / "w.ply") + " --auto --auto-sample 0", dir);
+  ASSERT_EQ(whole.code, 0) << whole.err;
+  EXPECT_EQ(whole.out.find(sampled), std::string::npos) << whole.out;
+  auto plain = bmd_cli("denoise " + q(in) + " -o " + q(dir / "w.ply") + " --overwrite --auto", dir);
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  EXPECT_EQ(whole.out, plain.out);
+  auto refused = bmd_cli("denoise " + q(in) + " -o " + q(dir / "x.ply") + " --auto-sample 2000", dir);
   EXPECT_NE(refused.code, 0);
   EXPECT_NE(refused.err.find("--auto-sample: needs --auto"), std::string::npos) << refused.err;
+  auto tiny = bmd_cli("denoise " + q(in) + " -o " + q(dir / "x.ply") + " --auto --auto-sample 999", dir);
+  EXPECT_NE(tiny.code, 0);
+  EXPECT_NE(tiny.err.find("--auto-sample: 0 (the whole mesh) or at least 1000 vertices"), std::string::npos)
+      << tiny.err;
   EXPECT_FALSE(fs::exists(dir / "x.ply"));
 }
