@@ -37,7 +37,8 @@ void main() {
   int s = 3 * int(a_slot);
   vec3 a_position = vec3(texelFetch(u_positions, s).r, texelFetch(u_positions, s + 1).r,
                          texelFetch(u_positions, s + 2).r);
-  // As GL unpacks GL_INT_2_10_10_10_REV for the untextured draw (signed, / 511).
+  // As GL 4.2 and later (and Mesa) unpack GL_INT_2_10_10_10_REV for the
+  // untextured draw: signed, / 511, at least -1.
   int p = texelFetch(u_normals, int(a_slot)).r;
   vec3 a_normal = max(vec3((p << 22) >> 22, (p << 12) >> 22, (p << 2) >> 22) / 511.0, -1.0);
   vec3 a_color = texelFetch(u_colors, int(a_slot)).rgb;

@@ -25,11 +25,12 @@ struct VertexArrays {
 };
 
 // A normal as GL_INT_2_10_10_10_REV with x, y, z as 10-bit signed
-// normalised integers (value / 511; w = 0): what the renderer's attribute
+// normalised integers (value / 511, as GL 4.2 and later and Mesa read them;
+// earlier GLs' (2 value + 1) / 1023 is within 1/1023; w = 0): what the renderer's attribute
 // reads, 4 bytes per vertex in the render arrays and in GL instead of 12.
 // Shading cannot tell: a unit vector comes back within 0.2 degrees.
 std::uint32_t pack_normal(float x, float y, float z);
-// The normal as the GL reads it back (not renormalised).
+// The normal as GL 4.2 reads it back (not renormalised).
 std::array<float, 3> unpack_normal(std::uint32_t packed);
 
 enum class NormalSource {

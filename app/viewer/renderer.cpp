@@ -189,11 +189,11 @@ void Renderer::set_draw_indices(std::span<const std::uint32_t> full, std::span<c
 }
 
 template <class T>
-void Renderer::upload(GLuint buffer, std::span<const T> data, int components) {
+bool Renderer::upload(GLuint buffer, std::span<const T> data, int components) {
   const std::size_t n = n_vertices_, c = std::size_t(components);
   if (data.size() != n * c) {  // a caller's bug, not the user's data: say so and keep the buffer
     std::fprintf(stderr, "bmd-studio: internal: %zu values for %zu vertices x %zu not uploaded\n", data.size(), n, c);
-    return;
+    return false;
   }
   glBindBuffer(GL_ARRAY_BUFFER, buffer);
   const auto bytes = GLsizeiptr(data.size() * sizeof(T));
@@ -205,6 +205,7 @@ void Renderer::upload(GLuint buffer, std::span<const T> data, int components) {
   else
     glBufferData(GL_ARRAY_BUFFER, bytes, data.data(), GL_DYNAMIC_DRAW);
   store_bytes_[buffer] = std::size_t(bytes);
+  return true;
 }
 
 std::vector<BufferBytes> Renderer::buffers() const {
@@ -256,7 +257,7 @@ void Renderer::share_geometry(PaneId s, PaneId with) {
   }
 }
 
-void Renderer::upload_colors(PaneId s, std::span<const std::uint8_t> rgba) { upload(meshes_[int(s)].col, rgba, 4); }
+bool Renderer::upload_colors(PaneId s, std::span<const std::uint8_t> rgba) { return upload(meshes_[int(s)].col, rgba, 4); }
 
 void Renderer::upload_highlight(std::span<const std::uint8_t> w) { upload(hl_, w, 1); }
 

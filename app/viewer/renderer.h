@@ -70,7 +70,7 @@ class Renderer {
   // `with` while s shares it changes what s shows too: the caller uploads s.
   void share_geometry(PaneId s, PaneId with);
   bool shares_geometry(PaneId s) const { return shares_[int(s)]; }
-  void upload_colors(PaneId s, std::span<const std::uint8_t> rgba);  // RGBA8 per vertex
+  bool upload_colors(PaneId s, std::span<const std::uint8_t> rgba);  // RGBA8 per vertex; false: refused (size)
   void upload_highlight(std::span<const std::uint8_t> weights);    // both slots; 255 = highlighted
   // The file's texture (texture.h) for views drawn `textured`: its corners
   // read the panes' own buffers, so steps need no upload here. Null: none.
@@ -118,7 +118,7 @@ class Renderer {
   void release_offscreen();
   void release_scene_cache();
   template <class T>
-  void upload(GLuint buffer, std::span<const T> data, int components);
+  bool upload(GLuint buffer, std::span<const T> data, int components);  // false: refused (size)
 
   void draw_textured(const ViewDraw& v);
 

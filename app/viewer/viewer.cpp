@@ -299,8 +299,7 @@ bool Viewer::upload_dirty() {
   // Colours are not kept once uploaded (4 bytes per vertex a pane): every
   // change recolours the pane (recolor_pane) before it marks it dirty.
   auto colours = [&](PaneId s, std::vector<std::uint8_t>& rgba) {
-    if (rgba.empty()) return;
-    r.upload_colors(s, rgba);
+    if (rgba.empty() || !r.upload_colors(s, rgba)) return;
     std::vector<std::uint8_t>().swap(rgba);
   };
   if (u.dirty_colors_before) colours(PaneId::A, u.before_rgb);
