@@ -3,6 +3,8 @@
 // best candidates are confirmed on the whole mesh.
 #include "core/eval/auto_choose.h"
 #include "core/errors.h"
+#include "core/eval/recorrupted.h"
+#include "core/noise_level.h"
 #include "fixtures.h"
 
 #include <gtest/gtest.h>
@@ -85,4 +87,30 @@ TEST(AutoChoose, TheSamplesCoresAreTwoRingsFromTheCut) {
   const Mesh plain = search_sample(m, 2000, 4, 0).mesh;
   for (std::size_t i = 0; i < plain.n_vertices(); ++i)
     EXPECT_EQ(plain.point(Mesh::VertexHandle(int(i))), s.mesh.point(Mesh::VertexHandle(int(i))));
+}
+
+// On a sample, the winner's score is the recorrupted score of its own run
+// on the sample over the cores' faces only: the margin does not count.
+TEST(AutoChoose, OnASampleOnlyTheCoresAreScored) {
+  const Mesh m = test::noisy(test::icosphere(4), 0.2);  // 2562 vertices
+  AutoParams p;
+  p.search_vertices = 1000;
+  const AutoResult r = auto_choose(m, p);
+  ASSERT_GT(r.sample_vertices, 0u);
+  ASSERT_EQ(r.ranking, NoiseModel::Gaussian);
+  const AutoCandidate& best = r.ranked.front();
+  ASSERT_GT(best.iterations, 0);
+  const SearchSample s = search_sample(m, p.search_vertices);
+  ASSERT_EQ(s.scored_vertices, r.sample_vertices);
+  const RecorruptedPair pair(s.mesh, r.noise.rms, p.alpha, 1, NoiseModel::Gaussian);
+  Mesh y1 = s.mesh;
+  pair.corrupt(y1);
+  auto stepper = best.settings.method()->make(y1, best.settings, {});
+  for (int it = 1; it <= best.iterations; ++it) stepper->step(y1, {}, true, 1);
+  std::vector<char> faces(s.mesh.n_faces(), 1);
+  for (auto f : s.mesh.faces())
+    for (auto v : s.mesh.fv_range(f))
+      if (!s.scored[std::size_t(v.idx())]) faces[std::size_t(f.idx())] = 0;
+  EXPECT_EQ(best.score, pair.score(y1, faces)) << best.label;
+  EXPECT_NE(best.score, pair.score(y1)) << best.label;
 }
