@@ -182,8 +182,9 @@ Subcommand add_denoise(CLI::App& app) {
                 "Choose the method, its parameters and the iterations without a reference: every method over a "
                 "small grid, each stopped at the reference-free estimate's minimum and ranked by the recorrupted score of the face normals; prints the ranking and the plain command");
   auto* sample = den->add_option("--auto-sample", d.auto_sample,
-                                 "With --auto: above this many vertices (at least 1000) the search runs on a sample "
-                                 "of this many in 8 patches (default " + std::to_string(d.auto_sample) +
+                                 "With --auto: above this many vertices (at least " +
+                                     std::to_string(kMinSearchVertices) + ") the search runs on a sample "
+                                     "of this many in 8 patches (default " + std::to_string(d.auto_sample) +
                                      "); 0 searches the whole mesh (minutes at 500K vertices)");
   rad->excludes(rade);
   est->excludes(estp);
@@ -202,8 +203,9 @@ Subcommand add_denoise(CLI::App& app) {
     o("adaptive")->excludes(o(k));
   den->callback([&d, sample] {
     if (sample->count() && !d.automatic) throw CLI::ValidationError("--auto-sample", "needs --auto");
-    if (d.auto_sample > 0 && d.auto_sample < 1000)
-      throw CLI::ValidationError("--auto-sample", "0 (the whole mesh) or at least 1000 vertices");
+    if (d.auto_sample > 0 && d.auto_sample < kMinSearchVertices)
+      throw CLI::ValidationError("--auto-sample", "0 (the whole mesh) or at least " +
+                                                      std::to_string(kMinSearchVertices) + " vertices");
     if (d.estimate_at && !d.radius && !d.radius_edges)
       throw CLI::ValidationError("--estimate-at", "needs --radius or --radius-edges");
     if (d.estimate_at_point && !d.radius && !d.radius_edges)

@@ -168,7 +168,8 @@ AutoResult auto_choose(const Mesh& mesh, const AutoParams& params, const Progres
   if (params.max_iterations < 1) throw InvalidArgument("max_iterations must be >= 1");
   if (params.patience < 1) throw InvalidArgument("patience must be >= 1");
   if (params.confirm < 0) throw InvalidArgument("confirm must be >= 0");
-  if (params.search_vertices < 1000) throw InvalidArgument("search_vertices must be >= 1000");
+  if (params.search_vertices < kMinSearchVertices)
+    throw InvalidArgument("search_vertices must be >= " + std::to_string(kMinSearchVertices));
   if (!(params.alpha > 0) || !std::isfinite(params.alpha)) throw InvalidArgument("alpha must be > 0");
   AutoResult out;
   if (params.noise_sigma > 0) {

@@ -22,10 +22,15 @@
 #include "recorrupted.h"
 #include "../progress.h"
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
 namespace bmd {
+
+// The smallest search sample: smaller patches have too few faces away from
+// their cut to tell candidates apart.
+inline constexpr std::size_t kMinSearchVertices = 1000;
 
 struct AutoParams {
   int max_iterations = 12;  // per candidate, >= 1 (methods whose steps are whole schemes stop sooner: search_iterations)
@@ -34,7 +39,7 @@ struct AutoParams {
   // has no robust part to tell heavy tails by: the Gaussian model ranks.
   double noise_sigma = 0;
   double alpha = 0.5;       // the recorrupted pair's alpha (recorrupted.h), > 0
-  // Above this many vertices (>= 1000) the grid runs on a sample
+  // Above this many vertices (>= kMinSearchVertices) the grid runs on a sample
   // (search_sample) of this many scored vertices, with a margin around them
   // (4,369 more at 557K), and the best `confirm` candidates (0: none) run again on the
   // whole mesh, which ranks them. `bmd denoise --auto` on the 557K-vertex
