@@ -6,8 +6,34 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <utility>
 
 namespace bmd {
+namespace {
+
+// Removes the one property of `Data` from a container's range, found by its
+// type: AttribKernelT keeps its handle private.
+template <class Handle, class Data, class Range>
+void drop_data_property(Mesh& mesh, const Range& props) {
+  int index = 0;
+  for (auto it = props.first; it != props.second; ++it, ++index) {
+    if (*it && dynamic_cast<const OpenMesh::PropertyT<Data>*>(*it)) {
+      Handle h(index);
+      mesh.remove_property(h);
+      return;
+    }
+  }
+}
+
+}  // namespace
+
+Mesh::Mesh() {
+  drop_data_property<OpenMesh::VPropHandleT<VertexData>, VertexData>(*this, std::pair{vprops_begin(), vprops_end()});
+  drop_data_property<OpenMesh::HPropHandleT<HalfedgeData>, HalfedgeData>(*this,
+                                                                          std::pair{hprops_begin(), hprops_end()});
+  drop_data_property<OpenMesh::EPropHandleT<EdgeData>, EdgeData>(*this, std::pair{eprops_begin(), eprops_end()});
+  drop_data_property<OpenMesh::FPropHandleT<FaceData>, FaceData>(*this, std::pair{fprops_begin(), fprops_end()});
+}
 
 double mean_edge_length(const Mesh& mesh) {
   if (mesh.n_edges() == 0) return 0;

@@ -19,7 +19,15 @@ struct MeshTraits : public OpenMesh::DefaultTraits {
   HalfedgeAttributes(OpenMesh::Attributes::PrevHalfedge);
 };
 
-using Mesh = OpenMesh::TriMesh_ArrayKernelT<MeshTraits>;
+// OpenMesh's mesh, less the "data" property it gives each kind of element
+// for members a traits class may add. Ours add none, yet each such property
+// holds one byte per element: 12 bytes per vertex (a vertex, six halfedges,
+// three edges, two faces), 107 MB at 8.9M vertices. A Mesh drops them when
+// made, and copies keep them dropped; nothing calls OpenMesh's data().
+class Mesh : public OpenMesh::TriMesh_ArrayKernelT<MeshTraits> {
+ public:
+  Mesh();
+};
 using Vec3 = OpenMesh::Vec3d;
 
 // Mean length of all edges, in model units (0 for a mesh without edges).

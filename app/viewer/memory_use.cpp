@@ -35,10 +35,20 @@ void MemoryLedger::mark(std::string phase) {
 std::size_t mesh_bytes(const Mesh& m) {
   std::size_t b = m.n_vertices() * sizeof(Mesh::Vertex) + m.n_edges() * sizeof(Mesh::Edge) +
                   m.n_faces() * sizeof(Mesh::Face);
-  for (auto it = m.vprops_begin(); it != m.vprops_end(); ++it) if (*it) b += (*it)->size_of();
-  for (auto it = m.hprops_begin(); it != m.hprops_end(); ++it) if (*it) b += (*it)->size_of();
-  for (auto it = m.eprops_begin(); it != m.eprops_end(); ++it) if (*it) b += (*it)->size_of();
-  for (auto it = m.fprops_begin(); it != m.fprops_end(); ++it) if (*it) b += (*it)->size_of();
+  // A property of a type OpenMesh does not know the size of reports a
+  // meaningless size_of (n times UnknownSize, wrapping): it counts at least
+  // a byte per element. A Mesh holds none (core/mesh.h).
+  auto add = [&b](auto begin, auto end) {
+    for (auto it = begin; it != end; ++it) {
+      if (!*it) continue;
+      const std::size_t each = (*it)->element_size();
+      b += (*it)->n_elements() * (each == OpenMesh::BaseProperty::UnknownSize ? 1 : each);
+    }
+  };
+  add(m.vprops_begin(), m.vprops_end());
+  add(m.hprops_begin(), m.hprops_end());
+  add(m.eprops_begin(), m.eprops_end());
+  add(m.fprops_begin(), m.fprops_end());
   return b;
 }
 

@@ -21,6 +21,33 @@ TEST(Mesh, CubeSummary) {
   EXPECT_NEAR(bbox_diagonal(m), 2 * std::sqrt(3.0), 1e-12);
 }
 
+// Every property a Mesh holds has a known element size, so its bytes are
+// n_elements x element_size: OpenMesh's empty "data" properties (one byte per
+// element, of unknown size to it) are gone, in copies too, and a vertex's
+// storage is its point, its halfedge and its share of the halfedges and faces.
+TEST(Mesh, HoldsNoPropertyOfUnknownSize) {
+  const Mesh made = test::cube(2);
+  const Mesh copied = made;
+  Mesh assigned;
+  assigned = made;
+  for (const Mesh* m : std::initializer_list<const Mesh*>{&made, &copied, &assigned}) {
+    int props = 0;
+    auto check = [&](auto begin, auto end) {
+      for (auto it = begin; it != end; ++it) {
+        if (!*it) continue;
+        ++props;
+        const std::size_t unknown = OpenMesh::BaseProperty::UnknownSize;  // a copy: the member has no definition
+        EXPECT_NE((*it)->element_size(), unknown) << (*it)->name();
+      }
+    };
+    check(m->vprops_begin(), m->vprops_end());
+    check(m->hprops_begin(), m->hprops_end());
+    check(m->eprops_begin(), m->eprops_end());
+    check(m->fprops_begin(), m->fprops_end());
+    EXPECT_EQ(props, 1);  // v:points
+  }
+}
+
 TEST(Mesh, OpenCylinderHasTwoBoundaryLoops) {
   Mesh m = test::open_cylinder(16, 4);
   auto loops = boundary_loops(m);
