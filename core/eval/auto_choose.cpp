@@ -42,8 +42,14 @@ struct Candidate {
 // input's). A method that cannot run here (a solver that cannot factorise
 // degenerate geometry) is marked failed (rank infinite), not the whole search.
 // `scored`: the vertices that count (empty: all), faces when all three corners do.
+// `one_at_a_time`: the candidates in turn, each step on every thread (a few
+// candidates on a big mesh, where one thread each would leave cores idle
+// while the last ones run); the results are the same either way.
 void evaluate_all(const Mesh& mesh, std::span<const char> scored, const NoiseLevel& noise, NoiseModel model,
-                  const AutoParams& params, std::vector<Candidate>& cands, const ProgressFn& progress) {
+                  const AutoParams& params, std::vector<Candidate>& cands, const ProgressFn& progress,
+                  bool one_at_a_time = false) {
+  const int threads = detail::resolve_threads(params.threads);
+  const int step_threads = one_at_a_time ? threads : 1;
   const ReferenceFreeEstimator estimator(mesh, noise.rms);
   std::vector<char> scored_faces;
   if (!scored.empty()) {
@@ -70,7 +76,7 @@ void evaluate_all(const Mesh& mesh, std::span<const char> scored, const NoiseLev
       c.estimate = estimator.evaluate(runs[0], scored).estimate;
       double best = value();
       for (int it = 1; it <= cand.budget; ++it) {
-        for (std::size_t k = 0; k < runs.size(); ++k) steppers[k]->step(runs[k], {}, it < cand.budget, 1);
+        for (std::size_t k = 0; k < runs.size(); ++k) steppers[k]->step(runs[k], {}, it < cand.budget, step_threads);
         const double e = estimator.evaluate(runs[0], scored).estimate;
         if (e < c.estimate) {
           c.estimate = e, c.iterations = it;
@@ -88,7 +94,7 @@ void evaluate_all(const Mesh& mesh, std::span<const char> scored, const NoiseLev
     }
   };
   const bool finished = detail::parallel_chunks(
-      cands.size(), detail::resolve_threads(params.threads), progress,
+      cands.size(), one_at_a_time ? 1 : threads, progress,
       [&](std::size_t b, std::size_t e, int) {
         for (std::size_t i = b; i < e; ++i) run(cands[i]);
       },
@@ -209,7 +215,7 @@ AutoResult auto_choose(const Mesh& mesh, const AutoParams& params, const Progres
     for (std::size_t i = 0; i < cands.size() && best.size() < std::size_t(params.confirm); ++i)
       if (std::isfinite(cands[i].c.score)) best.push_back(cands[i]);
     if (!best.empty())
-      evaluate_all(mesh, {}, out.noise, out.ranking, params, best, detail::progress_slice(progress, split, 1.f));
+      evaluate_all(mesh, {}, out.noise, out.ranking, params, best, detail::progress_slice(progress, split, 1.f), true);
     for (Candidate& c : best) c.c.on_sample = false;
     std::vector<Candidate> rest;
     for (Candidate& c : cands) {

@@ -42,11 +42,14 @@ struct AutoParams {
   // Above this many vertices (>= kMinSearchVertices) the grid runs on a sample
   // (search_sample) of this many scored vertices, with a margin around them
   // (4,369 more at 557K), and the best `confirm` candidates (0: none) run again on the
-  // whole mesh, which ranks them. `bmd denoise --auto` on the 557K-vertex
-  // benchmark bunny (bmd-bench --write-mesh), 2 threads, takes 22 s in all
-  // with these defaults (before the margin, on an earlier VM); confirming three on the whole mesh would add about
-  // 70 s (two runs of each, from one step of each method there), past the
-  // minute a choice should take, so it is off.
+  // whole mesh, one at a time on every thread, which ranks them (and stops
+  // them again). `bmd denoise --auto` on the 557K-vertex benchmark bunny
+  // (bmd-bench --write-mesh), 2 threads, takes 22 s in all with these
+  // defaults (before the margin, on an earlier VM). Confirming three makes the
+  // choice the whole mesh's on 35 of the benchmark's 38 pairs searched on a
+  // 4,000-vertex sample (28 without), but doubles the time at 557K (99.9 s
+  // against 50.8 s on a VM at half speed): past the minute a choice should
+  // take, so it is off unless asked for (`--auto-confirm`).
   std::size_t search_vertices = 40000;
   int confirm = 0;  // >= 0
   int threads = 0;          // candidates in parallel; 0 = all hardware threads

@@ -44,6 +44,17 @@ TEST(AutoChoose, ABigMeshIsSearchedOnASampleAndTheBestConfirmed) {
   EXPECT_FALSE(r.ranked[1].on_sample);
   EXPECT_LE(r.ranked[0].score, r.ranked[1].score);
   for (std::size_t i = 2; i < r.ranked.size(); ++i) EXPECT_TRUE(r.ranked[i].on_sample) << r.ranked[i].label;
+  // The confirmed candidates run one at a time, each step on every thread:
+  // the same bits on one thread.
+  p.threads = 1;
+  const AutoResult one = auto_choose(m, p);
+  ASSERT_EQ(one.ranked.size(), r.ranked.size());
+  for (std::size_t i = 0; i < r.ranked.size(); ++i) {
+    EXPECT_EQ(one.ranked[i].label, r.ranked[i].label);
+    EXPECT_EQ(one.ranked[i].iterations, r.ranked[i].iterations);
+    EXPECT_EQ(one.ranked[i].score, r.ranked[i].score);
+    EXPECT_EQ(one.ranked[i].estimate, r.ranked[i].estimate);
+  }
 }
 
 TEST(AutoChoose, TheSampleIsPatchesOfTheMesh) {
