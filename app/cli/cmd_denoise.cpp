@@ -27,6 +27,7 @@ struct DenoiseArgs {
   std::optional<std::string> estimate_at_point;
   bool overwrite = false, ascii = false, automatic = false, flip_orientation = false;
   std::size_t auto_sample = AutoParams{}.search_vertices;
+  int auto_confirm = AutoParams{}.confirm;
   int iterations = 3, threads = 0;
   EvalArgs eval;  // --reference --report --plot --stop-when (evaluate_loop.h)
   RegionArgs region;  // --region --region-sphere --region-border --protect
@@ -186,6 +187,10 @@ Subcommand add_denoise(CLI::App& app) {
                                      std::to_string(kMinSearchVertices) + ") the search runs on a sample "
                                      "of this many in 8 patches (default " + std::to_string(d.auto_sample) +
                                      "); 0 searches the whole mesh (minutes at 500K vertices)");
+  auto* confirm = den->add_option("--auto-confirm", d.auto_confirm,
+                                  "With --auto: on a sampled search, run the best N again on the whole mesh, "
+                                  "which ranks them (default " + std::to_string(d.auto_confirm) + ": none)")
+                      ->check(non_negative_number());
   rad->excludes(rade);
   est->excludes(estp);
   add_eval_options(den, d.eval);
@@ -201,8 +206,9 @@ Subcommand add_denoise(CLI::App& app) {
   o("adaptive")->excludes(est)->excludes(estp);
   for (const char* k : {"sigma-c", "sigma-c-edges", "sigma-s", "sigma-s-edges", "rho", "rho-edges"})
     o("adaptive")->excludes(o(k));
-  den->callback([&d, sample] {
+  den->callback([&d, sample, confirm] {
     if (sample->count() && !d.automatic) throw CLI::ValidationError("--auto-sample", "needs --auto");
+    if (confirm->count() && !d.automatic) throw CLI::ValidationError("--auto-confirm", "needs --auto");
     if (d.auto_sample > 0 && d.auto_sample < kMinSearchVertices)
       throw CLI::ValidationError("--auto-sample", "0 (the whole mesh) or at least " +
                                                       std::to_string(kMinSearchVertices) + " vertices");
@@ -224,7 +230,7 @@ Subcommand add_denoise(CLI::App& app) {
                   !(a.method == MethodSettings(method("bilateral"))))
                 throw InvalidArgument("--auto chooses the method, its options and --iterations: give none of them");
               check_output(a.out, a.overwrite);
-              AutoChoice c = choose_automatically(a.in, a.out, cap_threads(a.threads), a.auto_sample);
+              AutoChoice c = choose_automatically(a.in, a.out, cap_threads(a.threads), a.auto_sample, a.auto_confirm);
               a.method = c.settings;
               a.iterations = c.iterations;
               iterations_given = true;

@@ -12,13 +12,15 @@
 
 namespace bmd::cli {
 
-AutoChoice choose_automatically(const std::string& in, const std::string& out, int threads, std::size_t sample) {
+AutoChoice choose_automatically(const std::string& in, const std::string& out, int threads, std::size_t sample,
+                                int confirm) {
   const Mesh mesh = load(in);
   require_surface(mesh, in);
   Progress prog("auto: settings");
   AutoParams p;
   p.threads = threads;
   p.search_vertices = sample > 0 ? sample : std::numeric_limits<std::size_t>::max();
+  p.confirm = confirm;
   const AutoResult r = auto_choose(mesh, p, std::ref(prog));
   prog.done();
   std::cout << noise_level_line(r.noise) << "\n";

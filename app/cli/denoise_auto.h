@@ -18,7 +18,10 @@ struct AutoChoice {
 // Loads `in`, searches, prints the ranking and the command (`out` as its
 // output), and returns the winner for denoise to run. `sample`: above this
 // many vertices the search runs on a sample of that size
-// (AutoParams::search_vertices); 0 searches the whole mesh.
-AutoChoice choose_automatically(const std::string& in, const std::string& out, int threads, std::size_t sample);
+// (AutoParams::search_vertices); 0 searches the whole mesh. `confirm`: the
+// best so many of a sampled search run again on the whole mesh, which ranks
+// them (AutoParams::confirm).
+AutoChoice choose_automatically(const std::string& in, const std::string& out, int threads, std::size_t sample,
+                                int confirm);
 
 }  // namespace bmd::cli

@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <set>
 #include <filesystem>
+#include <sstream>
 #include <string>
 
 using namespace bmd;
@@ -235,5 +236,28 @@ TEST(CliMethods, AutoSampleSetsWhereTheSearchRunsOnASample) {
   EXPECT_NE(tiny.code, 0);
   EXPECT_NE(tiny.err.find("--auto-sample: 0 (the whole mesh) or at least 1000 vertices"), std::string::npos)
       << tiny.err;
+  EXPECT_FALSE(fs::exists(dir / "x.ply"));
+}
+
+// --auto-confirm N runs the sample's best N again on the whole mesh: they
+// come first, without "(on the sample)", and the rest keep their sample rank.
+TEST(CliMethods, AutoConfirmRanksTheSamplesBestOnTheWholeMesh) {
+  auto dir = test::scratch_dir("cli-methods-auto-confirm");
+  const auto in = test::asset_path("fandisk-noisy.obj");  // 6,475 vertices
+  auto r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "c.ply") + " --auto --auto-sample 2000 --auto-confirm 2", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("; the best 2 again on the whole mesh, which ranks them\n"), std::string::npos) << r.out;
+  std::vector<std::string> ranked;
+  std::istringstream lines(r.out);
+  for (std::string line; std::getline(lines, line);)
+    if (line.rfind("  ", 0) == 0 && line.find(" iterations: score ") != std::string::npos) ranked.push_back(line);
+  ASSERT_GE(ranked.size(), 3u) << r.out;
+  EXPECT_EQ(ranked[0].find("(on the sample)"), std::string::npos) << ranked[0];
+  EXPECT_EQ(ranked[1].find("(on the sample)"), std::string::npos) << ranked[1];
+  EXPECT_NE(ranked[2].find("(on the sample)"), std::string::npos) << ranked[2];
+  EXPECT_TRUE(fs::exists(dir / "c.ply"));
+  auto refused = bmd_cli("denoise " + q(in) + " -o " + q(dir / "x.ply") + " --auto-confirm 2", dir);
+  EXPECT_NE(refused.code, 0);
+  EXPECT_NE(refused.err.find("--auto-confirm: needs --auto"), std::string::npos) << refused.err;
   EXPECT_FALSE(fs::exists(dir / "x.ply"));
 }
