@@ -371,7 +371,7 @@ void Viewer::start_suggest() {
   if (s_.work.job) return set_status("Busy: wait for the current job");
   s_.work.playing = false;
   s_.work.run_remaining = 0;
-  s_.work.job = Job::suggest(s_.doc.shared_original());
+  s_.work.job = Job::suggest(s_.doc.shared_original(), s_.judge.suggest_confirm);
   s_.work.job_started = glfwGetTime();
   set_status("Suggesting: every method over its grid, each ranked without a reference (Esc cancels) ...");
 }

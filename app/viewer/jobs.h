@@ -140,7 +140,8 @@ class Job {
 
   // Chooses a method, its parameters and iterations for `mesh` without a
   // reference (core/auto_choose.h), on the job's thread; cancellable.
-  static std::unique_ptr<Job> suggest(std::shared_ptr<const Mesh> mesh);
+  // `confirm`: AutoParams::confirm.
+  static std::unique_ptr<Job> suggest(std::shared_ptr<const Mesh> mesh, int confirm = 0);
 
   Job(const Job&) = delete;
   Job& operator=(const Job&) = delete;

@@ -395,6 +395,17 @@ void Viewer::ui_pane_section() {
   tooltip("Without a reference: tries every method over a small grid of its parameters and iterations, ranks them "
           "by how well their face normals match a second noisy copy of the mesh (with the impulses repaired in that copy "
           "when the noise has impulses), and puts the best in pane B (bmd denoise --auto)");
+  if (s_.doc.has_mesh() && s_.doc.original().n_vertices() > AutoParams{}.search_vertices) {
+    ImGui::SameLine();
+    bool confirm = s_.judge.suggest_confirm > 0;
+    ImGui::BeginDisabled(s_.work.job != nullptr);
+    if (ImGui::Checkbox("Confirm on the whole mesh", &confirm)) s_.judge.suggest_confirm = confirm ? 3 : 0;
+    remember_widget("suggest_confirm");
+    ImGui::EndDisabled();
+    tooltip("Above 40,000 vertices Suggest searches a sample of the mesh; this runs the sample's best three again "
+            "on the whole mesh, which ranks them: a choice nearer the whole search's, in about twice the time "
+            "(bmd denoise --auto --auto-confirm 3)");
+  }
   if (const auto& sug = s_.judge.suggestion) {
     for (std::size_t i = 0; i < sug->ranked.size() && i < 4; ++i) {
       const AutoCandidate& c = sug->ranked[i];

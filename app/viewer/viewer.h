@@ -213,6 +213,9 @@ struct JudgeState {
   std::shared_ptr<const ReferenceFreeEstimator> estimator;
   // The last Suggest's ranking, shown under the button until the next load.
   std::optional<AutoResult> suggestion;
+  // Suggest on a mesh above AutoParams::search_vertices: the sample's best
+  // `suggest_confirm` run again on the whole mesh (AutoParams::confirm).
+  int suggest_confirm = 0;
   std::uint64_t evaluating_hash = 0;  // positions an Evaluate job judges
   bool reference_dialog = false;  // the Open dialog is choosing a reference
 };
