@@ -7,6 +7,7 @@
 
 #include "shell_quote.h"
 
+#include <algorithm>
 #include <iostream>
 #include <limits>
 
@@ -27,7 +28,8 @@ AutoChoice choose_automatically(const std::string& in, const std::string& out, i
   if (r.sample_vertices) {
     std::cout << "auto: the grid ran on a sample of " << r.sample_vertices << " vertices in patches (scored; "
               << r.sample_margin << " more around them, not scored)";
-    if (p.confirm > 0) std::cout << "; the best " << p.confirm << " again on the whole mesh, which ranks them";
+    const auto confirmed = std::count_if(r.ranked.begin(), r.ranked.end(), [](const AutoCandidate& c) { return !c.on_sample; });
+    if (confirmed > 0) std::cout << "; the best " << confirmed << " again on the whole mesh, which ranks them";
     std::cout << "\n";
   }
   std::cout << "auto: " << r.ranked.size() << " settings, each at the reference-free estimate's minimum, ranked by "

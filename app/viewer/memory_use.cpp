@@ -37,12 +37,15 @@ std::size_t mesh_bytes(const Mesh& m) {
                   m.n_faces() * sizeof(Mesh::Face);
   // A property of a type OpenMesh does not know the size of reports a
   // meaningless size_of (n times UnknownSize, wrapping): it counts at least
-  // a byte per element. A Mesh holds none (core/mesh.h).
+  // a byte per element. A Mesh holds none (core/mesh.h). Bits of a bool
+  // property are the exception: of unknown element size, a true size_of.
   auto add = [&b](auto begin, auto end) {
     for (auto it = begin; it != end; ++it) {
       if (!*it) continue;
       const std::size_t each = (*it)->element_size();
-      b += (*it)->n_elements() * (each == OpenMesh::BaseProperty::UnknownSize ? 1 : each);
+      if (each != OpenMesh::BaseProperty::UnknownSize) b += (*it)->n_elements() * each;
+      else if (dynamic_cast<const OpenMesh::PropertyT<bool>*>(*it)) b += (*it)->size_of();
+      else b += (*it)->n_elements();
     }
   };
   add(m.vprops_begin(), m.vprops_end());

@@ -399,12 +399,15 @@ void Viewer::ui_pane_section() {
     ImGui::SameLine();
     bool confirm = s_.judge.suggest_confirm > 0;
     ImGui::BeginDisabled(s_.work.job != nullptr);
-    if (ImGui::Checkbox("Confirm on the whole mesh", &confirm)) s_.judge.suggest_confirm = confirm ? 3 : 0;
+    constexpr int kConfirmed = 3;  // nearly the whole search's choice (docs/choosing-without-reference.md)
+    if (ImGui::Checkbox("Confirm on the whole mesh", &confirm)) s_.judge.suggest_confirm = confirm ? kConfirmed : 0;
     remember_widget("suggest_confirm");
     ImGui::EndDisabled();
-    tooltip("Above 40,000 vertices Suggest searches a sample of the mesh; this runs the sample's best three again "
-            "on the whole mesh, which ranks them: a choice nearer the whole search's, in about twice the time "
-            "(bmd denoise --auto --auto-confirm 3)");
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("Above %zu vertices Suggest searches a sample of the mesh; this runs the sample's best %d "
+                        "again on the whole mesh, which ranks them: a choice nearer the whole search's, in about "
+                        "twice the time (bmd denoise --auto --auto-confirm %d)",
+                        AutoParams{}.search_vertices, kConfirmed, kConfirmed);
   }
   if (const auto& sug = s_.judge.suggestion) {
     for (std::size_t i = 0; i < sug->ranked.size() && i < 4; ++i) {

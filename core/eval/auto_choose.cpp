@@ -42,9 +42,10 @@ struct Candidate {
 // input's). A method that cannot run here (a solver that cannot factorise
 // degenerate geometry) is marked failed (rank infinite), not the whole search.
 // `scored`: the vertices that count (empty: all), faces when all three corners do.
-// `one_at_a_time`: the candidates in turn, each step on every thread (a few
-// candidates on a big mesh, where one thread each would leave cores idle
-// while the last ones run); the results are the same either way.
+// `one_at_a_time`: the candidates in turn on the calling thread, each step on
+// every thread (a few candidates on a big mesh, where one thread each would
+// leave cores idle while the last ones run), with progress and cancel between
+// steps; the results are the same either way.
 void evaluate_all(const Mesh& mesh, std::span<const char> scored, const NoiseLevel& noise, NoiseModel model,
                   const AutoParams& params, std::vector<Candidate>& cands, const ProgressFn& progress,
                   bool one_at_a_time = false) {
@@ -63,7 +64,7 @@ void evaluate_all(const Mesh& mesh, std::span<const char> scored, const NoiseLev
                              model);
   std::mutex error_mutex;
   std::exception_ptr error;
-  auto run = [&](Candidate& cand) {
+  auto run = [&](Candidate& cand, const ProgressFn& steps) {
     AutoCandidate& c = cand.c;
     c.iterations = 0;
     try {
@@ -77,6 +78,7 @@ void evaluate_all(const Mesh& mesh, std::span<const char> scored, const NoiseLev
       double best = value();
       for (int it = 1; it <= cand.budget; ++it) {
         for (std::size_t k = 0; k < runs.size(); ++k) steppers[k]->step(runs[k], {}, it < cand.budget, step_threads);
+        detail::report(steps, float(it) / float(cand.budget));
         const double e = estimator.evaluate(runs[0], scored).estimate;
         if (e < c.estimate) {
           c.estimate = e, c.iterations = it;
@@ -85,6 +87,8 @@ void evaluate_all(const Mesh& mesh, std::span<const char> scored, const NoiseLev
         if (it - c.iterations >= params.patience) break;
       }
       c.score = best;
+    } catch (const Cancelled&) {
+      throw;  // only where `steps` is given: the calling thread's loop below
     } catch (const Error& e) {
       c.estimate = c.score = std::numeric_limits<double>::infinity();
       c.label += std::string(" (failed: ") + e.what() + ")";
@@ -93,14 +97,22 @@ void evaluate_all(const Mesh& mesh, std::span<const char> scored, const NoiseLev
       if (!error) error = std::current_exception();
     }
   };
-  const bool finished = detail::parallel_chunks(
-      cands.size(), one_at_a_time ? 1 : threads, progress,
-      [&](std::size_t b, std::size_t e, int) {
-        for (std::size_t i = b; i < e; ++i) run(cands[i]);
-      },
-      1);
-  if (error) std::rethrow_exception(error);
-  if (!finished) throw Cancelled();
+  if (one_at_a_time) {
+    const float n = float(cands.size());
+    for (std::size_t i = 0; i < cands.size(); ++i) {
+      run(cands[i], detail::progress_slice(progress, float(i) / n, float(i + 1) / n));
+      if (error) std::rethrow_exception(error);
+    }
+  } else {
+    const bool finished = detail::parallel_chunks(
+        cands.size(), threads, progress,
+        [&](std::size_t b, std::size_t e, int) {
+          for (std::size_t i = b; i < e; ++i) run(cands[i], {});
+        },
+        1);
+    if (error) std::rethrow_exception(error);
+    if (!finished) throw Cancelled();
+  }
   std::stable_sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) { return a.c.score < b.c.score; });
 }
 
@@ -207,7 +219,8 @@ AutoResult auto_choose(const Mesh& mesh, const AutoParams& params, const Progres
     // The grid on a sample of patches, then the best `confirm` again on the
     // whole mesh, which ranks them.
     const SearchSample sample = search_sample(mesh, params.search_vertices);
-    const float split = params.confirm > 0 ? 0.8f : 1.f;
+    // Confirming three took about as long as the sample's search (at 557K).
+    const float split = params.confirm > 0 ? 0.5f : 1.f;
     evaluate_all(sample.mesh, sample.scored, out.noise, out.ranking, params, cands,
                  detail::progress_slice(progress, 0.f, split));
     for (Candidate& c : cands) c.c.on_sample = true;
@@ -217,12 +230,19 @@ AutoResult auto_choose(const Mesh& mesh, const AutoParams& params, const Progres
     if (!best.empty())
       evaluate_all(mesh, {}, out.noise, out.ranking, params, best, detail::progress_slice(progress, split, 1.f), true);
     for (Candidate& c : best) c.c.on_sample = false;
+    // One that ran on the sample but fails on the whole mesh is no choice:
+    // out of the ranking (its sample rank too), among the failed.
     std::vector<Candidate> rest;
     for (Candidate& c : cands) {
       bool confirmed = false;
       for (const Candidate& b : best) confirmed = confirmed || b.c.settings == c.c.settings;
       if (!confirmed) rest.push_back(std::move(c));
     }
+    std::erase_if(best, [&](const Candidate& c) {
+      if (std::isfinite(c.c.score)) return false;
+      out.failed.push_back(c.c.label);
+      return true;
+    });
     cands = std::move(best);
     for (Candidate& c : rest) cands.push_back(std::move(c));
     out.sample_vertices = sample.scored_vertices;

@@ -13,8 +13,9 @@
 // with the impulses repaired in its comparison copy when the noise is
 // heavy-tailed (the noise RMS above 1.1 times the robust level). The score
 // runs each candidate once more. Candidates run in parallel, each
-// on its own copies of the mesh and one thread, so the ranking is the same for
-// any thread count; ties keep the registry's order.
+// on its own copies of the mesh and one thread (those confirmed on the whole
+// mesh one at a time, each step on every thread), so the ranking is the same
+// for any thread count; ties keep the registry's order.
 #pragma once
 
 #include "../methods/methods.h"
@@ -52,7 +53,7 @@ struct AutoParams {
   // take, so it is off unless asked for (`--auto-confirm`).
   std::size_t search_vertices = 40000;
   int confirm = 0;  // >= 0
-  int threads = 0;          // candidates in parallel; 0 = all hardware threads
+  int threads = 0;          // candidates in parallel (confirmed ones: each step's threads); 0 = all hardware threads
 };
 
 struct AutoCandidate {

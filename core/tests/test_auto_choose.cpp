@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 using namespace bmd;
 
 TEST(AutoChoose, TheRankingIsTheSameForAnyThreadCount) {
@@ -36,6 +38,7 @@ TEST(AutoChoose, ABigMeshIsSearchedOnASampleAndTheBestConfirmed) {
   AutoParams p;
   p.search_vertices = 1000;
   p.confirm = 2;
+  p.threads = 2;  // against one below, even on a machine of one core
   const AutoResult r = auto_choose(m, p);
   EXPECT_GT(r.sample_vertices, 800u);  // a centre inside an earlier patch adds none
   EXPECT_LE(r.sample_vertices, 1000u);
@@ -55,6 +58,27 @@ TEST(AutoChoose, ABigMeshIsSearchedOnASampleAndTheBestConfirmed) {
     EXPECT_EQ(one.ranked[i].score, r.ranked[i].score);
     EXPECT_EQ(one.ranked[i].estimate, r.ranked[i].estimate);
   }
+}
+
+// Confirming runs whole-mesh candidates one at a time: progress comes within
+// each one's steps (the first of two ends at 0.75), and a cancel there stops
+// the search with Cancelled, not as a failed candidate.
+TEST(AutoChoose, ConfirmingReportsAndCancelsWithinACandidate) {
+  const Mesh m = test::noisy(test::icosphere(4), 0.2);  // 2562 vertices
+  AutoParams p;
+  p.search_vertices = 1000;
+  p.confirm = 2;
+  std::vector<float> seen;
+  auto progress = [&](float f) {
+    seen.push_back(f);
+    return f < 0.6f;
+  };
+  EXPECT_THROW(auto_choose(m, p, progress), Cancelled);
+  ASSERT_FALSE(seen.empty());
+  EXPECT_TRUE(std::any_of(seen.begin(), seen.end(), [](float f) { return f > 0.5f && f < 0.75f; }))
+      << "no progress within the first confirmed candidate";
+  EXPECT_GE(seen.back(), 0.6f);  // the search stopped at the first refusal
+  for (std::size_t i = 0; i + 1 < seen.size(); ++i) EXPECT_LT(seen[i], 0.6f) << i;
 }
 
 TEST(AutoChoose, TheSampleIsPatchesOfTheMesh) {
