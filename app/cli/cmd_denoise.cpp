@@ -28,6 +28,7 @@ struct DenoiseArgs {
   bool overwrite = false, ascii = false, automatic = false, flip_orientation = false;
   std::size_t auto_sample = AutoParams{}.search_vertices;
   int auto_confirm = AutoParams{}.confirm;
+  int auto_around = -1;
   int iterations = 3, threads = 0;
   EvalArgs eval;  // --reference --report --plot --stop-when (evaluate_loop.h)
   RegionArgs region;  // --region --region-sphere --region-border --protect
@@ -191,6 +192,12 @@ Subcommand add_denoise(CLI::App& app) {
                                   "With --auto: on a sampled search, run the best N again on the whole mesh, "
                                   "which ranks them (default " + std::to_string(d.auto_confirm) + ": none)")
                       ->check(non_negative_number());
+  auto* around = den->add_option("--auto-around", d.auto_around,
+                                 "With --auto: search on one patch of about " +
+                                     std::to_string(AutoParams{}.around_vertices) +
+                                     " vertices grown from this vertex (a region that matters), not on patches "
+                                     "over the whole mesh; the choice applies to the whole mesh")
+                     ->check(non_negative_number());
   rad->excludes(rade);
   est->excludes(estp);
   add_eval_options(den, d.eval);
@@ -206,7 +213,8 @@ Subcommand add_denoise(CLI::App& app) {
   o("adaptive")->excludes(est)->excludes(estp);
   for (const char* k : {"sigma-c", "sigma-c-edges", "sigma-s", "sigma-s-edges", "rho", "rho-edges"})
     o("adaptive")->excludes(o(k));
-  den->callback([&d, sample, confirm] {
+  den->callback([&d, sample, confirm, around] {
+    if (around->count() && !d.automatic) throw CLI::ValidationError("--auto-around", "needs --auto");
     if (sample->count() && !d.automatic) throw CLI::ValidationError("--auto-sample", "needs --auto");
     if (confirm->count() && !d.automatic) throw CLI::ValidationError("--auto-confirm", "needs --auto");
     if (d.auto_sample > 0 && d.auto_sample < kMinSearchVertices)
@@ -230,7 +238,7 @@ Subcommand add_denoise(CLI::App& app) {
                   !(a.method == MethodSettings(method("bilateral"))))
                 throw InvalidArgument("--auto chooses the method, its options and --iterations: give none of them");
               check_output(a.out, a.overwrite);
-              AutoChoice c = choose_automatically(a.in, a.out, cap_threads(a.threads), a.auto_sample, a.auto_confirm);
+              AutoChoice c = choose_automatically(a.in, a.out, cap_threads(a.threads), a.auto_sample, a.auto_confirm, a.auto_around);
               a.method = c.settings;
               a.iterations = c.iterations;
               iterations_given = true;

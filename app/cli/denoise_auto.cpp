@@ -3,6 +3,7 @@
 
 #include "common.h"
 
+#include "core/errors.h"
 #include "core/eval/auto_choose.h"
 
 #include "shell_quote.h"
@@ -14,7 +15,7 @@
 namespace bmd::cli {
 
 AutoChoice choose_automatically(const std::string& in, const std::string& out, int threads, std::size_t sample,
-                                int confirm) {
+                                int confirm, int around) {
   const Mesh mesh = load(in);
   require_surface(mesh, in);
   Progress prog("auto: settings");
@@ -22,11 +23,19 @@ AutoChoice choose_automatically(const std::string& in, const std::string& out, i
   p.threads = threads;
   p.search_vertices = sample > 0 ? sample : std::numeric_limits<std::size_t>::max();
   p.confirm = confirm;
+  if (around >= int(mesh.n_vertices()))
+    throw InvalidArgument(in + ": --auto-around " + std::to_string(around) + " is not a vertex (the mesh has " +
+                          std::to_string(mesh.n_vertices()) + ")");
+  p.around = around;
   const AutoResult r = auto_choose(mesh, p, std::ref(prog));
   prog.done();
   std::cout << noise_level_line(r.noise) << "\n";
+  if (around >= 0 && !r.sample_vertices)
+    std::cout << "auto: the mesh has no more than " << p.around_vertices
+              << " vertices, so the region around vertex " << around << " is the whole mesh\n";
   if (r.sample_vertices) {
-    std::cout << "auto: the grid ran on a sample of " << r.sample_vertices << " vertices in patches (scored; "
+    std::cout << "auto: the grid ran on a sample of " << r.sample_vertices << " vertices "
+              << (r.around >= 0 ? "around vertex " + std::to_string(r.around) : std::string("in patches")) << " (scored; "
               << r.sample_margin << " more around them, not scored)";
     const auto confirmed = std::count_if(r.ranked.begin(), r.ranked.end(), [](const AutoCandidate& c) { return !c.on_sample; });
     if (confirmed > 0) std::cout << "; the best " << confirmed << " again on the whole mesh, which ranks them";

@@ -20,8 +20,9 @@ struct AutoChoice {
 // many vertices the search runs on a sample of that size
 // (AutoParams::search_vertices); 0 searches the whole mesh. `confirm`: the
 // best so many of a sampled search run again on the whole mesh, which ranks
-// them (AutoParams::confirm).
+// them (AutoParams::confirm). `around`: a vertex the search's one patch
+// grows from instead (AutoParams::around), -1 for none.
 AutoChoice choose_automatically(const std::string& in, const std::string& out, int threads, std::size_t sample,
-                                int confirm);
+                                int confirm, int around);
 
 }  // namespace bmd::cli

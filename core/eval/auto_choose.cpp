@@ -118,10 +118,14 @@ void evaluate_all(const Mesh& mesh, std::span<const char> scored, const NoiseLev
 
 }  // namespace
 
-SearchSample search_sample(const Mesh& mesh, std::size_t vertices, int patches, int margin) {
+SearchSample search_sample(const Mesh& mesh, std::size_t vertices, int patches, int margin, int around) {
   if (patches < 1) throw InvalidArgument("search sample: patches must be >= 1");
   if (margin < 0) throw InvalidArgument("search sample: margin must be >= 0");
   const detail::Adjacency a = detail::build_adjacency(mesh);
+  if (around >= 0 && (std::size_t(around) >= a.n_vertices || a.isolated[std::size_t(around)]))
+    throw InvalidArgument("search sample: vertex " + std::to_string(around) + " is not a vertex of a face (the mesh has " +
+                          std::to_string(a.n_vertices) + ")");
+  if (around >= 0) patches = 1;
   std::vector<int> seeds;
   for (std::size_t v = 0; v < a.n_vertices; ++v)
     if (!a.isolated[v]) seeds.push_back(int(v));
@@ -137,7 +141,7 @@ SearchSample search_sample(const Mesh& mesh, std::size_t vertices, int patches, 
   std::vector<int> taken;
   const std::size_t k = std::size_t(patches), share = vertices / k;
   for (std::size_t p = 0; p < k; ++p) {
-    const int seed = seeds[(2 * p + 1) * seeds.size() / (2 * k)];
+    const int seed = around >= 0 ? around : seeds[(2 * p + 1) * seeds.size() / (2 * k)];
     if (index[std::size_t(seed)] >= 0) continue;
     std::vector<int> queue{seed};
     index[std::size_t(seed)] = int(taken.size());
@@ -188,6 +192,10 @@ AutoResult auto_choose(const Mesh& mesh, const AutoParams& params, const Progres
   if (params.confirm < 0) throw InvalidArgument("confirm must be >= 0");
   if (params.search_vertices < kMinSearchVertices)
     throw InvalidArgument("search_vertices must be >= " + std::to_string(kMinSearchVertices));
+  if (params.around_vertices < kMinSearchVertices)
+    throw InvalidArgument("around_vertices must be >= " + std::to_string(kMinSearchVertices));
+  if (params.around < -1 || params.around >= int(mesh.n_vertices()))
+    throw InvalidArgument("around must be -1 or a vertex index below " + std::to_string(mesh.n_vertices()));
   if (!(params.alpha > 0) || !std::isfinite(params.alpha)) throw InvalidArgument("alpha must be > 0");
   AutoResult out;
   if (params.noise_sigma > 0) {
@@ -212,13 +220,14 @@ AutoResult auto_choose(const Mesh& mesh, const AutoParams& params, const Progres
       cands.push_back(std::move(c));
     }
   }
-  const bool sampled = mesh.n_vertices() > params.search_vertices;
+  const std::size_t size = params.around >= 0 ? params.around_vertices : params.search_vertices;
+  const bool sampled = mesh.n_vertices() > size;
   if (!sampled) {
     evaluate_all(mesh, {}, out.noise, out.ranking, params, cands, progress);
   } else {
     // The grid on a sample of patches, then the best `confirm` again on the
     // whole mesh, which ranks them.
-    const SearchSample sample = search_sample(mesh, params.search_vertices);
+    const SearchSample sample = search_sample(mesh, size, 8, 2, params.around);
     // Confirming three took about as long as the sample's search (at 557K).
     const float split = params.confirm > 0 ? 0.5f : 1.f;
     evaluate_all(sample.mesh, sample.scored, out.noise, out.ranking, params, cands,
@@ -247,6 +256,7 @@ AutoResult auto_choose(const Mesh& mesh, const AutoParams& params, const Progres
     for (Candidate& c : rest) cands.push_back(std::move(c));
     out.sample_vertices = sample.scored_vertices;
     out.sample_margin = sample.mesh.n_vertices() - sample.scored_vertices;
+    out.around = params.around;
   }
   while (!cands.empty() && !std::isfinite(cands.back().c.score)) {
     out.failed.push_back(cands.back().c.label);

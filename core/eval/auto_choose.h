@@ -53,6 +53,14 @@ struct AutoParams {
   // take, so it is off unless asked for (`--auto-confirm`).
   std::size_t search_vertices = 40000;
   int confirm = 0;  // >= 0
+  // A vertex (>= 0; -1: none), for a choice made where the user points (the
+  // viewer's pick): the grid runs on one patch of about `around_vertices`
+  // (>= kMinSearchVertices) grown from it, with the same unscored margin,
+  // instead of patches spread over the mesh; the whole mesh when it has no
+  // more vertices than that. The choice then applies to the whole mesh, as
+  // any choice does, so a patch of smooth surface only asks for smoothing.
+  int around = -1;
+  std::size_t around_vertices = 10000;
   int threads = 0;          // candidates in parallel (confirmed ones: each step's threads); 0 = all hardware threads
 };
 
@@ -79,6 +87,7 @@ struct AutoResult {
   std::vector<std::string> failed;        // settings whose method could not run here, with the reason
   std::size_t sample_vertices = 0;        // the search sample's scored vertices, 0 when the whole mesh was searched
   std::size_t sample_margin = 0;          // the sample's vertices around them, not scored
+  int around = -1;                        // the vertex the sample was grown from (AutoParams::around), -1: patches over the mesh
 };
 
 // A search sample: patches of a mesh, as a mesh of their own, and which of
@@ -95,10 +104,11 @@ struct SearchSample {
 };
 
 // About `vertices` vertices of `mesh` in `patches` patches grown over the
-// 1-ring from evenly spaced centres, each then grown by `margin` rings that
-// are not scored, with the faces among them. The mesh itself (scored empty)
-// when it has no more vertices than that.
-SearchSample search_sample(const Mesh& mesh, std::size_t vertices, int patches = 8, int margin = 2);
+// 1-ring from evenly spaced centres (from `around` alone when it is >= 0: one
+// patch), each then grown by `margin` rings that are not scored, with the
+// faces among them. The mesh itself (scored empty) when it has no more
+// vertices than that.
+SearchSample search_sample(const Mesh& mesh, std::size_t vertices, int patches = 8, int margin = 2, int around = -1);
 
 // The ranking: the confirmed candidates first (all of them when the whole
 // mesh was searched), then the others by their rank on the sample. Throws

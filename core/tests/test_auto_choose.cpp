@@ -81,6 +81,33 @@ TEST(AutoChoose, ConfirmingReportsAndCancelsWithinACandidate) {
   for (std::size_t i = 0; i + 1 < seen.size(); ++i) EXPECT_LT(seen[i], 0.6f) << i;
 }
 
+// Around a vertex the sample is one patch grown from it: a disc with one
+// boundary, its first vertex that one; the search then reports where it ran.
+TEST(AutoChoose, AroundAVertexTheSampleIsOnePatchFromIt) {
+  const Mesh m = test::icosphere(5);  // 10242 vertices
+  const int v = 777;
+  const SearchSample s = search_sample(m, 2000, 8, 2, v);
+  EXPECT_LE(s.scored_vertices, 2000u);
+  EXPECT_GT(s.scored_vertices, 1900u);
+  EXPECT_EQ(s.mesh.point(Mesh::VertexHandle(0)), m.point(Mesh::VertexHandle(v)));
+  EXPECT_EQ(boundary_loops(s.mesh).size(), 1u);
+  EXPECT_THROW(search_sample(m, 2000, 8, 2, int(m.n_vertices())), InvalidArgument);
+
+  const Mesh noisy = test::noisy(test::icosphere(4), 0.2);  // 2562 vertices
+  AutoParams p;
+  p.around = 5;
+  p.around_vertices = 1000;
+  const AutoResult r = auto_choose(noisy, p);
+  EXPECT_EQ(r.around, 5);
+  EXPECT_GT(r.sample_vertices, 900u);
+  EXPECT_LE(r.sample_vertices, 1000u);
+  p.around = int(noisy.n_vertices());
+  EXPECT_THROW(auto_choose(noisy, p), InvalidArgument);
+  p.around = 5;
+  p.around_vertices = 999;
+  EXPECT_THROW(auto_choose(noisy, p), InvalidArgument);
+}
+
 TEST(AutoChoose, TheSampleIsPatchesOfTheMesh) {
   const Mesh m = test::icosphere(5);
   const Mesh s = search_sample(m, 2000, 4, 0).mesh;

@@ -239,6 +239,27 @@ TEST(CliMethods, AutoSampleSetsWhereTheSearchRunsOnASample) {
   EXPECT_FALSE(fs::exists(dir / "x.ply"));
 }
 
+// --auto-around V searches one patch grown from vertex V (the bunny has
+// 35,947 vertices, the patch 10,000); a vertex the mesh lacks is refused
+// with no output written.
+TEST(CliMethods, AutoAroundSearchesOnePatchFromTheVertex) {
+  auto dir = test::scratch_dir("cli-methods-auto-around");
+  const auto in = test::data_path("stanford-bunny.obj");
+  auto r = bmd_cli("denoise " + q(in) + " -o " + q(dir / "a.ply") + " --auto --auto-around 100", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("auto: the grid ran on a sample of 10000 vertices around vertex 100 (scored; "), std::string::npos)
+      << r.out;
+  EXPECT_TRUE(fs::exists(dir / "a.ply"));
+  auto bad = bmd_cli("denoise " + q(in) + " -o " + q(dir / "x.ply") + " --auto --auto-around 35947", dir);
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.err.find(in.string() + ": --auto-around 35947 is not a vertex (the mesh has 35947)"), std::string::npos)
+      << bad.err;
+  auto alone = bmd_cli("denoise " + q(in) + " -o " + q(dir / "x.ply") + " --auto-around 100", dir);
+  EXPECT_NE(alone.code, 0);
+  EXPECT_NE(alone.err.find("--auto-around: needs --auto"), std::string::npos) << alone.err;
+  EXPECT_FALSE(fs::exists(dir / "x.ply"));
+}
+
 // --auto-confirm N runs the sample's best N again on the whole mesh: they
 // come first, without "(on the sample)", and the rest keep their sample rank.
 TEST(CliMethods, AutoConfirmRanksTheSamplesBestOnTheWholeMesh) {
