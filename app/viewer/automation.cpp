@@ -148,6 +148,9 @@ void Viewer::write_dump() {
   const auto& pin = s_.doc.pinned(s_.doc.active());
   j["pinned_iteration"] = pin ? pin->state.iteration : -1;
   j["suggested"] = s_.judge.suggestion ? s_.judge.suggestion->ranked.front().label : std::string();
+  j["suggest_around_pick"] = s_.judge.suggest_around_pick;
+  j["suggested_around"] = s_.judge.suggestion ? s_.judge.suggestion->around : -1;
+  j["suggested_sample"] = s_.judge.suggestion ? s_.judge.suggestion->sample_vertices : std::size_t{0};
   // Where the panel last drew its main buttons, window coordinates (for
   // GUI tests that click them as a person does).
   nlohmann::ordered_json& wj = j["widgets"] = nlohmann::ordered_json::object();

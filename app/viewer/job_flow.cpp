@@ -371,9 +371,13 @@ void Viewer::start_suggest() {
   if (s_.work.job) return set_status("Busy: wait for the current job");
   s_.work.playing = false;
   s_.work.run_remaining = 0;
-  s_.work.job = Job::suggest(s_.doc.shared_original(), s_.judge.suggest_confirm);
+  const int around = s_.judge.suggest_around_pick && s_.pick.estimate ? s_.pick.estimate->nearest_vertex : -1;
+  s_.work.job = Job::suggest(s_.doc.shared_original(), s_.judge.suggest_confirm, around);
   s_.work.job_started = glfwGetTime();
-  set_status("Suggesting: every method over its grid, each ranked without a reference (Esc cancels) ...");
+  set_status(around >= 0 ? "Suggesting around the pick (vertex " + std::to_string(around) +
+                               "): every method over its grid, each ranked without a reference (Esc cancels) ..."
+                         : std::string("Suggesting: every method over its grid, each ranked without a reference "
+                                       "(Esc cancels) ..."));
 }
 
 // The choice becomes pane B's method and parameters, pane B goes back to the

@@ -207,11 +207,12 @@ std::unique_ptr<Job> Job::reference(const std::filesystem::path& path, std::shar
   return job;
 }
 
-std::unique_ptr<Job> Job::suggest(std::shared_ptr<const Mesh> mesh, int confirm) {
+std::unique_ptr<Job> Job::suggest(std::shared_ptr<const Mesh> mesh, int confirm, int around) {
   std::unique_ptr<Job> job(new Job(Kind::Suggest, "Suggesting a method"));
   Job* j = job.get();
   AutoParams p;
   p.confirm = confirm;
+  p.around = around;
   j->run([j, p, mesh = std::move(mesh)]() { j->post(JobSuggested{auto_choose(*mesh, p, j->progress_fn())}); });
   return job;
 }

@@ -409,6 +409,18 @@ void Viewer::ui_pane_section() {
                         "twice the time (bmd denoise --auto --auto-confirm %d)",
                         AutoParams{}.search_vertices, kConfirmed, kConfirmed);
   }
+  if (s_.doc.has_mesh() && s_.pick.estimate && s_.pick.estimate->nearest_vertex >= 0 &&
+      s_.doc.original().n_vertices() > AutoParams{}.around_vertices) {
+    ImGui::BeginDisabled(s_.work.job != nullptr);
+    ImGui::Checkbox("Suggest around the pick", &s_.judge.suggest_around_pick);
+    remember_widget("suggest_around_pick");
+    ImGui::EndDisabled();
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("Search on one patch of about %zu vertices around the pick's vertex (a region that matters) "
+                        "instead of patches over the whole mesh; the choice applies to the whole mesh "
+                        "(bmd denoise --auto --auto-around VERTEX)",
+                        AutoParams{}.around_vertices);
+  }
   if (const auto& sug = s_.judge.suggestion) {
     for (std::size_t i = 0; i < sug->ranked.size() && i < 4; ++i) {
       const AutoCandidate& c = sug->ranked[i];

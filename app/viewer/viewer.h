@@ -216,6 +216,8 @@ struct JudgeState {
   // Suggest on a mesh above AutoParams::search_vertices: the sample's best
   // `suggest_confirm` run again on the whole mesh (AutoParams::confirm).
   int suggest_confirm = 0;
+  // Suggest on one patch around the pick's vertex (AutoParams::around).
+  bool suggest_around_pick = false;
   std::uint64_t evaluating_hash = 0;  // positions an Evaluate job judges
   bool reference_dialog = false;  // the Open dialog is choosing a reference
 };

@@ -43,6 +43,9 @@ add_test(NAME gui_bad_file
   COMMAND Python3::Interpreter ${_dir}/test_bad_file.py ${_common})
 add_test(NAME gui_no_reference
   COMMAND Python3::Interpreter ${_dir}/test_no_reference.py ${_common})
+add_test(NAME gui_suggest_around
+  COMMAND Python3::Interpreter ${_dir}/test_suggest_around.py ${_common}
+          --bunny ${PROJECT_SOURCE_DIR}/core/tests/data/stanford-bunny.obj)
 add_test(NAME gui_region
   COMMAND Python3::Interpreter ${_dir}/test_region.py ${_common}
           "--bmd=$<$<TARGET_EXISTS:bmd>:$<TARGET_FILE:bmd>>")
@@ -60,7 +63,7 @@ add_test(NAME gui_orientation
   COMMAND Python3::Interpreter ${_dir}/test_orientation.py ${_common})
 add_test(NAME gui_texture
   COMMAND Python3::Interpreter ${_dir}/test_texture.py ${_common})
-set_tests_properties(gui_screenshots gui_gestures gui_dialogs gui_judge gui_bad_file gui_no_reference gui_region gui_method_change gui_crossings gui_lasso gui_pick_wheel gui_pick_scale gui_orientation gui_texture PROPERTIES LABELS gui TIMEOUT 300
+set_tests_properties(gui_screenshots gui_gestures gui_dialogs gui_judge gui_bad_file gui_no_reference gui_suggest_around gui_region gui_method_change gui_crossings gui_lasso gui_pick_wheel gui_pick_scale gui_orientation gui_texture PROPERTIES LABELS gui TIMEOUT 300
   ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
 # Refused before any window opens: no display needed, so not in the gui label.
 add_test(NAME viewer_bad_options
@@ -68,4 +71,4 @@ add_test(NAME viewer_bad_options
 set_tests_properties(viewer_bad_options PROPERTIES LABELS viewer TIMEOUT 120 ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
 # Visible windows all open at (0,0): two at once would steal each other's
 # pointer and keyboard focus, so these never run in parallel with each other.
-set_tests_properties(gui_gestures gui_dialogs gui_judge gui_bad_file gui_no_reference gui_region gui_method_change gui_crossings gui_lasso gui_pick_wheel gui_pick_scale gui_orientation PROPERTIES RESOURCE_LOCK bmd_studio_window)
+set_tests_properties(gui_gestures gui_dialogs gui_judge gui_bad_file gui_no_reference gui_suggest_around gui_region gui_method_change gui_crossings gui_lasso gui_pick_wheel gui_pick_scale gui_orientation PROPERTIES RESOURCE_LOCK bmd_studio_window)
