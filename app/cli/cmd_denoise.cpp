@@ -198,6 +198,7 @@ Subcommand add_denoise(CLI::App& app) {
                                      " vertices grown from this vertex (a region that matters), not on patches "
                                      "over the whole mesh; the choice applies to the whole mesh")
                      ->check(non_negative_number());
+  around->excludes(sample);  // the patch's size is AutoParams::around_vertices
   rad->excludes(rade);
   est->excludes(estp);
   add_eval_options(den, d.eval);

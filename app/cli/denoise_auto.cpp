@@ -27,7 +27,13 @@ AutoChoice choose_automatically(const std::string& in, const std::string& out, i
     throw InvalidArgument(in + ": --auto-around " + std::to_string(around) + " is not a vertex (the mesh has " +
                           std::to_string(mesh.n_vertices()) + ")");
   p.around = around;
-  const AutoResult r = auto_choose(mesh, p, std::ref(prog));
+  AutoResult r;
+  try {
+    r = auto_choose(mesh, p, std::ref(prog));
+  } catch (const InvalidArgument& e) {  // the vertex's place in the mesh: name the file
+    if (around < 0) throw;
+    throw InvalidArgument(in + ": --auto-around " + std::to_string(around) + ": " + e.what());
+  }
   prog.done();
   std::cout << noise_level_line(r.noise) << "\n";
   if (around >= 0 && !r.sample_vertices)

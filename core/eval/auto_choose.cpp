@@ -196,6 +196,8 @@ AutoResult auto_choose(const Mesh& mesh, const AutoParams& params, const Progres
     throw InvalidArgument("around_vertices must be >= " + std::to_string(kMinSearchVertices));
   if (params.around < -1 || params.around >= int(mesh.n_vertices()))
     throw InvalidArgument("around must be -1 or a vertex index below " + std::to_string(mesh.n_vertices()));
+  if (params.around >= 0 && mesh.is_isolated(Mesh::VertexHandle(params.around)))
+    throw InvalidArgument("vertex " + std::to_string(params.around) + " is on no face: nothing to search around");
   if (!(params.alpha > 0) || !std::isfinite(params.alpha)) throw InvalidArgument("alpha must be > 0");
   AutoResult out;
   if (params.noise_sigma > 0) {
@@ -228,6 +230,12 @@ AutoResult auto_choose(const Mesh& mesh, const AutoParams& params, const Progres
     // The grid on a sample of patches, then the best `confirm` again on the
     // whole mesh, which ranks them.
     const SearchSample sample = search_sample(mesh, size, 8, 2, params.around);
+    // A patch stops at its connected part: a small loose part is too few
+    // faces to tell candidates apart, as too small a sample would be.
+    if (params.around >= 0 && sample.scored_vertices < kMinSearchVertices)
+      throw InvalidArgument("vertex " + std::to_string(params.around) + " is on a connected part of " +
+                            std::to_string(sample.scored_vertices) + " vertices: a search needs at least " +
+                            std::to_string(kMinSearchVertices));
     // Confirming three took about as long as the sample's search (at 557K).
     const float split = params.confirm > 0 ? 0.5f : 1.f;
     evaluate_all(sample.mesh, sample.scored, out.noise, out.ranking, params, cands,

@@ -106,6 +106,29 @@ TEST(AutoChoose, AroundAVertexTheSampleIsOnePatchFromIt) {
   p.around = 5;
   p.around_vertices = 999;
   EXPECT_THROW(auto_choose(noisy, p), InvalidArgument);
+
+  // On a loose part too small to search the patch stops at the part, and
+  // the search refuses it: spread patches would not have.
+  Mesh two = noisy;
+  const Mesh small = test::icosphere(1);  // 42 vertices
+  std::vector<Mesh::VertexHandle> vh;
+  for (auto v : small.vertices()) vh.push_back(two.add_vertex(small.point(v) + Vec3(5, 0, 0)));
+  for (auto f : small.faces()) {
+    std::vector<Mesh::VertexHandle> c;
+    for (auto v : small.fv_range(f)) c.push_back(vh[std::size_t(v.idx())]);
+    two.add_face(c);
+  }
+  p.around_vertices = 1000;
+  p.around = int(vh.front().idx());
+  try {
+    auto_choose(two, p);
+    ADD_FAILURE() << "no error";
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(std::string(e.what()), "vertex " + std::to_string(p.around) +
+                                         " is on a connected part of 42 vertices: a search needs at least 1000");
+  }
+  p.around = 0;  // on the sphere of 2562: searched
+  EXPECT_GT(auto_choose(two, p).sample_vertices, 900u);
 }
 
 TEST(AutoChoose, TheSampleIsPatchesOfTheMesh) {

@@ -254,6 +254,9 @@ TEST(CliMethods, AutoAroundSearchesOnePatchFromTheVertex) {
   EXPECT_NE(bad.code, 0);
   EXPECT_NE(bad.err.find(in.string() + ": --auto-around 35947 is not a vertex (the mesh has 35947)"), std::string::npos)
       << bad.err;
+  auto both = bmd_cli("denoise " + q(in) + " -o " + q(dir / "x.ply") + " --auto --auto-around 100 --auto-sample 2000", dir);
+  EXPECT_NE(both.code, 0);
+  EXPECT_NE(both.err.find("--auto-sample excludes --auto-around"), std::string::npos) << both.err;
   auto alone = bmd_cli("denoise " + q(in) + " -o " + q(dir / "x.ply") + " --auto-around 100", dir);
   EXPECT_NE(alone.code, 0);
   EXPECT_NE(alone.err.find("--auto-around: needs --auto"), std::string::npos) << alone.err;
