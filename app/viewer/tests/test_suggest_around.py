@@ -11,12 +11,6 @@ sys.dont_write_bytecode = True
 import guitest as g  # noqa: E402
 
 
-def click(wid, s, name):
-    r = s["widgets"][name]
-    g.xdo("mousemove", "--window", wid, int(r["x"] + r["w"] / 2), int(r["y"] + r["h"] / 2))
-    g.xdo("click", "1")
-
-
 def main():
     a = g.parse_args(["--bunny"])
     work = os.path.join(a.workdir, "suggest_around")
@@ -34,9 +28,9 @@ def main():
         s = wait(lambda s: s["frame_ready"] and "suggest_around_pick" in s["widgets"] and "suggest" in s["widgets"],
                  "the panel offers Suggest around the pick")
         wid = g.find_window(proc.pid)
-        click(wid, s, "suggest_around_pick")
+        g.click_widget(wid, s, "suggest_around_pick")
         s = wait(lambda s: s["suggest_around_pick"], "the box is ticked")
-        click(wid, s, "suggest")
+        g.click_widget(wid, s, "suggest")
         s = wait(lambda s: s["suggested"] != "" and not s["busy"], "Suggest returns a choice", 240)
         g.check(s["suggested_around"] == 100, f"the search grew its patch from the picked vertex ({s['suggested_around']})")
         g.check(0 < s["suggested_sample"] <= 10000, f"on one patch of the mesh ({s['suggested_sample']} vertices)")
