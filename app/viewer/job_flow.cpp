@@ -366,10 +366,16 @@ void Viewer::apply_step_curvature(PaneId pane, std::vector<float>&& curvature) {
   if (s_.script.overlay_frame_t0 >= 0) s_.script.overlay_pending = true;
 }
 
-int Viewer::suggest_around_vertex() const {
-  const bool offered = s_.pick.estimate && s_.pick.estimate->nearest_vertex >= 0 &&
-                       s_.doc.original().n_vertices() > AutoParams{}.around_vertices;
-  return offered && s_.judge.suggest_around_pick ? s_.pick.estimate->nearest_vertex : -1;
+bool Viewer::suggest_around_offered() const {
+  return s_.doc.has_mesh() && s_.pick.estimate && s_.pick.estimate->nearest_vertex >= 0 &&
+         s_.doc.original().n_vertices() > AutoParams{}.around_vertices;
+}
+
+AutoParams Viewer::suggest_params() const {
+  AutoParams p;
+  if (suggest_around_offered() && s_.judge.suggest_around_pick) p.around = s_.pick.estimate->nearest_vertex;
+  if (s_.doc.has_mesh() && s_.doc.original().n_vertices() > sampled_above(p)) p.confirm = s_.judge.suggest_confirm;
+  return p;
 }
 
 void Viewer::start_suggest() {
@@ -377,12 +383,9 @@ void Viewer::start_suggest() {
   if (s_.work.job) return set_status("Busy: wait for the current job");
   s_.work.playing = false;
   s_.work.run_remaining = 0;
-  const int around = suggest_around_vertex();
-  // Confirming means something only where the search runs on a sample (the
-  // box is shown only then), so a box ticked on another mesh does not count.
-  const std::size_t size = around >= 0 ? AutoParams{}.around_vertices : AutoParams{}.search_vertices;
-  const int confirm = s_.doc.original().n_vertices() > size ? s_.judge.suggest_confirm : 0;
-  s_.work.job = Job::suggest(s_.doc.shared_original(), confirm, around);
+  const AutoParams p = suggest_params();
+  const int around = p.around;
+  s_.work.job = Job::suggest(s_.doc.shared_original(), p);
   s_.work.job_started = glfwGetTime();
   set_status(around >= 0 ? "Suggesting around the pick (vertex " + std::to_string(around) +
                                "): every method over its grid, each ranked without a reference (Esc cancels) ..."

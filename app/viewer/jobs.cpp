@@ -207,13 +207,10 @@ std::unique_ptr<Job> Job::reference(const std::filesystem::path& path, std::shar
   return job;
 }
 
-std::unique_ptr<Job> Job::suggest(std::shared_ptr<const Mesh> mesh, int confirm, int around) {
+std::unique_ptr<Job> Job::suggest(std::shared_ptr<const Mesh> mesh, const AutoParams& params) {
   std::unique_ptr<Job> job(new Job(Kind::Suggest, "Suggesting a method"));
   Job* j = job.get();
-  AutoParams p;
-  p.confirm = confirm;
-  p.around = around;
-  j->run([j, p, mesh = std::move(mesh)]() { j->post(JobSuggested{auto_choose(*mesh, p, j->progress_fn())}); });
+  j->run([j, p = params, mesh = std::move(mesh)]() { j->post(JobSuggested{auto_choose(*mesh, p, j->progress_fn())}); });
   return job;
 }
 

@@ -140,8 +140,7 @@ class Job {
 
   // Chooses a method, its parameters and iterations for `mesh` without a
   // reference (core/auto_choose.h), on the job's thread; cancellable.
-  // `confirm`, `around`: AutoParams::confirm and AutoParams::around.
-  static std::unique_ptr<Job> suggest(std::shared_ptr<const Mesh> mesh, int confirm = 0, int around = -1);
+  static std::unique_ptr<Job> suggest(std::shared_ptr<const Mesh> mesh, const AutoParams& params = {});
 
   Job(const Job&) = delete;
   Job& operator=(const Job&) = delete;

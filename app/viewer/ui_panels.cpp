@@ -395,8 +395,7 @@ void Viewer::ui_pane_section() {
   tooltip("Without a reference: tries every method over a small grid of its parameters and iterations, ranks them "
           "by how well their face normals match a second noisy copy of the mesh (with the impulses repaired in that copy "
           "when the noise has impulses), and puts the best in pane B (bmd denoise --auto)");
-  const std::size_t sample_above =
-      suggest_around_vertex() >= 0 ? AutoParams{}.around_vertices : AutoParams{}.search_vertices;
+  const std::size_t sample_above = sampled_above(suggest_params());
   if (s_.doc.has_mesh() && s_.doc.original().n_vertices() > sample_above) {
     ImGui::SameLine();
     bool confirm = s_.judge.suggest_confirm > 0;
@@ -411,8 +410,7 @@ void Viewer::ui_pane_section() {
                         "twice the time (bmd denoise --auto --auto-confirm %d)",
                         sample_above, kConfirmed, kConfirmed);
   }
-  if (s_.doc.has_mesh() && s_.pick.estimate && s_.pick.estimate->nearest_vertex >= 0 &&
-      s_.doc.original().n_vertices() > AutoParams{}.around_vertices) {  // as suggest_around_vertex() offers it
+  if (suggest_around_offered()) {
     ImGui::BeginDisabled(s_.work.job != nullptr);
     ImGui::Checkbox("Suggest around the pick", &s_.judge.suggest_around_pick);
     remember_widget("suggest_around_pick");

@@ -336,9 +336,13 @@ class Viewer {
   // Suggest: the reference-free search (core/auto_choose.h) in the
   // background; its choice goes to pane B, ready to Run.
   void start_suggest();
-  // The vertex Suggest searches around: the pick's, when "Suggest around the
-  // pick" is offered (a pick, a mesh above AutoParams::around_vertices) and ticked; else -1.
-  int suggest_around_vertex() const;
+  // Whether "Suggest around the pick" is offered: a pick, on a mesh above
+  // AutoParams::around_vertices.
+  bool suggest_around_offered() const;
+  // Suggest's search as the panel's boxes set it: around the pick's vertex
+  // when offered and ticked; confirming only where the search runs on a
+  // sample (where its box shows), so a box ticked on another mesh does not count.
+  AutoParams suggest_params() const;
   void remember_widget(const char* name);  // the last ImGui item's rectangle, under `name`
   void apply_suggestion(AutoResult&& r);
   void apply_step_geometry(PaneId pane, StepResult&& r);

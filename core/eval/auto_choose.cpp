@@ -222,7 +222,7 @@ AutoResult auto_choose(const Mesh& mesh, const AutoParams& params, const Progres
       cands.push_back(std::move(c));
     }
   }
-  const std::size_t size = params.around >= 0 ? params.around_vertices : params.search_vertices;
+  const std::size_t size = sampled_above(params);
   const bool sampled = mesh.n_vertices() > size;
   if (!sampled) {
     evaluate_all(mesh, {}, out.noise, out.ranking, params, cands, progress);

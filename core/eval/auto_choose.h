@@ -76,6 +76,12 @@ struct AutoCandidate {
   std::string label;      // "normal-bilateral sigma-normal=0.35 normal-iterations=20"
 };
 
+// Above how many vertices auto_choose searches a sample (around_vertices
+// when `around` is set, else search_vertices): where `confirm` counts.
+inline std::size_t sampled_above(const AutoParams& p) {
+  return p.around >= 0 ? p.around_vertices : p.search_vertices;
+}
+
 // The score's noise model for this noise: with impulses when the RMS is
 // above 1.1 times the robust level (heavy tails), Gaussian otherwise.
 NoiseModel ranking_for(const NoiseLevel& noise);

@@ -23,8 +23,8 @@ TEST(Mesh, CubeSummary) {
 
 // Every property a Mesh holds has a known element size, so its bytes are
 // n_elements x element_size: OpenMesh's empty "data" properties (one byte per
-// element, of unknown size to it) are gone, in copies too, and a vertex's
-// storage is its point, its halfedge and its share of the halfedges and faces.
+// element, of unknown size to it) are gone, in copies too; the points are
+// the one property left.
 TEST(Mesh, HoldsNoPropertyOfUnknownSize) {
   const Mesh made = test::cube(2);
   const Mesh copied = made;
