@@ -26,13 +26,22 @@ bool pca_frame(std::span<const Vec3> pts, PcaFrame& f);
 // no plane.
 bool pca_normal(std::span<const Vec3> pts, Vec3& normal);
 
-// Least-squares height field over the PCA plane of `pts`: terms = 6 (quadric)
-// or 3 (plane). Residuals along the plane's normal go to `res`. False when the
-// points do not determine the fit (too few, collinear, rank-deficient).
+// Least-squares height field over the PCA plane of `pts`: terms = 10 (cubic),
+// 6 (quadric) or 3 (plane). Residuals along the plane's normal go to `res`.
+// False when the points do not determine the fit (too few, collinear,
+// rank-deficient).
 // `eval`/`eval_res`: residuals of these points too against the same fit;
 // `normal`: the plane's unit normal, the direction the residuals are along.
+// Residual::Normal gives each residual as a distance along the fitted
+// surface's normal instead, to first order: the height residual divided by
+// sqrt(1 + |grad h|^2) at that point. A point moved by e along the surface
+// normal where the surface slopes by an angle a lies e / cos(a) above it, so
+// on a curved patch the height residuals overstate noise along the normal.
+// The gradient is a quadric's of the same points when terms = 10 (a cubic's
+// follows the noise near the patch's rim).
+enum class Residual { Height, Normal };
 bool fit_height_field(std::span<const Vec3> pts, int terms, std::vector<double>& res,
                       std::span<const Vec3> eval = {}, std::vector<double>* eval_res = nullptr,
-                      Vec3* normal = nullptr);
+                      Vec3* normal = nullptr, Residual kind = Residual::Height);
 
 }  // namespace bmd::detail

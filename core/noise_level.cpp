@@ -18,10 +18,15 @@ namespace {
 
 using detail::fit_height_field;
 using detail::pca_normal;
+using detail::Residual;
 
-// Fewest vertices for a patch of the whole-mesh estimate: 6 terms and at least
-// 4 degrees of freedom, where the Wilson-Hilferty median is still within 1 %.
-constexpr std::size_t kMinPatchVertices = 10;
+// The whole-mesh estimate's fits (header): a quadric tells the patches across
+// features, a cubic jet over the same vertices measures the noise.
+constexpr int kSelectTerms = 6, kMeasureTerms = 10;
+// Fewest vertices for a patch of the whole-mesh estimate: the cubic's 10
+// terms and at least 4 degrees of freedom, where the Wilson-Hilferty median
+// is still within 1 %.
+constexpr std::size_t kMinPatchVertices = kMeasureTerms + 4;
 // Patches whose RSS lies beyond this many standard normal deviates of the
 // chi-square (99.87 %) are taken as across a feature.
 constexpr double kRejectZ = 3.0;
@@ -51,8 +56,10 @@ double median(std::vector<double>& v) {
 
 // One patch of the whole-mesh estimate.
 struct Patch {
-  double rss = 0;
-  int dof = 0;  // 0: no fit
+  double rss = 0;  // the quadric's, which selects
+  int dof = 0;     // 0: no fit
+  double jet_rss = 0;  // the cubic's, which measures
+  int jet_dof = 0;
   std::vector<Vec3> pts;  // relative to the centre (for the RMS pass)
 };
 
@@ -100,9 +107,14 @@ Patch fit_patch(const Mesh& mesh, int centre, double radius, Scratch& s) {
     const double h = OpenMesh::dot(n, d);
     return d.sqrnorm() - h * h >= r2;
   });
-  if (s.pts.size() < kMinPatchVertices || !fit_height_field(s.pts, 6, s.res)) return p;
+  if (s.pts.size() < kMinPatchVertices ||
+      !fit_height_field(s.pts, kMeasureTerms, s.res, {}, nullptr, nullptr, Residual::Normal))
+    return p;
+  for (double r : s.res) p.jet_rss += r * r;
+  if (!fit_height_field(s.pts, kSelectTerms, s.res)) return p;
   for (double r : s.res) p.rss += r * r;
-  p.dof = static_cast<int>(s.pts.size()) - 6;
+  p.dof = static_cast<int>(s.pts.size()) - kSelectTerms;
+  p.jet_dof = static_cast<int>(s.pts.size()) - kMeasureTerms;
   p.pts = s.pts;
   return p;
 }
@@ -124,7 +136,9 @@ double patch_energy(const Patch& p, double s2) {
     sub.clear();
     for (std::size_t i = 0; i < k; ++i)
       if (kept[i]) sub.push_back(p.pts[i]);
-    if (sub.size() < kMinPatchVertices || !fit_height_field(sub, 6, res, p.pts, &all)) return kNaN;
+    if (sub.size() < kMinPatchVertices ||
+        !fit_height_field(sub, kMeasureTerms, res, p.pts, &all, nullptr, Residual::Normal))
+      return kNaN;
     // The bar: kClip sigmas, or kClip robust spreads of this fit's residuals
     // where the fit is still pulled by impulses (they would hide under s2).
     std::vector<double> dev;
@@ -146,12 +160,14 @@ double patch_energy(const Patch& p, double s2) {
     if (kept[i]) rss_kept += all[i] * all[i], ++n_kept;
   }
   if (double(k - n_kept) > kMaxImpulses * double(k) || n_kept < kMinPatchVertices) return kNaN;
-  if (rss_kept > s2 * chi2_quantile(double(n_kept) - 6, kRejectZ)) return kNaN;
-  return rss_all / (double(k) - 6);
+  if (rss_kept > s2 * chi2_quantile(double(n_kept - kMeasureTerms), kRejectZ)) return kNaN;
+  return rss_all / double(k - kMeasureTerms);
 }
 
 // The median combination with rejection of patches across features (header):
-// sigma^2 and the number of patches in the final median; NaN, 0 for none.
+// the quadric's RSS decides which patches are kept, the median of the cubic's
+// over them is sigma^2. Returns sigma^2 and the number of patches kept; NaN,
+// 0 for none.
 std::pair<double, std::size_t> combine(const std::vector<Patch>& patches) {
   std::vector<double> t;
   std::vector<char> kept(patches.size(), 0);
@@ -170,7 +186,12 @@ std::pair<double, std::size_t> combine(const std::vector<Patch>& patches) {
     std::size_t dropped = 0;
     for (std::size_t i = 0; i < patches.size(); ++i)
       if (kept[i] && patches[i].rss > s2 * chi2_quantile(patches[i].dof, kRejectZ)) kept[i] = 0, ++dropped;
-    if (dropped == 0) return {s2, used};
+    if (dropped == 0) {
+      t.clear();
+      for (std::size_t i = 0; i < patches.size(); ++i)
+        if (kept[i]) t.push_back(patches[i].jet_rss / chi2_quantile(patches[i].jet_dof, 0.0));
+      return {median(t), used};
+    }
   }
 }
 

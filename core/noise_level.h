@@ -34,6 +34,21 @@
 // (Biometrika 1994) carried over to polynomial surface fits (Cazals & Pouget,
 // SGP 2003, fit such jets for differential quantities).
 //
+// The quadric only selects. The bar lets through detail of up to about half
+// the noise's variance per patch, and on organic shapes most kept patches
+// carry some (their clean residuals are a few times sigma^2 at the median):
+// read from the quadric, the level was 7 to 24 % high on the bunny, spot,
+// homer and rocker arm with noise (docs/choosing-without-reference.md). So
+// the level is the median, over the kept patches, of the same t from a cubic
+// jet over the same vertices (10 terms, k - 10 degrees of freedom), which
+// follows a third order of that detail, with its residuals measured along the
+// surface's normal rather than as heights (noise along the normal lies
+// 1 / cos above a surface sloping by that angle from the patch's plane; the
+// slope is the quadric's, as a cubic's gradient near the rim follows the
+// noise). On a plane or sphere both corrections change nothing beyond the
+// seeds' scatter; on the benchmark's Gaussian pairs they bring the median
+// reading from 1.16 to 1.04 times the truth.
+//
 // Units. `sigma` is in model units. `sigma_edges` = sigma / mean_edge, with
 // mean_edge = mean_edge_length(mesh) of the mesh as given, noise included:
 // the length the filter resolves its defaults against (bilateral.h), so
@@ -88,15 +103,16 @@ struct NoiseLevel {
   // almost none; rms counts the impulses' energy too, which is what the
   // reference-free estimate needs (the energy a result should remove). Each
   // patch that fits at sigma once the residuals beyond 4 sigma are set aside
-  // (at most 30 % of its vertices: more is a feature) gives RSS / (k - 6) of
-  // all its residuals against that fit; rms is the root of their mean. For
-  // Gaussian noise rms ~ sigma.
+  // (at most 30 % of its vertices: more is a feature) gives RSS / (k - 10) of
+  // all its residuals against that fit (the cubic jet, residuals along the
+  // normal, as sigma's); rms is the root of their median, and at least sigma.
+  // For Gaussian noise rms ~ sigma.
   double rms = 0;
   double rms_edges = 0;
 };
 
-// The whole mesh: the robust combination of local quadric fits above. sigma and
-// sigma_edges are NaN when no patch could be fitted (every patch under 10
+// The whole mesh: the robust combination of local fits above. sigma and
+// sigma_edges are NaN when no patch could be fitted (every patch under 14
 // vertices: a very coarse mesh or a small radius). Throws InvalidMesh for a
 // mesh without faces or without an edge of non-zero length, InvalidArgument
 // for parameters out of range.

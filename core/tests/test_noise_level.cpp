@@ -138,6 +138,41 @@ TEST(NoiseLevel, FandiskFeaturesInflateItByUnderFifteenPercent) {
   }
 }
 
+// A plane corrugated like an egg box, one period every `period` grid steps:
+// detail that a patch's quadric cannot follow, smooth at the scale of an edge.
+Mesh egg_box(double amplitude, double period) {
+  Mesh m = fine_plane();
+  const double k = 2 * M_PI * 100 / period;  // the grid spans 1 in 100 steps
+  for (auto v : m.vertices()) {
+    Vec3 p = m.point(v);
+    p[2] = amplitude * std::sin(k * p[0]) * std::sin(k * p[1]);
+    m.set_point(v, p);
+  }
+  return m;
+}
+
+TEST(NoiseLevel, DetailAQuadricLeavesDoesNotCountAsNoise) {
+  // Periods of 12 grid steps, 0.006 high: in a pick of 3 mean edges the clean
+  // surface's quadric residuals are about 0.6 of the noise at 0.1 mean edges,
+  // so a level read from the quadric came out 19 % high at 0.1 and 10 % at
+  // 0.2; the cubic jet follows the detail (1.6 to 1.9 % high at 0.1, 0 at
+  // 0.2; both measured).
+  const Mesh clean = egg_box(0.006, 12);
+  const double edge = mean_edge_length(clean);
+  const PickNoiseLevel detail = pick_noise_level(clean, estimate_parameters(clean, 50 * 101 + 47, 3 * edge));
+  EXPECT_GT(detail.std_dev, 0.5 * 0.1 * edge);  // the quadric leaves detail of half the noise and more
+  for (double level : {0.1, 0.2}) {
+    double mean_error = 0;
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      const Noisy n = with_noise(clean, level, seed);
+      const NoiseLevel r = estimate_noise_level(n.mesh);
+      EXPECT_NEAR(r.sigma, n.sigma, 0.08 * n.sigma) << "sigma " << level << " seed " << seed;
+      mean_error += (r.sigma / n.sigma - 1) / 3;
+    }
+    EXPECT_LT(std::abs(mean_error), 0.04) << "sigma " << level;
+  }
+}
+
 TEST(NoiseLevel, BundledNoisyFandiskMatchesItsPair) {
   // assets/README.md: the benchmark's noise is 0.3 mean edges along the
   // normal; the truth is the RMS of this file's displacements from the clean one.
