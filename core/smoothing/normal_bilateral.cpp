@@ -23,6 +23,28 @@ void check(const NormalBilateralParams& p) {
   detail::require(p.vertex_iterations >= 1, "vertex_iterations", ">= 1", p.vertex_iterations);
 }
 
+// The spatial part of the weights, area[j] * exp(kc * |c_i - c_j|^2), for
+// every entry k of every ring (j = faces[k]): constant over a step's normal
+// iterations. Each is the product the loop below forms inline, so the weights
+// keep their bits. Empty when it would take more than `max_bytes`
+// (NormalBilateralParams::cache_bytes). (Guided filtering's weight has the
+// same spatial part, but its patch measures take most of its time: cached,
+// its step at 557K vertices took as long, for 115 MB more.)
+std::vector<double> spatial_weights(const detail::FaceRings& rings, const std::vector<Vec3>& centroid,
+                                    const std::vector<double>& area, double kc, int threads, std::size_t max_bytes) {
+  std::vector<double> w;
+  if (rings.faces.size() > max_bytes / sizeof(double)) return w;
+  w.resize(rings.faces.size());
+  detail::parallel_chunks(rings.off.size() - 1, threads, nullptr, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t i = b; i < e; ++i)
+      for (int k = rings.off[i]; k < rings.off[i + 1]; ++k) {
+        const auto j = static_cast<std::size_t>(rings.faces[static_cast<std::size_t>(k)]);
+        w[static_cast<std::size_t>(k)] = area[j] * std::exp(kc * (centroid[i] - centroid[j]).sqrnorm());
+      }
+  });
+  return w;
+}
+
 }  // namespace
 
 struct NormalBilateralFilter::Impl {
@@ -44,6 +66,10 @@ struct NormalBilateralFilter::Impl {
                                                          "bilateral normal filtering");
     const double kc = -0.5 / (sigma_c * sigma_c), ks = -0.5 / (params.sigma_s * params.sigma_s);
     const std::vector<Vec3> input_normals = normal;
+    // Once a step, where more than one normal iteration uses it.
+    const std::vector<double> spatial =
+        params.normal_iterations > 1 ? spatial_weights(rings, centroid, area, kc, threads, params.cache_bytes)
+                                     : std::vector<double>();
 
     // Normal iterations (all faces from the previous iteration's normals).
     filtered.resize(adj.n_faces);
@@ -58,9 +84,10 @@ struct NormalBilateralFilter::Impl {
                                        // rings.off[i] holds face i itself: not a neighbour
                                        for (int k = rings.off[i] + 1; k < rings.off[i + 1]; ++k) {
                                          const int j = rings.faces[k];
-                                         const double w = area[j] *
-                                                          std::exp(kc * (centroid[i] - centroid[j]).sqrnorm()) *
-                                                          std::exp(ks * (ni - normal[j]).sqrnorm());
+                                         const double sw =
+                                             spatial.empty() ? area[j] * std::exp(kc * (centroid[i] - centroid[j]).sqrnorm())
+                                                             : spatial[k];
+                                         const double w = sw * std::exp(ks * (ni - normal[j]).sqrnorm());
                                          sum += w * normal[j];
                                        }
                                        const double l = sum.norm();

@@ -225,6 +225,13 @@ struct NormalBilateralParams {
   int normal_iterations = 20;  // >= 1
   int vertex_iterations = 10;  // >= 1
   int threads = 0;
+  // Bytes a step may hold to compute the weights' spatial part once instead
+  // of once per normal iteration: 8 per entry of the faces' neighbourhoods,
+  // about 200 per vertex (115 MB at 557K vertices; 1.3M vertices fit the
+  // default). Above it they are recomputed each time. The result is the same
+  // to the bit either way; the time of a step of 20 normal iterations falls
+  // by about a third.
+  std::size_t cache_bytes = std::size_t(256) << 20;
 };
 
 struct NormalBilateralStats : SmoothingStats {

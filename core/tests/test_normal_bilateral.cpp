@@ -74,3 +74,22 @@ TEST(NormalBilateral, BoundariesThreadsAndCancel) {
       },
       450);
 }
+
+TEST(NormalBilateral, CachingTheSpatialWeightsKeepsEveryBit) {
+  // The weights' spatial part once a step (the default) or recomputed in
+  // every normal iteration (no cache allowed): the same positions to the bit.
+  const Mesh noisy = test::noisy(test::icosphere(4), 0.3, 5);
+  Mesh cached = noisy, inline_ = noisy;
+  NormalBilateralParams p;
+  p.normal_iterations = 5;
+  normal_bilateral_denoise(cached, p, 2);
+  p.cache_bytes = 0;
+  normal_bilateral_denoise(inline_, p, 2);
+  ASSERT_EQ(cached.n_vertices(), inline_.n_vertices());
+  std::size_t moved = 0;
+  for (auto v : cached.vertices()) {
+    EXPECT_EQ(cached.point(v), inline_.point(v)) << "vertex " << v.idx();
+    moved += cached.point(v) != noisy.point(v);
+  }
+  EXPECT_GT(moved, cached.n_vertices() / 2);  // the filter did move them
+}
