@@ -102,7 +102,7 @@ add_library(bmd_core STATIC
   closest_point.cpp  # nearest surface point by a linear scan (one pick)
   noise.cpp
   noise_level.cpp  # the noise level without a reference
-  height_field.cpp # PCA frames and quadric fits of local patches
+  height_field.cpp # PCA frames and polynomial height fields of local patches
   region/region_file.cpp  # the region sidecar file
   region/weights.cpp      # selection, soft border, applying a step to a region
   ${BMD_SMOOTHING_SOURCES}

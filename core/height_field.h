@@ -31,7 +31,7 @@ bool pca_normal(std::span<const Vec3> pts, Vec3& normal);
 // False when the points do not determine the fit (too few, collinear,
 // rank-deficient).
 // `eval`/`eval_res`: residuals of these points too against the same fit;
-// `normal`: the plane's unit normal, the direction the residuals are along.
+// `normal`: the plane's unit normal, the direction of the height residuals.
 // Residual::Normal gives each residual as a distance along the fitted
 // surface's normal instead, to first order: the height residual divided by
 // sqrt(1 + |grad h|^2) at that point. A point moved by e along the surface

@@ -23,10 +23,8 @@ using detail::Residual;
 // The whole-mesh estimate's fits (header): a quadric tells the patches across
 // features, a cubic jet over the same vertices measures the noise.
 constexpr int kSelectTerms = 6, kMeasureTerms = 10;
-// Fewest vertices for a patch of the whole-mesh estimate: the cubic's 10
-// terms and at least 4 degrees of freedom, where the Wilson-Hilferty median
-// is still within 1 %.
-constexpr std::size_t kMinPatchVertices = kMeasureTerms + 4;
+constexpr std::size_t kMinPatchVertices = kNoisePatchMinVertices;
+static_assert(kMinPatchVertices >= kMeasureTerms + 4);
 // Patches whose RSS lies beyond this many standard normal deviates of the
 // chi-square (99.87 %) are taken as across a feature.
 constexpr double kRejectZ = 3.0;
@@ -122,8 +120,8 @@ Patch fit_patch(const Mesh& mesh, int centre, double radius, Scratch& s) {
 // The patch's noise energy, impulses included, against the robust level s2
 // (header: rms): residuals beyond kClip sigmas (or kClip times the
 // residuals' own robust spread, when larger) are set aside and the
-// quadric refitted on the rest, until none is set aside; all residuals are
-// then taken against that fit. NaN when the rest still fits worse than the
+// cubic jet refitted on the rest (residuals along the normal, as sigma's),
+// until none is set aside; all residuals are then taken against that fit. NaN when the rest still fits worse than the
 // chi-square's 3-sigma point at s2, or when more than kMaxImpulses of the
 // vertices were set aside (a feature, not impulses).
 constexpr double kMaxImpulses = 0.3;
@@ -160,7 +158,7 @@ double patch_energy(const Patch& p, double s2) {
     if (kept[i]) rss_kept += all[i] * all[i], ++n_kept;
   }
   if (double(k - n_kept) > kMaxImpulses * double(k) || n_kept < kMinPatchVertices) return kNaN;
-  if (rss_kept > s2 * chi2_quantile(double(n_kept - kMeasureTerms), kRejectZ)) return kNaN;
+  if (rss_kept > s2 * chi2_quantile(double(n_kept) - kMeasureTerms, kRejectZ)) return kNaN;
   return rss_all / double(k - kMeasureTerms);
 }
 

@@ -34,8 +34,9 @@
 // (Biometrika 1994) carried over to polynomial surface fits (Cazals & Pouget,
 // SGP 2003, fit such jets for differential quantities).
 //
-// The quadric only selects. The bar lets through detail of up to about half
-// the noise's variance per patch, and on organic shapes most kept patches
+// The quadric only selects. The bar lets through detail of up to about 0.9
+// sigma^2 per degree of freedom (at 40 vertices the chi-square's 3-sigma point
+// is 1.9 times its median), and on organic shapes most kept patches
 // carry some (their clean residuals are a few times sigma^2 at the median):
 // read from the quadric, the level was 7 to 24 % high on the bunny, spot,
 // homer and rocker arm with noise (docs/choosing-without-reference.md). So
@@ -62,8 +63,8 @@
 // level everywhere; detail smaller than the patch (a few mean edges) counts as
 // noise; sharp features are kept out by the rejection, not by a feature
 // detector, so a mesh made mostly of features and fine detail reads high
-// (Fandisk with noise: -1 to +4 %, the bundled pair +4.3 %, with about 40 % of
-// the patches kept); tangential jitter of the vertices is not measured.
+// (Fandisk with noise: -2.5 to +1.5 %, the bundled pair +3 %, with about 40 %
+// of the patches kept); tangential jitter of the vertices is not measured.
 #pragma once
 
 #include "filter/estimate.h"
@@ -74,15 +75,22 @@
 
 namespace bmd {
 
+// Fewest vertices for a patch of the whole-mesh estimate: the cubic's 10 terms
+// and at least 4 degrees of freedom, where the Wilson-Hilferty median is still
+// within 1 %.
+inline constexpr std::size_t kNoisePatchMinVertices = 14;
+
 // A default-constructed NoiseLevelParams{} is valid.
 struct NoiseLevelParams {
   // Patch radius, in mean edges (> 0). 3 holds about 37 vertices on a
-  // regular mesh: 31 degrees of freedom over the 6 terms, so one patch gives
-  // sigma to about 13 % and the median of thousands to under 1 %. Measured
-  // (seeds 1..5, noise 0.1 to 0.3): at 2 a crease still hides in too many
-  // patches (Fandisk +11 %), at 3 +1 to +4 %, at 4 +1.4 % but the sphere of
-  // 10K vertices, which a quadric fits ever less well, drifts to +0.6 %;
-  // under 2 a regular grid has fewer than 10 vertices in a patch.
+  // regular mesh: 27 degrees of freedom over the cubic's 10 terms, so one
+  // patch gives sigma to about 14 % and the median of thousands to under 1 %.
+  // Measured (seeds 1..5, noise 0.1 to 0.3): the Fandisk at 2 +3 % on average
+  // (a crease still hides in some patches; up to +9 %), at 3 -2.5 to +1.5 %,
+  // at 4 -2.4 to +0.7 %; a plane and the sphere of 10K vertices -3.4 to +0.8 %
+  // at 2, -1.9 to +0.5 % at 3. At 2 a regular grid holds 13 vertices in a
+  // patch, under the 14 a patch needs (kNoisePatchMinVertices): a clean regular
+  // mesh then reads NaN.
   double patch_radius_edges = 3.0;
   // Patch centres (>= 1): evenly spaced indices among the vertices that belong
   // to a face (all of them when there are fewer), not random, so the result
@@ -112,8 +120,8 @@ struct NoiseLevel {
 };
 
 // The whole mesh: the robust combination of local fits above. sigma and
-// sigma_edges are NaN when no patch could be fitted (every patch under 14
-// vertices: a very coarse mesh or a small radius). Throws InvalidMesh for a
+// sigma_edges are NaN when no patch could be fitted (every patch under
+// kNoisePatchMinVertices vertices: a very coarse mesh or a small radius). Throws InvalidMesh for a
 // mesh without faces or without an edge of non-zero length, InvalidArgument
 // for parameters out of range.
 NoiseLevel estimate_noise_level(const Mesh& mesh, const NoiseLevelParams& params = {});

@@ -55,7 +55,7 @@ int run_info(const std::string& in) {
   // The noise level from the mesh alone (noise_level.h): a scan's sigma_s.
   if (s.faces > 0 && s.mean_edge > 0) {
     const auto nl = measured_noise_level(m);
-    std::cout << (nl ? noise_level_line(*nl) : "noise level: not measured (no patch of 10 vertices or more)") << "\n";
+    std::cout << (nl ? noise_level_line(*nl) : "noise level: not measured (no patch of " + std::to_string(kNoisePatchMinVertices) + " vertices or more)") << "\n";
   }
   for (const auto& n : rep.notes) std::cout << "note: " << n << "\n";
   return 0;

@@ -35,6 +35,7 @@ set(BMD_CORE_TESTS
   test_closest_point
   test_noise
   test_noise_level
+  test_height_field
   test_metrics
   test_regressions
   test_hardening
@@ -66,6 +67,9 @@ endforeach()
 # The self-intersection count is checked against CGAL's triangle test on
 # every pair (a brute force independent of the clusters and filters).
 target_link_libraries(test_eval_self_intersections PRIVATE bmd::cgal)
+
+# The height fields are an internal header of the core's, in Eigen's terms.
+target_link_libraries(test_height_field PRIVATE bmd::eigen)
 
 # The JSON report is read back with the library that wrote it.
 target_link_libraries(test_eval_record PRIVATE bmd::nlohmann_json)

@@ -183,7 +183,9 @@ TEST(NoiseLevel, BundledNoisyFandiskMatchesItsPair) {
   const double truth = std::sqrt(sum2 / static_cast<double>(clean.n_vertices()));
   EXPECT_NEAR(truth / mean_edge_length(clean), 0.3, 0.01);
   const NoiseLevel r = estimate_noise_level(noisy);
-  EXPECT_LT(r.sigma, 1.15 * truth);
+  // Measured: 1.03. Selecting the patches by the cubic too (its creases fit
+  // better, so more of them pass) read 1.13.
+  EXPECT_LT(r.sigma, 1.08 * truth);
   EXPECT_GT(r.sigma, 0.95 * truth);
 }
 

@@ -25,20 +25,28 @@ def level_of(path):
     m = re.search(r"^noise level: \S+ \(([0-9.e+-]+) mean edges", r.stdout, re.M)
     return float(m.group(1)) if m else float("nan")
 
-def load(path):  # vertex positions and triangles of an OBJ (what bmd noise writes)
+def load(path):  # vertex positions and faces of an OBJ (what bmd noise writes)
     verts, faces = [], []
-    for line in open(path):
+    for line in open(path, errors="replace"):
         if line.startswith("v "):
             verts.append(tuple(float(x) for x in line.split()[1:4]))
         elif line.startswith("f "):
-            faces.append([int(t.split("/")[0]) - 1 for t in line.split()[1:]])
+            # 1-based, or negative: relative to the vertices read so far
+            idx = [int(t.split("/")[0]) for t in line.split()[1:]]
+            faces.append([i - 1 if i > 0 else len(verts) + i for i in idx])
     return verts, faces
 
 def truth(noisy, clean):
     n, faces = load(noisy)
     c, _ = load(clean)
+    if len(n) != len(c) or not faces:
+        sys.exit(f"{noisy} and {clean}: not a pair with faces ({len(n)} and {len(c)} vertices, {len(faces)} faces)")
     used = sorted({v for f in faces for v in f})
-    edges = {(min(f[i], f[(i + 1) % len(f)]), max(f[i], f[(i + 1) % len(f)])) for f in faces for i in range(len(f))}
+    # Polygons as fans, as bmd triangulates them: their diagonals are edges too.
+    edges = set()
+    for f in faces:
+        for a, b in [(f[0], f[i]) for i in range(1, len(f))] + [(f[i], f[i + 1]) for i in range(1, len(f) - 1)]:
+            edges.add((min(a, b), max(a, b)))
     mean_edge = sum(math.dist(n[a], n[b]) for a, b in edges) / len(edges)
     return math.sqrt(sum(math.dist(n[v], c[v]) ** 2 for v in used) / len(used)) / mean_edge
 
@@ -65,5 +73,7 @@ for d in sorted(glob.glob(os.path.join(mesh_dir, "benchmark", "*"))):
 print("| mesh | clean | " + " | ".join(f"{l} mean edges: read / truth" for l in levels) + " |")
 print("|---|---|" + "---|" * len(levels))
 print("\n".join(rows))
-print(f"\nreading / truth over {len(ratios)} noisy meshes: median {statistics.median(ratios):.3f}, "
-      f"lowest {min(ratios):.3f}, highest {max(ratios):.3f}, within 10 %: {sum(abs(r - 1) <= 0.10 for r in ratios)}")
+measured = [r for r in ratios if not math.isnan(r)]  # "not measured" reads NaN
+print(f"\nreading / truth over {len(measured)} noisy meshes ({len(ratios) - len(measured)} not measured): "
+      f"median {statistics.median(measured):.3f}, lowest {min(measured):.3f}, highest {max(measured):.3f}, "
+      f"within 10 %: {sum(abs(r - 1) <= 0.10 for r in measured)}")
