@@ -121,9 +121,10 @@ Patch fit_patch(const Mesh& mesh, int centre, double radius, Scratch& s) {
 // (header: rms): residuals beyond kClip sigmas (or kClip times the
 // residuals' own robust spread, when larger) are set aside and the
 // cubic jet refitted on the rest (residuals along the normal, as sigma's),
-// until none is set aside; all residuals are then taken against that fit. NaN when the rest still fits worse than the
-// chi-square's 3-sigma point at s2, or when more than kMaxImpulses of the
-// vertices were set aside (a feature, not impulses).
+// until none is set aside; all residuals are then taken against that fit.
+// NaN when the rest still fits worse than the chi-square's 3-sigma point at
+// s2, or when more than kMaxImpulses of the vertices were set aside (a
+// feature, not impulses).
 constexpr double kMaxImpulses = 0.3;
 double patch_energy(const Patch& p, double s2) {
   const std::size_t k = p.pts.size();

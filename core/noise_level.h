@@ -46,9 +46,10 @@
 // surface's normal rather than as heights (noise along the normal lies
 // 1 / cos above a surface sloping by that angle from the patch's plane; the
 // slope is the quadric's, as a cubic's gradient near the rim follows the
-// noise). On a plane or sphere both corrections change nothing beyond the
-// seeds' scatter; on the benchmark's Gaussian pairs they bring the median
-// reading from 1.16 to 1.04 times the truth.
+// noise). On a plane or sphere the level moves by under 1 % (0.5 to 0.7 %
+// low on average over seeds and levels, where the quadric read within
+// 0.5 %); on the benchmark's Gaussian pairs the median reading goes from 1.16
+// to 1.04 times the truth.
 //
 // Units. `sigma` is in model units. `sigma_edges` = sigma / mean_edge, with
 // mean_edge = mean_edge_length(mesh) of the mesh as given, noise included:

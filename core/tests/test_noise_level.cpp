@@ -41,9 +41,10 @@ Noisy with_noise(Mesh m, double sigma_edges, std::uint64_t seed) {
 }
 
 // Every level and seed: the estimate within `tolerance` of the truth, and
-// the mean error over the seeds within `bias` (measured: under 0.5 % on the
-// plane and sphere; a patch cut by a ball instead of the tangent-plane
-// cylinder reads 1.5 % low at 0.3, which a 10 % bound alone would not see).
+// the mean error over the seeds within `bias` (measured over all levels: 0.5
+// and 0.7 % low on the plane and sphere with the cubic jet, under 0.5 % with
+// the quadric; a patch cut by a ball instead of the tangent-plane cylinder
+// reads 1.5 % low at 0.3, which a 10 % bound alone would not see).
 void expect_accurate(const Mesh& clean, const char* name, double tolerance, double bias) {
   for (double level : {0.1, 0.2, 0.3}) {
     double mean_error = 0;
