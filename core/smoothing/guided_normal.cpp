@@ -59,24 +59,37 @@ struct GuidedNormalFilter::Impl {
   std::vector<Vec3> normal, filtered, centroid, patch_mean, guidance;
   std::vector<double> area, consistency;
 
+  // Whether face o shares a vertex with face j: o is in P_j (the ring of j
+  // is exactly the faces that do).
+  bool shares_vertex(std::size_t o, std::size_t j) const {
+    const auto& fo = adj.faces[o];
+    const auto& fj = adj.faces[j];
+    for (int u : fo)
+      if (u == fj[0] || u == fj[1] || u == fj[2]) return true;
+    return false;
+  }
+
   // H(P_j) and the patch's area-weighted mean normal.
   void patch_of(std::size_t j) {
     const int b = rings.off[j], e = rings.off[j + 1];
-    double range = 0;
+    // The range's largest squared difference, its root taken once: the root
+    // is monotonic and correctly rounded, so this is the largest root.
+    double range2 = 0;
     Vec3 mean(0, 0, 0);
     for (int x = b; x < e; ++x) {
       const int a = rings.faces[std::size_t(x)];
       mean += area[std::size_t(a)] * normal[std::size_t(a)];
       for (int y = x + 1; y < e; ++y)
-        range = std::max(range, (normal[std::size_t(a)] - normal[std::size_t(rings.faces[std::size_t(y)])]).norm());
+        range2 = std::max(range2, (normal[std::size_t(a)] - normal[std::size_t(rings.faces[std::size_t(y)])]).sqrnorm());
     }
+    const double range = std::sqrt(range2);
     // Edges between two faces of the patch, each once (from its smaller face).
     double top = 0, sum = 0;
     for (int x = b; x < e; ++x) {
       const int a = rings.faces[std::size_t(x)];
       for (int o : across[std::size_t(a)]) {
         if (o <= a) continue;
-        if (!std::binary_search(sorted.begin() + b, sorted.begin() + e, o)) continue;
+        if (!shares_vertex(std::size_t(o), j)) continue;
         const double phi = (normal[std::size_t(a)] - normal[std::size_t(o)]).norm();
         top = std::max(top, phi);
         sum += phi;
@@ -86,7 +99,6 @@ struct GuidedNormalFilter::Impl {
     const double l = mean.norm();
     patch_mean[j] = l > 0 ? mean / l : normal[j];
   }
-  std::vector<int> sorted;  // rings.faces with each ring sorted, for membership tests
 
   GuidedNormalStats step(Mesh& mesh, const GuidedNormalParams& params, const ProgressFn& progress) {
     check(params);
@@ -156,9 +168,6 @@ GuidedNormalFilter::GuidedNormalFilter(const Mesh& mesh) : impl_(std::make_uniqu
   Impl& m = *impl_;
   m.adj = detail::build_adjacency(mesh);
   m.rings = detail::vertex_face_rings(m.adj);
-  m.sorted = m.rings.faces;
-  for (std::size_t f = 0; f + 1 < m.rings.off.size(); ++f)
-    std::sort(m.sorted.begin() + m.rings.off[f], m.sorted.begin() + m.rings.off[f + 1]);
   m.across.assign(m.adj.n_faces, {-1, -1, -1});
   for (auto f : mesh.faces()) {
     int k = 0;
