@@ -406,8 +406,8 @@ void Viewer::ui_pane_section() {
     ImGui::EndDisabled();
     if (ImGui::IsItemHovered())
       ImGui::SetTooltip("Above %zu vertices Suggest searches a sample of the mesh; this runs the sample's best %d "
-                        "again on the whole mesh, which ranks them: a choice nearer the whole search's, in about "
-                        "twice the time (bmd denoise --auto --auto-confirm %d)",
+                        "again on the whole mesh, which ranks them: a choice nearer the whole search's, in several "
+                        "times the time (bmd denoise --auto --auto-confirm %d)",
                         sample_above, kConfirmed, kConfirmed);
   }
   if (suggest_around_offered()) {

@@ -45,12 +45,13 @@ struct AutoParams {
   // (4,369 more at 557K), and the best `confirm` candidates (0: none) run again on the
   // whole mesh, one at a time on every thread, which ranks them (and stops
   // them again). `bmd denoise --auto` on the 557K-vertex benchmark bunny
-  // (bmd-bench --write-mesh), 2 threads, takes 22 s in all with these
-  // defaults (before the margin, on an earlier VM). Confirming three makes the
-  // choice the whole mesh's on 35 of the benchmark's 38 pairs searched on a
-  // 4,000-vertex sample (28 without), but doubles the time at 557K (99.9 s
-  // against 50.8 s on a VM at half speed): past the minute a choice should
-  // take, so it is off unless asked for (`--auto-confirm`).
+  // (bmd-bench --write-mesh), 2 threads, takes 21.5 s in all with these
+  // defaults on a VM at half speed. Confirming three makes the choice the
+  // whole mesh's on 35 of the benchmark's 38 pairs searched on a 4,000-vertex
+  // sample (28 without), but takes 173 s there (guided filtering, among the
+  // three, is stepped on the whole mesh until its estimate rises): past the
+  // minute a choice should take, so it is off unless asked for
+  // (`--auto-confirm`; docs/choosing-without-reference.md).
   std::size_t search_vertices = 40000;
   int confirm = 0;  // >= 0
   // A vertex (>= 0; -1: none), for a choice made where the user points (the

@@ -28,8 +28,8 @@ void check(const NormalBilateralParams& p) {
 // iterations. Each is the product the loop below forms inline, so the weights
 // keep their bits. Empty when it would take more than `max_bytes`
 // (NormalBilateralParams::cache_bytes). (Guided filtering's weight has the
-// same spatial part, but its patch measures take most of its time: cached,
-// its step at 557K vertices took as long, for 115 MB more.)
+// same spatial part; cached while its patch measures still took most of its
+// time, its step at 557K vertices took as long, for 115 MB more.)
 std::vector<double> spatial_weights(const detail::FaceRings& rings, const std::vector<Vec3>& centroid,
                                     const std::vector<double>& area, double kc, int threads, std::size_t max_bytes) {
   std::vector<double> w;
