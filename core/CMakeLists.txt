@@ -102,6 +102,7 @@ add_library(bmd_core STATIC
   closest_point.cpp  # nearest surface point by a linear scan (one pick)
   noise.cpp
   noise_level.cpp  # the noise level without a reference
+  tangential_noise.cpp  # the jitter within the surface, which the noise level cannot see
   height_field.cpp # PCA frames and polynomial height fields of local patches
   region/region_file.cpp  # the region sidecar file
   region/weights.cpp      # selection, soft border, applying a step to a region
@@ -156,6 +157,7 @@ endif()
 # relative paths, which hold in the tree and installed alike.
 set(BMD_PUBLIC_HEADERS
   errors.h progress.h mesh.h topology.h atomic_file.h volume.h curvature.h closest_point.h noise.h noise_level.h
+  tangential_noise.h
   parallel_items.h)
 set(BMD_PUBLIC_MODULE_HEADERS
   io/io.h io/attributes.h io/texture.h

@@ -54,6 +54,12 @@ AutoChoice choose_automatically(const std::string& in, const std::string& out, i
                       "1.1 times the robust level)"
                     : "(the noise looks Gaussian)")
             << ":\n";
+  // Which way the score's added noise goes, and why (auto_choose.h, kIsotropicRatio).
+  std::cout << "auto: tangential noise level " << fmt(r.tangential) << " ("
+            << fmt(r.tangential / r.noise.mean_edge, 4) << " mean edges): the score adds its noise "
+            << (r.isotropic ? "in every direction (the vertices are jittered within the surface about as much as across it)"
+                            : "along the normals")
+            << "\n";
   for (std::size_t i = 0; i < r.ranked.size(); ++i) {
     const AutoCandidate& c = r.ranked[i];
     std::cout << "  " << (i + 1) << ". " << c.label << ", " << c.iterations << " iterations: ";

@@ -405,10 +405,11 @@ void Viewer::apply_suggestion(AutoResult&& r) {
   apply_method_options(m, options_string(best.settings), s_.doc.mean_edge());
   s_.work.run_n = std::max(1, best.iterations);
   sync_document();
-  char buf[200];
-  std::snprintf(buf, sizeof buf, "Suggested for pane B: %s, %d iterations (normals score %.4f%s); press Run",
+  char buf[240];
+  std::snprintf(buf, sizeof buf, "Suggested for pane B: %s, %d iterations (normals score %.4f%s%s); press Run",
                 best.label.c_str(), best.iterations, best.score,
-                r.ranking == NoiseModel::WithImpulses ? ", impulses repaired in the copy" : "");
+                r.ranking == NoiseModel::WithImpulses ? ", impulses repaired in the copy" : "",
+                r.isotropic ? ", noise in every direction" : "");
   set_status(buf);
   s_.judge.suggestion = std::move(r);
 }

@@ -6,6 +6,7 @@
 #include "core/eval/reference_free.h"
 #include "core/smoothing/common.h"
 #include "core/eval/recorrupted.h"
+#include "core/tangential_noise.h"
 
 #include <algorithm>
 #include <cmath>
@@ -47,8 +48,8 @@ struct Candidate {
 // leave cores idle while the last ones run), with progress and cancel between
 // steps; the results are the same either way.
 void evaluate_all(const Mesh& mesh, std::span<const char> scored, const NoiseLevel& noise, NoiseModel model,
-                  const AutoParams& params, std::vector<Candidate>& cands, const ProgressFn& progress,
-                  bool one_at_a_time = false) {
+                  double tangential, const AutoParams& params, std::vector<Candidate>& cands,
+                  const ProgressFn& progress, bool one_at_a_time = false) {
   const int threads = detail::resolve_threads(params.threads);
   const int step_threads = one_at_a_time ? threads : 1;
   const ReferenceFreeEstimator estimator(mesh, noise.rms);
@@ -60,8 +61,7 @@ void evaluate_all(const Mesh& mesh, std::span<const char> scored, const NoiseLev
         if (!scored[std::size_t(v.idx())]) scored_faces[std::size_t(f.idx())] = 0;
   }
   // Heavy tails: the bulk's level for the added noise, the impulses repaired in y2.
-  const RecorruptedPair pair(mesh, model == NoiseModel::WithImpulses ? noise.sigma : noise.rms, params.alpha, 1,
-                             model);
+  const RecorruptedPair pair(mesh, added_noise_level(noise, model), params.alpha, 1, model, tangential);
   std::mutex error_mutex;
   std::exception_ptr error;
   auto run = [&](Candidate& cand, const ProgressFn& steps) {
@@ -186,6 +186,10 @@ NoiseModel ranking_for(const NoiseLevel& noise) {
   return noise.rms > 1.1 * noise.sigma ? NoiseModel::WithImpulses : NoiseModel::Gaussian;
 }
 
+double added_noise_level(const NoiseLevel& noise, NoiseModel model) {
+  return model == NoiseModel::WithImpulses ? noise.sigma : noise.rms;
+}
+
 AutoResult auto_choose(const Mesh& mesh, const AutoParams& params, const ProgressFn& progress) {
   if (params.max_iterations < 1) throw InvalidArgument("max_iterations must be >= 1");
   if (params.patience < 1) throw InvalidArgument("patience must be >= 1");
@@ -210,6 +214,10 @@ AutoResult auto_choose(const Mesh& mesh, const AutoParams& params, const Progres
   if (!(out.noise.rms > 0) || !(out.noise.mean_edge > 0))
     throw InvalidMesh("the mesh shows no noise level to choose against (no patch could be fitted)");
   out.ranking = ranking_for(out.noise);
+  out.tangential = tangential_noise_level(mesh);
+  const double added = added_noise_level(out.noise, out.ranking);
+  out.isotropic = out.tangential >= kIsotropicRatio * added;
+  const double tangential = out.isotropic ? added : 0.0;
 
   std::vector<Candidate> cands;
   for (const MethodInfo& m : methods()) {
@@ -225,7 +233,7 @@ AutoResult auto_choose(const Mesh& mesh, const AutoParams& params, const Progres
   const std::size_t size = sampled_above(params);
   const bool sampled = mesh.n_vertices() > size;
   if (!sampled) {
-    evaluate_all(mesh, {}, out.noise, out.ranking, params, cands, progress);
+    evaluate_all(mesh, {}, out.noise, out.ranking, tangential, params, cands, progress);
   } else {
     // The grid on a sample of patches, then the best `confirm` again on the
     // whole mesh, which ranks them.
@@ -238,14 +246,15 @@ AutoResult auto_choose(const Mesh& mesh, const AutoParams& params, const Progres
                             std::to_string(kMinSearchVertices));
     // Confirming three took about as long as the sample's search (at 557K).
     const float split = params.confirm > 0 ? 0.5f : 1.f;
-    evaluate_all(sample.mesh, sample.scored, out.noise, out.ranking, params, cands,
+    evaluate_all(sample.mesh, sample.scored, out.noise, out.ranking, tangential, params, cands,
                  detail::progress_slice(progress, 0.f, split));
     for (Candidate& c : cands) c.c.on_sample = true;
     std::vector<Candidate> best;
     for (std::size_t i = 0; i < cands.size() && best.size() < std::size_t(params.confirm); ++i)
       if (std::isfinite(cands[i].c.score)) best.push_back(cands[i]);
     if (!best.empty())
-      evaluate_all(mesh, {}, out.noise, out.ranking, params, best, detail::progress_slice(progress, split, 1.f), true);
+      evaluate_all(mesh, {}, out.noise, out.ranking, tangential, params, best,
+                   detail::progress_slice(progress, split, 1.f), true);
     for (Candidate& c : best) c.c.on_sample = false;
     // One that ran on the sample but fails on the whole mesh is no choice:
     // out of the ranking (its sample rank too), among the failed.

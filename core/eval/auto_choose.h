@@ -11,7 +11,9 @@
 // cannot rank (docs/choosing-without-reference.md has the measurements): by
 // the recorrupted-to-recorrupted score of their face normals (recorrupted.h),
 // with the impulses repaired in its comparison copy when the noise is
-// heavy-tailed (the noise RMS above 1.1 times the robust level). The score
+// heavy-tailed (the noise RMS above 1.1 times the robust level), and its
+// added noise in every direction when the vertices are jittered within the
+// surface about as much as across it (kIsotropicRatio). The score
 // runs each candidate once more. Candidates run in parallel, each
 // on its own copies of the mesh and one thread (those confirmed on the whole
 // mesh one at a time, each step on every thread), so the ranking is the same
@@ -86,10 +88,27 @@ inline std::size_t sampled_above(const AutoParams& p) {
 // The score's noise model for this noise: with impulses when the RMS is
 // above 1.1 times the robust level (heavy tails), Gaussian otherwise.
 NoiseModel ranking_for(const NoiseLevel& noise);
+// The level of the noise the score adds along the normals (model units): the
+// robust level with impulses (they are repaired, not added), the RMS otherwise.
+double added_noise_level(const NoiseLevel& noise, NoiseModel model);
+
+// The noise counts as isotropic, and the score adds it in every direction at
+// the normal level, when the tangential level (tangential_noise.h) is at least
+// this fraction of that level; below, along the normals only. Where no jitter
+// was added, the benchmark's meshes read 0.13 to 0.54 times the normal level
+// (the rocker arm's own irregular sampling 1.25 at 0.1 mean edges, 0.49 at 0.3),
+// and with `bmd noise --direction random` 0.90 to 2.4 times: a model choice
+// between the two, not a fit. The wrong model costs either way: adding the
+// noise in every direction to the 38 pairs of noise along the normals took
+// them from 29 within 1.10 of the oracle to 24; adding it along the normals to
+// 18 pairs of random-direction noise left 6 of them within (13 in every direction).
+inline constexpr double kIsotropicRatio = 0.75;
 
 struct AutoResult {
   NoiseLevel noise;  // what the estimates compared against: noise.rms (only sigma, rms and mean_edge when given)
   NoiseModel ranking = NoiseModel::Gaussian;  // the score's noise model
+  double tangential = 0;   // model units: the mesh's tangential noise level (tangential_noise.h)
+  bool isotropic = false;  // the score's added noise in every direction (kIsotropicRatio), else along the normals
   std::vector<AutoCandidate> ranked;      // best first
   std::vector<std::string> failed;        // settings whose method could not run here, with the reason
   std::size_t sample_vertices = 0;        // the search sample's scored vertices, 0 when the whole mesh was searched

@@ -47,15 +47,19 @@ Vec3 linearised_normal(const Vec3 (&p)[3], const Vec3 (&d)[3]) {
 }  // namespace
 
 RecorruptedPair::RecorruptedPair(const Mesh& input, double sigma, double alpha, std::uint64_t seed,
-                                 NoiseModel model) {
+                                 NoiseModel model, double tangential) {
   const bool impulses = model == NoiseModel::WithImpulses;
   if (!(impulses ? sigma >= 0 : sigma > 0) || !std::isfinite(sigma))
     throw InvalidArgument(std::string("recorrupted pair: the noise level must be a finite number ") +
                           (impulses ? ">= 0" : "> 0") + " (got " + std::to_string(sigma) + ")");
   if (!(alpha > 0) || !std::isfinite(alpha))
     throw InvalidArgument("recorrupted pair: alpha must be a finite number > 0 (got " + std::to_string(alpha) + ")");
+  if (!(tangential >= 0) || !std::isfinite(tangential))
+    throw InvalidArgument("recorrupted pair: the tangential noise level must be a finite number >= 0 (got " +
+                          std::to_string(tangential) + ")");
   sigma_ = sigma;
   alpha_ = alpha;
+  tangential_ = tangential;
   const std::vector<Vec3> x0 = positions(input);
   const std::vector<Vec3> n0 = filter_normals(input, 1, NormalWeighting::Area, 1);  // the 1-ring's area-weighted normals
   // y2's base: the input, or the input with its impulses repaired.
@@ -71,8 +75,24 @@ RecorruptedPair::RecorruptedPair(const Mesh& input, double sigma, double alpha, 
   std::vector<Vec3> d2(x0.size());  // y2 - its base
   for (std::size_t i = 0; i < x0.size(); ++i) {
     const double z = rng.gaussian();
-    y1_[i] = x0[i] + n0[i] * (alpha_ * sigma_ * z);
-    d2[i] = n0[i] * (-sigma_ / alpha_ * z);
+    if (tangential_ == 0) {
+      y1_[i] = x0[i] + n0[i] * (alpha_ * sigma_ * z);
+      d2[i] = n0[i] * (-sigma_ / alpha_ * z);
+      continue;
+    }
+    // Noise in every direction: two more draws along a frame (t1, t2) of the
+    // tangent plane; none off the faces, where n is zero.
+    const Vec3& n = n0[i];
+    Vec3 t1(0, 0, 0);
+    if (n.sqrnorm() > 0) {
+      const Vec3 a = std::abs(n[0]) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);  // not along n
+      t1 = (a - n * (a | n)).normalize();
+    }
+    const Vec3 t2 = n % t1;
+    const double z1 = rng.gaussian(), z2 = rng.gaussian();
+    const Vec3 add = n * (sigma_ * z) + (t1 * z1 + t2 * z2) * tangential_;
+    y1_[i] = x0[i] + add * alpha_;
+    d2[i] = add * (-1.0 / alpha_);
   }
   // y2's normals to first order in the added noise (the header says why).
   target_.resize(input.n_faces());

@@ -44,7 +44,19 @@
 // them. sigma is then the bulk's level (noise_level.h's sigma, not the RMS),
 // and may be 0 (a CAD part with outliers only: y2 is the repaired input).
 //
-// Assumptions and limits: noise along the normals; the repair's own error at
+// Noise in every direction (`tangential` > 0): a scanner's noise lies along
+// its rays, and a vertex moved within its tangent plane still turns its
+// faces' normals. Jitter along the surface in x0 that the added noise does
+// not model sits in both copies, as an impulse would, and rewards the
+// candidates that keep it (on `bmd noise --direction random`, one or two
+// steps of a normal filter ranked above Taubin's twelve that halve theta).
+// So z is then drawn along the normal and along a frame of the tangent plane,
+// at sigma and at `tangential`, and the target's first order takes in all
+// three (it is linear in any displacement of the corners); with both levels
+// the same, y1 and y2 carry independent isotropic Gaussian noise.
+//
+// Assumptions and limits: noise along the normals, or in every direction when
+// `tangential` is given (tangential_noise.h measures it); the repair's own error at
 // the impulses is in y2 for every candidate alike. The method is measured at a
 // noise level sqrt(1 + alpha^2) times the input's (1.12 times at alpha = 0.5),
 // and on one draw of z (a mesh of thousands of faces averages it well).
@@ -64,9 +76,12 @@ enum class NoiseModel { Gaussian, WithImpulses };
 class RecorruptedPair {
  public:
   // sigma: model units, finite and > 0 (>= 0 WithImpulses: the bulk's level);
-  // alpha: finite and > 0. Throws InvalidArgument.
+  // alpha: finite and > 0; tangential: the added noise per tangential axis,
+  // model units, finite and >= 0 (0: along the normals only, the same draws
+  // as before it existed). Throws InvalidArgument.
   RecorruptedPair(const Mesh& input, double sigma, double alpha = 0.5, std::uint64_t seed = 1,
-                  NoiseModel model = NoiseModel::Gaussian);
+                  NoiseModel model = NoiseModel::Gaussian, double tangential = 0);
+  double tangential() const { return tangential_; }
   double sigma() const { return sigma_; }
   double alpha() const { return alpha_; }
   // The vertices taken as impulses and repaired in y2 (0 for Gaussian noise).
@@ -82,7 +97,7 @@ class RecorruptedPair {
   double score(const Mesh& result, std::span<const char> faces = {}) const;
 
  private:
-  double sigma_ = 0, alpha_ = 0;
+  double sigma_ = 0, alpha_ = 0, tangential_ = 0;
   std::size_t impulses_ = 0;
   std::vector<Vec3> y1_;      // the positions corrupt() sets
   std::vector<Vec3> target_;  // y2's face normals to first order (zero: no area)

@@ -35,6 +35,7 @@ set(BMD_CORE_TESTS
   test_closest_point
   test_noise
   test_noise_level
+  test_tangential_noise
   test_height_field
   test_metrics
   test_regressions

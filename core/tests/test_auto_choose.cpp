@@ -4,6 +4,7 @@
 #include "core/eval/auto_choose.h"
 #include "core/errors.h"
 #include "core/eval/recorrupted.h"
+#include "core/noise.h"
 #include "core/noise_level.h"
 #include "fixtures.h"
 
@@ -31,6 +32,25 @@ TEST(AutoChoose, TheRankingIsTheSameForAnyThreadCount) {
       EXPECT_LE(a.ranked[i - 1].score, a.ranked[i].score);
     }
   }
+}
+
+TEST(AutoChoose, NoiseInEveryDirectionIsAddedInEveryDirection) {
+  // The same sphere with noise along the normals and with noise in random
+  // directions: only the second reads as jittered within the surface, and
+  // only there does the score add its noise in every direction.
+  const Mesh along = test::noisy(test::icosphere(4), 0.3);
+  Mesh random = test::icosphere(4);
+  NoiseParams np;
+  np.sigma = 0.3;
+  np.direction = NoiseDirection::Random;
+  add_noise(random, np);
+  AutoParams p;
+  p.max_iterations = 2;  // the model is chosen before any candidate runs
+  const AutoResult a = auto_choose(along, p), r = auto_choose(random, p);
+  EXPECT_FALSE(a.isotropic);
+  EXPECT_LT(a.tangential, 0.5 * added_noise_level(a.noise, a.ranking));
+  EXPECT_TRUE(r.isotropic);
+  EXPECT_GE(r.tangential, kIsotropicRatio * added_noise_level(r.noise, r.ranking));
 }
 
 TEST(AutoChoose, ABigMeshIsSearchedOnASampleAndTheBestConfirmed) {

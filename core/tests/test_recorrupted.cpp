@@ -204,6 +204,46 @@ TEST(Recorrupted, WithImpulsesOrdersResultsAsTheTruthBetterThanTheGaussianModel)
   EXPECT_GE(gauss_misses, 2);
 }
 
+TEST(Recorrupted, NoiseInEveryDirectionIsScoredBestByAddingItInEveryDirection) {
+  // Random-direction noise (bmd noise --direction random, 0.3 mean edges)
+  // on a sphere, three seeds: 0-6 steps of the Laplacian and of bilateral
+  // normal filtering from the same input, ranked by the score with its
+  // added noise along the normals only and in every direction (at the
+  // normal level), against their true normal error. The jitter within the
+  // surface then sits in both copies of the normals-only score, which
+  // favours the results that keep it.
+  const Mesh clean = test::icosphere(4);
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    Mesh in = clean;
+    NoiseParams np;
+    np.sigma = 0.3;
+    np.direction = NoiseDirection::Random;
+    np.seed = seed;
+    add_noise(in, np);
+    const double level = estimate_noise_level(in).rms;
+    const RecorruptedPair along(in, level, 0.5, 7), every(in, level, 0.5, 7, NoiseModel::Gaussian, level);
+    EXPECT_EQ(every.tangential(), level);
+    std::vector<double> truth, by_along, by_every;
+    for (const char* name : {"laplacian", "normal-bilateral"}) {
+      const MethodSettings s(bmd::method(name));
+      Mesh x = in, y1a = in, y1e = in;
+      along.corrupt(y1a);
+      every.corrupt(y1e);
+      auto a = s.method()->make(x, s, {}), b = s.method()->make(y1a, s, {}), c = s.method()->make(y1e, s, {});
+      for (int it = 0; it <= 6; ++it) {
+        if (it > 0) a->step(x, {}, true, 1), b->step(y1a, {}, true, 1), c->step(y1e, {}, true, 1);
+        truth.push_back(normal_error(x, clean));
+        by_along.push_back(along.score(y1a));
+        by_every.push_back(every.score(y1e));
+      }
+    }
+    // Measured: in every direction the truth's best on each seed; along the
+    // normals results of 5.4 to 7.6 times its error (held to 3).
+    EXPECT_EQ(argmin(by_every), argmin(truth)) << "seed " << seed;
+    EXPECT_GT(truth[argmin(by_along)], 3 * truth[argmin(truth)]) << "seed " << seed;
+  }
+}
+
 TEST(Recorrupted, BadArgumentsAreRefused) {
   const Mesh m = test::icosphere(2);
   EXPECT_THROW(RecorruptedPair(m, 0.0), InvalidArgument);
@@ -212,6 +252,8 @@ TEST(Recorrupted, BadArgumentsAreRefused) {
   // A bulk of none is a level the impulse model takes, the Gaussian one not.
   EXPECT_NO_THROW(RecorruptedPair(m, 0.0, 0.5, 1, NoiseModel::WithImpulses));
   EXPECT_THROW(RecorruptedPair(m, -0.1, 0.5, 1, NoiseModel::WithImpulses), InvalidArgument);
+  EXPECT_THROW(RecorruptedPair(m, 0.1, 0.5, 1, NoiseModel::Gaussian, -0.1), InvalidArgument);
+  EXPECT_THROW(RecorruptedPair(m, 0.1, 0.5, 1, NoiseModel::Gaussian, std::nan("")), InvalidArgument);
   const RecorruptedPair p(m, 0.1);
   Mesh other = test::icosphere(1);
   EXPECT_THROW(p.corrupt(other), InvalidArgument);
