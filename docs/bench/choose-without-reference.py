@@ -30,13 +30,18 @@ pairs = []
 for d in sorted(glob.glob(os.path.join(mesh_dir, "benchmark", "*"))):
     pairs.append((os.path.basename(d), os.path.join(d, "Noisy.obj"), os.path.join(d, "Original.obj")))
 skip = os.environ.get("SKIP", "").split(",")
+# KINDS: which synthetic noise to add (default "gauss,impulse"; "random" is
+# Gaussian noise along a random direction per vertex, not the normal).
+kinds = os.environ.get("KINDS", "gauss,impulse").split(",")
+noise_args = {"gauss": [], "impulse": ["--impulsive", "0.1"], "random": ["--direction", "random"]}
 for clean in sorted(glob.glob(os.path.join(mesh_dir, "*.obj"))):
     if os.path.splitext(os.path.basename(clean))[0] in skip:
         continue
     name = os.path.splitext(os.path.basename(clean))[0]
     for level in (0.1, 0.2, 0.3):
-        for kind, extra in (("gauss", []), ("impulse", ["--impulsive", "0.1"])):
-            sigma = level if kind == "gauss" else 3 * level  # impulses: 10 % of the vertices, 3x as far
+        for kind in kinds:
+            extra = noise_args[kind]
+            sigma = 3 * level if kind == "impulse" else level  # impulses: 10 % of the vertices, 3x as far
             noisy = os.path.join(out, f"{name}-{kind}-{level}.obj")
             if not os.path.exists(noisy):
                 run(["noise", clean, "-o", noisy, "--sigma-edges", str(sigma), "--seed", "1"] + extra)
