@@ -25,7 +25,7 @@
 // mean edges (spot, Fandisk), and 0.12 (the cow) and 0.14 (the rocker arm);
 // noise along the normals adds to it where the normals turn (creases) and
 // where they are noisy (about 0.2 times the normal level at 0.3 mean edges).
-// Random-direction noise, of one level per axis, reads 0.9 to 1.4 times the
+// Random-direction noise, of one level per axis, reads 0.81 to 1.4 times the
 // normal level where the mesh's own reading is small beside it (more on the
 // rocker arm).
 #pragma once

@@ -94,14 +94,16 @@ double added_noise_level(const NoiseLevel& noise, NoiseModel model);
 
 // The noise counts as isotropic, and the score adds it in every direction at
 // the normal level, when the tangential level (tangential_noise.h) is at least
-// this fraction of that level; below, along the normals only. Where no jitter
-// was added, the benchmark's meshes read 0.13 to 0.54 times the normal level
-// (the rocker arm's own irregular sampling 1.25 at 0.1 mean edges, 0.49 at 0.3),
-// and with `bmd noise --direction random` 0.90 to 2.4 times: a model choice
-// between the two, not a fit. The wrong model costs either way: adding the
-// noise in every direction to the 38 pairs of noise along the normals took
-// them from 29 within 1.10 of the oracle to 24; adding it along the normals to
-// 18 pairs of random-direction noise left 6 of them within (13 in every direction).
+// this fraction of that level; below, along the normals only. The benchmark's
+// Gaussian pairs (noise along the normals) read 0.18 to 0.67 times their
+// level, but for the cow and the rocker arm at 0.1 mean edges (0.80 and 1.25:
+// their own sampling reads 0.12 and 0.14 mean edges); with
+// `bmd noise --direction random`, 0.81 to 2.4 times. A model choice between
+// the two, and the wrong model costs either way: adding the noise in every
+// direction to the 38 pairs of noise along the normals took them from 29
+// within 1.10 of the oracle to 24; adding it along the normals to 18 pairs
+// of random-direction noise left 6 of them within (13 in every direction;
+// docs/choosing-without-reference.md, "Noise in every direction").
 inline constexpr double kIsotropicRatio = 0.75;
 
 struct AutoResult {

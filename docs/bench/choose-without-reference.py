@@ -10,6 +10,9 @@ Usage: docs/bench/choose-without-reference.py BMD MESH_DIR OUT_DIR
 Prints a Markdown table, then the median and worst ratio auto / oracle, and
 the same for a perfect ranking of the candidates at the iterations their
 estimates chose (what the stops alone cost).
+KINDS (environment): the kinds of noise added to the clean meshes, default
+"gauss,impulse" (the 38 pairs); "random" is Gaussian noise along a random
+direction per vertex (bmd noise --direction random).
 Theta curves are kept in OUT_DIR/theta-cache.json (keyed by the pair's name,
 the noisy file's size and the settings): delete it after changing a method.
 """
