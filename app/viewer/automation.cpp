@@ -151,6 +151,7 @@ void Viewer::write_dump() {
   j["suggest_around_pick"] = s_.judge.suggest_around_pick;
   j["suggested_around"] = s_.judge.suggestion ? s_.judge.suggestion->around : -1;
   j["suggested_sample"] = s_.judge.suggestion ? s_.judge.suggestion->sample_vertices : std::size_t{0};
+  j["suggested_isotropic"] = s_.judge.suggestion && s_.judge.suggestion->isotropic;
   // Where the panel last drew its main buttons, window coordinates (for
   // GUI tests that click them as a person does).
   nlohmann::ordered_json& wj = j["widgets"] = nlohmann::ordered_json::object();

@@ -427,6 +427,13 @@ void Viewer::ui_pane_section() {
       ImGui::TextDisabled("%zu. %s, %d it: score %.4f", i + 1, c.label.c_str(), c.iterations, c.score);
     }
     for (const std::string& f : sug->failed) ImGui::TextDisabled("left out: %s", f.c_str());
+    ImGui::TextDisabled("score's noise: %s%s, jitter %.3f e",
+                        sug->isotropic ? "every direction" : "along normals",
+                        sug->ranking == NoiseModel::WithImpulses ? ", impulses repaired" : "",
+                        sug->noise.mean_edge > 0 ? sug->tangential / sug->noise.mean_edge : 0.0);
+    tooltip("A scanner's noise lies along its rays, not the surface's normals: where the vertices are jittered "
+            "within the surface (jitter, in mean edges) about as much as across it, the ranking's second noisy "
+            "copy adds its noise in every direction, else along the normals (core/tangential_noise.h)");
   }
 }
 

@@ -214,10 +214,14 @@ AutoResult auto_choose(const Mesh& mesh, const AutoParams& params, const Progres
   if (!(out.noise.rms > 0) || !(out.noise.mean_edge > 0))
     throw InvalidMesh("the mesh shows no noise level to choose against (no patch could be fitted)");
   out.ranking = ranking_for(out.noise);
-  out.tangential = tangential_noise_level(mesh);
-  const double added = added_noise_level(out.noise, out.ranking);
-  out.isotropic = out.tangential >= kIsotropicRatio * added;
-  const double tangential = out.isotropic ? added : 0.0;
+  // Which way the score adds its noise, from the jitter of what is searched
+  // (the sample's, above search_vertices: 0.5 s of one thread at 557K for the whole mesh).
+  auto tangential_for = [&](const Mesh& searched) {
+    out.tangential = tangential_noise_level(searched);
+    const double added = added_noise_level(out.noise, out.ranking);
+    out.isotropic = out.tangential >= kIsotropicRatio * added;
+    return out.isotropic ? added : 0.0;
+  };
 
   std::vector<Candidate> cands;
   for (const MethodInfo& m : methods()) {
@@ -233,7 +237,7 @@ AutoResult auto_choose(const Mesh& mesh, const AutoParams& params, const Progres
   const std::size_t size = sampled_above(params);
   const bool sampled = mesh.n_vertices() > size;
   if (!sampled) {
-    evaluate_all(mesh, {}, out.noise, out.ranking, tangential, params, cands, progress);
+    evaluate_all(mesh, {}, out.noise, out.ranking, tangential_for(mesh), params, cands, progress);
   } else {
     // The grid on a sample of patches, then the best `confirm` again on the
     // whole mesh, which ranks them.
@@ -246,6 +250,7 @@ AutoResult auto_choose(const Mesh& mesh, const AutoParams& params, const Progres
                             std::to_string(kMinSearchVertices));
     // Confirming three took about as long as the sample's search (at 557K).
     const float split = params.confirm > 0 ? 0.5f : 1.f;
+    const double tangential = tangential_for(sample.mesh);
     evaluate_all(sample.mesh, sample.scored, out.noise, out.ranking, tangential, params, cands,
                  detail::progress_slice(progress, 0.f, split));
     for (Candidate& c : cands) c.c.on_sample = true;

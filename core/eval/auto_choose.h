@@ -109,7 +109,7 @@ inline constexpr double kIsotropicRatio = 0.75;
 struct AutoResult {
   NoiseLevel noise;  // what the estimates compared against: noise.rms (only sigma, rms and mean_edge when given)
   NoiseModel ranking = NoiseModel::Gaussian;  // the score's noise model
-  double tangential = 0;   // model units: the mesh's tangential noise level (tangential_noise.h)
+  double tangential = 0;   // model units: the tangential noise level (tangential_noise.h) of what was searched (the sample's)
   bool isotropic = false;  // the score's added noise in every direction (kIsotropicRatio), else along the normals
   std::vector<AutoCandidate> ranked;      // best first
   std::vector<std::string> failed;        // settings whose method could not run here, with the reason
