@@ -53,6 +53,7 @@ double tangential_noise_level(const Mesh& mesh) {
   for (auto v : mesh.vertices()) {
     const std::size_t i = std::size_t(v.idx());
     if (mesh.is_isolated(v) || mesh.is_boundary(v) || n[i].sqrnorm() == 0) continue;
+    if (!std::isfinite(data[i].sqrnorm())) continue;  // a point or normal that is not finite
     a.push_back(data[i].sqrnorm());
     b.push_back(calib[i].sqrnorm());
   }

@@ -14,11 +14,13 @@
 // (projected again) a white field's double umbrella: its squared length has
 // a median of tau^2 times c, where c is that median for a white tangential
 // field of unit variance on the same connectivity (drawn with a fixed seed,
-// so c holds the mesh's valences and its boundary exactly). A mesh's own
+// so c holds the mesh's valences). A mesh's own
 // sampling changes slowly from vertex to vertex (a grading of sizes), which
 // the second umbrella mostly removes: tau = sqrt(median |U(u)|^2 / c).
 // Medians over the interior vertices (a boundary vertex's umbrella points
-// inward whatever the noise), so a few slivers do not count.
+// inward whatever the noise), so a few slivers do not count; that inward
+// umbrella still reaches its interior neighbours' second umbrella, so a mesh
+// cut into patches (the search sample) reads slightly high next to the cuts.
 //
 // Limits: a mesh whose own sampling is irregular from one vertex to the next
 // reads as jittered. The benchmark's clean meshes read 0.02 (homer) to 0.05

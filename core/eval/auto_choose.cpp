@@ -215,11 +215,14 @@ AutoResult auto_choose(const Mesh& mesh, const AutoParams& params, const Progres
     throw InvalidMesh("the mesh shows no noise level to choose against (no patch could be fitted)");
   out.ranking = ranking_for(out.noise);
   // Which way the score adds its noise, from the jitter of what is searched
-  // (the sample's, above search_vertices: 0.5 s of one thread at 557K for the whole mesh).
+  // (the sample's, above search_vertices: 0.5 s of one thread at 557K for the
+  // whole mesh); those confirmed on the whole mesh keep the sample's model, so
+  // that the confirmed and the rest are scored alike. A bulk of no noise
+  // (impulses only) adds none in any direction.
   auto tangential_for = [&](const Mesh& searched) {
     out.tangential = tangential_noise_level(searched);
     const double added = added_noise_level(out.noise, out.ranking);
-    out.isotropic = out.tangential >= kIsotropicRatio * added;
+    out.isotropic = added > 0 && out.tangential >= kIsotropicRatio * added;
     return out.isotropic ? added : 0.0;
   };
 

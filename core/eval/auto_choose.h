@@ -111,6 +111,7 @@ struct AutoResult {
   NoiseModel ranking = NoiseModel::Gaussian;  // the score's noise model
   double tangential = 0;   // model units: the tangential noise level (tangential_noise.h) of what was searched (the sample's)
   bool isotropic = false;  // the score's added noise in every direction (kIsotropicRatio), else along the normals
+                           // (never when that noise is 0: impulses on a noiseless bulk)
   std::vector<AutoCandidate> ranked;      // best first
   std::vector<std::string> failed;        // settings whose method could not run here, with the reason
   std::size_t sample_vertices = 0;        // the search sample's scored vertices, 0 when the whole mesh was searched

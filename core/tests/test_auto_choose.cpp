@@ -51,6 +51,23 @@ TEST(AutoChoose, NoiseInEveryDirectionIsAddedInEveryDirection) {
   EXPECT_LT(a.tangential, 0.5 * added_noise_level(a.noise, a.ranking));
   EXPECT_TRUE(r.isotropic);
   EXPECT_GE(r.tangential, kIsotropicRatio * added_noise_level(r.noise, r.ranking));
+  // Searched on a sample (its patches cut out of the mesh), the same model.
+  p.search_vertices = kMinSearchVertices;
+  const AutoResult rs = auto_choose(random, p);
+  EXPECT_GT(rs.sample_vertices, 0u);
+  EXPECT_TRUE(rs.isotropic);
+  // Impulses on a noiseless bulk (a plane, which the jets fit exactly):
+  // nothing is added, in any direction.
+  Mesh spikes = test::plane(40);
+  NoiseParams ip;
+  ip.sigma = 0.9;
+  ip.impulsive_fraction = 0.1;
+  add_noise(spikes, ip);
+  p.search_vertices = AutoParams{}.search_vertices;
+  const AutoResult s = auto_choose(spikes, p);
+  EXPECT_EQ(s.ranking, NoiseModel::WithImpulses);
+  EXPECT_EQ(added_noise_level(s.noise, s.ranking), 0.0);
+  EXPECT_FALSE(s.isotropic);
 }
 
 TEST(AutoChoose, ABigMeshIsSearchedOnASampleAndTheBestConfirmed) {

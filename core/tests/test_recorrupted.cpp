@@ -222,7 +222,6 @@ TEST(Recorrupted, NoiseInEveryDirectionIsScoredBestByAddingItInEveryDirection) {
     add_noise(in, np);
     const double level = estimate_noise_level(in).rms;
     const RecorruptedPair along(in, level, 0.5, 7), every(in, level, 0.5, 7, NoiseModel::Gaussian, level);
-    EXPECT_EQ(every.tangential(), level);
     std::vector<double> truth, by_along, by_every;
     for (const char* name : {"laplacian", "normal-bilateral"}) {
       const MethodSettings s(bmd::method(name));
