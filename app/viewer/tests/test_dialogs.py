@@ -91,8 +91,12 @@ def main():
         g.check(s["save_path"] == bad, f"the failed path is offered again: {s['save_path']}")
         time.sleep(0.3)
         # One BackSpace at a time until the field is empty: ImGui drops keys
-        # that come faster than its frames (a loaded machine draws slower).
-        for _ in range(4 * len(bad)):
+        # that come faster than its frames, and a loaded machine draws slower
+        # (four times the keys were not enough while other tests ran), so
+        # keys go on until the field is empty, within a time bound; more on
+        # an empty field change nothing.
+        deadline = time.time() + 90
+        while time.time() < deadline:
             cur = g.read_dump(dump)
             if cur and cur["save_path"] == "":
                 break
