@@ -63,6 +63,31 @@ std::size_t argmin(const std::vector<double>& v) {
   return std::size_t(std::min_element(v.begin(), v.end()) - v.begin());
 }
 
+// 0-6 steps of the Laplacian and of bilateral normal filtering from `in`:
+// each result's true normal error, and the score each pair gives the same
+// steps run on its own y1 (the orders match: truth[k] beside scores[p][k]).
+struct TwoModels {
+  std::vector<double> truth, first, second;
+};
+TwoModels score_two_models(const Mesh& in, const Mesh& clean, const RecorruptedPair& first,
+                           const RecorruptedPair& second) {
+  TwoModels out;
+  for (const char* name : {"laplacian", "normal-bilateral"}) {
+    const MethodSettings s(bmd::method(name));
+    Mesh x = in, y1 = in, y2 = in;
+    first.corrupt(y1);
+    second.corrupt(y2);
+    auto a = s.method()->make(x, s, {}), b = s.method()->make(y1, s, {}), c = s.method()->make(y2, s, {});
+    for (int it = 0; it <= 6; ++it) {
+      if (it > 0) a->step(x, {}, true, 1), b->step(y1, {}, true, 1), c->step(y2, {}, true, 1);
+      out.truth.push_back(normal_error(x, clean));
+      out.first.push_back(first.score(y1));
+      out.second.push_back(second.score(y2));
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 TEST(Recorrupted, IsAnAffineFunctionOfTheNormalErrorOnASphere) {
@@ -171,20 +196,7 @@ TEST(Recorrupted, WithImpulsesOrdersResultsAsTheTruthBetterThanTheGaussianModel)
     const NoiseLevel nl = estimate_noise_level(in);
     const RecorruptedPair gauss(in, nl.rms, 0.5, 7), impulses(in, nl.sigma, 0.5, 7, NoiseModel::WithImpulses);
     EXPECT_GT(impulses.impulses(), 0u);
-    std::vector<double> truth, by_gauss, by_impulses;
-    for (const char* name : {"laplacian", "normal-bilateral"}) {
-      const MethodSettings s(bmd::method(name));
-      Mesh x = in, y1g = in, y1i = in;
-      gauss.corrupt(y1g);
-      impulses.corrupt(y1i);
-      auto a = s.method()->make(x, s, {}), b = s.method()->make(y1g, s, {}), c = s.method()->make(y1i, s, {});
-      for (int it = 0; it <= 6; ++it) {
-        if (it > 0) a->step(x, {}, true, 1), b->step(y1g, {}, true, 1), c->step(y1i, {}, true, 1);
-        truth.push_back(normal_error(x, clean));
-        by_gauss.push_back(gauss.score(y1g));
-        by_impulses.push_back(impulses.score(y1i));
-      }
-    }
+    const auto [truth, by_gauss, by_impulses] = score_two_models(in, clean, gauss, impulses);
     auto in_order = [&](const std::vector<double>& score) {
       std::size_t agree = 0, pairs = 0;
       for (std::size_t i = 0; i < truth.size(); ++i)
@@ -222,20 +234,7 @@ TEST(Recorrupted, NoiseInEveryDirectionIsScoredBestByAddingItInEveryDirection) {
     add_noise(in, np);
     const double level = estimate_noise_level(in).rms;
     const RecorruptedPair along(in, level, 0.5, 7), every(in, level, 0.5, 7, NoiseModel::Gaussian, level);
-    std::vector<double> truth, by_along, by_every;
-    for (const char* name : {"laplacian", "normal-bilateral"}) {
-      const MethodSettings s(bmd::method(name));
-      Mesh x = in, y1a = in, y1e = in;
-      along.corrupt(y1a);
-      every.corrupt(y1e);
-      auto a = s.method()->make(x, s, {}), b = s.method()->make(y1a, s, {}), c = s.method()->make(y1e, s, {});
-      for (int it = 0; it <= 6; ++it) {
-        if (it > 0) a->step(x, {}, true, 1), b->step(y1a, {}, true, 1), c->step(y1e, {}, true, 1);
-        truth.push_back(normal_error(x, clean));
-        by_along.push_back(along.score(y1a));
-        by_every.push_back(every.score(y1e));
-      }
-    }
+    const auto [truth, by_along, by_every] = score_two_models(in, clean, along, every);
     // Measured: in every direction the truth's best on each seed; along the
     // normals results of 5.4 to 7.6 times its error (held to 3).
     EXPECT_EQ(argmin(by_every), argmin(truth)) << "seed " << seed;
