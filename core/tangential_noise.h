@@ -14,9 +14,10 @@
 // (projected again) a white field's double umbrella: its squared length has
 // a median of tau^2 times c, where c is that median for a white tangential
 // field of unit variance on the same connectivity (drawn with a fixed seed,
-// so c holds the mesh's valences). A mesh's own
-// sampling changes slowly from vertex to vertex (a grading of sizes), which
-// the second umbrella mostly removes: tau = sqrt(median |U(u)|^2 / c).
+// so c holds the mesh's valences): tau = sqrt(median |U(u)|^2 / c). Where a
+// mesh's own sampling changes slowly from vertex to vertex (a grading of
+// sizes), the second umbrella removes part of it: homer's clean reading falls
+// from 0.065 mean edges with one umbrella to 0.021 with two.
 // Medians over the interior vertices (a boundary vertex's umbrella points
 // inward whatever the noise), so a few slivers do not count; that inward
 // umbrella still reaches its interior neighbours' second umbrella, so a mesh
