@@ -23,8 +23,7 @@ using detail::Residual;
 // The whole-mesh estimate's fits (header): a quadric tells the patches across
 // features, a cubic jet over the same vertices measures the noise.
 constexpr int kSelectTerms = 6, kMeasureTerms = 10;
-constexpr std::size_t kMinPatchVertices = kNoisePatchMinVertices;
-static_assert(kMinPatchVertices >= kMeasureTerms + 4);
+static_assert(kNoisePatchMinVertices >= kMeasureTerms + 4);
 // Patches whose RSS lies beyond this many standard normal deviates of the
 // chi-square (99.87 %) are taken as across a feature.
 constexpr double kRejectZ = 3.0;
@@ -105,7 +104,7 @@ Patch fit_patch(const Mesh& mesh, int centre, double radius, Scratch& s) {
     const double h = OpenMesh::dot(n, d);
     return d.sqrnorm() - h * h >= r2;
   });
-  if (s.pts.size() < kMinPatchVertices ||
+  if (s.pts.size() < kNoisePatchMinVertices ||
       !fit_height_field(s.pts, kMeasureTerms, s.res, {}, nullptr, nullptr, Residual::Normal))
     return p;
   for (double r : s.res) p.jet_rss += r * r;
@@ -135,7 +134,7 @@ double patch_energy(const Patch& p, double s2) {
     sub.clear();
     for (std::size_t i = 0; i < k; ++i)
       if (kept[i]) sub.push_back(p.pts[i]);
-    if (sub.size() < kMinPatchVertices ||
+    if (sub.size() < kNoisePatchMinVertices ||
         !fit_height_field(sub, kMeasureTerms, res, p.pts, &all, nullptr, Residual::Normal))
       return kNaN;
     // The bar: kClip sigmas, or kClip robust spreads of this fit's residuals
@@ -158,7 +157,7 @@ double patch_energy(const Patch& p, double s2) {
     rss_all += all[i] * all[i];
     if (kept[i]) rss_kept += all[i] * all[i], ++n_kept;
   }
-  if (double(k - n_kept) > kMaxImpulses * double(k) || n_kept < kMinPatchVertices) return kNaN;
+  if (double(k - n_kept) > kMaxImpulses * double(k) || n_kept < kNoisePatchMinVertices) return kNaN;
   if (rss_kept > s2 * chi2_quantile(double(n_kept) - kMeasureTerms, kRejectZ)) return kNaN;
   return rss_all / double(k - kMeasureTerms);
 }

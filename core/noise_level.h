@@ -65,7 +65,8 @@
 // noise; sharp features are kept out by the rejection, not by a feature
 // detector, so a mesh made mostly of features and fine detail reads high
 // (Fandisk with noise: -2.5 to +1.5 %, the bundled pair +3 %, with about 40 %
-// of the patches kept); tangential jitter of the vertices is not measured.
+// of the patches kept); jitter of the vertices within the surface is not
+// measured here (tangential_noise.h measures it).
 #pragma once
 
 #include "filter/estimate.h"

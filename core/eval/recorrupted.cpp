@@ -59,7 +59,6 @@ RecorruptedPair::RecorruptedPair(const Mesh& input, double sigma, double alpha, 
                           std::to_string(tangential) + ")");
   sigma_ = sigma;
   alpha_ = alpha;
-  tangential_ = tangential;
   const std::vector<Vec3> x0 = positions(input);
   const std::vector<Vec3> n0 = filter_normals(input, 1, NormalWeighting::Area, 1);  // the 1-ring's area-weighted normals
   // y2's base: the input, or the input with its impulses repaired.
@@ -75,7 +74,7 @@ RecorruptedPair::RecorruptedPair(const Mesh& input, double sigma, double alpha, 
   std::vector<Vec3> d2(x0.size());  // y2 - its base
   for (std::size_t i = 0; i < x0.size(); ++i) {
     const double z = rng.gaussian();
-    if (tangential_ == 0) {
+    if (tangential == 0) {
       y1_[i] = x0[i] + n0[i] * (alpha_ * sigma_ * z);
       d2[i] = n0[i] * (-sigma_ / alpha_ * z);
       continue;
@@ -90,7 +89,7 @@ RecorruptedPair::RecorruptedPair(const Mesh& input, double sigma, double alpha, 
     }
     const Vec3 t2 = n % t1;
     const double z1 = rng.gaussian(), z2 = rng.gaussian();
-    const Vec3 add = n * (sigma_ * z) + (t1 * z1 + t2 * z2) * tangential_;
+    const Vec3 add = n * (sigma_ * z) + (t1 * z1 + t2 * z2) * tangential;
     y1_[i] = x0[i] + add * alpha_;
     d2[i] = add * (-1.0 / alpha_);
   }

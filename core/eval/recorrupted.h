@@ -81,7 +81,6 @@ class RecorruptedPair {
   // as before it existed). Throws InvalidArgument.
   RecorruptedPair(const Mesh& input, double sigma, double alpha = 0.5, std::uint64_t seed = 1,
                   NoiseModel model = NoiseModel::Gaussian, double tangential = 0);
-  double tangential() const { return tangential_; }
   double sigma() const { return sigma_; }
   double alpha() const { return alpha_; }
   // The vertices taken as impulses and repaired in y2 (0 for Gaussian noise).
@@ -97,7 +96,7 @@ class RecorruptedPair {
   double score(const Mesh& result, std::span<const char> faces = {}) const;
 
  private:
-  double sigma_ = 0, alpha_ = 0, tangential_ = 0;
+  double sigma_ = 0, alpha_ = 0;
   std::size_t impulses_ = 0;
   std::vector<Vec3> y1_;      // the positions corrupt() sets
   std::vector<Vec3> target_;  // y2's face normals to first order (zero: no area)
