@@ -6,7 +6,9 @@
 #include "core/topology.h"
 #include "core/volume.h"
 
+#include <cstddef>
 #include <iostream>
+#include <string>
 
 namespace bmd::cli {
 
@@ -24,7 +26,20 @@ std::string self_intersections_text(const Mesh& m) {
   return t;
 }
 
-int run_info(const std::string& in) {
+// Above this many faces `bmd info` leaves the self-intersection count out
+// unless asked: the count costs about as much as the load itself (at 17.8M
+// faces, 5 s of a 10 s report on 2 cores), and the rest of the report is
+// what a quick look at a big scan wants. The viewer's Judge tab and `bmd
+// metrics` count at any size.
+constexpr std::size_t kDefaultSelfIntersectionMaxFaces = 4'000'000;
+
+struct InfoArgs {
+  std::string in;
+  std::size_t self_intersection_max_faces = kDefaultSelfIntersectionMaxFaces;
+};
+
+int run_info(const InfoArgs& a) {
+  const std::string& in = a.in;
   LoadReport rep;
   FileAttributes attrs;
   Mesh m = load(in, &rep, &attrs);
@@ -39,7 +54,12 @@ int run_info(const std::string& in) {
             << "non-manifold: " << rep.faces_on_split_vertices << " faces kept on " << rep.vertices_added_by_split
             << " split vertices\n"
             << "degenerate faces: " << s.degenerate_faces << "\n"
-            << "self-intersections: " << self_intersections_text(m) << "\n"
+            << "self-intersections: "
+            << (s.faces <= a.self_intersection_max_faces
+                    ? self_intersections_text(m)
+                    : "not counted (" + std::to_string(s.faces) + " faces, more than --self-intersections-max-faces " +
+                          std::to_string(a.self_intersection_max_faces) + ")")
+            << "\n"
             << "mean edge length: " << fmt(s.mean_edge) << "\n"
             << "bounding box: [" << fmt(s.bbox_min[0]) << ", " << fmt(s.bbox_min[1]) << ", " << fmt(s.bbox_min[2])
             << "] - [" << fmt(s.bbox_max[0]) << ", " << fmt(s.bbox_max[1]) << ", " << fmt(s.bbox_max[2]) << "]\n"
@@ -64,11 +84,15 @@ int run_info(const std::string& in) {
 }  // namespace
 
 Subcommand add_info(CLI::App& app) {
-  auto info_in = std::make_shared<std::string>();
+  auto args = std::make_shared<InfoArgs>();
   auto* inf = app.add_subcommand("info", "Counts, boundary, non-manifold and degenerate elements, size, volume");
-  inf->add_option("IN", *info_in, "Mesh")->required();
+  inf->add_option("IN", args->in, "Mesh")->required();
+  inf->add_option("--self-intersections-max-faces", args->self_intersection_max_faces,
+                  "Count crossing face pairs only on meshes of at most this many faces (0: never)")
+      ->default_val(kDefaultSelfIntersectionMaxFaces)
+      ->check(app::non_negative_number());
 
-  return {inf, [info_in] { return run_info(*info_in); }};
+  return {inf, [args] { return run_info(*args); }};
 }
 
 }  // namespace bmd::cli

@@ -91,6 +91,20 @@ TEST(Cli, InfoOnRealMeshes) {
   // The clean Fandisk shows no noise; the benchmark's noisy one about 0.29
   // mean edges (its noise: 0.3 mean edges of the clean mesh).
   EXPECT_NE(r.out.find("noise level: 0 (0 mean edges"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("self-intersections: 0 crossing face pairs\n"), std::string::npos) << r.out;
+  // Above its face limit the count is left out, and the report says so and
+  // how to have it; the rest of the report is the same.
+  auto limited = bmd_cli("info " + q(test::data_path("fandisk.obj")) + " --self-intersections-max-faces 12945", dir);
+  ASSERT_EQ(limited.code, 0) << limited.err;
+  const std::string counted = "self-intersections: 0 crossing face pairs\n";
+  const std::string skipped = "self-intersections: not counted (12946 faces, more than --self-intersections-max-faces 12945)\n";
+  ASSERT_NE(limited.out.find(skipped), std::string::npos) << limited.out;
+  EXPECT_EQ(limited.out.replace(limited.out.find(skipped), skipped.size(), counted), r.out);
+  limited = bmd_cli("info " + q(test::data_path("fandisk.obj")) + " --self-intersections-max-faces 12946", dir);
+  EXPECT_EQ(limited.out, r.out);
+  limited = bmd_cli("info " + q(test::data_path("fandisk.obj")) + " --self-intersections-max-faces -1", dir);
+  EXPECT_EQ(limited.code, 2);
+  EXPECT_EQ(limited.err, "--self-intersections-max-faces: must be >= 0 (got -1)\nRun with --help for more information.\n");
   r = bmd_cli("info " + q(test::data_path("benchmark/Fandisk0.3/Noisy.obj")), dir);
   ASSERT_EQ(r.code, 0) << r.err;
   const auto at = r.out.find("noise level: ");
