@@ -9,6 +9,7 @@
 #include "core/tangential_noise.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -121,14 +122,22 @@ void evaluate_all(const Mesh& mesh, std::span<const char> scored, const NoiseLev
 SearchSample search_sample(const Mesh& mesh, std::size_t vertices, int patches, int margin, int around) {
   if (patches < 1) throw InvalidArgument("search sample: patches must be >= 1");
   if (margin < 0) throw InvalidArgument("search sample: margin must be >= 0");
-  const detail::Adjacency a = detail::build_adjacency(mesh);
-  if (around >= 0 && (std::size_t(around) >= a.n_vertices || a.isolated[std::size_t(around)]))
+  // Grown over the mesh's own halfedges, not a whole-mesh adjacency (at 8.9M
+  // vertices that took seconds and 90 bytes per vertex for a sample of 40K).
+  // The 1-ring comes in OpenMesh's circulation order and the faces in index
+  // order, as the adjacency's did, so the sample is the same mesh.
+  const std::size_t n = mesh.n_vertices();
+  std::vector<char> in_face(n, 0);  // isolated: in no face
+  for (const auto f : mesh.faces())
+    for (const auto v : mesh.fv_range(f)) in_face[std::size_t(v.idx())] = 1;
+  if (around >= 0 && (std::size_t(around) >= n || !in_face[std::size_t(around)]))
     throw InvalidArgument("search sample: vertex " + std::to_string(around) + " is not a vertex of a face (the mesh has " +
-                          std::to_string(a.n_vertices) + ")");
+                          std::to_string(n) + ")");
   if (around >= 0) patches = 1;
   std::vector<int> seeds;
-  for (std::size_t v = 0; v < a.n_vertices; ++v)
-    if (!a.isolated[v]) seeds.push_back(int(v));
+  for (std::size_t v = 0; v < n; ++v)
+    if (in_face[v]) seeds.push_back(int(v));
+  std::vector<char>().swap(in_face);
   SearchSample out;
   if (seeds.empty() || vertices >= seeds.size()) {
     out.mesh = mesh;
@@ -137,22 +146,25 @@ SearchSample search_sample(const Mesh& mesh, std::size_t vertices, int patches, 
   }
   // Patches grown over the 1-ring from evenly spaced centres, each to its
   // share; a vertex taken by one patch is not taken again.
-  std::vector<int> index(a.n_vertices, -1);
+  std::vector<int> index(n, -1);
   std::vector<int> taken;
+  const auto take = [&](int w) {
+    index[std::size_t(w)] = int(taken.size());
+    taken.push_back(w);
+  };
   const std::size_t k = std::size_t(patches), share = vertices / k;
   for (std::size_t p = 0; p < k; ++p) {
     const int seed = around >= 0 ? around : seeds[(2 * p + 1) * seeds.size() / (2 * k)];
     if (index[std::size_t(seed)] >= 0) continue;
     std::vector<int> queue{seed};
-    index[std::size_t(seed)] = int(taken.size());
-    taken.push_back(seed);
+    take(seed);
     std::size_t grown = 1;
     for (std::size_t q = 0; q < queue.size() && grown < share; ++q)
-      for (int j = a.vv_off[std::size_t(queue[q])]; j < a.vv_off[std::size_t(queue[q]) + 1] && grown < share; ++j) {
-        const int w = a.vv[std::size_t(j)];
+      for (const auto h : mesh.voh_range(mesh.vertex_handle(queue[q]))) {
+        if (grown >= share) break;
+        const int w = mesh.to_vertex_handle(h).idx();
         if (index[std::size_t(w)] >= 0) continue;
-        index[std::size_t(w)] = int(taken.size());
-        taken.push_back(w);
+        take(w);
         queue.push_back(w);
         ++grown;
       }
@@ -162,22 +174,27 @@ SearchSample search_sample(const Mesh& mesh, std::size_t vertices, int patches, 
   for (int ring = 0; ring < margin; ++ring) {
     const std::size_t end = taken.size();
     for (std::size_t q = 0; q < end; ++q)
-      for (int j = a.vv_off[std::size_t(taken[q])]; j < a.vv_off[std::size_t(taken[q]) + 1]; ++j) {
-        const int w = a.vv[std::size_t(j)];
-        if (index[std::size_t(w)] >= 0) continue;
-        index[std::size_t(w)] = int(taken.size());
-        taken.push_back(w);
+      for (const auto h : mesh.voh_range(mesh.vertex_handle(taken[q]))) {
+        const int w = mesh.to_vertex_handle(h).idx();
+        if (index[std::size_t(w)] < 0) take(w);
       }
   }
   out.scored.assign(taken.size(), 0);
   std::fill(out.scored.begin(), out.scored.begin() + std::ptrdiff_t(out.scored_vertices), 1);
   std::vector<Mesh::VertexHandle> vh;
   for (int v : taken) vh.push_back(out.mesh.add_vertex(mesh.point(Mesh::VertexHandle(v))));
-  for (std::size_t g = 0; g < a.n_faces; ++g) {
-    const auto f = detail::fv_corners(a, g);
-    const int i0 = index[std::size_t(f[0])], i1 = index[std::size_t(f[1])], i2 = index[std::size_t(f[2])];
-    if (i0 >= 0 && i1 >= 0 && i2 >= 0)
-      out.mesh.add_face(vh[std::size_t(i0)], vh[std::size_t(i1)], vh[std::size_t(i2)]);
+  // The faces with every corner taken, in index order.
+  std::vector<int> faces;
+  for (int v : taken)
+    for (const auto f : mesh.vf_range(mesh.vertex_handle(v))) faces.push_back(f.idx());
+  std::sort(faces.begin(), faces.end());
+  faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+  for (int g : faces) {
+    std::array<int, 3> c{};
+    int j = 0;
+    for (const auto v : mesh.fv_range(Mesh::FaceHandle(g))) c[std::size_t(j++)] = index[std::size_t(v.idx())];
+    if (c[0] >= 0 && c[1] >= 0 && c[2] >= 0)
+      out.mesh.add_face(vh[std::size_t(c[0])], vh[std::size_t(c[1])], vh[std::size_t(c[2])]);
   }
   return out;
 }
@@ -221,9 +238,8 @@ AutoResult auto_choose(const Mesh& mesh, const AutoParams& params, const Progres
   // (impulses only) adds none in any direction.
   auto tangential_for = [&](const Mesh& searched) {
     out.tangential = tangential_noise_level(searched);
-    const double added = added_noise_level(out.noise, out.ranking);
-    out.isotropic = added > 0 && out.tangential >= kIsotropicRatio * added;
-    return out.isotropic ? added : 0.0;
+    out.isotropic = isotropic_noise(out.tangential, out.noise, out.ranking);
+    return out.isotropic ? added_noise_level(out.noise, out.ranking) : 0.0;
   };
 
   std::vector<Candidate> cands;

@@ -106,6 +106,14 @@ double added_noise_level(const NoiseLevel& noise, NoiseModel model);
 // docs/choosing-without-reference.md, "Noise in every direction").
 inline constexpr double kIsotropicRatio = 0.75;
 
+// Whether the score adds its noise in every direction: the tangential level
+// (model units) against the level it adds (added_noise_level). Never when
+// that level is 0 (impulses on a noiseless bulk).
+inline bool isotropic_noise(double tangential, const NoiseLevel& noise, NoiseModel model) {
+  const double added = added_noise_level(noise, model);
+  return added > 0 && tangential >= kIsotropicRatio * added;
+}
+
 struct AutoResult {
   NoiseLevel noise;  // what the estimates compared against: noise.rms (only sigma, rms and mean_edge when given)
   NoiseModel ranking = NoiseModel::Gaussian;  // the score's noise model
