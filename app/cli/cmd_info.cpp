@@ -2,6 +2,8 @@
 #include "common.h"
 
 #include "core/noise_level.h"
+#include "core/tangential_noise.h"
+#include "core/eval/auto_choose.h"
 #include "core/eval/self_intersections.h"
 #include "core/topology.h"
 #include "core/volume.h"
@@ -23,6 +25,22 @@ std::string self_intersections_text(const Mesh& m) {
   if (!c.complete)
     t += "; the count stopped at its budget of " + std::to_string(SelfIntersectionCount::kTestsPerFace) +
          " exact tests per face: the faces lie over each other by the thousand";
+  return t;
+}
+
+// The jitter within the surface (tangential_noise.h), measured as `bmd
+// denoise --auto` measures it (on its search sample above its size), and
+// which way that makes the score add its noise: what --auto will print.
+std::string jitter_line(const Mesh& m, const NoiseLevel& nl) {
+  const AutoParams defaults;
+  const std::size_t size = sampled_above(defaults);
+  const bool sampled = m.n_vertices() > size;
+  const double tau = sampled ? tangential_noise_level(search_sample(m, size).mesh) : tangential_noise_level(m);
+  std::string t = "jitter within the surface: " + fmt(tau) + " (" + fmt(tau / nl.mean_edge, 4) + " mean edges" +
+                  (sampled ? ", on a sample of " + std::to_string(size) + " vertices" : "") + ")";
+  if (added_noise_level(nl, ranking_for(nl)) > 0)  // else --auto has no noise to choose against
+    t += std::string(": --auto scores with noise ") +
+         (isotropic_noise(tau, nl, ranking_for(nl)) ? "in every direction" : "along the normals");
   return t;
 }
 
@@ -76,6 +94,7 @@ int run_info(const InfoArgs& a) {
   if (s.faces > 0 && s.mean_edge > 0) {
     const auto nl = measured_noise_level(m);
     std::cout << (nl ? noise_level_line(*nl) : "noise level: not measured (no patch of " + std::to_string(kNoisePatchMinVertices) + " vertices or more)") << "\n";
+    if (nl) std::cout << jitter_line(m, *nl) << "\n";
   }
   for (const auto& n : rep.notes) std::cout << "note: " << n << "\n";
   return 0;

@@ -92,6 +92,9 @@ TEST(Cli, InfoOnRealMeshes) {
   // mean edges (its noise: 0.3 mean edges of the clean mesh).
   EXPECT_NE(r.out.find("noise level: 0 (0 mean edges"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("self-intersections: 0 crossing face pairs\n"), std::string::npos) << r.out;
+  // No noise: the jitter is the mesh's own sampling, and --auto has nothing
+  // to choose against, so the line says nothing of it.
+  EXPECT_NE(r.out.find("jitter within the surface: 0.00553514 (0.05108 mean edges)\n"), std::string::npos) << r.out;
   // Above its face limit the count is left out, and the report says so and
   // how to have it; the rest of the report is the same.
   auto limited = bmd_cli("info " + q(test::data_path("fandisk.obj")) + " --self-intersections-max-faces 12945", dir);
@@ -198,6 +201,27 @@ TEST(Cli, ThreadCountDoesNotChangeOutputBytes) {
   // Same report apart from the file name on the last line.
   EXPECT_EQ(r1.out.substr(0, r1.out.rfind("wrote ")), r2.out.substr(0, r2.out.rfind("wrote ")));
   EXPECT_NE(r1.out.find("iteration 3:"), std::string::npos);
+}
+
+// The jitter line says which way --auto's score will add its noise: in
+// every direction for noise in random directions, along the normals for
+// noise along them (the same level and seed).
+TEST(Cli, InfoTellsNoiseInEveryDirectionFromNoiseAlongTheNormals) {
+  auto dir = test::scratch_dir("cli-info-jitter");
+  auto in = test::data_path("fandisk.obj");
+  for (const char* direction : {"normal", "random"}) {
+    const auto noisy = dir / (std::string(direction) + ".obj");
+    auto n = bmd_cli("noise " + q(in) + " -o " + q(noisy) + " --sigma-edges 0.3 --seed 6 --direction " + direction, dir);
+    ASSERT_EQ(n.code, 0) << n.err;
+    auto r = bmd_cli("info " + q(noisy), dir);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto at = r.out.find("jitter within the surface: ");
+    ASSERT_NE(at, std::string::npos) << r.out;
+    const std::string line = r.out.substr(at, r.out.find('\n', at) - at);
+    const std::string expected = std::string(": --auto scores with noise ") +
+                                 (std::string(direction) == "random" ? "in every direction" : "along the normals");
+    EXPECT_EQ(line.substr(line.size() - expected.size()), expected) << line;
+  }
 }
 
 TEST(Cli, NoiseIsSeeded) {

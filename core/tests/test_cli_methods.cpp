@@ -201,6 +201,19 @@ TEST(CliMethods, AutoIsReproducedByTheCommandItPrints) {
   EXPECT_EQ(positions_hash(load_mesh(dir / "auto.ply")), positions_hash(load_mesh(dir / "again.ply"))) << cmd;
   // And the choice is not the input: it denoised.
   EXPECT_NE(positions_hash(load_mesh(dir / "auto.ply")), positions_hash(load_mesh(in)));
+  // `bmd info` reads the jitter as --auto does, and says what --auto said of it.
+  auto info = bmd_cli("info " + q(in), dir);
+  ASSERT_EQ(info.code, 0) << info.err;
+  const auto jitter = [](const std::string& out, const std::string& tag, const std::string& tail) {
+    const auto a = out.find(tag);
+    if (a == std::string::npos) return std::string("(no ") + tag + ")";
+    const auto e = out.find(tail, a);
+    return out.substr(a + tag.size(), e == std::string::npos ? std::string::npos : e - a - tag.size());
+  };
+  EXPECT_EQ(jitter(info.out, "jitter within the surface: ", " mean edges"),
+            jitter(r.out, "auto: tangential noise level ", " mean edges"));
+  EXPECT_NE(r.out.find("the score adds its noise along the normals\n"), std::string::npos) << r.out;
+  EXPECT_NE(info.out.find("mean edges): --auto scores with noise along the normals\n"), std::string::npos) << info.out;
   // --auto chooses the method itself.
   auto refused = bmd_cli("denoise " + q(in) + " -o " + q(dir / "x.ply") + " --auto --method taubin", dir);
   EXPECT_EQ(refused.code, 2);
