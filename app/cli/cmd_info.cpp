@@ -38,9 +38,10 @@ std::string jitter_line(const Mesh& m, const NoiseLevel& nl) {
   const double tau = sampled ? tangential_noise_level(search_sample(m, size).mesh) : tangential_noise_level(m);
   std::string t = "jitter within the surface: " + fmt(tau) + " (" + fmt(tau / nl.mean_edge, 4) + " mean edges" +
                   (sampled ? ", on a sample of " + std::to_string(size) + " vertices" : "") + ")";
-  if (added_noise_level(nl, ranking_for(nl)) > 0)  // else --auto has no noise to choose against
+  const NoiseModel model = ranking_for(nl);
+  if (added_noise_level(nl, model) > 0)  // else --auto has no noise to choose against
     t += std::string(": --auto scores with noise ") +
-         (isotropic_noise(tau, nl, ranking_for(nl)) ? "in every direction" : "along the normals");
+         (isotropic_noise(tau, nl, model) ? "in every direction" : "along the normals");
   return t;
 }
 

@@ -433,7 +433,7 @@ void Viewer::ui_pane_section() {
                         sug->noise.mean_edge > 0 ? sug->tangential / sug->noise.mean_edge : 0.0);
     tooltip("A scanner's noise lies along its rays, not the surface's normals: where the vertices are jittered "
             "within the surface (jitter, in mean edges) about as much as across it, the noise the ranking adds "
-            "to its two noisy copies goes in every direction, else along the normals (core/tangential_noise.h)");
+            "to its two noisy copies goes in every direction, else along the normals");
   }
 }
 

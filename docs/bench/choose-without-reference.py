@@ -33,8 +33,6 @@ pairs = []
 for d in sorted(glob.glob(os.path.join(mesh_dir, "benchmark", "*"))):
     pairs.append((os.path.basename(d), os.path.join(d, "Noisy.obj"), os.path.join(d, "Original.obj")))
 skip = os.environ.get("SKIP", "").split(",")
-# KINDS: which synthetic noise to add (default "gauss,impulse"; "random" is
-# Gaussian noise along a random direction per vertex, not the normal).
 kinds = os.environ.get("KINDS", "gauss,impulse").split(",")
 noise_args = {"gauss": [], "impulse": ["--impulsive", "0.1"], "random": ["--direction", "random"]}
 for clean in sorted(glob.glob(os.path.join(mesh_dir, "*.obj"))):
